@@ -1,0 +1,1 @@
+//! Motion controllers (see the issue "controllers"): filled in by later work.

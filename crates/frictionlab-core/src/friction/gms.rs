@@ -1,0 +1,409 @@
+//! The generalized Maxwell-slip (GMS) model, eqs. (2)–(4).
+//!
+//! `F_f = Σ_i F_i (+ f_v·v)`; each elementary block i is either
+//! * **sticking**: `Ḟ_i = k_i v` (eq. 3), until `|F_i| > α_i s(v)`;
+//! * **slipping**: `Ḟ_i = C (α_i sgn(v) − F_i / s(v))` (eq. 4, [`SlipLaw::Paper`]),
+//!   until the velocity goes through zero.
+//!
+//! Parameters are immutable ([`Gms`]); the state (`forces`, `modes`) lives in caller-owned
+//! slices, so one model serves many simulations and nothing allocates.
+//!
+//! # Switching conventions
+//! * A slipping block remembers the direction it slips in ([`Direction`]); while it slips
+//!   `sgn(v)` equals that direction, and the block re-sticks as soon as `dir·v ≤ 0`.
+//! * A sticking block breaks away when `|F_i| − α_i s(|v|) > BREAKAWAY_TOLERANCE · α_i s(|v|)`.
+//!   The tiny relative tolerance keeps round-off from re-breaking a block that has just
+//!   stuck at `v = 0` with `|F_i| = α_i F_S` (Lemma 1 makes that the largest value possible).
+//! * It slips in the direction of v, or of F_i when v is exactly 0.
+//! * At a switch the forces and the velocity are continuous; only the mode, and with it
+//!   `Ḟ_i`, jumps.
+
+use crate::error::{check, ParamError};
+use crate::math::{exp, sgn};
+use crate::stribeck::StribeckCurve;
+
+/// Relative tolerance on the breakaway condition (see the module docs).
+pub const BREAKAWAY_TOLERANCE: f64 = 1e-12;
+
+/// The direction a slipping block moves in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Direction {
+    Positive,
+    Negative,
+}
+
+impl Direction {
+    #[inline(always)]
+    pub fn sign(self) -> f64 {
+        match self {
+            Direction::Positive => 1.0,
+            Direction::Negative => -1.0,
+        }
+    }
+    #[inline(always)]
+    pub fn of(x: f64) -> Self {
+        if x < 0.0 {
+            Direction::Negative
+        } else {
+            Direction::Positive
+        }
+    }
+}
+
+/// The regime of one elementary block.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BlockMode {
+    Stick,
+    Slip(Direction),
+}
+
+impl BlockMode {
+    #[inline(always)]
+    pub fn is_stick(self) -> bool {
+        matches!(self, BlockMode::Stick)
+    }
+}
+
+/// A change of regime of one block.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Transition {
+    /// sticking → slipping (breakaway).
+    Breakaway,
+    /// slipping → sticking (velocity through zero).
+    Stick,
+}
+
+/// The slipping-state law.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SlipLaw {
+    /// Eq. (4) of the paper: `Ḟ_i = C (α_i sgn(v) − F_i/s(v))`; time constant `s(v)/C`.
+    #[default]
+    Paper,
+    /// Al-Bender et al. (2005): `Ḟ_i = sgn(v) C (1 − F_i/(α_i s(v)))`; time constant `α_i s(v)/C`.
+    AlBender2005,
+}
+
+/// GMS parameters: `N` blocks with stiffnesses `k_i` [N/m] and fractions `α_i` (Σα_i = 1),
+/// the lag constant `C` [N/s], a Stribeck curve and an optional viscous coefficient [N·s/m].
+///
+/// ```
+/// use frictionlab_core::friction::{BlockMode, Gms};
+/// use frictionlab_core::stribeck::ExponentialStribeck;
+/// let gms = Gms::new([1e4, 7e3, 5e3, 3e3], [0.25; 4], 24.0, ExponentialStribeck::paper()).unwrap();
+/// let mut forces = [0.0; 4];
+/// let mut modes = [BlockMode::Stick; 4];
+/// // sticking blocks are springs: 1 µm at 1 mm/s takes 1 ms
+/// gms.advance_at_constant_velocity(1e-3, 1e-3, &mut forces, &mut modes, |_, _| {});
+/// assert!((forces[0] - 1e-2).abs() < 1e-15);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Gms<S, C> {
+    stiffness_n_per_m: S,
+    alpha: S,
+    c_n_per_s: f64,
+    curve: C,
+    viscous_n_s_per_m: f64,
+    law: SlipLaw,
+}
+
+/// How far from 1 the sum of the α_i may be (absolute), to allow decimal inputs such as 0.1 + 0.2 + 0.7.
+pub const ALPHA_SUM_TOLERANCE: f64 = 1e-9;
+
+impl<S: AsRef<[f64]>, C: StribeckCurve> Gms<S, C> {
+    /// Validates: N ≥ 1, equal lengths, every `k_i > 0` and `α_i > 0` and finite,
+    /// `|Σα_i − 1| ≤ 1e-9`, `C > 0`.
+    pub fn new(
+        stiffness_n_per_m: S,
+        alpha: S,
+        c_n_per_s: f64,
+        curve: C,
+    ) -> Result<Self, ParamError> {
+        let k = stiffness_n_per_m.as_ref();
+        let a = alpha.as_ref();
+        check::each_positive("stiffness_n_per_m", k)?;
+        check::each_positive("alpha", a)?;
+        if a.len() != k.len() {
+            return Err(ParamError::new(
+                "alpha",
+                a.len() as f64,
+                "must have one entry per block (as many as stiffness_n_per_m)",
+            ));
+        }
+        let sum: f64 = a.iter().sum();
+        if (sum - 1.0).abs() > ALPHA_SUM_TOLERANCE {
+            return Err(ParamError::new(
+                "sum(alpha)",
+                sum,
+                "the fractions alpha_i must sum to 1",
+            ));
+        }
+        check::positive("c_n_per_s", c_n_per_s)?;
+        Ok(Self {
+            stiffness_n_per_m,
+            alpha,
+            c_n_per_s,
+            curve,
+            viscous_n_s_per_m: 0.0,
+            law: SlipLaw::Paper,
+        })
+    }
+
+    /// Adds a viscous term `f_v·v` to the total friction (default 0, the paper's case).
+    pub fn with_viscous(mut self, viscous_n_s_per_m: f64) -> Result<Self, ParamError> {
+        self.viscous_n_s_per_m = check::non_negative("viscous_n_s_per_m", viscous_n_s_per_m)?;
+        Ok(self)
+    }
+
+    pub fn with_slip_law(mut self, law: SlipLaw) -> Self {
+        self.law = law;
+        self
+    }
+
+    #[inline(always)]
+    pub fn blocks(&self) -> usize {
+        self.stiffness_n_per_m.as_ref().len()
+    }
+    pub fn stiffness_n_per_m(&self) -> &[f64] {
+        self.stiffness_n_per_m.as_ref()
+    }
+    pub fn alpha(&self) -> &[f64] {
+        self.alpha.as_ref()
+    }
+    pub fn c_n_per_s(&self) -> f64 {
+        self.c_n_per_s
+    }
+    pub fn curve(&self) -> &C {
+        &self.curve
+    }
+    pub fn viscous_n_s_per_m(&self) -> f64 {
+        self.viscous_n_s_per_m
+    }
+    pub fn slip_law(&self) -> SlipLaw {
+        self.law
+    }
+
+    /// s(|v|), the Stribeck curve at the current speed.
+    #[inline(always)]
+    pub fn stribeck(&self, v: f64) -> f64 {
+        self.curve.eval(v.abs())
+    }
+
+    /// Total friction force (eq. 2) plus the optional viscous term.
+    #[inline]
+    pub fn friction(&self, v: f64, forces: &[f64]) -> f64 {
+        forces.iter().sum::<f64>() + self.viscous_n_s_per_m * v
+    }
+
+    /// `Ḟ_i` of one slipping block, given `s = s(|v|)`.
+    #[inline(always)]
+    fn slip_rate(&self, i: usize, dir: f64, s: f64, f: f64) -> f64 {
+        let a = self.alpha.as_ref()[i];
+        match self.law {
+            SlipLaw::Paper => self.c_n_per_s * (a * dir - f / s), // eq. (4)
+            SlipLaw::AlBender2005 => dir * self.c_n_per_s * (1.0 - f / (a * s)),
+        }
+    }
+
+    /// Writes `Ḟ_i` for every block into `out`. s(v) is evaluated once, and only if a block slips.
+    #[inline]
+    pub fn force_rates(&self, v: f64, forces: &[f64], modes: &[BlockMode], out: &mut [f64]) {
+        let k = self.stiffness_n_per_m.as_ref();
+        let mut s = f64::NAN;
+        for i in 0..k.len() {
+            out[i] = match modes[i] {
+                BlockMode::Stick => k[i] * v, // eq. (3)
+                BlockMode::Slip(d) => {
+                    if s.is_nan() {
+                        s = self.stribeck(v);
+                    }
+                    self.slip_rate(i, d.sign(), s, forces[i])
+                }
+            };
+        }
+    }
+
+    /// Breakaway margin of block i: `α_i s − |F_i|` (negative once over the threshold), given `s = s(|v|)`.
+    #[inline(always)]
+    pub fn breakaway_margin(&self, i: usize, s: f64, f: f64) -> f64 {
+        let w = self.alpha.as_ref()[i] * s;
+        w * (1.0 + BREAKAWAY_TOLERANCE) - f.abs()
+    }
+
+    /// Brings every mode in line with the switching rules at velocity `v`.
+    ///
+    /// Slipping blocks with `dir·v ≤ 0` stick; then sticking blocks over their threshold break
+    /// away. `on_switch(i, transition)` is called for each change. Returns the number of changes.
+    pub fn update_modes(
+        &self,
+        v: f64,
+        forces: &[f64],
+        modes: &mut [BlockMode],
+        mut on_switch: impl FnMut(usize, Transition),
+    ) -> usize {
+        let mut changes = 0;
+        let mut s = f64::NAN;
+        for i in 0..self.blocks() {
+            if let BlockMode::Slip(d) = modes[i] {
+                if d.sign() * v <= 0.0 {
+                    modes[i] = BlockMode::Stick;
+                    on_switch(i, Transition::Stick);
+                    changes += 1;
+                }
+            }
+            if modes[i].is_stick() {
+                if s.is_nan() {
+                    s = self.stribeck(v);
+                }
+                // a block only breaks away if something moves it; at v = 0 it cannot
+                if v != 0.0 && self.breakaway_margin(i, s, forces[i]) < 0.0 {
+                    modes[i] = BlockMode::Slip(Direction::of(v));
+                    on_switch(i, Transition::Breakaway);
+                    changes += 1;
+                }
+            }
+        }
+        changes
+    }
+
+    /// Advances the friction state exactly over `dt` at the constant velocity `v`
+    /// (prescribed motion that is linear in time).
+    ///
+    /// At constant v every block is independent and has a closed-form solution: a ramp
+    /// `F_0 + k v t` while it sticks, an exponential approach to `α_i s(v) sgn(v)` while it
+    /// slips; the breakaway instant is solved exactly. Modes are first brought in line with
+    /// `v` (a velocity reversal re-sticks slipping blocks).
+    pub fn advance_at_constant_velocity(
+        &self,
+        v: f64,
+        dt: f64,
+        forces: &mut [f64],
+        modes: &mut [BlockMode],
+        mut on_switch: impl FnMut(usize, Transition),
+    ) {
+        self.update_modes(v, forces, modes, &mut on_switch);
+        if v == 0.0 {
+            return; // nothing moves: sticking blocks hold, and slipping ones have just stuck
+        }
+        let s = self.stribeck(v);
+        let dir = sgn(v);
+        let k = self.stiffness_n_per_m.as_ref();
+        let a = self.alpha.as_ref();
+        for i in 0..k.len() {
+            let mut f = forces[i];
+            let mut remaining = dt;
+            if modes[i].is_stick() {
+                // |F| reaches the threshold in the direction of motion at t_b
+                let w = a[i] * s * (1.0 + BREAKAWAY_TOLERANCE);
+                let t_b = (w * dir - f) / (k[i] * v);
+                if t_b < remaining {
+                    f = a[i] * s * dir;
+                    remaining -= t_b.max(0.0);
+                    modes[i] = BlockMode::Slip(Direction::of(v));
+                    on_switch(i, Transition::Breakaway);
+                } else {
+                    f += k[i] * v * remaining;
+                    remaining = 0.0;
+                }
+            }
+            if remaining > 0.0 {
+                let f_ss = a[i] * s * dir;
+                let tau = match self.law {
+                    SlipLaw::Paper => s / self.c_n_per_s,
+                    SlipLaw::AlBender2005 => a[i] * s / self.c_n_per_s,
+                };
+                f = f_ss + (f - f_ss) * exp(-remaining / tau);
+            }
+            forces[i] = f;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::stribeck::ExponentialStribeck;
+
+    fn paper() -> Gms<[f64; 4], ExponentialStribeck> {
+        Gms::new(
+            [1e4, 7e3, 5e3, 3e3],
+            [0.25; 4],
+            24.0,
+            ExponentialStribeck::paper(),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn rejects_bad_parameters() {
+        let s = ExponentialStribeck::paper();
+        let e = Gms::new([1e4, 1e4], [0.5, 0.6], 24.0, s).unwrap_err();
+        assert_eq!(e.field, "sum(alpha)");
+        assert!((e.value - 1.1).abs() < 1e-12);
+        let e = Gms::new([1e4, -1.0], [0.5, 0.5], 24.0, s).unwrap_err();
+        assert_eq!((e.field, e.index), ("stiffness_n_per_m", Some(1)));
+        assert_eq!(
+            Gms::new([0.0f64; 0], [0.0; 0], 24.0, s).unwrap_err().field,
+            "stiffness_n_per_m"
+        );
+        assert_eq!(
+            Gms::new([1e4], [1.0], 0.0, s).unwrap_err().field,
+            "c_n_per_s"
+        );
+        assert_eq!(
+            Gms::new([1e4], [f64::NAN], 1.0, s).unwrap_err().field,
+            "alpha"
+        );
+        assert_eq!(
+            Gms::new(&[1e4, 1.0][..], &[1.0][..], 1.0, s)
+                .unwrap_err()
+                .field,
+            "alpha"
+        );
+        assert!(Gms::new([1e4], [1.0], 1.0, s)
+            .unwrap()
+            .with_viscous(-1.0)
+            .is_err());
+    }
+
+    #[test]
+    fn rates_by_hand() {
+        let g = paper();
+        let forces = [0.1, -0.05, 0.0, 0.2];
+        let modes = [
+            BlockMode::Stick,
+            BlockMode::Slip(Direction::Positive),
+            BlockMode::Stick,
+            BlockMode::Slip(Direction::Positive),
+        ];
+        let v = 2e-3;
+        let mut out = [0.0; 4];
+        g.force_rates(v, &forces, &modes, &mut out);
+        let s = 0.2 + 0.85 * (-(v / 98e-5f64).powf(0.78)).exp();
+        assert_eq!(out[0], 1e4 * v);
+        assert!((out[1] - 24.0 * (0.25 + 0.05 / s)).abs() < 1e-12);
+        assert_eq!(out[2], 5e3 * v);
+        assert!((out[3] - 24.0 * (0.25 - 0.2 / s)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn reversal_resticks_and_breakaway_is_exact() {
+        let g = paper();
+        let mut f = [0.0; 4];
+        let mut m = [BlockMode::Stick; 4];
+        let mut switches = 0;
+        // 20 µm at 1 mm/s: block 1 (k = 1e4) breaks at F = 0.25 s(1e-3) ≈ 0.128 N, i.e. after ≈ 12.8 µm
+        g.advance_at_constant_velocity(1e-3, 2e-2, &mut f, &mut m, |_, _| switches += 1);
+        let w = 0.25 * g.stribeck(1e-3);
+        assert_eq!(m[0], BlockMode::Slip(Direction::Positive));
+        assert!(
+            (f[0] - w).abs() < 1e-15,
+            "slipping at constant v holds the threshold"
+        );
+        assert!(switches >= 1);
+        g.advance_at_constant_velocity(-1e-3, 1e-6, &mut f, &mut m, |_, _| {});
+        assert!(
+            m.iter().all(|m| m.is_stick()),
+            "a reversal re-sticks every block"
+        );
+    }
+}

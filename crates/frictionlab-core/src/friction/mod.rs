@@ -1,0 +1,3 @@
+//! Friction models.
+pub mod gms;
+pub use gms::{BlockMode, Direction, Gms, SlipLaw, Transition};

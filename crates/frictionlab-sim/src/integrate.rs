@@ -1,0 +1,554 @@
+//! Fixed-step RK4 for the plant with located friction-mode switches.
+//!
+//! Within a step the modes (and each slipping block's direction) are frozen, so the
+//! right-hand side is smooth and RK4 keeps its order. After each trial step the switching
+//! functions are checked:
+//! * a slipping block: `g = dir·v`, switches when `g ≤ 0` (velocity through zero);
+//! * a sticking block: `g = α_i s(|v|)(1 + tol) − |F_i|`, switches when `g < 0` (breakaway).
+//!
+//! When one fires, the switch instant τ* is found by Illinois regula falsi on the map
+//! `τ ↦ g(RK4_τ(y_0))`, the step is redone to τ*, the modes are updated and integration
+//! restarts from there; the grid of step ends is kept. The located instant is the first
+//! representable point *past* the crossing, so the new modes are consistent with the state.
+//!
+//! **State at a switch.** `x`, `v` and every `F_i` are continuous: the state just after a
+//! switch (x⁺) equals the state just before (x⁻); only the modes change, and with them `Ḟ_i`
+//! (and so the jerk). Nothing in the step loop allocates: buffers are sized once.
+
+use frictionlab_core::friction::{BlockMode, Transition};
+use frictionlab_core::stribeck::StribeckCurve;
+
+use crate::error::{check_step, SimError};
+use crate::plant::{Plant, PlantState};
+
+/// How mode switches inside a step are handled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SwitchHandling {
+    /// Locate each switch inside the step and restart from it (order 4 is kept).
+    #[default]
+    Locate,
+    /// Check modes only at step ends — what a naive fixed-step loop does; first order.
+    /// Provided to show, and measure, the difference.
+    StepEnd,
+}
+
+/// Per-block counts of regime changes.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SwitchCounts {
+    /// sticking → slipping, per block.
+    pub breakaway: Vec<u64>,
+    /// slipping → sticking, per block.
+    pub stick: Vec<u64>,
+}
+
+impl SwitchCounts {
+    pub fn new(blocks: usize) -> Self {
+        Self {
+            breakaway: vec![0; blocks],
+            stick: vec![0; blocks],
+        }
+    }
+    fn count(&mut self, i: usize, t: Transition) {
+        match t {
+            Transition::Breakaway => self.breakaway[i] += 1,
+            Transition::Stick => self.stick[i] += 1,
+        }
+    }
+    pub fn total(&self) -> u64 {
+        self.breakaway.iter().sum::<u64>() + self.stick.iter().sum::<u64>()
+    }
+}
+
+/// One located regime change.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SwitchEvent {
+    pub t_s: f64,
+    pub block: usize,
+    pub transition: Transition,
+    /// Velocity at the switch [m/s].
+    pub v_m_per_s: f64,
+    /// The block's force at the switch [N].
+    pub force_n: f64,
+}
+
+/// The most switches allowed inside one step before the run is declared Zeno.
+const MAX_SWITCHES_PER_STEP_PER_BLOCK: usize = 64;
+
+/// Integrates a [`Plant`] over intervals with steps of at most `max_step_s`.
+#[derive(Debug, Clone)]
+pub struct Integrator {
+    max_step_s: f64,
+    handling: SwitchHandling,
+    counts: SwitchCounts,
+    steps: u64,
+    log: Option<(usize, Vec<SwitchEvent>)>,
+    t_now: f64,
+    // work buffers, each 2 + N long
+    k1: Vec<f64>,
+    k2: Vec<f64>,
+    k3: Vec<f64>,
+    k4: Vec<f64>,
+    tmp: Vec<f64>,
+    trial: Vec<f64>,
+    probe: Vec<f64>,
+    best: Vec<f64>,
+}
+
+impl Integrator {
+    /// `max_step_s` must be finite and > 0.
+    pub fn new(blocks: usize, max_step_s: f64, handling: SwitchHandling) -> Result<Self, SimError> {
+        check_step("dt", max_step_s)?;
+        let n = 2 + blocks;
+        Ok(Self {
+            max_step_s,
+            handling,
+            counts: SwitchCounts::new(blocks),
+            steps: 0,
+            log: None,
+            t_now: 0.0,
+            k1: vec![0.0; n],
+            k2: vec![0.0; n],
+            k3: vec![0.0; n],
+            k4: vec![0.0; n],
+            tmp: vec![0.0; n],
+            trial: vec![0.0; n],
+            probe: vec![0.0; n],
+            best: vec![0.0; n],
+        })
+    }
+
+    pub fn max_step_s(&self) -> f64 {
+        self.max_step_s
+    }
+    /// Switches counted so far.
+    pub fn counts(&self) -> &SwitchCounts {
+        &self.counts
+    }
+    /// RK4 steps taken so far (event-location probes not included).
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Keeps a log of the first `capacity` switches (time, block, kind, v, F_i).
+    pub fn log_switches(&mut self, capacity: usize) {
+        self.log = Some((capacity, Vec::with_capacity(capacity.min(1 << 16))));
+    }
+    /// The switches logged so far (empty unless [`Integrator::log_switches`] was called).
+    pub fn switch_log(&self) -> &[SwitchEvent] {
+        self.log.as_ref().map(|(_, l)| l.as_slice()).unwrap_or(&[])
+    }
+
+    /// Brings the modes in line with the state (used at the start of a run and after switches).
+    pub fn settle_modes(&mut self, plant: &Plant, state: &mut PlantState) {
+        let counts = &mut self.counts;
+        let log = &mut self.log;
+        let (t, v) = (self.t_now, state.y[1]);
+        let forces = &state.y[2..];
+        plant
+            .friction()
+            .update_modes(v, forces, &mut state.modes, |i, tr| {
+                counts.count(i, tr);
+                if let Some((cap, l)) = log {
+                    if l.len() < *cap {
+                        l.push(SwitchEvent {
+                            t_s: t,
+                            block: i,
+                            transition: tr,
+                            v_m_per_s: v,
+                            force_n: forces[i],
+                        });
+                    }
+                }
+            });
+    }
+
+    /// Advances `state` from `t0_s` to `t1_s` under the force `u(t)`.
+    ///
+    /// The interval is split into equal steps no longer than `max_step_s`. `u` is evaluated at the
+    /// RK4 stage times; for a zero-order hold pass a closure returning the held value.
+    pub fn advance(
+        &mut self,
+        plant: &Plant,
+        state: &mut PlantState,
+        t0_s: f64,
+        t1_s: f64,
+        u: &mut impl FnMut(f64) -> f64,
+    ) -> Result<(), SimError> {
+        let span = t1_s - t0_s;
+        self.t_now = t0_s;
+        if !(span > 0.0) {
+            return Ok(());
+        }
+        // equal sub-steps; the 1e-9 slack keeps an interval of exactly k·dt from becoming k+1 steps
+        let n_sub = ((span / self.max_step_s) * (1.0 - 1e-9)).ceil().max(1.0) as u64;
+        let limit = MAX_SWITCHES_PER_STEP_PER_BLOCK * plant.blocks().max(1);
+        let check_curve = !plant.friction().curve().is_positive_everywhere();
+        for j in 0..n_sub {
+            let ta = if j == 0 {
+                t0_s
+            } else {
+                t0_s + span * (j as f64) / (n_sub as f64)
+            };
+            let tb = if j + 1 == n_sub {
+                t1_s
+            } else {
+                t0_s + span * ((j + 1) as f64) / (n_sub as f64)
+            };
+            let mut t = ta;
+            let mut switches = 0usize;
+            let mut refinements = 0usize;
+            // time to a located velocity zero that ends a slip phase, approached by graded steps
+            let mut located_zero: Option<f64> = None;
+            while t < tb {
+                let mut h = tb - t;
+                plant.rhs(&state.modes, u(t), &state.y, &mut self.k1);
+                if self.handling == SwitchHandling::Locate {
+                    if let Some(s) =
+                        self.graded_step(plant, state, t, located_zero.map(|tz| tz - t))
+                    {
+                        h = h.min(s);
+                    }
+                }
+                rk4_from_k1(
+                    plant,
+                    &state.modes,
+                    u,
+                    t,
+                    h,
+                    &state.y,
+                    &mut self.trial,
+                    [
+                        &mut self.k1,
+                        &mut self.k2,
+                        &mut self.k3,
+                        &mut self.k4,
+                        &mut self.tmp,
+                    ],
+                );
+                self.steps += 1;
+                if let Some(bad) = self.trial.iter().position(|v| !v.is_finite()) {
+                    return Err(non_finite(bad, t + h, t));
+                }
+                let t_next = if h == tb - t { tb } else { t + h };
+                if check_curve && state.modes.iter().any(|m| !m.is_stick()) {
+                    for v in [state.y[1], self.trial[1]] {
+                        let s = plant.friction().stribeck(v);
+                        if !(s > 0.0) {
+                            return Err(SimError::StribeckNotPositive {
+                                t_s: t_next,
+                                speed_m_per_s: v.abs(),
+                                s_n: s,
+                            });
+                        }
+                    }
+                }
+                match self.handling {
+                    SwitchHandling::StepEnd => {
+                        state.y.copy_from_slice(&self.trial);
+                        t = t_next;
+                        self.t_now = t;
+                        self.settle_modes(plant, state);
+                    }
+                    SwitchHandling::Locate => match self.earliest_switch(plant, state, u, t, h) {
+                        None => {
+                            state.y.copy_from_slice(&self.trial);
+                            t = t_next;
+                            located_zero = located_zero.filter(|&tz| tz > t);
+                        }
+                        Some((tau, slip_end)) => {
+                            if slip_end && tau > self.jump_distance(plant, state, t) {
+                                // too far to jump to the zero in one step: approach it
+                                located_zero = Some(t + tau);
+                                refinements += 1;
+                                if refinements > 64 * limit {
+                                    return Err(SimError::TooManySwitches { t_s: tb, limit });
+                                }
+                                continue;
+                            }
+                            state.y.copy_from_slice(&self.best);
+                            t = if tau >= h { t_next } else { t + tau };
+                            located_zero = None;
+                            self.t_now = t;
+                            self.settle_modes(plant, state);
+                            switches += 1;
+                            if switches > limit {
+                                return Err(SimError::TooManySwitches { t_s: tb, limit });
+                            }
+                        }
+                    },
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The earliest switch in the trial step `[t, t+h]` (state in `self.trial`): its offset τ,
+    /// with the state there left in `self.best`. `None` if no switching function fired.
+    fn earliest_switch(
+        &mut self,
+        plant: &Plant,
+        state: &PlantState,
+        u: &mut impl FnMut(f64) -> f64,
+        t: f64,
+        h: f64,
+    ) -> Option<(f64, bool)> {
+        let g = plant.friction();
+        let v_end = self.trial[1];
+        let s_end = if state.modes.iter().any(|m| m.is_stick()) {
+            g.stribeck(v_end)
+        } else {
+            f64::NAN
+        };
+        let mut best_tau = f64::INFINITY;
+        let mut found = false;
+        let mut best_is_slip_end = false;
+        // Blocks slipping in the same direction share one switching function: locate it once.
+        let mut v_done = [false; 2];
+        let s0 = if state.modes.iter().any(|m| m.is_stick()) {
+            g.stribeck(state.y[1])
+        } else {
+            f64::NAN
+        };
+        for i in 0..plant.blocks() {
+            let mode = state.modes[i];
+            let fired = match mode {
+                BlockMode::Slip(d) => {
+                    let slot = (d.sign() > 0.0) as usize;
+                    if v_done[slot] {
+                        false
+                    } else {
+                        v_done[slot] = true;
+                        d.sign() * v_end <= 0.0
+                    }
+                }
+                BlockMode::Stick => g.breakaway_margin(i, s_end, self.trial[2 + i]) < 0.0,
+            };
+            if !fired {
+                continue;
+            }
+            let g0 = match mode {
+                BlockMode::Slip(d) => d.sign() * state.y[1],
+                BlockMode::Stick => g.breakaway_margin(i, s0, state.y[2 + i]),
+            };
+            let g1 = switching_value(plant, mode, i, &self.trial);
+            let tau = self.locate(plant, state, u, t, h, mode, i, g0, g1, best_tau);
+            if tau < best_tau {
+                best_tau = tau;
+                found = true;
+                best_is_slip_end = !mode.is_stick();
+            }
+        }
+        found.then_some((best_tau, best_is_slip_end))
+    }
+
+    /// The largest step the curve's onset singularity allows, or `None` if it imposes no limit.
+    ///
+    /// With a Stribeck term `(|v|/V)^e` of non-integer `e`, the slip law is singular where v = 0:
+    /// at the end of every slip phase, and just behind a breakaway at small speed. With
+    /// `T = V/|v̇|` and δ the time to (or since) that zero, an RK4 step of size s that comes
+    /// within δ errs by about `s⁵ δ^(e−4) T^(−e)`; keeping that at an ordinary step's
+    /// `h⁵ T^(−4)` gives `s = h (δ/T)^((4−e)/5) = h (|v|/V)^((4−e)/5)`. Once δ is below
+    /// `d_min = T (h/T)^(5/(1+e))` one step across it errs no more than that, so:
+    /// * decelerating towards the zero (or towards one already located, `to_zero`): at most half
+    ///   the remaining distance, and no limit once it is below `d_min` (the switch is then located);
+    /// * accelerating away from it: never less than `d_min`.
+    ///
+    /// `self.k1` must hold `ẏ` at the current state.
+    fn graded_step(
+        &self,
+        plant: &Plant,
+        state: &PlantState,
+        t: f64,
+        to_zero: Option<f64>,
+    ) -> Option<f64> {
+        let sing = plant.friction().curve().onset_singularity()?;
+        let e = sing.exponent;
+        if e >= 4.0 || state.modes.iter().all(|m| m.is_stick()) {
+            return None;
+        }
+        let h = self.max_step_s;
+        let (v, a) = (state.y[1], self.k1[1]);
+        let s_rule = h * (v.abs() / sing.speed_scale_m_per_s).powf((4.0 - e) / 5.0);
+        let d_min = self.jump_distance(plant, state, t);
+        let decelerating = v * a < 0.0;
+        let to_zero = to_zero.or(decelerating.then(|| -v / a));
+        // 1e-4·h bounds the cost of sliding at a vanishing speed; halving always makes progress
+        // because d > d_min ≥ 1000 ulp(t)
+        let s = match to_zero {
+            Some(d) if d <= d_min => return None,
+            Some(d) => s_rule.max(1e-4 * h).min(0.5 * d),
+            None => s_rule.max(d_min).max(1e-4 * h),
+        };
+        Some(s)
+    }
+
+    /// `d_min` of [`Integrator::graded_step`]: how close to a velocity zero one step may jump.
+    /// `self.k1` must hold `ẏ` at the current state.
+    fn jump_distance(&self, plant: &Plant, _state: &PlantState, t: f64) -> f64 {
+        let h = self.max_step_s;
+        let floor = 1e3 * f64::EPSILON * t.abs().max(h);
+        let Some(sing) = plant.friction().curve().onset_singularity() else {
+            return f64::INFINITY;
+        };
+        let e = sing.exponent;
+        let accel = self.k1[1].abs();
+        if !(accel > 0.0) || e >= 4.0 {
+            return f64::INFINITY;
+        }
+        let time_scale = sing.speed_scale_m_per_s / accel;
+        (time_scale * (h / time_scale).powf(5.0 / (1.0 + e))).max(floor)
+    }
+
+    /// Illinois regula falsi on `τ ↦ g(RK4_τ(y0))` over `[0, h]`; returns the first τ at which the
+    /// switching condition holds and leaves the state there in `self.best` if τ < `best_so_far`.
+    #[allow(clippy::too_many_arguments)]
+    fn locate(
+        &mut self,
+        plant: &Plant,
+        state: &PlantState,
+        u: &mut impl FnMut(f64) -> f64,
+        t: f64,
+        h: f64,
+        mode: BlockMode,
+        i: usize,
+        mut ga: f64,
+        mut gb: f64,
+        best_so_far: f64,
+    ) -> f64 {
+        let (mut a, mut b) = (0.0f64, h);
+        let mut side = 0i8;
+        // resolve τ to well below the round-off of t itself
+        let tol = (4.0 * f64::EPSILON * t.abs().max(h)).max(1e-3 * f64::EPSILON * h);
+        let mut b_state_is_trial = true;
+        for _ in 0..200 {
+            if b - a <= tol {
+                break;
+            }
+            let mut c = b - gb * (b - a) / (gb - ga);
+            if !(c > a && c < b) {
+                c = 0.5 * (a + b);
+            }
+            rk4(
+                plant,
+                &state.modes,
+                u,
+                t,
+                c,
+                &state.y,
+                &mut self.probe,
+                [
+                    &mut self.k1,
+                    &mut self.k2,
+                    &mut self.k3,
+                    &mut self.k4,
+                    &mut self.tmp,
+                ],
+            );
+            let gc = switching_value(plant, mode, i, &self.probe);
+            if fires(mode, gc) {
+                b = c;
+                gb = gc;
+                b_state_is_trial = false;
+                if b < best_so_far {
+                    self.best.copy_from_slice(&self.probe);
+                }
+                if side == -1 {
+                    ga *= 0.5;
+                }
+                side = -1;
+            } else {
+                a = c;
+                ga = gc;
+                if side == 1 {
+                    gb *= 0.5;
+                }
+                side = 1;
+            }
+        }
+        if b_state_is_trial && b < best_so_far {
+            self.best.copy_from_slice(&self.trial);
+        }
+        b
+    }
+}
+
+/// The switching function of block `i` in `mode` at state `y`.
+#[inline]
+fn switching_value(plant: &Plant, mode: BlockMode, i: usize, y: &[f64]) -> f64 {
+    match mode {
+        BlockMode::Slip(d) => d.sign() * y[1],
+        BlockMode::Stick => {
+            let g = plant.friction();
+            g.breakaway_margin(i, g.stribeck(y[1]), y[2 + i])
+        }
+    }
+}
+
+#[inline]
+fn fires(mode: BlockMode, g: f64) -> bool {
+    match mode {
+        BlockMode::Slip(_) => g <= 0.0,
+        BlockMode::Stick => g < 0.0,
+    }
+}
+
+fn non_finite(index: usize, t_end: f64, t_start: f64) -> SimError {
+    let what = match index {
+        0 => "position x".to_string(),
+        1 => "velocity v".to_string(),
+        i => format!("block force F_{}", i - 1),
+    };
+    SimError::NonFinite {
+        t_s: t_end,
+        last_good_t_s: t_start,
+        what,
+    }
+}
+
+/// One classical RK4 step of size `h` from `(t, y0)` into `out`, modes frozen.
+#[inline]
+pub(crate) fn rk4(
+    plant: &Plant,
+    modes: &[BlockMode],
+    u: &mut impl FnMut(f64) -> f64,
+    t: f64,
+    h: f64,
+    y0: &[f64],
+    out: &mut [f64],
+    k: [&mut Vec<f64>; 5],
+) {
+    plant.rhs(modes, u(t), y0, k[0]);
+    rk4_from_k1(plant, modes, u, t, h, y0, out, k);
+}
+
+/// [`rk4`] with `k[0]` already holding `ẏ(t, y0)`.
+#[inline]
+pub(crate) fn rk4_from_k1(
+    plant: &Plant,
+    modes: &[BlockMode],
+    u: &mut impl FnMut(f64) -> f64,
+    t: f64,
+    h: f64,
+    y0: &[f64],
+    out: &mut [f64],
+    [k1, k2, k3, k4, tmp]: [&mut Vec<f64>; 5],
+) {
+    let n = y0.len();
+    let uh = u(t + 0.5 * h);
+    for j in 0..n {
+        tmp[j] = y0[j] + 0.5 * h * k1[j];
+    }
+    plant.rhs(modes, uh, tmp, k2);
+    for j in 0..n {
+        tmp[j] = y0[j] + 0.5 * h * k2[j];
+    }
+    plant.rhs(modes, uh, tmp, k3);
+    for j in 0..n {
+        tmp[j] = y0[j] + h * k3[j];
+    }
+    plant.rhs(modes, u(t + h), tmp, k4);
+    let h6 = h / 6.0;
+    for j in 0..n {
+        out[j] = y0[j] + h6 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j]);
+    }
+}

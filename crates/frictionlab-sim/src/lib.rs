@@ -1,0 +1,21 @@
+//! # frictionlab-sim
+//!
+//! Simulation of a mass under friction: the plant ([`plant`]), an RK4 integrator that
+//! locates friction-mode switches ([`integrate`]), open-loop runs ([`run`]), prescribed
+//! motion ([`motion`]) and recording ([`record`]).
+
+// `!(x > 0.0)` is how a NaN is rejected along with the non-positive values; keep it.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::too_many_arguments)]
+
+pub mod error;
+pub mod integrate;
+pub mod motion;
+pub mod plant;
+pub mod record;
+pub mod run;
+
+pub use error::SimError;
+pub use integrate::{Integrator, SwitchCounts, SwitchEvent, SwitchHandling};
+pub use plant::{paper_friction, GmsModel, Plant, PlantState};
+pub use record::{Recorder, Recording};
+pub use run::{run_function, run_zoh, RunOptions, RunOutput, DEFAULT_DT_S};

@@ -1,0 +1,158 @@
+//! Open-loop runs: a force input applied to the plant.
+
+use crate::error::{check_finite, check_step, check_times, SimError};
+use crate::integrate::{Integrator, SwitchCounts, SwitchHandling};
+use crate::plant::{Plant, PlantState};
+use crate::record::{Recorder, Recording};
+
+/// Options of an open-loop run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunOptions {
+    /// Largest integration step [s].
+    pub dt_s: f64,
+    /// Keep every k-th sample (k ≥ 1); the last sample is always kept.
+    pub record_every: usize,
+    pub handling: SwitchHandling,
+}
+
+/// Default step: measured to keep |x − x_ref| near 1e-12 m (≤ 3e-12 m) on force profiles of the
+/// paper's plant (see `tests/convergence.rs` and docs/numerics.md).
+pub const DEFAULT_DT_S: f64 = 1e-4;
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        Self {
+            dt_s: DEFAULT_DT_S,
+            record_every: 1,
+            handling: SwitchHandling::Locate,
+        }
+    }
+}
+
+/// The outcome of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunOutput {
+    pub recording: Recording,
+    pub counts: SwitchCounts,
+    pub steps: u64,
+    pub final_state: PlantState,
+}
+
+fn check_options(opts: &RunOptions) -> Result<(), SimError> {
+    check_step("dt", opts.dt_s)?;
+    if opts.record_every == 0 {
+        return Err(SimError::input("record_every", "0; it must be >= 1"));
+    }
+    Ok(())
+}
+
+fn check_state(plant: &Plant, state: &PlantState) -> Result<(), SimError> {
+    if state.y.len() != 2 + plant.blocks() || state.modes.len() != plant.blocks() {
+        return Err(SimError::input(
+            "initial state",
+            format!(
+                "is for {} blocks; the model has {}",
+                state.modes.len(),
+                plant.blocks()
+            ),
+        ));
+    }
+    check_finite("initial state", &state.y)
+}
+
+/// Applies the force profile `u[k]` held from `t[k]` to `t[k+1]` (zero-order hold); the run ends at
+/// the last `t`. A sample is offered to the recorder at every `t[k]`, with `u[k]` as its input.
+pub fn run_zoh(
+    plant: &Plant,
+    initial: PlantState,
+    t: &[f64],
+    u: &[f64],
+    opts: &RunOptions,
+) -> Result<RunOutput, SimError> {
+    check_options(opts)?;
+    check_times("t", t)?;
+    if u.len() != t.len() {
+        return Err(SimError::input(
+            "u",
+            format!("has {} samples but t has {}", u.len(), t.len()),
+        ));
+    }
+    check_finite("u", u)?;
+    check_state(plant, &initial)?;
+    let mut state = initial;
+    let mut integ = Integrator::new(plant.blocks(), opts.dt_s, opts.handling)?;
+    integ.settle_modes(plant, &mut state);
+    let mut rec = Recorder::new(
+        plant.blocks(),
+        opts.record_every,
+        t.len() / opts.record_every + 2,
+    );
+    for k in 0..t.len() - 1 {
+        rec.offer(t[k], plant, &state, u[k]);
+        let uk = u[k];
+        integ.advance(plant, &mut state, t[k], t[k + 1], &mut |_| uk)?;
+    }
+    let last = t.len() - 1;
+    rec.offer(t[last], plant, &state, u[last]);
+    if !rec.last_was_kept() {
+        rec.push(t[last], plant, &state, u[last]);
+    }
+    Ok(RunOutput {
+        recording: rec.rec,
+        counts: integ.counts().clone(),
+        steps: integ.steps(),
+        final_state: state,
+    })
+}
+
+/// Applies a force `u(t)` given as a function (evaluated at the RK4 stage times), from 0 to
+/// `t_end_s`, recording every `record_every`-th step of `dt_s`.
+pub fn run_function(
+    plant: &Plant,
+    initial: PlantState,
+    t_end_s: f64,
+    u: &mut impl FnMut(f64) -> f64,
+    opts: &RunOptions,
+) -> Result<RunOutput, SimError> {
+    check_options(opts)?;
+    check_step("t_end", t_end_s)?;
+    check_state(plant, &initial)?;
+    let n = (t_end_s / opts.dt_s * (1.0 - 1e-12)).ceil().max(1.0) as u64;
+    let mut state = initial;
+    let mut integ = Integrator::new(plant.blocks(), opts.dt_s, opts.handling)?;
+    integ.settle_modes(plant, &mut state);
+    let mut rec = Recorder::new(
+        plant.blocks(),
+        opts.record_every,
+        (n as usize) / opts.record_every + 2,
+    );
+    let mut t0 = 0.0;
+    for k in 0..n {
+        let t1 = if k + 1 == n {
+            t_end_s
+        } else {
+            t_end_s * ((k + 1) as f64) / (n as f64)
+        };
+        let u0 = u(t0);
+        if !u0.is_finite() {
+            return Err(SimError::input(
+                "u(t)",
+                format!("returned {u0:e} at t = {t0:e} s"),
+            ));
+        }
+        rec.offer(t0, plant, &state, u0);
+        integ.advance(plant, &mut state, t0, t1, u)?;
+        t0 = t1;
+    }
+    let u_end = u(t_end_s);
+    rec.offer(t_end_s, plant, &state, u_end);
+    if !rec.last_was_kept() {
+        rec.push(t_end_s, plant, &state, u_end);
+    }
+    Ok(RunOutput {
+        recording: rec.rec,
+        counts: integ.counts().clone(),
+        steps: integ.steps(),
+        final_state: state,
+    })
+}

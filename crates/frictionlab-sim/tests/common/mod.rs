@@ -1,0 +1,52 @@
+//! Shared helpers of the integration tests.
+#![allow(dead_code)]
+use frictionlab_sim::{
+    run_function, run_zoh, Plant, PlantState, RunOptions, RunOutput, SwitchHandling,
+};
+
+/// A force profile with reversals and breakaways: ZOH steps of ±1.2 N-ish, 300 ms.
+pub fn reversal_profile() -> (Vec<f64>, Vec<f64>) {
+    let levels = [1.2, -1.1, 0.9, 1.2, -1.2, 0.3, -0.8, 1.15, -1.05, 0.0];
+    let t: Vec<f64> = (0..=levels.len()).map(|k| 0.03 * k as f64).collect();
+    let mut u: Vec<f64> = levels.to_vec();
+    u.push(0.0);
+    (t, u)
+}
+
+pub fn run_profile(dt: f64, handling: SwitchHandling) -> RunOutput {
+    let plant = Plant::paper();
+    let (t, u) = reversal_profile();
+    let opts = RunOptions {
+        dt_s: dt,
+        record_every: 1,
+        handling,
+    };
+    run_zoh(&plant, PlantState::at_rest(4), &t, &u, &opts).unwrap()
+}
+
+/// A smooth sinusoidal force with several reversals (6 Hz, 1.3 N), 0.5 s.
+pub fn run_sine(dt: f64, handling: SwitchHandling) -> RunOutput {
+    let plant = Plant::paper();
+    let opts = RunOptions {
+        dt_s: dt,
+        record_every: 1,
+        handling,
+    };
+    let mut u = |t: f64| 1.3 * (2.0 * std::f64::consts::PI * 6.0 * t).sin();
+    run_function(&plant, PlantState::at_rest(4), 0.5, &mut u, &opts).unwrap()
+}
+
+/// Max |x − x_ref| over the common samples of two ZOH runs (same row times).
+pub fn max_err(a: &RunOutput, b: &RunOutput) -> f64 {
+    a.recording
+        .x
+        .iter()
+        .zip(&b.recording.x)
+        .map(|(p, q)| (p - q).abs())
+        .fold(0.0, f64::max)
+}
+
+/// Error at the final time only (for runs with different output grids).
+pub fn final_err(a: &RunOutput, b: &RunOutput) -> f64 {
+    (a.final_state.x() - b.final_state.x()).abs()
+}
