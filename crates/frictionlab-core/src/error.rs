@@ -33,19 +33,25 @@ impl ParamError {
     }
 }
 
+/// A number as a person would write it: plain in `[1e-3, 1e6)`, scientific outside.
+pub struct Num(pub f64);
+
+impl fmt::Display for Num {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let a = self.0.abs();
+        if a == 0.0 || !a.is_finite() || (1e-3..1e6).contains(&a) {
+            write!(f, "{}", self.0)
+        } else {
+            write!(f, "{:e}", self.0)
+        }
+    }
+}
+
 impl fmt::Display for ParamError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self.index {
-            Some(i) => write!(
-                f,
-                "invalid {}[{}] = {:e}: {}",
-                self.field, i, self.value, self.rule
-            ),
-            None => write!(
-                f,
-                "invalid {} = {:e}: {}",
-                self.field, self.value, self.rule
-            ),
+            Some(i) => write!(f, "invalid {}[{}] = {}: {}", self.field, i, Num(self.value), self.rule),
+            None => write!(f, "invalid {} = {}: {}", self.field, Num(self.value), self.rule),
         }
     }
 }
@@ -82,11 +88,7 @@ pub(crate) mod check {
     }
     pub fn each_positive(field: &'static str, vs: &[f64]) -> Result<(), ParamError> {
         if vs.is_empty() {
-            return Err(ParamError::new(
-                field,
-                0.0,
-                "needs at least one element (length is 0)",
-            ));
+            return Err(ParamError::new(field, 0.0, "needs at least one element (length is 0)"));
         }
         for (i, &v) in vs.iter().enumerate() {
             if !v.is_finite() {

@@ -55,12 +55,7 @@ pub struct ExponentialStribeck {
 impl ExponentialStribeck {
     /// Validates: all finite, `F_C > 0` (s appears as a divisor in the slip law),
     /// `F_S ≥ F_C`, `V_S > 0`, `σ_S > 0`.
-    pub fn new(
-        coulomb_n: f64,
-        static_n: f64,
-        stribeck_velocity_m_per_s: f64,
-        shape: f64,
-    ) -> Result<Self, ParamError> {
+    pub fn new(coulomb_n: f64, static_n: f64, stribeck_velocity_m_per_s: f64, shape: f64) -> Result<Self, ParamError> {
         check::positive("coulomb_n", coulomb_n)?;
         check::finite("static_n", static_n)?;
         if static_n < coulomb_n {
@@ -143,10 +138,7 @@ pub struct PolynomialStribeck<S> {
 
 impl<S: AsRef<[f64]>> PolynomialStribeck<S> {
     /// Validates: at least one coefficient, all finite, limits finite with `0 ≤ lo < hi`.
-    pub fn new(
-        coefficients: S,
-        speed_limits_m_per_s: Option<(f64, f64)>,
-    ) -> Result<Self, ParamError> {
+    pub fn new(coefficients: S, speed_limits_m_per_s: Option<(f64, f64)>) -> Result<Self, ParamError> {
         let c = coefficients.as_ref();
         if c.is_empty() {
             return Err(ParamError::new(
@@ -157,12 +149,7 @@ impl<S: AsRef<[f64]>> PolynomialStribeck<S> {
         }
         for (i, &b) in c.iter().enumerate() {
             if !b.is_finite() {
-                return Err(ParamError::at(
-                    "coefficients",
-                    i,
-                    b,
-                    "must be a finite number",
-                ));
+                return Err(ParamError::at("coefficients", i, b, "must be a finite number"));
             }
         }
         if let Some((lo, hi)) = speed_limits_m_per_s {
@@ -206,11 +193,7 @@ impl<S: AsRef<[f64]>> StribeckCurve for PolynomialStribeck<S> {
     #[inline]
     fn eval(&self, speed: f64) -> f64 {
         let w = self.effective_speed(speed);
-        self.coefficients
-            .as_ref()
-            .iter()
-            .rev()
-            .fold(0.0, |acc, &b| acc * w + b)
+        self.coefficients.as_ref().iter().rev().fold(0.0, |acc, &b| acc * w + b)
     }
 
     fn is_positive_everywhere(&self) -> bool {
@@ -276,21 +259,15 @@ mod tests {
         let e = ExponentialStribeck::new(0.5, 0.4, 1e-3, 1.0).unwrap_err();
         assert_eq!(e.field, "static_n");
         assert_eq!(
-            ExponentialStribeck::new(f64::NAN, 1.0, 1e-3, 1.0)
-                .unwrap_err()
-                .field,
+            ExponentialStribeck::new(f64::NAN, 1.0, 1e-3, 1.0).unwrap_err().field,
             "coulomb_n"
         );
         assert_eq!(
-            ExponentialStribeck::new(0.2, 1.0, 0.0, 1.0)
-                .unwrap_err()
-                .field,
+            ExponentialStribeck::new(0.2, 1.0, 0.0, 1.0).unwrap_err().field,
             "stribeck_velocity_m_per_s"
         );
         assert_eq!(
-            ExponentialStribeck::new(0.2, 1.0, 1e-3, -1.0)
-                .unwrap_err()
-                .field,
+            ExponentialStribeck::new(0.2, 1.0, 1e-3, -1.0).unwrap_err().field,
             "shape"
         );
         assert_eq!(
@@ -308,9 +285,7 @@ mod tests {
         assert!(PolynomialStribeck::new([1.0], Some((2.0, 1.0))).is_err());
         assert!(PolynomialStribeck::new([0.0f64; 0], None).is_err());
         assert_eq!(
-            PolynomialStribeck::new([1.0, f64::NAN], None)
-                .unwrap_err()
-                .index,
+            PolynomialStribeck::new([1.0, f64::NAN], None).unwrap_err().index,
             Some(1)
         );
     }

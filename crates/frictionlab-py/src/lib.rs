@@ -1,1 +1,340 @@
-// placeholder
+//! PyO3 binding of frictionlab: converts arrays and maps errors; the numerics live in the
+//! `frictionlab-core` and `frictionlab-sim` crates.
+use std::cell::RefCell;
+
+use frictionlab_core::friction::Transition;
+use frictionlab_core::stribeck::StribeckCurve;
+use frictionlab_sim::integrate::Integrator;
+use frictionlab_sim::motion::run_motion;
+use frictionlab_sim::{GmsModel, Plant, PlantState, RunOptions, SimError, SwitchHandling};
+use numpy::{PyArray1, PyReadonlyArray1};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+mod convert;
+mod error;
+
+use convert::{per_block, vec1};
+use error::{param, sim, InputError, ParameterError, SimulationError};
+
+/// A validated GMS friction model (immutable).
+#[pyclass(frozen, module = "frictionlab._core")]
+struct Friction {
+    inner: GmsModel,
+}
+
+#[pymethods]
+impl Friction {
+    #[new]
+    #[pyo3(signature = (stiffness_n_per_m, alpha, c_n_per_s, stribeck, viscous_n_s_per_m = 0.0, slip_law = "paper"))]
+    fn new(
+        stiffness_n_per_m: Vec<f64>,
+        alpha: Vec<f64>,
+        c_n_per_s: f64,
+        stribeck: &Bound<'_, PyDict>,
+        viscous_n_s_per_m: f64,
+        slip_law: &str,
+    ) -> PyResult<Self> {
+        Ok(Self {
+            inner: convert::gms(
+                stiffness_n_per_m,
+                alpha,
+                c_n_per_s,
+                stribeck,
+                viscous_n_s_per_m,
+                slip_law,
+            )?,
+        })
+    }
+
+    #[getter]
+    fn blocks(&self) -> usize {
+        self.inner.blocks()
+    }
+
+    /// s(|v|) at each speed.
+    fn stribeck<'py>(
+        &self,
+        py: Python<'py>,
+        speed_m_per_s: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let c = self.inner.curve();
+        Ok(vec1(
+            py,
+            speed_m_per_s.as_slice()?.iter().map(|&v| c.eval(v.abs())).collect(),
+        ))
+    }
+}
+
+/// A validated plant: mass plus friction (immutable).
+#[pyclass(frozen, module = "frictionlab._core")]
+struct PlantModel {
+    inner: Plant,
+}
+
+#[pymethods]
+impl PlantModel {
+    #[new]
+    fn new(mass_kg: f64, friction: &Friction) -> PyResult<Self> {
+        Ok(Self {
+            inner: Plant::new(mass_kg, friction.inner.clone()).map_err(param)?,
+        })
+    }
+}
+
+fn handling(name: &str) -> PyResult<SwitchHandling> {
+    match name {
+        "locate" => Ok(SwitchHandling::Locate),
+        "step-end" => Ok(SwitchHandling::StepEnd),
+        other => Err(InputError::new_err(format!(
+            "invalid switching = {other:?}: expected \"locate\" or \"step-end\""
+        ))),
+    }
+}
+
+fn initial_state(plant: &Plant, x0: f64, v0: f64, forces0: Option<Vec<f64>>) -> Result<PlantState, SimError> {
+    let f = forces0.unwrap_or_else(|| vec![0.0; plant.blocks()]);
+    PlantState::sticking(plant, x0, v0, &f)
+}
+
+/// A force source: held samples, or a Python callable evaluated at the RK4 stage times.
+enum Source<'a, 'py> {
+    Zoh(&'a [f64]),
+    Callable(&'a Bound<'py, PyAny>, RefCell<Option<PyErr>>),
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run<'py>(
+    py: Python<'py>,
+    plant: &Plant,
+    state: PlantState,
+    grid: &[f64],
+    source: &Source<'_, 'py>,
+    opts: &RunOptions,
+    log_switches: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    frictionlab_sim::error::check_budget(grid[0], grid[grid.len() - 1], grid.len() - 1, opts.dt_s, opts.max_steps)
+        .map_err(sim)?;
+    let mut integ = Integrator::new(plant.blocks(), opts.dt_s, opts.handling).map_err(sim)?;
+    if log_switches > 0 {
+        integ.log_switches(log_switches);
+    }
+    let mut state = state;
+    integ.settle_modes(plant, &mut state);
+    let mut rec = frictionlab_sim::Recorder::new(plant.blocks(), opts.record_every, grid.len() / opts.record_every + 2);
+    let call = |t: f64| -> f64 {
+        match source {
+            Source::Zoh(_) => f64::NAN,
+            Source::Callable(f, err) => {
+                if err.borrow().is_some() {
+                    return f64::NAN;
+                }
+                match f.call1((t,)).and_then(|r| r.extract::<f64>()) {
+                    Ok(u) if u.is_finite() => u,
+                    Ok(u) => {
+                        *err.borrow_mut() = Some(InputError::new_err(format!(
+                            "invalid force: u(t) returned {u} at t = {t:e} s"
+                        )));
+                        f64::NAN
+                    }
+                    Err(e) => {
+                        *err.borrow_mut() = Some(e);
+                        f64::NAN
+                    }
+                }
+            }
+        }
+    };
+    let raise_callable = || -> Option<PyErr> {
+        match source {
+            Source::Callable(_, err) => err.borrow_mut().take(),
+            _ => None,
+        }
+    };
+    let u_at = |k: usize, t: f64| match source {
+        Source::Zoh(u) => u[k],
+        Source::Callable(..) => call(t),
+    };
+    for k in 0..grid.len() - 1 {
+        let uk = u_at(k, grid[k]);
+        if let Some(e) = raise_callable() {
+            return Err(e);
+        }
+        rec.offer(grid[k], plant, &state, uk);
+        let result = match source {
+            Source::Zoh(..) => integ.advance(plant, &mut state, grid[k], grid[k + 1], &mut |_| uk),
+            Source::Callable(..) => integ.advance(plant, &mut state, grid[k], grid[k + 1], &mut |t| call(t)),
+        };
+        if let Some(e) = raise_callable() {
+            return Err(e);
+        }
+        result.map_err(sim)?;
+    }
+    let last = grid.len() - 1;
+    let u_last = u_at(last, grid[last]);
+    if let Some(e) = raise_callable() {
+        return Err(e);
+    }
+    rec.offer(grid[last], plant, &state, u_last);
+    if !rec.last_was_kept() {
+        rec.push(grid[last], plant, &state, u_last);
+    }
+    let r = rec.rec;
+    let n = plant.blocks();
+    let out = PyDict::new(py);
+    out.set_item("forces", per_block(py, &r.forces, n)?)?;
+    out.set_item("stick", per_block(py, &r.stick, n)?)?;
+    out.set_item("t", vec1(py, r.t))?;
+    out.set_item("x", vec1(py, r.x))?;
+    out.set_item("v", vec1(py, r.v))?;
+    out.set_item("u", vec1(py, r.u))?;
+    out.set_item("friction", vec1(py, r.friction))?;
+    let c = integ.counts();
+    out.set_item("breakaway_counts", c.breakaway.clone())?;
+    out.set_item("stick_counts", c.stick.clone())?;
+    out.set_item("steps", integ.steps())?;
+    let log = integ.switch_log();
+    out.set_item("switch_t", vec1(py, log.iter().map(|e| e.t_s).collect()))?;
+    out.set_item("switch_block", log.iter().map(|e| e.block).collect::<Vec<_>>())?;
+    out.set_item(
+        "switch_kind",
+        log.iter()
+            .map(|e| {
+                if e.transition == Transition::Breakaway {
+                    "breakaway"
+                } else {
+                    "stick"
+                }
+            })
+            .collect::<Vec<_>>(),
+    )?;
+    out.set_item("switch_v", vec1(py, log.iter().map(|e| e.v_m_per_s).collect()))?;
+    out.set_item("switch_force", vec1(py, log.iter().map(|e| e.force_n).collect()))?;
+    Ok(out)
+}
+
+fn options(dt: f64, record_every: usize, switching: &str, max_steps: u64) -> PyResult<RunOptions> {
+    frictionlab_sim::error::check_step("dt", dt).map_err(sim)?;
+    if record_every == 0 {
+        return Err(InputError::new_err("invalid record_every = 0: it must be >= 1"));
+    }
+    Ok(RunOptions {
+        dt_s: dt,
+        record_every,
+        handling: handling(switching)?,
+        max_steps,
+    })
+}
+
+/// Open-loop run under a zero-order-hold force profile `u[k]` on `[t[k], t[k+1])`.
+#[pyfunction]
+#[pyo3(signature = (plant, t, u, *, dt, record_every = 1, x0 = 0.0, v0 = 0.0, forces0 = None, switching = "locate", log_switches = 0, max_steps = frictionlab_sim::error::DEFAULT_MAX_STEPS))]
+#[allow(clippy::too_many_arguments)]
+fn simulate_zoh<'py>(
+    py: Python<'py>,
+    plant: &PlantModel,
+    t: PyReadonlyArray1<'py, f64>,
+    u: PyReadonlyArray1<'py, f64>,
+    dt: f64,
+    record_every: usize,
+    x0: f64,
+    v0: f64,
+    forces0: Option<Vec<f64>>,
+    switching: &str,
+    log_switches: usize,
+    max_steps: u64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (t, u) = (t.as_slice()?, u.as_slice()?);
+    frictionlab_sim::error::check_times("t", t).map_err(sim)?;
+    if u.len() != t.len() {
+        return Err(InputError::new_err(format!(
+            "invalid u: it has {} samples but t has {}",
+            u.len(),
+            t.len()
+        )));
+    }
+    frictionlab_sim::error::check_finite("u", u).map_err(sim)?;
+    let opts = options(dt, record_every, switching, max_steps)?;
+    let state = initial_state(&plant.inner, x0, v0, forces0).map_err(sim)?;
+    run(py, &plant.inner, state, t, &Source::Zoh(u), &opts, log_switches)
+}
+
+/// Open-loop run under a force `u(t)` given as a Python callable, on the grid `0, dt, …, t_end`.
+#[pyfunction]
+#[pyo3(signature = (plant, force, *, t_end, dt, record_every = 1, x0 = 0.0, v0 = 0.0, forces0 = None, switching = "locate", log_switches = 0, max_steps = frictionlab_sim::error::DEFAULT_MAX_STEPS))]
+#[allow(clippy::too_many_arguments)]
+fn simulate_callable<'py>(
+    py: Python<'py>,
+    plant: &PlantModel,
+    force: &Bound<'py, PyAny>,
+    t_end: f64,
+    dt: f64,
+    record_every: usize,
+    x0: f64,
+    v0: f64,
+    forces0: Option<Vec<f64>>,
+    switching: &str,
+    log_switches: usize,
+    max_steps: u64,
+) -> PyResult<Bound<'py, PyDict>> {
+    frictionlab_sim::error::check_step("t_end", t_end).map_err(sim)?;
+    let opts = options(dt, record_every, switching, max_steps)?;
+    if !force.is_callable() {
+        return Err(InputError::new_err("invalid force: it is not callable"));
+    }
+    frictionlab_sim::error::check_budget(0.0, t_end, 1, dt, max_steps).map_err(sim)?;
+    let n = (t_end / dt * (1.0 - 1e-12)).ceil().max(1.0) as usize;
+    let grid: Vec<f64> = (0..=n)
+        .map(|k| if k == n { t_end } else { t_end * k as f64 / n as f64 })
+        .collect();
+    let state = initial_state(&plant.inner, x0, v0, forces0).map_err(sim)?;
+    run(
+        py,
+        &plant.inner,
+        state,
+        &grid,
+        &Source::Callable(force, RefCell::new(None)),
+        &opts,
+        log_switches,
+    )
+}
+
+/// Friction under a prescribed motion x(t), linear between samples (exact for that motion).
+#[pyfunction]
+#[pyo3(signature = (friction, t, x, *, forces0 = None))]
+fn simulate_motion<'py>(
+    py: Python<'py>,
+    friction: &Friction,
+    t: PyReadonlyArray1<'py, f64>,
+    x: PyReadonlyArray1<'py, f64>,
+    forces0: Option<Vec<f64>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (t, x) = (t.as_slice()?.to_vec(), x.as_slice()?.to_vec());
+    let model = friction.inner.clone();
+    let out = py
+        .detach(move || run_motion(&model, &t, &x, forces0.as_deref()))
+        .map_err(sim)?;
+    let n = friction.inner.blocks();
+    let d = PyDict::new(py);
+    d.set_item("forces", per_block(py, &out.forces, n)?)?;
+    d.set_item("stick", per_block(py, &out.stick, n)?)?;
+    d.set_item("v", vec1(py, out.v))?;
+    d.set_item("friction", vec1(py, out.friction))?;
+    d.set_item("breakaway_counts", out.counts.breakaway)?;
+    d.set_item("stick_counts", out.counts.stick)?;
+    Ok(d)
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Friction>()?;
+    m.add_class::<PlantModel>()?;
+    m.add_function(wrap_pyfunction!(simulate_zoh, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_callable, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_motion, m)?)?;
+    m.add("ParameterError", m.py().get_type::<ParameterError>())?;
+    m.add("InputError", m.py().get_type::<InputError>())?;
+    m.add("SimulationError", m.py().get_type::<SimulationError>())?;
+    m.add("DEFAULT_DT_S", frictionlab_sim::DEFAULT_DT_S)?;
+    Ok(())
+}

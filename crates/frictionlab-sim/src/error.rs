@@ -1,4 +1,5 @@
 //! Errors of the simulation layer.
+use frictionlab_core::error::Num;
 use frictionlab_core::ParamError;
 
 /// Why a simulation could not be set up or could not finish.
@@ -12,18 +13,10 @@ pub enum SimError {
     Input { field: String, message: String },
     /// The state stopped being finite: the simulation blew up.
     #[error("the simulation blew up: {what} became non-finite at t = {t_s:.9} s (last finite state at t = {last_good_t_s:.9} s)")]
-    NonFinite {
-        t_s: f64,
-        last_good_t_s: f64,
-        what: String,
-    },
+    NonFinite { t_s: f64, last_good_t_s: f64, what: String },
     /// The Stribeck curve was not positive where the model needed it.
-    #[error("the Stribeck curve is not positive: s(|v|) = {s_n:e} N at |v| = {speed_m_per_s:e} m/s, t = {t_s:.9} s; the slip law divides by s. A fitted polynomial is only valid on its fit interval: give it speed limits")]
-    StribeckNotPositive {
-        t_s: f64,
-        speed_m_per_s: f64,
-        s_n: f64,
-    },
+    #[error("the Stribeck curve is not positive: s(|v|) = {} N at |v| = {} m/s, t = {t_s:.9} s; the slip law divides by s. A fitted polynomial is only valid on its fit interval: give it speed limits", Num(*s_n), Num(*speed_m_per_s))]
+    StribeckNotPositive { t_s: f64, speed_m_per_s: f64, s_n: f64 },
     /// The switching logic chattered without making progress.
     #[error("more than {limit} friction-mode switches within one step ending at t = {t_s:.9} s: the model chatters (Zeno behaviour); check the parameters or reduce dt")]
     TooManySwitches { t_s: f64, limit: usize },
@@ -43,7 +36,7 @@ pub fn check_step(field: &str, dt: f64) -> Result<f64, SimError> {
     if !dt.is_finite() || dt <= 0.0 {
         return Err(SimError::input(
             field,
-            format!("{dt:e} s; it must be a finite number > 0"),
+            format!("{} s; it must be a finite number > 0", Num(dt)),
         ));
     }
     Ok(dt)
@@ -61,15 +54,16 @@ pub fn check_times(field: &str, t: &[f64]) -> Result<(), SimError> {
         if !w[0].is_finite() {
             return Err(SimError::input(
                 format!("{field}[{i}]"),
-                format!("{:e} is not a finite number", w[0]),
+                format!("{} is not a finite number", Num(w[0])),
             ));
         }
         if !(w[1] > w[0]) {
             return Err(SimError::input(
                 format!("{field}[{}]", i + 1),
                 format!(
-                    "{:e} s does not exceed the previous time {:e} s; times must strictly increase",
-                    w[1], w[0]
+                    "{} s does not exceed the previous time {} s; times must strictly increase",
+                    Num(w[1]),
+                    Num(w[0])
                 ),
             ));
         }
@@ -78,7 +72,7 @@ pub fn check_times(field: &str, t: &[f64]) -> Result<(), SimError> {
     if !last.is_finite() {
         return Err(SimError::input(
             format!("{field}[{}]", t.len() - 1),
-            format!("{last:e} is not a finite number"),
+            format!("{} is not a finite number", Num(last)),
         ));
     }
     Ok(())
@@ -89,8 +83,30 @@ pub fn check_finite(field: &str, xs: &[f64]) -> Result<(), SimError> {
     match xs.iter().position(|x| !x.is_finite()) {
         Some(i) => Err(SimError::input(
             format!("{field}[{i}]"),
-            format!("{:e} is not a finite number", xs[i]),
+            format!("{} is not a finite number", Num(xs[i])),
         )),
         None => Ok(()),
     }
+}
+
+/// Default limit on the RK4 steps of one run: a guard against a time grid that would take years.
+pub const DEFAULT_MAX_STEPS: u64 = 1_000_000_000;
+
+/// Rejects a run whose grid needs more than `max_steps` steps of at most `dt` (before events).
+pub fn check_budget(t_first: f64, t_last: f64, intervals: usize, dt: f64, max_steps: u64) -> Result<(), SimError> {
+    let needed = (t_last - t_first) / dt + intervals as f64;
+    if needed > max_steps as f64 {
+        return Err(SimError::input(
+            "dt",
+            format!(
+                "the run from t = {} s to {} s needs about {} steps of {} s, more than max_steps = {max_steps}; \
+                 raise dt or max_steps",
+                Num(t_first),
+                Num(t_last),
+                Num(needed.ceil()),
+                Num(dt)
+            ),
+        ));
+    }
+    Ok(())
 }

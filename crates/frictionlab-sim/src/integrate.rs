@@ -144,22 +144,20 @@ impl Integrator {
         let log = &mut self.log;
         let (t, v) = (self.t_now, state.y[1]);
         let forces = &state.y[2..];
-        plant
-            .friction()
-            .update_modes(v, forces, &mut state.modes, |i, tr| {
-                counts.count(i, tr);
-                if let Some((cap, l)) = log {
-                    if l.len() < *cap {
-                        l.push(SwitchEvent {
-                            t_s: t,
-                            block: i,
-                            transition: tr,
-                            v_m_per_s: v,
-                            force_n: forces[i],
-                        });
-                    }
+        plant.friction().update_modes(v, forces, &mut state.modes, |i, tr| {
+            counts.count(i, tr);
+            if let Some((cap, l)) = log {
+                if l.len() < *cap {
+                    l.push(SwitchEvent {
+                        t_s: t,
+                        block: i,
+                        transition: tr,
+                        v_m_per_s: v,
+                        force_n: forces[i],
+                    });
                 }
-            });
+            }
+        });
     }
 
     /// Advances `state` from `t0_s` to `t1_s` under the force `u(t)`.
@@ -203,9 +201,7 @@ impl Integrator {
                 let mut h = tb - t;
                 plant.rhs(&state.modes, u(t), &state.y, &mut self.k1);
                 if self.handling == SwitchHandling::Locate {
-                    if let Some(s) =
-                        self.graded_step(plant, state, t, located_zero.map(|tz| tz - t))
-                    {
+                    if let Some(s) = self.graded_step(plant, state, t, located_zero.map(|tz| tz - t)) {
                         h = h.min(s);
                     }
                 }
@@ -217,13 +213,7 @@ impl Integrator {
                     h,
                     &state.y,
                     &mut self.trial,
-                    [
-                        &mut self.k1,
-                        &mut self.k2,
-                        &mut self.k3,
-                        &mut self.k4,
-                        &mut self.tmp,
-                    ],
+                    [&mut self.k1, &mut self.k2, &mut self.k3, &mut self.k4, &mut self.tmp],
                 );
                 self.steps += 1;
                 if let Some(bad) = self.trial.iter().position(|v| !v.is_finite()) {
@@ -354,13 +344,7 @@ impl Integrator {
     /// * accelerating away from it: never less than `d_min`.
     ///
     /// `self.k1` must hold `ẏ` at the current state.
-    fn graded_step(
-        &self,
-        plant: &Plant,
-        state: &PlantState,
-        t: f64,
-        to_zero: Option<f64>,
-    ) -> Option<f64> {
+    fn graded_step(&self, plant: &Plant, state: &PlantState, t: f64, to_zero: Option<f64>) -> Option<f64> {
         let sing = plant.friction().curve().onset_singularity()?;
         let e = sing.exponent;
         if e >= 4.0 || state.modes.iter().all(|m| m.is_stick()) {
@@ -436,13 +420,7 @@ impl Integrator {
                 c,
                 &state.y,
                 &mut self.probe,
-                [
-                    &mut self.k1,
-                    &mut self.k2,
-                    &mut self.k3,
-                    &mut self.k4,
-                    &mut self.tmp,
-                ],
+                [&mut self.k1, &mut self.k2, &mut self.k3, &mut self.k4, &mut self.tmp],
             );
             let gc = switching_value(plant, mode, i, &self.probe);
             if fires(mode, gc) {

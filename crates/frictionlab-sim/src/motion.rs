@@ -75,11 +75,9 @@ pub fn run_motion(
     for k in 0..len - 1 {
         let dt = t[k + 1] - t[k];
         let v = (x[k + 1] - x[k]) / dt;
-        model.advance_at_constant_velocity(v, dt, &mut forces, &mut modes, |i, tr: Transition| {
-            match tr {
-                Transition::Breakaway => counts.breakaway[i] += 1,
-                Transition::Stick => counts.stick[i] += 1,
-            }
+        model.advance_at_constant_velocity(v, dt, &mut forces, &mut modes, |i, tr: Transition| match tr {
+            Transition::Breakaway => counts.breakaway[i] += 1,
+            Transition::Stick => counts.stick[i] += 1,
         });
         if let Some(i) = forces.iter().position(|f| !f.is_finite()) {
             return Err(SimError::NonFinite {

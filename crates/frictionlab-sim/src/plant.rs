@@ -30,11 +30,7 @@ pub struct Plant {
 impl Plant {
     pub fn new(mass_kg: f64, friction: GmsModel) -> Result<Self, ParamError> {
         if !mass_kg.is_finite() {
-            return Err(ParamError::new(
-                "mass_kg",
-                mass_kg,
-                "must be a finite number",
-            ));
+            return Err(ParamError::new("mass_kg", mass_kg, "must be a finite number"));
         }
         if mass_kg <= 0.0 {
             return Err(ParamError::new("mass_kg", mass_kg, "must be > 0"));
@@ -93,12 +89,7 @@ impl PlantState {
     ///
     /// Every block starts sticking; a block whose force is over its threshold at `v` is rejected
     /// (it could not be sticking), rather than silently switched.
-    pub fn sticking(
-        plant: &Plant,
-        x_m: f64,
-        v_m_per_s: f64,
-        forces_n: &[f64],
-    ) -> Result<Self, SimError> {
+    pub fn sticking(plant: &Plant, x_m: f64, v_m_per_s: f64, forces_n: &[f64]) -> Result<Self, SimError> {
         let n = plant.blocks();
         if forces_n.len() != n {
             return Err(SimError::input(
@@ -116,8 +107,9 @@ impl PlantState {
                 return Err(SimError::input(
                     format!("initial forces[{i}]"),
                     format!(
-                        "{f:e} N exceeds the sticking threshold alpha_i*s(v) = {:e} N",
-                        g.alpha()[i] * s
+                        "{} N exceeds the sticking threshold alpha_i*s(v) = {} N",
+                        frictionlab_core::error::Num(f),
+                        frictionlab_core::error::Num(g.alpha()[i] * s)
                     ),
                 ));
             }

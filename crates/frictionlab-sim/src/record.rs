@@ -69,8 +69,7 @@ impl Recorder {
         r.x.push(state.x());
         r.v.push(state.v());
         r.u.push(force);
-        r.friction
-            .push(plant.friction().friction(state.v(), state.forces()));
+        r.friction.push(plant.friction().friction(state.v(), state.forces()));
         r.forces.extend_from_slice(state.forces());
         r.stick.extend(state.modes.iter().map(|m| m.is_stick()));
     }

@@ -1,6 +1,6 @@
 //! Open-loop runs: a force input applied to the plant.
 
-use crate::error::{check_finite, check_step, check_times, SimError};
+use crate::error::{check_budget, check_finite, check_step, check_times, SimError, DEFAULT_MAX_STEPS};
 use crate::integrate::{Integrator, SwitchCounts, SwitchHandling};
 use crate::plant::{Plant, PlantState};
 use crate::record::{Recorder, Recording};
@@ -13,6 +13,8 @@ pub struct RunOptions {
     /// Keep every k-th sample (k ≥ 1); the last sample is always kept.
     pub record_every: usize,
     pub handling: SwitchHandling,
+    /// Refuse runs that would take more RK4 steps than this (before events).
+    pub max_steps: u64,
 }
 
 /// Default step: measured to keep |x − x_ref| near 1e-12 m (≤ 3e-12 m) on force profiles of the
@@ -25,6 +27,7 @@ impl Default for RunOptions {
             dt_s: DEFAULT_DT_S,
             record_every: 1,
             handling: SwitchHandling::Locate,
+            max_steps: DEFAULT_MAX_STEPS,
         }
     }
 }
@@ -50,11 +53,7 @@ fn check_state(plant: &Plant, state: &PlantState) -> Result<(), SimError> {
     if state.y.len() != 2 + plant.blocks() || state.modes.len() != plant.blocks() {
         return Err(SimError::input(
             "initial state",
-            format!(
-                "is for {} blocks; the model has {}",
-                state.modes.len(),
-                plant.blocks()
-            ),
+            format!("is for {} blocks; the model has {}", state.modes.len(), plant.blocks()),
         ));
     }
     check_finite("initial state", &state.y)
@@ -79,14 +78,11 @@ pub fn run_zoh(
     }
     check_finite("u", u)?;
     check_state(plant, &initial)?;
+    check_budget(t[0], t[t.len() - 1], t.len() - 1, opts.dt_s, opts.max_steps)?;
     let mut state = initial;
     let mut integ = Integrator::new(plant.blocks(), opts.dt_s, opts.handling)?;
     integ.settle_modes(plant, &mut state);
-    let mut rec = Recorder::new(
-        plant.blocks(),
-        opts.record_every,
-        t.len() / opts.record_every + 2,
-    );
+    let mut rec = Recorder::new(plant.blocks(), opts.record_every, t.len() / opts.record_every + 2);
     for k in 0..t.len() - 1 {
         rec.offer(t[k], plant, &state, u[k]);
         let uk = u[k];
@@ -117,15 +113,12 @@ pub fn run_function(
     check_options(opts)?;
     check_step("t_end", t_end_s)?;
     check_state(plant, &initial)?;
+    check_budget(0.0, t_end_s, 1, opts.dt_s, opts.max_steps)?;
     let n = (t_end_s / opts.dt_s * (1.0 - 1e-12)).ceil().max(1.0) as u64;
     let mut state = initial;
     let mut integ = Integrator::new(plant.blocks(), opts.dt_s, opts.handling)?;
     integ.settle_modes(plant, &mut state);
-    let mut rec = Recorder::new(
-        plant.blocks(),
-        opts.record_every,
-        (n as usize) / opts.record_every + 2,
-    );
+    let mut rec = Recorder::new(plant.blocks(), opts.record_every, (n as usize) / opts.record_every + 2);
     let mut t0 = 0.0;
     for k in 0..n {
         let t1 = if k + 1 == n {
@@ -135,10 +128,7 @@ pub fn run_function(
         };
         let u0 = u(t0);
         if !u0.is_finite() {
-            return Err(SimError::input(
-                "u(t)",
-                format!("returned {u0:e} at t = {t0:e} s"),
-            ));
+            return Err(SimError::input("u(t)", format!("returned {u0:e} at t = {t0:e} s")));
         }
         rec.offer(t0, plant, &state, u0);
         integ.advance(plant, &mut state, t0, t1, u)?;

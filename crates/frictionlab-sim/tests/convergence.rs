@@ -59,10 +59,7 @@ fn order_is_kept_across_switches_under_a_smooth_force() {
 #[test]
 fn default_step_is_accurate_to_far_below_a_nanometre() {
     let reference = run_profile(2.5e-7, SwitchHandling::Locate);
-    let e = max_err(
-        &run_profile(DEFAULT_DT_S, SwitchHandling::Locate),
-        &reference,
-    );
+    let e = max_err(&run_profile(DEFAULT_DT_S, SwitchHandling::Locate), &reference);
     eprintln!("default dt = {DEFAULT_DT_S:e} s: max |x - x_ref| = {e:.3e} m");
     assert!(e < 1e-11, "{e:e}");
     let e = final_err(

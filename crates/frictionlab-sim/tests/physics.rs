@@ -19,6 +19,7 @@ fn pure_sticking_is_a_spring_with_the_analytic_period() {
         dt_s: 1e-5,
         record_every: 1,
         handling: SwitchHandling::Locate,
+        ..RunOptions::default()
     };
     let out = run_function(&plant, state, 0.2, &mut |_| 0.0, &opts).unwrap();
     assert_eq!(out.counts.total(), 0, "nothing may switch");
@@ -39,10 +40,7 @@ fn pure_sticking_is_a_spring_with_the_analytic_period() {
         "period {period} vs {analytic}"
     );
     let amp = r.x.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    assert!(
-        ((amp - v0 / (SUM_K).sqrt()) / amp).abs() < 1e-4,
-        "amplitude {amp}"
-    );
+    assert!(((amp - v0 / (SUM_K).sqrt()) / amp).abs() < 1e-4, "amplitude {amp}");
     // each sticking block is a spring: F_i = k_i x throughout
     for k in 0..r.len() {
         assert!((r.forces[4 * k] - 1e4 * r.x[k]).abs() < 1e-12);
@@ -92,10 +90,7 @@ fn slipping_block_relaxes_to_alpha_s_with_time_constant_s_over_c() {
         assert!((got - want).abs() < 1e-12, "block {i}: {got} vs {want}");
         // and an independent integration of eq. (4) agrees
         let ode = integrate_slip_law(0.25, 24.0, s2, 1.0, f_start, elapsed);
-        assert!(
-            (got - ode).abs() < 1e-12,
-            "block {i}: exact {got} vs RK4 {ode}"
-        );
+        assert!((got - ode).abs() < 1e-12, "block {i}: exact {got} vs RK4 {ode}");
         // after 300 ms ≫ τ ≈ 28 ms the block holds α s(v) sgn(v)
         assert!((out.forces[4 * 301 + i] - target).abs() < 1e-6);
     }
@@ -119,27 +114,16 @@ fn the_integrator_and_the_exact_solution_agree_on_the_slip_law() {
     for _ in 0..n {
         // explicit midpoint suffices at this step size
         g.force_rates(v, &num, &modes, &mut rate);
-        let mid: Vec<f64> = num
-            .iter()
-            .zip(&rate)
-            .map(|(f, r)| f + 0.5 * h * r)
-            .collect();
+        let mid: Vec<f64> = num.iter().zip(&rate).map(|(f, r)| f + 0.5 * h * r).collect();
         g.force_rates(v, &mid, &modes, &mut rate);
         for i in 0..4 {
             num[i] += h * rate[i];
         }
     }
     for i in 0..4 {
-        assert!(
-            (num[i] - exact[i]).abs() < 1e-9,
-            "{i}: {} vs {}",
-            num[i],
-            exact[i]
-        );
+        assert!((num[i] - exact[i]).abs() < 1e-9, "{i}: {} vs {}", num[i], exact[i]);
     }
-    assert!(modes
-        .iter()
-        .all(|m| *m == BlockMode::Slip(Direction::Positive)));
+    assert!(modes.iter().all(|m| *m == BlockMode::Slip(Direction::Positive)));
 }
 
 fn slipping_bound_holds(levels: &[f64], durations_ms: &[u32]) -> Result<(), TestCaseError> {
@@ -162,26 +146,14 @@ fn slipping_bound_holds(levels: &[f64], durations_ms: &[u32]) -> Result<(), Test
     }
     tf.push(t[t.len() - 1]);
     uf.push(0.0);
-    let out = run_zoh(
-        &plant,
-        PlantState::at_rest(4),
-        &tf,
-        &uf,
-        &RunOptions::default(),
-    )
-    .unwrap();
+    let out = run_zoh(&plant, PlantState::at_rest(4), &tf, &uf, &RunOptions::default()).unwrap();
     let r = &out.recording;
     let bound = 0.25 * 1.05 * (1.0 + 1e-12);
     for k in 0..r.len() {
         for i in 0..4 {
             let f = r.forces[4 * k + i];
             // Lemma 1 in slipping; in sticking |F_i| ≤ α_i s(v) ≤ α_i F_S by the switching rule
-            prop_assert!(
-                f.abs() <= bound,
-                "t = {}, block {i}: |F| = {} > α F_S",
-                r.t[k],
-                f.abs()
-            );
+            prop_assert!(f.abs() <= bound, "t = {}, block {i}: |F| = {} > α F_S", r.t[k], f.abs());
         }
     }
     Ok(())
@@ -230,10 +202,7 @@ fn hysteresis_has_nonlocal_memory_and_inner_loops_close() {
     // curve again: compare at the same x on the descending branch below −A/3
     let probe = -2.0 * a / 3.0;
     let on_descending = |x: &[f64], f: &[f64], skip_to: f64| -> f64 {
-        let start = x
-            .iter()
-            .position(|&xi| (xi - skip_to).abs() < 1e-12)
-            .unwrap();
+        let start = x.iter().position(|&xi| (xi - skip_to).abs() < 1e-12).unwrap();
         let k = (start..x.len()).find(|&k| x[k] <= probe).unwrap();
         f[k]
     };
@@ -243,9 +212,7 @@ fn hysteresis_has_nonlocal_memory_and_inner_loops_close() {
         .filter(|&k| (x_inner[k] + a / 3.0).abs() < 1e-12)
         .collect();
     assert!(visits.len() >= 2);
-    let k2 = (visits[1]..x_inner.len())
-        .find(|&k| x_inner[k] <= probe)
-        .unwrap();
+    let k2 = (visits[1]..x_inner.len()).find(|&k| x_inner[k] <= probe).unwrap();
     let f_inner = inner.friction[k2];
     assert!(
         (f_outer - f_inner).abs() < 1e-9,
@@ -269,11 +236,7 @@ fn hysteresis_has_nonlocal_memory_and_inner_loops_close() {
     );
     // friction does non-negative work over the closed outer cycle −A → +A → −A
     for out in [&outer, &inner] {
-        let x = if std::ptr::eq(out, &outer) {
-            &x_outer
-        } else {
-            &x_inner
-        };
+        let x = if std::ptr::eq(out, &outer) { &x_outer } else { &x_inner };
         let w: f64 = (1..x.len())
             .map(|k| 0.5 * (out.friction[k] + out.friction[k - 1]) * (x[k] - x[k - 1]))
             .sum();
@@ -359,14 +322,8 @@ fn bad_inputs_are_named() {
     .is_err());
     let e = PlantState::sticking(&plant, 0.0, 0.0, &[1.0, 0.0, 0.0, 0.0]).unwrap_err();
     assert!(e.to_string().contains("initial forces[0]"), "{e}");
-    assert_eq!(
-        Plant::new(-1.0, paper_friction()).unwrap_err().field,
-        "mass_kg"
-    );
-    assert_eq!(
-        Plant::new(f64::NAN, paper_friction()).unwrap_err().field,
-        "mass_kg"
-    );
+    assert_eq!(Plant::new(-1.0, paper_friction()).unwrap_err().field, "mass_kg");
+    assert_eq!(Plant::new(f64::NAN, paper_friction()).unwrap_err().field, "mass_kg");
     let e = run_motion(&paper_friction(), &[0.0, 1.0], &[0.0, f64::INFINITY], None).unwrap_err();
     assert!(e.to_string().contains("x[1]"), "{e}");
 }
@@ -392,9 +349,7 @@ fn a_blow_up_says_when() {
     )
     .unwrap_err();
     match &e {
-        SimError::StribeckNotPositive {
-            t_s, speed_m_per_s, ..
-        } => {
+        SimError::StribeckNotPositive { t_s, speed_m_per_s, .. } => {
             assert!(*t_s > 0.0 && *t_s < 1.0);
             assert!(*speed_m_per_s >= 1e-3 * (1.0 - 1e-9));
         }

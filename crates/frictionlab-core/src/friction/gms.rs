@@ -112,12 +112,7 @@ pub const ALPHA_SUM_TOLERANCE: f64 = 1e-9;
 impl<S: AsRef<[f64]>, C: StribeckCurve> Gms<S, C> {
     /// Validates: N ≥ 1, equal lengths, every `k_i > 0` and `α_i > 0` and finite,
     /// `|Σα_i − 1| ≤ 1e-9`, `C > 0`.
-    pub fn new(
-        stiffness_n_per_m: S,
-        alpha: S,
-        c_n_per_s: f64,
-        curve: C,
-    ) -> Result<Self, ParamError> {
+    pub fn new(stiffness_n_per_m: S, alpha: S, c_n_per_s: f64, curve: C) -> Result<Self, ParamError> {
         let k = stiffness_n_per_m.as_ref();
         let a = alpha.as_ref();
         check::each_positive("stiffness_n_per_m", k)?;
@@ -324,13 +319,7 @@ mod tests {
     use crate::stribeck::ExponentialStribeck;
 
     fn paper() -> Gms<[f64; 4], ExponentialStribeck> {
-        Gms::new(
-            [1e4, 7e3, 5e3, 3e3],
-            [0.25; 4],
-            24.0,
-            ExponentialStribeck::paper(),
-        )
-        .unwrap()
+        Gms::new([1e4, 7e3, 5e3, 3e3], [0.25; 4], 24.0, ExponentialStribeck::paper()).unwrap()
     }
 
     #[test]
@@ -345,24 +334,13 @@ mod tests {
             Gms::new([0.0f64; 0], [0.0; 0], 24.0, s).unwrap_err().field,
             "stiffness_n_per_m"
         );
+        assert_eq!(Gms::new([1e4], [1.0], 0.0, s).unwrap_err().field, "c_n_per_s");
+        assert_eq!(Gms::new([1e4], [f64::NAN], 1.0, s).unwrap_err().field, "alpha");
         assert_eq!(
-            Gms::new([1e4], [1.0], 0.0, s).unwrap_err().field,
-            "c_n_per_s"
-        );
-        assert_eq!(
-            Gms::new([1e4], [f64::NAN], 1.0, s).unwrap_err().field,
+            Gms::new(&[1e4, 1.0][..], &[1.0][..], 1.0, s).unwrap_err().field,
             "alpha"
         );
-        assert_eq!(
-            Gms::new(&[1e4, 1.0][..], &[1.0][..], 1.0, s)
-                .unwrap_err()
-                .field,
-            "alpha"
-        );
-        assert!(Gms::new([1e4], [1.0], 1.0, s)
-            .unwrap()
-            .with_viscous(-1.0)
-            .is_err());
+        assert!(Gms::new([1e4], [1.0], 1.0, s).unwrap().with_viscous(-1.0).is_err());
     }
 
     #[test]
@@ -395,15 +373,9 @@ mod tests {
         g.advance_at_constant_velocity(1e-3, 2e-2, &mut f, &mut m, |_, _| switches += 1);
         let w = 0.25 * g.stribeck(1e-3);
         assert_eq!(m[0], BlockMode::Slip(Direction::Positive));
-        assert!(
-            (f[0] - w).abs() < 1e-15,
-            "slipping at constant v holds the threshold"
-        );
+        assert!((f[0] - w).abs() < 1e-15, "slipping at constant v holds the threshold");
         assert!(switches >= 1);
         g.advance_at_constant_velocity(-1e-3, 1e-6, &mut f, &mut m, |_, _| {});
-        assert!(
-            m.iter().all(|m| m.is_stick()),
-            "a reversal re-sticks every block"
-        );
+        assert!(m.iter().all(|m| m.is_stick()), "a reversal re-sticks every block");
     }
 }

@@ -1,8 +1,6 @@
 //! Shared helpers of the integration tests.
 #![allow(dead_code)]
-use frictionlab_sim::{
-    run_function, run_zoh, Plant, PlantState, RunOptions, RunOutput, SwitchHandling,
-};
+use frictionlab_sim::{run_function, run_zoh, Plant, PlantState, RunOptions, RunOutput, SwitchHandling};
 
 /// A force profile with reversals and breakaways: ZOH steps of ±1.2 N-ish, 300 ms.
 pub fn reversal_profile() -> (Vec<f64>, Vec<f64>) {
@@ -20,6 +18,7 @@ pub fn run_profile(dt: f64, handling: SwitchHandling) -> RunOutput {
         dt_s: dt,
         record_every: 1,
         handling,
+        ..RunOptions::default()
     };
     run_zoh(&plant, PlantState::at_rest(4), &t, &u, &opts).unwrap()
 }
@@ -31,6 +30,7 @@ pub fn run_sine(dt: f64, handling: SwitchHandling) -> RunOutput {
         dt_s: dt,
         record_every: 1,
         handling,
+        ..RunOptions::default()
     };
     let mut u = |t: f64| 1.3 * (2.0 * std::f64::consts::PI * 6.0 * t).sin();
     run_function(&plant, PlantState::at_rest(4), 0.5, &mut u, &opts).unwrap()

@@ -1,0 +1,83 @@
+//! Conversion of Python-side descriptions into core types, and of results into numpy arrays.
+use frictionlab_core::friction::{Gms, SlipLaw};
+use frictionlab_core::stribeck::{ExponentialStribeck, PolynomialStribeck, Stribeck};
+use frictionlab_sim::GmsModel;
+use numpy::{PyArray1, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::error::{param, InputError};
+
+fn get<'py, T: pyo3::conversion::FromPyObjectOwned<'py>>(d: &Bound<'py, PyDict>, key: &str) -> PyResult<T> {
+    match d.get_item(key)? {
+        Some(v) => v
+            .extract()
+            .map_err(|_| InputError::new_err(format!("invalid stribeck.{key}: {v} is not of the expected type"))),
+        None => Err(InputError::new_err(format!("missing stribeck.{key}"))),
+    }
+}
+
+/// `{"kind": "exponential", coulomb_n, static_n, stribeck_velocity_m_per_s, shape}` or
+/// `{"kind": "polynomial", coefficients, speed_limits_m_per_s: None | (lo, hi)}`.
+pub fn stribeck(d: &Bound<'_, PyDict>) -> PyResult<Stribeck<Vec<f64>>> {
+    let kind: String = get(d, "kind")?;
+    match kind.as_str() {
+        "exponential" => Ok(Stribeck::Exponential(
+            ExponentialStribeck::new(
+                get(d, "coulomb_n")?,
+                get(d, "static_n")?,
+                get(d, "stribeck_velocity_m_per_s")?,
+                get(d, "shape")?,
+            )
+            .map_err(param)?,
+        )),
+        "polynomial" => {
+            let limits: Option<(f64, f64)> = get(d, "speed_limits_m_per_s")?;
+            Ok(Stribeck::Polynomial(
+                PolynomialStribeck::new(get::<Vec<f64>>(d, "coefficients")?, limits).map_err(param)?,
+            ))
+        }
+        other => Err(InputError::new_err(format!(
+            "invalid stribeck.kind = {other:?}: expected \"exponential\" or \"polynomial\""
+        ))),
+    }
+}
+
+pub fn slip_law(name: &str) -> PyResult<SlipLaw> {
+    match name {
+        "paper" => Ok(SlipLaw::Paper),
+        "al-bender-2005" => Ok(SlipLaw::AlBender2005),
+        other => Err(InputError::new_err(format!(
+            "invalid slip_law = {other:?}: expected \"paper\" or \"al-bender-2005\""
+        ))),
+    }
+}
+
+pub fn gms(
+    stiffness: Vec<f64>,
+    alpha: Vec<f64>,
+    c: f64,
+    curve: &Bound<'_, PyDict>,
+    viscous: f64,
+    law: &str,
+) -> PyResult<GmsModel> {
+    let g = Gms::new(stiffness, alpha, c, stribeck(curve)?).map_err(param)?;
+    Ok(g.with_viscous(viscous).map_err(param)?.with_slip_law(slip_law(law)?))
+}
+
+pub fn vec1<'py>(py: Python<'py>, v: Vec<f64>) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_vec(py, v)
+}
+
+/// Row-major `(samples, blocks)` data as a `(blocks, samples)` array.
+pub fn per_block<'py, T: numpy::Element + Copy>(
+    py: Python<'py>,
+    data: &[T],
+    blocks: usize,
+) -> PyResult<Bound<'py, PyArray2<T>>> {
+    let n = data.len().checked_div(blocks).unwrap_or(0);
+    let rows: Vec<Vec<T>> = (0..blocks)
+        .map(|i| (0..n).map(|k| data[k * blocks + i]).collect())
+        .collect();
+    PyArray2::from_vec2(py, &rows).map_err(|e| InputError::new_err(e.to_string()))
+}

@@ -1,0 +1,17 @@
+"""frictionlab: friction modelling, identification and compensation for precision motion control.
+
+The numerics run in a Rust core; this package is the front: validated models, numpy in
+and out, result objects with plots, the command line and the paper's reproduction.
+"""
+from ._errors import InputError, ParameterError, SimulationError
+from .models import GMS, SLIP_LAWS, ExponentialStribeck, Plant, PolynomialStribeck
+from .result import MotionResult, SimulationResult, SwitchLog
+from .simulate import DEFAULT_DT_S, ForceProfile, InitialState, simulate, simulate_motion
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "DEFAULT_DT_S", "ExponentialStribeck", "ForceProfile", "GMS", "InitialState", "InputError", "MotionResult",
+    "ParameterError", "Plant", "PolynomialStribeck", "SLIP_LAWS", "SimulationError", "SimulationResult", "SwitchLog",
+    "simulate", "simulate_motion",
+]

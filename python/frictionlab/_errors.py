@@ -1,0 +1,9 @@
+"""Exceptions raised by frictionlab.
+
+Every error names the field and the offending value. ``ParameterError`` and ``InputError``
+subclass :class:`ValueError`; ``SimulationError`` (a run blew up or chattered) subclasses
+:class:`RuntimeError`. The first three are raised by the compiled core too.
+"""
+from ._core import InputError, ParameterError, SimulationError
+
+__all__ = ["ParameterError", "InputError", "SimulationError"]

@@ -1,0 +1,104 @@
+"""The ``frictionlab`` command line.
+
+Errors are reported as one line ``frictionlab: error: ...`` with a non-zero exit status
+(2 for invalid input, 1 for a run that could not finish); never a traceback.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import List, Optional
+
+from ._errors import InputError, SimulationError
+
+EXIT_INPUT = 2
+EXIT_RUN = 1
+
+
+def _positive_float(name: str):
+    def parse(text: str) -> float:
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"invalid {name} = {text!r}: expected a number") from None
+        if not (v > 0.0) or v == float("inf"):
+            raise argparse.ArgumentTypeError(f"invalid {name} = {text!r}: it must be a finite number > 0")
+        return v
+    return parse
+
+
+def _cmd_simulate(args) -> int:
+    from .io import load_plant, read_force_csv
+    from .models import Plant
+    from .simulate import ForceProfile, simulate
+
+    plant = load_plant(args.params) if args.params else Plant.paper()
+    t, u = read_force_csv(args.force)
+    result = simulate(plant, ForceProfile(t, u), dt=args.dt)
+    result.to_csv(args.out)
+    if args.plot:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        axes = result.plot()
+        axes[0].figure.savefig(args.plot, dpi=120)
+        plt.close(axes[0].figure)
+    print(f"wrote {args.out}: {len(result.time)} rows, {int(result.breakaway_counts.sum() + result.stick_counts.sum())} "
+          f"switches, {result.steps} steps of at most {args.dt:g} s")
+    return 0
+
+
+def _cmd_demo(args) -> int:
+    from .demo import run_demo
+
+    for line in run_demo(Path(args.out)):
+        print(line)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from .simulate import DEFAULT_DT_S
+
+    p = argparse.ArgumentParser(prog="frictionlab", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    s = sub.add_parser("simulate", help="apply a force profile to the plant and record the response",
+                       description="Apply FORCE.csv (header t,u; u held from its row's time to the next; the run ends "
+                                   "at the last t) to the plant and write the state at every row to OUT.csv.")
+    s.add_argument("--force", required=True, metavar="FORCE.csv")
+    s.add_argument("--out", required=True, metavar="OUT.csv")
+    s.add_argument("--params", metavar="PARAMS", help="plant parameters, .toml or .json (default: the paper's plant)")
+    s.add_argument("--dt", type=_positive_float("dt"), default=DEFAULT_DT_S, metavar="SECONDS",
+                   help=f"largest integration step (default {DEFAULT_DT_S:g} s)")
+    s.add_argument("--plot", metavar="FIG.png", help="also save a figure of the run")
+    s.set_defaults(run=_cmd_simulate)
+
+    d = sub.add_parser("demo", help="a demonstration run of the paper's plant, with figures")
+    d.add_argument("--out", default="results", metavar="DIR")
+    d.set_defaults(run=_cmd_demo)
+    return p
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args)
+    except (InputError, ValueError) as e:
+        print(f"frictionlab: error: {e}", file=sys.stderr)
+        return EXIT_INPUT
+    except (SimulationError, RuntimeError) as e:
+        print(f"frictionlab: error: {e}", file=sys.stderr)
+        return EXIT_RUN
+    except OSError as e:
+        print(f"frictionlab: error: {e.filename or ''}: {e.strerror}", file=sys.stderr)
+        return EXIT_INPUT
+    except KeyboardInterrupt:
+        print("frictionlab: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

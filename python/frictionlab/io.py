@@ -1,0 +1,194 @@
+"""Reading and writing the files of the command line: force profiles, parameter files.
+
+Parameter files (TOML or JSON) take one of two layouts; unknown keys are an error, so a
+typo is never silently ignored.
+
+Layout 1, frictionlab's own (every key optional; the paper's value where left out)::
+
+    [plant]
+    mass_kg = 1.0
+
+    [friction]
+    stiffness_n_per_m = [1.0e4, 7.0e3, 5.0e3, 3.0e3]
+    alpha = [0.25, 0.25, 0.25, 0.25]
+    c_n_per_s = 24.0
+    viscous_n_s_per_m = 0.0          # optional viscous term
+    slip_law = "paper"               # or "al-bender-2005"
+
+    [friction.stribeck]
+    kind = "exponential"             # F_C + (F_S - F_C) exp(-(|v|/V_S)^shape)
+    coulomb_n = 0.2
+    static_n = 1.05
+    stribeck_velocity_m_per_s = 9.8e-4
+    shape = 0.78
+    # or: kind = "polynomial", coefficients = [...], speed_limits_m_per_s = [lo, hi]
+
+Layout 2, what ``frictionlab identify`` writes (JSON)::
+
+    {"k": [...], "alpha": [...], "C": 24.0,
+     "stribeck": {"F_C": 0.2, "F_S": 1.05, "V_S": 9.8e-4, "sigma_S": 0.78},
+     "mass_kg": 1.0, "rms_error": ...}
+"""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Dict, List, Tuple
+
+import numpy as np
+
+from ._errors import InputError
+from .models import GMS, ExponentialStribeck, Plant, PolynomialStribeck
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+__all__ = ["read_force_csv", "read_csv_columns", "load_plant", "plant_to_dict", "plant_from_dict"]
+
+
+def read_csv_columns(path, required: List[str], *, allow_extra: bool = False) -> Dict[str, np.ndarray]:
+    """Read a numeric CSV with a header; every cell must be a finite number.
+
+    Errors name the file, the row (1 = the first data row) and the column.
+    """
+    path = Path(path)
+    try:
+        fh = path.open(newline="")
+    except OSError as e:
+        raise InputError(f"cannot read {path}: {e.strerror}") from None
+    with fh:
+        reader = csv.reader(fh)
+        try:
+            header = [h.strip() for h in next(reader)]
+        except StopIteration:
+            raise InputError(f"invalid {path}: the file is empty (expected the header {','.join(required)})") from None
+        missing = [c for c in required if c not in header]
+        if missing:
+            raise InputError(f"invalid {path}: missing column {missing[0]!r} (header is {','.join(header)!r}, "
+                             f"expected {','.join(required)!r})")
+        extra = [c for c in header if c not in required]
+        if extra and not allow_extra:
+            raise InputError(f"invalid {path}: unexpected column {extra[0]!r} (expected exactly {','.join(required)!r})")
+        if len(set(header)) != len(header):
+            raise InputError(f"invalid {path}: a column name appears twice in {','.join(header)!r}")
+        idx = {c: header.index(c) for c in required}
+        cols: Dict[str, list] = {c: [] for c in required}
+        for r, row in enumerate(reader, start=1):
+            if not row or all(not cell.strip() for cell in row):
+                continue
+            if len(row) != len(header):
+                raise InputError(f"invalid {path}: row {r} has {len(row)} cells, the header has {len(header)}")
+            for c, i in idx.items():
+                cell = row[i].strip()
+                try:
+                    v = float(cell)
+                except ValueError:
+                    raise InputError(f"invalid {path}: row {r}, column {c!r}: {cell!r} is not a number") from None
+                if not math.isfinite(v):
+                    raise InputError(f"invalid {path}: row {r}, column {c!r}: {cell!r} is not a finite number")
+                cols[c].append(v)
+    return {c: np.asarray(v, dtype=float) for c, v in cols.items()}
+
+
+def read_force_csv(path) -> Tuple[np.ndarray, np.ndarray]:
+    """A FORCE.csv: header ``t,u``; t starts at 0 and strictly increases; at least two rows."""
+    cols = read_csv_columns(path, ["t", "u"])
+    t, u = cols["t"], cols["u"]
+    if len(t) < 2:
+        raise InputError(f"invalid {path}: {len(t)} data row(s); at least 2 are needed (the run ends at the last t)")
+    if t[0] != 0.0:
+        raise InputError(f"invalid {path}: row 1, column 't': the profile must start at t = 0, not {t[0]!r}")
+    bad = np.flatnonzero(np.diff(t) <= 0)
+    if bad.size:
+        r = int(bad[0]) + 2
+        raise InputError(f"invalid {path}: row {r}, column 't': {t[r - 1]!r} does not exceed the previous time "
+                         f"{t[r - 2]!r}; times must strictly increase")
+    return t, u
+
+
+def _take(d: dict, allowed: set, where: str) -> dict:
+    if not isinstance(d, dict):
+        raise InputError(f"invalid {where}: expected a table/object, got {d!r:.60}")
+    unknown = sorted(set(d) - allowed)
+    if unknown:
+        raise InputError(f"invalid {where}: unknown key {unknown[0]!r} (allowed: {', '.join(sorted(allowed))})")
+    return d
+
+
+def plant_from_dict(data: dict, where: str = "parameters") -> Plant:
+    """Build a plant from either parameter layout (see the module docs)."""
+    paper = GMS.paper()
+    if "k" in data or "C" in data:
+        _take(data, {"k", "alpha", "C", "stribeck", "mass_kg", "rms_error", "viscous_n_s_per_m", "heldout_rms_error",
+                     "method", "blocks", "normalised_rms_error", "seed", "evaluations"}, where)
+        s = _take(data.get("stribeck", {}), {"F_C", "F_S", "V_S", "sigma_S"}, f"{where}: stribeck")
+        ps = paper.stribeck
+        curve = ExponentialStribeck(coulomb_n=s.get("F_C", ps.coulomb_n), static_n=s.get("F_S", ps.static_n),
+                                    stribeck_velocity_m_per_s=s.get("V_S", ps.stribeck_velocity_m_per_s),
+                                    shape=s.get("sigma_S", ps.shape))
+        friction = GMS(stiffness_n_per_m=data.get("k", paper.stiffness_n_per_m),
+                       alpha=data.get("alpha", paper.alpha), c_n_per_s=data.get("C", paper.c_n_per_s),
+                       stribeck=curve, viscous_n_s_per_m=data.get("viscous_n_s_per_m", 0.0))
+        return Plant(mass_kg=data.get("mass_kg", 1.0), friction=friction)
+    _take(data, {"plant", "friction"}, where)
+    p = _take(data.get("plant", {}), {"mass_kg"}, f"{where}: [plant]")
+    f = _take(data.get("friction", {}), {"stiffness_n_per_m", "alpha", "c_n_per_s", "viscous_n_s_per_m", "slip_law",
+                                         "stribeck"}, f"{where}: [friction]")
+    s = f.get("stribeck")
+    if s is None:
+        curve = paper.stribeck
+    else:
+        kind = s.get("kind", "exponential") if isinstance(s, dict) else None
+        if kind == "exponential":
+            _take(s, {"kind", "coulomb_n", "static_n", "stribeck_velocity_m_per_s", "shape"}, f"{where}: [friction.stribeck]")
+            ps = paper.stribeck
+            curve = ExponentialStribeck(
+                coulomb_n=s.get("coulomb_n", ps.coulomb_n), static_n=s.get("static_n", ps.static_n),
+                stribeck_velocity_m_per_s=s.get("stribeck_velocity_m_per_s", ps.stribeck_velocity_m_per_s),
+                shape=s.get("shape", ps.shape))
+        elif kind == "polynomial":
+            _take(s, {"kind", "coefficients", "speed_limits_m_per_s"}, f"{where}: [friction.stribeck]")
+            if "coefficients" not in s:
+                raise InputError(f"invalid {where}: [friction.stribeck] of kind 'polynomial' needs 'coefficients'")
+            curve = PolynomialStribeck(s["coefficients"], s.get("speed_limits_m_per_s"))
+        else:
+            raise InputError(f"invalid {where}: [friction.stribeck] kind = {kind!r}; expected 'exponential' or 'polynomial'")
+    friction = GMS(stiffness_n_per_m=f.get("stiffness_n_per_m", paper.stiffness_n_per_m),
+                   alpha=f.get("alpha", paper.alpha), c_n_per_s=f.get("c_n_per_s", paper.c_n_per_s), stribeck=curve,
+                   viscous_n_s_per_m=f.get("viscous_n_s_per_m", 0.0), slip_law=f.get("slip_law", "paper"))
+    return Plant(mass_kg=p.get("mass_kg", 1.0), friction=friction)
+
+
+def load_plant(path) -> Plant:
+    """Read a parameter file (``.toml`` or ``.json``, either layout) into a :class:`Plant`."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as e:
+        raise InputError(f"cannot read {path}: {e.strerror}") from None
+    try:
+        if path.suffix.lower() == ".json":
+            data = json.loads(text)
+        elif path.suffix.lower() == ".toml":
+            data = tomllib.loads(text)
+        else:
+            raise InputError(f"invalid {path}: expected a .toml or .json file")
+    except (json.JSONDecodeError, tomllib.TOMLDecodeError) as e:
+        raise InputError(f"invalid {path}: not valid {path.suffix[1:].upper()}: {e}") from None
+    if not isinstance(data, dict):
+        raise InputError(f"invalid {path}: the top level must be a table/object")
+    return plant_from_dict(data, where=str(path))
+
+
+def plant_to_dict(plant: Plant) -> dict:
+    """Layout 1 as a dict (JSON-serialisable)."""
+    f = plant.friction
+    return {"plant": {"mass_kg": plant.mass_kg},
+            "friction": {"stiffness_n_per_m": list(f.stiffness_n_per_m), "alpha": list(f.alpha),
+                         "c_n_per_s": f.c_n_per_s, "viscous_n_s_per_m": f.viscous_n_s_per_m,
+                         "slip_law": f.slip_law, "stribeck": {k: v for k, v in f.stribeck.to_dict().items() if v is not None}}}

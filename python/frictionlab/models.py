@@ -1,0 +1,239 @@
+"""Friction models and the plant, as immutable, validated parameter objects.
+
+Units are SI and appear in the field names. Every object is validated when it is made,
+by the same Rust code that simulates it, so an invalid model cannot exist.
+
+Examples
+--------
+>>> import frictionlab as fl
+>>> plant = fl.Plant.paper()
+>>> plant.friction.blocks
+4
+>>> fl.GMS(stiffness_n_per_m=[1e4], alpha=[0.9], c_n_per_s=24.0,
+...        stribeck=fl.ExponentialStribeck.paper())
+Traceback (most recent call last):
+...
+frictionlab._core.ParameterError: invalid sum(alpha) = 9e-1: the fractions alpha_i must sum to 1
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+from typing import Optional, Tuple, Union
+
+import numpy as np
+
+from . import _core
+from ._errors import InputError
+
+__all__ = ["ExponentialStribeck", "PolynomialStribeck", "GMS", "Plant", "SLIP_LAWS"]
+
+SLIP_LAWS = ("paper", "al-bender-2005")
+
+
+def _number(name: str, value) -> float:
+    if isinstance(value, bool):
+        raise InputError(f"invalid {name} = {value!r}: expected a number")
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"invalid {name} = {value!r}: expected a number") from None
+
+
+def _vector(name: str, value) -> Tuple[float, ...]:
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"invalid {name} = {value!r}: expected a sequence of numbers") from None
+    if arr.ndim != 1:
+        raise InputError(f"invalid {name}: expected a 1-D sequence, got shape {arr.shape}")
+    return tuple(float(v) for v in arr)
+
+
+@dataclass(frozen=True)
+class ExponentialStribeck:
+    """Eq. (5): ``s(v) = F_C + (F_S - F_C) exp(-(|v|/V_S)^sigma_S)``.
+
+    Parameters
+    ----------
+    coulomb_n : float
+        Coulomb friction F_C [N], > 0.
+    static_n : float
+        Static friction F_S [N], >= F_C.
+    stribeck_velocity_m_per_s : float
+        Stribeck velocity V_S [m/s], > 0.
+    shape : float
+        Shape factor sigma_S, > 0.
+
+    Examples
+    --------
+    >>> s = ExponentialStribeck.paper()
+    >>> float(s(0.0)), round(float(s(1.0)), 6)
+    (1.05, 0.2)
+    """
+
+    coulomb_n: float
+    static_n: float
+    stribeck_velocity_m_per_s: float
+    shape: float
+
+    def __post_init__(self):
+        for f in fields(self):
+            object.__setattr__(self, f.name, _number(f.name, getattr(self, f.name)))
+        _probe(self)
+
+    @classmethod
+    def paper(cls) -> "ExponentialStribeck":
+        """The paper's curve, eq. (46)."""
+        return cls(coulomb_n=0.2, static_n=1.05, stribeck_velocity_m_per_s=98e-5, shape=0.78)
+
+    def to_dict(self) -> dict:
+        """The description the core and the parameter files use."""
+        return {"kind": "exponential", "coulomb_n": self.coulomb_n, "static_n": self.static_n,
+                "stribeck_velocity_m_per_s": self.stribeck_velocity_m_per_s, "shape": self.shape}
+
+    def __call__(self, speed_m_per_s):
+        """Evaluate s at the given speed(s) (the sign of v is ignored)."""
+        return _evaluate(self, speed_m_per_s)
+
+
+@dataclass(frozen=True)
+class PolynomialStribeck:
+    """Eq. (12): ``s*(v) = sum_j beta_j |v|^(j-1)``, linear in its parameters.
+
+    Parameters
+    ----------
+    coefficients : sequence of float
+        beta_1 ... beta_n (beta_1 in N, beta_j in N (s/m)^(j-1)).
+    speed_limits_m_per_s : (float, float), optional
+        The fit interval Omega. When given, |v| is clamped to it before evaluation, so the
+        curve is constant outside it (a fitted polynomial soon changes sign outside Omega).
+
+    Examples
+    --------
+    >>> s = PolynomialStribeck([1.0, -100.0], speed_limits_m_per_s=(0.0, 5e-3))
+    >>> float(s(1e-3)), float(s(1.0))
+    (0.9, 0.5)
+    """
+
+    coefficients: Tuple[float, ...]
+    speed_limits_m_per_s: Optional[Tuple[float, float]] = None
+
+    def __post_init__(self):
+        object.__setattr__(self, "coefficients", _vector("coefficients", self.coefficients))
+        lim = self.speed_limits_m_per_s
+        if lim is not None:
+            lim = _vector("speed_limits_m_per_s", lim)
+            if len(lim) != 2:
+                raise InputError(f"invalid speed_limits_m_per_s = {lim!r}: expected (low, high)")
+            object.__setattr__(self, "speed_limits_m_per_s", lim)
+        _probe(self)
+
+    @property
+    def order(self) -> int:
+        """n, the number of coefficients."""
+        return len(self.coefficients)
+
+    def to_dict(self) -> dict:
+        """The description the core and the parameter files use."""
+        lim = None if self.speed_limits_m_per_s is None else tuple(self.speed_limits_m_per_s)
+        return {"kind": "polynomial", "coefficients": list(self.coefficients), "speed_limits_m_per_s": lim}
+
+    def __call__(self, speed_m_per_s):
+        """Evaluate s* at the given speed(s) (the sign of v is ignored)."""
+        return _evaluate(self, speed_m_per_s)
+
+
+Stribeck = Union[ExponentialStribeck, PolynomialStribeck]
+
+
+def _probe(curve) -> None:
+    # validation by the core: a one-block model around the curve
+    _core.Friction([1.0], [1.0], 1.0, curve.to_dict())
+
+
+def _evaluate(curve, speed):
+    arr = np.asarray(speed, dtype=float)
+    out = _core.Friction([1.0], [1.0], 1.0, curve.to_dict()).stribeck(np.ascontiguousarray(arr.ravel()))
+    return out.reshape(arr.shape) if arr.ndim else out[0]
+
+
+@dataclass(frozen=True)
+class GMS:
+    """The generalized Maxwell-slip model, eqs. (2)-(4).
+
+    Parameters
+    ----------
+    stiffness_n_per_m : sequence of float
+        k_i of each elementary block [N/m], > 0.
+    alpha : sequence of float
+        alpha_i, > 0, summing to 1 (within 1e-9).
+    c_n_per_s : float
+        C, the frictional-lag constant of the slip law [N/s], > 0.
+    stribeck : ExponentialStribeck or PolynomialStribeck
+        The Stribeck curve s(v).
+    viscous_n_s_per_m : float, default 0
+        Optional viscous term added to the total friction (the paper has none).
+    slip_law : {"paper", "al-bender-2005"}
+        Eq. (4) ``dF_i/dt = C (alpha_i sgn v - F_i/s)``, or Al-Bender et al. (2005)
+        ``dF_i/dt = sgn(v) C (1 - F_i/(alpha_i s))``.
+    """
+
+    stiffness_n_per_m: Tuple[float, ...]
+    alpha: Tuple[float, ...]
+    c_n_per_s: float
+    stribeck: Stribeck
+    viscous_n_s_per_m: float = 0.0
+    slip_law: str = "paper"
+    _handle: object = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "stiffness_n_per_m", _vector("stiffness_n_per_m", self.stiffness_n_per_m))
+        object.__setattr__(self, "alpha", _vector("alpha", self.alpha))
+        object.__setattr__(self, "c_n_per_s", _number("c_n_per_s", self.c_n_per_s))
+        object.__setattr__(self, "viscous_n_s_per_m", _number("viscous_n_s_per_m", self.viscous_n_s_per_m))
+        if not isinstance(self.stribeck, (ExponentialStribeck, PolynomialStribeck)):
+            raise InputError(f"invalid stribeck = {self.stribeck!r}: expected ExponentialStribeck or PolynomialStribeck")
+        if self.slip_law not in SLIP_LAWS:
+            raise InputError(f"invalid slip_law = {self.slip_law!r}: expected one of {SLIP_LAWS}")
+        handle = _core.Friction(list(self.stiffness_n_per_m), list(self.alpha), self.c_n_per_s,
+                                self.stribeck.to_dict(), self.viscous_n_s_per_m, self.slip_law)
+        object.__setattr__(self, "_handle", handle)
+
+    @classmethod
+    def paper(cls) -> "GMS":
+        """The paper's friction, eqs. (46)-(47)."""
+        return cls(stiffness_n_per_m=(1.0e4, 0.7e4, 0.5e4, 0.3e4), alpha=(0.25,) * 4, c_n_per_s=24.0,
+                   stribeck=ExponentialStribeck.paper())
+
+    @property
+    def blocks(self) -> int:
+        """N, the number of elementary blocks."""
+        return len(self.stiffness_n_per_m)
+
+
+@dataclass(frozen=True)
+class Plant:
+    """A mass under friction, eq. (1): ``m x'' = u - F_f``.
+
+    Parameters
+    ----------
+    mass_kg : float
+        m [kg], > 0.
+    friction : GMS
+        The friction model.
+    """
+
+    mass_kg: float
+    friction: GMS
+    _handle: object = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "mass_kg", _number("mass_kg", self.mass_kg))
+        if not isinstance(self.friction, GMS):
+            raise InputError(f"invalid friction = {self.friction!r}: expected a GMS model")
+        object.__setattr__(self, "_handle", _core.PlantModel(self.mass_kg, self.friction._handle))
+
+    @classmethod
+    def paper(cls) -> "Plant":
+        """The paper's plant: m = 1 kg and the friction of eqs. (46)-(47)."""
+        return cls(mass_kg=1.0, friction=GMS.paper())

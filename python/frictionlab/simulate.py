@@ -1,0 +1,152 @@
+"""Open-loop simulation of a plant, and friction under prescribed motion."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Optional, Sequence, Union
+
+import numpy as np
+
+from . import _core
+from ._errors import InputError
+from .models import GMS, Plant
+from .result import MotionResult, SimulationResult
+
+__all__ = ["simulate", "simulate_motion", "ForceProfile", "InitialState", "DEFAULT_DT_S"]
+
+#: Default largest integration step [s]: RK4 with located switches gives |x - x_exact| of order
+#: 1e-13..1e-12 m on the paper's plant under +-1.2 N profiles (see docs/numerics.md).
+DEFAULT_DT_S: float = _core.DEFAULT_DT_S
+
+
+def _array(name: str, value) -> np.ndarray:
+    try:
+        arr = np.ascontiguousarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"invalid {name}: expected numbers, got {value!r:.80}") from None
+    if arr.ndim != 1:
+        raise InputError(f"invalid {name}: expected a 1-D array, got shape {arr.shape}")
+    return arr
+
+
+@dataclass(frozen=True)
+class ForceProfile:
+    """A force held constant between samples: ``u[k]`` acts on ``[t[k], t[k+1])``; the run ends at ``t[-1]``.
+
+    Parameters
+    ----------
+    t : array_like
+        Strictly increasing sample times [s].
+    u : array_like
+        Force at each sample [N] (the last one acts for no time).
+    """
+
+    t: np.ndarray
+    u: np.ndarray
+
+    def __post_init__(self):
+        object.__setattr__(self, "t", _array("t", self.t))
+        object.__setattr__(self, "u", _array("u", self.u))
+
+
+@dataclass(frozen=True)
+class InitialState:
+    """Start of a run: position [m], velocity [m/s] and block forces [N], every block sticking.
+
+    A block force above its threshold at ``v_m_per_s`` is rejected (it could not be sticking).
+    """
+
+    x_m: float = 0.0
+    v_m_per_s: float = 0.0
+    block_forces_n: Optional[Sequence[float]] = None
+
+
+Force = Union[ForceProfile, Callable[[float], float], float, tuple]
+
+
+def simulate(plant: Plant, force: Force, *, t_end: Optional[float] = None, dt: float = DEFAULT_DT_S,
+             record_every: int = 1, initial: Optional[InitialState] = None, switching: str = "locate",
+             log_switches: int = 0, max_steps: int = 1_000_000_000) -> SimulationResult:
+    """Simulate ``m x'' = u - F_f`` under a force input.
+
+    Parameters
+    ----------
+    plant : Plant
+    force : ForceProfile, (t, u) tuple, callable or float
+        A zero-order-hold profile (recorded at its own sample times, run ends at its last time);
+        a function ``u(t)`` evaluated at the integrator's stage times; or a constant [N].
+    t_end : float, optional
+        End time [s]; required for a function or a constant, not allowed with a profile.
+    dt : float
+        Largest integration step [s]. Switches are located inside steps, so accuracy is
+        fourth order in dt across stick-slip transitions.
+    record_every : int
+        Keep every k-th sample (the last is always kept).
+    initial : InitialState, optional
+        Default: at rest at x = 0 with every block sticking at F_i = 0.
+    switching : {"locate", "step-end"}
+        "step-end" checks modes only at step ends, as a naive loop does (first order); for comparison.
+    log_switches : int
+        Keep a log of the first this-many switches in ``result.switches``.
+    max_steps : int
+        Refuse a run that would need more RK4 steps than this (a guard against a mistyped time).
+
+    Returns
+    -------
+    SimulationResult
+
+    Examples
+    --------
+    >>> import frictionlab as fl
+    >>> r = fl.simulate(fl.Plant.paper(), fl.ForceProfile([0.0, 0.05, 0.1], [1.2, -1.2, 0.0]))
+    >>> r.time.tolist()
+    [0.0, 0.05, 0.1]
+    >>> bool(r.sticking[:, 0].all())
+    True
+    """
+    if not isinstance(plant, Plant):
+        raise InputError(f"invalid plant = {plant!r:.80}: expected a frictionlab.Plant")
+    initial = initial or InitialState()
+    common = dict(dt=float(dt), record_every=int(record_every), x0=float(initial.x_m), v0=float(initial.v_m_per_s),
+                  forces0=None if initial.block_forces_n is None else [float(f) for f in initial.block_forces_n],
+                  switching=switching, log_switches=int(log_switches), max_steps=int(max_steps))
+    if isinstance(force, tuple) and len(force) == 2:
+        force = ForceProfile(*force)
+    if isinstance(force, ForceProfile):
+        if t_end is not None:
+            raise InputError("invalid t_end: a ForceProfile ends at its last sample time; leave t_end out")
+        d = _core.simulate_zoh(plant._handle, force.t, force.u, **common)
+    elif callable(force) or isinstance(force, (int, float)):
+        if t_end is None:
+            raise InputError("missing t_end: required when the force is a function or a constant")
+        fn = force if callable(force) else (lambda _t, c=float(force): c)
+        d = _core.simulate_callable(plant._handle, fn, t_end=float(t_end), **common)
+    else:
+        raise InputError(f"invalid force = {force!r:.80}: expected a ForceProfile, (t, u), a function or a number")
+    return SimulationResult._from_core(d, {"dt": float(dt), "switching": switching})
+
+
+def simulate_motion(friction: GMS, t, x, *, initial_block_forces: Optional[Sequence[float]] = None) -> MotionResult:
+    """Friction of ``friction`` under the prescribed motion ``x(t)``, linear between samples.
+
+    The velocity is constant on each segment, where the GMS model has a closed-form solution:
+    the result is exact for that motion (no integration error). This is how friction is
+    characterised on a rig: presliding hysteresis, Stribeck curves from constant-velocity sweeps.
+
+    Examples
+    --------
+    >>> import numpy as np, frictionlab as fl
+    >>> t = np.linspace(0, 0.1, 101); x = 1e-3 * t          # 1 mm/s
+    >>> r = fl.simulate_motion(fl.GMS.paper(), t, x)
+    >>> bool(r.sticking[:, -1].any())
+    False
+    """
+    if not isinstance(friction, GMS):
+        raise InputError(f"invalid friction = {friction!r:.80}: expected a frictionlab.GMS")
+    t, x = _array("t", t), _array("x", x)
+    f0 = None if initial_block_forces is None else [float(f) for f in initial_block_forces]
+    d = _core.simulate_motion(friction._handle, t, x, forces0=f0)
+    n = len(t)
+    return MotionResult(time=t, x=x, v=d["v"], friction=d["friction"],
+                        block_forces=np.asarray(d["forces"]).reshape(-1, n),
+                        sticking=np.asarray(d["stick"], dtype=bool).reshape(-1, n),
+                        breakaway_counts=np.asarray(d["breakaway_counts"]), stick_counts=np.asarray(d["stick_counts"]))

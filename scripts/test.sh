@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# The whole test suite: Rust (cargo test, and a no_std build of the core) and Python (pytest).
+# Usage: bash scripts/test.sh [extra pytest arguments]
+source "$(dirname "${BASH_SOURCE[0]}")/_setup.sh"
+echo "==> cargo test --workspace"
+cargo test --workspace --locked
+echo "==> cargo build -p frictionlab-core --no-default-features (the core builds without std)"
+cargo build -p frictionlab-core --no-default-features --locked
+echo "==> pytest"
+python -m pytest "$@"
