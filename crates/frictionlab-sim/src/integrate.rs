@@ -294,11 +294,8 @@ impl Integrator {
         let mut best_is_slip_end = false;
         // Blocks slipping in the same direction share one switching function: locate it once.
         let mut v_done = [false; 2];
-        let s0 = if state.modes.iter().any(|m| m.is_stick()) {
-            g.stribeck(state.y[1])
-        } else {
-            f64::NAN
-        };
+        // s at the step start is only needed once a breakaway has fired
+        let mut s0 = f64::NAN;
         for i in 0..plant.blocks() {
             let mode = state.modes[i];
             let fired = match mode {
@@ -318,7 +315,12 @@ impl Integrator {
             }
             let g0 = match mode {
                 BlockMode::Slip(d) => d.sign() * state.y[1],
-                BlockMode::Stick => g.breakaway_margin(i, s0, state.y[2 + i]),
+                BlockMode::Stick => {
+                    if s0.is_nan() {
+                        s0 = g.stribeck(state.y[1]);
+                    }
+                    g.breakaway_margin(i, s0, state.y[2 + i])
+                }
             };
             let g1 = switching_value(plant, mode, i, &self.trial);
             let tau = self.locate(plant, state, u, t, h, mode, i, g0, g1, best_tau);
