@@ -50,6 +50,48 @@ def _cmd_simulate(args) -> int:
     return 0
 
 
+REFERENCE_T_END = {"step": 1.0, "random-step": 5.0, "ramp": 4.0, "triangle": 4.0, "multisine": 20.0}
+
+
+def _reference(name: str, seed: int):
+    from . import control as c
+
+    return {"step": c.Step(), "random-step": c.RandomSteps(seed=seed), "ramp": c.Ramp(), "triangle": c.Triangle(),
+            "multisine": c.Multisine(seed=seed + 1)}[name]
+
+
+def _cmd_track(args) -> int:
+    from . import control as c
+    from .io import load_plant
+    from .models import Plant
+
+    plant = load_plant(args.params) if args.params else Plant.paper()
+    ctrl = {"pd": c.PID.paper_pd(), "pid": c.PID.paper_pid(), "adaptive": c.AdaptiveGMS.paper(), "oracle": c.Oracle()}[
+        args.controller]
+    if args.adapt_first is not None:
+        if args.controller != "adaptive":
+            raise ValueError(f"invalid --adapt-first: only the adaptive controller adapts (got --controller {args.controller})")
+        ctrl, run = c.adapt_first(plant, ctrl, args.adapt_first, sample_s=args.sample, progress=sys.stderr.isatty())
+        print(f"adapted for {args.adapt_first:g} s on the multisine: RMS error {run.rms(0, 0.25):.3e} m in the first "
+              f"quarter, {run.rms(0.75, 1):.3e} m in the last")
+    t_end = args.t_end if args.t_end is not None else REFERENCE_T_END[args.reference]
+    r = c.track(plant, ctrl, _reference(args.reference, args.seed), t_end=t_end, sample_s=args.sample,
+                progress=sys.stderr.isatty(), description=args.controller)
+    r.to_csv(args.out)
+    if args.plot:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        axes = r.plot()
+        axes[0].set_title(f"{args.controller} on {args.reference}")
+        axes[0].figure.savefig(args.plot, dpi=120)
+        plt.close(axes[0].figure)
+    print(f"wrote {args.out}: {len(r.time)} rows; RMS error {r.rms():.3e} m (second half {r.rms(0.5, 1):.3e} m), "
+          f"max {abs(r.error).max():.3e} m")
+    return 0
+
+
 def _cmd_demo(args) -> int:
     from .demo import run_demo
 
@@ -74,6 +116,23 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"largest integration step (default {DEFAULT_DT_S:g} s)")
     s.add_argument("--plot", metavar="FIG.png", help="also save a figure of the run")
     s.set_defaults(run=_cmd_simulate)
+
+    t = sub.add_parser("track", help="closed-loop tracking with the paper's controllers",
+                       description="Run a controller (paper gains, documented defaults) on the plant following a "
+                                   "reference; write t,x_ref,x,u,friction (and the adaptive estimates and V) to OUT.csv.")
+    t.add_argument("--controller", required=True, choices=["pd", "pid", "adaptive", "oracle"])
+    t.add_argument("--reference", required=True, choices=list(REFERENCE_T_END))
+    t.add_argument("--t-end", type=_positive_float("t-end"), metavar="S",
+                   help="duration (default per reference: " + ", ".join(f"{k} {v:g} s" for k, v in REFERENCE_T_END.items()) + ")")
+    t.add_argument("--seed", type=int, default=0, help="seed of the random-step levels and multisine phases")
+    t.add_argument("--adapt-first", type=_positive_float("adapt-first"), metavar="S",
+                   help="adaptive only: first adapt for S seconds on the multisine from Table I's initial estimates")
+    t.add_argument("--sample", type=_positive_float("sample"), default=1e-4, metavar="S",
+                   help="controller sample period (default 1e-4 s)")
+    t.add_argument("--params", metavar="PARAMS", help="plant parameters, .toml or .json (default: the paper's plant)")
+    t.add_argument("--plot", metavar="FIG.png")
+    t.add_argument("--out", required=True, metavar="OUT.csv")
+    t.set_defaults(run=_cmd_track)
 
     d = sub.add_parser("demo", help="a demonstration run of the paper's plant, with figures")
     d.add_argument("--out", default="results", metavar="DIR")

@@ -11,6 +11,7 @@ use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+mod control;
 mod convert;
 mod error;
 
@@ -332,6 +333,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_zoh, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_callable, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_motion, m)?)?;
+    m.add_function(wrap_pyfunction!(control::simulate_closed_loop, m)?)?;
+    m.add("DEFAULT_SAMPLE_S", frictionlab_sim::DEFAULT_SAMPLE_S)?;
     m.add("ParameterError", m.py().get_type::<ParameterError>())?;
     m.add("InputError", m.py().get_type::<InputError>())?;
     m.add("SimulationError", m.py().get_type::<SimulationError>())?;

@@ -7,15 +7,19 @@
 // `!(x > 0.0)` is how a NaN is rejected along with the non-positive values; keep it.
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::too_many_arguments)]
 
+pub mod closed_loop;
 pub mod error;
 pub mod integrate;
 pub mod motion;
 pub mod plant;
 pub mod record;
+pub mod reference;
 pub mod run;
 
+pub use closed_loop::{run_closed_loop, LoopOptions, LoopOutput, LoopRecording, DEFAULT_SAMPLE_S};
 pub use error::SimError;
 pub use integrate::{Integrator, SwitchCounts, SwitchEvent, SwitchHandling};
 pub use plant::{paper_friction, GmsModel, Plant, PlantState};
 pub use record::{Recorder, Recording};
+pub use reference::Reference;
 pub use run::{run_function, run_zoh, RunOptions, RunOutput, DEFAULT_DT_S};

@@ -1,1 +1,48 @@
-//! Motion controllers (see the issue "controllers"): filled in by later work.
+//! Motion controllers: one allocation-free `step` per sample, as a drive runs them.
+//!
+//! Every controller implements [`Controller`]: immutable parameters (`&self`), a separate
+//! state, the sampled measurement and reference, the sample period; it returns the force and
+//! writes what each term contributed into `terms` (named by [`Controller::term_names`]).
+//!
+//! Sign convention: `e = x_d − x` (eq. 18), `u` pushes in +x.
+
+pub mod adaptive_gms;
+pub mod oracle;
+pub mod pid;
+
+pub use adaptive_gms::{AdaptiveGms, AdaptiveGmsParams, AdaptiveGmsState, AdaptiveTruth, MAX_BLOCKS, MAX_ORDER};
+pub use oracle::Oracle;
+pub use pid::{Pid, PidState};
+
+/// What the controller measures at a sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measurement {
+    pub t_s: f64,
+    pub x_m: f64,
+    pub v_m_per_s: f64,
+    /// The plant's true friction, known only in simulation (NaN on hardware); used by [`Oracle`].
+    pub true_friction_n: f64,
+}
+
+/// The desired motion at a sample: `x_d`, `ẋ_d`, `ẍ_d`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Setpoint {
+    pub x_m: f64,
+    pub v_m_per_s: f64,
+    pub a_m_per_s2: f64,
+}
+
+/// A sampled-data controller.
+pub trait Controller {
+    type State: Clone;
+    /// The state at the start of a run.
+    fn initial_state(&self) -> Self::State;
+    /// Names of the entries `step` writes into `terms`.
+    fn term_names(&self) -> &'static [&'static str];
+    /// One sample: returns the force [N], the terms' contributions in `terms`.
+    fn step(&self, state: &mut Self::State, m: &Measurement, r: &Setpoint, dt_s: f64, terms: &mut [f64]) -> f64;
+    /// Whether every internal estimate is finite (a run stops when not).
+    fn state_is_finite(&self, _state: &Self::State) -> bool {
+        true
+    }
+}

@@ -1,0 +1,564 @@
+//! The robust adaptive GMS friction compensator, eqs. (18)–(31).
+//!
+//! * errors (18)–(19): `e_1 = x_d − x`, `e_2 = ė_1 + κ e_1`;
+//! * control law (20): `u = m̂ ẍ_d + κ e_2 + e_1 + m̂ κ ė_1 + F̂_f + λ`;
+//! * friction estimate (21): `F̂_f = θ̂ᵀ ω̂`, per block either the stick entry `k̂_i δ̂_i` or the
+//!   slip entries `θ̂_{i,slip}ᵀ sgn(v)[1, w, …, w^(n−1)]`, `w = |v|` saturated to Ω;
+//! * the estimator's own block states χ̂: a block breaks away when `|k̂_i δ̂_i|` exceeds its
+//!   estimated threshold `θ̂_{i,slip}ᵀ[1, w, …]` and re-sticks when the velocity changes sign;
+//! * robust term (25): `λ = Δ̂ η_Δ tanh(g(t) e_2)` with `g(t) = min(a + b t, g_max)`;
+//! * σ-modified laws (29)–(31), integrated by forward Euler at the sample period.
+//!
+//! Readings of the paper (docs/paper-notes.md):
+//! * δ̂_i, the estimated deflection (ω_stick of eq. 14), is kept per block and integrates the
+//!   measured displacement while the block sticks; at re-sticking it is set to `F̂_i/k̂_i`, so the
+//!   estimated force is continuous, as in a Maxwell-slip element.
+//! * `g(t)` is capped: a sampled controller cannot realise `a + b t → ∞` (the tanh becomes a
+//!   relay that chatters at the sample rate).
+//! * An estimated slip force is clamped at zero rather than pointing along the motion
+//!   (`F̂_i = sgn(v)·max(θ̂ᵢᵀω, 0)`); the adaptive law itself is unchanged. Without it, learned
+//!   estimates whose polynomial dips below zero on Ω drove the loop unstable (measured).
+//! * Γ_θ is block diagonal: one gain for the k̂_i, and for each block's slip parameters a
+//!   symmetric positive-definite n×n matrix (diagonal, or the inverse Gram matrix of the
+//!   monomials on Ω, which equalises the convergence rates of β_1..β_n); σ_θ is one scalar, so the
+//!   leakage is `σ_θ Γ_θ θ̂`, as eq. (30) is written.
+
+use super::{Controller, Measurement, Setpoint};
+use crate::error::{check, ParamError};
+use crate::math::tanh;
+
+/// Largest number of estimator blocks N.
+pub const MAX_BLOCKS: usize = 8;
+/// Largest polynomial order n.
+pub const MAX_ORDER: usize = 10;
+
+/// Gains, constants and initial estimates of the compensator.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdaptiveGmsParams {
+    /// N, the estimator's number of blocks.
+    pub blocks: usize,
+    /// n, the polynomial order.
+    pub order: usize,
+    /// κ of eqs. (19)–(20) [1/s].
+    pub kappa: f64,
+    /// η_Δ of eq. (25), > 1.
+    pub eta_delta: f64,
+    /// a, b of the robust gain `a + b t` [s/m, s/m/s], and its cap.
+    pub robust_a: f64,
+    pub robust_b: f64,
+    pub robust_gain_max: f64,
+    /// γ_m, σ_m of eq. (29).
+    pub gamma_m: f64,
+    pub sigma_m: f64,
+    /// γ_Δ, σ_Δ of eq. (31).
+    pub gamma_delta: f64,
+    pub sigma_delta: f64,
+    /// σ_θ of eq. (30).
+    pub sigma_theta: f64,
+    /// Γ_θ entries for the stick parameters k̂_i.
+    pub gamma_stick: f64,
+    /// Γ_θ block for each block's slip parameters: a symmetric positive-definite n×n matrix
+    /// (the leading n×n corner is used). Diagonal gives one gain per component.
+    pub gamma_slip: [[f64; MAX_ORDER]; MAX_ORDER],
+    /// Ω = [lo, hi]: the speed interval the polynomial is valid on; |v| is saturated to it.
+    pub speed_interval_m_per_s: (f64, f64),
+    /// Initial estimates: m̂(0), Δ̂(0), k̂_i(0), β̂_j(0) (split equally over the blocks: θ̂_{i,j} = β̂_j/N).
+    pub initial_mass_kg: f64,
+    pub initial_delta_n: f64,
+    pub initial_stiffness_n_per_m: [f64; MAX_BLOCKS],
+    pub initial_beta: [f64; MAX_ORDER],
+}
+
+/// The estimates and the estimator's block states.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdaptiveGmsState {
+    pub mass_kg: f64,
+    pub delta_n: f64,
+    /// θ̂_{i,stick} = k̂_i.
+    pub stiffness_n_per_m: [f64; MAX_BLOCKS],
+    /// θ̂_{i,slip}, row i = block, column j = component.
+    pub theta_slip: [[f64; MAX_ORDER]; MAX_BLOCKS],
+    /// δ̂_i, the estimated deflection of each sticking block [m].
+    pub deflection_m: [f64; MAX_BLOCKS],
+    /// χ̂_i: 0 sticking, ±1 slipping in that direction.
+    pub slip_direction: [i8; MAX_BLOCKS],
+    /// F̂_i at the last sample [N].
+    pub block_force_n: [f64; MAX_BLOCKS],
+    x_prev_m: f64,
+    started: bool,
+}
+
+impl AdaptiveGmsState {
+    /// β̂_j = Σ_i θ̂_{i,j} (Table I's read-out, since Σ α_i = 1).
+    pub fn beta(&self, j: usize) -> f64 {
+        self.theta_slip.iter().map(|row| row[j]).sum()
+    }
+}
+
+/// The compensator (immutable parameters).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdaptiveGms {
+    p: AdaptiveGmsParams,
+    /// Γ_slip⁻¹, for the Lyapunov function.
+    gamma_slip_inv: [[f64; MAX_ORDER]; MAX_ORDER],
+}
+
+/// Inverse of the leading n×n block of a symmetric matrix by Cholesky; `None` unless positive definite.
+fn spd_inverse(a: &[[f64; MAX_ORDER]; MAX_ORDER], n: usize) -> Option<[[f64; MAX_ORDER]; MAX_ORDER]> {
+    let mut l = [[0.0; MAX_ORDER]; MAX_ORDER];
+    for i in 0..n {
+        for j in 0..=i {
+            let mut sum = a[i][j];
+            for k in 0..j {
+                sum -= l[i][k] * l[j][k];
+            }
+            if i == j {
+                if !(sum > 0.0) {
+                    return None;
+                }
+                l[i][i] = crate::math::sqrt(sum);
+            } else {
+                l[i][j] = sum / l[j][j];
+            }
+        }
+    }
+    // solve L Lᵀ X = I column by column
+    let mut inv = [[0.0; MAX_ORDER]; MAX_ORDER];
+    for c in 0..n {
+        let mut y = [0.0; MAX_ORDER];
+        for i in 0..n {
+            let mut sum = if i == c { 1.0 } else { 0.0 };
+            for k in 0..i {
+                sum -= l[i][k] * y[k];
+            }
+            y[i] = sum / l[i][i];
+        }
+        for i in (0..n).rev() {
+            let mut sum = y[i];
+            for k in i + 1..n {
+                sum -= l[k][i] * inv[k][c];
+            }
+            inv[i][c] = sum / l[i][i];
+        }
+    }
+    Some(inv)
+}
+
+impl AdaptiveGms {
+    /// Validates every gain: finite; κ, γ's, Γ's > 0; σ's ≥ 0; η_Δ > 1; a > 0, b ≥ 0, cap ≥ a;
+    /// 1 ≤ N ≤ 8, 1 ≤ n ≤ 10; Ω non-empty with lo ≥ 0; m̂(0) > 0, Δ̂(0) ≥ 0, k̂(0) > 0, β̂(0) finite.
+    pub fn new(p: AdaptiveGmsParams) -> Result<Self, ParamError> {
+        if p.blocks == 0 || p.blocks > MAX_BLOCKS {
+            return Err(ParamError::new("blocks", p.blocks as f64, "must be between 1 and 8"));
+        }
+        if p.order == 0 || p.order > MAX_ORDER {
+            return Err(ParamError::new("order", p.order as f64, "must be between 1 and 10"));
+        }
+        check::positive("kappa", p.kappa)?;
+        check::finite("eta_delta", p.eta_delta)?;
+        if p.eta_delta <= 1.0 {
+            return Err(ParamError::new(
+                "eta_delta",
+                p.eta_delta,
+                "must be > 1 (eq. 41 needs it)",
+            ));
+        }
+        check::positive("robust_a", p.robust_a)?;
+        check::non_negative("robust_b", p.robust_b)?;
+        check::finite("robust_gain_max", p.robust_gain_max)?;
+        if p.robust_gain_max < p.robust_a {
+            return Err(ParamError::new(
+                "robust_gain_max",
+                p.robust_gain_max,
+                "must be >= robust_a",
+            ));
+        }
+        check::positive("gamma_m", p.gamma_m)?;
+        check::non_negative("sigma_m", p.sigma_m)?;
+        check::positive("gamma_delta", p.gamma_delta)?;
+        check::non_negative("sigma_delta", p.sigma_delta)?;
+        check::non_negative("sigma_theta", p.sigma_theta)?;
+        check::positive("gamma_stick", p.gamma_stick)?;
+        for i in 0..p.order {
+            for j in 0..p.order {
+                let g = p.gamma_slip[i][j];
+                if !g.is_finite() {
+                    return Err(ParamError::at(
+                        "gamma_slip",
+                        i * p.order + j,
+                        g,
+                        "must be a finite number",
+                    ));
+                }
+                if (g - p.gamma_slip[j][i]).abs() > 1e-12 * g.abs().max(p.gamma_slip[j][i].abs()) {
+                    return Err(ParamError::at("gamma_slip", i * p.order + j, g, "must be symmetric"));
+                }
+            }
+        }
+        let gamma_slip_inv = spd_inverse(&p.gamma_slip, p.order).ok_or(ParamError::new(
+            "gamma_slip",
+            p.gamma_slip[0][0],
+            "must be positive definite",
+        ))?;
+        let (lo, hi) = p.speed_interval_m_per_s;
+        check::non_negative("speed_interval_m_per_s.lo", lo)?;
+        check::finite("speed_interval_m_per_s.hi", hi)?;
+        if hi <= lo {
+            return Err(ParamError::new(
+                "speed_interval_m_per_s.hi",
+                hi,
+                "must exceed the lower end (Ω is empty)",
+            ));
+        }
+        check::positive("initial_mass_kg", p.initial_mass_kg)?;
+        check::non_negative("initial_delta_n", p.initial_delta_n)?;
+        check::each_positive("initial_stiffness_n_per_m", &p.initial_stiffness_n_per_m[..p.blocks])?;
+        for (j, &b) in p.initial_beta[..p.order].iter().enumerate() {
+            if !b.is_finite() {
+                return Err(ParamError::at("initial_beta", j, b, "must be a finite number"));
+            }
+        }
+        Ok(Self { p, gamma_slip_inv })
+    }
+
+    pub fn params(&self) -> &AdaptiveGmsParams {
+        &self.p
+    }
+
+    /// The robust gain g(t) = min(a + b t, g_max).
+    #[inline]
+    pub fn robust_gain(&self, t: f64) -> f64 {
+        (self.p.robust_a + self.p.robust_b * t).min(self.p.robust_gain_max)
+    }
+
+    /// `[1, w, …, w^(n−1)]` with `w = |v|` saturated to Ω.
+    #[inline]
+    fn powers(&self, v: f64) -> [f64; MAX_ORDER] {
+        let (lo, hi) = self.p.speed_interval_m_per_s;
+        let w = v.abs().max(lo).min(hi);
+        let mut out = [0.0; MAX_ORDER];
+        let mut acc = 1.0;
+        for o in out.iter_mut().take(self.p.order) {
+            *o = acc;
+            acc *= w;
+        }
+        out
+    }
+
+    /// The regressor ω̂ for the given state and velocity: stick entries (N) then slip entries (N·n),
+    /// as in eq. (21). Used by the Lyapunov function and by tests.
+    pub fn regressor(&self, s: &AdaptiveGmsState, v: f64, out_stick: &mut [f64], out_slip: &mut [[f64; MAX_ORDER]]) {
+        let p = self.powers(v);
+        for i in 0..self.p.blocks {
+            let d = s.slip_direction[i];
+            out_stick[i] = if d == 0 { s.deflection_m[i] } else { 0.0 };
+            for j in 0..self.p.order {
+                out_slip[i][j] = if d == 0 { 0.0 } else { d as f64 * p[j] };
+            }
+        }
+    }
+}
+
+/// The true parameters of the linear parameterisation, known in simulation: m, k_i and
+/// θ_{i,j} = α_i β_j (β the least-squares polynomial). For the Lyapunov function (32).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdaptiveTruth {
+    pub mass_kg: f64,
+    pub stiffness_n_per_m: [f64; MAX_BLOCKS],
+    pub theta_slip: [[f64; MAX_ORDER]; MAX_BLOCKS],
+}
+
+impl AdaptiveGms {
+    /// Eq. (32) without its last term: `½e₁² + ½m e₂² + ½γ_m⁻¹ m̃² + ½θ̃ᵀΓ_θ⁻¹θ̃`.
+    /// The Δ̃ term needs the bound Δ of eq. (24), which is not known a priori; add
+    /// `½γ_Δ⁻¹(Δ̂ − Δ)²` once Δ is fixed.
+    pub fn lyapunov_without_delta(&self, s: &AdaptiveGmsState, truth: &AdaptiveTruth, e1: f64, e2: f64) -> f64 {
+        let p = &self.p;
+        let mt = s.mass_kg - truth.mass_kg;
+        let mut v = 0.5 * e1 * e1 + 0.5 * truth.mass_kg * e2 * e2 + 0.5 * mt * mt / p.gamma_m;
+        for i in 0..p.blocks {
+            let kt = s.stiffness_n_per_m[i] - truth.stiffness_n_per_m[i];
+            v += 0.5 * kt * kt / p.gamma_stick;
+            for j in 0..p.order {
+                let tj = s.theta_slip[i][j] - truth.theta_slip[i][j];
+                for l in 0..p.order {
+                    let tl = s.theta_slip[i][l] - truth.theta_slip[i][l];
+                    v += 0.5 * tj * self.gamma_slip_inv[j][l] * tl;
+                }
+            }
+        }
+        v
+    }
+
+    /// `θᵀω̂`: the true parameters on the estimator's regressor (eq. 22), so that
+    /// `δ = F_f − θᵀω̂` is the uncertainty the robust term must cover.
+    pub fn true_model_on_regressor(&self, s: &AdaptiveGmsState, truth: &AdaptiveTruth, v: f64) -> f64 {
+        let pw = self.powers(v);
+        let mut f = 0.0;
+        for i in 0..self.p.blocks {
+            match s.slip_direction[i] {
+                0 => f += truth.stiffness_n_per_m[i] * s.deflection_m[i],
+                d => f += d as f64 * (0..self.p.order).map(|j| truth.theta_slip[i][j] * pw[j]).sum::<f64>(),
+            }
+        }
+        f
+    }
+}
+
+impl Controller for AdaptiveGms {
+    type State = AdaptiveGmsState;
+
+    fn initial_state(&self) -> AdaptiveGmsState {
+        let p = &self.p;
+        let mut theta_slip = [[0.0; MAX_ORDER]; MAX_BLOCKS];
+        for row in theta_slip.iter_mut().take(p.blocks) {
+            for j in 0..p.order {
+                row[j] = p.initial_beta[j] / p.blocks as f64;
+            }
+        }
+        AdaptiveGmsState {
+            mass_kg: p.initial_mass_kg,
+            delta_n: p.initial_delta_n,
+            stiffness_n_per_m: p.initial_stiffness_n_per_m,
+            theta_slip,
+            deflection_m: [0.0; MAX_BLOCKS],
+            slip_direction: [0; MAX_BLOCKS],
+            block_force_n: [0.0; MAX_BLOCKS],
+            x_prev_m: 0.0,
+            started: false,
+        }
+    }
+
+    fn term_names(&self) -> &'static [&'static str] {
+        &["feedforward", "feedback", "friction", "robust"]
+    }
+
+    fn step(&self, s: &mut AdaptiveGmsState, m: &Measurement, r: &Setpoint, dt: f64, terms: &mut [f64]) -> f64 {
+        let p = &self.p;
+        let (n_b, n_o) = (p.blocks, p.order);
+        let v = m.v_m_per_s;
+        if !s.started {
+            s.x_prev_m = m.x_m;
+            s.started = true;
+        }
+        let dx = m.x_m - s.x_prev_m;
+        s.x_prev_m = m.x_m;
+        let pw = self.powers(v);
+
+        // the estimator's block states χ̂ and the estimated block forces
+        let mut friction = 0.0;
+        for i in 0..n_b {
+            let d = s.slip_direction[i];
+            if d != 0 && (d as f64) * v <= 0.0 {
+                // velocity through zero: re-stick, keeping the estimated force
+                s.slip_direction[i] = 0;
+                let k = s.stiffness_n_per_m[i];
+                s.deflection_m[i] = if k > 0.0 { s.block_force_n[i] / k } else { 0.0 };
+            } else if d == 0 {
+                s.deflection_m[i] += dx; // ω_stick = ∫ ẋ dt, from the measured displacement
+            }
+            let row = &s.theta_slip[i];
+            if s.slip_direction[i] == 0 {
+                let f_stick = s.stiffness_n_per_m[i] * s.deflection_m[i];
+                let threshold: f64 = (0..n_o).map(|j| row[j] * pw[j]).sum();
+                if v != 0.0 && f_stick.abs() > threshold {
+                    s.slip_direction[i] = if v > 0.0 { 1 } else { -1 };
+                }
+            }
+            // safeguard: an estimated slip force never pushes along the motion (a learned
+            // polynomial may dip below zero on Ω; uncorrected, that runs the loop away)
+            let f_i = match s.slip_direction[i] {
+                0 => s.stiffness_n_per_m[i] * s.deflection_m[i],
+                d => (d as f64) * (0..n_o).map(|j| row[j] * pw[j]).sum::<f64>().max(0.0),
+            };
+            s.block_force_n[i] = f_i;
+            friction += f_i;
+        }
+
+        // control law (20) with the robust term (25)
+        let e1 = r.x_m - m.x_m;
+        let de1 = r.v_m_per_s - v;
+        let e2 = de1 + p.kappa * e1;
+        let lambda = s.delta_n * p.eta_delta * tanh(self.robust_gain(m.t_s) * e2);
+        let ff = s.mass_kg * (r.a_m_per_s2 + p.kappa * de1);
+        let fb = p.kappa * e2 + e1;
+        let u = ff + fb + friction + lambda;
+        terms[0] = ff;
+        terms[1] = fb;
+        terms[2] = friction;
+        terms[3] = lambda;
+
+        // σ-modified adaptive laws (29)–(31), forward Euler over one sample
+        s.mass_kg += dt * p.gamma_m * ((r.a_m_per_s2 + p.kappa * de1) * e2 - p.sigma_m * s.mass_kg);
+        for i in 0..n_b {
+            let d = s.slip_direction[i];
+            let w_stick = if d == 0 { s.deflection_m[i] } else { 0.0 };
+            s.stiffness_n_per_m[i] += dt * p.gamma_stick * (w_stick * e2 - p.sigma_theta * s.stiffness_n_per_m[i]);
+            // θ̂_i += dt Γ (ω_i e₂ − σ_θ θ̂_i), Γ the n×n slip block
+            let mut g = [0.0; MAX_ORDER];
+            for (j, gj) in g.iter_mut().enumerate().take(n_o) {
+                let w = if d == 0 { 0.0 } else { d as f64 * pw[j] };
+                *gj = w * e2 - p.sigma_theta * s.theta_slip[i][j];
+            }
+            for j in 0..n_o {
+                let step: f64 = (0..n_o).map(|l| p.gamma_slip[j][l] * g[l]).sum();
+                s.theta_slip[i][j] += dt * step;
+            }
+        }
+        s.delta_n += dt * p.gamma_delta * (e2.abs() - p.sigma_delta * s.delta_n);
+        u
+    }
+
+    fn state_is_finite(&self, s: &AdaptiveGmsState) -> bool {
+        s.mass_kg.is_finite()
+            && s.delta_n.is_finite()
+            && s.stiffness_n_per_m.iter().all(|v| v.is_finite())
+            && s.theta_slip.iter().all(|r| r.iter().all(|v| v.is_finite()))
+            && s.deflection_m.iter().all(|v| v.is_finite())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn params() -> AdaptiveGmsParams {
+        let mut gamma_slip = [[0.0; MAX_ORDER]; MAX_ORDER];
+        for (j, row) in gamma_slip.iter_mut().enumerate().take(2) {
+            row[j] = 10.0 * (j + 1) as f64;
+        }
+        let mut k0 = [0.0; MAX_BLOCKS];
+        k0[0] = 2e4;
+        k0[1] = 1e4;
+        let mut b0 = [0.0; MAX_ORDER];
+        b0[0] = 0.4;
+        b0[1] = -20.0;
+        AdaptiveGmsParams {
+            blocks: 2,
+            order: 2,
+            kappa: 200.0,
+            eta_delta: 2000.0,
+            robust_a: 10.0,
+            robust_b: 1.0,
+            robust_gain_max: 1e3,
+            gamma_m: 5.0,
+            sigma_m: 0.1,
+            gamma_delta: 3.0,
+            sigma_delta: 0.5,
+            sigma_theta: 1e-3,
+            gamma_stick: 1e6,
+            gamma_slip,
+            speed_interval_m_per_s: (0.0, 5e-3),
+            initial_mass_kg: 0.9,
+            initial_delta_n: 0.01,
+            initial_stiffness_n_per_m: k0,
+            initial_beta: b0,
+        }
+    }
+
+    #[test]
+    fn first_step_by_hand() {
+        let c = AdaptiveGms::new(params()).unwrap();
+        let mut s = c.initial_state();
+        assert_eq!(s.theta_slip[0][0], 0.2); // β̂_1(0)/N
+        let m = Measurement {
+            t_s: 0.5,
+            x_m: 1e-6,
+            v_m_per_s: 1e-3,
+            true_friction_n: f64::NAN,
+        };
+        let r = Setpoint {
+            x_m: 3e-6,
+            v_m_per_s: 2e-3,
+            a_m_per_s2: 0.05,
+        };
+        let mut terms = [0.0; 4];
+        let dt = 1e-4;
+        let u = c.step(&mut s, &m, &r, dt, &mut terms);
+        // every block sticks with zero deflection (the first sample has no displacement yet)
+        let (e1, de1): (f64, f64) = (2e-6, 1e-3);
+        let e2 = de1 + 200.0 * e1;
+        let lam = 0.01 * 2000.0 * (10.5 * e2).tanh();
+        let want = 0.9 * 0.05 + 200.0 * e2 + e1 + 0.9 * 200.0 * de1 + 0.0 + lam;
+        assert!((u - want).abs() < 1e-13, "{u} vs {want}");
+        assert_eq!(terms[2], 0.0);
+        assert!((terms[3] - lam).abs() < 1e-15);
+        // laws (29)–(31), forward Euler
+        let m_want = 0.9 + dt * 5.0 * ((0.05 + 200.0 * de1) * e2 - 0.1 * 0.9);
+        assert!((s.mass_kg - m_want).abs() < 1e-15);
+        let d_want = 0.01 + dt * 3.0 * (e2.abs() - 0.5 * 0.01);
+        assert!((s.delta_n - d_want).abs() < 1e-15);
+        // sticking: slip parameters only leak, θ̂ += −dt Γ σ θ̂ (Γ diagonal here)
+        assert!((s.theta_slip[0][1] - (-10.0 - dt * 20.0 * 1e-3 * -10.0)).abs() < 1e-12);
+        // k̂ with zero deflection only leaks
+        assert!((s.stiffness_n_per_m[0] - (2e4 - dt * 1e6 * 1e-3 * 2e4)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn estimator_breaks_away_on_its_own_threshold_and_resticks_at_reversal() {
+        let mut p = params();
+        p.gamma_stick = 1e-30;
+        p.gamma_slip[0][0] = 1e-30;
+        p.gamma_slip[1][1] = 1e-30;
+        p.gamma_m = 1e-30;
+        p.gamma_delta = 1e-30;
+        p.sigma_theta = 0.0;
+        let c = AdaptiveGms::new(p).unwrap();
+        let mut s = c.initial_state();
+        let mut terms = [0.0; 4];
+        let r = Setpoint::default();
+        let v = 1e-3;
+        // threshold of each block: θ_1 + θ_2 |v| = 0.2 − 10·1e-3 = 0.19 N; block 0 (k̂ = 2e4) needs 9.5 µm
+        let mut x = 0.0;
+        let mut broke_at = None;
+        for k in 0..200 {
+            let m = Measurement {
+                t_s: k as f64 * 1e-4,
+                x_m: x,
+                v_m_per_s: v,
+                true_friction_n: 0.0,
+            };
+            c.step(&mut s, &m, &r, 1e-4, &mut terms);
+            if broke_at.is_none() && s.slip_direction[0] == 1 {
+                broke_at = Some(x);
+            }
+            x += v * 1e-4;
+        }
+        let xb = broke_at.unwrap();
+        assert!(xb > 0.19 / 2e4 && xb < 0.19 / 2e4 + 2e-7, "breakaway at {xb}");
+        assert_eq!(s.slip_direction[1], 1, "block 1 (needs 19 µm) broke away too by 20 µm");
+        let f0 = s.block_force_n[0];
+        assert!((f0 - 0.19).abs() < 1e-12, "slipping: F̂ = threshold");
+        // reversal: re-stick with the force kept, then unload as a spring
+        let m = Measurement {
+            t_s: 0.1,
+            x_m: x - 1e-7,
+            v_m_per_s: -v,
+            true_friction_n: 0.0,
+        };
+        c.step(&mut s, &m, &r, 1e-4, &mut terms);
+        assert_eq!(s.slip_direction[0], 0);
+        assert!((s.deflection_m[0] * s.stiffness_n_per_m[0] - f0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn rejects_bad_gains() {
+        let ok = params();
+        let cases: [(&str, fn(&mut AdaptiveGmsParams)); 9] = [
+            ("eta_delta", |p| p.eta_delta = 1.0),
+            ("kappa", |p| p.kappa = f64::NAN),
+            ("gamma_m", |p| p.gamma_m = -1.0),
+            ("blocks", |p| p.blocks = 0),
+            ("order", |p| p.order = 0),
+            ("speed_interval_m_per_s.hi", |p| p.speed_interval_m_per_s = (1e-3, 1e-3)),
+            ("gamma_slip", |p| p.gamma_slip[0][1] = 5.0),
+            ("gamma_slip", |p| p.gamma_slip[1][1] = -1.0),
+            ("sigma_delta", |p| p.sigma_delta = -1.0),
+        ];
+        for (field, f) in cases {
+            let mut p = ok;
+            f(&mut p);
+            assert_eq!(AdaptiveGms::new(p).unwrap_err().field, field);
+        }
+    }
+}

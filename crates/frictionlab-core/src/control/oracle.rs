@@ -1,0 +1,42 @@
+//! The oracle compensator: the feedback of eq. (20) with the plant's *true* friction and mass.
+//!
+//! `u = m ẍ_d + κ e_2 + e_1 + m κ ė_1 + F_f(true)`. It cannot exist on hardware (friction is not
+//! measured); in simulation it shows how much room friction leaves, the yardstick for the
+//! adaptive compensator. Sampled with a zero-order hold it is not perfect: F_f moves within a sample.
+
+use super::{Controller, Measurement, Setpoint};
+use crate::error::{check, ParamError};
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Oracle {
+    mass_kg: f64,
+    kappa: f64,
+}
+
+impl Oracle {
+    pub fn new(mass_kg: f64, kappa: f64) -> Result<Self, ParamError> {
+        check::positive("mass_kg", mass_kg)?;
+        check::positive("kappa", kappa)?;
+        Ok(Self { mass_kg, kappa })
+    }
+}
+
+impl Controller for Oracle {
+    type State = ();
+    fn initial_state(&self) {}
+    fn term_names(&self) -> &'static [&'static str] {
+        &["feedforward", "feedback", "friction"]
+    }
+    #[inline]
+    fn step(&self, _: &mut (), m: &Measurement, r: &Setpoint, _dt: f64, terms: &mut [f64]) -> f64 {
+        let e1 = r.x_m - m.x_m;
+        let de1 = r.v_m_per_s - m.v_m_per_s;
+        let e2 = de1 + self.kappa * e1;
+        let ff = self.mass_kg * (r.a_m_per_s2 + self.kappa * de1);
+        let fb = self.kappa * e2 + e1;
+        terms[0] = ff;
+        terms[1] = fb;
+        terms[2] = m.true_friction_n;
+        ff + fb + m.true_friction_n
+    }
+}

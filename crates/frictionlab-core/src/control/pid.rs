@@ -1,0 +1,133 @@
+//! PD (eq. 49) and PID (eq. 50): `u = k_P e + k_I ∫e dt + k_D ė`, `e = x_d − x`.
+
+use super::{Controller, Measurement, Setpoint};
+use crate::error::{check, ParamError};
+
+/// PID gains; `k_I = 0` is the PD controller. The integral is accumulated by the backward
+/// (implicit) Euler rule `I_k = I_{k−1} + e_k·dt`. Optional anti-windup clamps `|k_I I|`.
+///
+/// ```
+/// use frictionlab_core::control::{Controller, Measurement, Pid, Setpoint};
+/// let pd = Pid::paper_pd();
+/// let mut s = pd.initial_state();
+/// let m = Measurement { t_s: 0.0, x_m: 0.0, v_m_per_s: 0.0, true_friction_n: f64::NAN };
+/// let r = Setpoint { x_m: 1e-5, v_m_per_s: 0.0, a_m_per_s2: 0.0 };
+/// let mut terms = [0.0; 3];
+/// assert!((pd.step(&mut s, &m, &r, 1e-4, &mut terms) - 0.4).abs() < 1e-12); // 4e4 · 1e-5
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pid {
+    kp: f64,
+    ki: f64,
+    kd: f64,
+    integral_limit_n: Option<f64>,
+}
+
+/// The integral of the error [m·s].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PidState {
+    pub integral_m_s: f64,
+}
+
+impl Pid {
+    /// Validates: all finite and ≥ 0; `integral_limit_n > 0` when given.
+    pub fn new(kp: f64, ki: f64, kd: f64, integral_limit_n: Option<f64>) -> Result<Self, ParamError> {
+        check::non_negative("kp", kp)?;
+        check::non_negative("ki", ki)?;
+        check::non_negative("kd", kd)?;
+        if let Some(l) = integral_limit_n {
+            check::positive("integral_limit_n", l)?;
+        }
+        Ok(Self {
+            kp,
+            ki,
+            kd,
+            integral_limit_n,
+        })
+    }
+    /// Eq. (49): k_P = 4e4, k_D = 200.
+    pub fn paper_pd() -> Self {
+        Self {
+            kp: 4e4,
+            ki: 0.0,
+            kd: 200.0,
+            integral_limit_n: None,
+        }
+    }
+    /// Eq. (50): k_P = 4e4, k_I = 4e5, k_D = 200, no anti-windup.
+    pub fn paper_pid() -> Self {
+        Self {
+            kp: 4e4,
+            ki: 4e5,
+            kd: 200.0,
+            integral_limit_n: None,
+        }
+    }
+}
+
+impl Controller for Pid {
+    type State = PidState;
+    fn initial_state(&self) -> PidState {
+        PidState::default()
+    }
+    fn term_names(&self) -> &'static [&'static str] {
+        &["p", "i", "d"]
+    }
+    #[inline]
+    fn step(&self, s: &mut PidState, m: &Measurement, r: &Setpoint, dt: f64, terms: &mut [f64]) -> f64 {
+        let e = r.x_m - m.x_m;
+        let de = r.v_m_per_s - m.v_m_per_s;
+        s.integral_m_s += e * dt;
+        if let (Some(lim), true) = (self.integral_limit_n, self.ki > 0.0) {
+            let i_max = lim / self.ki;
+            s.integral_m_s = s.integral_m_s.clamp(-i_max, i_max);
+        }
+        let (p, i, d) = (self.kp * e, self.ki * s.integral_m_s, self.kd * de);
+        terms[0] = p;
+        terms[1] = i;
+        terms[2] = d;
+        p + i + d
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pid_by_hand_with_and_without_anti_windup() {
+        let c = Pid::new(4e4, 4e5, 200.0, None).unwrap();
+        let mut s = c.initial_state();
+        let m = Measurement {
+            t_s: 0.0,
+            x_m: 1e-6,
+            v_m_per_s: -1e-3,
+            true_friction_n: f64::NAN,
+        };
+        let r = Setpoint {
+            x_m: 3e-6,
+            v_m_per_s: 0.0,
+            a_m_per_s2: 0.0,
+        };
+        let mut t = [0.0; 3];
+        let u1 = c.step(&mut s, &m, &r, 1e-4, &mut t);
+        assert!((t[0] - 4e4 * 2e-6).abs() < 1e-15);
+        assert!((t[1] - 4e5 * 2e-10).abs() < 1e-15);
+        assert!((t[2] - 200.0 * 1e-3).abs() < 1e-15);
+        assert!((u1 - (0.08 + 8e-5 + 0.2)).abs() < 1e-14);
+        c.step(&mut s, &m, &r, 1e-4, &mut t);
+        assert!((s.integral_m_s - 4e-10).abs() < 1e-24);
+        let aw = Pid::new(4e4, 4e5, 200.0, Some(1e-5)).unwrap();
+        let mut s = aw.initial_state();
+        for _ in 0..100 {
+            aw.step(&mut s, &m, &r, 1e-4, &mut t);
+        }
+        assert!((t[1] - 1e-5).abs() < 1e-18, "the integral term is clamped at the limit");
+        assert_eq!(Pid::new(-1.0, 0.0, 0.0, None).unwrap_err().field, "kp");
+        assert_eq!(Pid::new(1.0, f64::NAN, 0.0, None).unwrap_err().field, "ki");
+        assert_eq!(
+            Pid::new(1.0, 0.0, 0.0, Some(0.0)).unwrap_err().field,
+            "integral_limit_n"
+        );
+    }
+}

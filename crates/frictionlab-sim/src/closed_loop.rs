@@ -1,0 +1,172 @@
+//! Closed loop: a sampled controller with a zero-order hold on u, the plant integrated exactly
+//! (switches located) between samples.
+
+use frictionlab_core::control::{Controller, Measurement, Setpoint};
+
+use crate::error::{check_budget, check_step, SimError, DEFAULT_MAX_STEPS};
+use crate::integrate::{Integrator, SwitchCounts, SwitchHandling};
+use crate::plant::{Plant, PlantState};
+use crate::reference::Reference;
+
+/// Timing of a closed-loop run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoopOptions {
+    /// Controller sample period Ts [s].
+    pub sample_s: f64,
+    /// Largest plant integration step [s] (the sample period is split into equal steps).
+    pub dt_s: f64,
+    pub t_end_s: f64,
+    /// Record every k-th sample (the last is always kept).
+    pub record_every: usize,
+    pub max_steps: u64,
+}
+
+/// Default controller sample period: 10 kHz, a common position-loop rate (docs/paper-notes.md).
+pub const DEFAULT_SAMPLE_S: f64 = 1e-4;
+
+impl LoopOptions {
+    pub fn new(t_end_s: f64) -> Self {
+        Self {
+            sample_s: DEFAULT_SAMPLE_S,
+            dt_s: crate::DEFAULT_DT_S,
+            t_end_s,
+            record_every: 1,
+            max_steps: DEFAULT_MAX_STEPS,
+        }
+    }
+}
+
+/// Recorded closed-loop signals; `terms` and `extra` are row-major per recorded sample.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct LoopRecording {
+    pub t: Vec<f64>,
+    pub x_ref: Vec<f64>,
+    pub v_ref: Vec<f64>,
+    pub x: Vec<f64>,
+    pub v: Vec<f64>,
+    pub u: Vec<f64>,
+    pub friction: Vec<f64>,
+    pub terms: Vec<f64>,
+    pub extra: Vec<f64>,
+    /// The plant's block modes (true = sticking), row-major per recorded sample.
+    pub stick: Vec<bool>,
+}
+
+/// What a closed-loop run returns.
+#[derive(Debug, Clone)]
+pub struct LoopOutput<S> {
+    pub recording: LoopRecording,
+    pub counts: SwitchCounts,
+    pub final_plant: PlantState,
+    pub final_controller: S,
+    pub steps: u64,
+}
+
+/// Runs `controller` against `plant` following `reference`.
+///
+/// At each sample `t_k = k·Ts` the controller sees `(t_k, x, v)` (and the true friction, for the
+/// oracle), returns `u_k`, which is held until `t_{k+1}`. `extra(state, meas, setpoint, out)` may
+/// append per-sample values to record (estimates, a Lyapunov function); `progress(fraction)`
+/// is called about every 1% and may return `false` to stop the run.
+#[allow(clippy::too_many_arguments)]
+pub fn run_closed_loop<C: Controller>(
+    plant: &Plant,
+    initial: PlantState,
+    controller: &C,
+    initial_controller: C::State,
+    reference: &Reference,
+    opts: &LoopOptions,
+    mut extra: impl FnMut(&C::State, &Measurement, &Setpoint, &mut Vec<f64>),
+    mut progress: impl FnMut(f64) -> bool,
+) -> Result<LoopOutput<C::State>, SimError> {
+    check_step("sample period", opts.sample_s)?;
+    check_step("dt", opts.dt_s)?;
+    check_step("t_end", opts.t_end_s)?;
+    if opts.record_every == 0 {
+        return Err(SimError::input("record_every", "0; it must be >= 1"));
+    }
+    let samples = (opts.t_end_s / opts.sample_s * (1.0 - 1e-12)).ceil().max(1.0) as u64;
+    check_budget(
+        0.0,
+        opts.t_end_s,
+        samples as usize,
+        opts.dt_s.min(opts.sample_s),
+        opts.max_steps,
+    )?;
+    let mut state = initial;
+    let mut integ = Integrator::new(plant.blocks(), opts.dt_s.min(opts.sample_s), SwitchHandling::Locate)?;
+    integ.settle_modes(plant, &mut state);
+    let mut cstate = initial_controller;
+    let n_terms = controller.term_names().len();
+    let mut terms = vec![0.0; n_terms];
+    let cap = (samples as usize) / opts.record_every + 2;
+    let mut rec = LoopRecording {
+        t: Vec::with_capacity(cap),
+        x_ref: Vec::with_capacity(cap),
+        v_ref: Vec::with_capacity(cap),
+        x: Vec::with_capacity(cap),
+        v: Vec::with_capacity(cap),
+        u: Vec::with_capacity(cap),
+        friction: Vec::with_capacity(cap),
+        terms: Vec::with_capacity(cap * n_terms),
+        extra: Vec::new(),
+        stick: Vec::with_capacity(cap * plant.blocks()),
+    };
+    let tick = (samples / 100).max(1);
+    let mut k = 0u64;
+    loop {
+        let t = if k == samples {
+            opts.t_end_s
+        } else {
+            opts.sample_s * k as f64
+        };
+        let friction = plant.friction().friction(state.v(), state.forces());
+        let meas = Measurement {
+            t_s: t,
+            x_m: state.x(),
+            v_m_per_s: state.v(),
+            true_friction_n: friction,
+        };
+        let sp = reference.at(t);
+        let u = controller.step(&mut cstate, &meas, &sp, opts.sample_s, &mut terms);
+        if !u.is_finite() || !controller.state_is_finite(&cstate) {
+            return Err(SimError::NonFinite {
+                t_s: t,
+                last_good_t_s: (t - opts.sample_s).max(0.0),
+                what: "the controller's output or estimates".to_string(),
+            });
+        }
+        if k % opts.record_every as u64 == 0 || k == samples {
+            rec.t.push(t);
+            rec.x_ref.push(sp.x_m);
+            rec.v_ref.push(sp.v_m_per_s);
+            rec.x.push(meas.x_m);
+            rec.v.push(meas.v_m_per_s);
+            rec.u.push(u);
+            rec.friction.push(friction);
+            rec.terms.extend_from_slice(&terms);
+            extra(&cstate, &meas, &sp, &mut rec.extra);
+            rec.stick.extend(state.modes.iter().map(|m| m.is_stick()));
+        }
+        if k == samples {
+            break;
+        }
+        let t_next = if k + 1 == samples {
+            opts.t_end_s
+        } else {
+            opts.sample_s * (k + 1) as f64
+        };
+        integ.advance(plant, &mut state, t, t_next, &mut |_| u)?;
+        k += 1;
+        if k % tick == 0 && !progress(k as f64 / samples as f64) {
+            return Err(SimError::input("run", format!("stopped at t = {t_next} s")));
+        }
+    }
+    Ok(LoopOutput {
+        recording: rec,
+        counts: integ.counts().clone(),
+        final_plant: state,
+        final_controller: cstate,
+        steps: integ.steps(),
+    })
+}

@@ -1,0 +1,386 @@
+"""Controllers and references for closed-loop tracking, and :func:`track` to run them.
+
+The paper's controllers: PD (49), PID (50), the robust adaptive GMS compensator (18)-(31),
+and the oracle compensator (true friction; a yardstick, not a realisable controller).
+Every default the paper leaves open is documented in docs/paper-notes.md.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Dict, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _core
+from ._errors import InputError
+from .models import ExponentialStribeck, Plant
+from .stribeck_fit import PAPER_FIT_INTERVAL_M_PER_S, fit_polynomial
+
+__all__ = ["PID", "Oracle", "AdaptiveGMS", "Step", "RandomSteps", "Ramp", "Triangle", "Multisine", "Recorded",
+           "TrackingResult", "track", "adapt_first", "DEFAULT_SAMPLE_S"]
+
+#: Controller sample period [s]: 10 kHz (docs/paper-notes.md: 5e-5 and 1e-5 change the results little).
+DEFAULT_SAMPLE_S: float = _core.DEFAULT_SAMPLE_S
+
+
+@dataclass(frozen=True)
+class PID:
+    """``u = kp e + ki ∫e dt + kd ė``, e = x_d - x. ``ki = 0`` is PD.
+
+    ``integral_limit_n`` clamps ``|ki ∫e|`` (anti-windup); None (default, as in the paper) disables it.
+    """
+
+    kp: float
+    ki: float
+    kd: float
+    integral_limit_n: Optional[float] = None
+
+    @classmethod
+    def paper_pd(cls) -> "PID":
+        """Eq. (49): k_P = 4e4, k_D = 200."""
+        return cls(kp=4e4, ki=0.0, kd=200.0)
+
+    @classmethod
+    def paper_pid(cls) -> "PID":
+        """Eq. (50): k_P = 4e4, k_I = 4e5, k_D = 200."""
+        return cls(kp=4e4, ki=4e5, kd=200.0)
+
+    def _core(self, plant: Plant) -> dict:
+        return {"kind": "pid", "kp": float(self.kp), "ki": float(self.ki), "kd": float(self.kd),
+                "integral_limit_n": None if self.integral_limit_n is None else float(self.integral_limit_n)}
+
+
+@dataclass(frozen=True)
+class Oracle:
+    """Eq. (20) with the plant's true friction and mass (no robust term): a yardstick."""
+
+    kappa: float = 200.0
+
+    def _core(self, plant: Plant) -> dict:
+        return {"kind": "oracle", "mass_kg": plant.mass_kg, "kappa": float(self.kappa)}
+
+
+@dataclass(frozen=True)
+class AdaptiveGMS:
+    """The robust adaptive GMS compensator, eqs. (18)-(31).
+
+    Gains are given normalised (docs/paper-notes.md): the slip part of Γ_θ is
+    ``gamma_slip / speed_ref^(2(j-1))`` for component j, so that ``(|v|/speed_ref)^(j-1) <= 1`` on Ω
+    (``speed_ref`` = the top of Ω), and the stick part ``gamma_stick / deflection_ref_m^2``.
+    σ_θ is set so that the fastest leakage ``σ_θ max Γ`` equals ``theta_leak_per_s``.
+
+    ``estimates`` (a dict from a previous run's ``final_estimates``) starts from learned values.
+    """
+
+    blocks: int = 4
+    order: int = 4
+    kappa: float = 200.0
+    eta_delta: float = 2000.0
+    robust_a: float = 1000.0
+    robust_b: float = 100.0
+    robust_gain_max: float = 1.0e4
+    gamma_m: float = 1.0e3
+    sigma_m: float = 1.0e-7
+    gamma_delta: float = 1.0e3
+    sigma_delta: float = 1.0e-2
+    gamma_slip: float = 2.0e5
+    gamma_stick: float = 1.0e3
+    deflection_ref_m: float = 1.0e-4
+    theta_leak_per_s: float = 1.0e-3
+    speed_interval_m_per_s: Tuple[float, float] = PAPER_FIT_INTERVAL_M_PER_S
+    initial_mass_kg: float = 1.0
+    initial_delta_n: float = 0.0
+    initial_stiffness_n_per_m: Tuple[float, ...] = (1.5e4, 1.05e4, 0.75e4, 0.45e4)
+    initial_beta: Tuple[float, ...] = (0.3, 0.0, 0.0, 0.0)
+    estimates: Optional[dict] = field(default=None, compare=False)
+
+    @classmethod
+    def paper(cls) -> "AdaptiveGMS":
+        """κ = 200, η_Δ = 2000 (48), Table I's initial estimates, our documented gains."""
+        return cls()
+
+    def gamma_matrices(self) -> Tuple[np.ndarray, float, float]:
+        """(Γ_slip as an n x n matrix, Γ_stick, σ_θ) as the core uses them."""
+        vref = float(self.speed_interval_m_per_s[1])
+        g_slip = np.diag([self.gamma_slip / vref ** (2 * j) for j in range(self.order)])
+        g_stick = self.gamma_stick / self.deflection_ref_m ** 2
+        sigma_theta = self.theta_leak_per_s / max([g_stick] + list(np.diag(g_slip)))
+        return g_slip, g_stick, sigma_theta
+
+    def _core(self, plant: Plant) -> dict:
+        g_slip, g_stick, sigma_theta = self.gamma_matrices()
+        d = {"kind": "adaptive", "blocks": int(self.blocks), "order": int(self.order), "kappa": float(self.kappa),
+             "eta_delta": float(self.eta_delta), "robust_a": float(self.robust_a), "robust_b": float(self.robust_b),
+             "robust_gain_max": float(self.robust_gain_max), "gamma_m": float(self.gamma_m),
+             "sigma_m": float(self.sigma_m), "gamma_delta": float(self.gamma_delta),
+             "sigma_delta": float(self.sigma_delta), "sigma_theta": float(sigma_theta),
+             "gamma_stick": float(g_stick), "gamma_slip": g_slip.tolist(),
+             "speed_interval_m_per_s": tuple(float(v) for v in self.speed_interval_m_per_s),
+             "initial_mass_kg": float(self.initial_mass_kg), "initial_delta_n": float(self.initial_delta_n),
+             "initial_stiffness_n_per_m": [float(v) for v in self.initial_stiffness_n_per_m],
+             "initial_beta": [float(v) for v in self.initial_beta]}
+        if self.estimates is not None:
+            d["estimates"] = self.estimates
+        return d
+
+
+# ---------------------------------------------------------------- references
+
+@dataclass(frozen=True)
+class Step:
+    """A step to ``amplitude_m`` at ``at_s``.
+
+    By default a point-to-point move with bounded acceleration and speed (``accel_m_per_s2``,
+    ``max_speed_m_per_s``), so that ẋ_d and ẍ_d exist as the paper's design assumes (an ideal jump
+    makes e_2 = κ e_1 a hundred times larger than in tracking and the gradient laws diverge).
+    ``ideal=True`` gives the mathematical step (ẋ_d = ẍ_d = 0).
+    """
+    amplitude_m: float = 1e-4
+    at_s: float = 0.0
+    ideal: bool = False
+    max_speed_m_per_s: float = 4e-3
+    accel_m_per_s2: float = 0.1
+
+    def _core(self, t_end):
+        if self.ideal:
+            return {"kind": "step", "amplitude_m": float(self.amplitude_m), "at_s": float(self.at_s)}
+        if self.at_s != 0.0:
+            return {"kind": "moves", "levels_m": [0.0, float(self.amplitude_m)], "hold_s": float(self.at_s),
+                    "max_speed_m_per_s": float(self.max_speed_m_per_s), "accel_m_per_s2": float(self.accel_m_per_s2)}
+        return {"kind": "moves", "levels_m": [float(self.amplitude_m)], "hold_s": 1e9,
+                "max_speed_m_per_s": float(self.max_speed_m_per_s), "accel_m_per_s2": float(self.accel_m_per_s2)}
+
+
+@dataclass(frozen=True)
+class RandomSteps:
+    """Seeded random levels, uniform in ±``amplitude_m``, each held ``hold_s``; reached by bounded moves
+    as in :class:`Step` (``ideal=True``: jumps)."""
+    amplitude_m: float = 5e-4
+    hold_s: float = 0.5
+    seed: int = 0
+    ideal: bool = False
+    max_speed_m_per_s: float = 4e-3
+    accel_m_per_s2: float = 0.1
+
+    def _core(self, t_end):
+        d = {"amplitude_m": float(self.amplitude_m), "hold_s": float(self.hold_s), "seed": int(self.seed)}
+        if self.ideal:
+            return {"kind": "random-step", **d}
+        return {"kind": "random-moves", **d, "max_speed_m_per_s": float(self.max_speed_m_per_s),
+                "accel_m_per_s2": float(self.accel_m_per_s2)}
+
+
+@dataclass(frozen=True)
+class Ramp:
+    """From rest, accelerate at ``accel_m_per_s2`` to ``speed_m_per_s`` and hold it."""
+    speed_m_per_s: float = 1e-4
+    accel_m_per_s2: float = 0.01
+
+    def _core(self, t_end):
+        return {"kind": "ramp", "speed_m_per_s": float(self.speed_m_per_s), "accel_m_per_s2": float(self.accel_m_per_s2)}
+
+
+@dataclass(frozen=True)
+class Triangle:
+    """±``speed_m_per_s`` legs reversing every ``half_period_s``, blended at ``accel_m_per_s2``."""
+    speed_m_per_s: float = 2e-3
+    half_period_s: float = 0.5
+    accel_m_per_s2: float = 0.1
+
+    def _core(self, t_end):
+        return {"kind": "triangle", "speed_m_per_s": float(self.speed_m_per_s),
+                "half_period_s": float(self.half_period_s), "accel_m_per_s2": float(self.accel_m_per_s2)}
+
+
+@dataclass(frozen=True)
+class Multisine:
+    """Persistently exciting: sines at ``frequencies_hz``, each of velocity amplitude ``speed_each_m_per_s``,
+    seeded phases, faded in over ``fade_s``. Default peak speed < 4.8 mm/s, inside Ω."""
+    frequencies_hz: Tuple[float, ...] = (0.7, 1.9, 3.1, 4.3)
+    speed_each_m_per_s: float = 1.2e-3
+    fade_s: float = 0.2
+    seed: int = 1
+
+    def _core(self, t_end):
+        return {"kind": "multisine", "frequencies_hz": [float(f) for f in self.frequencies_hz],
+                "speed_each_m_per_s": float(self.speed_each_m_per_s), "fade_s": float(self.fade_s),
+                "seed": int(self.seed)}
+
+
+@dataclass(frozen=True)
+class Recorded:
+    """A recorded position profile; ẋ and ẍ from a cubic spline through it (scipy)."""
+    t: Sequence[float]
+    x: Sequence[float]
+
+    def _core(self, t_end):
+        from scipy.interpolate import CubicSpline
+
+        t = np.asarray(self.t, float)
+        x = np.asarray(self.x, float)
+        if t.ndim != 1 or t.shape != x.shape or len(t) < 4:
+            raise InputError("invalid recorded reference: t and x must be 1-D, equally long, >= 4 samples")
+        if not np.all(np.isfinite(t)) or not np.all(np.isfinite(x)) or np.any(np.diff(t) <= 0):
+            raise InputError("invalid recorded reference: t must strictly increase and all samples be finite")
+        cs = CubicSpline(t, x)
+        return {"kind": "samples", "t": t.tolist(), "x": x.tolist(), "v": cs(t, 1).tolist(), "a": cs(t, 2).tolist()}
+
+
+Controller = Union[PID, Oracle, AdaptiveGMS]
+Reference = Union[Step, RandomSteps, Ramp, Triangle, Multisine, Recorded]
+
+
+@dataclass(frozen=True)
+class TrackingResult:
+    """A closed-loop run.
+
+    Attributes
+    ----------
+    time, x_ref, v_ref, x, v, u, friction : ndarray, shape (n,)
+    error : ndarray
+        ``x_ref - x`` [m].
+    terms : dict of ndarray
+        Each control term's contribution to u [N].
+    estimates : dict of ndarray
+        Adaptive only: ``beta_1..n``, ``k_1..N``, ``m``, ``delta``, ``est_stick_i`` (the estimator's
+        own block states), and with the true model known ``V`` (eq. 32) and ``model_error`` (δ, eq. 22).
+    final_estimates : dict or None
+        Adaptive only: the learned estimates, to continue from (``AdaptiveGMS(estimates=...)``).
+    plant_sticking : ndarray of bool, shape (N, n)
+    delta_bound_n : float or None
+        Δ used in V: the largest |δ| seen in the run (the tightest bound (24) holds with).
+    """
+
+    time: np.ndarray
+    x_ref: np.ndarray
+    v_ref: np.ndarray
+    x: np.ndarray
+    v: np.ndarray
+    u: np.ndarray
+    friction: np.ndarray
+    terms: Dict[str, np.ndarray]
+    estimates: Dict[str, np.ndarray]
+    final_estimates: Optional[dict]
+    plant_sticking: np.ndarray
+    delta_bound_n: Optional[float] = None
+
+    @property
+    def error(self) -> np.ndarray:
+        """Tracking error ``x_ref - x`` [m]."""
+        return self.x_ref - self.x
+
+    def rms(self, start: float = 0.0, stop: float = 1.0) -> float:
+        """RMS tracking error over the fraction [start, stop) of the run's samples [m]."""
+        n = len(self.time)
+        e = self.error[int(n * start):max(int(n * stop), int(n * start) + 1)]
+        return float(np.sqrt(np.mean(e ** 2)))
+
+    def columns(self) -> Dict[str, np.ndarray]:
+        """t, x_ref, x, u, friction, then the estimates and V (adaptive)."""
+        cols = {"t": self.time, "x_ref": self.x_ref, "x": self.x, "u": self.u, "friction": self.friction}
+        for k in sorted(k for k in self.estimates if k.startswith("beta_")):
+            cols[k] = self.estimates[k]
+        for k in sorted(k for k in self.estimates if k.startswith("k_")):
+            cols[k] = self.estimates[k]
+        for k in ("m", "delta", "V"):
+            if k in self.estimates:
+                cols[k] = self.estimates[k]
+        return cols
+
+    def to_csv(self, path):
+        """Write :meth:`columns` to a CSV file."""
+        from .result import write_csv
+        return write_csv(path, self.columns())
+
+    def plot(self, axes=None):
+        """Reference and position, and the error on a second axis [µm]; returns the axes."""
+        import matplotlib.pyplot as plt
+
+        if axes is None:
+            _, axes = plt.subplots(2, 1, sharex=True, figsize=(7, 5), constrained_layout=True)
+        axes[0].plot(self.time, self.x_ref * 1e3, "k--", label="x_ref")
+        axes[0].plot(self.time, self.x * 1e3, label="x")
+        axes[0].set_ylabel("position [mm]")
+        axes[0].legend()
+        axes[1].plot(self.time, self.error * 1e6)
+        axes[1].set_ylabel("error [µm]")
+        axes[1].set_xlabel("t [s]")
+        return axes
+
+
+def _truth(plant: Plant, c: AdaptiveGMS) -> Optional[dict]:
+    f = plant.friction
+    if not isinstance(f.stribeck, ExponentialStribeck) or f.blocks != c.blocks:
+        return None
+    try:
+        beta, _, _ = fit_polynomial(f.stribeck, c.order, c.speed_interval_m_per_s)
+    except InputError:
+        return None  # an invalid Ω: the core rejects it with the controller's own field name
+    return {"mass_kg": plant.mass_kg, "stiffness_n_per_m": list(f.stiffness_n_per_m),
+            "theta_slip": [[a * b for b in beta] for a in f.alpha]}
+
+
+def track(plant: Plant, controller: Controller, reference: Reference, *, t_end: float,
+          sample_s: float = DEFAULT_SAMPLE_S, dt: Optional[float] = None, record_every: int = 1,
+          progress: bool = False, description: str = "") -> TrackingResult:
+    """Run ``controller`` on ``plant`` following ``reference`` for ``t_end`` seconds.
+
+    The controller runs every ``sample_s`` with a zero-order hold on u; the plant is integrated
+    with steps of at most ``dt`` (default: ``sample_s``) and located switches.
+    ``progress=True`` shows a progress bar on a terminal.
+
+    Examples
+    --------
+    >>> import frictionlab as fl
+    >>> r = fl.track(fl.Plant.paper(), fl.PID.paper_pd(), fl.Step(1e-4), t_end=0.5)
+    >>> 1e-7 < abs(r.error[-1]) < 1e-4    # PD keeps a steady-state error
+    True
+    """
+    if not isinstance(plant, Plant):
+        raise InputError(f"invalid plant = {plant!r:.60}: expected a frictionlab.Plant")
+    if not hasattr(controller, "_core"):
+        raise InputError(f"invalid controller = {controller!r:.60}")
+    if not hasattr(reference, "_core"):
+        raise InputError(f"invalid reference = {reference!r:.60}")
+    t_end = float(t_end)
+    dt = float(sample_s if dt is None else dt)
+    truth = _truth(plant, controller) if isinstance(controller, AdaptiveGMS) else None
+    bar = None
+    cb = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=100, desc=description or type(controller).__name__, unit="%", leave=False)
+        state = {"last": 0}
+
+        def cb(frac):
+            n = int(frac * 100)
+            bar.update(n - state["last"])
+            state["last"] = n
+    try:
+        d = _core.simulate_closed_loop(plant._handle, controller._core(plant), reference._core(t_end), t_end=t_end,
+                                       sample=float(sample_s), dt=dt, record_every=int(record_every), truth=truth,
+                                       progress=cb)
+    finally:
+        if bar is not None:
+            bar.close()
+    est = {k: np.asarray(v) for k, v in d["extra"].items()}
+    bound = None
+    if "V0" in est:
+        bound = float(np.max(np.abs(est["model_error"])))
+        est["V"] = est.pop("V0") + 0.5 / controller.gamma_delta * (est["delta"] - bound) ** 2
+    return TrackingResult(time=d["t"], x_ref=d["x_ref"], v_ref=d["v_ref"], x=d["x"], v=d["v"], u=d["u"],
+                          friction=d["friction"], terms={k: np.asarray(v) for k, v in d["terms"].items()},
+                          estimates=est, final_estimates=d.get("estimates"),
+                          plant_sticking=np.asarray(d["stick"], dtype=bool).reshape(plant.friction.blocks, -1),
+                          delta_bound_n=bound)
+
+
+def adapt_first(plant: Plant, controller: AdaptiveGMS, seconds: float, *, reference: Optional[Reference] = None,
+                sample_s: float = DEFAULT_SAMPLE_S, progress: bool = False) -> Tuple[AdaptiveGMS, TrackingResult]:
+    """Adapt on a persistently exciting multisine for ``seconds`` (the paper's "after convergence").
+
+    Returns the controller carrying the learned estimates, and the adaptation run.
+    """
+    run = track(plant, controller, reference or Multisine(), t_end=seconds, sample_s=sample_s,
+                record_every=max(1, int(round(1e-3 / sample_s))), progress=progress, description="adapting")
+    return replace(controller, estimates=run.final_estimates), run

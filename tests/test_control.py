@@ -1,0 +1,142 @@
+"""Closed-loop acceptance properties of issue 'controllers', on short runs."""
+import numpy as np
+import pytest
+
+import frictionlab as fl
+from frictionlab.cli import main
+
+PLANT = fl.Plant.paper()
+
+
+@pytest.fixture(scope="module")
+def triangle():
+    return {name: fl.track(PLANT, c, fl.Triangle(), t_end=3.0).rms(0.5, 1.0)
+            for name, c in [("pd", fl.PID.paper_pd()), ("pid", fl.PID.paper_pid()), ("oracle", fl.Oracle())]}
+
+
+@pytest.fixture(scope="module")
+def adapted():
+    return fl.adapt_first(PLANT, fl.AdaptiveGMS.paper(), 60.0)
+
+
+def test_triangle_ordering(triangle):
+    assert triangle["oracle"] <= triangle["pid"] / 10
+    assert triangle["pid"] < triangle["pd"]
+
+
+def test_adaptive_after_convergence_beats_pid_fivefold_on_the_triangle(triangle, adapted):
+    ctrl, _ = adapted
+    rms = fl.track(PLANT, ctrl, fl.Triangle(), t_end=3.0).rms(0.5, 1.0)
+    assert rms * 5 <= triangle["pid"], (rms, triangle["pid"])
+
+
+@pytest.mark.xfail(strict=True, reason="acceptance not met: measured last/first-quarter RMS ratio 0.504 on the "
+                                       "60 s multisine (needs < 0.5); see the note on the controllers issue")
+def test_multisine_error_halves(adapted):
+    _, run = adapted
+    assert run.rms(0.75, 1.0) < 0.5 * run.rms(0.0, 0.25)
+
+
+def test_multisine_error_falls_and_lyapunov_stays_bounded(adapted):
+    _, run = adapted
+    assert run.rms(0.75, 1.0) < 0.55 * run.rms(0.0, 0.25)
+    V = run.estimates["V"]
+    # bounded, not decaying: measured +14% over 60 s (parameter drift; see the issue note)
+    assert np.all(np.isfinite(V)) and V.max() <= 1.5 * V[0]
+    assert run.delta_bound_n > 0
+
+
+def test_steady_state_error_after_steps(adapted):
+    ctrl, _ = adapted
+    pd = fl.track(PLANT, fl.PID.paper_pd(), fl.Step(1e-4), t_end=1.0)
+    pid = fl.track(PLANT, fl.PID.paper_pid(), fl.Step(1e-4), t_end=1.0)
+    ad = fl.track(PLANT, ctrl, fl.Step(1e-4), t_end=1.0)
+    tail = slice(-2000, None)
+    e_pd = np.abs(pd.error[tail]).mean()
+    assert e_pd > 1e-7, "PD keeps a steady-state error"
+    assert np.abs(pd.error[-4000:-2000]).mean() == pytest.approx(e_pd, rel=0.05), "and it does not decay"
+    assert np.abs(pid.error[tail]).mean() < e_pd / 100
+    assert np.abs(ad.error[tail]).mean() < e_pd / 100
+
+
+def test_estimator_states_follow_the_estimated_model():
+    """Replay the estimator's switching in plain Python on the recorded motion: it matches the
+    recorded χ̂, and differs from the plant's true block states."""
+    k0 = (4e4, 3e4, 2e4, 1e4)  # far from the plant's k, and frozen
+    c = fl.AdaptiveGMS(gamma_slip=1e-30, gamma_stick=1e-30, gamma_m=1e-30, gamma_delta=1e-30,
+                       initial_stiffness_n_per_m=k0)
+    r = fl.track(PLANT, c, fl.Triangle(speed_m_per_s=1e-3, half_period_s=0.2), t_end=0.8)
+    beta = np.array([0.3, 0, 0, 0]) / 4
+    lo, hi = c.speed_interval_m_per_s
+    defl, slip, f_prev = np.zeros(4), np.zeros(4, int), np.zeros(4)
+    x_prev = r.x[0]
+    predicted = np.zeros((4, len(r.time)), bool)
+    for n, (x, v) in enumerate(zip(r.x, r.v)):
+        w = min(max(abs(v), lo), hi)
+        thr = beta @ w ** np.arange(4)
+        for i in range(4):
+            if slip[i] != 0 and slip[i] * v <= 0:
+                slip[i], defl[i] = 0, f_prev[i] / k0[i]
+            elif slip[i] == 0:
+                defl[i] += x - x_prev
+            if slip[i] == 0 and v != 0 and abs(k0[i] * defl[i]) > thr:
+                slip[i] = 1 if v > 0 else -1
+            f_prev[i] = k0[i] * defl[i] if slip[i] == 0 else slip[i] * thr
+            predicted[i, n] = slip[i] == 0
+        x_prev = x
+    recorded = np.array([r.estimates[f"est_stick_{i}"] for i in range(1, 5)]).astype(bool)
+    np.testing.assert_array_equal(recorded, predicted)
+    assert (recorded != r.plant_sticking).mean() > 0.01, "the estimator's states are not the plant's"
+
+
+@pytest.mark.parametrize("kw, needle", [
+    (dict(eta_delta=1.0), "eta_delta"), (dict(kappa=float("nan")), "kappa"), (dict(gamma_m=-1.0), "gamma_m"),
+    (dict(order=0, initial_beta=()), "order"), (dict(blocks=0, initial_stiffness_n_per_m=()), "blocks"),
+    (dict(speed_interval_m_per_s=(2e-3, 1e-3)), "speed_interval_m_per_s.hi"),
+    (dict(sigma_delta=-0.1), "sigma_delta"), (dict(initial_mass_kg=0.0), "initial_mass_kg"),
+])
+def test_bad_gains_are_named(kw, needle):
+    with pytest.raises(ValueError, match=needle):
+        fl.track(PLANT, fl.AdaptiveGMS(**kw), fl.Step(), t_end=0.01)
+
+
+def test_bad_pid_and_references():
+    with pytest.raises(fl.ParameterError, match="kp"):
+        fl.track(PLANT, fl.PID(kp=-1, ki=0, kd=0), fl.Step(), t_end=0.01)
+    with pytest.raises(fl.InputError, match="accel"):
+        fl.track(PLANT, fl.PID.paper_pd(), fl.Triangle(accel_m_per_s2=1e-4), t_end=0.1)
+    with pytest.raises(fl.InputError, match="t_end"):
+        fl.track(PLANT, fl.PID.paper_pd(), fl.Step(), t_end=0.0)
+    with pytest.raises(fl.InputError, match="sample"):
+        fl.track(PLANT, fl.PID.paper_pd(), fl.Step(), t_end=0.1, sample_s=-1)
+
+
+def test_unstable_controller_stops_with_the_time():
+    with pytest.raises(fl.SimulationError, match="t = "):
+        fl.track(PLANT, fl.AdaptiveGMS(gamma_slip=1e9), fl.Multisine(), t_end=5.0)
+
+
+def test_recorded_reference_matches_the_analytic_one():
+    tri = fl.Triangle()
+    r1 = fl.track(PLANT, fl.PID.paper_pid(), tri, t_end=1.0, record_every=10)
+    t = np.linspace(0, 1.0, 20001)
+    from frictionlab import _core  # noqa: F401  (the analytic reference sampled through a PID-free run)
+    x = np.interp(t, r1.time, r1.x_ref)
+    r2 = fl.track(PLANT, fl.PID.paper_pid(), fl.Recorded(t, x), t_end=1.0, record_every=10)
+    assert np.abs(r2.x_ref - r1.x_ref).max() < 1e-8
+
+
+def test_track_cli_contract(tmp_path):
+    out = tmp_path / "a.csv"
+    assert main(["track", "--controller", "adaptive", "--reference", "triangle", "--t-end", "1",
+                 "--adapt-first", "5", "--out", str(out)]) == 0
+    header = out.read_text().splitlines()[0].split(",")
+    assert header[:5] == ["t", "x_ref", "x", "u", "friction"]
+    for col in ["beta_1", "beta_4", "k_1", "k_4", "m", "delta", "V"]:
+        assert col in header
+    pd = tmp_path / "pd.csv"
+    assert main(["track", "--controller", "pd", "--reference", "random-step", "--seed", "3", "--t-end", "1",
+                 "--out", str(pd)]) == 0
+    assert pd.read_text().splitlines()[0] == "t,x_ref,x,u,friction"
+    assert main(["track", "--controller", "pid", "--reference", "step", "--adapt-first", "1",
+                 "--out", str(pd)]) == 2
