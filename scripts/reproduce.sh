@@ -3,5 +3,5 @@
 # Usage: bash scripts/reproduce.sh [OUT_DIR]
 source "$(dirname "${BASH_SOURCE[0]}")/_setup.sh"
 OUT="${1:-results}"
-echo "==> frictionlab demo --out $OUT"
-frictionlab demo --out "$OUT"
+echo "==> frictionlab reproduce --out $OUT"
+frictionlab reproduce --out "$OUT"

@@ -6,7 +6,7 @@ and out, result objects with plots, the command line and the paper's reproductio
 from ._errors import InputError, ParameterError, SimulationError
 from .models import GMS, SLIP_LAWS, ExponentialStribeck, Plant, PolynomialStribeck
 from .result import MotionResult, SimulationResult, SwitchLog
-from .control import (DEFAULT_SAMPLE_S, PID, AdaptiveGMS, Multisine, Oracle, Ramp, RandomSteps, Recorded, Step,
+from .control import (DEFAULT_SAMPLE_S, PID, AdaptiveGMS, Multisine, Oracle, Ramp, RandomSteps, Recorded, SpeedSweep, Step,
                       TrackingResult, Triangle, adapt_first, track)
 from .simulate import DEFAULT_DT_S, ForceProfile, InitialState, simulate, simulate_motion
 from .stribeck_fit import fit_polynomial
@@ -17,5 +17,5 @@ __all__ = [
     "DEFAULT_DT_S", "ExponentialStribeck", "ForceProfile", "GMS", "InitialState", "InputError", "MotionResult",
     "ParameterError", "Plant", "PolynomialStribeck", "SLIP_LAWS", "SimulationError", "SimulationResult", "SwitchLog",
     "simulate", "simulate_motion", "DEFAULT_SAMPLE_S", "PID", "AdaptiveGMS", "Oracle", "Step", "RandomSteps", "Ramp",
-    "Triangle", "Multisine", "Recorded", "TrackingResult", "track", "adapt_first", "fit_polynomial",
+    "Triangle", "Multisine", "SpeedSweep", "Recorded", "TrackingResult", "track", "adapt_first", "fit_polynomial",
 ]

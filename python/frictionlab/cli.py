@@ -92,6 +92,14 @@ def _cmd_track(args) -> int:
     return 0
 
 
+def _cmd_reproduce(args) -> int:
+    from .paper import reproduce
+
+    for line in reproduce(Path(args.out), quick=args.quick):
+        print(line)
+    return 0
+
+
 def _cmd_demo(args) -> int:
     from .demo import run_demo
 
@@ -133,6 +141,12 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--plot", metavar="FIG.png")
     t.add_argument("--out", required=True, metavar="OUT.csv")
     t.set_defaults(run=_cmd_track)
+
+    r = sub.add_parser("reproduce", help="reproduce the paper's Figs. 3-7 and Table I into a folder",
+                       description="Figures (PNG + CSV), table1.csv/.md, summary.json and report.md into OUT.")
+    r.add_argument("--out", required=True, metavar="DIR")
+    r.add_argument("--quick", action="store_true", help="shortened runs (seconds), for tests")
+    r.set_defaults(run=_cmd_reproduce)
 
     d = sub.add_parser("demo", help="a demonstration run of the paper's plant, with figures")
     d.add_argument("--out", default="results", metavar="DIR")

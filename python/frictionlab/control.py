@@ -16,7 +16,7 @@ from ._errors import InputError
 from .models import ExponentialStribeck, Plant
 from .stribeck_fit import PAPER_FIT_INTERVAL_M_PER_S, fit_polynomial
 
-__all__ = ["PID", "Oracle", "AdaptiveGMS", "Step", "RandomSteps", "Ramp", "Triangle", "Multisine", "Recorded",
+__all__ = ["PID", "Oracle", "AdaptiveGMS", "Step", "RandomSteps", "Ramp", "Triangle", "Multisine", "SpeedSweep", "Recorded",
            "TrackingResult", "track", "adapt_first", "DEFAULT_SAMPLE_S"]
 
 #: Controller sample period [s]: 10 kHz (docs/paper-notes.md: 5e-5 and 1e-5 change the results little).
@@ -64,9 +64,11 @@ class Oracle:
 class AdaptiveGMS:
     """The robust adaptive GMS compensator, eqs. (18)-(31).
 
-    Gains are given normalised (docs/paper-notes.md): the slip part of Γ_θ is
-    ``gamma_slip / speed_ref^(2(j-1))`` for component j, so that ``(|v|/speed_ref)^(j-1) <= 1`` on Ω
-    (``speed_ref`` = the top of Ω), and the stick part ``gamma_stick / deflection_ref_m^2``.
+    Gains are given normalised (docs/paper-notes.md). The slip part of Γ_θ, per block, is
+    ``gamma_slip · D G⁻¹ D`` ("whitened", default) with G the Gram matrix of the monomials
+    ``(|v|/speed_ref)^(j-1)`` on Ω and ``D = diag(speed_ref^-(j-1))`` (``speed_ref`` = the top of Ω), so
+    every direction of β adapts at about ``gamma_slip/κ`` per second of slipping; or
+    ``gamma_slip · D²`` ("diagonal"). The stick part is ``gamma_stick / deflection_ref_m^2``.
     σ_θ is set so that the fastest leakage ``σ_θ max Γ`` equals ``theta_leak_per_s``.
 
     ``estimates`` (a dict from a previous run's ``final_estimates``) starts from learned values.
@@ -83,7 +85,8 @@ class AdaptiveGMS:
     sigma_m: float = 1.0e-7
     gamma_delta: float = 1.0e3
     sigma_delta: float = 1.0e-2
-    gamma_slip: float = 2.0e5
+    gamma_slip: float = 1.0e3
+    gamma_slip_shape: str = "whitened"
     gamma_stick: float = 1.0e3
     deflection_ref_m: float = 1.0e-4
     theta_leak_per_s: float = 1.0e-3
@@ -101,10 +104,20 @@ class AdaptiveGMS:
 
     def gamma_matrices(self) -> Tuple[np.ndarray, float, float]:
         """(Γ_slip as an n x n matrix, Γ_stick, σ_θ) as the core uses them."""
-        vref = float(self.speed_interval_m_per_s[1])
-        g_slip = np.diag([self.gamma_slip / vref ** (2 * j) for j in range(self.order)])
+        lo, vref = (float(v) for v in self.speed_interval_m_per_s)
+        scale = np.diag([vref ** -j for j in range(self.order)])
+        if self.gamma_slip_shape == "whitened":
+            # γ · Gram⁻¹ of the normalised monomials on Ω: every direction adapts at about γ/κ
+            w = np.linspace(lo / vref, 1.0, 2001)
+            A = np.vander(w, self.order, increasing=True)
+            g_slip = self.gamma_slip * scale @ np.linalg.inv(A.T @ A / len(w)) @ scale
+            g_slip = 0.5 * (g_slip + g_slip.T)
+        elif self.gamma_slip_shape == "diagonal":
+            g_slip = self.gamma_slip * scale @ scale
+        else:
+            raise InputError(f"invalid gamma_slip_shape = {self.gamma_slip_shape!r}: expected 'diagonal' or 'whitened'")
         g_stick = self.gamma_stick / self.deflection_ref_m ** 2
-        sigma_theta = self.theta_leak_per_s / max([g_stick] + list(np.diag(g_slip)))
+        sigma_theta = self.theta_leak_per_s / max([g_stick] + list(np.linalg.eigvalsh(g_slip)) if self.order else [g_stick])
         return g_slip, g_stick, sigma_theta
 
     def _core(self, plant: Plant) -> dict:
@@ -195,9 +208,14 @@ class Triangle:
 @dataclass(frozen=True)
 class Multisine:
     """Persistently exciting: sines at ``frequencies_hz``, each of velocity amplitude ``speed_each_m_per_s``,
-    seeded phases, faded in over ``fade_s``. Default peak speed < 4.8 mm/s, inside Ω."""
-    frequencies_hz: Tuple[float, ...] = (0.7, 1.9, 3.1, 4.3)
-    speed_each_m_per_s: float = 1.2e-3
+    seeded phases, faded in over ``fade_s``.
+
+    The default is slow (0.11-0.37 Hz, peak speed < 4.8 mm/s, inside Ω): the speed sweeps Ω while the
+    blocks slip and reverses about every 2 s, slowly enough to traverse the whole presliding branch.
+    A faster multisine (0.7-4.3 Hz) reverses ~8 times a second; the lag after each reversal then
+    dominates the gradient laws and the estimates drift (docs/paper-notes.md)."""
+    frequencies_hz: Tuple[float, ...] = (0.11, 0.23, 0.37)
+    speed_each_m_per_s: float = 1.6e-3
     fade_s: float = 0.2
     seed: int = 1
 
@@ -205,6 +223,24 @@ class Multisine:
         return {"kind": "multisine", "frequencies_hz": [float(f) for f in self.frequencies_hz],
                 "speed_each_m_per_s": float(self.speed_each_m_per_s), "fade_s": float(self.fade_s),
                 "seed": int(self.seed)}
+
+
+@dataclass(frozen=True)
+class SpeedSweep:
+    """A triangle wave in *velocity* between ±``max_speed_m_per_s`` with period ``period_s``: the speed
+    sweeps the whole of Ω uniformly while slipping, with one reversal every half period. Starts at rest."""
+    max_speed_m_per_s: float = 5e-3
+    period_s: float = 4.0
+
+    def _core(self, t_end):
+        V, P = float(self.max_speed_m_per_s), float(self.period_s)
+        t, v = [0.0, P / 4], [0.0, V]
+        k = 0
+        while t[-1] < t_end + P:
+            t.append(t[-1] + P / 2)
+            v.append(-V if k % 2 == 0 else V)
+            k += 1
+        return {"kind": "velocity-knots", "t": t, "v": v}
 
 
 @dataclass(frozen=True)
@@ -227,7 +263,7 @@ class Recorded:
 
 
 Controller = Union[PID, Oracle, AdaptiveGMS]
-Reference = Union[Step, RandomSteps, Ramp, Triangle, Multisine, Recorded]
+Reference = Union[Step, RandomSteps, Ramp, Triangle, Multisine, SpeedSweep, Recorded]
 
 
 @dataclass(frozen=True)

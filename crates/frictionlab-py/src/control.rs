@@ -57,6 +57,7 @@ pub fn reference(d: &Bound<'_, PyDict>, t_end: f64) -> PyResult<Reference> {
             get(d, "reference", "max_speed_m_per_s")?,
             get(d, "reference", "accel_m_per_s2")?,
         ),
+        "velocity-knots" => Reference::velocity_knots(get(d, "reference", "t")?, get(d, "reference", "v")?),
         "ramp" => Reference::ramp(
             get(d, "reference", "speed_m_per_s")?,
             get(d, "reference", "accel_m_per_s2")?,

@@ -183,6 +183,19 @@ impl Reference {
         Self::from_velocity_knots(t, v)
     }
 
+    /// A velocity profile linear between the knots `(t[k], v[k])`, from x = 0 (held after the last knot).
+    pub fn velocity_knots(mut t: Vec<f64>, mut v: Vec<f64>) -> Result<Self, SimError> {
+        crate::error::check_times("t", &t)?;
+        if v.len() != t.len() {
+            return Err(SimError::input("v", format!("has {} samples but t has {}", v.len(), t.len())));
+        }
+        crate::error::check_finite("v", &v)?;
+        let last = v[v.len() - 1];
+        t.push(t[t.len() - 1] + 1e9);
+        v.push(last);
+        Self::from_velocity_knots(t, v)
+    }
+
     fn from_velocity_knots(t: Vec<f64>, v: Vec<f64>) -> Result<Self, SimError> {
         let mut x = vec![0.0; t.len()];
         for k in 1..t.len() {

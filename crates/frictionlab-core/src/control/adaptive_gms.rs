@@ -4,8 +4,9 @@
 //! * control law (20): `u = m̂ ẍ_d + κ e_2 + e_1 + m̂ κ ė_1 + F̂_f + λ`;
 //! * friction estimate (21): `F̂_f = θ̂ᵀ ω̂`, per block either the stick entry `k̂_i δ̂_i` or the
 //!   slip entries `θ̂_{i,slip}ᵀ sgn(v)[1, w, …, w^(n−1)]`, `w = |v|` saturated to Ω;
-//! * the estimator's own block states χ̂: a block breaks away when `|k̂_i δ̂_i|` exceeds its
-//!   estimated threshold `θ̂_{i,slip}ᵀ[1, w, …]` and re-sticks when the velocity changes sign;
+//! * the estimator's own block states χ̂: a block breaks away when its estimated force *in the
+//!   direction of motion*, `sgn(v) k̂_i δ̂_i`, exceeds its estimated threshold `θ̂_{i,slip}ᵀ[1, w, …]`,
+//!   and re-sticks when the velocity changes sign;
 //! * robust term (25): `λ = Δ̂ η_Δ tanh(g(t) e_2)` with `g(t) = min(a + b t, g_max)`;
 //! * σ-modified laws (29)–(31), integrated by forward Euler at the sample period.
 //!
@@ -361,7 +362,10 @@ impl Controller for AdaptiveGms {
             if s.slip_direction[i] == 0 {
                 let f_stick = s.stiffness_n_per_m[i] * s.deflection_m[i];
                 let threshold: f64 = (0..n_o).map(|j| row[j] * pw[j]).sum();
-                if v != 0.0 && f_stick.abs() > threshold {
+                // breakaway when *loaded*: the force in the direction of motion exceeds the threshold.
+                // (The literal |F̂_i| > threshold fires right after every re-stick: the static slip
+                // model leaves F̂_i exactly at the threshold, which falls as |v| grows again.)
+                if v != 0.0 && f_stick * v.signum() > threshold {
                     s.slip_direction[i] = if v > 0.0 { 1 } else { -1 };
                 }
             }

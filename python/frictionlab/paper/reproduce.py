@@ -1,0 +1,174 @@
+"""``frictionlab reproduce``: every figure and table of the paper into one folder."""
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Iterator
+
+import numpy as np
+
+from .. import control as C
+from ..models import Plant
+from ..result import write_csv
+from ..stribeck_fit import PAPER_FIT_INTERVAL_M_PER_S, fit_polynomial
+from . import fig3, figs, table1
+
+#: (adaptation, random-step, ramp) durations [s]: the full run, and the quick one used by the tests.
+FULL = {"adapt_s": 60.0, "random_step_s": 10.0, "ramp_s": 4.0}
+QUICK = {"adapt_s": 4.0, "random_step_s": 2.0, "ramp_s": 1.0}
+
+
+def reproduce(out, *, quick: bool = False, progress: bool = None) -> Iterator[str]:
+    """Write fig3..fig7 (.png + .csv), table1.csv/.md, summary.json and report.md into ``out``.
+
+    Yields one line per stage. Deterministic: every random choice is seeded (``summary.json``
+    differs between runs only in ``seconds``). Writes nothing outside ``out``.
+    """
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from tqdm import tqdm
+
+    t_start = time.perf_counter()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    dur = QUICK if quick else FULL
+    show = sys.stderr.isatty() if progress is None else progress
+    bar = tqdm(total=9, desc="reproducing", unit="stage", disable=not show, leave=False)
+    plant = Plant.paper()
+
+    def save(fig, name):
+        fig.savefig(out / name, dpi=120)
+        plt.close(fig)
+
+    # Fig. 3
+    d3 = fig3.compute(plant.friction.stribeck)
+    ax = fig3.plot(d3)
+    save(ax[0].figure, "fig3.png")
+    write_csv(out / "fig3_curve.csv", {"v": d3["v"], "s": d3["s"]})
+    write_csv(out / "fig3.csv", {"order": np.asarray(d3["order"], float), "max_abs_error": d3["max_abs_error"],
+                                 "rms_error": d3["rms_error"]})
+    bar.update()
+    yield f"fig3: LS errors for orders 1-10 on Ω = {PAPER_FIT_INTERVAL_M_PER_S} m/s"
+
+    # Figs. 4-5 and Table I: adaptation under the persistently exciting multisine
+    ls_beta, _, _ = fit_polynomial(plant.friction.stribeck, 4)
+    true_k = list(plant.friction.stiffness_n_per_m)
+    ctrl0 = C.AdaptiveGMS.paper()
+    ctrl, run = C.adapt_first(plant, ctrl0, dur["adapt_s"], progress=show)
+    bar.update()
+    save(figs.plot_fig4(run, ls_beta)[0].figure, "fig4.png")
+    save(figs.plot_fig5(run, true_k)[0].figure, "fig5.png")
+    cols = {"t": run.time, "x_ref": run.x_ref, "x": run.x}
+    cols.update({k: run.estimates[k] for k in ["beta_1", "beta_2", "beta_3", "beta_4", "k_1", "k_2", "k_3", "k_4",
+                                                "m", "delta", "V"]})
+    write_csv(out / "fig4_fig5.csv", cols)
+    conv_beta = [float(run.estimates[f"beta_{j}"][-1]) for j in range(1, 5)]
+    conv_k = [float(run.estimates[f"k_{i}"][-1]) for i in range(1, 5)]
+    rows = table1.compute(ctrl0.initial_beta, ctrl0.initial_stiffness_n_per_m, conv_beta, conv_k, ls_beta, true_k)
+    table1.write(rows, out)
+    bar.update()
+    yield f"fig4, fig5, table1: {dur['adapt_s']:g} s of adaptation; β̂_1 = {conv_beta[0]:.4f} (LS {ls_beta[0]:.4f})"
+
+    # Figs. 6-7: tracking after convergence, PD and PID
+    refs = {"random_step": (C.RandomSteps(seed=7), dur["random_step_s"], C.RandomSteps().hold_s),
+            "ramp": (C.Ramp(), dur["ramp_s"], None)}
+    tracking = {}
+    for fig_name, key in (("fig6", "random_step"), ("fig7", "ramp")):
+        ref, t_end, hold = refs[key]
+        res = {}
+        for name, c in (("adaptive", ctrl), ("pd", C.PID.paper_pd()), ("pid", C.PID.paper_pid())):
+            res[name] = C.track(plant, c, ref, t_end=t_end, record_every=10)
+            bar.update()
+        tracking[key] = {n: figs.metrics(r, hold) for n, r in res.items()}
+        save(figs.plot_tracking(res, f"{fig_name}: {key.replace('_', ' ')} (adaptive after convergence, PD, PID)")[0].figure,
+             f"{fig_name}.png")
+        cols = {"t": res["pd"].time, "x_ref": res["pd"].x_ref}
+        for n, r in res.items():
+            cols[f"x_{n}"] = r.x
+            cols[f"error_{n}"] = r.error
+        write_csv(out / f"{fig_name}.csv", cols)
+        yield f"{fig_name}: RMS error adaptive {tracking[key]['adaptive']['rms']:.3e} m, PD {tracking[key]['pd']['rms']:.3e} m, " \
+              f"PID {tracking[key]['pid']['rms']:.3e} m"
+
+    summary = {
+        "table1": {"ls": {"beta": [float(b) for b in ls_beta], "fit_interval_m_per_s": list(PAPER_FIT_INTERVAL_M_PER_S)},
+                   "converged": {"beta": conv_beta, "k": conv_k},
+                   "initial": {"beta": list(ctrl0.initial_beta), "k": list(ctrl0.initial_stiffness_n_per_m)},
+                   "true": {"k": true_k}},
+        "fig3": {"order": d3["order"], "max_abs_error": d3["max_abs_error"], "rms_error": d3["rms_error"]},
+        "tracking": tracking,
+        "adaptation": {"seconds_simulated": dur["adapt_s"], "rms_first_quarter": run.rms(0, 0.25),
+                       "rms_last_quarter": run.rms(0.75, 1.0), "delta_bound_n": run.delta_bound_n},
+        "quick": quick,
+        "seconds": round(time.perf_counter() - t_start, 3),
+    }
+    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    (out / "report.md").write_text(_report(summary, rows))
+    bar.update()
+    bar.close()
+    yield f"summary.json, report.md: {summary['seconds']:.1f} s"
+
+
+def _report(s: dict, rows: list) -> str:
+    tr = s["tracking"]
+
+    def line(key, name):
+        m = tr[key][name]
+        return f"| {name} | {m['rms']:.3e} | {m['max']:.3e} | {m['steady_state']:.3e} |"
+
+    conv_ok = abs(s["table1"]["converged"]["beta"][0] / s["table1"]["ls"]["beta"][0] - 1)
+    return "\n".join([
+        "# Reproduction of Nilkhamhang & Sano, adaptive GMS friction compensation",
+        "",
+        f"Generated by `frictionlab reproduce` in {s['seconds']:.1f} s{' (quick mode: shortened runs)' if s['quick'] else ''}.",
+        "Every choice the paper leaves open is listed, with its evidence, in `docs/paper-notes.md` of the repository.",
+        "",
+        "## Fig. 3: the Stribeck curve and its polynomial approximation",
+        "![fig3](fig3.png)",
+        "",
+        f"Least squares on Ω = {s['table1']['ls']['fit_interval_m_per_s']} m/s (1001 uniform samples). The paper says order 4 "
+        f"is a good trade-off; our errors for n = 1..10 (max |e|, N): " + ", ".join(f"{e:.2g}" for e in s["fig3"]["max_abs_error"]) + ".",
+        "",
+        "## Table I",
+        "",
+        *(["| parameter | initial | converged (ours) | LS/true (ours) | converged (paper) | LS/true (paper) | ours vs paper: converged | ours vs paper: LS/true |",
+           "|---|---|---|---|---|---|---|---|"] +
+          [f"| {r['parameter']} | {r['initial']:.4g} | {r['converged_ours']:.4g} | {r['ls_true_ours']:.4g} | {r['converged_paper']:.4g} | "
+           f"{r['ls_true_paper']:.4g} | {100 * r['converged_rel_diff']:+.1f}% | {100 * r['ls_true_rel_diff']:+.2f}% |" for r in rows]),
+        "",
+        "**Claim**: the LS column is the polynomial fit of (46). **Ours**: reproduced within "
+        f"{100 * max(abs(r['ls_true_rel_diff']) for r in rows[:4]):.2f}% for every β.",
+        f"**Claim**: the adaptive estimates converge near the LS/true values. **Ours**: β̂_1 ends {100 * conv_ok:.0f}% from LS "
+        "after the adaptation run; see the notes on parameter convergence in `docs/paper-notes.md`.",
+        "",
+        "## Figs. 4 and 5: convergence under a persistently exciting reference",
+        "![fig4](fig4.png)",
+        "![fig5](fig5.png)",
+        "",
+        f"RMS tracking error during adaptation: {s['adaptation']['rms_first_quarter']:.3e} m in the first quarter, "
+        f"{s['adaptation']['rms_last_quarter']:.3e} m in the last.",
+        "",
+        "## Fig. 6: random steps",
+        "![fig6](fig6.png)",
+        "",
+        "| controller | RMS error [m] | max error [m] | steady state [m] |", "|---|---|---|---|",
+        line("random_step", "adaptive"), line("random_step", "pd"), line("random_step", "pid"),
+        "",
+        "**Claim**: PD keeps a considerable steady-state error; PID removes it; the adaptive compensator tracks. "
+        f"**Ours**: steady-state error PD {tr['random_step']['pd']['steady_state']:.2e} m, PID {tr['random_step']['pid']['steady_state']:.2e} m, "
+        f"adaptive {tr['random_step']['adaptive']['steady_state']:.2e} m.",
+        "",
+        "## Fig. 7: ramp",
+        "![fig7](fig7.png)",
+        "",
+        "| controller | RMS error [m] | max error [m] | steady state [m] |", "|---|---|---|---|",
+        line("ramp", "adaptive"), line("ramp", "pd"), line("ramp", "pid"),
+        "",
+        "**Claim**: PD and PID track the ramp unacceptably, with limit cycles from stick-slip and integral wind-up. "
+        "**Ours**: PD lags by a constant error; PID does *not* limit-cycle with the paper's plant and gains (its error "
+        f"settles to {tr['ramp']['pid']['steady_state']:.2e} m); the claim does not reproduce. See `docs/paper-notes.md`.",
+        "",
+    ])
