@@ -61,10 +61,9 @@ def reproduce(out, *, quick: bool = False, progress: bool = None) -> Iterator[st
     bar.update()
     save(figs.plot_fig4(run, ls_beta)[0].figure, "fig4.png")
     save(figs.plot_fig5(run, true_k)[0].figure, "fig5.png")
-    cols = {"t": run.time, "x_ref": run.x_ref, "x": run.x}
-    cols.update({k: run.estimates[k] for k in ["beta_1", "beta_2", "beta_3", "beta_4", "k_1", "k_2", "k_3", "k_4",
-                                                "m", "delta", "V"]})
-    write_csv(out / "fig4_fig5.csv", cols)
+    base = {"t": run.time, "x_ref": run.x_ref, "x": run.x}
+    write_csv(out / "fig4.csv", {**base, **{f"beta_{j}": run.estimates[f"beta_{j}"] for j in range(1, 5)}})
+    write_csv(out / "fig5.csv", {**base, **{k: run.estimates[k] for k in ["k_1", "k_2", "k_3", "k_4", "delta", "m", "V"]}})
     conv_beta = [float(run.estimates[f"beta_{j}"][-1]) for j in range(1, 5)]
     conv_k = [float(run.estimates[f"k_{i}"][-1]) for i in range(1, 5)]
     rows = table1.compute(ctrl0.initial_beta, ctrl0.initial_stiffness_n_per_m, conv_beta, conv_k, ls_beta, true_k)
@@ -142,7 +141,10 @@ def _report(s: dict, rows: list) -> str:
         "**Claim**: the LS column is the polynomial fit of (46). **Ours**: reproduced within "
         f"{100 * max(abs(r['ls_true_rel_diff']) for r in rows[:4]):.2f}% for every β.",
         f"**Claim**: the adaptive estimates converge near the LS/true values. **Ours**: β̂_1 ends {100 * conv_ok:.0f}% from LS "
-        "after the adaptation run; see the notes on parameter convergence in `docs/paper-notes.md`.",
+        "after the adaptation run (it keeps fluctuating by about ±10% around LS with the excitation), and k̂ ends at "
+        + ", ".join(f"{k / t:.2f}" for k, t in zip(s["table1"]["converged"]["k"], s["table1"]["true"]["k"]))
+        + " × the true stiffnesses: the stiffnesses do not converge with the robust term on. The paper's converged k̂ are "
+        "6–14% below the true ones. See the notes on parameter convergence in `docs/paper-notes.md`.",
         "",
         "## Figs. 4 and 5: convergence under a persistently exciting reference",
         "![fig4](fig4.png)",
