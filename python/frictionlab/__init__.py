@@ -8,7 +8,7 @@ from .models import GMS, SLIP_LAWS, ExponentialStribeck, Plant, PolynomialStribe
 from .result import MotionResult, SimulationResult, SwitchLog
 from .control import (DEFAULT_SAMPLE_S, PID, AdaptiveGMS, Multisine, Oracle, Ramp, RandomSteps, Recorded, SpeedSweep, Step,
                       TrackingResult, Triangle, adapt_first, track)
-from .simulate import DEFAULT_DT_S, ForceProfile, InitialState, simulate, simulate_motion
+from .simulate import DEFAULT_DT_S, ForceProfile, InitialState, simulate, simulate_batch, simulate_motion
 from .stribeck_fit import fit_polynomial
 
 __version__ = "0.1.0"
@@ -16,6 +16,6 @@ __version__ = "0.1.0"
 __all__ = [
     "DEFAULT_DT_S", "ExponentialStribeck", "ForceProfile", "GMS", "InitialState", "InputError", "MotionResult",
     "ParameterError", "Plant", "PolynomialStribeck", "SLIP_LAWS", "SimulationError", "SimulationResult", "SwitchLog",
-    "simulate", "simulate_motion", "DEFAULT_SAMPLE_S", "PID", "AdaptiveGMS", "Oracle", "Step", "RandomSteps", "Ramp",
+    "simulate", "simulate_motion", "simulate_batch", "DEFAULT_SAMPLE_S", "PID", "AdaptiveGMS", "Oracle", "Step", "RandomSteps", "Ramp",
     "Triangle", "Multisine", "SpeedSweep", "Recorded", "TrackingResult", "track", "adapt_first", "fit_polynomial",
 ]

@@ -11,7 +11,7 @@ from ._errors import InputError
 from .models import GMS, Plant
 from .result import MotionResult, SimulationResult
 
-__all__ = ["simulate", "simulate_motion", "ForceProfile", "InitialState", "DEFAULT_DT_S"]
+__all__ = ["simulate", "simulate_motion", "simulate_batch", "ForceProfile", "InitialState", "DEFAULT_DT_S"]
 
 #: Default largest integration step [s]: RK4 with located switches gives |x - x_exact| of order
 #: 1e-13..1e-12 m on the paper's plant under +-1.2 N profiles (see docs/numerics.md).
@@ -150,3 +150,61 @@ def simulate_motion(friction: GMS, t, x, *, initial_block_forces: Optional[Seque
                         block_forces=np.asarray(d["forces"]).reshape(-1, n),
                         sticking=np.asarray(d["stick"], dtype=bool).reshape(-1, n),
                         breakaway_counts=np.asarray(d["breakaway_counts"]), stick_counts=np.asarray(d["stick_counts"]))
+
+
+def simulate_batch(plants, profiles, *, dt: float = DEFAULT_DT_S, record_every: int = 1, progress: bool = False,
+                   max_steps: int = 1_000_000_000):
+    """Many open-loop runs in parallel (all cores, without the GIL): one per (plant, profile) pair.
+
+    Parameters
+    ----------
+    plants : Plant or sequence of Plant
+    profiles : ForceProfile, (t, u) or sequence of them
+        A single plant or profile is used for every scenario (a parameter sweep, or a set of inputs).
+    dt, record_every, max_steps
+        As in :func:`simulate`. Memory is what is recorded: decimate long runs with ``record_every``.
+    progress : bool
+        Show a progress bar (updated about every 5% of the batch).
+
+    Returns
+    -------
+    list of SimulationResult, in the order of the scenarios.
+
+    Examples
+    --------
+    >>> import frictionlab as fl
+    >>> plants = [fl.Plant(m, fl.GMS.paper()) for m in (0.5, 1.0, 2.0)]
+    >>> rs = fl.simulate_batch(plants, fl.ForceProfile([0, 0.1], [1.2, 0.0]))
+    >>> [round(float(r.x[-1]) * 1e3, 3) for r in rs][1] == round(float(fl.simulate(plants[1], ([0, 0.1], [1.2, 0.0])).x[-1]) * 1e3, 3)
+    True
+    """
+    single_plant = isinstance(plants, Plant)
+    single_profile = isinstance(profiles, ForceProfile) or (isinstance(profiles, tuple) and len(profiles) == 2
+                                                             and not isinstance(profiles[0], (ForceProfile, tuple)))
+    plants = [plants] if single_plant else list(plants)
+    profiles = [profiles] if single_profile else list(profiles)
+    profiles = [p if isinstance(p, ForceProfile) else ForceProfile(*p) for p in profiles]
+    n = max(len(plants), len(profiles))
+    if len(plants) == 1:
+        plants = plants * n
+    if len(profiles) == 1:
+        profiles = profiles * n
+    for i, p in enumerate(plants):
+        if not isinstance(p, Plant):
+            raise InputError(f"invalid plants[{i}] = {p!r:.60}: expected a frictionlab.Plant")
+    bar = cb = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=n, desc="batch", unit="run", leave=False)
+
+        def cb(done, total):
+            bar.update(done - bar.n)
+    try:
+        ds = _core.simulate_batch([p._handle for p in plants], [(list(map(float, f.t)), list(map(float, f.u)))
+                                                                for f in profiles],
+                                  dt=float(dt), record_every=int(record_every), progress=cb, max_steps=int(max_steps))
+    finally:
+        if bar is not None:
+            bar.close()
+    return [SimulationResult._from_core({**d, "switch_t": [], "switch_block": [], "switch_kind": [], "switch_v": [],
+                                         "switch_force": []}, {"dt": float(dt)}) for d in ds]

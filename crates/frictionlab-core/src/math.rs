@@ -14,6 +14,10 @@ mod imp {
         x.powf(y)
     }
     #[inline(always)]
+    pub fn ln(x: f64) -> f64 {
+        x.ln()
+    }
+    #[inline(always)]
     pub fn tanh(x: f64) -> f64 {
         x.tanh()
     }
@@ -32,6 +36,10 @@ mod imp {
     #[inline(always)]
     pub fn powf(x: f64, y: f64) -> f64 {
         libm::pow(x, y)
+    }
+    #[inline(always)]
+    pub fn ln(x: f64) -> f64 {
+        libm::log(x)
     }
     #[inline(always)]
     pub fn tanh(x: f64) -> f64 {

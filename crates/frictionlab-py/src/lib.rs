@@ -326,6 +326,85 @@ fn simulate_motion<'py>(
     Ok(d)
 }
 
+/// Open-loop runs of many (plant, held-force profile) scenarios in parallel, without the GIL.
+/// Returns one result dict per scenario, or raises the first error with its scenario index.
+#[pyfunction]
+#[pyo3(signature = (plants, profiles, *, dt, record_every = 1, progress = None, max_steps = frictionlab_sim::error::DEFAULT_MAX_STEPS))]
+fn simulate_batch<'py>(
+    py: Python<'py>,
+    plants: Vec<PyRef<'py, PlantModel>>,
+    profiles: Vec<(Vec<f64>, Vec<f64>)>,
+    dt: f64,
+    record_every: usize,
+    progress: Option<&Bound<'py, PyAny>>,
+    max_steps: u64,
+) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    if plants.len() != profiles.len() {
+        return Err(InputError::new_err(format!(
+            "invalid batch: {} plants but {} profiles (one of each per scenario)",
+            plants.len(),
+            profiles.len()
+        )));
+    }
+    let opts = RunOptions { max_steps, ..options(dt, record_every, "locate", max_steps)? };
+    let plants: Vec<Plant> = plants.iter().map(|p| p.inner.clone()).collect();
+    let n = plants.len();
+    let mut py_err: Option<PyErr> = None;
+    let progress: Option<Py<PyAny>> = progress.map(|p| p.clone().unbind());
+    let results = py.detach(|| {
+        frictionlab_sim::run_batch(
+            n,
+            |i| {
+                let (t, u) = &profiles[i];
+                frictionlab_sim::run_zoh(&plants[i], PlantState::at_rest(plants[i].blocks()), t, u, &opts)
+            },
+            |done, total| {
+                Python::attach(|py| {
+                    if let Err(e) = py.check_signals() {
+                        py_err = Some(e);
+                        return false;
+                    }
+                    if let Some(cb) = &progress {
+                        if let Err(e) = cb.bind(py).call1((done, total)) {
+                            py_err = Some(e);
+                            return false;
+                        }
+                    }
+                    true
+                })
+            },
+        )
+    });
+    if let Some(e) = py_err {
+        return Err(e);
+    }
+    let mut out = Vec::with_capacity(n);
+    for (i, r) in results.into_iter().enumerate() {
+        let r = r.ok_or_else(|| InputError::new_err(format!("batch stopped before scenario {i}")))?;
+        let r = r.map_err(|e| {
+            let err = sim(e);
+            let msg = format!("scenario {i}: {}", err.value(py));
+            match err.is_instance_of::<SimulationError>(py) {
+                true => SimulationError::new_err(msg),
+                false => InputError::new_err(msg),
+            }
+        })?;
+        let rec = r.recording;
+        let d = PyDict::new(py);
+        let nb = rec.blocks;
+        d.set_item("forces", per_block(py, &rec.forces, nb)?)?;
+        d.set_item("stick", per_block(py, &rec.stick, nb)?)?;
+        for (name, v) in [("t", rec.t), ("x", rec.x), ("v", rec.v), ("u", rec.u), ("friction", rec.friction)] {
+            d.set_item(name, vec1(py, v))?;
+        }
+        d.set_item("breakaway_counts", r.counts.breakaway)?;
+        d.set_item("stick_counts", r.counts.stick)?;
+        d.set_item("steps", r.steps)?;
+        out.push(d);
+    }
+    Ok(out)
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Friction>()?;
@@ -333,6 +412,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_zoh, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_callable, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_motion, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_batch, m)?)?;
     m.add_function(wrap_pyfunction!(control::simulate_closed_loop, m)?)?;
     m.add("DEFAULT_SAMPLE_S", frictionlab_sim::DEFAULT_SAMPLE_S)?;
     m.add("ParameterError", m.py().get_type::<ParameterError>())?;

@@ -513,22 +513,21 @@ pub(crate) fn rk4_from_k1(
     out: &mut [f64],
     [k1, k2, k3, k4, tmp]: [&mut Vec<f64>; 5],
 ) {
-    let n = y0.len();
+    // zipped iterators: no bounds checks in the stage updates
+    let stage = |tmp: &mut [f64], k: &[f64], c: f64| {
+        for ((t, &y), &k) in tmp.iter_mut().zip(y0).zip(k) {
+            *t = y + c * k;
+        }
+    };
     let uh = u(t + 0.5 * h);
-    for j in 0..n {
-        tmp[j] = y0[j] + 0.5 * h * k1[j];
-    }
+    stage(tmp, k1, 0.5 * h);
     plant.rhs(modes, uh, tmp, k2);
-    for j in 0..n {
-        tmp[j] = y0[j] + 0.5 * h * k2[j];
-    }
+    stage(tmp, k2, 0.5 * h);
     plant.rhs(modes, uh, tmp, k3);
-    for j in 0..n {
-        tmp[j] = y0[j] + h * k3[j];
-    }
+    stage(tmp, k3, h);
     plant.rhs(modes, u(t + h), tmp, k4);
     let h6 = h / 6.0;
-    for j in 0..n {
-        out[j] = y0[j] + h6 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j]);
+    for ((((o, &y), &a), &b), (&c, &d)) in out.iter_mut().zip(y0).zip(k1.iter()).zip(k2.iter()).zip(k3.iter().zip(k4.iter())) {
+        *o = y + h6 * (a + 2.0 * (b + c) + d);
     }
 }

@@ -7,6 +7,7 @@
 // `!(x > 0.0)` is how a NaN is rejected along with the non-positive values; keep it.
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::too_many_arguments)]
 
+pub mod batch;
 pub mod closed_loop;
 pub mod error;
 pub mod integrate;
@@ -16,6 +17,7 @@ pub mod record;
 pub mod reference;
 pub mod run;
 
+pub use batch::run_batch;
 pub use closed_loop::{run_closed_loop, LoopOptions, LoopOutput, LoopRecording, DEFAULT_SAMPLE_S};
 pub use error::SimError;
 pub use integrate::{Integrator, SwitchCounts, SwitchEvent, SwitchHandling};

@@ -24,6 +24,7 @@ pub fn paper_friction() -> GmsModel {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plant {
     mass_kg: f64,
+    inv_mass: f64,
     friction: GmsModel,
 }
 
@@ -35,13 +36,14 @@ impl Plant {
         if mass_kg <= 0.0 {
             return Err(ParamError::new("mass_kg", mass_kg, "must be > 0"));
         }
-        Ok(Self { mass_kg, friction })
+        Ok(Self { mass_kg, inv_mass: 1.0 / mass_kg, friction })
     }
 
     /// The paper's plant: m = 1 kg and the friction of eqs. (46)–(47).
     pub fn paper() -> Self {
         Self {
             mass_kg: 1.0,
+            inv_mass: 1.0,
             friction: paper_friction(),
         }
     }
@@ -61,9 +63,10 @@ impl Plant {
     pub fn rhs(&self, modes: &[BlockMode], u: f64, y: &[f64], dy: &mut [f64]) {
         let v = y[1];
         let forces = &y[2..];
-        dy[0] = v;
-        dy[1] = (u - self.friction.friction(v, forces)) / self.mass_kg;
-        self.friction.force_rates(v, forces, modes, &mut dy[2..]);
+        let (head, rates) = dy.split_at_mut(2);
+        head[0] = v;
+        head[1] = (u - self.friction.friction(v, forces)) * self.inv_mass;
+        self.friction.force_rates(v, forces, modes, rates);
     }
 }
 

@@ -189,29 +189,26 @@ impl<S: AsRef<[f64]>, C: StribeckCurve> Gms<S, C> {
         forces.iter().sum::<f64>() + self.viscous_n_s_per_m * v
     }
 
-    /// `Ḟ_i` of one slipping block, given `s = s(|v|)`.
-    #[inline(always)]
-    fn slip_rate(&self, i: usize, dir: f64, s: f64, f: f64) -> f64 {
-        let a = self.alpha.as_ref()[i];
-        match self.law {
-            SlipLaw::Paper => self.c_n_per_s * (a * dir - f / s), // eq. (4)
-            SlipLaw::AlBender2005 => dir * self.c_n_per_s * (1.0 - f / (a * s)),
-        }
-    }
-
     /// Writes `Ḟ_i` for every block into `out`. s(v) is evaluated once, and only if a block slips.
     #[inline]
     pub fn force_rates(&self, v: f64, forces: &[f64], modes: &[BlockMode], out: &mut [f64]) {
         let k = self.stiffness_n_per_m.as_ref();
+        let a = self.alpha.as_ref();
+        let c = self.c_n_per_s;
+        let mut inv_s = f64::NAN;
         let mut s = f64::NAN;
-        for i in 0..k.len() {
-            out[i] = match modes[i] {
-                BlockMode::Stick => k[i] * v, // eq. (3)
+        for ((((o, &f), &m), &ki), &ai) in out.iter_mut().zip(forces).zip(modes).zip(k).zip(a) {
+            *o = match m {
+                BlockMode::Stick => ki * v, // eq. (3)
                 BlockMode::Slip(d) => {
                     if s.is_nan() {
                         s = self.stribeck(v);
+                        inv_s = 1.0 / s;
                     }
-                    self.slip_rate(i, d.sign(), s, forces[i])
+                    match self.law {
+                        SlipLaw::Paper => c * (ai * d.sign() - f * inv_s), // eq. (4)
+                        SlipLaw::AlBender2005 => d.sign() * c * (1.0 - f * inv_s / ai),
+                    }
                 }
             };
         }
