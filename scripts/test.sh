@@ -6,5 +6,7 @@ echo "==> cargo test --workspace"
 cargo test --workspace --locked
 echo "==> cargo build -p frictionlab-core --no-default-features (the core builds without std)"
 cargo build -p frictionlab-core --no-default-features --locked
+echo "==> cargo test --benches (each criterion benchmark once, as a smoke test; timings live in docs/benchmarks.md)"
+cargo test -p frictionlab-sim --benches --locked
 echo "==> pytest"
 python -m pytest "$@"

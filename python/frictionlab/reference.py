@@ -18,7 +18,7 @@ from scipy.integrate import solve_ivp
 
 from .models import ExponentialStribeck, Plant
 
-__all__ = ["solve_ivp_zoh", "python_rk4_zoh"]
+__all__ = ["solve_ivp_zoh", "python_rk4_zoh", "solve_ivp_pd", "python_rk4_pd"]
 
 _TOL = 1e-12  # relative breakaway tolerance, the core's BREAKAWAY_TOLERANCE
 
@@ -141,3 +141,66 @@ def python_rk4_zoh(plant: Plant, t, u, *, dt: float) -> Tuple[np.ndarray, np.nda
         xs.append(y[0])
         vs.append(y[1])
     return np.asarray(xs), np.asarray(vs)
+
+
+def solve_ivp_pd(plant: Plant, kp: float, kd: float, x_ref: float, t_end: float, *, rtol: float = 1e-6,
+                 atol: float = 1e-9, method: str = "RK45", max_step: float = np.inf) -> Tuple[float, int]:
+    """x(t_end) under continuous PD ``u = kp (x_ref - x) - kd v``, by solve_ivp with terminal switching
+    events and restarts. Returns (x_end, number of right-hand-side evaluations)."""
+    m = _Model(plant)
+    y = np.zeros(2 + m.n)
+    modes = [0] * m.n
+    t0, nfev = 0.0, 0
+    while t0 < t_end:
+        modes = m.settle(modes, y)
+        events = []
+        for i, d in enumerate(modes):
+            ev = (lambda tt, yy, d=d: d * yy[1]) if d != 0 else \
+                 (lambda tt, yy, i=i: m.a[i] * m.s(yy[1]) * (1 + _TOL) - abs(yy[2 + i]))
+            ev.terminal = True
+            ev.direction = -1
+            events.append(ev)
+        sol = solve_ivp(lambda tt, yy: m.rhs(modes, kp * (x_ref - yy[0]) - kd * yy[1], yy), (t0, t_end), y,
+                        method=method, rtol=rtol, atol=atol, events=events, max_step=max_step)
+        nfev += sol.nfev
+        hit = [(te[0], j) for j, te in enumerate(sol.t_events) if len(te)]
+        if hit:
+            te, j = min(hit)
+            y = sol.y_events[j][0].copy()
+            t0 = float(te)
+            new = m.settle(modes, y)
+            if new == modes:
+                new[j] = 0 if modes[j] != 0 else (1 if y[1] > 0 else -1)
+            modes = new
+        else:
+            y = sol.y[:, -1].copy()
+            t0 = t_end
+    return float(y[0]), nfev
+
+
+def python_rk4_pd(plant: Plant, kp: float, kd: float, x_ref: float, t_end: float, *, dt: float) -> Tuple[float, int]:
+    """x(t_end) under continuous PD by a plain fixed-step RK4 loop, modes checked at step ends."""
+    m = _Model(plant)
+    y = [0.0] * (2 + m.n)
+    modes = [0] * m.n
+    k_, a_, c, n, mass = list(m.k), list(m.a), m.c, m.n, m.m
+    fc, fs, vs_, sig = m.fc, m.fs, m.vs, m.sig
+
+    def f(yy):
+        v = yy[1]
+        u = kp * (x_ref - yy[0]) - kd * v
+        out = [v, (u - sum(yy[2:])) / mass]
+        s = fc + (fs - fc) * math.exp(-((abs(v) / vs_) ** sig))
+        for i in range(n):
+            out.append(k_[i] * v if modes[i] == 0 else c * (a_[i] * modes[i] - yy[2 + i] / s))
+        return out
+
+    steps = int(round(t_end / dt))
+    for _ in range(steps):
+        k1 = f(y)
+        k2 = f([p + 0.5 * dt * q for p, q in zip(y, k1)])
+        k3 = f([p + 0.5 * dt * q for p, q in zip(y, k2)])
+        k4 = f([p + dt * q for p, q in zip(y, k3)])
+        y = [p + dt / 6 * (a + 2 * b + 2 * cc + d) for p, a, b, cc, d in zip(y, k1, k2, k3, k4)]
+        modes = m.settle(modes, y)
+    return y[0], steps

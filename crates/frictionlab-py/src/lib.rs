@@ -163,8 +163,8 @@ fn run<'py>(
         }
         rec.offer(grid[k], plant, &state, uk);
         let result = match source {
-            Source::Zoh(..) => integ.advance(plant, &mut state, grid[k], grid[k + 1], &mut |_| uk),
-            Source::Callable(..) => integ.advance(plant, &mut state, grid[k], grid[k + 1], &mut |t| call(t)),
+            Source::Zoh(..) => integ.advance(plant, &mut state, grid[k], grid[k + 1], &mut |_, _| uk),
+            Source::Callable(..) => integ.advance(plant, &mut state, grid[k], grid[k + 1], &mut |t, _| call(t)),
         };
         if let Some(e) = raise_callable() {
             return Err(e);
@@ -326,6 +326,44 @@ fn simulate_motion<'py>(
     Ok(d)
 }
 
+/// Continuous-time PD, `u = kp (x_ref − x) − kd v`, evaluated at every RK4 stage (benchmarks).
+#[pyfunction]
+#[pyo3(signature = (plant, kp, kd, x_ref, *, t_end, dt, record_every = 1, switching = "locate", max_steps = frictionlab_sim::error::DEFAULT_MAX_STEPS))]
+#[allow(clippy::too_many_arguments)]
+fn simulate_pd_continuous<'py>(
+    py: Python<'py>,
+    plant: &PlantModel,
+    kp: f64,
+    kd: f64,
+    x_ref: f64,
+    t_end: f64,
+    dt: f64,
+    record_every: usize,
+    switching: &str,
+    max_steps: u64,
+) -> PyResult<Bound<'py, PyDict>> {
+    for (name, v) in [("kp", kp), ("kd", kd), ("x_ref", x_ref)] {
+        if !v.is_finite() {
+            return Err(InputError::new_err(format!("invalid {name} = {v}: must be a finite number")));
+        }
+    }
+    let opts = options(dt, record_every, switching, max_steps)?;
+    let p = plant.inner.clone();
+    let out = py
+        .detach(move || {
+            frictionlab_sim::run_state_feedback(&p, PlantState::at_rest(p.blocks()), t_end, &mut |_, x, v| kp * (x_ref - x) - kd * v, &opts)
+        })
+        .map_err(sim)?;
+    let rec = out.recording;
+    let d = PyDict::new(py);
+    for (name, v) in [("t", rec.t), ("x", rec.x), ("v", rec.v), ("u", rec.u), ("friction", rec.friction)] {
+        d.set_item(name, vec1(py, v))?;
+    }
+    d.set_item("steps", out.steps)?;
+    d.set_item("switches", out.counts.total())?;
+    Ok(d)
+}
+
 /// Open-loop runs of many (plant, held-force profile) scenarios in parallel, without the GIL.
 /// Returns one result dict per scenario, or raises the first error with its scenario index.
 #[pyfunction]
@@ -413,6 +451,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_callable, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_motion, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_pd_continuous, m)?)?;
     m.add_function(wrap_pyfunction!(control::simulate_closed_loop, m)?)?;
     m.add("DEFAULT_SAMPLE_S", frictionlab_sim::DEFAULT_SAMPLE_S)?;
     m.add("ParameterError", m.py().get_type::<ParameterError>())?;

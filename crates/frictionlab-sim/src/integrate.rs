@@ -162,15 +162,16 @@ impl Integrator {
 
     /// Advances `state` from `t0_s` to `t1_s` under the force `u(t)`.
     ///
-    /// The interval is split into equal steps no longer than `max_step_s`. `u` is evaluated at the
-    /// RK4 stage times; for a zero-order hold pass a closure returning the held value.
+    /// The interval is split into equal steps no longer than `max_step_s`. `u(t, y)` is evaluated at
+    /// every RK4 stage with the stage state `y = [x, v, F…]`: return a held value for a zero-order
+    /// hold, a function of t, or a continuous state-feedback law.
     pub fn advance(
         &mut self,
         plant: &Plant,
         state: &mut PlantState,
         t0_s: f64,
         t1_s: f64,
-        u: &mut impl FnMut(f64) -> f64,
+        u: &mut impl FnMut(f64, &[f64]) -> f64,
     ) -> Result<(), SimError> {
         let span = t1_s - t0_s;
         self.t_now = t0_s;
@@ -199,7 +200,7 @@ impl Integrator {
             let mut located_zero: Option<f64> = None;
             while t < tb {
                 let mut h = tb - t;
-                plant.rhs(&state.modes, u(t), &state.y, &mut self.k1);
+                plant.rhs(&state.modes, u(t, &state.y), &state.y, &mut self.k1);
                 if self.handling == SwitchHandling::Locate {
                     if let Some(s) = self.graded_step(plant, state, t, located_zero.map(|tz| tz - t)) {
                         h = h.min(s);
@@ -278,7 +279,7 @@ impl Integrator {
         &mut self,
         plant: &Plant,
         state: &PlantState,
-        u: &mut impl FnMut(f64) -> f64,
+        u: &mut impl FnMut(f64, &[f64]) -> f64,
         t: f64,
         h: f64,
     ) -> Option<(f64, bool)> {
@@ -392,7 +393,7 @@ impl Integrator {
         &mut self,
         plant: &Plant,
         state: &PlantState,
-        u: &mut impl FnMut(f64) -> f64,
+        u: &mut impl FnMut(f64, &[f64]) -> f64,
         t: f64,
         h: f64,
         mode: BlockMode,
@@ -490,14 +491,14 @@ fn non_finite(index: usize, t_end: f64, t_start: f64) -> SimError {
 pub(crate) fn rk4(
     plant: &Plant,
     modes: &[BlockMode],
-    u: &mut impl FnMut(f64) -> f64,
+    u: &mut impl FnMut(f64, &[f64]) -> f64,
     t: f64,
     h: f64,
     y0: &[f64],
     out: &mut [f64],
     k: [&mut Vec<f64>; 5],
 ) {
-    plant.rhs(modes, u(t), y0, k[0]);
+    plant.rhs(modes, u(t, y0), y0, k[0]);
     rk4_from_k1(plant, modes, u, t, h, y0, out, k);
 }
 
@@ -506,7 +507,7 @@ pub(crate) fn rk4(
 pub(crate) fn rk4_from_k1(
     plant: &Plant,
     modes: &[BlockMode],
-    u: &mut impl FnMut(f64) -> f64,
+    u: &mut impl FnMut(f64, &[f64]) -> f64,
     t: f64,
     h: f64,
     y0: &[f64],
@@ -519,13 +520,15 @@ pub(crate) fn rk4_from_k1(
             *t = y + c * k;
         }
     };
-    let uh = u(t + 0.5 * h);
+    // u is evaluated at every stage, from the stage state: a held value, a function of time, or
+    // continuous state feedback
+    let th = t + 0.5 * h;
     stage(tmp, k1, 0.5 * h);
-    plant.rhs(modes, uh, tmp, k2);
+    plant.rhs(modes, u(th, tmp), tmp, k2);
     stage(tmp, k2, 0.5 * h);
-    plant.rhs(modes, uh, tmp, k3);
+    plant.rhs(modes, u(th, tmp), tmp, k3);
     stage(tmp, k3, h);
-    plant.rhs(modes, u(t + h), tmp, k4);
+    plant.rhs(modes, u(t + h, tmp), tmp, k4);
     let h6 = h / 6.0;
     for ((((o, &y), &a), &b), (&c, &d)) in out.iter_mut().zip(y0).zip(k1.iter()).zip(k2.iter()).zip(k3.iter().zip(k4.iter())) {
         *o = y + h6 * (a + 2.0 * (b + c) + d);

@@ -24,4 +24,4 @@ pub use integrate::{Integrator, SwitchCounts, SwitchEvent, SwitchHandling};
 pub use plant::{paper_friction, GmsModel, Plant, PlantState};
 pub use record::{Recorder, Recording};
 pub use reference::Reference;
-pub use run::{run_function, run_zoh, RunOptions, RunOutput, DEFAULT_DT_S};
+pub use run::{run_function, run_state_feedback, run_zoh, RunOptions, RunOutput, DEFAULT_DT_S};

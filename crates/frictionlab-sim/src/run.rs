@@ -86,7 +86,7 @@ pub fn run_zoh(
     for k in 0..t.len() - 1 {
         rec.offer(t[k], plant, &state, u[k]);
         let uk = u[k];
-        integ.advance(plant, &mut state, t[k], t[k + 1], &mut |_| uk)?;
+        integ.advance(plant, &mut state, t[k], t[k + 1], &mut |_, _| uk)?;
     }
     let last = t.len() - 1;
     rec.offer(t[last], plant, &state, u[last]);
@@ -131,7 +131,7 @@ pub fn run_function(
             return Err(SimError::input("u(t)", format!("returned {u0:e} at t = {t0:e} s")));
         }
         rec.offer(t0, plant, &state, u0);
-        integ.advance(plant, &mut state, t0, t1, u)?;
+        integ.advance(plant, &mut state, t0, t1, &mut |t, _| u(t))?;
         t0 = t1;
     }
     let u_end = u(t_end_s);
@@ -145,4 +145,39 @@ pub fn run_function(
         steps: integ.steps(),
         final_state: state,
     })
+}
+
+/// Applies a continuous state-feedback law `u = law(t, x, v)`, evaluated at every RK4 stage (no
+/// sample-and-hold), from 0 to `t_end_s`, recording every `record_every`-th step of `dt_s`.
+/// Switches are located as always. For benchmarks against solvers that put the controller inside
+/// the right-hand side; a drive runs controllers sampled (see [`crate::run_closed_loop`]).
+pub fn run_state_feedback(
+    plant: &Plant,
+    initial: PlantState,
+    t_end_s: f64,
+    law: &mut impl FnMut(f64, f64, f64) -> f64,
+    opts: &RunOptions,
+) -> Result<RunOutput, SimError> {
+    check_options(opts)?;
+    check_step("t_end", t_end_s)?;
+    check_state(plant, &initial)?;
+    check_budget(0.0, t_end_s, 1, opts.dt_s, opts.max_steps)?;
+    let n = (t_end_s / opts.dt_s * (1.0 - 1e-12)).ceil().max(1.0) as u64;
+    let mut state = initial;
+    let mut integ = Integrator::new(plant.blocks(), opts.dt_s, opts.handling)?;
+    integ.settle_modes(plant, &mut state);
+    let mut rec = Recorder::new(plant.blocks(), opts.record_every, (n as usize) / opts.record_every + 2);
+    let mut t0 = 0.0;
+    for k in 0..n {
+        let t1 = if k + 1 == n { t_end_s } else { t_end_s * ((k + 1) as f64) / (n as f64) };
+        rec.offer(t0, plant, &state, law(t0, state.x(), state.v()));
+        integ.advance(plant, &mut state, t0, t1, &mut |t, y| law(t, y[0], y[1]))?;
+        t0 = t1;
+    }
+    let u_end = law(t_end_s, state.x(), state.v());
+    rec.offer(t_end_s, plant, &state, u_end);
+    if !rec.last_was_kept() {
+        rec.push(t_end_s, plant, &state, u_end);
+    }
+    Ok(RunOutput { recording: rec.rec, counts: integ.counts().clone(), steps: integ.steps(), final_state: state })
 }

@@ -1,0 +1,108 @@
+"""frictionlab against what a user would pick instead, side by side.
+
+Scenario (issue "performance"): the paper's GMS-4 plant under continuous PD (k_P = 4e4, k_D = 200),
+a 1 mm step, one simulated second. Error = |x(1 s) - x_ref(1 s)| against scipy DOP853 at
+rtol 1e-12 / atol 1e-15 with terminal events and restarts.
+
+How each competitor is written (python/frictionlab/reference.py):
+* scipy-solve_ivp: ``solve_ivp`` with one terminal event function per block (velocity zero for a
+  slipping block, breakaway margin for a sticking one) and a restart at every event, RK45 at the
+  tolerances shown: what a careful user writes to get the switches right.
+* python-loop: a plain fixed-step RK4 loop in pure Python with the modes checked at step ends, dt = 1e-5.
+* numba: the same loop under numba.njit, if numba is installed (it is not a dependency).
+* frictionlab: RK4 with located switches (Rust), at the step sizes shown.
+
+Usage: python benchmarks/compare.py [--quick] [--json FILE] [--png FILE]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import statistics
+import time
+from pathlib import Path
+
+import numpy as np
+
+import frictionlab as fl
+from frictionlab import _core
+from frictionlab.reference import python_rk4_pd, solve_ivp_pd
+
+KP, KD, XREF, T_END = 4e4, 200.0, 1e-3, 1.0
+
+
+def timed(fn, repeats):
+    times, out = [], None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="fewer repeats, short pure-Python run (under two minutes)")
+    ap.add_argument("--json", metavar="FILE")
+    ap.add_argument("--png", metavar="FILE", default="work_precision.png")
+    args = ap.parse_args()
+    plant = fl.Plant.paper()
+    x_ref, _ = solve_ivp_pd(plant, KP, KD, XREF, T_END, rtol=1e-12, atol=1e-15, method="DOP853")
+    results = []
+
+    def add(name, setting, seconds_per_sim_s, x_end, steps):
+        err = abs(x_end - x_ref) if x_end is not None else float("nan")
+        results.append({"name": name, "setting": setting, "seconds_per_sim_second": seconds_per_sim_s,
+                        "max_abs_error_m": err, "ns_per_step": seconds_per_sim_s / steps * 1e9 if steps else None})
+
+    rep = 3 if args.quick else 9
+    for dt in (4e-4, 2e-4, 1e-4, 5e-5, 1e-5):
+        sec, d = timed(lambda: _core.simulate_pd_continuous(plant._handle, KP, KD, XREF, t_end=T_END, dt=dt,
+                                                            record_every=10 ** 9), rep)
+        add("frictionlab", f"dt={dt:g}", sec, float(d["x"][-1]), int(d["steps"]))
+    for rtol, atol in ((1e-6, 1e-9), (1e-8, 1e-11), (1e-10, 1e-13)):
+        sec, (x, nfev) = timed(lambda: solve_ivp_pd(plant, KP, KD, XREF, T_END, rtol=rtol, atol=atol), 1 if args.quick else 3)
+        add("scipy-solve_ivp", f"RK45 rtol={rtol:g} atol={atol:g}", sec, x, nfev / 6)
+    t_py = 0.05 if args.quick else T_END
+    sec, (x, steps) = timed(lambda: python_rk4_pd(plant, KP, KD, XREF, t_py, dt=1e-5), 1)
+    add("python-loop", f"RK4 dt=1e-05 step-end switching{' (timed over 0.05 s, scaled)' if args.quick else ''}",
+        sec / t_py, x if not args.quick else None, steps / t_py)
+    try:
+        import numba  # noqa: F401
+        have_numba = True
+    except ImportError:
+        have_numba = False
+        print("numba is not installed: skipped")
+
+    best = {}
+    for r in results:
+        best.setdefault(r["name"], r)
+    fl_ref = next(r for r in results if r["name"] == "frictionlab" and r["setting"] == "dt=0.0001")
+    print(f"machine: {platform.machine()}, {platform.processor() or platform.platform()}, python {platform.python_version()}")
+    print(f"{'implementation':18s} {'setting':48s} {'s / sim s':>11s} {'|x err| [m]':>12s} {'ns/step':>9s} {'vs frictionlab dt=1e-4':>22s}")
+    for r in results:
+        ratio = r["seconds_per_sim_second"] / fl_ref["seconds_per_sim_second"]
+        ns = f"{r['ns_per_step']:.0f}" if r["ns_per_step"] else "-"
+        print(f"{r['name']:18s} {r['setting']:48s} {r['seconds_per_sim_second']:11.3e} {r['max_abs_error_m']:12.2e} {ns:>9s} {ratio:21.1f}x")
+    if args.json:
+        Path(args.json).write_text(json.dumps({"results": results, "reference_x_m": x_ref, "numba": have_numba}, indent=2))
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4.5), constrained_layout=True)
+    for name, marker in (("frictionlab", "o-"), ("scipy-solve_ivp", "s-"), ("python-loop", "^")):
+        rs = [r for r in results if r["name"] == name and np.isfinite(r["max_abs_error_m"])]
+        if rs:
+            ax.loglog([r["seconds_per_sim_second"] for r in rs], [max(r["max_abs_error_m"], 1e-18) for r in rs], marker, label=name)
+    ax.set_xlabel("wall time per simulated second [s]")
+    ax.set_ylabel("|x(1 s) - x_ref| [m]")
+    ax.set_title("work-precision: GMS-4 + PD, 1 mm step")
+    ax.legend()
+    fig.savefig(args.png, dpi=120)
+    print(f"wrote {args.png}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,111 @@
+//! Criterion benchmarks: the pieces a simulation spends its time in, and whole simulated seconds.
+//! `cargo bench -p frictionlab-sim` (numbers in docs/benchmarks.md).
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use frictionlab_core::control::{AdaptiveGms, AdaptiveGmsParams, Controller, Measurement, Pid, Setpoint, MAX_BLOCKS, MAX_ORDER};
+use frictionlab_core::friction::{BlockMode, Direction};
+use frictionlab_core::stribeck::{ExponentialStribeck, StribeckCurve};
+use frictionlab_sim::{
+    paper_friction, run_closed_loop, Integrator, LoopOptions, Plant, PlantState, Reference, SwitchHandling,
+};
+
+fn adaptive() -> AdaptiveGms {
+    let mut gamma_slip = [[0.0; MAX_ORDER]; MAX_ORDER];
+    for (j, row) in gamma_slip.iter_mut().enumerate().take(4) {
+        row[j] = 1e3 / 5.3e-3f64.powi(2 * j as i32);
+    }
+    let mut k0 = [0.0; MAX_BLOCKS];
+    k0[..4].copy_from_slice(&[1.5e4, 1.05e4, 0.75e4, 0.45e4]);
+    let mut b0 = [0.0; MAX_ORDER];
+    b0[0] = 0.3;
+    AdaptiveGms::new(AdaptiveGmsParams {
+        blocks: 4,
+        order: 4,
+        kappa: 200.0,
+        eta_delta: 2000.0,
+        robust_a: 1000.0,
+        robust_b: 100.0,
+        robust_gain_max: 1e4,
+        gamma_m: 1e3,
+        sigma_m: 1e-7,
+        gamma_delta: 1e3,
+        sigma_delta: 1e-2,
+        sigma_theta: 1e-20,
+        gamma_stick: 1e11,
+        gamma_slip,
+        speed_interval_m_per_s: (1.7e-5, 5.3e-3),
+        initial_mass_kg: 1.0,
+        initial_delta_n: 0.0,
+        initial_stiffness_n_per_m: k0,
+        initial_beta: b0,
+    })
+    .unwrap()
+}
+
+fn pieces(c: &mut Criterion) {
+    let s = ExponentialStribeck::paper();
+    c.bench_function("stribeck_exponential_eval", |b| b.iter(|| s.eval(black_box(1.3e-3))));
+    let g = paper_friction();
+    let forces = [0.05, 0.04, -0.02, 0.01];
+    let modes = [BlockMode::Stick, BlockMode::Slip(Direction::Positive), BlockMode::Stick, BlockMode::Slip(Direction::Positive)];
+    let mut out = [0.0; 4];
+    c.bench_function("gms4_force_rates_mixed", |b| {
+        b.iter(|| g.force_rates(black_box(1.3e-3), black_box(&forces), &modes, &mut out))
+    });
+    let pid = Pid::paper_pid();
+    let mut ps = pid.initial_state();
+    let m = Measurement { t_s: 0.1, x_m: 1e-6, v_m_per_s: 1e-3, true_friction_n: 0.3 };
+    let r = Setpoint { x_m: 2e-6, v_m_per_s: 1.1e-3, a_m_per_s2: 0.01 };
+    let mut terms = [0.0; 4];
+    c.bench_function("controller_step_pid", |b| b.iter(|| pid.step(&mut ps, black_box(&m), black_box(&r), 1e-4, &mut terms)));
+    let ad = adaptive();
+    let mut st = ad.initial_state();
+    let mut k = 0u64;
+    c.bench_function("controller_step_adaptive_n4_N4", |b| {
+        b.iter(|| {
+            k += 1;
+            let m = Measurement { t_s: k as f64 * 1e-4, x_m: 1e-7 * k as f64, v_m_per_s: 1e-3, true_friction_n: f64::NAN };
+            ad.step(&mut st, black_box(&m), black_box(&r), 1e-4, &mut terms)
+        })
+    });
+}
+
+/// One simulated second of the PD step of issue "performance": 1 mm step, PD (49), GMS-4 plant.
+fn pd_second(c: &mut Criterion) {
+    let plant = Plant::paper();
+    let mut group = c.benchmark_group("pd_step_1mm_one_simulated_second");
+    group.sample_size(20);
+    for &dt in &[1e-5, 5e-5, 1e-4] {
+        group.throughput(Throughput::Elements((1.0 / dt) as u64));
+        group.bench_with_input(BenchmarkId::from_parameter(dt), &dt, |b, &dt| {
+            let opts = LoopOptions { sample_s: dt, dt_s: dt, t_end_s: 1.0, record_every: 1000, max_steps: u64::MAX };
+            let r = Reference::Step { amplitude_m: 1e-3, at_s: 0.0 };
+            let pd = Pid::paper_pd();
+            b.iter(|| run_closed_loop(&plant, PlantState::at_rest(4), &pd, pd.initial_state(), &r, &opts, |_, _, _, _| {}, |_| true).unwrap())
+        });
+    }
+    group.finish();
+    let mut group = c.benchmark_group("adaptive_triangle_one_simulated_second");
+    group.sample_size(20);
+    let ad = adaptive();
+    let r = Reference::triangle(2e-3, 0.5, 0.1, 1.0).unwrap();
+    group.throughput(Throughput::Elements(10_000));
+    group.bench_function("ts_1e-4", |b| {
+        let opts = LoopOptions { sample_s: 1e-4, dt_s: 1e-4, t_end_s: 1.0, record_every: 1000, max_steps: u64::MAX };
+        b.iter(|| run_closed_loop(&plant, PlantState::at_rest(4), &ad, ad.initial_state(), &r, &opts, |_, _, _, _| {}, |_| true).unwrap())
+    });
+    group.finish();
+    let mut integ = Integrator::new(4, 1e-4, SwitchHandling::Locate).unwrap();
+    c.bench_function("plant_step_sticking_1e-4", |b| {
+        let mut st = PlantState::at_rest(4);
+        let mut t = 0.0;
+        b.iter(|| {
+            integ.advance(&plant, &mut st, t, t + 1e-4, &mut |_, _| 0.1).unwrap();
+            t += 1e-4;
+        })
+    });
+}
+
+criterion_group!(benches, pieces, pd_second);
+criterion_main!(benches);

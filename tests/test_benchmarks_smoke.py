@@ -1,0 +1,23 @@
+"""The benchmark script runs and reports the agreed schema (a smoke test: no timing is asserted)."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_compare_quick_writes_the_schema(tmp_path):
+    out = tmp_path / "b.json"
+    p = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "compare.py"), "--quick", "--json", str(out),
+                        "--png", str(tmp_path / "wp.png")], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    data = json.loads(out.read_text())
+    names = {r["name"] for r in data["results"]}
+    assert {"frictionlab", "scipy-solve_ivp", "python-loop"} <= names
+    for r in data["results"]:
+        assert {"name", "seconds_per_sim_second", "max_abs_error_m", "ns_per_step"} <= set(r)
+    # accuracy is part of the contract: frictionlab at its default step beats 1e-9 m here
+    fl = next(r for r in data["results"] if r["name"] == "frictionlab" and r["setting"] == "dt=0.0001")
+    assert fl["max_abs_error_m"] < 1e-9
+    assert (tmp_path / "wp.png").stat().st_size > 1000
