@@ -65,6 +65,35 @@ class _Model:
         return out
 
 
+def _events(m: _Model, modes: List[int]):
+    """One terminal event per block: velocity through zero (slipping), breakaway margin (sticking)."""
+    events = []
+    for i, d in enumerate(modes):
+        if d != 0:
+            ev = (lambda tt, yy, d=d: d * yy[1])
+        else:
+            ev = (lambda tt, yy, i=i: m.a[i] * m.s(yy[1]) * (1 + _TOL) - abs(yy[2 + i]))
+        ev.terminal = True
+        ev.direction = -1
+        events.append(ev)
+    return events
+
+
+def _integrate_segment(m: _Model, modes: List[int], y, t0: float, t1: float, force, **kw):
+    """solve_ivp from t0 towards t1 until the first switch; returns (y, t, modes, nfev)."""
+    sol = solve_ivp(lambda tt, yy: m.rhs(modes, force(yy), yy), (t0, t1), y, events=_events(m, modes), **kw)
+    hit = [(te[0], j) for j, te in enumerate(sol.t_events) if len(te)]
+    if not hit:
+        return sol.y[:, -1].copy(), t1, modes, sol.nfev
+    te, j = min(hit)
+    y = sol.y_events[j][0].copy()
+    new = m.settle(modes, y)
+    if new == modes:
+        # the event point sits on the boundary: force the switch it reports
+        new[j] = 0 if modes[j] != 0 else (1 if y[1] > 0 else -1)
+    return y, float(te), new, sol.nfev
+
+
 def solve_ivp_zoh(plant: Plant, t, u, *, rtol: float = 1e-12, atol: float = 1e-16,
                   method: str = "DOP853") -> Tuple[np.ndarray, np.ndarray]:
     """x and v at each ``t[k]`` under the held force ``u[k]``, by solve_ivp with located switches."""
@@ -78,31 +107,8 @@ def solve_ivp_zoh(plant: Plant, t, u, *, rtol: float = 1e-12, atol: float = 1e-1
         t0, t1, uk = float(t[k]), float(t[k + 1]), float(u[k])
         while t0 < t1:
             modes = m.settle(modes, y)
-            events = []
-            for i, d in enumerate(modes):
-                if d != 0:
-                    ev = (lambda tt, yy, d=d: d * yy[1])
-                else:
-                    ev = (lambda tt, yy, i=i: m.a[i] * m.s(yy[1]) * (1 + _TOL) - abs(yy[2 + i]))
-                ev.terminal = True
-                ev.direction = -1
-                events.append(ev)
-            sol = solve_ivp(lambda tt, yy: m.rhs(modes, uk, yy), (t0, t1), y, method=method, rtol=rtol,
-                            atol=atol, events=events)
-            hit = [(te[0], j) for j, te in enumerate(sol.t_events) if len(te)]
-            if hit:
-                te, j = min(hit)
-                y = sol.y_events[j][0].copy()
-                t0 = float(te)
-                new = m.settle(modes, y)
-                if new == modes:
-                    # the event point sits on the boundary: force the switch it reports
-                    d = modes[j]
-                    new[j] = 0 if d != 0 else (1 if y[1] > 0 else -1)
-                modes = new
-            else:
-                y = sol.y[:, -1].copy()
-                t0 = t1
+            y, t0, modes, _ = _integrate_segment(m, modes, y, t0, t1, lambda yy, uk=uk: uk, method=method,
+                                                 rtol=rtol, atol=atol)
         xs.append(y[0])
         vs.append(y[1])
     return np.asarray(xs), np.asarray(vs)
@@ -153,28 +159,9 @@ def solve_ivp_pd(plant: Plant, kp: float, kd: float, x_ref: float, t_end: float,
     t0, nfev = 0.0, 0
     while t0 < t_end:
         modes = m.settle(modes, y)
-        events = []
-        for i, d in enumerate(modes):
-            ev = (lambda tt, yy, d=d: d * yy[1]) if d != 0 else \
-                 (lambda tt, yy, i=i: m.a[i] * m.s(yy[1]) * (1 + _TOL) - abs(yy[2 + i]))
-            ev.terminal = True
-            ev.direction = -1
-            events.append(ev)
-        sol = solve_ivp(lambda tt, yy: m.rhs(modes, kp * (x_ref - yy[0]) - kd * yy[1], yy), (t0, t_end), y,
-                        method=method, rtol=rtol, atol=atol, events=events, max_step=max_step)
-        nfev += sol.nfev
-        hit = [(te[0], j) for j, te in enumerate(sol.t_events) if len(te)]
-        if hit:
-            te, j = min(hit)
-            y = sol.y_events[j][0].copy()
-            t0 = float(te)
-            new = m.settle(modes, y)
-            if new == modes:
-                new[j] = 0 if modes[j] != 0 else (1 if y[1] > 0 else -1)
-            modes = new
-        else:
-            y = sol.y[:, -1].copy()
-            t0 = t_end
+        y, t0, modes, n = _integrate_segment(m, modes, y, t0, t_end, lambda yy: kp * (x_ref - yy[0]) - kd * yy[1],
+                                             method=method, rtol=rtol, atol=atol, max_step=max_step)
+        nfev += n
     return float(y[0]), nfev
 
 

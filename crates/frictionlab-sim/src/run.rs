@@ -110,41 +110,7 @@ pub fn run_function(
     u: &mut impl FnMut(f64) -> f64,
     opts: &RunOptions,
 ) -> Result<RunOutput, SimError> {
-    check_options(opts)?;
-    check_step("t_end", t_end_s)?;
-    check_state(plant, &initial)?;
-    check_budget(0.0, t_end_s, 1, opts.dt_s, opts.max_steps)?;
-    let n = (t_end_s / opts.dt_s * (1.0 - 1e-12)).ceil().max(1.0) as u64;
-    let mut state = initial;
-    let mut integ = Integrator::new(plant.blocks(), opts.dt_s, opts.handling)?;
-    integ.settle_modes(plant, &mut state);
-    let mut rec = Recorder::new(plant.blocks(), opts.record_every, (n as usize) / opts.record_every + 2);
-    let mut t0 = 0.0;
-    for k in 0..n {
-        let t1 = if k + 1 == n {
-            t_end_s
-        } else {
-            t_end_s * ((k + 1) as f64) / (n as f64)
-        };
-        let u0 = u(t0);
-        if !u0.is_finite() {
-            return Err(SimError::input("u(t)", format!("returned {u0:e} at t = {t0:e} s")));
-        }
-        rec.offer(t0, plant, &state, u0);
-        integ.advance(plant, &mut state, t0, t1, &mut |t, _| u(t))?;
-        t0 = t1;
-    }
-    let u_end = u(t_end_s);
-    rec.offer(t_end_s, plant, &state, u_end);
-    if !rec.last_was_kept() {
-        rec.push(t_end_s, plant, &state, u_end);
-    }
-    Ok(RunOutput {
-        recording: rec.rec,
-        counts: integ.counts().clone(),
-        steps: integ.steps(),
-        final_state: state,
-    })
+    run_on_grid(plant, initial, t_end_s, &mut |t, _| u(t), opts)
 }
 
 /// Applies a continuous state-feedback law `u = law(t, x, v)`, evaluated at every RK4 stage (no
@@ -156,6 +122,17 @@ pub fn run_state_feedback(
     initial: PlantState,
     t_end_s: f64,
     law: &mut impl FnMut(f64, f64, f64) -> f64,
+    opts: &RunOptions,
+) -> Result<RunOutput, SimError> {
+    run_on_grid(plant, initial, t_end_s, &mut |t, y| law(t, y[0], y[1]), opts)
+}
+
+/// The grid `0, dt, …, t_end` with `u(t, y)` evaluated at every stage; recorded with the input at each grid time.
+fn run_on_grid(
+    plant: &Plant,
+    initial: PlantState,
+    t_end_s: f64,
+    u: &mut impl FnMut(f64, &[f64]) -> f64,
     opts: &RunOptions,
 ) -> Result<RunOutput, SimError> {
     check_options(opts)?;
@@ -170,11 +147,15 @@ pub fn run_state_feedback(
     let mut t0 = 0.0;
     for k in 0..n {
         let t1 = if k + 1 == n { t_end_s } else { t_end_s * ((k + 1) as f64) / (n as f64) };
-        rec.offer(t0, plant, &state, law(t0, state.x(), state.v()));
-        integ.advance(plant, &mut state, t0, t1, &mut |t, y| law(t, y[0], y[1]))?;
+        let u0 = u(t0, &state.y);
+        if !u0.is_finite() {
+            return Err(SimError::input("u(t)", format!("returned {u0:e} at t = {t0:e} s")));
+        }
+        rec.offer(t0, plant, &state, u0);
+        integ.advance(plant, &mut state, t0, t1, u)?;
         t0 = t1;
     }
-    let u_end = law(t_end_s, state.x(), state.v());
+    let u_end = u(t_end_s, &state.y);
     rec.offer(t_end_s, plant, &state, u_end);
     if !rec.last_was_kept() {
         rec.push(t_end_s, plant, &state, u_end);
