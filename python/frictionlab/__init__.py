@@ -9,6 +9,7 @@ from .result import MotionResult, SimulationResult, SwitchLog
 from .control import (DEFAULT_SAMPLE_S, PID, AdaptiveGMS, Multisine, Oracle, Ramp, RandomSteps, Recorded, SpeedSweep, Step,
                       TrackingResult, Triangle, adapt_first, track)
 from .simulate import DEFAULT_DT_S, ForceProfile, InitialState, simulate, simulate_batch, simulate_motion
+from .identify import IdentificationResult, fit_exponential_stribeck, fit_polynomial_stribeck, identify_gms
 from .stribeck_fit import fit_polynomial
 
 __version__ = "0.1.0"
@@ -18,4 +19,5 @@ __all__ = [
     "ParameterError", "Plant", "PolynomialStribeck", "SLIP_LAWS", "SimulationError", "SimulationResult", "SwitchLog",
     "simulate", "simulate_motion", "simulate_batch", "DEFAULT_SAMPLE_S", "PID", "AdaptiveGMS", "Oracle", "Step", "RandomSteps", "Ramp",
     "Triangle", "Multisine", "SpeedSweep", "Recorded", "TrackingResult", "track", "adapt_first", "fit_polynomial",
+    "identify_gms", "IdentificationResult", "fit_exponential_stribeck", "fit_polynomial_stribeck",
 ]

@@ -92,6 +92,20 @@ def _cmd_track(args) -> int:
     return 0
 
 
+def _cmd_identify(args) -> int:
+    from .identify import identify_gms, read_motion_csv
+
+    t, x, f = read_motion_csv(args.data)
+    held = read_motion_csv(args.heldout) if args.heldout else None
+    r = identify_gms(t, x, f, blocks=args.blocks, method=args.method, seed=args.seed, heldout=held,
+                     smooth_s=args.smooth, progress=sys.stderr.isatty())
+    r.save(args.out)
+    extra = f", held-out {100 * r.heldout_normalised_rms_error:.2f}%" if r.heldout_normalised_rms_error is not None else ""
+    print(f"wrote {args.out}: RMS force error {r.rms_error_n:.4g} N ({100 * r.normalised_rms_error:.2f}% of the force "
+          f"range{extra}); {r.evaluations} model runs in {r.seconds:.1f} s; model driven by x smoothed over {args.smooth:g} s")
+    return 0
+
+
 def _cmd_reproduce(args) -> int:
     from .paper import reproduce
 
@@ -141,6 +155,19 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--plot", metavar="FIG.png")
     t.add_argument("--out", required=True, metavar="OUT.csv")
     t.set_defaults(run=_cmd_track)
+
+    i = sub.add_parser("identify", help="identify a GMS model from measured displacement and friction",
+                       description="Fit k_i, alpha_i, C and the Stribeck curve so that the model driven by the measured "
+                                   "motion reproduces the measured force. DATA.csv: header t,x,friction (s, m, N).")
+    i.add_argument("--data", required=True, metavar="DATA.csv")
+    i.add_argument("--blocks", required=True, type=int, metavar="N")
+    i.add_argument("--out", required=True, metavar="PARAMS.json")
+    i.add_argument("--method", choices=["nelder-mead", "pso"], default="pso")
+    i.add_argument("--seed", type=int, default=0)
+    i.add_argument("--heldout", metavar="DATA2.csv", help="a second data set to report the error on")
+    i.add_argument("--smooth", type=float, default=0.01, metavar="S",
+                   help="drive the model with x smoothed over S seconds (default 0.01; 0 disables)")
+    i.set_defaults(run=_cmd_identify)
 
     r = sub.add_parser("reproduce", help="reproduce the paper's Figs. 3-7 and Table I into a folder",
                        description="Figures (PNG + CSV), table1.csv/.md, summary.json and report.md into OUT.")

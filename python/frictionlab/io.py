@@ -125,7 +125,7 @@ def plant_from_dict(data: dict, where: str = "parameters") -> Plant:
     paper = GMS.paper()
     if "k" in data or "C" in data:
         _take(data, {"k", "alpha", "C", "stribeck", "mass_kg", "rms_error", "viscous_n_s_per_m", "heldout_rms_error",
-                     "method", "blocks", "normalised_rms_error", "seed", "evaluations"}, where)
+                     "method", "blocks", "normalised_rms_error", "seed", "evaluations", "smooth_s"}, where)
         s = _take(data.get("stribeck", {}), {"F_C", "F_S", "V_S", "sigma_S"}, f"{where}: stribeck")
         ps = paper.stribeck
         curve = ExponentialStribeck(coulomb_n=s.get("F_C", ps.coulomb_n), static_n=s.get("F_S", ps.static_n),

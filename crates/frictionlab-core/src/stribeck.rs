@@ -104,7 +104,11 @@ impl StribeckCurve for ExponentialStribeck {
     fn eval(&self, speed: f64) -> f64 {
         let r = speed / self.stribeck_velocity_m_per_s;
         // r^σ as exp(σ ln r): one log and one exp are cheaper than pow, and r = 0 gives exp(-∞) = 0
-        let rs = if r > 0.0 { math::exp(self.shape * math::ln(r)) } else { 0.0 };
+        let rs = if r > 0.0 {
+            math::exp(self.shape * math::ln(r))
+        } else {
+            0.0
+        };
         self.coulomb_n + (self.static_n - self.coulomb_n) * math::exp(-rs)
     }
 

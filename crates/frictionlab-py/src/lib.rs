@@ -326,6 +326,44 @@ fn simulate_motion<'py>(
     Ok(d)
 }
 
+/// Friction of many models under one prescribed motion, in parallel without the GIL (for
+/// identification: one model per particle). Returns one friction array per model; a model whose run
+/// fails gives an array of NaN (the optimiser treats it as infeasible) rather than an error.
+#[pyfunction]
+fn simulate_motion_batch<'py>(
+    py: Python<'py>,
+    frictions: Vec<PyRef<'py, Friction>>,
+    t: PyReadonlyArray1<'py, f64>,
+    x: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Vec<Bound<'py, PyArray1<f64>>>> {
+    let (t, x) = (t.as_slice()?.to_vec(), x.as_slice()?.to_vec());
+    frictionlab_sim::error::check_times("t", &t).map_err(sim)?;
+    if x.len() != t.len() {
+        return Err(InputError::new_err(format!(
+            "invalid x: it has {} samples but t has {}",
+            x.len(),
+            t.len()
+        )));
+    }
+    frictionlab_sim::error::check_finite("x", &x).map_err(sim)?;
+    let models: Vec<GmsModel> = frictions.iter().map(|f| f.inner.clone()).collect();
+    let n = t.len();
+    let out = py.detach(|| {
+        frictionlab_sim::run_batch(
+            models.len(),
+            |i| run_motion(&models[i], &t, &x, None).map(|o| o.friction),
+            |_, _| true,
+        )
+    });
+    Ok(out
+        .into_iter()
+        .map(|r| match r {
+            Some(Ok(f)) => vec1(py, f),
+            _ => vec1(py, vec![f64::NAN; n]),
+        })
+        .collect())
+}
+
 /// Continuous-time PD, `u = kp (x_ref − x) − kd v`, evaluated at every RK4 stage (benchmarks).
 #[pyfunction]
 #[pyo3(signature = (plant, kp, kd, x_ref, *, t_end, dt, record_every = 1, switching = "locate", max_steps = frictionlab_sim::error::DEFAULT_MAX_STEPS))]
@@ -344,19 +382,33 @@ fn simulate_pd_continuous<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     for (name, v) in [("kp", kp), ("kd", kd), ("x_ref", x_ref)] {
         if !v.is_finite() {
-            return Err(InputError::new_err(format!("invalid {name} = {v}: must be a finite number")));
+            return Err(InputError::new_err(format!(
+                "invalid {name} = {v}: must be a finite number"
+            )));
         }
     }
     let opts = options(dt, record_every, switching, max_steps)?;
     let p = plant.inner.clone();
     let out = py
         .detach(move || {
-            frictionlab_sim::run_state_feedback(&p, PlantState::at_rest(p.blocks()), t_end, &mut |_, x, v| kp * (x_ref - x) - kd * v, &opts)
+            frictionlab_sim::run_state_feedback(
+                &p,
+                PlantState::at_rest(p.blocks()),
+                t_end,
+                &mut |_, x, v| kp * (x_ref - x) - kd * v,
+                &opts,
+            )
         })
         .map_err(sim)?;
     let rec = out.recording;
     let d = PyDict::new(py);
-    for (name, v) in [("t", rec.t), ("x", rec.x), ("v", rec.v), ("u", rec.u), ("friction", rec.friction)] {
+    for (name, v) in [
+        ("t", rec.t),
+        ("x", rec.x),
+        ("v", rec.v),
+        ("u", rec.u),
+        ("friction", rec.friction),
+    ] {
         d.set_item(name, vec1(py, v))?;
     }
     d.set_item("steps", out.steps)?;
@@ -384,7 +436,10 @@ fn simulate_batch<'py>(
             profiles.len()
         )));
     }
-    let opts = RunOptions { max_steps, ..options(dt, record_every, "locate", max_steps)? };
+    let opts = RunOptions {
+        max_steps,
+        ..options(dt, record_every, "locate", max_steps)?
+    };
     let plants: Vec<Plant> = plants.iter().map(|p| p.inner.clone()).collect();
     let n = plants.len();
     let mut py_err: Option<PyErr> = None;
@@ -432,7 +487,13 @@ fn simulate_batch<'py>(
         let nb = rec.blocks;
         d.set_item("forces", per_block(py, &rec.forces, nb)?)?;
         d.set_item("stick", per_block(py, &rec.stick, nb)?)?;
-        for (name, v) in [("t", rec.t), ("x", rec.x), ("v", rec.v), ("u", rec.u), ("friction", rec.friction)] {
+        for (name, v) in [
+            ("t", rec.t),
+            ("x", rec.x),
+            ("v", rec.v),
+            ("u", rec.u),
+            ("friction", rec.friction),
+        ] {
             d.set_item(name, vec1(py, v))?;
         }
         d.set_item("breakaway_counts", r.counts.breakaway)?;
@@ -451,6 +512,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_callable, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_motion, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_motion_batch, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_pd_continuous, m)?)?;
     m.add_function(wrap_pyfunction!(control::simulate_closed_loop, m)?)?;
     m.add("DEFAULT_SAMPLE_S", frictionlab_sim::DEFAULT_SAMPLE_S)?;

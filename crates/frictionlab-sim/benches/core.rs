@@ -3,7 +3,9 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use frictionlab_core::control::{AdaptiveGms, AdaptiveGmsParams, Controller, Measurement, Pid, Setpoint, MAX_BLOCKS, MAX_ORDER};
+use frictionlab_core::control::{
+    AdaptiveGms, AdaptiveGmsParams, Controller, Measurement, Pid, Setpoint, MAX_BLOCKS, MAX_ORDER,
+};
 use frictionlab_core::friction::{BlockMode, Direction};
 use frictionlab_core::stribeck::{ExponentialStribeck, StribeckCurve};
 use frictionlab_sim::{
@@ -48,24 +50,45 @@ fn pieces(c: &mut Criterion) {
     c.bench_function("stribeck_exponential_eval", |b| b.iter(|| s.eval(black_box(1.3e-3))));
     let g = paper_friction();
     let forces = [0.05, 0.04, -0.02, 0.01];
-    let modes = [BlockMode::Stick, BlockMode::Slip(Direction::Positive), BlockMode::Stick, BlockMode::Slip(Direction::Positive)];
+    let modes = [
+        BlockMode::Stick,
+        BlockMode::Slip(Direction::Positive),
+        BlockMode::Stick,
+        BlockMode::Slip(Direction::Positive),
+    ];
     let mut out = [0.0; 4];
     c.bench_function("gms4_force_rates_mixed", |b| {
         b.iter(|| g.force_rates(black_box(1.3e-3), black_box(&forces), &modes, &mut out))
     });
     let pid = Pid::paper_pid();
     let mut ps = pid.initial_state();
-    let m = Measurement { t_s: 0.1, x_m: 1e-6, v_m_per_s: 1e-3, true_friction_n: 0.3 };
-    let r = Setpoint { x_m: 2e-6, v_m_per_s: 1.1e-3, a_m_per_s2: 0.01 };
+    let m = Measurement {
+        t_s: 0.1,
+        x_m: 1e-6,
+        v_m_per_s: 1e-3,
+        true_friction_n: 0.3,
+    };
+    let r = Setpoint {
+        x_m: 2e-6,
+        v_m_per_s: 1.1e-3,
+        a_m_per_s2: 0.01,
+    };
     let mut terms = [0.0; 4];
-    c.bench_function("controller_step_pid", |b| b.iter(|| pid.step(&mut ps, black_box(&m), black_box(&r), 1e-4, &mut terms)));
+    c.bench_function("controller_step_pid", |b| {
+        b.iter(|| pid.step(&mut ps, black_box(&m), black_box(&r), 1e-4, &mut terms))
+    });
     let ad = adaptive();
     let mut st = ad.initial_state();
     let mut k = 0u64;
     c.bench_function("controller_step_adaptive_n4_N4", |b| {
         b.iter(|| {
             k += 1;
-            let m = Measurement { t_s: k as f64 * 1e-4, x_m: 1e-7 * k as f64, v_m_per_s: 1e-3, true_friction_n: f64::NAN };
+            let m = Measurement {
+                t_s: k as f64 * 1e-4,
+                x_m: 1e-7 * k as f64,
+                v_m_per_s: 1e-3,
+                true_friction_n: f64::NAN,
+            };
             ad.step(&mut st, black_box(&m), black_box(&r), 1e-4, &mut terms)
         })
     });
@@ -79,10 +102,31 @@ fn pd_second(c: &mut Criterion) {
     for &dt in &[1e-5, 5e-5, 1e-4] {
         group.throughput(Throughput::Elements((1.0 / dt) as u64));
         group.bench_with_input(BenchmarkId::from_parameter(dt), &dt, |b, &dt| {
-            let opts = LoopOptions { sample_s: dt, dt_s: dt, t_end_s: 1.0, record_every: 1000, max_steps: u64::MAX };
-            let r = Reference::Step { amplitude_m: 1e-3, at_s: 0.0 };
+            let opts = LoopOptions {
+                sample_s: dt,
+                dt_s: dt,
+                t_end_s: 1.0,
+                record_every: 1000,
+                max_steps: u64::MAX,
+            };
+            let r = Reference::Step {
+                amplitude_m: 1e-3,
+                at_s: 0.0,
+            };
             let pd = Pid::paper_pd();
-            b.iter(|| run_closed_loop(&plant, PlantState::at_rest(4), &pd, pd.initial_state(), &r, &opts, |_, _, _, _| {}, |_| true).unwrap())
+            b.iter(|| {
+                run_closed_loop(
+                    &plant,
+                    PlantState::at_rest(4),
+                    &pd,
+                    pd.initial_state(),
+                    &r,
+                    &opts,
+                    |_, _, _, _| {},
+                    |_| true,
+                )
+                .unwrap()
+            })
         });
     }
     group.finish();
@@ -92,8 +136,26 @@ fn pd_second(c: &mut Criterion) {
     let r = Reference::triangle(2e-3, 0.5, 0.1, 1.0).unwrap();
     group.throughput(Throughput::Elements(10_000));
     group.bench_function("ts_1e-4", |b| {
-        let opts = LoopOptions { sample_s: 1e-4, dt_s: 1e-4, t_end_s: 1.0, record_every: 1000, max_steps: u64::MAX };
-        b.iter(|| run_closed_loop(&plant, PlantState::at_rest(4), &ad, ad.initial_state(), &r, &opts, |_, _, _, _| {}, |_| true).unwrap())
+        let opts = LoopOptions {
+            sample_s: 1e-4,
+            dt_s: 1e-4,
+            t_end_s: 1.0,
+            record_every: 1000,
+            max_steps: u64::MAX,
+        };
+        b.iter(|| {
+            run_closed_loop(
+                &plant,
+                PlantState::at_rest(4),
+                &ad,
+                ad.initial_state(),
+                &r,
+                &opts,
+                |_, _, _, _| {},
+                |_| true,
+            )
+            .unwrap()
+        })
     });
     group.finish();
     let mut integ = Integrator::new(4, 1e-4, SwitchHandling::Locate).unwrap();

@@ -13,7 +13,7 @@ use crate::error::SimError;
 
 /// Runs `job(i)` for `i in 0..n` in parallel and returns the results in order.
 ///
-/// `progress(done, n)` is called on the calling thread about every 50 ms and once at the end; if
+/// `progress(done, n)` is called on the calling thread (at most every 50 ms) and once at the end; if
 /// it returns `false`, scenarios not yet started are skipped (their entries are `None`).
 pub fn run_batch<T: Send>(
     n: usize,
@@ -36,8 +36,11 @@ pub fn run_batch<T: Send>(
                 })
                 .collect::<Vec<_>>()
         });
+        // poll with a growing interval: short batches return at once, long ones are checked every 50 ms
+        let mut wait = Duration::from_micros(20);
         while !worker.is_finished() {
-            std::thread::sleep(Duration::from_millis(50));
+            std::thread::sleep(wait);
+            wait = (wait * 2).min(Duration::from_millis(50));
             if !cancel.load(Ordering::Relaxed) && !progress(done.load(Ordering::Relaxed), n) {
                 cancel.store(true, Ordering::Relaxed);
             }
@@ -57,7 +60,10 @@ mod tests {
     #[test]
     fn results_come_back_in_order_and_cancellation_stops_new_work() {
         let r = run_batch(100, |i| Ok(i * 2), |_, _| true);
-        assert!(r.iter().enumerate().all(|(i, x)| matches!(x, Some(Ok(v)) if *v == 2 * i)));
+        assert!(r
+            .iter()
+            .enumerate()
+            .all(|(i, x)| matches!(x, Some(Ok(v)) if *v == 2 * i)));
         let r = run_batch(
             64,
             |i| {
@@ -66,6 +72,9 @@ mod tests {
             },
             |_, _| false,
         );
-        assert!(r.iter().any(|x| x.is_none()), "a cancelled batch skips scenarios not yet started");
+        assert!(
+            r.iter().any(|x| x.is_none()),
+            "a cancelled batch skips scenarios not yet started"
+        );
     }
 }

@@ -530,7 +530,13 @@ pub(crate) fn rk4_from_k1(
     stage(tmp, k3, h);
     plant.rhs(modes, u(t + h, tmp), tmp, k4);
     let h6 = h / 6.0;
-    for ((((o, &y), &a), &b), (&c, &d)) in out.iter_mut().zip(y0).zip(k1.iter()).zip(k2.iter()).zip(k3.iter().zip(k4.iter())) {
+    for ((((o, &y), &a), &b), (&c, &d)) in out
+        .iter_mut()
+        .zip(y0)
+        .zip(k1.iter())
+        .zip(k2.iter())
+        .zip(k3.iter().zip(k4.iter()))
+    {
         *o = y + h6 * (a + 2.0 * (b + c) + d);
     }
 }

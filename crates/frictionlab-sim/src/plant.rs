@@ -36,7 +36,11 @@ impl Plant {
         if mass_kg <= 0.0 {
             return Err(ParamError::new("mass_kg", mass_kg, "must be > 0"));
         }
-        Ok(Self { mass_kg, inv_mass: 1.0 / mass_kg, friction })
+        Ok(Self {
+            mass_kg,
+            inv_mass: 1.0 / mass_kg,
+            friction,
+        })
     }
 
     /// The paper's plant: m = 1 kg and the friction of eqs. (46)–(47).

@@ -187,7 +187,10 @@ impl Reference {
     pub fn velocity_knots(mut t: Vec<f64>, mut v: Vec<f64>) -> Result<Self, SimError> {
         crate::error::check_times("t", &t)?;
         if v.len() != t.len() {
-            return Err(SimError::input("v", format!("has {} samples but t has {}", v.len(), t.len())));
+            return Err(SimError::input(
+                "v",
+                format!("has {} samples but t has {}", v.len(), t.len()),
+            ));
         }
         crate::error::check_finite("v", &v)?;
         let last = v[v.len() - 1];

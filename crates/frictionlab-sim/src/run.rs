@@ -146,7 +146,11 @@ fn run_on_grid(
     let mut rec = Recorder::new(plant.blocks(), opts.record_every, (n as usize) / opts.record_every + 2);
     let mut t0 = 0.0;
     for k in 0..n {
-        let t1 = if k + 1 == n { t_end_s } else { t_end_s * ((k + 1) as f64) / (n as f64) };
+        let t1 = if k + 1 == n {
+            t_end_s
+        } else {
+            t_end_s * ((k + 1) as f64) / (n as f64)
+        };
         let u0 = u(t0, &state.y);
         if !u0.is_finite() {
             return Err(SimError::input("u(t)", format!("returned {u0:e} at t = {t0:e} s")));
@@ -160,5 +164,10 @@ fn run_on_grid(
     if !rec.last_was_kept() {
         rec.push(t_end_s, plant, &state, u_end);
     }
-    Ok(RunOutput { recording: rec.rec, counts: integ.counts().clone(), steps: integ.steps(), final_state: state })
+    Ok(RunOutput {
+        recording: rec.rec,
+        counts: integ.counts().clone(),
+        steps: integ.steps(),
+        final_state: state,
+    })
 }
