@@ -1,3 +1,5 @@
+// Index loops mirror the equations they copy shapes for.
+#![allow(clippy::needless_range_loop)]
 //! PyO3 binding of frictionlab: converts arrays and maps errors; the numerics live in the
 //! `frictionlab-core` and `frictionlab-sim` crates.
 use std::cell::RefCell;

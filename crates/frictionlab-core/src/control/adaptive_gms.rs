@@ -546,6 +546,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(clippy::type_complexity)]
     fn rejects_bad_gains() {
         let ok = params();
         let cases: [(&str, fn(&mut AdaptiveGmsParams)); 9] = [
