@@ -107,10 +107,12 @@ def _cmd_identify(args) -> int:
 
 
 def _cmd_reproduce(args) -> int:
+    from tqdm import tqdm
+
     from .paper import reproduce
 
     for line in reproduce(Path(args.out), quick=args.quick):
-        print(line)
+        tqdm.write(line)  # above the progress bar, not through it
     return 0
 
 
