@@ -127,7 +127,8 @@ def _cmd_demo(args) -> int:
 def build_parser() -> argparse.ArgumentParser:
     from .simulate import DEFAULT_DT_S
 
-    p = argparse.ArgumentParser(prog="frictionlab", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="frictionlab", description="Friction modelling, identification and compensation "
+                                                                 "for precision motion control.")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     s = sub.add_parser("simulate", help="apply a force profile to the plant and record the response",
