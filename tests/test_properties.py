@@ -37,7 +37,12 @@ def test_any_parameters_either_work_or_raise_a_named_value_error(k, a, c, fc, fs
         assert str(e).startswith("invalid ")
         return
     assert all(math.isfinite(v) and v > 0 for v in (plant.mass_kg, c, fc))
-    r = fl.simulate(plant, 0.5, t_end=0.01)
+    try:
+        r = fl.simulate(plant, 0.5, t_end=0.01)
+    except fl.SimulationError as e:
+        # valid but absurd values (say m = 1e-302 kg) may blow up: then the error must say when
+        assert "non-finite at t = " in str(e)
+        return
     assert np.all(np.isfinite(r.x))
 
 
