@@ -206,5 +206,4 @@ def simulate_batch(plants, profiles, *, dt: float = DEFAULT_DT_S, record_every: 
     finally:
         if bar is not None:
             bar.close()
-    return [SimulationResult._from_core({**d, "switch_t": [], "switch_block": [], "switch_kind": [], "switch_v": [],
-                                         "switch_force": []}, {"dt": float(dt)}) for d in ds]
+    return [SimulationResult._from_core(d, {"dt": float(dt)}) for d in ds]

@@ -6,17 +6,8 @@ use frictionlab_sim::{run_closed_loop, LoopOptions, LoopOutput, Plant, PlantStat
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{per_block, vec1};
+use crate::convert::{get, per_block, vec1};
 use crate::error::{param, sim, InputError};
-
-fn get<'py, T: pyo3::conversion::FromPyObjectOwned<'py>>(d: &Bound<'py, PyDict>, what: &str, key: &str) -> PyResult<T> {
-    match d.get_item(key)? {
-        Some(v) => v
-            .extract()
-            .map_err(|_| InputError::new_err(format!("invalid {what}.{key}: {v} has the wrong type"))),
-        None => Err(InputError::new_err(format!("missing {what}.{key}"))),
-    }
-}
 
 fn fixed<const M: usize>(what: &str, key: &str, v: Vec<f64>) -> PyResult<[f64; M]> {
     if v.len() > M {

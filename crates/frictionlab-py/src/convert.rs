@@ -8,33 +8,38 @@ use pyo3::types::PyDict;
 
 use crate::error::{param, InputError};
 
-fn get<'py, T: pyo3::conversion::FromPyObjectOwned<'py>>(d: &Bound<'py, PyDict>, key: &str) -> PyResult<T> {
+/// `d[key]` converted, or an error naming `what.key`.
+pub fn get<'py, T: pyo3::conversion::FromPyObjectOwned<'py>>(
+    d: &Bound<'py, PyDict>,
+    what: &str,
+    key: &str,
+) -> PyResult<T> {
     match d.get_item(key)? {
         Some(v) => v
             .extract()
-            .map_err(|_| InputError::new_err(format!("invalid stribeck.{key}: {v} is not of the expected type"))),
-        None => Err(InputError::new_err(format!("missing stribeck.{key}"))),
+            .map_err(|_| InputError::new_err(format!("invalid {what}.{key}: {v} has the wrong type"))),
+        None => Err(InputError::new_err(format!("missing {what}.{key}"))),
     }
 }
 
 /// `{"kind": "exponential", coulomb_n, static_n, stribeck_velocity_m_per_s, shape}` or
 /// `{"kind": "polynomial", coefficients, speed_limits_m_per_s: None | (lo, hi)}`.
 pub fn stribeck(d: &Bound<'_, PyDict>) -> PyResult<Stribeck<Vec<f64>>> {
-    let kind: String = get(d, "kind")?;
+    let kind: String = get(d, "stribeck", "kind")?;
     match kind.as_str() {
         "exponential" => Ok(Stribeck::Exponential(
             ExponentialStribeck::new(
-                get(d, "coulomb_n")?,
-                get(d, "static_n")?,
-                get(d, "stribeck_velocity_m_per_s")?,
-                get(d, "shape")?,
+                get(d, "stribeck", "coulomb_n")?,
+                get(d, "stribeck", "static_n")?,
+                get(d, "stribeck", "stribeck_velocity_m_per_s")?,
+                get(d, "stribeck", "shape")?,
             )
             .map_err(param)?,
         )),
         "polynomial" => {
-            let limits: Option<(f64, f64)> = get(d, "speed_limits_m_per_s")?;
+            let limits: Option<(f64, f64)> = get(d, "stribeck", "speed_limits_m_per_s")?;
             Ok(Stribeck::Polynomial(
-                PolynomialStribeck::new(get::<Vec<f64>>(d, "coefficients")?, limits).map_err(param)?,
+                PolynomialStribeck::new(get::<Vec<f64>>(d, "stribeck", "coefficients")?, limits).map_err(param)?,
             ))
         }
         other => Err(InputError::new_err(format!(

@@ -2,13 +2,11 @@
 #![allow(clippy::needless_range_loop)]
 //! PyO3 binding of frictionlab: converts arrays and maps errors; the numerics live in the
 //! `frictionlab-core` and `frictionlab-sim` crates.
-use std::cell::RefCell;
 
 use frictionlab_core::friction::Transition;
 use frictionlab_core::stribeck::StribeckCurve;
-use frictionlab_sim::integrate::Integrator;
 use frictionlab_sim::motion::run_motion;
-use frictionlab_sim::{GmsModel, Plant, PlantState, RunOptions, SimError, SwitchHandling};
+use frictionlab_sim::{GmsModel, Plant, PlantState, RunOptions, RunOutput, SimError, SwitchHandling};
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -100,106 +98,24 @@ fn initial_state(plant: &Plant, x0: f64, v0: f64, forces0: Option<Vec<f64>>) -> 
     PlantState::sticking(plant, x0, v0, &f)
 }
 
-/// A force source: held samples, or a Python callable evaluated at the RK4 stage times.
-enum Source<'a, 'py> {
-    Zoh(&'a [f64]),
-    Callable(&'a Bound<'py, PyAny>, RefCell<Option<PyErr>>),
-}
-
-#[allow(clippy::too_many_arguments)]
-fn run<'py>(
-    py: Python<'py>,
-    plant: &Plant,
-    state: PlantState,
-    grid: &[f64],
-    source: &Source<'_, 'py>,
-    opts: &RunOptions,
-    log_switches: usize,
-) -> PyResult<Bound<'py, PyDict>> {
-    frictionlab_sim::error::check_budget(grid[0], grid[grid.len() - 1], grid.len() - 1, opts.dt_s, opts.max_steps)
-        .map_err(sim)?;
-    let mut integ = Integrator::new(plant.blocks(), opts.dt_s, opts.handling).map_err(sim)?;
-    if log_switches > 0 {
-        integ.log_switches(log_switches);
+/// A run's output as the dict the Python layer reads.
+fn output<'py>(py: Python<'py>, out: RunOutput) -> PyResult<Bound<'py, PyDict>> {
+    let r = out.recording;
+    let n = r.blocks;
+    let d = PyDict::new(py);
+    d.set_item("forces", per_block(py, &r.forces, n)?)?;
+    d.set_item("stick", per_block(py, &r.stick, n)?)?;
+    for (name, v) in [("t", r.t), ("x", r.x), ("v", r.v), ("u", r.u), ("friction", r.friction)] {
+        d.set_item(name, vec1(py, v))?;
     }
-    let mut state = state;
-    integ.settle_modes(plant, &mut state);
-    let mut rec = frictionlab_sim::Recorder::new(plant.blocks(), opts.record_every, grid.len() / opts.record_every + 2);
-    let call = |t: f64| -> f64 {
-        match source {
-            Source::Zoh(_) => f64::NAN,
-            Source::Callable(f, err) => {
-                if err.borrow().is_some() {
-                    return f64::NAN;
-                }
-                match f.call1((t,)).and_then(|r| r.extract::<f64>()) {
-                    Ok(u) if u.is_finite() => u,
-                    Ok(u) => {
-                        *err.borrow_mut() = Some(InputError::new_err(format!(
-                            "invalid force: u(t) returned {u} at t = {t:e} s"
-                        )));
-                        f64::NAN
-                    }
-                    Err(e) => {
-                        *err.borrow_mut() = Some(e);
-                        f64::NAN
-                    }
-                }
-            }
-        }
-    };
-    let raise_callable = || -> Option<PyErr> {
-        match source {
-            Source::Callable(_, err) => err.borrow_mut().take(),
-            _ => None,
-        }
-    };
-    let u_at = |k: usize, t: f64| match source {
-        Source::Zoh(u) => u[k],
-        Source::Callable(..) => call(t),
-    };
-    for k in 0..grid.len() - 1 {
-        let uk = u_at(k, grid[k]);
-        if let Some(e) = raise_callable() {
-            return Err(e);
-        }
-        rec.offer(grid[k], plant, &state, uk);
-        let result = match source {
-            Source::Zoh(..) => integ.advance(plant, &mut state, grid[k], grid[k + 1], &mut |_, _| uk),
-            Source::Callable(..) => integ.advance(plant, &mut state, grid[k], grid[k + 1], &mut |t, _| call(t)),
-        };
-        if let Some(e) = raise_callable() {
-            return Err(e);
-        }
-        result.map_err(sim)?;
-    }
-    let last = grid.len() - 1;
-    let u_last = u_at(last, grid[last]);
-    if let Some(e) = raise_callable() {
-        return Err(e);
-    }
-    rec.offer(grid[last], plant, &state, u_last);
-    if !rec.last_was_kept() {
-        rec.push(grid[last], plant, &state, u_last);
-    }
-    let r = rec.rec;
-    let n = plant.blocks();
-    let out = PyDict::new(py);
-    out.set_item("forces", per_block(py, &r.forces, n)?)?;
-    out.set_item("stick", per_block(py, &r.stick, n)?)?;
-    out.set_item("t", vec1(py, r.t))?;
-    out.set_item("x", vec1(py, r.x))?;
-    out.set_item("v", vec1(py, r.v))?;
-    out.set_item("u", vec1(py, r.u))?;
-    out.set_item("friction", vec1(py, r.friction))?;
-    let c = integ.counts();
-    out.set_item("breakaway_counts", c.breakaway.clone())?;
-    out.set_item("stick_counts", c.stick.clone())?;
-    out.set_item("steps", integ.steps())?;
-    let log = integ.switch_log();
-    out.set_item("switch_t", vec1(py, log.iter().map(|e| e.t_s).collect()))?;
-    out.set_item("switch_block", log.iter().map(|e| e.block).collect::<Vec<_>>())?;
-    out.set_item(
+    d.set_item("switches", out.counts.total())?;
+    d.set_item("breakaway_counts", out.counts.breakaway)?;
+    d.set_item("stick_counts", out.counts.stick)?;
+    d.set_item("steps", out.steps)?;
+    let log = &out.switches;
+    d.set_item("switch_t", vec1(py, log.iter().map(|e| e.t_s).collect()))?;
+    d.set_item("switch_block", log.iter().map(|e| e.block).collect::<Vec<_>>())?;
+    d.set_item(
         "switch_kind",
         log.iter()
             .map(|e| {
@@ -211,12 +127,12 @@ fn run<'py>(
             })
             .collect::<Vec<_>>(),
     )?;
-    out.set_item("switch_v", vec1(py, log.iter().map(|e| e.v_m_per_s).collect()))?;
-    out.set_item("switch_force", vec1(py, log.iter().map(|e| e.force_n).collect()))?;
-    Ok(out)
+    d.set_item("switch_v", vec1(py, log.iter().map(|e| e.v_m_per_s).collect()))?;
+    d.set_item("switch_force", vec1(py, log.iter().map(|e| e.force_n).collect()))?;
+    Ok(d)
 }
 
-fn options(dt: f64, record_every: usize, switching: &str, max_steps: u64) -> PyResult<RunOptions> {
+fn options(dt: f64, record_every: usize, switching: &str, max_steps: u64, log_switches: usize) -> PyResult<RunOptions> {
     frictionlab_sim::error::check_step("dt", dt).map_err(sim)?;
     if record_every == 0 {
         return Err(InputError::new_err("invalid record_every = 0: it must be >= 1"));
@@ -226,6 +142,7 @@ fn options(dt: f64, record_every: usize, switching: &str, max_steps: u64) -> PyR
         record_every,
         handling: handling(switching)?,
         max_steps,
+        log_switches,
     })
 }
 
@@ -247,19 +164,14 @@ fn simulate_zoh<'py>(
     log_switches: usize,
     max_steps: u64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (t, u) = (t.as_slice()?, u.as_slice()?);
-    frictionlab_sim::error::check_times("t", t).map_err(sim)?;
-    if u.len() != t.len() {
-        return Err(InputError::new_err(format!(
-            "invalid u: it has {} samples but t has {}",
-            u.len(),
-            t.len()
-        )));
-    }
-    frictionlab_sim::error::check_finite("u", u).map_err(sim)?;
-    let opts = options(dt, record_every, switching, max_steps)?;
-    let state = initial_state(&plant.inner, x0, v0, forces0).map_err(sim)?;
-    run(py, &plant.inner, state, t, &Source::Zoh(u), &opts, log_switches)
+    let (t, u) = (t.as_slice()?.to_vec(), u.as_slice()?.to_vec());
+    let opts = options(dt, record_every, switching, max_steps, log_switches)?;
+    let p = plant.inner.clone();
+    let state = initial_state(&p, x0, v0, forces0).map_err(sim)?;
+    let out = py
+        .detach(move || frictionlab_sim::run_zoh(&p, state, &t, &u, &opts))
+        .map_err(sim)?;
+    output(py, out)
 }
 
 /// Open-loop run under a force `u(t)` given as a Python callable, on the grid `0, dt, …, t_end`.
@@ -280,26 +192,37 @@ fn simulate_callable<'py>(
     log_switches: usize,
     max_steps: u64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    frictionlab_sim::error::check_step("t_end", t_end).map_err(sim)?;
-    let opts = options(dt, record_every, switching, max_steps)?;
+    let opts = options(dt, record_every, switching, max_steps, log_switches)?;
     if !force.is_callable() {
         return Err(InputError::new_err("invalid force: it is not callable"));
     }
-    frictionlab_sim::error::check_budget(0.0, t_end, 1, dt, max_steps).map_err(sim)?;
-    let n = (t_end / dt * (1.0 - 1e-12)).ceil().max(1.0) as usize;
-    let grid: Vec<f64> = (0..=n)
-        .map(|k| if k == n { t_end } else { t_end * k as f64 / n as f64 })
-        .collect();
     let state = initial_state(&plant.inner, x0, v0, forces0).map_err(sim)?;
-    run(
-        py,
-        &plant.inner,
-        state,
-        &grid,
-        &Source::Callable(force, RefCell::new(None)),
-        &opts,
-        log_switches,
-    )
+    // A Python error (or a non-finite value) is kept and the run is stopped with NaN; the kept error
+    // is raised in preference to whatever the stopped run reports.
+    let mut err: Option<PyErr> = None;
+    let mut u = |t: f64| -> f64 {
+        if err.is_some() {
+            return f64::NAN;
+        }
+        match force.call1((t,)).and_then(|r| r.extract::<f64>()) {
+            Ok(u) if u.is_finite() => u,
+            Ok(u) => {
+                err = Some(InputError::new_err(format!(
+                    "invalid force: u(t) returned {u} at t = {t:e} s"
+                )));
+                f64::NAN
+            }
+            Err(e) => {
+                err = Some(e);
+                f64::NAN
+            }
+        }
+    };
+    let result = frictionlab_sim::run_function(&plant.inner, state, t_end, &mut u, &opts);
+    if let Some(e) = err {
+        return Err(e);
+    }
+    output(py, result.map_err(sim)?)
 }
 
 /// Friction under a prescribed motion x(t), linear between samples (exact for that motion).
@@ -389,7 +312,7 @@ fn simulate_pd_continuous<'py>(
             )));
         }
     }
-    let opts = options(dt, record_every, switching, max_steps)?;
+    let opts = options(dt, record_every, switching, max_steps, 0)?;
     let p = plant.inner.clone();
     let out = py
         .detach(move || {
@@ -402,20 +325,7 @@ fn simulate_pd_continuous<'py>(
             )
         })
         .map_err(sim)?;
-    let rec = out.recording;
-    let d = PyDict::new(py);
-    for (name, v) in [
-        ("t", rec.t),
-        ("x", rec.x),
-        ("v", rec.v),
-        ("u", rec.u),
-        ("friction", rec.friction),
-    ] {
-        d.set_item(name, vec1(py, v))?;
-    }
-    d.set_item("steps", out.steps)?;
-    d.set_item("switches", out.counts.total())?;
-    Ok(d)
+    output(py, out)
 }
 
 /// Open-loop runs of many (plant, held-force profile) scenarios in parallel, without the GIL.
@@ -438,10 +348,7 @@ fn simulate_batch<'py>(
             profiles.len()
         )));
     }
-    let opts = RunOptions {
-        max_steps,
-        ..options(dt, record_every, "locate", max_steps)?
-    };
+    let opts = options(dt, record_every, "locate", max_steps, 0)?;
     let plants: Vec<Plant> = plants.iter().map(|p| p.inner.clone()).collect();
     let n = plants.len();
     let mut py_err: Option<PyErr> = None;
@@ -484,23 +391,7 @@ fn simulate_batch<'py>(
                 false => InputError::new_err(msg),
             }
         })?;
-        let rec = r.recording;
-        let d = PyDict::new(py);
-        let nb = rec.blocks;
-        d.set_item("forces", per_block(py, &rec.forces, nb)?)?;
-        d.set_item("stick", per_block(py, &rec.stick, nb)?)?;
-        for (name, v) in [
-            ("t", rec.t),
-            ("x", rec.x),
-            ("v", rec.v),
-            ("u", rec.u),
-            ("friction", rec.friction),
-        ] {
-            d.set_item(name, vec1(py, v))?;
-        }
-        d.set_item("breakaway_counts", r.counts.breakaway)?;
-        d.set_item("stick_counts", r.counts.stick)?;
-        d.set_item("steps", r.steps)?;
+        let d = output(py, r)?;
         out.push(d);
     }
     Ok(out)

@@ -1,7 +1,7 @@
 //! Open-loop runs: a force input applied to the plant.
 
 use crate::error::{check_budget, check_finite, check_step, check_times, SimError, DEFAULT_MAX_STEPS};
-use crate::integrate::{Integrator, SwitchCounts, SwitchHandling};
+use crate::integrate::{Integrator, SwitchCounts, SwitchEvent, SwitchHandling};
 use crate::plant::{Plant, PlantState};
 use crate::record::{Recorder, Recording};
 
@@ -15,6 +15,8 @@ pub struct RunOptions {
     pub handling: SwitchHandling,
     /// Refuse runs that would take more RK4 steps than this (before events).
     pub max_steps: u64,
+    /// Keep a log of the first this-many switches in [`RunOutput::switches`] (0: none).
+    pub log_switches: usize,
 }
 
 /// Default step: measured to keep |x − x_ref| near 1e-12 m (≤ 3e-12 m) on force profiles of the
@@ -28,6 +30,7 @@ impl Default for RunOptions {
             record_every: 1,
             handling: SwitchHandling::Locate,
             max_steps: DEFAULT_MAX_STEPS,
+            log_switches: 0,
         }
     }
 }
@@ -39,6 +42,28 @@ pub struct RunOutput {
     pub counts: SwitchCounts,
     pub steps: u64,
     pub final_state: PlantState,
+    /// The logged switches (see [`RunOptions::log_switches`]).
+    pub switches: Vec<SwitchEvent>,
+}
+
+/// The integrator of a run, with the modes of `state` brought in line with it.
+fn start(plant: &Plant, state: &mut PlantState, opts: &RunOptions) -> Result<Integrator, SimError> {
+    let mut integ = Integrator::new(plant.blocks(), opts.dt_s, opts.handling)?;
+    if opts.log_switches > 0 {
+        integ.log_switches(opts.log_switches);
+    }
+    integ.settle_modes(plant, state);
+    Ok(integ)
+}
+
+fn finish(rec: Recorder, integ: &Integrator, state: PlantState) -> RunOutput {
+    RunOutput {
+        recording: rec.rec,
+        counts: integ.counts().clone(),
+        steps: integ.steps(),
+        final_state: state,
+        switches: integ.switch_log().to_vec(),
+    }
 }
 
 fn check_options(opts: &RunOptions) -> Result<(), SimError> {
@@ -80,8 +105,7 @@ pub fn run_zoh(
     check_state(plant, &initial)?;
     check_budget(t[0], t[t.len() - 1], t.len() - 1, opts.dt_s, opts.max_steps)?;
     let mut state = initial;
-    let mut integ = Integrator::new(plant.blocks(), opts.dt_s, opts.handling)?;
-    integ.settle_modes(plant, &mut state);
+    let mut integ = start(plant, &mut state, opts)?;
     let mut rec = Recorder::new(plant.blocks(), opts.record_every, t.len() / opts.record_every + 2);
     for k in 0..t.len() - 1 {
         rec.offer(t[k], plant, &state, u[k]);
@@ -93,12 +117,7 @@ pub fn run_zoh(
     if !rec.last_was_kept() {
         rec.push(t[last], plant, &state, u[last]);
     }
-    Ok(RunOutput {
-        recording: rec.rec,
-        counts: integ.counts().clone(),
-        steps: integ.steps(),
-        final_state: state,
-    })
+    Ok(finish(rec, &integ, state))
 }
 
 /// Applies a force `u(t)` given as a function (evaluated at the RK4 stage times), from 0 to
@@ -141,8 +160,7 @@ fn run_on_grid(
     check_budget(0.0, t_end_s, 1, opts.dt_s, opts.max_steps)?;
     let n = (t_end_s / opts.dt_s * (1.0 - 1e-12)).ceil().max(1.0) as u64;
     let mut state = initial;
-    let mut integ = Integrator::new(plant.blocks(), opts.dt_s, opts.handling)?;
-    integ.settle_modes(plant, &mut state);
+    let mut integ = start(plant, &mut state, opts)?;
     let mut rec = Recorder::new(plant.blocks(), opts.record_every, (n as usize) / opts.record_every + 2);
     let mut t0 = 0.0;
     for k in 0..n {
@@ -164,10 +182,5 @@ fn run_on_grid(
     if !rec.last_was_kept() {
         rec.push(t_end_s, plant, &state, u_end);
     }
-    Ok(RunOutput {
-        recording: rec.rec,
-        counts: integ.counts().clone(),
-        steps: integ.steps(),
-        final_state: state,
-    })
+    Ok(finish(rec, &integ, state))
 }
