@@ -9,7 +9,7 @@ from ._errors import InputError
 
 __all__ = ["fit_polynomial", "PAPER_FIT_INTERVAL_M_PER_S", "PAPER_FIT_SAMPLES"]
 
-#: Ω that reproduces Table I's LS/True column within 0.13% (found by search; docs/paper-notes.md).
+#: Ω that reproduces Table I's LS/True column within 0.16% (found by search; docs/paper-notes.md).
 PAPER_FIT_INTERVAL_M_PER_S: Tuple[float, float] = (1.7e-5, 5.3e-3)
 #: Uniform samples of Ω used for the fit.
 PAPER_FIT_SAMPLES: int = 1001
