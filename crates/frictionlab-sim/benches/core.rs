@@ -77,19 +77,39 @@ fn pieces(c: &mut Criterion) {
     c.bench_function("controller_step_pid", |b| {
         b.iter(|| pid.step(&mut ps, black_box(&m), black_box(&r), 1e-4, &mut terms))
     });
+    // The adaptive step on a realistic sample stream: a 0.5 Hz, 1 mm sine with reversals (so blocks
+    // stick, break away and re-stick), the setpoint 1 µm ahead; the estimates restart every 2 s so they
+    // stay in the range a run sees.
     let ad = adaptive();
-    let mut st = ad.initial_state();
-    let mut k = 0u64;
-    c.bench_function("controller_step_adaptive_n4_N4", |b| {
-        b.iter(|| {
-            k += 1;
+    let samples: Vec<(Measurement, Setpoint)> = (0..20_000)
+        .map(|k| {
+            let t = k as f64 * 1e-4;
+            let w = std::f64::consts::PI;
             let m = Measurement {
-                t_s: k as f64 * 1e-4,
-                x_m: 1e-7 * k as f64,
-                v_m_per_s: 1e-3,
+                t_s: t,
+                x_m: 1e-3 * (w * t).sin(),
+                v_m_per_s: 1e-3 * w * (w * t).cos(),
                 true_friction_n: f64::NAN,
             };
-            ad.step(&mut st, black_box(&m), black_box(&r), 1e-4, &mut terms)
+            let r = Setpoint {
+                x_m: m.x_m + 1e-6,
+                v_m_per_s: m.v_m_per_s,
+                a_m_per_s2: -1e-3 * w * w * (w * t).sin(),
+            };
+            (m, r)
+        })
+        .collect();
+    let mut st = ad.initial_state();
+    let mut k = 0usize;
+    c.bench_function("controller_step_adaptive_n4_N4", |b| {
+        b.iter(|| {
+            if k == samples.len() {
+                k = 0;
+                st = ad.initial_state();
+            }
+            let (m, r) = &samples[k];
+            k += 1;
+            ad.step(&mut st, black_box(m), black_box(r), 1e-4, &mut terms)
         })
     });
 }

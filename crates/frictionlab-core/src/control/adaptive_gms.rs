@@ -306,6 +306,123 @@ impl AdaptiveGms {
     }
 }
 
+impl AdaptiveGms {
+    /// One sample of the compensator for polynomial order `NO` (= `self.p.order`).
+    #[inline(always)]
+    fn step_order<const NO: usize>(
+        &self,
+        s: &mut AdaptiveGmsState,
+        m: &Measurement,
+        r: &Setpoint,
+        dt: f64,
+        terms: &mut [f64],
+    ) -> f64 {
+        let p = &self.p;
+        let n_b = p.blocks;
+        let v = m.v_m_per_s;
+        if !s.started {
+            s.x_prev_m = m.x_m;
+            s.started = true;
+        }
+        let dx = m.x_m - s.x_prev_m;
+        s.x_prev_m = m.x_m;
+        let (lo, hi) = p.speed_interval_m_per_s;
+        let w = v.abs().max(lo).min(hi);
+        let mut pw = [1.0; NO];
+        for j in 1..NO {
+            pw[j] = pw[j - 1] * w;
+        }
+        let dotn = |a: &[f64; MAX_ORDER], b: &[f64; NO]| -> f64 {
+            let mut acc = 0.0;
+            for j in 0..NO {
+                acc += a[j] * b[j];
+            }
+            acc
+        };
+
+        // the estimator's block states χ̂ and the estimated block forces
+        let mut friction = 0.0;
+        for i in 0..n_b {
+            let d = s.slip_direction[i];
+            if d != 0 && (d as f64) * v <= 0.0 {
+                // velocity through zero: re-stick, keeping the estimated force
+                s.slip_direction[i] = 0;
+                let k = s.stiffness_n_per_m[i];
+                s.deflection_m[i] = if k > 0.0 { s.block_force_n[i] / k } else { 0.0 };
+            } else if d == 0 {
+                s.deflection_m[i] += dx; // ω_stick = ∫ ẋ dt, from the measured displacement
+            }
+            // θ̂_{i,slip}ᵀ[1, w, …]: the slip force and, for a sticking block, its breakaway threshold
+            let slip_force = dotn(&s.theta_slip[i], &pw);
+            let f_i = if s.slip_direction[i] == 0 {
+                let f_stick = s.stiffness_n_per_m[i] * s.deflection_m[i];
+                // breakaway when *loaded*: the force in the direction of motion exceeds the threshold.
+                // (The literal |F̂_i| > threshold fires right after every re-stick: the static slip
+                // model leaves F̂_i exactly at the threshold, which falls as |v| grows again.)
+                if v != 0.0 && f_stick * v.signum() > slip_force {
+                    s.slip_direction[i] = if v > 0.0 { 1 } else { -1 };
+                    v.signum() * slip_force.max(0.0)
+                } else {
+                    f_stick
+                }
+            } else {
+                // safeguard: an estimated slip force never pushes along the motion (a learned
+                // polynomial may dip below zero on Ω; uncorrected, that runs the loop away)
+                (s.slip_direction[i] as f64) * slip_force.max(0.0)
+            };
+            s.block_force_n[i] = f_i;
+            friction += f_i;
+        }
+
+        // control law (20) with the robust term (25)
+        let e1 = r.x_m - m.x_m;
+        let de1 = r.v_m_per_s - v;
+        let e2 = de1 + p.kappa * e1;
+        let lambda = s.delta_n * p.eta_delta * tanh(self.robust_gain(m.t_s) * e2);
+        let ff = s.mass_kg * (r.a_m_per_s2 + p.kappa * de1);
+        let fb = p.kappa * e2 + e1;
+        let u = ff + fb + friction + lambda;
+        terms[0] = ff;
+        terms[1] = fb;
+        terms[2] = friction;
+        terms[3] = lambda;
+
+        // σ-modified adaptive laws (29)–(31), forward Euler over one sample:
+        // θ̂_i += dt Γ (ω_i e₂ − σ_θ θ̂_i). A slipping block's ω_i is ±[1, w, …], the same for every
+        // block up to its sign, so Γ[1, w, …] is formed once.
+        s.mass_kg += dt * p.gamma_m * ((r.a_m_per_s2 + p.kappa * de1) * e2 - p.sigma_m * s.mass_kg);
+        let mut gamma = [[0.0; NO]; NO];
+        for (row, full) in gamma.iter_mut().zip(&p.gamma_slip) {
+            row.copy_from_slice(&full[..NO]);
+        }
+        let mut gamma_pw = [0.0; NO];
+        for (g, row) in gamma_pw.iter_mut().zip(&gamma) {
+            *g = dt * e2 * row.iter().zip(&pw).map(|(a, b)| a * b).sum::<f64>();
+        }
+        let leak = dt * p.sigma_theta;
+        for i in 0..n_b {
+            let d = s.slip_direction[i];
+            let w_stick = if d == 0 { s.deflection_m[i] } else { 0.0 };
+            s.stiffness_n_per_m[i] += dt * p.gamma_stick * (w_stick * e2 - p.sigma_theta * s.stiffness_n_per_m[i]);
+            let sign = d as f64;
+            let mut theta = [0.0; NO];
+            theta.copy_from_slice(&s.theta_slip[i][..NO]);
+            let mut next = theta;
+            for j in 0..NO {
+                next[j] += sign * gamma_pw[j];
+            }
+            if leak != 0.0 {
+                for (t, row) in next.iter_mut().zip(&gamma) {
+                    *t -= leak * row.iter().zip(&theta).map(|(a, b)| a * b).sum::<f64>();
+                }
+            }
+            s.theta_slip[i][..NO].copy_from_slice(&next);
+        }
+        s.delta_n += dt * p.gamma_delta * (e2.abs() - p.sigma_delta * s.delta_n);
+        u
+    }
+}
+
 impl Controller for AdaptiveGms {
     type State = AdaptiveGmsState;
 
@@ -335,82 +452,19 @@ impl Controller for AdaptiveGms {
     }
 
     fn step(&self, s: &mut AdaptiveGmsState, m: &Measurement, r: &Setpoint, dt: f64, terms: &mut [f64]) -> f64 {
-        let p = &self.p;
-        let (n_b, n_o) = (p.blocks, p.order);
-        let v = m.v_m_per_s;
-        if !s.started {
-            s.x_prev_m = m.x_m;
-            s.started = true;
+        // The order is fixed at compile time in the body, so its vectors live in registers.
+        match self.p.order {
+            1 => self.step_order::<1>(s, m, r, dt, terms),
+            2 => self.step_order::<2>(s, m, r, dt, terms),
+            3 => self.step_order::<3>(s, m, r, dt, terms),
+            4 => self.step_order::<4>(s, m, r, dt, terms),
+            5 => self.step_order::<5>(s, m, r, dt, terms),
+            6 => self.step_order::<6>(s, m, r, dt, terms),
+            7 => self.step_order::<7>(s, m, r, dt, terms),
+            8 => self.step_order::<8>(s, m, r, dt, terms),
+            9 => self.step_order::<9>(s, m, r, dt, terms),
+            _ => self.step_order::<MAX_ORDER>(s, m, r, dt, terms), // `new` allows 1..=10 only
         }
-        let dx = m.x_m - s.x_prev_m;
-        s.x_prev_m = m.x_m;
-        let pw = self.powers(v);
-
-        // the estimator's block states χ̂ and the estimated block forces
-        let mut friction = 0.0;
-        for i in 0..n_b {
-            let d = s.slip_direction[i];
-            if d != 0 && (d as f64) * v <= 0.0 {
-                // velocity through zero: re-stick, keeping the estimated force
-                s.slip_direction[i] = 0;
-                let k = s.stiffness_n_per_m[i];
-                s.deflection_m[i] = if k > 0.0 { s.block_force_n[i] / k } else { 0.0 };
-            } else if d == 0 {
-                s.deflection_m[i] += dx; // ω_stick = ∫ ẋ dt, from the measured displacement
-            }
-            let row = &s.theta_slip[i];
-            if s.slip_direction[i] == 0 {
-                let f_stick = s.stiffness_n_per_m[i] * s.deflection_m[i];
-                let threshold: f64 = (0..n_o).map(|j| row[j] * pw[j]).sum();
-                // breakaway when *loaded*: the force in the direction of motion exceeds the threshold.
-                // (The literal |F̂_i| > threshold fires right after every re-stick: the static slip
-                // model leaves F̂_i exactly at the threshold, which falls as |v| grows again.)
-                if v != 0.0 && f_stick * v.signum() > threshold {
-                    s.slip_direction[i] = if v > 0.0 { 1 } else { -1 };
-                }
-            }
-            // safeguard: an estimated slip force never pushes along the motion (a learned
-            // polynomial may dip below zero on Ω; uncorrected, that runs the loop away)
-            let f_i = match s.slip_direction[i] {
-                0 => s.stiffness_n_per_m[i] * s.deflection_m[i],
-                d => (d as f64) * (0..n_o).map(|j| row[j] * pw[j]).sum::<f64>().max(0.0),
-            };
-            s.block_force_n[i] = f_i;
-            friction += f_i;
-        }
-
-        // control law (20) with the robust term (25)
-        let e1 = r.x_m - m.x_m;
-        let de1 = r.v_m_per_s - v;
-        let e2 = de1 + p.kappa * e1;
-        let lambda = s.delta_n * p.eta_delta * tanh(self.robust_gain(m.t_s) * e2);
-        let ff = s.mass_kg * (r.a_m_per_s2 + p.kappa * de1);
-        let fb = p.kappa * e2 + e1;
-        let u = ff + fb + friction + lambda;
-        terms[0] = ff;
-        terms[1] = fb;
-        terms[2] = friction;
-        terms[3] = lambda;
-
-        // σ-modified adaptive laws (29)–(31), forward Euler over one sample
-        s.mass_kg += dt * p.gamma_m * ((r.a_m_per_s2 + p.kappa * de1) * e2 - p.sigma_m * s.mass_kg);
-        for i in 0..n_b {
-            let d = s.slip_direction[i];
-            let w_stick = if d == 0 { s.deflection_m[i] } else { 0.0 };
-            s.stiffness_n_per_m[i] += dt * p.gamma_stick * (w_stick * e2 - p.sigma_theta * s.stiffness_n_per_m[i]);
-            // θ̂_i += dt Γ (ω_i e₂ − σ_θ θ̂_i), Γ the n×n slip block
-            let mut g = [0.0; MAX_ORDER];
-            for (j, gj) in g.iter_mut().enumerate().take(n_o) {
-                let w = if d == 0 { 0.0 } else { d as f64 * pw[j] };
-                *gj = w * e2 - p.sigma_theta * s.theta_slip[i][j];
-            }
-            for j in 0..n_o {
-                let step: f64 = (0..n_o).map(|l| p.gamma_slip[j][l] * g[l]).sum();
-                s.theta_slip[i][j] += dt * step;
-            }
-        }
-        s.delta_n += dt * p.gamma_delta * (e2.abs() - p.sigma_delta * s.delta_n);
-        u
     }
 
     fn state_is_finite(&self, s: &AdaptiveGmsState) -> bool {
