@@ -27,6 +27,13 @@ pub trait StribeckCurve {
     fn is_positive_everywhere(&self) -> bool {
         false
     }
+
+    /// A value no evaluation falls below (`−∞` when none is known). Lets a simulator skip
+    /// evaluating s where any value of it gives the same decision (a sticking block far from
+    /// its threshold).
+    fn lower_bound(&self) -> f64 {
+        f64::NEG_INFINITY
+    }
 }
 
 /// A `(|v|/speed_scale)^exponent` term at the onset of sliding (see [`StribeckCurve::onset_singularity`]).
@@ -114,6 +121,11 @@ impl StribeckCurve for ExponentialStribeck {
 
     fn is_positive_everywhere(&self) -> bool {
         true // F_C > 0 and F_S ≥ F_C are validated
+    }
+
+    fn lower_bound(&self) -> f64 {
+        // s = F_C + (F_S − F_C)·exp(·) with both terms of the sum ≥ 0, so no rounding goes below F_C
+        self.coulomb_n
     }
 
     fn onset_singularity(&self) -> Option<OnsetSingularity> {
@@ -233,6 +245,12 @@ impl<S: AsRef<[f64]>> StribeckCurve for Stribeck<S> {
         match self {
             Stribeck::Exponential(c) => c.is_positive_everywhere(),
             Stribeck::Polynomial(c) => c.is_positive_everywhere(),
+        }
+    }
+    fn lower_bound(&self) -> f64 {
+        match self {
+            Stribeck::Exponential(c) => c.lower_bound(),
+            Stribeck::Polynomial(c) => c.lower_bound(),
         }
     }
 }

@@ -285,11 +285,10 @@ impl Integrator {
     ) -> Option<(f64, bool)> {
         let g = plant.friction();
         let v_end = self.trial[1];
-        let s_end = if state.modes.iter().any(|m| m.is_stick()) {
-            g.stribeck(v_end)
-        } else {
-            f64::NAN
-        };
+        // s at the step end, evaluated only for a sticking block that s's lower bound cannot clear
+        // (the margin grows with s, so clearing it at the bound clears it at s)
+        let s_floor = g.curve().lower_bound();
+        let mut s_end = f64::NAN;
         let mut best_tau = f64::INFINITY;
         let mut found = false;
         let mut best_is_slip_end = false;
@@ -309,7 +308,15 @@ impl Integrator {
                         d.sign() * v_end <= 0.0
                     }
                 }
-                BlockMode::Stick => g.breakaway_margin(i, s_end, self.trial[2 + i]) < 0.0,
+                BlockMode::Stick => {
+                    let f = self.trial[2 + i];
+                    g.breakaway_margin(i, s_floor, f) < 0.0 && {
+                        if s_end.is_nan() {
+                            s_end = g.stribeck(v_end);
+                        }
+                        g.breakaway_margin(i, s_end, f) < 0.0
+                    }
+                }
             };
             if !fired {
                 continue;
@@ -355,10 +362,21 @@ impl Integrator {
         }
         let h = self.max_step_s;
         let (v, a) = (state.y[1], self.k1[1]);
-        let s_rule = h * (v.abs() / sing.speed_scale_m_per_s).powf((4.0 - e) / 5.0);
-        let d_min = self.jump_distance(plant, state, t);
         let decelerating = v * a < 0.0;
         let to_zero = to_zero.or(decelerating.then(|| -v / a));
+        // Fast path, same result without the two powers: at |v| > V the rule allows > h, and a
+        // zero further than h (with h ≤ T = V/|a|) is further than d_min = T (h/T)^(5/(1+e)) ≤ h.
+        if v.abs() >= sing.speed_scale_m_per_s * (1.0 + 1e-6) {
+            let floor = 1e3 * f64::EPSILON * t.abs().max(h);
+            let beyond_d_min = |d: f64| d > 2.0 * h.max(floor) && h * a.abs() <= sing.speed_scale_m_per_s;
+            match to_zero {
+                None => return None,
+                Some(d) if beyond_d_min(d) => return Some(0.5 * d),
+                Some(_) => {}
+            }
+        }
+        let s_rule = h * (v.abs() / sing.speed_scale_m_per_s).powf((4.0 - e) / 5.0);
+        let d_min = self.jump_distance(plant, state, t);
         // 1e-4·h bounds the cost of sliding at a vanishing speed; halving always makes progress
         // because d > d_min ≥ 1000 ulp(t)
         let s = match to_zero {
