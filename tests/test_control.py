@@ -53,7 +53,7 @@ def test_steady_state_error_after_steps(adapted):
     for name in ("pid", "adaptive"):
         early, late = mean_abs(runs[name], 0.5, 0.75), mean_abs(runs[name], 1.75, 2.0)
         assert late < pd_late / 20 and late < early, f"{name} drives the error towards zero"
-    # measured: PID 3e-16 m after 4 s; the adaptive compensator 1.9e-7 -> 1.5e-7 m over 4 s (the
+    # measured: PID 3e-16 m after 4 s; the adaptive compensator 1.95e-7 -> 1.69e-7 m over 4 s (the
     # robust gain a + b t grows; k-hat is still 1.5x the true stiffness at rest)
 
 
@@ -92,6 +92,7 @@ def test_estimator_states_follow_the_estimated_model():
     (dict(order=0, initial_beta=()), "order"), (dict(blocks=0, initial_stiffness_n_per_m=()), "blocks"),
     (dict(speed_interval_m_per_s=(2e-3, 1e-3)), "speed_interval_m_per_s.hi"),
     (dict(sigma_delta=-0.1), "sigma_delta"), (dict(initial_mass_kg=0.0), "initial_mass_kg"),
+    (dict(stick_regressor="spring"), "stick_regressor"),
 ])
 def test_bad_gains_are_named(kw, needle):
     with pytest.raises(ValueError, match=needle):
@@ -138,3 +139,35 @@ def test_track_cli_contract(tmp_path):
     assert pd.read_text().splitlines()[0] == "t,x_ref,x,u,friction"
     assert main(["track", "--controller", "pid", "--reference", "step", "--adapt-first", "1",
                  "--out", str(pd)]) == 2
+
+
+def _k_ratio(run):
+    return np.array([run.estimates[f"k_{i}"][-1] for i in range(1, 5)]) / np.array(PLANT.friction.stiffness_n_per_m)
+
+
+def test_stick_law_learns_k_on_its_displacement_regressor_and_drifts_on_the_estimated_deflection():
+    # From Table I's k̂(0) = 1.5 k, 10 s of reversals every 2 s with a raised stick gain. On the
+    # displacement since sticking (default) the gradient is unbiased; on F̂(t_s)/k̂ + ∫ẋ it depends on k̂
+    # and pushes k̂ up (it blows up by 24 s).
+    ref = fl.SpeedSweep(5.3e-3, 4.0)
+    _, good = fl.adapt_first(PLANT, fl.AdaptiveGMS(gamma_stick=1e6), 10.0, reference=ref)
+    _, bad = fl.adapt_first(PLANT, fl.AdaptiveGMS(gamma_stick=1e6, stick_regressor="deflection"), 10.0, reference=ref)
+    assert np.all(np.abs(_k_ratio(good) - 1) < 0.1), _k_ratio(good)
+    assert np.all(_k_ratio(bad) > 1.5), _k_ratio(bad)
+
+
+def test_adapt_in_stages_joins_runs_and_keeps_the_controllers_gains():
+    stages = [fl.AdaptationStage(2.0, fl.SpeedSweep(5.3e-3, 16.0)),
+              fl.AdaptationStage(1.0, fl.SpeedSweep(5.3e-3, 4.0), {"gamma_stick": 1e6, "gamma_slip": 10.0})]
+    base = fl.AdaptiveGMS.paper()
+    c, run = fl.adapt_in_stages(PLANT, base, stages)
+    assert np.all(np.diff(run.time) > 0) and run.time[-1] == pytest.approx(3.0, abs=2e-3)
+    assert c.gamma_stick == base.gamma_stick and c.gamma_slip == base.gamma_slip
+    assert c.estimates == run.final_estimates
+    j = int(np.searchsorted(run.time, 2.0))  # the join: the estimates carry over
+    assert run.estimates["beta_1"][j] == pytest.approx(run.estimates["beta_1"][j - 1], rel=1e-3)
+    assert run.plant_sticking.shape == (4, len(run.time))
+    with pytest.raises(fl.InputError, match="gama_stick"):
+        fl.adapt_in_stages(PLANT, base, [fl.AdaptationStage(1.0, fl.Step(), {"gama_stick": 1.0})])
+    with pytest.raises(fl.InputError, match="stages"):
+        fl.adapt_in_stages(PLANT, base, [])

@@ -91,6 +91,7 @@ class AdaptiveGMS:
     deflection_ref_m: float = 1.0e-4
     theta_leak_per_s: float = 1.0e-3
     speed_interval_m_per_s: Tuple[float, float] = PAPER_FIT_INTERVAL_M_PER_S
+    stick_regressor: str = "displacement"
     initial_mass_kg: float = 1.0
     initial_delta_n: float = 0.0
     initial_stiffness_n_per_m: Tuple[float, ...] = (1.5e4, 1.05e4, 0.75e4, 0.45e4)
@@ -129,6 +130,7 @@ class AdaptiveGMS:
              "sigma_delta": float(self.sigma_delta), "sigma_theta": float(sigma_theta),
              "gamma_stick": float(g_stick), "gamma_slip": g_slip.tolist(),
              "speed_interval_m_per_s": tuple(float(v) for v in self.speed_interval_m_per_s),
+             "stick_regressor": str(self.stick_regressor),
              "initial_mass_kg": float(self.initial_mass_kg), "initial_delta_n": float(self.initial_delta_n),
              "initial_stiffness_n_per_m": [float(v) for v in self.initial_stiffness_n_per_m],
              "initial_beta": [float(v) for v in self.initial_beta]}
@@ -420,3 +422,63 @@ def adapt_first(plant: Plant, controller: AdaptiveGMS, seconds: float, *, refere
     run = track(plant, controller, reference or Multisine(), t_end=seconds, sample_s=sample_s,
                 record_every=max(1, int(round(1e-3 / sample_s))), progress=progress, description="adapting")
     return replace(controller, estimates=run.final_estimates), run
+
+
+@dataclass(frozen=True)
+class AdaptationStage:
+    """One stage of a staged adaptation: ``seconds`` on ``reference``, with ``gains`` (AdaptiveGMS
+    field overrides, e.g. ``{"gamma_stick": 1e6}``) in place of the controller's own for this stage."""
+    seconds: float
+    reference: Reference
+    gains: Dict[str, float] = field(default_factory=dict)
+
+
+#: The adaptation behind Figs. 4-5 and Table I (docs/paper-notes.md, "Adaptation schedule"):
+#: 1. slip parameters, from a quasi-static speed sweep (period 16 s): the GMS frictional lag is small
+#:    when the speed falls slowly through the Stribeck region, so the polynomial learned is the static one;
+#: 2. presliding stiffnesses, from a faster sweep (a reversal every 2 s) with the stick gain raised and the
+#:    slip gain lowered 100x (the faster sweep's lag would otherwise pull beta_1 down by ~10%).
+PAPER_ADAPTATION = (
+    AdaptationStage(96.0, SpeedSweep(5.3e-3, 16.0)),
+    AdaptationStage(60.0, SpeedSweep(5.3e-3, 4.0), {"gamma_stick": 1.0e6, "gamma_slip": 10.0}),
+)
+
+
+def adapt_in_stages(plant: Plant, controller: AdaptiveGMS, stages: Sequence[AdaptationStage] = PAPER_ADAPTATION, *,
+                    sample_s: float = DEFAULT_SAMPLE_S, progress: bool = False) -> Tuple[AdaptiveGMS, TrackingResult]:
+    """Run :func:`adapt_first` once per stage, each a fresh run from rest that starts from the previous
+    stage's estimates. Returns ``controller`` (its own gains) carrying the final estimates, and the
+    stages' runs joined end to end (times shifted so they follow each other)."""
+    if not stages:
+        raise InputError("invalid stages: expected at least one AdaptationStage")
+    unknown = sorted({k for s in stages for k in s.gains} - (set(AdaptiveGMS.__dataclass_fields__) - {"estimates"}))
+    if unknown:
+        raise InputError(f"invalid stage gains {unknown}: not AdaptiveGMS fields")
+    estimates, runs = controller.estimates, []
+    for s in stages:
+        _, run = adapt_first(plant, replace(controller, **s.gains, estimates=estimates), s.seconds,
+                             reference=s.reference, sample_s=sample_s, progress=progress)
+        estimates = run.final_estimates
+        runs.append(run)
+    return replace(controller, estimates=estimates), _join(runs)
+
+
+def _join(runs: Sequence[TrackingResult]) -> TrackingResult:
+    """Runs end to end: the times of each shifted to start one sample after the previous ends."""
+    if len(runs) == 1:
+        return runs[0]
+    times, t0 = [], 0.0
+    for r in runs:
+        times.append(r.time + t0)
+        step = r.time[1] - r.time[0] if len(r.time) > 1 else 0.0
+        t0 = times[-1][-1] + step
+    cat = lambda get: np.concatenate([get(r) for r in runs])  # noqa: E731
+    bounds = [r.delta_bound_n for r in runs if r.delta_bound_n is not None]
+    return TrackingResult(
+        time=np.concatenate(times), x_ref=cat(lambda r: r.x_ref), v_ref=cat(lambda r: r.v_ref), x=cat(lambda r: r.x),
+        v=cat(lambda r: r.v), u=cat(lambda r: r.u), friction=cat(lambda r: r.friction),
+        terms={k: cat(lambda r: r.terms[k]) for k in runs[0].terms},
+        estimates={k: cat(lambda r: r.estimates[k]) for k in runs[0].estimates if all(k in r.estimates for r in runs)},
+        final_estimates=runs[-1].final_estimates,
+        plant_sticking=np.concatenate([r.plant_sticking for r in runs], axis=1),
+        delta_bound_n=max(bounds) if bounds else None)

@@ -1,6 +1,7 @@
 //! Closed-loop runs from Python: controller and reference descriptions in, arrays out.
 use frictionlab_core::control::{
-    AdaptiveGms, AdaptiveGmsParams, AdaptiveGmsState, AdaptiveTruth, Controller, Oracle, Pid, MAX_BLOCKS, MAX_ORDER,
+    AdaptiveGms, AdaptiveGmsParams, AdaptiveGmsState, AdaptiveTruth, Controller, Oracle, Pid, StickRegressor,
+    MAX_BLOCKS, MAX_ORDER,
 };
 use frictionlab_sim::{run_closed_loop, LoopOptions, LoopOutput, Plant, PlantState, Reference};
 use pyo3::prelude::*;
@@ -105,6 +106,15 @@ pub fn adaptive(d: &Bound<'_, PyDict>) -> PyResult<(AdaptiveGms, AdaptiveGmsStat
             m
         },
         speed_interval_m_per_s: get(d, w, "speed_interval_m_per_s")?,
+        stick_regressor: match get::<String>(d, w, "stick_regressor")?.as_str() {
+            "displacement" => StickRegressor::DisplacementSinceStick,
+            "deflection" => StickRegressor::EstimatedDeflection,
+            other => {
+                return Err(InputError::new_err(format!(
+                    "invalid controller.stick_regressor = {other:?}: expected 'displacement' or 'deflection'"
+                )))
+            }
+        },
         initial_mass_kg: get(d, w, "initial_mass_kg")?,
         initial_delta_n: get(d, w, "initial_delta_n")?,
         initial_stiffness_n_per_m: fixed::<MAX_BLOCKS>(

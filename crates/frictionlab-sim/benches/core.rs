@@ -4,7 +4,7 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use frictionlab_core::control::{
-    AdaptiveGms, AdaptiveGmsParams, Controller, Measurement, Pid, Setpoint, MAX_BLOCKS, MAX_ORDER,
+    AdaptiveGms, AdaptiveGmsParams, Controller, Measurement, Pid, Setpoint, StickRegressor, MAX_BLOCKS, MAX_ORDER,
 };
 use frictionlab_core::friction::{BlockMode, Direction};
 use frictionlab_core::stribeck::{ExponentialStribeck, StribeckCurve};
@@ -37,6 +37,7 @@ fn adaptive() -> AdaptiveGms {
         gamma_stick: 1e11,
         gamma_slip,
         speed_interval_m_per_s: (1.7e-5, 5.3e-3),
+        stick_regressor: StickRegressor::DisplacementSinceStick,
         initial_mass_kg: 1.0,
         initial_delta_n: 0.0,
         initial_stiffness_n_per_m: k0,

@@ -1,6 +1,6 @@
 //! A workload to profile: ten simulated seconds of the adaptive compensator on the ±2 mm/s triangle,
 //! Ts = dt = 1e-4. `perf record target/release/examples/profile_adaptive` (docs/benchmarks.md).
-use frictionlab_core::control::{AdaptiveGms, AdaptiveGmsParams, Controller, MAX_BLOCKS, MAX_ORDER};
+use frictionlab_core::control::{AdaptiveGms, AdaptiveGmsParams, Controller, StickRegressor, MAX_BLOCKS, MAX_ORDER};
 use frictionlab_sim::{run_closed_loop, LoopOptions, Plant, PlantState, Reference};
 
 fn main() {
@@ -28,6 +28,7 @@ fn main() {
         gamma_stick: 1e11,
         gamma_slip,
         speed_interval_m_per_s: (1.7e-5, 5.3e-3),
+        stick_regressor: StickRegressor::DisplacementSinceStick,
         initial_mass_kg: 1.0,
         initial_delta_n: 0.0,
         initial_stiffness_n_per_m: k0,

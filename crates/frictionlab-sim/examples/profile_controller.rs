@@ -3,7 +3,7 @@
 use std::hint::black_box;
 
 use frictionlab_core::control::{
-    AdaptiveGms, AdaptiveGmsParams, Controller, Measurement, Setpoint, MAX_BLOCKS, MAX_ORDER,
+    AdaptiveGms, AdaptiveGmsParams, Controller, Measurement, Setpoint, StickRegressor, MAX_BLOCKS, MAX_ORDER,
 };
 
 fn main() {
@@ -31,6 +31,7 @@ fn main() {
         gamma_stick: 1e11,
         gamma_slip,
         speed_interval_m_per_s: (1.7e-5, 5.3e-3),
+        stick_regressor: StickRegressor::DisplacementSinceStick,
         initial_mass_kg: 1.0,
         initial_delta_n: 0.0,
         initial_stiffness_n_per_m: k0,

@@ -4,8 +4,15 @@ from __future__ import annotations
 import numpy as np
 
 
-def plot_fig4(run, ls_beta, ax=None):
-    """β̂_1..β̂_4 against time, LS values dashed; one panel each (their scales differ by 10^7)."""
+def _mark_stages(axes, stage_starts):
+    for a in axes:
+        for t in stage_starts:
+            a.axvline(t, color="0.6", lw=0.8, ls=":")
+
+
+def plot_fig4(run, ls_beta, ax=None, stage_starts=()):
+    """β̂_1..β̂_4 against time, LS values dashed; one panel each (their scales differ by 10^7).
+    ``stage_starts``: times where an adaptation stage begins (dotted lines)."""
     import matplotlib.pyplot as plt
 
     if ax is None:
@@ -16,12 +23,13 @@ def plot_fig4(run, ls_beta, ax=None):
         ax[j].set_ylabel(f"β_{j + 1}")
         ax[j].legend(loc="upper right")
     ax[-1].set_xlabel("t [s]")
-    ax[0].set_title("Fig. 4: polynomial Stribeck coefficients under a persistently exciting reference")
+    ax[0].set_title("Fig. 4: polynomial Stribeck coefficients (LS dashed)")
+    _mark_stages(ax, stage_starts)
     return ax
 
 
-def plot_fig5(run, true_k, ax=None):
-    """k̂_1..k̂_4 (true k dashed) and Δ̂ against time."""
+def plot_fig5(run, true_k, ax=None, stage_starts=()):
+    """k̂_1..k̂_4 (true k dashed) and Δ̂ against time; ``stage_starts`` as in :func:`plot_fig4`."""
     import matplotlib.pyplot as plt
 
     if ax is None:
@@ -35,6 +43,7 @@ def plot_fig5(run, true_k, ax=None):
     ax[1].set_ylabel("Δ̂ [N]")
     ax[1].set_xlabel("t [s]")
     ax[0].set_title("Fig. 5: Maxwell-slip stiffnesses (true dashed) and Δ̂")
+    _mark_stages(ax, stage_starts)
     return ax
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 import json
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Iterator
 
@@ -15,9 +16,10 @@ from ..result import write_csv
 from ..stribeck_fit import PAPER_FIT_INTERVAL_M_PER_S, fit_polynomial
 from . import fig3, figs, table1
 
-#: (adaptation, random-step, ramp) durations [s]: the full run, and the quick one used by the tests.
-FULL = {"adapt_s": 60.0, "random_step_s": 10.0, "ramp_s": 4.0}
-QUICK = {"adapt_s": 4.0, "random_step_s": 2.0, "ramp_s": 1.0}
+#: Durations [s]: the adaptation stages (C.PAPER_ADAPTATION), the random-step and ramp runs; the full
+#: run, and the quick one used by the tests.
+FULL = {"adapt_s": tuple(s.seconds for s in C.PAPER_ADAPTATION), "random_step_s": 10.0, "ramp_s": 4.0}
+QUICK = {"adapt_s": (3.0, 1.0), "random_step_s": 2.0, "ramp_s": 1.0}
 
 
 def reproduce(out, *, quick: bool = False, progress: bool = None) -> Iterator[str]:
@@ -57,10 +59,12 @@ def reproduce(out, *, quick: bool = False, progress: bool = None) -> Iterator[st
     ls_beta, _, _ = fit_polynomial(plant.friction.stribeck, 4)
     true_k = list(plant.friction.stiffness_n_per_m)
     ctrl0 = C.AdaptiveGMS.paper()
-    ctrl, run = C.adapt_first(plant, ctrl0, dur["adapt_s"], progress=show)
+    stages = [replace(s, seconds=t) for s, t in zip(C.PAPER_ADAPTATION, dur["adapt_s"])]
+    ctrl, run = C.adapt_in_stages(plant, ctrl0, stages, progress=show)
     bar.update()
-    save(figs.plot_fig4(run, ls_beta)[0].figure, "fig4.png")
-    save(figs.plot_fig5(run, true_k)[0].figure, "fig5.png")
+    starts = list(np.cumsum(dur["adapt_s"])[:-1])
+    save(figs.plot_fig4(run, ls_beta, stage_starts=starts)[0].figure, "fig4.png")
+    save(figs.plot_fig5(run, true_k, stage_starts=starts)[0].figure, "fig5.png")
     base = {"t": run.time, "x_ref": run.x_ref, "x": run.x}
     write_csv(out / "fig4.csv", {**base, **{f"beta_{j}": run.estimates[f"beta_{j}"] for j in range(1, 5)}})
     write_csv(out / "fig5.csv", {**base, **{k: run.estimates[k] for k in ["k_1", "k_2", "k_3", "k_4", "delta", "m", "V"]}})
@@ -69,7 +73,7 @@ def reproduce(out, *, quick: bool = False, progress: bool = None) -> Iterator[st
     rows = table1.compute(ctrl0.initial_beta, ctrl0.initial_stiffness_n_per_m, conv_beta, conv_k, ls_beta, true_k)
     table1.write(rows, out)
     bar.update()
-    yield f"fig4, fig5, table1: {dur['adapt_s']:g} s of adaptation; β̂_1 = {conv_beta[0]:.4f} (LS {ls_beta[0]:.4f})"
+    yield f"fig4, fig5, table1: {sum(dur['adapt_s']):g} s of adaptation in {len(stages)} stages; β̂_1 = {conv_beta[0]:.4f} (LS {ls_beta[0]:.4f})"
 
     # Figs. 6-7: tracking after convergence, PD and PID
     refs = {"random_step": (C.RandomSteps(seed=7), dur["random_step_s"], C.RandomSteps().hold_s),
@@ -99,7 +103,9 @@ def reproduce(out, *, quick: bool = False, progress: bool = None) -> Iterator[st
                    "true": {"k": true_k}},
         "fig3": {"order": d3["order"], "max_abs_error": d3["max_abs_error"], "rms_error": d3["rms_error"]},
         "tracking": tracking,
-        "adaptation": {"seconds_simulated": dur["adapt_s"], "rms_first_quarter": run.rms(0, 0.25),
+        "adaptation": {"seconds_simulated": sum(dur["adapt_s"]),
+                       "stages": [{"seconds": st.seconds, "reference": type(st.reference).__name__,
+                                   "reference_params": vars(st.reference), "gains": st.gains} for st in stages], "rms_first_quarter": run.rms(0, 0.25),
                        "rms_last_quarter": run.rms(0.75, 1.0), "delta_bound_n": run.delta_bound_n},
         "quick": quick,
         "seconds": round(time.perf_counter() - t_start, 3),
@@ -140,13 +146,18 @@ def _report(s: dict, rows: list) -> str:
         "",
         "**Claim**: the LS column is the polynomial fit of (46). **Ours**: reproduced within "
         f"{100 * max(abs(r['ls_true_rel_diff']) for r in rows[:4]):.2f}% for every β.",
-        f"**Claim**: the adaptive estimates converge near the LS/true values. **Ours**: β̂_1 ends {100 * conv_ok:.0f}% from LS "
-        "after the adaptation run (it keeps fluctuating by about ±10% around LS with the excitation), and k̂ ends at "
-        + ", ".join(f"{k / t:.2f}" for k, t in zip(s["table1"]["converged"]["k"], s["table1"]["true"]["k"]))
-        + " × the true stiffnesses: the stiffnesses do not converge with the robust term on. The paper's converged k̂ are "
-        "6–14% below the true ones. See the notes on parameter convergence in `docs/paper-notes.md`.",
+        f"**Claim**: the adaptive estimates converge near the LS/true values. **Ours**: β̂_1 ends {100 * conv_ok:.1f}% from LS, "
+        "and k̂ at " + ", ".join(f"{k / t:.3f}" for k, t in zip(s["table1"]["converged"]["k"], s["table1"]["true"]["k"]))
+        + " × the true stiffnesses (the paper's: 0.86, 0.94, 0.90, 1.07). Adaptation ran in stages: "
+        + "; ".join(f"{st['seconds']:g} s on {st['reference']}({', '.join(f'{k}={v:g}' for k, v in st['reference_params'].items())})"
+                    + (f" with {', '.join(f'{k}={v:g}' for k, v in st['gains'].items())}" if st["gains"] else " with the default gains")
+                    for st in s["adaptation"]["stages"])
+        + ". Why: under a faster excitation the GMS frictional lag while decelerating through the Stribeck region "
+        "pulls the learned low-speed friction (and so β̂_1) ~10% below the static curve, and the stick law needs frequent "
+        "reversals; `docs/paper-notes.md` (\"Adaptation schedule\") has the measurements. "
+        "The paper's converged values sit 4–14% below LS/true as ours do under a single 4 s sweep.",
         "",
-        "## Figs. 4 and 5: convergence under a persistently exciting reference",
+        "## Figs. 4 and 5: convergence under persistently exciting references (stages dotted)",
         "![fig4](fig4.png)",
         "![fig5](fig5.png)",
         "",

@@ -63,11 +63,29 @@ pub struct AdaptiveGmsParams {
     pub gamma_slip: [[f64; MAX_ORDER]; MAX_ORDER],
     /// Ω = [lo, hi]: the speed interval the polynomial is valid on; |v| is saturated to it.
     pub speed_interval_m_per_s: (f64, f64),
+    /// What a re-sticking block's k̂_i multiplies (see [`StickRegressor`]).
+    pub stick_regressor: StickRegressor,
     /// Initial estimates: m̂(0), Δ̂(0), k̂_i(0), β̂_j(0) (split equally over the blocks: θ̂_{i,j} = β̂_j/N).
     pub initial_mass_kg: f64,
     pub initial_delta_n: f64,
     pub initial_stiffness_n_per_m: [f64; MAX_BLOCKS],
     pub initial_beta: [f64; MAX_ORDER],
+}
+
+/// The stick part of the linear parameterisation, `F̂_i = c_i + k̂_i ω_i` while block i sticks.
+///
+/// Both keep the estimated force continuous when a block re-sticks with force `F̂_i(t_s)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum StickRegressor {
+    /// `ω_i = ∫_{t_s}^t ẋ dτ` (eq. 14 literally) and `c_i = F̂_i(t_s)`: a spring that starts from
+    /// the force it stuck with. The true force is then `F_i(t_s) + k_i ω_i`, linear in k_i on the
+    /// estimator's own regressor, so the k̂ law sees an unbiased gradient (default).
+    #[default]
+    DisplacementSinceStick,
+    /// `ω_i = F̂_i(t_s)/k̂_i + ∫ ẋ dτ` and `c_i = 0`: the estimated deflection of READING-NOTES.
+    /// The regressor then depends on k̂ itself, and the gradient `ω_i e₂` is biased: with k̂ > k it
+    /// pushes k̂ further up (measured; docs/paper-notes.md).
+    EstimatedDeflection,
 }
 
 /// The estimates and the estimator's block states.
@@ -79,8 +97,10 @@ pub struct AdaptiveGmsState {
     pub stiffness_n_per_m: [f64; MAX_BLOCKS],
     /// θ̂_{i,slip}, row i = block, column j = component.
     pub theta_slip: [[f64; MAX_ORDER]; MAX_BLOCKS],
-    /// δ̂_i, the estimated deflection of each sticking block [m].
+    /// ω_i, the stick regressor of each sticking block [m] (see [`StickRegressor`]).
     pub deflection_m: [f64; MAX_BLOCKS],
+    /// c_i, the constant part of each sticking block's estimated force [N].
+    pub stick_offset_n: [f64; MAX_BLOCKS],
     /// χ̂_i: 0 sticking, ±1 slipping in that direction.
     pub slip_direction: [i8; MAX_BLOCKS],
     /// F̂_i at the last sample [N].
@@ -298,7 +318,7 @@ impl AdaptiveGms {
         let mut f = 0.0;
         for i in 0..self.p.blocks {
             match s.slip_direction[i] {
-                0 => f += truth.stiffness_n_per_m[i] * s.deflection_m[i],
+                0 => f += s.stick_offset_n[i] + truth.stiffness_n_per_m[i] * s.deflection_m[i],
                 d => f += d as f64 * (0..self.p.order).map(|j| truth.theta_slip[i][j] * pw[j]).sum::<f64>(),
             }
         }
@@ -347,15 +367,24 @@ impl AdaptiveGms {
             if d != 0 && (d as f64) * v <= 0.0 {
                 // velocity through zero: re-stick, keeping the estimated force
                 s.slip_direction[i] = 0;
-                let k = s.stiffness_n_per_m[i];
-                s.deflection_m[i] = if k > 0.0 { s.block_force_n[i] / k } else { 0.0 };
+                match p.stick_regressor {
+                    StickRegressor::DisplacementSinceStick => {
+                        s.stick_offset_n[i] = s.block_force_n[i];
+                        s.deflection_m[i] = 0.0;
+                    }
+                    StickRegressor::EstimatedDeflection => {
+                        let k = s.stiffness_n_per_m[i];
+                        s.stick_offset_n[i] = 0.0;
+                        s.deflection_m[i] = if k > 0.0 { s.block_force_n[i] / k } else { 0.0 };
+                    }
+                }
             } else if d == 0 {
                 s.deflection_m[i] += dx; // ω_stick = ∫ ẋ dt, from the measured displacement
             }
             // θ̂_{i,slip}ᵀ[1, w, …]: the slip force and, for a sticking block, its breakaway threshold
             let slip_force = dotn(&s.theta_slip[i], &pw);
             let f_i = if s.slip_direction[i] == 0 {
-                let f_stick = s.stiffness_n_per_m[i] * s.deflection_m[i];
+                let f_stick = s.stick_offset_n[i] + s.stiffness_n_per_m[i] * s.deflection_m[i];
                 // breakaway when *loaded*: the force in the direction of motion exceeds the threshold.
                 // (The literal |F̂_i| > threshold fires right after every re-stick: the static slip
                 // model leaves F̂_i exactly at the threshold, which falls as |v| grows again.)
@@ -440,6 +469,7 @@ impl Controller for AdaptiveGms {
             stiffness_n_per_m: p.initial_stiffness_n_per_m,
             theta_slip,
             deflection_m: [0.0; MAX_BLOCKS],
+            stick_offset_n: [0.0; MAX_BLOCKS],
             slip_direction: [0; MAX_BLOCKS],
             block_force_n: [0.0; MAX_BLOCKS],
             x_prev_m: 0.0,
@@ -473,6 +503,7 @@ impl Controller for AdaptiveGms {
             && s.stiffness_n_per_m.iter().all(|v| v.is_finite())
             && s.theta_slip.iter().all(|r| r.iter().all(|v| v.is_finite()))
             && s.deflection_m.iter().all(|v| v.is_finite())
+            && s.stick_offset_n.iter().all(|v| v.is_finite())
     }
 }
 
@@ -507,6 +538,7 @@ mod tests {
             gamma_stick: 1e6,
             gamma_slip,
             speed_interval_m_per_s: (0.0, 5e-3),
+            stick_regressor: StickRegressor::DisplacementSinceStick,
             initial_mass_kg: 0.9,
             initial_delta_n: 0.01,
             initial_stiffness_n_per_m: k0,
@@ -596,7 +628,9 @@ mod tests {
         };
         c.step(&mut s, &m, &r, 1e-4, &mut terms);
         assert_eq!(s.slip_direction[0], 0);
-        assert!((s.deflection_m[0] * s.stiffness_n_per_m[0] - f0).abs() < 1e-12);
+        assert_eq!(s.stick_offset_n[0], f0, "re-sticks with the force it had");
+        assert!(s.deflection_m[0].abs() < 1e-18);
+        assert!((s.block_force_n[0] - f0).abs() < 1e-12, "continuous at the re-stick");
     }
 
     #[test]

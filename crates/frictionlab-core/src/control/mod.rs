@@ -10,7 +10,9 @@ pub mod adaptive_gms;
 pub mod oracle;
 pub mod pid;
 
-pub use adaptive_gms::{AdaptiveGms, AdaptiveGmsParams, AdaptiveGmsState, AdaptiveTruth, MAX_BLOCKS, MAX_ORDER};
+pub use adaptive_gms::{
+    AdaptiveGms, AdaptiveGmsParams, AdaptiveGmsState, AdaptiveTruth, StickRegressor, MAX_BLOCKS, MAX_ORDER,
+};
 pub use oracle::Oracle;
 pub use pid::{Pid, PidState};
 
