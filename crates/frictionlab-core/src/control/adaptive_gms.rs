@@ -5,15 +5,16 @@
 //! * friction estimate (21): `F̂_f = θ̂ᵀ ω̂`, per block either the stick entry `k̂_i δ̂_i` or the
 //!   slip entries `θ̂_{i,slip}ᵀ sgn(v)[1, w, …, w^(n−1)]`, `w = |v|` saturated to Ω;
 //! * the estimator's own block states χ̂: a block breaks away when its estimated force *in the
-//!   direction of motion*, `sgn(v) k̂_i δ̂_i`, exceeds its estimated threshold `θ̂_{i,slip}ᵀ[1, w, …]`,
+//!   direction of motion*, `sgn(v) F̂_i`, exceeds its estimated threshold `θ̂_{i,slip}ᵀ[1, w, …]`,
 //!   and re-sticks when the velocity changes sign;
 //! * robust term (25): `λ = Δ̂ η_Δ tanh(g(t) e_2)` with `g(t) = min(a + b t, g_max)`;
 //! * σ-modified laws (29)–(31), integrated by forward Euler at the sample period.
 //!
 //! Readings of the paper (docs/paper-notes.md):
-//! * δ̂_i, the estimated deflection (ω_stick of eq. 14), is kept per block and integrates the
-//!   measured displacement while the block sticks; at re-sticking it is set to `F̂_i/k̂_i`, so the
-//!   estimated force is continuous, as in a Maxwell-slip element.
+//! * ω_stick (eq. 14) is kept per block as the displacement since the block last stuck, and the
+//!   sticking force is `F̂_i = c_i + k̂_i ω_i` with `c_i` the force it stuck with, so the estimate
+//!   is continuous at re-sticking and linear in k̂ on the estimator's own regressor
+//!   ([`StickRegressor`]; the estimated-deflection reading is kept as an option).
 //! * `g(t)` is capped: a sampled controller cannot realise `a + b t → ∞` (the tanh becomes a
 //!   relay that chatters at the sample rate).
 //! * An estimated slip force is clamped at zero rather than pointing along the motion
