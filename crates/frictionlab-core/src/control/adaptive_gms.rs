@@ -2,7 +2,7 @@
 //!
 //! * errors (18)–(19): `e_1 = x_d − x`, `e_2 = ė_1 + κ e_1`;
 //! * control law (20): `u = m̂ ẍ_d + κ e_2 + e_1 + m̂ κ ė_1 + F̂_f + λ`;
-//! * friction estimate (21): `F̂_f = θ̂ᵀ ω̂`, per block either the stick entry `k̂_i δ̂_i` or the
+//! * friction estimate (21): `F̂_f = θ̂ᵀ ω̂`, per block either the stick entry `c_i + k̂_i ω_i` or the
 //!   slip entries `θ̂_{i,slip}ᵀ sgn(v)[1, w, …, w^(n−1)]`, `w = |v|` saturated to Ω;
 //! * the estimator's own block states χ̂: a block breaks away when its estimated force *in the
 //!   direction of motion*, `sgn(v) F̂_i`, exceeds its estimated threshold `θ̂_{i,slip}ᵀ[1, w, …]`,
