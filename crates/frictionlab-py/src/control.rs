@@ -165,7 +165,7 @@ pub fn adaptive(d: &Bound<'_, PyDict>) -> PyResult<(AdaptiveGms, AdaptiveGmsStat
         }
         s.stiffness_n_per_m[..p.blocks].copy_from_slice(&k);
         for i in 0..p.blocks {
-            s.theta_slip[i][..p.order].copy_from_slice(&th[i]);
+            c.set_theta_slip(&mut s, i, &th[i]);
         }
     }
     Ok((c, s))
@@ -331,7 +331,7 @@ pub fn simulate_closed_loop<'py>(
                 &r,
                 &opts,
                 |s: &AdaptiveGmsState, m, sp, out| {
-                    out.extend((0..no).map(|j| s.beta(j)));
+                    out.extend((0..no).map(|j| c.beta(s, j)));
                     out.extend_from_slice(&s.stiffness_n_per_m[..nb]);
                     out.push(s.mass_kg);
                     out.push(s.delta_n);
@@ -352,10 +352,10 @@ pub fn simulate_closed_loop<'py>(
                 est.set_item("mass_kg", fin.mass_kg)?;
                 est.set_item("delta_n", fin.delta_n)?;
                 est.set_item("stiffness_n_per_m", fin.stiffness_n_per_m[..nb].to_vec())?;
-                est.set_item(
-                    "theta_slip",
-                    (0..nb).map(|i| fin.theta_slip[i][..no].to_vec()).collect::<Vec<_>>(),
-                )?;
+                est.set_item("theta_slip", {
+                    let th = c.theta_slip(&fin);
+                    (0..nb).map(|i| th[i][..no].to_vec()).collect::<Vec<_>>()
+                })?;
                 d.set_item("estimates", est)?;
                 Ok(d)
             })

@@ -96,8 +96,10 @@ pub struct AdaptiveGmsState {
     pub delta_n: f64,
     /// θ̂_{i,stick} = k̂_i.
     pub stiffness_n_per_m: [f64; MAX_BLOCKS],
-    /// θ̂_{i,slip}, row i = block, column j = component.
-    pub theta_slip: [[f64; MAX_ORDER]; MAX_BLOCKS],
+    /// θ̂_{i,slip} in the eigenbasis of Γ_slip, `ψ_i = Qᵀ θ̂_{i,slip}` (row i = block): the laws are
+    /// then diagonal. Read and write θ̂ with [`AdaptiveGms::theta_slip`] and
+    /// [`AdaptiveGms::set_theta_slip`].
+    psi: [[f64; MAX_ORDER]; MAX_BLOCKS],
     /// ω_i, the stick regressor of each sticking block [m] (see [`StickRegressor`]).
     pub deflection_m: [f64; MAX_BLOCKS],
     /// c_i, the constant part of each sticking block's estimated force [N].
@@ -110,19 +112,68 @@ pub struct AdaptiveGmsState {
     started: bool,
 }
 
-impl AdaptiveGmsState {
-    /// β̂_j = Σ_i θ̂_{i,j} (Table I's read-out, since Σ α_i = 1).
-    pub fn beta(&self, j: usize) -> f64 {
-        self.theta_slip.iter().map(|row| row[j]).sum()
-    }
-}
-
 /// The compensator (immutable parameters).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AdaptiveGms {
     p: AdaptiveGmsParams,
     /// Γ_slip⁻¹, for the Lyapunov function.
     gamma_slip_inv: [[f64; MAX_ORDER]; MAX_ORDER],
+    /// Γ_slip = Q Λ Qᵀ: `q[j][l]` is component j of eigenvector l, `lambda[l]` its eigenvalue.
+    q: [[f64; MAX_ORDER]; MAX_ORDER],
+    lambda: [f64; MAX_ORDER],
+}
+
+/// Eigen-decomposition of the leading n×n block of a symmetric matrix by cyclic Jacobi rotations:
+/// `(Q, λ)` with `a = Q diag(λ) Qᵀ`. A pair is rotated while `|a_ij| > ε √|a_ii a_jj|`, the
+/// criterion that keeps the small eigenvalues of a graded matrix (Γ_slip spans ~17 decades)
+/// accurate relative to themselves.
+fn symmetric_eigen(a: &[[f64; MAX_ORDER]; MAX_ORDER], n: usize) -> ([[f64; MAX_ORDER]; MAX_ORDER], [f64; MAX_ORDER]) {
+    let mut a = *a;
+    let mut q = [[0.0; MAX_ORDER]; MAX_ORDER];
+    for (i, row) in q.iter_mut().enumerate().take(n) {
+        row[i] = 1.0;
+    }
+    for _sweep in 0..64 {
+        let mut rotated = false;
+        for i in 0..n {
+            for j in i + 1..n {
+                let aij = a[i][j];
+                if aij.abs() <= f64::EPSILON * crate::math::sqrt((a[i][i] * a[j][j]).abs()) {
+                    continue;
+                }
+                rotated = true;
+                let theta = (a[j][j] - a[i][i]) / (2.0 * aij);
+                let t = theta.signum() / (theta.abs() + crate::math::sqrt(theta * theta + 1.0));
+                let c = 1.0 / crate::math::sqrt(t * t + 1.0);
+                let sn = t * c;
+                for row in a.iter_mut().take(n) {
+                    let (ki, kj) = (row[i], row[j]);
+                    row[i] = c * ki - sn * kj;
+                    row[j] = sn * ki + c * kj;
+                }
+                for k in 0..n {
+                    let (ik, jk) = (a[i][k], a[j][k]);
+                    a[i][k] = c * ik - sn * jk;
+                    a[j][k] = sn * ik + c * jk;
+                }
+                a[i][j] = 0.0;
+                a[j][i] = 0.0;
+                for row in q.iter_mut().take(n) {
+                    let (ki, kj) = (row[i], row[j]);
+                    row[i] = c * ki - sn * kj;
+                    row[j] = sn * ki + c * kj;
+                }
+            }
+        }
+        if !rotated {
+            break;
+        }
+    }
+    let mut lambda = [0.0; MAX_ORDER];
+    for (l, v) in lambda.iter_mut().enumerate().take(n) {
+        *v = a[l][l];
+    }
+    (q, lambda)
 }
 
 /// Inverse of the leading n×n block of a symmetric matrix by Cholesky; `None` unless positive definite.
@@ -240,11 +291,44 @@ impl AdaptiveGms {
                 return Err(ParamError::at("initial_beta", j, b, "must be a finite number"));
             }
         }
-        Ok(Self { p, gamma_slip_inv })
+        let (q, lambda) = symmetric_eigen(&p.gamma_slip, p.order);
+        Ok(Self {
+            p,
+            gamma_slip_inv,
+            q,
+            lambda,
+        })
     }
 
     pub fn params(&self) -> &AdaptiveGmsParams {
         &self.p
+    }
+
+    /// θ̂_{i,slip} of every block (row i = block, column j = component).
+    pub fn theta_slip(&self, s: &AdaptiveGmsState) -> [[f64; MAX_ORDER]; MAX_BLOCKS] {
+        let n = self.p.order;
+        let mut out = [[0.0; MAX_ORDER]; MAX_BLOCKS];
+        for (o, psi) in out.iter_mut().zip(&s.psi).take(self.p.blocks) {
+            for (j, oj) in o.iter_mut().enumerate().take(n) {
+                *oj = (0..n).map(|l| self.q[j][l] * psi[l]).sum();
+            }
+        }
+        out
+    }
+
+    /// Sets θ̂_{i,slip} of block `i` (its first n entries; entries beyond are ignored).
+    pub fn set_theta_slip(&self, s: &mut AdaptiveGmsState, i: usize, theta: &[f64]) {
+        let n = self.p.order.min(theta.len());
+        for l in 0..self.p.order {
+            s.psi[i][l] = (0..n).map(|j| self.q[j][l] * theta[j]).sum();
+        }
+    }
+
+    /// β̂_j = Σ_i θ̂_{i,j} (Table I's read-out, since Σ α_i = 1).
+    pub fn beta(&self, s: &AdaptiveGmsState, j: usize) -> f64 {
+        (0..self.p.order)
+            .map(|l| self.q[j][l] * s.psi[..self.p.blocks].iter().map(|psi| psi[l]).sum::<f64>())
+            .sum()
     }
 
     /// The robust gain g(t) = min(a + b t, g_max).
@@ -298,13 +382,14 @@ impl AdaptiveGms {
         let p = &self.p;
         let mt = s.mass_kg - truth.mass_kg;
         let mut v = 0.5 * e1 * e1 + 0.5 * truth.mass_kg * e2 * e2 + 0.5 * mt * mt / p.gamma_m;
+        let theta = self.theta_slip(s);
         for i in 0..p.blocks {
             let kt = s.stiffness_n_per_m[i] - truth.stiffness_n_per_m[i];
             v += 0.5 * kt * kt / p.gamma_stick;
             for j in 0..p.order {
-                let tj = s.theta_slip[i][j] - truth.theta_slip[i][j];
+                let tj = theta[i][j] - truth.theta_slip[i][j];
                 for l in 0..p.order {
-                    let tl = s.theta_slip[i][l] - truth.theta_slip[i][l];
+                    let tl = theta[i][l] - truth.theta_slip[i][l];
                     v += 0.5 * tj * self.gamma_slip_inv[j][l] * tl;
                 }
             }
@@ -353,6 +438,13 @@ impl AdaptiveGms {
         for j in 1..NO {
             pw[j] = pw[j - 1] * w;
         }
+        // Qᵀ[1, w, …]: the regressor in Γ's eigenbasis, shared by every block up to its sign
+        let mut w_eig = [0.0; NO];
+        for (j, &pj) in pw.iter().enumerate() {
+            for (ul, &qjl) in w_eig.iter_mut().zip(&self.q[j][..NO]) {
+                *ul += qjl * pj;
+            }
+        }
         let dotn = |a: &[f64; MAX_ORDER], b: &[f64; NO]| -> f64 {
             let mut acc = 0.0;
             for j in 0..NO {
@@ -361,7 +453,24 @@ impl AdaptiveGms {
             acc
         };
 
-        // the estimator's block states χ̂ and the estimated block forces
+        // errors (18)-(19); the laws below need only these and the regressor
+        let e1 = r.x_m - m.x_m;
+        let de1 = r.v_m_per_s - v;
+        let e2 = de1 + p.kappa * e1;
+        // σ-modified law (30) for the slip parameters, forward Euler over one sample:
+        // θ̂_i += dt Γ (ω_i e₂ − σ_θ θ̂_i) is, in Γ's eigenbasis, ψ_i ← (1 − dt σ_θ Λ) ψ_i ± dt e₂ Λ Qᵀ[1, w, …]:
+        // diagonal, and the same for every slipping block up to its sign.
+        let mut gain_w = [0.0; NO];
+        let mut keep = [0.0; NO];
+        for l in 0..NO {
+            gain_w[l] = dt * e2 * self.lambda[l] * w_eig[l];
+            keep[l] = 1.0 - dt * p.sigma_theta * self.lambda[l];
+        }
+        let k_gain = dt * p.gamma_stick;
+        let k_keep = 1.0 - dt * p.gamma_stick * p.sigma_theta;
+
+        // per block: the estimator's state χ̂, the estimated force (21), then the block's laws, which
+        // use this sample's regressor (each block's parameters enter only its own force)
         let mut friction = 0.0;
         for i in 0..n_b {
             let d = s.slip_direction[i];
@@ -383,7 +492,8 @@ impl AdaptiveGms {
                 s.deflection_m[i] += dx; // ω_stick = ∫ ẋ dt, from the measured displacement
             }
             // θ̂_{i,slip}ᵀ[1, w, …]: the slip force and, for a sticking block, its breakaway threshold
-            let slip_force = dotn(&s.theta_slip[i], &pw);
+            let psi = &mut s.psi[i];
+            let slip_force = dotn(psi, &w_eig);
             let f_i = if s.slip_direction[i] == 0 {
                 let f_stick = s.stick_offset_n[i] + s.stiffness_n_per_m[i] * s.deflection_m[i];
                 // breakaway when *loaded*: the force in the direction of motion exceeds the threshold.
@@ -402,12 +512,17 @@ impl AdaptiveGms {
             };
             s.block_force_n[i] = f_i;
             friction += f_i;
+            // law (30): the stick entry k̂_i (regressor ω_i while sticking), then the slip entries
+            let d = s.slip_direction[i];
+            let w_stick = if d == 0 { s.deflection_m[i] } else { 0.0 };
+            s.stiffness_n_per_m[i] = k_keep * s.stiffness_n_per_m[i] + k_gain * w_stick * e2;
+            let sign = d as f64;
+            for l in 0..NO {
+                psi[l] = keep[l] * psi[l] + sign * gain_w[l];
+            }
         }
 
         // control law (20) with the robust term (25)
-        let e1 = r.x_m - m.x_m;
-        let de1 = r.v_m_per_s - v;
-        let e2 = de1 + p.kappa * e1;
         let lambda = s.delta_n * p.eta_delta * tanh(self.robust_gain(m.t_s) * e2);
         let ff = s.mass_kg * (r.a_m_per_s2 + p.kappa * de1);
         let fb = p.kappa * e2 + e1;
@@ -417,37 +532,8 @@ impl AdaptiveGms {
         terms[2] = friction;
         terms[3] = lambda;
 
-        // σ-modified adaptive laws (29)–(31), forward Euler over one sample:
-        // θ̂_i += dt Γ (ω_i e₂ − σ_θ θ̂_i). A slipping block's ω_i is ±[1, w, …], the same for every
-        // block up to its sign, so Γ[1, w, …] is formed once.
+        // laws (29) and (31)
         s.mass_kg += dt * p.gamma_m * ((r.a_m_per_s2 + p.kappa * de1) * e2 - p.sigma_m * s.mass_kg);
-        let mut gamma = [[0.0; NO]; NO];
-        for (row, full) in gamma.iter_mut().zip(&p.gamma_slip) {
-            row.copy_from_slice(&full[..NO]);
-        }
-        let mut gamma_pw = [0.0; NO];
-        for (g, row) in gamma_pw.iter_mut().zip(&gamma) {
-            *g = dt * e2 * row.iter().zip(&pw).map(|(a, b)| a * b).sum::<f64>();
-        }
-        let leak = dt * p.sigma_theta;
-        for i in 0..n_b {
-            let d = s.slip_direction[i];
-            let w_stick = if d == 0 { s.deflection_m[i] } else { 0.0 };
-            s.stiffness_n_per_m[i] += dt * p.gamma_stick * (w_stick * e2 - p.sigma_theta * s.stiffness_n_per_m[i]);
-            let sign = d as f64;
-            let mut theta = [0.0; NO];
-            theta.copy_from_slice(&s.theta_slip[i][..NO]);
-            let mut next = theta;
-            for j in 0..NO {
-                next[j] += sign * gamma_pw[j];
-            }
-            if leak != 0.0 {
-                for (t, row) in next.iter_mut().zip(&gamma) {
-                    *t -= leak * row.iter().zip(&theta).map(|(a, b)| a * b).sum::<f64>();
-                }
-            }
-            s.theta_slip[i][..NO].copy_from_slice(&next);
-        }
         s.delta_n += dt * p.gamma_delta * (e2.abs() - p.sigma_delta * s.delta_n);
         u
     }
@@ -458,24 +544,26 @@ impl Controller for AdaptiveGms {
 
     fn initial_state(&self) -> AdaptiveGmsState {
         let p = &self.p;
-        let mut theta_slip = [[0.0; MAX_ORDER]; MAX_BLOCKS];
-        for row in theta_slip.iter_mut().take(p.blocks) {
-            for j in 0..p.order {
-                row[j] = p.initial_beta[j] / p.blocks as f64;
-            }
+        let mut theta = [0.0; MAX_ORDER];
+        for (t, b) in theta.iter_mut().zip(&p.initial_beta).take(p.order) {
+            *t = b / p.blocks as f64;
         }
-        AdaptiveGmsState {
+        let mut state = AdaptiveGmsState {
             mass_kg: p.initial_mass_kg,
             delta_n: p.initial_delta_n,
             stiffness_n_per_m: p.initial_stiffness_n_per_m,
-            theta_slip,
+            psi: [[0.0; MAX_ORDER]; MAX_BLOCKS],
             deflection_m: [0.0; MAX_BLOCKS],
             stick_offset_n: [0.0; MAX_BLOCKS],
             slip_direction: [0; MAX_BLOCKS],
             block_force_n: [0.0; MAX_BLOCKS],
             x_prev_m: 0.0,
             started: false,
+        };
+        for i in 0..p.blocks {
+            self.set_theta_slip(&mut state, i, &theta[..p.order]);
         }
+        state
     }
 
     fn term_names(&self) -> &'static [&'static str] {
@@ -502,7 +590,7 @@ impl Controller for AdaptiveGms {
         s.mass_kg.is_finite()
             && s.delta_n.is_finite()
             && s.stiffness_n_per_m.iter().all(|v| v.is_finite())
-            && s.theta_slip.iter().all(|r| r.iter().all(|v| v.is_finite()))
+            && s.psi.iter().all(|r| r.iter().all(|v| v.is_finite()))
             && s.deflection_m.iter().all(|v| v.is_finite())
             && s.stick_offset_n.iter().all(|v| v.is_finite())
     }
@@ -551,7 +639,7 @@ mod tests {
     fn first_step_by_hand() {
         let c = AdaptiveGms::new(params()).unwrap();
         let mut s = c.initial_state();
-        assert_eq!(s.theta_slip[0][0], 0.2); // β̂_1(0)/N
+        assert!((c.theta_slip(&s)[0][0] - 0.2).abs() < 1e-15); // β̂_1(0)/N
         let m = Measurement {
             t_s: 0.5,
             x_m: 1e-6,
@@ -580,7 +668,7 @@ mod tests {
         let d_want = 0.01 + dt * 3.0 * (e2.abs() - 0.5 * 0.01);
         assert!((s.delta_n - d_want).abs() < 1e-15);
         // sticking: slip parameters only leak, θ̂ += −dt Γ σ θ̂ (Γ diagonal here)
-        assert!((s.theta_slip[0][1] - (-10.0 - dt * 20.0 * 1e-3 * -10.0)).abs() < 1e-12);
+        assert!((c.theta_slip(&s)[0][1] - (-10.0 - dt * 20.0 * 1e-3 * -10.0)).abs() < 1e-12);
         // k̂ with zero deflection only leaks
         assert!((s.stiffness_n_per_m[0] - (2e4 - dt * 1e6 * 1e-3 * 2e4)).abs() < 1e-9);
     }
@@ -632,6 +720,102 @@ mod tests {
         assert_eq!(s.stick_offset_n[0], f0, "re-sticks with the force it had");
         assert!(s.deflection_m[0].abs() < 1e-18);
         assert!((s.block_force_n[0] - f0).abs() < 1e-12, "continuous at the re-stick");
+    }
+
+    /// The whitened Γ of the Python front for n = 4 on Ω = [1.7e-5, 5.3e-3] m/s, γ = 1e3:
+    /// `γ D G⁻¹ D` with G the Gram matrix of (w/v_ref)^j on 2001 points (eigenvalues ~1e4 … 1.3e20).
+    fn whitened_gamma() -> [[f64; MAX_ORDER]; MAX_ORDER] {
+        let (lo, vref) = (1.7e-5, 5.3e-3);
+        let mut gram = [[0.0; MAX_ORDER]; MAX_ORDER];
+        for k in 0..2001 {
+            let w = lo / vref + (1.0 - lo / vref) * k as f64 / 2000.0;
+            for (j, row) in gram.iter_mut().enumerate().take(4) {
+                for (l, g) in row.iter_mut().enumerate().take(4) {
+                    *g += w.powi((j + l) as i32) / 2001.0;
+                }
+            }
+        }
+        let inv = spd_inverse(&gram, 4).unwrap();
+        let mut g = [[0.0; MAX_ORDER]; MAX_ORDER];
+        for j in 0..4 {
+            for l in 0..4 {
+                g[j][l] = 1e3 * inv[j][l] / vref.powi((j + l) as i32);
+            }
+        }
+        for j in 0..4 {
+            for l in 0..j {
+                let m = 0.5 * (g[j][l] + g[l][j]);
+                g[j][l] = m;
+                g[l][j] = m;
+            }
+        }
+        g
+    }
+
+    #[test]
+    fn eigen_decomposition_reconstructs_a_graded_matrix() {
+        let g = whitened_gamma();
+        let (q, lam) = symmetric_eigen(&g, 4);
+        for i in 0..4 {
+            for j in 0..4 {
+                let qtq: f64 = (0..4).map(|k| q[k][i] * q[k][j]).sum();
+                assert!(
+                    (qtq - if i == j { 1.0 } else { 0.0 }).abs() < 1e-14,
+                    "QᵀQ[{i}][{j}] = {qtq}"
+                );
+                let back: f64 = (0..4).map(|l| q[i][l] * lam[l] * q[j][l]).sum();
+                let scale = (g[i][i] * g[j][j]).sqrt();
+                assert!(
+                    (back - g[i][j]).abs() < 1e-13 * scale,
+                    "QΛQᵀ[{i}][{j}] = {back} vs {}",
+                    g[i][j]
+                );
+            }
+        }
+        assert!(lam[..4].iter().all(|&l| l > 0.0));
+    }
+
+    #[test]
+    fn slip_law_in_the_eigenbasis_is_the_law_as_written() {
+        // θ̂_i(k+1) = θ̂_i + dt Γ (ω_i e₂ − σ θ̂_i) with a full Γ, for a slipping and a sticking block
+        let mut p = params();
+        p.order = 4;
+        p.gamma_slip = whitened_gamma();
+        p.sigma_theta = 1e-3 / 1.3e20;
+        p.initial_beta[..4].copy_from_slice(&[0.9, -500.0, 1.3e5, -1.2e7]);
+        p.speed_interval_m_per_s = (1.7e-5, 5.3e-3);
+        let c = AdaptiveGms::new(p).unwrap();
+        let mut s = c.initial_state();
+        s.slip_direction[0] = 1; // block 0 slipping forwards, block 1 sticking
+        let before = c.theta_slip(&s);
+        let (v, dt) = (2e-3, 1e-4);
+        let m = Measurement {
+            t_s: 1.0,
+            x_m: 0.0,
+            v_m_per_s: v,
+            true_friction_n: f64::NAN,
+        };
+        let r = Setpoint {
+            x_m: 1e-7,
+            v_m_per_s: 2.1e-3,
+            a_m_per_s2: 0.0,
+        };
+        c.step(&mut s, &m, &r, dt, &mut [0.0; 4]);
+        let e2 = (2.1e-3 - v) + 200.0 * 1e-7;
+        let after = c.theta_slip(&s);
+        for (i, sign) in [(0usize, 1.0), (1, 0.0)] {
+            for j in 0..4 {
+                let g: f64 = (0..4)
+                    .map(|l| p.gamma_slip[j][l] * (sign * v.powi(l as i32) * e2 - p.sigma_theta * before[i][l]))
+                    .sum();
+                let want = before[i][j] + dt * g;
+                assert!(
+                    (after[i][j] - want).abs() < 1e-12 * want.abs().max(1.0),
+                    "block {i}, θ_{j}: {} vs {want}",
+                    after[i][j]
+                );
+            }
+        }
     }
 
     #[test]
