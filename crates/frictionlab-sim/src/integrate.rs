@@ -92,6 +92,9 @@ pub struct Integrator {
     trial: Vec<f64>,
     probe: Vec<f64>,
     best: Vec<f64>,
+    // the current modes as rate coefficients (Gms::freeze), refreshed at every step start
+    coef: Vec<[f64; 4]>,
+    any_slip: bool,
 }
 
 impl Integrator {
@@ -114,6 +117,8 @@ impl Integrator {
             trial: vec![0.0; n],
             probe: vec![0.0; n],
             best: vec![0.0; n],
+            coef: vec![[0.0; 4]; blocks],
+            any_slip: false,
         })
     }
 
@@ -200,7 +205,8 @@ impl Integrator {
             let mut located_zero: Option<f64> = None;
             while t < tb {
                 let mut h = tb - t;
-                plant.rhs(&state.modes, u(t, &state.y), &state.y, &mut self.k1);
+                self.any_slip = plant.friction().freeze(&state.modes, &mut self.coef);
+                plant.rhs_frozen(&self.coef, self.any_slip, u(t, &state.y), &state.y, &mut self.k1);
                 if self.handling == SwitchHandling::Locate {
                     if let Some(s) = self.graded_step(plant, state, t, located_zero.map(|tz| tz - t)) {
                         h = h.min(s);
@@ -208,7 +214,7 @@ impl Integrator {
                 }
                 rk4_from_k1(
                     plant,
-                    &state.modes,
+                    (&self.coef, self.any_slip),
                     u,
                     t,
                     h,
@@ -435,7 +441,7 @@ impl Integrator {
             }
             rk4(
                 plant,
-                &state.modes,
+                (&self.coef, self.any_slip),
                 u,
                 t,
                 c,
@@ -508,7 +514,7 @@ fn non_finite(index: usize, t_end: f64, t_start: f64) -> SimError {
 #[inline]
 pub(crate) fn rk4(
     plant: &Plant,
-    modes: &[BlockMode],
+    modes: (&[[f64; 4]], bool),
     u: &mut impl FnMut(f64, &[f64]) -> f64,
     t: f64,
     h: f64,
@@ -516,7 +522,7 @@ pub(crate) fn rk4(
     out: &mut [f64],
     k: [&mut Vec<f64>; 5],
 ) {
-    plant.rhs(modes, u(t, y0), y0, k[0]);
+    plant.rhs_frozen(modes.0, modes.1, u(t, y0), y0, k[0]);
     rk4_from_k1(plant, modes, u, t, h, y0, out, k);
 }
 
@@ -524,7 +530,7 @@ pub(crate) fn rk4(
 #[inline]
 pub(crate) fn rk4_from_k1(
     plant: &Plant,
-    modes: &[BlockMode],
+    (coef, any_slip): (&[[f64; 4]], bool),
     u: &mut impl FnMut(f64, &[f64]) -> f64,
     t: f64,
     h: f64,
@@ -542,11 +548,11 @@ pub(crate) fn rk4_from_k1(
     // continuous state feedback
     let th = t + 0.5 * h;
     stage(tmp, k1, 0.5 * h);
-    plant.rhs(modes, u(th, tmp), tmp, k2);
+    plant.rhs_frozen(coef, any_slip, u(th, tmp), tmp, k2);
     stage(tmp, k2, 0.5 * h);
-    plant.rhs(modes, u(th, tmp), tmp, k3);
+    plant.rhs_frozen(coef, any_slip, u(th, tmp), tmp, k3);
     stage(tmp, k3, h);
-    plant.rhs(modes, u(t + h, tmp), tmp, k4);
+    plant.rhs_frozen(coef, any_slip, u(t + h, tmp), tmp, k4);
     let h6 = h / 6.0;
     for ((((o, &y), &a), &b), (&c, &d)) in out
         .iter_mut()

@@ -370,3 +370,41 @@ fn a_blow_up_says_when() {
     assert!(matches!(e, SimError::NonFinite { .. }), "{e}");
     assert!(e.to_string().contains("became non-finite at t ="), "{e}");
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+    /// The integrator's frozen-mode rates are the rate law as written: bit for bit with the paper's
+    /// law, within an ulp with Al-Bender's.
+    #[test]
+    fn frozen_rates_are_the_force_rates(
+        v in -1e-2f64..1e-2,
+        forces in proptest::collection::vec(-0.3f64..0.3, 4),
+        modes in proptest::collection::vec(0u8..3, 4),
+        al_bender in any::<bool>(),
+    ) {
+        let law = if al_bender { frictionlab_core::friction::SlipLaw::AlBender2005 } else { frictionlab_core::friction::SlipLaw::Paper };
+        let g = paper_friction().with_slip_law(law);
+        let modes: Vec<BlockMode> = modes
+            .iter()
+            .map(|&m| match m {
+                0 => BlockMode::Stick,
+                1 => BlockMode::Slip(Direction::Positive),
+                _ => BlockMode::Slip(Direction::Negative),
+            })
+            .collect();
+        let mut want = [0.0; 4];
+        g.force_rates(v, &forces, &modes, &mut want);
+        let mut coef = [[0.0; 4]; 4];
+        let any_slip = g.freeze(&modes, &mut coef);
+        let mut got = [0.0; 4];
+        g.frozen_rates(v, &forces, &coef, any_slip, &mut got);
+        for (w, x) in want.iter().zip(&got) {
+            if al_bender {
+                // d C (1 − F/(α s)): one rounding of F/(α s) ≤ 6 apart, scaled by C = 24
+                prop_assert!((w - x).abs() <= 4.0 * f64::EPSILON * 24.0 * 7.0, "{} vs {}", w, x);
+            } else {
+                prop_assert!(w == x, "{} vs {}", w, x);
+            }
+        }
+    }
+}

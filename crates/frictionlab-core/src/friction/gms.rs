@@ -214,6 +214,43 @@ impl<S: AsRef<[f64]>, C: StribeckCurve> Gms<S, C> {
         }
     }
 
+    /// The rate law of [`Gms::force_rates`] with the modes held fixed, as per-block coefficients
+    /// `[A, B, C, E]` with `Ḟ_i = A v + C (B − E F_i / s(v))`: sticking `[k_i, 0, 0, 0]`, slipping
+    /// `[0, α_i d, C, 1]` (eq. 4) or `[0, 1, d C, 1/α_i]` (Al-Bender). Returns whether any block
+    /// slips (only then is s needed). An integrator freezes the modes once per step and calls
+    /// [`Gms::frozen_rates`] at every stage: no mode or law dispatch in the inner loop.
+    pub fn freeze(&self, modes: &[BlockMode], coef: &mut [[f64; 4]]) -> bool {
+        let mut any_slip = false;
+        for (((o, &m), &ki), &ai) in coef
+            .iter_mut()
+            .zip(modes)
+            .zip(self.stiffness_n_per_m.as_ref())
+            .zip(self.alpha.as_ref())
+        {
+            *o = match m {
+                BlockMode::Stick => [ki, 0.0, 0.0, 0.0],
+                BlockMode::Slip(d) => {
+                    any_slip = true;
+                    match self.law {
+                        SlipLaw::Paper => [0.0, ai * d.sign(), self.c_n_per_s, 1.0],
+                        SlipLaw::AlBender2005 => [0.0, 1.0, d.sign() * self.c_n_per_s, 1.0 / ai],
+                    }
+                }
+            };
+        }
+        any_slip
+    }
+
+    /// `Ḟ_i` from coefficients made by [`Gms::freeze`]; the same values as [`Gms::force_rates`]
+    /// (bit for bit with the paper's law; within an ulp with Al-Bender's, which divides by α_i there).
+    #[inline]
+    pub fn frozen_rates(&self, v: f64, forces: &[f64], coef: &[[f64; 4]], any_slip: bool, out: &mut [f64]) {
+        let inv_s = if any_slip { 1.0 / self.stribeck(v) } else { 0.0 };
+        for ((o, &f), &[a, b, c, e]) in out.iter_mut().zip(forces).zip(coef) {
+            *o = a * v + c * (b - e * f * inv_s);
+        }
+    }
+
     /// Breakaway margin of block i: `α_i s − |F_i|` (negative once over the threshold), given `s = s(|v|)`.
     #[inline(always)]
     pub fn breakaway_margin(&self, i: usize, s: f64, f: f64) -> f64 {
