@@ -71,6 +71,10 @@ class AdaptiveGMS:
     ``gamma_slip · D²`` ("diagonal"). The stick part is ``gamma_stick / deflection_ref_m^2``.
     σ_θ is set so that the fastest leakage ``σ_θ max Γ`` equals ``theta_leak_per_s``.
 
+    ``stick_regressor``: what k̂_i multiplies while block i sticks. ``"displacement"`` (default): the
+    displacement since it stuck (eq. 14 literally), added to the force it stuck with; ``"deflection"``:
+    an estimated deflection ``F̂(t_s)/k̂ + ∫ẋ``, whose gradient is biased (docs/paper-notes.md).
+
     ``estimates`` (a dict from a previous run's ``final_estimates``) starts from learned values.
     """
 
