@@ -45,25 +45,43 @@ mod imp {
 
 pub use imp::*;
 
-/// tanh from one `exp`, accurate to a few ulp (tested against the platform's tanh).
+/// tanh, accurate to a few ulp (tested against the platform's tanh).
 ///
 /// Written here for speed: glibc's tanh goes through `expm1` and cost ~40 ns, nearly half of the
-/// adaptive controller's step, against ~5 ns for `exp`. For |x| < 1/8 the odd Taylor series to x¹⁷
-/// (truncation below 2e-20 relative); above, `(e − 1)/(e + 1)` with `e = exp(2|x|)`, where `e − 1`
-/// is exact (Sterbenz) and only `exp`'s rounding remains; above 20, ±1 (tanh(20) rounds to 1).
+/// adaptive controller's step, where tanh is the robust term. For |x| ≤ 3 the [6/6] Padé approximant
+/// of tanh(x)/x in x² (a convergent of Lambert's continued fraction; truncation below 7e-17
+/// relative on that interval, computed with mpmath), whose coefficients are all positive so it
+/// evaluates without cancellation; up to 20, `(e − 1)/(e + 1)` with `e = exp(2|x|)`; beyond, ±1
+/// (tanh(20) rounds to 1).
 #[inline]
 pub fn tanh(x: f64) -> f64 {
+    const P: [f64; 7] = [
+        1.0,
+        0.146_666_666_666_666_67,
+        0.005_217_391_304_347_826_5,
+        6.625_258_799_171_843e-5,
+        3.228_683_625_327_408_6e-7,
+        5.179_706_350_792_634e-10,
+        1.264_885_555_749_117e-13,
+    ];
+    const Q: [f64; 7] = [
+        1.0,
+        0.48,
+        0.031_884_057_971_014_49,
+        6.625_258_799_171_842e-4,
+        5.230_467_473_030_402e-6,
+        1.519_380_529_565_839_3e-8,
+        1.151_045_855_731_696_6e-11,
+    ];
     let a = x.abs();
-    if a < 0.125 {
+    if a <= 3.0 {
+        // Estrin: independent pairs, then powers of z
         let z = x * x;
-        let p = -929_569.0 / 638_512_875.0 + z * (6_404_582.0 / 10_854_718_875.0);
-        let p = 21_844.0 / 6_081_075.0 + z * p;
-        let p = -1_382.0 / 155_925.0 + z * p;
-        let p = 62.0 / 2_835.0 + z * p;
-        let p = -17.0 / 315.0 + z * p;
-        let p = 2.0 / 15.0 + z * p;
-        let p = -1.0 / 3.0 + z * p;
-        x * (1.0 + z * p)
+        let z2 = z * z;
+        let z4 = z2 * z2;
+        let p = (P[0] + P[1] * z) + (P[2] + P[3] * z) * z2 + ((P[4] + P[5] * z) + P[6] * z2) * z4;
+        let q = (Q[0] + Q[1] * z) + (Q[2] + Q[3] * z) * z2 + ((Q[4] + Q[5] * z) + Q[6] * z2) * z4;
+        x * (p / q)
     } else if a <= 20.0 {
         let e = exp(2.0 * a);
         ((e - 1.0) / (e + 1.0)).copysign(x)
@@ -102,7 +120,7 @@ mod tests {
             }
             x *= 1.001;
         }
-        assert!(worst < 8e-16, "worst relative error {worst:e}"); // measured 6.0e-16
+        assert!(worst < 8e-16, "worst relative error {worst:e}"); // measured 6.6e-16
         assert_eq!(tanh(0.0), 0.0);
         assert!(tanh(-0.0).is_sign_negative());
         assert_eq!(tanh(f64::INFINITY), 1.0);
