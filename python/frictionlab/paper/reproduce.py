@@ -155,7 +155,8 @@ def _report(s: dict, rows: list) -> str:
         + ". Why: under a faster excitation the GMS frictional lag while decelerating through the Stribeck region "
         "pulls the learned low-speed friction (and so β̂_1) ~10% below the static curve, and the stick law needs frequent "
         "reversals; `docs/paper-notes.md` (\"Adaptation schedule\") has the measurements. "
-        "The paper's converged values sit 4–14% below LS/true as ours do under a single 4 s sweep.",
+        "The paper's converged values lie mostly below LS/true (β̂ 0–7% below; k̂_1..3 6–14% below, k̂_4 7% above), "
+        "much as ours do under a single 4 s sweep.",
         "",
         "## Figs. 4 and 5: convergence under persistently exciting references (stages dotted)",
         "![fig4](fig4.png)",
