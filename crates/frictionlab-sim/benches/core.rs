@@ -3,9 +3,7 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use frictionlab_core::control::{
-    AdaptiveGms, AdaptiveGmsParams, Controller, Measurement, Pid, Setpoint, StickRegressor, MAX_BLOCKS, MAX_ORDER,
-};
+use frictionlab_core::control::{AdaptiveGms, AdaptiveGmsParams, Controller, Measurement, Pid, Setpoint};
 use frictionlab_core::friction::{BlockMode, Direction};
 use frictionlab_core::stribeck::{ExponentialStribeck, StribeckCurve};
 use frictionlab_sim::{
@@ -13,37 +11,7 @@ use frictionlab_sim::{
 };
 
 fn adaptive() -> AdaptiveGms {
-    let mut gamma_slip = [[0.0; MAX_ORDER]; MAX_ORDER];
-    for (j, row) in gamma_slip.iter_mut().enumerate().take(4) {
-        row[j] = 1e3 / 5.3e-3f64.powi(2 * j as i32);
-    }
-    let mut k0 = [0.0; MAX_BLOCKS];
-    k0[..4].copy_from_slice(&[1.5e4, 1.05e4, 0.75e4, 0.45e4]);
-    let mut b0 = [0.0; MAX_ORDER];
-    b0[0] = 0.3;
-    AdaptiveGms::new(AdaptiveGmsParams {
-        blocks: 4,
-        order: 4,
-        kappa: 200.0,
-        eta_delta: 2000.0,
-        robust_a: 1000.0,
-        robust_b: 100.0,
-        robust_gain_max: 1e4,
-        gamma_m: 1e3,
-        sigma_m: 1e-7,
-        gamma_delta: 1e3,
-        sigma_delta: 1e-2,
-        sigma_theta: 1e-20,
-        gamma_stick: 1e11,
-        gamma_slip,
-        speed_interval_m_per_s: (1.7e-5, 5.3e-3),
-        stick_regressor: StickRegressor::DisplacementSinceStick,
-        initial_mass_kg: 1.0,
-        initial_delta_n: 0.0,
-        initial_stiffness_n_per_m: k0,
-        initial_beta: b0,
-    })
-    .unwrap()
+    AdaptiveGms::new(AdaptiveGmsParams::paper_diagonal()).unwrap()
 }
 
 fn pieces(c: &mut Criterion) {
