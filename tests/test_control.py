@@ -139,6 +139,16 @@ def test_track_cli_contract(tmp_path):
     assert pd.read_text().splitlines()[0] == "t,x_ref,x,u,friction"
     assert main(["track", "--controller", "pid", "--reference", "step", "--adapt-first", "1",
                  "--out", str(pd)]) == 2
+    with pytest.raises(SystemExit) as bad:
+        main(["track", "--controller", "adaptive", "--reference", "step", "--adapt-first", "soon", "--out", str(pd)])
+    assert bad.value.code == 2
+
+
+def test_track_cli_adapts_in_table_one_stages(tmp_path, capsys):
+    out = tmp_path / "a.csv"
+    assert main(["track", "--controller", "adaptive", "--reference", "ramp", "--t-end", "0.5",
+                 "--adapt-first", "paper", "--out", str(out)]) == 0
+    assert "156 s in Table I's stages" in capsys.readouterr().out
 
 
 def _k_ratio(run):

@@ -28,6 +28,16 @@ def _positive_float(name: str):
     return parse
 
 
+def _seconds_or_paper(text: str):
+    if text == "paper":
+        return text
+    try:
+        return _positive_float("adapt-first")(text)
+    except argparse.ArgumentTypeError:
+        raise argparse.ArgumentTypeError(
+            f"invalid adapt-first = {text!r}: expected seconds (a finite number > 0) or 'paper'") from None
+
+
 def _cmd_simulate(args) -> int:
     from .io import load_plant, read_force_csv
     from .models import Plant
@@ -71,9 +81,14 @@ def _cmd_track(args) -> int:
     if args.adapt_first is not None:
         if args.controller != "adaptive":
             raise ValueError(f"invalid --adapt-first: only the adaptive controller adapts (got --controller {args.controller})")
-        ctrl, run = c.adapt_first(plant, ctrl, args.adapt_first, sample_s=args.sample, progress=sys.stderr.isatty())
-        print(f"adapted for {args.adapt_first:g} s on the multisine: RMS error {run.rms(0, 0.25):.3e} m in the first "
-              f"quarter, {run.rms(0.75, 1):.3e} m in the last")
+        if args.adapt_first == "paper":
+            ctrl, run = c.adapt_in_stages(plant, ctrl, sample_s=args.sample, progress=sys.stderr.isatty())
+            how = f"{sum(s.seconds for s in c.PAPER_ADAPTATION):g} s in Table I's stages"
+        else:
+            ctrl, run = c.adapt_first(plant, ctrl, args.adapt_first, sample_s=args.sample, progress=sys.stderr.isatty())
+            how = f"{args.adapt_first:g} s on the multisine"
+        print(f"adapted for {how}: RMS error {run.rms(0, 0.25):.3e} m in the first quarter, "
+              f"{run.rms(0.75, 1):.3e} m in the last")
     t_end = args.t_end if args.t_end is not None else REFERENCE_T_END[args.reference]
     r = c.track(plant, ctrl, _reference(args.reference, args.seed), t_end=t_end, sample_s=args.sample,
                 progress=sys.stderr.isatty(), description=args.controller)
@@ -150,8 +165,9 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--t-end", type=_positive_float("t-end"), metavar="S",
                    help="duration (default per reference: " + ", ".join(f"{k} {v:g} s" for k, v in REFERENCE_T_END.items()) + ")")
     t.add_argument("--seed", type=int, default=0, help="seed of the random-step levels and multisine phases")
-    t.add_argument("--adapt-first", type=_positive_float("adapt-first"), metavar="S",
-                   help="adaptive only: first adapt for S seconds on the multisine from Table I's initial estimates")
+    t.add_argument("--adapt-first", type=_seconds_or_paper, metavar="S|paper",
+                   help="adaptive only: first adapt for S seconds on the multisine from Table I's initial estimates, "
+                        "or 'paper': the staged schedule behind Table I (docs/paper-notes.md)")
     t.add_argument("--sample", type=_positive_float("sample"), default=1e-4, metavar="S",
                    help="controller sample period (default 1e-4 s)")
     t.add_argument("--params", metavar="PARAMS", help="plant parameters, .toml or .json (default: the paper's plant)")
