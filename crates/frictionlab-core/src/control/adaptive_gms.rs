@@ -79,8 +79,10 @@ impl AdaptiveGmsParams {
     /// The Rust benches, profiles and tests use it; the Python front's defaults (whitened Γ) differ.
     pub fn paper_diagonal() -> Self {
         let mut gamma_slip = [[0.0; MAX_ORDER]; MAX_ORDER];
+        let mut scale = 1e3; // 1e3 / (5.3e-3)^(2j), by repeated division (no powi without std)
         for (j, row) in gamma_slip.iter_mut().enumerate().take(4) {
-            row[j] = 1e3 / 5.3e-3f64.powi(2 * j as i32);
+            row[j] = scale;
+            scale /= 5.3e-3 * 5.3e-3;
         }
         let mut k0 = [0.0; MAX_BLOCKS];
         k0[..4].copy_from_slice(&[1.5e4, 1.05e4, 0.75e4, 0.45e4]);
