@@ -12,6 +12,11 @@ How each competitor is written (python/frictionlab/reference.py):
 * numba: the same loop under numba.njit, if numba is installed (it is not a dependency).
 * frictionlab: RK4 with located switches (Rust), at the step sizes shown.
 
+Then each speed target of the issue is printed as a measured ratio (>= 1 met): the PD step in 1 ms,
+the speed-ups against solve_ivp and the Python loop at equal or better accuracy, the adaptive closed
+loop per plant step (timed from Python, so slightly pessimistic), and the batch speed-up. The
+controller-step target is measured by criterion only.
+
 Usage: python benchmarks/compare.py [--quick] [--json FILE] [--png FILE]
 """
 from __future__ import annotations
@@ -85,8 +90,15 @@ def main():
         ratio = r["seconds_per_sim_second"] / fl_ref["seconds_per_sim_second"]
         ns = f"{r['ns_per_step']:.0f}" if r["ns_per_step"] else "-"
         print(f"{r['name']:18s} {r['setting']:48s} {r['seconds_per_sim_second']:11.3e} {r['max_abs_error_m']:12.2e} {ns:>9s} {ratio:21.1f}x")
+    targets = measure_targets(plant, results, quick=args.quick)
+    print("\ntargets of the issue, each as a measured ratio (>= 1 means met):")
+    for t in targets:
+        print(f"  {t['target']:62s} {t['measured']:44s} ratio {t['ratio']:7.2f}  {'met' if t['ratio'] >= 1 else 'NOT met'}")
+    print("  adaptive controller step <= 50 ns: a Rust-only measurement, "
+          "`cargo bench -p frictionlab-sim --bench core -- controller_step_adaptive`")
     if args.json:
-        Path(args.json).write_text(json.dumps({"results": results, "reference_x_m": x_ref, "numba": have_numba}, indent=2))
+        Path(args.json).write_text(json.dumps({"results": results, "targets": targets, "reference_x_m": x_ref,
+                                               "numba": have_numba}, indent=2))
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -102,6 +114,50 @@ def main():
     ax.legend()
     fig.savefig(args.png, dpi=120)
     print(f"wrote {args.png}")
+
+
+def measure_targets(plant, results, *, quick):
+    """Each speed target of the issue as ``{"target", "measured", "ratio"}`` (ratio >= 1: met)."""
+    ours = [r for r in results if r["name"] == "frictionlab"]
+
+    def fastest_within(err):
+        ok = [r for r in ours if r["max_abs_error_m"] <= err]
+        return min(ok, key=lambda r: r["seconds_per_sim_second"]) if ok else None
+
+    out = []
+    r = fastest_within(1e-9)
+    out.append({"target": "PD step, 1 simulated s at <= 1e-9 m in <= 1 ms", "measured":
+                f"{r['seconds_per_sim_second'] * 1e3:.3f} ms ({r['setting']}, {r['max_abs_error_m']:.1e} m)",
+                "ratio": 1e-3 / r["seconds_per_sim_second"]})
+    for name, need in (("scipy-solve_ivp", 30.0), ("python-loop", 50.0)):
+        rival = next(x for x in results if x["name"] == name)  # the issue's setting comes first
+        err = rival["max_abs_error_m"] if np.isfinite(rival["max_abs_error_m"]) else 1e-8  # quick: not measured
+        r = fastest_within(err)
+        speedup = rival["seconds_per_sim_second"] / r["seconds_per_sim_second"]
+        out.append({"target": f">= {need:g}x faster than {name} ({rival['setting']}) at equal or better accuracy",
+                    "measured": f"{speedup:.0f}x ({r['setting']})", "ratio": speedup / need})
+    # closed loop: the adaptive compensator on the triangle, Ts = dt = 1e-4. The marginal cost of a
+    # sample (two run lengths, so the fixed set-up in Python cancels); plant steps >= samples, so per
+    # sample slightly over-states the cost per plant step
+    ctrl = fl.AdaptiveGMS.paper()
+    t1, t2 = (0.5, 1.5) if quick else (1.0, 5.0)
+    run = lambda t_end: fl.track(plant, ctrl, fl.Triangle(), t_end=t_end, record_every=1000)  # noqa: E731
+    s1, _ = timed(lambda: run(t1), 1 if quick else 5)
+    s2, _ = timed(lambda: run(t2), 1 if quick else 5)
+    ns = (s2 - s1) / ((t2 - t1) / 1e-4) * 1e9
+    out.append({"target": "closed loop (GMS-4 + adaptive) <= 60 ns per plant step", "measured":
+                f"{ns:.0f} ns per sample (Ts = dt = 1e-4)", "ratio": 60.0 / ns})
+    # batch: 64 scenarios of a 3 s reversal profile, simulate_batch against a loop of simulate
+    levels = [1.2, -1.1, 0.9, 1.2, -1.2, 0.3, -0.8, 1.15, -1.05, 0.0]
+    n_rep = 10
+    t = np.arange(len(levels) * n_rep + 1) * 0.03
+    u = np.concatenate([levels] * n_rep + [[0.0]])
+    profiles = [fl.ForceProfile(t, u * (0.9 + 0.2 * k / 63)) for k in range(64 if not quick else 16)]
+    serial, _ = timed(lambda: [fl.simulate(plant, p, record_every=1000) for p in profiles], 1 if quick else 3)
+    batch, _ = timed(lambda: fl.simulate_batch(plant, profiles, record_every=1000), 1 if quick else 3)
+    out.append({"target": "batch >= 1.8x on 2 cores", "measured":
+                f"{serial / batch:.2f}x ({len(profiles)} scenarios x 3 s)", "ratio": serial / batch / 1.8})
+    return out
 
 
 if __name__ == "__main__":

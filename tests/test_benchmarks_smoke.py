@@ -21,3 +21,5 @@ def test_compare_quick_writes_the_schema(tmp_path):
     fl = next(r for r in data["results"] if r["name"] == "frictionlab" and r["setting"] == "dt=0.0001")
     assert fl["max_abs_error_m"] < 1e-9
     assert (tmp_path / "wp.png").stat().st_size > 1000
+    assert {t["target"].split(" ")[0] for t in data["targets"]} >= {"PD", "closed", "batch"}
+    assert all(t["ratio"] > 0 for t in data["targets"])
