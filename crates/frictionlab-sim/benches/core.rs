@@ -3,16 +3,13 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use frictionlab_core::control::{AdaptiveGms, AdaptiveGmsParams, Controller, Measurement, Pid, Setpoint};
+use frictionlab_core::control::{Controller, Measurement, Pid, Setpoint};
 use frictionlab_core::friction::{BlockMode, Direction};
 use frictionlab_core::stribeck::{ExponentialStribeck, StribeckCurve};
-use frictionlab_sim::{
-    paper_friction, run_closed_loop, Integrator, LoopOptions, Plant, PlantState, Reference, SwitchHandling,
-};
+use frictionlab_sim::{paper_friction, Integrator, Plant, PlantState, SwitchHandling};
 
-fn adaptive() -> AdaptiveGms {
-    AdaptiveGms::new(AdaptiveGmsParams::paper_diagonal()).unwrap()
-}
+#[path = "../tests/common/workloads.rs"]
+mod workloads;
 
 fn pieces(c: &mut Criterion) {
     let s = ExponentialStribeck::paper();
@@ -49,25 +46,8 @@ fn pieces(c: &mut Criterion) {
     // The adaptive step on a realistic sample stream: a 0.5 Hz, 1 mm sine with reversals (so blocks
     // stick, break away and re-stick), the setpoint 1 µm ahead; the estimates restart every 2 s so they
     // stay in the range a run sees.
-    let ad = adaptive();
-    let samples: Vec<(Measurement, Setpoint)> = (0..20_000)
-        .map(|k| {
-            let t = k as f64 * 1e-4;
-            let w = std::f64::consts::PI;
-            let m = Measurement {
-                t_s: t,
-                x_m: 1e-3 * (w * t).sin(),
-                v_m_per_s: 1e-3 * w * (w * t).cos(),
-                true_friction_n: f64::NAN,
-            };
-            let r = Setpoint {
-                x_m: m.x_m + 1e-6,
-                v_m_per_s: m.v_m_per_s,
-                a_m_per_s2: -1e-3 * w * w * (w * t).sin(),
-            };
-            (m, r)
-        })
-        .collect();
+    let ad = workloads::adaptive();
+    let samples = workloads::sine_samples(20_000);
     let mut st = ad.initial_state();
     let mut k = 0usize;
     c.bench_function("controller_step_adaptive_n4_N4", |b| {
@@ -91,60 +71,18 @@ fn pd_second(c: &mut Criterion) {
     for &dt in &[1e-5, 5e-5, 1e-4] {
         group.throughput(Throughput::Elements((1.0 / dt) as u64));
         group.bench_with_input(BenchmarkId::from_parameter(dt), &dt, |b, &dt| {
-            let opts = LoopOptions {
-                sample_s: dt,
-                dt_s: dt,
-                t_end_s: 1.0,
-                record_every: 1000,
-                max_steps: u64::MAX,
-            };
-            let r = Reference::Step {
-                amplitude_m: 1e-3,
-                at_s: 0.0,
-            };
-            let pd = Pid::paper_pd();
-            b.iter(|| {
-                run_closed_loop(
-                    &plant,
-                    PlantState::at_rest(4),
-                    &pd,
-                    pd.initial_state(),
-                    &r,
-                    &opts,
-                    |_, _, _, _| {},
-                    |_| true,
-                )
-                .unwrap()
-            })
+            let (pd, r) = (Pid::paper_pd(), workloads::step_1mm());
+            b.iter(|| workloads::closed_loop(&plant, &pd, &r, dt, 1.0))
         });
     }
     group.finish();
     let mut group = c.benchmark_group("adaptive_triangle_one_simulated_second");
     group.sample_size(20);
-    let ad = adaptive();
-    let r = Reference::triangle(2e-3, 0.5, 0.1, 1.0).unwrap();
+    let ad = workloads::adaptive();
+    let r = workloads::triangle();
     group.throughput(Throughput::Elements(10_000));
     group.bench_function("ts_1e-4", |b| {
-        let opts = LoopOptions {
-            sample_s: 1e-4,
-            dt_s: 1e-4,
-            t_end_s: 1.0,
-            record_every: 1000,
-            max_steps: u64::MAX,
-        };
-        b.iter(|| {
-            run_closed_loop(
-                &plant,
-                PlantState::at_rest(4),
-                &ad,
-                ad.initial_state(),
-                &r,
-                &opts,
-                |_, _, _, _| {},
-                |_| true,
-            )
-            .unwrap()
-        })
+        b.iter(|| workloads::closed_loop(&plant, &ad, &r, 1e-4, 1.0))
     });
     group.finish();
     let mut integ = Integrator::new(4, 1e-4, SwitchHandling::Locate).unwrap();

@@ -2,28 +2,14 @@
 //! `perf record target/release/examples/profile_controller`.
 use std::hint::black_box;
 
-use frictionlab_core::control::{AdaptiveGms, AdaptiveGmsParams, Controller, Measurement, Setpoint};
+use frictionlab_core::control::Controller;
+
+#[path = "../tests/common/workloads.rs"]
+mod workloads;
 
 fn main() {
-    let ad = AdaptiveGms::new(AdaptiveGmsParams::paper_diagonal()).expect("valid parameters");
-    let samples: Vec<(Measurement, Setpoint)> = (0..20_000)
-        .map(|k| {
-            let t = k as f64 * 1e-4;
-            let w = std::f64::consts::PI;
-            let m = Measurement {
-                t_s: t,
-                x_m: 1e-3 * (w * t).sin(),
-                v_m_per_s: 1e-3 * w * (w * t).cos(),
-                true_friction_n: f64::NAN,
-            };
-            let r = Setpoint {
-                x_m: m.x_m + 1e-6,
-                v_m_per_s: m.v_m_per_s,
-                a_m_per_s2: -1e-3 * w * w * (w * t).sin(),
-            };
-            (m, r)
-        })
-        .collect();
+    let ad = workloads::adaptive();
+    let samples = workloads::sine_samples(20_000);
     let mut terms = [0.0; 4];
     let t0 = std::time::Instant::now();
     let mut acc = 0.0;
