@@ -227,7 +227,7 @@ impl Integrator {
                     return Err(non_finite(bad, t + h, t));
                 }
                 let t_next = if h == tb - t { tb } else { t + h };
-                if check_curve && state.modes.iter().any(|m| !m.is_stick()) {
+                if check_curve && self.any_slip {
                     for v in [state.y[1], self.trial[1]] {
                         let s = plant.friction().stribeck(v);
                         if !(s > 0.0) {
@@ -363,7 +363,7 @@ impl Integrator {
     fn graded_step(&self, plant: &Plant, state: &PlantState, t: f64, to_zero: Option<f64>) -> Option<f64> {
         let sing = plant.friction().curve().onset_singularity()?;
         let e = sing.exponent;
-        if e >= 4.0 || state.modes.iter().all(|m| m.is_stick()) {
+        if e >= 4.0 || !self.any_slip {
             return None;
         }
         let h = self.max_step_s;

@@ -62,8 +62,8 @@ impl Plant {
         self.friction.blocks()
     }
 
-    /// [`Plant::rhs`] with the modes frozen into coefficients by [`Gms::freeze`] (the integrator's
-    /// inner loop; the same values).
+    /// `ẏ = f(y)` for `y = [x, v, F_1..F_N]` with the modes held fixed, frozen into coefficients by
+    /// [`Gms::freeze`] (the integrator freezes them once per step).
     #[inline]
     pub fn rhs_frozen(&self, coef: &[[f64; 4]], any_slip: bool, u: f64, y: &[f64], dy: &mut [f64]) {
         let v = y[1];
@@ -72,17 +72,6 @@ impl Plant {
         head[0] = v;
         head[1] = (u - self.friction.friction(v, forces)) * self.inv_mass;
         self.friction.frozen_rates(v, forces, coef, any_slip, rates);
-    }
-
-    /// `ẏ = f(y)` for `y = [x, v, F_1..F_N]` with the modes held fixed.
-    #[inline]
-    pub fn rhs(&self, modes: &[BlockMode], u: f64, y: &[f64], dy: &mut [f64]) {
-        let v = y[1];
-        let forces = &y[2..];
-        let (head, rates) = dy.split_at_mut(2);
-        head[0] = v;
-        head[1] = (u - self.friction.friction(v, forces)) * self.inv_mass;
-        self.friction.force_rates(v, forces, modes, rates);
     }
 }
 

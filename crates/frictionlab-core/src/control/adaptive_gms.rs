@@ -377,24 +377,22 @@ impl AdaptiveGms {
         (self.p.robust_a + self.p.robust_b * t).min(self.p.robust_gain_max)
     }
 
-    /// `[1, w, …, w^(n−1)]` with `w = |v|` saturated to Ω.
-    #[inline]
-    fn powers(&self, v: f64) -> [f64; MAX_ORDER] {
+    /// `[1, w, …, w^(N−1)]` with `w = |v|` saturated to Ω; the first n are the slip regressor's.
+    #[inline(always)]
+    fn powers<const N: usize>(&self, v: f64) -> [f64; N] {
         let (lo, hi) = self.p.speed_interval_m_per_s;
         let w = v.abs().max(lo).min(hi);
-        let mut out = [0.0; MAX_ORDER];
-        let mut acc = 1.0;
-        for o in out.iter_mut().take(self.p.order) {
-            *o = acc;
-            acc *= w;
+        let mut out = [1.0; N];
+        for j in 1..N {
+            out[j] = out[j - 1] * w;
         }
         out
     }
 
     /// The regressor ω̂ for the given state and velocity: stick entries (N) then slip entries (N·n),
-    /// as in eq. (21). Used by the Lyapunov function and by tests.
+    /// as in eq. (21).
     pub fn regressor(&self, s: &AdaptiveGmsState, v: f64, out_stick: &mut [f64], out_slip: &mut [[f64; MAX_ORDER]]) {
-        let p = self.powers(v);
+        let p: [f64; MAX_ORDER] = self.powers(v);
         for i in 0..self.p.blocks {
             let d = s.slip_direction[i];
             out_stick[i] = if d == 0 { s.deflection_m[i] } else { 0.0 };
@@ -440,7 +438,7 @@ impl AdaptiveGms {
     /// `θᵀω̂`: the true parameters on the estimator's regressor (eq. 22), so that
     /// `δ = F_f − θᵀω̂` is the uncertainty the robust term must cover.
     pub fn true_model_on_regressor(&self, s: &AdaptiveGmsState, truth: &AdaptiveTruth, v: f64) -> f64 {
-        let pw = self.powers(v);
+        let pw: [f64; MAX_ORDER] = self.powers(v);
         let mut f = 0.0;
         for i in 0..self.p.blocks {
             match s.slip_direction[i] {
@@ -472,12 +470,7 @@ impl AdaptiveGms {
         }
         let dx = m.x_m - s.x_prev_m;
         s.x_prev_m = m.x_m;
-        let (lo, hi) = p.speed_interval_m_per_s;
-        let w = v.abs().max(lo).min(hi);
-        let mut pw = [1.0; NO];
-        for j in 1..NO {
-            pw[j] = pw[j - 1] * w;
-        }
+        let pw: [f64; NO] = self.powers(v);
         // Qᵀ[1, w, …]: the regressor in Γ's eigenbasis, shared by every block up to its sign
         let mut w_eig = [0.0; NO];
         for (j, &pj) in pw.iter().enumerate() {
