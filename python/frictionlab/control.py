@@ -476,13 +476,13 @@ def _join(runs: Sequence[TrackingResult]) -> TrackingResult:
         times.append(r.time + t0)
         step = r.time[1] - r.time[0] if len(r.time) > 1 else 0.0
         t0 = times[-1][-1] + step
-    cat = lambda get: np.concatenate([get(r) for r in runs])  # noqa: E731
+    series = {f: np.concatenate([getattr(r, f) for r in runs]) for f in ("x_ref", "v_ref", "x", "v", "u", "friction")}
     bounds = [r.delta_bound_n for r in runs if r.delta_bound_n is not None]
     return TrackingResult(
-        time=np.concatenate(times), x_ref=cat(lambda r: r.x_ref), v_ref=cat(lambda r: r.v_ref), x=cat(lambda r: r.x),
-        v=cat(lambda r: r.v), u=cat(lambda r: r.u), friction=cat(lambda r: r.friction),
-        terms={k: cat(lambda r: r.terms[k]) for k in runs[0].terms},
-        estimates={k: cat(lambda r: r.estimates[k]) for k in runs[0].estimates if all(k in r.estimates for r in runs)},
+        time=np.concatenate(times), **series,
+        terms={k: np.concatenate([r.terms[k] for r in runs]) for k in runs[0].terms},
+        estimates={k: np.concatenate([r.estimates[k] for r in runs])
+                   for k in runs[0].estimates if all(k in r.estimates for r in runs)},
         final_estimates=runs[-1].final_estimates,
         plant_sticking=np.concatenate([r.plant_sticking for r in runs], axis=1),
         delta_bound_n=max(bounds) if bounds else None)
