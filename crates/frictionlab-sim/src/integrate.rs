@@ -373,7 +373,7 @@ impl Integrator {
         // Fast path, same result without the two powers: at |v| > V the rule allows > h, and a
         // zero further than h (with h ≤ T = V/|a|) is further than d_min = T (h/T)^(5/(1+e)) ≤ h.
         if v.abs() >= sing.speed_scale_m_per_s * (1.0 + 1e-6) {
-            let floor = 1e3 * f64::EPSILON * t.abs().max(h);
+            let floor = self.jump_floor(t);
             let beyond_d_min = |d: f64| d > 2.0 * h.max(floor) && h * a.abs() <= sing.speed_scale_m_per_s;
             match to_zero {
                 None => return None,
@@ -393,11 +393,17 @@ impl Integrator {
         Some(s)
     }
 
+    /// The least `d_min`: 1000 ulp of the time, so that halving towards a zero always makes progress.
+    #[inline]
+    fn jump_floor(&self, t: f64) -> f64 {
+        1e3 * f64::EPSILON * t.abs().max(self.max_step_s)
+    }
+
     /// `d_min` of [`Integrator::graded_step`]: how close to a velocity zero one step may jump.
     /// `self.k1` must hold `ẏ` at the current state.
     fn jump_distance(&self, plant: &Plant, _state: &PlantState, t: f64) -> f64 {
         let h = self.max_step_s;
-        let floor = 1e3 * f64::EPSILON * t.abs().max(h);
+        let floor = self.jump_floor(t);
         let Some(sing) = plant.friction().curve().onset_singularity() else {
             return f64::INFINITY;
         };
