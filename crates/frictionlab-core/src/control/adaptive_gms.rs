@@ -156,8 +156,6 @@ pub struct AdaptiveGmsState {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AdaptiveGms {
     p: AdaptiveGmsParams,
-    /// Γ_slip⁻¹, for the Lyapunov function.
-    gamma_slip_inv: [[f64; MAX_ORDER]; MAX_ORDER],
     /// Γ_slip = Q Λ Qᵀ: `q[j][l]` is component j of eigenvector l, `lambda[l]` its eigenvalue.
     q: [[f64; MAX_ORDER]; MAX_ORDER],
     lambda: [f64; MAX_ORDER],
@@ -308,7 +306,7 @@ impl AdaptiveGms {
                 }
             }
         }
-        let gamma_slip_inv = spd_inverse(&p.gamma_slip, p.order).ok_or(ParamError::new(
+        spd_inverse(&p.gamma_slip, p.order).ok_or(ParamError::new(
             "gamma_slip",
             p.gamma_slip[0][0],
             "must be positive definite",
@@ -332,12 +330,7 @@ impl AdaptiveGms {
             }
         }
         let (q, lambda) = symmetric_eigen(&p.gamma_slip, p.order);
-        Ok(Self {
-            p,
-            gamma_slip_inv,
-            q,
-            lambda,
-        })
+        Ok(Self { p, q, lambda })
     }
 
     pub fn params(&self) -> &AdaptiveGmsParams {
@@ -358,10 +351,17 @@ impl AdaptiveGms {
 
     /// Sets θ̂_{i,slip} of block `i` (its first n entries; entries beyond are ignored).
     pub fn set_theta_slip(&self, s: &mut AdaptiveGmsState, i: usize, theta: &[f64]) {
+        s.psi[i] = self.eigen_coordinates(theta);
+    }
+
+    /// `Qᵀθ` for one block's slip parameters (the first n entries of `theta`).
+    fn eigen_coordinates(&self, theta: &[f64]) -> [f64; MAX_ORDER] {
         let n = self.p.order.min(theta.len());
-        for l in 0..self.p.order {
-            s.psi[i][l] = (0..n).map(|j| self.q[j][l] * theta[j]).sum();
+        let mut psi = [0.0; MAX_ORDER];
+        for (l, p) in psi.iter_mut().enumerate().take(self.p.order) {
+            *p = (0..n).map(|j| self.q[j][l] * theta[j]).sum();
         }
+        psi
     }
 
     /// β̂_j = Σ_i θ̂_{i,j} (Table I's read-out, since Σ α_i = 1).
@@ -420,16 +420,14 @@ impl AdaptiveGms {
         let p = &self.p;
         let mt = s.mass_kg - truth.mass_kg;
         let mut v = 0.5 * e1 * e1 + 0.5 * truth.mass_kg * e2 * e2 + 0.5 * mt * mt / p.gamma_m;
-        let theta = self.theta_slip(s);
         for i in 0..p.blocks {
             let kt = s.stiffness_n_per_m[i] - truth.stiffness_n_per_m[i];
             v += 0.5 * kt * kt / p.gamma_stick;
-            for j in 0..p.order {
-                let tj = theta[i][j] - truth.theta_slip[i][j];
-                for l in 0..p.order {
-                    let tl = theta[i][l] - truth.theta_slip[i][l];
-                    v += 0.5 * tj * self.gamma_slip_inv[j][l] * tl;
-                }
+            // θ̃ᵀΓ⁻¹θ̃ = Σ_l ψ̃_l² / λ_l in Γ's eigenbasis
+            let truth_psi = self.eigen_coordinates(&truth.theta_slip[i]);
+            for l in 0..p.order {
+                let d = s.psi[i][l] - truth_psi[l];
+                v += 0.5 * d * d / self.lambda[l];
             }
         }
         v
