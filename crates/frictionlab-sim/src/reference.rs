@@ -150,7 +150,8 @@ impl Reference {
     }
 
     /// A triangle wave in x: ±`speed` legs, reversals every `half_period_s` (the first after half a
-    /// leg, so x swings symmetrically about 0), blended at `accel` so ẍ_d is bounded.
+    /// leg, so x swings symmetrically about 0), blended at `accel` so ẍ_d is bounded. Reversals
+    /// are laid out to beyond `t_end_s`; after the last one the leg goes on at constant speed.
     pub fn triangle(
         speed_m_per_s: f64,
         half_period_s: f64,
@@ -180,6 +181,10 @@ impl Reference {
             sign = -sign;
             centre += half_period_s;
         }
+        // past the last reversal the leg's speed is held (the last segment would otherwise be
+        // extrapolated: a reversal's acceleration for ever)
+        t.push(t[t.len() - 1] + 1e9);
+        v.push(v[v.len() - 1]);
         Self::from_velocity_knots(t, v)
     }
 
@@ -317,6 +322,29 @@ impl Reference {
                     a_m_per_s2: lerp(a),
                 }
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The triangle's legs alternate at ±speed up to t_end, and past its last reversal the leg goes
+    /// on at that speed (it once extrapolated the last reversal's acceleration).
+    #[test]
+    fn triangle_holds_its_speed_past_the_last_reversal() {
+        let r = Reference::triangle(2e-3, 0.5, 0.1, 1.0).unwrap();
+        // mid-leg at 0.5 s (between the reversals centred at 0.26 and 0.76 s)
+        let mid = r.at(0.5);
+        assert!(
+            (mid.v_m_per_s.abs() - 2e-3).abs() < 1e-15 && mid.a_m_per_s2 == 0.0,
+            "{mid:?}"
+        );
+        for t in [1.5, 3.0, 10.0, 1e3] {
+            let s = r.at(t);
+            assert!((s.v_m_per_s.abs() - 2e-3).abs() < 1e-15, "v({t}) = {}", s.v_m_per_s);
+            assert_eq!(s.a_m_per_s2, 0.0, "a({t})");
         }
     }
 }
