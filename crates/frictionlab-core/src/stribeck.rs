@@ -34,6 +34,73 @@ pub trait StribeckCurve {
     fn lower_bound(&self) -> f64 {
         f64::NEG_INFINITY
     }
+
+    /// A local expansion of 1/s about `speed_m_per_s`, for integrators that need s at several
+    /// nearby speeds (the stages of an RK4 step, and the next steps). `None` (the default) where
+    /// evaluating the curve is as cheap as the series, or where no expansion is available there.
+    fn reciprocal_series(&self, _speed_m_per_s: f64) -> Option<ReciprocalSeries> {
+        None
+    }
+
+    /// Whether `series` was made by this curve (a simulator keeps one across steps and must not
+    /// reuse it for another curve).
+    fn made_series(&self, _series: &ReciprocalSeries) -> bool {
+        false
+    }
+}
+
+/// The degree of [`ReciprocalSeries`].
+const SERIES_DEGREE: usize = 5;
+
+/// The truncation allowed in a [`ReciprocalSeries`], relative: half an ulp.
+const SERIES_TOLERANCE: f64 = 0.5 * f64::EPSILON;
+
+/// 1/s about a speed `w₀`, as a polynomial of degree 5 in `ε = w/w₀ − 1`, used only where its
+/// truncation is below half an ulp of 1/s: within that radius it is as accurate as evaluating s
+/// (tested against it over the speed range), for a few multiply-adds instead of exp + ln + exp.
+///
+/// ```
+/// use frictionlab_core::stribeck::{ExponentialStribeck, StribeckCurve};
+/// let s = ExponentialStribeck::paper();
+/// let series = s.reciprocal_series(2e-3).unwrap();
+/// let w = 2e-3 * (1.0 + 1e-4);
+/// let q = series.eval(w).unwrap();
+/// assert!((q * s.eval(w) - 1.0).abs() < 4.0 * f64::EPSILON);
+/// assert!(series.eval(4e-3).is_none()); // outside its radius
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReciprocalSeries {
+    inv_center: f64,
+    /// `|ε|⁶` must not exceed this for the truncation to stay below [`SERIES_TOLERANCE`]
+    eps6_max: f64,
+    q: [f64; SERIES_DEGREE + 1],
+    /// the parameters of the curve that made it ([`StribeckCurve::made_series`])
+    key: [f64; 4],
+}
+
+impl ReciprocalSeries {
+    /// 1/s(w), or `None` if `w` is outside the radius where the series is accurate.
+    #[inline(always)]
+    pub fn eval(&self, speed_m_per_s: f64) -> Option<f64> {
+        let e = speed_m_per_s * self.inv_center - 1.0;
+        let e2 = e * e;
+        // `!(… > …)` also rejects NaN
+        if !(e2 * e2 * e2 <= self.eps6_max) {
+            return None;
+        }
+        let q = &self.q;
+        Some(q[0] + e * (q[1] + e * (q[2] + e * (q[3] + e * (q[4] + e * q[5])))))
+    }
+
+    /// The speed it is centred on [m/s].
+    pub fn center_m_per_s(&self) -> f64 {
+        1.0 / self.inv_center
+    }
+
+    /// The largest `|w/w₀ − 1|` it is used for.
+    pub fn radius(&self) -> f64 {
+        math::powf(self.eps6_max, 1.0 / 6.0)
+    }
 }
 
 /// A `(|v|/speed_scale)^exponent` term at the onset of sliding (see [`StribeckCurve::onset_singularity`]).
@@ -104,6 +171,14 @@ impl ExponentialStribeck {
     pub fn shape(&self) -> f64 {
         self.shape
     }
+    fn key(&self) -> [f64; 4] {
+        [
+            self.coulomb_n,
+            self.static_n,
+            self.stribeck_velocity_m_per_s,
+            self.shape,
+        ]
+    }
 }
 
 impl StribeckCurve for ExponentialStribeck {
@@ -126,6 +201,90 @@ impl StribeckCurve for ExponentialStribeck {
     fn lower_bound(&self) -> f64 {
         // s = F_C + (F_S − F_C)·exp(·) with both terms of the sum ≥ 0, so no rounding goes below F_C
         self.coulomb_n
+    }
+
+    /// With `u₀ = (w₀/V_S)^σ`: `u(ε) = u₀ (1+ε)^σ` is a binomial series, `exp(−u)` the exponential
+    /// of a series (`h_n = (1/n) Σ k g_k h_{n−k}`), and 1/s its reciprocal
+    /// (`q_n = −q₀ Σ c_k q_{n−k}`). Its radius: with `R = min_{n≤7} (q₀/|q_n|)^(1/n)` and
+    /// `|q_n| ≤ q₀ R^(−n)` beyond, the tail past degree 5 is at most `2 q₀ (|ε|/R)⁶` for
+    /// `|ε| ≤ R/2`, kept under `q₀ ε_mach/2`; also `σ u₀ |ε| ≤ 1/2` (below) and `|ε| ≤ 1/4`.
+    fn reciprocal_series(&self, speed: f64) -> Option<ReciprocalSeries> {
+        const K: usize = SERIES_DEGREE + 2;
+        if !(speed > 0.0 && speed.is_finite()) {
+            return None;
+        }
+        let r = speed / self.stribeck_velocity_m_per_s;
+        let u0 = math::exp(self.shape * math::ln(r));
+        let a = (self.static_n - self.coulomb_n) * math::exp(-u0);
+        // c: the series of s; c₀ exactly as `eval` computes s
+        let mut c = [0.0; K + 1];
+        c[0] = self.coulomb_n + a;
+        if a > 0.0 {
+            // g: of −u (binomial coefficients of σ), h: of exp(−u + u₀)
+            let mut g = [0.0; K + 1];
+            let mut b = 1.0;
+            for k in 1..=K {
+                b *= (self.shape - (k - 1) as f64) / k as f64;
+                g[k] = -u0 * b;
+            }
+            let mut h = [0.0; K + 1];
+            h[0] = 1.0;
+            for n in 1..=K {
+                let mut acc = 0.0;
+                for k in 1..=n {
+                    acc += k as f64 * g[k] * h[n - k];
+                }
+                h[n] = acc / n as f64;
+                c[n] = a * h[n];
+            }
+        }
+        let mut q = [0.0; K + 1];
+        q[0] = 1.0 / c[0];
+        for n in 1..=K {
+            let mut acc = 0.0;
+            for k in 1..=n {
+                acc += c[k] * q[n - k];
+            }
+            q[n] = -q[0] * acc;
+        }
+        if q.iter().any(|x| !x.is_finite()) {
+            return None;
+        }
+        // R⁶ with R = min_n (q₀/|q_n|)^(1/n): the coefficients are taken to stay under q₀ R^(−n)
+        let mut ln_r = f64::INFINITY;
+        for n in 1..=K {
+            if q[n] != 0.0 {
+                ln_r = ln_r.min(math::ln(q[0] / q[n].abs()) / n as f64);
+            }
+        }
+        let r6 = math::exp(6.0 * ln_r);
+        // |σ u₀ ε| ≤ 1/2: exp(−u) changes by at most a factor e^(1/2) across the radius, so the
+        // terms of its series fall from the first (they rise up to n ≈ σu₀|ε| otherwise, and the
+        // first seven would not show it) — unless exp(−u) stays below half an ulp of F_C over
+        // |ε| ≤ 1/4 (s is F_C there; a above that bound rules it out without the power)
+        let half_ulp = 0.5 * SERIES_TOLERANCE * self.coulomb_n;
+        let negligible = a <= half_ulp
+            && (self.static_n - self.coulomb_n) * math::exp(-u0 * math::powf(0.75, self.shape)) <= half_ulp;
+        let z = if negligible {
+            0.25
+        } else {
+            0.5 / (1.0 + self.shape * u0)
+        };
+        let eps6_max = (0.5 * SERIES_TOLERANCE * r6)
+            .min(z * z * z * z * z * z)
+            .min(1.0 / 4096.0); // (1/4)⁶
+        let mut kept = [0.0; SERIES_DEGREE + 1];
+        kept.copy_from_slice(&q[..=SERIES_DEGREE]);
+        Some(ReciprocalSeries {
+            inv_center: 1.0 / speed,
+            eps6_max,
+            q: kept,
+            key: self.key(),
+        })
+    }
+
+    fn made_series(&self, series: &ReciprocalSeries) -> bool {
+        series.key == self.key()
     }
 
     fn onset_singularity(&self) -> Option<OnsetSingularity> {
@@ -253,6 +412,18 @@ impl<S: AsRef<[f64]>> StribeckCurve for Stribeck<S> {
             Stribeck::Polynomial(c) => c.lower_bound(),
         }
     }
+    fn reciprocal_series(&self, speed: f64) -> Option<ReciprocalSeries> {
+        match self {
+            Stribeck::Exponential(c) => c.reciprocal_series(speed),
+            Stribeck::Polynomial(c) => c.reciprocal_series(speed),
+        }
+    }
+    fn made_series(&self, series: &ReciprocalSeries) -> bool {
+        match self {
+            Stribeck::Exponential(c) => c.made_series(series),
+            Stribeck::Polynomial(c) => c.made_series(series),
+        }
+    }
 }
 
 impl<S> From<ExponentialStribeck> for Stribeck<S> {
@@ -276,6 +447,52 @@ mod tests {
         // at v = V_S: F_C + (F_S − F_C)/e
         let want = 0.2 + 0.85 * (-1.0f64).exp();
         assert!((s.eval(98e-5) - want).abs() < 1e-15);
+    }
+
+    /// Within its radius the series agrees with evaluating s to the accuracy of evaluating s itself
+    /// (a few ulp: exp(σ ln r) rounds too), at every centre from 1e-7 to 10 m/s, on curves from
+    /// σ = 0.3 to 3 and F_S/F_C up to 1000; and on the paper's curve between 1 µm/s and 1 m/s its
+    /// radius is over 1e-3, more than the relative change of v over an ordinary step.
+    #[test]
+    fn reciprocal_series_matches_evaluation() {
+        let curves = [
+            ExponentialStribeck::paper(),
+            ExponentialStribeck::new(0.2, 1.05, 98e-5, 2.0).unwrap(),
+            ExponentialStribeck::new(0.01, 1.0, 1e-3, 0.3).unwrap(),
+            ExponentialStribeck::new(1.0, 1.5, 1e-2, 3.0).unwrap(),
+            ExponentialStribeck::new(0.5, 0.5, 1e-3, 1.0).unwrap(),
+            ExponentialStribeck::new(0.001, 1.0, 1e-3, 1.7).unwrap(),
+        ];
+        let mut worst: f64 = 0.0;
+        let mut smallest_radius = f64::INFINITY;
+        for c in &curves {
+            for i in 0..=800 {
+                let w0 = 10f64.powf(-7.0 + 8.0 * i as f64 / 800.0);
+                let series = c.reciprocal_series(w0).expect("a series at every positive speed");
+                assert!(c.made_series(&series));
+                let radius = series.radius();
+                if *c == ExponentialStribeck::paper() && w0 > 1e-6 && w0 < 1.0 {
+                    smallest_radius = smallest_radius.min(radius);
+                }
+                for j in -20..=20 {
+                    let eps = radius * j as f64 / 20.0 * 0.999;
+                    let w = w0 * (1.0 + eps);
+                    let got = series.eval(w).expect("inside the radius");
+                    let want = 1.0 / c.eval(w);
+                    worst = worst.max(((got - want) / want).abs());
+                }
+                assert!(series.eval(w0 * (1.0 + 1.01 * radius)).is_none());
+            }
+        }
+        // both sides carry the evaluation's own rounding: against 40-digit values (mpmath) the
+        // series and the evaluation err alike, up to 6–7 ulp on the last curve
+        assert!(worst < 16.0 * f64::EPSILON, "worst relative difference {worst:e}");
+        assert!(smallest_radius > 1e-3, "smallest radius {smallest_radius:e}");
+        // another curve does not take a series it did not make
+        let other = ExponentialStribeck::new(0.2, 1.05, 98e-5, 2.0).unwrap();
+        assert!(!other.made_series(&curves[0].reciprocal_series(1e-3).unwrap()));
+        assert!(curves[0].reciprocal_series(0.0).is_none());
+        assert!(curves[0].reciprocal_series(f64::NAN).is_none());
     }
 
     #[test]

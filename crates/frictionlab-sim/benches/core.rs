@@ -79,10 +79,17 @@ fn pd_second(c: &mut Criterion) {
     let mut group = c.benchmark_group("adaptive_triangle_one_simulated_second");
     group.sample_size(20);
     let ad = workloads::adaptive();
-    let r = workloads::triangle();
+    let r = workloads::triangle(1.0);
     group.throughput(Throughput::Elements(10_000));
     group.bench_function("ts_1e-4", |b| {
         b.iter(|| workloads::closed_loop(&plant, &ad, &r, 1e-4, 1.0))
+    });
+    group.bench_function("ts_1e-4_evaluating_s", |b| {
+        b.iter(|| workloads::closed_loop_with(&plant, &ad, &r, 1e-4, 1e-4, 1.0, false))
+    });
+    group.throughput(Throughput::Elements(100_000));
+    group.bench_function("ts_1e-4_dt_1e-5", |b| {
+        b.iter(|| workloads::closed_loop_with(&plant, &ad, &r, 1e-4, 1e-5, 1.0, true))
     });
     group.finish();
     let mut integ = Integrator::new(4, 1e-4, SwitchHandling::Locate).unwrap();

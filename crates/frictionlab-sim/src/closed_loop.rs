@@ -19,6 +19,9 @@ pub struct LoopOptions {
     /// Record every k-th sample (the last is always kept).
     pub record_every: usize,
     pub max_steps: u64,
+    /// Take 1/s from a local series where it is as accurate as evaluating s
+    /// ([`Integrator::set_stribeck_series`]); default true.
+    pub stribeck_series: bool,
 }
 
 /// Default controller sample period: 10 kHz, a common position-loop rate (docs/paper-notes.md).
@@ -32,6 +35,7 @@ impl LoopOptions {
             t_end_s,
             record_every: 1,
             max_steps: DEFAULT_MAX_STEPS,
+            stribeck_series: true,
         }
     }
 }
@@ -95,6 +99,7 @@ pub fn run_closed_loop<C: Controller>(
     )?;
     let mut state = initial;
     let mut integ = Integrator::new(plant.blocks(), opts.dt_s.min(opts.sample_s), SwitchHandling::Locate)?;
+    integ.set_stribeck_series(opts.stribeck_series);
     integ.settle_modes(plant, &mut state);
     let mut cstate = initial_controller;
     let n_terms = controller.term_names().len();

@@ -15,8 +15,8 @@
 //! switch (x⁺) equals the state just before (x⁻); only the modes change, and with them `Ḟ_i`
 //! (and so the jerk). Nothing in the step loop allocates: buffers are sized once.
 
-use frictionlab_core::friction::{BlockMode, Transition};
-use frictionlab_core::stribeck::StribeckCurve;
+use frictionlab_core::friction::{BlockMode, InverseS, Transition};
+use frictionlab_core::stribeck::{ReciprocalSeries, StribeckCurve};
 
 use crate::error::{check_step, SimError};
 use crate::plant::{Plant, PlantState};
@@ -95,6 +95,9 @@ pub struct Integrator {
     // the current modes as rate coefficients (Gms::freeze), refreshed at every step start
     coef: Vec<[f64; 4]>,
     any_slip: bool,
+    // a local series of 1/s, kept across steps while the step's start speed is inside its radius
+    series: Option<ReciprocalSeries>,
+    use_series: bool,
 }
 
 impl Integrator {
@@ -119,7 +122,35 @@ impl Integrator {
             best: vec![0.0; n],
             coef: vec![[0.0; 4]; blocks],
             any_slip: false,
+            series: None,
+            use_series: true,
         })
+    }
+
+    /// Whether slipping steps take 1/s from a local series ([`StribeckCurve::reciprocal_series`],
+    /// the default) or evaluate the curve at every stage. The series is used only within the
+    /// radius where it is as accurate as the evaluation, so the two agree to round-off; this
+    /// switch is there to check that, and to measure what the series saves.
+    pub fn set_stribeck_series(&mut self, on: bool) {
+        self.use_series = on;
+        self.series = None;
+    }
+
+    /// Keeps `self.series` covering the speed `v` (the step's start): the one already held if it
+    /// does, else a new one centred there (`None` where the curve has no series).
+    #[inline]
+    fn refresh_series(&mut self, plant: &Plant, v: f64) {
+        if !(self.use_series && self.any_slip) {
+            return;
+        }
+        let curve = plant.friction().curve();
+        let covered = match &self.series {
+            Some(series) => series.eval(v.abs()).is_some() && curve.made_series(series),
+            None => false,
+        };
+        if !covered {
+            self.series = curve.reciprocal_series(v.abs());
+        }
     }
 
     pub fn max_step_s(&self) -> f64 {
@@ -206,7 +237,9 @@ impl Integrator {
             while t < tb {
                 let mut h = tb - t;
                 self.any_slip = plant.friction().freeze(&state.modes, &mut self.coef);
-                plant.rhs_frozen(&self.coef, self.any_slip, u(t, &state.y), &state.y, &mut self.k1);
+                self.refresh_series(plant, state.y[1]);
+                let inv_s = inverse_s(&self.series, self.any_slip);
+                plant.rhs_frozen(&self.coef, inv_s, u(t, &state.y), &state.y, &mut self.k1);
                 if self.handling == SwitchHandling::Locate {
                     if let Some(s) = self.graded_step(plant, state, t, located_zero.map(|tz| tz - t)) {
                         h = h.min(s);
@@ -214,7 +247,7 @@ impl Integrator {
                 }
                 rk4_from_k1(
                     plant,
-                    (&self.coef, self.any_slip),
+                    (&self.coef, inverse_s(&self.series, self.any_slip)),
                     u,
                     t,
                     h,
@@ -447,7 +480,7 @@ impl Integrator {
             }
             rk4(
                 plant,
-                (&self.coef, self.any_slip),
+                (&self.coef, inverse_s(&self.series, self.any_slip)),
                 u,
                 t,
                 c,
@@ -480,6 +513,17 @@ impl Integrator {
             self.best.copy_from_slice(&self.trial);
         }
         b
+    }
+}
+
+/// How the stages of a step get 1/s: not at all when no block slips, else from the series if there
+/// is one.
+#[inline]
+fn inverse_s(series: &Option<ReciprocalSeries>, any_slip: bool) -> InverseS<'_> {
+    match (series, any_slip) {
+        (_, false) => InverseS::Unused,
+        (Some(series), true) => InverseS::Series(series),
+        (None, true) => InverseS::Evaluate,
     }
 }
 
@@ -520,7 +564,7 @@ fn non_finite(index: usize, t_end: f64, t_start: f64) -> SimError {
 #[inline]
 pub(crate) fn rk4(
     plant: &Plant,
-    modes: (&[[f64; 4]], bool),
+    modes: (&[[f64; 4]], InverseS<'_>),
     u: &mut impl FnMut(f64, &[f64]) -> f64,
     t: f64,
     h: f64,
@@ -536,7 +580,7 @@ pub(crate) fn rk4(
 #[inline]
 pub(crate) fn rk4_from_k1(
     plant: &Plant,
-    (coef, any_slip): (&[[f64; 4]], bool),
+    (coef, inv_s): (&[[f64; 4]], InverseS<'_>),
     u: &mut impl FnMut(f64, &[f64]) -> f64,
     t: f64,
     h: f64,
@@ -554,11 +598,11 @@ pub(crate) fn rk4_from_k1(
     // continuous state feedback
     let th = t + 0.5 * h;
     stage(tmp, k1, 0.5 * h);
-    plant.rhs_frozen(coef, any_slip, u(th, tmp), tmp, k2);
+    plant.rhs_frozen(coef, inv_s, u(th, tmp), tmp, k2);
     stage(tmp, k2, 0.5 * h);
-    plant.rhs_frozen(coef, any_slip, u(th, tmp), tmp, k3);
+    plant.rhs_frozen(coef, inv_s, u(th, tmp), tmp, k3);
     stage(tmp, k3, h);
-    plant.rhs_frozen(coef, any_slip, u(t + h, tmp), tmp, k4);
+    plant.rhs_frozen(coef, inv_s, u(t + h, tmp), tmp, k4);
     let h6 = h / 6.0;
     for ((((o, &y), &a), &b), (&c, &d)) in out
         .iter_mut()

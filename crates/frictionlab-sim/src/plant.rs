@@ -1,6 +1,6 @@
 //! The plant of eq. (1): a mass under GMS friction, `m ẍ = u − F_f`.
 
-use frictionlab_core::friction::{BlockMode, Gms};
+use frictionlab_core::friction::{BlockMode, Gms, InverseS};
 use frictionlab_core::stribeck::{ExponentialStribeck, Stribeck};
 use frictionlab_core::ParamError;
 
@@ -63,15 +63,15 @@ impl Plant {
     }
 
     /// `ẏ = f(y)` for `y = [x, v, F_1..F_N]` with the modes held fixed, frozen into coefficients by
-    /// [`Gms::freeze`] (the integrator freezes them once per step).
+    /// [`Gms::freeze`] (the integrator freezes them once per step), 1/s taken as `inv_s` says.
     #[inline]
-    pub fn rhs_frozen(&self, coef: &[[f64; 4]], any_slip: bool, u: f64, y: &[f64], dy: &mut [f64]) {
+    pub fn rhs_frozen(&self, coef: &[[f64; 4]], inv_s: InverseS<'_>, u: f64, y: &[f64], dy: &mut [f64]) {
         let v = y[1];
         let forces = &y[2..];
         let (head, rates) = dy.split_at_mut(2);
         head[0] = v;
         head[1] = (u - self.friction.friction(v, forces)) * self.inv_mass;
-        self.friction.frozen_rates(v, forces, coef, any_slip, rates);
+        self.friction.frozen_rates(v, forces, coef, inv_s, rates);
     }
 }
 

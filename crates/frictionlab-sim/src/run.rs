@@ -17,6 +17,9 @@ pub struct RunOptions {
     pub max_steps: u64,
     /// Keep a log of the first this-many switches in [`RunOutput::switches`] (0: none).
     pub log_switches: usize,
+    /// Take 1/s from a local series where it is as accurate as evaluating s
+    /// ([`Integrator::set_stribeck_series`]); default true.
+    pub stribeck_series: bool,
 }
 
 /// Default step: measured to keep |x − x_ref| near 1e-12 m (≤ 3e-12 m) on force profiles of the
@@ -31,6 +34,7 @@ impl Default for RunOptions {
             handling: SwitchHandling::Locate,
             max_steps: DEFAULT_MAX_STEPS,
             log_switches: 0,
+            stribeck_series: true,
         }
     }
 }
@@ -52,6 +56,7 @@ fn start(plant: &Plant, state: &mut PlantState, opts: &RunOptions) -> Result<Int
     if opts.log_switches > 0 {
         integ.log_switches(opts.log_switches);
     }
+    integ.set_stribeck_series(opts.stribeck_series);
     integ.settle_modes(plant, state);
     Ok(integ)
 }

@@ -1,7 +1,7 @@
 //! Properties that follow from the GMS model itself, checked against the simulator.
 mod common;
 
-use frictionlab_core::friction::{BlockMode, Direction, Gms};
+use frictionlab_core::friction::{BlockMode, Direction, Gms, InverseS};
 use frictionlab_core::stribeck::{ExponentialStribeck, Stribeck, StribeckCurve};
 use frictionlab_sim::motion::run_motion;
 use frictionlab_sim::*;
@@ -374,13 +374,15 @@ fn a_blow_up_says_when() {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
     /// The integrator's frozen-mode rates are the rate law as written: bit for bit with the paper's
-    /// law, within an ulp with Al-Bender's.
+    /// law, within an ulp with Al-Bender's; and, with 1/s from a series centred up to 1e-3 away,
+    /// within the few ulp that evaluating s itself rounds to.
     #[test]
     fn frozen_rates_are_the_force_rates(
         v in -1e-2f64..1e-2,
         forces in proptest::collection::vec(-0.3f64..0.3, 4),
         modes in proptest::collection::vec(0u8..3, 4),
         al_bender in any::<bool>(),
+        offset in -1e-3f64..1e-3,
     ) {
         let law = if al_bender { frictionlab_core::friction::SlipLaw::AlBender2005 } else { frictionlab_core::friction::SlipLaw::Paper };
         let g = paper_friction().with_slip_law(law);
@@ -396,14 +398,24 @@ proptest! {
         g.force_rates(v, &forces, &modes, &mut want);
         let mut coef = [[0.0; 4]; 4];
         let any_slip = g.freeze(&modes, &mut coef);
+        let inv_s = if any_slip { InverseS::Evaluate } else { InverseS::Unused };
         let mut got = [0.0; 4];
-        g.frozen_rates(v, &forces, &coef, any_slip, &mut got);
+        g.frozen_rates(v, &forces, &coef, inv_s, &mut got);
+        // d C (1 − F/(α s)): one rounding of F/(α s) ≤ 6 apart, scaled by C = 24
+        let al_bender_tol = 4.0 * f64::EPSILON * 24.0 * 7.0;
         for (w, x) in want.iter().zip(&got) {
             if al_bender {
-                // d C (1 − F/(α s)): one rounding of F/(α s) ≤ 6 apart, scaled by C = 24
-                prop_assert!((w - x).abs() <= 4.0 * f64::EPSILON * 24.0 * 7.0, "{} vs {}", w, x);
+                prop_assert!((w - x).abs() <= al_bender_tol, "{} vs {}", w, x);
             } else {
                 prop_assert!(w == x, "{} vs {}", w, x);
+            }
+        }
+        if let Some(series) = g.curve().reciprocal_series(v.abs() * (1.0 + offset)) {
+            g.frozen_rates(v, &forces, &coef, InverseS::Series(&series), &mut got);
+            // C (1/α) |F| (1/F_C) times 16 ulp of 1/s
+            let series_tol = 24.0 * 4.0 * 0.3 / 0.2 * 16.0 * f64::EPSILON + al_bender_tol;
+            for (w, x) in want.iter().zip(&got) {
+                prop_assert!((w - x).abs() <= series_tol, "{} vs {}", w, x);
             }
         }
     }

@@ -20,7 +20,7 @@
 
 use crate::error::{check, ParamError};
 use crate::math::{exp, sgn};
-use crate::stribeck::StribeckCurve;
+use crate::stribeck::{ReciprocalSeries, StribeckCurve};
 
 /// Relative tolerance on the breakaway condition (see the module docs).
 pub const BREAKAWAY_TOLERANCE: f64 = 1e-12;
@@ -71,6 +71,18 @@ pub enum Transition {
     Breakaway,
     /// slipping → sticking (velocity through zero).
     Stick,
+}
+
+/// Where [`Gms::frozen_rates`] takes 1/s(v) from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum InverseS<'a> {
+    /// No block slips: s is not needed.
+    Unused,
+    /// Evaluate the curve.
+    Evaluate,
+    /// A local series of 1/s ([`StribeckCurve::reciprocal_series`]) where it covers |v|; the curve
+    /// elsewhere.
+    Series(&'a ReciprocalSeries),
 }
 
 /// The slipping-state law.
@@ -242,10 +254,18 @@ impl<S: AsRef<[f64]>, C: StribeckCurve> Gms<S, C> {
     }
 
     /// `Ḟ_i` from coefficients made by [`Gms::freeze`]; the same values as [`Gms::force_rates`]
-    /// (bit for bit with the paper's law; within an ulp with Al-Bender's, which divides by α_i there).
+    /// (bit for bit with the paper's law and [`InverseS::Evaluate`]; within an ulp with Al-Bender's,
+    /// which divides by α_i there; as accurate as evaluating s with [`InverseS::Series`]).
     #[inline]
-    pub fn frozen_rates(&self, v: f64, forces: &[f64], coef: &[[f64; 4]], any_slip: bool, out: &mut [f64]) {
-        let inv_s = if any_slip { 1.0 / self.stribeck(v) } else { 0.0 };
+    pub fn frozen_rates(&self, v: f64, forces: &[f64], coef: &[[f64; 4]], inv_s: InverseS<'_>, out: &mut [f64]) {
+        let inv_s = match inv_s {
+            InverseS::Unused => 0.0,
+            InverseS::Evaluate => 1.0 / self.stribeck(v),
+            InverseS::Series(series) => match series.eval(v.abs()) {
+                Some(q) => q,
+                None => 1.0 / self.stribeck(v),
+            },
+        };
         for ((o, &f), &[a, b, c, e]) in out.iter_mut().zip(forces).zip(coef) {
             *o = a * v + c * (b - e * f * inv_s);
         }

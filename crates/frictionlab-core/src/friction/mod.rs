@@ -1,3 +1,3 @@
 //! Friction models.
 pub mod gms;
-pub use gms::{BlockMode, Direction, Gms, SlipLaw, Transition};
+pub use gms::{BlockMode, Direction, Gms, InverseS, SlipLaw, Transition};

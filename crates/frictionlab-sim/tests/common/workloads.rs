@@ -40,9 +40,9 @@ pub fn step_1mm() -> Reference {
     }
 }
 
-/// The ±2 mm/s triangle with reversals every 0.5 s.
-pub fn triangle() -> Reference {
-    Reference::triangle(2e-3, 0.5, 0.1, 1.0).expect("valid triangle")
+/// The ±2 mm/s triangle with reversals every 0.5 s, laid out to `t_end_s`.
+pub fn triangle(t_end_s: f64) -> Reference {
+    Reference::triangle(2e-3, 0.5, 0.1, t_end_s).expect("valid triangle")
 }
 
 /// `controller` on `plant` from rest for `t_end_s`, Ts = dt = `dt_s`, every 1000th sample recorded.
@@ -53,12 +53,27 @@ pub fn closed_loop<C: Controller>(
     dt_s: f64,
     t_end_s: f64,
 ) -> LoopOutput<C::State> {
+    closed_loop_with(plant, controller, reference, dt_s, dt_s, t_end_s, true)
+}
+
+/// [`closed_loop`] with the sample period `sample_s` and plant step `dt_s` apart, and the Stribeck
+/// series on or off.
+pub fn closed_loop_with<C: Controller>(
+    plant: &Plant,
+    controller: &C,
+    reference: &Reference,
+    sample_s: f64,
+    dt_s: f64,
+    t_end_s: f64,
+    stribeck_series: bool,
+) -> LoopOutput<C::State> {
     let opts = LoopOptions {
-        sample_s: dt_s,
+        sample_s,
         dt_s,
         t_end_s,
         record_every: 1000,
         max_steps: u64::MAX,
+        stribeck_series,
     };
     run_closed_loop(
         plant,
