@@ -617,13 +617,17 @@ impl Controller for AdaptiveGms {
         }
     }
 
+    /// The estimates the laws use (N blocks, n coefficients; the rest of the arrays stays 0). Runs
+    /// every sample, so without a branch per value: `0·v` is ±0 for a finite v and NaN for ±∞ or
+    /// NaN, and one NaN makes the sum NaN.
     fn state_is_finite(&self, s: &AdaptiveGmsState) -> bool {
-        s.mass_kg.is_finite()
-            && s.delta_n.is_finite()
-            && s.stiffness_n_per_m.iter().all(|v| v.is_finite())
-            && s.psi.iter().all(|r| r.iter().all(|v| v.is_finite()))
-            && s.deflection_m.iter().all(|v| v.is_finite())
-            && s.stick_offset_n.iter().all(|v| v.is_finite())
+        let zero = |v: f64| 0.0 * v;
+        let mut acc = zero(s.mass_kg) + zero(s.delta_n);
+        for i in 0..self.p.blocks {
+            acc += zero(s.stiffness_n_per_m[i]) + zero(s.deflection_m[i]) + zero(s.stick_offset_n[i]);
+            acc += s.psi[i][..self.p.order].iter().map(|&v| zero(v)).sum::<f64>();
+        }
+        acc == 0.0
     }
 }
 
@@ -663,6 +667,35 @@ mod tests {
             initial_delta_n: 0.01,
             initial_stiffness_n_per_m: k0,
             initial_beta: b0,
+        }
+    }
+
+    /// A NaN or an infinity in any estimate the laws use is caught; the unused tail is not read.
+    #[test]
+    fn state_is_finite_catches_each_estimate() {
+        let c = AdaptiveGms::new(params()).unwrap();
+        let s0 = c.initial_state();
+        assert!(c.state_is_finite(&s0));
+        let mut tail = s0;
+        tail.psi[MAX_BLOCKS - 1][MAX_ORDER - 1] = f64::NAN;
+        assert!(c.state_is_finite(&tail));
+        let spoil: [fn(&mut AdaptiveGmsState, f64); 6] = [
+            |s, v| s.mass_kg = v,
+            |s, v| s.delta_n = v,
+            |s, v| s.stiffness_n_per_m[1] = v,
+            |s, v| s.psi[1][1] = v,
+            |s, v| s.deflection_m[0] = v,
+            |s, v| s.stick_offset_n[1] = v,
+        ];
+        for (k, f) in spoil.iter().enumerate() {
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                let mut s = s0;
+                f(&mut s, bad);
+                assert!(!c.state_is_finite(&s), "field {k} = {bad}");
+            }
+            let mut s = s0;
+            f(&mut s, f64::MAX);
+            assert!(c.state_is_finite(&s), "field {k} = MAX is finite");
         }
     }
 
