@@ -74,112 +74,26 @@ pub struct SwitchEvent {
 /// The most switches allowed inside one step before the run is declared Zeno.
 const MAX_SWITCHES_PER_STEP_PER_BLOCK: usize = 64;
 
-/// The integrator's work vectors, each 2 + N long, and the frozen modes.
-///
-/// The step loop is written once, generic over the storage: `Vec`s for any N, arrays for N ≤ 4
-/// (then the state's length is a compile-time constant and every loop over it unrolls).
-#[derive(Debug, Clone)]
-struct Work<B, C> {
-    /// The state `[x, v, F…]`: copied from the [`PlantState`] at the start of an interval and back
-    /// at its end.
-    y: B,
-    k1: B,
-    k2: B,
-    k3: B,
-    k4: B,
-    tmp: B,
-    trial: B,
-    probe: B,
-    best: B,
-    /// The current modes as rate coefficients ([`Gms::freeze`]), refreshed at every step start;
-    /// at least N long.
-    coef: C,
-}
-
-/// Storage of a state-sized work vector.
-trait Buf: AsRef<[f64]> + AsMut<[f64]> {}
-impl Buf for Vec<f64> {}
-impl<const D: usize> Buf for [f64; D] {}
-
-/// Storage of the frozen rate coefficients.
-trait Coefs: AsRef<[[f64; 4]]> + AsMut<[[f64; 4]]> {}
-impl Coefs for Vec<[f64; 4]> {}
-impl<const D: usize> Coefs for [[f64; 4]; D] {}
-
-impl Work<Vec<f64>, Vec<[f64; 4]>> {
-    fn new(blocks: usize) -> Self {
-        let n = 2 + blocks;
-        Self {
-            y: vec![0.0; n],
-            k1: vec![0.0; n],
-            k2: vec![0.0; n],
-            k3: vec![0.0; n],
-            k4: vec![0.0; n],
-            tmp: vec![0.0; n],
-            trial: vec![0.0; n],
-            probe: vec![0.0; n],
-            best: vec![0.0; n],
-            coef: vec![[0.0; 4]; blocks],
-        }
-    }
-}
-
-impl<const D: usize> Work<[f64; D], [[f64; 4]; D]> {
-    fn fixed() -> Self {
-        Self {
-            y: [0.0; D],
-            k1: [0.0; D],
-            k2: [0.0; D],
-            k3: [0.0; D],
-            k4: [0.0; D],
-            tmp: [0.0; D],
-            trial: [0.0; D],
-            probe: [0.0; D],
-            best: [0.0; D],
-            coef: [[0.0; 4]; D],
-        }
-    }
-}
-
 /// Integrates a [`Plant`] over intervals with steps of at most `max_step_s`.
 #[derive(Debug, Clone)]
 pub struct Integrator {
-    s: Stepper,
-    work: AnyWork,
-}
-
-/// The work vectors for the plant's N: arrays for N ≤ 4, `Vec`s beyond. Kept
-/// across intervals, so the arrays are neither zeroed nor moved per call.
-#[derive(Debug, Clone)]
-enum AnyWork {
-    B1(Work<[f64; 3], [[f64; 4]; 3]>),
-    B2(Work<[f64; 4], [[f64; 4]; 4]>),
-    B3(Work<[f64; 5], [[f64; 4]; 5]>),
-    B4(Work<[f64; 6], [[f64; 4]; 6]>),
-    Any(Work<Vec<f64>, Vec<[f64; 4]>>),
-}
-
-impl AnyWork {
-    fn new(blocks: usize) -> Self {
-        match blocks {
-            1 => AnyWork::B1(Work::fixed()),
-            2 => AnyWork::B2(Work::fixed()),
-            3 => AnyWork::B3(Work::fixed()),
-            4 => AnyWork::B4(Work::fixed()),
-            _ => AnyWork::Any(Work::new(blocks)),
-        }
-    }
-}
-
-/// Everything of an [`Integrator`] but its work vectors: the step loop and its bookkeeping.
-#[derive(Debug, Clone)]
-struct Stepper {
     max_step_s: f64,
     handling: SwitchHandling,
     counts: SwitchCounts,
     steps: u64,
     log: Option<(usize, Vec<SwitchEvent>)>,
     t_now: f64,
+    // work buffers, each 2 + N long
+    k1: Vec<f64>,
+    k2: Vec<f64>,
+    k3: Vec<f64>,
+    k4: Vec<f64>,
+    tmp: Vec<f64>,
+    trial: Vec<f64>,
+    probe: Vec<f64>,
+    best: Vec<f64>,
+    // the current modes as rate coefficients (Gms::freeze), refreshed at every step start
+    coef: Vec<[f64; 4]>,
     any_slip: bool,
     // a local series of 1/s, kept across steps while the step's start speed is inside its radius
     series: Option<ReciprocalSeries>,
@@ -190,19 +104,26 @@ impl Integrator {
     /// `max_step_s` must be finite and > 0.
     pub fn new(blocks: usize, max_step_s: f64, handling: SwitchHandling) -> Result<Self, SimError> {
         check_step("dt", max_step_s)?;
+        let n = 2 + blocks;
         Ok(Self {
-            s: Stepper {
-                max_step_s,
-                handling,
-                counts: SwitchCounts::new(blocks),
-                steps: 0,
-                log: None,
-                t_now: 0.0,
-                any_slip: false,
-                series: None,
-                use_series: true,
-            },
-            work: AnyWork::new(blocks),
+            max_step_s,
+            handling,
+            counts: SwitchCounts::new(blocks),
+            steps: 0,
+            log: None,
+            t_now: 0.0,
+            k1: vec![0.0; n],
+            k2: vec![0.0; n],
+            k3: vec![0.0; n],
+            k4: vec![0.0; n],
+            tmp: vec![0.0; n],
+            trial: vec![0.0; n],
+            probe: vec![0.0; n],
+            best: vec![0.0; n],
+            coef: vec![[0.0; 4]; blocks],
+            any_slip: false,
+            series: None,
+            use_series: true,
         })
     }
 
@@ -211,72 +132,10 @@ impl Integrator {
     /// radius where it is as accurate as the evaluation, so the two agree to round-off; this
     /// switch is there to check that, and to measure what the series saves.
     pub fn set_stribeck_series(&mut self, on: bool) {
-        self.s.use_series = on;
-        self.s.series = None;
+        self.use_series = on;
+        self.series = None;
     }
 
-    pub fn max_step_s(&self) -> f64 {
-        self.s.max_step_s
-    }
-    /// Switches counted so far.
-    pub fn counts(&self) -> &SwitchCounts {
-        &self.s.counts
-    }
-    /// RK4 steps taken so far (event-location probes not included).
-    pub fn steps(&self) -> u64 {
-        self.s.steps
-    }
-
-    /// Keeps a log of the first `capacity` switches (time, block, kind, v, F_i).
-    pub fn log_switches(&mut self, capacity: usize) {
-        self.s.log = Some((capacity, Vec::with_capacity(capacity.min(1 << 16))));
-    }
-    /// The switches logged so far (empty unless [`Integrator::log_switches`] was called).
-    pub fn switch_log(&self) -> &[SwitchEvent] {
-        self.s.log.as_ref().map(|(_, l)| l.as_slice()).unwrap_or(&[])
-    }
-
-    /// Brings the modes in line with the state (used at the start of a run and after switches).
-    pub fn settle_modes(&mut self, plant: &Plant, state: &mut PlantState) {
-        self.s.settle(plant, &state.y, &mut state.modes);
-    }
-
-    /// Advances `state` from `t0_s` to `t1_s` under the force `u(t)`.
-    ///
-    /// The interval is split into equal steps no longer than `max_step_s`. `u(t, y)` is evaluated at
-    /// every RK4 stage with the stage state `y = [x, v, F…]`: return a held value for a zero-order
-    /// hold, a function of t, or a continuous state-feedback law.
-    pub fn advance(
-        &mut self,
-        plant: &Plant,
-        state: &mut PlantState,
-        t0_s: f64,
-        t1_s: f64,
-        u: &mut impl FnMut(f64, &[f64]) -> f64,
-    ) -> Result<(), SimError> {
-        let blocks = plant.blocks();
-        let made_for = self.s.counts.breakaway.len();
-        if state.y.len() != 2 + blocks || state.modes.len() != blocks || made_for != blocks {
-            return Err(SimError::input(
-                "state",
-                format!(
-                    "is for {} blocks and the integrator for {made_for}; the plant has {blocks}",
-                    state.modes.len()
-                ),
-            ));
-        }
-        let s = &mut self.s;
-        match &mut self.work {
-            AnyWork::B1(w) => s.advance_with(w, plant, state, t0_s, t1_s, u),
-            AnyWork::B2(w) => s.advance_with(w, plant, state, t0_s, t1_s, u),
-            AnyWork::B3(w) => s.advance_with(w, plant, state, t0_s, t1_s, u),
-            AnyWork::B4(w) => s.advance_with(w, plant, state, t0_s, t1_s, u),
-            AnyWork::Any(w) => s.advance_with(w, plant, state, t0_s, t1_s, u),
-        }
-    }
-}
-
-impl Stepper {
     /// Keeps `self.series` covering the speed `v` (the step's start): the one already held if it
     /// does, else a new one centred there (`None` where the curve has no series).
     #[inline]
@@ -294,13 +153,34 @@ impl Stepper {
         }
     }
 
-    /// [`Integrator::settle_modes`] for the state `y` and the modes `modes`.
-    fn settle(&mut self, plant: &Plant, y: &[f64], modes: &mut [BlockMode]) {
+    pub fn max_step_s(&self) -> f64 {
+        self.max_step_s
+    }
+    /// Switches counted so far.
+    pub fn counts(&self) -> &SwitchCounts {
+        &self.counts
+    }
+    /// RK4 steps taken so far (event-location probes not included).
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Keeps a log of the first `capacity` switches (time, block, kind, v, F_i).
+    pub fn log_switches(&mut self, capacity: usize) {
+        self.log = Some((capacity, Vec::with_capacity(capacity.min(1 << 16))));
+    }
+    /// The switches logged so far (empty unless [`Integrator::log_switches`] was called).
+    pub fn switch_log(&self) -> &[SwitchEvent] {
+        self.log.as_ref().map(|(_, l)| l.as_slice()).unwrap_or(&[])
+    }
+
+    /// Brings the modes in line with the state (used at the start of a run and after switches).
+    pub fn settle_modes(&mut self, plant: &Plant, state: &mut PlantState) {
         let counts = &mut self.counts;
         let log = &mut self.log;
-        let (t, v) = (self.t_now, y[1]);
-        let forces = &y[2..];
-        plant.friction().update_modes(v, forces, modes, |i, tr| {
+        let (t, v) = (self.t_now, state.y[1]);
+        let forces = &state.y[2..];
+        plant.friction().update_modes(v, forces, &mut state.modes, |i, tr| {
             counts.count(i, tr);
             if let Some((cap, l)) = log {
                 if l.len() < *cap {
@@ -316,29 +196,15 @@ impl Stepper {
         });
     }
 
-    /// [`Integrator::advance`] with the work vectors `w`; `state` holds the last good state also
-    /// when it fails.
-    fn advance_with<B: Buf, C: Coefs>(
+    /// Advances `state` from `t0_s` to `t1_s` under the force `u(t)`.
+    ///
+    /// The interval is split into equal steps no longer than `max_step_s`. `u(t, y)` is evaluated at
+    /// every RK4 stage with the stage state `y = [x, v, F…]`: return a held value for a zero-order
+    /// hold, a function of t, or a continuous state-feedback law.
+    pub fn advance(
         &mut self,
-        w: &mut Work<B, C>,
         plant: &Plant,
         state: &mut PlantState,
-        t0_s: f64,
-        t1_s: f64,
-        u: &mut impl FnMut(f64, &[f64]) -> f64,
-    ) -> Result<(), SimError> {
-        w.y.as_mut().copy_from_slice(&state.y);
-        let r = self.steps_over(w, plant, &mut state.modes, t0_s, t1_s, u);
-        state.y.copy_from_slice(w.y.as_ref());
-        r
-    }
-
-    /// The step loop of [`Integrator::advance`] on the state in `w.y`.
-    fn steps_over<B: Buf, C: Coefs>(
-        &mut self,
-        w: &mut Work<B, C>,
-        plant: &Plant,
-        modes: &mut [BlockMode],
         t0_s: f64,
         t1_s: f64,
         u: &mut impl FnMut(f64, &[f64]) -> f64,
@@ -370,32 +236,32 @@ impl Stepper {
             let mut located_zero: Option<f64> = None;
             while t < tb {
                 let mut h = tb - t;
-                self.any_slip = plant.friction().freeze(modes, w.coef.as_mut());
-                self.refresh_series(plant, w.y.as_ref()[1]);
+                self.any_slip = plant.friction().freeze(&state.modes, &mut self.coef);
+                self.refresh_series(plant, state.y[1]);
                 let inv_s = inverse_s(&self.series, self.any_slip);
-                plant.rhs_frozen(w.coef.as_ref(), inv_s, u(t, w.y.as_ref()), w.y.as_ref(), w.k1.as_mut());
+                plant.rhs_frozen(&self.coef, inv_s, u(t, &state.y), &state.y, &mut self.k1);
                 if self.handling == SwitchHandling::Locate {
-                    if let Some(s) = self.graded_step(plant, w, t, located_zero.map(|tz| tz - t)) {
+                    if let Some(s) = self.graded_step(plant, state, t, located_zero.map(|tz| tz - t)) {
                         h = h.min(s);
                     }
                 }
                 rk4_from_k1(
                     plant,
-                    (w.coef.as_ref(), inv_s),
+                    (&self.coef, inverse_s(&self.series, self.any_slip)),
                     u,
                     t,
                     h,
-                    &w.y,
-                    &mut w.trial,
-                    [&mut w.k1, &mut w.k2, &mut w.k3, &mut w.k4, &mut w.tmp],
+                    &state.y,
+                    &mut self.trial,
+                    [&mut self.k1, &mut self.k2, &mut self.k3, &mut self.k4, &mut self.tmp],
                 );
                 self.steps += 1;
-                if let Some(bad) = w.trial.as_ref().iter().position(|v| !v.is_finite()) {
+                if let Some(bad) = self.trial.iter().position(|v| !v.is_finite()) {
                     return Err(non_finite(bad, t + h, t));
                 }
                 let t_next = if h == tb - t { tb } else { t + h };
                 if check_curve && self.any_slip {
-                    for v in [w.y.as_ref()[1], w.trial.as_ref()[1]] {
+                    for v in [state.y[1], self.trial[1]] {
                         let s = plant.friction().stribeck(v);
                         if !(s > 0.0) {
                             return Err(SimError::StribeckNotPositive {
@@ -408,19 +274,19 @@ impl Stepper {
                 }
                 match self.handling {
                     SwitchHandling::StepEnd => {
-                        w.y.as_mut().copy_from_slice(w.trial.as_ref());
+                        state.y.copy_from_slice(&self.trial);
                         t = t_next;
                         self.t_now = t;
-                        self.settle(plant, w.y.as_ref(), modes);
+                        self.settle_modes(plant, state);
                     }
-                    SwitchHandling::Locate => match self.earliest_switch(w, plant, modes, u, t, h) {
+                    SwitchHandling::Locate => match self.earliest_switch(plant, state, u, t, h) {
                         None => {
-                            w.y.as_mut().copy_from_slice(w.trial.as_ref());
+                            state.y.copy_from_slice(&self.trial);
                             t = t_next;
                             located_zero = located_zero.filter(|&tz| tz > t);
                         }
                         Some((tau, slip_end)) => {
-                            if slip_end && tau > self.jump_distance(plant, w, t) {
+                            if slip_end && tau > self.jump_distance(plant, state, t) {
                                 // too far to jump to the zero in one step: approach it
                                 located_zero = Some(t + tau);
                                 refinements += 1;
@@ -429,11 +295,11 @@ impl Stepper {
                                 }
                                 continue;
                             }
-                            w.y.as_mut().copy_from_slice(w.best.as_ref());
+                            state.y.copy_from_slice(&self.best);
                             t = if tau >= h { t_next } else { t + tau };
                             located_zero = None;
                             self.t_now = t;
-                            self.settle(plant, w.y.as_ref(), modes);
+                            self.settle_modes(plant, state);
                             switches += 1;
                             if switches > limit {
                                 return Err(SimError::TooManySwitches { t_s: tb, limit });
@@ -446,19 +312,18 @@ impl Stepper {
         Ok(())
     }
 
-    /// The earliest switch in the trial step `[t, t+h]` (state in `w.trial`): its offset τ, with
-    /// the state there left in `w.best`. `None` if no switching function fired.
-    fn earliest_switch<B: Buf, C: Coefs>(
-        &self,
-        w: &mut Work<B, C>,
+    /// The earliest switch in the trial step `[t, t+h]` (state in `self.trial`): its offset τ,
+    /// with the state there left in `self.best`. `None` if no switching function fired.
+    fn earliest_switch(
+        &mut self,
         plant: &Plant,
-        modes: &[BlockMode],
+        state: &PlantState,
         u: &mut impl FnMut(f64, &[f64]) -> f64,
         t: f64,
         h: f64,
     ) -> Option<(f64, bool)> {
         let g = plant.friction();
-        let v_end = w.trial.as_ref()[1];
+        let v_end = self.trial[1];
         // s at the step end, evaluated only for a sticking block that s's lower bound cannot clear
         // (the margin grows with s, so clearing it at the bound clears it at s)
         let s_floor = g.curve().lower_bound();
@@ -470,7 +335,8 @@ impl Stepper {
         let mut v_done = [false; 2];
         // s at the step start is only needed once a breakaway has fired
         let mut s0 = f64::NAN;
-        for (i, &mode) in modes.iter().enumerate() {
+        for i in 0..plant.blocks() {
+            let mode = state.modes[i];
             let fired = match mode {
                 BlockMode::Slip(d) => {
                     let slot = (d.sign() > 0.0) as usize;
@@ -482,7 +348,7 @@ impl Stepper {
                     }
                 }
                 BlockMode::Stick => {
-                    let f = w.trial.as_ref()[2 + i];
+                    let f = self.trial[2 + i];
                     g.breakaway_margin(i, s_floor, f) < 0.0 && {
                         if s_end.is_nan() {
                             s_end = g.stribeck(v_end);
@@ -494,18 +360,17 @@ impl Stepper {
             if !fired {
                 continue;
             }
-            let y0 = w.y.as_ref();
             let g0 = match mode {
-                BlockMode::Slip(d) => d.sign() * y0[1],
+                BlockMode::Slip(d) => d.sign() * state.y[1],
                 BlockMode::Stick => {
                     if s0.is_nan() {
-                        s0 = g.stribeck(y0[1]);
+                        s0 = g.stribeck(state.y[1]);
                     }
-                    g.breakaway_margin(i, s0, y0[2 + i])
+                    g.breakaway_margin(i, s0, state.y[2 + i])
                 }
             };
-            let g1 = switching_value(plant, mode, i, w.trial.as_ref());
-            let tau = self.locate(w, plant, u, t, h, mode, i, g0, g1, best_tau);
+            let g1 = switching_value(plant, mode, i, &self.trial);
+            let tau = self.locate(plant, state, u, t, h, mode, i, g0, g1, best_tau);
             if tau < best_tau {
                 best_tau = tau;
                 found = true;
@@ -527,15 +392,15 @@ impl Stepper {
     ///   the remaining distance, and no limit once it is below `d_min` (the switch is then located);
     /// * accelerating away from it: never less than `d_min`.
     ///
-    /// `w.k1` must hold `ẏ` at the current state `w.y`.
-    fn graded_step<B: Buf, C>(&self, plant: &Plant, w: &Work<B, C>, t: f64, to_zero: Option<f64>) -> Option<f64> {
+    /// `self.k1` must hold `ẏ` at the current state.
+    fn graded_step(&self, plant: &Plant, state: &PlantState, t: f64, to_zero: Option<f64>) -> Option<f64> {
         let sing = plant.friction().curve().onset_singularity()?;
         let e = sing.exponent;
         if e >= 4.0 || !self.any_slip {
             return None;
         }
         let h = self.max_step_s;
-        let (v, a) = (w.y.as_ref()[1], w.k1.as_ref()[1]);
+        let (v, a) = (state.y[1], self.k1[1]);
         let decelerating = v * a < 0.0;
         let to_zero = to_zero.or(decelerating.then(|| -v / a));
         // Fast path, same result without the two powers: at |v| > V the rule allows > h, and a
@@ -550,7 +415,7 @@ impl Stepper {
             }
         }
         let s_rule = h * (v.abs() / sing.speed_scale_m_per_s).powf((4.0 - e) / 5.0);
-        let d_min = self.jump_distance(plant, w, t);
+        let d_min = self.jump_distance(plant, state, t);
         // 1e-4·h bounds the cost of sliding at a vanishing speed; halving always makes progress
         // because d > d_min ≥ 1000 ulp(t)
         let s = match to_zero {
@@ -568,15 +433,15 @@ impl Stepper {
     }
 
     /// `d_min` of [`Integrator::graded_step`]: how close to a velocity zero one step may jump.
-    /// `w.k1` must hold `ẏ` at the current state.
-    fn jump_distance<B: Buf, C>(&self, plant: &Plant, w: &Work<B, C>, t: f64) -> f64 {
+    /// `self.k1` must hold `ẏ` at the current state.
+    fn jump_distance(&self, plant: &Plant, _state: &PlantState, t: f64) -> f64 {
         let h = self.max_step_s;
         let floor = self.jump_floor(t);
         let Some(sing) = plant.friction().curve().onset_singularity() else {
             return f64::INFINITY;
         };
         let e = sing.exponent;
-        let accel = w.k1.as_ref()[1].abs();
+        let accel = self.k1[1].abs();
         if !(accel > 0.0) || e >= 4.0 {
             return f64::INFINITY;
         }
@@ -585,12 +450,12 @@ impl Stepper {
     }
 
     /// Illinois regula falsi on `τ ↦ g(RK4_τ(y0))` over `[0, h]`; returns the first τ at which the
-    /// switching condition holds and leaves the state there in `w.best` if τ < `best_so_far`.
+    /// switching condition holds and leaves the state there in `self.best` if τ < `best_so_far`.
     #[allow(clippy::too_many_arguments)]
-    fn locate<B: Buf, C: Coefs>(
-        &self,
-        w: &mut Work<B, C>,
+    fn locate(
+        &mut self,
         plant: &Plant,
+        state: &PlantState,
         u: &mut impl FnMut(f64, &[f64]) -> f64,
         t: f64,
         h: f64,
@@ -615,21 +480,21 @@ impl Stepper {
             }
             rk4(
                 plant,
-                (w.coef.as_ref(), inverse_s(&self.series, self.any_slip)),
+                (&self.coef, inverse_s(&self.series, self.any_slip)),
                 u,
                 t,
                 c,
-                &w.y,
-                &mut w.probe,
-                [&mut w.k1, &mut w.k2, &mut w.k3, &mut w.k4, &mut w.tmp],
+                &state.y,
+                &mut self.probe,
+                [&mut self.k1, &mut self.k2, &mut self.k3, &mut self.k4, &mut self.tmp],
             );
-            let gc = switching_value(plant, mode, i, w.probe.as_ref());
+            let gc = switching_value(plant, mode, i, &self.probe);
             if fires(mode, gc) {
                 b = c;
                 gb = gc;
                 b_state_is_trial = false;
                 if b < best_so_far {
-                    w.best.as_mut().copy_from_slice(w.probe.as_ref());
+                    self.best.copy_from_slice(&self.probe);
                 }
                 if side == -1 {
                     ga *= 0.5;
@@ -645,7 +510,7 @@ impl Stepper {
             }
         }
         if b_state_is_trial && b < best_so_far {
-            w.best.as_mut().copy_from_slice(w.trial.as_ref());
+            self.best.copy_from_slice(&self.trial);
         }
         b
     }
@@ -697,43 +562,32 @@ fn non_finite(index: usize, t_end: f64, t_start: f64) -> SimError {
 
 /// One classical RK4 step of size `h` from `(t, y0)` into `out`, modes frozen.
 #[inline]
-#[allow(clippy::too_many_arguments)]
-fn rk4<B: Buf>(
+pub(crate) fn rk4(
     plant: &Plant,
     modes: (&[[f64; 4]], InverseS<'_>),
     u: &mut impl FnMut(f64, &[f64]) -> f64,
     t: f64,
     h: f64,
-    y0: &B,
-    out: &mut B,
-    k: [&mut B; 5],
+    y0: &[f64],
+    out: &mut [f64],
+    k: [&mut Vec<f64>; 5],
 ) {
-    plant.rhs_frozen(modes.0, modes.1, u(t, y0.as_ref()), y0.as_ref(), k[0].as_mut());
+    plant.rhs_frozen(modes.0, modes.1, u(t, y0), y0, k[0]);
     rk4_from_k1(plant, modes, u, t, h, y0, out, k);
 }
 
 /// [`rk4`] with `k[0]` already holding `ẏ(t, y0)`.
 #[inline]
-#[allow(clippy::too_many_arguments)]
-fn rk4_from_k1<B: Buf>(
+pub(crate) fn rk4_from_k1(
     plant: &Plant,
     (coef, inv_s): (&[[f64; 4]], InverseS<'_>),
     u: &mut impl FnMut(f64, &[f64]) -> f64,
     t: f64,
     h: f64,
-    y0: &B,
-    out: &mut B,
-    [k1, k2, k3, k4, tmp]: [&mut B; 5],
+    y0: &[f64],
+    out: &mut [f64],
+    [k1, k2, k3, k4, tmp]: [&mut Vec<f64>; 5],
 ) {
-    let y0 = y0.as_ref();
-    let (k1, k2, k3, k4, tmp, out) = (
-        k1.as_mut(),
-        k2.as_mut(),
-        k3.as_mut(),
-        k4.as_mut(),
-        tmp.as_mut(),
-        out.as_mut(),
-    );
     // zipped iterators: no bounds checks in the stage updates
     let stage = |tmp: &mut [f64], k: &[f64], c: f64| {
         for ((t, &y), &k) in tmp.iter_mut().zip(y0).zip(k) {

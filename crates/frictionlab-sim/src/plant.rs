@@ -64,7 +64,7 @@ impl Plant {
 
     /// `ẏ = f(y)` for `y = [x, v, F_1..F_N]` with the modes held fixed, frozen into coefficients by
     /// [`Gms::freeze`] (the integrator freezes them once per step), 1/s taken as `inv_s` says.
-    #[inline(always)]
+    #[inline]
     pub fn rhs_frozen(&self, coef: &[[f64; 4]], inv_s: InverseS<'_>, u: f64, y: &[f64], dy: &mut [f64]) {
         let v = y[1];
         let forces = &y[2..];

@@ -256,7 +256,7 @@ impl<S: AsRef<[f64]>, C: StribeckCurve> Gms<S, C> {
     /// `Ḟ_i` from coefficients made by [`Gms::freeze`]; the same values as [`Gms::force_rates`]
     /// (bit for bit with the paper's law and [`InverseS::Evaluate`]; within an ulp with Al-Bender's,
     /// which divides by α_i there; as accurate as evaluating s with [`InverseS::Series`]).
-    #[inline(always)]
+    #[inline]
     pub fn frozen_rates(&self, v: f64, forces: &[f64], coef: &[[f64; 4]], inv_s: InverseS<'_>, out: &mut [f64]) {
         let inv_s = match inv_s {
             InverseS::Unused => 0.0,
