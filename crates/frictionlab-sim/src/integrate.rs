@@ -209,6 +209,17 @@ impl Integrator {
         t1_s: f64,
         u: &mut impl FnMut(f64, &[f64]) -> f64,
     ) -> Result<(), SimError> {
+        let blocks = plant.blocks();
+        let made_for = self.coef.len();
+        if state.y.len() != 2 + blocks || state.modes.len() != blocks || made_for != blocks {
+            return Err(SimError::input(
+                "state",
+                format!(
+                    "is for {} blocks and the integrator for {made_for}; the plant has {blocks}",
+                    state.modes.len()
+                ),
+            ));
+        }
         let span = t1_s - t0_s;
         self.t_now = t0_s;
         if !(span > 0.0) {

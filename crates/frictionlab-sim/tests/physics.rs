@@ -269,6 +269,46 @@ fn dissipation_is_non_negative_over_sinusoidal_cycles() {
     }
 }
 
+/// Splitting every block into two with half its stiffness and half its fraction gives each half
+/// exactly half the force, so the same friction: N and 2N blocks must trace the same trajectory
+/// (1 against 2, 2 against 4, 3 against 6 and 4 against 8 blocks, under a sine with reversals).
+#[test]
+fn split_blocks_trace_the_same_trajectory() {
+    let k_all = [1.0e4, 0.7e4, 0.5e4];
+    let run = |k: &[f64], alpha: &[f64]| {
+        let g = Gms::new(
+            k.to_vec(),
+            alpha.to_vec(),
+            24.0,
+            Stribeck::Exponential(ExponentialStribeck::paper()),
+        )
+        .unwrap();
+        let plant = Plant::new(1.0, g).unwrap();
+        let opts = RunOptions::default();
+        let mut u = |t: f64| 1.3 * (2.0 * std::f64::consts::PI * 6.0 * t).sin();
+        run_function(&plant, PlantState::at_rest(k.len()), 0.4, &mut u, &opts).unwrap()
+    };
+    for n in 1..=4usize {
+        let k: Vec<f64> = (0..n).map(|i| if i < 3 { k_all[i] } else { 0.3e4 }).collect();
+        let alpha = vec![1.0 / n as f64; n];
+        let k2: Vec<f64> = k.iter().flat_map(|&ki| [0.5 * ki, 0.5 * ki]).collect();
+        let alpha2: Vec<f64> = alpha.iter().flat_map(|&a| [0.5 * a, 0.5 * a]).collect();
+        let (a, b) = (run(&k, &alpha), run(&k2, &alpha2));
+        assert!(a.counts.total() > 4, "N = {n}: {:?}", a.counts);
+        assert_eq!(a.counts.total() * 2, b.counts.total(), "N = {n}");
+        let d = common::max_err(&a, &b);
+        let scale = a.recording.x.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        println!("N = {n} against {}: max |dx| = {d:e} m (|x| up to {scale:e} m)", 2 * n);
+        assert!(d <= 1e-12 * scale, "N = {n}: {d:e}");
+    }
+    // an integrator made for another N says so instead of panicking
+    let mut integ = Integrator::new(3, 1e-4, SwitchHandling::Locate).unwrap();
+    let e = integ
+        .advance(&Plant::paper(), &mut PlantState::at_rest(4), 0.0, 1e-3, &mut |_, _| 0.0)
+        .unwrap_err();
+    assert!(e.to_string().contains("the integrator for 3; the plant has 4"), "{e}");
+}
+
 #[test]
 fn bad_inputs_are_named() {
     let plant = Plant::paper();
