@@ -89,7 +89,10 @@ impl ReciprocalSeries {
             return None;
         }
         let q = &self.q;
-        Some(q[0] + e * (q[1] + e * (q[2] + e * (q[3] + e * (q[4] + e * q[5])))))
+        // Estrin's scheme: in an RK4 step this sits on the dependency chain from one stage to the
+        // next, and its depth is 4 multiply-adds where Horner's is 5 mul + 5 add in sequence
+        let (p01, p23, p45) = (q[0] + q[1] * e, q[2] + q[3] * e, q[4] + q[5] * e);
+        Some(p01 + e2 * (p23 + e2 * p45))
     }
 
     /// The speed it is centred on [m/s].
