@@ -71,6 +71,10 @@ pub struct SwitchEvent {
     pub force_n: f64,
 }
 
+/// How far (relative) the speed may change over a full step for a new Stribeck series to be built
+/// at its start; the paper's curve's series reaches 1e-3 or more between 1 µm/s and 1 m/s.
+const SERIES_STEP_SHARE: f64 = 5e-4;
+
 /// The most switches allowed inside one step before the run is declared Zeno.
 const MAX_SWITCHES_PER_STEP_PER_BLOCK: usize = 64;
 
@@ -98,6 +102,7 @@ pub struct Integrator {
     // a local series of 1/s, kept across steps while the step's start speed is inside its radius
     series: Option<ReciprocalSeries>,
     use_series: bool,
+    series_steps: u64,
 }
 
 impl Integrator {
@@ -124,6 +129,7 @@ impl Integrator {
             any_slip: false,
             series: None,
             use_series: true,
+            series_steps: 0,
         })
     }
 
@@ -136,21 +142,26 @@ impl Integrator {
         self.series = None;
     }
 
-    /// Keeps `self.series` covering the speed `v` (the step's start): the one already held if it
-    /// does, else a new one centred there (`None` where the curve has no series).
+    /// Whether the series held covers the speed `v` (the step's start) and may be used for it.
     #[inline]
-    fn refresh_series(&mut self, plant: &Plant, v: f64) {
-        if !(self.use_series && self.any_slip) {
-            return;
-        }
-        let curve = plant.friction().curve();
-        let covered = match &self.series {
-            Some(series) => series.eval(v.abs()).is_some() && curve.made_series(series),
+    fn series_covers(&self, plant: &Plant, v: f64) -> bool {
+        match &self.series {
+            Some(series) => series.eval(v.abs()).is_some() && plant.friction().curve().made_series(series),
             None => false,
-        };
-        if !covered {
-            self.series = curve.reciprocal_series(v.abs());
         }
+    }
+
+    /// After `k1` of a step whose start speed `v` the series held did not cover: a new series
+    /// centred on `v` if the step is slow enough for it to pay (its stages within
+    /// [`SERIES_STEP_SHARE`] of v: building one costs about three evaluations of s, and it serves
+    /// the next steps too), else none, and the stages evaluate s.
+    #[inline]
+    fn renew_series(&mut self, plant: &Plant, v: f64, accel: f64) {
+        self.series = if self.use_series && (accel * self.max_step_s).abs() <= SERIES_STEP_SHARE * v.abs() {
+            plant.friction().curve().reciprocal_series(v.abs())
+        } else {
+            None
+        };
     }
 
     pub fn max_step_s(&self) -> f64 {
@@ -163,6 +174,11 @@ impl Integrator {
     /// RK4 steps taken so far (event-location probes not included).
     pub fn steps(&self) -> u64 {
         self.steps
+    }
+    /// Of those, the steps that had a local series of 1/s for their stages
+    /// ([`Integrator::set_stribeck_series`]).
+    pub fn series_steps(&self) -> u64 {
+        self.series_steps
     }
 
     /// Keeps a log of the first `capacity` switches (time, block, kind, v, F_i).
@@ -248,9 +264,17 @@ impl Integrator {
             while t < tb {
                 let mut h = tb - t;
                 self.any_slip = plant.friction().freeze(&state.modes, &mut self.coef);
-                self.refresh_series(plant, state.y[1]);
-                let inv_s = inverse_s(&self.series, self.any_slip);
+                let covered = self.any_slip && self.series_covers(plant, state.y[1]);
+                let inv_s = match (self.any_slip, covered) {
+                    (false, _) => InverseS::Unused,
+                    (true, false) => InverseS::Evaluate,
+                    (true, true) => inverse_s(&self.series, true),
+                };
                 plant.rhs_frozen(&self.coef, inv_s, u(t, &state.y), &state.y, &mut self.k1);
+                if self.any_slip && !covered {
+                    self.renew_series(plant, state.y[1], self.k1[1]);
+                }
+                self.series_steps += (self.any_slip && self.series.is_some()) as u64;
                 if self.handling == SwitchHandling::Locate {
                     if let Some(s) = self.graded_step(plant, state, t, located_zero.map(|tz| tz - t)) {
                         h = h.min(s);

@@ -72,32 +72,65 @@ fn default_step_is_accurate_to_far_below_a_nanometre() {
 #[path = "common/workloads.rs"]
 mod workloads;
 
-/// Taking 1/s from the local series changes the trajectory by round-off only: the same switches,
-/// and x within 1e-15 m (measured: 0 to 8e-18 m), on the force profile, the sine, and 3 s of the adaptive compensator on the
-/// triangle (its six reversals break every block away and re-stick it).
+/// Taking 1/s from the local series changes the trajectory by round-off only. Two slow slips
+/// where the series serves most steps (continuous PD along a 2 mm/s ramp, and 3 s of the adaptive
+/// compensator on the triangle, whose six reversals break every block away and re-stick it),
+/// each run both ways and compared at every step: the same switches, and x within 1e-15 m.
 #[test]
 fn stribeck_series_changes_only_round_off() {
-    let plant = frictionlab_sim::Plant::paper();
-    for (name, run) in [
-        (
-            "profile",
-            run_profile as fn(f64, SwitchHandling, bool) -> frictionlab_sim::RunOutput,
-        ),
-        ("sine", run_sine),
-    ] {
-        let (a, b) = (
-            run(DEFAULT_DT_S, SwitchHandling::Locate, true),
-            run(DEFAULT_DT_S, SwitchHandling::Locate, false),
-        );
-        assert_eq!(a.counts, b.counts, "{name}");
-        let d = max_err(&a, &b);
-        println!("{name}: series against evaluation, max |dx| = {d:e} m");
-        assert!(d < 1e-15, "{name}: {d:e}");
-    }
+    use frictionlab_core::control::Controller;
+    use frictionlab_sim::{run_closed_loop, Integrator, LoopOptions, Plant, PlantState};
+    let plant = Plant::paper();
+    // continuous PD (k_P = 4e4, k_D = 200) along a 2 mm/s ramp from rest: breakaway, then 2 s of
+    // slip inside the Stribeck region (V_S ≈ 1 mm/s)
+    let push = |series: bool| {
+        let mut integ = Integrator::new(4, DEFAULT_DT_S, SwitchHandling::Locate).unwrap();
+        integ.set_stribeck_series(series);
+        let mut state = PlantState::at_rest(4);
+        integ.settle_modes(&plant, &mut state);
+        let mut law = |t: f64, y: &[f64]| 4e4 * (2e-3 * t - y[0]) + 200.0 * (2e-3 - y[1]);
+        let mut x = Vec::new();
+        for k in 0..20_000 {
+            let t = k as f64 * DEFAULT_DT_S;
+            integ
+                .advance(&plant, &mut state, t, t + DEFAULT_DT_S, &mut law)
+                .unwrap();
+            x.push(state.x());
+        }
+        (x, integ.counts().clone(), integ.series_steps(), integ.steps())
+    };
+    let ((xa, ca, used, steps), (xb, cb, none, _)) = (push(true), push(false));
+    assert_eq!(ca, cb);
+    assert_eq!(none, 0);
+    assert!(used > steps / 2, "the series served {used} of {steps} steps");
+    let d = xa.iter().zip(&xb).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
+    println!(
+        "PD ramp: series in {used} of {steps} steps, max |dx| = {d:e} m (x up to {:e} m)",
+        xa[xa.len() - 1]
+    );
+    assert!(d < 1e-15, "{d:e}");
+
     let ad = workloads::adaptive();
     let r = workloads::triangle(3.0);
-    let a = workloads::closed_loop_with(&plant, &ad, &r, 1e-4, 1e-4, 3.0, true);
-    let b = workloads::closed_loop_with(&plant, &ad, &r, 1e-4, 1e-4, 3.0, false);
+    let closed = |series: bool| {
+        let opts = LoopOptions {
+            record_every: 1,
+            stribeck_series: series,
+            ..LoopOptions::new(3.0)
+        };
+        run_closed_loop(
+            &plant,
+            PlantState::at_rest(4),
+            &ad,
+            ad.initial_state(),
+            &r,
+            &opts,
+            |_, _, _, _| {},
+            |_| true,
+        )
+        .unwrap()
+    };
+    let (a, b) = (closed(true), closed(false));
     assert_eq!(a.counts, b.counts);
     assert!(a.counts.total() > 20, "{:?}", a.counts);
     let d = a
@@ -108,7 +141,7 @@ fn stribeck_series_changes_only_round_off() {
         .map(|(p, q)| (p - q).abs())
         .fold(0.0, f64::max);
     println!(
-        "adaptive triangle: max |dx| = {d:e} m over {} recorded samples",
+        "adaptive triangle: max |dx| = {d:e} m over {} samples",
         a.recording.x.len()
     );
     assert!(d < 1e-15, "{d:e}");
