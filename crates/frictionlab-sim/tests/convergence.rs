@@ -18,7 +18,7 @@ fn observed_order(dts: &[f64], errs: &[f64]) -> f64 {
 
 #[test]
 fn order_is_kept_across_switches_on_a_force_profile() {
-    let reference = run_profile(2.5e-7, SwitchHandling::Locate, true);
+    let reference = run_profile(2.5e-7, SwitchHandling::Locate);
     assert!(
         reference.counts.total() >= 40,
         "the profile must switch often: {}",
@@ -26,11 +26,11 @@ fn order_is_kept_across_switches_on_a_force_profile() {
     );
     let located: Vec<f64> = STEPS
         .iter()
-        .map(|&dt| max_err(&run_profile(dt, SwitchHandling::Locate, true), &reference))
+        .map(|&dt| max_err(&run_profile(dt, SwitchHandling::Locate), &reference))
         .collect();
     let naive: Vec<f64> = STEPS
         .iter()
-        .map(|&dt| max_err(&run_profile(dt, SwitchHandling::StepEnd, true), &reference))
+        .map(|&dt| max_err(&run_profile(dt, SwitchHandling::StepEnd), &reference))
         .collect();
     let p = observed_order(&STEPS, &located);
     let q = observed_order(&STEPS, &naive);
@@ -45,11 +45,11 @@ fn order_is_kept_across_switches_on_a_force_profile() {
 
 #[test]
 fn order_is_kept_across_switches_under_a_smooth_force() {
-    let reference = run_sine(2.5e-7, SwitchHandling::Locate, true);
+    let reference = run_sine(2.5e-7, SwitchHandling::Locate);
     assert!(reference.counts.total() >= 40);
     let errs: Vec<f64> = STEPS
         .iter()
-        .map(|&dt| final_err(&run_sine(dt, SwitchHandling::Locate, true), &reference))
+        .map(|&dt| final_err(&run_sine(dt, SwitchHandling::Locate), &reference))
         .collect();
     let p = observed_order(&STEPS, &errs);
     eprintln!("sine: {errs:?} order {p:.2}");
@@ -58,13 +58,13 @@ fn order_is_kept_across_switches_under_a_smooth_force() {
 
 #[test]
 fn default_step_is_accurate_to_far_below_a_nanometre() {
-    let reference = run_profile(2.5e-7, SwitchHandling::Locate, true);
-    let e = max_err(&run_profile(DEFAULT_DT_S, SwitchHandling::Locate, true), &reference);
+    let reference = run_profile(2.5e-7, SwitchHandling::Locate);
+    let e = max_err(&run_profile(DEFAULT_DT_S, SwitchHandling::Locate), &reference);
     eprintln!("default dt = {DEFAULT_DT_S:e} s: max |x - x_ref| = {e:.3e} m");
     assert!(e < 1e-11, "{e:e}");
     let e = final_err(
-        &run_sine(DEFAULT_DT_S, SwitchHandling::Locate, true),
-        &run_sine(2.5e-7, SwitchHandling::Locate, true),
+        &run_sine(DEFAULT_DT_S, SwitchHandling::Locate),
+        &run_sine(2.5e-7, SwitchHandling::Locate),
     );
     assert!(e < 1e-10, "{e:e}");
 }

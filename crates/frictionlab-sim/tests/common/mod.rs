@@ -11,27 +11,25 @@ pub fn reversal_profile() -> (Vec<f64>, Vec<f64>) {
     (t, u)
 }
 
-pub fn run_profile(dt: f64, handling: SwitchHandling, stribeck_series: bool) -> RunOutput {
+pub fn run_profile(dt: f64, handling: SwitchHandling) -> RunOutput {
     let plant = Plant::paper();
     let (t, u) = reversal_profile();
     let opts = RunOptions {
         dt_s: dt,
         record_every: 1,
         handling,
-        stribeck_series,
         ..RunOptions::default()
     };
     run_zoh(&plant, PlantState::at_rest(4), &t, &u, &opts).unwrap()
 }
 
 /// A smooth sinusoidal force with several reversals (6 Hz, 1.3 N), 0.5 s.
-pub fn run_sine(dt: f64, handling: SwitchHandling, stribeck_series: bool) -> RunOutput {
+pub fn run_sine(dt: f64, handling: SwitchHandling) -> RunOutput {
     let plant = Plant::paper();
     let opts = RunOptions {
         dt_s: dt,
         record_every: 1,
         handling,
-        stribeck_series,
         ..RunOptions::default()
     };
     let mut u = |t: f64| 1.3 * (2.0 * std::f64::consts::PI * 6.0 * t).sin();
