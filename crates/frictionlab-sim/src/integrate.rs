@@ -16,7 +16,7 @@
 //! (and so the jerk). Nothing in the step loop allocates: buffers are sized once.
 
 use frictionlab_core::friction::{BlockMode, InverseS, Transition};
-use frictionlab_core::stribeck::{ReciprocalSeries, StribeckCurve};
+use frictionlab_core::stribeck::{OnsetSingularity, ReciprocalSeries, StribeckCurve};
 
 use crate::error::{check_step, SimError};
 use crate::plant::{Plant, PlantState};
@@ -245,6 +245,8 @@ impl Integrator {
         let n_sub = ((span / self.max_step_s) * (1.0 - 1e-9)).ceil().max(1.0) as u64;
         let limit = MAX_SWITCHES_PER_STEP_PER_BLOCK * plant.blocks().max(1);
         let check_curve = !plant.friction().curve().is_positive_everywhere();
+        // the curve's onset singularity, once per interval (it grades the steps towards v = 0)
+        let sing = plant.friction().curve().onset_singularity();
         for j in 0..n_sub {
             let ta = if j == 0 {
                 t0_s
@@ -276,7 +278,7 @@ impl Integrator {
                 }
                 self.series_steps += (self.any_slip && self.series.is_some()) as u64;
                 if self.handling == SwitchHandling::Locate {
-                    if let Some(s) = self.graded_step(plant, state, t, located_zero.map(|tz| tz - t)) {
+                    if let Some(s) = self.graded_step(sing, state, t, located_zero.map(|tz| tz - t)) {
                         h = h.min(s);
                     }
                 }
@@ -321,7 +323,7 @@ impl Integrator {
                             located_zero = located_zero.filter(|&tz| tz > t);
                         }
                         Some((tau, slip_end)) => {
-                            if slip_end && tau > self.jump_distance(plant, state, t) {
+                            if slip_end && tau > self.jump_distance(sing, t) {
                                 // too far to jump to the zero in one step: approach it
                                 located_zero = Some(t + tau);
                                 refinements += 1;
@@ -428,8 +430,14 @@ impl Integrator {
     /// * accelerating away from it: never less than `d_min`.
     ///
     /// `self.k1` must hold `ẏ` at the current state.
-    fn graded_step(&self, plant: &Plant, state: &PlantState, t: f64, to_zero: Option<f64>) -> Option<f64> {
-        let sing = plant.friction().curve().onset_singularity()?;
+    fn graded_step(
+        &self,
+        sing: Option<OnsetSingularity>,
+        state: &PlantState,
+        t: f64,
+        to_zero: Option<f64>,
+    ) -> Option<f64> {
+        let sing = sing?;
         let e = sing.exponent;
         if e >= 4.0 || !self.any_slip {
             return None;
@@ -450,7 +458,7 @@ impl Integrator {
             }
         }
         let s_rule = h * (v.abs() / sing.speed_scale_m_per_s).powf((4.0 - e) / 5.0);
-        let d_min = self.jump_distance(plant, state, t);
+        let d_min = self.jump_distance(Some(sing), t);
         // 1e-4·h bounds the cost of sliding at a vanishing speed; halving always makes progress
         // because d > d_min ≥ 1000 ulp(t)
         let s = match to_zero {
@@ -469,10 +477,10 @@ impl Integrator {
 
     /// `d_min` of [`Integrator::graded_step`]: how close to a velocity zero one step may jump.
     /// `self.k1` must hold `ẏ` at the current state.
-    fn jump_distance(&self, plant: &Plant, _state: &PlantState, t: f64) -> f64 {
+    fn jump_distance(&self, sing: Option<OnsetSingularity>, t: f64) -> f64 {
         let h = self.max_step_s;
         let floor = self.jump_floor(t);
-        let Some(sing) = plant.friction().curve().onset_singularity() else {
+        let Some(sing) = sing else {
             return f64::INFINITY;
         };
         let e = sing.exponent;
