@@ -116,8 +116,6 @@ impl Reference {
             }
             from = to;
         }
-        t.push(t[t.len() - 1] + 1e9);
-        v.push(0.0);
         Self::from_velocity_knots(t, v)
     }
 
@@ -146,7 +144,7 @@ impl Reference {
             ));
         }
         let tb = speed_m_per_s.abs() / accel_m_per_s2;
-        Self::from_velocity_knots(vec![0.0, tb, tb + 1e9], vec![0.0, speed_m_per_s, speed_m_per_s])
+        Self::from_velocity_knots(vec![0.0, tb], vec![0.0, speed_m_per_s])
     }
 
     /// A triangle wave in x: ±`speed` legs, reversals every `half_period_s` (the first after half a
@@ -181,15 +179,11 @@ impl Reference {
             sign = -sign;
             centre += half_period_s;
         }
-        // past the last reversal the leg's speed is held (the last segment would otherwise be
-        // extrapolated: a reversal's acceleration for ever)
-        t.push(t[t.len() - 1] + 1e9);
-        v.push(v[v.len() - 1]);
         Self::from_velocity_knots(t, v)
     }
 
     /// A velocity profile linear between the knots `(t[k], v[k])`, from x = 0 (held after the last knot).
-    pub fn velocity_knots(mut t: Vec<f64>, mut v: Vec<f64>) -> Result<Self, SimError> {
+    pub fn velocity_knots(t: Vec<f64>, v: Vec<f64>) -> Result<Self, SimError> {
         crate::error::check_times("t", &t)?;
         if v.len() != t.len() {
             return Err(SimError::input(
@@ -198,13 +192,14 @@ impl Reference {
             ));
         }
         crate::error::check_finite("v", &v)?;
-        let last = v[v.len() - 1];
-        t.push(t[t.len() - 1] + 1e9);
-        v.push(last);
         Self::from_velocity_knots(t, v)
     }
 
-    fn from_velocity_knots(t: Vec<f64>, v: Vec<f64>) -> Result<Self, SimError> {
+    /// The profile through the knots, with the last velocity held after the last knot (a knot 1e9 s
+    /// on; without it `at` would extrapolate the last segment's acceleration for ever).
+    fn from_velocity_knots(mut t: Vec<f64>, mut v: Vec<f64>) -> Result<Self, SimError> {
+        t.push(t[t.len() - 1] + 1e9);
+        v.push(v[v.len() - 1]);
         let mut x = vec![0.0; t.len()];
         for k in 1..t.len() {
             x[k] = x[k - 1] + 0.5 * (v[k] + v[k - 1]) * (t[k] - t[k - 1]);
