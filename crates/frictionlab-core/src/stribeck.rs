@@ -79,25 +79,33 @@ pub struct ReciprocalSeries {
 }
 
 impl ReciprocalSeries {
-    /// 1/s(w), or `None` if `w` is outside the radius where the series is accurate.
+    /// `(ε, ε²)` at the speed `w`, or `None` outside the radius.
     #[inline(always)]
-    pub fn eval(&self, speed_m_per_s: f64) -> Option<f64> {
+    fn offset(&self, speed_m_per_s: f64) -> Option<(f64, f64)> {
         let e = speed_m_per_s * self.inv_center - 1.0;
         let e2 = e * e;
-        // `!(… > …)` also rejects NaN
+        // `!(… <= …)` also rejects NaN
         if !(e2 * e2 * e2 <= self.eps6_max) {
             return None;
         }
+        Some((e, e2))
+    }
+
+    /// Whether `w` is inside the radius (where [`ReciprocalSeries::eval`] gives a value).
+    #[inline(always)]
+    pub fn covers(&self, speed_m_per_s: f64) -> bool {
+        self.offset(speed_m_per_s).is_some()
+    }
+
+    /// 1/s(w), or `None` if `w` is outside the radius where the series is accurate.
+    #[inline(always)]
+    pub fn eval(&self, speed_m_per_s: f64) -> Option<f64> {
+        let (e, e2) = self.offset(speed_m_per_s)?;
         let q = &self.q;
         // Estrin's scheme: in an RK4 step this sits on the dependency chain from one stage to the
         // next, and its depth is 4 multiply-adds where Horner's is 5 mul + 5 add in sequence
         let (p01, p23, p45) = (q[0] + q[1] * e, q[2] + q[3] * e, q[4] + q[5] * e);
         Some(p01 + e2 * (p23 + e2 * p45))
-    }
-
-    /// The speed it is centred on [m/s].
-    pub fn center_m_per_s(&self) -> f64 {
-        1.0 / self.inv_center
     }
 
     /// The largest `|w/w₀ − 1|` it is used for.

@@ -146,7 +146,7 @@ impl Integrator {
     #[inline]
     fn series_covers(&self, plant: &Plant, v: f64) -> bool {
         match &self.series {
-            Some(series) => series.eval(v.abs()).is_some() && plant.friction().curve().made_series(series),
+            Some(series) => series.covers(v.abs()) && plant.friction().curve().made_series(series),
             None => false,
         }
     }
@@ -266,14 +266,13 @@ impl Integrator {
             while t < tb {
                 let mut h = tb - t;
                 self.any_slip = plant.friction().freeze(&state.modes, &mut self.coef);
-                let covered = self.any_slip && self.series_covers(plant, state.y[1]);
-                let inv_s = match (self.any_slip, covered) {
-                    (false, _) => InverseS::Unused,
-                    (true, false) => InverseS::Evaluate,
-                    (true, true) => inverse_s(&self.series, true),
-                };
+                let stale = self.any_slip && !self.series_covers(plant, state.y[1]);
+                if stale {
+                    self.series = None;
+                }
+                let inv_s = inverse_s(&self.series, self.any_slip);
                 plant.rhs_frozen(&self.coef, inv_s, u(t, &state.y), &state.y, &mut self.k1);
-                if self.any_slip && !covered {
+                if stale {
                     self.renew_series(plant, state.y[1], self.k1[1]);
                 }
                 self.series_steps += (self.any_slip && self.series.is_some()) as u64;
