@@ -46,6 +46,25 @@ def timed(fn, repeats):
     return statistics.median(times), out
 
 
+def marginal_pair(short, long, repeats):
+    """The least time of each of two runs, timed interleaved after one warm-up of each.
+
+    A difference of two timings is only as good as each: a single run includes first-call costs and
+    whatever the host did meanwhile (CI once measured the long run as faster than the short one). The
+    minimum over interleaved repeats estimates the undisturbed cost of each, and both see the same host."""
+    short(), long()
+    a, b = [], []
+    for _ in range(repeats):
+        for fn, acc in ((short, a), (long, b)):
+            t0 = time.perf_counter()
+            fn()
+            acc.append(time.perf_counter() - t0)
+    if min(b) <= min(a):
+        raise RuntimeError(f"timing failed: the long run ({min(b):.3e} s) was not slower than the short one "
+                           f"({min(a):.3e} s); the host is too noisy to measure a marginal cost")
+    return min(a), min(b)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer repeats, short pure-Python run (under two minutes)")
@@ -140,10 +159,9 @@ def measure_targets(plant, results, *, quick):
     # sample (two run lengths, so the fixed set-up in Python cancels); plant steps >= samples, so per
     # sample slightly over-states the cost per plant step
     ctrl = fl.AdaptiveGMS.paper()
-    t1, t2 = (0.5, 1.5) if quick else (1.0, 5.0)
+    t1, t2 = (0.5, 2.5) if quick else (1.0, 5.0)
     run = lambda t_end: fl.track(plant, ctrl, fl.Triangle(), t_end=t_end, record_every=1000)  # noqa: E731
-    s1, _ = timed(lambda: run(t1), 1 if quick else 5)
-    s2, _ = timed(lambda: run(t2), 1 if quick else 5)
+    s1, s2 = marginal_pair(lambda: run(t1), lambda: run(t2), 9 if quick else 15)
     ns = (s2 - s1) / ((t2 - t1) / 1e-4) * 1e9
     out.append({"target": "closed loop (GMS-4 + adaptive) <= 60 ns per plant step", "measured":
                 f"{ns:.0f} ns per sample (Ts = dt = 1e-4)", "ratio": 60.0 / ns})
