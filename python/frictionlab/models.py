@@ -175,7 +175,8 @@ class GMS:
         Optional viscous term added to the total friction (the paper has none).
     slip_law : {"paper", "al-bender-2005"}
         Eq. (4) ``dF_i/dt = C (alpha_i sgn v - F_i/s)``, or Al-Bender et al. (2005)
-        ``dF_i/dt = sgn(v) C (1 - F_i/(alpha_i s))``.
+        ``dF_i/dt = sgn(v) C (1 - F_i/(alpha_i s(v)))`` with their signed ``s(v) = sgn(v) s(|v|)``,
+        i.e. ``C (sgn v - F_i/(alpha_i s))``: the same steady state, time constant ``alpha_i s/C``.
     """
 
     stiffness_n_per_m: Tuple[float, ...]

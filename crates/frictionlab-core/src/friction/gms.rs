@@ -91,7 +91,10 @@ pub enum SlipLaw {
     /// Eq. (4) of the paper: `Ḟ_i = C (α_i sgn(v) − F_i/s(v))`; time constant `s(v)/C`.
     #[default]
     Paper,
-    /// Al-Bender et al. (2005): `Ḟ_i = sgn(v) C (1 − F_i/(α_i s(v)))`; time constant `α_i s(v)/C`.
+    /// Al-Bender et al. (2005): `Ḟ_i = sgn(v) C (1 − F_i/(α_i s(v)))` with their *signed* Stribeck
+    /// function `s(v) = sgn(v) s(|v|)`, that is `Ḟ_i = C (sgn(v) − F_i/(α_i s(|v|)))`: the same
+    /// steady state `α_i s sgn(v)` as eq. (4), time constant `α_i s(v)/C`. (Read with an unsigned s,
+    /// the formula would drive a block slipping backwards away from its steady state.)
     AlBender2005,
 }
 
@@ -219,7 +222,7 @@ impl<S: AsRef<[f64]>, C: StribeckCurve> Gms<S, C> {
                     }
                     match self.law {
                         SlipLaw::Paper => c * (ai * d.sign() - f * inv_s), // eq. (4)
-                        SlipLaw::AlBender2005 => d.sign() * c * (1.0 - f * inv_s / ai),
+                        SlipLaw::AlBender2005 => c * (d.sign() - f * inv_s / ai),
                     }
                 }
             };
@@ -228,7 +231,7 @@ impl<S: AsRef<[f64]>, C: StribeckCurve> Gms<S, C> {
 
     /// The rate law of [`Gms::force_rates`] with the modes held fixed, as per-block coefficients
     /// `[A, B, C, E]` with `Ḟ_i = A v + C (B − E F_i / s(v))`: sticking `[k_i, 0, 0, 0]`, slipping
-    /// `[0, α_i d, C, 1]` (eq. 4) or `[0, 1, d C, 1/α_i]` (Al-Bender). Returns whether any block
+    /// `[0, α_i d, C, 1]` (eq. 4) or `[0, d, C, 1/α_i]` (Al-Bender). Returns whether any block
     /// slips (only then is s needed). An integrator freezes the modes once per step and calls
     /// [`Gms::frozen_rates`] at every stage: no mode or law dispatch in the inner loop.
     pub fn freeze(&self, modes: &[BlockMode], coef: &mut [[f64; 4]]) -> bool {
@@ -245,7 +248,7 @@ impl<S: AsRef<[f64]>, C: StribeckCurve> Gms<S, C> {
                     any_slip = true;
                     match self.law {
                         SlipLaw::Paper => [0.0, ai * d.sign(), self.c_n_per_s, 1.0],
-                        SlipLaw::AlBender2005 => [0.0, 1.0, d.sign() * self.c_n_per_s, 1.0 / ai],
+                        SlipLaw::AlBender2005 => [0.0, d.sign(), self.c_n_per_s, 1.0 / ai],
                     }
                 }
             };
@@ -374,6 +377,38 @@ mod tests {
 
     fn paper() -> Gms<[f64; 4], ExponentialStribeck> {
         Gms::new([1e4, 7e3, 5e3, 3e3], [0.25; 4], 24.0, ExponentialStribeck::paper()).unwrap()
+    }
+
+    /// Both laws relax a slipping block towards `α_i s sgn(v)`, forwards and backwards, with time
+    /// constants s/C and α_i s/C; the exact constant-velocity solution relaxes the same way.
+    #[test]
+    fn both_slip_laws_are_stable_in_both_directions() {
+        for law in [SlipLaw::Paper, SlipLaw::AlBender2005] {
+            let g = paper().with_slip_law(law);
+            for d in [Direction::Positive, Direction::Negative] {
+                let v = 2e-3 * d.sign();
+                let s = g.stribeck(v);
+                let modes = [BlockMode::Slip(d); 4];
+                let f_ss: [f64; 4] = core::array::from_fn(|i| g.alpha()[i] * s * d.sign());
+                let mut rates = [0.0; 4];
+                g.force_rates(v, &f_ss, &modes, &mut rates);
+                assert!(rates.iter().all(|r| r.abs() < 1e-12), "{law:?} {d:?}: {rates:?}");
+                // displaced by δ, each block returns at the rate δ/τ
+                let delta = 0.01;
+                let f: [f64; 4] = core::array::from_fn(|i| f_ss[i] + delta);
+                g.force_rates(v, &f, &modes, &mut rates);
+                for (i, r) in rates.iter().enumerate() {
+                    let tau = match law {
+                        SlipLaw::Paper => s / g.c_n_per_s(),
+                        SlipLaw::AlBender2005 => g.alpha()[i] * s / g.c_n_per_s(),
+                    };
+                    assert!((r + delta / tau).abs() < 1e-12 * delta / tau, "{law:?} {d:?} block {i}: {r} vs {}", -delta / tau);
+                }
+                let (mut exact, mut m) = (f, modes);
+                g.advance_at_constant_velocity(v, 1.0, &mut exact, &mut m, |_, _| {});
+                assert!(exact.iter().zip(&f_ss).all(|(a, b)| (a - b).abs() < 1e-9), "{law:?} {d:?}: {exact:?}");
+            }
+        }
     }
 
     #[test]
