@@ -97,7 +97,7 @@ fn pd_second(c: &mut Criterion) {
         let mut st = PlantState::at_rest(4);
         let mut t = 0.0;
         b.iter(|| {
-            integ.advance(&plant, &mut st, t, t + 1e-4, &mut |_, _| 0.1).unwrap();
+            integ.advance(&plant, &mut st, t, t + 1e-4, &mut |_, _, _| 0.1).unwrap();
             t += 1e-4;
         })
     });

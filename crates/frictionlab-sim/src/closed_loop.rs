@@ -161,7 +161,7 @@ pub fn run_closed_loop<C: Controller>(
         } else {
             opts.sample_s * (k + 1) as f64
         };
-        integ.advance(plant, &mut state, t, t_next, &mut |_, _| u)?;
+        integ.advance(plant, &mut state, t, t_next, &mut |_, _, _| u)?;
         k += 1;
         if k % tick == 0 && !progress(k as f64 / samples as f64) {
             return Err(SimError::input("run", format!("stopped at t = {t_next} s")));

@@ -99,10 +99,15 @@ pub struct Integrator {
     // the current modes as rate coefficients (Gms::freeze), refreshed at every step start
     coef: Vec<[f64; 4]>,
     any_slip: bool,
+    // the step's start: its first stage, and the modes reduced to four scalars where they can be
+    start: StepStart,
     // a local series of 1/s, kept across steps while the step's start speed is inside its radius
     series: Option<ReciprocalSeries>,
     use_series: bool,
     series_steps: u64,
+    // whether steps may be taken reduced (StepStart), and how many were
+    use_reduction: bool,
+    reduced_steps: u64,
 }
 
 impl Integrator {
@@ -127,9 +132,12 @@ impl Integrator {
             best: vec![0.0; n],
             coef: vec![[0.0; 4]; blocks],
             any_slip: false,
+            start: StepStart::default(),
             series: None,
             use_series: true,
             series_steps: 0,
+            use_reduction: true,
+            reduced_steps: 0,
         })
     }
 
@@ -140,6 +148,13 @@ impl Integrator {
     pub fn set_stribeck_series(&mut self, on: bool) {
         self.use_series = on;
         self.series = None;
+    }
+
+    /// Whether steps whose slipping blocks share one time constant are taken on four sums instead of
+    /// block by block (the default; see `StepStart` in the source). The two agree to round-off; this
+    /// switch is there to check that, and to measure what the reduction saves.
+    pub fn set_reduced_steps(&mut self, on: bool) {
+        self.use_reduction = on;
     }
 
     /// Whether the series held covers the speed `v` (the step's start) and may be used for it.
@@ -181,6 +196,11 @@ impl Integrator {
         self.series_steps
     }
 
+    /// Of those, the steps taken on four sums ([`Integrator::set_reduced_steps`]).
+    pub fn reduced_steps(&self) -> u64 {
+        self.reduced_steps
+    }
+
     /// Keeps a log of the first `capacity` switches (time, block, kind, v, F_i).
     pub fn log_switches(&mut self, capacity: usize) {
         self.log = Some((capacity, Vec::with_capacity(capacity.min(1 << 16))));
@@ -214,16 +234,17 @@ impl Integrator {
 
     /// Advances `state` from `t0_s` to `t1_s` under the force `u(t)`.
     ///
-    /// The interval is split into equal steps no longer than `max_step_s`. `u(t, y)` is evaluated at
-    /// every RK4 stage with the stage state `y = [x, v, F…]`: return a held value for a zero-order
-    /// hold, a function of t, or a continuous state-feedback law.
+    /// The interval is split into equal steps no longer than `max_step_s`. `u(t, x, v)` is evaluated
+    /// at every RK4 stage with the stage's position and velocity: return a held value for a
+    /// zero-order hold, a function of t, or a continuous state-feedback law. (It sees no block force:
+    /// a reduced step has no per-block stage values, [`StepStart`].)
     pub fn advance(
         &mut self,
         plant: &Plant,
         state: &mut PlantState,
         t0_s: f64,
         t1_s: f64,
-        u: &mut impl FnMut(f64, &[f64]) -> f64,
+        u: &mut impl FnMut(f64, f64, f64) -> f64,
     ) -> Result<(), SimError> {
         let blocks = plant.blocks();
         let made_for = self.coef.len();
@@ -271,9 +292,11 @@ impl Integrator {
                     self.series = None;
                 }
                 let inv_s = inverse_s(&self.series, self.any_slip);
-                plant.rhs_frozen(&self.coef, inv_s, u(t, &state.y), &state.y, &mut self.k1);
+                let u0 = u(t, state.y[0], state.y[1]);
+                self.start = StepStart::new(plant, &self.coef, inv_s, u0, &state.y, &mut self.k1, self.use_reduction);
+                self.reduced_steps += self.start.reduced as u64;
                 if stale {
-                    self.renew_series(plant, state.y[1], self.k1[1]);
+                    self.renew_series(plant, state.y[1], self.start.accel);
                 }
                 self.series_steps += (self.any_slip && self.series.is_some()) as u64;
                 if self.handling == SwitchHandling::Locate {
@@ -281,9 +304,10 @@ impl Integrator {
                         h = h.min(s);
                     }
                 }
-                rk4_from_k1(
+                rk4_from_start(
                     plant,
                     (&self.coef, inverse_s(&self.series, self.any_slip)),
+                    &self.start,
                     u,
                     t,
                     h,
@@ -354,7 +378,7 @@ impl Integrator {
         &mut self,
         plant: &Plant,
         state: &PlantState,
-        u: &mut impl FnMut(f64, &[f64]) -> f64,
+        u: &mut impl FnMut(f64, f64, f64) -> f64,
         t: f64,
         h: f64,
     ) -> Option<(f64, bool)> {
@@ -428,7 +452,7 @@ impl Integrator {
     ///   the remaining distance, and no limit once it is below `d_min` (the switch is then located);
     /// * accelerating away from it: never less than `d_min`.
     ///
-    /// `self.k1` must hold `ẏ` at the current state.
+    /// `self.start` must be the current step's.
     fn graded_step(
         &self,
         sing: Option<OnsetSingularity>,
@@ -442,7 +466,7 @@ impl Integrator {
             return None;
         }
         let h = self.max_step_s;
-        let (v, a) = (state.y[1], self.k1[1]);
+        let (v, a) = (state.y[1], self.start.accel);
         let decelerating = v * a < 0.0;
         let to_zero = to_zero.or(decelerating.then(|| -v / a));
         // Fast path, same result without the two powers: at |v| > V the rule allows > h, and a
@@ -475,7 +499,7 @@ impl Integrator {
     }
 
     /// `d_min` of [`Integrator::graded_step`]: how close to a velocity zero one step may jump.
-    /// `self.k1` must hold `ẏ` at the current state.
+    /// `self.start` must be the current step's.
     fn jump_distance(&self, sing: Option<OnsetSingularity>, t: f64) -> f64 {
         let h = self.max_step_s;
         let floor = self.jump_floor(t);
@@ -483,7 +507,7 @@ impl Integrator {
             return f64::INFINITY;
         };
         let e = sing.exponent;
-        let accel = self.k1[1].abs();
+        let accel = self.start.accel.abs();
         if !(accel > 0.0) || e >= 4.0 {
             return f64::INFINITY;
         }
@@ -498,7 +522,7 @@ impl Integrator {
         &mut self,
         plant: &Plant,
         state: &PlantState,
-        u: &mut impl FnMut(f64, &[f64]) -> f64,
+        u: &mut impl FnMut(f64, f64, f64) -> f64,
         t: f64,
         h: f64,
         mode: BlockMode,
@@ -520,9 +544,11 @@ impl Integrator {
             if !(c > a && c < b) {
                 c = 0.5 * (a + b);
             }
-            rk4(
+            // from the step's own first stage, so that a probe at c = h reproduces the trial step
+            rk4_from_start(
                 plant,
                 (&self.coef, inverse_s(&self.series, self.any_slip)),
+                &self.start,
                 u,
                 t,
                 c,
@@ -602,28 +628,13 @@ fn non_finite(index: usize, t_end: f64, t_start: f64) -> SimError {
     }
 }
 
-/// One classical RK4 step of size `h` from `(t, y0)` into `out`, modes frozen.
-#[inline]
-pub(crate) fn rk4(
-    plant: &Plant,
-    modes: (&[[f64; 4]], InverseS<'_>),
-    u: &mut impl FnMut(f64, &[f64]) -> f64,
-    t: f64,
-    h: f64,
-    y0: &[f64],
-    out: &mut [f64],
-    k: [&mut Vec<f64>; 5],
-) {
-    plant.rhs_frozen(modes.0, modes.1, u(t, y0), y0, k[0]);
-    rk4_from_k1(plant, modes, u, t, h, y0, out, k);
-}
-
-/// [`rk4`] with `k[0]` already holding `ẏ(t, y0)`.
+/// One classical RK4 step of size `h` from `(t, y0)` into `out`, modes frozen, with `k[0]` already
+/// holding `ẏ(t, y0)`: block by block.
 #[inline]
 pub(crate) fn rk4_from_k1(
     plant: &Plant,
     (coef, inv_s): (&[[f64; 4]], InverseS<'_>),
-    u: &mut impl FnMut(f64, &[f64]) -> f64,
+    u: &mut impl FnMut(f64, f64, f64) -> f64,
     t: f64,
     h: f64,
     y0: &[f64],
@@ -640,11 +651,11 @@ pub(crate) fn rk4_from_k1(
     // continuous state feedback
     let th = t + 0.5 * h;
     stage(tmp, k1, 0.5 * h);
-    plant.rhs_frozen(coef, inv_s, u(th, tmp), tmp, k2);
+    plant.rhs_frozen(coef, inv_s, u(th, tmp[0], tmp[1]), tmp, k2);
     stage(tmp, k2, 0.5 * h);
-    plant.rhs_frozen(coef, inv_s, u(th, tmp), tmp, k3);
+    plant.rhs_frozen(coef, inv_s, u(th, tmp[0], tmp[1]), tmp, k3);
     stage(tmp, k3, h);
-    plant.rhs_frozen(coef, inv_s, u(t + h, tmp), tmp, k4);
+    plant.rhs_frozen(coef, inv_s, u(t + h, tmp[0], tmp[1]), tmp, k4);
     let h6 = h / 6.0;
     for ((((o, &y), &a), &b), (&c, &d)) in out
         .iter_mut()
@@ -654,5 +665,155 @@ pub(crate) fn rk4_from_k1(
         .zip(k3.iter().zip(k4.iter()))
     {
         *o = y + h6 * (a + 2.0 * (b + c) + d);
+    }
+}
+
+/// The start of a step with frozen modes: `ẏ` there, and the modes reduced where they can be.
+///
+/// **The reduction.** With the modes frozen, block i's rate is `Ḟ_i = A_i v + β_i − μ_i F_i/s(v)`
+/// ([`Gms::freeze`](frictionlab_core::friction::Gms::freeze): sticking `A_i = k_i`, slipping
+/// `β_i = C_i B_i`, `μ_i = C_i E_i`). When every slipping block has the same μ (always so with the
+/// paper's law, whose μ is C; with Al-Bender's when the slipping α_i are equal), the sums
+/// `G = Σ_slip F_i` and `Q = Σ_stick F_i` obey a closed system of their own,
+/// `Ġ = Σβ_i − μ G/s(v)`, `Q̇ = (Σ_stick k_i) v`, `m v̇ = u − G − Q − f_v v`, `ẋ = v`,
+/// and RK4 commutes with that linear map: stepping the four scalars gives the x, v and force sum
+/// that stepping the N blocks gives, to round-off. The blocks then follow from the four stages:
+/// a sticking block gains `k_i Δ` with `Δ = h/6 (v_1 + 2v_2 + 2v_3 + v_4)`, and a slipping one,
+/// whose stages are linear in `(F_i, β_i)`, ends at `F_i + (φ−1) F_i + ψ β_i` with the same φ, ψ
+/// for every block. The chain from one stage to the next no longer runs through N blocks.
+#[derive(Debug, Clone, Copy, Default)]
+struct StepStart {
+    /// whether the step is taken reduced (else block by block, from `k1` in the integrator)
+    reduced: bool,
+    /// v̇ at the start
+    accel: f64,
+    mu: f64,
+    beta: f64,
+    stiffness: f64,
+    /// the reduced state `[x, v, G, Q]` and its rate at the start
+    r0: [f64; 4],
+    k1: [f64; 4],
+    /// 1/s at the start (0 if no block slips)
+    q1: f64,
+}
+
+impl StepStart {
+    /// `k1` receives `ẏ` block by block when the modes cannot be reduced (or `reduce` is false).
+    #[inline]
+    fn new(
+        plant: &Plant,
+        coef: &[[f64; 4]],
+        inv_s: InverseS<'_>,
+        u: f64,
+        y: &[f64],
+        k1: &mut [f64],
+        reduce: bool,
+    ) -> Self {
+        let (mut mu, mut beta, mut stiffness, mut g, mut q) = (f64::NAN, 0.0, 0.0, 0.0, 0.0);
+        let mut reduced = reduce;
+        for (&f, &[a, b, c, e]) in y[2..].iter().zip(coef) {
+            if a != 0.0 {
+                stiffness += a;
+                q += f;
+            } else {
+                let m = c * e;
+                reduced &= mu.is_nan() || m == mu;
+                mu = m;
+                beta += c * b;
+                g += f;
+            }
+        }
+        if !reduced {
+            plant.rhs_frozen(coef, inv_s, u, y, k1);
+            return Self {
+                accel: k1[1],
+                ..Self::default()
+            };
+        }
+        let mu = if mu.is_nan() { 0.0 } else { mu };
+        let r0 = [y[0], y[1], g, q];
+        let q1 = plant.friction().reciprocal_s(y[1], inv_s);
+        let mut out = Self {
+            reduced: true,
+            accel: 0.0,
+            mu,
+            beta,
+            stiffness,
+            r0,
+            k1: [0.0; 4],
+            q1,
+        };
+        out.k1 = out.rate(plant, u, q1, &r0);
+        out.accel = out.k1[1];
+        out
+    }
+
+    /// The reduced right-hand side at `r = [x, v, G, Q]`, with 1/s(v) = `q`.
+    #[inline(always)]
+    fn rate(&self, plant: &Plant, u: f64, q: f64, r: &[f64; 4]) -> [f64; 4] {
+        let friction = r[2] + r[3] + plant.friction().viscous_n_s_per_m() * r[1];
+        [
+            r[1],
+            (u - friction) * plant.inv_mass(),
+            self.beta - self.mu * q * r[2],
+            self.stiffness * r[1],
+        ]
+    }
+}
+
+/// One RK4 step of size `h` from `(t, y0)` into `out`, modes frozen, from the step's start: reduced
+/// when it could be ([`StepStart`]), else block by block from `k[0]` (which then holds `ẏ(t, y0)`).
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn rk4_from_start(
+    plant: &Plant,
+    (coef, inv_s): (&[[f64; 4]], InverseS<'_>),
+    start: &StepStart,
+    u: &mut impl FnMut(f64, f64, f64) -> f64,
+    t: f64,
+    h: f64,
+    y0: &[f64],
+    out: &mut [f64],
+    k: [&mut Vec<f64>; 5],
+) {
+    if !start.reduced {
+        return rk4_from_k1(plant, (coef, inv_s), u, t, h, y0, out, k);
+    }
+    let g = plant.friction();
+    let (r0, k1, q1) = (&start.r0, &start.k1, start.q1);
+    let stage = |k: &[f64; 4], c: f64| [r0[0] + c * k[0], r0[1] + c * k[1], r0[2] + c * k[2], r0[3] + c * k[3]];
+    let (hh, th) = (0.5 * h, t + 0.5 * h);
+    let r2 = stage(k1, hh);
+    let q2 = g.reciprocal_s(r2[1], inv_s);
+    let k2 = start.rate(plant, u(th, r2[0], r2[1]), q2, &r2);
+    let r3 = stage(&k2, hh);
+    let q3 = g.reciprocal_s(r3[1], inv_s);
+    let k3 = start.rate(plant, u(th, r3[0], r3[1]), q3, &r3);
+    let r4 = stage(&k3, h);
+    let q4 = g.reciprocal_s(r4[1], inv_s);
+    let k4 = start.rate(plant, u(t + h, r4[0], r4[1]), q4, &r4);
+    let h6 = h / 6.0;
+    let sum = |i: usize| h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+    out[0] = r0[0] + sum(0);
+    out[1] = r0[1] + sum(1);
+    // the blocks: Δ for the sticking ones; φ − 1 and ψ for the slipping ones, from the stages of
+    // F' = β − μ q F started at (F, β) = (1, 0) and (0, 1)
+    let delta = sum(0);
+    let m = [start.mu * q1, start.mu * q2, start.mu * q3, start.mu * q4];
+    let a1 = -m[0];
+    let a2 = -m[1] * (1.0 + hh * a1);
+    let a3 = -m[2] * (1.0 + hh * a2);
+    let a4 = -m[3] * (1.0 + h * a3);
+    let phi_m1 = h6 * (a1 + 2.0 * (a2 + a3) + a4);
+    let b2 = 1.0 - m[1] * hh;
+    let b3 = 1.0 - m[2] * (hh * b2);
+    let b4 = 1.0 - m[3] * (h * b3);
+    let psi = h6 * (1.0 + 2.0 * (b2 + b3) + b4);
+    for ((o, &f), &[a, b, c, _]) in out[2..].iter_mut().zip(&y0[2..]).zip(coef) {
+        *o = if a != 0.0 {
+            f + a * delta
+        } else {
+            f + (phi_m1 * f + psi * (c * b))
+        };
     }
 }

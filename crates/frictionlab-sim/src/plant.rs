@@ -55,6 +55,11 @@ impl Plant {
     pub fn mass_kg(&self) -> f64 {
         self.mass_kg
     }
+    /// 1/m.
+    #[inline(always)]
+    pub fn inv_mass(&self) -> f64 {
+        self.inv_mass
+    }
     pub fn friction(&self) -> &GmsModel {
         &self.friction
     }

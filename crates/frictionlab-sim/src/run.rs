@@ -115,7 +115,7 @@ pub fn run_zoh(
     for k in 0..t.len() - 1 {
         rec.offer(t[k], plant, &state, u[k]);
         let uk = u[k];
-        integ.advance(plant, &mut state, t[k], t[k + 1], &mut |_, _| uk)?;
+        integ.advance(plant, &mut state, t[k], t[k + 1], &mut |_, _, _| uk)?;
     }
     let last = t.len() - 1;
     rec.offer(t[last], plant, &state, u[last]);
@@ -134,7 +134,7 @@ pub fn run_function(
     u: &mut impl FnMut(f64) -> f64,
     opts: &RunOptions,
 ) -> Result<RunOutput, SimError> {
-    run_on_grid(plant, initial, t_end_s, &mut |t, _| u(t), opts)
+    run_on_grid(plant, initial, t_end_s, &mut |t, _, _| u(t), opts)
 }
 
 /// Applies a continuous state-feedback law `u = law(t, x, v)`, evaluated at every RK4 stage (no
@@ -148,15 +148,15 @@ pub fn run_state_feedback(
     law: &mut impl FnMut(f64, f64, f64) -> f64,
     opts: &RunOptions,
 ) -> Result<RunOutput, SimError> {
-    run_on_grid(plant, initial, t_end_s, &mut |t, y| law(t, y[0], y[1]), opts)
+    run_on_grid(plant, initial, t_end_s, law, opts)
 }
 
-/// The grid `0, dt, …, t_end` with `u(t, y)` evaluated at every stage; recorded with the input at each grid time.
+/// The grid `0, dt, …, t_end` with `u(t, x, v)` evaluated at every stage; recorded with the input at each grid time.
 fn run_on_grid(
     plant: &Plant,
     initial: PlantState,
     t_end_s: f64,
-    u: &mut impl FnMut(f64, &[f64]) -> f64,
+    u: &mut impl FnMut(f64, f64, f64) -> f64,
     opts: &RunOptions,
 ) -> Result<RunOutput, SimError> {
     check_options(opts)?;
@@ -174,7 +174,7 @@ fn run_on_grid(
         } else {
             t_end_s * ((k + 1) as f64) / (n as f64)
         };
-        let u0 = u(t0, &state.y);
+        let u0 = u(t0, state.y[0], state.y[1]);
         if !u0.is_finite() {
             return Err(SimError::input("u(t)", format!("returned {u0:e} at t = {t0:e} s")));
         }
@@ -182,7 +182,7 @@ fn run_on_grid(
         integ.advance(plant, &mut state, t0, t1, u)?;
         t0 = t1;
     }
-    let u_end = u(t_end_s, &state.y);
+    let u_end = u(t_end_s, state.y[0], state.y[1]);
     rec.offer(t_end_s, plant, &state, u_end);
     if !rec.last_was_kept() {
         rec.push(t_end_s, plant, &state, u_end);

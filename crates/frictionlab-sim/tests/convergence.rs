@@ -88,7 +88,7 @@ fn stribeck_series_changes_only_round_off() {
         integ.set_stribeck_series(series);
         let mut state = PlantState::at_rest(4);
         integ.settle_modes(&plant, &mut state);
-        let mut law = |t: f64, y: &[f64]| 4e4 * (2e-3 * t - y[0]) + 200.0 * (2e-3 - y[1]);
+        let mut law = |t: f64, x: f64, v: f64| 4e4 * (2e-3 * t - x) + 200.0 * (2e-3 - v);
         let mut x = Vec::new();
         for k in 0..20_000 {
             let t = k as f64 * DEFAULT_DT_S;

@@ -1,7 +1,7 @@
 //! Properties that follow from the GMS model itself, checked against the simulator.
 mod common;
 
-use frictionlab_core::friction::{BlockMode, Direction, Gms, InverseS};
+use frictionlab_core::friction::{BlockMode, Direction, Gms, InverseS, SlipLaw};
 use frictionlab_core::stribeck::{ExponentialStribeck, Stribeck, StribeckCurve};
 use frictionlab_sim::motion::run_motion;
 use frictionlab_sim::*;
@@ -304,9 +304,98 @@ fn split_blocks_trace_the_same_trajectory() {
     // an integrator made for another N says so instead of panicking
     let mut integ = Integrator::new(3, 1e-4, SwitchHandling::Locate).unwrap();
     let e = integ
-        .advance(&Plant::paper(), &mut PlantState::at_rest(4), 0.0, 1e-3, &mut |_, _| 0.0)
+        .advance(
+            &Plant::paper(),
+            &mut PlantState::at_rest(4),
+            0.0,
+            1e-3,
+            &mut |_, _, _| 0.0,
+        )
         .unwrap_err();
     assert!(e.to_string().contains("the integrator for 3; the plant has 4"), "{e}");
+}
+
+/// A step on the four sums (x, v, Σ_slip F_i, Σ_stick F_i) is the same RK4 as a step block by block:
+/// under PD tracking of a sine with reversals (stick-slip at each), both must take the same steps
+/// and switches and agree to round-off on x, v and every F_i. With Al-Bender's law and unequal α the
+/// slipping blocks have different time constants: no step may be reduced.
+#[test]
+fn reduced_steps_agree_with_block_by_block() {
+    let k = [1.0e4, 0.7e4, 0.5e4, 0.3e4];
+    let curve = || Stribeck::Exponential(ExponentialStribeck::paper());
+    let gms = |alpha: [f64; 4], law| {
+        Gms::new(k.to_vec(), alpha.to_vec(), 24.0, curve())
+            .unwrap()
+            .with_slip_law(law)
+    };
+    let cases = [
+        ("paper", gms([0.25; 4], SlipLaw::Paper), true),
+        ("paper, unequal alpha", gms([0.4, 0.3, 0.2, 0.1], SlipLaw::Paper), true),
+        ("Al-Bender, equal alpha", gms([0.25; 4], SlipLaw::AlBender2005), true),
+        (
+            "Al-Bender, unequal alpha",
+            gms([0.4, 0.3, 0.2, 0.1], SlipLaw::AlBender2005),
+            false,
+        ),
+    ];
+    for (name, g, reducible) in cases {
+        let plant = Plant::new(1.0, g.with_viscous(0.5).unwrap()).unwrap();
+        let w = 2.0 * std::f64::consts::PI * 3.0;
+        let mut law =
+            |t: f64, x: f64, v: f64| 4e4 * (2e-4 * (w * t).sin() - x) + 200.0 * (2e-4 * w * (w * t).cos() - v);
+        let mut runs = [true, false].map(|on| {
+            let mut integ = Integrator::new(4, 1e-4, SwitchHandling::Locate).unwrap();
+            integ.set_reduced_steps(on);
+            (integ, PlantState::at_rest(4))
+        });
+        let (mut dx, mut dv, mut df) = (0.0f64, 0.0f64, 0.0f64);
+        for j in 0..6000 {
+            let (t0, t1) = (j as f64 * 1e-4, (j + 1) as f64 * 1e-4);
+            for (integ, state) in runs.iter_mut() {
+                integ.advance(&plant, state, t0, t1, &mut law).unwrap();
+            }
+            let (a, b) = (&runs[0].1, &runs[1].1);
+            dx = dx.max((a.x() - b.x()).abs());
+            dv = dv.max((a.v() - b.v()).abs());
+            for (fa, fb) in a.forces().iter().zip(b.forces()) {
+                df = df.max((fa - fb).abs());
+            }
+            assert_eq!(a.modes, b.modes, "{name}: modes differ at t = {t1}");
+        }
+        let (on, off) = (&runs[0].0, &runs[1].0);
+        println!(
+            "{name}: {} steps, {} reduced, {} switches; max |dx| {dx:e} m, |dv| {dv:e} m/s, |dF_i| {df:e} N",
+            on.steps(),
+            on.reduced_steps(),
+            on.counts().total()
+        );
+        assert_eq!(on.counts(), off.counts(), "{name}");
+        assert_eq!(on.steps(), off.steps(), "{name}");
+        assert!(on.counts().total() >= 8, "{name}: {:?}", on.counts());
+        assert_eq!(off.reduced_steps(), 0);
+        if reducible {
+            assert!(
+                on.reduced_steps() == on.steps(),
+                "{name}: {} of {}",
+                on.reduced_steps(),
+                on.steps()
+            );
+        } else {
+            assert!(
+                on.reduced_steps() < on.steps() / 2,
+                "{name}: {} of {}",
+                on.reduced_steps(),
+                on.steps()
+            );
+        }
+        // x reaches 2e-4 m, v 4e-3 m/s and F_i 0.4 N: round-off accumulated over ~7000 steps (the
+        // paper's case measures 5e-20 m, 1e-17 m/s, 4e-15 N; Al-Bender's stiffer blocks 1.4e-14 N),
+        // far below the truncation error of either
+        assert!(
+            dx <= 1e-18 && dv <= 1e-16 && df <= 1e-13,
+            "{name}: {dx:e} {dv:e} {df:e}"
+        );
+    }
 }
 
 #[test]

@@ -261,16 +261,22 @@ impl<S: AsRef<[f64]>, C: StribeckCurve> Gms<S, C> {
     /// which divides by α_i there; as accurate as evaluating s with [`InverseS::Series`]).
     #[inline]
     pub fn frozen_rates(&self, v: f64, forces: &[f64], coef: &[[f64; 4]], inv_s: InverseS<'_>, out: &mut [f64]) {
-        let inv_s = match inv_s {
+        let inv_s = self.reciprocal_s(v, inv_s);
+        for ((o, &f), &[a, b, c, e]) in out.iter_mut().zip(forces).zip(coef) {
+            *o = a * v + c * (b - e * f * inv_s);
+        }
+    }
+
+    /// 1/s(|v|) taken as `inv_s` says (0 for [`InverseS::Unused`]).
+    #[inline(always)]
+    pub fn reciprocal_s(&self, v: f64, inv_s: InverseS<'_>) -> f64 {
+        match inv_s {
             InverseS::Unused => 0.0,
             InverseS::Evaluate => 1.0 / self.stribeck(v),
             InverseS::Series(series) => match series.eval(v.abs()) {
                 Some(q) => q,
                 None => 1.0 / self.stribeck(v),
             },
-        };
-        for ((o, &f), &[a, b, c, e]) in out.iter_mut().zip(forces).zip(coef) {
-            *o = a * v + c * (b - e * f * inv_s);
         }
     }
 
@@ -402,11 +408,18 @@ mod tests {
                         SlipLaw::Paper => s / g.c_n_per_s(),
                         SlipLaw::AlBender2005 => g.alpha()[i] * s / g.c_n_per_s(),
                     };
-                    assert!((r + delta / tau).abs() < 1e-12 * delta / tau, "{law:?} {d:?} block {i}: {r} vs {}", -delta / tau);
+                    assert!(
+                        (r + delta / tau).abs() < 1e-12 * delta / tau,
+                        "{law:?} {d:?} block {i}: {r} vs {}",
+                        -delta / tau
+                    );
                 }
                 let (mut exact, mut m) = (f, modes);
                 g.advance_at_constant_velocity(v, 1.0, &mut exact, &mut m, |_, _| {});
-                assert!(exact.iter().zip(&f_ss).all(|(a, b)| (a - b).abs() < 1e-9), "{law:?} {d:?}: {exact:?}");
+                assert!(
+                    exact.iter().zip(&f_ss).all(|(a, b)| (a - b).abs() < 1e-9),
+                    "{law:?} {d:?}: {exact:?}"
+                );
             }
         }
     }
