@@ -73,6 +73,8 @@ pub struct ReciprocalSeries {
     inv_center: f64,
     /// `|ε|⁶` must not exceed this for the truncation to stay below [`SERIES_TOLERANCE`]
     eps6_max: f64,
+    /// its sixth root
+    radius: f64,
     q: [f64; SERIES_DEGREE + 1],
     /// the parameters of the curve that made it ([`StribeckCurve::made_series`])
     key: [f64; 4],
@@ -110,7 +112,7 @@ impl ReciprocalSeries {
 
     /// The largest `|w/w₀ − 1|` it is used for.
     pub fn radius(&self) -> f64 {
-        math::powf(self.eps6_max, 1.0 / 6.0)
+        self.radius
     }
 }
 
@@ -261,14 +263,14 @@ impl StribeckCurve for ExponentialStribeck {
         if q.iter().any(|x| !x.is_finite()) {
             return None;
         }
-        // R⁶ with R = min_n (q₀/|q_n|)^(1/n): the coefficients are taken to stay under q₀ R^(−n)
+        // R = min_n (q₀/|q_n|)^(1/n): the coefficients are taken to stay under q₀ R^(−n)
         let mut ln_r = f64::INFINITY;
         for n in 1..=K {
             if q[n] != 0.0 {
                 ln_r = ln_r.min(math::ln(q[0] / q[n].abs()) / n as f64);
             }
         }
-        let r6 = math::exp(6.0 * ln_r);
+        let r_coef = math::exp(ln_r);
         // |σ u₀ ε| ≤ 1/2: exp(−u) changes by at most a factor e^(1/2) across the radius, so the
         // terms of its series fall from the first (they rise up to n ≈ σu₀|ε| otherwise, and the
         // first seven would not show it) — unless exp(−u) stays below half an ulp of F_C over
@@ -281,14 +283,16 @@ impl StribeckCurve for ExponentialStribeck {
         } else {
             0.5 / (1.0 + self.shape * u0)
         };
-        let eps6_max = (0.5 * SERIES_TOLERANCE * r6)
-            .min(z * z * z * z * z * z)
-            .min(1.0 / 4096.0); // (1/4)⁶
+        // the tail 2 q₀ (|ε|/R)⁶ ≤ SERIES_TOLERANCE q₀ = 2⁻⁵³ q₀ where |ε| ≤ R/2⁹
+        let radius = (r_coef / 512.0).min(z).min(0.25);
+        let r3 = radius * radius * radius;
+        let eps6_max = r3 * r3;
         let mut kept = [0.0; SERIES_DEGREE + 1];
         kept.copy_from_slice(&q[..=SERIES_DEGREE]);
         Some(ReciprocalSeries {
             inv_center: 1.0 / speed,
             eps6_max,
+            radius,
             q: kept,
             key: self.key(),
         })

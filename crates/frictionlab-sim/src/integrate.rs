@@ -105,6 +105,8 @@ pub struct Integrator {
     series: Option<ReciprocalSeries>,
     use_series: bool,
     series_steps: u64,
+    // the radius of the last series built (relative), to centre the next one ahead of the motion
+    last_radius: f64,
     // whether steps may be taken reduced (StepStart), and how many were
     use_reduction: bool,
     reduced_steps: u64,
@@ -136,6 +138,7 @@ impl Integrator {
             series: None,
             use_series: true,
             series_steps: 0,
+            last_radius: 0.0,
             use_reduction: true,
             reduced_steps: 0,
         })
@@ -166,17 +169,32 @@ impl Integrator {
         }
     }
 
-    /// After `k1` of a step whose start speed `v` the series held did not cover: a new series
-    /// centred on `v` if the step is slow enough for it to pay (its stages within
-    /// [`SERIES_STEP_SHARE`] of v: building one costs about three evaluations of s, and it serves
-    /// the next steps too), else none, and the stages evaluate s.
+    /// After `k1` of a step whose start speed `v` the series held did not cover: a new series if
+    /// it will serve several steps (building one costs about three evaluations of s), else none,
+    /// and the stages evaluate s. With `ρ = |a|·dt/|v|`, the relative change of speed in a step:
+    /// * `ρ ≤` [`SERIES_STEP_SHARE`]: centred on |v|;
+    /// * `ρ ≤ R/2`, with R the radius of the last series built: centred ahead of the motion, at
+    ///   `|v| (1 ± 3R/4)`, so that it covers |v| and at least three more steps (kept only if it covers
+    ///   |v|). A step without a series evaluates s four times; building one costs about three.
+    /// * else none.
     #[inline]
     fn renew_series(&mut self, plant: &Plant, v: f64, accel: f64) {
-        self.series = if self.use_series && (accel * self.max_step_s).abs() <= SERIES_STEP_SHARE * v.abs() {
-            plant.friction().curve().reciprocal_series(v.abs())
+        let w = v.abs();
+        let change = (accel * self.max_step_s).abs();
+        let curve = plant.friction().curve();
+        self.series = if !self.use_series {
+            None
+        } else if change <= SERIES_STEP_SHARE * w {
+            curve.reciprocal_series(w)
+        } else if change <= 0.5 * self.last_radius * w {
+            let ahead = if v * accel > 0.0 { 0.75 } else { -0.75 } * self.last_radius;
+            curve.reciprocal_series(w * (1.0 + ahead)).filter(|s| s.covers(w))
         } else {
             None
         };
+        if let Some(series) = &self.series {
+            self.last_radius = series.radius();
+        }
     }
 
     pub fn max_step_s(&self) -> f64 {

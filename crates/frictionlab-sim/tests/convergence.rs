@@ -112,37 +112,41 @@ fn stribeck_series_changes_only_round_off() {
 
     let ad = workloads::adaptive();
     let r = workloads::triangle(3.0);
-    let closed = |series: bool| {
-        let opts = LoopOptions {
-            record_every: 1,
-            stribeck_series: series,
-            ..LoopOptions::new(3.0)
+    // at dt = Ts and at dt = Ts/10, where the reversals get series centred ahead of the motion
+    for dt in [1e-4, 1e-5] {
+        let closed = |series: bool| {
+            let opts = LoopOptions {
+                record_every: 1,
+                stribeck_series: series,
+                dt_s: dt,
+                ..LoopOptions::new(3.0)
+            };
+            run_closed_loop(
+                &plant,
+                PlantState::at_rest(4),
+                &ad,
+                ad.initial_state(),
+                &r,
+                &opts,
+                |_, _, _, _| {},
+                |_| true,
+            )
+            .unwrap()
         };
-        run_closed_loop(
-            &plant,
-            PlantState::at_rest(4),
-            &ad,
-            ad.initial_state(),
-            &r,
-            &opts,
-            |_, _, _, _| {},
-            |_| true,
-        )
-        .unwrap()
-    };
-    let (a, b) = (closed(true), closed(false));
-    assert_eq!(a.counts, b.counts);
-    assert!(a.counts.total() > 20, "{:?}", a.counts);
-    let d = a
-        .recording
-        .x
-        .iter()
-        .zip(&b.recording.x)
-        .map(|(p, q)| (p - q).abs())
-        .fold(0.0, f64::max);
-    println!(
-        "adaptive triangle: max |dx| = {d:e} m over {} samples",
-        a.recording.x.len()
-    );
-    assert!(d < 1e-15, "{d:e}");
+        let (a, b) = (closed(true), closed(false));
+        assert_eq!(a.counts, b.counts);
+        assert!(a.counts.total() > 20, "{:?}", a.counts);
+        let d = a
+            .recording
+            .x
+            .iter()
+            .zip(&b.recording.x)
+            .map(|(p, q)| (p - q).abs())
+            .fold(0.0, f64::max);
+        println!(
+            "adaptive triangle, dt = {dt:e}: max |dx| = {d:e} m over {} samples",
+            a.recording.x.len()
+        );
+        assert!(d < 1e-15, "{d:e}");
+    }
 }
