@@ -486,18 +486,27 @@ impl Integrator {
         let h = self.max_step_s;
         let (v, a) = (state.y[1], self.start.accel);
         let decelerating = v * a < 0.0;
-        let to_zero = to_zero.or(decelerating.then(|| -v / a));
         // Fast path, same result without the two powers: at |v| > V the rule allows > h, and a
         // zero further than h (with h ≤ T = V/|a|) is further than d_min = T (h/T)^(5/(1+e)) ≤ h.
         if v.abs() >= sing.speed_scale_m_per_s * (1.0 + 1e-6) {
-            let floor = self.jump_floor(t);
-            let beyond_d_min = |d: f64| d > 2.0 * h.max(floor) && h * a.abs() <= sing.speed_scale_m_per_s;
+            let far = 2.0 * h.max(self.jump_floor(t));
+            let slow = h * a.abs() <= sing.speed_scale_m_per_s;
             match to_zero {
-                None => return None,
-                Some(d) if beyond_d_min(d) => return Some(0.5 * d),
+                // No zero located. Accelerating, there is no limit; decelerating towards a zero at
+                // |v/a| beyond `far`, half the distance is more than a step: no limit either.
+                // Decided without the division and with one branch, which a steady slip predicts
+                // whatever the sign of its small acceleration (`h.min(s)` with s = |v/a|/2 would
+                // put the division on the chain from one step to the next).
+                None => {
+                    if !decelerating | ((v.abs() > far * a.abs()) & slow) {
+                        return None;
+                    }
+                }
+                Some(d) if d > far && slow => return Some(0.5 * d),
                 Some(_) => {}
             }
         }
+        let to_zero = to_zero.or(decelerating.then(|| -v / a));
         let s_rule = h * (v.abs() / sing.speed_scale_m_per_s).powf((4.0 - e) / 5.0);
         let d_min = self.jump_distance(Some(sing), t);
         // 1e-4·h bounds the cost of sliding at a vanishing speed; halving always makes progress
