@@ -11,9 +11,9 @@ use crate::reference::Reference;
 /// Timing of a closed-loop run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LoopOptions {
-    /// Controller sample period Ts [s].
+    /// Controller sample period Ts \[s\].
     pub sample_s: f64,
-    /// Largest plant integration step [s] (the sample period is split into equal steps).
+    /// Largest plant integration step \[s\] (the sample period is split into equal steps).
     pub dt_s: f64,
     pub t_end_s: f64,
     /// Record every k-th sample (the last is always kept).

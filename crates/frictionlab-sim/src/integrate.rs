@@ -67,7 +67,7 @@ pub struct SwitchEvent {
     pub transition: Transition,
     /// Velocity at the switch [m/s].
     pub v_m_per_s: f64,
-    /// The block's force at the switch [N].
+    /// The block's force at the switch \[N\].
     pub force_n: f64,
 }
 
@@ -255,7 +255,7 @@ impl Integrator {
     /// The interval is split into equal steps no longer than `max_step_s`. `u(t, x, v)` is evaluated
     /// at every RK4 stage with the stage's position and velocity: return a held value for a
     /// zero-order hold, a function of t, or a continuous state-feedback law. (It sees no block force:
-    /// a reduced step has no per-block stage values, [`StepStart`].)
+    /// a reduced step has no per-block stage values; see `StepStart` in the source.)
     pub fn advance(
         &mut self,
         plant: &Plant,

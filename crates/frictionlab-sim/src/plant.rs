@@ -20,7 +20,7 @@ pub fn paper_friction() -> GmsModel {
     .expect("the paper's parameters are valid")
 }
 
-/// A mass `m` [kg] under GMS friction.
+/// A mass `m` \[kg\] under GMS friction.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plant {
     mass_kg: f64,

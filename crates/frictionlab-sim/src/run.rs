@@ -8,7 +8,7 @@ use crate::record::{Recorder, Recording};
 /// Options of an open-loop run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RunOptions {
-    /// Largest integration step [s].
+    /// Largest integration step \[s\].
     pub dt_s: f64,
     /// Keep every k-th sample (k ≥ 1); the last sample is always kept.
     pub record_every: usize,

@@ -140,13 +140,13 @@ pub struct AdaptiveGmsState {
     /// then diagonal. Read and write θ̂ with [`AdaptiveGms::theta_slip`] and
     /// [`AdaptiveGms::set_theta_slip`].
     psi: [[f64; MAX_ORDER]; MAX_BLOCKS],
-    /// ω_i, the stick regressor of each sticking block [m] (see [`StickRegressor`]).
+    /// ω_i, the stick regressor of each sticking block \[m\] (see [`StickRegressor`]).
     pub deflection_m: [f64; MAX_BLOCKS],
-    /// c_i, the constant part of each sticking block's estimated force [N].
+    /// c_i, the constant part of each sticking block's estimated force \[N\].
     pub stick_offset_n: [f64; MAX_BLOCKS],
     /// χ̂_i: 0 sticking, ±1 slipping in that direction.
     pub slip_direction: [i8; MAX_BLOCKS],
-    /// F̂_i at the last sample [N].
+    /// F̂_i at the last sample \[N\].
     pub block_force_n: [f64; MAX_BLOCKS],
     x_prev_m: f64,
     started: bool,

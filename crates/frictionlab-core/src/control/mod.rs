@@ -41,7 +41,7 @@ pub trait Controller {
     fn initial_state(&self) -> Self::State;
     /// Names of the entries `step` writes into `terms`.
     fn term_names(&self) -> &'static [&'static str];
-    /// One sample: returns the force [N], the terms' contributions in `terms`.
+    /// One sample: returns the force \[N\], the terms' contributions in `terms`.
     fn step(&self, state: &mut Self::State, m: &Measurement, r: &Setpoint, dt_s: f64, terms: &mut [f64]) -> f64;
     /// Whether every internal estimate is finite (a run stops when not).
     fn state_is_finite(&self, _state: &Self::State) -> bool {
