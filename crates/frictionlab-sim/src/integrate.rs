@@ -486,7 +486,7 @@ impl Integrator {
         let h = self.max_step_s;
         let (v, a) = (state.y[1], self.start.accel);
         let decelerating = v * a < 0.0;
-        // Fast path, same result without the two powers: at |v| > V the rule allows > h, and a
+        // Fast path, the same step without the two powers: at |v| > V the rule allows > h, and a
         // zero further than h (with h ≤ T = V/|a|) is further than d_min = T (h/T)^(5/(1+e)) ≤ h.
         if v.abs() >= sing.speed_scale_m_per_s * (1.0 + 1e-6) {
             let far = 2.0 * h.max(self.jump_floor(t));
@@ -778,10 +778,10 @@ impl StepStart {
     /// The reduced right-hand side at `r = [x, v, G, Q]`, with 1/s(v) = `q`.
     #[inline(always)]
     fn rate(&self, plant: &Plant, u: f64, q: f64, r: &[f64; 4]) -> [f64; 4] {
-        let friction = r[2] + r[3] + plant.friction().viscous_n_s_per_m() * r[1];
+        let friction = plant.friction().friction_of_sum(r[1], r[2] + r[3]);
         [
             r[1],
-            (u - friction) * plant.inv_mass(),
+            plant.acceleration(u, friction),
             self.beta - self.mu * q * r[2],
             self.stiffness * r[1],
         ]
@@ -821,11 +821,12 @@ fn rk4_from_start(
     let k4 = start.rate(plant, u(t + h, r4[0], r4[1]), q4, &r4);
     let h6 = h / 6.0;
     let sum = |i: usize| h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-    out[0] = r0[0] + sum(0);
-    out[1] = r0[1] + sum(1);
-    // the blocks: Δ for the sticking ones; φ − 1 and ψ for the slipping ones, from the stages of
-    // F' = β − μ q F started at (F, β) = (1, 0) and (0, 1)
+    // Δ, the step in x, is also what every sticking block's force gains per unit stiffness
     let delta = sum(0);
+    out[0] = r0[0] + delta;
+    out[1] = r0[1] + sum(1);
+    // the blocks: k_i Δ for the sticking ones; φ − 1 and ψ for the slipping ones, from the stages
+    // of F' = β − μ q F started at (F, β) = (1, 0) and (0, 1)
     let m = [start.mu * q1, start.mu * q2, start.mu * q3, start.mu * q4];
     let a1 = -m[0];
     let a2 = -m[1] * (1.0 + hh * a1);

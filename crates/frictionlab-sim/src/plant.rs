@@ -55,10 +55,10 @@ impl Plant {
     pub fn mass_kg(&self) -> f64 {
         self.mass_kg
     }
-    /// 1/m.
+    /// `v̇ = (u − F_f)/m` under the force `u` and the friction `F_f`.
     #[inline(always)]
-    pub fn inv_mass(&self) -> f64 {
-        self.inv_mass
+    pub fn acceleration(&self, u: f64, friction_n: f64) -> f64 {
+        (u - friction_n) * self.inv_mass
     }
     pub fn friction(&self) -> &GmsModel {
         &self.friction
@@ -75,7 +75,7 @@ impl Plant {
         let forces = &y[2..];
         let (head, rates) = dy.split_at_mut(2);
         head[0] = v;
-        head[1] = (u - self.friction.friction(v, forces)) * self.inv_mass;
+        head[1] = self.acceleration(u, self.friction.friction(v, forces));
         self.friction.frozen_rates(v, forces, coef, inv_s, rates);
     }
 }

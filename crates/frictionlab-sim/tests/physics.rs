@@ -317,8 +317,9 @@ fn split_blocks_trace_the_same_trajectory() {
 
 /// A step on the four sums (x, v, Σ_slip F_i, Σ_stick F_i) is the same RK4 as a step block by block:
 /// under PD tracking of a sine with reversals (stick-slip at each), both must take the same steps
-/// and switches and agree to round-off on x, v and every F_i. With Al-Bender's law and unequal α the
-/// slipping blocks have different time constants: no step may be reduced.
+/// and switches and agree to round-off on x, v and every F_i. With Al-Bender's law and unequal α,
+/// slipping blocks have different time constants: only steps with at most one block slipping can be
+/// reduced, fewer than half of them here.
 #[test]
 fn reduced_steps_agree_with_block_by_block() {
     let k = [1.0e4, 0.7e4, 0.5e4, 0.3e4];

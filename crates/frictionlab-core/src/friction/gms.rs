@@ -201,7 +201,13 @@ impl<S: AsRef<[f64]>, C: StribeckCurve> Gms<S, C> {
     /// Total friction force (eq. 2) plus the optional viscous term.
     #[inline]
     pub fn friction(&self, v: f64, forces: &[f64]) -> f64 {
-        forces.iter().sum::<f64>() + self.viscous_n_s_per_m * v
+        self.friction_of_sum(v, forces.iter().sum::<f64>())
+    }
+
+    /// [`Gms::friction`] from the sum of the block forces (an integrator may hold only the sum).
+    #[inline(always)]
+    pub fn friction_of_sum(&self, v: f64, force_sum: f64) -> f64 {
+        force_sum + self.viscous_n_s_per_m * v
     }
 
     /// Writes `Ḟ_i` for every block into `out`. s(v) is evaluated once, and only if a block slips.
