@@ -46,23 +46,30 @@ def timed(fn, repeats):
     return statistics.median(times), out
 
 
-def marginal_pair(short, long, repeats):
-    """The least time of each of two runs, timed interleaved after one warm-up of each.
+def interleaved_min(fns, repeats):
+    """The least time of each of `fns`, timed interleaved after one warm-up of each.
 
-    A difference of two timings is only as good as each: a single run includes first-call costs and
-    whatever the host did meanwhile (CI once measured the long run as faster than the short one). The
-    minimum over interleaved repeats estimates the undisturbed cost of each, and both see the same host."""
-    short(), long()
-    a, b = [], []
+    A single run includes first-call costs and whatever the host did meanwhile; the minimum over
+    interleaved repeats estimates the undisturbed cost of each, and every function sees the same host."""
+    for fn in fns:
+        fn()
+    times = [[] for _ in fns]
     for _ in range(repeats):
-        for fn, acc in ((short, a), (long, b)):
+        for fn, acc in zip(fns, times):
             t0 = time.perf_counter()
             fn()
             acc.append(time.perf_counter() - t0)
-    if min(b) <= min(a):
-        raise RuntimeError(f"timing failed: the long run ({min(b):.3e} s) was not slower than the short one "
-                           f"({min(a):.3e} s); the host is too noisy to measure a marginal cost")
-    return min(a), min(b)
+    return [min(t) for t in times]
+
+
+def marginal_pair(short, long, repeats):
+    """`interleaved_min` of a short and a long run, checked: a difference of two timings is only as
+    good as each (CI once measured the long run as faster than the short one)."""
+    a, b = interleaved_min([short, long], repeats)
+    if b <= a:
+        raise RuntimeError(f"timing failed: the long run ({b:.3e} s) was not slower than the short one "
+                           f"({a:.3e} s); the host is too noisy to measure a marginal cost")
+    return a, b
 
 
 def main():
@@ -171,8 +178,9 @@ def measure_targets(plant, results, *, quick):
     t = np.arange(len(levels) * n_rep + 1) * 0.03
     u = np.concatenate([levels] * n_rep + [[0.0]])
     profiles = [fl.ForceProfile(t, u * (0.9 + 0.2 * k / 63)) for k in range(64 if not quick else 16)]
-    serial, _ = timed(lambda: [fl.simulate(plant, p, record_every=1000) for p in profiles], 1 if quick else 3)
-    batch, _ = timed(lambda: fl.simulate_batch(plant, profiles, record_every=1000), 1 if quick else 3)
+    serial, batch = interleaved_min([lambda: [fl.simulate(plant, p, record_every=1000) for p in profiles],
+                                     lambda: fl.simulate_batch(plant, profiles, record_every=1000)],
+                                    3 if quick else 5)
     out.append({"target": "batch >= 1.8x on 2 cores", "measured":
                 f"{serial / batch:.2f}x ({len(profiles)} scenarios x 3 s)", "ratio": serial / batch / 1.8})
     return out

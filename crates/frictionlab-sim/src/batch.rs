@@ -5,6 +5,7 @@
 //! thread while the calling thread reports progress, so there are no barriers between scenarios.
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::mpsc::{self, RecvTimeoutError};
 use std::time::Duration;
 
 use rayon::prelude::*;
@@ -23,8 +24,14 @@ pub fn run_batch<T: Send>(
     let done = AtomicUsize::new(0);
     let cancel = AtomicBool::new(false);
     std::thread::scope(|s| {
-        let worker = s.spawn(|| {
-            (0..n)
+        // The worker hands its results back through a channel, so the calling thread wakes the moment
+        // they are ready. (Polling `is_finished` between sleeps, as before, returned only at the next
+        // poll: up to 50 ms late, a quarter of a 0.2 s batch.)
+        // (`tx` moves into the worker, so a panic there drops it and the wait below ends.)
+        let (tx, rx) = mpsc::sync_channel(1);
+        let (done, cancel, job) = (&done, &cancel, &job);
+        let worker = s.spawn(move || {
+            let out = (0..n)
                 .into_par_iter()
                 .map(|i| {
                     if cancel.load(Ordering::Relaxed) {
@@ -34,18 +41,29 @@ pub fn run_batch<T: Send>(
                     done.fetch_add(1, Ordering::Relaxed);
                     Some(r)
                 })
-                .collect::<Vec<_>>()
+                .collect::<Vec<_>>();
+            // the receiver outlives the worker; if it were gone there would be no one to tell
+            let _ = tx.send(out);
         });
-        // poll with a growing interval: short batches return at once, long ones are checked every 50 ms
+        // progress with a growing interval: short batches are not disturbed, long ones are reported
+        // every 50 ms
         let mut wait = Duration::from_micros(20);
-        while !worker.is_finished() {
-            std::thread::sleep(wait);
-            wait = (wait * 2).min(Duration::from_millis(50));
-            if !cancel.load(Ordering::Relaxed) && !progress(done.load(Ordering::Relaxed), n) {
-                cancel.store(true, Ordering::Relaxed);
+        let out = loop {
+            match rx.recv_timeout(wait) {
+                Ok(out) => break out,
+                Err(RecvTimeoutError::Timeout) => {
+                    wait = (wait * 2).min(Duration::from_millis(50));
+                    if !cancel.load(Ordering::Relaxed) && !progress(done.load(Ordering::Relaxed), n) {
+                        cancel.store(true, Ordering::Relaxed);
+                    }
+                }
+                // the worker panicked before sending (a job panicked): no results
+                Err(RecvTimeoutError::Disconnected) => {
+                    let _ = worker.join();
+                    break (0..n).map(|_| None).collect();
+                }
             }
-        }
-        let out = worker.join().unwrap_or_else(|_| (0..n).map(|_| None).collect());
+        };
         if !cancel.load(Ordering::Relaxed) {
             progress(done.load(Ordering::Relaxed), n);
         }
@@ -76,5 +94,43 @@ mod tests {
             r.iter().any(|x| x.is_none()),
             "a cancelled batch skips scenarios not yet started"
         );
+    }
+
+    #[test]
+    fn a_panicking_job_gives_no_results_and_no_panic() {
+        let mut last = None;
+        let r = run_batch(
+            8,
+            |i| {
+                assert!(i != 5, "job 5 fails");
+                Ok(i)
+            },
+            |done, n| {
+                last = Some((done, n));
+                true
+            },
+        );
+        assert_eq!(r.len(), 8);
+        assert!(r.iter().all(|x| x.is_none()));
+        assert!(last.is_some_and(|(_, n)| n == 8));
+    }
+
+    #[test]
+    fn the_last_progress_report_counts_every_scenario() {
+        let mut reports = Vec::new();
+        let r = run_batch(
+            16,
+            |i| {
+                std::thread::sleep(Duration::from_millis(2));
+                Ok(i)
+            },
+            |done, n| {
+                reports.push((done, n));
+                true
+            },
+        );
+        assert!(r.iter().all(|x| x.is_some()));
+        assert_eq!(reports.last(), Some(&(16, 16)));
+        assert!(reports.windows(2).all(|w| w[0].0 <= w[1].0), "progress never goes back");
     }
 }
