@@ -110,6 +110,13 @@ pub struct Integrator {
     // whether steps may be taken reduced (StepStart), and how many were
     use_reduction: bool,
     reduced_steps: u64,
+    // whether reduced steps may run on with the blocks composed at the end (`composed_run`), and how
+    // many steps did
+    use_composition: bool,
+    composed_steps: u64,
+    // a run could not start (its first step would switch, or a sticking block is past the lower
+    // bound's band): not tried again until the modes change or the next call
+    compose_blocked: bool,
 }
 
 impl Integrator {
@@ -141,6 +148,9 @@ impl Integrator {
             last_radius: 0.0,
             use_reduction: true,
             reduced_steps: 0,
+            use_composition: true,
+            composed_steps: 0,
+            compose_blocked: false,
         })
     }
 
@@ -158,6 +168,14 @@ impl Integrator {
     /// switch is there to check that, and to measure what the reduction saves.
     pub fn set_reduced_steps(&mut self, on: bool) {
         self.use_reduction = on;
+    }
+
+    /// Whether consecutive reduced steps inside one call of [`Integrator::advance`] run on the four
+    /// sums alone, with the blocks brought up to date once at the end (the default; see
+    /// `composed_run` in the source). The two agree to round-off; this switch is there to check
+    /// that, and to measure what it saves. It has no effect when reduced steps are off.
+    pub fn set_composed_runs(&mut self, on: bool) {
+        self.use_composition = on;
     }
 
     /// Whether the series held covers the speed `v` (the step's start) and may be used for it.
@@ -219,6 +237,11 @@ impl Integrator {
         self.reduced_steps
     }
 
+    /// Of those, the steps taken in composed runs ([`Integrator::set_composed_runs`]).
+    pub fn composed_steps(&self) -> u64 {
+        self.composed_steps
+    }
+
     /// Keeps a log of the first `capacity` switches (time, block, kind, v, F_i).
     pub fn log_switches(&mut self, capacity: usize) {
         self.log = Some((capacity, Vec::with_capacity(capacity.min(1 << 16))));
@@ -230,6 +253,7 @@ impl Integrator {
 
     /// Brings the modes in line with the state (used at the start of a run and after switches).
     pub fn settle_modes(&mut self, plant: &Plant, state: &mut PlantState) {
+        self.compose_blocked = false;
         let counts = &mut self.counts;
         let log = &mut self.log;
         let (t, v) = (self.t_now, state.y[1]);
@@ -277,6 +301,7 @@ impl Integrator {
         }
         let span = t1_s - t0_s;
         self.t_now = t0_s;
+        self.compose_blocked = false;
         if !(span > 0.0) {
             return Ok(());
         }
@@ -286,17 +311,12 @@ impl Integrator {
         let check_curve = !plant.friction().curve().is_positive_everywhere();
         // the curve's onset singularity, once per interval (it grades the steps towards v = 0)
         let sing = plant.friction().curve().onset_singularity();
-        for j in 0..n_sub {
-            let ta = if j == 0 {
-                t0_s
-            } else {
-                t0_s + span * (j as f64) / (n_sub as f64)
-            };
-            let tb = if j + 1 == n_sub {
-                t1_s
-            } else {
-                t0_s + span * ((j + 1) as f64) / (n_sub as f64)
-            };
+        let grid = SubSteps { t0_s, t1_s, n: n_sub };
+        let compose =
+            self.use_composition && self.use_reduction && !check_curve && self.handling == SwitchHandling::Locate;
+        let mut j = 0;
+        'sub: while j < n_sub {
+            let (ta, tb) = grid.bounds(j);
             let mut t = ta;
             let mut switches = 0usize;
             let mut refinements = 0usize;
@@ -318,9 +338,27 @@ impl Integrator {
                 }
                 self.series_steps += (self.any_slip && self.series.is_some()) as u64;
                 if self.handling == SwitchHandling::Locate {
-                    if let Some(s) = self.graded_step(sing, state, t, located_zero.map(|tz| tz - t)) {
+                    if let Some(s) =
+                        self.graded_step(sing, state.y[1], self.start.accel, t, located_zero.map(|tz| tz - t))
+                    {
                         h = h.min(s);
                     }
+                }
+                // a run needs two sub-steps at least to save anything
+                if compose
+                    && j + 1 < n_sub
+                    && !self.compose_blocked
+                    && self.start.reduced
+                    && t == ta
+                    && h == tb - t
+                    && located_zero.is_none()
+                {
+                    let done = self.composed_run(plant, state, u, &grid, j, sing);
+                    if done > 0 {
+                        j += done;
+                        continue 'sub;
+                    }
+                    self.compose_blocked = true;
                 }
                 rk4_from_start(
                     plant,
@@ -364,7 +402,7 @@ impl Integrator {
                             located_zero = located_zero.filter(|&tz| tz > t);
                         }
                         Some((tau, slip_end)) => {
-                            if slip_end && tau > self.jump_distance(sing, t) {
+                            if slip_end && tau > self.jump_distance(sing, self.start.accel, t) {
                                 // too far to jump to the zero in one step: approach it
                                 located_zero = Some(t + tau);
                                 refinements += 1;
@@ -386,8 +424,125 @@ impl Integrator {
                     },
                 }
             }
+            j += 1;
         }
         Ok(())
+    }
+
+    /// Reduced steps from the start of sub-step `j`, whose first step `self.start` holds, run on the
+    /// four sums `[x, v, G, Q]` with the blocks composed once at the end: returns how many sub-steps
+    /// it took (0: none), with `state` brought up to the end of the last.
+    ///
+    /// Over steps with the same frozen modes every sticking block's force gains `k_i Δ` per step and
+    /// every slipping block's goes to `F + (φ−1) F + ψ β_i`, with Δ, φ, ψ the same for every block
+    /// ([`StepStart`]). So after n steps a sticking block holds `F⁰_i + k_i D` with `D = ΣΔ`, and a
+    /// slipping one `Φ F⁰_i + Ψ β_i`, with Φ and Ψ composed step by step: the blocks need not be
+    /// touched until the run ends. The run stops before a step that could switch a mode, which it
+    /// tells from the four sums and D alone:
+    /// * a slipping direction's velocity would reach zero;
+    /// * a sticking block's force would leave the band where even the curve's lower bound holds it
+    ///   (`|F_i| ≤ α_i s_min (1 + tol)`, shrunk by 1e-9 of its width): D leaves an interval fixed at
+    ///   the start;
+    /// * or the step would be graded, the series does not cover the speed, or a value is not finite.
+    ///
+    /// That step is then taken by the ordinary path, from the state the run leaves, which checks it
+    /// exactly. The run's G and Q are carried from step to step (what the blocks would add up to,
+    /// to round-off).
+    fn composed_run(
+        &mut self,
+        plant: &Plant,
+        state: &mut PlantState,
+        u: &mut impl FnMut(f64, f64, f64) -> f64,
+        grid: &SubSteps,
+        j: u64,
+        sing: Option<OnsetSingularity>,
+    ) -> u64 {
+        let g = plant.friction();
+        let forces = &state.y[2..];
+        // the directions that slip, and the band of D that keeps every sticking block stuck
+        let (mut slip_pos, mut slip_neg) = (false, false);
+        let (mut d_lo, mut d_hi) = (f64::NEG_INFINITY, f64::INFINITY);
+        let s_floor = g.curve().lower_bound();
+        for (i, (&m, &[k, ..])) in state.modes.iter().zip(&self.coef).enumerate() {
+            match m {
+                BlockMode::Slip(d) if d.sign() > 0.0 => slip_pos = true,
+                BlockMode::Slip(_) => slip_neg = true,
+                BlockMode::Stick => {
+                    let w = g.breakaway_margin(i, s_floor, 0.0);
+                    let shrink = 1e-9 * w;
+                    d_lo = d_lo.max((-(w - shrink) - forces[i]) / k);
+                    d_hi = d_hi.min(((w - shrink) - forces[i]) / k);
+                }
+            }
+        }
+        if !(d_lo < 0.0 && d_hi > 0.0) {
+            return 0;
+        }
+        let inv_s = inverse_s(&self.series, self.any_slip);
+        let mut start = self.start;
+        // Φ − 1, Ψ and D since the run's start
+        let (mut phi_m1, mut psi, mut d) = (0.0f64, 0.0f64, 0.0f64);
+        let mut done = 0u64;
+        loop {
+            let jj = j + done;
+            let (ta, tb) = grid.bounds(jj);
+            if done > 0 {
+                let (x, v) = (start.r0[0], start.r0[1]);
+                let q1 = match inv_s {
+                    InverseS::Unused => 0.0,
+                    InverseS::Series(series) => match series.eval(v.abs()) {
+                        Some(q) => q,
+                        None => break,
+                    },
+                    InverseS::Evaluate => break,
+                };
+                let k1 = start.rate(plant, u(ta, x, v), q1, &start.r0);
+                if self.graded_step(sing, v, k1[1], ta, None).is_some() {
+                    break;
+                }
+                start.k1 = k1;
+                start.q1 = q1;
+                start.accel = k1[1];
+            }
+            let step = reduced_rk4(plant, inv_s, &start, u, ta, tb - ta);
+            let d_next = d + step.delta;
+            let v_end = step.end[1];
+            let ok = step.end.iter().all(|x| x.is_finite())
+                && (!slip_pos || v_end > 0.0)
+                && (!slip_neg || v_end < 0.0)
+                && d_next > d_lo
+                && d_next < d_hi;
+            if !ok {
+                break;
+            }
+            // commit: the blocks' maps compose, (1 + φ−1)(1 + Φ−1) and (1 + φ−1) Ψ + ψ
+            psi += step.phi_m1 * psi + step.psi;
+            phi_m1 += step.phi_m1 * phi_m1 + step.phi_m1;
+            d = d_next;
+            start.r0 = step.end;
+            done += 1;
+            self.steps += 1;
+            if done > 1 {
+                self.reduced_steps += 1;
+                self.series_steps += matches!(inv_s, InverseS::Series(_)) as u64;
+            }
+            if j + done == grid.n {
+                break;
+            }
+        }
+        if done > 0 {
+            self.composed_steps += done;
+            state.y[0] = start.r0[0];
+            state.y[1] = start.r0[1];
+            for ((f, &m), &[k, b, c, _]) in state.y[2..].iter_mut().zip(state.modes.iter()).zip(&self.coef) {
+                *f = match m {
+                    BlockMode::Stick => *f + k * d,
+                    BlockMode::Slip(_) => *f + (phi_m1 * *f + psi * (c * b)),
+                };
+            }
+            self.t_now = grid.bounds(j + done - 1).1;
+        }
+        done
     }
 
     /// The earliest switch in the trial step `[t, t+h]` (state in `self.trial`): its offset τ,
@@ -470,21 +625,15 @@ impl Integrator {
     ///   the remaining distance, and no limit once it is below `d_min` (the switch is then located);
     /// * accelerating away from it: never less than `d_min`.
     ///
-    /// `self.start` must be the current step's.
-    fn graded_step(
-        &self,
-        sing: Option<OnsetSingularity>,
-        state: &PlantState,
-        t: f64,
-        to_zero: Option<f64>,
-    ) -> Option<f64> {
+    /// `v` and `a` are the speed and acceleration at the step's start.
+    #[inline]
+    fn graded_step(&self, sing: Option<OnsetSingularity>, v: f64, a: f64, t: f64, to_zero: Option<f64>) -> Option<f64> {
         let sing = sing?;
         let e = sing.exponent;
         if e >= 4.0 || !self.any_slip {
             return None;
         }
         let h = self.max_step_s;
-        let (v, a) = (state.y[1], self.start.accel);
         let decelerating = v * a < 0.0;
         // Fast path, the same step without the two powers: at |v| > V the rule allows > h, and a
         // zero further than h (with h ≤ T = V/|a|) is further than d_min = T (h/T)^(5/(1+e)) ≤ h.
@@ -508,7 +657,7 @@ impl Integrator {
         }
         let to_zero = to_zero.or(decelerating.then(|| -v / a));
         let s_rule = h * (v.abs() / sing.speed_scale_m_per_s).powf((4.0 - e) / 5.0);
-        let d_min = self.jump_distance(Some(sing), t);
+        let d_min = self.jump_distance(Some(sing), a, t);
         // 1e-4·h bounds the cost of sliding at a vanishing speed; halving always makes progress
         // because d > d_min ≥ 1000 ulp(t)
         let s = match to_zero {
@@ -525,16 +674,16 @@ impl Integrator {
         1e3 * f64::EPSILON * t.abs().max(self.max_step_s)
     }
 
-    /// `d_min` of [`Integrator::graded_step`]: how close to a velocity zero one step may jump.
-    /// `self.start` must be the current step's.
-    fn jump_distance(&self, sing: Option<OnsetSingularity>, t: f64) -> f64 {
+    /// `d_min` of [`Integrator::graded_step`]: how close to a velocity zero one step may jump, with
+    /// the acceleration `a` at the step's start.
+    fn jump_distance(&self, sing: Option<OnsetSingularity>, a: f64, t: f64) -> f64 {
         let h = self.max_step_s;
         let floor = self.jump_floor(t);
         let Some(sing) = sing else {
             return f64::INFINITY;
         };
         let e = sing.exponent;
-        let accel = self.start.accel.abs();
+        let accel = a.abs();
         if !(accel > 0.0) || e >= 4.0 {
             return f64::INFINITY;
         }
@@ -608,6 +757,28 @@ impl Integrator {
             self.best.copy_from_slice(&self.trial);
         }
         b
+    }
+}
+
+/// The equal sub-steps an interval of [`Integrator::advance`] is split into.
+#[derive(Debug, Clone, Copy)]
+struct SubSteps {
+    t0_s: f64,
+    t1_s: f64,
+    n: u64,
+}
+
+impl SubSteps {
+    /// Sub-step j's start and end (the interval's own ends exactly).
+    #[inline]
+    fn bounds(&self, j: u64) -> (f64, f64) {
+        let span = self.t1_s - self.t0_s;
+        let at = |j: u64| match j {
+            0 => self.t0_s,
+            j if j == self.n => self.t1_s,
+            j => self.t0_s + span * (j as f64) / (self.n as f64),
+        };
+        (at(j), at(j + 1))
     }
 }
 
@@ -788,6 +959,72 @@ impl StepStart {
     }
 }
 
+/// What a reduced RK4 step gives: the four sums at its end, and what each block's force gains.
+#[derive(Debug, Clone, Copy)]
+struct ReducedStep {
+    /// `[x, v, G, Q]` at the step's end
+    end: [f64; 4],
+    /// the step in x: a sticking block's force gains `k_i Δ`
+    delta: f64,
+    /// a slipping block's force goes from F to `F + (φ−1) F + ψ β_i`
+    phi_m1: f64,
+    psi: f64,
+}
+
+/// The reduced RK4 step of size `h` from `start` (which must be reduced) at time `t`.
+#[inline(always)]
+fn reduced_rk4(
+    plant: &Plant,
+    inv_s: InverseS<'_>,
+    start: &StepStart,
+    u: &mut impl FnMut(f64, f64, f64) -> f64,
+    t: f64,
+    h: f64,
+) -> ReducedStep {
+    let g = plant.friction();
+    let (r0, k1, q1) = (&start.r0, &start.k1, start.q1);
+    let stage = |k: &[f64; 4], c: f64| [r0[0] + c * k[0], r0[1] + c * k[1], r0[2] + c * k[2], r0[3] + c * k[3]];
+    let (hh, th) = (0.5 * h, t + 0.5 * h);
+    let r2 = stage(k1, hh);
+    let q2 = g.reciprocal_s(r2[1], inv_s);
+    let k2 = start.rate(plant, u(th, r2[0], r2[1]), q2, &r2);
+    let r3 = stage(&k2, hh);
+    let q3 = g.reciprocal_s(r3[1], inv_s);
+    let k3 = start.rate(plant, u(th, r3[0], r3[1]), q3, &r3);
+    let r4 = stage(&k3, h);
+    let q4 = g.reciprocal_s(r4[1], inv_s);
+    let k4 = start.rate(plant, u(t + h, r4[0], r4[1]), q4, &r4);
+    let h6 = h / 6.0;
+    let sum = |i: usize| h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+    // Δ, the step in x, is also what every sticking block's force gains per unit stiffness
+    let delta = sum(0);
+    // φ − 1 and ψ for the slipping blocks, from the stages of F' = β − μ q F started at (F, β) =
+    // (1, 0) and (0, 1)
+    let m = [start.mu * q1, start.mu * q2, start.mu * q3, start.mu * q4];
+    let a1 = -m[0];
+    let a2 = -m[1] * (1.0 + hh * a1);
+    let a3 = -m[2] * (1.0 + hh * a2);
+    let a4 = -m[3] * (1.0 + h * a3);
+    let phi_m1 = h6 * (a1 + 2.0 * (a2 + a3) + a4);
+    let b2 = 1.0 - m[1] * hh;
+    let b3 = 1.0 - m[2] * (hh * b2);
+    let b4 = 1.0 - m[3] * (h * b3);
+    let psi = h6 * (1.0 + 2.0 * (b2 + b3) + b4);
+    // the sums as the blocks would add up: G + (φ−1) G + ψ Σβ_i, and Q + (Σk_i) Δ
+    let end = [
+        r0[0] + delta,
+        r0[1] + sum(1),
+        r0[2] + (phi_m1 * r0[2] + psi * start.beta),
+        r0[3] + start.stiffness * delta,
+    ];
+    ReducedStep {
+        end,
+        delta,
+        phi_m1,
+        psi,
+    }
+}
+
 /// One RK4 step of size `h` from `(t, y0)` into `out`, modes frozen, from the step's start: reduced
 /// when it could be ([`StepStart`]), else block by block from `k[0]` (which then holds `ẏ(t, y0)`).
 #[inline]
@@ -806,42 +1043,15 @@ fn rk4_from_start(
     if !start.reduced {
         return rk4_from_k1(plant, (coef, inv_s), u, t, h, y0, out, k);
     }
-    let g = plant.friction();
-    let (r0, k1, q1) = (&start.r0, &start.k1, start.q1);
-    let stage = |k: &[f64; 4], c: f64| [r0[0] + c * k[0], r0[1] + c * k[1], r0[2] + c * k[2], r0[3] + c * k[3]];
-    let (hh, th) = (0.5 * h, t + 0.5 * h);
-    let r2 = stage(k1, hh);
-    let q2 = g.reciprocal_s(r2[1], inv_s);
-    let k2 = start.rate(plant, u(th, r2[0], r2[1]), q2, &r2);
-    let r3 = stage(&k2, hh);
-    let q3 = g.reciprocal_s(r3[1], inv_s);
-    let k3 = start.rate(plant, u(th, r3[0], r3[1]), q3, &r3);
-    let r4 = stage(&k3, h);
-    let q4 = g.reciprocal_s(r4[1], inv_s);
-    let k4 = start.rate(plant, u(t + h, r4[0], r4[1]), q4, &r4);
-    let h6 = h / 6.0;
-    let sum = |i: usize| h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-    // Δ, the step in x, is also what every sticking block's force gains per unit stiffness
-    let delta = sum(0);
-    out[0] = r0[0] + delta;
-    out[1] = r0[1] + sum(1);
-    // the blocks: k_i Δ for the sticking ones; φ − 1 and ψ for the slipping ones, from the stages
-    // of F' = β − μ q F started at (F, β) = (1, 0) and (0, 1)
-    let m = [start.mu * q1, start.mu * q2, start.mu * q3, start.mu * q4];
-    let a1 = -m[0];
-    let a2 = -m[1] * (1.0 + hh * a1);
-    let a3 = -m[2] * (1.0 + hh * a2);
-    let a4 = -m[3] * (1.0 + h * a3);
-    let phi_m1 = h6 * (a1 + 2.0 * (a2 + a3) + a4);
-    let b2 = 1.0 - m[1] * hh;
-    let b3 = 1.0 - m[2] * (hh * b2);
-    let b4 = 1.0 - m[3] * (h * b3);
-    let psi = h6 * (1.0 + 2.0 * (b2 + b3) + b4);
+    let step = reduced_rk4(plant, inv_s, start, u, t, h);
+    out[0] = step.end[0];
+    out[1] = step.end[1];
+    // the blocks: k_i Δ for the sticking ones; φ − 1 and ψ for the slipping ones
     for ((o, &f), &[a, b, c, _]) in out[2..].iter_mut().zip(&y0[2..]).zip(coef) {
         *o = if a != 0.0 {
-            f + a * delta
+            f + a * step.delta
         } else {
-            f + (phi_m1 * f + psi * (c * b))
+            f + (step.phi_m1 * f + step.psi * (c * b))
         };
     }
 }

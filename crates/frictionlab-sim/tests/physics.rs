@@ -400,6 +400,94 @@ fn reduced_steps_agree_with_block_by_block() {
     }
 }
 
+/// Runs of reduced steps composed over the sub-steps of one `advance` (10 and 200 here) agree with
+/// the same steps taken one at a time, block by block and reduced: the same steps and switches, and
+/// x, v and every F_i to round-off. (With 200, blocks stick and break away inside a call, so a run
+/// that missed a breakaway would show.)
+#[test]
+fn composed_runs_agree_with_steps_one_at_a_time() {
+    let k = [1.0e4, 0.7e4, 0.5e4, 0.3e4];
+    let paper = ExponentialStribeck::paper();
+    // σ_S = 2: no onset singularity, so no graded steps stop a run before a velocity zero
+    let smooth = ExponentialStribeck::new(0.2, 1.05, 98e-5, 2.0).unwrap();
+    let gms = |alpha: [f64; 4], law, curve| {
+        Gms::new(k.to_vec(), alpha.to_vec(), 24.0, Stribeck::Exponential(curve))
+            .unwrap()
+            .with_slip_law(law)
+    };
+    let cases = [
+        ("paper", gms([0.25; 4], SlipLaw::Paper, paper)),
+        ("paper, unequal alpha", gms([0.4, 0.3, 0.2, 0.1], SlipLaw::Paper, paper)),
+        ("Al-Bender, equal alpha", gms([0.25; 4], SlipLaw::AlBender2005, paper)),
+        ("paper, sigma_S = 2", gms([0.4, 0.3, 0.2, 0.1], SlipLaw::Paper, smooth)),
+    ];
+    for ((name, g), call_s) in cases.iter().flat_map(|c| [(c.clone(), 1e-3f64), (c.clone(), 2e-2)]) {
+        let plant = Plant::new(1.0, g.with_viscous(0.5).unwrap()).unwrap();
+        let w = 2.0 * std::f64::consts::PI * 3.0;
+        let mut law =
+            |t: f64, x: f64, v: f64| 4e4 * (2e-4 * (w * t).sin() - x) + 200.0 * (2e-4 * w * (w * t).cos() - v);
+        // composed; reduced one at a time; block by block
+        let mut runs = [(true, true), (true, false), (false, false)].map(|(reduce, compose)| {
+            let mut integ = Integrator::new(4, 1e-4, SwitchHandling::Locate).unwrap();
+            integ.set_reduced_steps(reduce);
+            integ.set_composed_runs(compose);
+            (integ, PlantState::at_rest(4))
+        });
+        let (mut dx, mut dv, mut df) = ([0.0f64; 2], [0.0f64; 2], [0.0f64; 2]);
+        for j in 0..(0.6 / call_s).round() as usize {
+            let (t0, t1) = (j as f64 * call_s, (j + 1) as f64 * call_s);
+            for (integ, state) in runs.iter_mut() {
+                integ.advance(&plant, state, t0, t1, &mut law).unwrap();
+            }
+            let a = &runs[0].1;
+            for (c, (_, b)) in runs[1..].iter().enumerate() {
+                dx[c] = dx[c].max((a.x() - b.x()).abs());
+                dv[c] = dv[c].max((a.v() - b.v()).abs());
+                for (fa, fb) in a.forces().iter().zip(b.forces()) {
+                    df[c] = df[c].max((fa - fb).abs());
+                }
+                assert_eq!(a.modes, b.modes, "{name}: modes differ at t = {t1}");
+            }
+        }
+        let on = &runs[0].0;
+        println!(
+            "{name}, {call_s} s a call: {} steps, {} composed, {} switches; against one at a time: max |dx| {:e} m, |dv| {:e} m/s, \
+             |dF_i| {:e} N; against block by block: {:e} m, {:e} m/s, {:e} N",
+            on.steps(),
+            on.composed_steps(),
+            on.counts().total(),
+            dx[0],
+            dv[0],
+            df[0],
+            dx[1],
+            dv[1],
+            df[1]
+        );
+        for (other, _) in &runs[1..] {
+            assert_eq!(on.counts(), other.counts(), "{name}");
+            assert_eq!(on.steps(), other.steps(), "{name}");
+            assert_eq!(other.composed_steps(), 0);
+        }
+        assert!(on.counts().total() >= 8, "{name}: {:?}", on.counts());
+        assert!(
+            on.composed_steps() > on.steps() / 2,
+            "{name}: {} of {}",
+            on.composed_steps(),
+            on.steps()
+        );
+        // the same bounds as reduced against block by block: round-off, far below the truncation error
+        for c in 0..2 {
+            assert!(
+                dx[c] <= 1e-18 && dv[c] <= 1e-16 && df[c] <= 1e-13,
+                "{name}: {} {} {}",
+                dx[c],
+                dv[c],
+                df[c]
+            );
+        }
+    }
+}
+
 #[test]
 fn bad_inputs_are_named() {
     let plant = Plant::paper();
