@@ -35,6 +35,14 @@ pub trait StribeckCurve {
         f64::NEG_INFINITY
     }
 
+    /// A value no evaluation at a speed up to `speed_m_per_s` falls below; at least
+    /// [`StribeckCurve::lower_bound`] (the default). A curve that falls with speed can do better:
+    /// a sticking block loaded past `α_i lower_bound` is then still known to hold while the speed
+    /// stays small.
+    fn lower_bound_up_to(&self, _speed_m_per_s: f64) -> f64 {
+        self.lower_bound()
+    }
+
     /// A local expansion of 1/s about `speed_m_per_s`, for integrators that need s at several
     /// nearby speeds (the stages of an RK4 step, and the next steps). `None` (the default) where
     /// evaluating the curve is as cheap as the series, or where no expansion is available there.
@@ -214,6 +222,15 @@ impl StribeckCurve for ExponentialStribeck {
     fn lower_bound(&self) -> f64 {
         // s = F_C + (F_S − F_C)·exp(·) with both terms of the sum ≥ 0, so no rounding goes below F_C
         self.coulomb_n
+    }
+
+    /// s falls with speed (F_S ≥ F_C), so s(w) bounds it up to w; less 1e-12 of it, far more than
+    /// the few ulps by which two evaluations could be out of order.
+    fn lower_bound_up_to(&self, speed: f64) -> f64 {
+        if !(speed >= 0.0) {
+            return self.coulomb_n;
+        }
+        (self.eval(speed) * (1.0 - 1e-12)).max(self.coulomb_n)
     }
 
     /// With `u₀ = (w₀/V_S)^σ`: `u(ε) = u₀ (1+ε)^σ` is a binomial series, `exp(−u)` the exponential
@@ -425,6 +442,12 @@ impl<S: AsRef<[f64]>> StribeckCurve for Stribeck<S> {
         match self {
             Stribeck::Exponential(c) => c.lower_bound(),
             Stribeck::Polynomial(c) => c.lower_bound(),
+        }
+    }
+    fn lower_bound_up_to(&self, speed: f64) -> f64 {
+        match self {
+            Stribeck::Exponential(c) => c.lower_bound_up_to(speed),
+            Stribeck::Polynomial(c) => c.lower_bound_up_to(speed),
         }
     }
     fn reciprocal_series(&self, speed: f64) -> Option<ReciprocalSeries> {

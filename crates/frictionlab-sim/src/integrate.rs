@@ -459,16 +459,24 @@ impl Integrator {
     ) -> u64 {
         let g = plant.friction();
         let forces = &state.y[2..];
-        // the directions that slip, and the band of D that keeps every sticking block stuck
+        // the directions that slip, and the band of D that keeps every sticking block stuck while
+        // the speed stays under `w_max`: where s is at least `s_min`
         let (mut slip_pos, mut slip_neg) = (false, false);
         let (mut d_lo, mut d_hi) = (f64::NEG_INFINITY, f64::INFINITY);
-        let s_floor = g.curve().lower_bound();
+        let any_stick = state.modes.iter().any(|m| m.is_stick());
+        let (w_max, s_min) = if any_stick {
+            let h = grid.end_of(j) - grid.bounds(j).0;
+            let w = 2.0 * state.y[1].abs() + 8.0 * (self.start.accel * h).abs();
+            (w, g.curve().lower_bound_up_to(w))
+        } else {
+            (f64::INFINITY, f64::NAN)
+        };
         for (i, (&m, &[k, ..])) in state.modes.iter().zip(&self.coef).enumerate() {
             match m {
                 BlockMode::Slip(d) if d.sign() > 0.0 => slip_pos = true,
                 BlockMode::Slip(_) => slip_neg = true,
                 BlockMode::Stick => {
-                    let w = g.breakaway_margin(i, s_floor, 0.0);
+                    let w = g.breakaway_margin(i, s_min, 0.0);
                     let shrink = 1e-9 * w;
                     d_lo = d_lo.max((-(w - shrink) - forces[i]) / k);
                     d_hi = d_hi.min(((w - shrink) - forces[i]) / k);
@@ -483,9 +491,8 @@ impl Integrator {
         // Φ − 1, Ψ and D since the run's start
         let (mut phi_m1, mut psi, mut d) = (0.0f64, 0.0f64, 0.0f64);
         let mut done = 0u64;
+        let (mut ta, mut tb) = grid.bounds(j);
         loop {
-            let jj = j + done;
-            let (ta, tb) = grid.bounds(jj);
             if done > 0 {
                 let (x, v) = (start.r0[0], start.r0[1]);
                 let q1 = match inv_s {
@@ -511,7 +518,8 @@ impl Integrator {
                 && (!slip_pos || v_end > 0.0)
                 && (!slip_neg || v_end < 0.0)
                 && d_next > d_lo
-                && d_next < d_hi;
+                && d_next < d_hi
+                && v_end.abs() <= w_max;
             if !ok {
                 break;
             }
@@ -521,16 +529,17 @@ impl Integrator {
             d = d_next;
             start.r0 = step.end;
             done += 1;
-            self.steps += 1;
-            if done > 1 {
-                self.reduced_steps += 1;
-                self.series_steps += matches!(inv_s, InverseS::Series(_)) as u64;
-            }
             if j + done == grid.n {
                 break;
             }
+            ta = tb;
+            tb = grid.end_of(j + done);
         }
         if done > 0 {
+            // the first step was counted as reduced (and as a series step) by the caller
+            self.steps += done;
+            self.reduced_steps += done - 1;
+            self.series_steps += (done - 1) * matches!(inv_s, InverseS::Series(_)) as u64;
             self.composed_steps += done;
             state.y[0] = start.r0[0];
             state.y[1] = start.r0[1];
@@ -540,7 +549,7 @@ impl Integrator {
                     BlockMode::Slip(_) => *f + (phi_m1 * *f + psi * (c * b)),
                 };
             }
-            self.t_now = grid.bounds(j + done - 1).1;
+            self.t_now = tb;
         }
         done
     }
@@ -772,13 +781,18 @@ impl SubSteps {
     /// Sub-step j's start and end (the interval's own ends exactly).
     #[inline]
     fn bounds(&self, j: u64) -> (f64, f64) {
-        let span = self.t1_s - self.t0_s;
-        let at = |j: u64| match j {
-            0 => self.t0_s,
-            j if j == self.n => self.t1_s,
-            j => self.t0_s + span * (j as f64) / (self.n as f64),
-        };
-        (at(j), at(j + 1))
+        let start = if j == 0 { self.t0_s } else { self.end_of(j - 1) };
+        (start, self.end_of(j))
+    }
+
+    /// Sub-step j's end.
+    #[inline]
+    fn end_of(&self, j: u64) -> f64 {
+        if j + 1 == self.n {
+            self.t1_s
+        } else {
+            self.t0_s + (self.t1_s - self.t0_s) * ((j + 1) as f64) / (self.n as f64)
+        }
     }
 }
 
