@@ -480,6 +480,35 @@ mod tests {
     use super::*;
 
     #[test]
+    fn lower_bound_up_to_a_speed_holds_below_it() {
+        let curves = [
+            ExponentialStribeck::paper(),
+            ExponentialStribeck::new(0.2, 1.05, 98e-5, 2.0).unwrap(),
+            ExponentialStribeck::new(0.5, 0.5, 1e-3, 1.0).unwrap(),
+        ];
+        for c in curves {
+            for i in 0..=80 {
+                let w = 1e-9 * 10f64.powf(i as f64 / 8.0); // 1 nm/s to 10 m/s
+                let bound = c.lower_bound_up_to(w);
+                assert!(bound >= c.lower_bound() && bound <= c.eval(w), "{c:?} at {w:e}");
+                for k in 0..=64 {
+                    let v = w * k as f64 / 64.0;
+                    assert!(
+                        c.eval(v) >= bound,
+                        "{c:?}: s({v:e}) = {} < {bound} (bound up to {w:e})",
+                        c.eval(v)
+                    );
+                }
+            }
+            assert_eq!(c.lower_bound_up_to(f64::NAN), c.lower_bound());
+            assert_eq!(c.lower_bound_up_to(f64::INFINITY), c.lower_bound());
+        }
+        // a curve that need not fall with speed keeps the global bound
+        let p = PolynomialStribeck::new([1.0, -2.0, 3.0], None).unwrap();
+        assert_eq!(p.lower_bound_up_to(1e-3), p.lower_bound());
+    }
+
+    #[test]
     fn exponential_hand_values() {
         let s = ExponentialStribeck::paper();
         // at v = V_S: F_C + (F_S − F_C)/e
