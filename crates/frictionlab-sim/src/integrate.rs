@@ -986,6 +986,15 @@ struct ReducedStep {
 }
 
 /// The reduced RK4 step of size `h` from `start` (which must be reduced) at time `t`.
+///
+/// The stages are written out, with one association chosen for speed: the stage velocity is
+/// `(v₀ + cκ p) − cκ G`, where `p = u − Q − f_v v` is the force on the mass but the slipping blocks'
+/// and κ = 1/m, rather than `v₀ + c κ (u − (G + Q + f_v v))`. G depends on the previous stage's
+/// 1/s, which is the longest chain from one stage to the next (a series or an evaluation of s);
+/// p does not, so its part is ready early and G meets one multiply and one subtraction instead of
+/// three additions and two multiplies. (The same association for G itself gains nothing on the
+/// clock and loses accuracy: `G₀ + cβ` and `c μ q G` nearly cancel in a steady slip.) It rounds
+/// differently from the block-by-block step; `reduced_steps_agree_with_block_by_block` bounds that.
 #[inline(always)]
 fn reduced_rk4(
     plant: &Plant,
@@ -996,40 +1005,53 @@ fn reduced_rk4(
     h: f64,
 ) -> ReducedStep {
     let g = plant.friction();
-    let (r0, k1, q1) = (&start.r0, &start.k1, start.q1);
-    let stage = |k: &[f64; 4], c: f64| [r0[0] + c * k[0], r0[1] + c * k[1], r0[2] + c * k[2], r0[3] + c * k[3]];
+    let (kap, fv) = (plant.inv_mass(), g.viscous_n_s_per_m());
+    let (mu, beta, stiffness) = (start.mu, start.beta, start.stiffness);
+    let [x0, v0, g0, q0] = start.r0;
     let (hh, th) = (0.5 * h, t + 0.5 * h);
-    let r2 = stage(k1, hh);
-    let q2 = g.reciprocal_s(r2[1], inv_s);
-    let k2 = start.rate(plant, u(th, r2[0], r2[1]), q2, &r2);
-    let r3 = stage(&k2, hh);
-    let q3 = g.reciprocal_s(r3[1], inv_s);
-    let k3 = start.rate(plant, u(th, r3[0], r3[1]), q3, &r3);
-    let r4 = stage(&k3, h);
-    let q4 = g.reciprocal_s(r4[1], inv_s);
-    let k4 = start.rate(plant, u(t + h, r4[0], r4[1]), q4, &r4);
+    // stage 1 is the step's start: v̇ = a1, μ/s = m1
+    let (a1, m1) = (start.k1[1], mu * start.q1);
+    // stage 2 (c = h/2)
+    let x2 = x0 + hh * v0;
+    let v2 = v0 + hh * a1;
+    let g2 = g0 + hh * (beta - m1 * g0);
+    let p2 = u(th, x2, v2) - (q0 + (hh * stiffness) * v0) - fv * v2;
+    let m2 = mu * g.reciprocal_s(v2, inv_s);
+    // stage 3 (c = h/2)
+    let x3 = x0 + hh * v2;
+    let v3 = (v0 + (hh * kap) * p2) - (hh * kap) * g2;
+    let g3 = g0 + hh * (beta - m2 * g2);
+    let p3 = u(th, x3, v3) - (q0 + (hh * stiffness) * v2) - fv * v3;
+    let m3 = mu * g.reciprocal_s(v3, inv_s);
+    // stage 4 (c = h)
+    let x4 = x0 + h * v3;
+    let v4 = (v0 + (h * kap) * p3) - (h * kap) * g3;
+    let g4 = g0 + h * (beta - m3 * g3);
+    let p4 = u(t + h, x4, v4) - (q0 + (h * stiffness) * v3) - fv * v4;
+    let m4 = mu * g.reciprocal_s(v4, inv_s);
+    // the weights 1, 2, 2, 1: x from the stage velocities, v from the stage accelerations κ(p − G)
     let h6 = h / 6.0;
-    let sum = |i: usize| h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
     // Δ, the step in x, is also what every sticking block's force gains per unit stiffness
-    let delta = sum(0);
-    // φ − 1 and ψ for the slipping blocks, from the stages of F' = β − μ q F started at (F, β) =
+    let delta = h6 * (v0 + 2.0 * (v2 + v3) + v4);
+    let (a2, a3) = (kap * p2 - kap * g2, kap * p3 - kap * g3);
+    let v_end = (v0 + h6 * (a1 + 2.0 * (a2 + a3) + kap * p4)) - (h6 * kap) * g4;
+    // φ − 1 and ψ for the slipping blocks, from the stages of F' = β − m F started at (F, β) =
     // (1, 0) and (0, 1)
-    let m = [start.mu * q1, start.mu * q2, start.mu * q3, start.mu * q4];
-    let a1 = -m[0];
-    let a2 = -m[1] * (1.0 + hh * a1);
-    let a3 = -m[2] * (1.0 + hh * a2);
-    let a4 = -m[3] * (1.0 + h * a3);
-    let phi_m1 = h6 * (a1 + 2.0 * (a2 + a3) + a4);
-    let b2 = 1.0 - m[1] * hh;
-    let b3 = 1.0 - m[2] * (hh * b2);
-    let b4 = 1.0 - m[3] * (h * b3);
+    let s1 = -m1;
+    let s2 = -m2 * (1.0 + hh * s1);
+    let s3 = -m3 * (1.0 + hh * s2);
+    let s4 = -m4 * (1.0 + h * s3);
+    let phi_m1 = h6 * (s1 + 2.0 * (s2 + s3) + s4);
+    let b2 = 1.0 - m2 * hh;
+    let b3 = 1.0 - m3 * (hh * b2);
+    let b4 = 1.0 - m4 * (h * b3);
     let psi = h6 * (1.0 + 2.0 * (b2 + b3) + b4);
     // the sums as the blocks would add up: G + (φ−1) G + ψ Σβ_i, and Q + (Σk_i) Δ
     let end = [
-        r0[0] + delta,
-        r0[1] + sum(1),
-        r0[2] + (phi_m1 * r0[2] + psi * start.beta),
-        r0[3] + start.stiffness * delta,
+        x0 + delta,
+        v_end,
+        g0 + (phi_m1 * g0 + psi * beta),
+        q0 + stiffness * delta,
     ];
     ReducedStep {
         end,

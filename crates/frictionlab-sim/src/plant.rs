@@ -52,6 +52,9 @@ impl Plant {
         }
     }
 
+    pub(crate) fn inv_mass(&self) -> f64 {
+        self.inv_mass
+    }
     pub fn mass_kg(&self) -> f64 {
         self.mass_kg
     }

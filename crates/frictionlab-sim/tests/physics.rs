@@ -390,8 +390,8 @@ fn reduced_steps_agree_with_block_by_block() {
             );
         }
         // x reaches 2e-4 m, v 4e-3 m/s and F_i 0.4 N: round-off accumulated over ~7000 steps (the
-        // paper's case measures 9.5e-20 m, 1.4e-17 m/s, 2.9e-15 N; Al-Bender's stiffer blocks
-        // 1.8e-19 m, 2.3e-17 m/s, 1.4e-14 N),
+        // paper's case measures 1.1e-19 m, 1.7e-17 m/s, 4.4e-15 N; Al-Bender's stiffer blocks
+        // 6.0e-19 m, 9.2e-17 m/s, 5.8e-14 N),
         // far below the truncation error of either
         assert!(
             dx <= 1e-18 && dv <= 1e-16 && df <= 1e-13,
