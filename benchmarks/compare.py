@@ -14,8 +14,9 @@ How each competitor is written (python/frictionlab/reference.py):
 
 Then each speed target of the issue is printed as a measured ratio (>= 1 met): the PD step in 1 ms,
 the speed-ups against solve_ivp and the Python loop at equal or better accuracy, the adaptive closed
-loop per plant step (timed from Python, so slightly pessimistic), and the batch speed-up. The
-controller-step target is measured by criterion only.
+loop per plant step (Ts = 1e-4 with the plant stepped at dt = 1e-5 and at dt = Ts; timed from
+Python, so slightly pessimistic), and the batch speed-up. The controller-step target is measured by
+criterion only.
 
 Usage: python benchmarks/compare.py [--quick] [--json FILE] [--png FILE]
 """
@@ -162,16 +163,22 @@ def measure_targets(plant, results, *, quick):
         speedup = rival["seconds_per_sim_second"] / r["seconds_per_sim_second"]
         out.append({"target": f">= {need:g}x faster than {name} ({rival['setting']}) at equal or better accuracy",
                     "measured": f"{speedup:.0f}x ({r['setting']})", "ratio": speedup / need})
-    # closed loop: the adaptive compensator on the triangle, Ts = dt = 1e-4. The marginal cost of a
-    # sample (two run lengths, so the fixed set-up in Python cancels); plant steps >= samples, so per
-    # sample slightly over-states the cost per plant step
+    # closed loop: the adaptive compensator on the triangle, Ts = 1e-4, with the plant stepped at the
+    # sample period and at a tenth of it. The marginal cost of a plant step: two run lengths, so the
+    # fixed set-up in Python cancels, divided by the difference in the plant steps the runs took
+    # (the per-sample work, the controller's included, is spread over the steps of a sample)
     ctrl = fl.AdaptiveGMS.paper()
     t1, t2 = (0.5, 2.5) if quick else (1.0, 5.0)
-    run = lambda t_end: fl.track(plant, ctrl, fl.Triangle(), t_end=t_end, record_every=1000)  # noqa: E731
-    s1, s2 = marginal_pair(lambda: run(t1), lambda: run(t2), 9 if quick else 15)
-    ns = (s2 - s1) / ((t2 - t1) / 1e-4) * 1e9
-    out.append({"target": "closed loop (GMS-4 + adaptive) <= 60 ns per plant step", "measured":
-                f"{ns:.0f} ns per sample (Ts = dt = 1e-4)", "ratio": 60.0 / ns})
+    for dt in (1e-5, 1e-4):
+        def run(t_end, dt=dt):
+            return fl.track(plant, ctrl, fl.Triangle(), t_end=t_end, dt=dt, record_every=1000)
+        steps = [run(t).plant_steps for t in (t1, t2)]
+        s1, s2 = marginal_pair(lambda: run(t1), lambda: run(t2), 9 if quick else 15)
+        ns = (s2 - s1) / (steps[1] - steps[0]) * 1e9
+        setting = "Ts = dt = 1e-4" if dt == 1e-4 else f"Ts = 1e-4, dt = {dt:g}"
+        out.append({"target": f"closed loop (GMS-4 + adaptive) <= 60 ns per plant step, {setting}",
+                    "measured": f"{ns:.0f} ns per plant step ({(steps[1] - steps[0]) / ((t2 - t1) / 1e-4):.2f} "
+                                f"per sample)", "ratio": 60.0 / ns})
     # batch: 64 scenarios of a 3 s reversal profile, simulate_batch against a loop of simulate
     levels = [1.2, -1.1, 0.9, 1.2, -1.2, 0.3, -0.8, 1.15, -1.05, 0.0]
     n_rep = 10

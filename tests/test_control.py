@@ -177,7 +177,17 @@ def test_adapt_in_stages_joins_runs_and_keeps_the_controllers_gains():
     j = int(np.searchsorted(run.time, 2.0))  # the join: the estimates carry over
     assert run.estimates["beta_1"][j] == pytest.approx(run.estimates["beta_1"][j - 1], rel=1e-3)
     assert run.plant_sticking.shape == (4, len(run.time))
+    assert run.plant_steps >= 30_000  # at least one per sample over both stages
     with pytest.raises(fl.InputError, match="gama_stick"):
         fl.adapt_in_stages(PLANT, base, [fl.AdaptationStage(1.0, fl.Step(), {"gama_stick": 1.0})])
     with pytest.raises(fl.InputError, match="stages"):
         fl.adapt_in_stages(PLANT, base, [])
+
+
+def test_plant_steps_count_the_integrators_steps():
+    coarse = fl.track(PLANT, fl.PID.paper_pd(), fl.Triangle(), t_end=0.5, record_every=100)
+    fine = fl.track(PLANT, fl.PID.paper_pd(), fl.Triangle(), t_end=0.5, dt=1e-5, record_every=100)
+    samples = 5_000
+    # one step per sample, and more at located switches; ten per sample with dt = Ts/10
+    assert samples <= coarse.plant_steps < 1.1 * samples
+    assert 10 * samples <= fine.plant_steps < 1.1 * 10 * samples

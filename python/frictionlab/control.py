@@ -291,6 +291,9 @@ class TrackingResult:
     plant_sticking : ndarray of bool, shape (N, n)
     delta_bound_n : float or None
         Δ used in V: the largest |δ| seen in the run (the tightest bound (24) holds with).
+    plant_steps : int or None
+        RK4 steps the plant took (at least one per sample, more with ``dt < sample_s`` and at
+        located switches).
     """
 
     time: np.ndarray
@@ -305,6 +308,7 @@ class TrackingResult:
     final_estimates: Optional[dict]
     plant_sticking: np.ndarray
     delta_bound_n: Optional[float] = None
+    plant_steps: Optional[int] = None
 
     @property
     def error(self) -> np.ndarray:
@@ -414,7 +418,7 @@ def track(plant: Plant, controller: Controller, reference: Reference, *, t_end: 
                           friction=d["friction"], terms={k: np.asarray(v) for k, v in d["terms"].items()},
                           estimates=est, final_estimates=d.get("estimates"),
                           plant_sticking=np.asarray(d["stick"], dtype=bool).reshape(plant.friction.blocks, -1),
-                          delta_bound_n=bound)
+                          delta_bound_n=bound, plant_steps=int(d["steps"]))
 
 
 def adapt_first(plant: Plant, controller: AdaptiveGMS, seconds: float, *, reference: Optional[Reference] = None,
@@ -485,4 +489,5 @@ def _join(runs: Sequence[TrackingResult]) -> TrackingResult:
                    for k in runs[0].estimates if all(k in r.estimates for r in runs)},
         final_estimates=runs[-1].final_estimates,
         plant_sticking=np.concatenate([r.plant_sticking for r in runs], axis=1),
-        delta_bound_n=max(bounds) if bounds else None)
+        delta_bound_n=max(bounds) if bounds else None,
+        plant_steps=sum(r.plant_steps for r in runs) if all(r.plant_steps is not None for r in runs) else None)
