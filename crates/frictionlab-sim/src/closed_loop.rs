@@ -119,6 +119,7 @@ pub fn run_closed_loop<C: Controller>(
     };
     let tick = (samples / 100).max(1);
     let mut k = 0u64;
+    let mut ref_cursor = usize::MAX;
     loop {
         let t = if k == samples {
             opts.t_end_s
@@ -132,7 +133,7 @@ pub fn run_closed_loop<C: Controller>(
             v_m_per_s: state.v(),
             true_friction_n: friction,
         };
-        let sp = reference.at(t);
+        let sp = reference.at_from(t, &mut ref_cursor);
         let u = controller.step(&mut cstate, &meas, &sp, opts.sample_s, &mut terms);
         if !u.is_finite() || !controller.state_is_finite(&cstate) {
             return Err(SimError::NonFinite {

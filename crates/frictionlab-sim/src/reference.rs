@@ -33,6 +33,25 @@ pub enum Reference {
     },
 }
 
+/// The segment of the knots `tk` (sorted, at least two) that `t` falls in: the last k with
+/// `tk[k] ≤ t`, at least 0 and at most the last segment. `hint` holds the last answer: the segment
+/// it names and the next are tried first, then a binary search.
+#[inline]
+fn segment(tk: &[f64], t: f64, hint: &mut usize) -> usize {
+    let last = tk.len() - 2;
+    let holds = |k: usize| tk[k] <= t && (k == last || t < tk[k + 1]);
+    let h = *hint;
+    let k = if h <= last && holds(h) {
+        h
+    } else if h < last && holds(h + 1) {
+        h + 1
+    } else {
+        tk.partition_point(|&s| s <= t).saturating_sub(1).min(last)
+    };
+    *hint = k;
+    k
+}
+
 fn positive(field: &str, v: f64) -> Result<f64, SimError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
@@ -251,6 +270,14 @@ impl Reference {
 
     /// The setpoint at time `t`.
     pub fn at(&self, t: f64) -> Setpoint {
+        let mut cursor = usize::MAX; // no segment known: search
+        self.at_from(t, &mut cursor)
+    }
+
+    /// [`Reference::at`] for a caller that goes forward in time: `cursor` remembers the segment of a
+    /// piecewise profile (start it at `usize::MAX`), so that the next time, in the same segment or
+    /// the next, is found without a search. The same values as `at`, whatever the cursor holds.
+    pub fn at_from(&self, t: f64, cursor: &mut usize) -> Setpoint {
         match self {
             Reference::Step { amplitude_m, at_s } => Setpoint {
                 x_m: if t >= *at_s { *amplitude_m } else { 0.0 },
@@ -264,7 +291,7 @@ impl Reference {
                 }
             }
             Reference::Velocity { t: tk, v, x } => {
-                let k = tk.partition_point(|&s| s <= t).saturating_sub(1).min(tk.len() - 2);
+                let k = segment(tk, t, cursor);
                 let a = (v[k + 1] - v[k]) / (tk[k + 1] - tk[k]);
                 let d = t - tk[k];
                 Setpoint {
@@ -308,7 +335,7 @@ impl Reference {
                         a_m_per_s2: a[0],
                     };
                 }
-                let k = tk.partition_point(|&s| s <= t).saturating_sub(1).min(tk.len() - 2);
+                let k = segment(tk, t, cursor);
                 let f = ((t - tk[k]) / (tk[k + 1] - tk[k])).min(1.0);
                 let lerp = |s: &[f64]| s[k] + f * (s[k + 1] - s[k]);
                 Setpoint {
@@ -324,6 +351,37 @@ impl Reference {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The cursor changes nothing: forward, backward, jumping and past either end, the values are
+    /// bit for bit those of the search, from any cursor.
+    #[test]
+    fn the_cursor_gives_the_values_of_the_search() {
+        let refs = [
+            Reference::triangle(2e-3, 0.5, 0.1, 3.0).unwrap(),
+            Reference::samples(
+                vec![0.0, 0.1, 0.25, 0.3, 0.7],
+                vec![0.0, 1.0, 2.0, 1.5, 0.0],
+                vec![1.0, 0.0, -1.0, 2.0, 0.5],
+                vec![0.0, 0.5, 0.2, -0.3, 0.1],
+            )
+            .unwrap(),
+        ];
+        let mut times: Vec<f64> = (0..4000).map(|k| k as f64 * 1e-3 - 0.2).collect();
+        times.extend([2.5, 0.05, 0.05, 3.5, -1.0, 0.1, 0.1, 0.25, f64::NAN, 0.3]);
+        for r in &refs {
+            let mut cursor = usize::MAX;
+            for &t in &times {
+                let (a, b) = (r.at(t), r.at_from(t, &mut cursor));
+                let bits = |s: Setpoint| [s.x_m.to_bits(), s.v_m_per_s.to_bits(), s.a_m_per_s2.to_bits()];
+                assert_eq!(bits(a), bits(b), "t = {t}");
+            }
+            for start in [0, 1, 2, 3, 7, 1000] {
+                let mut cursor = start;
+                let (a, b) = (r.at(0.26), r.at_from(0.26, &mut cursor));
+                assert_eq!(a, b, "cursor {start}");
+            }
+        }
+    }
 
     /// The triangle's legs alternate at ±speed up to t_end, and past its last reversal the leg goes
     /// on at that speed (it once extrapolated the last reversal's acceleration).
