@@ -258,7 +258,7 @@ pub fn simulate_closed_loop<'py>(
         t_end_s: t_end,
         record_every,
         max_steps,
-        stribeck_series: true,
+        ..LoopOptions::new(t_end)
     };
     let plant: &Plant = &plant.inner;
     let blocks = plant.blocks();

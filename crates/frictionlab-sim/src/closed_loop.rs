@@ -22,6 +22,10 @@ pub struct LoopOptions {
     /// Take 1/s from a local series where it is as accurate as evaluating s
     /// ([`Integrator::set_stribeck_series`]); default true.
     pub stribeck_series: bool,
+    /// Run reduced steps on the four sums with the blocks composed at the end of each run, runs
+    /// going on from sample to sample ([`Integrator::set_composed_runs`]); default true. The two
+    /// agree to round-off; off is there to check that.
+    pub composed_runs: bool,
 }
 
 /// Default controller sample period: 10 kHz, a common position-loop rate (docs/paper-notes.md).
@@ -36,6 +40,7 @@ impl LoopOptions {
             record_every: 1,
             max_steps: DEFAULT_MAX_STEPS,
             stribeck_series: true,
+            composed_runs: true,
         }
     }
 }
@@ -100,6 +105,9 @@ pub fn run_closed_loop<C: Controller>(
     let mut state = initial;
     let mut integ = Integrator::new(plant.blocks(), opts.dt_s.min(opts.sample_s), SwitchHandling::Locate)?;
     integ.set_stribeck_series(opts.stribeck_series);
+    integ.set_composed_runs(opts.composed_runs);
+    // one sample per call, and only x, v and the total friction read between calls
+    integ.set_defer_blocks(true);
     integ.settle_modes(plant, &mut state);
     let mut cstate = initial_controller;
     let n_terms = controller.term_names().len();
@@ -126,7 +134,7 @@ pub fn run_closed_loop<C: Controller>(
         } else {
             opts.sample_s * k as f64
         };
-        let friction = plant.friction().friction(state.v(), state.forces());
+        let friction = integ.friction_now(plant, &state);
         let meas = Measurement {
             t_s: t,
             x_m: state.x(),
@@ -168,6 +176,7 @@ pub fn run_closed_loop<C: Controller>(
             return Err(SimError::input("run", format!("stopped at t = {t_next} s")));
         }
     }
+    integ.sync_blocks(&mut state);
     Ok(LoopOutput {
         recording: rec,
         counts: integ.counts().clone(),

@@ -117,6 +117,11 @@ pub struct Integrator {
     // a run could not start (its first step would switch, or a sticking block is past the lower
     // bound's band): not tried again until the modes change or the next call
     compose_blocked: bool,
+    // a run left open at the end of a call, the blocks in the state not yet brought up to date
+    // (only with `defer_blocks`, which the closed loop sets: see `Integrator::set_defer_blocks`)
+    run: Run,
+    run_open: bool,
+    defer_blocks: bool,
 }
 
 impl Integrator {
@@ -151,6 +156,9 @@ impl Integrator {
             use_composition: true,
             composed_steps: 0,
             compose_blocked: false,
+            run: Run::default(),
+            run_open: false,
+            defer_blocks: false,
         })
     }
 
@@ -176,6 +184,33 @@ impl Integrator {
     /// that, and to measure what it saves. It has no effect when reduced steps are off.
     pub fn set_composed_runs(&mut self, on: bool) {
         self.use_composition = on;
+    }
+
+    /// Lets a run of reduced steps that reaches the end of a call stay open into the next call: the
+    /// state's x and v are written at the end of every call, its block forces only when the run
+    /// ends, [`Integrator::sync_blocks`] is called, or a call's first step could switch a mode. For
+    /// a caller that steps one sample per call and needs only x, v and the total friction between
+    /// calls ([`Integrator::friction_now`]), and that passes the same plant and state every time.
+    pub(crate) fn set_defer_blocks(&mut self, on: bool) {
+        self.defer_blocks = on;
+    }
+
+    /// Brings the state's block forces up to date (a no-op unless a run was left open).
+    pub(crate) fn sync_blocks(&mut self, state: &mut PlantState) {
+        if self.run_open {
+            self.run_open = false;
+            self.close_run(state);
+        }
+    }
+
+    /// The total friction `Σ F_i + f_v v` of `state` (as the open run holds it, if one is).
+    pub(crate) fn friction_now(&self, plant: &Plant, state: &PlantState) -> f64 {
+        if self.run_open {
+            let r = &self.run.start.r0;
+            plant.friction().friction_of_sum(r[1], r[2] + r[3])
+        } else {
+            plant.friction().friction(state.v(), state.forces())
+        }
     }
 
     /// Whether the series held covers the speed `v` (the step's start) and may be used for it.
@@ -315,6 +350,18 @@ impl Integrator {
         let compose =
             self.use_composition && self.use_reduction && !check_curve && self.handling == SwitchHandling::Locate;
         let mut j = 0;
+        if self.run_open {
+            // the run left open by the last call goes on, with this call's u
+            let done = self.run_steps(plant, u, &grid, 0, sing, false);
+            if done == n_sub {
+                state.y[0] = self.run.start.r0[0];
+                state.y[1] = self.run.start.r0[1];
+                return Ok(());
+            }
+            self.run_open = false;
+            self.close_run(state);
+            j = done;
+        }
         'sub: while j < n_sub {
             let (ta, tb) = grid.bounds(j);
             let mut t = ta;
@@ -346,17 +393,26 @@ impl Integrator {
                 }
                 // a run needs two sub-steps at least to save anything
                 if compose
-                    && j + 1 < n_sub
+                    && (j + 1 < n_sub || self.defer_blocks)
                     && !self.compose_blocked
                     && self.start.reduced
                     && t == ta
                     && h == tb - t
                     && located_zero.is_none()
                 {
-                    let done = self.composed_run(plant, state, u, &grid, j, sing);
-                    if done > 0 {
-                        j += done;
-                        continue 'sub;
+                    if self.open_run(plant, state, &grid, j) {
+                        let done = self.run_steps(plant, u, &grid, j, sing, true);
+                        if done > 0 {
+                            if j + done == n_sub && self.defer_blocks {
+                                state.y[0] = self.run.start.r0[0];
+                                state.y[1] = self.run.start.r0[1];
+                                self.run_open = true;
+                                return Ok(());
+                            }
+                            self.close_run(state);
+                            j += done;
+                            continue 'sub;
+                        }
                     }
                     self.compose_blocked = true;
                 }
@@ -429,38 +485,29 @@ impl Integrator {
         Ok(())
     }
 
-    /// Reduced steps from the start of sub-step `j`, whose first step `self.start` holds, run on the
-    /// four sums `[x, v, G, Q]` with the blocks composed once at the end: returns how many sub-steps
-    /// it took (0: none), with `state` brought up to the end of the last.
+    /// A run of reduced steps from the start of sub-step `j`, whose first step `self.start` holds:
+    /// the steps run on the four sums `[x, v, G, Q]` and the blocks are composed once at the end.
+    /// It is set up in `self.run`; false if a sticking block is already outside the band below.
     ///
     /// Over steps with the same frozen modes every sticking block's force gains `k_i Δ` per step and
     /// every slipping block's goes to `F + (φ−1) F + ψ β_i`, with Δ, φ, ψ the same for every block
     /// ([`StepStart`]). So after n steps a sticking block holds `F⁰_i + k_i D` with `D = ΣΔ`, and a
     /// slipping one `Φ F⁰_i + Ψ β_i`, with Φ and Ψ composed step by step: the blocks need not be
-    /// touched until the run ends. The run stops before a step that could switch a mode, which it
-    /// tells from the four sums and D alone:
+    /// touched until the run ends. A run stops before a step that could switch a mode, which it
+    /// tells from the four sums and D alone ([`Integrator::run_steps`]):
     /// * a slipping direction's velocity would reach zero;
-    /// * a sticking block's force would leave the band where even the curve's lower bound holds it
-    ///   (`|F_i| ≤ α_i s_min (1 + tol)`, shrunk by 1e-9 of its width): D leaves an interval fixed at
-    ///   the start;
+    /// * a sticking block's force would leave the band where the curve holds it at every speed up
+    ///   to `w_max` (`|F_i| ≤ α_i s_min (1 + tol)` with `s_min` ≤ s below `w_max`, shrunk by 1e-9
+    ///   of its width), or the speed would exceed `w_max`: D leaves an interval fixed here;
     /// * or the step would be graded, the series does not cover the speed, or a value is not finite.
     ///
     /// That step is then taken by the ordinary path, from the state the run leaves, which checks it
     /// exactly. The run's G and Q are carried from step to step (what the blocks would add up to,
     /// to round-off).
-    fn composed_run(
-        &mut self,
-        plant: &Plant,
-        state: &mut PlantState,
-        u: &mut impl FnMut(f64, f64, f64) -> f64,
-        grid: &SubSteps,
-        j: u64,
-        sing: Option<OnsetSingularity>,
-    ) -> u64 {
+    #[inline(always)]
+    fn open_run(&mut self, plant: &Plant, state: &PlantState, grid: &SubSteps, j: u64) -> bool {
         let g = plant.friction();
         let forces = &state.y[2..];
-        // the directions that slip, and the band of D that keeps every sticking block stuck while
-        // the speed stays under `w_max`: where s is at least `s_min`
         let (mut slip_pos, mut slip_neg) = (false, false);
         let (mut d_lo, mut d_hi) = (f64::NEG_INFINITY, f64::INFINITY);
         let any_stick = state.modes.iter().any(|m| m.is_stick());
@@ -483,17 +530,51 @@ impl Integrator {
                 }
             }
         }
-        if !(d_lo < 0.0 && d_hi > 0.0) {
-            return 0;
-        }
+        self.run = Run {
+            start: self.start,
+            phi_m1: 0.0,
+            psi: 0.0,
+            d: 0.0,
+            d_lo,
+            d_hi,
+            w_max,
+            slip_pos,
+            slip_neg,
+        };
+        d_lo < 0.0 && d_hi > 0.0
+    }
+
+    /// Takes the run's steps from sub-step `j` on while none could switch a mode
+    /// ([`Integrator::open_run`]); returns how many. With `first_ready` the run's `start` already
+    /// holds sub-step j's first stage (a run just opened); else it is made here, with this call's u
+    /// (a run carried over from the previous call).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn run_steps(
+        &mut self,
+        plant: &Plant,
+        u: &mut impl FnMut(f64, f64, f64) -> f64,
+        grid: &SubSteps,
+        j: u64,
+        sing: Option<OnsetSingularity>,
+        first_ready: bool,
+    ) -> u64 {
         let inv_s = inverse_s(&self.series, self.any_slip);
-        let mut start = self.start;
-        // Φ − 1, Ψ and D since the run's start
-        let (mut phi_m1, mut psi, mut d) = (0.0f64, 0.0f64, 0.0f64);
+        let Run {
+            mut start,
+            mut phi_m1,
+            mut psi,
+            mut d,
+            d_lo,
+            d_hi,
+            w_max,
+            slip_pos,
+            slip_neg,
+        } = self.run;
         let mut done = 0u64;
         let (mut ta, mut tb) = grid.bounds(j);
         loop {
-            if done > 0 {
+            if done > 0 || !first_ready {
                 let (x, v) = (start.r0[0], start.r0[1]);
                 let q1 = match inv_s {
                     InverseS::Unused => 0.0,
@@ -536,22 +617,33 @@ impl Integrator {
             tb = grid.end_of(j + done);
         }
         if done > 0 {
-            // the first step was counted as reduced (and as a series step) by the caller
+            // a run just opened had its first step counted as reduced (and as a series step) by the
+            // caller
+            let counted = first_ready as u64;
             self.steps += done;
-            self.reduced_steps += done - 1;
-            self.series_steps += (done - 1) * matches!(inv_s, InverseS::Series(_)) as u64;
+            self.reduced_steps += done - counted;
+            self.series_steps += (done - counted) * matches!(inv_s, InverseS::Series(_)) as u64;
             self.composed_steps += done;
-            state.y[0] = start.r0[0];
-            state.y[1] = start.r0[1];
-            for ((f, &m), &[k, b, c, _]) in state.y[2..].iter_mut().zip(state.modes.iter()).zip(&self.coef) {
-                *f = match m {
-                    BlockMode::Stick => *f + k * d,
-                    BlockMode::Slip(_) => *f + (phi_m1 * *f + psi * (c * b)),
-                };
-            }
             self.t_now = tb;
         }
+        self.run.start = start;
+        self.run.phi_m1 = phi_m1;
+        self.run.psi = psi;
+        self.run.d = d;
         done
+    }
+
+    /// Writes the run's state into `state`: x, v and every block.
+    fn close_run(&self, state: &mut PlantState) {
+        let run = &self.run;
+        state.y[0] = run.start.r0[0];
+        state.y[1] = run.start.r0[1];
+        for ((f, &m), &[k, b, c, _]) in state.y[2..].iter_mut().zip(state.modes.iter()).zip(&self.coef) {
+            *f = match m {
+                BlockMode::Stick => *f + k * run.d,
+                BlockMode::Slip(_) => *f + (run.phi_m1 * *f + run.psi * (c * b)),
+            };
+        }
     }
 
     /// The earliest switch in the trial step `[t, t+h]` (state in `self.trial`): its offset τ,
@@ -767,6 +859,22 @@ impl Integrator {
         }
         b
     }
+}
+
+/// A run of reduced steps ([`Integrator::open_run`]): the current step's start (its `r0` the four
+/// sums now), the blocks' maps since the run opened, and the bounds that keep every mode.
+#[derive(Debug, Clone, Copy, Default)]
+struct Run {
+    start: StepStart,
+    /// Φ − 1, Ψ and D: a slipping block holds `F⁰ + (Φ−1) F⁰ + Ψ β_i`, a sticking one `F⁰ + k_i D`
+    phi_m1: f64,
+    psi: f64,
+    d: f64,
+    d_lo: f64,
+    d_hi: f64,
+    w_max: f64,
+    slip_pos: bool,
+    slip_neg: bool,
 }
 
 /// The equal sub-steps an interval of [`Integrator::advance`] is split into.

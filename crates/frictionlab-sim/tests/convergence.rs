@@ -150,3 +150,59 @@ fn stribeck_series_changes_only_round_off() {
         assert!(d < 1e-15, "{d:e}");
     }
 }
+
+/// The closed loop's runs of reduced steps, which go on from sample to sample with the blocks
+/// brought up to date only when a run ends, change round-off only: the same plant steps and switches,
+/// x, v, u and the friction at every sample, and the final block forces, against steps taken one at
+/// a time (the adaptive compensator on the triangle, at dt = Ts and dt = Ts/10).
+#[test]
+fn composed_runs_in_the_closed_loop_change_only_round_off() {
+    use frictionlab_core::control::Controller;
+    use frictionlab_sim::{run_closed_loop, LoopOptions, Plant, PlantState};
+    let plant = Plant::paper();
+    let ad = workloads::adaptive();
+    let r = workloads::triangle(3.0);
+    for dt in [1e-4, 1e-5] {
+        let closed = |composed: bool| {
+            let opts = LoopOptions {
+                record_every: 1,
+                composed_runs: composed,
+                dt_s: dt,
+                ..LoopOptions::new(3.0)
+            };
+            run_closed_loop(
+                &plant,
+                PlantState::at_rest(4),
+                &ad,
+                ad.initial_state(),
+                &r,
+                &opts,
+                |_, _, _, _| {},
+                |_| true,
+            )
+            .unwrap()
+        };
+        let (a, b) = (closed(true), closed(false));
+        assert_eq!(a.counts, b.counts);
+        assert_eq!(a.steps, b.steps);
+        assert!(a.counts.total() > 20, "{:?}", a.counts);
+        assert_eq!(a.recording.stick, b.recording.stick);
+        let dev = |p: &[f64], q: &[f64]| p.iter().zip(q).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
+        let (ra, rb) = (&a.recording, &b.recording);
+        let (dx, dv, du, df) = (
+            dev(&ra.x, &rb.x),
+            dev(&ra.v, &rb.v),
+            dev(&ra.u, &rb.u),
+            dev(&ra.friction, &rb.friction),
+        );
+        let dfi = dev(a.final_plant.forces(), b.final_plant.forces());
+        println!(
+            "adaptive triangle, dt = {dt:e}: {} plant steps; max |dx| {dx:e} m, |dv| {dv:e} m/s, |du| {du:e} N, \
+             |dF| {df:e} N over {} samples; final |dF_i| {dfi:e} N",
+            a.steps,
+            ra.x.len()
+        );
+        // x ~ 1e-3 m, v ~ 2e-3 m/s, u and F ~ 1 N
+        assert!(dx < 1e-15 && dv < 1e-14 && du < 1e-9 && df < 1e-12 && dfi < 1e-12);
+    }
+}

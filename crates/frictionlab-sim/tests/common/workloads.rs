@@ -74,6 +74,7 @@ pub fn closed_loop_with<C: Controller>(
         record_every: 1000,
         max_steps: u64::MAX,
         stribeck_series,
+        composed_runs: true,
     };
     run_closed_loop(
         plant,
