@@ -143,7 +143,7 @@ fn options(dt: f64, record_every: usize, switching: &str, max_steps: u64, log_sw
         handling: handling(switching)?,
         max_steps,
         log_switches,
-        stribeck_series: true,
+        ..RunOptions::default()
     })
 }
 

@@ -190,16 +190,21 @@ impl Integrator {
     /// state's x and v are written at the end of every call, its block forces only when the run
     /// ends, [`Integrator::sync_blocks`] is called, or a call's first step could switch a mode. For
     /// a caller that steps one sample per call and needs only x, v and the total friction between
-    /// calls ([`Integrator::friction_now`]), and that passes the same plant and state every time.
+    /// calls ([`Integrator::friction_now`]), syncs before it reads the blocks, and passes the same
+    /// plant and state every time.
     pub(crate) fn set_defer_blocks(&mut self, on: bool) {
         self.defer_blocks = on;
     }
 
-    /// Brings the state's block forces up to date (a no-op unless a run was left open).
+    /// Brings the state's block forces up to date (a no-op unless a run was left open). The run
+    /// stays open, now counted from the forces written.
     pub(crate) fn sync_blocks(&mut self, state: &mut PlantState) {
         if self.run_open {
-            self.run_open = false;
             self.close_run(state);
+            let run = &mut self.run;
+            run.d_lo -= run.d;
+            run.d_hi -= run.d;
+            (run.phi_m1, run.psi, run.d) = (0.0, 0.0, 0.0);
         }
     }
 

@@ -52,6 +52,12 @@ impl Recorder {
         }
     }
 
+    /// Whether the next sample offered will be kept.
+    #[inline]
+    pub fn is_due(&self) -> bool {
+        self.offered % self.every as u64 == 0
+    }
+
     /// Offers a sample; it is kept if it is due. `force` is the input applied from `t` on.
     #[inline]
     pub fn offer(&mut self, t: f64, plant: &Plant, state: &PlantState, force: f64) {

@@ -20,6 +20,11 @@ pub struct RunOptions {
     /// Take 1/s from a local series where it is as accurate as evaluating s
     /// ([`Integrator::set_stribeck_series`]); default true.
     pub stribeck_series: bool,
+    /// Run reduced steps on the four sums with the blocks composed at the end of each run, runs
+    /// going on from one input sample (or grid step) to the next
+    /// ([`Integrator::set_composed_runs`]); default true. The two agree to round-off; off is there
+    /// to check that.
+    pub composed_runs: bool,
 }
 
 /// Default step: measured to keep |x − x_ref| near 1e-12 m (≤ 3e-12 m) on force profiles of the
@@ -35,6 +40,7 @@ impl Default for RunOptions {
             max_steps: DEFAULT_MAX_STEPS,
             log_switches: 0,
             stribeck_series: true,
+            composed_runs: true,
         }
     }
 }
@@ -57,6 +63,9 @@ fn start(plant: &Plant, state: &mut PlantState, opts: &RunOptions) -> Result<Int
         integ.log_switches(opts.log_switches);
     }
     integ.set_stribeck_series(opts.stribeck_series);
+    integ.set_composed_runs(opts.composed_runs);
+    // the loops below sync the blocks before every sample they record, and at the end
+    integ.set_defer_blocks(true);
     integ.settle_modes(plant, state);
     Ok(integ)
 }
@@ -113,11 +122,15 @@ pub fn run_zoh(
     let mut integ = start(plant, &mut state, opts)?;
     let mut rec = Recorder::new(plant.blocks(), opts.record_every, t.len() / opts.record_every + 2);
     for k in 0..t.len() - 1 {
+        if rec.is_due() {
+            integ.sync_blocks(&mut state);
+        }
         rec.offer(t[k], plant, &state, u[k]);
         let uk = u[k];
         integ.advance(plant, &mut state, t[k], t[k + 1], &mut |_, _, _| uk)?;
     }
     let last = t.len() - 1;
+    integ.sync_blocks(&mut state);
     rec.offer(t[last], plant, &state, u[last]);
     if !rec.last_was_kept() {
         rec.push(t[last], plant, &state, u[last]);
@@ -178,11 +191,15 @@ fn run_on_grid(
         if !u0.is_finite() {
             return Err(SimError::input("u(t)", format!("returned {u0:e} at t = {t0:e} s")));
         }
+        if rec.is_due() {
+            integ.sync_blocks(&mut state);
+        }
         rec.offer(t0, plant, &state, u0);
         integ.advance(plant, &mut state, t0, t1, u)?;
         t0 = t1;
     }
     let u_end = u(t_end_s, state.y[0], state.y[1]);
+    integ.sync_blocks(&mut state);
     rec.offer(t_end_s, plant, &state, u_end);
     if !rec.last_was_kept() {
         rec.push(t_end_s, plant, &state, u_end);

@@ -206,3 +206,47 @@ fn composed_runs_in_the_closed_loop_change_only_round_off() {
         assert!(dx < 1e-15 && dv < 1e-14 && du < 1e-9 && df < 1e-12 && dfi < 1e-12);
     }
 }
+
+/// The open-loop runs' composed steps, which go on from one input sample (or grid step) to the next
+/// with the blocks brought up to date before every recorded sample, change round-off only: a held
+/// force profile (one call per 30 ms segment) and continuous PD along a 3 Hz sine on a grid (one
+/// call per step),
+/// recording every sample and every 7th, against steps taken one at a time.
+#[test]
+fn composed_runs_in_open_loop_runs_change_only_round_off() {
+    use frictionlab_sim::{run_state_feedback, run_zoh, Plant, PlantState, RunOptions};
+    let plant = Plant::paper();
+    let (t, u) = reversal_profile();
+    for every in [1, 7] {
+        let opts = |composed: bool| RunOptions {
+            record_every: every,
+            composed_runs: composed,
+            ..RunOptions::default()
+        };
+        let zoh = |composed| run_zoh(&plant, PlantState::at_rest(4), &t, &u, &opts(composed)).unwrap();
+        let pd = |composed| {
+            let w = 2.0 * std::f64::consts::PI * 3.0;
+            let mut law =
+                |t: f64, x: f64, v: f64| 4e4 * (2e-4 * (w * t).sin() - x) + 200.0 * (2e-4 * w * (w * t).cos() - v);
+            run_state_feedback(&plant, PlantState::at_rest(4), 0.6, &mut law, &opts(composed)).unwrap()
+        };
+        for (name, a, b) in [("held force", zoh(true), zoh(false)), ("PD", pd(true), pd(false))] {
+            assert_eq!(a.counts, b.counts, "{name}");
+            assert_eq!(a.steps, b.steps, "{name}");
+            assert!(a.counts.total() > 8, "{name}: {:?}", a.counts);
+            let (ra, rb) = (&a.recording, &b.recording);
+            assert_eq!(ra.t, rb.t);
+            assert_eq!(ra.stick, rb.stick, "{name}");
+            let dev = |p: &[f64], q: &[f64]| p.iter().zip(q).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
+            let (dx, dv, df) = (dev(&ra.x, &rb.x), dev(&ra.v, &rb.v), dev(&ra.forces, &rb.forces));
+            let dfinal = dev(a.final_state.forces(), b.final_state.forces());
+            println!(
+                "{name}, every {every}: {} steps, {} rows; max |dx| {dx:e} m, |dv| {dv:e} m/s, |dF_i| {df:e} N, \
+                 final |dF_i| {dfinal:e} N",
+                a.steps,
+                ra.t.len()
+            );
+            assert!(dx < 1e-15 && dv < 1e-14 && df < 1e-12 && dfinal < 1e-12, "{name}");
+        }
+    }
+}
