@@ -240,7 +240,7 @@ impl Integrator {
         let w = v.abs();
         let change = (accel * self.max_step_s).abs();
         let curve = plant.friction().curve();
-        self.series = if !self.use_series {
+        self.series = if !self.would_renew_series(v, accel) {
             None
         } else if change <= SERIES_STEP_SHARE * w {
             curve.reciprocal_series(w)
@@ -253,6 +253,14 @@ impl Integrator {
         if let Some(series) = &self.series {
             self.last_radius = series.radius();
         }
+    }
+
+    /// Whether [`Integrator::renew_series`] would try to build a series at speed `v` and
+    /// acceleration `accel` (it may still find none that covers `v`).
+    #[inline]
+    fn would_renew_series(&self, v: f64, accel: f64) -> bool {
+        let (w, change) = (v.abs(), (accel * self.max_step_s).abs());
+        self.use_series && (change <= SERIES_STEP_SHARE * w || change <= 0.5 * self.last_radius * w)
     }
 
     pub fn max_step_s(&self) -> f64 {
@@ -587,10 +595,14 @@ impl Integrator {
                         Some(q) => q,
                         None => break,
                     },
-                    InverseS::Evaluate => break,
+                    InverseS::Evaluate => 1.0 / plant.friction().stribeck(v),
                 };
                 let k1 = start.rate(plant, u(ta, x, v), q1, &start.r0);
                 if self.graded_step(sing, v, k1[1], ta, None).is_some() {
+                    break;
+                }
+                // without a series, the ordinary path would try to build one here: let it
+                if matches!(inv_s, InverseS::Evaluate) && self.would_renew_series(v, k1[1]) {
                     break;
                 }
                 start.k1 = k1;

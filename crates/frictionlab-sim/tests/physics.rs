@@ -475,10 +475,13 @@ fn composed_runs_agree_with_steps_one_at_a_time() {
             on.composed_steps(),
             on.steps()
         );
-        // the same bounds as reduced against block by block: round-off, far below the truncation error
+        // round-off, far below the truncation error: x reaches 2e-4 m, v 4e-3 m/s, F_i 0.4 N, so these
+        // are 1e-14, 1.2e-13 and 1.2e-12 relative after ~7000 steps (the runs carry G and Q from step
+        // to step where the steps one at a time add up the blocks; Al-Bender's stiff blocks measure
+        // 9.5e-19 m, 1.8e-16 m/s, 1.0e-13 N). A wrong composition errs by 1e-6 or more.
         for c in 0..2 {
             assert!(
-                dx[c] <= 1e-18 && dv[c] <= 1e-16 && df[c] <= 1e-13,
+                dx[c] <= 2e-18 && dv[c] <= 5e-16 && df[c] <= 5e-13,
                 "{name}: {} {} {}",
                 dx[c],
                 dv[c],
