@@ -121,6 +121,8 @@ pub struct Integrator {
     // (only with `defer_blocks`, which the closed loop sets: see `Integrator::set_defer_blocks`)
     run: Run,
     run_open: bool,
+    // the block forces the run opened with
+    run_f0: Vec<f64>,
     defer_blocks: bool,
 }
 
@@ -158,6 +160,7 @@ impl Integrator {
             compose_blocked: false,
             run: Run::default(),
             run_open: false,
+            run_f0: vec![0.0; blocks],
             defer_blocks: false,
         })
     }
@@ -197,14 +200,11 @@ impl Integrator {
     }
 
     /// Brings the state's block forces up to date (a no-op unless a run was left open). The run
-    /// stays open, now counted from the forces written.
+    /// stays open and goes on from the forces it opened with, so when and how often this is called
+    /// changes no result.
     pub(crate) fn sync_blocks(&mut self, state: &mut PlantState) {
         if self.run_open {
             self.close_run(state);
-            let run = &mut self.run;
-            run.d_lo -= run.d;
-            run.d_hi -= run.d;
-            (run.phi_m1, run.psi, run.d) = (0.0, 0.0, 0.0);
         }
     }
 
@@ -543,6 +543,7 @@ impl Integrator {
                 }
             }
         }
+        self.run_f0.copy_from_slice(forces);
         self.run = Run {
             start: self.start,
             phi_m1: 0.0,
@@ -651,14 +652,17 @@ impl Integrator {
     }
 
     /// Writes the run's state into `state`: x, v and every block.
+    /// From the forces the run opened with (`self.run_f0`), so that writing them midway
+    /// ([`Integrator::sync_blocks`]) leaves the run, and so the results, as they were.
     fn close_run(&self, state: &mut PlantState) {
         let run = &self.run;
         state.y[0] = run.start.r0[0];
         state.y[1] = run.start.r0[1];
-        for ((f, &m), &[k, b, c, _]) in state.y[2..].iter_mut().zip(state.modes.iter()).zip(&self.coef) {
+        let blocks = state.y[2..].iter_mut().zip(&self.run_f0).zip(state.modes.iter());
+        for (((f, &f0), &m), &[k, b, c, _]) in blocks.zip(&self.coef) {
             *f = match m {
-                BlockMode::Stick => *f + k * run.d,
-                BlockMode::Slip(_) => *f + (run.phi_m1 * *f + run.psi * (c * b)),
+                BlockMode::Stick => f0 + k * run.d,
+                BlockMode::Slip(_) => f0 + (run.phi_m1 * f0 + run.psi * (c * b)),
             };
         }
     }

@@ -210,13 +210,15 @@ fn composed_runs_in_the_closed_loop_change_only_round_off() {
 /// The open-loop runs' composed steps, which go on from one input sample (or grid step) to the next
 /// with the blocks brought up to date before every recorded sample, change round-off only: a held
 /// force profile (one call per 30 ms segment) and continuous PD along a 3 Hz sine on a grid (one
-/// call per step),
-/// recording every sample and every 7th, against steps taken one at a time.
+/// call per step), recording every sample and every 7th, against steps taken one at a time. How
+/// often a run is synced for the recorder changes nothing: every 7th row is bit for bit the row
+/// recorded every time.
 #[test]
 fn composed_runs_in_open_loop_runs_change_only_round_off() {
     use frictionlab_sim::{run_state_feedback, run_zoh, Plant, PlantState, RunOptions};
     let plant = Plant::paper();
     let (t, u) = reversal_profile();
+    let mut kept = Vec::new();
     for every in [1, 7] {
         let opts = |composed: bool| RunOptions {
             record_every: every,
@@ -247,6 +249,21 @@ fn composed_runs_in_open_loop_runs_change_only_round_off() {
                 ra.t.len()
             );
             assert!(dx < 1e-15 && dv < 1e-14 && df < 1e-12 && dfinal < 1e-12, "{name}");
+            kept.push(a);
         }
+    }
+    // [zoh 1, pd 1, zoh 7, pd 7]: the rows of every 7th are those of every row
+    for (full, dec) in [(&kept[0], &kept[2]), (&kept[1], &kept[3])] {
+        let n = dec.recording.t.len();
+        for (row, k) in (0..n - 1).map(|r| (r, 7 * r)) {
+            assert_eq!(
+                dec.recording.x[row].to_bits(),
+                full.recording.x[k].to_bits(),
+                "row {row}"
+            );
+            let f = |r: &frictionlab_sim::RunOutput, i: usize| r.recording.forces[4 * i..4 * i + 4].to_vec();
+            assert_eq!(f(dec, row), f(full, k), "row {row}");
+        }
+        assert_eq!(dec.final_state.y, full.final_state.y);
     }
 }
