@@ -76,10 +76,38 @@ mod workloads;
 /// where the series serves most steps (continuous PD along a 2 mm/s ramp, and 3 s of the adaptive
 /// compensator on the triangle, whose six reversals break every block away and re-stick it),
 /// each run both ways and compared at every step: the same switches, and x within 1e-15 m.
+/// The adaptive compensator on the paper's plant along the 3 s triangle from rest, Ts = 1e-4, the
+/// plant stepped at `dt`, every sample recorded, with the options `set` changes.
+fn adaptive_triangle(
+    dt: f64,
+    set: impl Fn(&mut frictionlab_sim::LoopOptions),
+) -> frictionlab_sim::LoopOutput<frictionlab_core::control::AdaptiveGmsState> {
+    use frictionlab_core::control::Controller;
+    use frictionlab_sim::{run_closed_loop, LoopOptions, Plant, PlantState};
+    let ad = workloads::adaptive();
+    let mut opts = LoopOptions {
+        record_every: 1,
+        dt_s: dt,
+        ..LoopOptions::new(3.0)
+    };
+    set(&mut opts);
+    let r = workloads::triangle(3.0);
+    run_closed_loop(
+        &Plant::paper(),
+        PlantState::at_rest(4),
+        &ad,
+        ad.initial_state(),
+        &r,
+        &opts,
+        |_, _, _, _| {},
+        |_| true,
+    )
+    .unwrap()
+}
+
 #[test]
 fn stribeck_series_changes_only_round_off() {
-    use frictionlab_core::control::Controller;
-    use frictionlab_sim::{run_closed_loop, Integrator, LoopOptions, Plant, PlantState};
+    use frictionlab_sim::{Integrator, Plant, PlantState};
     let plant = Plant::paper();
     // continuous PD (k_P = 4e4, k_D = 200) along a 2 mm/s ramp from rest: breakaway, then 2 s of
     // slip inside the Stribeck region (V_S ≈ 1 mm/s)
@@ -110,29 +138,9 @@ fn stribeck_series_changes_only_round_off() {
     );
     assert!(d < 1e-15, "{d:e}");
 
-    let ad = workloads::adaptive();
-    let r = workloads::triangle(3.0);
     // at dt = Ts and at dt = Ts/10, where the reversals get series centred ahead of the motion
     for dt in [1e-4, 1e-5] {
-        let closed = |series: bool| {
-            let opts = LoopOptions {
-                record_every: 1,
-                stribeck_series: series,
-                dt_s: dt,
-                ..LoopOptions::new(3.0)
-            };
-            run_closed_loop(
-                &plant,
-                PlantState::at_rest(4),
-                &ad,
-                ad.initial_state(),
-                &r,
-                &opts,
-                |_, _, _, _| {},
-                |_| true,
-            )
-            .unwrap()
-        };
+        let closed = |series: bool| adaptive_triangle(dt, |o| o.stribeck_series = series);
         let (a, b) = (closed(true), closed(false));
         assert_eq!(a.counts, b.counts);
         assert!(a.counts.total() > 20, "{:?}", a.counts);
@@ -157,31 +165,8 @@ fn stribeck_series_changes_only_round_off() {
 /// a time (the adaptive compensator on the triangle, at dt = Ts and dt = Ts/10).
 #[test]
 fn composed_runs_in_the_closed_loop_change_only_round_off() {
-    use frictionlab_core::control::Controller;
-    use frictionlab_sim::{run_closed_loop, LoopOptions, Plant, PlantState};
-    let plant = Plant::paper();
-    let ad = workloads::adaptive();
-    let r = workloads::triangle(3.0);
     for dt in [1e-4, 1e-5] {
-        let closed = |composed: bool| {
-            let opts = LoopOptions {
-                record_every: 1,
-                composed_runs: composed,
-                dt_s: dt,
-                ..LoopOptions::new(3.0)
-            };
-            run_closed_loop(
-                &plant,
-                PlantState::at_rest(4),
-                &ad,
-                ad.initial_state(),
-                &r,
-                &opts,
-                |_, _, _, _| {},
-                |_| true,
-            )
-            .unwrap()
-        };
+        let closed = |composed: bool| adaptive_triangle(dt, |o| o.composed_runs = composed);
         let (a, b) = (closed(true), closed(false));
         assert_eq!(a.counts, b.counts);
         assert_eq!(a.steps, b.steps);
