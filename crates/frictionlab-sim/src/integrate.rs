@@ -404,7 +404,7 @@ impl Integrator {
                         h = h.min(s);
                     }
                 }
-                // a run needs two sub-steps at least to save anything
+                // a run saves nothing on one sub-step, unless it may stay open into the next call
                 if compose
                     && (j + 1 < n_sub || self.defer_blocks)
                     && !self.compose_blocked
