@@ -70,7 +70,29 @@ fn start(plant: &Plant, state: &mut PlantState, opts: &RunOptions) -> Result<Int
     Ok(integ)
 }
 
-fn finish(rec: Recorder, integ: &Integrator, state: PlantState) -> RunOutput {
+/// Offers the sample at `t` to the recorder, the blocks brought up to date first if it will be kept
+/// (the integrator may hold them in an open run).
+fn offer(rec: &mut Recorder, integ: &mut Integrator, t: f64, plant: &Plant, state: &mut PlantState, force: f64) {
+    if rec.is_due() {
+        integ.sync_blocks(state);
+    }
+    rec.offer(t, plant, state, force);
+}
+
+/// The run's output, with its last sample (at `t`, input `force`) kept whether it is due or not.
+fn finish(
+    mut rec: Recorder,
+    mut integ: Integrator,
+    mut state: PlantState,
+    plant: &Plant,
+    t: f64,
+    force: f64,
+) -> RunOutput {
+    integ.sync_blocks(&mut state);
+    rec.offer(t, plant, &state, force);
+    if !rec.last_was_kept() {
+        rec.push(t, plant, &state, force);
+    }
     RunOutput {
         recording: rec.rec,
         counts: integ.counts().clone(),
@@ -122,20 +144,12 @@ pub fn run_zoh(
     let mut integ = start(plant, &mut state, opts)?;
     let mut rec = Recorder::new(plant.blocks(), opts.record_every, t.len() / opts.record_every + 2);
     for k in 0..t.len() - 1 {
-        if rec.is_due() {
-            integ.sync_blocks(&mut state);
-        }
-        rec.offer(t[k], plant, &state, u[k]);
+        offer(&mut rec, &mut integ, t[k], plant, &mut state, u[k]);
         let uk = u[k];
         integ.advance(plant, &mut state, t[k], t[k + 1], &mut |_, _, _| uk)?;
     }
     let last = t.len() - 1;
-    integ.sync_blocks(&mut state);
-    rec.offer(t[last], plant, &state, u[last]);
-    if !rec.last_was_kept() {
-        rec.push(t[last], plant, &state, u[last]);
-    }
-    Ok(finish(rec, &integ, state))
+    Ok(finish(rec, integ, state, plant, t[last], u[last]))
 }
 
 /// Applies a force `u(t)` given as a function (evaluated at the RK4 stage times), from 0 to
@@ -191,18 +205,10 @@ fn run_on_grid(
         if !u0.is_finite() {
             return Err(SimError::input("u(t)", format!("returned {u0:e} at t = {t0:e} s")));
         }
-        if rec.is_due() {
-            integ.sync_blocks(&mut state);
-        }
-        rec.offer(t0, plant, &state, u0);
+        offer(&mut rec, &mut integ, t0, plant, &mut state, u0);
         integ.advance(plant, &mut state, t0, t1, u)?;
         t0 = t1;
     }
     let u_end = u(t_end_s, state.y[0], state.y[1]);
-    integ.sync_blocks(&mut state);
-    rec.offer(t_end_s, plant, &state, u_end);
-    if !rec.last_was_kept() {
-        rec.push(t_end_s, plant, &state, u_end);
-    }
-    Ok(finish(rec, &integ, state))
+    Ok(finish(rec, integ, state, plant, t_end_s, u_end))
 }
