@@ -110,7 +110,7 @@ pub struct Integrator {
     // whether steps may be taken reduced (StepStart), and how many were
     use_reduction: bool,
     reduced_steps: u64,
-    // whether reduced steps may run on with the blocks composed at the end (`composed_run`), and how
+    // whether reduced steps may run on with the blocks composed at the end (`open_run`), and how
     // many steps did
     use_composition: bool,
     composed_steps: u64,
@@ -181,9 +181,8 @@ impl Integrator {
         self.use_reduction = on;
     }
 
-    /// Whether consecutive reduced steps inside one call of [`Integrator::advance`] run on the four
-    /// sums alone, with the blocks brought up to date once at the end (the default; see
-    /// `composed_run` in the source). The two agree to round-off; this switch is there to check
+    /// Whether consecutive reduced steps run on the four sums alone, with the blocks brought up to
+    /// date once at the end of each run (the default; see `open_run` in the source). The two agree to round-off; this switch is there to check
     /// that, and to measure what it saves. It has no effect when reduced steps are off.
     pub fn set_composed_runs(&mut self, on: bool) {
         self.use_composition = on;
@@ -244,11 +243,10 @@ impl Integrator {
             None
         } else if change <= SERIES_STEP_SHARE * w {
             curve.reciprocal_series(w)
-        } else if change <= 0.5 * self.last_radius * w {
+        } else {
+            // change ≤ R/2 · w: would_renew_series holds and the first case did not
             let ahead = if v * accel > 0.0 { 0.75 } else { -0.75 } * self.last_radius;
             curve.reciprocal_series(w * (1.0 + ahead)).filter(|s| s.covers(w))
-        } else {
-            None
         };
         if let Some(series) = &self.series {
             self.last_radius = series.radius();
@@ -525,8 +523,8 @@ impl Integrator {
         let (mut d_lo, mut d_hi) = (f64::NEG_INFINITY, f64::INFINITY);
         let any_stick = state.modes.iter().any(|m| m.is_stick());
         let (w_max, s_min) = if any_stick {
-            let h = grid.end_of(j) - grid.bounds(j).0;
-            let w = 2.0 * state.y[1].abs() + 8.0 * (self.start.accel * h).abs();
+            let (ta, tb) = grid.bounds(j);
+            let w = 2.0 * state.y[1].abs() + 8.0 * (self.start.accel * (tb - ta)).abs();
             (w, g.curve().lower_bound_up_to(w))
         } else {
             (f64::INFINITY, f64::NAN)
@@ -587,6 +585,7 @@ impl Integrator {
         } = self.run;
         let mut done = 0u64;
         let (mut ta, mut tb) = grid.bounds(j);
+        let mut t_done = ta;
         loop {
             if done > 0 || !first_ready {
                 let (x, v) = (start.r0[0], start.r0[1]);
@@ -627,6 +626,7 @@ impl Integrator {
             phi_m1 += step.phi_m1 * phi_m1 + step.phi_m1;
             d = d_next;
             start.r0 = step.end;
+            t_done = tb;
             done += 1;
             if j + done == grid.n {
                 break;
@@ -642,7 +642,7 @@ impl Integrator {
             self.reduced_steps += done - counted;
             self.series_steps += (done - counted) * matches!(inv_s, InverseS::Series(_)) as u64;
             self.composed_steps += done;
-            self.t_now = tb;
+            self.t_now = t_done;
         }
         self.run.start = start;
         self.run.phi_m1 = phi_m1;
@@ -658,13 +658,7 @@ impl Integrator {
         let run = &self.run;
         state.y[0] = run.start.r0[0];
         state.y[1] = run.start.r0[1];
-        let blocks = state.y[2..].iter_mut().zip(&self.run_f0).zip(state.modes.iter());
-        for (((f, &f0), &m), &[k, b, c, _]) in blocks.zip(&self.coef) {
-            *f = match m {
-                BlockMode::Stick => f0 + k * run.d,
-                BlockMode::Slip(_) => f0 + (run.phi_m1 * f0 + run.psi * (c * b)),
-            };
-        }
+        compose_blocks(&mut state.y[2..], &self.run_f0, &self.coef, run.d, run.phi_m1, run.psi);
     }
 
     /// The earliest switch in the trial step `[t, t+h]` (state in `self.trial`): its offset τ,
@@ -1211,12 +1205,19 @@ fn rk4_from_start(
     let step = reduced_rk4(plant, inv_s, start, u, t, h);
     out[0] = step.end[0];
     out[1] = step.end[1];
-    // the blocks: k_i Δ for the sticking ones; φ − 1 and ψ for the slipping ones
-    for ((o, &f), &[a, b, c, _]) in out[2..].iter_mut().zip(&y0[2..]).zip(coef) {
+    compose_blocks(&mut out[2..], &y0[2..], coef, step.delta, step.phi_m1, step.psi);
+}
+
+/// The block forces after reduced steps from `f0` (one step, or a run of them): a sticking block
+/// (rate coefficients `[k_i, 0, 0, 0]`, [`Gms::freeze`](frictionlab_core::friction::Gms::freeze))
+/// gains `k_i d`, a slipping one goes to `F⁰ + (φ−1) F⁰ + ψ β_i` with `β_i = C_i B_i`.
+#[inline(always)]
+fn compose_blocks(out: &mut [f64], f0: &[f64], coef: &[[f64; 4]], d: f64, phi_m1: f64, psi: f64) {
+    for ((o, &f), &[a, b, c, _]) in out.iter_mut().zip(f0).zip(coef) {
         *o = if a != 0.0 {
-            f + a * step.delta
+            f + a * d
         } else {
-            f + (step.phi_m1 * f + step.psi * (c * b))
+            f + (phi_m1 * f + psi * (c * b))
         };
     }
 }
