@@ -48,29 +48,29 @@ def timed(fn, repeats):
 
 
 def interleaved_min(fns, repeats):
-    """The least time of each of `fns`, timed interleaved after one warm-up of each.
+    """The least time of each of `fns`, timed interleaved after one warm-up of each; and what each
+    warm-up returned.
 
     A single run includes first-call costs and whatever the host did meanwhile; the minimum over
     interleaved repeats estimates the undisturbed cost of each, and every function sees the same host."""
-    for fn in fns:
-        fn()
+    results = [fn() for fn in fns]
     times = [[] for _ in fns]
     for _ in range(repeats):
         for fn, acc in zip(fns, times):
             t0 = time.perf_counter()
             fn()
             acc.append(time.perf_counter() - t0)
-    return [min(t) for t in times]
+    return [min(t) for t in times], results
 
 
 def marginal_pair(short, long, repeats):
     """`interleaved_min` of a short and a long run, checked: a difference of two timings is only as
     good as each (CI once measured the long run as faster than the short one)."""
-    a, b = interleaved_min([short, long], repeats)
+    (a, b), results = interleaved_min([short, long], repeats)
     if b <= a:
         raise RuntimeError(f"timing failed: the long run ({b:.3e} s) was not slower than the short one "
                            f"({a:.3e} s); the host is too noisy to measure a marginal cost")
-    return a, b
+    return a, b, results
 
 
 def main():
@@ -172,8 +172,8 @@ def measure_targets(plant, results, *, quick):
     for dt in (1e-5, 1e-4):
         def run(t_end, dt=dt):
             return fl.track(plant, ctrl, fl.Triangle(), t_end=t_end, dt=dt, record_every=1000)
-        steps = [run(t).plant_steps for t in (t1, t2)]
-        s1, s2 = marginal_pair(lambda: run(t1), lambda: run(t2), 9 if quick else 15)
+        s1, s2, runs = marginal_pair(lambda: run(t1), lambda: run(t2), 9 if quick else 15)
+        steps = [r.plant_steps for r in runs]
         ns = (s2 - s1) / (steps[1] - steps[0]) * 1e9
         setting = "Ts = dt = 1e-4" if dt == 1e-4 else f"Ts = 1e-4, dt = {dt:g}"
         out.append({"target": f"closed loop (GMS-4 + adaptive) <= 60 ns per plant step, {setting}",
@@ -185,7 +185,7 @@ def measure_targets(plant, results, *, quick):
     t = np.arange(len(levels) * n_rep + 1) * 0.03
     u = np.concatenate([levels] * n_rep + [[0.0]])
     profiles = [fl.ForceProfile(t, u * (0.9 + 0.2 * k / 63)) for k in range(64 if not quick else 16)]
-    serial, batch = interleaved_min([lambda: [fl.simulate(plant, p, record_every=1000) for p in profiles],
+    (serial, batch), _ = interleaved_min([lambda: [fl.simulate(plant, p, record_every=1000) for p in profiles],
                                      lambda: fl.simulate_batch(plant, profiles, record_every=1000)],
                                     3 if quick else 5)
     out.append({"target": "batch >= 1.8x on 2 cores", "measured":
