@@ -61,7 +61,7 @@ impl Recorder {
     /// Offers a sample; it is kept if it is due. `force` is the input applied from `t` on.
     #[inline]
     pub fn offer(&mut self, t: f64, plant: &Plant, state: &PlantState, force: f64) {
-        let due = self.offered % self.every as u64 == 0;
+        let due = self.is_due();
         self.offered += 1;
         if due {
             self.push(t, plant, state, force);
