@@ -479,14 +479,21 @@ impl<S> From<PolynomialStribeck<S>> for Stribeck<S> {
 mod tests {
     use super::*;
 
-    #[test]
-    fn lower_bound_up_to_a_speed_holds_below_it() {
-        let curves = [
+    /// Exponential curves from σ = 0.3 to 3 and F_S/F_C from 1 to 1000, the paper's first.
+    fn curves() -> [ExponentialStribeck; 6] {
+        [
             ExponentialStribeck::paper(),
             ExponentialStribeck::new(0.2, 1.05, 98e-5, 2.0).unwrap(),
+            ExponentialStribeck::new(0.01, 1.0, 1e-3, 0.3).unwrap(),
+            ExponentialStribeck::new(1.0, 1.5, 1e-2, 3.0).unwrap(),
             ExponentialStribeck::new(0.5, 0.5, 1e-3, 1.0).unwrap(),
-        ];
-        for c in curves {
+            ExponentialStribeck::new(0.001, 1.0, 1e-3, 1.7).unwrap(),
+        ]
+    }
+
+    #[test]
+    fn lower_bound_up_to_a_speed_holds_below_it() {
+        for c in curves() {
             for i in 0..=80 {
                 let w = 1e-9 * 10f64.powf(i as f64 / 8.0); // 1 nm/s to 10 m/s
                 let bound = c.lower_bound_up_to(w);
@@ -522,14 +529,7 @@ mod tests {
     /// radius is over 1e-3, more than the relative change of v over an ordinary step.
     #[test]
     fn reciprocal_series_matches_evaluation() {
-        let curves = [
-            ExponentialStribeck::paper(),
-            ExponentialStribeck::new(0.2, 1.05, 98e-5, 2.0).unwrap(),
-            ExponentialStribeck::new(0.01, 1.0, 1e-3, 0.3).unwrap(),
-            ExponentialStribeck::new(1.0, 1.5, 1e-2, 3.0).unwrap(),
-            ExponentialStribeck::new(0.5, 0.5, 1e-3, 1.0).unwrap(),
-            ExponentialStribeck::new(0.001, 1.0, 1e-3, 1.7).unwrap(),
-        ];
+        let curves = curves();
         let mut worst: f64 = 0.0;
         let mut smallest_radius = f64::INFINITY;
         for c in &curves {
