@@ -324,6 +324,7 @@ pub fn simulate_closed_loop<'py>(
                 names.extend(["V0".to_string(), "model_error".to_string()]);
             }
             let kappa = c.params().kappa;
+            let lyapunov = tr.as_ref().map(|t| c.lyapunov_without_delta(t));
             let out = run_closed_loop(
                 plant,
                 state0,
@@ -332,15 +333,15 @@ pub fn simulate_closed_loop<'py>(
                 &r,
                 &opts,
                 |s: &AdaptiveGmsState, m, sp, out| {
-                    out.extend((0..no).map(|j| c.beta(s, j)));
+                    out.extend_from_slice(&c.betas(s)[..no]);
                     out.extend_from_slice(&s.stiffness_n_per_m[..nb]);
                     out.push(s.mass_kg);
                     out.push(s.delta_n);
                     out.extend(s.slip_direction[..nb].iter().map(|&d| if d == 0 { 1.0 } else { 0.0 }));
-                    if let Some(tr) = &tr {
+                    if let (Some(tr), Some(lyapunov)) = (&tr, &lyapunov) {
                         let e1 = sp.x_m - m.x_m;
                         let e2 = (sp.v_m_per_s - m.v_m_per_s) + kappa * e1;
-                        out.push(c.lyapunov_without_delta(s, tr, e1, e2));
+                        out.push(lyapunov.eval(s, e1, e2));
                         out.push(m.true_friction_n - c.true_model_on_regressor(s, tr, m.v_m_per_s));
                     }
                 },

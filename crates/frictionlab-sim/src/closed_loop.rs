@@ -160,6 +160,10 @@ pub fn run_closed_loop<C: Controller>(
             rec.friction.push(friction);
             rec.terms.extend_from_slice(&terms);
             extra(&cstate, &meas, &sp, &mut rec.extra);
+            if rec.t.len() == 1 {
+                // as many values for every recorded sample as for the first
+                rec.extra.reserve(rec.extra.len() * (cap - 1));
+            }
             rec.stick.extend(state.modes.iter().map(|m| m.is_stick()));
         }
         if k == samples {

@@ -366,9 +366,22 @@ impl AdaptiveGms {
 
     /// β̂_j = Σ_i θ̂_{i,j} (Table I's read-out, since Σ α_i = 1).
     pub fn beta(&self, s: &AdaptiveGmsState, j: usize) -> f64 {
-        (0..self.p.order)
-            .map(|l| self.q[j][l] * s.psi[..self.p.blocks].iter().map(|psi| psi[l]).sum::<f64>())
-            .sum()
+        self.betas(s)[j]
+    }
+
+    /// Every β̂_j at once (the first n entries; the rest are 0): what [`AdaptiveGms::beta`] gives for
+    /// each j, summing the blocks once instead of once per j.
+    pub fn betas(&self, s: &AdaptiveGmsState) -> [f64; MAX_ORDER] {
+        let n = self.p.order;
+        let mut psi_sum = [0.0; MAX_ORDER];
+        for (l, ps) in psi_sum.iter_mut().enumerate().take(n) {
+            *ps = s.psi[..self.p.blocks].iter().map(|psi| psi[l]).sum::<f64>();
+        }
+        let mut out = [0.0; MAX_ORDER];
+        for (j, o) in out.iter_mut().enumerate().take(n) {
+            *o = (0..n).map(|l| self.q[j][l] * psi_sum[l]).sum();
+        }
+        out
     }
 
     /// The robust gain g(t) = min(a + b t, g_max).
@@ -412,25 +425,60 @@ pub struct AdaptiveTruth {
     pub theta_slip: [[f64; MAX_ORDER]; MAX_BLOCKS],
 }
 
-impl AdaptiveGms {
-    /// Eq. (32) without its last term: `½e₁² + ½m e₂² + ½γ_m⁻¹ m̃² + ½θ̃ᵀΓ_θ⁻¹θ̃`.
-    /// The Δ̃ term needs the bound Δ of eq. (24), which is not known a priori; add
-    /// `½γ_Δ⁻¹(Δ̂ − Δ)²` once Δ is fixed.
-    pub fn lyapunov_without_delta(&self, s: &AdaptiveGmsState, truth: &AdaptiveTruth, e1: f64, e2: f64) -> f64 {
-        let p = &self.p;
-        let mt = s.mass_kg - truth.mass_kg;
-        let mut v = 0.5 * e1 * e1 + 0.5 * truth.mass_kg * e2 * e2 + 0.5 * mt * mt / p.gamma_m;
-        for i in 0..p.blocks {
-            let kt = s.stiffness_n_per_m[i] - truth.stiffness_n_per_m[i];
-            v += 0.5 * kt * kt / p.gamma_stick;
+/// Eq. (32) without its last term, `½e₁² + ½m e₂² + ½γ_m⁻¹ m̃² + ½θ̃ᵀΓ_θ⁻¹θ̃`, for one compensator
+/// and one set of true parameters ([`AdaptiveGms::lyapunov_without_delta`]). The true slip
+/// parameters are put in Γ's eigenbasis once, here, not at every sample.
+///
+/// The Δ̃ term needs the bound Δ of eq. (24), which is not known a priori; add `½γ_Δ⁻¹(Δ̂ − Δ)²`
+/// once Δ is fixed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LyapunovWithoutDelta {
+    blocks: usize,
+    order: usize,
+    gamma_m: f64,
+    gamma_stick: f64,
+    lambda: [f64; MAX_ORDER],
+    mass_kg: f64,
+    stiffness_n_per_m: [f64; MAX_BLOCKS],
+    /// `Qᵀθ_i`: each block's true slip parameters in Γ's eigenbasis
+    truth_psi: [[f64; MAX_ORDER]; MAX_BLOCKS],
+}
+
+impl LyapunovWithoutDelta {
+    /// Its value at the estimates `s` and the errors `e1`, `e2` (eqs. 18–19).
+    pub fn eval(&self, s: &AdaptiveGmsState, e1: f64, e2: f64) -> f64 {
+        let mt = s.mass_kg - self.mass_kg;
+        let mut v = 0.5 * e1 * e1 + 0.5 * self.mass_kg * e2 * e2 + 0.5 * mt * mt / self.gamma_m;
+        for i in 0..self.blocks {
+            let kt = s.stiffness_n_per_m[i] - self.stiffness_n_per_m[i];
+            v += 0.5 * kt * kt / self.gamma_stick;
             // θ̃ᵀΓ⁻¹θ̃ = Σ_l ψ̃_l² / λ_l in Γ's eigenbasis
-            let truth_psi = self.eigen_coordinates(&truth.theta_slip[i]);
-            for l in 0..p.order {
-                let d = s.psi[i][l] - truth_psi[l];
+            for l in 0..self.order {
+                let d = s.psi[i][l] - self.truth_psi[i][l];
                 v += 0.5 * d * d / self.lambda[l];
             }
         }
         v
+    }
+}
+
+impl AdaptiveGms {
+    /// Eq. (32) without its last term for the true parameters `truth` ([`LyapunovWithoutDelta`]).
+    pub fn lyapunov_without_delta(&self, truth: &AdaptiveTruth) -> LyapunovWithoutDelta {
+        let mut truth_psi = [[0.0; MAX_ORDER]; MAX_BLOCKS];
+        for (tp, theta) in truth_psi.iter_mut().zip(&truth.theta_slip).take(self.p.blocks) {
+            *tp = self.eigen_coordinates(&theta[..self.p.order]);
+        }
+        LyapunovWithoutDelta {
+            blocks: self.p.blocks,
+            order: self.p.order,
+            gamma_m: self.p.gamma_m,
+            gamma_stick: self.p.gamma_stick,
+            lambda: self.lambda,
+            mass_kg: truth.mass_kg,
+            stiffness_n_per_m: truth.stiffness_n_per_m,
+            truth_psi,
+        }
     }
 
     /// `θᵀω̂`: the true parameters on the estimator's regressor (eq. 22), so that
@@ -880,6 +928,73 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The compensator of `slip_law_in_the_eigenbasis_is_the_law_as_written` (a full Γ_slip, n = 4),
+    /// with a different θ̂ in each of its two blocks.
+    fn full_gamma_with_two_thetas() -> (AdaptiveGms, AdaptiveGmsState, [[f64; 4]; 2]) {
+        let mut p = params();
+        p.order = 4;
+        p.gamma_slip = whitened_gamma();
+        p.speed_interval_m_per_s = (1.7e-5, 5.3e-3);
+        let c = AdaptiveGms::new(p).unwrap();
+        let mut s = c.initial_state();
+        let thetas = [[0.5, -300.0, 1.1e5, -1.0e7], [0.4, -150.0, 0.2e5, -0.3e7]];
+        for (i, th) in thetas.iter().enumerate() {
+            c.set_theta_slip(&mut s, i, th);
+        }
+        (c, s, thetas)
+    }
+
+    #[test]
+    fn betas_are_the_block_sums_of_theta() {
+        let (c, s, thetas) = full_gamma_with_two_thetas();
+        let betas = c.betas(&s);
+        for j in 0..4 {
+            let want = thetas[0][j] + thetas[1][j];
+            assert!(
+                (betas[j] - want).abs() < 1e-12 * want.abs(),
+                "β_{j}: {} vs {want}",
+                betas[j]
+            );
+            assert_eq!(c.beta(&s, j), betas[j]);
+        }
+        assert!(betas[4..].iter().all(|&b| b == 0.0));
+    }
+
+    /// Eq. (32) without Δ̃, written out with Γ_slip⁻¹ in the original coordinates.
+    #[test]
+    fn lyapunov_is_eq_32_with_the_inverse_gains() {
+        let (c, mut s, thetas) = full_gamma_with_two_thetas();
+        let p = *c.params();
+        s.mass_kg = 1.3;
+        s.stiffness_n_per_m[..2].copy_from_slice(&[2e4 + 10.0, 2e4 - 10.0]);
+        let mut truth = AdaptiveTruth {
+            mass_kg: 1.0,
+            stiffness_n_per_m: [0.0; MAX_BLOCKS],
+            theta_slip: [[0.0; MAX_ORDER]; MAX_BLOCKS],
+        };
+        truth.stiffness_n_per_m[..2].copy_from_slice(&[2e4, 2e4]);
+        truth.theta_slip[0][..4].copy_from_slice(&[0.45, -250.0, 1.0e5, -0.9e7]);
+        truth.theta_slip[1][..4].copy_from_slice(&[0.35, -120.0, 0.3e5, -0.2e7]);
+        let (e1, e2) = (3e-6, -2e-4);
+        let inv = spd_inverse(&p.gamma_slip, 4).unwrap();
+        let mut want = 0.5 * e1 * e1 + 0.5 * truth.mass_kg * e2 * e2 + 0.5 * (1.3 - 1.0) * (1.3 - 1.0) / p.gamma_m;
+        let mut slip = 0.0;
+        for i in 0..2 {
+            let kt = s.stiffness_n_per_m[i] - truth.stiffness_n_per_m[i];
+            want += 0.5 * kt * kt / p.gamma_stick;
+            let d: [f64; 4] = core::array::from_fn(|j| thetas[i][j] - truth.theta_slip[i][j]);
+            slip += 0.5
+                * (0..4)
+                    .map(|j| (0..4).map(|l| d[j] * inv[j][l] * d[l]).sum::<f64>())
+                    .sum::<f64>();
+        }
+        want += slip;
+        let got = c.lyapunov_without_delta(&truth).eval(&s, e1, e2);
+        // Γ_slip spans ~17 decades; its explicit inverse is good to about 1e-9 of the slip term here
+        assert!((got - want).abs() < 1e-8 * slip, "{got} vs {want}");
+        assert!(slip > 1e-3 * want, "the slip term is tested: {slip} of {want}");
     }
 
     #[test]

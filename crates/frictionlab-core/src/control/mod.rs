@@ -11,7 +11,8 @@ pub mod oracle;
 pub mod pid;
 
 pub use adaptive_gms::{
-    AdaptiveGms, AdaptiveGmsParams, AdaptiveGmsState, AdaptiveTruth, StickRegressor, MAX_BLOCKS, MAX_ORDER,
+    AdaptiveGms, AdaptiveGmsParams, AdaptiveGmsState, AdaptiveTruth, LyapunovWithoutDelta, StickRegressor, MAX_BLOCKS,
+    MAX_ORDER,
 };
 pub use oracle::Oracle;
 pub use pid::{Pid, PidState};
