@@ -14,9 +14,16 @@ How each competitor is written (python/frictionlab/reference.py):
 
 Then each speed target of the issue is printed as a measured ratio (>= 1 met): the PD step in 1 ms,
 the speed-ups against solve_ivp and the Python loop at equal or better accuracy, the adaptive closed
-loop per plant step (Ts = 1e-4 with the plant stepped at dt = 1e-5 and at dt = Ts; timed from
-Python, so slightly pessimistic), and the batch speed-up. The controller-step target is measured by
-criterion only.
+loop per plant step, and the batch speed-up. The controller-step target is measured by criterion only.
+
+The closed-loop target ("<= 60 ns per plant step") is read with the controller at Ts = 1e-4 and the
+plant stepped at dt = 1e-5, the step of the issue's own reference costs (naive RK4, 134-161 ns per
+step). It cannot mean one plant step per controller sample: the issue also allows the controller
+step alone 50 ns, which would leave 10 ns for the plant step. So the loop at Ts = dt = 1e-4 (the
+default of ``fl.track``) is printed beside the targets, not as one: per plant step and per simulated
+second, under the adaptive compensator and under PD, whose controller step costs 2.5 ns, so that
+row is close to the plant's own cost at that step. All closed-loop rows are timed from Python, so
+slightly pessimistic.
 
 Usage: python benchmarks/compare.py [--quick] [--json FILE] [--png FILE]
 """
@@ -117,14 +124,17 @@ def main():
         ratio = r["seconds_per_sim_second"] / fl_ref["seconds_per_sim_second"]
         ns = f"{r['ns_per_step']:.0f}" if r["ns_per_step"] else "-"
         print(f"{r['name']:18s} {r['setting']:48s} {r['seconds_per_sim_second']:11.3e} {r['max_abs_error_m']:12.2e} {ns:>9s} {ratio:21.1f}x")
-    targets = measure_targets(plant, results, quick=args.quick)
+    targets, info = measure_targets(plant, results, quick=args.quick)
     print("\ntargets of the issue, each as a measured ratio (>= 1 means met):")
     for t in targets:
-        print(f"  {t['target']:62s} {t['measured']:44s} ratio {t['ratio']:7.2f}  {'met' if t['ratio'] >= 1 else 'NOT met'}")
+        print(f"  {t['target']:78s} {t['measured']:60s} ratio {t['ratio']:7.2f}  {'met' if t['ratio'] >= 1 else 'NOT met'}")
     print("  adaptive controller step <= 50 ns: a Rust-only measurement, "
           "`cargo bench -p frictionlab-sim --bench core -- controller_step_adaptive`")
+    print("\nbeside them, not targets:")
+    for i in info:
+        print(f"  {i['what']:78s} {i['measured']}")
     if args.json:
-        Path(args.json).write_text(json.dumps({"results": results, "targets": targets, "reference_x_m": x_ref,
+        Path(args.json).write_text(json.dumps({"results": results, "targets": targets, "information": info, "reference_x_m": x_ref,
                                                "numba": have_numba}, indent=2))
     import matplotlib
     matplotlib.use("Agg")
@@ -144,8 +154,10 @@ def main():
 
 
 def measure_targets(plant, results, *, quick):
-    """Each speed target of the issue as ``{"target", "measured", "ratio"}`` (ratio >= 1: met)."""
+    """Each speed target of the issue as ``{"target", "measured", "ratio"}`` (ratio >= 1: met), and
+    measurements printed beside them that are not targets, as ``{"what", "measured", …}``."""
     ours = [r for r in results if r["name"] == "frictionlab"]
+    info = []
 
     def fastest_within(err):
         ok = [r for r in ours if r["max_abs_error_m"] <= err]
@@ -163,22 +175,28 @@ def measure_targets(plant, results, *, quick):
         speedup = rival["seconds_per_sim_second"] / r["seconds_per_sim_second"]
         out.append({"target": f">= {need:g}x faster than {name} ({rival['setting']}) at equal or better accuracy",
                     "measured": f"{speedup:.0f}x ({r['setting']})", "ratio": speedup / need})
-    # closed loop: the adaptive compensator on the triangle, Ts = 1e-4, with the plant stepped at the
-    # sample period and at a tenth of it. The marginal cost of a plant step: two run lengths, so the
-    # fixed set-up in Python cancels, divided by the difference in the plant steps the runs took
-    # (the per-sample work, the controller's included, is spread over the steps of a sample)
-    ctrl = fl.AdaptiveGMS.paper()
+    # closed loop: the adaptive compensator on the triangle, Ts = 1e-4. The marginal cost of a plant
+    # step: two run lengths, so the fixed set-up in Python cancels, divided by the difference in the
+    # plant steps the runs took (the per-sample work, the controller's included, is spread over the
+    # steps of a sample). The target is read with the plant stepped at dt = 1e-5 (see the docstring);
+    # one plant step per sample, under the adaptive compensator and under PD, is printed beside it.
     t1, t2 = (0.5, 2.5) if quick else (1.0, 5.0)
-    for dt in (1e-5, 1e-4):
-        def run(t_end, dt=dt):
+    for name, ctrl, dt in (("adaptive", fl.AdaptiveGMS.paper(), 1e-5), ("adaptive", fl.AdaptiveGMS.paper(), 1e-4),
+                           ("PD", fl.PID.paper_pd(), 1e-4)):
+        def run(t_end, ctrl=ctrl, dt=dt):
             return fl.track(plant, ctrl, fl.Triangle(), t_end=t_end, dt=dt, record_every=1000)
         s1, s2, runs = marginal_pair(lambda: run(t1), lambda: run(t2), 9 if quick else 15)
         steps = [r.plant_steps for r in runs]
         ns = (s2 - s1) / (steps[1] - steps[0]) * 1e9
-        setting = "Ts = dt = 1e-4" if dt == 1e-4 else f"Ts = 1e-4, dt = {dt:g}"
-        out.append({"target": f"closed loop (GMS-4 + adaptive) <= 60 ns per plant step, {setting}",
-                    "measured": f"{ns:.0f} ns per plant step ({(steps[1] - steps[0]) / ((t2 - t1) / 1e-4):.2f} "
-                                f"per sample)", "ratio": 60.0 / ns})
+        per_sample = (steps[1] - steps[0]) / ((t2 - t1) / 1e-4)
+        ms_per_sim_s = (s2 - s1) / (t2 - t1) * 1e3
+        measured = f"{ns:.0f} ns per plant step ({per_sample:.2f} per sample; {ms_per_sim_s:.2f} ms per sim s)"
+        if dt == 1e-5:
+            out.append({"target": "closed loop (GMS-4 + adaptive) <= 60 ns per plant step, Ts = 1e-4, dt = 1e-5",
+                        "measured": measured, "ratio": 60.0 / ns})
+        else:
+            info.append({"what": f"closed loop (GMS-4 + {name}), Ts = dt = 1e-4: one plant step per sample",
+                         "measured": measured, "ns_per_plant_step": ns, "ms_per_sim_second": ms_per_sim_s})
     # batch: 64 scenarios of a 3 s reversal profile, simulate_batch against a loop of simulate
     levels = [1.2, -1.1, 0.9, 1.2, -1.2, 0.3, -0.8, 1.15, -1.05, 0.0]
     n_rep = 10
@@ -190,7 +208,7 @@ def measure_targets(plant, results, *, quick):
                                     3 if quick else 5)
     out.append({"target": "batch >= 1.8x on 2 cores", "measured":
                 f"{serial / batch:.2f}x ({len(profiles)} scenarios x 3 s)", "ratio": serial / batch / 1.8})
-    return out
+    return out, info
 
 
 if __name__ == "__main__":
