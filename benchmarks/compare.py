@@ -197,6 +197,17 @@ def measure_targets(plant, results, *, quick):
         else:
             info.append({"what": f"closed loop (GMS-4 + {name}), Ts = dt = 1e-4: one plant step per sample",
                          "measured": measured, "ns_per_plant_step": ns, "ms_per_sim_second": ms_per_sim_s})
+    # what fl.track costs with its defaults: every sample recorded, with the estimates, V0 and the
+    # model error
+    ctrl = fl.AdaptiveGMS.paper()
+    s1, s2, runs = marginal_pair(lambda: fl.track(plant, ctrl, fl.Triangle(), t_end=t1),
+                                 lambda: fl.track(plant, ctrl, fl.Triangle(), t_end=t2), 9 if quick else 15)
+    steps = [r.plant_steps for r in runs]
+    ns = (s2 - s1) / (steps[1] - steps[0]) * 1e9
+    ms_per_sim_s = (s2 - s1) / (t2 - t1) * 1e3
+    info.append({"what": "the same adaptive loop recording every sample (fl.track's default)",
+                 "measured": f"{ns:.0f} ns per plant step ({ms_per_sim_s:.2f} ms per sim s)",
+                 "ns_per_plant_step": ns, "ms_per_sim_second": ms_per_sim_s})
     # batch: 64 scenarios of a 3 s reversal profile, simulate_batch against a loop of simulate
     levels = [1.2, -1.1, 0.9, 1.2, -1.2, 0.3, -0.8, 1.15, -1.05, 0.0]
     n_rep = 10

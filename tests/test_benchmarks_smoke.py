@@ -24,5 +24,6 @@ def test_compare_quick_writes_the_schema(tmp_path):
     assert {t["target"].split(" ")[0] for t in data["targets"]} >= {"PD", "closed", "batch"}
     assert all(t["ratio"] > 0 for t in data["targets"])
     # one plant step per sample is reported beside the targets, under both controllers
-    assert [i["what"].split(" + ")[1].split(")")[0] for i in data["information"]] == ["adaptive", "PD"]
+    loops = [i["what"] for i in data["information"]]
+    assert "adaptive" in loops[0] and "PD" in loops[1] and "recording every sample" in loops[2]
     assert all(i["ns_per_plant_step"] > 0 and i["ms_per_sim_second"] > 0 for i in data["information"])
