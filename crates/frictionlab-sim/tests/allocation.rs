@@ -1,29 +1,63 @@
-//! The controllers' `step` allocates nothing: a counting global allocator over many samples.
+//! The controllers' `step` allocates nothing, and a run's memory is what it records: a counting
+//! global allocator.
 //!
-//! The count is per thread: the test harness's own threads allocate while a test runs (a global
+//! The counts are per thread: the test harness's own threads allocate while a test runs (a global
 //! count once failed this test in a full `cargo test` run, with one allocation nobody here made).
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use frictionlab_core::control::{Controller, Pid};
+use frictionlab_sim::{run_closed_loop, run_function, LoopOptions, Plant, PlantState, Reference, RunOptions};
 
 struct Counting;
 thread_local! {
     static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+    // bytes live on this thread, and the most they have been since `reset_peak`
+    static LIVE: Cell<isize> = const { Cell::new(0) };
+    static PEAK: Cell<isize> = const { Cell::new(0) };
 }
 
 fn allocations() -> usize {
     ALLOCATIONS.with(|a| a.get())
 }
 
+/// Starts a new peak from what is live now; returns that.
+fn reset_peak() -> isize {
+    let live = LIVE.with(|l| l.get());
+    PEAK.with(|p| p.set(live));
+    live
+}
+
+fn peak() -> isize {
+    PEAK.with(|p| p.get())
+}
+
+fn track(bytes: isize) {
+    // try_with: the thread's counters may already be gone while it shuts down
+    let _ = LIVE.try_with(|l| {
+        let live = l.get() + bytes;
+        l.set(live);
+        let _ = PEAK.try_with(|p| p.set(p.get().max(live)));
+    });
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        // try_with: the thread's counter may already be gone while it shuts down
         let _ = ALLOCATIONS.try_with(|a| a.set(a.get() + 1));
+        track(layout.size() as isize);
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        track(-(layout.size() as isize));
         unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|a| a.set(a.get() + 1));
+        // old and new block are both live while the data moves
+        track(new_size as isize);
+        let out = unsafe { System.realloc(ptr, layout, new_size) };
+        track(-(layout.size() as isize));
+        out
     }
 }
 
@@ -49,4 +83,79 @@ fn controller_steps_do_not_allocate() {
     let after = allocations();
     assert!(acc.is_finite());
     assert_eq!(after - before, 0, "step allocated {} times", after - before);
+}
+
+/// The most heap a run holds at once, above what was live before it, and the run's plant steps.
+fn peak_heap_of(run: impl FnOnce() -> u64) -> (isize, u64) {
+    let base = reset_peak();
+    let steps = run();
+    (peak() - base, steps)
+}
+
+/// A run's memory is what it records (the "a 1e9-step run fits in a few MB"): runs 1 and
+/// 30 simulated seconds long, recording the same number of rows, hold the same heap at their peak,
+/// whatever the number of steps in between (`examples/long_run.rs` takes 1e9 steps).
+#[test]
+fn a_runs_memory_is_what_it_records_not_how_long_it_runs() {
+    let plant = Plant::paper();
+    let ad = workloads::adaptive();
+    let sine = Reference::Multisine {
+        amplitude_m: vec![1e-3],
+        frequency_hz: vec![0.5],
+        phase_rad: vec![0.0],
+        fade_s: 0.1,
+    };
+    let rows = 50;
+    let closed = |t_end: f64| {
+        let samples = (t_end / 1e-4).round() as usize;
+        let opts = LoopOptions {
+            dt_s: 1e-5,
+            record_every: samples / rows,
+            ..LoopOptions::new(t_end)
+        };
+        let run = || {
+            let out = run_closed_loop(
+                &plant,
+                PlantState::at_rest(4),
+                &ad,
+                ad.initial_state(),
+                &sine,
+                &opts,
+                |_, _, _, _| {},
+                |_| true,
+            )
+            .unwrap();
+            assert_eq!(out.recording.t.len(), rows + 1);
+            out.steps
+        };
+        peak_heap_of(run)
+    };
+    let open = |t_end: f64| {
+        let opts = RunOptions {
+            record_every: (t_end / 1e-4).round() as usize / rows,
+            ..RunOptions::default()
+        };
+        let run = || {
+            let force = &mut |t: f64| 1.5 * (std::f64::consts::PI * t).sin();
+            let out = run_function(&plant, PlantState::at_rest(4), t_end, force, &opts).unwrap();
+            assert_eq!(out.recording.t.len(), rows + 1);
+            out.steps
+        };
+        peak_heap_of(run)
+    };
+    for (what, (short, short_steps), (long, long_steps)) in [
+        ("closed loop", closed(1.0), closed(30.0)),
+        ("open loop", open(1.0), open(30.0)),
+    ] {
+        assert!(
+            long_steps > 25 * short_steps,
+            "{what}: {short_steps} and {long_steps} steps"
+        );
+        assert_eq!(
+            long, short,
+            "{what}: peak heap {short} B over {short_steps} steps, {long} B over {long_steps}"
+        );
+        // the recording and the integrator's buffers, for 51 rows: a few kB, not a few MB
+        assert!(long < 64 << 10, "{what}: peak heap {long} B");
+    }
 }
