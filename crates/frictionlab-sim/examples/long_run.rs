@@ -4,8 +4,7 @@
 //! 1 000). Prints the steps, the wall time and the process's peak resident memory (Linux) before
 //! and after the run; the triangle's knots, laid out to `T_END`, are made before the first.
 //! `cargo run --release -p frictionlab-sim --example long_run` (docs/benchmarks.md).
-use frictionlab_core::control::Controller;
-use frictionlab_sim::{run_closed_loop, LoopOptions, Plant, PlantState};
+use frictionlab_sim::{LoopOptions, Plant};
 
 #[path = "../tests/common/workloads.rs"]
 mod workloads;
@@ -36,17 +35,7 @@ fn main() {
     };
     println!("before the run: peak resident {}", proc_status("VmHWM"));
     let t0 = std::time::Instant::now();
-    let out = run_closed_loop(
-        &plant,
-        PlantState::at_rest(plant.blocks()),
-        &ad,
-        ad.initial_state(),
-        &triangle,
-        &opts,
-        |_, _, _, _| {},
-        |_| true,
-    )
-    .expect("the run");
+    let out = workloads::from_rest(&plant, &ad, &triangle, &opts).expect("the run");
     let wall = t0.elapsed().as_secs_f64();
     println!(
         "{} plant steps over {t_end} simulated s, {} rows recorded, wall {wall:.1} s ({:.1} ns per plant step); \

@@ -7,7 +7,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use frictionlab_core::control::{Controller, Pid};
-use frictionlab_sim::{run_closed_loop, run_function, LoopOptions, Plant, PlantState, Reference, RunOptions};
+use frictionlab_sim::{run_function, LoopOptions, Plant, PlantState, Reference, RunOptions};
 
 struct Counting;
 thread_local! {
@@ -114,17 +114,7 @@ fn a_runs_memory_is_what_it_records_not_how_long_it_runs() {
             ..LoopOptions::new(t_end)
         };
         let run = || {
-            let out = run_closed_loop(
-                &plant,
-                PlantState::at_rest(4),
-                &ad,
-                ad.initial_state(),
-                &sine,
-                &opts,
-                |_, _, _, _| {},
-                |_| true,
-            )
-            .unwrap();
+            let out = workloads::from_rest(&plant, &ad, &sine, &opts).unwrap();
             assert_eq!(out.recording.t.len(), rows + 1);
             out.steps
         };

@@ -76,15 +76,24 @@ pub fn closed_loop_with<C: Controller>(
         stribeck_series,
         composed_runs: true,
     };
+    from_rest(plant, controller, reference, &opts).expect("the workload runs")
+}
+
+/// `controller` on `plant` from rest with `opts`, recording nothing beyond the loop's own signals.
+pub fn from_rest<C: Controller>(
+    plant: &Plant,
+    controller: &C,
+    reference: &Reference,
+    opts: &LoopOptions,
+) -> Result<LoopOutput<C::State>, frictionlab_sim::SimError> {
     run_closed_loop(
         plant,
         PlantState::at_rest(plant.blocks()),
         controller,
         controller.initial_state(),
         reference,
-        &opts,
+        opts,
         |_, _, _, _| {},
         |_| true,
     )
-    .expect("the workload runs")
 }
