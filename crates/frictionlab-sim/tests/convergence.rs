@@ -72,18 +72,13 @@ fn default_step_is_accurate_to_far_below_a_nanometre() {
 #[path = "common/workloads.rs"]
 mod workloads;
 
-/// Taking 1/s from the local series changes the trajectory by round-off only. Two slow slips
-/// where the series serves most steps (continuous PD along a 2 mm/s ramp, and 3 s of the adaptive
-/// compensator on the triangle, whose six reversals break every block away and re-stick it),
-/// each run both ways and compared at every step: the same switches, and x within 1e-15 m.
 /// The adaptive compensator on the paper's plant along the 3 s triangle from rest, Ts = 1e-4, the
 /// plant stepped at `dt`, every sample recorded, with the options `set` changes.
 fn adaptive_triangle(
     dt: f64,
     set: impl Fn(&mut frictionlab_sim::LoopOptions),
 ) -> frictionlab_sim::LoopOutput<frictionlab_core::control::AdaptiveGmsState> {
-    use frictionlab_core::control::Controller;
-    use frictionlab_sim::{run_closed_loop, LoopOptions, Plant, PlantState};
+    use frictionlab_sim::{LoopOptions, Plant};
     let ad = workloads::adaptive();
     let mut opts = LoopOptions {
         record_every: 1,
@@ -91,20 +86,13 @@ fn adaptive_triangle(
         ..LoopOptions::new(3.0)
     };
     set(&mut opts);
-    let r = workloads::triangle(3.0);
-    run_closed_loop(
-        &Plant::paper(),
-        PlantState::at_rest(4),
-        &ad,
-        ad.initial_state(),
-        &r,
-        &opts,
-        |_, _, _, _| {},
-        |_| true,
-    )
-    .unwrap()
+    workloads::from_rest(&Plant::paper(), &ad, &workloads::triangle(3.0), &opts).unwrap()
 }
 
+/// Taking 1/s from the local series changes the trajectory by round-off only. Two slow slips
+/// where the series serves most steps (continuous PD along a 2 mm/s ramp, and 3 s of the adaptive
+/// compensator on the triangle, whose six reversals break every block away and re-stick it),
+/// each run both ways and compared at every step: the same switches, and x within 1e-15 m.
 #[test]
 fn stribeck_series_changes_only_round_off() {
     use frictionlab_sim::{Integrator, Plant, PlantState};
@@ -131,7 +119,7 @@ fn stribeck_series_changes_only_round_off() {
     assert_eq!(ca, cb);
     assert_eq!(none, 0);
     assert!(used > steps / 2, "the series served {used} of {steps} steps");
-    let d = xa.iter().zip(&xb).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
+    let d = max_abs_diff(&xa, &xb);
     println!(
         "PD ramp: series in {used} of {steps} steps, max |dx| = {d:e} m (x up to {:e} m)",
         xa[xa.len() - 1]
@@ -144,13 +132,7 @@ fn stribeck_series_changes_only_round_off() {
         let (a, b) = (closed(true), closed(false));
         assert_eq!(a.counts, b.counts);
         assert!(a.counts.total() > 20, "{:?}", a.counts);
-        let d = a
-            .recording
-            .x
-            .iter()
-            .zip(&b.recording.x)
-            .map(|(p, q)| (p - q).abs())
-            .fold(0.0, f64::max);
+        let d = max_abs_diff(&a.recording.x, &b.recording.x);
         println!(
             "adaptive triangle, dt = {dt:e}: max |dx| = {d:e} m over {} samples",
             a.recording.x.len()
@@ -172,15 +154,14 @@ fn composed_runs_in_the_closed_loop_change_only_round_off() {
         assert_eq!(a.steps, b.steps);
         assert!(a.counts.total() > 20, "{:?}", a.counts);
         assert_eq!(a.recording.stick, b.recording.stick);
-        let dev = |p: &[f64], q: &[f64]| p.iter().zip(q).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
         let (ra, rb) = (&a.recording, &b.recording);
         let (dx, dv, du, df) = (
-            dev(&ra.x, &rb.x),
-            dev(&ra.v, &rb.v),
-            dev(&ra.u, &rb.u),
-            dev(&ra.friction, &rb.friction),
+            max_abs_diff(&ra.x, &rb.x),
+            max_abs_diff(&ra.v, &rb.v),
+            max_abs_diff(&ra.u, &rb.u),
+            max_abs_diff(&ra.friction, &rb.friction),
         );
-        let dfi = dev(a.final_plant.forces(), b.final_plant.forces());
+        let dfi = max_abs_diff(a.final_plant.forces(), b.final_plant.forces());
         println!(
             "adaptive triangle, dt = {dt:e}: {} plant steps; max |dx| {dx:e} m, |dv| {dv:e} m/s, |du| {du:e} N, \
              |dF| {df:e} N over {} samples; final |dF_i| {dfi:e} N",
@@ -224,9 +205,12 @@ fn composed_runs_in_open_loop_runs_change_only_round_off() {
             let (ra, rb) = (&a.recording, &b.recording);
             assert_eq!(ra.t, rb.t);
             assert_eq!(ra.stick, rb.stick, "{name}");
-            let dev = |p: &[f64], q: &[f64]| p.iter().zip(q).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
-            let (dx, dv, df) = (dev(&ra.x, &rb.x), dev(&ra.v, &rb.v), dev(&ra.forces, &rb.forces));
-            let dfinal = dev(a.final_state.forces(), b.final_state.forces());
+            let (dx, dv, df) = (
+                max_abs_diff(&ra.x, &rb.x),
+                max_abs_diff(&ra.v, &rb.v),
+                max_abs_diff(&ra.forces, &rb.forces),
+            );
+            let dfinal = max_abs_diff(a.final_state.forces(), b.final_state.forces());
             println!(
                 "{name}, every {every}: {} steps, {} rows; max |dx| {dx:e} m, |dv| {dv:e} m/s, |dF_i| {df:e} N, \
                  final |dF_i| {dfinal:e} N",

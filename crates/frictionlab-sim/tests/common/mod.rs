@@ -38,12 +38,12 @@ pub fn run_sine(dt: f64, handling: SwitchHandling) -> RunOutput {
 
 /// Max |x − x_ref| over the common samples of two ZOH runs (same row times).
 pub fn max_err(a: &RunOutput, b: &RunOutput) -> f64 {
-    a.recording
-        .x
-        .iter()
-        .zip(&b.recording.x)
-        .map(|(p, q)| (p - q).abs())
-        .fold(0.0, f64::max)
+    max_abs_diff(&a.recording.x, &b.recording.x)
+}
+
+/// `max |a_k − b_k|` over the common length.
+pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max)
 }
 
 /// Error at the final time only (for runs with different output grids).
