@@ -193,9 +193,7 @@ fn composed_runs_in_open_loop_runs_change_only_round_off() {
         };
         let zoh = |composed| run_zoh(&plant, PlantState::at_rest(4), &t, &u, &opts(composed)).unwrap();
         let pd = |composed| {
-            let w = 2.0 * std::f64::consts::PI * 3.0;
-            let mut law =
-                |t: f64, x: f64, v: f64| 4e4 * (2e-4 * (w * t).sin() - x) + 200.0 * (2e-4 * w * (w * t).cos() - v);
+            let mut law = pd_along_sine;
             run_state_feedback(&plant, PlantState::at_rest(4), 0.6, &mut law, &opts(composed)).unwrap()
         };
         for (name, a, b) in [("held force", zoh(true), zoh(false)), ("PD", pd(true), pd(false))] {

@@ -315,6 +315,23 @@ fn split_blocks_trace_the_same_trajectory() {
     assert!(e.to_string().contains("the integrator for 3; the plant has 4"), "{e}");
 }
 
+/// Unequal α_i, so that Al-Bender's slipping blocks have different time constants.
+const UNEQUAL: [f64; 4] = [0.4, 0.3, 0.2, 0.1];
+
+/// A 1 kg mass on four blocks (k = 1e4, 7e3, 5e3, 3e3 N/m, C = 24 N/s) with the given α, slip law
+/// and curve, and a viscous term of 0.5 N s/m.
+fn four_blocks(alpha: [f64; 4], law: SlipLaw, curve: ExponentialStribeck) -> Plant {
+    let g = Gms::new(
+        vec![1.0e4, 0.7e4, 0.5e4, 0.3e4],
+        alpha.to_vec(),
+        24.0,
+        Stribeck::Exponential(curve),
+    )
+    .unwrap()
+    .with_slip_law(law);
+    Plant::new(1.0, g.with_viscous(0.5).unwrap()).unwrap()
+}
+
 /// A step on the four sums (x, v, Σ_slip F_i, Σ_stick F_i) is the same RK4 as a step block by block:
 /// under PD tracking of a sine with reversals (stick-slip at each), both must take the same steps
 /// and switches and agree to round-off on x, v and every F_i. With Al-Bender's law and unequal α,
@@ -322,28 +339,27 @@ fn split_blocks_trace_the_same_trajectory() {
 /// reduced, fewer than half of them here.
 #[test]
 fn reduced_steps_agree_with_block_by_block() {
-    let k = [1.0e4, 0.7e4, 0.5e4, 0.3e4];
-    let curve = || Stribeck::Exponential(ExponentialStribeck::paper());
-    let gms = |alpha: [f64; 4], law| {
-        Gms::new(k.to_vec(), alpha.to_vec(), 24.0, curve())
-            .unwrap()
-            .with_slip_law(law)
-    };
+    let paper = ExponentialStribeck::paper();
     let cases = [
-        ("paper", gms([0.25; 4], SlipLaw::Paper), true),
-        ("paper, unequal alpha", gms([0.4, 0.3, 0.2, 0.1], SlipLaw::Paper), true),
-        ("Al-Bender, equal alpha", gms([0.25; 4], SlipLaw::AlBender2005), true),
+        ("paper", four_blocks([0.25; 4], SlipLaw::Paper, paper), true),
+        (
+            "paper, unequal alpha",
+            four_blocks(UNEQUAL, SlipLaw::Paper, paper),
+            true,
+        ),
+        (
+            "Al-Bender, equal alpha",
+            four_blocks([0.25; 4], SlipLaw::AlBender2005, paper),
+            true,
+        ),
         (
             "Al-Bender, unequal alpha",
-            gms([0.4, 0.3, 0.2, 0.1], SlipLaw::AlBender2005),
+            four_blocks(UNEQUAL, SlipLaw::AlBender2005, paper),
             false,
         ),
     ];
-    for (name, g, reducible) in cases {
-        let plant = Plant::new(1.0, g.with_viscous(0.5).unwrap()).unwrap();
-        let w = 2.0 * std::f64::consts::PI * 3.0;
-        let mut law =
-            |t: f64, x: f64, v: f64| 4e4 * (2e-4 * (w * t).sin() - x) + 200.0 * (2e-4 * w * (w * t).cos() - v);
+    for (name, plant, reducible) in cases {
+        let mut law = common::pd_along_sine;
         let mut runs = [true, false].map(|on| {
             let mut integ = Integrator::new(4, 1e-4, SwitchHandling::Locate).unwrap();
             integ.set_reduced_steps(on);
@@ -406,26 +422,20 @@ fn reduced_steps_agree_with_block_by_block() {
 /// that missed a breakaway would show.)
 #[test]
 fn composed_runs_agree_with_steps_one_at_a_time() {
-    let k = [1.0e4, 0.7e4, 0.5e4, 0.3e4];
     let paper = ExponentialStribeck::paper();
     // σ_S = 2: no onset singularity, so no graded steps stop a run before a velocity zero
     let smooth = ExponentialStribeck::new(0.2, 1.05, 98e-5, 2.0).unwrap();
-    let gms = |alpha: [f64; 4], law, curve| {
-        Gms::new(k.to_vec(), alpha.to_vec(), 24.0, Stribeck::Exponential(curve))
-            .unwrap()
-            .with_slip_law(law)
-    };
     let cases = [
-        ("paper", gms([0.25; 4], SlipLaw::Paper, paper)),
-        ("paper, unequal alpha", gms([0.4, 0.3, 0.2, 0.1], SlipLaw::Paper, paper)),
-        ("Al-Bender, equal alpha", gms([0.25; 4], SlipLaw::AlBender2005, paper)),
-        ("paper, sigma_S = 2", gms([0.4, 0.3, 0.2, 0.1], SlipLaw::Paper, smooth)),
+        ("paper", four_blocks([0.25; 4], SlipLaw::Paper, paper)),
+        ("paper, unequal alpha", four_blocks(UNEQUAL, SlipLaw::Paper, paper)),
+        (
+            "Al-Bender, equal alpha",
+            four_blocks([0.25; 4], SlipLaw::AlBender2005, paper),
+        ),
+        ("paper, sigma_S = 2", four_blocks(UNEQUAL, SlipLaw::Paper, smooth)),
     ];
-    for ((name, g), call_s) in cases.iter().flat_map(|c| [(c.clone(), 1e-3f64), (c.clone(), 2e-2)]) {
-        let plant = Plant::new(1.0, g.with_viscous(0.5).unwrap()).unwrap();
-        let w = 2.0 * std::f64::consts::PI * 3.0;
-        let mut law =
-            |t: f64, x: f64, v: f64| 4e4 * (2e-4 * (w * t).sin() - x) + 200.0 * (2e-4 * w * (w * t).cos() - v);
+    for ((name, plant), call_s) in cases.iter().flat_map(|c| [(c.clone(), 1e-3f64), (c.clone(), 2e-2)]) {
+        let mut law = common::pd_along_sine;
         // composed; reduced one at a time; block by block
         let mut runs = [(true, true), (true, false), (false, false)].map(|(reduce, compose)| {
             let mut integ = Integrator::new(4, 1e-4, SwitchHandling::Locate).unwrap();

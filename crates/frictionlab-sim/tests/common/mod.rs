@@ -50,3 +50,10 @@ pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
 pub fn final_err(a: &RunOutput, b: &RunOutput) -> f64 {
     (a.final_state.x() - b.final_state.x()).abs()
 }
+
+/// Continuous PD (k_P = 4e4, k_D = 200) tracking a 0.2 mm, 3 Hz sine: reversals with stick-slip at
+/// each, as a state-feedback law `u(t, x, v)`.
+pub fn pd_along_sine(t: f64, x: f64, v: f64) -> f64 {
+    let w = 2.0 * std::f64::consts::PI * 3.0;
+    4e4 * (2e-4 * (w * t).sin() - x) + 200.0 * (2e-4 * w * (w * t).cos() - v)
+}
