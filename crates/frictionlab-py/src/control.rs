@@ -324,7 +324,8 @@ pub fn simulate_closed_loop<'py>(
                 names.extend(["V0".to_string(), "model_error".to_string()]);
             }
             let kappa = c.params().kappa;
-            let lyapunov = tr.as_ref().map(|t| c.lyapunov_without_delta(t));
+            // the truth with its Lyapunov function, prepared once
+            let truth_v = tr.map(|t| (t, c.lyapunov_without_delta(&t)));
             let out = run_closed_loop(
                 plant,
                 state0,
@@ -338,7 +339,7 @@ pub fn simulate_closed_loop<'py>(
                     out.push(s.mass_kg);
                     out.push(s.delta_n);
                     out.extend(s.slip_direction[..nb].iter().map(|&d| if d == 0 { 1.0 } else { 0.0 }));
-                    if let (Some(tr), Some(lyapunov)) = (&tr, &lyapunov) {
+                    if let Some((tr, lyapunov)) = &truth_v {
                         let e1 = sp.x_m - m.x_m;
                         let e2 = (sp.v_m_per_s - m.v_m_per_s) + kappa * e1;
                         out.push(lyapunov.eval(s, e1, e2));

@@ -864,6 +864,15 @@ mod tests {
         g
     }
 
+    /// `params` with n = 4, the whitened (full) Γ_slip and the paper's Ω.
+    fn full_gamma_params() -> AdaptiveGmsParams {
+        let mut p = params();
+        p.order = 4;
+        p.gamma_slip = whitened_gamma();
+        p.speed_interval_m_per_s = (1.7e-5, 5.3e-3);
+        p
+    }
+
     #[test]
     fn eigen_decomposition_reconstructs_a_graded_matrix() {
         let g = whitened_gamma();
@@ -890,12 +899,9 @@ mod tests {
     #[test]
     fn slip_law_in_the_eigenbasis_is_the_law_as_written() {
         // θ̂_i(k+1) = θ̂_i + dt Γ (ω_i e₂ − σ θ̂_i) with a full Γ, for a slipping and a sticking block
-        let mut p = params();
-        p.order = 4;
-        p.gamma_slip = whitened_gamma();
+        let mut p = full_gamma_params();
         p.sigma_theta = 1e-3 / 1.3e20;
         p.initial_beta[..4].copy_from_slice(&[0.9, -500.0, 1.3e5, -1.2e7]);
-        p.speed_interval_m_per_s = (1.7e-5, 5.3e-3);
         let c = AdaptiveGms::new(p).unwrap();
         let mut s = c.initial_state();
         s.slip_direction[0] = 1; // block 0 slipping forwards, block 1 sticking
@@ -930,14 +936,9 @@ mod tests {
         }
     }
 
-    /// The compensator of `slip_law_in_the_eigenbasis_is_the_law_as_written` (a full Γ_slip, n = 4),
-    /// with a different θ̂ in each of its two blocks.
+    /// The compensator of `full_gamma_params`, with a different θ̂ in each of its two blocks.
     fn full_gamma_with_two_thetas() -> (AdaptiveGms, AdaptiveGmsState, [[f64; 4]; 2]) {
-        let mut p = params();
-        p.order = 4;
-        p.gamma_slip = whitened_gamma();
-        p.speed_interval_m_per_s = (1.7e-5, 5.3e-3);
-        let c = AdaptiveGms::new(p).unwrap();
+        let c = AdaptiveGms::new(full_gamma_params()).unwrap();
         let mut s = c.initial_state();
         let thetas = [[0.5, -300.0, 1.1e5, -1.0e7], [0.4, -150.0, 0.2e5, -0.3e7]];
         for (i, th) in thetas.iter().enumerate() {
