@@ -182,8 +182,9 @@ impl Integrator {
     }
 
     /// Whether consecutive reduced steps run on the four sums alone, with the blocks brought up to
-    /// date once at the end of each run (the default; see `open_run` in the source). The two agree to round-off; this switch is there to check
-    /// that, and to measure what it saves. It has no effect when reduced steps are off.
+    /// date once at the end of each run (the default; see `open_run` in the source). The two agree
+    /// to round-off; this switch is there to check that, and to measure what it saves. It has no
+    /// effect when reduced steps are off.
     pub fn set_composed_runs(&mut self, on: bool) {
         self.use_composition = on;
     }
@@ -365,8 +366,7 @@ impl Integrator {
             // the run left open by the last call goes on, with this call's u
             let done = self.run_steps(plant, u, &grid, 0, sing, false);
             if done == n_sub {
-                state.y[0] = self.run.start.r0[0];
-                state.y[1] = self.run.start.r0[1];
+                self.write_run_xv(state);
                 return Ok(());
             }
             self.run_open = false;
@@ -415,8 +415,7 @@ impl Integrator {
                         let done = self.run_steps(plant, u, &grid, j, sing, true);
                         if done > 0 {
                             if j + done == n_sub && self.defer_blocks {
-                                state.y[0] = self.run.start.r0[0];
-                                state.y[1] = self.run.start.r0[1];
+                                self.write_run_xv(state);
                                 self.run_open = true;
                                 return Ok(());
                             }
@@ -655,10 +654,16 @@ impl Integrator {
     /// From the forces the run opened with (`self.run_f0`), so that writing them midway
     /// ([`Integrator::sync_blocks`]) leaves the run, and so the results, as they were.
     fn close_run(&self, state: &mut PlantState) {
+        self.write_run_xv(state);
         let run = &self.run;
-        state.y[0] = run.start.r0[0];
-        state.y[1] = run.start.r0[1];
         compose_blocks(&mut state.y[2..], &self.run_f0, &self.coef, run.d, run.phi_m1, run.psi);
+    }
+
+    /// Writes the run's x and v into `state` (what a call leaves while the run stays open).
+    #[inline(always)]
+    fn write_run_xv(&self, state: &mut PlantState) {
+        state.y[0] = self.run.start.r0[0];
+        state.y[1] = self.run.start.r0[1];
     }
 
     /// The earliest switch in the trial step `[t, t+h]` (state in `self.trial`): its offset τ,
