@@ -4,7 +4,7 @@
 //! PD instead (a 2.5 ns controller step, so what remains is the plant's and the loop's cost).
 //! `perf record target/release/examples/profile_adaptive` (docs/benchmarks.md).
 use frictionlab_core::control::Pid;
-use frictionlab_sim::{LoopOutput, Plant};
+use frictionlab_sim::Plant;
 
 #[path = "../tests/common/workloads.rs"]
 mod workloads;
@@ -24,8 +24,7 @@ fn main() {
         let out = workloads::closed_loop_with(&plant, &Pid::paper_pd(), &reference, ts, dt, 10.0, series);
         (out.steps, out.final_plant.x())
     } else {
-        let out: LoopOutput<_> =
-            workloads::closed_loop_with(&plant, &workloads::adaptive(), &reference, ts, dt, 10.0, series);
+        let out = workloads::closed_loop_with(&plant, &workloads::adaptive(), &reference, ts, dt, 10.0, series);
         (out.steps, out.final_plant.x())
     };
     let el = t0.elapsed().as_secs_f64();

@@ -5,11 +5,14 @@
 //! `cargo run --release -p frictionlab-sim --example profile_batch` (docs/benchmarks.md).
 use frictionlab_sim::{run_batch, run_zoh, Plant, PlantState, RunOptions};
 
+#[path = "../tests/common/mod.rs"]
+mod common;
+
 fn main() {
     let reps: usize = std::env::var("REPS").map_or(5, |s| s.parse().expect("REPS: a count"));
     let serial_only = std::env::var("SERIAL").is_ok();
     let plant = Plant::paper();
-    let levels = [1.2, -1.1, 0.9, 1.2, -1.2, 0.3, -0.8, 1.15, -1.05, 0.0];
+    let levels = common::REVERSAL_LEVELS;
     let t: Vec<f64> = (0..=100).map(|k| k as f64 * 0.03).collect();
     let u: Vec<f64> = (0..=100).map(|k| if k < 100 { levels[k % 10] } else { 0.0 }).collect();
     let profiles: Vec<Vec<f64>> = (0..64)

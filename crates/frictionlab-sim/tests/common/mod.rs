@@ -2,9 +2,12 @@
 #![allow(dead_code)]
 use frictionlab_sim::{run_function, run_zoh, Plant, PlantState, RunOptions, RunOutput, SwitchHandling};
 
+/// The held forces of [`reversal_profile`] \[N\], 30 ms each.
+pub const REVERSAL_LEVELS: [f64; 10] = [1.2, -1.1, 0.9, 1.2, -1.2, 0.3, -0.8, 1.15, -1.05, 0.0];
+
 /// A force profile with reversals and breakaways: ZOH steps of ±1.2 N-ish, 300 ms.
 pub fn reversal_profile() -> (Vec<f64>, Vec<f64>) {
-    let levels = [1.2, -1.1, 0.9, 1.2, -1.2, 0.3, -0.8, 1.15, -1.05, 0.0];
+    let levels = REVERSAL_LEVELS;
     let t: Vec<f64> = (0..=levels.len()).map(|k| 0.03 * k as f64).collect();
     let mut u: Vec<f64> = levels.to_vec();
     u.push(0.0);
