@@ -181,15 +181,18 @@ def measure_targets(plant, results, *, quick):
     # steps of a sample). The target is read with the plant stepped at dt = 1e-5 (see the docstring);
     # one plant step per sample, under the adaptive compensator and under PD, is printed beside it.
     t1, t2 = (0.5, 2.5) if quick else (1.0, 5.0)
+
+    def per_plant_step(run):
+        """`run(t_end)` -> TrackingResult, timed at t1 and t2: ns per plant step, plant steps per
+        sample (Ts = 1e-4), ms per simulated second, all marginal."""
+        s1, s2, runs = marginal_pair(lambda: run(t1), lambda: run(t2), 9 if quick else 15)
+        steps = runs[1].plant_steps - runs[0].plant_steps
+        return (s2 - s1) / steps * 1e9, steps / ((t2 - t1) / 1e-4), (s2 - s1) / (t2 - t1) * 1e3
+
     for name, ctrl, dt in (("adaptive", fl.AdaptiveGMS.paper(), 1e-5), ("adaptive", fl.AdaptiveGMS.paper(), 1e-4),
                            ("PD", fl.PID.paper_pd(), 1e-4)):
-        def run(t_end, ctrl=ctrl, dt=dt):
-            return fl.track(plant, ctrl, fl.Triangle(), t_end=t_end, dt=dt, record_every=1000)
-        s1, s2, runs = marginal_pair(lambda: run(t1), lambda: run(t2), 9 if quick else 15)
-        steps = [r.plant_steps for r in runs]
-        ns = (s2 - s1) / (steps[1] - steps[0]) * 1e9
-        per_sample = (steps[1] - steps[0]) / ((t2 - t1) / 1e-4)
-        ms_per_sim_s = (s2 - s1) / (t2 - t1) * 1e3
+        ns, per_sample, ms_per_sim_s = per_plant_step(
+            lambda t_end, ctrl=ctrl, dt=dt: fl.track(plant, ctrl, fl.Triangle(), t_end=t_end, dt=dt, record_every=1000))
         measured = f"{ns:.0f} ns per plant step ({per_sample:.2f} per sample; {ms_per_sim_s:.2f} ms per sim s)"
         if dt == 1e-5:
             out.append({"target": "closed loop (GMS-4 + adaptive) <= 60 ns per plant step, Ts = 1e-4, dt = 1e-5",
@@ -200,11 +203,7 @@ def measure_targets(plant, results, *, quick):
     # what fl.track costs with its defaults: every sample recorded, with the estimates, V0 and the
     # model error
     ctrl = fl.AdaptiveGMS.paper()
-    s1, s2, runs = marginal_pair(lambda: fl.track(plant, ctrl, fl.Triangle(), t_end=t1),
-                                 lambda: fl.track(plant, ctrl, fl.Triangle(), t_end=t2), 9 if quick else 15)
-    steps = [r.plant_steps for r in runs]
-    ns = (s2 - s1) / (steps[1] - steps[0]) * 1e9
-    ms_per_sim_s = (s2 - s1) / (t2 - t1) * 1e3
+    ns, _, ms_per_sim_s = per_plant_step(lambda t_end: fl.track(plant, ctrl, fl.Triangle(), t_end=t_end))
     info.append({"what": "the same adaptive loop recording every sample (fl.track's default)",
                  "measured": f"{ns:.0f} ns per plant step ({ms_per_sim_s:.2f} ms per sim s)",
                  "ns_per_plant_step": ns, "ms_per_sim_second": ms_per_sim_s})
