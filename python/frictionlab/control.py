@@ -417,7 +417,7 @@ def track(plant: Plant, controller: Controller, reference: Reference, *, t_end: 
     return TrackingResult(time=d["t"], x_ref=d["x_ref"], v_ref=d["v_ref"], x=d["x"], v=d["v"], u=d["u"],
                           friction=d["friction"], terms={k: np.asarray(v) for k, v in d["terms"].items()},
                           estimates=est, final_estimates=d.get("estimates"),
-                          plant_sticking=np.asarray(d["stick"], dtype=bool).reshape(plant.friction.blocks, -1),
+                          plant_sticking=np.asarray(d["flags"], dtype=bool).reshape(plant.friction.blocks, -1),
                           delta_bound_n=bound, plant_steps=int(d["steps"]))
 
 

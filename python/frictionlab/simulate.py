@@ -147,8 +147,8 @@ def simulate_motion(friction: GMS, t, x, *, initial_block_forces: Optional[Seque
     d = _core.simulate_motion(friction._handle, t, x, forces0=f0)
     n = len(t)
     return MotionResult(time=t, x=x, v=d["v"], friction=d["friction"],
-                        block_forces=np.asarray(d["forces"]).reshape(-1, n),
-                        sticking=np.asarray(d["stick"], dtype=bool).reshape(-1, n),
+                        block_forces=np.asarray(d["states"]).reshape(-1, n),
+                        sticking=np.asarray(d["flags"], dtype=bool).reshape(-1, n),
                         breakaway_counts=np.asarray(d["breakaway_counts"]), stick_counts=np.asarray(d["stick_counts"]))
 
 

@@ -215,7 +215,7 @@ fn package<'py, S>(
         }
     }
     d.set_item("extra", extra)?;
-    d.set_item("stick", per_block(py, &r.stick, blocks)?)?;
+    d.set_item("flags", per_block(py, &r.flags, blocks)?)?;
     for (name, v) in [
         ("t", r.t),
         ("x_ref", r.x_ref),

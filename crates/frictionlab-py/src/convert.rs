@@ -1,5 +1,5 @@
 //! Conversion of Python-side descriptions into core types, and of results into numpy arrays.
-use frictionlab_core::friction::{Gms, SlipLaw};
+use frictionlab_core::friction::{FrictionModel, Gms, SlipLaw};
 use frictionlab_core::stribeck::{ExponentialStribeck, PolynomialStribeck, Stribeck};
 use frictionlab_sim::GmsModel;
 use numpy::{PyArray1, PyArray2};
@@ -85,4 +85,24 @@ pub fn per_block<'py, T: numpy::Element + Copy>(
         .map(|i| (0..n).map(|k| data[k * blocks + i]).collect())
         .collect();
     PyArray2::from_vec2(py, &rows).map_err(|e| InputError::new_err(e.to_string()))
+}
+
+/// A friction model's recorded series into `d`: `states` `(n_states, samples)` named by
+/// `state_names`, `flags` `(n_modes, samples)` named by `flag_names` (GMS: `F_i`, `stick_i`).
+pub fn model_series<'py, F: FrictionModel>(
+    d: &Bound<'py, PyDict>,
+    model: &F,
+    states: &[f64],
+    flags: &[bool],
+) -> PyResult<()> {
+    let py = d.py();
+    d.set_item("states", per_block(py, states, model.states())?)?;
+    d.set_item("flags", per_block(py, flags, model.modes())?)?;
+    let names = |n: usize, f: &dyn Fn(usize) -> String| (0..n).map(f).collect::<Vec<_>>();
+    d.set_item(
+        "state_names",
+        names(model.states(), &|i| model.state_label(i).to_string()),
+    )?;
+    d.set_item("flag_names", names(model.modes(), &|i| model.mode_label(i).to_string()))?;
+    Ok(())
 }

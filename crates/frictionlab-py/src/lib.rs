@@ -15,7 +15,7 @@ mod control;
 mod convert;
 mod error;
 
-use convert::{per_block, vec1};
+use convert::{model_series, vec1};
 use error::{param, sim, InputError, ParameterError, SimulationError};
 
 /// A validated GMS friction model (immutable).
@@ -99,12 +99,10 @@ fn initial_state(plant: &Plant, x0: f64, v0: f64, forces0: Option<Vec<f64>>) -> 
 }
 
 /// A run's output as the dict the Python layer reads.
-fn output<'py>(py: Python<'py>, out: RunOutput) -> PyResult<Bound<'py, PyDict>> {
+fn output<'py>(py: Python<'py>, plant: &Plant, out: RunOutput) -> PyResult<Bound<'py, PyDict>> {
     let r = out.recording;
-    let n = r.blocks;
     let d = PyDict::new(py);
-    d.set_item("forces", per_block(py, &r.forces, n)?)?;
-    d.set_item("stick", per_block(py, &r.stick, n)?)?;
+    model_series(&d, plant.friction(), &r.states, &r.flags)?;
     for (name, v) in [("t", r.t), ("x", r.x), ("v", r.v), ("u", r.u), ("friction", r.friction)] {
         d.set_item(name, vec1(py, v))?;
     }
@@ -170,9 +168,9 @@ fn simulate_zoh<'py>(
     let p = plant.inner.clone();
     let state = initial_state(&p, x0, v0, forces0).map_err(sim)?;
     let out = py
-        .detach(move || frictionlab_sim::run_zoh(&p, state, &t, &u, &opts))
+        .detach(|| frictionlab_sim::run_zoh(&p, state, &t, &u, &opts))
         .map_err(sim)?;
-    output(py, out)
+    output(py, &p, out)
 }
 
 /// Open-loop run under a force `u(t)` given as a Python callable, on the grid `0, dt, …, t_end`.
@@ -223,7 +221,7 @@ fn simulate_callable<'py>(
     if let Some(e) = err {
         return Err(e);
     }
-    output(py, result.map_err(sim)?)
+    output(py, &plant.inner, result.map_err(sim)?)
 }
 
 /// Friction under a prescribed motion x(t), linear between samples (exact for that motion).
@@ -241,10 +239,8 @@ fn simulate_motion<'py>(
     let out = py
         .detach(move || run_motion(&model, &t, &x, forces0.as_deref()))
         .map_err(sim)?;
-    let n = friction.inner.blocks();
     let d = PyDict::new(py);
-    d.set_item("forces", per_block(py, &out.forces, n)?)?;
-    d.set_item("stick", per_block(py, &out.stick, n)?)?;
+    model_series(&d, &friction.inner, &out.states, &out.flags)?;
     d.set_item("v", vec1(py, out.v))?;
     d.set_item("friction", vec1(py, out.friction))?;
     d.set_item("breakaway_counts", out.counts.breakaway)?;
@@ -316,7 +312,7 @@ fn simulate_pd_continuous<'py>(
     let opts = options(dt, record_every, switching, max_steps, 0)?;
     let p = plant.inner.clone();
     let out = py
-        .detach(move || {
+        .detach(|| {
             frictionlab_sim::run_state_feedback(
                 &p,
                 PlantState::at_rest(p.blocks()),
@@ -326,7 +322,7 @@ fn simulate_pd_continuous<'py>(
             )
         })
         .map_err(sim)?;
-    output(py, out)
+    output(py, &p, out)
 }
 
 /// Open-loop runs of many (plant, held-force profile) scenarios in parallel, without the GIL.
@@ -392,7 +388,7 @@ fn simulate_batch<'py>(
                 false => InputError::new_err(msg),
             }
         })?;
-        let d = output(py, r)?;
+        let d = output(py, &plants[i], r)?;
         out.push(d);
     }
     Ok(out)

@@ -2,9 +2,10 @@
 //! (switches located) between samples.
 
 use frictionlab_core::control::{Controller, Measurement, Setpoint};
+use frictionlab_core::friction::BlockMode;
 
 use crate::error::{check_budget, check_step, SimError, DEFAULT_MAX_STEPS};
-use crate::integrate::{Integrator, SwitchCounts, SwitchHandling};
+use crate::integrate::{Simulate, Stepper, StepperOptions, SwitchCounts, SwitchHandling};
 use crate::plant::{Plant, PlantState};
 use crate::reference::Reference;
 
@@ -19,12 +20,13 @@ pub struct LoopOptions {
     /// Record every k-th sample (the last is always kept).
     pub record_every: usize,
     pub max_steps: u64,
-    /// Take 1/s from a local series where it is as accurate as evaluating s
-    /// ([`Integrator::set_stribeck_series`]); default true.
+    /// GMS: take 1/s from a local series where it is as accurate as evaluating s
+    /// ([`Integrator::set_stribeck_series`](crate::Integrator::set_stribeck_series)); default true.
     pub stribeck_series: bool,
-    /// Run reduced steps on the four sums with the blocks composed at the end of each run, runs
-    /// going on from sample to sample ([`Integrator::set_composed_runs`]); default true. The two
-    /// agree to round-off; off is there to check that.
+    /// GMS: run reduced steps on the four sums with the blocks composed at the end of each run,
+    /// runs going on from sample to sample
+    /// ([`Integrator::set_composed_runs`](crate::Integrator::set_composed_runs)); default true. The
+    /// two agree to round-off; off is there to check that.
     pub composed_runs: bool,
 }
 
@@ -57,16 +59,17 @@ pub struct LoopRecording {
     pub friction: Vec<f64>,
     pub terms: Vec<f64>,
     pub extra: Vec<f64>,
-    /// The plant's block modes (true = sticking), row-major per recorded sample.
-    pub stick: Vec<bool>,
+    /// The plant's mode flags ([`FrictionModel::mode_flag`](frictionlab_core::friction::FrictionModel::mode_flag); GMS: true = sticking), row-major per
+    /// recorded sample.
+    pub flags: Vec<bool>,
 }
 
 /// What a closed-loop run returns.
 #[derive(Debug, Clone)]
-pub struct LoopOutput<S> {
+pub struct LoopOutput<S, M = BlockMode> {
     pub recording: LoopRecording,
     pub counts: SwitchCounts,
-    pub final_plant: PlantState,
+    pub final_plant: PlantState<M>,
     pub final_controller: S,
     pub steps: u64,
 }
@@ -78,16 +81,16 @@ pub struct LoopOutput<S> {
 /// append per-sample values to record (estimates, a Lyapunov function); `progress(fraction)`
 /// is called about every 1% and may return `false` to stop the run.
 #[allow(clippy::too_many_arguments)]
-pub fn run_closed_loop<C: Controller>(
-    plant: &Plant,
-    initial: PlantState,
+pub fn run_closed_loop<F: Simulate, C: Controller>(
+    plant: &Plant<F>,
+    initial: PlantState<F::Mode>,
     controller: &C,
     initial_controller: C::State,
     reference: &Reference,
     opts: &LoopOptions,
     mut extra: impl FnMut(&C::State, &Measurement, &Setpoint, &mut Vec<f64>),
     mut progress: impl FnMut(f64) -> bool,
-) -> Result<LoopOutput<C::State>, SimError> {
+) -> Result<LoopOutput<C::State, F::Mode>, SimError> {
     check_step("sample period", opts.sample_s)?;
     check_step("dt", opts.dt_s)?;
     check_step("t_end", opts.t_end_s)?;
@@ -103,11 +106,14 @@ pub fn run_closed_loop<C: Controller>(
         opts.max_steps,
     )?;
     let mut state = initial;
-    let mut integ = Integrator::new(plant.blocks(), opts.dt_s.min(opts.sample_s), SwitchHandling::Locate)?;
-    integ.set_stribeck_series(opts.stribeck_series);
-    integ.set_composed_runs(opts.composed_runs);
-    // one sample per call, and only x, v and the total friction read between calls
-    integ.set_defer_blocks(true);
+    let mut integ = F::Stepper::for_plant(plant, opts.dt_s.min(opts.sample_s), SwitchHandling::Locate)?;
+    integ.configure(&StepperOptions {
+        stribeck_series: opts.stribeck_series,
+        composed_runs: opts.composed_runs,
+        // one sample per call, and only x, v and the total friction read between calls
+        defer_states: true,
+        ..StepperOptions::default()
+    });
     integ.settle_modes(plant, &mut state);
     let mut cstate = initial_controller;
     let n_terms = controller.term_names().len();
@@ -123,7 +129,7 @@ pub fn run_closed_loop<C: Controller>(
         friction: Vec::with_capacity(cap),
         terms: Vec::with_capacity(cap * n_terms),
         extra: Vec::new(),
-        stick: Vec::with_capacity(cap * plant.blocks()),
+        flags: Vec::with_capacity(cap * plant.friction().modes()),
     };
     let tick = (samples / 100).max(1);
     let mut k = 0u64;
@@ -164,7 +170,8 @@ pub fn run_closed_loop<C: Controller>(
                 // as many values for every recorded sample as for the first
                 rec.extra.reserve(rec.extra.len() * (cap - 1));
             }
-            rec.stick.extend(state.modes.iter().map(|m| m.is_stick()));
+            let g = plant.friction();
+            rec.flags.extend(state.modes.iter().map(|&m| g.mode_flag(m)));
         }
         if k == samples {
             break;
@@ -180,7 +187,7 @@ pub fn run_closed_loop<C: Controller>(
             return Err(SimError::input("run", format!("stopped at t = {t_next} s")));
         }
     }
-    integ.sync_blocks(&mut state);
+    integ.sync(&mut state);
     Ok(LoopOutput {
         recording: rec,
         counts: integ.counts().clone(),

@@ -20,7 +20,9 @@ pub mod run;
 pub use batch::run_batch;
 pub use closed_loop::{run_closed_loop, LoopOptions, LoopOutput, LoopRecording, DEFAULT_SAMPLE_S};
 pub use error::SimError;
-pub use integrate::{Integrator, SwitchCounts, SwitchEvent, SwitchHandling};
+pub use integrate::{
+    HybridRk4, Integrator, Simulate, Stepper, StepperOptions, SwitchCounts, SwitchEvent, SwitchHandling,
+};
 pub use plant::{paper_friction, GmsModel, Plant, PlantState};
 pub use record::{Recorder, Recording};
 pub use reference::Reference;

@@ -2,16 +2,14 @@
 //!
 //! This is how friction is characterised on a rig: hysteresis loops in presliding,
 //! Stribeck curves from constant-velocity sweeps. The displacement is linear between
-//! samples, so the velocity is constant on each segment and the GMS model has a closed-form
-//! solution there ([`Gms::advance_at_constant_velocity`]): the result is exact for that motion.
-//!
-//! [`Gms::advance_at_constant_velocity`]: frictionlab_core::friction::Gms::advance_at_constant_velocity
+//! samples, so the velocity is constant on each segment, where the model advances by
+//! [`FrictionModel::advance_at_constant_velocity`] (GMS has a closed-form solution there: the
+//! result is exact for that motion).
 
-use frictionlab_core::friction::{BlockMode, Transition};
+use frictionlab_core::friction::{FrictionModel, Transition};
 
 use crate::error::{check_finite, check_times, SimError};
 use crate::integrate::SwitchCounts;
-use crate::plant::GmsModel;
 
 /// Friction under a prescribed, piecewise-linear motion.
 #[derive(Debug, Clone, PartialEq)]
@@ -19,19 +17,20 @@ pub struct MotionOutput {
     /// Velocity of the segment that *ends* at each sample (0 for the first sample).
     pub v: Vec<f64>,
     pub friction: Vec<f64>,
-    /// Row-major `(sample, block)`.
-    pub forces: Vec<f64>,
-    pub stick: Vec<bool>,
+    /// The internal states, row-major `(sample, state)` (GMS: the block forces).
+    pub states: Vec<f64>,
+    /// The mode flags, row-major `(sample, element)` (GMS: sticking).
+    pub flags: Vec<bool>,
     pub counts: SwitchCounts,
 }
 
-/// Drives `model` through `x(t)` (linear between samples), from every block sticking with
-/// `F_i = initial_forces[i]` (zeros if `None`).
-pub fn run_motion(
-    model: &GmsModel,
+/// Drives `model` through `x(t)` (linear between samples), from every element in its rest mode
+/// with the internal states `initial_states` (zeros if `None`; GMS: sticking block forces).
+pub fn run_motion<F: FrictionModel>(
+    model: &F,
     t: &[f64],
     x: &[f64],
-    initial_forces: Option<&[f64]>,
+    initial_states: Option<&[f64]>,
 ) -> Result<MotionOutput, SimError> {
     check_times("t", t)?;
     if x.len() != t.len() {
@@ -41,35 +40,35 @@ pub fn run_motion(
         ));
     }
     check_finite("x", x)?;
-    let n = model.blocks();
-    let mut forces = match initial_forces {
+    let (n, n_modes) = (model.states(), model.modes());
+    let mut forces = match initial_states {
         Some(f) if f.len() != n => {
             return Err(SimError::input(
-                "initial forces",
-                format!("has {} entries; the model has {n} blocks", f.len()),
+                "initial states",
+                format!("has {} entries; the model has {n} states", f.len()),
             ))
         }
         Some(f) => {
-            check_finite("initial forces", f)?;
+            check_finite("initial states", f)?;
             f.to_vec()
         }
         None => vec![0.0; n],
     };
-    let mut modes = vec![BlockMode::Stick; n];
-    let mut counts = SwitchCounts::new(n);
+    let mut modes = vec![model.rest_mode(); n_modes];
+    let mut counts = SwitchCounts::new(n_modes);
     let len = t.len();
     let mut out = MotionOutput {
         v: Vec::with_capacity(len),
         friction: Vec::with_capacity(len),
-        forces: Vec::with_capacity(len * n),
-        stick: Vec::with_capacity(len * n),
-        counts: SwitchCounts::new(n),
+        states: Vec::with_capacity(len * n),
+        flags: Vec::with_capacity(len * n_modes),
+        counts: SwitchCounts::new(n_modes),
     };
-    let push = |out: &mut MotionOutput, v: f64, forces: &[f64], modes: &[BlockMode]| {
+    let push = |out: &mut MotionOutput, v: f64, z: &[f64], modes: &[F::Mode]| {
         out.v.push(v);
-        out.friction.push(model.friction(v, forces));
-        out.forces.extend_from_slice(forces);
-        out.stick.extend(modes.iter().map(|m| m.is_stick()));
+        out.friction.push(model.friction(v, z));
+        out.states.extend_from_slice(z);
+        out.flags.extend(modes.iter().map(|&m| model.mode_flag(m)));
     };
     push(&mut out, 0.0, &forces, &modes);
     for k in 0..len - 1 {
@@ -83,7 +82,7 @@ pub fn run_motion(
             return Err(SimError::NonFinite {
                 t_s: t[k + 1],
                 last_good_t_s: t[k],
-                what: format!("block force F_{}", i + 1),
+                what: format!("internal state {}", model.state_label(i)),
             });
         }
         push(&mut out, v, &forces, &modes);

@@ -1,6 +1,7 @@
-//! The plant of eq. (1): a mass under GMS friction, `m ẍ = u − F_f`.
+//! The plant of eq. (1): a mass under friction, `m ẍ = u − F_f`, for any [`FrictionModel`].
 
-use frictionlab_core::friction::{BlockMode, Gms, InverseS};
+use frictionlab_core::error::Num;
+use frictionlab_core::friction::{BlockMode, FrictionModel, Gms, InverseS};
 use frictionlab_core::stribeck::{ExponentialStribeck, Stribeck};
 use frictionlab_core::ParamError;
 
@@ -20,16 +21,16 @@ pub fn paper_friction() -> GmsModel {
     .expect("the paper's parameters are valid")
 }
 
-/// A mass `m` \[kg\] under GMS friction.
+/// A mass `m` \[kg\] under the friction model `F` (GMS unless said otherwise).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Plant {
+pub struct Plant<F = GmsModel> {
     mass_kg: f64,
     inv_mass: f64,
-    friction: GmsModel,
+    friction: F,
 }
 
-impl Plant {
-    pub fn new(mass_kg: f64, friction: GmsModel) -> Result<Self, ParamError> {
+impl<F: FrictionModel> Plant<F> {
+    pub fn new(mass_kg: f64, friction: F) -> Result<Self, ParamError> {
         if !mass_kg.is_finite() {
             return Err(ParamError::new("mass_kg", mass_kg, "must be a finite number"));
         }
@@ -43,15 +44,6 @@ impl Plant {
         })
     }
 
-    /// The paper's plant: m = 1 kg and the friction of eqs. (46)–(47).
-    pub fn paper() -> Self {
-        Self {
-            mass_kg: 1.0,
-            inv_mass: 1.0,
-            friction: paper_friction(),
-        }
-    }
-
     pub(crate) fn inv_mass(&self) -> f64 {
         self.inv_mass
     }
@@ -63,15 +55,78 @@ impl Plant {
     pub fn acceleration(&self, u: f64, friction_n: f64) -> f64 {
         (u - friction_n) * self.inv_mass
     }
-    pub fn friction(&self) -> &GmsModel {
+    pub fn friction(&self) -> &F {
         &self.friction
     }
+
+    /// `ẏ = f(y)` for `y = [x, v, z…]` with the modes held fixed.
+    #[inline]
+    pub fn rhs(&self, modes: &[F::Mode], u: f64, y: &[f64], dy: &mut [f64]) {
+        let v = y[1];
+        let z = &y[2..];
+        let (head, rates) = dy.split_at_mut(2);
+        head[0] = v;
+        head[1] = self.acceleration(u, self.friction.friction(v, z));
+        self.friction.rates(v, z, modes, rates);
+    }
+
+    /// At rest at `x = 0`, every internal state 0 and every element in its rest mode.
+    pub fn rest_state(&self) -> PlantState<F::Mode> {
+        PlantState {
+            y: vec![0.0; 2 + self.friction.states()],
+            modes: vec![self.friction.rest_mode(); self.friction.modes()],
+        }
+    }
+
+    /// A state given by position, velocity and internal states, every element in its rest mode.
+    ///
+    /// A state the model cannot be in (for GMS: a sticking block over its threshold at `v`) is
+    /// rejected, rather than silently switched.
+    pub fn state(&self, x_m: f64, v_m_per_s: f64, z: &[f64]) -> Result<PlantState<F::Mode>, SimError> {
+        let g = &self.friction;
+        if z.len() != g.states() {
+            return Err(SimError::input(
+                "initial states",
+                format!("has {} entries; the model has {} states", z.len(), g.states()),
+            ));
+        }
+        crate::error::check_finite("initial x", &[x_m])?;
+        crate::error::check_finite("initial v", &[v_m_per_s])?;
+        g.check_initial(v_m_per_s, z).map_err(|e| match e.index {
+            Some(i) => SimError::input(format!("{}[{i}]", e.field), format!("{} {}", Num(e.value), e.rule)),
+            None => SimError::Param(e),
+        })?;
+        let mut y = Vec::with_capacity(2 + z.len());
+        y.extend_from_slice(&[x_m, v_m_per_s]);
+        y.extend_from_slice(z);
+        Ok(PlantState {
+            y,
+            modes: vec![g.rest_mode(); g.modes()],
+        })
+    }
+
+    /// Whether `state` has the shape this plant's model needs.
+    pub fn fits(&self, state: &PlantState<F::Mode>) -> bool {
+        state.y.len() == 2 + self.friction.states() && state.modes.len() == self.friction.modes()
+    }
+}
+
+impl Plant<GmsModel> {
+    /// The paper's plant: m = 1 kg and the friction of eqs. (46)–(47).
+    pub fn paper() -> Self {
+        Self {
+            mass_kg: 1.0,
+            inv_mass: 1.0,
+            friction: paper_friction(),
+        }
+    }
+
     pub fn blocks(&self) -> usize {
         self.friction.blocks()
     }
 
-    /// `ẏ = f(y)` for `y = [x, v, F_1..F_N]` with the modes held fixed, frozen into coefficients by
-    /// [`Gms::freeze`] (the integrator freezes them once per step), 1/s taken as `inv_s` says.
+    /// [`Plant::rhs`] with the modes frozen into coefficients by [`Gms::freeze`] (the GMS
+    /// integrator freezes them once per step), 1/s taken as `inv_s` says.
     #[inline]
     pub fn rhs_frozen(&self, coef: &[[f64; 4]], inv_s: InverseS<'_>, u: f64, y: &[f64], dy: &mut [f64]) {
         let v = y[1];
@@ -83,62 +138,14 @@ impl Plant {
     }
 }
 
-/// The plant's state: `y = [x, v, F_1..F_N]` and each block's mode.
+/// The plant's state: `y = [x, v, z…]` (for GMS `z` = the block forces) and each element's mode.
 #[derive(Debug, Clone, PartialEq)]
-pub struct PlantState {
+pub struct PlantState<M = BlockMode> {
     pub y: Vec<f64>,
-    pub modes: Vec<BlockMode>,
+    pub modes: Vec<M>,
 }
 
-impl PlantState {
-    /// At rest at `x = 0`, every block sticking with `F_i = 0`: the paper's initial state.
-    pub fn at_rest(blocks: usize) -> Self {
-        let mut y = vec![0.0; 2 + blocks];
-        y[0] = 0.0;
-        Self {
-            y,
-            modes: vec![BlockMode::Stick; blocks],
-        }
-    }
-
-    /// A state given by position, velocity and sticking block forces.
-    ///
-    /// Every block starts sticking; a block whose force is over its threshold at `v` is rejected
-    /// (it could not be sticking), rather than silently switched.
-    pub fn sticking(plant: &Plant, x_m: f64, v_m_per_s: f64, forces_n: &[f64]) -> Result<Self, SimError> {
-        let n = plant.blocks();
-        if forces_n.len() != n {
-            return Err(SimError::input(
-                "initial forces",
-                format!("has {} entries; the model has {n} blocks", forces_n.len()),
-            ));
-        }
-        crate::error::check_finite("initial x", &[x_m])?;
-        crate::error::check_finite("initial v", &[v_m_per_s])?;
-        crate::error::check_finite("initial forces", forces_n)?;
-        let g = plant.friction();
-        let s = g.stribeck(v_m_per_s);
-        for (i, &f) in forces_n.iter().enumerate() {
-            if g.breakaway_margin(i, s, f) < 0.0 {
-                return Err(SimError::input(
-                    format!("initial forces[{i}]"),
-                    format!(
-                        "{} N exceeds the sticking threshold alpha_i*s(v) = {} N",
-                        frictionlab_core::error::Num(f),
-                        frictionlab_core::error::Num(g.alpha()[i] * s)
-                    ),
-                ));
-            }
-        }
-        let mut y = Vec::with_capacity(2 + n);
-        y.extend_from_slice(&[x_m, v_m_per_s]);
-        y.extend_from_slice(forces_n);
-        Ok(Self {
-            y,
-            modes: vec![BlockMode::Stick; n],
-        })
-    }
-
+impl<M> PlantState<M> {
     #[inline]
     pub fn x(&self) -> f64 {
         self.y[0]
@@ -147,6 +154,38 @@ impl PlantState {
     pub fn v(&self) -> f64 {
         self.y[1]
     }
+    /// The friction model's internal states.
+    #[inline]
+    pub fn z(&self) -> &[f64] {
+        &self.y[2..]
+    }
+}
+
+impl PlantState<BlockMode> {
+    /// At rest at `x = 0`, every block sticking with `F_i = 0`: the paper's initial state.
+    pub fn at_rest(blocks: usize) -> Self {
+        Self {
+            y: vec![0.0; 2 + blocks],
+            modes: vec![BlockMode::Stick; blocks],
+        }
+    }
+
+    /// A GMS state given by position, velocity and sticking block forces ([`Plant::state`]).
+    pub fn sticking(plant: &Plant, x_m: f64, v_m_per_s: f64, forces_n: &[f64]) -> Result<Self, SimError> {
+        if forces_n.len() != plant.blocks() {
+            return Err(SimError::input(
+                "initial forces",
+                format!(
+                    "has {} entries; the model has {} blocks",
+                    forces_n.len(),
+                    plant.blocks()
+                ),
+            ));
+        }
+        plant.state(x_m, v_m_per_s, forces_n)
+    }
+
+    /// The block forces.
     #[inline]
     pub fn forces(&self) -> &[f64] {
         &self.y[2..]

@@ -1,18 +1,27 @@
 //! Recording of time series, with decimation so long runs use bounded memory.
 
+use frictionlab_core::friction::FrictionModel;
+
 use crate::plant::{Plant, PlantState};
 
-/// Recorded signals. Per-block series are row-major: sample `k`, block `i` at `k·N + i`.
+/// Recorded signals. The friction model's own series are row-major: sample `k`, state (or
+/// element) `i` at `k·n + i`, named by [`FrictionModel::state_label`] and
+/// [`FrictionModel::mode_label`] (GMS: `F_i`, `stick_i`).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Recording {
-    pub blocks: usize,
+    /// How many internal states each sample has.
+    pub n_states: usize,
+    /// How many mode flags each sample has.
+    pub n_modes: usize,
     pub t: Vec<f64>,
     pub x: Vec<f64>,
     pub v: Vec<f64>,
     pub u: Vec<f64>,
     pub friction: Vec<f64>,
-    pub forces: Vec<f64>,
-    pub stick: Vec<bool>,
+    /// The internal states (GMS: the block forces).
+    pub states: Vec<f64>,
+    /// Each element's [`FrictionModel::mode_flag`] (GMS: whether the block sticks).
+    pub flags: Vec<bool>,
 }
 
 impl Recording {
@@ -33,21 +42,24 @@ pub struct Recorder {
 }
 
 impl Recorder {
-    /// `every ≥ 1`; `capacity` is a hint of how many samples will be kept.
-    pub fn new(blocks: usize, every: usize, capacity: usize) -> Self {
+    /// A recorder for `model`'s states; `every ≥ 1`; `capacity` is a hint of how many samples will
+    /// be kept.
+    pub fn new<F: FrictionModel>(model: &F, every: usize, capacity: usize) -> Self {
         let c = capacity;
+        let (n_states, n_modes) = (model.states(), model.modes());
         Self {
             every: every.max(1),
             offered: 0,
             rec: Recording {
-                blocks,
+                n_states,
+                n_modes,
                 t: Vec::with_capacity(c),
                 x: Vec::with_capacity(c),
                 v: Vec::with_capacity(c),
                 u: Vec::with_capacity(c),
                 friction: Vec::with_capacity(c),
-                forces: Vec::with_capacity(c * blocks),
-                stick: Vec::with_capacity(c * blocks),
+                states: Vec::with_capacity(c * n_states),
+                flags: Vec::with_capacity(c * n_modes),
             },
         }
     }
@@ -60,7 +72,7 @@ impl Recorder {
 
     /// Offers a sample; it is kept if it is due. `force` is the input applied from `t` on.
     #[inline]
-    pub fn offer(&mut self, t: f64, plant: &Plant, state: &PlantState, force: f64) {
+    pub fn offer<F: FrictionModel>(&mut self, t: f64, plant: &Plant<F>, state: &PlantState<F::Mode>, force: f64) {
         let due = self.is_due();
         self.offered += 1;
         if due {
@@ -69,15 +81,16 @@ impl Recorder {
     }
 
     /// Keeps a sample unconditionally (e.g. the last one of a run).
-    pub fn push(&mut self, t: f64, plant: &Plant, state: &PlantState, force: f64) {
+    pub fn push<F: FrictionModel>(&mut self, t: f64, plant: &Plant<F>, state: &PlantState<F::Mode>, force: f64) {
         let r = &mut self.rec;
+        let g = plant.friction();
         r.t.push(t);
         r.x.push(state.x());
         r.v.push(state.v());
         r.u.push(force);
-        r.friction.push(plant.friction().friction(state.v(), state.forces()));
-        r.forces.extend_from_slice(state.forces());
-        r.stick.extend(state.modes.iter().map(|m| m.is_stick()));
+        r.friction.push(g.friction(state.v(), state.z()));
+        r.states.extend_from_slice(state.z());
+        r.flags.extend(state.modes.iter().map(|&m| g.mode_flag(m)));
     }
 
     /// Whether the most recently offered sample was kept.

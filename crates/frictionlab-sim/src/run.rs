@@ -1,7 +1,9 @@
 //! Open-loop runs: a force input applied to the plant.
 
+use frictionlab_core::friction::{BlockMode, FrictionModel};
+
 use crate::error::{check_budget, check_finite, check_step, check_times, SimError, DEFAULT_MAX_STEPS};
-use crate::integrate::{Integrator, SwitchCounts, SwitchEvent, SwitchHandling};
+use crate::integrate::{Simulate, Stepper, StepperOptions, SwitchCounts, SwitchEvent, SwitchHandling};
 use crate::plant::{Plant, PlantState};
 use crate::record::{Recorder, Recording};
 
@@ -17,13 +19,13 @@ pub struct RunOptions {
     pub max_steps: u64,
     /// Keep a log of the first this-many switches in [`RunOutput::switches`] (0: none).
     pub log_switches: usize,
-    /// Take 1/s from a local series where it is as accurate as evaluating s
-    /// ([`Integrator::set_stribeck_series`]); default true.
+    /// GMS: take 1/s from a local series where it is as accurate as evaluating s
+    /// ([`Integrator::set_stribeck_series`](crate::Integrator::set_stribeck_series)); default true.
     pub stribeck_series: bool,
-    /// Run reduced steps on the four sums with the blocks composed at the end of each run, runs
-    /// going on from one input sample (or grid step) to the next
-    /// ([`Integrator::set_composed_runs`]); default true. The two agree to round-off; off is there
-    /// to check that.
+    /// GMS: run reduced steps on the four sums with the blocks composed at the end of each run,
+    /// runs going on from one input sample (or grid step) to the next
+    /// ([`Integrator::set_composed_runs`](crate::Integrator::set_composed_runs)); default true. The
+    /// two agree to round-off; off is there to check that.
     pub composed_runs: bool,
 }
 
@@ -47,48 +49,59 @@ impl Default for RunOptions {
 
 /// The outcome of a run.
 #[derive(Debug, Clone, PartialEq)]
-pub struct RunOutput {
+pub struct RunOutput<M = BlockMode> {
     pub recording: Recording,
     pub counts: SwitchCounts,
     pub steps: u64,
-    pub final_state: PlantState,
+    pub final_state: PlantState<M>,
     /// The logged switches (see [`RunOptions::log_switches`]).
     pub switches: Vec<SwitchEvent>,
 }
 
 /// The integrator of a run, with the modes of `state` brought in line with it.
-fn start(plant: &Plant, state: &mut PlantState, opts: &RunOptions) -> Result<Integrator, SimError> {
-    let mut integ = Integrator::new(plant.blocks(), opts.dt_s, opts.handling)?;
-    if opts.log_switches > 0 {
-        integ.log_switches(opts.log_switches);
-    }
-    integ.set_stribeck_series(opts.stribeck_series);
-    integ.set_composed_runs(opts.composed_runs);
-    // the loops below sync the blocks before every sample they record, and at the end
-    integ.set_defer_blocks(true);
+fn start<F: Simulate>(
+    plant: &Plant<F>,
+    state: &mut PlantState<F::Mode>,
+    opts: &RunOptions,
+) -> Result<F::Stepper, SimError> {
+    let mut integ = F::Stepper::for_plant(plant, opts.dt_s, opts.handling)?;
+    integ.configure(&StepperOptions {
+        log_switches: opts.log_switches,
+        stribeck_series: opts.stribeck_series,
+        composed_runs: opts.composed_runs,
+        // the loops below sync the states before every sample they record, and at the end
+        defer_states: true,
+    });
     integ.settle_modes(plant, state);
     Ok(integ)
 }
 
-/// Offers the sample at `t` to the recorder, the blocks brought up to date first if it will be kept
-/// (the integrator may hold them in an open run).
-fn offer(rec: &mut Recorder, integ: &mut Integrator, t: f64, plant: &Plant, state: &mut PlantState, force: f64) {
+/// Offers the sample at `t` to the recorder, the states brought up to date first if it will be kept
+/// (the integrator may defer them).
+fn offer<F: Simulate>(
+    rec: &mut Recorder,
+    integ: &mut F::Stepper,
+    t: f64,
+    plant: &Plant<F>,
+    state: &mut PlantState<F::Mode>,
+    force: f64,
+) {
     if rec.is_due() {
-        integ.sync_blocks(state);
+        integ.sync(state);
     }
     rec.offer(t, plant, state, force);
 }
 
 /// The run's output, with its last sample (at `t`, input `force`) kept whether it is due or not.
-fn finish(
+fn finish<F: Simulate>(
     mut rec: Recorder,
-    mut integ: Integrator,
-    mut state: PlantState,
-    plant: &Plant,
+    mut integ: F::Stepper,
+    mut state: PlantState<F::Mode>,
+    plant: &Plant<F>,
     t: f64,
     force: f64,
-) -> RunOutput {
-    integ.sync_blocks(&mut state);
+) -> RunOutput<F::Mode> {
+    integ.sync(&mut state);
     rec.offer(t, plant, &state, force);
     if !rec.last_was_kept() {
         rec.push(t, plant, &state, force);
@@ -110,11 +123,18 @@ fn check_options(opts: &RunOptions) -> Result<(), SimError> {
     Ok(())
 }
 
-fn check_state(plant: &Plant, state: &PlantState) -> Result<(), SimError> {
-    if state.y.len() != 2 + plant.blocks() || state.modes.len() != plant.blocks() {
+fn check_state<F: FrictionModel>(plant: &Plant<F>, state: &PlantState<F::Mode>) -> Result<(), SimError> {
+    if !plant.fits(state) {
+        let g = plant.friction();
         return Err(SimError::input(
             "initial state",
-            format!("is for {} blocks; the model has {}", state.modes.len(), plant.blocks()),
+            format!(
+                "has {} values and {} modes; the model has {} states and {} modes",
+                state.y.len(),
+                state.modes.len(),
+                g.states(),
+                g.modes()
+            ),
         ));
     }
     check_finite("initial state", &state.y)
@@ -122,13 +142,13 @@ fn check_state(plant: &Plant, state: &PlantState) -> Result<(), SimError> {
 
 /// Applies the force profile `u[k]` held from `t[k]` to `t[k+1]` (zero-order hold); the run ends at
 /// the last `t`. A sample is offered to the recorder at every `t[k]`, with `u[k]` as its input.
-pub fn run_zoh(
-    plant: &Plant,
-    initial: PlantState,
+pub fn run_zoh<F: Simulate>(
+    plant: &Plant<F>,
+    initial: PlantState<F::Mode>,
     t: &[f64],
     u: &[f64],
     opts: &RunOptions,
-) -> Result<RunOutput, SimError> {
+) -> Result<RunOutput<F::Mode>, SimError> {
     check_options(opts)?;
     check_times("t", t)?;
     if u.len() != t.len() {
@@ -142,9 +162,9 @@ pub fn run_zoh(
     check_budget(t[0], t[t.len() - 1], t.len() - 1, opts.dt_s, opts.max_steps)?;
     let mut state = initial;
     let mut integ = start(plant, &mut state, opts)?;
-    let mut rec = Recorder::new(plant.blocks(), opts.record_every, t.len() / opts.record_every + 2);
+    let mut rec = Recorder::new(plant.friction(), opts.record_every, t.len() / opts.record_every + 2);
     for k in 0..t.len() - 1 {
-        offer(&mut rec, &mut integ, t[k], plant, &mut state, u[k]);
+        offer::<F>(&mut rec, &mut integ, t[k], plant, &mut state, u[k]);
         let uk = u[k];
         integ.advance(plant, &mut state, t[k], t[k + 1], &mut |_, _, _| uk)?;
     }
@@ -154,13 +174,13 @@ pub fn run_zoh(
 
 /// Applies a force `u(t)` given as a function (evaluated at the RK4 stage times), from 0 to
 /// `t_end_s`, recording every `record_every`-th step of `dt_s`.
-pub fn run_function(
-    plant: &Plant,
-    initial: PlantState,
+pub fn run_function<F: Simulate>(
+    plant: &Plant<F>,
+    initial: PlantState<F::Mode>,
     t_end_s: f64,
     u: &mut impl FnMut(f64) -> f64,
     opts: &RunOptions,
-) -> Result<RunOutput, SimError> {
+) -> Result<RunOutput<F::Mode>, SimError> {
     run_on_grid(plant, initial, t_end_s, &mut |t, _, _| u(t), opts)
 }
 
@@ -168,24 +188,24 @@ pub fn run_function(
 /// sample-and-hold), from 0 to `t_end_s`, recording every `record_every`-th step of `dt_s`.
 /// Switches are located as always. For benchmarks against solvers that put the controller inside
 /// the right-hand side; a drive runs controllers sampled (see [`crate::run_closed_loop`]).
-pub fn run_state_feedback(
-    plant: &Plant,
-    initial: PlantState,
+pub fn run_state_feedback<F: Simulate>(
+    plant: &Plant<F>,
+    initial: PlantState<F::Mode>,
     t_end_s: f64,
     law: &mut impl FnMut(f64, f64, f64) -> f64,
     opts: &RunOptions,
-) -> Result<RunOutput, SimError> {
+) -> Result<RunOutput<F::Mode>, SimError> {
     run_on_grid(plant, initial, t_end_s, law, opts)
 }
 
 /// The grid `0, dt, …, t_end` with `u(t, x, v)` evaluated at every stage; recorded with the input at each grid time.
-fn run_on_grid(
-    plant: &Plant,
-    initial: PlantState,
+fn run_on_grid<F: Simulate>(
+    plant: &Plant<F>,
+    initial: PlantState<F::Mode>,
     t_end_s: f64,
     u: &mut impl FnMut(f64, f64, f64) -> f64,
     opts: &RunOptions,
-) -> Result<RunOutput, SimError> {
+) -> Result<RunOutput<F::Mode>, SimError> {
     check_options(opts)?;
     check_step("t_end", t_end_s)?;
     check_state(plant, &initial)?;
@@ -193,7 +213,11 @@ fn run_on_grid(
     let n = (t_end_s / opts.dt_s * (1.0 - 1e-12)).ceil().max(1.0) as u64;
     let mut state = initial;
     let mut integ = start(plant, &mut state, opts)?;
-    let mut rec = Recorder::new(plant.blocks(), opts.record_every, (n as usize) / opts.record_every + 2);
+    let mut rec = Recorder::new(
+        plant.friction(),
+        opts.record_every,
+        (n as usize) / opts.record_every + 2,
+    );
     let mut t0 = 0.0;
     for k in 0..n {
         let t1 = if k + 1 == n {
@@ -205,7 +229,7 @@ fn run_on_grid(
         if !u0.is_finite() {
             return Err(SimError::input("u(t)", format!("returned {u0:e} at t = {t0:e} s")));
         }
-        offer(&mut rec, &mut integ, t0, plant, &mut state, u0);
+        offer::<F>(&mut rec, &mut integ, t0, plant, &mut state, u0);
         integ.advance(plant, &mut state, t0, t1, u)?;
         t0 = t1;
     }

@@ -153,7 +153,7 @@ fn composed_runs_in_the_closed_loop_change_only_round_off() {
         assert_eq!(a.counts, b.counts);
         assert_eq!(a.steps, b.steps);
         assert!(a.counts.total() > 20, "{:?}", a.counts);
-        assert_eq!(a.recording.stick, b.recording.stick);
+        assert_eq!(a.recording.flags, b.recording.flags);
         let (ra, rb) = (&a.recording, &b.recording);
         let (dx, dv, du, df) = (
             max_abs_diff(&ra.x, &rb.x),
@@ -202,11 +202,11 @@ fn composed_runs_in_open_loop_runs_change_only_round_off() {
             assert!(a.counts.total() > 8, "{name}: {:?}", a.counts);
             let (ra, rb) = (&a.recording, &b.recording);
             assert_eq!(ra.t, rb.t);
-            assert_eq!(ra.stick, rb.stick, "{name}");
+            assert_eq!(ra.flags, rb.flags, "{name}");
             let (dx, dv, df) = (
                 max_abs_diff(&ra.x, &rb.x),
                 max_abs_diff(&ra.v, &rb.v),
-                max_abs_diff(&ra.forces, &rb.forces),
+                max_abs_diff(&ra.states, &rb.states),
             );
             let dfinal = max_abs_diff(a.final_state.forces(), b.final_state.forces());
             println!(
@@ -228,7 +228,7 @@ fn composed_runs_in_open_loop_runs_change_only_round_off() {
                 full.recording.x[k].to_bits(),
                 "row {row}"
             );
-            let f = |r: &frictionlab_sim::RunOutput, i: usize| r.recording.forces[4 * i..4 * i + 4].to_vec();
+            let f = |r: &frictionlab_sim::RunOutput, i: usize| r.recording.states[4 * i..4 * i + 4].to_vec();
             assert_eq!(f(dec, row), f(full, k), "row {row}");
         }
         assert_eq!(dec.final_state.y, full.final_state.y);

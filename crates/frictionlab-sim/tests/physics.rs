@@ -43,7 +43,7 @@ fn pure_sticking_is_a_spring_with_the_analytic_period() {
     assert!(((amp - v0 / (SUM_K).sqrt()) / amp).abs() < 1e-4, "amplitude {amp}");
     // each sticking block is a spring: F_i = k_i x throughout
     for k in 0..r.len() {
-        assert!((r.forces[4 * k] - 1e4 * r.x[k]).abs() < 1e-12);
+        assert!((r.states[4 * k] - 1e4 * r.x[k]).abs() < 1e-12);
     }
 }
 
@@ -79,20 +79,20 @@ fn slipping_block_relaxes_to_alpha_s_with_time_constant_s_over_c() {
     let s2 = curve.eval(v2);
     let tau = s2 / 24.0;
     for i in 0..4 {
-        let f_start = out.forces[4 + i];
-        assert!(!out.stick[4 + i], "block {i} slips after 20 µm at 5 mm/s");
+        let f_start = out.states[4 + i];
+        assert!(!out.flags[4 + i], "block {i} slips after 20 µm at 5 mm/s");
         let target = 0.25 * s2;
         // at t = τ after the speed change, 1/e of the gap is left
         let k_tau = (tau / 1e-3).round() as usize;
         let elapsed = k_tau as f64 * 1e-3;
         let want = target + (f_start - target) * (-elapsed / tau).exp();
-        let got = out.forces[4 * (1 + k_tau) + i];
+        let got = out.states[4 * (1 + k_tau) + i];
         assert!((got - want).abs() < 1e-12, "block {i}: {got} vs {want}");
         // and an independent integration of eq. (4) agrees
         let ode = integrate_slip_law(0.25, 24.0, s2, 1.0, f_start, elapsed);
         assert!((got - ode).abs() < 1e-12, "block {i}: exact {got} vs RK4 {ode}");
         // after 300 ms ≫ τ ≈ 28 ms the block holds α s(v) sgn(v)
-        assert!((out.forces[4 * 301 + i] - target).abs() < 1e-6);
+        assert!((out.states[4 * 301 + i] - target).abs() < 1e-6);
     }
 }
 
@@ -151,7 +151,7 @@ fn slipping_bound_holds(levels: &[f64], durations_ms: &[u32]) -> Result<(), Test
     let bound = 0.25 * 1.05 * (1.0 + 1e-12);
     for k in 0..r.len() {
         for i in 0..4 {
-            let f = r.forces[4 * k + i];
+            let f = r.states[4 * k + i];
             // Lemma 1 in slipping; in sticking |F_i| ≤ α_i s(v) ≤ α_i F_S by the switching rule
             prop_assert!(f.abs() <= bound, "t = {}, block {i}: |F| = {} > α F_S", r.t[k], f.abs());
         }
@@ -246,7 +246,7 @@ fn hysteresis_has_nonlocal_memory_and_inner_loops_close() {
 
 #[test]
 fn dissipation_is_non_negative_over_sinusoidal_cycles() {
-    let g = Gms::new(
+    let g: GmsModel = Gms::new(
         vec![2e4, 1e4, 5e3],
         vec![0.5, 0.3, 0.2],
         40.0,
@@ -276,7 +276,7 @@ fn dissipation_is_non_negative_over_sinusoidal_cycles() {
 fn split_blocks_trace_the_same_trajectory() {
     let k_all = [1.0e4, 0.7e4, 0.5e4];
     let run = |k: &[f64], alpha: &[f64]| {
-        let g = Gms::new(
+        let g: GmsModel = Gms::new(
             k.to_vec(),
             alpha.to_vec(),
             24.0,
@@ -321,7 +321,7 @@ const UNEQUAL: [f64; 4] = [0.4, 0.3, 0.2, 0.1];
 /// A 1 kg mass on four blocks (k = 1e4, 7e3, 5e3, 3e3 N/m, C = 24 N/s) with the given α, slip law
 /// and curve, and a viscous term of 0.5 N s/m.
 fn four_blocks(alpha: [f64; 4], law: SlipLaw, curve: ExponentialStribeck) -> Plant {
-    let g = Gms::new(
+    let g: GmsModel = Gms::new(
         vec![1.0e4, 0.7e4, 0.5e4, 0.3e4],
         alpha.to_vec(),
         24.0,
@@ -564,7 +564,7 @@ fn bad_inputs_are_named() {
 fn a_blow_up_says_when() {
     // s*(v) = 1 − 1000|v| reaches zero at 1 mm/s: the slip law divides by zero there
     use frictionlab_core::stribeck::PolynomialStribeck;
-    let g = Gms::new(
+    let g: GmsModel = Gms::new(
         vec![1e4],
         vec![1.0],
         24.0,

@@ -382,6 +382,100 @@ impl<S: AsRef<[f64]>, C: StribeckCurve> Gms<S, C> {
     }
 }
 
+/// GMS behind the common trait: the states are the block forces `F_1…F_N`, one mode per block.
+impl<S: AsRef<[f64]>, C: StribeckCurve> super::FrictionModel for Gms<S, C> {
+    type Mode = BlockMode;
+
+    #[inline(always)]
+    fn states(&self) -> usize {
+        self.blocks()
+    }
+    #[inline(always)]
+    fn modes(&self) -> usize {
+        self.blocks()
+    }
+    #[inline(always)]
+    fn rest_mode(&self) -> BlockMode {
+        BlockMode::Stick
+    }
+    #[inline]
+    fn friction(&self, v: f64, z: &[f64]) -> f64 {
+        Gms::friction(self, v, z)
+    }
+    #[inline]
+    fn rates(&self, v: f64, z: &[f64], modes: &[BlockMode], out: &mut [f64]) {
+        self.force_rates(v, z, modes, out)
+    }
+    /// Slipping: `dir·v` (fires at ≤ 0, the velocity through zero); sticking: the breakaway margin
+    /// `α_i s(|v|)(1 + tol) − |F_i|` (fires below 0).
+    #[inline]
+    fn switching_value(&self, i: usize, mode: BlockMode, v: f64, z: &[f64]) -> f64 {
+        match mode {
+            BlockMode::Slip(d) => d.sign() * v,
+            BlockMode::Stick => self.breakaway_margin(i, self.stribeck(v), z[i]),
+        }
+    }
+    #[inline]
+    fn fires(&self, mode: BlockMode, g: f64) -> bool {
+        match mode {
+            BlockMode::Slip(_) => g <= 0.0,
+            BlockMode::Stick => g < 0.0,
+        }
+    }
+    fn update_modes(
+        &self,
+        v: f64,
+        z: &[f64],
+        modes: &mut [BlockMode],
+        on_switch: impl FnMut(usize, Transition),
+    ) -> usize {
+        Gms::update_modes(self, v, z, modes, on_switch)
+    }
+    fn check_initial(&self, v: f64, z: &[f64]) -> Result<(), ParamError> {
+        let s = self.stribeck(v);
+        for (i, &f) in z.iter().enumerate() {
+            if !f.is_finite() {
+                return Err(ParamError::at("initial forces", i, f, "must be a finite number"));
+            }
+            if self.breakaway_margin(i, s, f) < 0.0 {
+                return Err(ParamError::at(
+                    "initial forces",
+                    i,
+                    f,
+                    "exceeds the block's sticking threshold alpha_i*s(v) at the initial velocity",
+                ));
+            }
+        }
+        Ok(())
+    }
+    fn advance_at_constant_velocity(
+        &self,
+        v: f64,
+        dt: f64,
+        z: &mut [f64],
+        modes: &mut [BlockMode],
+        on_switch: impl FnMut(usize, Transition),
+    ) {
+        Gms::advance_at_constant_velocity(self, v, dt, z, modes, on_switch)
+    }
+    fn state_label(&self, i: usize) -> super::Label {
+        super::Label {
+            stem: "F",
+            index: Some(i + 1),
+        }
+    }
+    fn mode_label(&self, i: usize) -> super::Label {
+        super::Label {
+            stem: "stick",
+            index: Some(i + 1),
+        }
+    }
+    #[inline(always)]
+    fn mode_flag(&self, mode: BlockMode) -> bool {
+        mode.is_stick()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

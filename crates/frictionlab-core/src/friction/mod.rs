@@ -1,3 +1,114 @@
-//! Friction models.
+//! Friction models, behind one trait.
+//!
+//! A friction model is a (possibly hybrid) dynamical system driven by the sliding velocity `v`:
+//! continuous internal states `z` (GMS: the block forces; a bristle model: the deflection), a
+//! discrete mode per element (GMS: whether each block sticks or slips; a smooth model has none),
+//! and an output, the friction force. [`FrictionModel`] is what every layer above is written
+//! over: the plant and its integrators, prescribed-motion runs, recording, batches and the
+//! binding. A new model is one file here implementing it, plus its parameter type.
+//!
+//! # The hybrid hooks
+//! Within a mode the rates are smooth ([`FrictionModel::rates`]). Each element `i` has a
+//! *switching function* ([`FrictionModel::switching_value`]) whose sign change, as judged by
+//! [`FrictionModel::fires`], marks the instant its mode must change; an integrator locates that
+//! instant inside its step and then calls [`FrictionModel::update_modes`], which applies the
+//! model's switching rules. At a switch the states and the velocity are continuous: only the
+//! mode, and with it `ż`, jumps.
+
 pub mod gms;
 pub use gms::{BlockMode, Direction, Gms, InverseS, SlipLaw, Transition};
+
+use core::fmt;
+
+use crate::error::ParamError;
+
+/// The name of one recorded column: a stem and, for per-element quantities, a 1-based index
+/// (`F_3`, `stick_3`), or the stem alone (`z`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Label {
+    pub stem: &'static str,
+    /// 1-based element number, if the quantity is one of several.
+    pub index: Option<usize>,
+}
+
+impl fmt::Display for Label {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.index {
+            Some(i) => write!(f, "{}_{}", self.stem, i),
+            None => f.write_str(self.stem),
+        }
+    }
+}
+
+/// A friction model: states, rates, force, and the hooks a hybrid (switching) model needs.
+///
+/// Parameters are `&self` and immutable; the states `z` and modes live in caller-owned slices of
+/// lengths [`FrictionModel::states`] and [`FrictionModel::modes`], so nothing allocates.
+///
+/// ```
+/// use frictionlab_core::friction::{BlockMode, FrictionModel, Gms};
+/// use frictionlab_core::stribeck::ExponentialStribeck;
+/// let gms = Gms::new([1e4, 7e3], [0.5; 2], 24.0, ExponentialStribeck::paper()).unwrap();
+/// assert_eq!((gms.states(), gms.modes()), (2, 2));
+/// let (z, modes) = ([0.01, -0.02], [BlockMode::Stick; 2]);
+/// let mut rates = [0.0; 2];
+/// gms.rates(1e-3, &z, &modes, &mut rates); // sticking blocks are springs: k_i v
+/// assert_eq!(rates, [10.0, 7.0]);
+/// assert!((gms.friction(1e-3, &z) - (-0.01)).abs() < 1e-15);
+/// assert_eq!(gms.state_label(1).to_string(), "F_2");
+/// ```
+pub trait FrictionModel {
+    /// The discrete mode of one element.
+    type Mode: Copy + PartialEq + fmt::Debug + Send + Sync;
+
+    /// How many continuous internal states the model has.
+    fn states(&self) -> usize;
+    /// How many elements have a discrete mode (0 for a smooth model).
+    fn modes(&self) -> usize;
+    /// The mode every element starts in, at rest.
+    fn rest_mode(&self) -> Self::Mode;
+
+    /// The friction force \[N\] at velocity `v` with internal states `z`.
+    fn friction(&self, v: f64, z: &[f64]) -> f64;
+    /// `ż` with the modes held fixed, into `out`.
+    fn rates(&self, v: f64, z: &[f64], modes: &[Self::Mode], out: &mut [f64]);
+
+    /// Element `i`'s switching function in `mode` at `(v, z)`; see [`FrictionModel::fires`].
+    fn switching_value(&self, i: usize, mode: Self::Mode, v: f64, z: &[f64]) -> f64;
+    /// Whether switching value `g` of an element in `mode` calls for a mode change (default: `g < 0`).
+    #[inline]
+    fn fires(&self, _mode: Self::Mode, g: f64) -> bool {
+        g < 0.0
+    }
+    /// Brings every mode in line with the model's switching rules at `(v, z)`, calling
+    /// `on_switch(i, transition)` for each change; returns how many there were.
+    fn update_modes(
+        &self,
+        v: f64,
+        z: &[f64],
+        modes: &mut [Self::Mode],
+        on_switch: impl FnMut(usize, Transition),
+    ) -> usize;
+
+    /// Checks that `z` is a state the model can be in at velocity `v` with every element in its
+    /// rest mode (for example: a sticking block not past its threshold); the error names the state.
+    fn check_initial(&self, v: f64, z: &[f64]) -> Result<(), ParamError>;
+
+    /// Advances `z` and the modes exactly (or as accurately as the model allows) over `dt` at the
+    /// constant velocity `v`: prescribed motion that is linear in time.
+    fn advance_at_constant_velocity(
+        &self,
+        v: f64,
+        dt: f64,
+        z: &mut [f64],
+        modes: &mut [Self::Mode],
+        on_switch: impl FnMut(usize, Transition),
+    );
+
+    /// The name of state `i` (`F_1…F_N` for GMS, `z` for a bristle model).
+    fn state_label(&self, i: usize) -> Label;
+    /// The name of element `i`'s mode flag (`stick_1…stick_N` for GMS).
+    fn mode_label(&self, i: usize) -> Label;
+    /// The value recorded for a mode (GMS: whether the block sticks).
+    fn mode_flag(&self, mode: Self::Mode) -> bool;
+}

@@ -1,0 +1,231 @@
+//! Integrators of the plant: a fixed-step RK4 that locates every friction-mode switch inside
+//! its step, behind one trait ([`Stepper`]) so that the runs above are written once.
+//!
+//! * [`gms::Integrator`]: GMS's own, specialised integrator (reduced and composed steps, a local
+//!   series of 1/s, steps graded towards the Stribeck curve's onset singularity);
+//! * [`hybrid::HybridRk4`]: the same method for any [`FrictionModel`], written over the trait's
+//!   rates and switching functions alone; the one a new model gets until it earns its own.
+//!
+//! [`Simulate`] ties a model to its integrator.
+
+pub mod gms;
+pub mod hybrid;
+
+use frictionlab_core::friction::{FrictionModel, Transition};
+
+use crate::error::SimError;
+use crate::plant::{GmsModel, Plant, PlantState};
+
+pub use gms::Integrator;
+pub use hybrid::HybridRk4;
+
+/// How mode switches inside a step are handled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SwitchHandling {
+    /// Locate each switch inside the step and restart from it (order 4 is kept).
+    #[default]
+    Locate,
+    /// Check modes only at step ends — what a naive fixed-step loop does; first order.
+    /// Provided to show, and measure, the difference.
+    StepEnd,
+}
+
+/// Per-element counts of regime changes.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SwitchCounts {
+    /// sticking → slipping, per element.
+    pub breakaway: Vec<u64>,
+    /// slipping → sticking, per element.
+    pub stick: Vec<u64>,
+}
+
+impl SwitchCounts {
+    pub fn new(elements: usize) -> Self {
+        Self {
+            breakaway: vec![0; elements],
+            stick: vec![0; elements],
+        }
+    }
+    pub(crate) fn count(&mut self, i: usize, t: Transition) {
+        match t {
+            Transition::Breakaway => self.breakaway[i] += 1,
+            Transition::Stick => self.stick[i] += 1,
+        }
+    }
+    pub fn total(&self) -> u64 {
+        self.breakaway.iter().sum::<u64>() + self.stick.iter().sum::<u64>()
+    }
+}
+
+/// One located regime change.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SwitchEvent {
+    pub t_s: f64,
+    /// The element (GMS: the block) that switched, 0-based.
+    pub block: usize,
+    pub transition: Transition,
+    /// Velocity at the switch [m/s].
+    pub v_m_per_s: f64,
+    /// The element's state at the switch (GMS: the block's force \[N\]; NaN for a model whose
+    /// elements have no state of their own).
+    pub force_n: f64,
+}
+
+/// The most switches allowed inside one step before the run is declared Zeno.
+pub(crate) const MAX_SWITCHES_PER_STEP_PER_BLOCK: usize = 64;
+
+/// The equal sub-steps an interval of [`Stepper::advance`] is split into.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SubSteps {
+    pub(crate) t0_s: f64,
+    pub(crate) t1_s: f64,
+    pub(crate) n: u64,
+}
+
+impl SubSteps {
+    /// Sub-step j's start and end (the interval's own ends exactly).
+    #[inline]
+    pub(crate) fn bounds(&self, j: u64) -> (f64, f64) {
+        let start = if j == 0 { self.t0_s } else { self.end_of(j - 1) };
+        (start, self.end_of(j))
+    }
+
+    /// Sub-step j's end.
+    #[inline]
+    pub(crate) fn end_of(&self, j: u64) -> f64 {
+        if j + 1 == self.n {
+            self.t1_s
+        } else {
+            self.t0_s + (self.t1_s - self.t0_s) * ((j + 1) as f64) / (self.n as f64)
+        }
+    }
+}
+
+/// What a model's integrator offers the runs: advance the plant over an interval under a force
+/// `u(t, x, v)` evaluated at every stage, locating the mode switches inside.
+pub trait Stepper<F: FrictionModel>: Sized {
+    /// An integrator for `plant` with steps of at most `max_step_s` (finite, > 0).
+    fn for_plant(plant: &Plant<F>, max_step_s: f64, handling: SwitchHandling) -> Result<Self, SimError>;
+    /// Applies the options that concern integration (those a model's integrator has no use for are
+    /// ignored).
+    fn configure(&mut self, opts: &StepperOptions);
+    /// Brings the modes in line with the state (at the start of a run).
+    fn settle_modes(&mut self, plant: &Plant<F>, state: &mut PlantState<F::Mode>);
+    /// Advances `state` from `t0_s` to `t1_s` in equal steps no longer than the integrator's
+    /// largest step.
+    fn advance(
+        &mut self,
+        plant: &Plant<F>,
+        state: &mut PlantState<F::Mode>,
+        t0_s: f64,
+        t1_s: f64,
+        u: &mut impl FnMut(f64, f64, f64) -> f64,
+    ) -> Result<(), SimError>;
+    /// Brings the state's internal states up to date, if the integrator defers them
+    /// ([`StepperOptions::defer_states`]); when and how often it is called changes no result.
+    fn sync(&mut self, _state: &mut PlantState<F::Mode>) {}
+    /// The total friction of `state` (as the integrator holds it).
+    fn friction_now(&self, plant: &Plant<F>, state: &PlantState<F::Mode>) -> f64 {
+        plant.friction().friction(state.v(), state.z())
+    }
+    /// Switches counted so far, per element.
+    fn counts(&self) -> &SwitchCounts;
+    /// RK4 steps taken so far (event-location probes not included).
+    fn steps(&self) -> u64;
+    /// The switches logged so far ([`StepperOptions::log_switches`]).
+    fn switch_log(&self) -> &[SwitchEvent];
+}
+
+/// The options of an integrator that a run sets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StepperOptions {
+    /// Keep a log of the first this-many switches (0: none).
+    pub log_switches: usize,
+    /// GMS: take 1/s from a local series where it is as accurate as evaluating s.
+    pub stribeck_series: bool,
+    /// GMS: run reduced steps on four sums, the blocks composed at the end of each run.
+    pub composed_runs: bool,
+    /// Let the internal states lag between calls until [`Stepper::sync`] (for callers that read
+    /// only x, v and [`Stepper::friction_now`] between calls, and sync before anything else).
+    pub defer_states: bool,
+}
+
+impl Default for StepperOptions {
+    fn default() -> Self {
+        Self {
+            log_switches: 0,
+            stribeck_series: true,
+            composed_runs: true,
+            defer_states: false,
+        }
+    }
+}
+
+/// A friction model the simulation layer can integrate: it names its integrator.
+pub trait Simulate: FrictionModel + Clone + Send + Sync {
+    type Stepper: Stepper<Self> + Send;
+}
+
+impl Simulate for GmsModel {
+    type Stepper = Integrator;
+}
+
+/// Switch counts and the optional log, shared by the integrators.
+#[derive(Debug, Clone)]
+pub(crate) struct Switches {
+    pub(crate) counts: SwitchCounts,
+    log: Option<(usize, Vec<SwitchEvent>)>,
+}
+
+impl Switches {
+    pub(crate) fn new(elements: usize) -> Self {
+        Self {
+            counts: SwitchCounts::new(elements),
+            log: None,
+        }
+    }
+
+    pub(crate) fn log_first(&mut self, capacity: usize) {
+        self.log = (capacity > 0).then(|| (capacity, Vec::with_capacity(capacity.min(1 << 16))));
+    }
+
+    pub(crate) fn log(&self) -> &[SwitchEvent] {
+        self.log.as_ref().map(|(_, l)| l.as_slice()).unwrap_or(&[])
+    }
+
+    /// Applies `model`'s switching rules to `state` at time `t`, counting (and logging) each change.
+    pub(crate) fn settle<F: FrictionModel>(&mut self, model: &F, t: f64, state: &mut PlantState<F::Mode>) {
+        let (counts, log) = (&mut self.counts, &mut self.log);
+        let v = state.y[1];
+        let z = &state.y[2..];
+        let own_state = model.states() == model.modes();
+        model.update_modes(v, z, &mut state.modes, |i, tr: Transition| {
+            counts.count(i, tr);
+            if let Some((cap, l)) = log {
+                if l.len() < *cap {
+                    l.push(SwitchEvent {
+                        t_s: t,
+                        block: i,
+                        transition: tr,
+                        v_m_per_s: v,
+                        force_n: if own_state { z[i] } else { f64::NAN },
+                    });
+                }
+            }
+        });
+    }
+}
+
+/// The error of a step that produced a non-finite `y[index]`.
+pub(crate) fn non_finite<F: FrictionModel>(model: &F, index: usize, t_end: f64, t_start: f64) -> SimError {
+    let what = match index {
+        0 => "position x".to_string(),
+        1 => "velocity v".to_string(),
+        i => format!("internal state {}", model.state_label(i - 2)),
+    };
+    SimError::NonFinite {
+        t_s: t_end,
+        last_good_t_s: t_start,
+        what,
+    }
+}

@@ -1,0 +1,149 @@
+//! The friction-model abstraction: the generic integrator against GMS's own, and a model defined
+//! in one place run through the generic runs.
+#![allow(clippy::needless_range_loop)]
+mod common;
+
+use frictionlab_core::friction::{FrictionModel, Gms, Label, Transition};
+use frictionlab_core::stribeck::{ExponentialStribeck, Stribeck};
+use frictionlab_core::ParamError;
+use frictionlab_sim::*;
+
+/// Drives `S` through the ZOH force profile of [`common::reversal_profile`] on `plant` with steps
+/// of `dt`: the state at every profile time, and the integrator.
+fn through_profile<S: Stepper<GmsModel>>(plant: &Plant, dt: f64) -> (Vec<PlantState>, S) {
+    let (t, u) = common::reversal_profile();
+    let mut integ = S::for_plant(plant, dt, SwitchHandling::Locate).unwrap();
+    let mut state = plant.rest_state();
+    integ.settle_modes(plant, &mut state);
+    let mut out = vec![state.clone()];
+    for k in 0..t.len() - 1 {
+        let uk = u[k];
+        integ
+            .advance(plant, &mut state, t[k], t[k + 1], &mut |_, _, _| uk)
+            .unwrap();
+        integ.sync(&mut state);
+        out.push(state.clone());
+    }
+    (out, integ)
+}
+
+/// The generic integrator, written over the trait's rates and switching functions alone, gives GMS's
+/// solution: the same switches, and states that agree to the accuracy of RK4 at that step. (The
+/// curve has no onset singularity, shape 2, so neither integrator grades its steps.)
+#[test]
+fn the_generic_integrator_reproduces_gms_own() {
+    let g: GmsModel = Gms::new(
+        vec![1e4, 7e3, 5e3, 3e3],
+        vec![0.25; 4],
+        24.0,
+        Stribeck::Exponential(ExponentialStribeck::new(0.2, 1.05, 1e-3, 2.0).unwrap()),
+    )
+    .unwrap();
+    let plant = Plant::new(1.0, g).unwrap();
+    let (own, own_integ) = through_profile::<Integrator>(&plant, 1e-5);
+    let (gen, gen_integ) = through_profile::<HybridRk4>(&plant, 1e-5);
+    assert!(Stepper::counts(&own_integ).total() > 20, "the profile sticks and slips");
+    assert_eq!(Stepper::counts(&own_integ), Stepper::<GmsModel>::counts(&gen_integ));
+    let mut worst = [0.0f64; 2];
+    for (a, b) in own.iter().zip(&gen) {
+        assert_eq!(a.modes, b.modes);
+        worst[0] = worst[0].max((a.x() - b.x()).abs());
+        worst[1] = worst[1].max(common::max_abs_diff(a.z(), b.z()));
+    }
+    println!(
+        "generic vs GMS integrator, dt = 1e-5: |Δx| ≤ {:.2e} m, |ΔF_i| ≤ {:.2e} N",
+        worst[0], worst[1]
+    );
+    assert!(worst[0] < 1e-12 && worst[1] < 1e-9, "{worst:?}");
+}
+
+/// The least model: viscous friction `F = c v`, no internal state, no modes.
+#[derive(Debug, Clone, PartialEq)]
+struct Viscous {
+    c_n_s_per_m: f64,
+}
+
+impl FrictionModel for Viscous {
+    type Mode = ();
+    fn states(&self) -> usize {
+        0
+    }
+    fn modes(&self) -> usize {
+        0
+    }
+    fn rest_mode(&self) {}
+    fn friction(&self, v: f64, _: &[f64]) -> f64 {
+        self.c_n_s_per_m * v
+    }
+    fn rates(&self, _: f64, _: &[f64], _: &[()], _: &mut [f64]) {}
+    fn switching_value(&self, _: usize, _: (), _: f64, _: &[f64]) -> f64 {
+        1.0
+    }
+    fn update_modes(&self, _: f64, _: &[f64], _: &mut [()], _: impl FnMut(usize, Transition)) -> usize {
+        0
+    }
+    fn check_initial(&self, _: f64, _: &[f64]) -> Result<(), ParamError> {
+        Ok(())
+    }
+    fn advance_at_constant_velocity(
+        &self,
+        _: f64,
+        _: f64,
+        _: &mut [f64],
+        _: &mut [()],
+        _: impl FnMut(usize, Transition),
+    ) {
+    }
+    fn state_label(&self, _: usize) -> Label {
+        Label { stem: "", index: None }
+    }
+    fn mode_label(&self, _: usize) -> Label {
+        Label { stem: "", index: None }
+    }
+    fn mode_flag(&self, _: ()) -> bool {
+        false
+    }
+}
+
+impl Simulate for Viscous {
+    type Stepper = HybridRk4;
+}
+
+/// A new model is one `impl`: the open-loop run, the recorder and the closed loop take it as they
+/// take GMS. Under a held force the mass-damper has `v = (u/c)(1 − e^{−ct/m})`.
+#[test]
+fn a_model_defined_elsewhere_runs_through_the_generic_runs() {
+    let (m, c, u) = (2.0, 5.0, 1.5);
+    let plant = Plant::new(m, Viscous { c_n_s_per_m: c }).unwrap();
+    let t: Vec<f64> = (0..=100).map(|k| 0.01 * k as f64).collect();
+    let us = vec![u; t.len()];
+    let out = run_zoh(&plant, plant.rest_state(), &t, &us, &RunOptions::default()).unwrap();
+    let exact_v = |t: f64| u / c * (1.0 - (-c * t / m).exp());
+    let exact_x = |t: f64| u / c * (t - m / c * (1.0 - (-c * t / m).exp()));
+    let r = &out.recording;
+    assert_eq!((r.n_states, r.n_modes, r.states.len(), r.flags.len()), (0, 0, 0, 0));
+    for k in 0..t.len() {
+        assert!((r.v[k] - exact_v(t[k])).abs() < 1e-13, "v at {}", t[k]);
+        assert!((r.x[k] - exact_x(t[k])).abs() < 1e-13, "x at {}", t[k]);
+        assert!((r.friction[k] - c * r.v[k]).abs() < 1e-15);
+    }
+    // and in closed loop, under PD
+    let pd = frictionlab_core::control::Pid::new(400.0, 0.0, 40.0, None).unwrap();
+    let reference = Reference::Step {
+        amplitude_m: 1e-3,
+        at_s: 0.0,
+    };
+    let lo = run_closed_loop(
+        &plant,
+        plant.rest_state(),
+        &pd,
+        frictionlab_core::control::Controller::initial_state(&pd),
+        &reference,
+        &LoopOptions::new(2.0),
+        |_, _, _, _| {},
+        |_| true,
+    )
+    .unwrap();
+    // PD on a viscous mass settles on the step with no steady-state error
+    assert!((lo.final_plant.x() - 1e-3).abs() < 1e-9, "{}", lo.final_plant.x());
+}
