@@ -59,8 +59,8 @@ impl fmt::Display for ParamError {
 #[cfg(feature = "std")]
 impl std::error::Error for ParamError {}
 
-/// Checks shared by every constructor.
-pub(crate) mod check {
+/// Checks shared by every constructor (and by the simulation layer's own parameter types).
+pub mod check {
     use super::ParamError;
 
     pub fn finite(field: &'static str, v: f64) -> Result<f64, ParamError> {

@@ -1,9 +1,11 @@
 //! Closed-loop runs from Python: controller and reference descriptions in, arrays out.
 use frictionlab_core::control::{
-    AdaptiveGms, AdaptiveGmsParams, AdaptiveGmsState, AdaptiveTruth, Controller, Oracle, Pid, StickRegressor,
-    MAX_BLOCKS, MAX_ORDER,
+    AdaptiveGms, AdaptiveGmsParams, AdaptiveGmsState, Controller, Pid, StickRegressor, MAX_BLOCKS, MAX_ORDER,
 };
-use frictionlab_sim::{run_closed_loop, LoopOptions, LoopOutput, Plant, PlantState, Reference};
+use frictionlab_sim::{
+    run_closed_loop, true_model_on_regressor, AdaptiveTruth, LoopOptions, LoopOutput, LyapunovWithoutDelta, Oracle,
+    Plant, PlantState, Reference,
+};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -295,7 +297,7 @@ pub fn simulate_closed_loop<'py>(
                 c.initial_state(),
                 &r,
                 &opts,
-                |_, _, _, _| {},
+                |_, _, _, _, _| {},
                 &mut report,
             )
             .map(|o| package(py, o, c.term_names(), &[], blocks))
@@ -306,8 +308,8 @@ pub fn simulate_closed_loop<'py>(
                 get(controller, "controller", "kappa")?,
             )
             .map_err(param)?;
-            run_closed_loop(plant, state0, &c, (), &r, &opts, |_, _, _, _| {}, &mut report)
-                .map(|o| package(py, o, c.term_names(), &[], blocks))
+            run_closed_loop(plant, state0, &c, (), &r, &opts, |_, _, _, _, _| {}, &mut report)
+                .map(|o| package(py, o, frictionlab_sim::LoopController::term_names(&c), &[], blocks))
         }
         "adaptive" => {
             let (c, s0) = adaptive(controller)?;
@@ -325,7 +327,7 @@ pub fn simulate_closed_loop<'py>(
             }
             let kappa = c.params().kappa;
             // the truth with its Lyapunov function, prepared once
-            let truth_v = tr.map(|t| (t, c.lyapunov_without_delta(&t)));
+            let truth_v = tr.map(|t| (t, LyapunovWithoutDelta::new(&c, &t)));
             let out = run_closed_loop(
                 plant,
                 state0,
@@ -333,7 +335,7 @@ pub fn simulate_closed_loop<'py>(
                 s0,
                 &r,
                 &opts,
-                |s: &AdaptiveGmsState, m, sp, out| {
+                |s: &AdaptiveGmsState, m, truth, sp, out| {
                     out.extend_from_slice(&c.betas(s)[..no]);
                     out.extend_from_slice(&s.stiffness_n_per_m[..nb]);
                     out.push(s.mass_kg);
@@ -343,7 +345,7 @@ pub fn simulate_closed_loop<'py>(
                         let e1 = sp.x_m - m.x_m;
                         let e2 = (sp.v_m_per_s - m.v_m_per_s) + kappa * e1;
                         out.push(lyapunov.eval(s, e1, e2));
-                        out.push(m.true_friction_n - c.true_model_on_regressor(s, tr, m.v_m_per_s));
+                        out.push(truth.friction_n - true_model_on_regressor(&c, s, tr, m.v_m_per_s));
                     }
                 },
                 &mut report,

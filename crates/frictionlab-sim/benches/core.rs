@@ -32,7 +32,6 @@ fn pieces(c: &mut Criterion) {
         t_s: 0.1,
         x_m: 1e-6,
         v_m_per_s: 1e-3,
-        true_friction_n: 0.3,
     };
     let r = Setpoint {
         x_m: 2e-6,

@@ -9,6 +9,58 @@ use crate::integrate::{Simulate, Stepper, StepperOptions, SwitchCounts, SwitchHa
 use crate::plant::{Plant, PlantState};
 use crate::reference::Reference;
 
+/// What the simulation knows at a sample and a drive does not.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Truth {
+    /// The plant's friction force at the sample \[N\].
+    pub friction_n: f64,
+}
+
+/// A controller as the simulated loop runs it. Every drive controller ([`Controller`], which sees
+/// only the [`Measurement`]) is one; a simulation-only yardstick such as the
+/// [`Oracle`](crate::Oracle) also reads the [`Truth`].
+pub trait LoopController {
+    type State: Clone;
+    fn initial_state(&self) -> Self::State;
+    fn term_names(&self) -> &'static [&'static str];
+    fn step(
+        &self,
+        state: &mut Self::State,
+        m: &Measurement,
+        truth: &Truth,
+        r: &Setpoint,
+        dt_s: f64,
+        terms: &mut [f64],
+    ) -> f64;
+    fn state_is_finite(&self, state: &Self::State) -> bool;
+}
+
+impl<C: Controller> LoopController for C {
+    type State = C::State;
+    fn initial_state(&self) -> C::State {
+        Controller::initial_state(self)
+    }
+    fn term_names(&self) -> &'static [&'static str] {
+        Controller::term_names(self)
+    }
+    #[inline(always)]
+    fn step(
+        &self,
+        state: &mut C::State,
+        m: &Measurement,
+        _: &Truth,
+        r: &Setpoint,
+        dt_s: f64,
+        terms: &mut [f64],
+    ) -> f64 {
+        Controller::step(self, state, m, r, dt_s, terms)
+    }
+    #[inline(always)]
+    fn state_is_finite(&self, state: &C::State) -> bool {
+        Controller::state_is_finite(self, state)
+    }
+}
+
 /// Timing of a closed-loop run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LoopOptions {
@@ -76,19 +128,20 @@ pub struct LoopOutput<S, M = BlockMode> {
 
 /// Runs `controller` against `plant` following `reference`.
 ///
-/// At each sample `t_k = k·Ts` the controller sees `(t_k, x, v)` (and the true friction, for the
-/// oracle), returns `u_k`, which is held until `t_{k+1}`. `extra(state, meas, setpoint, out)` may
-/// append per-sample values to record (estimates, a Lyapunov function); `progress(fraction)`
+/// At each sample `t_k = k·Ts` the controller sees `(t_k, x, v)` (and the [`Truth`], if it is a
+/// simulation-only [`LoopController`]), returns `u_k`, which is held until `t_{k+1}`.
+/// `extra(state, meas, truth, setpoint, out)` may append per-sample values to record (estimates, a
+/// Lyapunov function); `progress(fraction)`
 /// is called about every 1% and may return `false` to stop the run.
 #[allow(clippy::too_many_arguments)]
-pub fn run_closed_loop<F: Simulate, C: Controller>(
+pub fn run_closed_loop<F: Simulate, C: LoopController>(
     plant: &Plant<F>,
     initial: PlantState<F::Mode>,
     controller: &C,
     initial_controller: C::State,
     reference: &Reference,
     opts: &LoopOptions,
-    mut extra: impl FnMut(&C::State, &Measurement, &Setpoint, &mut Vec<f64>),
+    mut extra: impl FnMut(&C::State, &Measurement, &Truth, &Setpoint, &mut Vec<f64>),
     mut progress: impl FnMut(f64) -> bool,
 ) -> Result<LoopOutput<C::State, F::Mode>, SimError> {
     check_step("sample period", opts.sample_s)?;
@@ -145,10 +198,10 @@ pub fn run_closed_loop<F: Simulate, C: Controller>(
             t_s: t,
             x_m: state.x(),
             v_m_per_s: state.v(),
-            true_friction_n: friction,
         };
+        let truth = Truth { friction_n: friction };
         let sp = reference.at_from(t, &mut ref_cursor);
-        let u = controller.step(&mut cstate, &meas, &sp, opts.sample_s, &mut terms);
+        let u = controller.step(&mut cstate, &meas, &truth, &sp, opts.sample_s, &mut terms);
         if !u.is_finite() || !controller.state_is_finite(&cstate) {
             return Err(SimError::NonFinite {
                 t_s: t,
@@ -165,7 +218,7 @@ pub fn run_closed_loop<F: Simulate, C: Controller>(
             rec.u.push(u);
             rec.friction.push(friction);
             rec.terms.extend_from_slice(&terms);
-            extra(&cstate, &meas, &sp, &mut rec.extra);
+            extra(&cstate, &meas, &truth, &sp, &mut rec.extra);
             if rec.t.len() == 1 {
                 // as many values for every recorded sample as for the first
                 rec.extra.reserve(rec.extra.len() * (cap - 1));

@@ -1,8 +1,11 @@
 //! # frictionlab-sim
 //!
-//! Simulation of a mass under friction: the plant ([`plant`]), an RK4 integrator that
-//! locates friction-mode switches ([`integrate`]), open-loop runs ([`run`]), prescribed
-//! motion ([`motion`]) and recording ([`record`]).
+//! Simulation of a mass under friction, for any [`FrictionModel`](frictionlab_core::friction::FrictionModel):
+//! the plant ([`plant`]), RK4 integrators that locate friction-mode switches ([`integrate`]),
+//! open-loop runs ([`run`]), prescribed motion ([`motion`]), the sampled closed loop
+//! ([`closed_loop`]), recording ([`record`]), references ([`mod@reference`]), batches ([`batch`]),
+//! and what only a simulation knows: the oracle compensator ([`oracle`]) and the adaptive
+//! compensator's Lyapunov function and model error ([`truth`]).
 
 // `!(x > 0.0)` is how a NaN is rejected along with the non-positive values; keep it.
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::too_many_arguments)]
@@ -12,18 +15,24 @@ pub mod closed_loop;
 pub mod error;
 pub mod integrate;
 pub mod motion;
+pub mod oracle;
 pub mod plant;
 pub mod record;
 pub mod reference;
 pub mod run;
+pub mod truth;
 
 pub use batch::run_batch;
-pub use closed_loop::{run_closed_loop, LoopOptions, LoopOutput, LoopRecording, DEFAULT_SAMPLE_S};
+pub use closed_loop::{
+    run_closed_loop, LoopController, LoopOptions, LoopOutput, LoopRecording, Truth, DEFAULT_SAMPLE_S,
+};
 pub use error::SimError;
 pub use integrate::{
     HybridRk4, Integrator, Simulate, Stepper, StepperOptions, SwitchCounts, SwitchEvent, SwitchHandling,
 };
+pub use oracle::Oracle;
 pub use plant::{paper_friction, GmsModel, Plant, PlantState};
 pub use record::{Recorder, Recording};
 pub use reference::Reference;
 pub use run::{run_function, run_state_feedback, run_zoh, RunOptions, RunOutput, DEFAULT_DT_S};
+pub use truth::{true_model_on_regressor, AdaptiveTruth, LyapunovWithoutDelta};

@@ -140,7 +140,7 @@ fn a_model_defined_elsewhere_runs_through_the_generic_runs() {
         frictionlab_core::control::Controller::initial_state(&pd),
         &reference,
         &LoopOptions::new(2.0),
-        |_, _, _, _| {},
+        |_, _, _, _, _| {},
         |_| true,
     )
     .unwrap();

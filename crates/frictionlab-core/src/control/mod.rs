@@ -7,24 +7,18 @@
 //! Sign convention: `e = x_d − x` (eq. 18), `u` pushes in +x.
 
 pub mod adaptive_gms;
-pub mod oracle;
 pub mod pid;
 
-pub use adaptive_gms::{
-    AdaptiveGms, AdaptiveGmsParams, AdaptiveGmsState, AdaptiveTruth, LyapunovWithoutDelta, StickRegressor, MAX_BLOCKS,
-    MAX_ORDER,
-};
-pub use oracle::Oracle;
+pub use adaptive_gms::{AdaptiveGms, AdaptiveGmsParams, AdaptiveGmsState, StickRegressor, MAX_BLOCKS, MAX_ORDER};
 pub use pid::{Pid, PidState};
 
-/// What the controller measures at a sample.
+/// What the controller measures at a sample: what a drive has, and nothing a simulation alone
+/// knows (the true friction lives in the simulation layer).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Measurement {
     pub t_s: f64,
     pub x_m: f64,
     pub v_m_per_s: f64,
-    /// The plant's true friction, known only in simulation (NaN on hardware); used by [`Oracle`].
-    pub true_friction_n: f64,
 }
 
 /// The desired motion at a sample: `x_d`, `ẋ_d`, `ẍ_d`.

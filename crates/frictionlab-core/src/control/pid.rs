@@ -10,7 +10,7 @@ use crate::error::{check, ParamError};
 /// use frictionlab_core::control::{Controller, Measurement, Pid, Setpoint};
 /// let pd = Pid::paper_pd();
 /// let mut s = pd.initial_state();
-/// let m = Measurement { t_s: 0.0, x_m: 0.0, v_m_per_s: 0.0, true_friction_n: f64::NAN };
+/// let m = Measurement { t_s: 0.0, x_m: 0.0, v_m_per_s: 0.0 };
 /// let r = Setpoint { x_m: 1e-5, v_m_per_s: 0.0, a_m_per_s2: 0.0 };
 /// let mut terms = [0.0; 3];
 /// assert!((pd.step(&mut s, &m, &r, 1e-4, &mut terms) - 0.4).abs() < 1e-12); // 4e4 · 1e-5
@@ -102,7 +102,6 @@ mod tests {
             t_s: 0.0,
             x_m: 1e-6,
             v_m_per_s: -1e-3,
-            true_friction_n: f64::NAN,
         };
         let r = Setpoint {
             x_m: 3e-6,

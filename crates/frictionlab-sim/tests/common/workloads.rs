@@ -15,7 +15,6 @@ pub fn sine_samples(n: usize) -> Vec<(Measurement, Setpoint)> {
                 t_s: t,
                 x_m: 1e-3 * (w * t).sin(),
                 v_m_per_s: 1e-3 * w * (w * t).cos(),
-                true_friction_n: f64::NAN,
             };
             let r = Setpoint {
                 x_m: m.x_m + 1e-6,
@@ -93,7 +92,7 @@ pub fn from_rest<C: Controller>(
         controller.initial_state(),
         reference,
         opts,
-        |_, _, _, _| {},
+        |_, _, _, _, _| {},
         |_| true,
     )
 }

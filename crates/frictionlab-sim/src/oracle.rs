@@ -1,11 +1,14 @@
 //! The oracle compensator: the feedback of eq. (20) with the plant's *true* friction and mass.
+//! Simulation only: it reads the [`Truth`], so it lives here and not in the drive crate.
 //!
 //! `u = m ẍ_d + κ e_2 + e_1 + m κ ė_1 + F_f(true)`. It cannot exist on hardware (friction is not
 //! measured); in simulation it shows how much room friction leaves, the yardstick for the
 //! adaptive compensator. Sampled with a zero-order hold it is not perfect: F_f moves within a sample.
 
-use super::{Controller, Measurement, Setpoint};
-use crate::error::{check, ParamError};
+use frictionlab_core::control::{Measurement, Setpoint};
+use frictionlab_core::error::{check, ParamError};
+
+use crate::closed_loop::{LoopController, Truth};
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Oracle {
@@ -21,14 +24,17 @@ impl Oracle {
     }
 }
 
-impl Controller for Oracle {
+impl LoopController for Oracle {
     type State = ();
     fn initial_state(&self) {}
     fn term_names(&self) -> &'static [&'static str] {
         &["feedforward", "feedback", "friction"]
     }
+    fn state_is_finite(&self, _: &()) -> bool {
+        true
+    }
     #[inline]
-    fn step(&self, _: &mut (), m: &Measurement, r: &Setpoint, _dt: f64, terms: &mut [f64]) -> f64 {
+    fn step(&self, _: &mut (), m: &Measurement, truth: &Truth, r: &Setpoint, _dt: f64, terms: &mut [f64]) -> f64 {
         let e1 = r.x_m - m.x_m;
         let de1 = r.v_m_per_s - m.v_m_per_s;
         let e2 = de1 + self.kappa * e1;
@@ -36,7 +42,7 @@ impl Controller for Oracle {
         let fb = self.kappa * e2 + e1;
         terms[0] = ff;
         terms[1] = fb;
-        terms[2] = m.true_friction_n;
-        ff + fb + m.true_friction_n
+        terms[2] = truth.friction_n;
+        ff + fb + truth.friction_n
     }
 }

@@ -1,0 +1,179 @@
+//! The robust adaptive GMS friction compensator, eqs. (18)–(31).
+//!
+//! * errors (18)–(19): `e_1 = x_d − x`, `e_2 = ė_1 + κ e_1`;
+//! * control law (20): `u = m̂ ẍ_d + κ e_2 + e_1 + m̂ κ ė_1 + F̂_f + λ`;
+//! * friction estimate (21): `F̂_f = θ̂ᵀ ω̂`, per block either the stick entry `c_i + k̂_i ω_i` or the
+//!   slip entries `θ̂_{i,slip}ᵀ sgn(v)[1, w, …, w^(n−1)]`, `w = |v|` saturated to Ω;
+//! * the estimator's own block states χ̂: a block breaks away when its estimated force *in the
+//!   direction of motion*, `sgn(v) F̂_i`, exceeds its estimated threshold `θ̂_{i,slip}ᵀ[1, w, …]`,
+//!   and re-sticks when the velocity changes sign;
+//! * robust term (25): `λ = Δ̂ η_Δ tanh(g(t) e_2)` with `g(t) = min(a + b t, g_max)`;
+//! * σ-modified laws (29)–(31), integrated by forward Euler at the sample period.
+//!
+//! Readings of the paper (docs/paper-notes.md):
+//! * ω_stick (eq. 14) is kept per block as the displacement since the block last stuck, and the
+//!   sticking force is `F̂_i = c_i + k̂_i ω_i` with `c_i` the force it stuck with, so the estimate
+//!   is continuous at re-sticking and linear in k̂ on the estimator's own regressor
+//!   ([`StickRegressor`]; the estimated-deflection reading is kept as an option).
+//! * `g(t)` is capped: a sampled controller cannot realise `a + b t → ∞` (the tanh becomes a
+//!   relay that chatters at the sample rate).
+//! * An estimated slip force is clamped at zero rather than pointing along the motion
+//!   (`F̂_i = sgn(v)·max(θ̂ᵢᵀω, 0)`); the adaptive law itself is unchanged. Without it, learned
+//!   estimates whose polynomial dips below zero on Ω drove the loop unstable (measured).
+//! * Γ_θ is block diagonal: one gain for the k̂_i, and for each block's slip parameters a
+//!   symmetric positive-definite n×n matrix (diagonal, or the inverse Gram matrix of the
+//!   monomials on Ω, which equalises the convergence rates of β_1..β_n); σ_θ is one scalar, so the
+//!   leakage is `σ_θ Γ_θ θ̂`, as eq. (30) is written.
+
+mod law;
+mod linalg;
+mod params;
+#[cfg(test)]
+mod tests;
+
+pub use params::{AdaptiveGmsParams, StickRegressor, MAX_BLOCKS, MAX_ORDER};
+
+use crate::error::ParamError;
+
+/// The estimates and the estimator's block states.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdaptiveGmsState {
+    pub mass_kg: f64,
+    pub delta_n: f64,
+    /// θ̂_{i,stick} = k̂_i.
+    pub stiffness_n_per_m: [f64; MAX_BLOCKS],
+    /// θ̂_{i,slip} in the eigenbasis of Γ_slip, `ψ_i = Qᵀ θ̂_{i,slip}` (row i = block): the laws are
+    /// then diagonal. Read and write θ̂ with [`AdaptiveGms::theta_slip`] and
+    /// [`AdaptiveGms::set_theta_slip`].
+    psi: [[f64; MAX_ORDER]; MAX_BLOCKS],
+    /// ω_i, the stick regressor of each sticking block \[m\] (see [`StickRegressor`]).
+    pub deflection_m: [f64; MAX_BLOCKS],
+    /// c_i, the constant part of each sticking block's estimated force \[N\].
+    pub stick_offset_n: [f64; MAX_BLOCKS],
+    /// χ̂_i: 0 sticking, ±1 slipping in that direction.
+    pub slip_direction: [i8; MAX_BLOCKS],
+    /// F̂_i at the last sample \[N\].
+    pub block_force_n: [f64; MAX_BLOCKS],
+    x_prev_m: f64,
+    started: bool,
+}
+
+impl AdaptiveGmsState {
+    /// Each block's θ̂_{i,slip} in Γ_slip's eigenbasis (row i = block): ψ_i = Qᵀ θ̂_{i,slip}.
+    pub fn slip_coordinates(&self) -> &[[f64; MAX_ORDER]; MAX_BLOCKS] {
+        &self.psi
+    }
+}
+
+/// The compensator (immutable parameters).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdaptiveGms {
+    p: AdaptiveGmsParams,
+    /// Γ_slip = Q Λ Qᵀ: `q[j][l]` is component j of eigenvector l, `lambda[l]` its eigenvalue.
+    q: [[f64; MAX_ORDER]; MAX_ORDER],
+    lambda: [f64; MAX_ORDER],
+}
+
+impl AdaptiveGms {
+    /// Validates the parameters ([`AdaptiveGmsParams::validate`]) and puts Γ_slip in its eigenbasis.
+    pub fn new(p: AdaptiveGmsParams) -> Result<Self, ParamError> {
+        p.validate()?;
+        let (q, lambda) = linalg::symmetric_eigen(&p.gamma_slip, p.order);
+        Ok(Self { p, q, lambda })
+    }
+
+    pub fn params(&self) -> &AdaptiveGmsParams {
+        &self.p
+    }
+
+    /// θ̂_{i,slip} of every block (row i = block, column j = component).
+    pub fn theta_slip(&self, s: &AdaptiveGmsState) -> [[f64; MAX_ORDER]; MAX_BLOCKS] {
+        let n = self.p.order;
+        let mut out = [[0.0; MAX_ORDER]; MAX_BLOCKS];
+        for (o, psi) in out.iter_mut().zip(&s.psi).take(self.p.blocks) {
+            for (j, oj) in o.iter_mut().enumerate().take(n) {
+                *oj = (0..n).map(|l| self.q[j][l] * psi[l]).sum();
+            }
+        }
+        out
+    }
+
+    /// Sets θ̂_{i,slip} of block `i` (its first n entries; entries beyond are ignored).
+    pub fn set_theta_slip(&self, s: &mut AdaptiveGmsState, i: usize, theta: &[f64]) {
+        s.psi[i] = self.eigen_coordinates(theta);
+    }
+
+    /// `Qᵀθ` for one block's slip parameters (the first n entries of `theta`): θ in Γ_slip's
+    /// eigenbasis, the coordinates the laws run in ([`AdaptiveGmsState::slip_coordinates`]).
+    pub fn eigen_coordinates(&self, theta: &[f64]) -> [f64; MAX_ORDER] {
+        let n = self.p.order.min(theta.len());
+        let mut psi = [0.0; MAX_ORDER];
+        for (l, p) in psi.iter_mut().enumerate().take(self.p.order) {
+            *p = (0..n).map(|j| self.q[j][l] * theta[j]).sum();
+        }
+        psi
+    }
+
+    /// β̂_j = Σ_i θ̂_{i,j} (Table I's read-out, since Σ α_i = 1).
+    pub fn beta(&self, s: &AdaptiveGmsState, j: usize) -> f64 {
+        self.betas(s)[j]
+    }
+
+    /// Every β̂_j at once (the first n entries; the rest are 0): what [`AdaptiveGms::beta`] gives for
+    /// each j, summing the blocks once instead of once per j.
+    pub fn betas(&self, s: &AdaptiveGmsState) -> [f64; MAX_ORDER] {
+        let n = self.p.order;
+        let mut psi_sum = [0.0; MAX_ORDER];
+        for (l, ps) in psi_sum.iter_mut().enumerate().take(n) {
+            *ps = s.psi[..self.p.blocks].iter().map(|psi| psi[l]).sum::<f64>();
+        }
+        let mut out = [0.0; MAX_ORDER];
+        for (j, o) in out.iter_mut().enumerate().take(n) {
+            *o = (0..n).map(|l| self.q[j][l] * psi_sum[l]).sum();
+        }
+        out
+    }
+
+    /// Γ_slip's eigenvalues λ_l (the first n; Γ_slip = Q diag(λ) Qᵀ).
+    pub fn gain_eigenvalues(&self) -> &[f64; MAX_ORDER] {
+        &self.lambda
+    }
+
+    /// `[1, w, …, w^(n−1)]` (then zeros) with `w = |v|` saturated to Ω: the slip regressor up to its sign.
+    pub fn slip_powers(&self, v: f64) -> [f64; MAX_ORDER] {
+        let mut p: [f64; MAX_ORDER] = self.powers(v);
+        p[self.p.order..].fill(0.0);
+        p
+    }
+
+    /// The robust gain g(t) = min(a + b t, g_max).
+    #[inline]
+    pub fn robust_gain(&self, t: f64) -> f64 {
+        (self.p.robust_a + self.p.robust_b * t).min(self.p.robust_gain_max)
+    }
+
+    /// `[1, w, …, w^(N−1)]` with `w = |v|` saturated to Ω; the first n are the slip regressor's.
+    #[inline(always)]
+    fn powers<const N: usize>(&self, v: f64) -> [f64; N] {
+        let (lo, hi) = self.p.speed_interval_m_per_s;
+        let w = v.abs().max(lo).min(hi);
+        let mut out = [1.0; N];
+        for j in 1..N {
+            out[j] = out[j - 1] * w;
+        }
+        out
+    }
+
+    /// The regressor ω̂ for the given state and velocity: stick entries (N) then slip entries (N·n),
+    /// as in eq. (21).
+    pub fn regressor(&self, s: &AdaptiveGmsState, v: f64, out_stick: &mut [f64], out_slip: &mut [[f64; MAX_ORDER]]) {
+        let p: [f64; MAX_ORDER] = self.powers(v);
+        for i in 0..self.p.blocks {
+            let d = s.slip_direction[i];
+            out_stick[i] = if d == 0 { s.deflection_m[i] } else { 0.0 };
+            for j in 0..self.p.order {
+                out_slip[i][j] = if d == 0 { 0.0 } else { d as f64 * p[j] };
+            }
+        }
+    }
+}

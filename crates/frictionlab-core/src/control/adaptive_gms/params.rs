@@ -1,0 +1,183 @@
+//! The compensator's gains, constants and initial estimates, and their validation.
+
+use super::linalg::spd_inverse;
+use crate::error::{check, ParamError};
+
+/// Largest number of estimator blocks N.
+pub const MAX_BLOCKS: usize = 8;
+/// Largest polynomial order n.
+pub const MAX_ORDER: usize = 10;
+
+/// Gains, constants and initial estimates of the compensator.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdaptiveGmsParams {
+    /// N, the estimator's number of blocks.
+    pub blocks: usize,
+    /// n, the polynomial order.
+    pub order: usize,
+    /// κ of eqs. (19)–(20) [1/s].
+    pub kappa: f64,
+    /// η_Δ of eq. (25), > 1.
+    pub eta_delta: f64,
+    /// a, b of the robust gain `a + b t` [s/m, s/m/s], and its cap.
+    pub robust_a: f64,
+    pub robust_b: f64,
+    pub robust_gain_max: f64,
+    /// γ_m, σ_m of eq. (29).
+    pub gamma_m: f64,
+    pub sigma_m: f64,
+    /// γ_Δ, σ_Δ of eq. (31).
+    pub gamma_delta: f64,
+    pub sigma_delta: f64,
+    /// σ_θ of eq. (30).
+    pub sigma_theta: f64,
+    /// Γ_θ entries for the stick parameters k̂_i.
+    pub gamma_stick: f64,
+    /// Γ_θ block for each block's slip parameters: a symmetric positive-definite n×n matrix
+    /// (the leading n×n corner is used). Diagonal gives one gain per component.
+    pub gamma_slip: [[f64; MAX_ORDER]; MAX_ORDER],
+    /// Ω = [lo, hi]: the speed interval the polynomial is valid on; |v| is saturated to it.
+    pub speed_interval_m_per_s: (f64, f64),
+    /// What a re-sticking block's k̂_i multiplies (see [`StickRegressor`]).
+    pub stick_regressor: StickRegressor,
+    /// Initial estimates: m̂(0), Δ̂(0), k̂_i(0), β̂_j(0) (split equally over the blocks: θ̂_{i,j} = β̂_j/N).
+    pub initial_mass_kg: f64,
+    pub initial_delta_n: f64,
+    pub initial_stiffness_n_per_m: [f64; MAX_BLOCKS],
+    pub initial_beta: [f64; MAX_ORDER],
+}
+
+impl AdaptiveGmsParams {
+    /// The paper's κ = 200 and η_Δ = 2000 (48), Table I's initial estimates (k̂ = 1.5 k, β̂ = [0.3, 0, 0, 0],
+    /// N = n = 4, m̂ = 1 kg) and simple gains: a diagonal Γ_slip `1e3 / 5.3e-3^(2j)`, γ_stick = 1e11.
+    /// The Rust benches, profiles and tests use it; the Python front's defaults (whitened Γ) differ.
+    pub fn paper_diagonal() -> Self {
+        let mut gamma_slip = [[0.0; MAX_ORDER]; MAX_ORDER];
+        let mut scale = 1e3; // 1e3 / (5.3e-3)^(2j), by repeated division (no powi without std)
+        for (j, row) in gamma_slip.iter_mut().enumerate().take(4) {
+            row[j] = scale;
+            scale /= 5.3e-3 * 5.3e-3;
+        }
+        let mut k0 = [0.0; MAX_BLOCKS];
+        k0[..4].copy_from_slice(&[1.5e4, 1.05e4, 0.75e4, 0.45e4]);
+        let mut b0 = [0.0; MAX_ORDER];
+        b0[0] = 0.3;
+        Self {
+            blocks: 4,
+            order: 4,
+            kappa: 200.0,
+            eta_delta: 2000.0,
+            robust_a: 1000.0,
+            robust_b: 100.0,
+            robust_gain_max: 1e4,
+            gamma_m: 1e3,
+            sigma_m: 1e-7,
+            gamma_delta: 1e3,
+            sigma_delta: 1e-2,
+            sigma_theta: 1e-20,
+            gamma_stick: 1e11,
+            gamma_slip,
+            speed_interval_m_per_s: (1.7e-5, 5.3e-3),
+            stick_regressor: StickRegressor::DisplacementSinceStick,
+            initial_mass_kg: 1.0,
+            initial_delta_n: 0.0,
+            initial_stiffness_n_per_m: k0,
+            initial_beta: b0,
+        }
+    }
+
+    /// Validates every gain: finite; κ, γ's, Γ's > 0; σ's ≥ 0; η_Δ > 1; a > 0, b ≥ 0, cap ≥ a;
+    /// 1 ≤ N ≤ 8, 1 ≤ n ≤ 10; Ω non-empty with lo ≥ 0; m̂(0) > 0, Δ̂(0) ≥ 0, k̂(0) > 0, β̂(0) finite.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        if self.blocks == 0 || self.blocks > MAX_BLOCKS {
+            return Err(ParamError::new("blocks", self.blocks as f64, "must be between 1 and 8"));
+        }
+        if self.order == 0 || self.order > MAX_ORDER {
+            return Err(ParamError::new("order", self.order as f64, "must be between 1 and 10"));
+        }
+        check::positive("kappa", self.kappa)?;
+        check::finite("eta_delta", self.eta_delta)?;
+        if self.eta_delta <= 1.0 {
+            return Err(ParamError::new(
+                "eta_delta",
+                self.eta_delta,
+                "must be > 1 (eq. 41 needs it)",
+            ));
+        }
+        check::positive("robust_a", self.robust_a)?;
+        check::non_negative("robust_b", self.robust_b)?;
+        check::finite("robust_gain_max", self.robust_gain_max)?;
+        if self.robust_gain_max < self.robust_a {
+            return Err(ParamError::new(
+                "robust_gain_max",
+                self.robust_gain_max,
+                "must be >= robust_a",
+            ));
+        }
+        check::positive("gamma_m", self.gamma_m)?;
+        check::non_negative("sigma_m", self.sigma_m)?;
+        check::positive("gamma_delta", self.gamma_delta)?;
+        check::non_negative("sigma_delta", self.sigma_delta)?;
+        check::non_negative("sigma_theta", self.sigma_theta)?;
+        check::positive("gamma_stick", self.gamma_stick)?;
+        for i in 0..self.order {
+            for j in 0..self.order {
+                let g = self.gamma_slip[i][j];
+                if !g.is_finite() {
+                    return Err(ParamError::at(
+                        "gamma_slip",
+                        i * self.order + j,
+                        g,
+                        "must be a finite number",
+                    ));
+                }
+                if (g - self.gamma_slip[j][i]).abs() > 1e-12 * g.abs().max(self.gamma_slip[j][i].abs()) {
+                    return Err(ParamError::at("gamma_slip", i * self.order + j, g, "must be symmetric"));
+                }
+            }
+        }
+        spd_inverse(&self.gamma_slip, self.order).ok_or(ParamError::new(
+            "gamma_slip",
+            self.gamma_slip[0][0],
+            "must be positive definite",
+        ))?;
+        let (lo, hi) = self.speed_interval_m_per_s;
+        check::non_negative("speed_interval_m_per_s.lo", lo)?;
+        check::finite("speed_interval_m_per_s.hi", hi)?;
+        if hi <= lo {
+            return Err(ParamError::new(
+                "speed_interval_m_per_s.hi",
+                hi,
+                "must exceed the lower end (Ω is empty)",
+            ));
+        }
+        check::positive("initial_mass_kg", self.initial_mass_kg)?;
+        check::non_negative("initial_delta_n", self.initial_delta_n)?;
+        check::each_positive(
+            "initial_stiffness_n_per_m",
+            &self.initial_stiffness_n_per_m[..self.blocks],
+        )?;
+        for (j, &b) in self.initial_beta[..self.order].iter().enumerate() {
+            if !b.is_finite() {
+                return Err(ParamError::at("initial_beta", j, b, "must be a finite number"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The stick part of the linear parameterisation, `F̂_i = c_i + k̂_i ω_i` while block i sticks.
+///
+/// Both keep the estimated force continuous when a block re-sticks with force `F̂_i(t_s)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum StickRegressor {
+    /// `ω_i = ∫_{t_s}^t ẋ dτ` (eq. 14 literally) and `c_i = F̂_i(t_s)`: a spring that starts from
+    /// the force it stuck with. The true force is then `F_i(t_s) + k_i ω_i`, linear in k_i on the
+    /// estimator's own regressor, so the k̂ law sees an unbiased gradient (default).
+    #[default]
+    DisplacementSinceStick,
+    /// `ω_i = F̂_i(t_s)/k̂_i + ∫ ẋ dτ` and `c_i = 0`: the estimated deflection of READING-NOTES.
+    /// The regressor then depends on k̂ itself, and the gradient `ω_i e₂` is biased: with k̂ > k it
+    /// pushes k̂ further up (measured; docs/paper-notes.md).
+    EstimatedDeflection,
+}

@@ -1,0 +1,301 @@
+use super::linalg::{spd_inverse, symmetric_eigen};
+use super::*;
+use crate::control::{Controller, Measurement, Setpoint};
+
+fn params() -> AdaptiveGmsParams {
+    let mut gamma_slip = [[0.0; MAX_ORDER]; MAX_ORDER];
+    for (j, row) in gamma_slip.iter_mut().enumerate().take(2) {
+        row[j] = 10.0 * (j + 1) as f64;
+    }
+    let mut k0 = [0.0; MAX_BLOCKS];
+    k0[0] = 2e4;
+    k0[1] = 1e4;
+    let mut b0 = [0.0; MAX_ORDER];
+    b0[0] = 0.4;
+    b0[1] = -20.0;
+    AdaptiveGmsParams {
+        blocks: 2,
+        order: 2,
+        kappa: 200.0,
+        eta_delta: 2000.0,
+        robust_a: 10.0,
+        robust_b: 1.0,
+        robust_gain_max: 1e3,
+        gamma_m: 5.0,
+        sigma_m: 0.1,
+        gamma_delta: 3.0,
+        sigma_delta: 0.5,
+        sigma_theta: 1e-3,
+        gamma_stick: 1e6,
+        gamma_slip,
+        speed_interval_m_per_s: (0.0, 5e-3),
+        stick_regressor: StickRegressor::DisplacementSinceStick,
+        initial_mass_kg: 0.9,
+        initial_delta_n: 0.01,
+        initial_stiffness_n_per_m: k0,
+        initial_beta: b0,
+    }
+}
+
+/// A NaN or an infinity in any estimate the laws use is caught; the unused tail is not read.
+#[test]
+fn state_is_finite_catches_each_estimate() {
+    let c = AdaptiveGms::new(params()).unwrap();
+    let s0 = c.initial_state();
+    assert!(c.state_is_finite(&s0));
+    let mut tail = s0;
+    tail.psi[MAX_BLOCKS - 1][MAX_ORDER - 1] = f64::NAN;
+    assert!(c.state_is_finite(&tail));
+    let spoil: [fn(&mut AdaptiveGmsState, f64); 6] = [
+        |s, v| s.mass_kg = v,
+        |s, v| s.delta_n = v,
+        |s, v| s.stiffness_n_per_m[1] = v,
+        |s, v| s.psi[1][1] = v,
+        |s, v| s.deflection_m[0] = v,
+        |s, v| s.stick_offset_n[1] = v,
+    ];
+    for (k, f) in spoil.iter().enumerate() {
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let mut s = s0;
+            f(&mut s, bad);
+            assert!(!c.state_is_finite(&s), "field {k} = {bad}");
+        }
+        let mut s = s0;
+        f(&mut s, f64::MAX);
+        assert!(c.state_is_finite(&s), "field {k} = MAX is finite");
+    }
+}
+
+#[test]
+fn first_step_by_hand() {
+    let c = AdaptiveGms::new(params()).unwrap();
+    let mut s = c.initial_state();
+    assert!((c.theta_slip(&s)[0][0] - 0.2).abs() < 1e-15); // β̂_1(0)/N
+    let m = Measurement {
+        t_s: 0.5,
+        x_m: 1e-6,
+        v_m_per_s: 1e-3,
+    };
+    let r = Setpoint {
+        x_m: 3e-6,
+        v_m_per_s: 2e-3,
+        a_m_per_s2: 0.05,
+    };
+    let mut terms = [0.0; 4];
+    let dt = 1e-4;
+    let u = c.step(&mut s, &m, &r, dt, &mut terms);
+    // every block sticks with zero deflection (the first sample has no displacement yet)
+    let (e1, de1): (f64, f64) = (2e-6, 1e-3);
+    let e2 = de1 + 200.0 * e1;
+    let lam = 0.01 * 2000.0 * (10.5 * e2).tanh();
+    let want = 0.9 * 0.05 + 200.0 * e2 + e1 + 0.9 * 200.0 * de1 + 0.0 + lam;
+    assert!((u - want).abs() < 1e-13, "{u} vs {want}");
+    assert_eq!(terms[2], 0.0);
+    assert!((terms[3] - lam).abs() < 1e-15);
+    // laws (29)–(31), forward Euler
+    let m_want = 0.9 + dt * 5.0 * ((0.05 + 200.0 * de1) * e2 - 0.1 * 0.9);
+    assert!((s.mass_kg - m_want).abs() < 1e-15);
+    let d_want = 0.01 + dt * 3.0 * (e2.abs() - 0.5 * 0.01);
+    assert!((s.delta_n - d_want).abs() < 1e-15);
+    // sticking: slip parameters only leak, θ̂ += −dt Γ σ θ̂ (Γ diagonal here)
+    assert!((c.theta_slip(&s)[0][1] - (-10.0 - dt * 20.0 * 1e-3 * -10.0)).abs() < 1e-12);
+    // k̂ with zero deflection only leaks
+    assert!((s.stiffness_n_per_m[0] - (2e4 - dt * 1e6 * 1e-3 * 2e4)).abs() < 1e-9);
+}
+
+#[test]
+fn estimator_breaks_away_on_its_own_threshold_and_resticks_at_reversal() {
+    let mut p = params();
+    p.gamma_stick = 1e-30;
+    p.gamma_slip[0][0] = 1e-30;
+    p.gamma_slip[1][1] = 1e-30;
+    p.gamma_m = 1e-30;
+    p.gamma_delta = 1e-30;
+    p.sigma_theta = 0.0;
+    let c = AdaptiveGms::new(p).unwrap();
+    let mut s = c.initial_state();
+    let mut terms = [0.0; 4];
+    let r = Setpoint::default();
+    let v = 1e-3;
+    // threshold of each block: θ_1 + θ_2 |v| = 0.2 − 10·1e-3 = 0.19 N; block 0 (k̂ = 2e4) needs 9.5 µm
+    let mut x = 0.0;
+    let mut broke_at = None;
+    for k in 0..200 {
+        let m = Measurement {
+            t_s: k as f64 * 1e-4,
+            x_m: x,
+            v_m_per_s: v,
+        };
+        c.step(&mut s, &m, &r, 1e-4, &mut terms);
+        if broke_at.is_none() && s.slip_direction[0] == 1 {
+            broke_at = Some(x);
+        }
+        x += v * 1e-4;
+    }
+    let xb = broke_at.unwrap();
+    assert!(xb > 0.19 / 2e4 && xb < 0.19 / 2e4 + 2e-7, "breakaway at {xb}");
+    assert_eq!(s.slip_direction[1], 1, "block 1 (needs 19 µm) broke away too by 20 µm");
+    let f0 = s.block_force_n[0];
+    assert!((f0 - 0.19).abs() < 1e-12, "slipping: F̂ = threshold");
+    // reversal: re-stick with the force kept, then unload as a spring
+    let m = Measurement {
+        t_s: 0.1,
+        x_m: x - 1e-7,
+        v_m_per_s: -v,
+    };
+    c.step(&mut s, &m, &r, 1e-4, &mut terms);
+    assert_eq!(s.slip_direction[0], 0);
+    assert_eq!(s.stick_offset_n[0], f0, "re-sticks with the force it had");
+    assert!(s.deflection_m[0].abs() < 1e-18);
+    assert!((s.block_force_n[0] - f0).abs() < 1e-12, "continuous at the re-stick");
+}
+
+/// The whitened Γ of the Python front for n = 4 on Ω = [1.7e-5, 5.3e-3] m/s, γ = 1e3:
+/// `γ D G⁻¹ D` with G the Gram matrix of (w/v_ref)^j on 2001 points (eigenvalues ~1e4 … 1.3e20).
+fn whitened_gamma() -> [[f64; MAX_ORDER]; MAX_ORDER] {
+    let (lo, vref) = (1.7e-5, 5.3e-3);
+    let mut gram = [[0.0; MAX_ORDER]; MAX_ORDER];
+    for k in 0..2001 {
+        let w = lo / vref + (1.0 - lo / vref) * k as f64 / 2000.0;
+        for (j, row) in gram.iter_mut().enumerate().take(4) {
+            for (l, g) in row.iter_mut().enumerate().take(4) {
+                *g += w.powi((j + l) as i32) / 2001.0;
+            }
+        }
+    }
+    let inv = spd_inverse(&gram, 4).unwrap();
+    let mut g = [[0.0; MAX_ORDER]; MAX_ORDER];
+    for j in 0..4 {
+        for l in 0..4 {
+            g[j][l] = 1e3 * inv[j][l] / vref.powi((j + l) as i32);
+        }
+    }
+    for j in 0..4 {
+        for l in 0..j {
+            let m = 0.5 * (g[j][l] + g[l][j]);
+            g[j][l] = m;
+            g[l][j] = m;
+        }
+    }
+    g
+}
+
+/// `params` with n = 4, the whitened (full) Γ_slip and the paper's Ω.
+fn full_gamma_params() -> AdaptiveGmsParams {
+    let mut p = params();
+    p.order = 4;
+    p.gamma_slip = whitened_gamma();
+    p.speed_interval_m_per_s = (1.7e-5, 5.3e-3);
+    p
+}
+
+#[test]
+fn eigen_decomposition_reconstructs_a_graded_matrix() {
+    let g = whitened_gamma();
+    let (q, lam) = symmetric_eigen(&g, 4);
+    for i in 0..4 {
+        for j in 0..4 {
+            let qtq: f64 = (0..4).map(|k| q[k][i] * q[k][j]).sum();
+            assert!(
+                (qtq - if i == j { 1.0 } else { 0.0 }).abs() < 1e-14,
+                "QᵀQ[{i}][{j}] = {qtq}"
+            );
+            let back: f64 = (0..4).map(|l| q[i][l] * lam[l] * q[j][l]).sum();
+            let scale = (g[i][i] * g[j][j]).sqrt();
+            assert!(
+                (back - g[i][j]).abs() < 1e-13 * scale,
+                "QΛQᵀ[{i}][{j}] = {back} vs {}",
+                g[i][j]
+            );
+        }
+    }
+    assert!(lam[..4].iter().all(|&l| l > 0.0));
+}
+
+#[test]
+fn slip_law_in_the_eigenbasis_is_the_law_as_written() {
+    // θ̂_i(k+1) = θ̂_i + dt Γ (ω_i e₂ − σ θ̂_i) with a full Γ, for a slipping and a sticking block
+    let mut p = full_gamma_params();
+    p.sigma_theta = 1e-3 / 1.3e20;
+    p.initial_beta[..4].copy_from_slice(&[0.9, -500.0, 1.3e5, -1.2e7]);
+    let c = AdaptiveGms::new(p).unwrap();
+    let mut s = c.initial_state();
+    s.slip_direction[0] = 1; // block 0 slipping forwards, block 1 sticking
+    let before = c.theta_slip(&s);
+    let (v, dt) = (2e-3, 1e-4);
+    let m = Measurement {
+        t_s: 1.0,
+        x_m: 0.0,
+        v_m_per_s: v,
+    };
+    let r = Setpoint {
+        x_m: 1e-7,
+        v_m_per_s: 2.1e-3,
+        a_m_per_s2: 0.0,
+    };
+    c.step(&mut s, &m, &r, dt, &mut [0.0; 4]);
+    let e2 = (2.1e-3 - v) + 200.0 * 1e-7;
+    let after = c.theta_slip(&s);
+    for (i, sign) in [(0usize, 1.0), (1, 0.0)] {
+        for j in 0..4 {
+            let g: f64 = (0..4)
+                .map(|l| p.gamma_slip[j][l] * (sign * v.powi(l as i32) * e2 - p.sigma_theta * before[i][l]))
+                .sum();
+            let want = before[i][j] + dt * g;
+            assert!(
+                (after[i][j] - want).abs() < 1e-12 * want.abs().max(1.0),
+                "block {i}, θ_{j}: {} vs {want}",
+                after[i][j]
+            );
+        }
+    }
+}
+
+/// The compensator of `full_gamma_params`, with a different θ̂ in each of its two blocks.
+fn full_gamma_with_two_thetas() -> (AdaptiveGms, AdaptiveGmsState, [[f64; 4]; 2]) {
+    let c = AdaptiveGms::new(full_gamma_params()).unwrap();
+    let mut s = c.initial_state();
+    let thetas = [[0.5, -300.0, 1.1e5, -1.0e7], [0.4, -150.0, 0.2e5, -0.3e7]];
+    for (i, th) in thetas.iter().enumerate() {
+        c.set_theta_slip(&mut s, i, th);
+    }
+    (c, s, thetas)
+}
+
+#[test]
+fn betas_are_the_block_sums_of_theta() {
+    let (c, s, thetas) = full_gamma_with_two_thetas();
+    let betas = c.betas(&s);
+    for j in 0..4 {
+        let want = thetas[0][j] + thetas[1][j];
+        assert!(
+            (betas[j] - want).abs() < 1e-12 * want.abs(),
+            "β_{j}: {} vs {want}",
+            betas[j]
+        );
+        assert_eq!(c.beta(&s, j), betas[j]);
+    }
+    assert!(betas[4..].iter().all(|&b| b == 0.0));
+}
+
+#[test]
+#[allow(clippy::type_complexity)]
+fn rejects_bad_gains() {
+    let ok = params();
+    let cases: [(&str, fn(&mut AdaptiveGmsParams)); 9] = [
+        ("eta_delta", |p| p.eta_delta = 1.0),
+        ("kappa", |p| p.kappa = f64::NAN),
+        ("gamma_m", |p| p.gamma_m = -1.0),
+        ("blocks", |p| p.blocks = 0),
+        ("order", |p| p.order = 0),
+        ("speed_interval_m_per_s.hi", |p| p.speed_interval_m_per_s = (1e-3, 1e-3)),
+        ("gamma_slip", |p| p.gamma_slip[0][1] = 5.0),
+        ("gamma_slip", |p| p.gamma_slip[1][1] = -1.0),
+        ("sigma_delta", |p| p.sigma_delta = -1.0),
+    ];
+    for (field, f) in cases {
+        let mut p = ok;
+        f(&mut p);
+        assert_eq!(AdaptiveGms::new(p).unwrap_err().field, field);
+    }
+}
