@@ -99,6 +99,45 @@ def test_bad_gains_are_named(kw, needle):
         fl.track(PLANT, fl.AdaptiveGMS(**kw), fl.Step(), t_end=0.01)
 
 
+@pytest.mark.parametrize("make", [
+    lambda: fl.AdaptiveGMS(eta_delta=1.0), lambda: fl.AdaptiveGMS(gamma_slip_shape="round"),
+    lambda: fl.PID(kp=float("nan"), ki=0, kd=0), lambda: fl.Oracle(kappa=-1.0),
+    lambda: fl.Triangle(speed_m_per_s=0.0), lambda: fl.Step(amplitude_m=float("inf"), ideal=True),
+    lambda: fl.Multisine(frequencies_hz=()), lambda: fl.SpeedSweep(period_s=0.0), lambda: fl.Ramp(accel_m_per_s2=-1),
+    lambda: fl.RandomSteps(hold_s=0.0), lambda: fl.Recorded([0, 1, 2], [0, 1, 2]),
+])
+def test_controllers_and_references_are_validated_when_made(make):
+    with pytest.raises(ValueError):
+        make()
+
+
+def _gamma_in_numpy(c):
+    """The derivation of Γ_slip, Γ_stick and σ_θ written independently with numpy (LU inverse)."""
+    lo, vref = c.speed_interval_m_per_s
+    scale = np.diag([vref ** -j for j in range(c.order)])
+    if c.gamma_slip_shape == "whitened":
+        w = np.linspace(lo / vref, 1.0, 2001)
+        a = np.vander(w, c.order, increasing=True)
+        g = c.gamma_slip * scale @ np.linalg.inv(a.T @ a / len(w)) @ scale
+        g = 0.5 * (g + g.T)
+    else:
+        g = c.gamma_slip * scale @ scale
+    g_stick = c.gamma_stick / c.deflection_ref_m ** 2
+    return g, g_stick, c.theta_leak_per_s / max(g_stick, *np.linalg.eigvalsh(g))
+
+
+@pytest.mark.parametrize("c", [fl.AdaptiveGMS(), fl.AdaptiveGMS(gamma_slip_shape="diagonal"),
+                               fl.AdaptiveGMS(order=3, initial_beta=(0.3, 0, 0), speed_interval_m_per_s=(0, 4e-3)),
+                               fl.AdaptiveGMS(gamma_stick=1e9, deflection_ref_m=3e-5)])
+def test_the_core_derives_the_gains_as_documented(c):
+    g, g_stick, sigma = c.gamma_matrices()
+    want_g, want_stick, want_sigma = _gamma_in_numpy(c)
+    # Γ_slip spans ~16 decades (whitened): compare entrywise relative to each entry's own size
+    np.testing.assert_allclose(g, want_g, rtol=1e-9, atol=0)
+    assert g_stick == pytest.approx(want_stick, rel=1e-15)
+    assert sigma == pytest.approx(want_sigma, rel=1e-9)
+
+
 def test_bad_pid_and_references():
     with pytest.raises(fl.ParameterError, match="kp"):
         fl.track(PLANT, fl.PID(kp=-1, ki=0, kd=0), fl.Step(), t_end=0.01)

@@ -45,9 +45,12 @@ class PID:
         """Eq. (50): k_P = 4e4, k_I = 4e5, k_D = 200."""
         return cls(kp=4e4, ki=4e5, kd=200.0)
 
-    def _core(self, plant: Plant) -> dict:
-        return {"kind": "pid", "kp": float(self.kp), "ki": float(self.ki), "kd": float(self.kd),
-                "integral_limit_n": None if self.integral_limit_n is None else float(self.integral_limit_n)}
+    def __post_init__(self):
+        self._core(None)  # validates now, not when a run starts
+
+    def _core(self, plant: Optional[Plant]) -> "_core.Pid":
+        return _core.Pid(float(self.kp), float(self.ki), float(self.kd),
+                         None if self.integral_limit_n is None else float(self.integral_limit_n))
 
 
 @dataclass(frozen=True)
@@ -56,8 +59,11 @@ class Oracle:
 
     kappa: float = 200.0
 
-    def _core(self, plant: Plant) -> dict:
-        return {"kind": "oracle", "mass_kg": plant.mass_kg, "kappa": float(self.kappa)}
+    def __post_init__(self):
+        _core.Oracle(1.0, float(self.kappa))  # validates κ now; the mass is the plant's
+
+    def _core(self, plant: Plant) -> "_core.Oracle":
+        return _core.Oracle(plant.mass_kg, float(self.kappa))
 
 
 @dataclass(frozen=True)
@@ -101,6 +107,30 @@ class AdaptiveGMS:
     initial_stiffness_n_per_m: Tuple[float, ...] = (1.5e4, 1.05e4, 0.75e4, 0.45e4)
     initial_beta: Tuple[float, ...] = (0.3, 0.0, 0.0, 0.0)
     estimates: Optional[dict] = field(default=None, compare=False)
+    _handle: object = field(default=None, init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        # the core derives Γ_slip, Γ_stick and σ_θ from these fields and validates them, once
+        h = _core.AdaptiveGms(
+            blocks=int(self.blocks), order=int(self.order), kappa=float(self.kappa), eta_delta=float(self.eta_delta),
+            robust_a=float(self.robust_a), robust_b=float(self.robust_b), robust_gain_max=float(self.robust_gain_max),
+            gamma_m=float(self.gamma_m), sigma_m=float(self.sigma_m), gamma_delta=float(self.gamma_delta),
+            sigma_delta=float(self.sigma_delta), gamma_slip=float(self.gamma_slip),
+            gamma_slip_shape=str(self.gamma_slip_shape), gamma_stick=float(self.gamma_stick),
+            deflection_ref_m=float(self.deflection_ref_m), theta_leak_per_s=float(self.theta_leak_per_s),
+            speed_interval_m_per_s=tuple(float(v) for v in self.speed_interval_m_per_s),
+            stick_regressor=str(self.stick_regressor), initial_mass_kg=float(self.initial_mass_kg),
+            initial_delta_n=float(self.initial_delta_n),
+            initial_stiffness_n_per_m=[float(v) for v in self.initial_stiffness_n_per_m],
+            initial_beta=[float(v) for v in self.initial_beta])
+        if self.estimates is not None:
+            e = self.estimates
+            missing = sorted({"mass_kg", "delta_n", "stiffness_n_per_m", "theta_slip"} - set(e))
+            if missing:
+                raise InputError(f"invalid estimates: missing {', '.join(missing)}")
+            h = h.with_estimates(float(e["mass_kg"]), float(e["delta_n"]), [float(v) for v in e["stiffness_n_per_m"]],
+                                 [[float(v) for v in row] for row in e["theta_slip"]])
+        object.__setattr__(self, "_handle", h)
 
     @classmethod
     def paper(cls) -> "AdaptiveGMS":
@@ -108,39 +138,12 @@ class AdaptiveGMS:
         return cls()
 
     def gamma_matrices(self) -> Tuple[np.ndarray, float, float]:
-        """(Γ_slip as an n x n matrix, Γ_stick, σ_θ) as the core uses them."""
-        lo, vref = (float(v) for v in self.speed_interval_m_per_s)
-        scale = np.diag([vref ** -j for j in range(self.order)])
-        if self.gamma_slip_shape == "whitened":
-            # γ · Gram⁻¹ of the normalised monomials on Ω: every direction adapts at about γ/κ
-            w = np.linspace(lo / vref, 1.0, 2001)
-            A = np.vander(w, self.order, increasing=True)
-            g_slip = self.gamma_slip * scale @ np.linalg.inv(A.T @ A / len(w)) @ scale
-            g_slip = 0.5 * (g_slip + g_slip.T)
-        elif self.gamma_slip_shape == "diagonal":
-            g_slip = self.gamma_slip * scale @ scale
-        else:
-            raise InputError(f"invalid gamma_slip_shape = {self.gamma_slip_shape!r}: expected 'diagonal' or 'whitened'")
-        g_stick = self.gamma_stick / self.deflection_ref_m ** 2
-        sigma_theta = self.theta_leak_per_s / max([g_stick] + list(np.linalg.eigvalsh(g_slip)) if self.order else [g_stick])
-        return g_slip, g_stick, sigma_theta
+        """(Γ_slip as an n x n matrix, Γ_stick, σ_θ) as the core derives and uses them."""
+        h = self._handle
+        return np.array(h.gamma_slip_matrix), h.gamma_stick_raw, h.sigma_theta
 
-    def _core(self, plant: Plant) -> dict:
-        g_slip, g_stick, sigma_theta = self.gamma_matrices()
-        d = {"kind": "adaptive", "blocks": int(self.blocks), "order": int(self.order), "kappa": float(self.kappa),
-             "eta_delta": float(self.eta_delta), "robust_a": float(self.robust_a), "robust_b": float(self.robust_b),
-             "robust_gain_max": float(self.robust_gain_max), "gamma_m": float(self.gamma_m),
-             "sigma_m": float(self.sigma_m), "gamma_delta": float(self.gamma_delta),
-             "sigma_delta": float(self.sigma_delta), "sigma_theta": float(sigma_theta),
-             "gamma_stick": float(g_stick), "gamma_slip": g_slip.tolist(),
-             "speed_interval_m_per_s": tuple(float(v) for v in self.speed_interval_m_per_s),
-             "stick_regressor": str(self.stick_regressor),
-             "initial_mass_kg": float(self.initial_mass_kg), "initial_delta_n": float(self.initial_delta_n),
-             "initial_stiffness_n_per_m": [float(v) for v in self.initial_stiffness_n_per_m],
-             "initial_beta": [float(v) for v in self.initial_beta]}
-        if self.estimates is not None:
-            d["estimates"] = self.estimates
-        return d
+    def _core(self, plant: Plant) -> "_core.AdaptiveGms":
+        return self._handle
 
 
 # ---------------------------------------------------------------- references
@@ -160,14 +163,17 @@ class Step:
     max_speed_m_per_s: float = 4e-3
     accel_m_per_s2: float = 0.1
 
+    def __post_init__(self):
+        self._core(1.0)
+
     def _core(self, t_end):
+        R = _core.Reference
         if self.ideal:
-            return {"kind": "step", "amplitude_m": float(self.amplitude_m), "at_s": float(self.at_s)}
+            return R.step(float(self.amplitude_m), float(self.at_s))
+        speed, accel = float(self.max_speed_m_per_s), float(self.accel_m_per_s2)
         if self.at_s != 0.0:
-            return {"kind": "moves", "levels_m": [0.0, float(self.amplitude_m)], "hold_s": float(self.at_s),
-                    "max_speed_m_per_s": float(self.max_speed_m_per_s), "accel_m_per_s2": float(self.accel_m_per_s2)}
-        return {"kind": "moves", "levels_m": [float(self.amplitude_m)], "hold_s": 1e9,
-                "max_speed_m_per_s": float(self.max_speed_m_per_s), "accel_m_per_s2": float(self.accel_m_per_s2)}
+            return R.moves([0.0, float(self.amplitude_m)], float(self.at_s), speed, accel)
+        return R.moves([float(self.amplitude_m)], 1e9, speed, accel)
 
 
 @dataclass(frozen=True)
@@ -181,12 +187,14 @@ class RandomSteps:
     max_speed_m_per_s: float = 4e-3
     accel_m_per_s2: float = 0.1
 
+    def __post_init__(self):
+        self._core(1.0)
+
     def _core(self, t_end):
-        d = {"amplitude_m": float(self.amplitude_m), "hold_s": float(self.hold_s), "seed": int(self.seed)}
+        args = (float(self.amplitude_m), float(self.hold_s), float(t_end), int(self.seed))
         if self.ideal:
-            return {"kind": "random-step", **d}
-        return {"kind": "random-moves", **d, "max_speed_m_per_s": float(self.max_speed_m_per_s),
-                "accel_m_per_s2": float(self.accel_m_per_s2)}
+            return _core.Reference.random_steps(*args)
+        return _core.Reference.random_moves(*args, float(self.max_speed_m_per_s), float(self.accel_m_per_s2))
 
 
 @dataclass(frozen=True)
@@ -195,8 +203,11 @@ class Ramp:
     speed_m_per_s: float = 1e-4
     accel_m_per_s2: float = 0.01
 
+    def __post_init__(self):
+        self._core(1.0)
+
     def _core(self, t_end):
-        return {"kind": "ramp", "speed_m_per_s": float(self.speed_m_per_s), "accel_m_per_s2": float(self.accel_m_per_s2)}
+        return _core.Reference.ramp(float(self.speed_m_per_s), float(self.accel_m_per_s2))
 
 
 @dataclass(frozen=True)
@@ -206,9 +217,12 @@ class Triangle:
     half_period_s: float = 0.5
     accel_m_per_s2: float = 0.1
 
+    def __post_init__(self):
+        self._core(1.0)
+
     def _core(self, t_end):
-        return {"kind": "triangle", "speed_m_per_s": float(self.speed_m_per_s),
-                "half_period_s": float(self.half_period_s), "accel_m_per_s2": float(self.accel_m_per_s2)}
+        return _core.Reference.triangle(float(self.speed_m_per_s), float(self.half_period_s),
+                                        float(self.accel_m_per_s2), float(t_end))
 
 
 @dataclass(frozen=True)
@@ -225,10 +239,12 @@ class Multisine:
     fade_s: float = 0.2
     seed: int = 1
 
+    def __post_init__(self):
+        self._core(1.0)
+
     def _core(self, t_end):
-        return {"kind": "multisine", "frequencies_hz": [float(f) for f in self.frequencies_hz],
-                "speed_each_m_per_s": float(self.speed_each_m_per_s), "fade_s": float(self.fade_s),
-                "seed": int(self.seed)}
+        return _core.Reference.multisine([float(f) for f in self.frequencies_hz], float(self.speed_each_m_per_s),
+                                         float(self.fade_s), int(self.seed))
 
 
 @dataclass(frozen=True)
@@ -238,15 +254,20 @@ class SpeedSweep:
     max_speed_m_per_s: float = 5e-3
     period_s: float = 4.0
 
+    def __post_init__(self):
+        self._core(1.0)
+
     def _core(self, t_end):
         V, P = float(self.max_speed_m_per_s), float(self.period_s)
+        if not (np.isfinite(V) and V > 0 and np.isfinite(P) and P > 0):
+            raise InputError(f"invalid speed sweep: max_speed_m_per_s = {V} and period_s = {P} must be finite and > 0")
         t, v = [0.0, P / 4], [0.0, V]
         k = 0
         while t[-1] < t_end + P:
             t.append(t[-1] + P / 2)
             v.append(-V if k % 2 == 0 else V)
             k += 1
-        return {"kind": "velocity-knots", "t": t, "v": v}
+        return _core.Reference.velocity_knots(t, v)
 
 
 @dataclass(frozen=True)
@@ -254,6 +275,15 @@ class Recorded:
     """A recorded position profile; ẋ and ẍ from a cubic spline through it (scipy)."""
     t: Sequence[float]
     x: Sequence[float]
+
+    def __post_init__(self):
+        # held as tuples of floats: a frozen dataclass compares and hashes its fields
+        for name in ("t", "x"):
+            try:
+                object.__setattr__(self, name, tuple(float(v) for v in np.asarray(getattr(self, name), float).ravel()))
+            except (TypeError, ValueError) as e:
+                raise InputError(f"invalid recorded reference {name}: {e}") from None
+        self._core(1.0)
 
     def _core(self, t_end):
         from scipy.interpolate import CubicSpline
@@ -265,7 +295,7 @@ class Recorded:
         if not np.all(np.isfinite(t)) or not np.all(np.isfinite(x)) or np.any(np.diff(t) <= 0):
             raise InputError("invalid recorded reference: t must strictly increase and all samples be finite")
         cs = CubicSpline(t, x)
-        return {"kind": "samples", "t": t.tolist(), "x": x.tolist(), "v": cs(t, 1).tolist(), "a": cs(t, 2).tolist()}
+        return _core.Reference.samples(t.tolist(), x.tolist(), cs(t, 1).tolist(), cs(t, 2).tolist())
 
 
 Controller = Union[PID, Oracle, AdaptiveGMS]
@@ -354,7 +384,7 @@ class TrackingResult:
         return axes
 
 
-def _truth(plant: Plant, c: AdaptiveGMS) -> Optional[dict]:
+def _truth(plant: Plant, c: AdaptiveGMS) -> Optional["_core.AdaptiveTruth"]:
     f = plant.friction
     if not isinstance(f.stribeck, ExponentialStribeck) or f.blocks != c.blocks:
         return None
@@ -362,8 +392,8 @@ def _truth(plant: Plant, c: AdaptiveGMS) -> Optional[dict]:
         beta, _, _ = fit_polynomial(f.stribeck, c.order, c.speed_interval_m_per_s)
     except InputError:
         return None  # an invalid Ω: the core rejects it with the controller's own field name
-    return {"mass_kg": plant.mass_kg, "stiffness_n_per_m": list(f.stiffness_n_per_m),
-            "theta_slip": [[a * b for b in beta] for a in f.alpha]}
+    return _core.AdaptiveTruth(plant.mass_kg, [float(k) for k in f.stiffness_n_per_m],
+                               [[float(a * b) for b in beta] for a in f.alpha])
 
 
 def track(plant: Plant, controller: Controller, reference: Reference, *, t_end: float,

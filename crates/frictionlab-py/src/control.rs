@@ -1,197 +1,335 @@
-//! Closed-loop runs from Python: controller and reference descriptions in, arrays out.
+//! Closed-loop runs from Python: typed controller and reference objects in, arrays out.
+//!
+//! Each controller, reference and truth is a validated core value wrapped in a class; a run takes
+//! them as they are. What is recorded, and every derived gain, comes from the Rust crates.
 use frictionlab_core::control::{
-    AdaptiveGms, AdaptiveGmsParams, AdaptiveGmsState, Controller, Pid, StickRegressor, MAX_BLOCKS, MAX_ORDER,
+    AdaptiveGms as CoreAdaptive, AdaptiveGmsDesign, AdaptiveGmsState, GammaShape, Pid as CorePid, StickRegressor,
+    MAX_BLOCKS, MAX_ORDER,
 };
 use frictionlab_sim::{
-    run_closed_loop, true_model_on_regressor, AdaptiveTruth, LoopOptions, LoopOutput, LyapunovWithoutDelta, Oracle,
-    Plant, PlantState, Reference,
+    run_closed_loop, AdaptiveRecord, AdaptiveTruth as CoreTruth, LoopController, LoopOptions, LoopOutput,
+    Oracle as CoreOracle, Plant, Reference as CoreReference, SimError,
 };
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{get, per_block, vec1};
+use crate::convert::{per_block, vec1};
 use crate::error::{param, sim, InputError};
 
-fn fixed<const M: usize>(what: &str, key: &str, v: Vec<f64>) -> PyResult<[f64; M]> {
+/// The first `len` of `M` entries from `v`, or an error naming `field`.
+fn fixed<const M: usize>(field: &str, v: &[f64]) -> PyResult<[f64; M]> {
     if v.len() > M {
         return Err(InputError::new_err(format!(
-            "invalid {what}.{key}: {} entries, at most {M} are supported",
+            "invalid {field}: {} entries, at most {M} are supported",
             v.len()
         )));
     }
     let mut out = [0.0; M];
-    out[..v.len()].copy_from_slice(&v);
+    out[..v.len()].copy_from_slice(v);
     Ok(out)
 }
 
-pub fn reference(d: &Bound<'_, PyDict>, t_end: f64) -> PyResult<Reference> {
-    let kind: String = get(d, "reference", "kind")?;
-    let r = match kind.as_str() {
-        "step" => Ok(Reference::Step {
-            amplitude_m: get(d, "reference", "amplitude_m")?,
-            at_s: get(d, "reference", "at_s")?,
-        }),
-        "random-step" => Reference::random_steps(
-            get(d, "reference", "amplitude_m")?,
-            get(d, "reference", "hold_s")?,
-            t_end,
-            get(d, "reference", "seed")?,
-        ),
-        "moves" => Reference::moves(
-            &get::<Vec<f64>>(d, "reference", "levels_m")?,
-            get(d, "reference", "hold_s")?,
-            get(d, "reference", "max_speed_m_per_s")?,
-            get(d, "reference", "accel_m_per_s2")?,
-        ),
-        "random-moves" => Reference::random_moves(
-            get(d, "reference", "amplitude_m")?,
-            get(d, "reference", "hold_s")?,
-            t_end,
-            get(d, "reference", "seed")?,
-            get(d, "reference", "max_speed_m_per_s")?,
-            get(d, "reference", "accel_m_per_s2")?,
-        ),
-        "velocity-knots" => Reference::velocity_knots(get(d, "reference", "t")?, get(d, "reference", "v")?),
-        "ramp" => Reference::ramp(
-            get(d, "reference", "speed_m_per_s")?,
-            get(d, "reference", "accel_m_per_s2")?,
-        ),
-        "triangle" => Reference::triangle(
-            get(d, "reference", "speed_m_per_s")?,
-            get(d, "reference", "half_period_s")?,
-            get(d, "reference", "accel_m_per_s2")?,
-            t_end,
-        ),
-        "multisine" => Reference::multisine(
-            &get::<Vec<f64>>(d, "reference", "frequencies_hz")?,
-            get(d, "reference", "speed_each_m_per_s")?,
-            get(d, "reference", "fade_s")?,
-            get(d, "reference", "seed")?,
-        ),
-        "samples" => Reference::samples(
-            get(d, "reference", "t")?,
-            get(d, "reference", "x")?,
-            get(d, "reference", "v")?,
-            get(d, "reference", "a")?,
-        ),
-        other => {
-            return Err(InputError::new_err(format!(
-                "invalid reference.kind = {other:?}: expected step, random-step, ramp, triangle, multisine or samples"
-            )))
-        }
-    };
-    r.map_err(sim)
+/// `u = kp e + ki ∫e + kd ė` (PD with `ki = 0`).
+#[pyclass(frozen, module = "frictionlab._core")]
+pub struct Pid {
+    inner: CorePid,
 }
 
-pub fn adaptive(d: &Bound<'_, PyDict>) -> PyResult<(AdaptiveGms, AdaptiveGmsState)> {
-    let w = "controller";
-    let p = AdaptiveGmsParams {
-        blocks: get(d, w, "blocks")?,
-        order: get(d, w, "order")?,
-        kappa: get(d, w, "kappa")?,
-        eta_delta: get(d, w, "eta_delta")?,
-        robust_a: get(d, w, "robust_a")?,
-        robust_b: get(d, w, "robust_b")?,
-        robust_gain_max: get(d, w, "robust_gain_max")?,
-        gamma_m: get(d, w, "gamma_m")?,
-        sigma_m: get(d, w, "sigma_m")?,
-        gamma_delta: get(d, w, "gamma_delta")?,
-        sigma_delta: get(d, w, "sigma_delta")?,
-        sigma_theta: get(d, w, "sigma_theta")?,
-        gamma_stick: get(d, w, "gamma_stick")?,
-        gamma_slip: {
-            let rows: Vec<Vec<f64>> = get(d, w, "gamma_slip")?;
-            let mut m = [[0.0; MAX_ORDER]; MAX_ORDER];
-            for (i, r) in rows.iter().enumerate().take(MAX_ORDER) {
-                m[i] = fixed::<MAX_ORDER>(w, "gamma_slip", r.clone())?;
-            }
-            m
-        },
-        speed_interval_m_per_s: get(d, w, "speed_interval_m_per_s")?,
-        stick_regressor: match get::<String>(d, w, "stick_regressor")?.as_str() {
-            "displacement" => StickRegressor::DisplacementSinceStick,
-            "deflection" => StickRegressor::EstimatedDeflection,
-            other => {
-                return Err(InputError::new_err(format!(
-                    "invalid controller.stick_regressor = {other:?}: expected 'displacement' or 'deflection'"
-                )))
-            }
-        },
-        initial_mass_kg: get(d, w, "initial_mass_kg")?,
-        initial_delta_n: get(d, w, "initial_delta_n")?,
-        initial_stiffness_n_per_m: fixed::<MAX_BLOCKS>(
-            w,
-            "initial_stiffness_n_per_m",
-            get(d, w, "initial_stiffness_n_per_m")?,
-        )?,
-        initial_beta: fixed::<MAX_ORDER>(w, "initial_beta", get(d, w, "initial_beta")?)?,
-    };
-    let n_k: Vec<f64> = get(d, w, "initial_stiffness_n_per_m")?;
-    let n_b: Vec<f64> = get(d, w, "initial_beta")?;
-    let ng: Vec<Vec<f64>> = get(d, w, "gamma_slip")?;
-    if ng.iter().any(|r| r.len() != ng.len()) {
-        return Err(InputError::new_err(
-            "invalid controller.gamma_slip: expected a square n x n matrix",
-        ));
+#[pymethods]
+impl Pid {
+    #[new]
+    #[pyo3(signature = (kp, ki, kd, integral_limit_n = None))]
+    fn new(kp: f64, ki: f64, kd: f64, integral_limit_n: Option<f64>) -> PyResult<Self> {
+        Ok(Self {
+            inner: CorePid::new(kp, ki, kd, integral_limit_n).map_err(param)?,
+        })
     }
-    if n_k.len() != p.blocks {
-        return Err(InputError::new_err(format!(
-            "invalid controller.initial_stiffness_n_per_m: {} entries for {} blocks",
-            n_k.len(),
-            p.blocks
-        )));
+}
+
+/// Eq. (20) with the plant's true friction and mass (simulation only).
+#[pyclass(frozen, module = "frictionlab._core")]
+pub struct Oracle {
+    inner: CoreOracle,
+}
+
+#[pymethods]
+impl Oracle {
+    #[new]
+    fn new(mass_kg: f64, kappa: f64) -> PyResult<Self> {
+        Ok(Self {
+            inner: CoreOracle::new(mass_kg, kappa).map_err(param)?,
+        })
     }
-    if n_b.len() != p.order || ng.len() != p.order {
-        return Err(InputError::new_err(format!(
-            "invalid controller: initial_beta and gamma_slip need {} entries / rows (the order), got {} and {}",
-            p.order,
-            n_b.len(),
-            ng.len()
-        )));
+}
+
+/// The adaptive GMS compensator from its design (normalised gains), with its initial estimates.
+#[pyclass(frozen, module = "frictionlab._core")]
+pub struct AdaptiveGms {
+    inner: CoreAdaptive,
+    state: AdaptiveGmsState,
+}
+
+fn gamma_shape(name: &str) -> PyResult<GammaShape> {
+    match name {
+        "whitened" => Ok(GammaShape::Whitened),
+        "diagonal" => Ok(GammaShape::Diagonal),
+        other => Err(InputError::new_err(format!(
+            "invalid gamma_slip_shape = {other:?}: expected 'diagonal' or 'whitened'"
+        ))),
     }
-    let c = AdaptiveGms::new(p).map_err(param)?;
-    let mut s = c.initial_state();
-    // continue from learned estimates (e.g. after --adapt-first)
-    if let Some(est) = d.get_item("estimates")? {
-        let est = est
-            .cast_into::<PyDict>()
-            .map_err(|_| InputError::new_err("invalid controller.estimates: expected a dict"))?;
-        s.mass_kg = get(&est, "estimates", "mass_kg")?;
-        s.delta_n = get(&est, "estimates", "delta_n")?;
-        let k: Vec<f64> = get(&est, "estimates", "stiffness_n_per_m")?;
-        let th: Vec<Vec<f64>> = get(&est, "estimates", "theta_slip")?;
-        if k.len() != p.blocks || th.len() != p.blocks || th.iter().any(|r| r.len() != p.order) {
+}
+
+fn stick_regressor(name: &str) -> PyResult<StickRegressor> {
+    match name {
+        "displacement" => Ok(StickRegressor::DisplacementSinceStick),
+        "deflection" => Ok(StickRegressor::EstimatedDeflection),
+        other => Err(InputError::new_err(format!(
+            "invalid stick_regressor = {other:?}: expected 'displacement' or 'deflection'"
+        ))),
+    }
+}
+
+#[pymethods]
+impl AdaptiveGms {
+    #[new]
+    #[pyo3(signature = (*, blocks, order, kappa, eta_delta, robust_a, robust_b, robust_gain_max, gamma_m, sigma_m,
+                        gamma_delta, sigma_delta, gamma_slip, gamma_slip_shape, gamma_stick, deflection_ref_m,
+                        theta_leak_per_s, speed_interval_m_per_s, stick_regressor, initial_mass_kg, initial_delta_n,
+                        initial_stiffness_n_per_m, initial_beta))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        blocks: usize,
+        order: usize,
+        kappa: f64,
+        eta_delta: f64,
+        robust_a: f64,
+        robust_b: f64,
+        robust_gain_max: f64,
+        gamma_m: f64,
+        sigma_m: f64,
+        gamma_delta: f64,
+        sigma_delta: f64,
+        gamma_slip: f64,
+        gamma_slip_shape: &str,
+        gamma_stick: f64,
+        deflection_ref_m: f64,
+        theta_leak_per_s: f64,
+        speed_interval_m_per_s: (f64, f64),
+        stick_regressor: &str,
+        initial_mass_kg: f64,
+        initial_delta_n: f64,
+        initial_stiffness_n_per_m: Vec<f64>,
+        initial_beta: Vec<f64>,
+    ) -> PyResult<Self> {
+        if initial_stiffness_n_per_m.len() != blocks {
+            return Err(InputError::new_err(format!(
+                "invalid initial_stiffness_n_per_m: {} entries for {blocks} blocks",
+                initial_stiffness_n_per_m.len()
+            )));
+        }
+        if initial_beta.len() != order {
+            return Err(InputError::new_err(format!(
+                "invalid initial_beta: {} entries for order {order}",
+                initial_beta.len()
+            )));
+        }
+        let design = AdaptiveGmsDesign {
+            blocks,
+            order,
+            kappa,
+            eta_delta,
+            robust_a,
+            robust_b,
+            robust_gain_max,
+            gamma_m,
+            sigma_m,
+            gamma_delta,
+            sigma_delta,
+            gamma_slip,
+            gamma_slip_shape: self::gamma_shape(gamma_slip_shape)?,
+            gamma_stick,
+            deflection_ref_m,
+            theta_leak_per_s,
+            speed_interval_m_per_s,
+            stick_regressor: self::stick_regressor(stick_regressor)?,
+            initial_mass_kg,
+            initial_delta_n,
+            initial_stiffness_n_per_m: fixed::<MAX_BLOCKS>("initial_stiffness_n_per_m", &initial_stiffness_n_per_m)?,
+            initial_beta: fixed::<MAX_ORDER>("initial_beta", &initial_beta)?,
+        };
+        let inner = CoreAdaptive::new(design.params().map_err(param)?).map_err(param)?;
+        let state = inner.initial_state();
+        Ok(Self { inner, state })
+    }
+
+    /// The same compensator starting from learned estimates (a run's final estimates).
+    fn with_estimates(
+        &self,
+        mass_kg: f64,
+        delta_n: f64,
+        stiffness_n_per_m: Vec<f64>,
+        theta_slip: Vec<Vec<f64>>,
+    ) -> PyResult<Self> {
+        let p = self.inner.params();
+        if stiffness_n_per_m.len() != p.blocks
+            || theta_slip.len() != p.blocks
+            || theta_slip.iter().any(|r| r.len() != p.order)
+        {
+            return Err(InputError::new_err(format!(
+                "invalid estimates: stiffness_n_per_m needs {} entries and theta_slip {} rows of {}",
+                p.blocks, p.blocks, p.order
+            )));
+        }
+        let mut s = self.state;
+        s.mass_kg = mass_kg;
+        s.delta_n = delta_n;
+        s.stiffness_n_per_m[..p.blocks].copy_from_slice(&stiffness_n_per_m);
+        for (i, th) in theta_slip.iter().enumerate() {
+            self.inner.set_theta_slip(&mut s, i, th);
+        }
+        if !self.inner.state_is_finite(&s) {
             return Err(InputError::new_err(
-                "invalid controller.estimates: shapes do not match blocks and order",
+                "invalid estimates: every estimate must be a finite number",
             ));
         }
-        s.stiffness_n_per_m[..p.blocks].copy_from_slice(&k);
-        for i in 0..p.blocks {
-            c.set_theta_slip(&mut s, i, &th[i]);
+        Ok(Self {
+            inner: self.inner,
+            state: s,
+        })
+    }
+
+    /// Γ_slip (n × n) as the laws use it.
+    #[getter]
+    fn gamma_slip_matrix(&self) -> Vec<Vec<f64>> {
+        let p = self.inner.params();
+        (0..p.order).map(|j| p.gamma_slip[j][..p.order].to_vec()).collect()
+    }
+    /// Γ_stick as the laws use it.
+    #[getter]
+    fn gamma_stick_raw(&self) -> f64 {
+        self.inner.params().gamma_stick
+    }
+    /// σ_θ as the laws use it.
+    #[getter]
+    fn sigma_theta(&self) -> f64 {
+        self.inner.params().sigma_theta
+    }
+}
+
+/// The true parameters of the adaptive compensator's parameterisation (simulation only).
+#[pyclass(frozen, module = "frictionlab._core")]
+pub struct AdaptiveTruth {
+    inner: CoreTruth,
+    blocks: usize,
+    order: usize,
+}
+
+#[pymethods]
+impl AdaptiveTruth {
+    #[new]
+    fn new(mass_kg: f64, stiffness_n_per_m: Vec<f64>, theta_slip: Vec<Vec<f64>>) -> PyResult<Self> {
+        let order = theta_slip.first().map_or(0, |r| r.len());
+        if theta_slip.len() != stiffness_n_per_m.len() || theta_slip.iter().any(|r| r.len() != order) {
+            return Err(InputError::new_err(
+                "invalid truth: theta_slip needs one row per block, all of the same length",
+            ));
         }
+        let mut inner = CoreTruth {
+            mass_kg,
+            stiffness_n_per_m: fixed::<MAX_BLOCKS>("truth.stiffness_n_per_m", &stiffness_n_per_m)?,
+            theta_slip: [[0.0; MAX_ORDER]; MAX_BLOCKS],
+        };
+        for (row, th) in inner.theta_slip.iter_mut().zip(&theta_slip) {
+            *row = fixed::<MAX_ORDER>("truth.theta_slip", th)?;
+        }
+        Ok(Self {
+            inner,
+            blocks: theta_slip.len(),
+            order,
+        })
     }
-    Ok((c, s))
 }
 
-fn truth(d: &Bound<'_, PyDict>, blocks: usize, order: usize) -> PyResult<AdaptiveTruth> {
-    let k: Vec<f64> = get(d, "truth", "stiffness_n_per_m")?;
-    let th: Vec<Vec<f64>> = get(d, "truth", "theta_slip")?;
-    if k.len() != blocks || th.len() != blocks || th.iter().any(|r| r.len() != order) {
-        return Err(InputError::new_err(
-            "invalid truth: shapes do not match the estimator's blocks and order",
-        ));
-    }
-    let mut t = AdaptiveTruth {
-        mass_kg: get(d, "truth", "mass_kg")?,
-        stiffness_n_per_m: fixed::<MAX_BLOCKS>("truth", "stiffness_n_per_m", k)?,
-        theta_slip: [[0.0; MAX_ORDER]; MAX_BLOCKS],
-    };
-    for i in 0..blocks {
-        t.theta_slip[i][..order].copy_from_slice(&th[i]);
-    }
-    Ok(t)
+/// A validated reference trajectory.
+#[pyclass(frozen, module = "frictionlab._core")]
+pub struct Reference {
+    inner: CoreReference,
 }
 
+fn reference(r: Result<CoreReference, SimError>) -> PyResult<Reference> {
+    Ok(Reference { inner: r.map_err(sim)? })
+}
+
+#[pymethods]
+impl Reference {
+    #[staticmethod]
+    fn step(amplitude_m: f64, at_s: f64) -> PyResult<Self> {
+        reference(CoreReference::step(amplitude_m, at_s))
+    }
+    #[staticmethod]
+    fn random_steps(amplitude_m: f64, hold_s: f64, t_end_s: f64, seed: u64) -> PyResult<Self> {
+        reference(CoreReference::random_steps(amplitude_m, hold_s, t_end_s, seed))
+    }
+    #[staticmethod]
+    fn moves(levels_m: Vec<f64>, hold_s: f64, max_speed_m_per_s: f64, accel_m_per_s2: f64) -> PyResult<Self> {
+        reference(CoreReference::moves(
+            &levels_m,
+            hold_s,
+            max_speed_m_per_s,
+            accel_m_per_s2,
+        ))
+    }
+    #[staticmethod]
+    fn random_moves(
+        amplitude_m: f64,
+        hold_s: f64,
+        t_end_s: f64,
+        seed: u64,
+        max_speed_m_per_s: f64,
+        accel_m_per_s2: f64,
+    ) -> PyResult<Self> {
+        reference(CoreReference::random_moves(
+            amplitude_m,
+            hold_s,
+            t_end_s,
+            seed,
+            max_speed_m_per_s,
+            accel_m_per_s2,
+        ))
+    }
+    #[staticmethod]
+    fn ramp(speed_m_per_s: f64, accel_m_per_s2: f64) -> PyResult<Self> {
+        reference(CoreReference::ramp(speed_m_per_s, accel_m_per_s2))
+    }
+    #[staticmethod]
+    fn triangle(speed_m_per_s: f64, half_period_s: f64, accel_m_per_s2: f64, t_end_s: f64) -> PyResult<Self> {
+        reference(CoreReference::triangle(
+            speed_m_per_s,
+            half_period_s,
+            accel_m_per_s2,
+            t_end_s,
+        ))
+    }
+    #[staticmethod]
+    fn velocity_knots(t: Vec<f64>, v: Vec<f64>) -> PyResult<Self> {
+        reference(CoreReference::velocity_knots(t, v))
+    }
+    #[staticmethod]
+    fn multisine(frequencies_hz: Vec<f64>, speed_each_m_per_s: f64, fade_s: f64, seed: u64) -> PyResult<Self> {
+        reference(CoreReference::multisine(
+            &frequencies_hz,
+            speed_each_m_per_s,
+            fade_s,
+            seed,
+        ))
+    }
+    #[staticmethod]
+    fn samples(t: Vec<f64>, x: Vec<f64>, v: Vec<f64>, a: Vec<f64>) -> PyResult<Self> {
+        reference(CoreReference::samples(t, x, v, a))
+    }
+}
+
+/// A closed-loop run's arrays as the dict the Python layer reads.
 fn package<'py, S>(
     py: Python<'py>,
     out: LoopOutput<S>,
@@ -202,21 +340,18 @@ fn package<'py, S>(
     let r = out.recording;
     let d = PyDict::new(py);
     let n = r.t.len();
-    let terms = PyDict::new(py);
-    for (j, name) in names.iter().enumerate() {
-        terms.set_item(*name, vec1(py, (0..n).map(|k| r.terms[k * names.len() + j]).collect()))?;
-    }
-    d.set_item("terms", terms)?;
-    let extra = PyDict::new(py);
-    if !extra_names.is_empty() {
-        for (j, name) in extra_names.iter().enumerate() {
-            extra.set_item(
-                name,
-                vec1(py, (0..n).map(|k| r.extra[k * extra_names.len() + j]).collect()),
-            )?;
+    let columns = |data: &[f64], names: &mut dyn Iterator<Item = &str>, width: usize| -> PyResult<Bound<'py, PyDict>> {
+        let out = PyDict::new(py);
+        for (j, name) in names.enumerate() {
+            out.set_item(name, vec1(py, (0..n).map(|k| data[k * width + j]).collect()))?;
         }
-    }
-    d.set_item("extra", extra)?;
+        Ok(out)
+    };
+    d.set_item("terms", columns(&r.terms, &mut names.iter().copied(), names.len())?)?;
+    d.set_item(
+        "extra",
+        columns(&r.extra, &mut extra_names.iter().map(|s| s.as_str()), extra_names.len())?,
+    )?;
     d.set_item("flags", per_block(py, &r.flags, blocks)?)?;
     for (name, v) in [
         ("t", r.t),
@@ -235,6 +370,21 @@ fn package<'py, S>(
     Ok(d)
 }
 
+/// The adaptive compensator's final estimates, in the form [`AdaptiveGms::with_estimates`] takes.
+fn estimates<'py>(py: Python<'py>, c: &CoreAdaptive, s: &AdaptiveGmsState) -> PyResult<Bound<'py, PyDict>> {
+    let p = c.params();
+    let est = PyDict::new(py);
+    est.set_item("mass_kg", s.mass_kg)?;
+    est.set_item("delta_n", s.delta_n)?;
+    est.set_item("stiffness_n_per_m", s.stiffness_n_per_m[..p.blocks].to_vec())?;
+    let th = c.theta_slip(s);
+    est.set_item(
+        "theta_slip",
+        (0..p.blocks).map(|i| th[i][..p.order].to_vec()).collect::<Vec<_>>(),
+    )?;
+    Ok(est)
+}
+
 /// Runs a closed loop. Returns arrays plus, for the adaptive controller, the final estimates.
 #[pyfunction]
 #[pyo3(signature = (plant, controller, reference, *, t_end, sample, dt, record_every = 1, truth = None, progress = None, max_steps = frictionlab_sim::error::DEFAULT_MAX_STEPS))]
@@ -242,18 +392,17 @@ fn package<'py, S>(
 pub fn simulate_closed_loop<'py>(
     py: Python<'py>,
     plant: &crate::PlantModel,
-    controller: &Bound<'py, PyDict>,
-    reference: &Bound<'py, PyDict>,
+    controller: &Bound<'py, PyAny>,
+    reference: &Reference,
     t_end: f64,
     sample: f64,
     dt: f64,
     record_every: usize,
-    truth: Option<&Bound<'py, PyDict>>,
+    truth: Option<&AdaptiveTruth>,
     progress: Option<&Bound<'py, PyAny>>,
     max_steps: u64,
 ) -> PyResult<Bound<'py, PyDict>> {
     frictionlab_sim::error::check_step("t_end", t_end).map_err(sim)?;
-    let r = self::reference(reference, t_end)?;
     let opts = LoopOptions {
         sample_s: sample,
         dt_s: dt,
@@ -264,7 +413,7 @@ pub fn simulate_closed_loop<'py>(
     };
     let plant: &Plant = &plant.inner;
     let blocks = plant.blocks();
-    let state0 = PlantState::at_rest(blocks);
+    let r = &reference.inner;
     let mut py_err: Option<PyErr> = None;
     let mut report = |f: f64| -> bool {
         if let Err(e) = py.check_signals() {
@@ -279,97 +428,68 @@ pub fn simulate_closed_loop<'py>(
         }
         true
     };
-    let kind: String = get(controller, "controller", "kind")?;
-    let result = match kind.as_str() {
-        "pid" => {
-            let lim: Option<f64> = get(controller, "controller", "integral_limit_n")?;
-            let c = Pid::new(
-                get(controller, "controller", "kp")?,
-                get(controller, "controller", "ki")?,
-                get(controller, "controller", "kd")?,
-                lim,
-            )
-            .map_err(param)?;
-            run_closed_loop(
-                plant,
-                state0,
-                &c,
-                c.initial_state(),
-                &r,
-                &opts,
-                |_, _, _, _, _| {},
-                &mut report,
-            )
-            .map(|o| package(py, o, c.term_names(), &[], blocks))
-        }
-        "oracle" => {
-            let c = Oracle::new(
-                get(controller, "controller", "mass_kg")?,
-                get(controller, "controller", "kappa")?,
-            )
-            .map_err(param)?;
-            run_closed_loop(plant, state0, &c, (), &r, &opts, |_, _, _, _, _| {}, &mut report)
-                .map(|o| package(py, o, frictionlab_sim::LoopController::term_names(&c), &[], blocks))
-        }
-        "adaptive" => {
-            let (c, s0) = adaptive(controller)?;
-            let (nb, no) = (c.params().blocks, c.params().order);
-            let tr = match truth {
-                Some(t) => Some(self::truth(t, nb, no)?),
-                None => None,
-            };
-            let mut names: Vec<String> = (1..=no).map(|j| format!("beta_{j}")).collect();
-            names.extend((1..=nb).map(|i| format!("k_{i}")));
-            names.extend(["m".to_string(), "delta".to_string()]);
-            names.extend((1..=nb).map(|i| format!("est_stick_{i}")));
-            if tr.is_some() {
-                names.extend(["V0".to_string(), "model_error".to_string()]);
+    let result = if let Ok(c) = controller.cast::<Pid>() {
+        let c = &c.get().inner;
+        run_closed_loop(
+            plant,
+            plant.rest_state(),
+            c,
+            c.initial_state(),
+            r,
+            &opts,
+            |_, _, _, _, _| {},
+            &mut report,
+        )
+        .map(|o| package(py, o, c.term_names(), &[], blocks))
+    } else if let Ok(c) = controller.cast::<Oracle>() {
+        let c = &c.get().inner;
+        run_closed_loop(
+            plant,
+            plant.rest_state(),
+            c,
+            (),
+            r,
+            &opts,
+            |_, _, _, _, _| {},
+            &mut report,
+        )
+        .map(|o| package(py, o, c.term_names(), &[], blocks))
+    } else if let Ok(a) = controller.cast::<AdaptiveGms>() {
+        let a = a.get();
+        let c = &a.inner;
+        let p = c.params();
+        let truth = match truth {
+            Some(t) if (t.blocks, t.order) != (p.blocks, p.order) => {
+                return Err(InputError::new_err(
+                    "invalid truth: its shape does not match the estimator's blocks and order",
+                ))
             }
-            let kappa = c.params().kappa;
-            // the truth with its Lyapunov function, prepared once
-            let truth_v = tr.map(|t| (t, LyapunovWithoutDelta::new(&c, &t)));
-            let out = run_closed_loop(
-                plant,
-                state0,
-                &c,
-                s0,
-                &r,
-                &opts,
-                |s: &AdaptiveGmsState, m, truth, sp, out| {
-                    out.extend_from_slice(&c.betas(s)[..no]);
-                    out.extend_from_slice(&s.stiffness_n_per_m[..nb]);
-                    out.push(s.mass_kg);
-                    out.push(s.delta_n);
-                    out.extend(s.slip_direction[..nb].iter().map(|&d| if d == 0 { 1.0 } else { 0.0 }));
-                    if let Some((tr, lyapunov)) = &truth_v {
-                        let e1 = sp.x_m - m.x_m;
-                        let e2 = (sp.v_m_per_s - m.v_m_per_s) + kappa * e1;
-                        out.push(lyapunov.eval(s, e1, e2));
-                        out.push(truth.friction_n - true_model_on_regressor(&c, s, tr, m.v_m_per_s));
-                    }
-                },
-                &mut report,
-            );
-            out.map(|o| {
-                let fin = o.final_controller;
-                let d = package(py, o, c.term_names(), &names, blocks)?;
-                let est = PyDict::new(py);
-                est.set_item("mass_kg", fin.mass_kg)?;
-                est.set_item("delta_n", fin.delta_n)?;
-                est.set_item("stiffness_n_per_m", fin.stiffness_n_per_m[..nb].to_vec())?;
-                est.set_item("theta_slip", {
-                    let th = c.theta_slip(&fin);
-                    (0..nb).map(|i| th[i][..no].to_vec()).collect::<Vec<_>>()
-                })?;
-                d.set_item("estimates", est)?;
-                Ok(d)
-            })
-        }
-        other => {
-            return Err(InputError::new_err(format!(
-                "invalid controller.kind = {other:?}: expected pid, oracle or adaptive"
-            )))
-        }
+            Some(t) => Some(t.inner),
+            None => None,
+        };
+        let record = AdaptiveRecord::new(c, truth);
+        let names = record.names();
+        run_closed_loop(
+            plant,
+            plant.rest_state(),
+            c,
+            a.state,
+            r,
+            &opts,
+            |s, m, tr, sp, out| record.record(s, m, tr, sp, out),
+            &mut report,
+        )
+        .map(|o| {
+            let fin = o.final_controller;
+            let d = package(py, o, c.term_names(), &names, blocks)?;
+            d.set_item("estimates", estimates(py, c, &fin)?)?;
+            Ok(d)
+        })
+    } else {
+        return Err(InputError::new_err(format!(
+            "invalid controller = {:.60}: expected a core Pid, Oracle or AdaptiveGms",
+            controller.repr()?.to_string()
+        )));
     };
     if let Some(e) = py_err {
         return Err(e);

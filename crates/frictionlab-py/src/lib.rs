@@ -405,6 +405,11 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_motion_batch, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_pd_continuous, m)?)?;
     m.add_function(wrap_pyfunction!(control::simulate_closed_loop, m)?)?;
+    m.add_class::<control::Pid>()?;
+    m.add_class::<control::Oracle>()?;
+    m.add_class::<control::AdaptiveGms>()?;
+    m.add_class::<control::AdaptiveTruth>()?;
+    m.add_class::<control::Reference>()?;
     m.add("DEFAULT_SAMPLE_S", frictionlab_sim::DEFAULT_SAMPLE_S)?;
     m.add("ParameterError", m.py().get_type::<ParameterError>())?;
     m.add("InputError", m.py().get_type::<InputError>())?;

@@ -35,4 +35,4 @@ pub use plant::{paper_friction, GmsModel, Plant, PlantState};
 pub use record::{Recorder, Recording};
 pub use reference::Reference;
 pub use run::{run_function, run_state_feedback, run_zoh, RunOptions, RunOutput, DEFAULT_DT_S};
-pub use truth::{true_model_on_regressor, AdaptiveTruth, LyapunovWithoutDelta};
+pub use truth::{true_model_on_regressor, AdaptiveRecord, AdaptiveTruth, LyapunovWithoutDelta};

@@ -82,6 +82,20 @@ impl SplitMix64 {
 
 impl Reference {
     /// Seeded random steps: levels uniform in `[−amplitude, amplitude]`, each held `hold_s`, enough for `t_end_s`.
+    /// The ideal step [`Reference::Step`], validated: a finite amplitude, a finite `at_s ≥ 0`.
+    pub fn step(amplitude_m: f64, at_s: f64) -> Result<Self, SimError> {
+        if !amplitude_m.is_finite() {
+            return Err(SimError::input(
+                "amplitude",
+                format!("{amplitude_m} must be a finite number"),
+            ));
+        }
+        if !(at_s.is_finite() && at_s >= 0.0) {
+            return Err(SimError::input("at", format!("{at_s} must be a finite number >= 0")));
+        }
+        Ok(Reference::Step { amplitude_m, at_s })
+    }
+
     pub fn random_steps(amplitude_m: f64, hold_s: f64, t_end_s: f64, seed: u64) -> Result<Self, SimError> {
         positive("amplitude", amplitude_m)?;
         positive("hold", hold_s)?;

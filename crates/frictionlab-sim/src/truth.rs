@@ -7,7 +7,9 @@
 // Index loops read like eq. (32) and the hand-written expectations.
 #![allow(clippy::needless_range_loop)]
 
-use frictionlab_core::control::{AdaptiveGms, AdaptiveGmsState, MAX_BLOCKS, MAX_ORDER};
+use frictionlab_core::control::{AdaptiveGms, AdaptiveGmsState, Measurement, Setpoint, MAX_BLOCKS, MAX_ORDER};
+
+use crate::closed_loop::Truth;
 
 /// The true parameters of the linear parameterisation, known in simulation: m, k_i and
 /// θ_{i,j} = α_i β_j (β the least-squares polynomial). For the Lyapunov function (32).
@@ -90,6 +92,60 @@ pub fn true_model_on_regressor(c: &AdaptiveGms, s: &AdaptiveGmsState, truth: &Ad
     f
 }
 
+/// What a closed-loop run records of the adaptive compensator at each sample, for
+/// [`run_closed_loop`](crate::run_closed_loop)'s `extra`: `beta_1…n`, `k_1…N`, `m`, `delta`,
+/// `est_stick_1…N` (the estimator's own block states, 1 = sticking) and, with the true parameters
+/// known, `V0` (eq. 32 without its Δ̃ term) and `model_error` (δ of eq. 22).
+#[derive(Debug, Clone)]
+pub struct AdaptiveRecord<'a> {
+    compensator: &'a AdaptiveGms,
+    truth: Option<(AdaptiveTruth, LyapunovWithoutDelta)>,
+}
+
+impl<'a> AdaptiveRecord<'a> {
+    pub fn new(compensator: &'a AdaptiveGms, truth: Option<AdaptiveTruth>) -> Self {
+        Self {
+            compensator,
+            truth: truth.map(|t| (t, LyapunovWithoutDelta::new(compensator, &t))),
+        }
+    }
+
+    /// The recorded columns' names, in the order [`AdaptiveRecord::record`] appends them.
+    pub fn names(&self) -> Vec<String> {
+        let p = self.compensator.params();
+        let mut names: Vec<String> = (1..=p.order).map(|j| format!("beta_{j}")).collect();
+        names.extend((1..=p.blocks).map(|i| format!("k_{i}")));
+        names.extend(["m".to_string(), "delta".to_string()]);
+        names.extend((1..=p.blocks).map(|i| format!("est_stick_{i}")));
+        if self.truth.is_some() {
+            names.extend(["V0".to_string(), "model_error".to_string()]);
+        }
+        names
+    }
+
+    /// Appends one sample's values to `out`.
+    pub fn record(&self, s: &AdaptiveGmsState, m: &Measurement, truth: &Truth, r: &Setpoint, out: &mut Vec<f64>) {
+        let c = self.compensator;
+        let p = c.params();
+        out.extend_from_slice(&c.betas(s)[..p.order]);
+        out.extend_from_slice(&s.stiffness_n_per_m[..p.blocks]);
+        out.push(s.mass_kg);
+        out.push(s.delta_n);
+        out.extend(
+            s.slip_direction[..p.blocks]
+                .iter()
+                .map(|&d| if d == 0 { 1.0 } else { 0.0 }),
+        );
+        if let Some((tr, lyapunov)) = &self.truth {
+            // the errors of eqs. (18)-(19), as the compensator forms them
+            let e1 = r.x_m - m.x_m;
+            let e2 = (r.v_m_per_s - m.v_m_per_s) + p.kappa * e1;
+            out.push(lyapunov.eval(s, e1, e2));
+            out.push(truth.friction_n - true_model_on_regressor(c, s, tr, m.v_m_per_s));
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -99,7 +155,7 @@ mod tests {
     /// (non-diagonal) 2×2 Γ_slip: the eigenbasis the compensator keeps θ̂ in is undone correctly.
     #[test]
     fn lyapunov_is_eq_32_with_the_inverse_gains() {
-        let mut p = AdaptiveGmsParams::paper_diagonal();
+        let mut p = AdaptiveGmsParams::paper();
         p.blocks = 2;
         p.order = 2;
         let g = [[3e3, 1.2e5], [1.2e5, 2e7]];
@@ -147,7 +203,7 @@ mod tests {
     /// sticking block gives `c_i + k_i ω_i`, a slipping one `sgn θ_iᵀ[1, w, …]`.
     #[test]
     fn true_model_on_regressor_by_hand() {
-        let c = AdaptiveGms::new(AdaptiveGmsParams::paper_diagonal()).unwrap();
+        let c = AdaptiveGms::new(AdaptiveGmsParams::paper()).unwrap();
         let mut s = c.initial_state();
         s.slip_direction[..4].copy_from_slice(&[0, 1, -1, 0]);
         s.stick_offset_n[0] = 0.01;

@@ -9,7 +9,10 @@
 pub mod adaptive_gms;
 pub mod pid;
 
-pub use adaptive_gms::{AdaptiveGms, AdaptiveGmsParams, AdaptiveGmsState, StickRegressor, MAX_BLOCKS, MAX_ORDER};
+pub use adaptive_gms::{
+    AdaptiveGms, AdaptiveGmsDesign, AdaptiveGmsParams, AdaptiveGmsState, GammaShape, StickRegressor, MAX_BLOCKS,
+    MAX_ORDER,
+};
 pub use pid::{Pid, PidState};
 
 /// What the controller measures at a sample: what a drive has, and nothing a simulation alone

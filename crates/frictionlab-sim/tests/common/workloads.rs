@@ -26,9 +26,9 @@ pub fn sine_samples(n: usize) -> Vec<(Measurement, Setpoint)> {
         .collect()
 }
 
-/// The adaptive compensator of [`AdaptiveGmsParams::paper_diagonal`].
+/// The adaptive compensator of [`AdaptiveGmsParams::paper`] (the Python front's default).
 pub fn adaptive() -> AdaptiveGms {
-    AdaptiveGms::new(AdaptiveGmsParams::paper_diagonal()).expect("valid parameters")
+    AdaptiveGms::new(AdaptiveGmsParams::paper()).expect("valid parameters")
 }
 
 /// The 1 mm step of issue "performance".

@@ -25,12 +25,14 @@
 //!   monomials on Ω, which equalises the convergence rates of β_1..β_n); σ_θ is one scalar, so the
 //!   leakage is `σ_θ Γ_θ θ̂`, as eq. (30) is written.
 
+mod design;
 mod law;
 mod linalg;
 mod params;
 #[cfg(test)]
 mod tests;
 
+pub use design::{AdaptiveGmsDesign, GammaShape};
 pub use params::{AdaptiveGmsParams, StickRegressor, MAX_BLOCKS, MAX_ORDER};
 
 use crate::error::ParamError;

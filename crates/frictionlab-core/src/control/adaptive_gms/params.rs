@@ -1,6 +1,7 @@
 //! The compensator's gains, constants and initial estimates, and their validation.
 
 use super::linalg::spd_inverse;
+use super::AdaptiveGmsDesign;
 use crate::error::{check, ParamError};
 
 /// Largest number of estimator blocks N.
@@ -48,42 +49,12 @@ pub struct AdaptiveGmsParams {
 }
 
 impl AdaptiveGmsParams {
-    /// The paper's κ = 200 and η_Δ = 2000 (48), Table I's initial estimates (k̂ = 1.5 k, β̂ = [0.3, 0, 0, 0],
-    /// N = n = 4, m̂ = 1 kg) and simple gains: a diagonal Γ_slip `1e3 / 5.3e-3^(2j)`, γ_stick = 1e11.
-    /// The Rust benches, profiles and tests use it; the Python front's defaults (whitened Γ) differ.
-    pub fn paper_diagonal() -> Self {
-        let mut gamma_slip = [[0.0; MAX_ORDER]; MAX_ORDER];
-        let mut scale = 1e3; // 1e3 / (5.3e-3)^(2j), by repeated division (no powi without std)
-        for (j, row) in gamma_slip.iter_mut().enumerate().take(4) {
-            row[j] = scale;
-            scale /= 5.3e-3 * 5.3e-3;
-        }
-        let mut k0 = [0.0; MAX_BLOCKS];
-        k0[..4].copy_from_slice(&[1.5e4, 1.05e4, 0.75e4, 0.45e4]);
-        let mut b0 = [0.0; MAX_ORDER];
-        b0[0] = 0.3;
-        Self {
-            blocks: 4,
-            order: 4,
-            kappa: 200.0,
-            eta_delta: 2000.0,
-            robust_a: 1000.0,
-            robust_b: 100.0,
-            robust_gain_max: 1e4,
-            gamma_m: 1e3,
-            sigma_m: 1e-7,
-            gamma_delta: 1e3,
-            sigma_delta: 1e-2,
-            sigma_theta: 1e-20,
-            gamma_stick: 1e11,
-            gamma_slip,
-            speed_interval_m_per_s: (1.7e-5, 5.3e-3),
-            stick_regressor: StickRegressor::DisplacementSinceStick,
-            initial_mass_kg: 1.0,
-            initial_delta_n: 0.0,
-            initial_stiffness_n_per_m: k0,
-            initial_beta: b0,
-        }
+    /// The paper's compensator with the documented gains: [`AdaptiveGmsDesign::paper`]'s derived
+    /// gains, the same as the Python front's `AdaptiveGMS.paper()`.
+    pub fn paper() -> Self {
+        AdaptiveGmsDesign::paper()
+            .params()
+            .expect("the paper's design is valid")
     }
 
     /// Validates every gain: finite; κ, γ's, Γ's > 0; σ's ≥ 0; η_Δ > 1; a > 0, b ≥ 0, cap ≥ a;

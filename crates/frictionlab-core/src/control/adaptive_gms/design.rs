@@ -1,0 +1,213 @@
+//! The compensator as a user designs it: normalised gains, from which the gains the laws use
+//! (Γ_slip, Γ_stick, σ_θ) are derived here, once, for every layer above (the simulation, the Python
+//! front, a drive).
+//!
+//! * Γ_slip, per block, is `γ_slip · D G⁻¹ D` ([`GammaShape::Whitened`], the default) with G the
+//!   Gram matrix of the normalised monomials `(w/v_ref)^(j−1)` on 2001 evenly spaced speeds of Ω,
+//!   `v_ref` the top of Ω and `D = diag(v_ref^−(j−1))`: every direction of β then adapts at about
+//!   `γ_slip/κ` per second of slipping. Or `γ_slip · D²` ([`GammaShape::Diagonal`]).
+//! * Γ_stick = `γ_stick / deflection_ref²`.
+//! * σ_θ is set so that the fastest leakage, `σ_θ · max(Γ_stick, λ_max(Γ_slip))`, equals
+//!   `theta_leak_per_s`.
+
+use super::linalg::{spd_inverse, symmetric_eigen};
+use super::{AdaptiveGmsParams, StickRegressor, MAX_BLOCKS, MAX_ORDER};
+use crate::error::{check, ParamError};
+
+/// How Γ_slip is shaped from the normalised gain `γ_slip` (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum GammaShape {
+    /// `γ_slip · D G⁻¹ D`: equal convergence rates in every direction of β.
+    #[default]
+    Whitened,
+    /// `γ_slip · D²`: one gain per component.
+    Diagonal,
+}
+
+/// How many evenly spaced speeds of Ω the whitening Gram matrix is taken over.
+const GRAM_POINTS: usize = 2001;
+
+/// The compensator's design: [`AdaptiveGmsParams`] with the adaptation gains given normalised.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdaptiveGmsDesign {
+    pub blocks: usize,
+    pub order: usize,
+    pub kappa: f64,
+    pub eta_delta: f64,
+    pub robust_a: f64,
+    pub robust_b: f64,
+    pub robust_gain_max: f64,
+    pub gamma_m: f64,
+    pub sigma_m: f64,
+    pub gamma_delta: f64,
+    pub sigma_delta: f64,
+    /// γ_slip: about the rate [1/s] at which each direction of β adapts, times κ.
+    pub gamma_slip: f64,
+    pub gamma_slip_shape: GammaShape,
+    /// γ_stick, normalised by `deflection_ref_m²`.
+    pub gamma_stick: f64,
+    pub deflection_ref_m: f64,
+    /// The fastest leakage rate of θ̂ [1/s] (sets σ_θ).
+    pub theta_leak_per_s: f64,
+    pub speed_interval_m_per_s: (f64, f64),
+    pub stick_regressor: StickRegressor,
+    pub initial_mass_kg: f64,
+    pub initial_delta_n: f64,
+    pub initial_stiffness_n_per_m: [f64; MAX_BLOCKS],
+    pub initial_beta: [f64; MAX_ORDER],
+}
+
+impl AdaptiveGmsDesign {
+    /// The paper's κ = 200 and η_Δ = 2000 (48), Table I's initial estimates (k̂ = 1.5 k,
+    /// β̂ = [0.3, 0, 0, 0], N = n = 4, m̂ = 1 kg), Ω = [1.7e-5, 5.3e-3] m/s, and the documented gains:
+    /// γ_slip = γ_stick = γ_m = γ_Δ = 1e3 with whitened Γ_slip, deflection_ref = 0.1 mm, leakage
+    /// 1e-3 /s, σ_m = 1e-7, σ_Δ = 1e-2, robust gain `1000 + 100 t` capped at 1e4.
+    pub fn paper() -> Self {
+        let mut k0 = [0.0; MAX_BLOCKS];
+        k0[..4].copy_from_slice(&[1.5e4, 1.05e4, 0.75e4, 0.45e4]);
+        let mut b0 = [0.0; MAX_ORDER];
+        b0[0] = 0.3;
+        Self {
+            blocks: 4,
+            order: 4,
+            kappa: 200.0,
+            eta_delta: 2000.0,
+            robust_a: 1000.0,
+            robust_b: 100.0,
+            robust_gain_max: 1e4,
+            gamma_m: 1e3,
+            sigma_m: 1e-7,
+            gamma_delta: 1e3,
+            sigma_delta: 1e-2,
+            gamma_slip: 1e3,
+            gamma_slip_shape: GammaShape::Whitened,
+            gamma_stick: 1e3,
+            deflection_ref_m: 1e-4,
+            theta_leak_per_s: 1e-3,
+            speed_interval_m_per_s: (1.7e-5, 5.3e-3),
+            stick_regressor: StickRegressor::DisplacementSinceStick,
+            initial_mass_kg: 1.0,
+            initial_delta_n: 0.0,
+            initial_stiffness_n_per_m: k0,
+            initial_beta: b0,
+        }
+    }
+
+    /// The gains the laws use, derived as the module docs say, and validated
+    /// ([`AdaptiveGmsParams::validate`]).
+    ///
+    /// ```
+    /// use frictionlab_core::control::{AdaptiveGmsDesign, GammaShape};
+    /// let mut d = AdaptiveGmsDesign::paper();
+    /// d.gamma_slip_shape = GammaShape::Diagonal;
+    /// let p = d.params().unwrap();
+    /// assert_eq!(p.gamma_stick, 1e3 / 1e-8);
+    /// assert!((p.gamma_slip[1][1] - 1e3 / 5.3e-3f64.powi(2)).abs() < 1e-9 * p.gamma_slip[1][1]);
+    /// // the fastest leakage is theta_leak_per_s
+    /// assert!((p.sigma_theta * p.gamma_slip[3][3] - 1e-3).abs() < 1e-15);
+    /// ```
+    pub fn params(&self) -> Result<AdaptiveGmsParams, ParamError> {
+        if self.order == 0 || self.order > MAX_ORDER {
+            return Err(ParamError::new("order", self.order as f64, "must be between 1 and 10"));
+        }
+        check::positive("gamma_slip", self.gamma_slip)?;
+        check::positive("gamma_stick", self.gamma_stick)?;
+        check::positive("deflection_ref_m", self.deflection_ref_m)?;
+        check::non_negative("theta_leak_per_s", self.theta_leak_per_s)?;
+        let (lo, vref) = self.speed_interval_m_per_s;
+        check::non_negative("speed_interval_m_per_s.lo", lo)?;
+        check::finite("speed_interval_m_per_s.hi", vref)?;
+        if vref <= lo {
+            return Err(ParamError::new(
+                "speed_interval_m_per_s.hi",
+                vref,
+                "must exceed the lower end (Ω is empty)",
+            ));
+        }
+        let n = self.order;
+        // D = diag(v_ref^-(j-1)), by repeated division (no powi without std)
+        let mut d = [0.0; MAX_ORDER];
+        d[0] = 1.0;
+        for j in 1..n {
+            d[j] = d[j - 1] / vref;
+        }
+        let mut gamma_slip = [[0.0; MAX_ORDER]; MAX_ORDER];
+        match self.gamma_slip_shape {
+            GammaShape::Diagonal => {
+                for j in 0..n {
+                    gamma_slip[j][j] = self.gamma_slip * d[j] * d[j];
+                }
+            }
+            GammaShape::Whitened => {
+                let inv = spd_inverse(&gram_of_monomials(lo / vref, n), n).ok_or(ParamError::new(
+                    "order",
+                    n as f64,
+                    "the monomials' Gram matrix on Ω is not invertible at this order",
+                ))?;
+                for j in 0..n {
+                    for l in 0..n {
+                        gamma_slip[j][l] = self.gamma_slip * d[j] * inv[j][l] * d[l];
+                    }
+                }
+                for j in 0..n {
+                    for l in 0..j {
+                        let m = 0.5 * (gamma_slip[j][l] + gamma_slip[l][j]);
+                        gamma_slip[j][l] = m;
+                        gamma_slip[l][j] = m;
+                    }
+                }
+            }
+        }
+        let gamma_stick = self.gamma_stick / (self.deflection_ref_m * self.deflection_ref_m);
+        let (_, lambda) = symmetric_eigen(&gamma_slip, n);
+        let fastest = lambda[..n].iter().fold(gamma_stick, |a, &b| a.max(b));
+        let p = AdaptiveGmsParams {
+            blocks: self.blocks,
+            order: self.order,
+            kappa: self.kappa,
+            eta_delta: self.eta_delta,
+            robust_a: self.robust_a,
+            robust_b: self.robust_b,
+            robust_gain_max: self.robust_gain_max,
+            gamma_m: self.gamma_m,
+            sigma_m: self.sigma_m,
+            gamma_delta: self.gamma_delta,
+            sigma_delta: self.sigma_delta,
+            sigma_theta: self.theta_leak_per_s / fastest,
+            gamma_stick,
+            gamma_slip,
+            speed_interval_m_per_s: self.speed_interval_m_per_s,
+            stick_regressor: self.stick_regressor,
+            initial_mass_kg: self.initial_mass_kg,
+            initial_delta_n: self.initial_delta_n,
+            initial_stiffness_n_per_m: self.initial_stiffness_n_per_m,
+            initial_beta: self.initial_beta,
+        };
+        p.validate()?;
+        Ok(p)
+    }
+}
+
+/// `G = AᵀA / M` with `A[k][j] = w_k^j`, `w_k` evenly spaced over `[w_lo, 1]` (M = [`GRAM_POINTS`]).
+fn gram_of_monomials(w_lo: f64, n: usize) -> [[f64; MAX_ORDER]; MAX_ORDER] {
+    let mut g = [[0.0; MAX_ORDER]; MAX_ORDER];
+    let last = (GRAM_POINTS - 1) as f64;
+    for k in 0..GRAM_POINTS {
+        let w = w_lo + (1.0 - w_lo) * (k as f64 / last);
+        let mut pw = [1.0; 2 * MAX_ORDER];
+        for j in 1..2 * n {
+            pw[j] = pw[j - 1] * w;
+        }
+        for j in 0..n {
+            for l in 0..n {
+                g[j][l] += pw[j + l];
+            }
+        }
+    }
+    for row in g.iter_mut().take(n) {
+        for x in row.iter_mut().take(n) {
+            *x /= GRAM_POINTS as f64;
+        }
+    }
+    g
+}
