@@ -7,3 +7,9 @@ subclass :class:`ValueError`; ``SimulationError`` (a run blew up or chattered) s
 from ._core import InputError, ParameterError, SimulationError
 
 __all__ = ["ParameterError", "InputError", "SimulationError"]
+
+# Shown in tracebacks under the name users import them by (``frictionlab.ParameterError``), not the
+# compiled module's private one.
+for _e in (InputError, ParameterError, SimulationError):
+    _e.__module__ = "frictionlab"
+del _e

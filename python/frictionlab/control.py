@@ -409,7 +409,7 @@ def track(plant: Plant, controller: Controller, reference: Reference, *, t_end: 
     --------
     >>> import frictionlab as fl
     >>> r = fl.track(fl.Plant.paper(), fl.PID.paper_pd(), fl.Step(1e-4), t_end=0.5)
-    >>> 1e-7 < abs(r.error[-1]) < 1e-4    # PD keeps a steady-state error
+    >>> bool(1e-7 < abs(r.error[-1]) < 1e-4)    # PD keeps a steady-state error
     True
     """
     if not isinstance(plant, Plant):

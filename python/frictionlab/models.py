@@ -13,7 +13,7 @@ Examples
 ...        stribeck=fl.ExponentialStribeck.paper())
 Traceback (most recent call last):
 ...
-frictionlab._core.ParameterError: invalid sum(alpha) = 9e-1: the fractions alpha_i must sum to 1
+frictionlab.ParameterError: invalid sum(alpha) = 0.9: the fractions alpha_i must sum to 1
 """
 from __future__ import annotations
 

@@ -40,7 +40,7 @@ def fit_polynomial(curve, order: int, interval_m_per_s=PAPER_FIT_INTERVAL_M_PER_
     --------
     >>> import frictionlab as fl
     >>> beta, emax, erms = fit_polynomial(fl.ExponentialStribeck.paper(), 4)
-    >>> [round(b / t, 2) for b, t in zip(beta, [0.92, -516.1794, 1.37e5, -1.24e7])]
+    >>> [round(float(b / t), 2) for b, t in zip(beta, [0.92, -516.1794, 1.37e5, -1.24e7])]
     [1.0, 1.0, 1.0, 1.0]
     """
     order = int(order)
