@@ -16,14 +16,14 @@ print("LS beta on Omega =", PAPER_FIT_INTERVAL_M_PER_S,
 
 for ts in (1e-4, 5e-5, 1e-5):
     rec = max(1, int(round(1e-4 / ts)))
-    out = {n: fl.track(plant, c, fl.Triangle(), t_end=4.0, sample_s=ts, record_every=rec).rms(0.5, 1)
+    out = {n: fl.track(plant, c, fl.Triangle(), t_end=4.0, sample_s=ts, record_every=rec).rms_second_half()
            for n, c in [("pd", fl.PID.paper_pd()), ("pid", fl.PID.paper_pid()), ("oracle", fl.Oracle())]}
     ctrl, run = fl.adapt_first(plant, fl.AdaptiveGMS.paper(), 60.0, sample_s=ts)
-    out["adaptive"] = fl.track(plant, ctrl, fl.Triangle(), t_end=4.0, sample_s=ts, record_every=rec).rms(0.5, 1)
+    out["adaptive"] = fl.track(plant, ctrl, fl.Triangle(), t_end=4.0, sample_s=ts, record_every=rec).rms_second_half()
     V = run.estimates["V"]
     print(f"Ts={ts:g}: triangle RMS (2nd half) " + ", ".join(f"{k} {v:.4g} m" for k, v in out.items())
-          + f"; PID/adaptive {out['pid'] / out['adaptive']:.0f}; multisine q1 {run.rms(0, .25):.3g} q4 {run.rms(.75, 1):.3g}"
-          f" ratio {run.rms(.75, 1) / run.rms(0, .25):.3f}; V in [{V.min():.4g}, {V.max():.4g}]; Delta {run.delta_bound_n:.3g} N;"
+          + f"; PID/adaptive {out['pid'] / out['adaptive']:.0f}; multisine q1 {run.rms(0, .25 * run.time[-1]):.3g} q4 {run.rms(.75 * run.time[-1]):.3g}"
+          f" ratio {run.rms(.75 * run.time[-1]) / run.rms(0, .25 * run.time[-1]):.3f}; V in [{V.min():.4g}, {V.max():.4g}]; Delta {run.delta_bound_n:.3g} N;"
           f" beta1 {run.estimates['beta_1'][-1]:.4g}")
 
 ctrl, _ = fl.adapt_first(plant, fl.AdaptiveGMS.paper(), 60.0)
@@ -37,4 +37,4 @@ for sp in (1e-5, 3e-5, 1e-4, 3e-4, 1e-3):
         r = fl.track(plant, c, fl.Ramp(speed_m_per_s=sp), t_end=4.0, record_every=10)
         h = len(r.time) // 2
         rev = int(np.sum(np.diff(np.sign(r.v[h:])) != 0))
-        print(f"ramp {sp:g} m/s {n}: RMS 2nd half {r.rms(0.5, 1):.2e} m, velocity reversals {rev}")
+        print(f"ramp {sp:g} m/s {n}: RMS 2nd half {r.rms_second_half():.2e} m, velocity reversals {rev}")

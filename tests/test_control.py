@@ -10,7 +10,7 @@ PLANT = fl.Plant.paper()
 
 @pytest.fixture(scope="module")
 def triangle():
-    return {name: fl.track(PLANT, c, fl.Triangle(), t_end=3.0).rms(0.5, 1.0)
+    return {name: fl.track(PLANT, c, fl.Triangle(), t_end=3.0).rms_second_half()
             for name, c in [("pd", fl.PID.paper_pd()), ("pid", fl.PID.paper_pid()), ("oracle", fl.Oracle())]}
 
 
@@ -26,13 +26,14 @@ def test_triangle_ordering(triangle):
 
 def test_adaptive_after_convergence_beats_pid_fivefold_on_the_triangle(triangle, adapted):
     ctrl, _ = adapted
-    rms = fl.track(PLANT, ctrl, fl.Triangle(), t_end=3.0).rms(0.5, 1.0)
+    rms = fl.track(PLANT, ctrl, fl.Triangle(), t_end=3.0).rms_second_half()
     assert rms * 5 <= triangle["pid"], (rms, triangle["pid"])
 
 
 def test_multisine_error_halves_and_lyapunov_stays_bounded(adapted):
     _, run = adapted
-    assert run.rms(0.75, 1.0) < 0.5 * run.rms(0.0, 0.25)
+    t1 = run.time[-1]
+    assert run.rms(0.75 * t1) < 0.5 * run.rms(0.0, 0.25 * t1)
     V = run.estimates["V"]
     assert np.all(np.isfinite(V)) and V.max() <= 1.5 * V[0]
     assert run.delta_bound_n > 0

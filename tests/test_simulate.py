@@ -68,7 +68,7 @@ def test_switch_log_matches_counts(reversal_profile):
     assert len(r.switches) == r.breakaway_counts.sum() + r.stick_counts.sum()
     sticks = r.switches.kind == "stick"
     np.testing.assert_allclose(r.switches.v[sticks], 0.0, atol=1e-15)
-    assert np.all(np.diff(r.switches.t) >= 0)
+    assert np.all(np.diff(r.switches.time) >= 0)
 
 
 def test_initial_state_and_its_validation():

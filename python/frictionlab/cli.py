@@ -87,8 +87,9 @@ def _cmd_track(args) -> int:
         else:
             ctrl, run = c.adapt_first(plant, ctrl, args.adapt_first, sample_s=args.sample, progress=sys.stderr.isatty())
             how = f"{args.adapt_first:g} s on the multisine"
-        print(f"adapted for {how}: RMS error {run.rms(0, 0.25):.3e} m in the first quarter, "
-              f"{run.rms(0.75, 1):.3e} m in the last")
+        t0, t1 = run.time[0], run.time[-1]
+        print(f"adapted for {how}: RMS error {run.rms(t0, t0 + 0.25 * (t1 - t0)):.3e} m in the first quarter, "
+              f"{run.rms(t0 + 0.75 * (t1 - t0)):.3e} m in the last")
     t_end = args.t_end if args.t_end is not None else REFERENCE_T_END[args.reference]
     r = c.track(plant, ctrl, _reference(args.reference, args.seed), t_end=t_end, sample_s=args.sample,
                 progress=sys.stderr.isatty(), description=args.controller)
@@ -102,7 +103,7 @@ def _cmd_track(args) -> int:
         axes[0].set_title(f"{args.controller} on {args.reference}")
         axes[0].figure.savefig(args.plot, dpi=120)
         plt.close(axes[0].figure)
-    print(f"wrote {args.out}: {len(r.time)} rows; RMS error {r.rms():.3e} m (second half {r.rms(0.5, 1):.3e} m), "
+    print(f"wrote {args.out}: {len(r.time)} rows; RMS error {r.rms():.3e} m (second half {r.rms_second_half():.3e} m), "
           f"max {abs(r.error).max():.3e} m")
     return 0
 

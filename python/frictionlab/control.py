@@ -14,10 +14,12 @@ import numpy as np
 from . import _core
 from ._errors import InputError
 from .models import ExponentialStribeck, Plant
+from .result import Columns
 from .stribeck_fit import PAPER_FIT_INTERVAL_M_PER_S, fit_polynomial
 
 __all__ = ["PID", "Oracle", "AdaptiveGMS", "Step", "RandomSteps", "Ramp", "Triangle", "Multisine", "SpeedSweep", "Recorded",
-           "TrackingResult", "track", "adapt_first", "DEFAULT_SAMPLE_S"]
+           "TrackingResult", "track", "adapt_first", "adapt_in_stages", "AdaptationStage", "PAPER_ADAPTATION",
+           "DEFAULT_SAMPLE_S"]
 
 #: Controller sample period [s]: 10 kHz (docs/paper-notes.md: 5e-5 and 1e-5 change the results little).
 DEFAULT_SAMPLE_S: float = _core.DEFAULT_SAMPLE_S
@@ -302,9 +304,9 @@ Controller = Union[PID, Oracle, AdaptiveGMS]
 Reference = Union[Step, RandomSteps, Ramp, Triangle, Multisine, SpeedSweep, Recorded]
 
 
-@dataclass(frozen=True)
-class TrackingResult:
-    """A closed-loop run.
+@dataclass(frozen=True, eq=False)
+class TrackingResult(Columns):
+    """A closed-loop run (compared by identity, as every result is).
 
     Attributes
     ----------
@@ -345,11 +347,20 @@ class TrackingResult:
         """Tracking error ``x_ref - x`` [m]."""
         return self.x_ref - self.x
 
-    def rms(self, start: float = 0.0, stop: float = 1.0) -> float:
-        """RMS tracking error over the fraction [start, stop) of the run's samples [m]."""
-        n = len(self.time)
-        e = self.error[int(n * start):max(int(n * stop), int(n * start) + 1)]
-        return float(np.sqrt(np.mean(e ** 2)))
+    def rms(self, start_s: Optional[float] = None, stop_s: Optional[float] = None) -> float:
+        """RMS tracking error [m] over the samples at times ``start_s <= t < stop_s`` [s] (default: from
+        the first sample; through the last).
+
+        >>> import frictionlab as fl
+        >>> r = fl.track(fl.Plant.paper(), fl.PID.paper_pd(), fl.Step(1e-4), t_end=0.5)
+        >>> round(r.rms(0.25) * 1e6, 2), round(r.rms(0.0, 0.25) * 1e6, 2)   # µm: PD keeps its error on a step
+        (9.05, 8.57)
+        """
+        return rms_between(self.time, self.error, start_s, stop_s)
+
+    def rms_second_half(self) -> float:
+        """RMS tracking error over the second half of the run's duration [m]."""
+        return self.rms(0.5 * (self.time[0] + self.time[-1]))
 
     def columns(self) -> Dict[str, np.ndarray]:
         """t, x_ref, x, u, friction, then the estimates and V (adaptive)."""
@@ -363,17 +374,14 @@ class TrackingResult:
                 cols[k] = self.estimates[k]
         return cols
 
-    def to_csv(self, path):
-        """Write :meth:`columns` to a CSV file."""
-        from .result import write_csv
-        return write_csv(path, self.columns())
-
-    def plot(self, axes=None):
-        """Reference and position, and the error on a second axis [µm]; returns the axes."""
+    def plot(self, ax=None):
+        """Reference and position, and the error [µm], on two axes (``ax``: two matplotlib axes, or None
+        for a new figure); returns the axes."""
         import matplotlib.pyplot as plt
 
-        if axes is None:
-            _, axes = plt.subplots(2, 1, sharex=True, figsize=(7, 5), constrained_layout=True)
+        if ax is None:
+            _, ax = plt.subplots(2, 1, sharex=True, figsize=(7, 5), constrained_layout=True)
+        axes = ax
         axes[0].plot(self.time, self.x_ref * 1e3, "k--", label="x_ref")
         axes[0].plot(self.time, self.x * 1e3, label="x")
         axes[0].set_ylabel("position [mm]")
@@ -382,6 +390,19 @@ class TrackingResult:
         axes[1].set_ylabel("error [µm]")
         axes[1].set_xlabel("t [s]")
         return axes
+
+
+def rms_between(time: np.ndarray, e: np.ndarray, start_s: Optional[float], stop_s: Optional[float]) -> float:
+    """RMS of ``e`` over the samples with ``start_s <= time < stop_s``; a sample within 1e-9 of a
+    sample spacing of a bound counts as on it (times are sums of sample periods)."""
+    n = len(time)
+    tol = 1e-9 * (time[-1] - time[0]) / max(n - 1, 1)
+    lo = 0 if start_s is None else int(np.searchsorted(time, float(start_s) - tol, "left"))
+    hi = n if stop_s is None else int(np.searchsorted(time, float(stop_s) - tol, "left"))
+    if hi <= lo:
+        raise InputError(f"invalid rms interval [{start_s}, {stop_s}) s: it holds no sample of the run "
+                         f"({time[0]:g} to {time[-1]:g} s)")
+    return float(np.sqrt(np.mean(e[lo:hi] ** 2)))
 
 
 def _truth(plant: Plant, c: AdaptiveGMS) -> Optional["_core.AdaptiveTruth"]:

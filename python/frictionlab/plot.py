@@ -4,13 +4,13 @@ from __future__ import annotations
 import numpy as np
 
 
-def plot_simulation(result, axes=None):
+def plot_simulation(result, ax=None):
     """Three stacked axes: x [µm]; u and friction [N]; each block's state (1 = sticking)."""
     import matplotlib.pyplot as plt
 
-    if axes is None:
-        _, axes = plt.subplots(3, 1, sharex=True, figsize=(7, 6), constrained_layout=True)
-    ax_x, ax_f, ax_s = axes
+    if ax is None:
+        _, ax = plt.subplots(3, 1, sharex=True, figsize=(7, 6), constrained_layout=True)
+    ax_x, ax_f, ax_s = ax
     t = result.time
     ax_x.plot(t, result.x * 1e6)
     ax_x.set_ylabel("x [µm]")
@@ -23,4 +23,4 @@ def plot_simulation(result, axes=None):
     ax_s.set_yticks([1.5 * i + 0.5 for i in range(result.blocks)], [f"{i + 1}" for i in range(result.blocks)])
     ax_s.set_ylabel("sticking (high)")
     ax_s.set_xlabel("t [s]")
-    return np.asarray(axes)
+    return np.asarray(ax)

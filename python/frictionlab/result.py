@@ -1,4 +1,8 @@
-"""Result objects: named numpy arrays, ``.plot()``, ``.to_pandas()``, CSV export."""
+"""Result objects: named numpy arrays, ``.plot(ax=None)``, ``.columns()``, ``.to_pandas()``, ``.to_csv()``.
+
+Results hold arrays, so they compare (and hash) by identity, as numpy arrays' containers do;
+compare their arrays explicitly.
+"""
 from __future__ import annotations
 
 import csv
@@ -11,22 +15,45 @@ import numpy as np
 __all__ = ["SimulationResult", "MotionResult", "SwitchLog"]
 
 
-@dataclass(frozen=True)
-class SwitchLog:
+class Columns:
+    """What every result offers once it names its columns (:meth:`columns`): CSV and pandas."""
+
+    def columns(self) -> Dict[str, np.ndarray]:  # pragma: no cover - each result defines its own
+        raise NotImplementedError
+
+    def to_csv(self, path) -> Path:
+        """Write :meth:`columns` to ``path`` at full precision."""
+        return write_csv(path, self.columns())
+
+    def to_pandas(self):
+        """The columns as a :class:`pandas.DataFrame` indexed by their first column (needs pandas)."""
+        import pandas as pd
+
+        cols = self.columns()
+        first = next(iter(cols))
+        return pd.DataFrame({k: v for k, v in cols.items() if k != first}, index=pd.Index(cols[first], name=first))
+
+
+@dataclass(frozen=True, eq=False)
+class SwitchLog(Columns):
     """Located regime changes: time [s], block index, kind ("breakaway"/"stick"), v [m/s], F_i [N]."""
 
-    t: np.ndarray
+    time: np.ndarray
     block: np.ndarray
     kind: np.ndarray
     v: np.ndarray
     force: np.ndarray
 
     def __len__(self) -> int:
-        return len(self.t)
+        return len(self.time)
+
+    def columns(self) -> Dict[str, np.ndarray]:
+        """time, block, kind, v, force."""
+        return {"time": self.time, "block": self.block, "kind": self.kind, "v": self.v, "force": self.force}
 
 
-@dataclass(frozen=True)
-class SimulationResult:
+@dataclass(frozen=True, eq=False)
+class SimulationResult(Columns):
     """An open-loop run of a plant.
 
     Attributes
@@ -89,26 +116,16 @@ class SimulationResult:
             cols[f"stick_{i + 1}"] = self.sticking[i].astype(int)
         return cols
 
-    def to_csv(self, path) -> Path:
-        """Write :meth:`columns` to ``path`` at full precision."""
-        return write_csv(path, self.columns())
-
-    def to_pandas(self):
-        """The signals as a :class:`pandas.DataFrame` indexed by time (needs pandas)."""
-        import pandas as pd
-
-        cols = self.columns()
-        return pd.DataFrame({k: v for k, v in cols.items() if k != "t"}, index=pd.Index(cols["t"], name="t"))
-
-    def plot(self, axes=None):
-        """Position, forces and block states against time; returns the matplotlib axes."""
+    def plot(self, ax=None):
+        """Position, forces and block states against time on three axes (``ax``: three matplotlib axes, or
+        None for a new figure); returns the axes."""
         from .plot import plot_simulation
 
-        return plot_simulation(self, axes)
+        return plot_simulation(self, ax)
 
 
-@dataclass(frozen=True)
-class MotionResult:
+@dataclass(frozen=True, eq=False)
+class MotionResult(Columns):
     """Friction under a prescribed motion.
 
     Attributes
@@ -132,6 +149,13 @@ class MotionResult:
     breakaway_counts: np.ndarray
     stick_counts: np.ndarray
 
+    def columns(self) -> Dict[str, np.ndarray]:
+        """t, x, v, friction, F_1..F_N, stick_1..stick_N."""
+        cols = {"t": self.time, "x": self.x, "v": self.v, "friction": self.friction}
+        cols.update({f"F_{i + 1}": f for i, f in enumerate(self.block_forces)})
+        cols.update({f"stick_{i + 1}": s.astype(int) for i, s in enumerate(self.sticking)})
+        return cols
+
     def dissipated_energy(self) -> float:
         """∮ F_f dx by the trapezoidal rule [J]: the work friction takes out of the motion."""
         f, x = self.friction, self.x
@@ -150,7 +174,7 @@ class MotionResult:
 
 
 def write_csv(path, columns: Dict[str, np.ndarray]) -> Path:
-    """Write named columns of equal length; floats in shortest round-trip form."""
+    """Write named columns of equal length; floats in shortest round-trip form, integers as such, text as text."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     names = list(columns)
@@ -159,5 +183,14 @@ def write_csv(path, columns: Dict[str, np.ndarray]) -> Path:
         w = csv.writer(fh)
         w.writerow(names)
         for row in zip(*data):
-            w.writerow([repr(float(v)) if np.issubdtype(type(v), np.floating) else int(v) for v in row])
+            w.writerow([_cell(v) for v in row])
     return path
+
+
+def _cell(v):
+    """A CSV cell: a float in shortest round-trip form, an integer as such, anything else as text."""
+    if np.issubdtype(type(v), np.floating):
+        return repr(float(v))
+    if np.issubdtype(type(v), np.integer) or isinstance(v, (bool, np.bool_)):
+        return int(v)
+    return str(v)

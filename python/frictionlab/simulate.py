@@ -28,7 +28,7 @@ def _array(name: str, value) -> np.ndarray:
     return arr
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ForceProfile:
     """A force held constant between samples: ``u[k]`` acts on ``[t[k], t[k+1])``; the run ends at ``t[-1]``.
 
@@ -44,8 +44,19 @@ class ForceProfile:
     u: np.ndarray
 
     def __post_init__(self):
-        object.__setattr__(self, "t", _array("t", self.t))
-        object.__setattr__(self, "u", _array("u", self.u))
+        # its own read-only copies: a profile never changes because the caller's array does
+        for name in ("t", "u"):
+            arr = np.array(_array(name, getattr(self, name)), dtype=float, copy=True)
+            arr.flags.writeable = False
+            object.__setattr__(self, name, arr)
+
+    def __eq__(self, other) -> bool:
+        if not isinstance(other, ForceProfile):
+            return NotImplemented
+        return np.array_equal(self.t, other.t) and np.array_equal(self.u, other.u)
+
+    def __hash__(self) -> int:
+        return hash((self.t.tobytes(), self.u.tobytes()))
 
 
 @dataclass(frozen=True)

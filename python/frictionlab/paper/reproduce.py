@@ -22,6 +22,14 @@ FULL = {"adapt_s": tuple(s.seconds for s in C.PAPER_ADAPTATION), "random_step_s"
 QUICK = {"adapt_s": (3.0, 1.0), "random_step_s": 2.0, "ramp_s": 1.0}
 
 
+
+def _rms_of_samples(run, first: float, last: float) -> float:
+    """RMS error over the fraction [first, last) of a run's recorded samples: how summary.json has always
+    defined its quarters (the stages' runs joined end to end do not sit on one time grid)."""
+    n = len(run.time)
+    e = run.error[int(n * first):max(int(n * last), int(n * first) + 1)]
+    return float(np.sqrt(np.mean(e ** 2)))
+
 def reproduce(out, *, quick: bool = False, progress: bool = None) -> Iterator[str]:
     """Write fig3..fig7 (.png + .csv), table1.csv/.md, summary.json and report.md into ``out``.
 
@@ -105,8 +113,8 @@ def reproduce(out, *, quick: bool = False, progress: bool = None) -> Iterator[st
         "tracking": tracking,
         "adaptation": {"seconds_simulated": sum(dur["adapt_s"]),
                        "stages": [{"seconds": st.seconds, "reference": type(st.reference).__name__,
-                                   "reference_params": vars(st.reference), "gains": st.gains} for st in stages], "rms_first_quarter": run.rms(0, 0.25),
-                       "rms_last_quarter": run.rms(0.75, 1.0), "delta_bound_n": run.delta_bound_n},
+                                   "reference_params": vars(st.reference), "gains": st.gains} for st in stages], "rms_first_quarter": _rms_of_samples(run, 0.0, 0.25),
+                       "rms_last_quarter": _rms_of_samples(run, 0.75, 1.0), "delta_bound_n": run.delta_bound_n},
         "quick": quick,
         "seconds": round(time.perf_counter() - t_start, 3),
     }
