@@ -9,7 +9,6 @@ How each competitor is written (python/frictionlab/reference.py):
   slipping block, breakaway margin for a sticking one) and a restart at every event, RK45 at the
   tolerances shown: what a careful user writes to get the switches right.
 * python-loop: a plain fixed-step RK4 loop in pure Python with the modes checked at step ends, dt = 1e-5.
-* numba: the same loop under numba.njit, if numba is installed (it is not a dependency).
 * frictionlab: RK4 with located switches (Rust), at the step sizes shown.
 
 Then each speed target of the issue is printed as a measured ratio (>= 1 met): the PD step in 1 ms,
@@ -84,7 +83,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer repeats, short pure-Python run (under two minutes)")
     ap.add_argument("--json", metavar="FILE")
-    ap.add_argument("--png", metavar="FILE", default="work_precision.png")
+    ap.add_argument("--png", metavar="FILE", default=str(Path(__file__).parent / "out" / "work_precision.png"),
+                    help="the work-precision figure (default: benchmarks/out/, which git ignores)")
     args = ap.parse_args()
     plant = fl.Plant.paper()
     x_ref, _ = solve_ivp_pd(plant, KP, KD, XREF, T_END, rtol=1e-12, atol=1e-15, method="DOP853")
@@ -107,13 +107,6 @@ def main():
     sec, (x, steps) = timed(lambda: python_rk4_pd(plant, KP, KD, XREF, t_py, dt=1e-5), 1)
     add("python-loop", f"RK4 dt=1e-05 step-end switching{' (timed over 0.05 s, scaled)' if args.quick else ''}",
         sec / t_py, x if not args.quick else None, steps / t_py)
-    try:
-        import numba  # noqa: F401
-        have_numba = True
-    except ImportError:
-        have_numba = False
-        print("numba is not installed: skipped")
-
     best = {}
     for r in results:
         best.setdefault(r["name"], r)
@@ -134,8 +127,7 @@ def main():
     for i in info:
         print(f"  {i['what']:78s} {i['measured']}")
     if args.json:
-        Path(args.json).write_text(json.dumps({"results": results, "targets": targets, "information": info, "reference_x_m": x_ref,
-                                               "numba": have_numba}, indent=2))
+        Path(args.json).write_text(json.dumps({"results": results, "targets": targets, "information": info, "reference_x_m": x_ref}, indent=2))
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -149,6 +141,7 @@ def main():
     ax.set_ylabel("|x(1 s) - x_ref| [m]")
     ax.set_title("work-precision: GMS-4 + PD, 1 mm step")
     ax.legend()
+    Path(args.png).parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(args.png, dpi=120)
     print(f"wrote {args.png}")
 

@@ -56,3 +56,28 @@ def test_deterministic(quick, tmp_path):
     b = json.loads((tmp_path / "summary.json").read_text())
     a.pop("seconds"), b.pop("seconds")
     assert a == b
+
+
+def test_the_reports_verdicts_follow_the_numbers():
+    """report.md judges each claim from the run's numbers: the same report with other numbers says otherwise."""
+    import importlib
+    rp = importlib.import_module("frictionlab.paper.reproduce")
+
+    def summary(pd_ss, pid_ss, pid_max):
+        m = lambda rms, mx, ss: {"rms": rms, "max": mx, "steady_state": ss}  # noqa: E731
+        return {"tracking": {"random_step": {"adaptive": m(1e-7, 4e-7, 1e-7), "pd": m(9e-6, 2e-5, pd_ss),
+                                             "pid": m(5e-6, 2e-5, 9e-7)},
+                             "ramp": {"adaptive": m(1e-8, 6e-8, 1e-11), "pd": m(2e-5, 2.3e-5, 2.3e-5),
+                                      "pid": m(1.4e-6, pid_max, pid_ss)}},
+                "table1": {"converged": {"beta": [0.9], "k": []}, "ls": {"beta": [0.92], "fit_interval_m_per_s": []},
+                           "true": {"k": []}},
+                "fig3": {"max_abs_error": []}, "adaptation": {"stages": [], "rms_first_quarter": 0, "rms_last_quarter": 0},
+                "seconds": 1.0, "quick": False}
+    rows = [{"parameter": "β_1", "initial": 0.3, "converged_ours": 0.9, "ls_true_ours": 0.92, "converged_paper": 0.88,
+             "ls_true_paper": 0.92, "converged_rel_diff": 0.01, "ls_true_rel_diff": 0.001}]
+    settled = rp._report(summary(9e-6, 4e-16, 5e-6), rows, {"ramp": {"pd": 1e-18, "pid": 1e-17}})
+    assert "PID settles" in settled and "PID does not reproduce" in settled
+    cycling = rp._report(summary(9e-6, 2e-6, 5e-6), rows, {"ramp": {"pd": 1e-18, "pid": 4e-6}})
+    assert "PID keeps oscillating" in cycling and "limit cycles: PD does not reproduce, PID reproduces" in cycling
+    small_pd = rp._report(summary(5e-7, 4e-16, 5e-6), rows, {"ramp": {"pd": 1e-18, "pid": 1e-17}})
+    assert "PD's error is considerable (> 10× the adaptive one's): does not reproduce" in small_pd

@@ -86,7 +86,7 @@ def reproduce(out, *, quick: bool = False, progress: bool = None) -> Iterator[st
     # Figs. 6-7: tracking after convergence, PD and PID
     refs = {"random_step": (C.RandomSteps(seed=7), dur["random_step_s"], C.RandomSteps().hold_s),
             "ramp": (C.Ramp(), dur["ramp_s"], None)}
-    tracking = {}
+    tracking, swings = {}, {}
     for fig_name, key in (("fig6", "random_step"), ("fig7", "ramp")):
         ref, t_end, hold = refs[key]
         res = {}
@@ -94,6 +94,8 @@ def reproduce(out, *, quick: bool = False, progress: bool = None) -> Iterator[st
             res[name] = C.track(plant, c, ref, t_end=t_end, record_every=10)
             bar.update()
         tracking[key] = {n: figs.metrics(r, hold) for n, r in res.items()}
+        # how much the error still moves over the last fifth of the run: a limit cycle, or a settled error
+        swings[key] = {n: float(np.ptp(r.error[int(0.8 * len(r.time)):])) for n, r in res.items()}
         save(figs.plot_tracking(res, f"{fig_name}: {key.replace('_', ' ')} (adaptive after convergence, PD, PID)")[0].figure,
              f"{fig_name}.png")
         cols = {"t": res["pd"].time, "x_ref": res["pd"].x_ref}
@@ -119,19 +121,46 @@ def reproduce(out, *, quick: bool = False, progress: bool = None) -> Iterator[st
         "seconds": round(time.perf_counter() - t_start, 3),
     }
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
-    (out / "report.md").write_text(_report(summary, rows))
+    (out / "report.md").write_text(_report(summary, rows, swings))
     bar.update()
     bar.close()
     yield f"summary.json, report.md: {summary['seconds']:.1f} s"
 
 
-def _report(s: dict, rows: list) -> str:
+#: The rules by which report.md judges the paper's claims from the run's numbers.
+CONSIDERABLE = 10.0   # an error "considerable" / a tracking "unacceptable": this many times the adaptive one's
+REMOVES = 5.0         # an error "removed": this many times smaller than PD's
+SETTLED = 1e-3        # "settles": the mean |e| of the last fifth below this fraction of the run's largest |e|
+CONSTANT = 0.05       # "a constant error": the last fifth's error swing below this fraction of its mean |e|
+
+
+def _verdict(holds: bool) -> str:
+    return "reproduces" if holds else "does not reproduce"
+
+
+def _behaviour(m: dict, swing: float) -> str:
+    """What the error does at the end of a run, by the rules above."""
+    if m["steady_state"] < SETTLED * m["max"]:
+        return f"settles (mean |e| over the last fifth {m['steady_state']:.2e} m, largest |e| {m['max']:.2e} m)"
+    if swing < CONSTANT * m["steady_state"]:
+        return f"holds a constant error of {m['steady_state']:.2e} m (it swings {swing:.1e} m over the last fifth)"
+    return f"keeps oscillating: the error swings {swing:.2e} m over the last fifth (mean |e| {m['steady_state']:.2e} m)"
+
+
+def _report(s: dict, rows: list, swings: dict) -> str:
     tr = s["tracking"]
 
     def line(key, name):
         m = tr[key][name]
         return f"| {name} | {m['rms']:.3e} | {m['max']:.3e} | {m['steady_state']:.3e} |"
 
+    rs, ramp = tr["random_step"], tr["ramp"]
+    pd_considerable = rs["pd"]["steady_state"] > CONSIDERABLE * rs["adaptive"]["steady_state"]
+    pid_removes = rs["pid"]["steady_state"] < rs["pd"]["steady_state"] / REMOVES
+    adaptive_tracks = rs["adaptive"]["rms"] < min(rs["pd"]["rms"], rs["pid"]["rms"]) / REMOVES
+    unacceptable = all(ramp[n]["rms"] > CONSIDERABLE * ramp["adaptive"]["rms"] for n in ("pd", "pid"))
+    behaviour = {n: _behaviour(ramp[n], swings["ramp"][n]) for n in ("pd", "pid")}
+    cycles = {n: behaviour[n].startswith("keeps oscillating") for n in ("pd", "pid")}
     conv_ok = abs(s["table1"]["converged"]["beta"][0] / s["table1"]["ls"]["beta"][0] - 1)
     return "\n".join([
         "# Reproduction of Nilkhamhang & Sano, adaptive GMS friction compensation",
@@ -160,11 +189,9 @@ def _report(s: dict, rows: list) -> str:
         + "; ".join(f"{st['seconds']:g} s on {st['reference']}({', '.join(f'{k}={v:g}' for k, v in st['reference_params'].items())})"
                     + (f" with {', '.join(f'{k}={v:g}' for k, v in st['gains'].items())}" if st["gains"] else " with the default gains")
                     for st in s["adaptation"]["stages"])
-        + ". Why: under a faster excitation the GMS frictional lag while decelerating through the Stribeck region "
-        "pulls the learned low-speed friction (and so β̂_1) ~10% below the static curve, and the stick law needs frequent "
-        "reversals; `docs/paper-notes.md` (\"Adaptation schedule\") has the measurements. "
-        "The paper's converged values lie mostly below LS/true (β̂ 0–7% below; k̂_1..3 6–14% below, k̂_4 7% above), "
-        "much as ours do under a single 4 s sweep.",
+        + ". Why stages: `docs/paper-notes.md` (\"Adaptation schedule\") measures how a faster excitation's frictional "
+        "lag pulls the learned low-speed friction below the static curve, and why the stick law needs frequent reversals. "
+        "The paper's converged values lie mostly below LS/true (β̂ 0–7% below; k̂_1..3 6–14% below, k̂_4 7% above).",
         "",
         "## Figs. 4 and 5: convergence under persistently exciting references (stages dotted)",
         "![fig4](fig4.png)",
@@ -180,8 +207,10 @@ def _report(s: dict, rows: list) -> str:
         line("random_step", "adaptive"), line("random_step", "pd"), line("random_step", "pid"),
         "",
         "**Claim**: PD keeps a considerable steady-state error; PID removes it; the adaptive compensator tracks. "
-        f"**Ours**: steady-state error PD {tr['random_step']['pd']['steady_state']:.2e} m, PID {tr['random_step']['pid']['steady_state']:.2e} m, "
-        f"adaptive {tr['random_step']['adaptive']['steady_state']:.2e} m.",
+        f"**Ours**: steady-state error PD {rs['pd']['steady_state']:.2e} m, PID {rs['pid']['steady_state']:.2e} m, "
+        f"adaptive {rs['adaptive']['steady_state']:.2e} m. PD's error is considerable (> {CONSIDERABLE:g}× the adaptive "
+        f"one's): {_verdict(pd_considerable)}; PID removes it (< PD's / {REMOVES:g}): {_verdict(pid_removes)}; the "
+        f"adaptive compensator tracks (RMS < the better of PD and PID / {REMOVES:g}): {_verdict(adaptive_tracks)}.",
         "",
         "## Fig. 7: ramp",
         "![fig7](fig7.png)",
@@ -190,7 +219,8 @@ def _report(s: dict, rows: list) -> str:
         line("ramp", "adaptive"), line("ramp", "pd"), line("ramp", "pid"),
         "",
         "**Claim**: PD and PID track the ramp unacceptably, with limit cycles from stick-slip and integral wind-up. "
-        "**Ours**: PD lags by a constant error; PID does *not* limit-cycle with the paper's plant and gains (its error "
-        f"settles to {tr['ramp']['pid']['steady_state']:.2e} m); the claim does not reproduce. See `docs/paper-notes.md`.",
+        f"**Ours**: PD {behaviour['pd']}; PID {behaviour['pid']}. Unacceptable tracking (RMS > {CONSIDERABLE:g}× the "
+        f"adaptive one's): {_verdict(unacceptable)}; limit cycles: PD {_verdict(cycles['pd'])}, PID "
+        f"{_verdict(cycles['pid'])}. See `docs/paper-notes.md`.",
         "",
     ])

@@ -147,7 +147,7 @@ pub enum StickRegressor {
     /// estimator's own regressor, so the k̂ law sees an unbiased gradient (default).
     #[default]
     DisplacementSinceStick,
-    /// `ω_i = F̂_i(t_s)/k̂_i + ∫ ẋ dτ` and `c_i = 0`: the estimated deflection of READING-NOTES.
+    /// `ω_i = F̂_i(t_s)/k̂_i + ∫ ẋ dτ` and `c_i = 0`: the other natural reading of eq. (14), an estimated deflection.
     /// The regressor then depends on k̂ itself, and the gradient `ω_i e₂` is biased: with k̂ > k it
     /// pushes k̂ further up (measured; docs/paper-notes.md).
     EstimatedDeflection,
