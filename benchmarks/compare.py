@@ -97,8 +97,8 @@ def main():
 
     rep = 3 if args.quick else 9
     for dt in (4e-4, 2e-4, 1e-4, 5e-5, 1e-5):
-        sec, d = timed(lambda: _core.simulate_pd_continuous(plant._handle, KP, KD, XREF, t_end=T_END, dt=dt,
-                                                            record_every=10 ** 9), rep)
+        sec, d = timed(lambda: _core.simulate_pd_continuous(plant._handle, KP, KD, XREF, T_END,
+                                                            _core.RunOptions(dt=dt, record_every=10 ** 9)), rep)
         add("frictionlab", f"dt={dt:g}", sec, float(d["x"][-1]), int(d["steps"]))
     for rtol, atol in ((1e-6, 1e-9), (1e-8, 1e-11), (1e-10, 1e-13)):
         sec, (x, nfev) = timed(lambda: solve_ivp_pd(plant, KP, KD, XREF, T_END, rtol=rtol, atol=atol), 1 if args.quick else 3)

@@ -35,8 +35,8 @@ def test_batch_errors_name_the_scenario():
 def test_continuous_pd_matches_solve_ivp():
     p = fl.Plant.paper()
     x_ref, _ = solve_ivp_pd(p, 4e4, 200.0, 1e-3, 0.3, rtol=1e-12, atol=1e-15, method="DOP853")
-    d = _core.simulate_pd_continuous(p._handle, 4e4, 200.0, 1e-3, t_end=0.3, dt=1e-4)
+    d = _core.simulate_pd_continuous(p._handle, 4e4, 200.0, 1e-3, 0.3, _core.RunOptions(dt=1e-4))
     assert abs(d["x"][-1] - x_ref) < 1e-11
     assert d["switches"] > 0
     with pytest.raises(fl.InputError, match="kp"):
-        _core.simulate_pd_continuous(p._handle, float("nan"), 200.0, 1e-3, t_end=0.3, dt=1e-4)
+        _core.simulate_pd_continuous(p._handle, float("nan"), 200.0, 1e-3, 0.3, _core.RunOptions(dt=1e-4))

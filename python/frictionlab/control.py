@@ -150,8 +150,16 @@ class AdaptiveGMS:
 
 # ---------------------------------------------------------------- references
 
+class _Reference:
+    """What every reference shares: it is validated when made, by building its core trajectory for a
+    nominal one-second run (``_core(t_end)`` builds it for a real one)."""
+
+    def __post_init__(self):
+        self._core(1.0)
+
+
 @dataclass(frozen=True)
-class Step:
+class Step(_Reference):
     """A step to ``amplitude_m`` at ``at_s``.
 
     By default a point-to-point move with bounded acceleration and speed (``accel_m_per_s2``,
@@ -165,9 +173,6 @@ class Step:
     max_speed_m_per_s: float = 4e-3
     accel_m_per_s2: float = 0.1
 
-    def __post_init__(self):
-        self._core(1.0)
-
     def _core(self, t_end):
         R = _core.Reference
         if self.ideal:
@@ -179,7 +184,7 @@ class Step:
 
 
 @dataclass(frozen=True)
-class RandomSteps:
+class RandomSteps(_Reference):
     """Seeded random levels, uniform in ±``amplitude_m``, each held ``hold_s``; reached by bounded moves
     as in :class:`Step` (``ideal=True``: jumps)."""
     amplitude_m: float = 5e-4
@@ -189,9 +194,6 @@ class RandomSteps:
     max_speed_m_per_s: float = 4e-3
     accel_m_per_s2: float = 0.1
 
-    def __post_init__(self):
-        self._core(1.0)
-
     def _core(self, t_end):
         args = (float(self.amplitude_m), float(self.hold_s), float(t_end), int(self.seed))
         if self.ideal:
@@ -200,27 +202,21 @@ class RandomSteps:
 
 
 @dataclass(frozen=True)
-class Ramp:
+class Ramp(_Reference):
     """From rest, accelerate at ``accel_m_per_s2`` to ``speed_m_per_s`` and hold it."""
     speed_m_per_s: float = 1e-4
     accel_m_per_s2: float = 0.01
-
-    def __post_init__(self):
-        self._core(1.0)
 
     def _core(self, t_end):
         return _core.Reference.ramp(float(self.speed_m_per_s), float(self.accel_m_per_s2))
 
 
 @dataclass(frozen=True)
-class Triangle:
+class Triangle(_Reference):
     """±``speed_m_per_s`` legs reversing every ``half_period_s``, blended at ``accel_m_per_s2``."""
     speed_m_per_s: float = 2e-3
     half_period_s: float = 0.5
     accel_m_per_s2: float = 0.1
-
-    def __post_init__(self):
-        self._core(1.0)
 
     def _core(self, t_end):
         return _core.Reference.triangle(float(self.speed_m_per_s), float(self.half_period_s),
@@ -228,7 +224,7 @@ class Triangle:
 
 
 @dataclass(frozen=True)
-class Multisine:
+class Multisine(_Reference):
     """Persistently exciting: sines at ``frequencies_hz``, each of velocity amplitude ``speed_each_m_per_s``,
     seeded phases, faded in over ``fade_s``.
 
@@ -241,23 +237,17 @@ class Multisine:
     fade_s: float = 0.2
     seed: int = 1
 
-    def __post_init__(self):
-        self._core(1.0)
-
     def _core(self, t_end):
         return _core.Reference.multisine([float(f) for f in self.frequencies_hz], float(self.speed_each_m_per_s),
                                          float(self.fade_s), int(self.seed))
 
 
 @dataclass(frozen=True)
-class SpeedSweep:
+class SpeedSweep(_Reference):
     """A triangle wave in *velocity* between ±``max_speed_m_per_s`` with period ``period_s``: the speed
     sweeps the whole of Ω uniformly while slipping, with one reversal every half period. Starts at rest."""
     max_speed_m_per_s: float = 5e-3
     period_s: float = 4.0
-
-    def __post_init__(self):
-        self._core(1.0)
 
     def _core(self, t_end):
         V, P = float(self.max_speed_m_per_s), float(self.period_s)
@@ -273,7 +263,7 @@ class SpeedSweep:
 
 
 @dataclass(frozen=True)
-class Recorded:
+class Recorded(_Reference):
     """A recorded position profile; ẋ and ẍ from a cubic spline through it (scipy)."""
     t: Sequence[float]
     x: Sequence[float]

@@ -23,6 +23,7 @@ from typing import Optional, Tuple, Union
 import numpy as np
 
 from . import _core
+from ._convert import number, vector
 from ._errors import InputError
 
 __all__ = ["ExponentialStribeck", "PolynomialStribeck", "GMS", "Plant", "SLIP_LAWS"]
@@ -30,23 +31,6 @@ __all__ = ["ExponentialStribeck", "PolynomialStribeck", "GMS", "Plant", "SLIP_LA
 SLIP_LAWS = ("paper", "al-bender-2005")
 
 
-def _number(name: str, value) -> float:
-    if isinstance(value, bool):
-        raise InputError(f"invalid {name} = {value!r}: expected a number")
-    try:
-        return float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"invalid {name} = {value!r}: expected a number") from None
-
-
-def _vector(name: str, value) -> Tuple[float, ...]:
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(f"invalid {name} = {value!r}: expected a sequence of numbers") from None
-    if arr.ndim != 1:
-        raise InputError(f"invalid {name}: expected a 1-D sequence, got shape {arr.shape}")
-    return tuple(float(v) for v in arr)
 
 
 @dataclass(frozen=True)
@@ -78,7 +62,7 @@ class ExponentialStribeck:
 
     def __post_init__(self):
         for f in fields(self):
-            object.__setattr__(self, f.name, _number(f.name, getattr(self, f.name)))
+            object.__setattr__(self, f.name, number(f.name, getattr(self, f.name)))
         _probe(self)
 
     @classmethod
@@ -119,10 +103,10 @@ class PolynomialStribeck:
     speed_limits_m_per_s: Optional[Tuple[float, float]] = None
 
     def __post_init__(self):
-        object.__setattr__(self, "coefficients", _vector("coefficients", self.coefficients))
+        object.__setattr__(self, "coefficients", vector("coefficients", self.coefficients))
         lim = self.speed_limits_m_per_s
         if lim is not None:
-            lim = _vector("speed_limits_m_per_s", lim)
+            lim = vector("speed_limits_m_per_s", lim)
             if len(lim) != 2:
                 raise InputError(f"invalid speed_limits_m_per_s = {lim!r}: expected (low, high)")
             object.__setattr__(self, "speed_limits_m_per_s", lim)
@@ -188,10 +172,10 @@ class GMS:
     _handle: object = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
-        object.__setattr__(self, "stiffness_n_per_m", _vector("stiffness_n_per_m", self.stiffness_n_per_m))
-        object.__setattr__(self, "alpha", _vector("alpha", self.alpha))
-        object.__setattr__(self, "c_n_per_s", _number("c_n_per_s", self.c_n_per_s))
-        object.__setattr__(self, "viscous_n_s_per_m", _number("viscous_n_s_per_m", self.viscous_n_s_per_m))
+        object.__setattr__(self, "stiffness_n_per_m", vector("stiffness_n_per_m", self.stiffness_n_per_m))
+        object.__setattr__(self, "alpha", vector("alpha", self.alpha))
+        object.__setattr__(self, "c_n_per_s", number("c_n_per_s", self.c_n_per_s))
+        object.__setattr__(self, "viscous_n_s_per_m", number("viscous_n_s_per_m", self.viscous_n_s_per_m))
         if not isinstance(self.stribeck, (ExponentialStribeck, PolynomialStribeck)):
             raise InputError(f"invalid stribeck = {self.stribeck!r}: expected ExponentialStribeck or PolynomialStribeck")
         if self.slip_law not in SLIP_LAWS:
@@ -229,7 +213,7 @@ class Plant:
     _handle: object = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
-        object.__setattr__(self, "mass_kg", _number("mass_kg", self.mass_kg))
+        object.__setattr__(self, "mass_kg", number("mass_kg", self.mass_kg))
         if not isinstance(self.friction, GMS):
             raise InputError(f"invalid friction = {self.friction!r}: expected a GMS model")
         object.__setattr__(self, "_handle", _core.PlantModel(self.mass_kg, self.friction._handle))

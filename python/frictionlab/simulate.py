@@ -7,6 +7,7 @@ from typing import Callable, Optional, Sequence, Union
 import numpy as np
 
 from . import _core
+from ._convert import array
 from ._errors import InputError
 from .models import GMS, Plant
 from .result import MotionResult, SimulationResult
@@ -18,14 +19,6 @@ __all__ = ["simulate", "simulate_motion", "simulate_batch", "ForceProfile", "Ini
 DEFAULT_DT_S: float = _core.DEFAULT_DT_S
 
 
-def _array(name: str, value) -> np.ndarray:
-    try:
-        arr = np.ascontiguousarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(f"invalid {name}: expected numbers, got {value!r:.80}") from None
-    if arr.ndim != 1:
-        raise InputError(f"invalid {name}: expected a 1-D array, got shape {arr.shape}")
-    return arr
 
 
 @dataclass(frozen=True, eq=False)
@@ -46,7 +39,7 @@ class ForceProfile:
     def __post_init__(self):
         # its own read-only copies: a profile never changes because the caller's array does
         for name in ("t", "u"):
-            arr = np.array(_array(name, getattr(self, name)), dtype=float, copy=True)
+            arr = np.array(array(name, getattr(self, name)), dtype=float, copy=True)
             arr.flags.writeable = False
             object.__setattr__(self, name, arr)
 
@@ -117,20 +110,21 @@ def simulate(plant: Plant, force: Force, *, t_end: Optional[float] = None, dt: f
     if not isinstance(plant, Plant):
         raise InputError(f"invalid plant = {plant!r:.80}: expected a frictionlab.Plant")
     initial = initial or InitialState()
-    common = dict(dt=float(dt), record_every=int(record_every), x0=float(initial.x_m), v0=float(initial.v_m_per_s),
-                  forces0=None if initial.block_forces_n is None else [float(f) for f in initial.block_forces_n],
-                  switching=switching, log_switches=int(log_switches), max_steps=int(max_steps))
+    options = _core.RunOptions(dt=float(dt), record_every=int(record_every), switching=str(switching),
+                               log_switches=int(log_switches), max_steps=int(max_steps))
+    start = _core.InitialState(float(initial.x_m), float(initial.v_m_per_s),
+                               None if initial.block_forces_n is None else [float(f) for f in initial.block_forces_n])
     if isinstance(force, tuple) and len(force) == 2:
         force = ForceProfile(*force)
     if isinstance(force, ForceProfile):
         if t_end is not None:
             raise InputError("invalid t_end: a ForceProfile ends at its last sample time; leave t_end out")
-        d = _core.simulate_zoh(plant._handle, force.t, force.u, **common)
+        d = _core.simulate_zoh(plant._handle, force.t, force.u, options, start)
     elif callable(force) or isinstance(force, (int, float)):
         if t_end is None:
             raise InputError("missing t_end: required when the force is a function or a constant")
         fn = force if callable(force) else (lambda _t, c=float(force): c)
-        d = _core.simulate_callable(plant._handle, fn, t_end=float(t_end), **common)
+        d = _core.simulate_callable(plant._handle, fn, float(t_end), options, start)
     else:
         raise InputError(f"invalid force = {force!r:.80}: expected a ForceProfile, (t, u), a function or a number")
     return SimulationResult._from_core(d, {"dt": float(dt), "switching": switching})
@@ -153,7 +147,7 @@ def simulate_motion(friction: GMS, t, x, *, initial_block_forces: Optional[Seque
     """
     if not isinstance(friction, GMS):
         raise InputError(f"invalid friction = {friction!r:.80}: expected a frictionlab.GMS")
-    t, x = _array("t", t), _array("x", x)
+    t, x = array("t", t), array("x", x)
     f0 = None if initial_block_forces is None else [float(f) for f in initial_block_forces]
     d = _core.simulate_motion(friction._handle, t, x, forces0=f0)
     n = len(t)
@@ -213,7 +207,8 @@ def simulate_batch(plants, profiles, *, dt: float = DEFAULT_DT_S, record_every: 
     try:
         ds = _core.simulate_batch([p._handle for p in plants], [(list(map(float, f.t)), list(map(float, f.u)))
                                                                 for f in profiles],
-                                  dt=float(dt), record_every=int(record_every), progress=cb, max_steps=int(max_steps))
+                                  _core.RunOptions(dt=float(dt), record_every=int(record_every), max_steps=int(max_steps)),
+                                  progress=cb)
     finally:
         if bar is not None:
             bar.close()

@@ -93,9 +93,12 @@ fn handling(name: &str) -> PyResult<SwitchHandling> {
     }
 }
 
-fn initial_state(plant: &Plant, x0: f64, v0: f64, forces0: Option<Vec<f64>>) -> Result<PlantState, SimError> {
-    let f = forces0.unwrap_or_else(|| vec![0.0; plant.blocks()]);
-    PlantState::sticking(plant, x0, v0, &f)
+/// The initial state a run starts from (at rest at 0 if none is given).
+fn initial_state(plant: &Plant, initial: Option<&PyInitialState>) -> Result<PlantState, SimError> {
+    match initial {
+        Some(i) => i.state(plant),
+        None => Ok(plant.rest_state()),
+    }
 }
 
 /// A run's output as the dict the Python layer reads.
@@ -130,43 +133,76 @@ fn output<'py>(py: Python<'py>, plant: &Plant, out: RunOutput) -> PyResult<Bound
     Ok(d)
 }
 
-fn options(dt: f64, record_every: usize, switching: &str, max_steps: u64, log_switches: usize) -> PyResult<RunOptions> {
-    frictionlab_sim::error::check_step("dt", dt).map_err(sim)?;
-    if record_every == 0 {
-        return Err(InputError::new_err("invalid record_every = 0: it must be >= 1"));
+/// The options of an open-loop run, validated.
+#[pyclass(frozen, name = "RunOptions", module = "frictionlab._core")]
+struct PyRunOptions {
+    inner: RunOptions,
+}
+
+#[pymethods]
+impl PyRunOptions {
+    #[new]
+    #[pyo3(signature = (*, dt, record_every = 1, switching = "locate", log_switches = 0, max_steps = frictionlab_sim::error::DEFAULT_MAX_STEPS))]
+    fn new(dt: f64, record_every: usize, switching: &str, log_switches: usize, max_steps: u64) -> PyResult<Self> {
+        frictionlab_sim::error::check_step("dt", dt).map_err(sim)?;
+        if record_every == 0 {
+            return Err(InputError::new_err("invalid record_every = 0: it must be >= 1"));
+        }
+        Ok(Self {
+            inner: RunOptions {
+                dt_s: dt,
+                record_every,
+                handling: handling(switching)?,
+                max_steps,
+                log_switches,
+                ..RunOptions::default()
+            },
+        })
     }
-    Ok(RunOptions {
-        dt_s: dt,
-        record_every,
-        handling: handling(switching)?,
-        max_steps,
-        log_switches,
-        ..RunOptions::default()
-    })
+}
+
+/// Where a run starts: position, velocity and the model's internal states (None: zeros), every
+/// element in its rest mode; checked against the plant when a run starts.
+#[pyclass(frozen, name = "InitialState", module = "frictionlab._core")]
+struct PyInitialState {
+    x_m: f64,
+    v_m_per_s: f64,
+    states: Option<Vec<f64>>,
+}
+
+#[pymethods]
+impl PyInitialState {
+    #[new]
+    #[pyo3(signature = (x_m = 0.0, v_m_per_s = 0.0, states = None))]
+    fn new(x_m: f64, v_m_per_s: f64, states: Option<Vec<f64>>) -> Self {
+        Self { x_m, v_m_per_s, states }
+    }
+}
+
+impl PyInitialState {
+    fn state(&self, plant: &Plant) -> Result<PlantState, SimError> {
+        match &self.states {
+            Some(f) => PlantState::sticking(plant, self.x_m, self.v_m_per_s, f),
+            None => plant.state(self.x_m, self.v_m_per_s, &vec![0.0; plant.blocks()]),
+        }
+    }
 }
 
 /// Open-loop run under a zero-order-hold force profile `u[k]` on `[t[k], t[k+1])`.
 #[pyfunction]
-#[pyo3(signature = (plant, t, u, *, dt, record_every = 1, x0 = 0.0, v0 = 0.0, forces0 = None, switching = "locate", log_switches = 0, max_steps = frictionlab_sim::error::DEFAULT_MAX_STEPS))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (plant, t, u, options, initial = None))]
 fn simulate_zoh<'py>(
     py: Python<'py>,
     plant: &PlantModel,
     t: PyReadonlyArray1<'py, f64>,
     u: PyReadonlyArray1<'py, f64>,
-    dt: f64,
-    record_every: usize,
-    x0: f64,
-    v0: f64,
-    forces0: Option<Vec<f64>>,
-    switching: &str,
-    log_switches: usize,
-    max_steps: u64,
+    options: &PyRunOptions,
+    initial: Option<PyRef<'py, PyInitialState>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (t, u) = (t.as_slice()?.to_vec(), u.as_slice()?.to_vec());
-    let opts = options(dt, record_every, switching, max_steps, log_switches)?;
+    let opts = options.inner;
     let p = plant.inner.clone();
-    let state = initial_state(&p, x0, v0, forces0).map_err(sim)?;
+    let state = initial_state(&p, initial.as_deref()).map_err(sim)?;
     let out = py
         .detach(|| frictionlab_sim::run_zoh(&p, state, &t, &u, &opts))
         .map_err(sim)?;
@@ -175,27 +211,20 @@ fn simulate_zoh<'py>(
 
 /// Open-loop run under a force `u(t)` given as a Python callable, on the grid `0, dt, …, t_end`.
 #[pyfunction]
-#[pyo3(signature = (plant, force, *, t_end, dt, record_every = 1, x0 = 0.0, v0 = 0.0, forces0 = None, switching = "locate", log_switches = 0, max_steps = frictionlab_sim::error::DEFAULT_MAX_STEPS))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (plant, force, t_end, options, initial = None))]
 fn simulate_callable<'py>(
     py: Python<'py>,
     plant: &PlantModel,
     force: &Bound<'py, PyAny>,
     t_end: f64,
-    dt: f64,
-    record_every: usize,
-    x0: f64,
-    v0: f64,
-    forces0: Option<Vec<f64>>,
-    switching: &str,
-    log_switches: usize,
-    max_steps: u64,
+    options: &PyRunOptions,
+    initial: Option<PyRef<'py, PyInitialState>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let opts = options(dt, record_every, switching, max_steps, log_switches)?;
+    let opts = options.inner;
     if !force.is_callable() {
         return Err(InputError::new_err("invalid force: it is not callable"));
     }
-    let state = initial_state(&plant.inner, x0, v0, forces0).map_err(sim)?;
+    let state = initial_state(&plant.inner, initial.as_deref()).map_err(sim)?;
     // A Python error (or a non-finite value) is kept and the run is stopped with NaN; the kept error
     // is raised in preference to whatever the stopped run reports.
     let mut err: Option<PyErr> = None;
@@ -288,8 +317,7 @@ fn simulate_motion_batch<'py>(
 
 /// Continuous-time PD, `u = kp (x_ref − x) − kd v`, evaluated at every RK4 stage (benchmarks).
 #[pyfunction]
-#[pyo3(signature = (plant, kp, kd, x_ref, *, t_end, dt, record_every = 1, switching = "locate", max_steps = frictionlab_sim::error::DEFAULT_MAX_STEPS))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (plant, kp, kd, x_ref, t_end, options))]
 fn simulate_pd_continuous<'py>(
     py: Python<'py>,
     plant: &PlantModel,
@@ -297,10 +325,7 @@ fn simulate_pd_continuous<'py>(
     kd: f64,
     x_ref: f64,
     t_end: f64,
-    dt: f64,
-    record_every: usize,
-    switching: &str,
-    max_steps: u64,
+    options: &PyRunOptions,
 ) -> PyResult<Bound<'py, PyDict>> {
     for (name, v) in [("kp", kp), ("kd", kd), ("x_ref", x_ref)] {
         if !v.is_finite() {
@@ -309,7 +334,7 @@ fn simulate_pd_continuous<'py>(
             )));
         }
     }
-    let opts = options(dt, record_every, switching, max_steps, 0)?;
+    let opts = options.inner;
     let p = plant.inner.clone();
     let out = py
         .detach(|| {
@@ -328,15 +353,13 @@ fn simulate_pd_continuous<'py>(
 /// Open-loop runs of many (plant, held-force profile) scenarios in parallel, without the GIL.
 /// Returns one result dict per scenario, or raises the first error with its scenario index.
 #[pyfunction]
-#[pyo3(signature = (plants, profiles, *, dt, record_every = 1, progress = None, max_steps = frictionlab_sim::error::DEFAULT_MAX_STEPS))]
+#[pyo3(signature = (plants, profiles, options, progress = None))]
 fn simulate_batch<'py>(
     py: Python<'py>,
     plants: Vec<PyRef<'py, PlantModel>>,
     profiles: Vec<(Vec<f64>, Vec<f64>)>,
-    dt: f64,
-    record_every: usize,
+    options: &PyRunOptions,
     progress: Option<&Bound<'py, PyAny>>,
-    max_steps: u64,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
     if plants.len() != profiles.len() {
         return Err(InputError::new_err(format!(
@@ -345,7 +368,11 @@ fn simulate_batch<'py>(
             profiles.len()
         )));
     }
-    let opts = options(dt, record_every, "locate", max_steps, 0)?;
+    let opts = RunOptions {
+        handling: SwitchHandling::Locate,
+        log_switches: 0,
+        ..options.inner
+    };
     let plants: Vec<Plant> = plants.iter().map(|p| p.inner.clone()).collect();
     let n = plants.len();
     let mut py_err: Option<PyErr> = None;
@@ -398,6 +425,8 @@ fn simulate_batch<'py>(
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Friction>()?;
     m.add_class::<PlantModel>()?;
+    m.add_class::<PyRunOptions>()?;
+    m.add_class::<PyInitialState>()?;
     m.add_function(wrap_pyfunction!(simulate_zoh, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_callable, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_motion, m)?)?;

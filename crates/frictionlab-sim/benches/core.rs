@@ -6,7 +6,7 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Through
 use frictionlab_core::control::{Controller, Measurement, Pid, Setpoint};
 use frictionlab_core::friction::{BlockMode, Direction};
 use frictionlab_core::stribeck::{ExponentialStribeck, StribeckCurve};
-use frictionlab_sim::{paper_friction, Integrator, Plant, PlantState, SwitchHandling};
+use frictionlab_sim::{paper_friction, Integrator, Plant, PlantState, Stepper, SwitchHandling};
 
 #[path = "../tests/common/workloads.rs"]
 mod workloads;

@@ -1,7 +1,7 @@
 //! The integrator keeps its order across friction-mode switches.
 mod common;
 use common::*;
-use frictionlab_sim::{SwitchHandling, DEFAULT_DT_S};
+use frictionlab_sim::{Stepper, SwitchHandling, DEFAULT_DT_S};
 
 const STEPS: [f64; 4] = [4e-4, 2e-4, 1e-4, 5e-5];
 

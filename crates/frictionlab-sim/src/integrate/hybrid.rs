@@ -99,47 +99,24 @@ impl HybridRk4 {
         t: f64,
         h: f64,
         i: usize,
-        mut ga: f64,
-        mut gb: f64,
+        ga: f64,
+        gb: f64,
         best_so_far: f64,
     ) -> f64 {
         let g = plant.friction();
         let mode = state.modes[i];
-        let (mut a, mut b) = (0.0f64, h);
-        let mut side = 0i8;
-        let tol = (4.0 * f64::EPSILON * t.abs().max(h)).max(1e-3 * f64::EPSILON * h);
-        let mut b_is_trial = true;
-        for _ in 0..200 {
-            if b - a <= tol {
-                break;
-            }
-            let mut c = b - gb * (b - a) / (gb - ga);
-            if !(c > a && c < b) {
-                c = 0.5 * (a + b);
-            }
-            let Buffers { k, tmp, probe, .. } = &mut self.buf;
+        let (b, b_is_trial) = super::first_firing(t, h, ga, gb, |c| {
+            let Buffers {
+                k, tmp, probe, best, ..
+            } = &mut self.buf;
             rk4(plant, &state.modes, u, t, c, &state.y, probe, k, tmp);
             let gc = g.switching_value(i, mode, probe[1], &probe[2..]);
-            if g.fires(mode, gc) {
-                b = c;
-                gb = gc;
-                b_is_trial = false;
-                if b < best_so_far {
-                    self.buf.best.copy_from_slice(&self.buf.probe);
-                }
-                if side == -1 {
-                    ga *= 0.5;
-                }
-                side = -1;
-            } else {
-                a = c;
-                ga = gc;
-                if side == 1 {
-                    gb *= 0.5;
-                }
-                side = 1;
+            let fired = g.fires(mode, gc);
+            if fired && c < best_so_far {
+                best.copy_from_slice(probe);
             }
-        }
+            (gc, fired)
+        });
         if b_is_trial && b < best_so_far {
             self.buf.best.copy_from_slice(&self.buf.trial);
         }
@@ -258,27 +235,15 @@ fn rk4<F: FrictionModel>(
     [k1, k2, k3, k4]: &mut [Vec<f64>; 4],
     tmp: &mut [f64],
 ) {
-    let stage = |tmp: &mut [f64], k: &[f64], c: f64| {
-        for ((t, &y), &k) in tmp.iter_mut().zip(y0).zip(k) {
-            *t = y + c * k;
-        }
-    };
-    let th = t + 0.5 * h;
     plant.rhs(modes, u(t, y0[0], y0[1]), y0, k1);
-    stage(tmp, k1, 0.5 * h);
-    plant.rhs(modes, u(th, tmp[0], tmp[1]), tmp, k2);
-    stage(tmp, k2, 0.5 * h);
-    plant.rhs(modes, u(th, tmp[0], tmp[1]), tmp, k3);
-    stage(tmp, k3, h);
-    plant.rhs(modes, u(t + h, tmp[0], tmp[1]), tmp, k4);
-    let h6 = h / 6.0;
-    for ((((o, &y), &a), &b), (&c, &d)) in out
-        .iter_mut()
-        .zip(y0)
-        .zip(k1.iter())
-        .zip(k2.iter())
-        .zip(k3.iter().zip(k4.iter()))
-    {
-        *o = y + h6 * (a + 2.0 * (b + c) + d);
-    }
+    super::rk4_after_k1(
+        |uc, y, dy| plant.rhs(modes, uc, y, dy),
+        u,
+        t,
+        h,
+        y0,
+        out,
+        k1,
+        [k2, k3, k4, tmp],
+    );
 }

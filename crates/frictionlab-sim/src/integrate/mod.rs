@@ -229,3 +229,90 @@ pub(crate) fn non_finite<F: FrictionModel>(model: &F, index: usize, t_end: f64, 
         what,
     }
 }
+
+/// Illinois regula falsi over `[0, h]` for the first τ at which a switching function fires, given
+/// `g(0) = ga` (not firing) and `g(h) = gb` (firing). `probe(c)` evaluates the function at `c` on the
+/// step's own discrete solution and says whether it fires there. Returns the first firing point found
+/// and whether that is still `h` itself (no probe inside fired). τ is resolved to well below the
+/// round-off of `t`.
+#[inline]
+pub(crate) fn first_firing(
+    t: f64,
+    h: f64,
+    mut ga: f64,
+    mut gb: f64,
+    mut probe: impl FnMut(f64) -> (f64, bool),
+) -> (f64, bool) {
+    let (mut a, mut b) = (0.0f64, h);
+    let mut side = 0i8;
+    let tol = (4.0 * f64::EPSILON * t.abs().max(h)).max(1e-3 * f64::EPSILON * h);
+    let mut b_is_h = true;
+    for _ in 0..200 {
+        if b - a <= tol {
+            break;
+        }
+        let mut c = b - gb * (b - a) / (gb - ga);
+        if !(c > a && c < b) {
+            c = 0.5 * (a + b);
+        }
+        let (gc, fired) = probe(c);
+        if fired {
+            b = c;
+            gb = gc;
+            b_is_h = false;
+            if side == -1 {
+                ga *= 0.5;
+            }
+            side = -1;
+        } else {
+            a = c;
+            ga = gc;
+            if side == 1 {
+                gb *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    (b, b_is_h)
+}
+
+/// Stages 2–4 and the weighted sum of one classical RK4 step of size `h` from `(t, y0)` into `out`,
+/// with `k1 = ẏ(t, y0)` given. `rhs(u, y, dy)` is the right-hand side with the modes frozen; the
+/// force `u(t, x, v)` is evaluated at every stage from the stage's state (a held value, a function of
+/// time, or continuous state feedback).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(crate) fn rk4_after_k1(
+    mut rhs: impl FnMut(f64, &[f64], &mut [f64]),
+    u: &mut impl FnMut(f64, f64, f64) -> f64,
+    t: f64,
+    h: f64,
+    y0: &[f64],
+    out: &mut [f64],
+    k1: &[f64],
+    [k2, k3, k4, tmp]: [&mut [f64]; 4],
+) {
+    // zipped iterators: no bounds checks in the stage updates
+    let stage = |tmp: &mut [f64], k: &[f64], c: f64| {
+        for ((t, &y), &k) in tmp.iter_mut().zip(y0).zip(k) {
+            *t = y + c * k;
+        }
+    };
+    let th = t + 0.5 * h;
+    stage(tmp, k1, 0.5 * h);
+    rhs(u(th, tmp[0], tmp[1]), tmp, k2);
+    stage(tmp, k2, 0.5 * h);
+    rhs(u(th, tmp[0], tmp[1]), tmp, k3);
+    stage(tmp, k3, h);
+    rhs(u(t + h, tmp[0], tmp[1]), tmp, k4);
+    let h6 = h / 6.0;
+    for ((((o, &y), &a), &b), (&c, &d)) in out
+        .iter_mut()
+        .zip(y0)
+        .zip(k1.iter())
+        .zip(k2.iter())
+        .zip(k3.iter().zip(k4.iter()))
+    {
+        *o = y + h6 * (a + 2.0 * (b + c) + d);
+    }
+}

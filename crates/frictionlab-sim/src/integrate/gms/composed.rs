@@ -160,7 +160,7 @@ impl Integrator {
 
     /// Writes the run's state into `state`: x, v and every block.
     /// From the forces the run opened with (`self.composed.f0`), so that writing them midway
-    /// ([`Integrator::sync_blocks`]) leaves the run, and so the results, as they were.
+    /// ([`Stepper::sync`]) leaves the run, and so the results, as they were.
     pub(super) fn close_run(&self, state: &mut PlantState) {
         self.write_run_xv(state);
         let run = &self.composed.run;

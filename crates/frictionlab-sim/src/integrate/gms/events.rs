@@ -84,23 +84,11 @@ impl Integrator {
         h: f64,
         mode: BlockMode,
         i: usize,
-        mut ga: f64,
-        mut gb: f64,
+        ga: f64,
+        gb: f64,
         best_so_far: f64,
     ) -> f64 {
-        let (mut a, mut b) = (0.0f64, h);
-        let mut side = 0i8;
-        // resolve τ to well below the round-off of t itself
-        let tol = (4.0 * f64::EPSILON * t.abs().max(h)).max(1e-3 * f64::EPSILON * h);
-        let mut b_state_is_trial = true;
-        for _ in 0..200 {
-            if b - a <= tol {
-                break;
-            }
-            let mut c = b - gb * (b - a) / (gb - ga);
-            if !(c > a && c < b) {
-                c = 0.5 * (a + b);
-            }
+        let (b, b_is_trial) = super::super::first_firing(t, h, ga, gb, |c| {
             // from the step's own first stage, so that a probe at c = h reproduces the trial step
             rk4_from_start(
                 plant,
@@ -119,30 +107,15 @@ impl Integrator {
                     &mut self.buf.tmp,
                 ],
             );
-            let gc = plant
-                .friction()
-                .switching_value(i, mode, self.buf.probe[1], &self.buf.probe[2..]);
-            if plant.friction().fires(mode, gc) {
-                b = c;
-                gb = gc;
-                b_state_is_trial = false;
-                if b < best_so_far {
-                    self.buf.best.copy_from_slice(&self.buf.probe);
-                }
-                if side == -1 {
-                    ga *= 0.5;
-                }
-                side = -1;
-            } else {
-                a = c;
-                ga = gc;
-                if side == 1 {
-                    gb *= 0.5;
-                }
-                side = 1;
+            let g = plant.friction();
+            let gc = g.switching_value(i, mode, self.buf.probe[1], &self.buf.probe[2..]);
+            let fired = g.fires(mode, gc);
+            if fired && c < best_so_far {
+                self.buf.best.copy_from_slice(&self.buf.probe);
             }
-        }
-        if b_state_is_trial && b < best_so_far {
+            (gc, fired)
+        });
+        if b_is_trial && b < best_so_far {
             self.buf.best.copy_from_slice(&self.buf.trial);
         }
         b

@@ -185,45 +185,16 @@ impl Integrator {
 
     /// Lets a run of reduced steps that reaches the end of a call stay open into the next call: the
     /// state's x and v are written at the end of every call, its block forces only when the run
-    /// ends, [`Integrator::sync_blocks`] is called, or a call's first step could switch a mode. For
+    /// ends, [`Stepper::sync`] is called, or a call's first step could switch a mode. For
     /// a caller that steps one sample per call and needs only x, v and the total friction between
-    /// calls ([`Integrator::friction_now`]), syncs before it reads the blocks, and passes the same
+    /// calls ([`Stepper::friction_now`]), syncs before it reads the blocks, and passes the same
     /// plant and state every time.
     pub fn set_defer_blocks(&mut self, on: bool) {
         self.opts.defer_blocks = on;
     }
 
-    /// Brings the state's block forces up to date (a no-op unless a run was left open). The run
-    /// stays open and goes on from the forces it opened with, so when and how often this is called
-    /// changes no result.
-    pub fn sync_blocks(&mut self, state: &mut PlantState) {
-        if self.composed.open {
-            self.close_run(state);
-        }
-    }
-
-    /// The total friction `Σ F_i + f_v v` of `state` (as the open run holds it, if one is).
-    pub fn friction_now(&self, plant: &Plant, state: &PlantState) -> f64 {
-        if self.composed.open {
-            let r = &self.composed.run.start.r0;
-            plant.friction().friction_of_sum(r[1], r[2] + r[3])
-        } else {
-            plant.friction().friction(state.v(), state.forces())
-        }
-    }
-
     pub fn max_step_s(&self) -> f64 {
         self.opts.max_step_s
-    }
-
-    /// Switches counted so far.
-    pub fn counts(&self) -> &SwitchCounts {
-        &self.switches.counts
-    }
-
-    /// RK4 steps taken so far (event-location probes not included).
-    pub fn steps(&self) -> u64 {
-        self.stats.steps
     }
 
     /// Of those, the steps that had a local series of 1/s for their stages
@@ -246,14 +217,24 @@ impl Integrator {
     pub fn log_switches(&mut self, capacity: usize) {
         self.switches.log_first(capacity);
     }
+}
 
-    /// The switches logged so far (empty unless [`Integrator::log_switches`] was called).
-    pub fn switch_log(&self) -> &[SwitchEvent] {
-        self.switches.log()
+impl Stepper<crate::plant::GmsModel> for Integrator {
+    fn for_plant(plant: &Plant, max_step_s: f64, handling: SwitchHandling) -> Result<Self, SimError> {
+        Self::new(plant.blocks(), max_step_s, handling)
+    }
+
+    fn configure(&mut self, opts: &StepperOptions) {
+        if opts.log_switches > 0 {
+            self.log_switches(opts.log_switches);
+        }
+        self.set_stribeck_series(opts.stribeck_series);
+        self.set_composed_runs(opts.composed_runs);
+        self.set_defer_blocks(opts.defer_states);
     }
 
     /// Brings the modes in line with the state (used at the start of a run and after switches).
-    pub fn settle_modes(&mut self, plant: &Plant, state: &mut PlantState) {
+    fn settle_modes(&mut self, plant: &Plant, state: &mut PlantState) {
         self.composed.blocked = false;
         self.switches.settle(plant.friction(), self.t_now, state);
     }
@@ -264,7 +245,7 @@ impl Integrator {
     /// at every RK4 stage with the stage's position and velocity: return a held value for a
     /// zero-order hold, a function of t, or a continuous state-feedback law. (It sees no block force:
     /// a reduced step has no per-block stage values; see `StepStart` in the source.)
-    pub fn advance(
+    fn advance(
         &mut self,
         plant: &Plant,
         state: &mut PlantState,
@@ -447,48 +428,38 @@ impl Integrator {
         }
         Ok(())
     }
-}
 
-impl Stepper<crate::plant::GmsModel> for Integrator {
-    fn for_plant(plant: &Plant, max_step_s: f64, handling: SwitchHandling) -> Result<Self, SimError> {
-        Self::new(plant.blocks(), max_step_s, handling)
-    }
-    fn configure(&mut self, opts: &StepperOptions) {
-        if opts.log_switches > 0 {
-            self.log_switches(opts.log_switches);
-        }
-        self.set_stribeck_series(opts.stribeck_series);
-        self.set_composed_runs(opts.composed_runs);
-        self.set_defer_blocks(opts.defer_states);
-    }
-    fn settle_modes(&mut self, plant: &Plant, state: &mut PlantState) {
-        Integrator::settle_modes(self, plant, state)
-    }
-    #[inline]
-    fn advance(
-        &mut self,
-        plant: &Plant,
-        state: &mut PlantState,
-        t0_s: f64,
-        t1_s: f64,
-        u: &mut impl FnMut(f64, f64, f64) -> f64,
-    ) -> Result<(), SimError> {
-        Integrator::advance(self, plant, state, t0_s, t1_s, u)
-    }
+    /// Brings the state's block forces up to date (a no-op unless a run was left open). The run
+    /// stays open and goes on from the forces it opened with, so when and how often this is called
+    /// changes no result.
     fn sync(&mut self, state: &mut PlantState) {
-        self.sync_blocks(state)
+        if self.composed.open {
+            self.close_run(state);
+        }
     }
-    #[inline]
+
+    /// The total friction `Σ F_i + f_v v` of `state` (as the open run holds it, if one is).
     fn friction_now(&self, plant: &Plant, state: &PlantState) -> f64 {
-        Integrator::friction_now(self, plant, state)
+        if self.composed.open {
+            let r = &self.composed.run.start.r0;
+            plant.friction().friction_of_sum(r[1], r[2] + r[3])
+        } else {
+            plant.friction().friction(state.v(), state.forces())
+        }
     }
+
+    /// Switches counted so far.
     fn counts(&self) -> &SwitchCounts {
-        Integrator::counts(self)
+        &self.switches.counts
     }
+
+    /// RK4 steps taken so far (event-location probes not included).
     fn steps(&self) -> u64 {
-        Integrator::steps(self)
+        self.stats.steps
     }
+
+    /// The switches logged so far (empty unless [`Integrator::log_switches`] was called).
     fn switch_log(&self) -> &[SwitchEvent] {
-        Integrator::switch_log(self)
+        self.switches.log()
     }
 }

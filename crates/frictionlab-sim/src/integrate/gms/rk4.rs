@@ -13,31 +13,17 @@ pub(super) fn rk4_from_k1(
     out: &mut [f64],
     [k1, k2, k3, k4, tmp]: [&mut Vec<f64>; 5],
 ) {
-    // zipped iterators: no bounds checks in the stage updates
-    let stage = |tmp: &mut [f64], k: &[f64], c: f64| {
-        for ((t, &y), &k) in tmp.iter_mut().zip(y0).zip(k) {
-            *t = y + c * k;
-        }
-    };
-    // u is evaluated at every stage, from the stage state: a held value, a function of time, or
-    // continuous state feedback
-    let th = t + 0.5 * h;
-    stage(tmp, k1, 0.5 * h);
-    plant.rhs_frozen(coef, inv_s, u(th, tmp[0], tmp[1]), tmp, k2);
-    stage(tmp, k2, 0.5 * h);
-    plant.rhs_frozen(coef, inv_s, u(th, tmp[0], tmp[1]), tmp, k3);
-    stage(tmp, k3, h);
-    plant.rhs_frozen(coef, inv_s, u(t + h, tmp[0], tmp[1]), tmp, k4);
-    let h6 = h / 6.0;
-    for ((((o, &y), &a), &b), (&c, &d)) in out
-        .iter_mut()
-        .zip(y0)
-        .zip(k1.iter())
-        .zip(k2.iter())
-        .zip(k3.iter().zip(k4.iter()))
-    {
-        *o = y + h6 * (a + 2.0 * (b + c) + d);
-    }
+    let (k1, rest) = (&k1[..], [&mut k2[..], &mut k3[..], &mut k4[..], &mut tmp[..]]);
+    super::super::rk4_after_k1(
+        |uc, y, dy| plant.rhs_frozen(coef, inv_s, uc, y, dy),
+        u,
+        t,
+        h,
+        y0,
+        out,
+        k1,
+        rest,
+    );
 }
 
 /// The start of a step with frozen modes: `ẏ` there, and the modes reduced where they can be.
