@@ -231,3 +231,11 @@ def test_plant_steps_count_the_integrators_steps():
     # one step per sample, and more at located switches; ten per sample with dt = Ts/10
     assert samples <= coarse.plant_steps < 1.1 * samples
     assert 10 * samples <= fine.plant_steps < 1.1 * 10 * samples
+
+
+def test_a_closed_loop_records_the_plants_block_forces_as_an_open_loop_run_does():
+    r = fl.track(PLANT, fl.PID.paper_pd(), fl.Triangle(), t_end=0.6, record_every=7)
+    assert r.plant_block_forces.shape == (4, len(r.time))
+    np.testing.assert_allclose(r.plant_block_forces.sum(axis=0), r.friction, rtol=0, atol=1e-12)
+    # a sticking block's force is within its threshold, a slipping one's at most alpha_i F_S (Lemma 1)
+    assert np.all(np.abs(r.plant_block_forces) <= 0.25 * 1.05 + 1e-12)

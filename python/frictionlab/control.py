@@ -311,6 +311,9 @@ class TrackingResult(Columns):
     final_estimates : dict or None
         Adaptive only: the learned estimates, to continue from (``AdaptiveGMS(estimates=...)``).
     plant_sticking : ndarray of bool, shape (N, n)
+        Whether each of the plant's blocks sticks.
+    plant_block_forces : ndarray, shape (N, n)
+        The plant's block forces F_i [N].
     delta_bound_n : float or None
         Δ used in V: the largest |δ| seen in the run (the tightest bound (24) holds with).
     plant_steps : int or None
@@ -329,6 +332,7 @@ class TrackingResult(Columns):
     estimates: Dict[str, np.ndarray]
     final_estimates: Optional[dict]
     plant_sticking: np.ndarray
+    plant_block_forces: np.ndarray
     delta_bound_n: Optional[float] = None
     plant_steps: Optional[int] = None
 
@@ -459,6 +463,7 @@ def track(plant: Plant, controller: Controller, reference: Reference, *, t_end: 
                           friction=d["friction"], terms={k: np.asarray(v) for k, v in d["terms"].items()},
                           estimates=est, final_estimates=d.get("estimates"),
                           plant_sticking=np.asarray(d["flags"], dtype=bool).reshape(plant.friction.blocks, -1),
+                          plant_block_forces=np.asarray(d["states"]).reshape(plant.friction.blocks, -1),
                           delta_bound_n=bound, plant_steps=int(d["steps"]))
 
 
@@ -530,5 +535,6 @@ def _join(runs: Sequence[TrackingResult]) -> TrackingResult:
                    for k in runs[0].estimates if all(k in r.estimates for r in runs)},
         final_estimates=runs[-1].final_estimates,
         plant_sticking=np.concatenate([r.plant_sticking for r in runs], axis=1),
+        plant_block_forces=np.concatenate([r.plant_block_forces for r in runs], axis=1),
         delta_bound_n=max(bounds) if bounds else None,
         plant_steps=sum(r.plant_steps for r in runs) if all(r.plant_steps is not None for r in runs) else None)

@@ -13,7 +13,7 @@ use frictionlab_sim::{
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{per_block, vec1};
+use crate::convert::{model_series, vec1};
 use crate::error::{param, sim, InputError};
 
 /// The first `len` of `M` entries from `v`, or an error naming `field`.
@@ -332,14 +332,14 @@ impl Reference {
 /// A closed-loop run's arrays as the dict the Python layer reads.
 fn package<'py, S>(
     py: Python<'py>,
+    plant: &Plant,
     out: LoopOutput<S>,
     names: &[&str],
     extra_names: &[String],
-    blocks: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
     let r = out.recording;
     let d = PyDict::new(py);
-    let n = r.t.len();
+    let n = r.plant.t.len();
     let columns = |data: &[f64], names: &mut dyn Iterator<Item = &str>, width: usize| -> PyResult<Bound<'py, PyDict>> {
         let out = PyDict::new(py);
         for (j, name) in names.enumerate() {
@@ -352,15 +352,16 @@ fn package<'py, S>(
         "extra",
         columns(&r.extra, &mut extra_names.iter().map(|s| s.as_str()), extra_names.len())?,
     )?;
-    d.set_item("flags", per_block(py, &r.flags, blocks)?)?;
+    let p = r.plant;
+    model_series(&d, plant.friction(), &p.states, &p.flags)?;
     for (name, v) in [
-        ("t", r.t),
+        ("t", p.t),
         ("x_ref", r.x_ref),
         ("v_ref", r.v_ref),
-        ("x", r.x),
-        ("v", r.v),
-        ("u", r.u),
-        ("friction", r.friction),
+        ("x", p.x),
+        ("v", p.v),
+        ("u", p.u),
+        ("friction", p.friction),
     ] {
         d.set_item(name, vec1(py, v))?;
     }
@@ -412,7 +413,6 @@ pub fn simulate_closed_loop<'py>(
         ..LoopOptions::new(t_end)
     };
     let plant: &Plant = &plant.inner;
-    let blocks = plant.blocks();
     let r = &reference.inner;
     let mut py_err: Option<PyErr> = None;
     let mut report = |f: f64| -> bool {
@@ -440,7 +440,7 @@ pub fn simulate_closed_loop<'py>(
             |_, _, _, _, _| {},
             &mut report,
         )
-        .map(|o| package(py, o, c.term_names(), &[], blocks))
+        .map(|o| package(py, plant, o, c.term_names(), &[]))
     } else if let Ok(c) = controller.cast::<Oracle>() {
         let c = &c.get().inner;
         run_closed_loop(
@@ -453,7 +453,7 @@ pub fn simulate_closed_loop<'py>(
             |_, _, _, _, _| {},
             &mut report,
         )
-        .map(|o| package(py, o, c.term_names(), &[], blocks))
+        .map(|o| package(py, plant, o, c.term_names(), &[]))
     } else if let Ok(a) = controller.cast::<AdaptiveGms>() {
         let a = a.get();
         let c = &a.inner;
@@ -481,7 +481,7 @@ pub fn simulate_closed_loop<'py>(
         )
         .map(|o| {
             let fin = o.final_controller;
-            let d = package(py, o, c.term_names(), &names, blocks)?;
+            let d = package(py, plant, o, c.term_names(), &names)?;
             d.set_item("estimates", estimates(py, c, &fin)?)?;
             Ok(d)
         })

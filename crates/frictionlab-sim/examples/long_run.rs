@@ -41,7 +41,7 @@ fn main() {
         "{} plant steps over {t_end} simulated s, {} rows recorded, wall {wall:.1} s ({:.1} ns per plant step); \
          peak resident {}; final |x − x_d| {:.2e} m",
         out.steps,
-        out.recording.t.len(),
+        out.recording.plant.t.len(),
         wall * 1e9 / out.steps as f64,
         proc_status("VmHWM"),
         (out.recording.x_ref.last().unwrap() - out.final_plant.x()).abs(),

@@ -7,6 +7,7 @@ use frictionlab_core::friction::BlockMode;
 use crate::error::{check_budget, check_step, SimError, DEFAULT_MAX_STEPS};
 use crate::integrate::{Simulate, Stepper, StepperOptions, SwitchCounts, SwitchHandling};
 use crate::plant::{Plant, PlantState};
+use crate::record::{Recorder, Recording};
 use crate::reference::Reference;
 
 /// What the simulation knows at a sample and a drive does not.
@@ -99,21 +100,16 @@ impl LoopOptions {
     }
 }
 
-/// Recorded closed-loop signals; `terms` and `extra` are row-major per recorded sample.
+/// Recorded closed-loop signals: the plant's, as an open-loop run records them (t, x, v, u, friction
+/// and the model's states and flags, by the same [`Recorder`]), and the loop's own; `terms` and
+/// `extra` are row-major per recorded sample.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct LoopRecording {
-    pub t: Vec<f64>,
+    pub plant: Recording,
     pub x_ref: Vec<f64>,
     pub v_ref: Vec<f64>,
-    pub x: Vec<f64>,
-    pub v: Vec<f64>,
-    pub u: Vec<f64>,
-    pub friction: Vec<f64>,
     pub terms: Vec<f64>,
     pub extra: Vec<f64>,
-    /// The plant's mode flags ([`FrictionModel::mode_flag`](frictionlab_core::friction::FrictionModel::mode_flag); GMS: true = sticking), row-major per
-    /// recorded sample.
-    pub flags: Vec<bool>,
 }
 
 /// What a closed-loop run returns.
@@ -172,17 +168,14 @@ pub fn run_closed_loop<F: Simulate, C: LoopController>(
     let n_terms = controller.term_names().len();
     let mut terms = vec![0.0; n_terms];
     let cap = (samples as usize) / opts.record_every + 2;
+    // every recorded sample is pushed (the loop decides which are due)
+    let mut plant_rec = Recorder::new(plant.friction(), 1, cap);
     let mut rec = LoopRecording {
-        t: Vec::with_capacity(cap),
+        plant: Recording::default(),
         x_ref: Vec::with_capacity(cap),
         v_ref: Vec::with_capacity(cap),
-        x: Vec::with_capacity(cap),
-        v: Vec::with_capacity(cap),
-        u: Vec::with_capacity(cap),
-        friction: Vec::with_capacity(cap),
         terms: Vec::with_capacity(cap * n_terms),
         extra: Vec::new(),
-        flags: Vec::with_capacity(cap * plant.friction().modes()),
     };
     let tick = (samples / 100).max(1);
     let mut k = 0u64;
@@ -210,21 +203,17 @@ pub fn run_closed_loop<F: Simulate, C: LoopController>(
             });
         }
         if k % opts.record_every as u64 == 0 || k == samples {
-            rec.t.push(t);
+            // the states brought up to date for the record; the friction as the controller saw it
+            integ.sync(&mut state);
+            plant_rec.push_with_friction(t, plant, &state, u, friction);
             rec.x_ref.push(sp.x_m);
             rec.v_ref.push(sp.v_m_per_s);
-            rec.x.push(meas.x_m);
-            rec.v.push(meas.v_m_per_s);
-            rec.u.push(u);
-            rec.friction.push(friction);
             rec.terms.extend_from_slice(&terms);
             extra(&cstate, &meas, &truth, &sp, &mut rec.extra);
-            if rec.t.len() == 1 {
+            if rec.x_ref.len() == 1 {
                 // as many values for every recorded sample as for the first
                 rec.extra.reserve(rec.extra.len() * (cap - 1));
             }
-            let g = plant.friction();
-            rec.flags.extend(state.modes.iter().map(|&m| g.mode_flag(m)));
         }
         if k == samples {
             break;
@@ -241,6 +230,7 @@ pub fn run_closed_loop<F: Simulate, C: LoopController>(
         }
     }
     integ.sync(&mut state);
+    rec.plant = plant_rec.rec;
     Ok(LoopOutput {
         recording: rec,
         counts: integ.counts().clone(),

@@ -82,13 +82,27 @@ impl Recorder {
 
     /// Keeps a sample unconditionally (e.g. the last one of a run).
     pub fn push<F: FrictionModel>(&mut self, t: f64, plant: &Plant<F>, state: &PlantState<F::Mode>, force: f64) {
+        let friction = plant.friction().friction(state.v(), state.z());
+        self.push_with_friction(t, plant, state, force, friction);
+    }
+
+    /// Keeps a sample unconditionally, with its total friction as the caller has it (the closed loop
+    /// records the friction its controller saw).
+    pub fn push_with_friction<F: FrictionModel>(
+        &mut self,
+        t: f64,
+        plant: &Plant<F>,
+        state: &PlantState<F::Mode>,
+        force: f64,
+        friction_n: f64,
+    ) {
         let r = &mut self.rec;
         let g = plant.friction();
         r.t.push(t);
         r.x.push(state.x());
         r.v.push(state.v());
         r.u.push(force);
-        r.friction.push(g.friction(state.v(), state.z()));
+        r.friction.push(friction_n);
         r.states.extend_from_slice(state.z());
         r.flags.extend(state.modes.iter().map(|&m| g.mode_flag(m)));
     }

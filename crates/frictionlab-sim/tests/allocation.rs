@@ -115,7 +115,7 @@ fn a_runs_memory_is_what_it_records_not_how_long_it_runs() {
         };
         let run = || {
             let out = workloads::from_rest(&plant, &ad, &sine, &opts).unwrap();
-            assert_eq!(out.recording.t.len(), rows + 1);
+            assert_eq!(out.recording.plant.t.len(), rows + 1);
             out.steps
         };
         peak_heap_of(run)

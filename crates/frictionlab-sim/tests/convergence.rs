@@ -132,10 +132,10 @@ fn stribeck_series_changes_only_round_off() {
         let (a, b) = (closed(true), closed(false));
         assert_eq!(a.counts, b.counts);
         assert!(a.counts.total() > 20, "{:?}", a.counts);
-        let d = max_abs_diff(&a.recording.x, &b.recording.x);
+        let d = max_abs_diff(&a.recording.plant.x, &b.recording.plant.x);
         println!(
             "adaptive triangle, dt = {dt:e}: max |dx| = {d:e} m over {} samples",
-            a.recording.x.len()
+            a.recording.plant.x.len()
         );
         assert!(d < 1e-15, "{d:e}");
     }
@@ -153,8 +153,8 @@ fn composed_runs_in_the_closed_loop_change_only_round_off() {
         assert_eq!(a.counts, b.counts);
         assert_eq!(a.steps, b.steps);
         assert!(a.counts.total() > 20, "{:?}", a.counts);
-        assert_eq!(a.recording.flags, b.recording.flags);
-        let (ra, rb) = (&a.recording, &b.recording);
+        assert_eq!(a.recording.plant.flags, b.recording.plant.flags);
+        let (ra, rb) = (&a.recording.plant, &b.recording.plant);
         let (dx, dv, du, df) = (
             max_abs_diff(&ra.x, &rb.x),
             max_abs_diff(&ra.v, &rb.v),
