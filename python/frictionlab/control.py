@@ -140,9 +140,10 @@ class AdaptiveGMS:
         return cls()
 
     def gamma_matrices(self) -> Tuple[np.ndarray, float, float]:
-        """(Γ_slip as an n x n matrix, Γ_stick, σ_θ) as the core derives and uses them."""
+        """(Γ_θ's slip block as an n x n matrix, its stick entry, σ_θ) as the core derives and uses them: the
+        gains of eq. (30) behind the normalised ``gamma_slip`` and ``gamma_stick``."""
         h = self._handle
-        return np.array(h.gamma_slip_matrix), h.gamma_stick_raw, h.sigma_theta
+        return np.array(h.gamma_theta_slip), h.gamma_theta_stick, h.sigma_theta
 
     def _core(self, plant: Plant) -> "_core.AdaptiveGms":
         return self._handle
@@ -454,16 +455,15 @@ def track(plant: Plant, controller: Controller, reference: Reference, *, t_end: 
     finally:
         if bar is not None:
             bar.close()
-    est = {k: np.asarray(v) for k, v in d["extra"].items()}
+    est = {k: d["extra"][:, j] for j, k in enumerate(d["extra_names"])}
     bound = None
     if "V0" in est:
         bound = float(np.max(np.abs(est["model_error"])))
         est["V"] = est.pop("V0") + 0.5 / controller.gamma_delta * (est["delta"] - bound) ** 2
     return TrackingResult(time=d["t"], x_ref=d["x_ref"], v_ref=d["v_ref"], x=d["x"], v=d["v"], u=d["u"],
-                          friction=d["friction"], terms={k: np.asarray(v) for k, v in d["terms"].items()},
+                          friction=d["friction"], terms={k: d["terms"][:, j] for j, k in enumerate(d["term_names"])},
                           estimates=est, final_estimates=d.get("estimates"),
-                          plant_sticking=np.asarray(d["flags"], dtype=bool).reshape(plant.friction.blocks, -1),
-                          plant_block_forces=np.asarray(d["states"]).reshape(plant.friction.blocks, -1),
+                          plant_sticking=d["flags"].T, plant_block_forces=d["states"].T,
                           delta_bound_n=bound, plant_steps=int(d["steps"]))
 
 

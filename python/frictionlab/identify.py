@@ -26,7 +26,7 @@ import numpy as np
 from . import _core
 from ._errors import InputError
 from .models import GMS, ExponentialStribeck
-from .stribeck_fit import fit_polynomial
+from .stribeck_fit import least_squares_polynomial
 
 __all__ = ["fit_exponential_stribeck", "fit_polynomial_stribeck", "identify_gms", "IdentificationResult",
            "read_motion_csv", "smooth_displacement"]
@@ -56,10 +56,7 @@ def fit_polynomial_stribeck(speed_m_per_s, friction_n, order: int, interval_m_pe
     m = (v >= lo) & (v <= hi)
     if m.sum() < order:
         raise InputError(f"invalid interval_m_per_s = ({lo}, {hi}): only {int(m.sum())} samples inside, need {order}")
-    A = np.vander(v[m] / hi, order, increasing=True)
-    coef, *_ = np.linalg.lstsq(A, f[m], rcond=None)
-    r = A @ coef - f[m]
-    return coef / hi ** np.arange(order), float(np.abs(r).max()), float(np.sqrt(np.mean(r ** 2)))
+    return least_squares_polynomial(v[m], f[m], int(order), hi)
 
 
 def fit_exponential_stribeck(speed_m_per_s, friction_n) -> Tuple[ExponentialStribeck, float, float]:

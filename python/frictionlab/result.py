@@ -97,8 +97,7 @@ class SimulationResult(Columns):
                         np.asarray(d["switch_kind"], dtype=object), np.asarray(d["switch_v"]),
                         np.asarray(d["switch_force"]))
         return cls(time=d["t"], x=d["x"], v=d["v"], u=d["u"], friction=d["friction"],
-                   block_forces=np.asarray(d["states"]).reshape(-1, len(d["t"])),
-                   sticking=np.asarray(d["flags"], dtype=bool).reshape(-1, len(d["t"])),
+                   block_forces=d["states"].T, sticking=d["flags"].T,
                    breakaway_counts=np.asarray(d["breakaway_counts"]), stick_counts=np.asarray(d["stick_counts"]),
                    steps=int(d["steps"]), switches=log, meta=dict(meta or {}))
 

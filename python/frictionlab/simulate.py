@@ -150,10 +150,8 @@ def simulate_motion(friction: GMS, t, x, *, initial_block_forces: Optional[Seque
     t, x = array("t", t), array("x", x)
     f0 = None if initial_block_forces is None else [float(f) for f in initial_block_forces]
     d = _core.simulate_motion(friction._handle, t, x, forces0=f0)
-    n = len(t)
     return MotionResult(time=t, x=x, v=d["v"], friction=d["friction"],
-                        block_forces=np.asarray(d["states"]).reshape(-1, n),
-                        sticking=np.asarray(d["flags"], dtype=bool).reshape(-1, n),
+                        block_forces=d["states"].T, sticking=d["flags"].T,
                         breakaway_counts=np.asarray(d["breakaway_counts"]), stick_counts=np.asarray(d["stick_counts"]))
 
 

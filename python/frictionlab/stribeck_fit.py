@@ -52,10 +52,14 @@ def fit_polynomial(curve, order: int, interval_m_per_s=PAPER_FIT_INTERVAL_M_PER_
     if samples < order:
         raise InputError(f"invalid samples = {samples}: need at least order = {order}")
     v = np.linspace(lo, hi, int(samples))
-    s = np.asarray(curve(v), dtype=float)
-    # scaled Vandermonde for conditioning; coefficients rescaled after the solve
-    A = np.vander(v / hi, order, increasing=True)
+    return least_squares_polynomial(v, np.asarray(curve(v), dtype=float), order, hi)
+
+
+def least_squares_polynomial(v: np.ndarray, s: np.ndarray, order: int, speed_scale: float) -> Tuple[np.ndarray, float, float]:
+    """``β`` of ``Σ_j β_j v^(j-1)`` fitted to ``s`` at the speeds ``v`` by linear least squares, with its max and
+    RMS residual. The Vandermonde matrix is scaled by ``speed_scale`` (the top of Ω) for conditioning and the
+    coefficients rescaled after the solve."""
+    A = np.vander(v / speed_scale, order, increasing=True)
     coef, *_ = np.linalg.lstsq(A, s, rcond=None)
-    beta = coef / hi ** np.arange(order)
     r = A @ coef - s
-    return beta, float(np.abs(r).max()), float(np.sqrt(np.mean(r ** 2)))
+    return coef / speed_scale ** np.arange(order), float(np.abs(r).max()), float(np.sqrt(np.mean(r ** 2)))

@@ -13,7 +13,7 @@ use frictionlab_sim::{
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{model_series, vec1};
+use crate::convert::{model_series, rows, vec1};
 use crate::error::{param, sim, InputError};
 
 /// The first `len` of `M` entries from `v`, or an error naming `field`.
@@ -198,16 +198,18 @@ impl AdaptiveGms {
         })
     }
 
-    /// Γ_slip (n × n) as the laws use it.
+    /// Γ_θ's slip block (n × n) as the laws use it.
     #[getter]
-    fn gamma_slip_matrix(&self) -> Vec<Vec<f64>> {
+    fn gamma_theta_slip(&self) -> Vec<Vec<f64>> {
         let p = self.inner.params();
-        (0..p.order).map(|j| p.gamma_slip[j][..p.order].to_vec()).collect()
+        (0..p.order)
+            .map(|j| p.gamma_theta_slip[j][..p.order].to_vec())
+            .collect()
     }
-    /// Γ_stick as the laws use it.
+    /// Γ_θ's stick entry as the laws use it.
     #[getter]
-    fn gamma_stick_raw(&self) -> f64 {
-        self.inner.params().gamma_stick
+    fn gamma_theta_stick(&self) -> f64 {
+        self.inner.params().gamma_theta_stick
     }
     /// σ_θ as the laws use it.
     #[getter]
@@ -339,21 +341,12 @@ fn package<'py, S>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let r = out.recording;
     let d = PyDict::new(py);
-    let n = r.plant.t.len();
-    let columns = |data: &[f64], names: &mut dyn Iterator<Item = &str>, width: usize| -> PyResult<Bound<'py, PyDict>> {
-        let out = PyDict::new(py);
-        for (j, name) in names.enumerate() {
-            out.set_item(name, vec1(py, (0..n).map(|k| data[k * width + j]).collect()))?;
-        }
-        Ok(out)
-    };
-    d.set_item("terms", columns(&r.terms, &mut names.iter().copied(), names.len())?)?;
-    d.set_item(
-        "extra",
-        columns(&r.extra, &mut extra_names.iter().map(|s| s.as_str()), extra_names.len())?,
-    )?;
+    d.set_item("terms", rows(py, r.terms, names.len())?)?;
+    d.set_item("term_names", names.to_vec())?;
+    d.set_item("extra", rows(py, r.extra, extra_names.len())?)?;
+    d.set_item("extra_names", extra_names.to_vec())?;
     let p = r.plant;
-    model_series(&d, plant.friction(), &p.states, &p.flags)?;
+    model_series(&d, plant.friction(), p.states, p.flags)?;
     for (name, v) in [
         ("t", p.t),
         ("x_ref", r.x_ref),

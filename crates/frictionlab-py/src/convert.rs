@@ -2,7 +2,7 @@
 use frictionlab_core::friction::{FrictionModel, Gms, SlipLaw};
 use frictionlab_core::stribeck::{ExponentialStribeck, PolynomialStribeck, Stribeck};
 use frictionlab_sim::GmsModel;
-use numpy::{PyArray1, PyArray2};
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -74,30 +74,26 @@ pub fn vec1<'py>(py: Python<'py>, v: Vec<f64>) -> Bound<'py, PyArray1<f64>> {
     PyArray1::from_vec(py, v)
 }
 
-/// Row-major `(samples, blocks)` data as a `(blocks, samples)` array.
-pub fn per_block<'py, T: numpy::Element + Copy>(
-    py: Python<'py>,
-    data: &[T],
-    blocks: usize,
-) -> PyResult<Bound<'py, PyArray2<T>>> {
-    let n = data.len().checked_div(blocks).unwrap_or(0);
-    let rows: Vec<Vec<T>> = (0..blocks)
-        .map(|i| (0..n).map(|k| data[k * blocks + i]).collect())
-        .collect();
-    PyArray2::from_vec2(py, &rows).map_err(|e| InputError::new_err(e.to_string()))
+/// Row-major `(samples, width)` data as a `(samples, width)` array, handed to numpy without a copy
+/// (Python takes its columns, or its transpose, as views).
+pub fn rows<'py, T: numpy::Element>(py: Python<'py>, data: Vec<T>, width: usize) -> PyResult<Bound<'py, PyArray2<T>>> {
+    let n = data.len().checked_div(width).unwrap_or(0);
+    PyArray1::from_vec(py, data)
+        .reshape([n, width])
+        .map_err(|e| InputError::new_err(e.to_string()))
 }
 
-/// A friction model's recorded series into `d`: `states` `(n_states, samples)` named by
-/// `state_names`, `flags` `(n_modes, samples)` named by `flag_names` (GMS: `F_i`, `stick_i`).
+/// A friction model's recorded series into `d`: `states` `(samples, n_states)` named by
+/// `state_names`, `flags` `(samples, n_modes)` named by `flag_names` (GMS: `F_i`, `stick_i`).
 pub fn model_series<'py, F: FrictionModel>(
     d: &Bound<'py, PyDict>,
     model: &F,
-    states: &[f64],
-    flags: &[bool],
+    states: Vec<f64>,
+    flags: Vec<bool>,
 ) -> PyResult<()> {
     let py = d.py();
-    d.set_item("states", per_block(py, states, model.states())?)?;
-    d.set_item("flags", per_block(py, flags, model.modes())?)?;
+    d.set_item("states", rows(py, states, model.states())?)?;
+    d.set_item("flags", rows(py, flags, model.modes())?)?;
     let names = |n: usize, f: &dyn Fn(usize) -> String| (0..n).map(f).collect::<Vec<_>>();
     d.set_item(
         "state_names",

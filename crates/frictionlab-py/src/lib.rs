@@ -105,7 +105,7 @@ fn initial_state(plant: &Plant, initial: Option<&PyInitialState>) -> Result<Plan
 fn output<'py>(py: Python<'py>, plant: &Plant, out: RunOutput) -> PyResult<Bound<'py, PyDict>> {
     let r = out.recording;
     let d = PyDict::new(py);
-    model_series(&d, plant.friction(), &r.states, &r.flags)?;
+    model_series(&d, plant.friction(), r.states, r.flags)?;
     for (name, v) in [("t", r.t), ("x", r.x), ("v", r.v), ("u", r.u), ("friction", r.friction)] {
         d.set_item(name, vec1(py, v))?;
     }
@@ -269,7 +269,7 @@ fn simulate_motion<'py>(
         .detach(move || run_motion(&model, &t, &x, forces0.as_deref()))
         .map_err(sim)?;
     let d = PyDict::new(py);
-    model_series(&d, &friction.inner, &out.states, &out.flags)?;
+    model_series(&d, &friction.inner, out.states, out.flags)?;
     d.set_item("v", vec1(py, out.v))?;
     d.set_item("friction", vec1(py, out.friction))?;
     d.set_item("breakaway_counts", out.counts.breakaway)?;

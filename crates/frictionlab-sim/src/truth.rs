@@ -31,7 +31,7 @@ pub struct LyapunovWithoutDelta {
     blocks: usize,
     order: usize,
     gamma_m: f64,
-    gamma_stick: f64,
+    gamma_theta_stick: f64,
     lambda: [f64; MAX_ORDER],
     mass_kg: f64,
     stiffness_n_per_m: [f64; MAX_BLOCKS],
@@ -51,7 +51,7 @@ impl LyapunovWithoutDelta {
             blocks: p.blocks,
             order: p.order,
             gamma_m: p.gamma_m,
-            gamma_stick: p.gamma_stick,
+            gamma_theta_stick: p.gamma_theta_stick,
             lambda: *compensator.gain_eigenvalues(),
             mass_kg: truth.mass_kg,
             stiffness_n_per_m: truth.stiffness_n_per_m,
@@ -66,7 +66,7 @@ impl LyapunovWithoutDelta {
         let psi = s.slip_coordinates();
         for i in 0..self.blocks {
             let kt = s.stiffness_n_per_m[i] - self.stiffness_n_per_m[i];
-            v += 0.5 * kt * kt / self.gamma_stick;
+            v += 0.5 * kt * kt / self.gamma_theta_stick;
             // θ̃ᵀΓ⁻¹θ̃ = Σ_l ψ̃_l² / λ_l in Γ's eigenbasis
             for l in 0..self.order {
                 let d = psi[i][l] - self.truth_psi[i][l];
@@ -160,7 +160,7 @@ mod tests {
         p.order = 2;
         let g = [[3e3, 1.2e5], [1.2e5, 2e7]];
         for j in 0..2 {
-            p.gamma_slip[j][..2].copy_from_slice(&g[j]);
+            p.gamma_theta_slip[j][..2].copy_from_slice(&g[j]);
         }
         let c = AdaptiveGms::new(p).unwrap();
         let mut s = c.initial_state();
@@ -181,7 +181,7 @@ mod tests {
         let (e1, e2) = (3e-6, -2e-4);
         let det = g[0][0] * g[1][1] - g[0][1] * g[1][0];
         let inv = [[g[1][1] / det, -g[0][1] / det], [-g[1][0] / det, g[0][0] / det]];
-        let mut want = 0.5 * e1 * e1 + 0.5 * e2 * e2 + 0.5 * 0.3 * 0.3 / p.gamma_m + 0.5 * 200.0 / p.gamma_stick;
+        let mut want = 0.5 * e1 * e1 + 0.5 * e2 * e2 + 0.5 * 0.3 * 0.3 / p.gamma_m + 0.5 * 200.0 / p.gamma_theta_stick;
         let mut slip = 0.0;
         for i in 0..2 {
             let d = [

@@ -101,10 +101,10 @@ impl AdaptiveGmsDesign {
     /// let mut d = AdaptiveGmsDesign::paper();
     /// d.gamma_slip_shape = GammaShape::Diagonal;
     /// let p = d.params().unwrap();
-    /// assert_eq!(p.gamma_stick, 1e3 / 1e-8);
-    /// assert!((p.gamma_slip[1][1] - 1e3 / 5.3e-3f64.powi(2)).abs() < 1e-9 * p.gamma_slip[1][1]);
+    /// assert_eq!(p.gamma_theta_stick, 1e3 / 1e-8);
+    /// assert!((p.gamma_theta_slip[1][1] - 1e3 / 5.3e-3f64.powi(2)).abs() < 1e-9 * p.gamma_theta_slip[1][1]);
     /// // the fastest leakage is theta_leak_per_s
-    /// assert!((p.sigma_theta * p.gamma_slip[3][3] - 1e-3).abs() < 1e-15);
+    /// assert!((p.sigma_theta * p.gamma_theta_slip[3][3] - 1e-3).abs() < 1e-15);
     /// ```
     pub fn params(&self) -> Result<AdaptiveGmsParams, ParamError> {
         if self.order == 0 || self.order > MAX_ORDER {
@@ -174,8 +174,8 @@ impl AdaptiveGmsDesign {
             gamma_delta: self.gamma_delta,
             sigma_delta: self.sigma_delta,
             sigma_theta: self.theta_leak_per_s / fastest,
-            gamma_stick,
-            gamma_slip,
+            gamma_theta_stick: gamma_stick,
+            gamma_theta_slip: gamma_slip,
             speed_interval_m_per_s: self.speed_interval_m_per_s,
             stick_regressor: self.stick_regressor,
             initial_mass_kg: self.initial_mass_kg,

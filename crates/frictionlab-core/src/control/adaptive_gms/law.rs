@@ -54,8 +54,8 @@ impl AdaptiveGms {
             gain_w[l] = dt * e2 * self.lambda[l] * w_eig[l];
             keep[l] = 1.0 - dt * p.sigma_theta * self.lambda[l];
         }
-        let k_gain = dt * p.gamma_stick;
-        let k_keep = 1.0 - dt * p.gamma_stick * p.sigma_theta;
+        let k_gain = dt * p.gamma_theta_stick;
+        let k_keep = 1.0 - dt * p.gamma_theta_stick * p.sigma_theta;
 
         // per block: the estimator's state χ̂, the estimated force (21), then the block's laws, which
         // use this sample's regressor (each block's parameters enter only its own force)

@@ -80,7 +80,7 @@ impl AdaptiveGms {
     /// Validates the parameters ([`AdaptiveGmsParams::validate`]) and puts Γ_slip in its eigenbasis.
     pub fn new(p: AdaptiveGmsParams) -> Result<Self, ParamError> {
         p.validate()?;
-        let (q, lambda) = linalg::symmetric_eigen(&p.gamma_slip, p.order);
+        let (q, lambda) = linalg::symmetric_eigen(&p.gamma_theta_slip, p.order);
         Ok(Self { p, q, lambda })
     }
 

@@ -33,10 +33,10 @@ pub struct AdaptiveGmsParams {
     /// σ_θ of eq. (30).
     pub sigma_theta: f64,
     /// Γ_θ entries for the stick parameters k̂_i.
-    pub gamma_stick: f64,
+    pub gamma_theta_stick: f64,
     /// Γ_θ block for each block's slip parameters: a symmetric positive-definite n×n matrix
     /// (the leading n×n corner is used). Diagonal gives one gain per component.
-    pub gamma_slip: [[f64; MAX_ORDER]; MAX_ORDER],
+    pub gamma_theta_slip: [[f64; MAX_ORDER]; MAX_ORDER],
     /// Ω = [lo, hi]: the speed interval the polynomial is valid on; |v| is saturated to it.
     pub speed_interval_m_per_s: (f64, f64),
     /// What a re-sticking block's k̂_i multiplies (see [`StickRegressor`]).
@@ -90,26 +90,31 @@ impl AdaptiveGmsParams {
         check::positive("gamma_delta", self.gamma_delta)?;
         check::non_negative("sigma_delta", self.sigma_delta)?;
         check::non_negative("sigma_theta", self.sigma_theta)?;
-        check::positive("gamma_stick", self.gamma_stick)?;
+        check::positive("gamma_theta_stick", self.gamma_theta_stick)?;
         for i in 0..self.order {
             for j in 0..self.order {
-                let g = self.gamma_slip[i][j];
+                let g = self.gamma_theta_slip[i][j];
                 if !g.is_finite() {
                     return Err(ParamError::at(
-                        "gamma_slip",
+                        "gamma_theta_slip",
                         i * self.order + j,
                         g,
                         "must be a finite number",
                     ));
                 }
-                if (g - self.gamma_slip[j][i]).abs() > 1e-12 * g.abs().max(self.gamma_slip[j][i].abs()) {
-                    return Err(ParamError::at("gamma_slip", i * self.order + j, g, "must be symmetric"));
+                if (g - self.gamma_theta_slip[j][i]).abs() > 1e-12 * g.abs().max(self.gamma_theta_slip[j][i].abs()) {
+                    return Err(ParamError::at(
+                        "gamma_theta_slip",
+                        i * self.order + j,
+                        g,
+                        "must be symmetric",
+                    ));
                 }
             }
         }
-        spd_inverse(&self.gamma_slip, self.order).ok_or(ParamError::new(
-            "gamma_slip",
-            self.gamma_slip[0][0],
+        spd_inverse(&self.gamma_theta_slip, self.order).ok_or(ParamError::new(
+            "gamma_theta_slip",
+            self.gamma_theta_slip[0][0],
             "must be positive definite",
         ))?;
         let (lo, hi) = self.speed_interval_m_per_s;

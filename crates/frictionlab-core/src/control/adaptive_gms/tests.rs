@@ -26,8 +26,8 @@ fn params() -> AdaptiveGmsParams {
         gamma_delta: 3.0,
         sigma_delta: 0.5,
         sigma_theta: 1e-3,
-        gamma_stick: 1e6,
-        gamma_slip,
+        gamma_theta_stick: 1e6,
+        gamma_theta_slip: gamma_slip,
         speed_interval_m_per_s: (0.0, 5e-3),
         stick_regressor: StickRegressor::DisplacementSinceStick,
         initial_mass_kg: 0.9,
@@ -106,9 +106,9 @@ fn first_step_by_hand() {
 #[test]
 fn estimator_breaks_away_on_its_own_threshold_and_resticks_at_reversal() {
     let mut p = params();
-    p.gamma_stick = 1e-30;
-    p.gamma_slip[0][0] = 1e-30;
-    p.gamma_slip[1][1] = 1e-30;
+    p.gamma_theta_stick = 1e-30;
+    p.gamma_theta_slip[0][0] = 1e-30;
+    p.gamma_theta_slip[1][1] = 1e-30;
     p.gamma_m = 1e-30;
     p.gamma_delta = 1e-30;
     p.sigma_theta = 0.0;
@@ -184,7 +184,7 @@ fn whitened_gamma() -> [[f64; MAX_ORDER]; MAX_ORDER] {
 fn full_gamma_params() -> AdaptiveGmsParams {
     let mut p = params();
     p.order = 4;
-    p.gamma_slip = whitened_gamma();
+    p.gamma_theta_slip = whitened_gamma();
     p.speed_interval_m_per_s = (1.7e-5, 5.3e-3);
     p
 }
@@ -239,7 +239,7 @@ fn slip_law_in_the_eigenbasis_is_the_law_as_written() {
     for (i, sign) in [(0usize, 1.0), (1, 0.0)] {
         for j in 0..4 {
             let g: f64 = (0..4)
-                .map(|l| p.gamma_slip[j][l] * (sign * v.powi(l as i32) * e2 - p.sigma_theta * before[i][l]))
+                .map(|l| p.gamma_theta_slip[j][l] * (sign * v.powi(l as i32) * e2 - p.sigma_theta * before[i][l]))
                 .sum();
             let want = before[i][j] + dt * g;
             assert!(
@@ -289,8 +289,8 @@ fn rejects_bad_gains() {
         ("blocks", |p| p.blocks = 0),
         ("order", |p| p.order = 0),
         ("speed_interval_m_per_s.hi", |p| p.speed_interval_m_per_s = (1e-3, 1e-3)),
-        ("gamma_slip", |p| p.gamma_slip[0][1] = 5.0),
-        ("gamma_slip", |p| p.gamma_slip[1][1] = -1.0),
+        ("gamma_theta_slip", |p| p.gamma_theta_slip[0][1] = 5.0),
+        ("gamma_theta_slip", |p| p.gamma_theta_slip[1][1] = -1.0),
         ("sigma_delta", |p| p.sigma_delta = -1.0),
     ];
     for (field, f) in cases {
