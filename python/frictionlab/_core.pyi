@@ -79,9 +79,17 @@ class Reference:
     @staticmethod
     def samples(t: Sequence[float], x: Sequence[float], v: Sequence[float], a: Sequence[float]) -> "Reference": ...
 
+class Sensing:
+    def __init__(self, *, encoder_resolution_m: float = 0.0, position_noise_m: float = 0.0, velocity: str = "exact",
+                 velocity_cutoff_hz: float = 1000.0, seed: int = 0) -> None: ...
+
+class Actuation:
+    def __init__(self, *, delay_samples: int = 0, u_max_n: float = ..., force_resolution_n: float = 0.0) -> None: ...
+
 def simulate_closed_loop(plant: PlantModel, controller: Union[Pid, Oracle, AdaptiveGms], reference: Reference, *,
                          t_end: float, sample: float, dt: float, record_every: int = 1,
-                         truth: Optional[AdaptiveTruth] = None, progress: Optional[Callable[[float], None]] = None,
+                         truth: Optional[AdaptiveTruth] = None, sensing: Optional[Sensing] = None,
+                         actuation: Optional[Actuation] = None, progress: Optional[Callable[[float], None]] = None,
                          max_steps: int = ...) -> Dict[str, Any]: ...
 def simulate_batch(plants: Sequence[PlantModel], profiles: Sequence[Any], options: RunOptions,
                    progress: Optional[Callable[[int, int], None]] = None) -> list: ...

@@ -28,6 +28,20 @@ def _positive_float(name: str):
     return parse
 
 
+def _whole_number(name: str, least: int):
+    def parse(text: str) -> int:
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"invalid {name} = {text!r}: expected a whole number") from None
+        if not v.is_integer():
+            raise argparse.ArgumentTypeError(f"invalid {name} = {text!r}: it must be a whole number")
+        if v < least:
+            raise argparse.ArgumentTypeError(f"invalid {name} = {text!r}: it must be >= {least}")
+        return int(v)
+    return parse
+
+
 def _seconds_or_paper(text: str):
     if text == "paper":
         return text
@@ -76,23 +90,29 @@ def _cmd_track(args) -> int:
     from .models import Plant
 
     plant = load_plant(args.params) if args.params else Plant.paper()
+    loop = dict(sensing=c.Sensing(encoder_resolution_m=args.encoder_resolution or 0.0,
+                                  position_noise_m=args.position_noise or 0.0, velocity=args.velocity,
+                                  velocity_cutoff_hz=args.velocity_cutoff, seed=args.seed),
+                actuation=c.Actuation(delay_samples=args.delay_samples, u_max_n=args.u_max,
+                                      force_resolution_n=args.force_resolution or 0.0))
     ctrl = {"pd": c.PID.paper_pd(), "pid": c.PID.paper_pid(), "adaptive": c.AdaptiveGMS.paper(), "oracle": c.Oracle()}[
         args.controller]
     if args.adapt_first is not None:
         if args.controller != "adaptive":
             raise ValueError(f"invalid --adapt-first: only the adaptive controller adapts (got --controller {args.controller})")
         if args.adapt_first == "paper":
-            ctrl, run = c.adapt_in_stages(plant, ctrl, sample_s=args.sample, progress=sys.stderr.isatty())
+            ctrl, run = c.adapt_in_stages(plant, ctrl, sample_s=args.sample, progress=sys.stderr.isatty(), **loop)
             how = f"{sum(s.seconds for s in c.PAPER_ADAPTATION):g} s in Table I's stages"
         else:
-            ctrl, run = c.adapt_first(plant, ctrl, args.adapt_first, sample_s=args.sample, progress=sys.stderr.isatty())
+            ctrl, run = c.adapt_first(plant, ctrl, args.adapt_first, sample_s=args.sample, progress=sys.stderr.isatty(),
+                                      **loop)
             how = f"{args.adapt_first:g} s on the multisine"
         t0, t1 = run.time[0], run.time[-1]
         print(f"adapted for {how}: RMS error {run.rms(t0, t0 + 0.25 * (t1 - t0)):.3e} m in the first quarter, "
               f"{run.rms(t0 + 0.75 * (t1 - t0)):.3e} m in the last")
     t_end = args.t_end if args.t_end is not None else REFERENCE_T_END[args.reference]
     r = c.track(plant, ctrl, _reference(args.reference, args.seed), t_end=t_end, sample_s=args.sample,
-                progress=sys.stderr.isatty(), description=args.controller)
+                record_every=args.record_every, progress=sys.stderr.isatty(), description=args.controller, **loop)
     r.to_csv(args.out)
     if args.plot:
         import matplotlib
@@ -172,6 +192,24 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--sample", type=_positive_float("sample"), default=1e-4, metavar="S",
                    help="controller sample period (default 1e-4 s)")
     t.add_argument("--params", metavar="PARAMS", help="plant parameters, .toml or .json (default: the paper's plant)")
+    t.add_argument("--record-every", type=_whole_number("record-every", 1), default=1, metavar="N",
+                   help="write every N-th sample (the last is always written); long runs need it")
+    g = t.add_argument_group("sensing and actuation (default: ideal)")
+    g.add_argument("--encoder-resolution", type=_positive_float("encoder-resolution"), metavar="M",
+                   help="quantise the measured position to M metres (precision stages: 1e-9 to 1e-8)")
+    g.add_argument("--position-noise", type=_positive_float("position-noise"), metavar="M",
+                   help="Gaussian position noise of standard deviation M metres (seeded by --seed)")
+    g.add_argument("--velocity", choices=["exact", "difference", "filtered"], default="exact",
+                   help="the controllers' velocity: the plant's, the backward difference of the measured position, "
+                        "or that difference low-pass filtered at --velocity-cutoff (default: exact)")
+    g.add_argument("--velocity-cutoff", type=_positive_float("velocity-cutoff"), default=1000.0, metavar="HZ",
+                   help="cut-off of the filtered velocity (default 1000 Hz)")
+    g.add_argument("--delay-samples", type=_whole_number("delay-samples", 0), default=0, metavar="N",
+                   help="computation delay: the force commanded at a sample acts N samples later")
+    g.add_argument("--u-max", type=_positive_float("u-max"), metavar="N",
+                   help="actuator saturation |u| <= N newtons")
+    g.add_argument("--force-resolution", type=_positive_float("force-resolution"), metavar="N",
+                   help="quantise the applied force to N newtons (a DAC)")
     t.add_argument("--plot", metavar="FIG.png")
     t.add_argument("--out", required=True, metavar="OUT.csv")
     t.set_defaults(run=_cmd_track)

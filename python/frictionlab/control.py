@@ -18,7 +18,7 @@ from .result import Columns
 from .stribeck_fit import PAPER_FIT_INTERVAL_M_PER_S, fit_polynomial
 
 __all__ = ["PID", "Oracle", "AdaptiveGMS", "Step", "RandomSteps", "Ramp", "Triangle", "Multisine", "SpeedSweep", "Recorded",
-           "TrackingResult", "track", "adapt_first", "adapt_in_stages", "AdaptationStage", "PAPER_ADAPTATION",
+           "Sensing", "Actuation", "TrackingResult", "track", "adapt_first", "adapt_in_stages", "AdaptationStage", "PAPER_ADAPTATION",
            "DEFAULT_SAMPLE_S"]
 
 #: Controller sample period [s]: 10 kHz (docs/paper-notes.md: 5e-5 and 1e-5 change the results little).
@@ -147,6 +147,60 @@ class AdaptiveGMS:
 
     def _core(self, plant: Plant) -> "_core.AdaptiveGms":
         return self._handle
+
+
+# ---------------------------------------------------------------- sensing and actuation
+
+@dataclass(frozen=True)
+class Sensing:
+    """What the controller measures of the plant's motion (default: the truth, exactly).
+
+    ``encoder_resolution_m``: the position is quantised to this [m] (0: continuous); precision stages
+    have 1-10 nm. ``position_noise_m``: Gaussian noise of this standard deviation [m] is added first,
+    seeded by ``seed``. ``velocity``: ``"exact"`` (the plant's, simulation only), ``"difference"``
+    (the backward difference of the measured position, quantum q/Ts), or ``"filtered"`` (that
+    difference through a first-order low-pass at ``velocity_cutoff_hz``). Every controller, the
+    adaptive one's switching logic and estimator included, sees only these.
+    """
+    encoder_resolution_m: float = 0.0
+    position_noise_m: float = 0.0
+    velocity: str = "exact"
+    velocity_cutoff_hz: float = 1000.0
+    seed: int = 0
+
+    def __post_init__(self):
+        self._core()
+
+    def _core(self) -> "_core.Sensing":
+        return _core.Sensing(encoder_resolution_m=float(self.encoder_resolution_m),
+                             position_noise_m=float(self.position_noise_m), velocity=str(self.velocity),
+                             velocity_cutoff_hz=float(self.velocity_cutoff_hz), seed=int(self.seed))
+
+
+@dataclass(frozen=True)
+class Actuation:
+    """What the plant feels of the controller's command (default: all of it, at once).
+
+    The command is quantised to ``force_resolution_n`` [N] (0: continuous; a DAC or a current
+    loop), saturated at ``|u| <= u_max_n`` [N] (None: no limit), and applied ``delay_samples`` samples
+    later (a whole number; 0 N until the first command arrives).
+    """
+    delay_samples: int = 0
+    u_max_n: Optional[float] = None
+    force_resolution_n: float = 0.0
+
+    def __post_init__(self):
+        d = self.delay_samples
+        if isinstance(d, bool) or not float(d).is_integer():
+            raise InputError(f"invalid delay_samples = {d!r}: a delay is a whole number of samples")
+        if d < 0:
+            raise InputError(f"invalid delay_samples = {d!r}: must be >= 0")
+        self._core()
+
+    def _core(self) -> "_core.Actuation":
+        return _core.Actuation(delay_samples=int(self.delay_samples),
+                               u_max_n=float("inf") if self.u_max_n is None else float(self.u_max_n),
+                               force_resolution_n=float(self.force_resolution_n))
 
 
 # ---------------------------------------------------------------- references
@@ -302,6 +356,11 @@ class TrackingResult(Columns):
     Attributes
     ----------
     time, x_ref, v_ref, x, v, u, friction : ndarray, shape (n,)
+        ``x``, ``v``: the plant's true motion; ``u``: the force the plant felt [N].
+    x_measured, v_measured : ndarray, shape (n,)
+        What the controller measured (:class:`Sensing`).
+    u_command : ndarray, shape (n,)
+        What the controller commanded, before :class:`Actuation` [N].
     error : ndarray
         ``x_ref - x`` [m].
     terms : dict of ndarray
@@ -334,6 +393,9 @@ class TrackingResult(Columns):
     final_estimates: Optional[dict]
     plant_sticking: np.ndarray
     plant_block_forces: np.ndarray
+    x_measured: np.ndarray
+    v_measured: np.ndarray
+    u_command: np.ndarray
     delta_bound_n: Optional[float] = None
     plant_steps: Optional[int] = None
 
@@ -367,6 +429,10 @@ class TrackingResult(Columns):
         for k in ("m", "delta", "V"):
             if k in self.estimates:
                 cols[k] = self.estimates[k]
+        # what the controller saw and commanded, where sensing or actuation made it differ
+        for k, truth in (("x_measured", self.x), ("v_measured", self.v), ("u_command", self.u)):
+            if not np.array_equal(getattr(self, k), truth):
+                cols[k] = getattr(self, k)
         return cols
 
     def plot(self, ax=None):
@@ -414,11 +480,14 @@ def _truth(plant: Plant, c: AdaptiveGMS) -> Optional["_core.AdaptiveTruth"]:
 
 def track(plant: Plant, controller: Controller, reference: Reference, *, t_end: float,
           sample_s: float = DEFAULT_SAMPLE_S, dt: Optional[float] = None, record_every: int = 1,
+          sensing: Optional[Sensing] = None, actuation: Optional[Actuation] = None,
           progress: bool = False, description: str = "") -> TrackingResult:
     """Run ``controller`` on ``plant`` following ``reference`` for ``t_end`` seconds.
 
     The controller runs every ``sample_s`` with a zero-order hold on u; the plant is integrated
-    with steps of at most ``dt`` (default: ``sample_s``) and located switches.
+    with steps of at most ``dt`` (default: ``sample_s``) and located switches. ``sensing`` and
+    ``actuation`` put a drive's encoder, velocity estimate, delay and output limits between the two
+    (default: ideal).
     ``progress=True`` shows a progress bar on a terminal.
 
     Examples
@@ -434,6 +503,10 @@ def track(plant: Plant, controller: Controller, reference: Reference, *, t_end: 
         raise InputError(f"invalid controller = {controller!r:.60}")
     if not hasattr(reference, "_core"):
         raise InputError(f"invalid reference = {reference!r:.60}")
+    if sensing is not None and not isinstance(sensing, Sensing):
+        raise InputError(f"invalid sensing = {sensing!r:.60}: expected a frictionlab.Sensing")
+    if actuation is not None and not isinstance(actuation, Actuation):
+        raise InputError(f"invalid actuation = {actuation!r:.60}: expected a frictionlab.Actuation")
     t_end = float(t_end)
     dt = float(sample_s if dt is None else dt)
     truth = _truth(plant, controller) if isinstance(controller, AdaptiveGMS) else None
@@ -451,7 +524,8 @@ def track(plant: Plant, controller: Controller, reference: Reference, *, t_end: 
     try:
         d = _core.simulate_closed_loop(plant._handle, controller._core(plant), reference._core(t_end), t_end=t_end,
                                        sample=float(sample_s), dt=dt, record_every=int(record_every), truth=truth,
-                                       progress=cb)
+                                       sensing=None if sensing is None else sensing._core(),
+                                       actuation=None if actuation is None else actuation._core(), progress=cb)
     finally:
         if bar is not None:
             bar.close()
@@ -464,17 +538,21 @@ def track(plant: Plant, controller: Controller, reference: Reference, *, t_end: 
                           friction=d["friction"], terms={k: d["terms"][:, j] for j, k in enumerate(d["term_names"])},
                           estimates=est, final_estimates=d.get("estimates"),
                           plant_sticking=d["flags"].T, plant_block_forces=d["states"].T,
+                          x_measured=d["x_measured"], v_measured=d["v_measured"], u_command=d["u_command"],
                           delta_bound_n=bound, plant_steps=int(d["steps"]))
 
 
 def adapt_first(plant: Plant, controller: AdaptiveGMS, seconds: float, *, reference: Optional[Reference] = None,
-                sample_s: float = DEFAULT_SAMPLE_S, progress: bool = False) -> Tuple[AdaptiveGMS, TrackingResult]:
-    """Adapt on a persistently exciting multisine for ``seconds`` (the paper's "after convergence").
+                sample_s: float = DEFAULT_SAMPLE_S, sensing: Optional[Sensing] = None,
+                actuation: Optional[Actuation] = None, progress: bool = False) -> Tuple[AdaptiveGMS, TrackingResult]:
+    """Adapt on a persistently exciting multisine for ``seconds`` (the paper's "after convergence"), under
+    ``sensing`` and ``actuation`` as :func:`track` takes them.
 
     Returns the controller carrying the learned estimates, and the adaptation run.
     """
     run = track(plant, controller, reference or Multisine(), t_end=seconds, sample_s=sample_s,
-                record_every=max(1, int(round(1e-3 / sample_s))), progress=progress, description="adapting")
+                record_every=max(1, int(round(1e-3 / sample_s))), sensing=sensing, actuation=actuation,
+                progress=progress, description="adapting")
     return replace(controller, estimates=run.final_estimates), run
 
 
@@ -499,19 +577,22 @@ PAPER_ADAPTATION = (
 
 
 def adapt_in_stages(plant: Plant, controller: AdaptiveGMS, stages: Sequence[AdaptationStage] = PAPER_ADAPTATION, *,
-                    sample_s: float = DEFAULT_SAMPLE_S, progress: bool = False) -> Tuple[AdaptiveGMS, TrackingResult]:
+                    sample_s: float = DEFAULT_SAMPLE_S, sensing: Optional[Sensing] = None,
+                    actuation: Optional[Actuation] = None, progress: bool = False) -> Tuple[AdaptiveGMS, TrackingResult]:
     """Run :func:`adapt_first` once per stage, each a fresh run from rest that starts from the previous
     stage's estimates. Returns ``controller`` (its own gains) carrying the final estimates, and the
     stages' runs joined end to end (times shifted so they follow each other)."""
     if not stages:
         raise InputError("invalid stages: expected at least one AdaptationStage")
-    unknown = sorted({k for s in stages for k in s.gains} - (set(AdaptiveGMS.__dataclass_fields__) - {"estimates"}))
+    gains = {f for f in AdaptiveGMS.__dataclass_fields__ if not f.startswith("_")} - {"estimates"}
+    unknown = sorted({k for s in stages for k in s.gains} - gains)
     if unknown:
         raise InputError(f"invalid stage gains {unknown}: not AdaptiveGMS fields")
     estimates, runs = controller.estimates, []
     for s in stages:
         _, run = adapt_first(plant, replace(controller, **s.gains, estimates=estimates), s.seconds,
-                             reference=s.reference, sample_s=sample_s, progress=progress)
+                             reference=s.reference, sample_s=sample_s, sensing=sensing, actuation=actuation,
+                             progress=progress)
         estimates = run.final_estimates
         runs.append(run)
     return replace(controller, estimates=estimates), _join(runs)
@@ -526,7 +607,8 @@ def _join(runs: Sequence[TrackingResult]) -> TrackingResult:
         times.append(r.time + t0)
         step = r.time[1] - r.time[0] if len(r.time) > 1 else 0.0
         t0 = times[-1][-1] + step
-    series = {f: np.concatenate([getattr(r, f) for r in runs]) for f in ("x_ref", "v_ref", "x", "v", "u", "friction")}
+    series = {f: np.concatenate([getattr(r, f) for r in runs])
+              for f in ("x_ref", "v_ref", "x", "v", "u", "friction", "x_measured", "v_measured", "u_command")}
     bounds = [r.delta_bound_n for r in runs if r.delta_bound_n is not None]
     return TrackingResult(
         time=np.concatenate(times), **series,

@@ -7,8 +7,9 @@ use frictionlab_core::control::{
     MAX_BLOCKS, MAX_ORDER,
 };
 use frictionlab_sim::{
-    run_closed_loop, AdaptiveRecord, AdaptiveTruth as CoreTruth, LoopController, LoopOptions, LoopOutput,
-    Oracle as CoreOracle, Plant, Reference as CoreReference, SimError,
+    run_closed_loop, Actuation as CoreActuation, AdaptiveRecord, AdaptiveTruth as CoreTruth, LoopController,
+    LoopOptions, LoopOutput, Oracle as CoreOracle, Plant, Reference as CoreReference, Sensing as CoreSensing, SimError,
+    VelocityEstimate,
 };
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -252,6 +253,67 @@ impl AdaptiveTruth {
     }
 }
 
+/// What the controller measures: encoder resolution, position noise, how the velocity is obtained.
+#[pyclass(frozen, module = "frictionlab._core")]
+pub struct Sensing {
+    inner: CoreSensing,
+}
+
+#[pymethods]
+impl Sensing {
+    #[new]
+    #[pyo3(signature = (*, encoder_resolution_m = 0.0, position_noise_m = 0.0, velocity = "exact", velocity_cutoff_hz = 1000.0, seed = 0))]
+    fn new(
+        encoder_resolution_m: f64,
+        position_noise_m: f64,
+        velocity: &str,
+        velocity_cutoff_hz: f64,
+        seed: u64,
+    ) -> PyResult<Self> {
+        let velocity = match velocity {
+            "exact" => VelocityEstimate::Exact,
+            "difference" => VelocityEstimate::Difference,
+            "filtered" => VelocityEstimate::Filtered {
+                cutoff_hz: velocity_cutoff_hz,
+            },
+            other => {
+                return Err(InputError::new_err(format!(
+                    "invalid velocity = {other:?}: expected 'exact', 'difference' or 'filtered'"
+                )))
+            }
+        };
+        let inner = CoreSensing {
+            encoder_resolution_m,
+            position_noise_m,
+            velocity,
+            seed,
+        };
+        inner.validate().map_err(sim)?;
+        Ok(Self { inner })
+    }
+}
+
+/// What the plant feels of the command: computation delay, saturation, force resolution.
+#[pyclass(frozen, module = "frictionlab._core")]
+pub struct Actuation {
+    inner: CoreActuation,
+}
+
+#[pymethods]
+impl Actuation {
+    #[new]
+    #[pyo3(signature = (*, delay_samples = 0, u_max_n = f64::INFINITY, force_resolution_n = 0.0))]
+    fn new(delay_samples: usize, u_max_n: f64, force_resolution_n: f64) -> PyResult<Self> {
+        let inner = CoreActuation {
+            delay_samples,
+            u_max_n,
+            force_resolution_n,
+        };
+        inner.validate().map_err(sim)?;
+        Ok(Self { inner })
+    }
+}
+
 /// A validated reference trajectory.
 #[pyclass(frozen, module = "frictionlab._core")]
 pub struct Reference {
@@ -351,6 +413,9 @@ fn package<'py, S>(
         ("t", p.t),
         ("x_ref", r.x_ref),
         ("v_ref", r.v_ref),
+        ("x_measured", r.x_measured),
+        ("v_measured", r.v_measured),
+        ("u_command", r.u_command),
         ("x", p.x),
         ("v", p.v),
         ("u", p.u),
@@ -381,7 +446,7 @@ fn estimates<'py>(py: Python<'py>, c: &CoreAdaptive, s: &AdaptiveGmsState) -> Py
 
 /// Runs a closed loop. Returns arrays plus, for the adaptive controller, the final estimates.
 #[pyfunction]
-#[pyo3(signature = (plant, controller, reference, *, t_end, sample, dt, record_every = 1, truth = None, progress = None, max_steps = frictionlab_sim::error::DEFAULT_MAX_STEPS))]
+#[pyo3(signature = (plant, controller, reference, *, t_end, sample, dt, record_every = 1, truth = None, sensing = None, actuation = None, progress = None, max_steps = frictionlab_sim::error::DEFAULT_MAX_STEPS))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate_closed_loop<'py>(
     py: Python<'py>,
@@ -393,6 +458,8 @@ pub fn simulate_closed_loop<'py>(
     dt: f64,
     record_every: usize,
     truth: Option<&AdaptiveTruth>,
+    sensing: Option<&Sensing>,
+    actuation: Option<&Actuation>,
     progress: Option<&Bound<'py, PyAny>>,
     max_steps: u64,
 ) -> PyResult<Bound<'py, PyDict>> {
@@ -403,6 +470,8 @@ pub fn simulate_closed_loop<'py>(
         t_end_s: t_end,
         record_every,
         max_steps,
+        sensing: sensing.map_or(CoreSensing::ideal(), |s| s.inner),
+        actuation: actuation.map_or(CoreActuation::ideal(), |a| a.inner),
         ..LoopOptions::new(t_end)
     };
     let plant: &Plant = &plant.inner;

@@ -439,6 +439,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<control::AdaptiveGms>()?;
     m.add_class::<control::AdaptiveTruth>()?;
     m.add_class::<control::Reference>()?;
+    m.add_class::<control::Sensing>()?;
+    m.add_class::<control::Actuation>()?;
     m.add("DEFAULT_SAMPLE_S", frictionlab_sim::DEFAULT_SAMPLE_S)?;
     m.add("ParameterError", m.py().get_type::<ParameterError>())?;
     m.add("InputError", m.py().get_type::<InputError>())?;

@@ -9,6 +9,7 @@ use crate::integrate::{Simulate, Stepper, StepperOptions, SwitchCounts, SwitchHa
 use crate::plant::{Plant, PlantState};
 use crate::record::{Recorder, Recording};
 use crate::reference::Reference;
+use crate::sensing::{Actuation, Actuator, Sensing, Sensor};
 
 /// What the simulation knows at a sample and a drive does not.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -81,6 +82,10 @@ pub struct LoopOptions {
     /// ([`Integrator::set_composed_runs`](crate::Integrator::set_composed_runs)); default true. The
     /// two agree to round-off; off is there to check that.
     pub composed_runs: bool,
+    /// What the controller measures (default: the true position and velocity).
+    pub sensing: Sensing,
+    /// What the plant feels of the command (default: all of it, at once).
+    pub actuation: Actuation,
 }
 
 /// Default controller sample period: 10 kHz, a common position-loop rate (docs/paper-notes.md).
@@ -96,6 +101,8 @@ impl LoopOptions {
             max_steps: DEFAULT_MAX_STEPS,
             stribeck_series: true,
             composed_runs: true,
+            sensing: Sensing::ideal(),
+            actuation: Actuation::ideal(),
         }
     }
 }
@@ -105,9 +112,15 @@ impl LoopOptions {
 /// `extra` are row-major per recorded sample.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct LoopRecording {
+    /// The plant's signals; its `u` is the force the plant felt (after the actuation chain).
     pub plant: Recording,
     pub x_ref: Vec<f64>,
     pub v_ref: Vec<f64>,
+    /// What the controller measured (after the sensing chain).
+    pub x_measured: Vec<f64>,
+    pub v_measured: Vec<f64>,
+    /// The force the controller commanded (before the actuation chain).
+    pub u_command: Vec<f64>,
     pub terms: Vec<f64>,
     pub extra: Vec<f64>,
 }
@@ -124,8 +137,9 @@ pub struct LoopOutput<S, M = BlockMode> {
 
 /// Runs `controller` against `plant` following `reference`.
 ///
-/// At each sample `t_k = k·Ts` the controller sees `(t_k, x, v)` (and the [`Truth`], if it is a
-/// simulation-only [`LoopController`]), returns `u_k`, which is held until `t_{k+1}`.
+/// At each sample `t_k = k·Ts` the controller sees `(t_k, x, v)` as [`LoopOptions::sensing`] measures
+/// them (and the [`Truth`], if it is a simulation-only [`LoopController`]) and returns `u_k`; the
+/// force [`LoopOptions::actuation`] makes of it is held until `t_{k+1}`.
 /// `extra(state, meas, truth, setpoint, out)` may append per-sample values to record (estimates, a
 /// Lyapunov function); `progress(fraction)`
 /// is called about every 1% and may return `false` to stop the run.
@@ -170,10 +184,15 @@ pub fn run_closed_loop<F: Simulate, C: LoopController>(
     let cap = (samples as usize) / opts.record_every + 2;
     // every recorded sample is pushed (the loop decides which are due)
     let mut plant_rec = Recorder::new(plant.friction(), 1, cap);
+    let mut sensor = Sensor::new(opts.sensing, opts.sample_s)?;
+    let mut actuator = Actuator::new(opts.actuation)?;
     let mut rec = LoopRecording {
         plant: Recording::default(),
         x_ref: Vec::with_capacity(cap),
         v_ref: Vec::with_capacity(cap),
+        x_measured: Vec::with_capacity(cap),
+        v_measured: Vec::with_capacity(cap),
+        u_command: Vec::with_capacity(cap),
         terms: Vec::with_capacity(cap * n_terms),
         extra: Vec::new(),
     };
@@ -187,27 +206,27 @@ pub fn run_closed_loop<F: Simulate, C: LoopController>(
             opts.sample_s * k as f64
         };
         let friction = integ.friction_now(plant, &state);
-        let meas = Measurement {
-            t_s: t,
-            x_m: state.x(),
-            v_m_per_s: state.v(),
-        };
+        let meas: Measurement = sensor.measure(t, state.x(), state.v(), opts.sample_s);
         let truth = Truth { friction_n: friction };
         let sp = reference.at_from(t, &mut ref_cursor);
-        let u = controller.step(&mut cstate, &meas, &truth, &sp, opts.sample_s, &mut terms);
-        if !u.is_finite() || !controller.state_is_finite(&cstate) {
+        let u_command = controller.step(&mut cstate, &meas, &truth, &sp, opts.sample_s, &mut terms);
+        if !u_command.is_finite() || !controller.state_is_finite(&cstate) {
             return Err(SimError::NonFinite {
                 t_s: t,
                 last_good_t_s: (t - opts.sample_s).max(0.0),
                 what: "the controller's output or estimates".to_string(),
             });
         }
+        let u = actuator.apply(u_command);
         if k % opts.record_every as u64 == 0 || k == samples {
             // the states brought up to date for the record; the friction as the controller saw it
             integ.sync(&mut state);
             plant_rec.push_with_friction(t, plant, &state, u, friction);
             rec.x_ref.push(sp.x_m);
             rec.v_ref.push(sp.v_m_per_s);
+            rec.x_measured.push(meas.x_m);
+            rec.v_measured.push(meas.v_m_per_s);
+            rec.u_command.push(u_command);
             rec.terms.extend_from_slice(&terms);
             extra(&cstate, &meas, &truth, &sp, &mut rec.extra);
             if rec.x_ref.len() == 1 {

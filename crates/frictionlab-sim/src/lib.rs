@@ -20,6 +20,7 @@ pub mod plant;
 pub mod record;
 pub mod reference;
 pub mod run;
+pub mod sensing;
 pub mod truth;
 
 pub use batch::run_batch;
@@ -35,4 +36,5 @@ pub use plant::{paper_friction, GmsModel, Plant, PlantState};
 pub use record::{Recorder, Recording};
 pub use reference::Reference;
 pub use run::{run_function, run_state_feedback, run_zoh, RunOptions, RunOutput, DEFAULT_DT_S};
+pub use sensing::{Actuation, Sensing, VelocityEstimate};
 pub use truth::{true_model_on_regressor, AdaptiveRecord, AdaptiveTruth, LyapunovWithoutDelta};

@@ -61,6 +61,7 @@ fn positive(field: &str, v: f64) -> Result<f64, SimError> {
 }
 
 /// SplitMix64: a tiny, fully specified generator, so a seed gives the same steps on every machine.
+#[derive(Debug, Clone)]
 pub struct SplitMix64(u64);
 
 impl SplitMix64 {
@@ -81,7 +82,6 @@ impl SplitMix64 {
 }
 
 impl Reference {
-    /// Seeded random steps: levels uniform in `[−amplitude, amplitude]`, each held `hold_s`, enough for `t_end_s`.
     /// The ideal step [`Reference::Step`], validated: a finite amplitude, a finite `at_s ≥ 0`.
     pub fn step(amplitude_m: f64, at_s: f64) -> Result<Self, SimError> {
         if !amplitude_m.is_finite() {
@@ -96,6 +96,7 @@ impl Reference {
         Ok(Reference::Step { amplitude_m, at_s })
     }
 
+    /// Seeded random steps: levels uniform in `[−amplitude, amplitude]`, each held `hold_s`, enough for `t_end_s`.
     pub fn random_steps(amplitude_m: f64, hold_s: f64, t_end_s: f64, seed: u64) -> Result<Self, SimError> {
         positive("amplitude", amplitude_m)?;
         positive("hold", hold_s)?;

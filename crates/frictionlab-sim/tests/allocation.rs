@@ -7,7 +7,10 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use frictionlab_core::control::{Controller, Pid};
-use frictionlab_sim::{run_function, LoopOptions, Plant, PlantState, Reference, RunOptions};
+use frictionlab_sim::sensing::{Actuator, Sensor};
+use frictionlab_sim::{
+    run_function, Actuation, LoopOptions, Plant, PlantState, Reference, RunOptions, Sensing, VelocityEstimate,
+};
 
 struct Counting;
 thread_local! {
@@ -85,6 +88,46 @@ fn controller_steps_do_not_allocate() {
     assert_eq!(after - before, 0, "step allocated {} times", after - before);
 }
 
+/// A drive's sensing and actuation: a 10 nm encoder with 2 nm of noise, a filtered difference, one
+/// sample of delay, a saturating and quantising output.
+fn realistic() -> (Sensing, Actuation) {
+    (
+        Sensing {
+            encoder_resolution_m: 1e-8,
+            position_noise_m: 2e-9,
+            velocity: VelocityEstimate::Filtered { cutoff_hz: 1000.0 },
+            seed: 3,
+        },
+        Actuation {
+            delay_samples: 1,
+            u_max_n: 5.0,
+            force_resolution_n: 1e-4,
+        },
+    )
+}
+
+#[test]
+fn sensing_and_actuation_do_not_allocate() {
+    let (s, a) = realistic();
+    let mut sensor = Sensor::new(s, 1e-4).unwrap();
+    let mut actuator = Actuator::new(a).unwrap();
+    let before = allocations();
+    let mut acc = 0.0;
+    for k in 0..20_000 {
+        let t = k as f64 * 1e-4;
+        let m = sensor.measure(t, 1e-3 * (3.0 * t).sin(), 3e-3 * (3.0 * t).cos(), 1e-4);
+        acc += actuator.apply(m.x_m * 1e3 + m.v_m_per_s);
+    }
+    let after = allocations();
+    assert!(acc.is_finite());
+    assert_eq!(
+        after - before,
+        0,
+        "sensing or actuation allocated {} times",
+        after - before
+    );
+}
+
 /// The most heap a run holds at once, above what was live before it, and the run's plant steps.
 fn peak_heap_of(run: impl FnOnce() -> u64) -> (isize, u64) {
     let base = reset_peak();
@@ -106,11 +149,13 @@ fn a_runs_memory_is_what_it_records_not_how_long_it_runs() {
         fade_s: 0.1,
     };
     let rows = 50;
-    let closed = |t_end: f64| {
+    let closed_with = |t_end: f64, (sensing, actuation): (Sensing, Actuation)| {
         let samples = (t_end / 1e-4).round() as usize;
         let opts = LoopOptions {
             dt_s: 1e-5,
             record_every: samples / rows,
+            sensing,
+            actuation,
             ..LoopOptions::new(t_end)
         };
         let run = || {
@@ -133,8 +178,14 @@ fn a_runs_memory_is_what_it_records_not_how_long_it_runs() {
         };
         peak_heap_of(run)
     };
+    let closed = |t_end: f64| closed_with(t_end, (Sensing::ideal(), Actuation::ideal()));
     for (what, (short, short_steps), (long, long_steps)) in [
         ("closed loop", closed(1.0), closed(30.0)),
+        (
+            "closed loop with sensing and actuation",
+            closed_with(1.0, realistic()),
+            closed_with(30.0, realistic()),
+        ),
         ("open loop", open(1.0), open(30.0)),
     ] {
         assert!(

@@ -73,7 +73,7 @@ pub fn closed_loop_with<C: Controller>(
         record_every: 1000,
         max_steps: u64::MAX,
         stribeck_series,
-        composed_runs: true,
+        ..LoopOptions::new(t_end_s)
     };
     from_rest(plant, controller, reference, &opts).expect("the workload runs")
 }

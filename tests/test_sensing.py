@@ -1,0 +1,87 @@
+"""The loop a drive runs: sensing and actuation between plant and controller (issue: a real loop)."""
+import numpy as np
+import pytest
+
+import frictionlab as fl
+
+PLANT = fl.Plant.paper()
+
+
+def test_ideal_sensing_and_actuation_change_nothing():
+    base = fl.track(PLANT, fl.PID.paper_pid(), fl.Triangle(), t_end=0.4)
+    ideal = fl.track(PLANT, fl.PID.paper_pid(), fl.Triangle(), t_end=0.4, sensing=fl.Sensing(),
+                     actuation=fl.Actuation())
+    for k in ("x", "v", "u", "friction"):
+        np.testing.assert_array_equal(getattr(base, k), getattr(ideal, k))
+    np.testing.assert_array_equal(ideal.x_measured, ideal.x)
+    np.testing.assert_array_equal(ideal.u_command, ideal.u)
+
+
+def test_the_controller_sees_the_encoder_and_the_plant_feels_the_actuator():
+    q = 1e-8
+    r = fl.track(PLANT, fl.PID.paper_pd(), fl.Triangle(), t_end=0.3,
+                 sensing=fl.Sensing(encoder_resolution_m=q, velocity="difference"),
+                 actuation=fl.Actuation(delay_samples=2, u_max_n=0.3, force_resolution_n=1e-3))
+    # measured positions are whole counts, within half a count of the truth
+    counts = r.x_measured / q
+    np.testing.assert_allclose(counts, np.round(counts), atol=1e-6)
+    assert np.max(np.abs(r.x_measured - r.x)) <= 0.5 * q * (1 + 1e-9)
+    # the velocity is the backward difference of those positions
+    np.testing.assert_allclose(r.v_measured[1:], np.diff(r.x_measured) / 1e-4, rtol=0, atol=1e-12)
+    # the applied force is the command two samples late, quantised to 1 mN and saturated at 0.3 N
+    # (round half away from zero, as the core rounds)
+    c = r.u_command / 1e-3
+    want = np.clip(np.sign(c) * np.floor(np.abs(c) + 0.5) * 1e-3, -0.3, 0.3)
+    np.testing.assert_allclose(r.u[2:], want[:-2], rtol=0, atol=1e-15)
+    assert np.all(r.u[:2] == 0.0) and np.max(np.abs(r.u)) == 0.3 and np.max(np.abs(r.u_command)) > 0.3
+
+
+def test_noise_is_seeded():
+    run = lambda seed: fl.track(PLANT, fl.PID.paper_pd(), fl.Step(1e-4), t_end=0.05,  # noqa: E731
+                                sensing=fl.Sensing(position_noise_m=2e-9, seed=seed))
+    a, b, c = run(1), run(1), run(2)
+    np.testing.assert_array_equal(a.x_measured, b.x_measured)
+    assert not np.array_equal(a.x_measured, c.x_measured)
+    assert 1.5e-9 < np.std(a.x_measured - a.x) < 2.5e-9
+
+
+@pytest.mark.parametrize("make, needle", [
+    (lambda: fl.Sensing(encoder_resolution_m=-1e-9), "encoder_resolution_m"),
+    (lambda: fl.Sensing(encoder_resolution_m=float("nan")), "encoder_resolution_m"),
+    (lambda: fl.Sensing(position_noise_m=float("inf")), "position_noise_m"),
+    (lambda: fl.Sensing(velocity="guess"), "velocity"),
+    (lambda: fl.Sensing(velocity="filtered", velocity_cutoff_hz=0.0), "velocity_cutoff_hz"),
+    (lambda: fl.Actuation(delay_samples=-1), "delay_samples"),
+    (lambda: fl.Actuation(delay_samples=1.5), "delay_samples"),
+    (lambda: fl.Actuation(u_max_n=0.0), "u_max_n"),
+    (lambda: fl.Actuation(u_max_n=float("nan")), "u_max_n"),
+    (lambda: fl.Actuation(force_resolution_n=-1.0), "force_resolution_n"),
+])
+def test_bad_sensing_and_actuation_are_named(make, needle):
+    with pytest.raises(fl.InputError, match=needle):
+        make()
+
+
+@pytest.mark.parametrize("flag, value", [("--encoder-resolution", "-1e-9"), ("--encoder-resolution", "nan"),
+                                         ("--position-noise", "0"), ("--u-max", "-2"), ("--delay-samples", "-1"),
+                                         ("--delay-samples", "1.5"), ("--record-every", "0")])
+def test_bad_loop_options_exit_2_naming_the_option(flag, value, tmp_path, capsys):
+    from frictionlab.cli import main
+
+    with pytest.raises(SystemExit) as e:
+        main(["track", "--controller", "pd", "--reference", "step", "--t-end", "0.01", flag, value,
+              "--out", str(tmp_path / "o.csv")])
+    assert e.value.code == 2
+    assert flag.lstrip("-") in capsys.readouterr().err
+
+
+def test_track_cli_takes_the_loop_options(tmp_path):
+    from frictionlab.cli import main
+
+    out = tmp_path / "o.csv"
+    assert main(["track", "--controller", "pid", "--reference", "step", "--t-end", "0.05", "--encoder-resolution",
+                 "1e-8", "--velocity", "filtered", "--delay-samples", "1", "--u-max", "3", "--record-every", "10",
+                 "--out", str(out)]) == 0
+    rows = out.read_text().splitlines()
+    assert rows[0].split(",")[-3:] == ["x_measured", "v_measured", "u_command"]
+    assert len(rows) == 1 + 51
