@@ -6,7 +6,11 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Through
 use frictionlab_core::control::{Controller, Measurement, Pid, Setpoint};
 use frictionlab_core::friction::{BlockMode, Direction};
 use frictionlab_core::stribeck::{ExponentialStribeck, StribeckCurve};
-use frictionlab_sim::{paper_friction, Integrator, Plant, PlantState, Stepper, SwitchHandling};
+use frictionlab_sim::sensing::{Actuator, Sensor};
+use frictionlab_sim::{
+    paper_friction, Actuation, Integrator, LoopOptions, Plant, PlantState, Sensing, Stepper, SwitchHandling,
+    VelocityEstimate,
+};
 
 #[path = "../tests/common/workloads.rs"]
 mod workloads;
@@ -91,6 +95,64 @@ fn pd_second(c: &mut Criterion) {
         b.iter(|| workloads::closed_loop_with(&plant, &ad, &r, 1e-4, 1e-5, 1.0, true))
     });
     group.finish();
+    // the loop's cost with a drive's sensing and actuation on: PID on the triangle, 10 kHz, one plant
+    // step per sample, ideal against a 10 nm encoder with 2 nm noise, a filtered difference, one sample
+    // of delay, a quantised and saturated output
+    let mut group = c.benchmark_group("pid_triangle_one_simulated_second");
+    group.sample_size(20);
+    group.throughput(Throughput::Elements(10_000));
+    let pid = Pid::paper_pid();
+    for (name, sensing, actuation) in [
+        ("ideal", Sensing::ideal(), Actuation::ideal()),
+        (
+            "encoder_noise_filtered_delay_saturation",
+            Sensing {
+                encoder_resolution_m: 1e-8,
+                position_noise_m: 2e-9,
+                velocity: VelocityEstimate::Filtered { cutoff_hz: 1000.0 },
+                seed: 1,
+            },
+            Actuation {
+                delay_samples: 1,
+                u_max_n: 5.0,
+                force_resolution_n: 1e-4,
+            },
+        ),
+    ] {
+        let opts = LoopOptions {
+            dt_s: 1e-4,
+            record_every: 1000,
+            sensing,
+            actuation,
+            ..LoopOptions::new(1.0)
+        };
+        group.bench_function(name, |b| {
+            b.iter(|| workloads::from_rest(&plant, &pid, &r, &opts).unwrap())
+        });
+    }
+    group.finish();
+    // the chain alone, per sample
+    let sensing = Sensing {
+        encoder_resolution_m: 1e-8,
+        position_noise_m: 2e-9,
+        velocity: VelocityEstimate::Filtered { cutoff_hz: 1000.0 },
+        seed: 1,
+    };
+    let mut sensor = Sensor::new(sensing, 1e-4).unwrap();
+    let mut actuator = Actuator::new(Actuation {
+        delay_samples: 1,
+        u_max_n: 5.0,
+        force_resolution_n: 1e-4,
+    })
+    .unwrap();
+    let mut t = 0.0;
+    c.bench_function("sensing_and_actuation_per_sample", |b| {
+        b.iter(|| {
+            t += 1e-4;
+            let m = sensor.measure(t, black_box(1.234e-4), black_box(2e-3), 1e-4);
+            actuator.apply(black_box(m.x_m + m.v_m_per_s))
+        })
+    });
     let mut integ = Integrator::new(4, 1e-4, SwitchHandling::Locate).unwrap();
     c.bench_function("plant_step_sticking_1e-4", |b| {
         let mut st = PlantState::at_rest(4);
