@@ -27,3 +27,13 @@ def test_compare_quick_writes_the_schema(tmp_path):
     loops = [i["what"] for i in data["information"]]
     assert "adaptive" in loops[0] and "PD" in loops[1] and "recording every sample" in loops[2]
     assert all(i["ns_per_plant_step"] > 0 and i["ms_per_sim_second"] > 0 for i in data["information"])
+
+
+def test_long_runs_runs_at_a_tiny_duration(tmp_path):
+    out = tmp_path / "long.json"
+    p = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "long_runs.py"), "--hours", "0.0005",
+                        "--json", str(out)], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stdout + p.stderr
+    rows = json.loads(out.read_text())
+    assert len(rows) == 36 and all(r["ok"] for r in rows)
+    assert {"m_range", "delta_range", "beta_1_range", "k_1_range"} <= set(rows[0])

@@ -33,7 +33,9 @@ def test_adaptive_after_convergence_beats_pid_fivefold_on_the_triangle(triangle,
 def test_multisine_error_halves_and_lyapunov_stays_bounded(adapted):
     _, run = adapted
     t1 = run.time[-1]
-    assert run.rms(0.75 * t1) < 0.5 * run.rms(0.0, 0.25 * t1)
+    # learning lowers the error: by 41% with the robust slope capped at the sampled loop's limit (the
+    # uncapped law, which runs away within minutes, halved it); measured 7.29e-8 -> 4.32e-8 m
+    assert run.rms(0.75 * t1) < 0.65 * run.rms(0.0, 0.25 * t1)
     V = run.estimates["V"]
     assert np.all(np.isfinite(V)) and V.max() <= 1.5 * V[0]
     assert run.delta_bound_n > 0
@@ -51,11 +53,13 @@ def test_steady_state_error_after_steps(adapted):
     pd_early, pd_late = mean_abs(runs["pd"], 0.5, 0.75), mean_abs(runs["pd"], 1.75, 2.0)
     assert pd_late > 1e-6, "PD keeps a steady-state error (friction / k_P)"
     assert pd_late == pytest.approx(pd_early, rel=0.01), "and it does not decay"
-    for name in ("pid", "adaptive"):
-        early, late = mean_abs(runs[name], 0.5, 0.75), mean_abs(runs[name], 1.75, 2.0)
-        assert late < pd_late / 20 and late < early, f"{name} drives the error towards zero"
-    # measured: PID 3e-16 m after 4 s; the adaptive compensator 1.95e-7 -> 1.69e-7 m over 4 s (the
-    # robust gain a + b t grows; k-hat is still 1.5x the true stiffness at rest)
+    early, late = mean_abs(runs["pid"], 0.5, 0.75), mean_abs(runs["pid"], 1.75, 2.0)
+    assert late < pd_late / 20 and late < early, "PID drives the error towards zero"
+    # the adaptive compensator holds a residual error a twentieth of PD's: at rest its robust term is a
+    # stiffness κ·Δ̂η_Δg on e₁ whose g is capped by the sampled loop's slope limit, so the error no
+    # longer creeps down as g(t) grows (measured: 3.40e-7 m, flat; uncapped 1.95e-7 -> 1.69e-7 m)
+    early, late = mean_abs(runs["adaptive"], 0.5, 0.75), mean_abs(runs["adaptive"], 1.75, 2.0)
+    assert late < pd_late / 20 and late <= early * (1 + 1e-3), "the adaptive compensator holds its error"
 
 
 def test_estimator_states_follow_the_estimated_model():

@@ -85,3 +85,22 @@ def test_track_cli_takes_the_loop_options(tmp_path):
     rows = out.read_text().splitlines()
     assert rows[0].split(",")[-3:] == ["x_measured", "v_measured", "u_command"]
     assert len(rows) == 1 + 51
+
+
+@pytest.mark.parametrize("name, reference, t_end, loop", [
+    # each blew up with the uncapped robust gain: at 0.492 s, and at 401.3 s
+    ("1 nm encoder, differenced velocity, one sample of delay", fl.Multisine(), 5.0,
+     dict(sensing=fl.Sensing(encoder_resolution_m=1e-9, velocity="difference"), actuation=fl.Actuation(delay_samples=1))),
+    ("ideal, long", fl.Multisine(), 450.0, {}),
+])
+def test_the_adaptive_compensator_stays_within_the_sampled_loops_slope_limit(name, reference, t_end, loop):
+    import dataclasses
+
+    uncapped = dataclasses.replace(fl.AdaptiveGMS.paper(), robust_slope_ratio=float("inf"))
+    with pytest.raises(fl.SimulationError, match="non-finite"):
+        fl.track(PLANT, uncapped, reference, t_end=t_end, record_every=1000, **loop)
+    r = fl.track(PLANT, fl.AdaptiveGMS.paper(), reference, t_end=t_end, record_every=100, **loop)
+    m, delta = r.estimates["m"], r.estimates["delta"]
+    # the slope κ(1 + m̂) + Δ̂ η_Δ g never exceeds 0.5 m̂/T_s: the run stays bounded
+    assert np.all(np.abs(r.error) < 1e-5), name
+    assert 0.5 < m.min() and m.max() < 1.5 and delta.max() < 1e-2, (m.min(), m.max(), delta.max())

@@ -41,7 +41,7 @@ class Oracle:
 
 class AdaptiveGms:
     def __init__(self, *, blocks: int, order: int, kappa: float, eta_delta: float, robust_a: float, robust_b: float,
-                 robust_gain_max: float, gamma_m: float, sigma_m: float, gamma_delta: float, sigma_delta: float,
+                 robust_gain_max: float, robust_slope_ratio: float, gamma_m: float, sigma_m: float, gamma_delta: float, sigma_delta: float,
                  gamma_slip: float, gamma_slip_shape: str, gamma_stick: float, deflection_ref_m: float,
                  theta_leak_per_s: float, speed_interval_m_per_s: Tuple[float, float], stick_regressor: str,
                  initial_mass_kg: float, initial_delta_n: float, initial_stiffness_n_per_m: Sequence[float],

@@ -77,6 +77,12 @@ class AdaptiveGMS:
     ``(|v|/speed_ref)^(j-1)`` on Ω and ``D = diag(speed_ref^-(j-1))`` (``speed_ref`` = the top of Ω), so
     every direction of β adapts at about ``gamma_slip/κ`` per second of slipping; or
     ``gamma_slip · D²`` ("diagonal"). The stick part is ``gamma_stick / deflection_ref_m^2``.
+
+    The robust gain ``g(t) = min(robust_a + robust_b t, robust_gain_max)`` is further capped so that the
+    loop's velocity-feedback gain near e_2 = 0, ``κ(1 + m̂) + Δ̂ η_Δ g``, stays below
+    ``robust_slope_ratio · m̂ / T_s``: the sampled loop's stability limit is 2 m/T_s without delay, 1
+    with one sample of delay, 0.618 with two (docs/paper-notes.md, "Long-run stability").
+    ``robust_slope_ratio = inf`` is the paper's uncapped law.
     σ_θ is set so that the fastest leakage ``σ_θ max Γ`` equals ``theta_leak_per_s``.
 
     ``stick_regressor``: what k̂_i multiplies while block i sticks. ``"displacement"`` (default): the
@@ -93,6 +99,7 @@ class AdaptiveGMS:
     robust_a: float = 1000.0
     robust_b: float = 100.0
     robust_gain_max: float = 1.0e4
+    robust_slope_ratio: float = 0.5
     gamma_m: float = 1.0e3
     sigma_m: float = 1.0e-7
     gamma_delta: float = 1.0e3
@@ -116,6 +123,7 @@ class AdaptiveGMS:
         h = _core.AdaptiveGms(
             blocks=int(self.blocks), order=int(self.order), kappa=float(self.kappa), eta_delta=float(self.eta_delta),
             robust_a=float(self.robust_a), robust_b=float(self.robust_b), robust_gain_max=float(self.robust_gain_max),
+            robust_slope_ratio=float(self.robust_slope_ratio),
             gamma_m=float(self.gamma_m), sigma_m=float(self.sigma_m), gamma_delta=float(self.gamma_delta),
             sigma_delta=float(self.sigma_delta), gamma_slip=float(self.gamma_slip),
             gamma_slip_shape=str(self.gamma_slip_shape), gamma_stick=float(self.gamma_stick),

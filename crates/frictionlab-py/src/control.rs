@@ -93,7 +93,7 @@ fn stick_regressor(name: &str) -> PyResult<StickRegressor> {
 #[pymethods]
 impl AdaptiveGms {
     #[new]
-    #[pyo3(signature = (*, blocks, order, kappa, eta_delta, robust_a, robust_b, robust_gain_max, gamma_m, sigma_m,
+    #[pyo3(signature = (*, blocks, order, kappa, eta_delta, robust_a, robust_b, robust_gain_max, robust_slope_ratio, gamma_m, sigma_m,
                         gamma_delta, sigma_delta, gamma_slip, gamma_slip_shape, gamma_stick, deflection_ref_m,
                         theta_leak_per_s, speed_interval_m_per_s, stick_regressor, initial_mass_kg, initial_delta_n,
                         initial_stiffness_n_per_m, initial_beta))]
@@ -106,6 +106,7 @@ impl AdaptiveGms {
         robust_a: f64,
         robust_b: f64,
         robust_gain_max: f64,
+        robust_slope_ratio: f64,
         gamma_m: f64,
         sigma_m: f64,
         gamma_delta: f64,
@@ -142,6 +143,7 @@ impl AdaptiveGms {
             robust_a,
             robust_b,
             robust_gain_max,
+            robust_slope_ratio,
             gamma_m,
             sigma_m,
             gamma_delta,

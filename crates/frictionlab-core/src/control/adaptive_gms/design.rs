@@ -24,6 +24,10 @@ pub enum GammaShape {
     Diagonal,
 }
 
+/// The default ρ: below 2 sin(π/10) = 0.618, the limit of a velocity feedback through two samples of
+/// delay (see [`AdaptiveGms::robust_gain_at`](super::AdaptiveGms::robust_gain_at)).
+pub const ROBUST_SLOPE_RATIO: f64 = 0.5;
+
 /// How many evenly spaced speeds of Ω the whitening Gram matrix is taken over.
 const GRAM_POINTS: usize = 2001;
 
@@ -37,6 +41,8 @@ pub struct AdaptiveGmsDesign {
     pub robust_a: f64,
     pub robust_b: f64,
     pub robust_gain_max: f64,
+    /// ρ of [`AdaptiveGmsParams::robust_slope_ratio`].
+    pub robust_slope_ratio: f64,
     pub gamma_m: f64,
     pub sigma_m: f64,
     pub gamma_delta: f64,
@@ -61,7 +67,8 @@ impl AdaptiveGmsDesign {
     /// The paper's κ = 200 and η_Δ = 2000 (48), Table I's initial estimates (k̂ = 1.5 k,
     /// β̂ = [0.3, 0, 0, 0], N = n = 4, m̂ = 1 kg), Ω = [1.7e-5, 5.3e-3] m/s, and the documented gains:
     /// γ_slip = γ_stick = γ_m = γ_Δ = 1e3 with whitened Γ_slip, deflection_ref = 0.1 mm, leakage
-    /// 1e-3 /s, σ_m = 1e-7, σ_Δ = 1e-2, robust gain `1000 + 100 t` capped at 1e4.
+    /// 1e-3 /s, σ_m = 1e-7, σ_Δ = 1e-2, robust gain `1000 + 100 t` capped at 1e4 and by the sampled
+    /// loop's slope limit with ρ = 0.5.
     pub fn paper() -> Self {
         let mut k0 = [0.0; MAX_BLOCKS];
         k0[..4].copy_from_slice(&[1.5e4, 1.05e4, 0.75e4, 0.45e4]);
@@ -75,6 +82,7 @@ impl AdaptiveGmsDesign {
             robust_a: 1000.0,
             robust_b: 100.0,
             robust_gain_max: 1e4,
+            robust_slope_ratio: ROBUST_SLOPE_RATIO,
             gamma_m: 1e3,
             sigma_m: 1e-7,
             gamma_delta: 1e3,
@@ -169,6 +177,7 @@ impl AdaptiveGmsDesign {
             robust_a: self.robust_a,
             robust_b: self.robust_b,
             robust_gain_max: self.robust_gain_max,
+            robust_slope_ratio: self.robust_slope_ratio,
             gamma_m: self.gamma_m,
             sigma_m: self.sigma_m,
             gamma_delta: self.gamma_delta,

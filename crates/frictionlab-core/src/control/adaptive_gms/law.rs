@@ -111,7 +111,7 @@ impl AdaptiveGms {
         }
 
         // control law (20) with the robust term (25)
-        let lambda = s.delta_n * p.eta_delta * tanh(self.robust_gain(m.t_s) * e2);
+        let lambda = s.delta_n * p.eta_delta * tanh(self.robust_gain_at(m.t_s, s, dt) * e2);
         let ff = s.mass_kg * (r.a_m_per_s2 + p.kappa * de1);
         let fb = p.kappa * e2 + e1;
         let u = ff + fb + friction + lambda;

@@ -154,6 +154,33 @@ impl AdaptiveGms {
         (self.p.robust_a + self.p.robust_b * t).min(self.p.robust_gain_max)
     }
 
+    /// The robust gain the law uses at time `t` with estimates `s`, sampled every `sample_s`: g(t),
+    /// capped so that the loop's velocity-feedback gain near e₂ = 0 stays within the sampled loop's
+    /// stability limit.
+    ///
+    /// Near e₂ = 0 the robust term `λ = Δ̂ η_Δ tanh(g e₂)` is a velocity feedback of gain `Δ̂ η_Δ g`,
+    /// on top of the feedback's own `κ (1 + m̂)` (eq. 20: `κ e₂ + m̂ κ ė₁`). A velocity feedback K on a
+    /// mass m sampled every T_s through a zero-order hold and d samples of delay has the
+    /// characteristic polynomial `z^d (z − 1) + K T_s/m`, stable only while
+    /// `K T_s/m < 2 sin(π/(2(2d + 1)))`: 2 without delay, 1 with one sample, 0.618 with two. The
+    /// adaptive law drives Δ̂ up with |e₂| (eq. 31) and g(t) grows with time, so without a cap the
+    /// slope crosses that limit (with a quantised, differenced velocity within a second; with exact
+    /// sensing after minutes) and the loop runs away. The cap keeps
+    /// `κ (1 + m̂) + Δ̂ η_Δ g ≤ ρ m̂ / T_s` ([`AdaptiveGmsParams::robust_slope_ratio`]); the term's
+    /// bound Δ̂ η_Δ, which the robustness argument of eq. (41) rests on, is unchanged.
+    #[inline]
+    pub fn robust_gain_at(&self, t: f64, s: &AdaptiveGmsState, sample_s: f64) -> f64 {
+        let g = self.robust_gain(t);
+        let p = &self.p;
+        let amplitude = s.delta_n * p.eta_delta;
+        if !(amplitude > 0.0) || p.robust_slope_ratio == f64::INFINITY {
+            return g;
+        }
+        let m = s.mass_kg.max(0.0);
+        let budget = (p.robust_slope_ratio * m / sample_s - p.kappa * (1.0 + m)).max(0.0);
+        g.min(budget / amplitude)
+    }
+
     /// `[1, w, …, w^(N−1)]` with `w = |v|` saturated to Ω; the first n are the slip regressor's.
     #[inline(always)]
     fn powers<const N: usize>(&self, v: f64) -> [f64; N] {

@@ -24,6 +24,10 @@ pub struct AdaptiveGmsParams {
     pub robust_a: f64,
     pub robust_b: f64,
     pub robust_gain_max: f64,
+    /// ρ: the largest velocity-feedback gain the loop may have near e₂ = 0, feedback and robust term
+    /// together, as a fraction of m̂/T_s (see [`AdaptiveGms::robust_gain_at`](super::AdaptiveGms::robust_gain_at));
+    /// infinite leaves g(t) uncapped, the paper's law as written.
+    pub robust_slope_ratio: f64,
     /// γ_m, σ_m of eq. (29).
     pub gamma_m: f64,
     pub sigma_m: f64,
@@ -78,6 +82,13 @@ impl AdaptiveGmsParams {
         check::positive("robust_a", self.robust_a)?;
         check::non_negative("robust_b", self.robust_b)?;
         check::finite("robust_gain_max", self.robust_gain_max)?;
+        if !(self.robust_slope_ratio > 0.0) {
+            return Err(ParamError::new(
+                "robust_slope_ratio",
+                self.robust_slope_ratio,
+                "must be > 0 (infinite for the uncapped law)",
+            ));
+        }
         if self.robust_gain_max < self.robust_a {
             return Err(ParamError::new(
                 "robust_gain_max",

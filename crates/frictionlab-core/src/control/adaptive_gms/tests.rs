@@ -21,6 +21,7 @@ fn params() -> AdaptiveGmsParams {
         robust_a: 10.0,
         robust_b: 1.0,
         robust_gain_max: 1e3,
+        robust_slope_ratio: f64::INFINITY,
         gamma_m: 5.0,
         sigma_m: 0.1,
         gamma_delta: 3.0,
@@ -298,4 +299,28 @@ fn rejects_bad_gains() {
         f(&mut p);
         assert_eq!(AdaptiveGms::new(p).unwrap_err().field, field);
     }
+}
+
+/// The robust gain is capped so that κ(1 + m̂) + Δ̂ η_Δ g stays at ρ m̂ / T_s (the sampled loop's
+/// velocity-feedback limit), and is g(t) itself below the cap or with ρ infinite.
+#[test]
+fn robust_gain_is_capped_by_the_sampled_loops_slope_limit() {
+    let mut p = params();
+    p.robust_slope_ratio = 0.5;
+    p.robust_gain_max = 1e4;
+    p.robust_a = 1e4;
+    let c = AdaptiveGms::new(p).unwrap();
+    let mut s = c.initial_state();
+    let ts = 1e-4;
+    s.delta_n = 1e-3; // Δ̂ η_Δ g = 2e4 uncapped, over the budget 0.5/1e-4 − 200·(1 + 1) = 4600
+    let g = c.robust_gain_at(0.0, &s, ts);
+    let slope = p.kappa * (1.0 + s.mass_kg) + s.delta_n * p.eta_delta * g;
+    assert!((slope - 0.5 * s.mass_kg / ts).abs() < 1e-9 * slope, "{slope}");
+    s.delta_n = 1e-5; // 200, under the budget: g(t) as it is
+    assert_eq!(c.robust_gain_at(0.0, &s, ts), 1e4);
+    p.robust_slope_ratio = f64::INFINITY;
+    s.delta_n = 1e-3;
+    assert_eq!(AdaptiveGms::new(p).unwrap().robust_gain_at(0.0, &s, ts), 1e4);
+    p.robust_slope_ratio = 0.0;
+    assert_eq!(AdaptiveGms::new(p).unwrap_err().field, "robust_slope_ratio");
 }
