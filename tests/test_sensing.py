@@ -104,3 +104,34 @@ def test_the_adaptive_compensator_stays_within_the_sampled_loops_slope_limit(nam
     # the slope κ(1 + m̂) + Δ̂ η_Δ g never exceeds 0.5 m̂/T_s: the run stays bounded
     assert np.all(np.abs(r.error) < 1e-5), name
     assert 0.5 < m.min() and m.max() < 1.5 and delta.max() < 1e-2, (m.min(), m.max(), delta.max())
+
+
+@pytest.mark.parametrize("delay, limit", [(0, 2.0), (1, 1.0), (2, 2 * np.sin(np.pi / 10))])
+def test_the_sampled_loop_check_has_the_velocity_feedback_limit_of_the_derivation(delay, limit):
+    """A velocity feedback K on a unit mass sampled every T_s with d samples of delay is stable only
+    while K T_s < 2 sin(π/(2(2d+1))) (docs/paper-notes.md, "Long-run stability")."""
+    from frictionlab.control import sampled_loop_poles
+
+    ts = 1e-4
+
+    def rho(c):
+        z = sampled_loop_poles(1.0, 0.0, c / ts, 0.0, ts, delay)
+        # the position's own pole at z = 1, which a velocity feedback leaves where it is, set aside
+        return float(np.max(np.abs(z[np.abs(z - 1.0) > 1e-9])))
+
+    assert rho(0.98 * limit) < 1.0 < rho(1.02 * limit)
+
+
+def test_an_unstable_sampled_loop_is_named_before_and_when_it_blows_up():
+    with pytest.warns(fl.StabilityWarning, match="kp = 40001.*0.01 s"):
+        with pytest.raises(fl.SimulationError, match="blew up.*the sampled linear loop is unstable: kp = 40001"):
+            fl.track(PLANT, fl.AdaptiveGMS.paper(), fl.Step(), t_end=1.0, sample_s=0.01)
+
+
+def test_a_stable_loop_warns_of_nothing():
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", fl.StabilityWarning)
+        for c in (fl.PID.paper_pd(), fl.PID.paper_pid(), fl.AdaptiveGMS.paper(), fl.Oracle()):
+            fl.track(PLANT, c, fl.Step(), t_end=0.01, actuation=fl.Actuation(delay_samples=1))

@@ -3,12 +3,12 @@
 The numerics run in a Rust core; this package is the front: validated models, numpy in
 and out, result objects with plots, the command line and the paper's reproduction.
 """
-from ._errors import InputError, ParameterError, SimulationError
+from ._errors import InputError, ParameterError, SimulationError, StabilityWarning
 from .models import GMS, SLIP_LAWS, ExponentialStribeck, Plant, PolynomialStribeck
 from .result import MotionResult, SimulationResult, SwitchLog
 from .control import (DEFAULT_SAMPLE_S, PAPER_ADAPTATION, PID, Actuation, AdaptationStage, AdaptiveGMS, Multisine, Oracle,
                       Ramp, RandomSteps, Recorded, Sensing, SpeedSweep, Step, TrackingResult, Triangle, adapt_first,
-                      adapt_in_stages, track)
+                      adapt_in_stages, sampled_loop_poles, track)
 from .simulate import DEFAULT_DT_S, ForceProfile, InitialState, simulate, simulate_batch, simulate_motion
 from .identify import IdentificationResult, fit_exponential_stribeck, fit_polynomial_stribeck, identify_gms
 from .stribeck_fit import fit_polynomial
@@ -17,9 +17,9 @@ __version__ = "0.1.0"
 
 __all__ = [
     "DEFAULT_DT_S", "ExponentialStribeck", "ForceProfile", "GMS", "InitialState", "InputError", "MotionResult",
-    "ParameterError", "Plant", "PolynomialStribeck", "SLIP_LAWS", "SimulationError", "SimulationResult", "SwitchLog",
+    "ParameterError", "StabilityWarning", "Plant", "PolynomialStribeck", "SLIP_LAWS", "SimulationError", "SimulationResult", "SwitchLog",
     "simulate", "simulate_motion", "simulate_batch", "DEFAULT_SAMPLE_S", "PID", "AdaptiveGMS", "Oracle", "Step", "RandomSteps", "Ramp",
-    "Triangle", "Multisine", "SpeedSweep", "Recorded", "Sensing", "Actuation", "TrackingResult", "track", "adapt_first", "adapt_in_stages", "AdaptationStage", "PAPER_ADAPTATION",
+    "Triangle", "Multisine", "SpeedSweep", "Recorded", "Sensing", "Actuation", "TrackingResult", "track", "sampled_loop_poles", "adapt_first", "adapt_in_stages", "AdaptationStage", "PAPER_ADAPTATION",
     "fit_polynomial",
     "identify_gms", "IdentificationResult", "fit_exponential_stribeck", "fit_polynomial_stribeck",
 ]

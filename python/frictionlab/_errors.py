@@ -6,7 +6,12 @@ subclass :class:`ValueError`; ``SimulationError`` (a run blew up or chattered) s
 """
 from ._core import InputError, ParameterError, SimulationError
 
-__all__ = ["ParameterError", "InputError", "SimulationError"]
+__all__ = ["ParameterError", "InputError", "SimulationError", "StabilityWarning"]
+
+
+class StabilityWarning(UserWarning):
+    """The sampled linear loop (the mass alone under the controller's linear part) is unstable: a run
+    will most likely blow up. The message names the gains, the sample period and the largest pole."""
 
 # Shown in tracebacks under the name users import them by (``frictionlab.ParameterError``), not the
 # compiled module's private one.

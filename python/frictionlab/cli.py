@@ -240,6 +240,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Optional[List[str]] = None) -> int:
+    import warnings
+
+    # a warning is one line, like an error
+    warnings.showwarning = lambda message, category, *_a, **_k: print(f"frictionlab: warning: {message}",
+                                                                      file=sys.stderr)
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

@@ -12,13 +12,13 @@ from typing import Dict, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from . import _core
-from ._errors import InputError
+from ._errors import InputError, SimulationError, StabilityWarning
 from .models import ExponentialStribeck, Plant
 from .result import Columns
 from .stribeck_fit import PAPER_FIT_INTERVAL_M_PER_S, fit_polynomial
 
 __all__ = ["PID", "Oracle", "AdaptiveGMS", "Step", "RandomSteps", "Ramp", "Triangle", "Multisine", "SpeedSweep", "Recorded",
-           "Sensing", "Actuation", "TrackingResult", "track", "adapt_first", "adapt_in_stages", "AdaptationStage", "PAPER_ADAPTATION",
+           "Sensing", "Actuation", "TrackingResult", "track", "adapt_first", "sampled_loop_poles", "adapt_in_stages", "AdaptationStage", "PAPER_ADAPTATION",
            "DEFAULT_SAMPLE_S"]
 
 #: Controller sample period [s]: 10 kHz (docs/paper-notes.md: 5e-5 and 1e-5 change the results little).
@@ -461,6 +461,87 @@ class TrackingResult(Columns):
         return axes
 
 
+def sampled_loop_poles(mass_kg: float, kp: float, kd: float, ki: float, sample_s: float,
+                       delay_samples: int = 0) -> np.ndarray:
+    """The poles of the sampled linear loop: the mass alone (friction left out) under
+    ``u = -kp x - kd v - ki ∫x dt`` from the exact state, a zero-order hold over ``sample_s`` and
+    ``delay_samples`` whole samples of delay. The loop is stable when every pole is inside the unit
+    circle. (The integral is the backward-Euler sum the PID accumulates.)
+
+    >>> import numpy as np
+    >>> bool(np.max(np.abs(sampled_loop_poles(1.0, 4e4, 200.0, 4e5, 1e-4))) < 1)   # eq. (50) at 10 kHz
+    True
+    >>> round(float(np.max(np.abs(sampled_loop_poles(1.0, 40001.0, 400.0, 0.0, 1e-2)))), 2)  # eq. (20) at 100 Hz
+    4.24
+    """
+    m, ts, d = float(mass_kg), float(sample_s), int(delay_samples)
+    if ki == 0.0:
+        # no integral: its state would be a pole at z = 1 that nothing feeds back
+        return _poles_without_integral(m, float(kp), float(kd), ts, d)
+    n = 3 + d
+    a = np.zeros((n, n))
+    # the command from the state [x, v, I]: u = -kp x - kd v - ki (I + ts x)
+    u = np.zeros(n)
+    u[:3] = [-kp - ki * ts, -kd, -ki]
+    # the force applied over the sample: the command d samples old (kept in the state's tail)
+    applied = u if d == 0 else np.eye(n)[n - 1]
+    a[0, :] = applied * ts * ts / (2 * m)
+    a[0, 0] += 1.0
+    a[0, 1] += ts
+    a[1, :] = applied * ts / m
+    a[1, 1] += 1.0
+    a[2, 0] += ts
+    a[2, 2] += 1.0
+    if d:
+        a[3, :] = u
+        for j in range(4, n):
+            a[j, j - 1] = 1.0
+    return np.linalg.eigvals(a)
+
+
+def _poles_without_integral(m: float, kp: float, kd: float, ts: float, d: int) -> np.ndarray:
+    n = 2 + d
+    a = np.zeros((n, n))
+    u = np.zeros(n)
+    u[:2] = [-kp, -kd]
+    applied = u if d == 0 else np.eye(n)[n - 1]
+    a[0, :] = applied * ts * ts / (2 * m)
+    a[0, 0] += 1.0
+    a[0, 1] += ts
+    a[1, :] = applied * ts / m
+    a[1, 1] += 1.0
+    if d:
+        a[2, :] = u
+        for j in range(3, n):
+            a[j, j - 1] = 1.0
+    return np.linalg.eigvals(a)
+
+
+def _linear_gains(plant: Plant, controller) -> Tuple[float, float, float]:
+    """(kp, kd, ki) of a controller's linear part on the error (eq. 20 for the oracle and the adaptive
+    compensator: kp = 1 + κ², kd = κ (1 + m̂), its robust term off)."""
+    if isinstance(controller, PID):
+        return float(controller.kp), float(controller.kd), float(controller.ki)
+    mass = plant.mass_kg if isinstance(controller, Oracle) else float(controller.initial_mass_kg)
+    k = float(controller.kappa)
+    return 1.0 + k * k, k * (1.0 + mass), 0.0
+
+
+def _stability_note(plant: Plant, controller, sample_s: float, actuation: Optional[Actuation]) -> Optional[str]:
+    """Why the run will likely blow up, if the sampled linear loop is unstable; else None (and None for a
+    sample period the core will reject with its own error)."""
+    if not (np.isfinite(sample_s) and sample_s > 0):
+        return None
+    kp, kd, ki = _linear_gains(plant, controller)
+    delay = 0 if actuation is None else int(actuation.delay_samples)
+    rho = float(np.max(np.abs(sampled_loop_poles(plant.mass_kg, kp, kd, ki, sample_s, delay))))
+    if rho < 1.0:
+        return None
+    return (f"the sampled linear loop is unstable: kp = {kp:g}, kd = {kd:g}, ki = {ki:g} on m = {plant.mass_kg:g} kg "
+            f"sampled every {sample_s:g} s" + (f" with {delay} samples of delay" if delay else "")
+            + f" has a pole at |z| = {rho:.3g} (friction left out); lower the gains or the sample period")
+
+
 def rms_between(time: np.ndarray, e: np.ndarray, start_s: Optional[float], stop_s: Optional[float]) -> float:
     """RMS of ``e`` over the samples with ``start_s <= time < stop_s``; a sample within 1e-9 of a
     sample spacing of a bound counts as on it (times are sums of sample periods)."""
@@ -529,11 +610,19 @@ def track(plant: Plant, controller: Controller, reference: Reference, *, t_end: 
             n = int(frac * 100)
             bar.update(n - state["last"])
             state["last"] = n
+    unstable = _stability_note(plant, controller, float(sample_s), actuation)
+    if unstable:
+        import warnings
+        warnings.warn(unstable, StabilityWarning, stacklevel=2)
     try:
         d = _core.simulate_closed_loop(plant._handle, controller._core(plant), reference._core(t_end), t_end=t_end,
                                        sample=float(sample_s), dt=dt, record_every=int(record_every), truth=truth,
                                        sensing=None if sensing is None else sensing._core(),
                                        actuation=None if actuation is None else actuation._core(), progress=cb)
+    except SimulationError as e:
+        if unstable:
+            raise SimulationError(f"{e}; {unstable}") from None
+        raise
     finally:
         if bar is not None:
             bar.close()
