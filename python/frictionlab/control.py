@@ -475,44 +475,26 @@ def sampled_loop_poles(mass_kg: float, kp: float, kd: float, ki: float, sample_s
     4.24
     """
     m, ts, d = float(mass_kg), float(sample_s), int(delay_samples)
-    if ki == 0.0:
-        # no integral: its state would be a pole at z = 1 that nothing feeds back
-        return _poles_without_integral(m, float(kp), float(kd), ts, d)
-    n = 3 + d
+    # the state: [x, v], the integral I when there is one (with ki = 0 it would be a pole at z = 1 that
+    # nothing feeds back), then the d commands still on their way
+    gains = [-kp, -kd] if ki == 0.0 else [-kp - ki * ts, -kd, -ki]
+    k = len(gains)
+    n = k + d
     a = np.zeros((n, n))
-    # the command from the state [x, v, I]: u = -kp x - kd v - ki (I + ts x)
     u = np.zeros(n)
-    u[:3] = [-kp - ki * ts, -kd, -ki]
-    # the force applied over the sample: the command d samples old (kept in the state's tail)
-    applied = u if d == 0 else np.eye(n)[n - 1]
+    u[:k] = gains  # the command from the state: u = -kp x - kd v - ki (I + ts x)
+    applied = u if d == 0 else np.eye(n)[n - 1]  # the force over the sample: the command d samples old
     a[0, :] = applied * ts * ts / (2 * m)
     a[0, 0] += 1.0
     a[0, 1] += ts
     a[1, :] = applied * ts / m
     a[1, 1] += 1.0
-    a[2, 0] += ts
-    a[2, 2] += 1.0
+    if k == 3:
+        a[2, 0] += ts
+        a[2, 2] += 1.0
     if d:
-        a[3, :] = u
-        for j in range(4, n):
-            a[j, j - 1] = 1.0
-    return np.linalg.eigvals(a)
-
-
-def _poles_without_integral(m: float, kp: float, kd: float, ts: float, d: int) -> np.ndarray:
-    n = 2 + d
-    a = np.zeros((n, n))
-    u = np.zeros(n)
-    u[:2] = [-kp, -kd]
-    applied = u if d == 0 else np.eye(n)[n - 1]
-    a[0, :] = applied * ts * ts / (2 * m)
-    a[0, 0] += 1.0
-    a[0, 1] += ts
-    a[1, :] = applied * ts / m
-    a[1, 1] += 1.0
-    if d:
-        a[2, :] = u
-        for j in range(3, n):
+        a[k, :] = u
+        for j in range(k + 1, n):
             a[j, j - 1] = 1.0
     return np.linalg.eigvals(a)
 
