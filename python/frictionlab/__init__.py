@@ -6,9 +6,10 @@ and out, result objects with plots, the command line and the paper's reproductio
 from ._errors import InputError, ParameterError, SimulationError, StabilityWarning
 from .models import GMS, SLIP_LAWS, ExponentialStribeck, Plant, PolynomialStribeck
 from .result import MotionResult, SimulationResult, SwitchLog
-from .control import (DEFAULT_SAMPLE_S, PAPER_ADAPTATION, PID, Actuation, AdaptationStage, AdaptiveGMS, Multisine, Oracle,
-                      Ramp, RandomSteps, Recorded, Sensing, SpeedSweep, Step, TrackingResult, Triangle, adapt_first,
-                      adapt_in_stages, sampled_loop_poles, track)
+from .loop import Actuation, Sensing, sampled_loop_poles
+from .control import (DEFAULT_SAMPLE_S, PAPER_ADAPTATION, PID, AdaptationStage, AdaptiveGMS, Multisine, Oracle, Ramp,
+                      RandomSteps, Recorded, SpeedSweep, Step, TrackingResult, Triangle, adapt_first, adapt_in_stages,
+                      track)
 from .simulate import DEFAULT_DT_S, ForceProfile, InitialState, simulate, simulate_batch, simulate_motion
 from .identify import IdentificationResult, fit_exponential_stribeck, fit_polynomial_stribeck, identify_gms
 from .stribeck_fit import fit_polynomial

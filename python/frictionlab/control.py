@@ -13,12 +13,13 @@ import numpy as np
 
 from . import _core
 from ._errors import InputError, SimulationError, StabilityWarning
+from .loop import Actuation, Sensing, sampled_loop_poles
 from .models import ExponentialStribeck, Plant
-from .result import Columns
+from .result import TrackingResult
 from .stribeck_fit import PAPER_FIT_INTERVAL_M_PER_S, fit_polynomial
 
 __all__ = ["PID", "Oracle", "AdaptiveGMS", "Step", "RandomSteps", "Ramp", "Triangle", "Multisine", "SpeedSweep", "Recorded",
-           "Sensing", "Actuation", "TrackingResult", "track", "adapt_first", "sampled_loop_poles", "adapt_in_stages", "AdaptationStage", "PAPER_ADAPTATION",
+           "TrackingResult", "track", "adapt_first", "adapt_in_stages", "AdaptationStage", "PAPER_ADAPTATION",
            "DEFAULT_SAMPLE_S"]
 
 #: Controller sample period [s]: 10 kHz (docs/paper-notes.md: 5e-5 and 1e-5 change the results little).
@@ -155,60 +156,6 @@ class AdaptiveGMS:
 
     def _core(self, plant: Plant) -> "_core.AdaptiveGms":
         return self._handle
-
-
-# ---------------------------------------------------------------- sensing and actuation
-
-@dataclass(frozen=True)
-class Sensing:
-    """What the controller measures of the plant's motion (default: the truth, exactly).
-
-    ``encoder_resolution_m``: the position is quantised to this [m] (0: continuous); precision stages
-    have 1-10 nm. ``position_noise_m``: Gaussian noise of this standard deviation [m] is added first,
-    seeded by ``seed``. ``velocity``: ``"exact"`` (the plant's, simulation only), ``"difference"``
-    (the backward difference of the measured position, quantum q/Ts), or ``"filtered"`` (that
-    difference through a first-order low-pass at ``velocity_cutoff_hz``). Every controller, the
-    adaptive one's switching logic and estimator included, sees only these.
-    """
-    encoder_resolution_m: float = 0.0
-    position_noise_m: float = 0.0
-    velocity: str = "exact"
-    velocity_cutoff_hz: float = 1000.0
-    seed: int = 0
-
-    def __post_init__(self):
-        self._core()
-
-    def _core(self) -> "_core.Sensing":
-        return _core.Sensing(encoder_resolution_m=float(self.encoder_resolution_m),
-                             position_noise_m=float(self.position_noise_m), velocity=str(self.velocity),
-                             velocity_cutoff_hz=float(self.velocity_cutoff_hz), seed=int(self.seed))
-
-
-@dataclass(frozen=True)
-class Actuation:
-    """What the plant feels of the controller's command (default: all of it, at once).
-
-    The command is quantised to ``force_resolution_n`` [N] (0: continuous; a DAC or a current
-    loop), saturated at ``|u| <= u_max_n`` [N] (None: no limit), and applied ``delay_samples`` samples
-    later (a whole number; 0 N until the first command arrives).
-    """
-    delay_samples: int = 0
-    u_max_n: Optional[float] = None
-    force_resolution_n: float = 0.0
-
-    def __post_init__(self):
-        d = self.delay_samples
-        if isinstance(d, bool) or not float(d).is_integer():
-            raise InputError(f"invalid delay_samples = {d!r}: a delay is a whole number of samples")
-        if d < 0:
-            raise InputError(f"invalid delay_samples = {d!r}: must be >= 0")
-        self._core()
-
-    def _core(self) -> "_core.Actuation":
-        return _core.Actuation(delay_samples=int(self.delay_samples),
-                               u_max_n=float("inf") if self.u_max_n is None else float(self.u_max_n),
-                               force_resolution_n=float(self.force_resolution_n))
 
 
 # ---------------------------------------------------------------- references
@@ -357,148 +304,6 @@ Controller = Union[PID, Oracle, AdaptiveGMS]
 Reference = Union[Step, RandomSteps, Ramp, Triangle, Multisine, SpeedSweep, Recorded]
 
 
-@dataclass(frozen=True, eq=False)
-class TrackingResult(Columns):
-    """A closed-loop run (compared by identity, as every result is).
-
-    Attributes
-    ----------
-    time, x_ref, v_ref, x, v, u, friction : ndarray, shape (n,)
-        ``x``, ``v``: the plant's true motion; ``u``: the force the plant felt [N].
-    x_measured, v_measured : ndarray, shape (n,)
-        What the controller measured (:class:`Sensing`).
-    u_command : ndarray, shape (n,)
-        What the controller commanded, before :class:`Actuation` [N].
-    error : ndarray
-        ``x_ref - x`` [m].
-    terms : dict of ndarray
-        Each control term's contribution to u [N].
-    estimates : dict of ndarray
-        Adaptive only: ``beta_1..n``, ``k_1..N``, ``m``, ``delta``, ``est_stick_i`` (the estimator's
-        own block states), and with the true model known ``V`` (eq. 32) and ``model_error`` (δ, eq. 22).
-    final_estimates : dict or None
-        Adaptive only: the learned estimates, to continue from (``AdaptiveGMS(estimates=...)``).
-    plant_sticking : ndarray of bool, shape (N, n)
-        Whether each of the plant's blocks sticks.
-    plant_block_forces : ndarray, shape (N, n)
-        The plant's block forces F_i [N].
-    delta_bound_n : float or None
-        Δ used in V: the largest |δ| seen in the run (the tightest bound (24) holds with).
-    plant_steps : int or None
-        RK4 steps the plant took (at least one per sample, more with ``dt < sample_s`` and at
-        located switches).
-    """
-
-    time: np.ndarray
-    x_ref: np.ndarray
-    v_ref: np.ndarray
-    x: np.ndarray
-    v: np.ndarray
-    u: np.ndarray
-    friction: np.ndarray
-    terms: Dict[str, np.ndarray]
-    estimates: Dict[str, np.ndarray]
-    final_estimates: Optional[dict]
-    plant_sticking: np.ndarray
-    plant_block_forces: np.ndarray
-    x_measured: np.ndarray
-    v_measured: np.ndarray
-    u_command: np.ndarray
-    delta_bound_n: Optional[float] = None
-    plant_steps: Optional[int] = None
-
-    @property
-    def error(self) -> np.ndarray:
-        """Tracking error ``x_ref - x`` [m]."""
-        return self.x_ref - self.x
-
-    def rms(self, start_s: Optional[float] = None, stop_s: Optional[float] = None) -> float:
-        """RMS tracking error [m] over the samples at times ``start_s <= t < stop_s`` [s] (default: from
-        the first sample; through the last).
-
-        >>> import frictionlab as fl
-        >>> r = fl.track(fl.Plant.paper(), fl.PID.paper_pd(), fl.Step(1e-4), t_end=0.5)
-        >>> round(r.rms(0.25) * 1e6, 2), round(r.rms(0.0, 0.25) * 1e6, 2)   # µm: PD keeps its error on a step
-        (9.05, 8.57)
-        """
-        return rms_between(self.time, self.error, start_s, stop_s)
-
-    def rms_second_half(self) -> float:
-        """RMS tracking error over the second half of the run's duration [m]."""
-        return self.rms(0.5 * (self.time[0] + self.time[-1]))
-
-    def columns(self) -> Dict[str, np.ndarray]:
-        """t, x_ref, x, u, friction, then the estimates and V (adaptive)."""
-        cols = {"t": self.time, "x_ref": self.x_ref, "x": self.x, "u": self.u, "friction": self.friction}
-        for k in sorted(k for k in self.estimates if k.startswith("beta_")):
-            cols[k] = self.estimates[k]
-        for k in sorted(k for k in self.estimates if k.startswith("k_")):
-            cols[k] = self.estimates[k]
-        for k in ("m", "delta", "V"):
-            if k in self.estimates:
-                cols[k] = self.estimates[k]
-        # what the controller saw and commanded, where sensing or actuation made it differ
-        for k, truth in (("x_measured", self.x), ("v_measured", self.v), ("u_command", self.u)):
-            if not np.array_equal(getattr(self, k), truth):
-                cols[k] = getattr(self, k)
-        return cols
-
-    def plot(self, ax=None):
-        """Reference and position, and the error [µm], on two axes (``ax``: two matplotlib axes, or None
-        for a new figure); returns the axes."""
-        import matplotlib.pyplot as plt
-
-        if ax is None:
-            _, ax = plt.subplots(2, 1, sharex=True, figsize=(7, 5), constrained_layout=True)
-        axes = ax
-        axes[0].plot(self.time, self.x_ref * 1e3, "k--", label="x_ref")
-        axes[0].plot(self.time, self.x * 1e3, label="x")
-        axes[0].set_ylabel("position [mm]")
-        axes[0].legend()
-        axes[1].plot(self.time, self.error * 1e6)
-        axes[1].set_ylabel("error [µm]")
-        axes[1].set_xlabel("t [s]")
-        return axes
-
-
-def sampled_loop_poles(mass_kg: float, kp: float, kd: float, ki: float, sample_s: float,
-                       delay_samples: int = 0) -> np.ndarray:
-    """The poles of the sampled linear loop: the mass alone (friction left out) under
-    ``u = -kp x - kd v - ki ∫x dt`` from the exact state, a zero-order hold over ``sample_s`` and
-    ``delay_samples`` whole samples of delay. The loop is stable when every pole is inside the unit
-    circle. (The integral is the backward-Euler sum the PID accumulates.)
-
-    >>> import numpy as np
-    >>> bool(np.max(np.abs(sampled_loop_poles(1.0, 4e4, 200.0, 4e5, 1e-4))) < 1)   # eq. (50) at 10 kHz
-    True
-    >>> round(float(np.max(np.abs(sampled_loop_poles(1.0, 40001.0, 400.0, 0.0, 1e-2)))), 2)  # eq. (20) at 100 Hz
-    4.24
-    """
-    m, ts, d = float(mass_kg), float(sample_s), int(delay_samples)
-    # the state: [x, v], the integral I when there is one (with ki = 0 it would be a pole at z = 1 that
-    # nothing feeds back), then the d commands still on their way
-    gains = [-kp, -kd] if ki == 0.0 else [-kp - ki * ts, -kd, -ki]
-    k = len(gains)
-    n = k + d
-    a = np.zeros((n, n))
-    u = np.zeros(n)
-    u[:k] = gains  # the command from the state: u = -kp x - kd v - ki (I + ts x)
-    applied = u if d == 0 else np.eye(n)[n - 1]  # the force over the sample: the command d samples old
-    a[0, :] = applied * ts * ts / (2 * m)
-    a[0, 0] += 1.0
-    a[0, 1] += ts
-    a[1, :] = applied * ts / m
-    a[1, 1] += 1.0
-    if k == 3:
-        a[2, 0] += ts
-        a[2, 2] += 1.0
-    if d:
-        a[k, :] = u
-        for j in range(k + 1, n):
-            a[j, j - 1] = 1.0
-    return np.linalg.eigvals(a)
-
-
 def _linear_gains(plant: Plant, controller) -> Tuple[float, float, float]:
     """(kp, kd, ki) of a controller's linear part on the error (eq. 20 for the oracle and the adaptive
     compensator: kp = 1 + κ², kd = κ (1 + m̂), its robust term off)."""
@@ -522,19 +327,6 @@ def _stability_note(plant: Plant, controller, sample_s: float, actuation: Option
     return (f"the sampled linear loop is unstable: kp = {kp:g}, kd = {kd:g}, ki = {ki:g} on m = {plant.mass_kg:g} kg "
             f"sampled every {sample_s:g} s" + (f" with {delay} samples of delay" if delay else "")
             + f" has a pole at |z| = {rho:.3g} (friction left out); lower the gains or the sample period")
-
-
-def rms_between(time: np.ndarray, e: np.ndarray, start_s: Optional[float], stop_s: Optional[float]) -> float:
-    """RMS of ``e`` over the samples with ``start_s <= time < stop_s``; a sample within 1e-9 of a
-    sample spacing of a bound counts as on it (times are sums of sample periods)."""
-    n = len(time)
-    tol = 1e-9 * (time[-1] - time[0]) / max(n - 1, 1)
-    lo = 0 if start_s is None else int(np.searchsorted(time, float(start_s) - tol, "left"))
-    hi = n if stop_s is None else int(np.searchsorted(time, float(stop_s) - tol, "left"))
-    if hi <= lo:
-        raise InputError(f"invalid rms interval [{start_s}, {stop_s}) s: it holds no sample of the run "
-                         f"({time[0]:g} to {time[-1]:g} s)")
-    return float(np.sqrt(np.mean(e[lo:hi] ** 2)))
 
 
 def _truth(plant: Plant, c: AdaptiveGMS) -> Optional["_core.AdaptiveTruth"]:

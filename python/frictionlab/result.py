@@ -12,7 +12,9 @@ from typing import Dict, Optional
 
 import numpy as np
 
-__all__ = ["SimulationResult", "MotionResult", "SwitchLog"]
+from ._errors import InputError
+
+__all__ = ["SimulationResult", "MotionResult", "SwitchLog", "TrackingResult"]
 
 
 class Columns:
@@ -170,6 +172,123 @@ class MotionResult(Columns):
         ax.set_xlabel("x [µm]")
         ax.set_ylabel("friction [N]")
         return ax
+
+
+@dataclass(frozen=True, eq=False)
+class TrackingResult(Columns):
+    """A closed-loop run (compared by identity, as every result is).
+
+    Attributes
+    ----------
+    time, x_ref, v_ref, x, v, u, friction : ndarray, shape (n,)
+        ``x``, ``v``: the plant's true motion; ``u``: the force the plant felt [N].
+    x_measured, v_measured : ndarray, shape (n,)
+        What the controller measured (:class:`Sensing`).
+    u_command : ndarray, shape (n,)
+        What the controller commanded, before :class:`Actuation` [N].
+    error : ndarray
+        ``x_ref - x`` [m].
+    terms : dict of ndarray
+        Each control term's contribution to u [N].
+    estimates : dict of ndarray
+        Adaptive only: ``beta_1..n``, ``k_1..N``, ``m``, ``delta``, ``est_stick_i`` (the estimator's
+        own block states), and with the true model known ``V`` (eq. 32) and ``model_error`` (δ, eq. 22).
+    final_estimates : dict or None
+        Adaptive only: the learned estimates, to continue from (``AdaptiveGMS(estimates=...)``).
+    plant_sticking : ndarray of bool, shape (N, n)
+        Whether each of the plant's blocks sticks.
+    plant_block_forces : ndarray, shape (N, n)
+        The plant's block forces F_i [N].
+    delta_bound_n : float or None
+        Δ used in V: the largest |δ| seen in the run (the tightest bound (24) holds with).
+    plant_steps : int or None
+        RK4 steps the plant took (at least one per sample, more with ``dt < sample_s`` and at
+        located switches).
+    """
+
+    time: np.ndarray
+    x_ref: np.ndarray
+    v_ref: np.ndarray
+    x: np.ndarray
+    v: np.ndarray
+    u: np.ndarray
+    friction: np.ndarray
+    terms: Dict[str, np.ndarray]
+    estimates: Dict[str, np.ndarray]
+    final_estimates: Optional[dict]
+    plant_sticking: np.ndarray
+    plant_block_forces: np.ndarray
+    x_measured: np.ndarray
+    v_measured: np.ndarray
+    u_command: np.ndarray
+    delta_bound_n: Optional[float] = None
+    plant_steps: Optional[int] = None
+
+    @property
+    def error(self) -> np.ndarray:
+        """Tracking error ``x_ref - x`` [m]."""
+        return self.x_ref - self.x
+
+    def rms(self, start_s: Optional[float] = None, stop_s: Optional[float] = None) -> float:
+        """RMS tracking error [m] over the samples at times ``start_s <= t < stop_s`` [s] (default: from
+        the first sample; through the last).
+
+        >>> import frictionlab as fl
+        >>> r = fl.track(fl.Plant.paper(), fl.PID.paper_pd(), fl.Step(1e-4), t_end=0.5)
+        >>> round(r.rms(0.25) * 1e6, 2), round(r.rms(0.0, 0.25) * 1e6, 2)   # µm: PD keeps its error on a step
+        (9.05, 8.57)
+        """
+        return rms_between(self.time, self.error, start_s, stop_s)
+
+    def rms_second_half(self) -> float:
+        """RMS tracking error over the second half of the run's duration [m]."""
+        return self.rms(0.5 * (self.time[0] + self.time[-1]))
+
+    def columns(self) -> Dict[str, np.ndarray]:
+        """t, x_ref, x, u, friction, then the estimates and V (adaptive)."""
+        cols = {"t": self.time, "x_ref": self.x_ref, "x": self.x, "u": self.u, "friction": self.friction}
+        for k in sorted(k for k in self.estimates if k.startswith("beta_")):
+            cols[k] = self.estimates[k]
+        for k in sorted(k for k in self.estimates if k.startswith("k_")):
+            cols[k] = self.estimates[k]
+        for k in ("m", "delta", "V"):
+            if k in self.estimates:
+                cols[k] = self.estimates[k]
+        # what the controller saw and commanded, where sensing or actuation made it differ
+        for k, truth in (("x_measured", self.x), ("v_measured", self.v), ("u_command", self.u)):
+            if not np.array_equal(getattr(self, k), truth):
+                cols[k] = getattr(self, k)
+        return cols
+
+    def plot(self, ax=None):
+        """Reference and position, and the error [µm], on two axes (``ax``: two matplotlib axes, or None
+        for a new figure); returns the axes."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots(2, 1, sharex=True, figsize=(7, 5), constrained_layout=True)
+        axes = ax
+        axes[0].plot(self.time, self.x_ref * 1e3, "k--", label="x_ref")
+        axes[0].plot(self.time, self.x * 1e3, label="x")
+        axes[0].set_ylabel("position [mm]")
+        axes[0].legend()
+        axes[1].plot(self.time, self.error * 1e6)
+        axes[1].set_ylabel("error [µm]")
+        axes[1].set_xlabel("t [s]")
+        return axes
+
+
+def rms_between(time: np.ndarray, e: np.ndarray, start_s: Optional[float], stop_s: Optional[float]) -> float:
+    """RMS of ``e`` over the samples with ``start_s <= time < stop_s``; a sample within 1e-9 of a
+    sample spacing of a bound counts as on it (times are sums of sample periods)."""
+    n = len(time)
+    tol = 1e-9 * (time[-1] - time[0]) / max(n - 1, 1)
+    lo = 0 if start_s is None else int(np.searchsorted(time, float(start_s) - tol, "left"))
+    hi = n if stop_s is None else int(np.searchsorted(time, float(stop_s) - tol, "left"))
+    if hi <= lo:
+        raise InputError(f"invalid rms interval [{start_s}, {stop_s}) s: it holds no sample of the run "
+                         f"({time[0]:g} to {time[-1]:g} s)")
+    return float(np.sqrt(np.mean(e[lo:hi] ** 2)))
 
 
 def write_csv(path, columns: Dict[str, np.ndarray]) -> Path:
