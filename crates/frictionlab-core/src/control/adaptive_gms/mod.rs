@@ -166,8 +166,14 @@ impl AdaptiveGms {
     /// adaptive law drives Δ̂ up with |e₂| (eq. 31) and g(t) grows with time, so without a cap the
     /// slope crosses that limit (with a quantised, differenced velocity within a second; with exact
     /// sensing after minutes) and the loop runs away. The cap keeps
-    /// `κ (1 + m̂) + Δ̂ η_Δ g ≤ ρ m̂ / T_s` ([`AdaptiveGmsParams::robust_slope_ratio`]); the term's
+    /// `κ (1 + m̂) + Δ̂ η_Δ g ≤ ρ m / T_s` ([`AdaptiveGmsParams::robust_slope_ratio`]); the term's
     /// bound Δ̂ η_Δ, which the robustness argument of eq. (41) rests on, is unchanged.
+    ///
+    /// The limit scales with the *true* mass, which the compensator does not know. It takes
+    /// `m = min(m̂, m̂(0))`: the estimate, but never above the mass it was given. Under a quantised,
+    /// differenced velocity the mass law's gradient `(ẍ_d + κ ė₁) e₂` has a positive bias (κ times
+    /// the squared velocity noise), m̂ drifts up, and a cap scaled by m̂ would loosen with it until the
+    /// loop ran away (measured: m̂ 1.0 → 1.49 kg over 1085 s before a blow-up, 10 nm encoder).
     #[inline]
     pub fn robust_gain_at(&self, t: f64, s: &AdaptiveGmsState, sample_s: f64) -> f64 {
         let g = self.robust_gain(t);
@@ -176,8 +182,8 @@ impl AdaptiveGms {
         if !(amplitude > 0.0) || p.robust_slope_ratio == f64::INFINITY {
             return g;
         }
-        let m = s.mass_kg.max(0.0);
-        let budget = (p.robust_slope_ratio * m / sample_s - p.kappa * (1.0 + m)).max(0.0);
+        let m = s.mass_kg.min(p.initial_mass_kg).max(0.0);
+        let budget = (p.robust_slope_ratio * m / sample_s - p.kappa * (1.0 + s.mass_kg.max(0.0))).max(0.0);
         g.min(budget / amplitude)
     }
 

@@ -316,6 +316,12 @@ fn robust_gain_is_capped_by_the_sampled_loops_slope_limit() {
     let g = c.robust_gain_at(0.0, &s, ts);
     let slope = p.kappa * (1.0 + s.mass_kg) + s.delta_n * p.eta_delta * g;
     assert!((slope - 0.5 * s.mass_kg / ts).abs() < 1e-9 * slope, "{slope}");
+    // an m̂ drifted above the mass the compensator was given does not loosen the cap
+    s.mass_kg = 1.5;
+    let g_drifted = c.robust_gain_at(0.0, &s, ts);
+    let slope = p.kappa * (1.0 + s.mass_kg) + s.delta_n * p.eta_delta * g_drifted;
+    assert!((slope - 0.5 * p.initial_mass_kg / ts).abs() < 1e-9 * slope, "{slope}");
+    s.mass_kg = 1.0;
     s.delta_n = 1e-5; // 200, under the budget: g(t) as it is
     assert_eq!(c.robust_gain_at(0.0, &s, ts), 1e4);
     p.robust_slope_ratio = f64::INFINITY;
