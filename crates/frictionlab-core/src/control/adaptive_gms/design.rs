@@ -11,6 +11,7 @@
 //!   `theta_leak_per_s`.
 
 use super::linalg::{spd_inverse, symmetric_eigen};
+use super::params::{check_order, check_speed_interval};
 use super::{AdaptiveGmsParams, StickRegressor, MAX_BLOCKS, MAX_ORDER};
 use crate::error::{check, ParamError};
 
@@ -115,23 +116,13 @@ impl AdaptiveGmsDesign {
     /// assert!((p.sigma_theta * p.gamma_theta_slip[3][3] - 1e-3).abs() < 1e-15);
     /// ```
     pub fn params(&self) -> Result<AdaptiveGmsParams, ParamError> {
-        if self.order == 0 || self.order > MAX_ORDER {
-            return Err(ParamError::new("order", self.order as f64, "must be between 1 and 10"));
-        }
+        check_order(self.order)?;
         check::positive("gamma_slip", self.gamma_slip)?;
         check::positive("gamma_stick", self.gamma_stick)?;
         check::positive("deflection_ref_m", self.deflection_ref_m)?;
         check::non_negative("theta_leak_per_s", self.theta_leak_per_s)?;
+        check_speed_interval(self.speed_interval_m_per_s)?;
         let (lo, vref) = self.speed_interval_m_per_s;
-        check::non_negative("speed_interval_m_per_s.lo", lo)?;
-        check::finite("speed_interval_m_per_s.hi", vref)?;
-        if vref <= lo {
-            return Err(ParamError::new(
-                "speed_interval_m_per_s.hi",
-                vref,
-                "must exceed the lower end (Ω is empty)",
-            ));
-        }
         let n = self.order;
         // D = diag(v_ref^-(j-1)), by repeated division (no powi without std)
         let mut d = [0.0; MAX_ORDER];

@@ -67,9 +67,7 @@ impl AdaptiveGmsParams {
         if self.blocks == 0 || self.blocks > MAX_BLOCKS {
             return Err(ParamError::new("blocks", self.blocks as f64, "must be between 1 and 8"));
         }
-        if self.order == 0 || self.order > MAX_ORDER {
-            return Err(ParamError::new("order", self.order as f64, "must be between 1 and 10"));
-        }
+        check_order(self.order)?;
         check::positive("kappa", self.kappa)?;
         check::finite("eta_delta", self.eta_delta)?;
         if self.eta_delta <= 1.0 {
@@ -128,16 +126,7 @@ impl AdaptiveGmsParams {
             self.gamma_theta_slip[0][0],
             "must be positive definite",
         ))?;
-        let (lo, hi) = self.speed_interval_m_per_s;
-        check::non_negative("speed_interval_m_per_s.lo", lo)?;
-        check::finite("speed_interval_m_per_s.hi", hi)?;
-        if hi <= lo {
-            return Err(ParamError::new(
-                "speed_interval_m_per_s.hi",
-                hi,
-                "must exceed the lower end (Ω is empty)",
-            ));
-        }
+        check_speed_interval(self.speed_interval_m_per_s)?;
         check::positive("initial_mass_kg", self.initial_mass_kg)?;
         check::non_negative("initial_delta_n", self.initial_delta_n)?;
         check::each_positive(
@@ -151,6 +140,28 @@ impl AdaptiveGmsParams {
         }
         Ok(())
     }
+}
+
+/// 1 ≤ n ≤ [`MAX_ORDER`].
+pub(super) fn check_order(order: usize) -> Result<(), ParamError> {
+    if order == 0 || order > MAX_ORDER {
+        return Err(ParamError::new("order", order as f64, "must be between 1 and 10"));
+    }
+    Ok(())
+}
+
+/// Ω = [lo, hi] with 0 ≤ lo < hi, both finite.
+pub(super) fn check_speed_interval((lo, hi): (f64, f64)) -> Result<(), ParamError> {
+    check::non_negative("speed_interval_m_per_s.lo", lo)?;
+    check::finite("speed_interval_m_per_s.hi", hi)?;
+    if hi <= lo {
+        return Err(ParamError::new(
+            "speed_interval_m_per_s.hi",
+            hi,
+            "must exceed the lower end (Ω is empty)",
+        ));
+    }
+    Ok(())
 }
 
 /// The stick part of the linear parameterisation, `F̂_i = c_i + k̂_i ω_i` while block i sticks.
