@@ -149,7 +149,7 @@ fn pd_second(c: &mut Criterion) {
     c.bench_function("sensing_and_actuation_per_sample", |b| {
         b.iter(|| {
             t += 1e-4;
-            let m = sensor.measure(t, black_box(1.234e-4), black_box(2e-3), 1e-4);
+            let m = sensor.measure(t, black_box(1.234e-4), black_box(2e-3));
             actuator.apply(black_box(m.x_m + m.v_m_per_s))
         })
     });

@@ -206,7 +206,7 @@ pub fn run_closed_loop<F: Simulate, C: LoopController>(
             opts.sample_s * k as f64
         };
         let friction = integ.friction_now(plant, &state);
-        let meas: Measurement = sensor.measure(t, state.x(), state.v(), opts.sample_s);
+        let meas: Measurement = sensor.measure(t, state.x(), state.v());
         let truth = Truth { friction_n: friction };
         let sp = reference.at_from(t, &mut ref_cursor);
         let u_command = controller.step(&mut cstate, &meas, &truth, &sp, opts.sample_s, &mut terms);

@@ -162,6 +162,8 @@ pub struct Sensor {
     v_hat: f64,
     /// the filter's gain a
     gain: f64,
+    /// the sample period the difference divides by
+    sample_s: f64,
 }
 
 impl Sensor {
@@ -181,6 +183,7 @@ impl Sensor {
             x_prev: None,
             v_hat: 0.0,
             gain,
+            sample_s,
         })
     }
 
@@ -198,9 +201,9 @@ impl Sensor {
         r * phi.cos()
     }
 
-    /// What the controller measures at `t` when the plant is at `(x, v)`, sampled every `sample_s`.
+    /// What the controller measures at `t` when the plant is at `(x, v)` (one call per sample).
     #[inline]
-    pub fn measure(&mut self, t_s: f64, x_m: f64, v_m_per_s: f64, sample_s: f64) -> Measurement {
+    pub fn measure(&mut self, t_s: f64, x_m: f64, v_m_per_s: f64) -> Measurement {
         if self.s.is_ideal() {
             return Measurement { t_s, x_m, v_m_per_s };
         }
@@ -214,7 +217,7 @@ impl Sensor {
             VelocityEstimate::Exact => v_m_per_s,
             VelocityEstimate::Difference | VelocityEstimate::Filtered { .. } => {
                 let d = match self.x_prev {
-                    Some(xp) => (xm - xp) / sample_s,
+                    Some(xp) => (xm - xp) / self.sample_s,
                     None => 0.0,
                 };
                 self.v_hat += self.gain * (d - self.v_hat);
@@ -269,7 +272,7 @@ mod tests {
     #[test]
     fn ideal_sensing_and_actuation_change_nothing() {
         let mut s = Sensor::new(Sensing::ideal(), 1e-4).unwrap();
-        let m = s.measure(0.3, 1.234567e-3, -2.5e-3, 1e-4);
+        let m = s.measure(0.3, 1.234567e-3, -2.5e-3);
         assert_eq!((m.t_s, m.x_m, m.v_m_per_s), (0.3, 1.234567e-3, -2.5e-3));
         let mut a = Actuator::new(Actuation::ideal()).unwrap();
         assert_eq!(a.apply(0.123456789), 0.123456789);
@@ -284,9 +287,9 @@ mod tests {
             ..Sensing::ideal()
         };
         let mut sensor = Sensor::new(s, 1e-4).unwrap();
-        let m0 = sensor.measure(0.0, 3.4e-8, 0.0, 1e-4);
+        let m0 = sensor.measure(0.0, 3.4e-8, 0.0);
         assert!((m0.x_m - 3e-8).abs() < 1e-22 && m0.v_m_per_s == 0.0, "{m0:?}");
-        let m1 = sensor.measure(1e-4, 5.6e-8, 0.0, 1e-4);
+        let m1 = sensor.measure(1e-4, 5.6e-8, 0.0);
         assert!((m1.x_m - 6e-8).abs() < 1e-22);
         // one quantum per sample: q/T_s = 100 µm/s
         assert!((m1.v_m_per_s - 3e-8 / 1e-4).abs() < 1e-12, "{}", m1.v_m_per_s);
@@ -304,7 +307,7 @@ mod tests {
         let a = 1.0 - (-2.0 * core::f64::consts::PI * fc * ts).exp();
         let mut last = 0.0;
         for k in 0..200 {
-            last = sensor.measure(k as f64 * ts, v * k as f64 * ts, v, ts).v_m_per_s;
+            last = sensor.measure(k as f64 * ts, v * k as f64 * ts, v).v_m_per_s;
         }
         // the first difference arrives at k = 1: v̂_k = v (1 − (1 − a)^k) after 199 updates
         let want = v * (1.0 - (1.0 - a).powi(199));
@@ -321,7 +324,7 @@ mod tests {
         let draws = |seed: u64| {
             let mut sensor = Sensor::new(Sensing { seed, ..s }, 1e-4).unwrap();
             (0..20_000)
-                .map(|k| sensor.measure(k as f64, 0.0, 0.0, 1e-4).x_m)
+                .map(|k| sensor.measure(k as f64, 0.0, 0.0).x_m)
                 .collect::<Vec<_>>()
         };
         let x = draws(7);

@@ -115,7 +115,7 @@ fn sensing_and_actuation_do_not_allocate() {
     let mut acc = 0.0;
     for k in 0..20_000 {
         let t = k as f64 * 1e-4;
-        let m = sensor.measure(t, 1e-3 * (3.0 * t).sin(), 3e-3 * (3.0 * t).cos(), 1e-4);
+        let m = sensor.measure(t, 1e-3 * (3.0 * t).sin(), 3e-3 * (3.0 * t).cos());
         acc += actuator.apply(m.x_m * 1e3 + m.v_m_per_s);
     }
     let after = allocations();
