@@ -203,7 +203,11 @@ impl<F: FrictionModel> Stepper<F> for HybridRk4 {
                     }
                 }
                 self.t_now = t;
-                self.switches.settle(plant.friction(), t, state);
+                // the modes change only where a switching function fired (or, checking at step ends,
+                // wherever the step ended)
+                if located.is_some() || self.handling == SwitchHandling::StepEnd {
+                    self.switches.settle(plant.friction(), t, state);
+                }
             }
         }
         Ok(())
