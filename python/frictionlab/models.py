@@ -59,11 +59,15 @@ class ExponentialStribeck:
     static_n: float
     stribeck_velocity_m_per_s: float
     shape: float
+    _handle: object = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self):
         for f in fields(self):
-            object.__setattr__(self, f.name, number(f.name, getattr(self, f.name)))
-        _probe(self)
+            if f.init:
+                object.__setattr__(self, f.name, number(f.name, getattr(self, f.name)))
+        # validated by the core, which also evaluates the curve
+        object.__setattr__(self, "_handle", _core.StribeckCurve.exponential(
+            self.coulomb_n, self.static_n, self.stribeck_velocity_m_per_s, self.shape))
 
     @classmethod
     def paper(cls) -> "ExponentialStribeck":
@@ -71,7 +75,7 @@ class ExponentialStribeck:
         return cls(coulomb_n=0.2, static_n=1.05, stribeck_velocity_m_per_s=98e-5, shape=0.78)
 
     def to_dict(self) -> dict:
-        """The description the core and the parameter files use."""
+        """The description the parameter files use."""
         return {"kind": "exponential", "coulomb_n": self.coulomb_n, "static_n": self.static_n,
                 "stribeck_velocity_m_per_s": self.stribeck_velocity_m_per_s, "shape": self.shape}
 
@@ -101,6 +105,7 @@ class PolynomialStribeck:
 
     coefficients: Tuple[float, ...]
     speed_limits_m_per_s: Optional[Tuple[float, float]] = None
+    _handle: object = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self):
         object.__setattr__(self, "coefficients", vector("coefficients", self.coefficients))
@@ -110,7 +115,7 @@ class PolynomialStribeck:
             if len(lim) != 2:
                 raise InputError(f"invalid speed_limits_m_per_s = {lim!r}: expected (low, high)")
             object.__setattr__(self, "speed_limits_m_per_s", lim)
-        _probe(self)
+        object.__setattr__(self, "_handle", _core.StribeckCurve.polynomial(list(self.coefficients), lim))
 
     @property
     def order(self) -> int:
@@ -118,7 +123,7 @@ class PolynomialStribeck:
         return len(self.coefficients)
 
     def to_dict(self) -> dict:
-        """The description the core and the parameter files use."""
+        """The description the parameter files use."""
         lim = None if self.speed_limits_m_per_s is None else tuple(self.speed_limits_m_per_s)
         return {"kind": "polynomial", "coefficients": list(self.coefficients), "speed_limits_m_per_s": lim}
 
@@ -130,14 +135,9 @@ class PolynomialStribeck:
 Stribeck = Union[ExponentialStribeck, PolynomialStribeck]
 
 
-def _probe(curve) -> None:
-    # validation by the core: a one-block model around the curve
-    _core.Friction([1.0], [1.0], 1.0, curve.to_dict())
-
-
 def _evaluate(curve, speed):
     arr = np.asarray(speed, dtype=float)
-    out = _core.Friction([1.0], [1.0], 1.0, curve.to_dict()).stribeck(np.ascontiguousarray(arr.ravel()))
+    out = curve._handle.eval(np.ascontiguousarray(arr.ravel()))
     return out.reshape(arr.shape) if arr.ndim else out[0]
 
 
@@ -181,7 +181,7 @@ class GMS:
         if self.slip_law not in SLIP_LAWS:
             raise InputError(f"invalid slip_law = {self.slip_law!r}: expected one of {SLIP_LAWS}")
         handle = _core.Friction(list(self.stiffness_n_per_m), list(self.alpha), self.c_n_per_s,
-                                self.stribeck.to_dict(), self.viscous_n_s_per_m, self.slip_law)
+                                self.stribeck._handle, self.viscous_n_s_per_m, self.slip_law)
         object.__setattr__(self, "_handle", handle)
 
     @classmethod

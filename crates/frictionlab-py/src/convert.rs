@@ -1,52 +1,12 @@
 //! Conversion of Python-side descriptions into core types, and of results into numpy arrays.
 use frictionlab_core::friction::{FrictionModel, Gms, SlipLaw};
-use frictionlab_core::stribeck::{ExponentialStribeck, PolynomialStribeck, Stribeck};
+use frictionlab_core::stribeck::Stribeck;
 use frictionlab_sim::GmsModel;
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::error::{param, InputError};
-
-/// `d[key]` converted, or an error naming `what.key`.
-pub fn get<'py, T: pyo3::conversion::FromPyObjectOwned<'py>>(
-    d: &Bound<'py, PyDict>,
-    what: &str,
-    key: &str,
-) -> PyResult<T> {
-    match d.get_item(key)? {
-        Some(v) => v
-            .extract()
-            .map_err(|_| InputError::new_err(format!("invalid {what}.{key}: {v} has the wrong type"))),
-        None => Err(InputError::new_err(format!("missing {what}.{key}"))),
-    }
-}
-
-/// `{"kind": "exponential", coulomb_n, static_n, stribeck_velocity_m_per_s, shape}` or
-/// `{"kind": "polynomial", coefficients, speed_limits_m_per_s: None | (lo, hi)}`.
-pub fn stribeck(d: &Bound<'_, PyDict>) -> PyResult<Stribeck<Vec<f64>>> {
-    let kind: String = get(d, "stribeck", "kind")?;
-    match kind.as_str() {
-        "exponential" => Ok(Stribeck::Exponential(
-            ExponentialStribeck::new(
-                get(d, "stribeck", "coulomb_n")?,
-                get(d, "stribeck", "static_n")?,
-                get(d, "stribeck", "stribeck_velocity_m_per_s")?,
-                get(d, "stribeck", "shape")?,
-            )
-            .map_err(param)?,
-        )),
-        "polynomial" => {
-            let limits: Option<(f64, f64)> = get(d, "stribeck", "speed_limits_m_per_s")?;
-            Ok(Stribeck::Polynomial(
-                PolynomialStribeck::new(get::<Vec<f64>>(d, "stribeck", "coefficients")?, limits).map_err(param)?,
-            ))
-        }
-        other => Err(InputError::new_err(format!(
-            "invalid stribeck.kind = {other:?}: expected \"exponential\" or \"polynomial\""
-        ))),
-    }
-}
 
 pub fn slip_law(name: &str) -> PyResult<SlipLaw> {
     match name {
@@ -62,11 +22,11 @@ pub fn gms(
     stiffness: Vec<f64>,
     alpha: Vec<f64>,
     c: f64,
-    curve: &Bound<'_, PyDict>,
+    curve: Stribeck<Vec<f64>>,
     viscous: f64,
     law: &str,
 ) -> PyResult<GmsModel> {
-    let g = Gms::new(stiffness, alpha, c, stribeck(curve)?).map_err(param)?;
+    let g = Gms::new(stiffness, alpha, c, curve).map_err(param)?;
     Ok(g.with_viscous(viscous).map_err(param)?.with_slip_law(slip_law(law)?))
 }
 

@@ -4,7 +4,7 @@
 //! `frictionlab-core` and `frictionlab-sim` crates.
 
 use frictionlab_core::friction::Transition;
-use frictionlab_core::stribeck::StribeckCurve;
+use frictionlab_core::stribeck::{ExponentialStribeck, PolynomialStribeck, Stribeck, StribeckCurve};
 use frictionlab_sim::motion::run_motion;
 use frictionlab_sim::{GmsModel, Plant, PlantState, RunOptions, RunOutput, SimError, SwitchHandling};
 use numpy::{PyArray1, PyReadonlyArray1};
@@ -17,6 +17,45 @@ mod error;
 
 use convert::{model_series, vec1};
 use error::{param, sim, InputError, ParameterError, SimulationError};
+
+/// A validated Stribeck curve (immutable): eq. (5)'s exponential or eq. (12)'s polynomial.
+#[pyclass(frozen, name = "StribeckCurve", module = "frictionlab._core")]
+struct PyStribeck {
+    inner: Stribeck<Vec<f64>>,
+}
+
+#[pymethods]
+impl PyStribeck {
+    #[staticmethod]
+    fn exponential(coulomb_n: f64, static_n: f64, stribeck_velocity_m_per_s: f64, shape: f64) -> PyResult<Self> {
+        let c = ExponentialStribeck::new(coulomb_n, static_n, stribeck_velocity_m_per_s, shape).map_err(param)?;
+        Ok(Self {
+            inner: Stribeck::Exponential(c),
+        })
+    }
+
+    #[staticmethod]
+    #[pyo3(signature = (coefficients, speed_limits_m_per_s = None))]
+    fn polynomial(coefficients: Vec<f64>, speed_limits_m_per_s: Option<(f64, f64)>) -> PyResult<Self> {
+        let c = PolynomialStribeck::new(coefficients, speed_limits_m_per_s).map_err(param)?;
+        Ok(Self {
+            inner: Stribeck::Polynomial(c),
+        })
+    }
+
+    /// s(|v|) at each speed.
+    fn eval<'py>(
+        &self,
+        py: Python<'py>,
+        speed_m_per_s: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let c = &self.inner;
+        Ok(vec1(
+            py,
+            speed_m_per_s.as_slice()?.iter().map(|&v| c.eval(v.abs())).collect(),
+        ))
+    }
+}
 
 /// A validated GMS friction model (immutable).
 #[pyclass(frozen, module = "frictionlab._core")]
@@ -32,7 +71,7 @@ impl Friction {
         stiffness_n_per_m: Vec<f64>,
         alpha: Vec<f64>,
         c_n_per_s: f64,
-        stribeck: &Bound<'_, PyDict>,
+        stribeck: &PyStribeck,
         viscous_n_s_per_m: f64,
         slip_law: &str,
     ) -> PyResult<Self> {
@@ -41,7 +80,7 @@ impl Friction {
                 stiffness_n_per_m,
                 alpha,
                 c_n_per_s,
-                stribeck,
+                stribeck.inner.clone(),
                 viscous_n_s_per_m,
                 slip_law,
             )?,
@@ -51,19 +90,6 @@ impl Friction {
     #[getter]
     fn blocks(&self) -> usize {
         self.inner.blocks()
-    }
-
-    /// s(|v|) at each speed.
-    fn stribeck<'py>(
-        &self,
-        py: Python<'py>,
-        speed_m_per_s: PyReadonlyArray1<'py, f64>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let c = self.inner.curve();
-        Ok(vec1(
-            py,
-            speed_m_per_s.as_slice()?.iter().map(|&v| c.eval(v.abs())).collect(),
-        ))
     }
 }
 
@@ -423,6 +449,7 @@ fn simulate_batch<'py>(
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyStribeck>()?;
     m.add_class::<Friction>()?;
     m.add_class::<PlantModel>()?;
     m.add_class::<PyRunOptions>()?;
