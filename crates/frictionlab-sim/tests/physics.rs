@@ -652,3 +652,33 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn a_velocity_zero_just_beyond_the_jump_floor_is_reached() {
+    // Caught in an hour-long closed loop (adaptive compensator, random steps, seed 3, t = 727 s):
+    // three blocks slipping, the mass reaching a velocity zero 1.6e-10 s ahead, just beyond the
+    // 1000-ulp(t) floor on how close a step may jump to a zero. (t + τ) − t rounded below τ, so the
+    // step refined towards the zero while the grading judged it close enough to jump: no progress,
+    // then "more than 256 switches". The state and force are the run's, to the last digit.
+    let plant = Plant::paper();
+    let pos = BlockMode::Slip(Direction::Positive);
+    let mut state = PlantState {
+        y: vec![
+            -3.482108615801315e-5,
+            4.358887562555281e-13,
+            0.12103209414818752,
+            0.11987100470181285,
+            0.11909720701903999,
+            0.09930645234450083,
+        ],
+        modes: vec![pos, pos, pos, BlockMode::Stick],
+    };
+    let mut integ = Integrator::for_plant(&plant, 1e-4, SwitchHandling::Locate).unwrap();
+    let (t0, t1) = (727.054489942957, 727.0545);
+    integ
+        .advance(&plant, &mut state, t0, t1, &mut |_, _, _| 4.566059645363374e-1)
+        .unwrap();
+    // the slipping blocks stick at the zero, and the net force (−2.7e-3 N) turns the mass back
+    assert!(state.modes.iter().all(|m| m.is_stick()), "{:?}", state.modes);
+    assert!(state.y[1] < 0.0 && state.y[1] > -1e-7, "v = {}", state.y[1]);
+}

@@ -402,9 +402,13 @@ impl Stepper<crate::plant::GmsModel> for Integrator {
                             located_zero = located_zero.filter(|&tz| tz > t);
                         }
                         Some((tau, slip_end)) => {
-                            if slip_end && tau > self.jump_distance(sing, self.start.accel, t) {
+                            // The zero as graded_step will see it, (t + τ) − t, which may round
+                            // below τ: deciding on τ itself could refine towards a zero that
+                            // graded_step then deems close enough to jump, without progress.
+                            let zero_at = t + tau;
+                            if slip_end && zero_at - t > self.jump_distance(sing, self.start.accel, t) {
                                 // too far to jump to the zero in one step: approach it
-                                located_zero = Some(t + tau);
+                                located_zero = Some(zero_at);
                                 refinements += 1;
                                 if refinements > 64 * limit {
                                     return Err(SimError::TooManySwitches { t_s: tb, limit });
