@@ -2,7 +2,7 @@
 sensing and with a 10 nm encoder (differenced velocity, one sample of delay): does it stay stable, and in
 what range do its estimates stay?
 
-    python benchmarks/long_runs.py [--hours H] [--json FILE]
+    python benchmarks/long_runs.py [--hours H] [--json FILE] [--markdown FILE]
 
 One hour a run at 10 kHz with one plant step per sample (about 4 s of computing each; 36 runs).
 """
@@ -31,10 +31,39 @@ LOOPS = {
 }
 
 
+def markdown(rows) -> str:
+    """One table row per loop and reference (its seeds pooled): runs finished, the worst RMS of the last
+    tenth, and each estimate's range over the runs that finished."""
+    out = ["| loop | reference | finished | RMS, last tenth [m] | m̂ [kg] | largest Δ̂ [N] | β̂_1 | β̂_4 | k̂_1 [N/m] "
+           "| failures |", "|---|---|---|---|---|---|---|---|---|---|"]
+    groups = {}
+    for r in rows:
+        groups.setdefault((r["loop"], r["reference"]), []).append(r)
+
+    def span(ok, key, fmt):
+        lo = min(r[key][0] for r in ok)
+        hi = max(r[key][1] for r in ok)
+        return f"{lo:{fmt}}..{hi:{fmt}}"
+
+    for (loop, ref), rs in groups.items():
+        ok = [r for r in rs if r["ok"]]
+        fails = "; ".join(f"seed {r['seed']}: {r['error']}" for r in rs if not r["ok"])
+        cells = [loop, ref, f"{len(ok)}/{len(rs)}"]
+        if ok:
+            cells += [f"{max(r['rms_last_tenth_m'] for r in ok):.1e}", span(ok, "m_range", ".3f"),
+                      f"{max(r['delta_range'][1] for r in ok):.1e}", span(ok, "beta_1_range", ".3g"),
+                      span(ok, "beta_4_range", ".3g"), span(ok, "k_1_range", ".0f")]
+        else:
+            cells += [""] * 6
+        out.append("| " + " | ".join(cells + [fails]) + " |")
+    return "\n".join(out) + "\n"
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--hours", type=float, default=1.0)
     ap.add_argument("--json", metavar="FILE")
+    ap.add_argument("--markdown", metavar="FILE", help="the table of docs/benchmarks.md, \"Long runs\"")
     args = ap.parse_args(argv)
     t_end = 3600.0 * args.hours
     plant, ctrl = fl.Plant.paper(), fl.AdaptiveGMS.paper()
@@ -66,6 +95,9 @@ def main(argv=None) -> int:
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(rows, fh, indent=1)
+    if args.markdown:
+        with open(args.markdown, "w") as fh:
+            fh.write(markdown(rows))
     return 1 if failures else 0
 
 

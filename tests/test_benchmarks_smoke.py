@@ -31,9 +31,12 @@ def test_compare_quick_writes_the_schema(tmp_path):
 
 def test_long_runs_runs_at_a_tiny_duration(tmp_path):
     out = tmp_path / "long.json"
+    table = tmp_path / "long.md"
     p = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "long_runs.py"), "--hours", "0.0005",
-                        "--json", str(out)], capture_output=True, text=True, timeout=600)
+                        "--json", str(out), "--markdown", str(table)], capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stdout + p.stderr
     rows = json.loads(out.read_text())
     assert len(rows) == 36 and all(r["ok"] for r in rows)
     assert {"m_range", "delta_range", "beta_1_range", "k_1_range"} <= set(rows[0])
+    lines = table.read_text().splitlines()
+    assert len(lines) == 2 + 12 and all("| 3/3 |" in line for line in lines[2:])

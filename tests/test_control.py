@@ -155,8 +155,13 @@ def test_bad_pid_and_references():
 
 
 def test_unstable_controller_stops_with_the_time():
-    with pytest.raises(fl.SimulationError, match="t = "):
-        fl.track(PLANT, fl.AdaptiveGMS(gamma_slip=1e9), fl.Multisine(), t_end=5.0)
+    # κ = 2e4 puts the sampled linear loop's pole at |z| = 4.24. (A wild adaptation gain, gamma_slip = 1e9,
+    # blew up here before the estimates were projected onto their known set; now it stays bounded.)
+    with pytest.warns(fl.StabilityWarning):
+        with pytest.raises(fl.SimulationError, match="t = 0.0026"):
+            fl.track(PLANT, fl.AdaptiveGMS(kappa=2e4), fl.Multisine(), t_end=5.0)
+    r = fl.track(PLANT, fl.AdaptiveGMS(gamma_slip=1e9), fl.Multisine(), t_end=5.0, record_every=100)
+    assert np.abs(r.error).max() < 1e-5
 
 
 def test_recorded_reference_matches_the_analytic_one():

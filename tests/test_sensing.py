@@ -96,14 +96,58 @@ def test_track_cli_takes_the_loop_options(tmp_path):
 def test_the_adaptive_compensator_stays_within_the_sampled_loops_slope_limit(name, reference, t_end, loop):
     import dataclasses
 
-    uncapped = dataclasses.replace(fl.AdaptiveGMS.paper(), robust_slope_ratio=float("inf"))
-    with pytest.raises(fl.SimulationError, match="non-finite"):
+    # the paper's uncapped law, without the known set either (projected, the loop still chatters at
+    # the sample rate, |u| ~ 2e3 N with Δ̂ at its bound, but stays finite)
+    inf = float("inf")
+    uncapped = dataclasses.replace(fl.AdaptiveGMS.paper(), robust_slope_ratio=inf, mass_range_kg=(1e-6, inf),
+                                   delta_max_n=inf, stiffness_max_n_per_m=inf, slip_force_max_n=inf)
+    with pytest.raises(fl.SimulationError, match="blew up"):
         fl.track(PLANT, uncapped, reference, t_end=t_end, record_every=1000, **loop)
     r = fl.track(PLANT, fl.AdaptiveGMS.paper(), reference, t_end=t_end, record_every=100, **loop)
     m, delta = r.estimates["m"], r.estimates["delta"]
     # the slope κ(1 + m̂) + Δ̂ η_Δ g never exceeds 0.5 m̂/T_s: the run stays bounded
     assert np.all(np.abs(r.error) < 1e-5), name
     assert 0.5 < m.min() and m.max() < 1.5 and delta.max() < 1e-2, (m.min(), m.max(), delta.max())
+
+
+def test_projection_onto_the_known_set_keeps_a_noisy_loop_bounded():
+    """With a 10 nm encoder and 100 nm of position noise the mass law's gradient is biased (κ times the
+    squared velocity noise) and the unexcited directions of θ̂ walk: without the known set the
+    estimates run away and the loop blows up at 29.6 s; projected, m̂ stops at its bound and the run
+    finishes (docs/paper-notes.md, "Long-run stability")."""
+    import dataclasses
+
+    loop = dict(sensing=fl.Sensing(encoder_resolution_m=1e-8, position_noise_m=1e-7, velocity="difference", seed=1),
+                actuation=fl.Actuation(delay_samples=1))
+    inf = float("inf")
+    ctrl = fl.AdaptiveGMS.paper()
+    free = dataclasses.replace(ctrl, mass_range_kg=(1e-6, inf), delta_max_n=inf, stiffness_max_n_per_m=inf,
+                               slip_force_max_n=inf)
+    with pytest.raises(fl.SimulationError, match="blew up"):
+        fl.track(PLANT, free, fl.Multisine(seed=1), t_end=40.0, record_every=1000, **loop)
+    r = fl.track(PLANT, ctrl, fl.Multisine(seed=1), t_end=40.0, record_every=100, **loop)
+    e = r.estimates
+    assert ctrl.mass_range_kg[0] <= e["m"].min() and e["m"].max() <= ctrl.mass_range_kg[1]
+    assert e["delta"].max() <= ctrl.delta_max_n
+    assert np.all(np.abs(r.error) < 1e-5)
+
+
+def test_estimates_outside_the_known_set_are_refused_by_name():
+    ctrl = fl.AdaptiveGMS.paper()
+    good = {"mass_kg": 1.0, "delta_n": 0.0, "stiffness_n_per_m": [1e4] * 4, "theta_slip": [[0.1, 0, 0, 0]] * 4}
+    fl.AdaptiveGMS(estimates=good)
+    for key, value, field in [("mass_kg", 3.0, "mass_kg"), ("delta_n", 2.0, "delta_n"),
+                              ("stiffness_n_per_m", [1e4, 1e4, 1e6, 1e4], "stiffness_n_per_m"),
+                              ("theta_slip", [[0.1, 0, 0, 0]] * 3 + [[5.0, 0, 0, 0]], "theta_slip")]:
+        with pytest.raises(fl.InputError, match=field):
+            fl.AdaptiveGMS(estimates={**good, key: value})
+    for kw, field in [(dict(mass_range_kg=(0.0, 2.0)), "mass_range_kg.lo"),
+                      (dict(mass_range_kg=(1.5, 2.0)), "initial_mass_kg"),
+                      (dict(delta_max_n=float("nan")), "delta_max_n"),
+                      (dict(slip_force_max_n=-1.0), "slip_force_max_n"),
+                      (dict(slip_force_max_n=0.01), "initial_beta")]:
+        with pytest.raises(fl.ParameterError, match=field):
+            fl.AdaptiveGMS(**kw)
 
 
 @pytest.mark.parametrize("delay, limit", [(0, 2.0), (1, 1.0), (2, 2 * np.sin(np.pi / 10))])

@@ -86,6 +86,12 @@ class AdaptiveGMS:
     ``robust_slope_ratio = inf`` is the paper's uncapped law.
     σ_θ is set so that the fastest leakage ``σ_θ max Γ`` equals ``theta_leak_per_s``.
 
+    After every update the estimates are projected onto a known set (docs/paper-notes.md, "Long-run
+    stability"): m̂ in ``mass_range_kg``, Δ̂ ≤ ``delta_max_n``, 0 ≤ k̂_i ≤ ``stiffness_max_n_per_m``,
+    and each block's slip parameters in the ball of Γ_slip⁻¹ whose radius makes the block's RMS slip
+    force over Ω at most ``slip_force_max_n`` (whitened Γ_slip). Any bound may be ``inf``; the initial
+    estimates must lie in the set.
+
     ``stick_regressor``: what k̂_i multiplies while block i sticks. ``"displacement"`` (default): the
     displacement since it stuck (eq. 14 literally), added to the force it stuck with; ``"deflection"``:
     an estimated deflection ``F̂(t_s)/k̂ + ∫ẋ``, whose gradient is biased (docs/paper-notes.md).
@@ -112,6 +118,10 @@ class AdaptiveGMS:
     theta_leak_per_s: float = 1.0e-3
     speed_interval_m_per_s: Tuple[float, float] = PAPER_FIT_INTERVAL_M_PER_S
     stick_regressor: str = "displacement"
+    mass_range_kg: Tuple[float, float] = (0.5, 2.0)
+    delta_max_n: float = 1.0
+    stiffness_max_n_per_m: float = 1.0e5
+    slip_force_max_n: float = 1.0
     initial_mass_kg: float = 1.0
     initial_delta_n: float = 0.0
     initial_stiffness_n_per_m: Tuple[float, ...] = (1.5e4, 1.05e4, 0.75e4, 0.45e4)
@@ -130,7 +140,10 @@ class AdaptiveGMS:
             gamma_slip_shape=str(self.gamma_slip_shape), gamma_stick=float(self.gamma_stick),
             deflection_ref_m=float(self.deflection_ref_m), theta_leak_per_s=float(self.theta_leak_per_s),
             speed_interval_m_per_s=tuple(float(v) for v in self.speed_interval_m_per_s),
-            stick_regressor=str(self.stick_regressor), initial_mass_kg=float(self.initial_mass_kg),
+            stick_regressor=str(self.stick_regressor),
+            mass_range_kg=tuple(float(v) for v in self.mass_range_kg), delta_max_n=float(self.delta_max_n),
+            stiffness_max_n_per_m=float(self.stiffness_max_n_per_m), slip_force_max_n=float(self.slip_force_max_n),
+            initial_mass_kg=float(self.initial_mass_kg),
             initial_delta_n=float(self.initial_delta_n),
             initial_stiffness_n_per_m=[float(v) for v in self.initial_stiffness_n_per_m],
             initial_beta=[float(v) for v in self.initial_beta])

@@ -95,7 +95,8 @@ impl AdaptiveGms {
     #[new]
     #[pyo3(signature = (*, blocks, order, kappa, eta_delta, robust_a, robust_b, robust_gain_max, robust_slope_ratio, gamma_m, sigma_m,
                         gamma_delta, sigma_delta, gamma_slip, gamma_slip_shape, gamma_stick, deflection_ref_m,
-                        theta_leak_per_s, speed_interval_m_per_s, stick_regressor, initial_mass_kg, initial_delta_n,
+                        theta_leak_per_s, speed_interval_m_per_s, stick_regressor, mass_range_kg, delta_max_n,
+                        stiffness_max_n_per_m, slip_force_max_n, initial_mass_kg, initial_delta_n,
                         initial_stiffness_n_per_m, initial_beta))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -118,6 +119,10 @@ impl AdaptiveGms {
         theta_leak_per_s: f64,
         speed_interval_m_per_s: (f64, f64),
         stick_regressor: &str,
+        mass_range_kg: (f64, f64),
+        delta_max_n: f64,
+        stiffness_max_n_per_m: f64,
+        slip_force_max_n: f64,
         initial_mass_kg: f64,
         initial_delta_n: f64,
         initial_stiffness_n_per_m: Vec<f64>,
@@ -155,6 +160,10 @@ impl AdaptiveGms {
             theta_leak_per_s,
             speed_interval_m_per_s,
             stick_regressor: self::stick_regressor(stick_regressor)?,
+            mass_range_kg,
+            delta_max_n,
+            stiffness_max_n_per_m,
+            slip_force_max_n,
             initial_mass_kg,
             initial_delta_n,
             initial_stiffness_n_per_m: fixed::<MAX_BLOCKS>("initial_stiffness_n_per_m", &initial_stiffness_n_per_m)?,
@@ -190,11 +199,10 @@ impl AdaptiveGms {
         for (i, th) in theta_slip.iter().enumerate() {
             self.inner.set_theta_slip(&mut s, i, th);
         }
-        if !self.inner.state_is_finite(&s) {
-            return Err(InputError::new_err(
-                "invalid estimates: every estimate must be a finite number",
-            ));
-        }
+        // finite, and inside the known set the laws project onto (else the error names the estimate)
+        self.inner
+            .check_estimates(&s)
+            .map_err(|e| InputError::new_err(format!("invalid estimates: {e}")))?;
         Ok(Self {
             inner: self.inner,
             state: s,

@@ -88,6 +88,11 @@ pub struct LoopOptions {
     pub actuation: Actuation,
 }
 
+/// A tracking error beyond this \[m\] ends a closed-loop run as blown up, though still finite: no
+/// stage has a kilometre of travel, and an exponentially growing loop takes a long while to overflow
+/// (the paper's gains sampled at 100 Hz reached 1e73 m in one simulated second).
+pub const DIVERGED_ERROR_M: f64 = 1e3;
+
 /// Default controller sample period: 10 kHz, a common position-loop rate (docs/paper-notes.md).
 pub const DEFAULT_SAMPLE_S: f64 = 1e-4;
 
@@ -215,6 +220,14 @@ pub fn run_closed_loop<F: Simulate, C: LoopController>(
                 t_s: t,
                 last_good_t_s: (t - opts.sample_s).max(0.0),
                 what: "the controller's output or estimates".to_string(),
+            });
+        }
+        let error_m = sp.x_m - state.x();
+        if !(error_m.abs() <= DIVERGED_ERROR_M) {
+            return Err(SimError::Diverged {
+                t_s: t,
+                error_m,
+                limit_m: DIVERGED_ERROR_M,
             });
         }
         let u = actuator.apply(u_command);

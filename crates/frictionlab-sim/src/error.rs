@@ -14,6 +14,10 @@ pub enum SimError {
     /// The state stopped being finite: the simulation blew up.
     #[error("the simulation blew up: {what} became non-finite at t = {t_s:.9} s (last finite state at t = {last_good_t_s:.9} s)")]
     NonFinite { t_s: f64, last_good_t_s: f64, what: String },
+    /// The closed loop ran away: the tracking error grew past [`crate::closed_loop::DIVERGED_ERROR_M`]
+    /// while everything was still finite.
+    #[error("the simulation blew up: the tracking error reached {} m at t = {t_s:.9} s, beyond {} m: the loop ran away", Num(*error_m), Num(*limit_m))]
+    Diverged { t_s: f64, error_m: f64, limit_m: f64 },
     /// The Stribeck curve was not positive where the model needed it.
     #[error("the Stribeck curve is not positive: s(|v|) = {} N at |v| = {} m/s, t = {t_s:.9} s; the slip law divides by s. A fitted polynomial is only valid on its fit interval: give it speed limits", Num(*s_n), Num(*speed_m_per_s))]
     StribeckNotPositive { t_s: f64, speed_m_per_s: f64, s_n: f64 },

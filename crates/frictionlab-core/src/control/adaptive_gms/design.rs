@@ -58,6 +58,15 @@ pub struct AdaptiveGmsDesign {
     pub theta_leak_per_s: f64,
     pub speed_interval_m_per_s: (f64, f64),
     pub stick_regressor: StickRegressor,
+    /// The known set ([`AdaptiveGmsParams::mass_range_kg`] and the fields after it): m̂'s range,
+    /// Δ̂'s and k̂_i's upper bounds, and each block's largest slip force [N], which sets
+    /// `theta_slip_radius = slip_force_max_n / √γ_slip` (with the whitened Γ_slip: the block's RMS
+    /// slip force over Ω; with the diagonal one: the root sum of squares of the monomials' terms at
+    /// the top of Ω).
+    pub mass_range_kg: (f64, f64),
+    pub delta_max_n: f64,
+    pub stiffness_max_n_per_m: f64,
+    pub slip_force_max_n: f64,
     pub initial_mass_kg: f64,
     pub initial_delta_n: f64,
     pub initial_stiffness_n_per_m: [f64; MAX_BLOCKS],
@@ -69,7 +78,9 @@ impl AdaptiveGmsDesign {
     /// β̂ = [0.3, 0, 0, 0], N = n = 4, m̂ = 1 kg), Ω = [1.7e-5, 5.3e-3] m/s, and the documented gains:
     /// γ_slip = γ_stick = γ_m = γ_Δ = 1e3 with whitened Γ_slip, deflection_ref = 0.1 mm, leakage
     /// 1e-3 /s, σ_m = 1e-7, σ_Δ = 1e-2, robust gain `1000 + 100 t` capped at 1e4 and by the sampled
-    /// loop's slope limit with ρ = 0.5.
+    /// loop's slope limit with ρ = 0.5; the known set: m̂ ∈ [0.5, 2] kg (a factor of two either way
+    /// of the mass it is given), Δ̂ ≤ 1 N and each block's slip force ≤ 1 N (about the stage's whole
+    /// static friction, four times a block's), k̂_i ≤ 1e5 N/m (ten times the stiffest initial estimate).
     pub fn paper() -> Self {
         let mut k0 = [0.0; MAX_BLOCKS];
         k0[..4].copy_from_slice(&[1.5e4, 1.05e4, 0.75e4, 0.45e4]);
@@ -95,6 +106,10 @@ impl AdaptiveGmsDesign {
             theta_leak_per_s: 1e-3,
             speed_interval_m_per_s: (1.7e-5, 5.3e-3),
             stick_regressor: StickRegressor::DisplacementSinceStick,
+            mass_range_kg: (0.5, 2.0),
+            delta_max_n: 1.0,
+            stiffness_max_n_per_m: 1e5,
+            slip_force_max_n: 1.0,
             initial_mass_kg: 1.0,
             initial_delta_n: 0.0,
             initial_stiffness_n_per_m: k0,
@@ -122,6 +137,13 @@ impl AdaptiveGmsDesign {
         check::positive("deflection_ref_m", self.deflection_ref_m)?;
         check::non_negative("theta_leak_per_s", self.theta_leak_per_s)?;
         check_speed_interval(self.speed_interval_m_per_s)?;
+        if !(self.slip_force_max_n > 0.0) {
+            return Err(ParamError::new(
+                "slip_force_max_n",
+                self.slip_force_max_n,
+                "must be > 0 (infinite for no bound)",
+            ));
+        }
         let (lo, vref) = self.speed_interval_m_per_s;
         let n = self.order;
         // D = diag(v_ref^-(j-1)), by repeated division (no powi without std)
@@ -178,6 +200,10 @@ impl AdaptiveGmsDesign {
             gamma_theta_slip: gamma_slip,
             speed_interval_m_per_s: self.speed_interval_m_per_s,
             stick_regressor: self.stick_regressor,
+            mass_range_kg: self.mass_range_kg,
+            delta_max_n: self.delta_max_n,
+            stiffness_max_n_per_m: self.stiffness_max_n_per_m,
+            theta_slip_radius: self.slip_force_max_n / crate::math::sqrt(self.gamma_slip),
             initial_mass_kg: self.initial_mass_kg,
             initial_delta_n: self.initial_delta_n,
             initial_stiffness_n_per_m: self.initial_stiffness_n_per_m,

@@ -3,7 +3,7 @@
 
 use super::{AdaptiveGms, AdaptiveGmsState, StickRegressor, MAX_BLOCKS, MAX_ORDER};
 use crate::control::{Controller, Measurement, Setpoint};
-use crate::math::tanh;
+use crate::math::{sqrt, tanh};
 
 impl AdaptiveGms {
     /// One sample of the compensator for polynomial order `NO` (= `self.p.order`).
@@ -56,6 +56,7 @@ impl AdaptiveGms {
         }
         let k_gain = dt * p.gamma_theta_stick;
         let k_keep = 1.0 - dt * p.gamma_theta_stick * p.sigma_theta;
+        let radius2 = p.theta_slip_radius * p.theta_slip_radius;
 
         // per block: the estimator's state χ̂, the estimated force (21), then the block's laws, which
         // use this sample's regressor (each block's parameters enter only its own force)
@@ -104,9 +105,19 @@ impl AdaptiveGms {
             let d = s.slip_direction[i];
             let w_stick = if d == 0 { s.deflection_m[i] } else { 0.0 };
             s.stiffness_n_per_m[i] = k_keep * s.stiffness_n_per_m[i] + k_gain * w_stick * e2;
+            s.stiffness_n_per_m[i] = s.stiffness_n_per_m[i].clamp(0.0, p.stiffness_max_n_per_m);
             let sign = d as f64;
+            let mut norm2 = 0.0;
             for l in 0..NO {
                 psi[l] = keep[l] * psi[l] + sign * gain_w[l];
+                norm2 += psi[l] * psi[l] * self.inv_lambda[l];
+            }
+            // projection onto the ball θᵀΓ⁻¹θ ≤ r² in Γ⁻¹'s own metric: a radial scaling
+            if norm2 > radius2 {
+                let scale = p.theta_slip_radius / sqrt(norm2);
+                for l in 0..NO {
+                    psi[l] *= scale;
+                }
             }
         }
 
@@ -120,9 +131,12 @@ impl AdaptiveGms {
         terms[2] = friction;
         terms[3] = lambda;
 
-        // laws (29) and (31)
-        s.mass_kg += dt * p.gamma_m * ((r.a_m_per_s2 + p.kappa * de1) * e2 - p.sigma_m * s.mass_kg);
-        s.delta_n += dt * p.gamma_delta * (e2.abs() - p.sigma_delta * s.delta_n);
+        // laws (29) and (31), each projected onto its interval (for a scalar, clamping is the projection)
+        let (m_lo, m_hi) = p.mass_range_kg;
+        let m_next = s.mass_kg + dt * p.gamma_m * ((r.a_m_per_s2 + p.kappa * de1) * e2 - p.sigma_m * s.mass_kg);
+        s.mass_kg = m_next.clamp(m_lo, m_hi);
+        let delta_next = s.delta_n + dt * p.gamma_delta * (e2.abs() - p.sigma_delta * s.delta_n);
+        s.delta_n = delta_next.clamp(0.0, p.delta_max_n);
         u
     }
 }
@@ -178,6 +192,14 @@ impl Controller for AdaptiveGms {
     /// every sample, so without a branch per value: `0·v` is ±0 for a finite v and NaN for ±∞ or
     /// NaN, and one NaN makes the sum NaN.
     fn state_is_finite(&self, s: &AdaptiveGmsState) -> bool {
+        self.state_is_finite_inner(s)
+    }
+}
+
+impl AdaptiveGms {
+    /// [`Controller::state_is_finite`], callable without the trait in scope.
+    #[inline]
+    pub(super) fn state_is_finite_inner(&self, s: &AdaptiveGmsState) -> bool {
         let zero = |v: f64| 0.0 * v;
         let mut acc = zero(s.mass_kg) + zero(s.delta_n);
         for i in 0..self.p.blocks {

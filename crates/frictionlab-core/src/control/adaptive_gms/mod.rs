@@ -8,7 +8,9 @@
 //!   direction of motion*, `sgn(v) F̂_i`, exceeds its estimated threshold `θ̂_{i,slip}ᵀ[1, w, …]`,
 //!   and re-sticks when the velocity changes sign;
 //! * robust term (25): `λ = Δ̂ η_Δ tanh(g(t) e_2)` with `g(t) = min(a + b t, g_max)`;
-//! * σ-modified laws (29)–(31), integrated by forward Euler at the sample period.
+//! * σ-modified laws (29)–(31), integrated by forward Euler at the sample period, each estimate
+//!   then projected onto a known set (m̂ in a range, Δ̂ and k̂_i below bounds, each block's θ̂_slip in
+//!   a ball of Γ_slip⁻¹; [`AdaptiveGmsParams::mass_range_kg`]).
 //!
 //! Readings of the paper (docs/paper-notes.md):
 //! * ω_stick (eq. 14) is kept per block as the displacement since the block last stuck, and the
@@ -74,14 +76,81 @@ pub struct AdaptiveGms {
     /// Γ_slip = Q Λ Qᵀ: `q[j][l]` is component j of eigenvector l, `lambda[l]` its eigenvalue.
     q: [[f64; MAX_ORDER]; MAX_ORDER],
     lambda: [f64; MAX_ORDER],
+    /// `1/λ_l`: `θᵀ Γ_slip⁻¹ θ = Σ ψ_l²/λ_l`, the norm of the slip parameters' known set.
+    inv_lambda: [f64; MAX_ORDER],
 }
 
 impl AdaptiveGms {
-    /// Validates the parameters ([`AdaptiveGmsParams::validate`]) and puts Γ_slip in its eigenbasis.
+    /// Validates the parameters ([`AdaptiveGmsParams::validate`]), puts Γ_slip in its eigenbasis
+    /// and checks that the initial θ̂_slip (β̂(0)/N per block) lies in its known set.
     pub fn new(p: AdaptiveGmsParams) -> Result<Self, ParamError> {
         p.validate()?;
         let (q, lambda) = linalg::symmetric_eigen(&p.gamma_theta_slip, p.order);
-        Ok(Self { p, q, lambda })
+        let mut inv_lambda = [0.0; MAX_ORDER];
+        for (il, &l) in inv_lambda.iter_mut().zip(&lambda).take(p.order) {
+            *il = 1.0 / l;
+        }
+        let c = Self {
+            p,
+            q,
+            lambda,
+            inv_lambda,
+        };
+        let psi = c.eigen_coordinates(&p.initial_beta.map(|b| b / p.blocks as f64));
+        if c.slip_norm_squared(&psi) > p.theta_slip_radius * p.theta_slip_radius {
+            return Err(ParamError::new(
+                "initial_beta",
+                p.initial_beta[0],
+                "puts each block's slip parameters beta/N outside the known set (theta_slip_radius)",
+            ));
+        }
+        Ok(c)
+    }
+
+    /// `θᵀ Γ_slip⁻¹ θ` for one block's slip parameters in Γ_slip's eigenbasis, `ψ = Qᵀθ`.
+    #[inline(always)]
+    fn slip_norm_squared(&self, psi: &[f64; MAX_ORDER]) -> f64 {
+        let mut acc = 0.0;
+        for l in 0..self.p.order {
+            acc += psi[l] * psi[l] * self.inv_lambda[l];
+        }
+        acc
+    }
+
+    /// Checks that estimates (a previous run's, say) are finite and lie in the known set the laws
+    /// project onto; names the first that does not.
+    pub fn check_estimates(&self, s: &AdaptiveGmsState) -> Result<(), ParamError> {
+        let p = &self.p;
+        if !self.state_is_finite_inner(s) {
+            return Err(ParamError::new("estimates", f64::NAN, "must all be finite numbers"));
+        }
+        if !(p.mass_range_kg.0..=p.mass_range_kg.1).contains(&s.mass_kg) {
+            return Err(ParamError::new("mass_kg", s.mass_kg, "must lie in mass_range_kg"));
+        }
+        if !(0.0..=p.delta_max_n).contains(&s.delta_n) {
+            return Err(ParamError::new("delta_n", s.delta_n, "must lie in [0, delta_max_n]"));
+        }
+        for i in 0..p.blocks {
+            let k = s.stiffness_n_per_m[i];
+            if !(0.0..=p.stiffness_max_n_per_m).contains(&k) {
+                return Err(ParamError::at(
+                    "stiffness_n_per_m",
+                    i,
+                    k,
+                    "must lie in [0, stiffness_max_n_per_m]",
+                ));
+            }
+            let r2 = self.slip_norm_squared(&s.psi[i]);
+            if r2 > p.theta_slip_radius * p.theta_slip_radius * (1.0 + 1e-12) {
+                return Err(ParamError::at(
+                    "theta_slip",
+                    i,
+                    crate::math::sqrt(r2),
+                    "(its norm in Gamma_slip^-1) exceeds theta_slip_radius",
+                ));
+            }
+        }
+        Ok(())
     }
 
     pub fn params(&self) -> &AdaptiveGmsParams {

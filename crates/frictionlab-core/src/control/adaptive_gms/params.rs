@@ -45,6 +45,23 @@ pub struct AdaptiveGmsParams {
     pub speed_interval_m_per_s: (f64, f64),
     /// What a re-sticking block's k̂_i multiplies (see [`StickRegressor`]).
     pub stick_regressor: StickRegressor,
+    /// The known set the estimates are projected onto after every update of (29)–(31): m̂ in
+    /// `[lo, hi]` \[kg\] (lo > 0; hi may be infinite).
+    ///
+    /// σ-modification bounds the estimates only where the regressor is persistently exciting and
+    /// the errors are unbiased; a quantised, differenced velocity biases the mass law's gradient
+    /// (κ times the squared velocity noise) and drives the unexcited directions of θ̂ on a random
+    /// walk. Projection onto a convex set that holds the true parameters, in the metric of the
+    /// Lyapunov function (32), never increases the parameter part of V, so the stability argument
+    /// stands and the estimates stay bounded outright (docs/paper-notes.md, "Long-run stability").
+    pub mass_range_kg: (f64, f64),
+    /// Δ̂ ≤ this \[N\] (may be infinite).
+    pub delta_max_n: f64,
+    /// 0 ≤ k̂_i ≤ this \[N/m\] (may be infinite).
+    pub stiffness_max_n_per_m: f64,
+    /// Each block's `θ̂_{i,slip}` stays in the ball `θᵀ Γ_slip⁻¹ θ ≤ r²` (may be infinite). With the
+    /// whitened Γ_slip of [`AdaptiveGmsDesign`], `r √γ_slip` is the block's RMS slip force over Ω.
+    pub theta_slip_radius: f64,
     /// Initial estimates: m̂(0), Δ̂(0), k̂_i(0), β̂_j(0) (split equally over the blocks: θ̂_{i,j} = β̂_j/N).
     pub initial_mass_kg: f64,
     pub initial_delta_n: f64,
@@ -62,7 +79,9 @@ impl AdaptiveGmsParams {
     }
 
     /// Validates every gain: finite; κ, γ's, Γ's > 0; σ's ≥ 0; η_Δ > 1; a > 0, b ≥ 0, cap ≥ a;
-    /// 1 ≤ N ≤ 8, 1 ≤ n ≤ 10; Ω non-empty with lo ≥ 0; m̂(0) > 0, Δ̂(0) ≥ 0, k̂(0) > 0, β̂(0) finite.
+    /// 1 ≤ N ≤ 8, 1 ≤ n ≤ 10; Ω non-empty with lo ≥ 0; the known set non-empty (0 < m_lo < m_hi,
+    /// bounds > 0, the upper ones possibly infinite); m̂(0) > 0, Δ̂(0) ≥ 0, k̂(0) > 0, β̂(0) finite,
+    /// each inside the known set (checked by [`AdaptiveGms::new`](super::AdaptiveGms::new) for θ̂(0)).
     pub fn validate(&self) -> Result<(), ParamError> {
         if self.blocks == 0 || self.blocks > MAX_BLOCKS {
             return Err(ParamError::new("blocks", self.blocks as f64, "must be between 1 and 8"));
@@ -136,6 +155,48 @@ impl AdaptiveGmsParams {
         for (j, &b) in self.initial_beta[..self.order].iter().enumerate() {
             if !b.is_finite() {
                 return Err(ParamError::at("initial_beta", j, b, "must be a finite number"));
+            }
+        }
+        let (m_lo, m_hi) = self.mass_range_kg;
+        check::positive("mass_range_kg.lo", m_lo)?;
+        if !(m_hi > m_lo) {
+            return Err(ParamError::new(
+                "mass_range_kg.hi",
+                m_hi,
+                "must exceed the lower end (infinite for no upper bound)",
+            ));
+        }
+        for (field, bound) in [
+            ("delta_max_n", self.delta_max_n),
+            ("stiffness_max_n_per_m", self.stiffness_max_n_per_m),
+            ("theta_slip_radius", self.theta_slip_radius),
+        ] {
+            if !(bound > 0.0) {
+                return Err(ParamError::new(field, bound, "must be > 0 (infinite for no bound)"));
+            }
+        }
+        if !(m_lo..=m_hi).contains(&self.initial_mass_kg) {
+            return Err(ParamError::new(
+                "initial_mass_kg",
+                self.initial_mass_kg,
+                "must lie in mass_range_kg",
+            ));
+        }
+        if self.initial_delta_n > self.delta_max_n {
+            return Err(ParamError::new(
+                "initial_delta_n",
+                self.initial_delta_n,
+                "must not exceed delta_max_n",
+            ));
+        }
+        for (i, &k) in self.initial_stiffness_n_per_m[..self.blocks].iter().enumerate() {
+            if k > self.stiffness_max_n_per_m {
+                return Err(ParamError::at(
+                    "initial_stiffness_n_per_m",
+                    i,
+                    k,
+                    "must not exceed stiffness_max_n_per_m",
+                ));
             }
         }
         Ok(())

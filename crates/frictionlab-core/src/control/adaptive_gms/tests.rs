@@ -31,6 +31,10 @@ fn params() -> AdaptiveGmsParams {
         gamma_theta_slip: gamma_slip,
         speed_interval_m_per_s: (0.0, 5e-3),
         stick_regressor: StickRegressor::DisplacementSinceStick,
+        mass_range_kg: (1e-3, f64::INFINITY),
+        delta_max_n: f64::INFINITY,
+        stiffness_max_n_per_m: f64::INFINITY,
+        theta_slip_radius: f64::INFINITY,
         initial_mass_kg: 0.9,
         initial_delta_n: 0.01,
         initial_stiffness_n_per_m: k0,
@@ -283,8 +287,16 @@ fn betas_are_the_block_sums_of_theta() {
 #[allow(clippy::type_complexity)]
 fn rejects_bad_gains() {
     let ok = params();
-    let cases: [(&str, fn(&mut AdaptiveGmsParams)); 9] = [
+    let cases: [(&str, fn(&mut AdaptiveGmsParams)); 17] = [
         ("eta_delta", |p| p.eta_delta = 1.0),
+        ("mass_range_kg.lo", |p| p.mass_range_kg = (0.0, 2.0)),
+        ("mass_range_kg.hi", |p| p.mass_range_kg = (0.5, 0.5)),
+        ("mass_range_kg.hi", |p| p.mass_range_kg = (0.5, f64::NAN)),
+        ("initial_mass_kg", |p| p.mass_range_kg = (1.0, 2.0)),
+        ("delta_max_n", |p| p.delta_max_n = 0.0),
+        ("initial_delta_n", |p| p.delta_max_n = 1e-3),
+        ("initial_stiffness_n_per_m", |p| p.stiffness_max_n_per_m = 1.5e4),
+        ("initial_beta", |p| p.theta_slip_radius = 1e-3),
         ("kappa", |p| p.kappa = f64::NAN),
         ("gamma_m", |p| p.gamma_m = -1.0),
         ("blocks", |p| p.blocks = 0),
@@ -329,4 +341,89 @@ fn robust_gain_is_capped_by_the_sampled_loops_slope_limit() {
     assert_eq!(AdaptiveGms::new(p).unwrap().robust_gain_at(0.0, &s, ts), 1e4);
     p.robust_slope_ratio = 0.0;
     assert_eq!(AdaptiveGms::new(p).unwrap_err().field, "robust_slope_ratio");
+}
+
+/// Driven by a persistent error far beyond any the loop would see, every estimate stops at the
+/// boundary of its known set, and each block's slip parameters at the Γ_slip⁻¹ radius; with the set
+/// unbounded the same drive carries them far past it.
+#[test]
+fn projection_keeps_every_estimate_in_its_known_set() {
+    let mut p = AdaptiveGmsParams::paper();
+    p.robust_slope_ratio = f64::INFINITY;
+    let run = |p: AdaptiveGmsParams| {
+        let c = AdaptiveGms::new(p).unwrap();
+        let mut s = c.initial_state();
+        let mut terms = [0.0; 4];
+        let dt = 1e-4;
+        for k in 0..200_000 {
+            // the reference runs ahead at 1 mm/s, accelerating, while the measured motion creeps at a
+            // tenth of that: e₂ stays large and positive, the blocks stick, then slip
+            let t = k as f64 * dt;
+            let m = Measurement {
+                t_s: t,
+                x_m: 1e-4 * t,
+                v_m_per_s: 1e-4,
+            };
+            let r = Setpoint {
+                x_m: 1e-3 * t + 1e-4,
+                v_m_per_s: 1e-3,
+                a_m_per_s2: 1.0,
+            };
+            c.step(&mut s, &m, &r, dt, &mut terms);
+        }
+        let theta = c.theta_slip(&s);
+        // θᵀΓ⁻¹θ, independently of the eigenbasis: solve Γ y = θ
+        let inv = spd_inverse(&p.gamma_theta_slip, p.order).unwrap();
+        let norm = (0..p.blocks)
+            .map(|i| {
+                let th = &theta[i][..p.order];
+                (0..p.order)
+                    .map(|j| (0..p.order).map(|l| th[j] * inv[j][l] * th[l]).sum::<f64>())
+                    .sum::<f64>()
+                    .sqrt()
+            })
+            .fold(0.0f64, f64::max);
+        (s, norm)
+    };
+    let (s, norm) = run(p);
+    assert_eq!(s.mass_kg, p.mass_range_kg.1, "m̂ at the top of its range");
+    assert_eq!(s.delta_n, p.delta_max_n, "Δ̂ at its bound");
+    assert!(
+        norm <= p.theta_slip_radius * (1.0 + 1e-12),
+        "{norm} vs {}",
+        p.theta_slip_radius
+    );
+    assert!(norm >= p.theta_slip_radius * (1.0 - 1e-9), "on the boundary: {norm}");
+    assert!(s.stiffness_n_per_m[..4]
+        .iter()
+        .all(|&k| (0.0..=p.stiffness_max_n_per_m).contains(&k)));
+    let c = AdaptiveGms::new(p).unwrap();
+    assert!(c.check_estimates(&s).is_ok());
+
+    let mut free = p;
+    free.mass_range_kg = (1e-6, f64::INFINITY);
+    free.delta_max_n = f64::INFINITY;
+    free.stiffness_max_n_per_m = f64::INFINITY;
+    free.theta_slip_radius = f64::INFINITY;
+    let (s_free, norm_free) = run(free);
+    assert!(s_free.mass_kg > 2.0 * p.mass_range_kg.1, "{}", s_free.mass_kg);
+    assert!(s_free.delta_n > 2.0 * p.delta_max_n, "{}", s_free.delta_n);
+    assert!(norm_free > 2.0 * p.theta_slip_radius, "{norm_free}");
+    let e = c.check_estimates(&s_free).unwrap_err();
+    assert_eq!(e.field, "mass_kg");
+}
+
+/// The paper's design: the radius is slip_force_max_n/√γ_slip, and with the whitened Γ_slip that
+/// is the block's RMS slip force over Ω: a constant slip force of F per block has norm F/√γ.
+#[test]
+fn the_slip_radius_is_an_rms_force_over_omega() {
+    let d = AdaptiveGmsDesign::paper();
+    let p = d.params().unwrap();
+    assert!((p.theta_slip_radius - d.slip_force_max_n / d.gamma_slip.sqrt()).abs() < 1e-15);
+    let inv = spd_inverse(&p.gamma_theta_slip, p.order).unwrap();
+    // θ = [F, 0, 0, 0]: the polynomial is F everywhere on Ω, RMS F; θᵀΓ⁻¹θ = F² (Γ⁻¹)₀₀
+    let f = 0.3;
+    let norm = (f * inv[0][0] * f).sqrt();
+    let rms = f / d.gamma_slip.sqrt();
+    assert!((norm - rms).abs() < 1e-3 * rms, "{norm} vs {rms}");
 }
