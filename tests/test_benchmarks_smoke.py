@@ -40,3 +40,15 @@ def test_long_runs_runs_at_a_tiny_duration(tmp_path):
     assert {"m_range", "delta_range", "beta_1_range", "k_1_range"} <= set(rows[0])
     lines = table.read_text().splitlines()
     assert len(lines) == 2 + 12 and all("| 3/3 |" in line for line in lines[2:])
+
+
+def test_realism_runs_at_a_small_size(tmp_path):
+    out, table = tmp_path / "realism.json", tmp_path / "realism.md"
+    p = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "realism.py"), "--adapt", "2", "--hunt-s", "2",
+                        "--json", str(out), "--markdown", str(table)], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stdout + p.stderr
+    data = json.loads(out.read_text())
+    assert len(data["comparison"]) == 2 * 7 and len(data["hunting"]) == 5 * 3
+    for row in data["comparison"]:
+        assert all(row[c]["rms_m"] > 0 for c in ("PD", "PID", "adaptive", "oracle")), row
+    assert table.read_text().count("\n") == 2 + 14 + 1 + 2 + 15

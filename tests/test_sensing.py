@@ -179,3 +179,32 @@ def test_a_stable_loop_warns_of_nothing():
         warnings.simplefilter("error", fl.StabilityWarning)
         for c in (fl.PID.paper_pd(), fl.PID.paper_pid(), fl.AdaptiveGMS.paper(), fl.Oracle()):
             fl.track(PLANT, c, fl.Step(), t_end=0.01, actuation=fl.Actuation(delay_samples=1))
+
+
+def test_the_adaptive_laws_pause_while_the_drive_saturates():
+    """The default multisine needs more than 0.7 N: adapting through the clipped commands winds Δ̂ up
+    (0.105 N after 10 s) and spoils the triangle; told the limit, the laws pause there."""
+    act = fl.Actuation(u_max_n=0.7)
+    with pytest.warns(fl.SaturationWarning, match="u_max_n=0.7"):
+        blind, _ = fl.adapt_first(PLANT, fl.AdaptiveGMS.paper(), 10.0, actuation=act)
+    told, run = fl.adapt_first(PLANT, fl.AdaptiveGMS(u_max_n=0.7), 10.0, actuation=act)
+    assert np.mean(np.abs(run.u_command) > 0.7) > 0.01  # it did saturate
+    assert blind.estimates["delta_n"] > 0.05 > 0.01 > told.estimates["delta_n"]
+    with pytest.warns(fl.SaturationWarning):
+        rms_blind = fl.track(PLANT, blind, fl.Triangle(), t_end=4.0, actuation=act).rms_second_half()
+    rms_told = fl.track(PLANT, told, fl.Triangle(), t_end=4.0, actuation=act).rms_second_half()
+    assert rms_told < 1e-7 < 3e-7 < rms_blind, (rms_told, rms_blind)
+    with pytest.raises(fl.ParameterError, match="u_max_n"):
+        fl.AdaptiveGMS(u_max_n=0.0)
+
+
+def test_the_track_command_tells_the_adaptive_compensator_the_drive_limit(tmp_path, capsys):
+    from frictionlab.cli import main
+
+    out = tmp_path / "o.csv"
+    assert main(["track", "--controller", "adaptive", "--reference", "triangle", "--t-end", "0.2", "--u-max", "0.7",
+                 "--out", str(out)]) == 0
+    assert "warning" not in capsys.readouterr().err
+    # the same run in Python, the compensator not told: the warning the CLI avoids
+    with pytest.warns(fl.SaturationWarning):
+        fl.track(PLANT, fl.AdaptiveGMS.paper(), fl.Triangle(), t_end=0.2, actuation=fl.Actuation(u_max_n=0.7))

@@ -3,7 +3,7 @@
 The numerics run in a Rust core; this package is the front: validated models, numpy in
 and out, result objects with plots, the command line and the paper's reproduction.
 """
-from ._errors import InputError, ParameterError, SimulationError, StabilityWarning
+from ._errors import InputError, ParameterError, SaturationWarning, SimulationError, StabilityWarning
 from .models import GMS, SLIP_LAWS, ExponentialStribeck, Plant, PolynomialStribeck
 from .result import MotionResult, SimulationResult, SwitchLog
 from .loop import Actuation, Sensing, sampled_loop_poles
@@ -18,7 +18,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "DEFAULT_DT_S", "ExponentialStribeck", "ForceProfile", "GMS", "InitialState", "InputError", "MotionResult",
-    "ParameterError", "StabilityWarning", "Plant", "PolynomialStribeck", "SLIP_LAWS", "SimulationError", "SimulationResult", "SwitchLog",
+    "ParameterError", "SaturationWarning", "StabilityWarning", "Plant", "PolynomialStribeck", "SLIP_LAWS", "SimulationError", "SimulationResult", "SwitchLog",
     "simulate", "simulate_motion", "simulate_batch", "DEFAULT_SAMPLE_S", "PID", "AdaptiveGMS", "Oracle", "Step", "RandomSteps", "Ramp",
     "Triangle", "Multisine", "SpeedSweep", "Recorded", "Sensing", "Actuation", "TrackingResult", "track", "sampled_loop_poles", "adapt_first", "adapt_in_stages", "AdaptationStage", "PAPER_ADAPTATION",
     "fit_polynomial",

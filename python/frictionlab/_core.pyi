@@ -53,7 +53,7 @@ class AdaptiveGms:
                  gamma_slip: float, gamma_slip_shape: str, gamma_stick: float, deflection_ref_m: float,
                  theta_leak_per_s: float, speed_interval_m_per_s: Tuple[float, float], stick_regressor: str,
                  mass_range_kg: Tuple[float, float], delta_max_n: float, stiffness_max_n_per_m: float,
-                 slip_force_max_n: float, initial_mass_kg: float, initial_delta_n: float, initial_stiffness_n_per_m: Sequence[float],
+                 slip_force_max_n: float, u_max_n: float, initial_mass_kg: float, initial_delta_n: float, initial_stiffness_n_per_m: Sequence[float],
                  initial_beta: Sequence[float]) -> None: ...
     def with_estimates(self, mass_kg: float, delta_n: float, stiffness_n_per_m: Sequence[float],
                        theta_slip: Sequence[Sequence[float]]) -> "AdaptiveGms": ...

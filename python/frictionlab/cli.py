@@ -95,7 +95,9 @@ def _cmd_track(args) -> int:
                                   velocity_cutoff_hz=args.velocity_cutoff, seed=args.seed),
                 actuation=c.Actuation(delay_samples=args.delay_samples, u_max_n=args.u_max,
                                       force_resolution_n=args.force_resolution or 0.0))
-    ctrl = {"pd": c.PID.paper_pd(), "pid": c.PID.paper_pid(), "adaptive": c.AdaptiveGMS.paper(), "oracle": c.Oracle()}[
+    # the adaptive compensator is told the drive's limit, so that its laws pause while the command saturates
+    adaptive = c.AdaptiveGMS(u_max_n=args.u_max)
+    ctrl = {"pd": c.PID.paper_pd(), "pid": c.PID.paper_pid(), "adaptive": adaptive, "oracle": c.Oracle()}[
         args.controller]
     if args.adapt_first is not None:
         if args.controller != "adaptive":
@@ -207,7 +209,7 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--delay-samples", type=_whole_number("delay-samples", 0), default=0, metavar="N",
                    help="computation delay: the force commanded at a sample acts N samples later")
     g.add_argument("--u-max", type=_positive_float("u-max"), metavar="N",
-                   help="actuator saturation |u| <= N newtons")
+                   help="actuator saturation |u| <= N newtons (the adaptive compensator is told it: its laws pause while saturated)")
     g.add_argument("--force-resolution", type=_positive_float("force-resolution"), metavar="N",
                    help="quantise the applied force to N newtons (a DAC)")
     t.add_argument("--plot", metavar="FIG.png")

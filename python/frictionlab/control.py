@@ -12,7 +12,7 @@ from typing import Dict, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from . import _core
-from ._errors import InputError, SimulationError, StabilityWarning
+from ._errors import InputError, SaturationWarning, SimulationError, StabilityWarning
 from .loop import Actuation, Sensing, sampled_loop_poles
 from .models import ExponentialStribeck, Plant
 from .result import TrackingResult
@@ -92,6 +92,12 @@ class AdaptiveGMS:
     force over Ω at most ``slip_force_max_n`` (whitened Γ_slip). Any bound may be ``inf``; the initial
     estimates must lie in the set.
 
+    ``u_max_n``: the drive's force limit as the compensator knows it (None: unlimited). While the
+    command exceeds it the adaptive laws pause, since the error a clipped command leaves is the
+    missing force's and learning from it winds the estimates up. Give it the same limit as the
+    loop's ``Actuation(u_max_n=...)``; :func:`track` warns when a limited actuator meets a compensator
+    that does not know the limit.
+
     ``stick_regressor``: what k̂_i multiplies while block i sticks. ``"displacement"`` (default): the
     displacement since it stuck (eq. 14 literally), added to the force it stuck with; ``"deflection"``:
     an estimated deflection ``F̂(t_s)/k̂ + ∫ẋ``, whose gradient is biased (docs/paper-notes.md).
@@ -122,6 +128,7 @@ class AdaptiveGMS:
     delta_max_n: float = 1.0
     stiffness_max_n_per_m: float = 1.0e5
     slip_force_max_n: float = 1.0
+    u_max_n: Optional[float] = None
     initial_mass_kg: float = 1.0
     initial_delta_n: float = 0.0
     initial_stiffness_n_per_m: Tuple[float, ...] = (1.5e4, 1.05e4, 0.75e4, 0.45e4)
@@ -143,6 +150,7 @@ class AdaptiveGMS:
             stick_regressor=str(self.stick_regressor),
             mass_range_kg=tuple(float(v) for v in self.mass_range_kg), delta_max_n=float(self.delta_max_n),
             stiffness_max_n_per_m=float(self.stiffness_max_n_per_m), slip_force_max_n=float(self.slip_force_max_n),
+            u_max_n=float("inf") if self.u_max_n is None else float(self.u_max_n),
             initial_mass_kg=float(self.initial_mass_kg),
             initial_delta_n=float(self.initial_delta_n),
             initial_stiffness_n_per_m=[float(v) for v in self.initial_stiffness_n_per_m],
@@ -397,10 +405,15 @@ def track(plant: Plant, controller: Controller, reference: Reference, *, t_end: 
             n = int(frac * 100)
             bar.update(n - state["last"])
             state["last"] = n
+    import warnings
     unstable = _stability_note(plant, controller, float(sample_s), actuation)
     if unstable:
-        import warnings
         warnings.warn(unstable, StabilityWarning, stacklevel=2)
+    if isinstance(controller, AdaptiveGMS) and actuation is not None and actuation.u_max_n is not None \
+            and controller.u_max_n is None:
+        warnings.warn(f"the actuator clips |u| at {actuation.u_max_n:g} N but the adaptive compensator does not know "
+                      f"it and will adapt while saturated; give it AdaptiveGMS(u_max_n={actuation.u_max_n:g})",
+                      SaturationWarning, stacklevel=2)
     try:
         d = _core.simulate_closed_loop(plant._handle, controller._core(plant), reference._core(t_end), t_end=t_end,
                                        sample=float(sample_s), dt=dt, record_every=int(record_every), truth=truth,

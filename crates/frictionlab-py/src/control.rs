@@ -96,7 +96,7 @@ impl AdaptiveGms {
     #[pyo3(signature = (*, blocks, order, kappa, eta_delta, robust_a, robust_b, robust_gain_max, robust_slope_ratio, gamma_m, sigma_m,
                         gamma_delta, sigma_delta, gamma_slip, gamma_slip_shape, gamma_stick, deflection_ref_m,
                         theta_leak_per_s, speed_interval_m_per_s, stick_regressor, mass_range_kg, delta_max_n,
-                        stiffness_max_n_per_m, slip_force_max_n, initial_mass_kg, initial_delta_n,
+                        stiffness_max_n_per_m, slip_force_max_n, u_max_n, initial_mass_kg, initial_delta_n,
                         initial_stiffness_n_per_m, initial_beta))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -123,6 +123,7 @@ impl AdaptiveGms {
         delta_max_n: f64,
         stiffness_max_n_per_m: f64,
         slip_force_max_n: f64,
+        u_max_n: f64,
         initial_mass_kg: f64,
         initial_delta_n: f64,
         initial_stiffness_n_per_m: Vec<f64>,
@@ -164,6 +165,7 @@ impl AdaptiveGms {
             delta_max_n,
             stiffness_max_n_per_m,
             slip_force_max_n,
+            u_max_n,
             initial_mass_kg,
             initial_delta_n,
             initial_stiffness_n_per_m: fixed::<MAX_BLOCKS>("initial_stiffness_n_per_m", &initial_stiffness_n_per_m)?,

@@ -58,8 +58,7 @@ impl AdaptiveGms {
         let k_keep = 1.0 - dt * p.gamma_theta_stick * p.sigma_theta;
         let radius2 = p.theta_slip_radius * p.theta_slip_radius;
 
-        // per block: the estimator's state χ̂, the estimated force (21), then the block's laws, which
-        // use this sample's regressor (each block's parameters enter only its own force)
+        // per block: the estimator's state χ̂ and the estimated force (21)
         let mut friction = 0.0;
         for i in 0..n_b {
             let d = s.slip_direction[i];
@@ -81,8 +80,7 @@ impl AdaptiveGms {
                 s.deflection_m[i] += dx; // ω_stick = ∫ ẋ dt, from the measured displacement
             }
             // θ̂_{i,slip}ᵀ[1, w, …]: the slip force and, for a sticking block, its breakaway threshold
-            let psi = &mut s.psi[i];
-            let slip_force = dotn(psi, &w_eig);
+            let slip_force = dotn(&s.psi[i], &w_eig);
             let f_i = if s.slip_direction[i] == 0 {
                 let f_stick = s.stick_offset_n[i] + s.stiffness_n_per_m[i] * s.deflection_m[i];
                 // breakaway when *loaded*: the force in the direction of motion exceeds the threshold.
@@ -101,12 +99,35 @@ impl AdaptiveGms {
             };
             s.block_force_n[i] = f_i;
             friction += f_i;
-            // law (30): the stick entry k̂_i (regressor ω_i while sticking), then the slip entries
+        }
+
+        // control law (20) with the robust term (25)
+        let lambda = s.delta_n * p.eta_delta * tanh(self.robust_gain_at(m.t_s, s, dt) * e2);
+        let ff = s.mass_kg * (r.a_m_per_s2 + p.kappa * de1);
+        let fb = p.kappa * e2 + e1;
+        let u = ff + fb + friction + lambda;
+        terms[0] = ff;
+        terms[1] = fb;
+        terms[2] = friction;
+        terms[3] = lambda;
+
+        if !(u.abs() <= p.u_max_n) {
+            // the actuator clips this command: the error it leaves is the missing force's, not the
+            // estimates', and learning from it winds them up; the laws pause (a NaN u falls through
+            // to the laws and is caught as non-finite)
+            if u.is_finite() {
+                return u;
+            }
+        }
+        // law (30), block by block on this sample's regressor (each block's parameters enter only its
+        // own force): the stick entry k̂_i (regressor ω_i while sticking), then the slip entries
+        for i in 0..n_b {
             let d = s.slip_direction[i];
             let w_stick = if d == 0 { s.deflection_m[i] } else { 0.0 };
             s.stiffness_n_per_m[i] = k_keep * s.stiffness_n_per_m[i] + k_gain * w_stick * e2;
             s.stiffness_n_per_m[i] = s.stiffness_n_per_m[i].clamp(0.0, p.stiffness_max_n_per_m);
             let sign = d as f64;
+            let psi = &mut s.psi[i];
             let mut norm2 = 0.0;
             for l in 0..NO {
                 psi[l] = keep[l] * psi[l] + sign * gain_w[l];
@@ -120,17 +141,6 @@ impl AdaptiveGms {
                 }
             }
         }
-
-        // control law (20) with the robust term (25)
-        let lambda = s.delta_n * p.eta_delta * tanh(self.robust_gain_at(m.t_s, s, dt) * e2);
-        let ff = s.mass_kg * (r.a_m_per_s2 + p.kappa * de1);
-        let fb = p.kappa * e2 + e1;
-        let u = ff + fb + friction + lambda;
-        terms[0] = ff;
-        terms[1] = fb;
-        terms[2] = friction;
-        terms[3] = lambda;
-
         // laws (29) and (31), each projected onto its interval (for a scalar, clamping is the projection)
         let (m_lo, m_hi) = p.mass_range_kg;
         let m_next = s.mass_kg + dt * p.gamma_m * ((r.a_m_per_s2 + p.kappa * de1) * e2 - p.sigma_m * s.mass_kg);

@@ -62,6 +62,10 @@ pub struct AdaptiveGmsParams {
     /// Each block's `θ̂_{i,slip}` stays in the ball `θᵀ Γ_slip⁻¹ θ ≤ r²` (may be infinite). With the
     /// whitened Γ_slip of [`AdaptiveGmsDesign`], `r √γ_slip` is the block's RMS slip force over Ω.
     pub theta_slip_radius: f64,
+    /// The actuator's limit |u| ≤ u_max \[N\] as the compensator knows it (infinite: none). While the
+    /// command exceeds it the laws (29)–(31) pause: the error a clipped command leaves is the missing
+    /// force's, and learning from it winds the estimates up.
+    pub u_max_n: f64,
     /// Initial estimates: m̂(0), Δ̂(0), k̂_i(0), β̂_j(0) (split equally over the blocks: θ̂_{i,j} = β̂_j/N).
     pub initial_mass_kg: f64,
     pub initial_delta_n: f64,
@@ -170,6 +174,7 @@ impl AdaptiveGmsParams {
             ("delta_max_n", self.delta_max_n),
             ("stiffness_max_n_per_m", self.stiffness_max_n_per_m),
             ("theta_slip_radius", self.theta_slip_radius),
+            ("u_max_n", self.u_max_n),
         ] {
             if !(bound > 0.0) {
                 return Err(ParamError::new(field, bound, "must be > 0 (infinite for no bound)"));

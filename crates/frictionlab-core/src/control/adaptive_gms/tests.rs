@@ -35,6 +35,7 @@ fn params() -> AdaptiveGmsParams {
         delta_max_n: f64::INFINITY,
         stiffness_max_n_per_m: f64::INFINITY,
         theta_slip_radius: f64::INFINITY,
+        u_max_n: f64::INFINITY,
         initial_mass_kg: 0.9,
         initial_delta_n: 0.01,
         initial_stiffness_n_per_m: k0,
@@ -426,4 +427,49 @@ fn the_slip_radius_is_an_rms_force_over_omega() {
     let norm = (f * inv[0][0] * f).sqrt();
     let rms = f / d.gamma_slip.sqrt();
     assert!((norm - rms).abs() < 1e-3 * rms, "{norm} vs {rms}");
+}
+
+/// While the command exceeds the actuator's limit the laws pause: the estimates are those of the
+/// sample before, bit for bit, and the command itself is the unpaused law's.
+#[test]
+fn the_laws_pause_while_the_command_saturates() {
+    let mut p = params();
+    let free = AdaptiveGms::new(p).unwrap();
+    p.u_max_n = 0.05;
+    let limited = AdaptiveGms::new(p).unwrap();
+    let (mut a, mut b) = (free.initial_state(), limited.initial_state());
+    let mut terms = [0.0; 4];
+    let r = Setpoint {
+        x_m: 3e-6,
+        v_m_per_s: 2e-3,
+        a_m_per_s2: 0.05,
+    };
+    let mut paused = 0;
+    for k in 0..50 {
+        let m = Measurement {
+            t_s: 1e-4 * k as f64,
+            x_m: 1e-6 + 1e-8 * k as f64,
+            v_m_per_s: 1e-3,
+        };
+        let before = b;
+        let ua = free.step(&mut a, &m, &r, 1e-4, &mut terms);
+        let ub = limited.step(&mut b, &m, &r, 1e-4, &mut terms);
+        assert_eq!(
+            ua.to_bits(),
+            ub.to_bits(),
+            "sample {k}: the same command while the estimates agree"
+        );
+        if ub.abs() > 0.05 {
+            paused += 1;
+            assert_eq!(b.mass_kg, before.mass_kg);
+            assert_eq!(b.delta_n, before.delta_n);
+            assert_eq!(b.stiffness_n_per_m, before.stiffness_n_per_m);
+            assert_eq!(limited.theta_slip(&b), limited.theta_slip(&before));
+            // the free law went on learning; put it back so the next sample compares like with like
+            a = b;
+        } else {
+            assert_eq!(a, b);
+        }
+    }
+    assert!(paused > 10, "the drive saturates most samples here: {paused}");
 }
