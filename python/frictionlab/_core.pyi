@@ -47,6 +47,9 @@ class Pid:
 class Oracle:
     def __init__(self, mass_kg: float, kappa: float) -> None: ...
 
+class ModelBased:
+    def __init__(self, friction: Friction, *, mass_kg: float, kappa: float, ki_n_per_m_s: float, drive: str) -> None: ...
+
 class AdaptiveGms:
     def __init__(self, *, blocks: int, order: int, kappa: float, eta_delta: float, robust_a: float, robust_b: float,
                  robust_gain_max: float, robust_slope_ratio: float, gamma_m: float, sigma_m: float, gamma_delta: float, sigma_delta: float,

@@ -95,10 +95,16 @@ def _cmd_track(args) -> int:
                                   velocity_cutoff_hz=args.velocity_cutoff, seed=args.seed),
                 actuation=c.Actuation(delay_samples=args.delay_samples, u_max_n=args.u_max,
                                       force_resolution_n=args.force_resolution or 0.0))
-    # the adaptive compensator is told the drive's limit, so that its laws pause while the command saturates
-    adaptive = c.AdaptiveGMS(u_max_n=args.u_max)
-    ctrl = {"pd": c.PID.paper_pd(), "pid": c.PID.paper_pid(), "adaptive": adaptive, "oracle": c.Oracle()}[
-        args.controller]
+    if args.controller != "model-based" and (args.friction_params or args.friction_drive != "desired"):
+        raise ValueError(f"invalid --friction-params/--friction-drive: only the model-based controller uses them "
+                         f"(got --controller {args.controller})")
+    if args.controller == "model-based":
+        source = load_plant(args.friction_params) if args.friction_params else plant
+        ctrl = c.ModelBased.from_plant(source, drive=args.friction_drive)
+    else:
+        # the adaptive compensator is told the drive's limit, so that its laws pause while the command saturates
+        ctrl = {"pd": c.PID.paper_pd(), "pid": c.PID.paper_pid(), "adaptive": c.AdaptiveGMS(u_max_n=args.u_max),
+                "oracle": c.Oracle()}[args.controller]
     if args.adapt_first is not None:
         if args.controller != "adaptive":
             raise ValueError(f"invalid --adapt-first: only the adaptive controller adapts (got --controller {args.controller})")
@@ -183,7 +189,11 @@ def build_parser() -> argparse.ArgumentParser:
     t = sub.add_parser("track", help="closed-loop tracking with the paper's controllers",
                        description="Run a controller (paper gains, documented defaults) on the plant following a "
                                    "reference; write t,x_ref,x,u,friction (and the adaptive estimates and V) to OUT.csv.")
-    t.add_argument("--controller", required=True, choices=["pd", "pid", "adaptive", "oracle"])
+    t.add_argument("--controller", required=True, choices=["pd", "pid", "adaptive", "oracle", "model-based"])
+    t.add_argument("--friction-params", metavar="P", help="model-based only: the friction model (and mass_kg) it "
+                   "compensates, .toml or .json, e.g. what `frictionlab identify` wrote (default: the plant's own)")
+    t.add_argument("--friction-drive", choices=["desired", "measured", "both"], default="desired",
+                   help="model-based only: the motion its friction model follows (default: desired, feedforward)")
     t.add_argument("--reference", required=True, choices=list(REFERENCE_T_END))
     t.add_argument("--t-end", type=_positive_float("t-end"), metavar="S",
                    help="duration (default per reference: " + ", ".join(f"{k} {v:g} s" for k, v in REFERENCE_T_END.items()) + ")")

@@ -14,11 +14,11 @@ import numpy as np
 from . import _core
 from ._errors import InputError, SaturationWarning, SimulationError, StabilityWarning
 from .loop import Actuation, Sensing, sampled_loop_poles
-from .models import ExponentialStribeck, Plant
+from .models import GMS, ExponentialStribeck, Plant
 from .result import TrackingResult
 from .stribeck_fit import PAPER_FIT_INTERVAL_M_PER_S, fit_polynomial
 
-__all__ = ["PID", "Oracle", "AdaptiveGMS", "Step", "RandomSteps", "Ramp", "Triangle", "Multisine", "SpeedSweep", "Recorded",
+__all__ = ["PID", "Oracle", "ModelBased", "AdaptiveGMS", "Step", "RandomSteps", "Ramp", "Triangle", "Multisine", "SpeedSweep", "Recorded",
            "TrackingResult", "track", "adapt_first", "adapt_in_stages", "AdaptationStage", "PAPER_ADAPTATION",
            "DEFAULT_SAMPLE_S"]
 
@@ -67,6 +67,51 @@ class Oracle:
 
     def _core(self, plant: Plant) -> "_core.Oracle":
         return _core.Oracle(plant.mass_kg, float(self.kappa))
+
+
+@dataclass(frozen=True)
+class ModelBased:
+    """Eq. (20)'s feedback with a known mass, an optional integral, and the friction of an identified
+    dynamic model integrated inside the controller:
+    ``u = m (ẍ_d + κ ė₁) + κ e₂ + e₁ + k_I ∫e₁ + F̂`` (the oracle's and the adaptive compensator's
+    feedback, so the three differ only in F̂).
+
+    ``drive`` says which motion the model's states follow: ``"desired"`` (feedforward: no sensor noise
+    or delay; F̂ read at the middle of the coming sample), ``"measured"`` (the measured displacement
+    over the last sample), or ``"both"`` (states from the measured motion, F̂ predicted half a sample
+    ahead along the desired velocity). :meth:`from_params` builds one from a parameter file, such as
+    ``frictionlab identify`` writes (its ``mass_kg`` included).
+    """
+
+    friction: GMS
+    mass_kg: float = 1.0
+    kappa: float = 200.0
+    ki_n_per_m_s: float = 0.0
+    drive: str = "desired"
+    _handle: object = field(default=None, init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        if not isinstance(self.friction, GMS):
+            raise InputError(f"invalid friction = {self.friction!r:.60}: expected a frictionlab.GMS")
+        object.__setattr__(self, "_handle", _core.ModelBased(
+            self.friction._handle, mass_kg=float(self.mass_kg), kappa=float(self.kappa),
+            ki_n_per_m_s=float(self.ki_n_per_m_s), drive=str(self.drive)))
+
+    @classmethod
+    def from_plant(cls, plant: Plant, **kw) -> "ModelBased":
+        """The compensator with a plant's friction and mass (a plant's true ones: the best case); ``kw``
+        sets the other fields."""
+        return cls(**{"friction": plant.friction, "mass_kg": plant.mass_kg, **kw})
+
+    @classmethod
+    def from_params(cls, path, **kw) -> "ModelBased":
+        """The compensator with the friction and mass of a parameter file (``.toml`` or ``.json``)."""
+        from .io import load_plant
+
+        return cls.from_plant(load_plant(path), **kw)
+
+    def _core(self, plant: Plant) -> "_core.ModelBased":
+        return self._handle
 
 
 @dataclass(frozen=True)
@@ -321,7 +366,7 @@ class Recorded(_Reference):
         return _core.Reference.samples(t.tolist(), x.tolist(), cs(t, 1).tolist(), cs(t, 2).tolist())
 
 
-Controller = Union[PID, Oracle, AdaptiveGMS]
+Controller = Union[PID, Oracle, ModelBased, AdaptiveGMS]
 Reference = Union[Step, RandomSteps, Ramp, Triangle, Multisine, SpeedSweep, Recorded]
 
 
@@ -330,7 +375,14 @@ def _linear_gains(plant: Plant, controller) -> Tuple[float, float, float]:
     compensator: kp = 1 + κ², kd = κ (1 + m̂), its robust term off)."""
     if isinstance(controller, PID):
         return float(controller.kp), float(controller.kd), float(controller.ki)
-    mass = plant.mass_kg if isinstance(controller, Oracle) else float(controller.initial_mass_kg)
+    if isinstance(controller, Oracle):
+        mass = plant.mass_kg
+    elif isinstance(controller, ModelBased):
+        mass = float(controller.mass_kg)
+        k = float(controller.kappa)
+        return 1.0 + k * k, k * (1.0 + mass), float(controller.ki_n_per_m_s)
+    else:
+        mass = float(controller.initial_mass_kg)
     k = float(controller.kappa)
     return 1.0 + k * k, k * (1.0 + mass), 0.0
 

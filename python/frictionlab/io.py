@@ -120,12 +120,25 @@ def _take(d: dict, allowed: set, where: str) -> dict:
     return d
 
 
+#: The friction models a parameter file may name (``model = ...``); the default is "gms".
+KNOWN_MODELS = ("gms",)
+
+
+def _check_model(d: dict, where: str) -> None:
+    model = d.get("model", "gms")
+    if model not in KNOWN_MODELS:
+        raise InputError(f"invalid {where}: model = {model!r}, but frictionlab knows only "
+                         f"{', '.join(repr(m) for m in KNOWN_MODELS)}; this file cannot describe a GMS plant")
+
+
 def plant_from_dict(data: dict, where: str = "parameters") -> Plant:
     """Build a plant from either parameter layout (see the module docs)."""
     paper = GMS.paper()
     if "k" in data or "C" in data:
         _take(data, {"k", "alpha", "C", "stribeck", "mass_kg", "rms_error", "viscous_n_s_per_m", "heldout_rms_error",
-                     "method", "blocks", "normalised_rms_error", "seed", "evaluations", "smooth_s"}, where)
+                     "method", "blocks", "normalised_rms_error", "seed", "evaluations", "smooth_s", "model",
+                     "mass_interval_kg", "intervals", "heldout_normalised_rms_error", "data"}, where)
+        _check_model(data, where)
         s = _take(data.get("stribeck", {}), {"F_C", "F_S", "V_S", "sigma_S"}, f"{where}: stribeck")
         ps = paper.stribeck
         curve = ExponentialStribeck(coulomb_n=s.get("F_C", ps.coulomb_n), static_n=s.get("F_S", ps.static_n),
@@ -137,8 +150,9 @@ def plant_from_dict(data: dict, where: str = "parameters") -> Plant:
         return Plant(mass_kg=data.get("mass_kg", 1.0), friction=friction)
     _take(data, {"plant", "friction"}, where)
     p = _take(data.get("plant", {}), {"mass_kg"}, f"{where}: [plant]")
-    f = _take(data.get("friction", {}), {"stiffness_n_per_m", "alpha", "c_n_per_s", "viscous_n_s_per_m", "slip_law",
-                                         "stribeck"}, f"{where}: [friction]")
+    f = _take(data.get("friction", {}), {"model", "stiffness_n_per_m", "alpha", "c_n_per_s", "viscous_n_s_per_m",
+                                         "slip_law", "stribeck"}, f"{where}: [friction]")
+    _check_model(f, f"{where}: [friction]")
     s = f.get("stribeck")
     if s is None:
         curve = paper.stribeck

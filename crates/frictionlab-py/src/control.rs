@@ -3,9 +3,10 @@
 //! Each controller, reference and truth is a validated core value wrapped in a class; a run takes
 //! them as they are. What is recorded, and every derived gain, comes from the Rust crates.
 use frictionlab_core::control::{
-    AdaptiveGms as CoreAdaptive, AdaptiveGmsDesign, AdaptiveGmsState, GammaShape, Pid as CorePid, StickRegressor,
-    MAX_BLOCKS, MAX_ORDER,
+    AdaptiveGms as CoreAdaptive, AdaptiveGmsDesign, AdaptiveGmsState, FrictionDrive, GammaShape,
+    ModelBased as CoreModelBased, ModelBasedParams, Pid as CorePid, StickRegressor, MAX_BLOCKS, MAX_ORDER,
 };
+use frictionlab_sim::GmsModel;
 use frictionlab_sim::{
     run_closed_loop, Actuation as CoreActuation, AdaptiveRecord, AdaptiveTruth as CoreTruth, LoopController,
     LoopOptions, LoopOutput, Oracle as CoreOracle, Plant, Reference as CoreReference, Sensing as CoreSensing, SimError,
@@ -59,6 +60,40 @@ impl Oracle {
     fn new(mass_kg: f64, kappa: f64) -> PyResult<Self> {
         Ok(Self {
             inner: CoreOracle::new(mass_kg, kappa).map_err(param)?,
+        })
+    }
+}
+
+/// PD (with an optional integral) plus the friction of an identified model, integrated in the
+/// controller along the desired motion, the measured one, or both.
+#[pyclass(frozen, module = "frictionlab._core")]
+pub struct ModelBased {
+    inner: CoreModelBased<GmsModel>,
+}
+
+#[pymethods]
+impl ModelBased {
+    #[new]
+    #[pyo3(signature = (friction, *, mass_kg, kappa, ki_n_per_m_s, drive))]
+    fn new(friction: &crate::Friction, mass_kg: f64, kappa: f64, ki_n_per_m_s: f64, drive: &str) -> PyResult<Self> {
+        let drive = match drive {
+            "desired" => FrictionDrive::Desired,
+            "measured" => FrictionDrive::Measured,
+            "both" => FrictionDrive::Both,
+            other => {
+                return Err(InputError::new_err(format!(
+                    "invalid drive = {other:?}: expected 'desired', 'measured' or 'both'"
+                )))
+            }
+        };
+        let p = ModelBasedParams {
+            mass_kg,
+            kappa,
+            ki_n_per_m_s,
+            drive,
+        };
+        Ok(Self {
+            inner: CoreModelBased::new(friction.inner.clone(), p).map_err(param)?,
         })
     }
 }
@@ -503,6 +538,19 @@ pub fn simulate_closed_loop<'py>(
         true
     };
     let result = if let Ok(c) = controller.cast::<Pid>() {
+        let c = &c.get().inner;
+        run_closed_loop(
+            plant,
+            plant.rest_state(),
+            c,
+            c.initial_state(),
+            r,
+            &opts,
+            |_, _, _, _, _| {},
+            &mut report,
+        )
+        .map(|o| package(py, plant, o, c.term_names(), &[]))
+    } else if let Ok(c) = controller.cast::<ModelBased>() {
         let c = &c.get().inner;
         run_closed_loop(
             plant,

@@ -59,8 +59,8 @@ impl PyStribeck {
 
 /// A validated GMS friction model (immutable).
 #[pyclass(frozen, module = "frictionlab._core")]
-struct Friction {
-    inner: GmsModel,
+pub(crate) struct Friction {
+    pub(crate) inner: GmsModel,
 }
 
 #[pymethods]
@@ -463,6 +463,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(control::simulate_closed_loop, m)?)?;
     m.add_class::<control::Pid>()?;
     m.add_class::<control::Oracle>()?;
+    m.add_class::<control::ModelBased>()?;
     m.add_class::<control::AdaptiveGms>()?;
     m.add_class::<control::AdaptiveTruth>()?;
     m.add_class::<control::Reference>()?;

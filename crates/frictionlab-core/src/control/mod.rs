@@ -7,12 +7,14 @@
 //! Sign convention: `e = x_d − x` (eq. 18), `u` pushes in +x.
 
 pub mod adaptive_gms;
+pub mod model_based;
 pub mod pid;
 
 pub use adaptive_gms::{
     AdaptiveGms, AdaptiveGmsDesign, AdaptiveGmsParams, AdaptiveGmsState, GammaShape, StickRegressor, MAX_BLOCKS,
     MAX_ORDER,
 };
+pub use model_based::{FrictionDrive, ModelBased, ModelBasedParams, ModelBasedState, MAX_MODEL_STATES};
 pub use pid::{Pid, PidState};
 
 /// What the controller measures at a sample: what a drive has, and nothing a simulation alone

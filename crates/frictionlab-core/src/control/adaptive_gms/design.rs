@@ -59,7 +59,7 @@ pub struct AdaptiveGmsDesign {
     pub speed_interval_m_per_s: (f64, f64),
     pub stick_regressor: StickRegressor,
     /// The known set ([`AdaptiveGmsParams::mass_range_kg`] and the fields after it): m̂'s range,
-    /// Δ̂'s and k̂_i's upper bounds, and each block's largest slip force [N], which sets
+    /// Δ̂'s and k̂_i's upper bounds, and each block's largest slip force \[N\], which sets
     /// `theta_slip_radius = slip_force_max_n / √γ_slip` (with the whitened Γ_slip: the block's RMS
     /// slip force over Ω; with the diagonal one: the root sum of squares of the monomials' terms at
     /// the top of Ω).
