@@ -84,17 +84,44 @@ def _reference(name: str, seed: int):
             "multisine": c.Multisine(seed=seed + 1)}[name]
 
 
+def _add_loop_options(parser) -> None:
+    """--encoder-resolution ... --force-resolution: the loop between plant and controller."""
+    g = parser.add_argument_group("sensing and actuation (default: ideal)")
+    g.add_argument("--encoder-resolution", type=_positive_float("encoder-resolution"), metavar="M",
+                   help="quantise the measured position to M metres (precision stages: 1e-9 to 1e-8)")
+    g.add_argument("--position-noise", type=_positive_float("position-noise"), metavar="M",
+                   help="Gaussian position noise of standard deviation M metres (seeded by --seed)")
+    g.add_argument("--velocity", choices=["exact", "difference", "filtered"], default="exact",
+                   help="the controllers' velocity: the plant's, the backward difference of the measured position, "
+                        "or that difference low-pass filtered at --velocity-cutoff (default: exact)")
+    g.add_argument("--velocity-cutoff", type=_positive_float("velocity-cutoff"), default=1000.0, metavar="HZ",
+                   help="cut-off of the filtered velocity (default 1000 Hz)")
+    g.add_argument("--delay-samples", type=_whole_number("delay-samples", 0), default=0, metavar="N",
+                   help="computation delay: the force commanded at a sample acts N samples later")
+    g.add_argument("--u-max", type=_positive_float("u-max"), metavar="N",
+                   help="actuator saturation |u| <= N newtons (the adaptive compensator is told it: its laws pause while saturated)")
+    g.add_argument("--force-resolution", type=_positive_float("force-resolution"), metavar="N",
+                   help="quantise the applied force to N newtons (a DAC)")
+
+
+def _loop(args) -> dict:
+    """The sensing and actuation of the loop options (``_add_loop_options``)."""
+    from . import control as c
+
+    return dict(sensing=c.Sensing(encoder_resolution_m=args.encoder_resolution or 0.0,
+                                  position_noise_m=args.position_noise or 0.0, velocity=args.velocity,
+                                  velocity_cutoff_hz=args.velocity_cutoff, seed=args.seed),
+                actuation=c.Actuation(delay_samples=args.delay_samples, u_max_n=args.u_max,
+                                      force_resolution_n=args.force_resolution or 0.0))
+
+
 def _cmd_track(args) -> int:
     from . import control as c
     from .io import load_plant
     from .models import Plant
 
     plant = load_plant(args.params) if args.params else Plant.paper()
-    loop = dict(sensing=c.Sensing(encoder_resolution_m=args.encoder_resolution or 0.0,
-                                  position_noise_m=args.position_noise or 0.0, velocity=args.velocity,
-                                  velocity_cutoff_hz=args.velocity_cutoff, seed=args.seed),
-                actuation=c.Actuation(delay_samples=args.delay_samples, u_max_n=args.u_max,
-                                      force_resolution_n=args.force_resolution or 0.0))
+    loop = _loop(args)
     if args.controller != "model-based" and (args.friction_params or args.friction_drive != "desired"):
         raise ValueError(f"invalid --friction-params/--friction-drive: only the model-based controller uses them "
                          f"(got --controller {args.controller})")
@@ -136,17 +163,80 @@ def _cmd_track(args) -> int:
     return 0
 
 
+def _header(path) -> List[str]:
+    try:
+        with open(path, newline="") as fh:
+            return [h.strip() for h in fh.readline().split(",")]
+    except OSError as e:
+        raise InputError(f"cannot read {path}: {e.strerror}") from None
+
+
 def _cmd_identify(args) -> int:
     from .identify import identify_gms, read_motion_csv
 
+    header = _header(args.data)
+    if "u" in header and "friction" not in header:
+        return _identify_rig(args)
+    if "friction" not in header:
+        raise InputError(f"invalid {args.data}: the header {','.join(header)!r} is neither t,x,friction (a measured "
+                         f"friction force) nor t,x,u (a rig's commanded force)")
     t, x, f = read_motion_csv(args.data)
     held = read_motion_csv(args.heldout) if args.heldout else None
+    smooth = 0.01 if args.smooth is None else args.smooth
     r = identify_gms(t, x, f, blocks=args.blocks, method=args.method, seed=args.seed, heldout=held,
-                     smooth_s=args.smooth, progress=sys.stderr.isatty())
+                     smooth_s=smooth, progress=sys.stderr.isatty())
     r.save(args.out)
     extra = f", held-out {100 * r.heldout_normalised_rms_error:.2f}%" if r.heldout_normalised_rms_error is not None else ""
     print(f"wrote {args.out}: RMS force error {r.rms_error_n:.4g} N ({100 * r.normalised_rms_error:.2f}% of the force "
-          f"range{extra}); {r.evaluations} model runs in {r.seconds:.1f} s; model driven by x smoothed over {args.smooth:g} s")
+          f"range{extra}); {r.evaluations} model runs in {r.seconds:.1f} s; model driven by x smoothed over {smooth:g} s")
+    return 0
+
+
+def _identify_rig(args) -> int:
+    from .identify import read_motion_csv
+    from .identify_rig import identify_from_rig, read_rig_csv
+
+    t, x, u = read_rig_csv(args.data)
+    held = read_motion_csv(args.heldout) if args.heldout else None
+    smooth = 1e-3 if args.smooth is None else args.smooth
+    r = identify_from_rig(t, x, u, blocks=args.blocks, method=args.method, seed=args.seed, heldout=held,
+                          smooth_s=smooth, progress=sys.stderr.isatty())
+    r.save(args.out)
+    i = r.identification
+    lo, hi = r.intervals["mass_kg"]
+    loose = [k for k, ok in r.pinned.items() if not ok]
+    extra = f", held-out friction {100 * i.heldout_normalised_rms_error:.2f}%" if i.heldout_normalised_rms_error is not None else ""
+    print(f"wrote {args.out}: mass {r.mass_kg:.5g} kg (95%: {lo:.5g} to {hi:.5g}); RMS residual {r.rms_residual_n:.4g} N "
+          f"({100 * i.normalised_rms_error:.2f}% of the force range{extra}); {i.evaluations} model runs in {i.seconds:.1f} s")
+    print("not pinned down by these data (95% interval wider than +-50%): " + (", ".join(loose) if loose else "none"))
+    return 0
+
+
+def _cmd_experiment(args) -> int:
+    from .io import write_csv
+    from .rig import describe, experiment
+
+    t, x = experiment(args.kind, sample_s=args.sample, duration_s=args.duration)
+    write_csv(args.out, {"t": t, "x": x})
+    print(f"wrote {args.out}: {len(t)} samples over {t[-1]:g} s, travel {x.min():.3g} to {x.max():.3g} m")
+    print(describe(args.kind))
+    return 0
+
+
+def _cmd_rig(args) -> int:
+    from . import control as c
+    from .io import load_plant, read_csv_columns, write_csv
+    from .rig import run_rig
+
+    plant = load_plant(args.params)
+    ref = read_csv_columns(args.experiment, ["t", "x"])
+    ctrl = {"pd": c.PID.paper_pd(), "pid": c.PID.paper_pid()}[args.controller]
+    t, xm, u, r = run_rig(plant, ref["t"], ref["x"], controller=ctrl, sample_s=args.sample, **_loop(args))
+    write_csv(args.out, {"t": t, "x": xm, "u": u})
+    if args.truth:
+        write_csv(args.truth, {"t": t, "x": r.x, "friction": r.friction})
+    print(f"wrote {args.out}: {len(t)} samples of t,x,u (measured position, commanded force); tracking RMS "
+          f"{r.rms():.3e} m" + (f"; the true motion and friction in {args.truth}" if args.truth else ""))
     return 0
 
 
@@ -169,6 +259,8 @@ def _cmd_demo(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from .io import KNOWN_MODELS
+
     from .simulate import DEFAULT_DT_S
 
     p = argparse.ArgumentParser(prog="frictionlab", description="Friction modelling, identification and compensation "
@@ -206,22 +298,7 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--params", metavar="PARAMS", help="plant parameters, .toml or .json (default: the paper's plant)")
     t.add_argument("--record-every", type=_whole_number("record-every", 1), default=1, metavar="N",
                    help="write every N-th sample (the last is always written); long runs need it")
-    g = t.add_argument_group("sensing and actuation (default: ideal)")
-    g.add_argument("--encoder-resolution", type=_positive_float("encoder-resolution"), metavar="M",
-                   help="quantise the measured position to M metres (precision stages: 1e-9 to 1e-8)")
-    g.add_argument("--position-noise", type=_positive_float("position-noise"), metavar="M",
-                   help="Gaussian position noise of standard deviation M metres (seeded by --seed)")
-    g.add_argument("--velocity", choices=["exact", "difference", "filtered"], default="exact",
-                   help="the controllers' velocity: the plant's, the backward difference of the measured position, "
-                        "or that difference low-pass filtered at --velocity-cutoff (default: exact)")
-    g.add_argument("--velocity-cutoff", type=_positive_float("velocity-cutoff"), default=1000.0, metavar="HZ",
-                   help="cut-off of the filtered velocity (default 1000 Hz)")
-    g.add_argument("--delay-samples", type=_whole_number("delay-samples", 0), default=0, metavar="N",
-                   help="computation delay: the force commanded at a sample acts N samples later")
-    g.add_argument("--u-max", type=_positive_float("u-max"), metavar="N",
-                   help="actuator saturation |u| <= N newtons (the adaptive compensator is told it: its laws pause while saturated)")
-    g.add_argument("--force-resolution", type=_positive_float("force-resolution"), metavar="N",
-                   help="quantise the applied force to N newtons (a DAC)")
+    _add_loop_options(t)
     t.add_argument("--plot", metavar="FIG.png")
     t.add_argument("--out", required=True, metavar="OUT.csv")
     t.set_defaults(run=_cmd_track)
@@ -234,10 +311,37 @@ def build_parser() -> argparse.ArgumentParser:
     i.add_argument("--out", required=True, metavar="PARAMS.json")
     i.add_argument("--method", choices=["nelder-mead", "pso"], default="pso")
     i.add_argument("--seed", type=int, default=0)
-    i.add_argument("--heldout", metavar="DATA2.csv", help="a second data set to report the error on")
-    i.add_argument("--smooth", type=float, default=0.01, metavar="S",
-                   help="drive the model with x smoothed over S seconds (default 0.01; 0 disables)")
+    i.add_argument("--heldout", metavar="DATA2.csv",
+                   help="a second data set, t,x,friction, to report the friction error on")
+    i.add_argument("--smooth", type=float, default=None, metavar="S",
+                   help="t,x,friction: drive the model with x smoothed over S seconds (default 0.01; 0 disables); "
+                        "t,x,u: the standard deviation of the Gaussian filter on both sides (default 0.001)")
+    i.add_argument("--model", choices=list(KNOWN_MODELS), default="gms", help="the friction model to fit")
     i.set_defaults(run=_cmd_identify)
+
+    e = sub.add_parser("experiment", help="write an experiment's reference trajectory to run on a stage",
+                       description="Write REF.csv (t,x) for your position loop to track, and say how to record it.")
+    e.add_argument("--kind", required=True, choices=["stribeck", "presliding", "identification"])
+    e.add_argument("--out", required=True, metavar="REF.csv")
+    e.add_argument("--sample", type=_positive_float("sample"), default=1e-4, metavar="S",
+                   help="sample period of the reference (default 1e-4 s)")
+    e.add_argument("--duration", type=_positive_float("duration"), metavar="S",
+                   help="identification only: its length (default 4 s)")
+    e.set_defaults(run=_cmd_experiment)
+
+    g = sub.add_parser("rig", help="run an experiment on a virtual rig and record what a drive records",
+                       description="A position loop (the paper's PID by default) on the plant of PARAMS tracks REF.csv "
+                                   "through the sensing options; writes t,x,u (measured position, commanded force).")
+    g.add_argument("--params", required=True, metavar="PARAMS", help="the rig's (hidden) plant, .toml or .json")
+    g.add_argument("--experiment", required=True, metavar="REF.csv", help="t,x, as `frictionlab experiment` writes")
+    g.add_argument("--out", required=True, metavar="DATA.csv")
+    g.add_argument("--controller", choices=["pid", "pd"], default="pid")
+    g.add_argument("--sample", type=_positive_float("sample"), default=1e-4, metavar="S",
+                   help="the loop's sample period (default 1e-4 s)")
+    g.add_argument("--seed", type=int, default=0, help="seed of the position noise")
+    g.add_argument("--truth", metavar="TRUTH.csv", help="also write the true t,x,friction (to check an identification)")
+    _add_loop_options(g)
+    g.set_defaults(run=_cmd_rig)
 
     r = sub.add_parser("reproduce", help="reproduce the paper's Figs. 3-7 and Table I into a folder",
                        description="Figures (PNG + CSV), table1.csv/.md, summary.json and report.md into OUT.")

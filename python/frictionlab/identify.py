@@ -282,6 +282,68 @@ def _rms_batch(space: _Space, P, t, x, f):
     return out
 
 
+def _search(space: _Space, cost_batch, guess, *, method: str, seed: int, swarm: int, iterations: int,
+            progress: bool, maxfev: int = 3000, starts_from_swarm: int = 3, with_candidates: bool = False):
+    """Minimise ``cost_batch`` (a list of points -> their costs, evaluated together) over the space's
+    box: PSO from ``guess`` and a seeded swarm, then Nelder-Mead from the three best; or Nelder-Mead
+    alone from ``guess`` and three seeded random points. Returns (best point, its cost, evaluations),
+    and with ``with_candidates`` every polished point with its cost, best first."""
+    from scipy.optimize import minimize
+
+    rng = np.random.default_rng(seed)
+    evals = 0
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=(iterations if method == "pso" else 0) + 1, desc=f"identify ({method})", leave=False)
+
+    def objective(p):
+        nonlocal evals
+        evals += 1
+        return cost_batch([p])[0]
+
+    lo, hi = space.lo, space.hi
+    if method == "pso":
+        # global-best PSO with the constriction coefficients of Clerc & Kennedy (2002)
+        w, c1, c2 = 0.7298, 1.49618, 1.49618
+        P = lo + rng.random((swarm, space.dim)) * (hi - lo)
+        P[0] = guess
+        V = (rng.random((swarm, space.dim)) - 0.5) * (hi - lo) * 0.2
+        cost = cost_batch(P)
+        evals += swarm
+        best_p, best_c = P.copy(), cost.copy()
+        g = int(np.argmin(best_c))
+        for _ in range(iterations):
+            r1, r2 = rng.random((2, swarm, space.dim))
+            V = w * V + c1 * r1 * (best_p - P) + c2 * r2 * (best_p[g] - P)
+            P = np.clip(P + V, lo, hi)
+            cost = cost_batch(P)
+            evals += swarm
+            better = cost < best_c
+            best_p[better], best_c[better] = P[better], cost[better]
+            g = int(np.argmin(best_c))
+            if bar is not None:
+                bar.update()
+        order = np.argsort(best_c)
+        starts = [best_p[i] for i in order[:starts_from_swarm]]
+    else:
+        starts = [guess] + [lo + rng.random(space.dim) * (hi - lo) for _ in range(3)]
+    best = None
+    found = []
+    for p0 in starts:
+        sol = minimize(objective, p0, method="Nelder-Mead", bounds=list(zip(lo, hi)),
+                       options={"maxfev": maxfev, "xatol": 1e-6, "fatol": 1e-9, "adaptive": True})
+        found.append((sol.x, float(sol.fun)))
+        if best is None or sol.fun < best.fun:
+            best = sol
+    if bar is not None:
+        bar.update()
+        bar.close()
+    if with_candidates:
+        return best.x, float(best.fun), evals, sorted(found, key=lambda c: c[1])
+    return best.x, float(best.fun), evals
+
+
 def identify_gms(t, x, friction, *, blocks: int = 4, method: str = "pso", seed: int = 0, heldout=None,
                  smooth_s: float = 0.01, swarm: int = 40, iterations: int = 60,
                  progress: bool = False) -> IdentificationResult:
@@ -309,8 +371,6 @@ def identify_gms(t, x, friction, *, blocks: int = 4, method: str = "pso", seed: 
     progress : bool
         Show a progress bar on a terminal.
     """
-    from scipy.optimize import minimize
-
     t0 = time.perf_counter()
     t, x, f = (np.ascontiguousarray(a, dtype=float) for a in (t, x, friction))
     if not (t.ndim == x.ndim == f.ndim == 1 and len(t) == len(x) == len(f)):
@@ -324,55 +384,9 @@ def identify_gms(t, x, friction, *, blocks: int = 4, method: str = "pso", seed: 
         raise InputError(f"invalid smooth_s = {smooth_s}: must be a finite number >= 0")
     x = smooth_displacement(t, x, smooth_s)
     space = _Space(int(blocks), t, x, f)
-    rng = np.random.default_rng(seed)
-    evals = 0
-    bar = None
-    if progress:
-        from tqdm import tqdm
-        bar = tqdm(total=(iterations if method == "pso" else 0) + 1, desc=f"identify ({method})", leave=False)
-
-    def objective(p):
-        nonlocal evals
-        evals += 1
-        return _rms_batch(space, [p], t, x, f)[0]
-
-    lo, hi = space.lo, space.hi
-    if method == "pso":
-        # global-best PSO with the constriction coefficients of Clerc & Kennedy (2002)
-        w, c1, c2 = 0.7298, 1.49618, 1.49618
-        P = lo + rng.random((swarm, space.dim)) * (hi - lo)
-        P[0] = _initial_guess(space, t, x, f)
-        V = (rng.random((swarm, space.dim)) - 0.5) * (hi - lo) * 0.2
-        cost = _rms_batch(space, P, t, x, f)
-        evals += swarm
-        best_p, best_c = P.copy(), cost.copy()
-        g = int(np.argmin(best_c))
-        for _ in range(iterations):
-            r1, r2 = rng.random((2, swarm, space.dim))
-            V = w * V + c1 * r1 * (best_p - P) + c2 * r2 * (best_p[g] - P)
-            P = np.clip(P + V, lo, hi)
-            cost = _rms_batch(space, P, t, x, f)
-            evals += swarm
-            better = cost < best_c
-            best_p[better], best_c[better] = P[better], cost[better]
-            g = int(np.argmin(best_c))
-            if bar is not None:
-                bar.update()
-        order = np.argsort(best_c)
-        starts = [best_p[i] for i in order[:3]]
-    else:
-        starts = [_initial_guess(space, t, x, f)] + [lo + rng.random(space.dim) * (hi - lo) for _ in range(3)]
-    best = None
-    for p0 in starts:
-        sol = minimize(objective, p0, method="Nelder-Mead", bounds=list(zip(lo, hi)),
-                       options={"maxfev": 3000, "xatol": 1e-6, "fatol": 1e-9, "adaptive": True})
-        if best is None or sol.fun < best.fun:
-            best = sol
-    if bar is not None:
-        bar.update()
-        bar.close()
-    model = space.model(best.x)
-    rms = float(best.fun)
+    best_p, rms, evals = _search(space, lambda P: _rms_batch(space, P, t, x, f), _initial_guess(space, t, x, f),
+                                 method=method, seed=seed, swarm=swarm, iterations=iterations, progress=progress)
+    model = space.model(best_p)
     h_rms = h_norm = None
     if heldout is not None:
         ht, hx, hf = (np.ascontiguousarray(a, dtype=float) for a in heldout)

@@ -95,6 +95,18 @@ def read_csv_columns(path, required: List[str], *, allow_extra: bool = False) ->
     return {c: np.asarray(v, dtype=float) for c, v in cols.items()}
 
 
+def write_csv(path, columns: Dict[str, np.ndarray]) -> Path:
+    """Write equally long columns under a header, every value to full precision (%.17g)."""
+    path = Path(path)
+    names = list(columns)
+    data = np.column_stack([np.asarray(columns[n], dtype=float) for n in names])
+    try:
+        np.savetxt(path, data, delimiter=",", header=",".join(names), comments="", fmt="%.17g")
+    except OSError as e:
+        raise InputError(f"cannot write {path}: {e.strerror}") from None
+    return path
+
+
 def read_force_csv(path) -> Tuple[np.ndarray, np.ndarray]:
     """A FORCE.csv: header ``t,u``; t starts at 0 and strictly increases; at least two rows."""
     cols = read_csv_columns(path, ["t", "u"])
