@@ -6,7 +6,7 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use frictionlab_core::control::{Controller, Pid};
+use frictionlab_core::control::{Controller, FrictionDrive, ModelBased, ModelBasedParams, Pid};
 use frictionlab_sim::sensing::{Actuator, Sensor};
 use frictionlab_sim::{
     run_function, Actuation, LoopOptions, Plant, PlantState, Reference, RunOptions, Sensing, VelocityEstimate,
@@ -74,7 +74,16 @@ mod workloads;
 fn controller_steps_do_not_allocate() {
     let ad = workloads::adaptive();
     let pid = Pid::paper_pid();
-    let (mut sa, mut sp) = (ad.initial_state(), pid.initial_state());
+    // the model-based compensator with the simulation's own GMS (its Vecs allocated here, once)
+    let mb = ModelBased::new(
+        frictionlab_sim::plant::paper_friction(),
+        ModelBasedParams {
+            drive: FrictionDrive::Both,
+            ..ModelBasedParams::paper()
+        },
+    )
+    .unwrap();
+    let (mut sa, mut sp, mut sm) = (ad.initial_state(), pid.initial_state(), mb.initial_state());
     let mut terms = [0.0; 4];
     let samples = workloads::sine_samples(20_000);
     let before = allocations();
@@ -82,6 +91,7 @@ fn controller_steps_do_not_allocate() {
     for (m, r) in &samples {
         acc += ad.step(&mut sa, m, r, 1e-4, &mut terms);
         acc += pid.step(&mut sp, m, r, 1e-4, &mut terms);
+        acc += mb.step(&mut sm, m, r, 1e-4, &mut terms);
     }
     let after = allocations();
     assert!(acc.is_finite());
