@@ -1,11 +1,27 @@
 #!/usr/bin/env bash
-# The whole test suite: Rust (cargo test, a no_std build of the core, the API docs) and Python (pytest).
+# The whole test suite: Rust (cargo test, a no_std build of the core, the bare-metal build, the API docs)
+# and Python (pytest, which also builds and runs the C examples against the C ABI).
 # Usage: bash scripts/test.sh [extra pytest arguments]
 source "$(dirname "${BASH_SOURCE[0]}")/_setup.sh"
+# The bare-metal target the drive build is checked on (docs/embedded.md); rustup adds it when missing.
+BARE_METAL_TARGET=thumbv7em-none-eabihf
+if command -v rustup >/dev/null 2>&1 && ! rustup target list --installed | grep -qx "$BARE_METAL_TARGET"; then
+    echo "==> rustup target add $BARE_METAL_TARGET (the drive build)"
+    rustup target add "$BARE_METAL_TARGET" || echo "==> could not add $BARE_METAL_TARGET; the bare-metal build will be skipped (README)"
+fi
 echo "==> cargo test --workspace"
 cargo test --workspace --locked
 echo "==> cargo build -p frictionlab-core --no-default-features (the core builds without std)"
 cargo build -p frictionlab-core --no-default-features --locked
+echo "==> cargo build --target $BARE_METAL_TARGET (the core and the C ABI build for a Cortex-M4F/M7 drive)"
+if command -v rustup >/dev/null 2>&1 && rustup target list --installed | grep -qx "$BARE_METAL_TARGET"; then
+    cargo build -p frictionlab-core -p frictionlab-ffi --release --target "$BARE_METAL_TARGET" --locked
+elif [ "${CI:-}" = "true" ]; then
+    echo "the target $BARE_METAL_TARGET is missing and could not be added" >&2
+    exit 1
+else
+    echo "    skipped: the target $BARE_METAL_TARGET is not installed (rustup target add $BARE_METAL_TARGET)"
+fi
 echo "==> cargo doc (the API docs build without a warning: no broken links)"
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked
 echo "==> cargo test --benches (each criterion benchmark once, as a smoke test; timings live in docs/benchmarks.md)"

@@ -488,7 +488,7 @@ def track(plant: Plant, controller: Controller, reference: Reference, *, t_end: 
                           estimates=est, final_estimates=d.get("estimates"),
                           plant_sticking=d["flags"].T, plant_block_forces=d["states"].T,
                           x_measured=d["x_measured"], v_measured=d["v_measured"], u_command=d["u_command"],
-                          delta_bound_n=bound, plant_steps=int(d["steps"]))
+                          delta_bound_n=bound, plant_steps=int(d["steps"]), a_ref=d["a_ref"])
 
 
 def adapt_first(plant: Plant, controller: AdaptiveGMS, seconds: float, *, reference: Optional[Reference] = None,
@@ -568,4 +568,5 @@ def _join(runs: Sequence[TrackingResult]) -> TrackingResult:
         plant_sticking=np.concatenate([r.plant_sticking for r in runs], axis=1),
         plant_block_forces=np.concatenate([r.plant_block_forces for r in runs], axis=1),
         delta_bound_n=max(bounds) if bounds else None,
-        plant_steps=sum(r.plant_steps for r in runs) if all(r.plant_steps is not None for r in runs) else None)
+        plant_steps=sum(r.plant_steps for r in runs) if all(r.plant_steps is not None for r in runs) else None,
+        a_ref=np.concatenate([r.a_ref for r in runs]) if all(r.a_ref is not None for r in runs) else None)

@@ -204,6 +204,8 @@ class TrackingResult(Columns):
     plant_steps : int or None
         RK4 steps the plant took (at least one per sample, more with ``dt < sample_s`` and at
         located switches).
+    a_ref : ndarray or None
+        The reference's acceleration at each sample (what the controller was given with x_ref and v_ref).
     """
 
     time: np.ndarray
@@ -223,6 +225,7 @@ class TrackingResult(Columns):
     u_command: np.ndarray
     delta_bound_n: Optional[float] = None
     plant_steps: Optional[int] = None
+    a_ref: Optional[np.ndarray] = None
 
     @property
     def error(self) -> np.ndarray:

@@ -56,7 +56,7 @@ impl fmt::Display for ParamError {
     }
 }
 
-#[cfg(feature = "std")]
+#[cfg(all(feature = "std", not(target_os = "none")))]
 impl std::error::Error for ParamError {}
 
 /// Checks shared by every constructor (and by the simulation layer's own parameter types).

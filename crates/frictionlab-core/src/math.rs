@@ -1,9 +1,10 @@
-//! Elementary functions: the platform's libm with `std`, the pure-Rust `libm` crate without.
+//! Elementary functions: the platform's libm with `std` on a hosted target, the pure-Rust `libm` crate
+//! without `std` or on bare metal.
 //!
 //! The core is `no_std` so the same step functions can run on a drive; on a host the
 //! system maths library is markedly faster for `exp`/`powf`, which dominate a GMS step.
 
-#[cfg(feature = "std")]
+#[cfg(all(feature = "std", not(target_os = "none")))]
 mod imp {
     #[inline(always)]
     pub fn exp(x: f64) -> f64 {
@@ -23,7 +24,7 @@ mod imp {
     }
 }
 
-#[cfg(not(feature = "std"))]
+#[cfg(any(not(feature = "std"), target_os = "none"))]
 mod imp {
     #[inline(always)]
     pub fn exp(x: f64) -> f64 {

@@ -460,6 +460,7 @@ fn package<'py, S>(
         ("t", p.t),
         ("x_ref", r.x_ref),
         ("v_ref", r.v_ref),
+        ("a_ref", r.a_ref),
         ("x_measured", r.x_measured),
         ("v_measured", r.v_measured),
         ("u_command", r.u_command),

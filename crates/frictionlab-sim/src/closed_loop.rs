@@ -121,6 +121,7 @@ pub struct LoopRecording {
     pub plant: Recording,
     pub x_ref: Vec<f64>,
     pub v_ref: Vec<f64>,
+    pub a_ref: Vec<f64>,
     /// What the controller measured (after the sensing chain).
     pub x_measured: Vec<f64>,
     pub v_measured: Vec<f64>,
@@ -195,6 +196,7 @@ pub fn run_closed_loop<F: Simulate, C: LoopController>(
         plant: Recording::default(),
         x_ref: Vec::with_capacity(cap),
         v_ref: Vec::with_capacity(cap),
+        a_ref: Vec::with_capacity(cap),
         x_measured: Vec::with_capacity(cap),
         v_measured: Vec::with_capacity(cap),
         u_command: Vec::with_capacity(cap),
@@ -237,6 +239,7 @@ pub fn run_closed_loop<F: Simulate, C: LoopController>(
             plant_rec.push_with_friction(t, plant, &state, u, friction);
             rec.x_ref.push(sp.x_m);
             rec.v_ref.push(sp.v_m_per_s);
+            rec.a_ref.push(sp.a_m_per_s2);
             rec.x_measured.push(meas.x_m);
             rec.v_measured.push(meas.v_m_per_s);
             rec.u_command.push(u_command);

@@ -1,0 +1,66 @@
+"""The controllers behind the C ABI (crates/frictionlab-ffi), called from C programs built here with cc."""
+import os
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import frictionlab as fl
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLES = ROOT / "examples" / "c"
+INCLUDE = ROOT / "crates" / "frictionlab-ffi" / "include"
+
+pytestmark = pytest.mark.skipif(shutil.which("cc") is None or shutil.which("cargo") is None,
+                                reason="needs a C compiler and cargo")
+
+
+@pytest.fixture(scope="module")
+def library():
+    """The static library, built in release as a drive's build would."""
+    subprocess.run(["cargo", "build", "-p", "frictionlab-ffi", "--release", "--locked", "--quiet"], cwd=ROOT,
+                   check=True, timeout=1800)
+    target = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
+    lib = target / "release" / "libfrictionlab_ffi.a"
+    assert lib.exists()
+    return lib
+
+
+def build(library, name, tmp_path) -> Path:
+    exe = tmp_path / name
+    subprocess.run(["cc", "-O2", "-Wall", "-Wextra", "-Werror", "-I", str(INCLUDE), str(EXAMPLES / f"{name}.c"),
+                    str(library), "-lm", "-lpthread", "-ldl", "-o", str(exe)], check=True, timeout=300)
+    return exe
+
+
+def test_the_c_example_tracks_the_triangle_20_times_better_than_the_c_pid(library, tmp_path):
+    out = subprocess.run([str(build(library, "closed_loop", tmp_path))], capture_output=True, text=True,
+                         check=True, timeout=300).stdout
+    ratio = float(re.search(r"PID/adaptive ([0-9.]+)", out).group(1))
+    assert ratio >= 20, out  # measured: 129.5 (adaptive 4.0e-8 m, PID 5.2e-6 m)
+
+
+def test_every_misuse_from_c_gets_a_status(library, tmp_path):
+    p = subprocess.run([str(build(library, "bad_input", tmp_path))], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stdout + p.stderr
+
+
+@pytest.mark.parametrize("sensing", [None, fl.Sensing(encoder_resolution_m=1e-8, velocity="difference")],
+                         ids=["ideal", "10 nm encoder"])
+def test_the_c_called_compensator_is_the_simulated_one_to_the_last_bit(library, tmp_path, sensing):
+    """fl.track's recorded measurement stream, replayed through the C ABI, gives the very forces the
+    simulation's compensator commanded."""
+    r = fl.track(fl.Plant.paper(), fl.AdaptiveGMS.paper(), fl.Triangle(), t_end=2.0, sensing=sensing)
+    stream = np.column_stack([r.time, r.x_measured, r.v_measured, r.x_ref, r.v_ref, r.a_ref])
+    csv = tmp_path / "stream.csv"
+    np.savetxt(csv, stream, delimiter=",", header="t,x,v,x_ref,v_ref,a_ref", comments="", fmt="%.17g")
+    with csv.open() as fh:
+        out = subprocess.run([str(build(library, "replay", tmp_path)), "1e-4"], stdin=fh, capture_output=True,
+                             text=True, check=True, timeout=300).stdout.split()
+    u_c = np.array([float.fromhex(v) for v in out])
+    assert len(u_c) == len(r.u_command)
+    assert np.array_equal(u_c.view(np.uint64), r.u_command.view(np.uint64)), \
+        f"first difference at sample {np.flatnonzero(u_c != r.u_command)[:1]}"
