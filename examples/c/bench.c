@@ -39,15 +39,20 @@ int main(void) {
     void *ad = aligned_alloc(16, (fl_adaptive_gms_size() + 15) / 16 * 16);
     void *pid = aligned_alloc(16, (fl_pid_size() + 15) / 16 * 16);
     void *mb = aligned_alloc(16, (fl_model_based_size() + 15) / 16 * 16);
+    void *ad32 = aligned_alloc(16, (fl_adaptive_gms_f32_size() + 15) / 16 * 16);
+    FlAdaptiveGmsDesign design;
+    fl_adaptive_gms_design_paper(&design);
     FlModelBasedParams p = {1.0, 200.0, 0.0, 0, 4, {1e4, 7e3, 5e3, 3e3}, {0.25, 0.25, 0.25, 0.25}, 24.0, 0.0,
                             0.2, 1.05, 9.8e-4, 0.78};
     if (fl_adaptive_gms_init_paper(ad, fl_adaptive_gms_size(), 1e-4) || fl_pid_init(pid, fl_pid_size(), 4e4, 4e5, 200, 1e-4)
-        || fl_model_based_init(mb, fl_model_based_size(), &p, 1e-4)) {
+        || fl_model_based_init(mb, fl_model_based_size(), &p, 1e-4)
+        || fl_adaptive_gms_f32_init(ad32, fl_adaptive_gms_f32_size(), &design, 1e-4)) {
         fprintf(stderr, "init failed\n");
         return 1;
     }
-    printf("ns per call: adaptive %.1f, model-based %.1f, PID %.1f (state: %zu, %zu, %zu bytes)\n",
-           per_call(ad, fl_adaptive_gms_step, m, r), per_call(mb, fl_model_based_step, m, r),
-           per_call(pid, fl_pid_step, m, r), fl_adaptive_gms_size(), fl_model_based_size(), fl_pid_size());
+    printf("ns per call: adaptive %.1f, adaptive f32 %.1f, model-based %.1f, PID %.1f (state: %zu, %zu, %zu, %zu bytes)\n",
+           per_call(ad, fl_adaptive_gms_step, m, r), per_call(ad32, fl_adaptive_gms_f32_step, m, r),
+           per_call(mb, fl_model_based_step, m, r), per_call(pid, fl_pid_step, m, r), fl_adaptive_gms_size(),
+           fl_adaptive_gms_f32_size(), fl_model_based_size(), fl_pid_size());
     return 0;
 }

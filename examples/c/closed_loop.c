@@ -1,4 +1,4 @@
-/* The adaptive GMS compensator and a PID, called from C through frictionlab.h, each closing the loop
+/* The adaptive GMS compensator (in double and in single precision) and a PID, called from C through frictionlab.h, each closing the loop
  * around a plant written in C (plant.h) on a triangle, sampled at 10 kHz with a differenced velocity.
  * Prints each one's RMS tracking error over the last 2 s of a 60 s run, and their ratio.
  *
@@ -68,7 +68,14 @@ int main(void) {
         fprintf(stderr, "init: %s / %s\n", fl_status_message(s1), fl_status_message(s2));
         return 1;
     }
+    /* the same compensator in single precision (a drive with an f32 FPU) */
+    void *adaptive32 = aligned_alloc(16, (fl_adaptive_gms_f32_size() + 15) / 16 * 16);
+    FlAdaptiveGmsDesign design;
+    fl_adaptive_gms_design_paper(&design);
+    int s3 = fl_adaptive_gms_f32_init(adaptive32, fl_adaptive_gms_f32_size(), &design, TS);
+    if (s3 != FL_STATUS_OK) { fprintf(stderr, "init f32: %s\n", fl_status_message(s3)); return 1; }
     double e_adaptive = run(adaptive, fl_adaptive_gms_step, "adaptive");
+    double e_adaptive32 = run(adaptive32, fl_adaptive_gms_f32_step, "adaptive f32");
     double e_pid = run(pid, fl_pid_step, "pid");
     FlAdaptiveGmsEstimates est;
     fl_adaptive_gms_estimates(adaptive, &est);
@@ -76,6 +83,8 @@ int main(void) {
            T_END, e_adaptive, e_pid, e_pid / e_adaptive);
     printf("adaptive estimates: m %.4f kg, beta_1 %.4f N, k_1 %.0f N/m\n", est.mass_kg, est.beta[0],
            est.stiffness_n_per_m[0]);
+    printf("single precision: adaptive %.3e m, f32/f64 %.3f\n", e_adaptive32, e_adaptive32 / e_adaptive);
+    free(adaptive32);
     free(adaptive);
     free(pid);
     return 0;

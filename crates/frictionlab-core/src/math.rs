@@ -93,6 +93,136 @@ pub fn tanh(x: f64) -> f64 {
     }
 }
 
+/// The floating-point type a controller's law runs in: `f64` (the default everywhere) or `f32` (a drive
+/// with a single-precision FPU). Only what the adaptive law needs.
+pub trait Real:
+    Copy
+    + PartialOrd
+    + core::ops::Add<Output = Self>
+    + core::ops::Sub<Output = Self>
+    + core::ops::Mul<Output = Self>
+    + core::ops::Div<Output = Self>
+    + core::ops::Neg<Output = Self>
+    + core::ops::AddAssign
+    + core::fmt::Debug
+{
+    const ZERO: Self;
+    const ONE: Self;
+    fn of(x: f64) -> Self;
+    fn to_f64(self) -> f64;
+    fn abs(self) -> Self;
+    fn signum(self) -> Self;
+    fn max(self, other: Self) -> Self;
+    fn min(self, other: Self) -> Self;
+    fn clamp(self, lo: Self, hi: Self) -> Self;
+    fn sqrt(self) -> Self;
+    fn tanh(self) -> Self;
+    fn is_finite(self) -> bool;
+    const INFINITY: Self;
+}
+
+impl Real for f64 {
+    const ZERO: f64 = 0.0;
+    const ONE: f64 = 1.0;
+    const INFINITY: f64 = f64::INFINITY;
+    #[inline(always)]
+    fn of(x: f64) -> f64 {
+        x
+    }
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self
+    }
+    #[inline(always)]
+    fn abs(self) -> f64 {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn signum(self) -> f64 {
+        f64::signum(self)
+    }
+    #[inline(always)]
+    fn max(self, o: f64) -> f64 {
+        f64::max(self, o)
+    }
+    #[inline(always)]
+    fn min(self, o: f64) -> f64 {
+        f64::min(self, o)
+    }
+    #[inline(always)]
+    fn clamp(self, lo: f64, hi: f64) -> f64 {
+        f64::clamp(self, lo, hi)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> f64 {
+        sqrt(self)
+    }
+    #[inline(always)]
+    fn tanh(self) -> f64 {
+        tanh(self)
+    }
+    #[inline(always)]
+    fn is_finite(self) -> bool {
+        f64::is_finite(self)
+    }
+}
+
+impl Real for f32 {
+    const ZERO: f32 = 0.0;
+    const ONE: f32 = 1.0;
+    const INFINITY: f32 = f32::INFINITY;
+    #[inline(always)]
+    fn of(x: f64) -> f32 {
+        x as f32
+    }
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self as f64
+    }
+    #[inline(always)]
+    fn abs(self) -> f32 {
+        f32::abs(self)
+    }
+    #[inline(always)]
+    fn signum(self) -> f32 {
+        f32::signum(self)
+    }
+    #[inline(always)]
+    fn max(self, o: f32) -> f32 {
+        f32::max(self, o)
+    }
+    #[inline(always)]
+    fn min(self, o: f32) -> f32 {
+        f32::min(self, o)
+    }
+    #[inline(always)]
+    fn clamp(self, lo: f32, hi: f32) -> f32 {
+        f32::clamp(self, lo, hi)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> f32 {
+        libm::sqrtf(self)
+    }
+    /// `(e − 1)/(e + 1)` with `e = exp(2|x|)` in single precision (a few ulp of f32); ±1 beyond 9,
+    /// where tanh rounds to 1 in f32.
+    #[inline]
+    fn tanh(self) -> f32 {
+        let a = f32::abs(self);
+        if a > 9.0 {
+            return f32::copysign(1.0, self);
+        }
+        if a < 1e-4 {
+            return self; // tanh x = x (1 − x²/3 …): below 1e-4 the correction is under f32's ulp
+        }
+        let e = libm::expf(2.0 * a);
+        f32::copysign((e - 1.0) / (e + 1.0), self)
+    }
+    #[inline(always)]
+    fn is_finite(self) -> bool {
+        f32::is_finite(self)
+    }
+}
+
 /// Sign with `sgn(0) = 0`: the paper's sgn, used where a zero velocity must contribute nothing.
 #[inline(always)]
 pub fn sgn(x: f64) -> f64 {

@@ -227,6 +227,36 @@ int fl_adaptive_gms_step_checked(void *mem,
 int fl_adaptive_gms_estimates(void *mem, FlAdaptiveGmsEstimates *out);
 
 /*
+ Bytes of state the single-precision adaptive compensator needs (16-byte aligned). Its law runs in
+ `float` (for an FPU without double precision); its design is derived in double once, at init;
+ measurements and setpoints cross the interface as doubles, as for every controller here.
+ */
+size_t fl_adaptive_gms_f32_size(void);
+
+/*
+ The single-precision compensator of a design (`fl_adaptive_gms_design_paper` fills the paper's).
+ */
+int fl_adaptive_gms_f32_init(void *mem,
+                             size_t len,
+                             const FlAdaptiveGmsDesign *design,
+                             double sample_s);
+
+/*
+ One sample, the force into `*u_out` (the last finite one on an error), the status returned.
+ */
+int fl_adaptive_gms_f32_step_checked(void *mem,
+                                     const FlMeasurement *m,
+                                     const FlSetpoint *r,
+                                     double *u_out);
+
+/*
+ One sample: the force in newtons. On an error the last finite force, with the status in `fl_last_status`.
+ */
+double fl_adaptive_gms_f32_step(void *mem,
+                                const FlMeasurement *m,
+                                const FlSetpoint *r);
+
+/*
  Bytes of state a model-based compensator needs (16-byte aligned).
  */
 size_t fl_model_based_size(void);

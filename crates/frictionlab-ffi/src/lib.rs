@@ -24,8 +24,8 @@ use core::ffi::{c_char, c_int, c_void};
 use core::mem::{align_of, size_of};
 
 use frictionlab_core::control::{
-    AdaptiveGms, AdaptiveGmsDesign, AdaptiveGmsParams, Controller, FrictionDrive, GammaShape, Measurement, ModelBased,
-    ModelBasedParams, Pid, Setpoint, StickRegressor, MAX_BLOCKS, MAX_ORDER,
+    AdaptiveGms, AdaptiveGmsDesign, AdaptiveGmsF32, AdaptiveGmsParams, Controller, FrictionDrive, GammaShape,
+    Measurement, ModelBased, ModelBasedParams, Pid, Setpoint, StickRegressor, MAX_BLOCKS, MAX_ORDER,
 };
 use frictionlab_core::friction::Gms;
 use frictionlab_core::stribeck::ExponentialStribeck;
@@ -99,6 +99,7 @@ struct Instance<C: Controller> {
 const MAGIC_PID: u64 = 0x464c_5f50_4944_0001;
 const MAGIC_ADAPTIVE: u64 = 0x464c_5f41_4447_0001;
 const MAGIC_MODEL: u64 = 0x464c_5f4d_4442_0001;
+const MAGIC_ADAPTIVE_F32: u64 = 0x464c_5f41_4433_0001;
 
 /// The GMS friction model with up to eight blocks in fixed storage (a drive has no heap).
 pub type FixedGms = Gms<Blocks, ExponentialStribeck>;
@@ -238,7 +239,7 @@ pub unsafe extern "C" fn fl_last_status(mem: *const c_void) -> c_int {
     }
     let head = &*(mem as *const Header);
     match head.magic {
-        MAGIC_PID | MAGIC_ADAPTIVE | MAGIC_MODEL => head.status,
+        MAGIC_PID | MAGIC_ADAPTIVE | MAGIC_ADAPTIVE_F32 | MAGIC_MODEL => head.status,
         _ => FlStatus::NotInitialised as c_int,
     }
 }
@@ -541,6 +542,63 @@ pub unsafe extern "C" fn fl_adaptive_gms_estimates(mem: *mut c_void, out: *mut F
         };
         FlStatus::Ok as c_int
     })
+}
+
+// ------------------------------------------------------------------- adaptive, single precision
+
+/// Bytes of state the single-precision adaptive compensator needs (16-byte aligned). Its law runs in
+/// `float` (for an FPU without double precision); its design is derived in double once, at init;
+/// measurements and setpoints cross the interface as doubles, as for every controller here.
+#[no_mangle]
+pub extern "C" fn fl_adaptive_gms_f32_size() -> usize {
+    size_of::<Instance<AdaptiveGmsF32>>()
+}
+
+/// The single-precision compensator of a design (`fl_adaptive_gms_design_paper` fills the paper's).
+#[no_mangle]
+pub unsafe extern "C" fn fl_adaptive_gms_f32_init(
+    mem: *mut c_void,
+    len: usize,
+    design: *const FlAdaptiveGmsDesign,
+    sample_s: f64,
+) -> c_int {
+    guard(FlStatus::Internal as c_int, || {
+        if design.is_null() {
+            return FlStatus::NullPointer as c_int;
+        }
+        match (*design).core_design().map(|d| d.params()) {
+            Some(Ok(p)) => match AdaptiveGmsF32::new(p) {
+                Ok(c) => init(mem, len, MAGIC_ADAPTIVE_F32, sample_s, c) as c_int,
+                Err(_) => FlStatus::InvalidParameter as c_int,
+            },
+            _ => FlStatus::InvalidParameter as c_int,
+        }
+    })
+}
+
+/// One sample, the force into `*u_out` (the last finite one on an error), the status returned.
+#[no_mangle]
+pub unsafe extern "C" fn fl_adaptive_gms_f32_step_checked(
+    mem: *mut c_void,
+    m: *const FlMeasurement,
+    r: *const FlSetpoint,
+    u_out: *mut f64,
+) -> c_int {
+    guard(FlStatus::Internal as c_int, || {
+        step::<AdaptiveGmsF32>(mem, MAGIC_ADAPTIVE_F32, m, r, u_out) as c_int
+    })
+}
+
+/// One sample: the force in newtons. On an error the last finite force, with the status in `fl_last_status`.
+#[no_mangle]
+pub unsafe extern "C" fn fl_adaptive_gms_f32_step(
+    mem: *mut c_void,
+    m: *const FlMeasurement,
+    r: *const FlSetpoint,
+) -> f64 {
+    let mut u = 0.0;
+    fl_adaptive_gms_f32_step_checked(mem, m, r, &mut u);
+    u
 }
 
 // ------------------------------------------------------------------------------ model-based

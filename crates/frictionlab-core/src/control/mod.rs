@@ -11,8 +11,8 @@ pub mod model_based;
 pub mod pid;
 
 pub use adaptive_gms::{
-    AdaptiveGms, AdaptiveGmsDesign, AdaptiveGmsParams, AdaptiveGmsState, GammaShape, StickRegressor, MAX_BLOCKS,
-    MAX_ORDER,
+    AdaptiveGms, AdaptiveGmsDesign, AdaptiveGmsF32, AdaptiveGmsParams, AdaptiveGmsState, AdaptiveGmsStateOf,
+    GammaShape, StickRegressor, MAX_BLOCKS, MAX_ORDER,
 };
 pub use model_based::{FrictionDrive, ModelBased, ModelBasedParams, ModelBasedState, MAX_MODEL_STATES};
 pub use pid::{Pid, PidState};

@@ -1,190 +1,163 @@
 //! One sample of the compensator: the estimator's block states, the friction estimate (21), the
-//! control law (20) with the robust term (25), and the σ-modified laws (29)–(31).
+//! control law (20) with the robust term (25), and the σ-modified laws (29)–(31), each estimate
+//! projected onto its known set.
+//!
+//! Written once over [`Real`], so the same law runs in `f64` ([`AdaptiveGms`], what the simulation
+//! and a double-precision drive run) and in `f32` ([`AdaptiveGmsF32`], for a drive whose FPU is
+//! single precision). The design, Γ_slip's eigen-decomposition and the validation stay in `f64`,
+//! once, at construction; only the per-sample arithmetic changes type.
 
-use super::{AdaptiveGms, AdaptiveGmsState, StickRegressor, MAX_BLOCKS, MAX_ORDER};
+use super::{AdaptiveGms, AdaptiveGmsParams, AdaptiveGmsStateOf, StickRegressor, MAX_BLOCKS, MAX_ORDER};
 use crate::control::{Controller, Measurement, Setpoint};
-use crate::math::{sqrt, tanh};
+use crate::error::ParamError;
+use crate::math::Real;
 
-impl AdaptiveGms {
-    /// One sample of the compensator for polynomial order `NO` (= `self.p.order`).
+/// Everything one sample of the law reads, in the law's float type.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Law<T> {
+    pub(super) blocks: usize,
+    pub(super) order: usize,
+    kappa: T,
+    eta_delta: T,
+    robust_a: T,
+    robust_b: T,
+    robust_gain_max: T,
+    robust_slope_ratio: T,
+    gamma_m: T,
+    sigma_m: T,
+    gamma_delta: T,
+    sigma_delta: T,
+    sigma_theta: T,
+    gamma_theta_stick: T,
+    speed_lo: T,
+    speed_hi: T,
+    stick_regressor: StickRegressor,
+    initial_mass_kg: T,
+    mass_lo: T,
+    mass_hi: T,
+    delta_max: T,
+    stiffness_max: T,
+    theta_slip_radius: T,
+    u_max: T,
+    /// Γ_slip = Q Λ Qᵀ: `q[j][l]` is component j of eigenvector l, `lambda[l]` its eigenvalue.
+    pub(super) q: [[T; MAX_ORDER]; MAX_ORDER],
+    pub(super) lambda: [T; MAX_ORDER],
+    /// `1/λ_l`: `θᵀ Γ_slip⁻¹ θ = Σ ψ_l²/λ_l`, the norm of the slip parameters' known set.
+    pub(super) inv_lambda: [T; MAX_ORDER],
+}
+
+impl<T: Real> Law<T> {
+    pub(super) fn new(p: &AdaptiveGmsParams, q: &[[f64; MAX_ORDER]; MAX_ORDER], lambda: &[f64; MAX_ORDER]) -> Self {
+        let c = T::of;
+        let mut inv_lambda = [T::ZERO; MAX_ORDER];
+        for (il, &l) in inv_lambda.iter_mut().zip(lambda).take(p.order) {
+            *il = c(1.0 / l);
+        }
+        Self {
+            blocks: p.blocks,
+            order: p.order,
+            kappa: c(p.kappa),
+            eta_delta: c(p.eta_delta),
+            robust_a: c(p.robust_a),
+            robust_b: c(p.robust_b),
+            robust_gain_max: c(p.robust_gain_max),
+            robust_slope_ratio: c(p.robust_slope_ratio),
+            gamma_m: c(p.gamma_m),
+            sigma_m: c(p.sigma_m),
+            gamma_delta: c(p.gamma_delta),
+            sigma_delta: c(p.sigma_delta),
+            sigma_theta: c(p.sigma_theta),
+            gamma_theta_stick: c(p.gamma_theta_stick),
+            speed_lo: c(p.speed_interval_m_per_s.0),
+            speed_hi: c(p.speed_interval_m_per_s.1),
+            stick_regressor: p.stick_regressor,
+            initial_mass_kg: c(p.initial_mass_kg),
+            mass_lo: c(p.mass_range_kg.0),
+            mass_hi: c(p.mass_range_kg.1),
+            delta_max: c(p.delta_max_n),
+            stiffness_max: c(p.stiffness_max_n_per_m),
+            theta_slip_radius: c(p.theta_slip_radius),
+            u_max: c(p.u_max_n),
+            q: q.map(|row| row.map(c)),
+            lambda: lambda.map(c),
+            inv_lambda,
+        }
+    }
+
+    /// The state at the start of a run: the initial estimates, every block sticking undeflected;
+    /// each block's slip parameters are β̂(0)/N, in Γ_slip's eigenbasis (`psi0`, from the f64 design).
+    pub(super) fn initial_state(&self, p: &AdaptiveGmsParams, psi0: &[f64; MAX_ORDER]) -> AdaptiveGmsStateOf<T> {
+        let mut psi = [[T::ZERO; MAX_ORDER]; MAX_BLOCKS];
+        for row in psi.iter_mut().take(self.blocks) {
+            *row = psi0.map(T::of);
+        }
+        AdaptiveGmsStateOf {
+            mass_kg: T::of(p.initial_mass_kg),
+            delta_n: T::of(p.initial_delta_n),
+            stiffness_n_per_m: p.initial_stiffness_n_per_m.map(T::of),
+            psi,
+            deflection_m: [T::ZERO; MAX_BLOCKS],
+            stick_offset_n: [T::ZERO; MAX_BLOCKS],
+            slip_direction: [0; MAX_BLOCKS],
+            block_force_n: [T::ZERO; MAX_BLOCKS],
+            x_prev_m: T::ZERO,
+            started: false,
+        }
+    }
+
+    /// `[1, w, …, w^(N−1)]` with `w = |v|` saturated to Ω; the first n are the slip regressor's.
     #[inline(always)]
-    fn step_order<const NO: usize>(
+    pub(super) fn powers<const N: usize>(&self, v: T) -> [T; N] {
+        let w = v.abs().max(self.speed_lo).min(self.speed_hi);
+        let mut out = [T::ONE; N];
+        for j in 1..N {
+            out[j] = out[j - 1] * w;
+        }
+        out
+    }
+
+    /// The robust gain g(t) = min(a + b t, g_max).
+    #[inline]
+    pub(super) fn robust_gain(&self, t: T) -> T {
+        (self.robust_a + self.robust_b * t).min(self.robust_gain_max)
+    }
+
+    /// See [`AdaptiveGms::robust_gain_at`].
+    #[inline]
+    pub(super) fn robust_gain_at(&self, t: T, s: &AdaptiveGmsStateOf<T>, sample_s: T) -> T {
+        let g = self.robust_gain(t);
+        let amplitude = s.delta_n * self.eta_delta;
+        if !(amplitude > T::ZERO) || self.robust_slope_ratio == T::INFINITY {
+            return g;
+        }
+        let m = s.mass_kg.min(self.initial_mass_kg).max(T::ZERO);
+        let budget =
+            (self.robust_slope_ratio * m / sample_s - self.kappa * (T::ONE + s.mass_kg.max(T::ZERO))).max(T::ZERO);
+        g.min(budget / amplitude)
+    }
+
+    /// `θᵀ Γ_slip⁻¹ θ` for one block's slip parameters in Γ_slip's eigenbasis, `ψ = Qᵀθ`.
+    #[inline(always)]
+    pub(super) fn slip_norm_squared(&self, psi: &[T; MAX_ORDER]) -> T {
+        let mut acc = T::ZERO;
+        for l in 0..self.order {
+            acc += psi[l] * psi[l] * self.inv_lambda[l];
+        }
+        acc
+    }
+
+    /// Dispatches on the polynomial order: it is fixed at compile time in the body, so its vectors
+    /// live in registers.
+    #[inline]
+    pub(super) fn step(
         &self,
-        s: &mut AdaptiveGmsState,
+        s: &mut AdaptiveGmsStateOf<T>,
         m: &Measurement,
         r: &Setpoint,
         dt: f64,
         terms: &mut [f64],
     ) -> f64 {
-        let p = &self.p;
-        let n_b = p.blocks;
-        let v = m.v_m_per_s;
-        if !s.started {
-            s.x_prev_m = m.x_m;
-            s.started = true;
-        }
-        let dx = m.x_m - s.x_prev_m;
-        s.x_prev_m = m.x_m;
-        let pw: [f64; NO] = self.powers(v);
-        // Qᵀ[1, w, …]: the regressor in Γ's eigenbasis, shared by every block up to its sign
-        let mut w_eig = [0.0; NO];
-        for (j, &pj) in pw.iter().enumerate() {
-            for (ul, &qjl) in w_eig.iter_mut().zip(&self.q[j][..NO]) {
-                *ul += qjl * pj;
-            }
-        }
-        let dotn = |a: &[f64; MAX_ORDER], b: &[f64; NO]| -> f64 {
-            let mut acc = 0.0;
-            for j in 0..NO {
-                acc += a[j] * b[j];
-            }
-            acc
-        };
-
-        // errors (18)-(19); the laws below need only these and the regressor
-        let e1 = r.x_m - m.x_m;
-        let de1 = r.v_m_per_s - v;
-        let e2 = de1 + p.kappa * e1;
-        // σ-modified law (30) for the slip parameters, forward Euler over one sample:
-        // θ̂_i += dt Γ (ω_i e₂ − σ_θ θ̂_i) is, in Γ's eigenbasis, ψ_i ← (1 − dt σ_θ Λ) ψ_i ± dt e₂ Λ Qᵀ[1, w, …]:
-        // diagonal, and the same for every slipping block up to its sign.
-        let mut gain_w = [0.0; NO];
-        let mut keep = [0.0; NO];
-        for l in 0..NO {
-            gain_w[l] = dt * e2 * self.lambda[l] * w_eig[l];
-            keep[l] = 1.0 - dt * p.sigma_theta * self.lambda[l];
-        }
-        let k_gain = dt * p.gamma_theta_stick;
-        let k_keep = 1.0 - dt * p.gamma_theta_stick * p.sigma_theta;
-        let radius2 = p.theta_slip_radius * p.theta_slip_radius;
-
-        // per block: the estimator's state χ̂ and the estimated force (21)
-        let mut friction = 0.0;
-        for i in 0..n_b {
-            let d = s.slip_direction[i];
-            if d != 0 && (d as f64) * v <= 0.0 {
-                // velocity through zero: re-stick, keeping the estimated force
-                s.slip_direction[i] = 0;
-                match p.stick_regressor {
-                    StickRegressor::DisplacementSinceStick => {
-                        s.stick_offset_n[i] = s.block_force_n[i];
-                        s.deflection_m[i] = 0.0;
-                    }
-                    StickRegressor::EstimatedDeflection => {
-                        let k = s.stiffness_n_per_m[i];
-                        s.stick_offset_n[i] = 0.0;
-                        s.deflection_m[i] = if k > 0.0 { s.block_force_n[i] / k } else { 0.0 };
-                    }
-                }
-            } else if d == 0 {
-                s.deflection_m[i] += dx; // ω_stick = ∫ ẋ dt, from the measured displacement
-            }
-            // θ̂_{i,slip}ᵀ[1, w, …]: the slip force and, for a sticking block, its breakaway threshold
-            let slip_force = dotn(&s.psi[i], &w_eig);
-            let f_i = if s.slip_direction[i] == 0 {
-                let f_stick = s.stick_offset_n[i] + s.stiffness_n_per_m[i] * s.deflection_m[i];
-                // breakaway when *loaded*: the force in the direction of motion exceeds the threshold.
-                // (The literal |F̂_i| > threshold fires right after every re-stick: the static slip
-                // model leaves F̂_i exactly at the threshold, which falls as |v| grows again.)
-                if v != 0.0 && f_stick * v.signum() > slip_force {
-                    s.slip_direction[i] = if v > 0.0 { 1 } else { -1 };
-                    v.signum() * slip_force.max(0.0)
-                } else {
-                    f_stick
-                }
-            } else {
-                // safeguard: an estimated slip force never pushes along the motion (a learned
-                // polynomial may dip below zero on Ω; uncorrected, that runs the loop away)
-                (s.slip_direction[i] as f64) * slip_force.max(0.0)
-            };
-            s.block_force_n[i] = f_i;
-            friction += f_i;
-        }
-
-        // control law (20) with the robust term (25)
-        let lambda = s.delta_n * p.eta_delta * tanh(self.robust_gain_at(m.t_s, s, dt) * e2);
-        let ff = s.mass_kg * (r.a_m_per_s2 + p.kappa * de1);
-        let fb = p.kappa * e2 + e1;
-        let u = ff + fb + friction + lambda;
-        terms[0] = ff;
-        terms[1] = fb;
-        terms[2] = friction;
-        terms[3] = lambda;
-
-        if !(u.abs() <= p.u_max_n) {
-            // the actuator clips this command: the error it leaves is the missing force's, not the
-            // estimates', and learning from it winds them up; the laws pause (a NaN u falls through
-            // to the laws and is caught as non-finite)
-            if u.is_finite() {
-                return u;
-            }
-        }
-        // law (30), block by block on this sample's regressor (each block's parameters enter only its
-        // own force): the stick entry k̂_i (regressor ω_i while sticking), then the slip entries
-        for i in 0..n_b {
-            let d = s.slip_direction[i];
-            let w_stick = if d == 0 { s.deflection_m[i] } else { 0.0 };
-            s.stiffness_n_per_m[i] = k_keep * s.stiffness_n_per_m[i] + k_gain * w_stick * e2;
-            s.stiffness_n_per_m[i] = s.stiffness_n_per_m[i].clamp(0.0, p.stiffness_max_n_per_m);
-            let sign = d as f64;
-            let psi = &mut s.psi[i];
-            let mut norm2 = 0.0;
-            for l in 0..NO {
-                psi[l] = keep[l] * psi[l] + sign * gain_w[l];
-                norm2 += psi[l] * psi[l] * self.inv_lambda[l];
-            }
-            // projection onto the ball θᵀΓ⁻¹θ ≤ r² in Γ⁻¹'s own metric: a radial scaling
-            if norm2 > radius2 {
-                let scale = p.theta_slip_radius / sqrt(norm2);
-                for l in 0..NO {
-                    psi[l] *= scale;
-                }
-            }
-        }
-        // laws (29) and (31), each projected onto its interval (for a scalar, clamping is the projection)
-        let (m_lo, m_hi) = p.mass_range_kg;
-        let m_next = s.mass_kg + dt * p.gamma_m * ((r.a_m_per_s2 + p.kappa * de1) * e2 - p.sigma_m * s.mass_kg);
-        s.mass_kg = m_next.clamp(m_lo, m_hi);
-        let delta_next = s.delta_n + dt * p.gamma_delta * (e2.abs() - p.sigma_delta * s.delta_n);
-        s.delta_n = delta_next.clamp(0.0, p.delta_max_n);
-        u
-    }
-}
-
-impl Controller for AdaptiveGms {
-    type State = AdaptiveGmsState;
-
-    fn initial_state(&self) -> AdaptiveGmsState {
-        let p = &self.p;
-        let mut theta = [0.0; MAX_ORDER];
-        for (t, b) in theta.iter_mut().zip(&p.initial_beta).take(p.order) {
-            *t = b / p.blocks as f64;
-        }
-        let mut state = AdaptiveGmsState {
-            mass_kg: p.initial_mass_kg,
-            delta_n: p.initial_delta_n,
-            stiffness_n_per_m: p.initial_stiffness_n_per_m,
-            psi: [[0.0; MAX_ORDER]; MAX_BLOCKS],
-            deflection_m: [0.0; MAX_BLOCKS],
-            stick_offset_n: [0.0; MAX_BLOCKS],
-            slip_direction: [0; MAX_BLOCKS],
-            block_force_n: [0.0; MAX_BLOCKS],
-            x_prev_m: 0.0,
-            started: false,
-        };
-        for i in 0..p.blocks {
-            self.set_theta_slip(&mut state, i, &theta[..p.order]);
-        }
-        state
-    }
-
-    fn term_names(&self) -> &'static [&'static str] {
-        &["feedforward", "feedback", "friction", "robust"]
-    }
-
-    fn step(&self, s: &mut AdaptiveGmsState, m: &Measurement, r: &Setpoint, dt: f64, terms: &mut [f64]) -> f64 {
-        // The order is fixed at compile time in the body, so its vectors live in registers.
-        match self.p.order {
+        match self.order {
             1 => self.step_order::<1>(s, m, r, dt, terms),
             2 => self.step_order::<2>(s, m, r, dt, terms),
             3 => self.step_order::<3>(s, m, r, dt, terms),
@@ -198,24 +171,230 @@ impl Controller for AdaptiveGms {
         }
     }
 
+    /// One sample of the compensator for polynomial order `NO` (= `self.order`).
+    #[inline(always)]
+    fn step_order<const NO: usize>(
+        &self,
+        s: &mut AdaptiveGmsStateOf<T>,
+        m: &Measurement,
+        r: &Setpoint,
+        dt: f64,
+        terms: &mut [f64],
+    ) -> f64 {
+        let n_b = self.blocks;
+        let dt = T::of(dt);
+        let v = T::of(m.v_m_per_s);
+        let x = T::of(m.x_m);
+        if !s.started {
+            s.x_prev_m = x;
+            s.started = true;
+        }
+        let dx = x - s.x_prev_m;
+        s.x_prev_m = x;
+        let pw: [T; NO] = self.powers(v);
+        // Qᵀ[1, w, …]: the regressor in Γ's eigenbasis, shared by every block up to its sign
+        let mut w_eig = [T::ZERO; NO];
+        for (j, &pj) in pw.iter().enumerate() {
+            for (ul, &qjl) in w_eig.iter_mut().zip(&self.q[j][..NO]) {
+                *ul += qjl * pj;
+            }
+        }
+        let dotn = |a: &[T; MAX_ORDER], b: &[T; NO]| -> T {
+            let mut acc = T::ZERO;
+            for j in 0..NO {
+                acc += a[j] * b[j];
+            }
+            acc
+        };
+
+        // errors (18)-(19); the laws below need only these and the regressor
+        let e1 = T::of(r.x_m) - x;
+        let de1 = T::of(r.v_m_per_s) - v;
+        let e2 = de1 + self.kappa * e1;
+        // σ-modified law (30) for the slip parameters, forward Euler over one sample:
+        // θ̂_i += dt Γ (ω_i e₂ − σ_θ θ̂_i) is, in Γ's eigenbasis, ψ_i ← (1 − dt σ_θ Λ) ψ_i ± dt e₂ Λ Qᵀ[1, w, …]:
+        // diagonal, and the same for every slipping block up to its sign.
+        let mut gain_w = [T::ZERO; NO];
+        let mut keep = [T::ZERO; NO];
+        for l in 0..NO {
+            gain_w[l] = dt * e2 * self.lambda[l] * w_eig[l];
+            keep[l] = T::ONE - dt * self.sigma_theta * self.lambda[l];
+        }
+        let k_gain = dt * self.gamma_theta_stick;
+        let k_keep = T::ONE - dt * self.gamma_theta_stick * self.sigma_theta;
+        let radius2 = self.theta_slip_radius * self.theta_slip_radius;
+
+        // per block: the estimator's state χ̂ and the estimated force (21)
+        let mut friction = T::ZERO;
+        for i in 0..n_b {
+            let d = s.slip_direction[i];
+            if d != 0 && T::of(d as f64) * v <= T::ZERO {
+                // velocity through zero: re-stick, keeping the estimated force
+                s.slip_direction[i] = 0;
+                match self.stick_regressor {
+                    StickRegressor::DisplacementSinceStick => {
+                        s.stick_offset_n[i] = s.block_force_n[i];
+                        s.deflection_m[i] = T::ZERO;
+                    }
+                    StickRegressor::EstimatedDeflection => {
+                        let k = s.stiffness_n_per_m[i];
+                        s.stick_offset_n[i] = T::ZERO;
+                        s.deflection_m[i] = if k > T::ZERO { s.block_force_n[i] / k } else { T::ZERO };
+                    }
+                }
+            } else if d == 0 {
+                s.deflection_m[i] += dx; // ω_stick = ∫ ẋ dt, from the measured displacement
+            }
+            // θ̂_{i,slip}ᵀ[1, w, …]: the slip force and, for a sticking block, its breakaway threshold
+            let slip_force = dotn(&s.psi[i], &w_eig);
+            let f_i = if s.slip_direction[i] == 0 {
+                let f_stick = s.stick_offset_n[i] + s.stiffness_n_per_m[i] * s.deflection_m[i];
+                // breakaway when *loaded*: the force in the direction of motion exceeds the threshold.
+                // (The literal |F̂_i| > threshold fires right after every re-stick: the static slip
+                // model leaves F̂_i exactly at the threshold, which falls as |v| grows again.)
+                if v != T::ZERO && f_stick * v.signum() > slip_force {
+                    s.slip_direction[i] = if v > T::ZERO { 1 } else { -1 };
+                    v.signum() * slip_force.max(T::ZERO)
+                } else {
+                    f_stick
+                }
+            } else {
+                // safeguard: an estimated slip force never pushes along the motion (a learned
+                // polynomial may dip below zero on Ω; uncorrected, that runs the loop away)
+                T::of(s.slip_direction[i] as f64) * slip_force.max(T::ZERO)
+            };
+            s.block_force_n[i] = f_i;
+            friction += f_i;
+        }
+
+        // control law (20) with the robust term (25)
+        let lambda = s.delta_n * self.eta_delta * (self.robust_gain_at(T::of(m.t_s), s, dt) * e2).tanh();
+        let ff = s.mass_kg * (T::of(r.a_m_per_s2) + self.kappa * de1);
+        let fb = self.kappa * e2 + e1;
+        let u = ff + fb + friction + lambda;
+        terms[0] = ff.to_f64();
+        terms[1] = fb.to_f64();
+        terms[2] = friction.to_f64();
+        terms[3] = lambda.to_f64();
+
+        if !(u.abs() <= self.u_max) {
+            // the actuator clips this command: the error it leaves is the missing force's, not the
+            // estimates', and learning from it winds them up; the laws pause (a NaN u falls through
+            // to the laws and is caught as non-finite)
+            if u.is_finite() {
+                return u.to_f64();
+            }
+        }
+        // law (30), block by block on this sample's regressor (each block's parameters enter only its
+        // own force): the stick entry k̂_i (regressor ω_i while sticking), then the slip entries
+        for i in 0..n_b {
+            let d = s.slip_direction[i];
+            let w_stick = if d == 0 { s.deflection_m[i] } else { T::ZERO };
+            s.stiffness_n_per_m[i] = k_keep * s.stiffness_n_per_m[i] + k_gain * w_stick * e2;
+            s.stiffness_n_per_m[i] = s.stiffness_n_per_m[i].clamp(T::ZERO, self.stiffness_max);
+            let sign = T::of(d as f64);
+            let psi = &mut s.psi[i];
+            let mut norm2 = T::ZERO;
+            for l in 0..NO {
+                psi[l] = keep[l] * psi[l] + sign * gain_w[l];
+                norm2 += psi[l] * psi[l] * self.inv_lambda[l];
+            }
+            // projection onto the ball θᵀΓ⁻¹θ ≤ r² in Γ⁻¹'s own metric: a radial scaling
+            if norm2 > radius2 {
+                let scale = self.theta_slip_radius / norm2.sqrt();
+                for l in 0..NO {
+                    psi[l] = psi[l] * scale;
+                }
+            }
+        }
+        // laws (29) and (31), each projected onto its interval (for a scalar, clamping is the projection)
+        let m_next =
+            s.mass_kg + dt * self.gamma_m * ((T::of(r.a_m_per_s2) + self.kappa * de1) * e2 - self.sigma_m * s.mass_kg);
+        s.mass_kg = m_next.clamp(self.mass_lo, self.mass_hi);
+        let delta_next = s.delta_n + dt * self.gamma_delta * (e2.abs() - self.sigma_delta * s.delta_n);
+        s.delta_n = delta_next.clamp(T::ZERO, self.delta_max);
+        u.to_f64()
+    }
+
     /// The estimates the laws use (N blocks, n coefficients; the rest of the arrays stays 0). Runs
     /// every sample, so without a branch per value: `0·v` is ±0 for a finite v and NaN for ±∞ or
     /// NaN, and one NaN makes the sum NaN.
-    fn state_is_finite(&self, s: &AdaptiveGmsState) -> bool {
-        self.state_is_finite_inner(s)
+    #[inline]
+    pub(super) fn state_is_finite(&self, s: &AdaptiveGmsStateOf<T>) -> bool {
+        let zero = |v: T| T::ZERO * v;
+        let mut acc = zero(s.mass_kg) + zero(s.delta_n);
+        for i in 0..self.blocks {
+            acc += zero(s.stiffness_n_per_m[i]) + zero(s.deflection_m[i]) + zero(s.stick_offset_n[i]);
+            for l in 0..self.order {
+                acc += zero(s.psi[i][l]);
+            }
+        }
+        acc == T::ZERO
     }
 }
 
-impl AdaptiveGms {
-    /// [`Controller::state_is_finite`], callable without the trait in scope.
-    #[inline]
-    pub(super) fn state_is_finite_inner(&self, s: &AdaptiveGmsState) -> bool {
-        let zero = |v: f64| 0.0 * v;
-        let mut acc = zero(s.mass_kg) + zero(s.delta_n);
-        for i in 0..self.p.blocks {
-            acc += zero(s.stiffness_n_per_m[i]) + zero(s.deflection_m[i]) + zero(s.stick_offset_n[i]);
-            acc += s.psi[i][..self.p.order].iter().map(|&v| zero(v)).sum::<f64>();
-        }
-        acc == 0.0
+impl Controller for AdaptiveGms {
+    type State = AdaptiveGmsStateOf<f64>;
+
+    fn initial_state(&self) -> Self::State {
+        self.law.initial_state(&self.p, &self.initial_psi())
+    }
+
+    fn term_names(&self) -> &'static [&'static str] {
+        &["feedforward", "feedback", "friction", "robust"]
+    }
+
+    fn step(&self, s: &mut Self::State, m: &Measurement, r: &Setpoint, dt: f64, terms: &mut [f64]) -> f64 {
+        self.law.step(s, m, r, dt, terms)
+    }
+
+    fn state_is_finite(&self, s: &Self::State) -> bool {
+        self.law.state_is_finite(s)
+    }
+}
+
+/// The compensator in single precision: [`AdaptiveGms`]'s law with every per-sample quantity an
+/// `f32` (the design derived and validated in `f64` once, then converted). For a drive whose FPU is
+/// single precision; its accuracy against `f64` is in docs/embedded.md.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdaptiveGmsF32 {
+    p: AdaptiveGmsParams,
+    law: Law<f32>,
+    psi0: [f64; MAX_ORDER],
+}
+
+impl AdaptiveGmsF32 {
+    /// Validates as [`AdaptiveGms::new`] does.
+    pub fn new(p: AdaptiveGmsParams) -> Result<Self, ParamError> {
+        let c = AdaptiveGms::new(p)?;
+        Ok(Self {
+            p,
+            law: Law::new(&p, &c.law.q, &c.law.lambda),
+            psi0: c.initial_psi(),
+        })
+    }
+
+    pub fn params(&self) -> &AdaptiveGmsParams {
+        &self.p
+    }
+}
+
+impl Controller for AdaptiveGmsF32 {
+    type State = AdaptiveGmsStateOf<f32>;
+
+    fn initial_state(&self) -> Self::State {
+        self.law.initial_state(&self.p, &self.psi0)
+    }
+
+    fn term_names(&self) -> &'static [&'static str] {
+        &["feedforward", "feedback", "friction", "robust"]
+    }
+
+    fn step(&self, s: &mut Self::State, m: &Measurement, r: &Setpoint, dt: f64, terms: &mut [f64]) -> f64 {
+        self.law.step(s, m, r, dt, terms)
+    }
+
+    fn state_is_finite(&self, s: &Self::State) -> bool {
+        self.law.state_is_finite(s)
     }
 }

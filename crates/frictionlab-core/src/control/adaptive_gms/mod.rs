@@ -35,36 +35,43 @@ mod params;
 mod tests;
 
 pub use design::{AdaptiveGmsDesign, GammaShape};
+pub use law::AdaptiveGmsF32;
 pub use params::{AdaptiveGmsParams, StickRegressor, MAX_BLOCKS, MAX_ORDER};
+
+use law::Law;
 
 use crate::error::ParamError;
 
-/// The estimates and the estimator's block states.
+/// The estimates and the estimator's block states, in the law's float type (`f64`:
+/// [`AdaptiveGmsState`]; `f32`: the state of [`AdaptiveGmsF32`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AdaptiveGmsState {
-    pub mass_kg: f64,
-    pub delta_n: f64,
+pub struct AdaptiveGmsStateOf<T> {
+    pub mass_kg: T,
+    pub delta_n: T,
     /// θ̂_{i,stick} = k̂_i.
-    pub stiffness_n_per_m: [f64; MAX_BLOCKS],
+    pub stiffness_n_per_m: [T; MAX_BLOCKS],
     /// θ̂_{i,slip} in the eigenbasis of Γ_slip, `ψ_i = Qᵀ θ̂_{i,slip}` (row i = block): the laws are
     /// then diagonal. Read and write θ̂ with [`AdaptiveGms::theta_slip`] and
     /// [`AdaptiveGms::set_theta_slip`].
-    psi: [[f64; MAX_ORDER]; MAX_BLOCKS],
+    psi: [[T; MAX_ORDER]; MAX_BLOCKS],
     /// ω_i, the stick regressor of each sticking block \[m\] (see [`StickRegressor`]).
-    pub deflection_m: [f64; MAX_BLOCKS],
+    pub deflection_m: [T; MAX_BLOCKS],
     /// c_i, the constant part of each sticking block's estimated force \[N\].
-    pub stick_offset_n: [f64; MAX_BLOCKS],
+    pub stick_offset_n: [T; MAX_BLOCKS],
     /// χ̂_i: 0 sticking, ±1 slipping in that direction.
     pub slip_direction: [i8; MAX_BLOCKS],
     /// F̂_i at the last sample \[N\].
-    pub block_force_n: [f64; MAX_BLOCKS],
-    x_prev_m: f64,
+    pub block_force_n: [T; MAX_BLOCKS],
+    x_prev_m: T,
     started: bool,
 }
 
-impl AdaptiveGmsState {
+/// The compensator's state in double precision.
+pub type AdaptiveGmsState = AdaptiveGmsStateOf<f64>;
+
+impl<T> AdaptiveGmsStateOf<T> {
     /// Each block's θ̂_{i,slip} in Γ_slip's eigenbasis (row i = block): ψ_i = Qᵀ θ̂_{i,slip}.
-    pub fn slip_coordinates(&self) -> &[[f64; MAX_ORDER]; MAX_BLOCKS] {
+    pub fn slip_coordinates(&self) -> &[[T; MAX_ORDER]; MAX_BLOCKS] {
         &self.psi
     }
 }
@@ -73,11 +80,8 @@ impl AdaptiveGmsState {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AdaptiveGms {
     p: AdaptiveGmsParams,
-    /// Γ_slip = Q Λ Qᵀ: `q[j][l]` is component j of eigenvector l, `lambda[l]` its eigenvalue.
-    q: [[f64; MAX_ORDER]; MAX_ORDER],
-    lambda: [f64; MAX_ORDER],
-    /// `1/λ_l`: `θᵀ Γ_slip⁻¹ θ = Σ ψ_l²/λ_l`, the norm of the slip parameters' known set.
-    inv_lambda: [f64; MAX_ORDER],
+    /// What one sample reads, Γ_slip's eigen-decomposition among it.
+    law: Law<f64>,
 }
 
 impl AdaptiveGms {
@@ -86,18 +90,11 @@ impl AdaptiveGms {
     pub fn new(p: AdaptiveGmsParams) -> Result<Self, ParamError> {
         p.validate()?;
         let (q, lambda) = linalg::symmetric_eigen(&p.gamma_theta_slip, p.order);
-        let mut inv_lambda = [0.0; MAX_ORDER];
-        for (il, &l) in inv_lambda.iter_mut().zip(&lambda).take(p.order) {
-            *il = 1.0 / l;
-        }
         let c = Self {
             p,
-            q,
-            lambda,
-            inv_lambda,
+            law: Law::new(&p, &q, &lambda),
         };
-        let psi = c.eigen_coordinates(&p.initial_beta.map(|b| b / p.blocks as f64));
-        if c.slip_norm_squared(&psi) > p.theta_slip_radius * p.theta_slip_radius {
+        if c.law.slip_norm_squared(&c.initial_psi()) > p.theta_slip_radius * p.theta_slip_radius {
             return Err(ParamError::new(
                 "initial_beta",
                 p.initial_beta[0],
@@ -107,21 +104,21 @@ impl AdaptiveGms {
         Ok(c)
     }
 
-    /// `θᵀ Γ_slip⁻¹ θ` for one block's slip parameters in Γ_slip's eigenbasis, `ψ = Qᵀθ`.
-    #[inline(always)]
-    fn slip_norm_squared(&self, psi: &[f64; MAX_ORDER]) -> f64 {
-        let mut acc = 0.0;
-        for l in 0..self.p.order {
-            acc += psi[l] * psi[l] * self.inv_lambda[l];
+    /// Each block's initial slip parameters, β̂(0)/N, in Γ_slip's eigenbasis.
+    pub(super) fn initial_psi(&self) -> [f64; MAX_ORDER] {
+        let p = &self.p;
+        let mut theta = [0.0; MAX_ORDER];
+        for (t, b) in theta.iter_mut().zip(&p.initial_beta).take(p.order) {
+            *t = b / p.blocks as f64;
         }
-        acc
+        self.eigen_coordinates(&theta[..p.order])
     }
 
     /// Checks that estimates (a previous run's, say) are finite and lie in the known set the laws
     /// project onto; names the first that does not.
     pub fn check_estimates(&self, s: &AdaptiveGmsState) -> Result<(), ParamError> {
         let p = &self.p;
-        if !self.state_is_finite_inner(s) {
+        if !self.law.state_is_finite(s) {
             return Err(ParamError::new("estimates", f64::NAN, "must all be finite numbers"));
         }
         if !(p.mass_range_kg.0..=p.mass_range_kg.1).contains(&s.mass_kg) {
@@ -140,7 +137,7 @@ impl AdaptiveGms {
                     "must lie in [0, stiffness_max_n_per_m]",
                 ));
             }
-            let r2 = self.slip_norm_squared(&s.psi[i]);
+            let r2 = self.law.slip_norm_squared(&s.psi[i]);
             if r2 > p.theta_slip_radius * p.theta_slip_radius * (1.0 + 1e-12) {
                 return Err(ParamError::at(
                     "theta_slip",
@@ -163,7 +160,7 @@ impl AdaptiveGms {
         let mut out = [[0.0; MAX_ORDER]; MAX_BLOCKS];
         for (o, psi) in out.iter_mut().zip(&s.psi).take(self.p.blocks) {
             for (j, oj) in o.iter_mut().enumerate().take(n) {
-                *oj = (0..n).map(|l| self.q[j][l] * psi[l]).sum();
+                *oj = (0..n).map(|l| self.law.q[j][l] * psi[l]).sum();
             }
         }
         out
@@ -180,7 +177,7 @@ impl AdaptiveGms {
         let n = self.p.order.min(theta.len());
         let mut psi = [0.0; MAX_ORDER];
         for (l, p) in psi.iter_mut().enumerate().take(self.p.order) {
-            *p = (0..n).map(|j| self.q[j][l] * theta[j]).sum();
+            *p = (0..n).map(|j| self.law.q[j][l] * theta[j]).sum();
         }
         psi
     }
@@ -200,19 +197,19 @@ impl AdaptiveGms {
         }
         let mut out = [0.0; MAX_ORDER];
         for (j, o) in out.iter_mut().enumerate().take(n) {
-            *o = (0..n).map(|l| self.q[j][l] * psi_sum[l]).sum();
+            *o = (0..n).map(|l| self.law.q[j][l] * psi_sum[l]).sum();
         }
         out
     }
 
     /// Γ_slip's eigenvalues λ_l (the first n; Γ_slip = Q diag(λ) Qᵀ).
     pub fn gain_eigenvalues(&self) -> &[f64; MAX_ORDER] {
-        &self.lambda
+        &self.law.lambda
     }
 
     /// `[1, w, …, w^(n−1)]` (then zeros) with `w = |v|` saturated to Ω: the slip regressor up to its sign.
     pub fn slip_powers(&self, v: f64) -> [f64; MAX_ORDER] {
-        let mut p: [f64; MAX_ORDER] = self.powers(v);
+        let mut p: [f64; MAX_ORDER] = self.law.powers(v);
         p[self.p.order..].fill(0.0);
         p
     }
@@ -220,7 +217,7 @@ impl AdaptiveGms {
     /// The robust gain g(t) = min(a + b t, g_max).
     #[inline]
     pub fn robust_gain(&self, t: f64) -> f64 {
-        (self.p.robust_a + self.p.robust_b * t).min(self.p.robust_gain_max)
+        self.law.robust_gain(t)
     }
 
     /// The robust gain the law uses at time `t` with estimates `s`, sampled every `sample_s`: g(t),
@@ -245,33 +242,13 @@ impl AdaptiveGms {
     /// loop ran away (measured: m̂ 1.0 → 1.49 kg over 1085 s before a blow-up, 10 nm encoder).
     #[inline]
     pub fn robust_gain_at(&self, t: f64, s: &AdaptiveGmsState, sample_s: f64) -> f64 {
-        let g = self.robust_gain(t);
-        let p = &self.p;
-        let amplitude = s.delta_n * p.eta_delta;
-        if !(amplitude > 0.0) || p.robust_slope_ratio == f64::INFINITY {
-            return g;
-        }
-        let m = s.mass_kg.min(p.initial_mass_kg).max(0.0);
-        let budget = (p.robust_slope_ratio * m / sample_s - p.kappa * (1.0 + s.mass_kg.max(0.0))).max(0.0);
-        g.min(budget / amplitude)
-    }
-
-    /// `[1, w, …, w^(N−1)]` with `w = |v|` saturated to Ω; the first n are the slip regressor's.
-    #[inline(always)]
-    fn powers<const N: usize>(&self, v: f64) -> [f64; N] {
-        let (lo, hi) = self.p.speed_interval_m_per_s;
-        let w = v.abs().max(lo).min(hi);
-        let mut out = [1.0; N];
-        for j in 1..N {
-            out[j] = out[j - 1] * w;
-        }
-        out
+        self.law.robust_gain_at(t, s, sample_s)
     }
 
     /// The regressor ω̂ for the given state and velocity: stick entries (N) then slip entries (N·n),
     /// as in eq. (21).
     pub fn regressor(&self, s: &AdaptiveGmsState, v: f64, out_stick: &mut [f64], out_slip: &mut [[f64; MAX_ORDER]]) {
-        let p: [f64; MAX_ORDER] = self.powers(v);
+        let p: [f64; MAX_ORDER] = self.law.powers(v);
         for i in 0..self.p.blocks {
             let d = s.slip_direction[i];
             out_stick[i] = if d == 0 { s.deflection_m[i] } else { 0.0 };
