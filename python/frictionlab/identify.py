@@ -259,26 +259,28 @@ def _initial_guess(space: _Space, t, x, f) -> np.ndarray:
     return np.clip(p, space.lo, space.hi)
 
 
-def _rms_batch(space: _Space, P, t, x, f):
-    models = []
-    ok = []
+def _simulate_batch(space: _Space, P, t, x):
+    """The friction of each point's model driven by x, in one parallel batch; None where a point is
+    not a valid model."""
+    models, ok = [], []
     for p in P:
         try:
             models.append(space.model(p)._handle)
             ok.append(True)
         except ValueError:
             ok.append(False)
+    sims = (_core.simulate_motion_batch(models, t, x) if len(models) > 1
+            else [_core.simulate_motion(models[0], t, x)["friction"]] if models else [])
+    it = iter(sims)
+    return [next(it) if good else None for good in ok]
+
+
+def _rms_batch(space: _Space, P, t, x, f):
     out = np.full(len(P), np.inf)
-    if models:
-        sims = (_core.simulate_motion_batch(models, t, x) if len(models) > 1
-                else [_core.simulate_motion(models[0], t, x)["friction"]])
-        j = 0
-        for i, good in enumerate(ok):
-            if good:
-                r = sims[j] - f
-                j += 1
-                e = float(np.sqrt(np.mean(r ** 2)))
-                out[i] = e if math.isfinite(e) else np.inf
+    for i, F in enumerate(_simulate_batch(space, P, t, x)):
+        if F is not None:
+            e = float(np.sqrt(np.mean((F - f) ** 2)))
+            out[i] = e if math.isfinite(e) else np.inf
     return out
 
 

@@ -39,7 +39,7 @@ import numpy as np
 
 from . import _core
 from ._errors import InputError
-from .identify import IdentificationResult, _initial_guess, _search, _Space
+from .identify import IdentificationResult, _initial_guess, _search, _simulate_batch, _Space
 
 __all__ = ["identify_from_rig", "RigIdentification", "read_rig_csv", "parameter_names"]
 
@@ -178,24 +178,10 @@ def _smooth_derivatives(t, x, u, smooth_s):
 def _simulate(space: _Space, P, t, x, filt=None):
     """The friction of each candidate driven by x (None where a candidate is not a valid model),
     filtered as u is when ``filt`` is given, and cut to the interior where the filter fits."""
-    out = _simulate_raw(space, P, t, x)
+    out = _simulate_batch(space, P, t, x)
     if filt is None:
         return out
     return [None if F is None else filt.smooth(F)[filt.inside] for F in out]
-
-
-def _simulate_raw(space: _Space, P, t, x):
-    models, ok = [], []
-    for p in P:
-        try:
-            models.append(space.model(p)._handle)
-            ok.append(True)
-        except ValueError:
-            ok.append(False)
-    sims = (_core.simulate_motion_batch(models, t, x) if len(models) > 1
-            else [_core.simulate_motion(models[0], t, x)["friction"]] if models else [])
-    it = iter(sims)
-    return [next(it) if good else None for good in ok]
 
 
 def _profiled(F, a, us, aa):

@@ -441,6 +441,28 @@ impl Reference {
 }
 
 /// A closed-loop run's arrays as the dict the Python layer reads.
+/// A run of a controller that records nothing of its own, from its initial state.
+fn run_plain<'py, C: LoopController>(
+    py: Python<'py>,
+    plant: &Plant,
+    c: &C,
+    r: &CoreReference,
+    opts: &LoopOptions,
+    report: &mut impl FnMut(f64) -> bool,
+) -> Result<PyResult<Bound<'py, PyDict>>, SimError> {
+    run_closed_loop(
+        plant,
+        plant.rest_state(),
+        c,
+        c.initial_state(),
+        r,
+        opts,
+        |_, _, _, _, _| {},
+        report,
+    )
+    .map(|o| package(py, plant, o, c.term_names(), &[]))
+}
+
 fn package<'py, S>(
     py: Python<'py>,
     plant: &Plant,
@@ -539,44 +561,11 @@ pub fn simulate_closed_loop<'py>(
         true
     };
     let result = if let Ok(c) = controller.cast::<Pid>() {
-        let c = &c.get().inner;
-        run_closed_loop(
-            plant,
-            plant.rest_state(),
-            c,
-            c.initial_state(),
-            r,
-            &opts,
-            |_, _, _, _, _| {},
-            &mut report,
-        )
-        .map(|o| package(py, plant, o, c.term_names(), &[]))
+        run_plain(py, plant, &c.get().inner, r, &opts, &mut report)
     } else if let Ok(c) = controller.cast::<ModelBased>() {
-        let c = &c.get().inner;
-        run_closed_loop(
-            plant,
-            plant.rest_state(),
-            c,
-            c.initial_state(),
-            r,
-            &opts,
-            |_, _, _, _, _| {},
-            &mut report,
-        )
-        .map(|o| package(py, plant, o, c.term_names(), &[]))
+        run_plain(py, plant, &c.get().inner, r, &opts, &mut report)
     } else if let Ok(c) = controller.cast::<Oracle>() {
-        let c = &c.get().inner;
-        run_closed_loop(
-            plant,
-            plant.rest_state(),
-            c,
-            (),
-            r,
-            &opts,
-            |_, _, _, _, _| {},
-            &mut report,
-        )
-        .map(|o| package(py, plant, o, c.term_names(), &[]))
+        run_plain(py, plant, &c.get().inner, r, &opts, &mut report)
     } else if let Ok(a) = controller.cast::<AdaptiveGms>() {
         let a = a.get();
         let c = &a.inner;

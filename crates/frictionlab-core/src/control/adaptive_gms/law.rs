@@ -333,25 +333,33 @@ impl<T: Real> Law<T> {
     }
 }
 
-impl Controller for AdaptiveGms {
-    type State = AdaptiveGmsStateOf<f64>;
+/// The `Controller` of a compensator over its law in float type `T`: the same four methods for both.
+macro_rules! controller_over_law {
+    ($ty:ty, $t:ty) => {
+        impl Controller for $ty {
+            type State = AdaptiveGmsStateOf<$t>;
 
-    fn initial_state(&self) -> Self::State {
-        self.law.initial_state(&self.p, &self.initial_psi())
-    }
+            fn initial_state(&self) -> Self::State {
+                self.law.initial_state(&self.p, &self.initial_psi())
+            }
 
-    fn term_names(&self) -> &'static [&'static str] {
-        &["feedforward", "feedback", "friction", "robust"]
-    }
+            fn term_names(&self) -> &'static [&'static str] {
+                &["feedforward", "feedback", "friction", "robust"]
+            }
 
-    fn step(&self, s: &mut Self::State, m: &Measurement, r: &Setpoint, dt: f64, terms: &mut [f64]) -> f64 {
-        self.law.step(s, m, r, dt, terms)
-    }
+            fn step(&self, s: &mut Self::State, m: &Measurement, r: &Setpoint, dt: f64, terms: &mut [f64]) -> f64 {
+                self.law.step(s, m, r, dt, terms)
+            }
 
-    fn state_is_finite(&self, s: &Self::State) -> bool {
-        self.law.state_is_finite(s)
-    }
+            fn state_is_finite(&self, s: &Self::State) -> bool {
+                self.law.state_is_finite(s)
+            }
+        }
+    };
 }
+
+controller_over_law!(AdaptiveGms, f64);
+controller_over_law!(AdaptiveGmsF32, f32);
 
 /// The compensator in single precision: [`AdaptiveGms`]'s law with every per-sample quantity an
 /// `f32` (the design derived and validated in `f64` once, then converted). For a drive whose FPU is
@@ -379,22 +387,8 @@ impl AdaptiveGmsF32 {
     }
 }
 
-impl Controller for AdaptiveGmsF32 {
-    type State = AdaptiveGmsStateOf<f32>;
-
-    fn initial_state(&self) -> Self::State {
-        self.law.initial_state(&self.p, &self.psi0)
-    }
-
-    fn term_names(&self) -> &'static [&'static str] {
-        &["feedforward", "feedback", "friction", "robust"]
-    }
-
-    fn step(&self, s: &mut Self::State, m: &Measurement, r: &Setpoint, dt: f64, terms: &mut [f64]) -> f64 {
-        self.law.step(s, m, r, dt, terms)
-    }
-
-    fn state_is_finite(&self, s: &Self::State) -> bool {
-        self.law.state_is_finite(s)
+impl AdaptiveGmsF32 {
+    fn initial_psi(&self) -> [f64; MAX_ORDER] {
+        self.psi0
     }
 }
