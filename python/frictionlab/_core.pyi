@@ -98,11 +98,15 @@ class Sensing:
 class Actuation:
     def __init__(self, *, delay_samples: int = 0, u_max_n: float = ..., force_resolution_n: float = 0.0) -> None: ...
 
-def simulate_closed_loop(plant: PlantModel, controller: Union[Pid, Oracle, AdaptiveGms], reference: Reference, *,
+def simulate_closed_loop(plant: PlantModel, controller: Union[Pid, Oracle, ModelBased, AdaptiveGms], reference: Reference, *,
                          t_end: float, sample: float, dt: float, record_every: int = 1,
                          truth: Optional[AdaptiveTruth] = None, sensing: Optional[Sensing] = None,
                          actuation: Optional[Actuation] = None, progress: Optional[Callable[[float], None]] = None,
                          max_steps: int = ...) -> Dict[str, Any]: ...
+def track_batch(jobs: Sequence[Tuple[PlantModel, Union[Pid, Oracle, ModelBased, AdaptiveGms], Reference,
+                                     Optional[Sensing], Optional[Actuation]]], *, sample: float, t_end: float,
+                metrics_from: float, record_every: int,
+                threads: int) -> List[Tuple[float, float, float, float, Optional[str]]]: ...
 def simulate_batch(plants: Sequence[PlantModel], profiles: Sequence[Any], options: RunOptions,
                    progress: Optional[Callable[[int, int], None]] = None) -> list: ...
 def simulate_pd_continuous(plant: PlantModel, kp: float, kd: float, x_ref: float, t_end: float,

@@ -6,12 +6,12 @@ use frictionlab_core::control::{
     AdaptiveGms as CoreAdaptive, AdaptiveGmsDesign, AdaptiveGmsState, FrictionDrive, GammaShape,
     ModelBased as CoreModelBased, ModelBasedParams, Pid as CorePid, StickRegressor, MAX_BLOCKS, MAX_ORDER,
 };
-use frictionlab_sim::GmsModel;
 use frictionlab_sim::{
     run_closed_loop, Actuation as CoreActuation, AdaptiveRecord, AdaptiveTruth as CoreTruth, LoopController,
     LoopOptions, LoopOutput, Oracle as CoreOracle, Plant, Reference as CoreReference, Sensing as CoreSensing, SimError,
     VelocityEstimate,
 };
+use frictionlab_sim::{run_sweep, GmsModel, SweepController, SweepJob, SweepOptions};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -607,4 +607,67 @@ pub fn simulate_closed_loop<'py>(
         return Err(e);
     }
     result.map_err(sim)?
+}
+
+/// One sweep job from Python: (plant, controller, reference, sensing or None, actuation or None).
+type PyJob<'py> = (
+    PyRef<'py, crate::PlantModel>,
+    Bound<'py, PyAny>,
+    PyRef<'py, Reference>,
+    Option<PyRef<'py, Sensing>>,
+    Option<PyRef<'py, Actuation>>,
+);
+
+/// Closed-loop runs in parallel without the GIL, each reduced to
+/// `(rms_error_m, max_error_m, final_error_m, blew_up_at_s, message or None)`; a run that blows up
+/// is a row with NaN errors and its time, never an exception.
+#[pyfunction]
+#[pyo3(signature = (jobs, *, sample, t_end, metrics_from, record_every, threads))]
+pub fn track_batch(
+    py: Python<'_>,
+    jobs: Vec<PyJob<'_>>,
+    sample: f64,
+    t_end: f64,
+    metrics_from: f64,
+    record_every: usize,
+    threads: usize,
+) -> PyResult<Vec<(f64, f64, f64, f64, Option<String>)>> {
+    frictionlab_sim::error::check_step("t_end", t_end).map_err(sim)?;
+    frictionlab_sim::error::check_step("sample", sample).map_err(sim)?;
+    let mut built = Vec::with_capacity(jobs.len());
+    for (i, (plant, controller, reference, sensing, actuation)) in jobs.iter().enumerate() {
+        let controller = if let Ok(c) = controller.cast::<Pid>() {
+            SweepController::Pid(c.get().inner)
+        } else if let Ok(c) = controller.cast::<AdaptiveGms>() {
+            let a = c.get();
+            SweepController::Adaptive(a.inner, a.state)
+        } else if let Ok(c) = controller.cast::<ModelBased>() {
+            SweepController::ModelBased(c.get().inner.clone())
+        } else if let Ok(c) = controller.cast::<Oracle>() {
+            SweepController::Oracle(c.get().inner)
+        } else {
+            return Err(InputError::new_err(format!(
+                "invalid job {i}: the controller is not a frictionlab controller"
+            )));
+        };
+        built.push(SweepJob {
+            plant: plant.inner.clone(),
+            controller,
+            reference: reference.inner.clone(),
+            sensing: sensing.as_ref().map_or(CoreSensing::ideal(), |s| s.inner),
+            actuation: actuation.as_ref().map_or(CoreActuation::ideal(), |a| a.inner),
+        });
+    }
+    let opts = SweepOptions {
+        sample_s: sample,
+        t_end_s: t_end,
+        metrics_from_s: metrics_from,
+        record_every,
+        threads,
+    };
+    let out = py.detach(|| run_sweep(&built, &opts)).map_err(sim)?;
+    Ok(out
+        .into_iter()
+        .map(|m| (m.rms_error_m, m.max_error_m, m.final_error_m, m.blew_up_at_s, m.message))
+        .collect())
 }

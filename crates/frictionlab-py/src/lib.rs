@@ -95,8 +95,8 @@ impl Friction {
 
 /// A validated plant: mass plus friction (immutable).
 #[pyclass(frozen, module = "frictionlab._core")]
-struct PlantModel {
-    inner: Plant,
+pub(crate) struct PlantModel {
+    pub(crate) inner: Plant,
 }
 
 #[pymethods]
@@ -461,6 +461,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_motion_batch, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_pd_continuous, m)?)?;
     m.add_function(wrap_pyfunction!(control::simulate_closed_loop, m)?)?;
+    m.add_function(wrap_pyfunction!(control::track_batch, m)?)?;
     m.add_class::<control::Pid>()?;
     m.add_class::<control::Oracle>()?;
     m.add_class::<control::ModelBased>()?;

@@ -3,7 +3,8 @@
 //! Simulation of a mass under friction, for any [`FrictionModel`](frictionlab_core::friction::FrictionModel):
 //! the plant ([`plant`]), RK4 integrators that locate friction-mode switches ([`integrate`]),
 //! open-loop runs ([`run`]), prescribed motion ([`motion`]), the sampled closed loop
-//! ([`closed_loop`]), recording ([`record`]), references ([`mod@reference`]), batches ([`batch`]),
+//! ([`closed_loop`]), recording ([`record`]), references ([`mod@reference`]), batches ([`batch`],
+//! and of closed loops reduced to their metrics, [`sweep`]),
 //! and what only a simulation knows: the oracle compensator ([`oracle`]) and the adaptive
 //! compensator's Lyapunov function and model error ([`truth`]).
 
@@ -21,6 +22,7 @@ pub mod record;
 pub mod reference;
 pub mod run;
 pub mod sensing;
+pub mod sweep;
 pub mod truth;
 
 pub use batch::run_batch;
@@ -37,4 +39,5 @@ pub use record::{Recorder, Recording};
 pub use reference::Reference;
 pub use run::{run_function, run_state_feedback, run_zoh, RunOptions, RunOutput, DEFAULT_DT_S};
 pub use sensing::{Actuation, Sensing, VelocityEstimate};
+pub use sweep::{run_sweep, RunMetrics, SweepController, SweepJob, SweepOptions};
 pub use truth::{true_model_on_regressor, AdaptiveRecord, AdaptiveTruth, LyapunovWithoutDelta};

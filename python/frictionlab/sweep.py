@@ -1,0 +1,429 @@
+"""Monte Carlo sweeps: one controller, thousands of closed-loop runs over plant mismatch, sensing
+settings and seeds, each reduced to its metrics.
+
+A sweep is a TOML file (``frictionlab sweep --config SWEEP.toml --out DIR``)::
+
+    [base]                        # the scenario every run starts from
+    controller = "adaptive"       # pd | pid | adaptive | oracle | model-based
+    adapt_first_s = 60.0          # adaptive: adapt this long on the multisine first (nominal plant)
+    reference = "triangle"        # step | random-step | ramp | triangle | multisine
+    t_end_s = 4.0
+    metrics_from_s = 2.0          # RMS and max error over t >= this
+    sample_s = 1e-4
+    record_every = 10             # the metrics read every k-th sample
+    params = "plant.toml"         # optional: the nominal plant (default: the paper's)
+    seed = 0                      # draws of the random axes
+    [base.sensing]                # fl.Sensing's fields; [base.actuation]: fl.Actuation's
+    velocity = "difference"
+
+    [sweep]
+    samples = 70                  # Monte Carlo draws of the random axes; grid axes multiply them
+
+    [[axis]]
+    parameter = "friction.static_n"
+    distribution = "uniform"      # uniform (low, high) | normal (mean, std) | grid (values)
+    low = 0.8
+    high = 1.2
+    relative = true               # values multiply the nominal parameter
+
+The controller is made once, for the nominal plant (and adapted on it), and then runs against every
+varied plant: the sweep asks how robust that controller is. Runs go in chunks, each one parallel
+Rust batch (all local cores by default, or ``workers``), or one task each on a Dask cluster; results
+stream into ``DIR/results.csv``, and a sweep interrupted part way restarts where it stopped.
+"""
+from __future__ import annotations
+
+import csv
+import hashlib
+import itertools
+import json
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Dict, List, Optional, Sequence
+
+import numpy as np
+
+from . import _core
+from ._errors import InputError
+
+__all__ = ["SweepConfig", "load_sweep", "run_sweep", "PARAMETERS"]
+
+#: What an axis may vary, and where it lives.
+PARAMETERS = {
+    "plant.mass_kg": "the plant's mass [kg]",
+    "friction.coulomb_n": "F_C [N]",
+    "friction.static_n": "F_S [N]",
+    "friction.stribeck_velocity_m_per_s": "V_S [m/s]",
+    "friction.shape": "sigma_S",
+    "friction.c_n_per_s": "C [N/s]",
+    "friction.viscous_n_s_per_m": "viscous coefficient [N s/m]",
+    "friction.stiffness_scale": "a factor on every k_i",
+    "sensing.encoder_resolution_m": "encoder resolution [m]",
+    "sensing.position_noise_m": "position noise [m]",
+    "sensing.seed": "the noise's seed",
+    "actuation.delay_samples": "delay [samples]",
+    "actuation.u_max_n": "force limit [N]",
+    "reference.seed": "the random steps' levels, the multisine's phases",
+}
+CONTROLLERS = ("pd", "pid", "adaptive", "oracle", "model-based")
+METRICS = ("rms_error_m", "max_error_m", "final_error_m", "blew_up_at_s")
+
+
+@dataclass(frozen=True)
+class Axis:
+    parameter: str
+    distribution: str
+    low: float = math.nan
+    high: float = math.nan
+    mean: float = math.nan
+    std: float = math.nan
+    values: tuple = ()
+    relative: bool = False
+
+
+@dataclass(frozen=True)
+class SweepConfig:
+    base: dict
+    samples: int
+    axes: tuple
+    text: str
+
+    @property
+    def fingerprint(self) -> str:
+        """What identifies the sweep's runs: the config's content."""
+        return hashlib.sha256(self.text.encode()).hexdigest()[:16]
+
+
+def _axis(d: dict, i: int) -> Axis:
+    where = f"axis {i + 1}"
+    if not isinstance(d, dict):
+        raise InputError(f"invalid {where}: expected a table")
+    known = {"parameter", "distribution", "low", "high", "mean", "std", "values", "relative"}
+    unknown = sorted(set(d) - known)
+    if unknown:
+        raise InputError(f"invalid {where}: unknown key {unknown[0]!r} (allowed: {', '.join(sorted(known))})")
+    param = d.get("parameter")
+    if param not in PARAMETERS:
+        raise InputError(f"invalid {where}: unknown parameter {param!r}; known: {', '.join(PARAMETERS)}")
+    dist = d.get("distribution")
+    rel = bool(d.get("relative", False))
+    if dist == "uniform":
+        lo, hi = float(d.get("low", math.nan)), float(d.get("high", math.nan))
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+            raise InputError(f"invalid {where} ({param}): a uniform distribution needs finite low < high, "
+                             f"got low = {d.get('low')!r}, high = {d.get('high')!r}")
+        return Axis(param, dist, low=lo, high=hi, relative=rel)
+    if dist == "normal":
+        mu, sd = float(d.get("mean", math.nan)), float(d.get("std", math.nan))
+        if not (math.isfinite(mu) and math.isfinite(sd) and sd > 0):
+            raise InputError(f"invalid {where} ({param}): a normal distribution needs a finite mean and std > 0, "
+                             f"got mean = {d.get('mean')!r}, std = {d.get('std')!r}")
+        return Axis(param, dist, mean=mu, std=sd, relative=rel)
+    if dist == "grid":
+        values = d.get("values")
+        if not isinstance(values, list) or not values:
+            raise InputError(f"invalid {where} ({param}): a grid needs a non-empty list of values")
+        try:
+            vals = tuple(float(v) for v in values)
+        except (TypeError, ValueError):
+            raise InputError(f"invalid {where} ({param}): grid values must be numbers, got {values!r:.60}") from None
+        if not all(math.isfinite(v) for v in vals):
+            raise InputError(f"invalid {where} ({param}): grid values must be finite, got {values!r:.60}")
+        return Axis(param, dist, values=vals, relative=rel)
+    raise InputError(f"invalid {where} ({param}): distribution = {dist!r}; expected 'uniform', 'normal' or 'grid'")
+
+
+def load_sweep(path) -> SweepConfig:
+    """Read and validate a sweep file (every error names the key and the value)."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as e:
+        raise InputError(f"cannot read {path}: {e.strerror}") from None
+    return parse_sweep(text, str(path), path.resolve().parent)
+
+
+def parse_sweep(text: str, where: str, base_dir: Path) -> SweepConfig:
+    """A sweep from its TOML text; a relative ``params`` path is taken from ``base_dir``."""
+    from .io import tomllib
+
+    path = where
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise InputError(f"invalid {path}: not valid TOML: {e}") from None
+    unknown = sorted(set(data) - {"base", "sweep", "axis"})
+    if unknown:
+        raise InputError(f"invalid {path}: unknown table {unknown[0]!r} (allowed: base, sweep, axis)")
+    base = dict(data.get("base", {}))
+    allowed = {"controller", "adapt_first_s", "reference", "t_end_s", "metrics_from_s", "sample_s", "record_every",
+               "params", "seed", "sensing", "actuation"}
+    bad = sorted(set(base) - allowed)
+    if bad:
+        raise InputError(f"invalid {path}: [base] has an unknown key {bad[0]!r} (allowed: {', '.join(sorted(allowed))})")
+    if base.get("controller", "pid") not in CONTROLLERS:
+        raise InputError(f"invalid {path}: [base] controller = {base.get('controller')!r}; expected one of "
+                         f"{', '.join(CONTROLLERS)}")
+    if "params" in base:
+        base["params"] = str((Path(base_dir) / base["params"]).resolve())
+    samples = data.get("sweep", {}).get("samples", 1)
+    if not isinstance(samples, int) or samples < 1:
+        raise InputError(f"invalid {path}: [sweep] samples = {samples!r}; it must be a whole number >= 1")
+    axes = tuple(_axis(d, i) for i, d in enumerate(data.get("axis", [])))
+    if len({a.parameter for a in axes}) != len(axes):
+        raise InputError(f"invalid {path}: a parameter appears on two axes")
+    cfg = SweepConfig(base=base, samples=samples, axes=axes, text=text)
+    _nominal(cfg)  # builds the nominal scenario once, so that a bad base fails now
+    return cfg
+
+
+def _nominal(cfg: SweepConfig):
+    from . import control as c
+    from .io import load_plant
+    from .models import Plant
+
+    b = cfg.base
+    plant = load_plant(b["params"]) if "params" in b else Plant.paper()
+    sensing = c.Sensing(**b.get("sensing", {}))
+    actuation = c.Actuation(**b.get("actuation", {}))
+    return plant, sensing, actuation
+
+
+def runs(cfg: SweepConfig) -> List[Dict[str, float]]:
+    """Every run's axis values, in run order: for each Monte Carlo draw, every grid combination."""
+    rng = np.random.default_rng(int(cfg.base.get("seed", 0)))
+    random_axes = [a for a in cfg.axes if a.distribution != "grid"]
+    grid_axes = [a for a in cfg.axes if a.distribution == "grid"]
+    draws = []
+    for _ in range(cfg.samples):
+        row = {}
+        for a in random_axes:
+            row[a.parameter] = float(rng.uniform(a.low, a.high) if a.distribution == "uniform"
+                                     else rng.normal(a.mean, a.std))
+        draws.append(row)
+    combos = list(itertools.product(*[a.values for a in grid_axes])) or [()]
+    out = []
+    for d in draws:
+        for combo in combos:
+            out.append({**d, **{a.parameter: v for a, v in zip(grid_axes, combo)}})
+    return out
+
+
+def _controller(cfg: SweepConfig, plant, sensing, actuation):
+    from . import control as c
+
+    b = cfg.base
+    name = b.get("controller", "pid")
+    if name == "adaptive":
+        ctrl = c.AdaptiveGMS(u_max_n=actuation.u_max_n)
+        if b.get("adapt_first_s"):
+            ctrl, _ = c.adapt_first(plant, ctrl, float(b["adapt_first_s"]), sample_s=float(b.get("sample_s", 1e-4)),
+                                    sensing=sensing, actuation=actuation)
+        return ctrl
+    return {"pd": c.PID.paper_pd, "pid": c.PID.paper_pid, "oracle": c.Oracle,
+            "model-based": lambda: c.ModelBased.from_plant(plant)}[name]()
+
+
+def _scenario(cfg: SweepConfig, nominal, values: Dict[str, float]):
+    """The plant, sensing, actuation and reference seed of one run."""
+    from dataclasses import replace
+
+    from . import control as c
+    from .models import GMS, ExponentialStribeck, Plant
+
+    plant, sensing, actuation = nominal
+    rel = {a.parameter: a.relative for a in cfg.axes}
+
+    def value(name, nominal_value):
+        if name not in values:
+            return nominal_value
+        return nominal_value * values[name] if rel[name] else values[name]
+
+    f = plant.friction
+    s = f.stribeck
+    if not isinstance(s, ExponentialStribeck) and any(k.startswith("friction.") and k not in (
+            "friction.c_n_per_s", "friction.viscous_n_s_per_m", "friction.stiffness_scale") for k in values):
+        raise InputError("invalid sweep: the Stribeck axes need the nominal plant's exponential curve")
+    if isinstance(s, ExponentialStribeck):
+        s = ExponentialStribeck(coulomb_n=value("friction.coulomb_n", s.coulomb_n),
+                                static_n=value("friction.static_n", s.static_n),
+                                stribeck_velocity_m_per_s=value("friction.stribeck_velocity_m_per_s",
+                                                                s.stribeck_velocity_m_per_s),
+                                shape=value("friction.shape", s.shape))
+    scale = values.get("friction.stiffness_scale", 1.0)
+    friction = GMS(stiffness_n_per_m=[k * scale for k in f.stiffness_n_per_m], alpha=f.alpha,
+                   c_n_per_s=value("friction.c_n_per_s", f.c_n_per_s), stribeck=s,
+                   viscous_n_s_per_m=value("friction.viscous_n_s_per_m", f.viscous_n_s_per_m), slip_law=f.slip_law)
+    plant = Plant(mass_kg=value("plant.mass_kg", plant.mass_kg), friction=friction)
+    sens = replace(sensing, **{k.split(".", 1)[1]: (int(v) if k == "sensing.seed" else value(k, getattr(
+        sensing, k.split(".", 1)[1]))) for k, v in values.items() if k.startswith("sensing.")})
+    act = replace(actuation, **{k.split(".", 1)[1]: (int(round(v)) if k == "actuation.delay_samples" else value(
+        k, getattr(actuation, k.split(".", 1)[1]) or 0.0)) for k, v in values.items() if k.startswith("actuation.")})
+    return plant, sens, act, int(values.get("reference.seed", 0))
+
+
+def run_chunk(cfg_text: str, base_dir: str, rows: Sequence[int], threads: int = 0) -> List[dict]:
+    """Run the sweep's runs ``rows`` (indices into :func:`runs`) as one Rust batch; return their rows.
+    Self-contained (it rebuilds the sweep from its text), so a Dask worker can run it."""
+    cfg = parse_sweep(cfg_text, "sweep", Path(base_dir))
+    return _Runner(cfg).chunk(rows, threads)
+
+
+class _Runner:
+    """The nominal scenario and the controller, made once per process."""
+
+    _cache: Dict[str, tuple] = {}
+
+    def __init__(self, cfg: SweepConfig):
+        self.cfg = cfg
+        key = cfg.fingerprint
+        if key not in _Runner._cache:
+            nominal = _nominal(cfg)
+            _Runner._cache[key] = (nominal, _controller(cfg, *nominal), runs(cfg))
+        self.nominal, self.controller, self.runs = _Runner._cache[key]
+
+    def chunk(self, rows: Sequence[int], threads: int) -> List[dict]:
+        from .cli import REFERENCE_T_END, _reference
+
+        b = self.cfg.base
+        name = b.get("reference", "triangle")
+        if name not in REFERENCE_T_END:
+            raise InputError(f"invalid sweep: [base] reference = {name!r}; expected one of {', '.join(REFERENCE_T_END)}")
+        t_end = float(b.get("t_end_s", REFERENCE_T_END[name]))
+        jobs = []
+        for i in rows:
+            plant, sens, act, seed = _scenario(self.cfg, self.nominal, self.runs[i])
+            ref = _reference(name, seed)._core(t_end)
+            jobs.append((plant._handle, self.controller._core(plant), ref, sens._core(), act._core()))
+        out = _core.track_batch(jobs, sample=float(b.get("sample_s", 1e-4)), t_end=t_end,
+                                metrics_from=float(b.get("metrics_from_s", 0.5 * t_end)),
+                                record_every=int(b.get("record_every", 10)), threads=int(threads))
+        result = []
+        for i, (rms, mx, fin, blew, msg) in zip(rows, out):
+            result.append({"run": i, **self.runs[i], "rms_error_m": rms, "max_error_m": mx, "final_error_m": fin,
+                           "blew_up_at_s": blew, "message": msg or ""})
+        return result
+
+
+def _columns(cfg: SweepConfig) -> List[str]:
+    return ["run"] + [a.parameter for a in cfg.axes] + list(METRICS) + ["message"]
+
+
+def _read_done(path: Path) -> Dict[int, dict]:
+    if not path.exists():
+        return {}
+    with path.open(newline="") as fh:
+        return {int(r["run"]): r for r in csv.DictReader(fh)}
+
+
+def run_sweep(config_path, out_dir, *, workers: int = 0, chunk: int = 16, client=None,
+              progress: Optional[Callable[[int, int], None]] = None) -> Path:
+    """Run (or resume) a sweep into ``out_dir``; return the path of ``results.csv``.
+
+    ``workers``: threads of each local batch (0: one per core). ``client``: a ``dask.distributed``
+    client; each chunk is then one task. ``progress(done, total)`` is called as chunks finish.
+    """
+    cfg = load_sweep(config_path)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    stamp = out / "sweep.json"
+    if stamp.exists():
+        held = json.loads(stamp.read_text()).get("fingerprint")
+        if held != cfg.fingerprint:
+            raise InputError(f"invalid --out {out}: it holds the results of another sweep (fingerprint {held}, "
+                             f"this one {cfg.fingerprint}); choose another folder")
+    stamp.write_text(json.dumps({"fingerprint": cfg.fingerprint, "config": str(Path(config_path).resolve())}))
+    partial = out / "results.partial.csv"
+    done = _read_done(partial)
+    total = len(runs(cfg))
+    todo = [i for i in range(total) if i not in done]
+    cols = _columns(cfg)
+    new_file = not partial.exists()
+    t0 = time.perf_counter()
+    with partial.open("a", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=cols)
+        if new_file:
+            w.writeheader()
+        chunks = [todo[k:k + chunk] for k in range(0, len(todo), chunk)]
+        count = total - len(todo)
+
+        def write(rows):
+            nonlocal count
+            for r in rows:
+                w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in r.items()})
+            fh.flush()
+            count += len(rows)
+            if progress is not None:
+                progress(count, total)
+
+        if client is None:
+            runner = _Runner(cfg)
+            for ch in chunks:
+                write(runner.chunk(ch, workers))
+        else:
+            from distributed import as_completed
+
+            text, base_dir = cfg.text, str(Path(config_path).resolve().parent)
+            futures = [client.submit(run_chunk, text, base_dir, ch, 1, pure=False) for ch in chunks]
+            for fut in as_completed(futures):
+                write(fut.result())
+    seconds = time.perf_counter() - t0
+    rows = sorted(_read_done(partial).values(), key=lambda r: int(r["run"]))
+    results = out / "results.csv"
+    with results.open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=cols)
+        w.writeheader()
+        w.writerows(rows)
+    try:  # Parquet beside the CSV where pyarrow is installed (it is not a dependency)
+        import pyarrow.csv as pacsv
+        import pyarrow.parquet as pq
+    except ImportError:
+        pass
+    else:
+        pq.write_table(pacsv.read_csv(results), out / "results.parquet")
+    _summarise(cfg, rows, out, seconds, len(todo))
+    return results
+
+
+def _summarise(cfg: SweepConfig, rows: List[dict], out: Path, seconds: float, ran: int) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rms = np.array([float(r["rms_error_m"]) for r in rows])
+    blew = np.array([float(r["blew_up_at_s"]) for r in rows])
+    ok = np.isfinite(rms)
+    lines = [f"# Sweep {cfg.fingerprint}", "",
+             f"{len(rows)} runs ({ran} run now, in {seconds:.1f} s); {int((~ok).sum())} failed "
+             f"(blew up or could not run; their rows say when and why).", ""]
+    if ok.any():
+        q = np.percentile(rms[ok], [0, 50, 90, 100])
+        lines += ["| RMS error [m] | min | median | 90% | max |", "|---|---|---|---|---|",
+                  "| | " + " | ".join(f"{v:.3e}" for v in q) + " |", ""]
+        worst = sorted((r for r, good in zip(rows, ok) if good), key=lambda r: -float(r["rms_error_m"]))[:5]
+        lines += ["Worst runs:", "", "| run | " + " | ".join(a.parameter for a in cfg.axes) + " | RMS [m] |",
+                  "|---|" + "---|" * (len(cfg.axes) + 1)]
+        for r in worst:
+            lines.append(f"| {r['run']} | " + " | ".join(f"{float(r[a.parameter]):.4g}" for a in cfg.axes)
+                         + f" | {float(r['rms_error_m']):.3e} |")
+        lines.append("")
+    for a in cfg.axes:
+        x = np.array([float(r[a.parameter]) for r in rows])
+        fig, ax = plt.subplots(figsize=(5, 3.2))
+        ax.semilogy(x[ok], rms[ok], ".", ms=4)
+        if (~ok).any():
+            ax.plot(x[~ok], np.full((~ok).sum(), np.nanmax(rms) if ok.any() else 1.0), "rx", label="failed")
+            ax.legend()
+        ax.set_xlabel(a.parameter + (" (factor)" if a.relative else ""))
+        ax.set_ylabel("RMS error [m]")
+        fig.tight_layout()
+        name = f"rms_vs_{a.parameter.replace('.', '_')}.png"
+        fig.savefig(out / name, dpi=110)
+        plt.close(fig)
+        lines.append(f"![RMS against {a.parameter}]({name})")
+    if np.isfinite(blew).any():
+        lines += ["", f"Earliest blow-up: t = {np.nanmin(blew):.6g} s."]
+    (out / "summary.md").write_text("\n".join(lines) + "\n")

@@ -1,0 +1,130 @@
+"""Monte Carlo sweeps: local batches and a Dask LocalCluster give the same rows; resume; bad input."""
+import csv
+import filecmp
+
+import pytest
+
+import frictionlab as fl
+from frictionlab.cli import main
+from frictionlab.sweep import load_sweep, run_sweep, runs
+
+SMALL = """
+[base]
+controller = "pid"
+reference = "triangle"
+t_end_s = 0.5
+metrics_from_s = 0.25
+record_every = 10
+seed = 3
+
+[sweep]
+samples = 3
+
+[[axis]]
+parameter = "friction.static_n"
+distribution = "uniform"
+low = 0.8
+high = 1.2
+relative = true
+
+[[axis]]
+parameter = "plant.mass_kg"
+distribution = "grid"
+values = [1.0, 2.0]
+"""
+
+
+def write(tmp_path, text, name="sweep.toml"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def rows(path):
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def test_a_small_sweep_writes_one_row_per_run_with_its_parameters(tmp_path):
+    cfg = write(tmp_path, SMALL)
+    out = run_sweep(cfg, tmp_path / "a", chunk=2)
+    r = rows(out)
+    assert [int(x["run"]) for x in r] == list(range(6))
+    assert {x["plant.mass_kg"] for x in r} == {"1.0", "2.0"}
+    assert all(0.8 <= float(x["friction.static_n"]) <= 1.2 for x in r)
+    assert all(1e-7 < float(x["rms_error_m"]) < 1e-4 and x["message"] == "" for x in r)
+    assert (tmp_path / "a" / "summary.md").read_text().startswith("# Sweep")
+    assert (tmp_path / "a" / "rms_vs_plant_mass_kg.png").exists()
+    # the same draws on every call (seeded), the random axis drawn once per sample, the grid inside
+    assert runs(load_sweep(cfg)) == runs(load_sweep(cfg))
+
+
+def test_the_dask_path_gives_the_same_results_file(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    cfg = write(tmp_path, SMALL)
+    local = run_sweep(cfg, tmp_path / "local", chunk=2)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+        dask = run_sweep(cfg, tmp_path / "dask", chunk=2, client=client)
+    assert filecmp.cmp(local, dask, shallow=False)
+
+
+def test_an_interrupted_sweep_resumes_where_it_stopped(tmp_path):
+    cfg = write(tmp_path, SMALL)
+    whole = run_sweep(cfg, tmp_path / "whole", chunk=2)
+
+    class Stop(Exception):
+        pass
+
+    def stop_after_first(done, total):
+        if done >= 2:
+            raise Stop
+
+    with pytest.raises(Stop):
+        run_sweep(cfg, tmp_path / "resumed", chunk=2, progress=stop_after_first)
+    assert len(rows(tmp_path / "resumed" / "results.partial.csv")) == 2
+    seen = []
+    resumed = run_sweep(cfg, tmp_path / "resumed", chunk=2, progress=lambda d, t: seen.append(d))
+    assert seen[0] == 4, "the two runs done were not run again"
+    assert filecmp.cmp(whole, resumed, shallow=False)
+
+
+def test_a_blow_up_is_recorded_in_its_row_and_the_sweep_goes_on(tmp_path):
+    cfg = write(tmp_path, SMALL.replace("values = [1.0, 2.0]", "values = [1.0, 1e-4]"))
+    r = rows(run_sweep(cfg, tmp_path / "b"))
+    tiny = [x for x in r if float(x["plant.mass_kg"]) == 1e-4]
+    assert tiny and all("blew up" in x["message"] and float(x["blew_up_at_s"]) < 0.5 for x in tiny)
+    assert all(x["message"] == "" for x in r if float(x["plant.mass_kg"]) == 1.0)
+
+
+@pytest.mark.parametrize("change, message", [
+    (("plant.mass_kg", "plant.weight"), "unknown parameter 'plant.weight'"),
+    (('distribution = "grid"', 'distribution = "lognormal"'), "distribution = 'lognormal'"),
+    (("values = [1.0, 2.0]", "values = []"), "non-empty list"),
+    (("low = 0.8", "low = 1.5"), "low < high"),
+    (('controller = "pid"', 'controller = "lqr"'), "controller = 'lqr'"),
+])
+def test_bad_sweeps_are_named(tmp_path, change, message):
+    cfg = write(tmp_path, SMALL.replace(*change))
+    with pytest.raises(fl.InputError, match=message):
+        load_sweep(cfg)
+
+
+def test_a_folder_of_another_sweep_is_refused_and_the_cli_exits_2(tmp_path, capsys):
+    run_sweep(write(tmp_path, SMALL), tmp_path / "out")
+    other = write(tmp_path, SMALL.replace("samples = 3", "samples = 2"), "other.toml")
+    with pytest.raises(fl.InputError, match="another sweep"):
+        run_sweep(other, tmp_path / "out")
+    assert main(["sweep", "--config", str(other), "--out", str(tmp_path / "out")]) == 2
+    assert "another sweep" in capsys.readouterr().err
+
+
+def test_an_unreachable_scheduler_is_an_error_within_seconds(tmp_path, capsys):
+    pytest.importorskip("distributed")
+    import time
+
+    t0 = time.perf_counter()
+    assert main(["sweep", "--config", str(write(tmp_path, SMALL)), "--out", str(tmp_path / "x"),
+                 "--scheduler", "tcp://127.0.0.1:9"]) == 2
+    assert time.perf_counter() - t0 < 30
+    assert "cannot reach the Dask scheduler" in capsys.readouterr().err
