@@ -640,7 +640,7 @@ pub fn track_batch(
             SweepController::Pid(c.get().inner)
         } else if let Ok(c) = controller.cast::<AdaptiveGms>() {
             let a = c.get();
-            SweepController::Adaptive(a.inner, a.state)
+            SweepController::Adaptive(Box::new((a.inner, a.state)))
         } else if let Ok(c) = controller.cast::<ModelBased>() {
             SweepController::ModelBased(c.get().inner.clone())
         } else if let Ok(c) = controller.cast::<Oracle>() {

@@ -19,8 +19,9 @@ use crate::sensing::{Actuation, Sensing};
 #[derive(Debug, Clone)]
 pub enum SweepController {
     Pid(Pid),
-    /// The compensator and its starting estimates (a previous adaptation's, say).
-    Adaptive(AdaptiveGms, AdaptiveGmsState),
+    /// The compensator and its starting estimates (a previous adaptation's, say); boxed, it is
+    /// twenty times the others' size.
+    Adaptive(Box<(AdaptiveGms, AdaptiveGmsState)>),
     ModelBased(ModelBased<GmsModel>),
     Oracle(Oracle),
 }
@@ -123,8 +124,8 @@ fn run_one(job: &SweepJob, opts: &SweepOptions) -> RunMetrics {
             ),
             opts.metrics_from_s,
         ),
-        SweepController::Adaptive(c, s) => metrics(
-            run_closed_loop(p, p.rest_state(), c, *s, r, &lo, |_, _, _, _, _| {}, |_| true),
+        SweepController::Adaptive(cs) => metrics(
+            run_closed_loop(p, p.rest_state(), &cs.0, cs.1, r, &lo, |_, _, _, _, _| {}, |_| true),
             opts.metrics_from_s,
         ),
         SweepController::ModelBased(c) => metrics(
