@@ -609,6 +609,9 @@ pub fn simulate_closed_loop<'py>(
     result.map_err(sim)?
 }
 
+/// A run's metrics as Python receives them: RMS, max and final error, blow-up time, message.
+type MetricsRow = (f64, f64, f64, f64, Option<String>);
+
 /// One sweep job from Python: (plant, controller, reference, sensing or None, actuation or None).
 type PyJob<'py> = (
     PyRef<'py, crate::PlantModel>,
@@ -631,7 +634,7 @@ pub fn track_batch(
     metrics_from: f64,
     record_every: usize,
     threads: usize,
-) -> PyResult<Vec<(f64, f64, f64, f64, Option<String>)>> {
+) -> PyResult<Vec<MetricsRow>> {
     frictionlab_sim::error::check_step("t_end", t_end).map_err(sim)?;
     frictionlab_sim::error::check_step("sample", sample).map_err(sim)?;
     let mut built = Vec::with_capacity(jobs.len());
