@@ -109,42 +109,19 @@ fn run_one(job: &SweepJob, opts: &SweepOptions) -> RunMetrics {
         actuation: job.actuation,
         ..LoopOptions::new(opts.t_end_s)
     };
-    let (p, r) = (&job.plant, &job.reference);
+    let (p, r, from) = (&job.plant, &job.reference, opts.metrics_from_s);
+    // one closed loop from the controller's starting state, reduced to its metrics
+    fn go<C: LoopController>(p: &Plant, r: &Reference, lo: &LoopOptions, c: &C, s0: C::State, from: f64) -> RunMetrics {
+        metrics(
+            run_closed_loop(p, p.rest_state(), c, s0, r, lo, |_, _, _, _, _| {}, |_| true),
+            from,
+        )
+    }
     match &job.controller {
-        SweepController::Pid(c) => metrics(
-            run_closed_loop(
-                p,
-                p.rest_state(),
-                c,
-                c.initial_state(),
-                r,
-                &lo,
-                |_, _, _, _, _| {},
-                |_| true,
-            ),
-            opts.metrics_from_s,
-        ),
-        SweepController::Adaptive(cs) => metrics(
-            run_closed_loop(p, p.rest_state(), &cs.0, cs.1, r, &lo, |_, _, _, _, _| {}, |_| true),
-            opts.metrics_from_s,
-        ),
-        SweepController::ModelBased(c) => metrics(
-            run_closed_loop(
-                p,
-                p.rest_state(),
-                c,
-                c.initial_state(),
-                r,
-                &lo,
-                |_, _, _, _, _| {},
-                |_| true,
-            ),
-            opts.metrics_from_s,
-        ),
-        SweepController::Oracle(c) => metrics(
-            run_closed_loop(p, p.rest_state(), c, (), r, &lo, |_, _, _, _, _| {}, |_| true),
-            opts.metrics_from_s,
-        ),
+        SweepController::Pid(c) => go(p, r, &lo, c, c.initial_state(), from),
+        SweepController::Adaptive(cs) => go(p, r, &lo, &cs.0, cs.1, from),
+        SweepController::ModelBased(c) => go(p, r, &lo, c, c.initial_state(), from),
+        SweepController::Oracle(c) => go(p, r, &lo, c, (), from),
     }
 }
 
