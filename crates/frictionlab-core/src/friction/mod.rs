@@ -16,7 +16,9 @@
 //! mode, and with it `ż`, jumps.
 
 pub mod gms;
+pub mod lugre;
 pub use gms::{BlockMode, Direction, Gms, InverseS, SlipLaw, Transition};
+pub use lugre::LuGre;
 
 use core::fmt;
 

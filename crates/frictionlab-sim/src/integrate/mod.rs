@@ -170,6 +170,13 @@ impl Simulate for GmsModel {
     type Stepper = Integrator;
 }
 
+impl<C> Simulate for frictionlab_core::friction::LuGre<C>
+where
+    C: frictionlab_core::stribeck::StribeckCurve + Clone + core::fmt::Debug + Send + Sync,
+{
+    type Stepper = HybridRk4;
+}
+
 /// Switch counts and the optional log, shared by the integrators.
 #[derive(Debug, Clone)]
 pub(crate) struct Switches {

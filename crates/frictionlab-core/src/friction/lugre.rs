@@ -1,0 +1,236 @@
+//! The LuGre model (Canudas de Wit, Olsson, Åström & Lischinsky, "A new model for control of
+//! systems with friction", IEEE TAC 40(3), 1995):
+//!
+//! `ż = v − σ₀ |v| z / g(v)`,   `F = σ₀ z + σ₁(v) ż + σ₂ v`,
+//!
+//! one bristle state z \[m\], g(v) any Stribeck curve of the project (the 1995 benchmark's is the
+//! exponential curve with shape 2). With `micro_damping_velocity_m_per_s = v_d` the micro-damping
+//! is velocity dependent, `σ₁(v) = σ₁ exp(−(v/v_d)²)` (Åström & Canudas de Wit, "Revisiting the LuGre
+//! friction model", IEEE Control Systems Magazine 28(6), 2008), which makes the model dissipative;
+//! without it σ₁ is constant, as in 1995.
+//!
+//! Facts the tests check: at constant velocity the bristle equation is linear in z, so its exact
+//! solution is `z(t) = z_ss + (z₀ − z_ss) e^{−a t}` with `a = σ₀|v|/g(v)` and `z_ss = g(v) sgn(v)/σ₀`;
+//! in steady sliding `F = g(v) sgn(v) + σ₂ v`; for a curve that falls with speed `|z| ≤ g(0)/σ₀` is invariant. There are no modes:
+//! the model is smooth (stiff, though: the bristle's rate `σ₀|v|/g(v)` reaches 3.7e4 s⁻¹ at
+//! 0.37 m/s in the benchmark).
+
+use super::{FrictionModel, Label, Transition};
+use crate::error::{check, ParamError};
+use crate::math::exp;
+use crate::stribeck::StribeckCurve;
+
+/// The LuGre model over a Stribeck curve `C`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LuGre<C> {
+    sigma0_n_per_m: f64,
+    sigma1_n_s_per_m: f64,
+    viscous_n_s_per_m: f64,
+    micro_damping_velocity_m_per_s: Option<f64>,
+    curve: C,
+}
+
+impl<C: StribeckCurve> LuGre<C> {
+    /// Validates: σ₀ > 0, σ₁ ≥ 0, σ₂ ≥ 0, all finite; v_d > 0 when given; the curve positive
+    /// everywhere (it divides the bristle equation).
+    pub fn new(
+        sigma0_n_per_m: f64,
+        sigma1_n_s_per_m: f64,
+        viscous_n_s_per_m: f64,
+        curve: C,
+    ) -> Result<Self, ParamError> {
+        check::positive("sigma0_n_per_m", sigma0_n_per_m)?;
+        check::non_negative("sigma1_n_s_per_m", sigma1_n_s_per_m)?;
+        check::non_negative("viscous_n_s_per_m", viscous_n_s_per_m)?;
+        if !curve.is_positive_everywhere() {
+            return Err(ParamError::new(
+                "stribeck",
+                curve.lower_bound(),
+                "must be positive at every speed: LuGre divides by g(v)",
+            ));
+        }
+        Ok(Self {
+            sigma0_n_per_m,
+            sigma1_n_s_per_m,
+            viscous_n_s_per_m,
+            micro_damping_velocity_m_per_s: None,
+            curve,
+        })
+    }
+
+    /// The dissipative variant: `σ₁(v) = σ₁ exp(−(v/v_d)²)`.
+    pub fn with_micro_damping_velocity(mut self, v_d_m_per_s: f64) -> Result<Self, ParamError> {
+        check::positive("micro_damping_velocity_m_per_s", v_d_m_per_s)?;
+        self.micro_damping_velocity_m_per_s = Some(v_d_m_per_s);
+        Ok(self)
+    }
+
+    pub fn sigma0_n_per_m(&self) -> f64 {
+        self.sigma0_n_per_m
+    }
+    pub fn curve(&self) -> &C {
+        &self.curve
+    }
+
+    /// σ₁(v).
+    #[inline]
+    fn sigma1(&self, v: f64) -> f64 {
+        match self.micro_damping_velocity_m_per_s {
+            None => self.sigma1_n_s_per_m,
+            Some(vd) => {
+                let r = v / vd;
+                self.sigma1_n_s_per_m * exp(-r * r)
+            }
+        }
+    }
+
+    /// ż at velocity v and bristle deflection z.
+    #[inline]
+    pub fn bristle_rate(&self, v: f64, z: f64) -> f64 {
+        v - self.sigma0_n_per_m * v.abs() * z / self.curve.eval(v.abs())
+    }
+}
+
+impl<C: StribeckCurve + Clone + core::fmt::Debug> FrictionModel for LuGre<C> {
+    type Mode = ();
+
+    fn states(&self) -> usize {
+        1
+    }
+    fn modes(&self) -> usize {
+        0
+    }
+    fn rest_mode(&self) {}
+
+    fn friction(&self, v: f64, z: &[f64]) -> f64 {
+        let zdot = self.bristle_rate(v, z[0]);
+        self.sigma0_n_per_m * z[0] + self.sigma1(v) * zdot + self.viscous_n_s_per_m * v
+    }
+
+    fn rates(&self, v: f64, z: &[f64], _: &[()], out: &mut [f64]) {
+        out[0] = self.bristle_rate(v, z[0]);
+    }
+
+    fn switching_value(&self, _: usize, _: (), _: f64, _: &[f64]) -> f64 {
+        1.0 // no modes: nothing ever switches
+    }
+
+    fn update_modes(&self, _: f64, _: &[f64], _: &mut [()], _: impl FnMut(usize, Transition)) -> usize {
+        0
+    }
+
+    /// `|z| ≤ max(g(0), g(v))/σ₀`: no steady sliding deflects the bristles further (for a curve
+    /// that falls with speed, `g(0)/σ₀` bounds an invariant set).
+    fn check_initial(&self, v: f64, z: &[f64]) -> Result<(), ParamError> {
+        let z0 = z[0];
+        check::finite("initial bristle deflection z", z0)?;
+        let limit = self.curve.eval(0.0).max(self.curve.eval(v.abs())) / self.sigma0_n_per_m;
+        if z0.abs() > limit {
+            return Err(ParamError::new(
+                "initial bristle deflection z",
+                z0,
+                "exceeds the bristles' largest steady deflection max(g(0), g(v))/sigma0",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The exact solution at constant velocity (see the module docs).
+    fn advance_at_constant_velocity(
+        &self,
+        v: f64,
+        dt: f64,
+        z: &mut [f64],
+        _: &mut [()],
+        _: impl FnMut(usize, Transition),
+    ) {
+        if v == 0.0 {
+            return;
+        }
+        let g = self.curve.eval(v.abs());
+        let a = self.sigma0_n_per_m * v.abs() / g;
+        let z_ss = g * v.signum() / self.sigma0_n_per_m;
+        z[0] = z_ss + (z[0] - z_ss) * exp(-a * dt);
+    }
+
+    fn state_label(&self, _: usize) -> Label {
+        Label { stem: "z", index: None }
+    }
+    fn mode_label(&self, _: usize) -> Label {
+        Label { stem: "", index: None }
+    }
+    fn mode_flag(&self, _: ()) -> bool {
+        false
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::stribeck::ExponentialStribeck;
+
+    /// The 1995 benchmark: σ₀ = 1e5, σ₁ = √1e5, σ₂ = 0.4, F_C = 1, F_S = 1.5, v_s = 1e-3, shape 2.
+    fn benchmark() -> LuGre<ExponentialStribeck> {
+        LuGre::new(
+            1e5,
+            1e5f64.sqrt(),
+            0.4,
+            ExponentialStribeck::new(1.0, 1.5, 1e-3, 2.0).unwrap(),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn steady_sliding_gives_the_stribeck_curve_plus_viscous() {
+        let m = benchmark();
+        for v in [-3e-3, -1e-4, 2e-5, 1e-3, 0.1] {
+            let mut z = [0.0];
+            // ten time constants at the slowest of these speeds
+            m.advance_at_constant_velocity(v, 10.0 * 1.5 / (1e5 * v.abs()), &mut z, &mut [], |_, _| {});
+            let f = m.friction(v, &z);
+            let want = m.curve.eval(v.abs()) * v.signum() + 0.4 * v;
+            assert!((f - want).abs() < 1e-3 * want.abs(), "v = {v}: {f} vs {want}");
+        }
+    }
+
+    #[test]
+    fn the_exact_step_matches_a_fine_rk4_of_the_bristle_equation() {
+        let m = benchmark();
+        let (v, t) = (3e-4, 2e-3);
+        let mut z = [2e-6];
+        m.advance_at_constant_velocity(v, t, &mut z, &mut [], |_, _| {});
+        let mut y = 2e-6;
+        let n = 20_000;
+        let h = t / n as f64;
+        for _ in 0..n {
+            let k1 = m.bristle_rate(v, y);
+            let k2 = m.bristle_rate(v, y + 0.5 * h * k1);
+            let k3 = m.bristle_rate(v, y + 0.5 * h * k2);
+            let k4 = m.bristle_rate(v, y + h * k3);
+            y += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+        }
+        assert!((z[0] - y).abs() < 1e-15, "{} vs {y}", z[0]);
+    }
+
+    #[test]
+    fn micro_damping_fades_with_speed_and_bad_parameters_are_named() {
+        let m = benchmark().with_micro_damping_velocity(1e-4).unwrap();
+        assert!((m.sigma1(0.0) - 1e5f64.sqrt()).abs() < 1e-12);
+        assert!(m.sigma1(1e-3) < 1e-40 * 316.0);
+        let c = ExponentialStribeck::new(1.0, 1.5, 1e-3, 2.0).unwrap();
+        assert_eq!(LuGre::new(0.0, 1.0, 0.0, c).unwrap_err().field, "sigma0_n_per_m");
+        assert_eq!(LuGre::new(1e5, -1.0, 0.0, c).unwrap_err().field, "sigma1_n_s_per_m");
+        assert_eq!(
+            LuGre::new(1e5, 1.0, f64::NAN, c).unwrap_err().field,
+            "viscous_n_s_per_m"
+        );
+        assert_eq!(
+            benchmark().with_micro_damping_velocity(0.0).unwrap_err().field,
+            "micro_damping_velocity_m_per_s"
+        );
+        assert_eq!(
+            benchmark().check_initial(0.0, &[1e-4]).unwrap_err().field,
+            "initial bristle deflection z"
+        );
+    }
+}
