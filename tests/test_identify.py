@@ -44,6 +44,21 @@ def test_identified_model_predicts_held_out_motion():
     assert r.normalised_rms_error <= 0.03
 
 
+def test_least_squares_is_the_default_and_predicts_as_well_as_the_swarm():
+    """The default method: least squares from the data's guess. On the documented 4 s / 5 kHz cases
+    (benchmarks/identify_synthetic.py) 6.3x and 7.0x faster than PSO in the same run, at 1.090x and
+    1.005x PSO's held-out error; here, on the short case, within 1.1x of the swarm above."""
+    t, x, F = make(**TRAIN)
+    held = make(**HELD)
+    lsq = identify_gms(t, x, F, blocks=3, seed=0, heldout=held)
+    pso = identify_gms(t, x, F, blocks=3, method="pso", seed=0, heldout=held, iterations=40, swarm=32)
+    assert lsq.method == "lsq"
+    assert lsq.heldout_normalised_rms_error <= 1.1 * pso.heldout_normalised_rms_error, (lsq, pso)
+    assert lsq.evaluations < pso.evaluations / 5
+    with pytest.raises(fl.InputError, match="'lsq', 'pso' or 'nelder-mead'"):
+        identify_gms(t, x, F, blocks=3, method="anneal")
+
+
 def test_nelder_mead_and_reproducibility():
     t, x, F = make(**TRAIN)
     a = identify_gms(t, x, F, blocks=2, method="nelder-mead", seed=3)

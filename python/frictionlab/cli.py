@@ -352,7 +352,9 @@ def build_parser() -> argparse.ArgumentParser:
     i.add_argument("--data", required=True, metavar="DATA.csv")
     i.add_argument("--blocks", required=True, type=int, metavar="N")
     i.add_argument("--out", required=True, metavar="PARAMS.json")
-    i.add_argument("--method", choices=["nelder-mead", "pso"], default="pso")
+    i.add_argument("--method", choices=["lsq", "pso", "nelder-mead"], default="lsq",
+                   help="lsq (default): least squares from a guess read off the data; pso: a particle swarm, then "
+                        "simplexes (slower; kept for comparison); nelder-mead: simplexes")
     i.add_argument("--seed", type=int, default=0)
     i.add_argument("--heldout", metavar="DATA2.csv",
                    help="a second data set, t,x,friction, to report the friction error on")

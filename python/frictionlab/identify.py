@@ -346,7 +346,43 @@ def _search(space: _Space, cost_batch, guess, *, method: str, seed: int, swarm: 
     return best.x, float(best.fun), evals
 
 
-def identify_gms(t, x, friction, *, blocks: int = 4, method: str = "pso", seed: int = 0, heldout=None,
+def _fd_jacobian(space: _Space, p, simulate, n: int):
+    """d simulate(p)/dp by central differences, every probe in one call of ``simulate`` (points ->
+    their n-sample outputs, None for an invalid model: one parallel batch); a column is 0 where a
+    probe left the valid models. Returns (J, steps)."""
+    dim = space.dim
+    steps = 1e-4 * np.maximum(1.0, np.abs(p))
+    eye = np.eye(dim)
+    sims = simulate([p + sgn * steps[j] * eye[j] for j in range(dim) for sgn in (1.0, -1.0)])
+    cols = []
+    for j in range(dim):
+        fp, fm = sims[2 * j], sims[2 * j + 1]
+        cols.append(np.zeros(n) if fp is None or fm is None else (fp - fm) / (2 * steps[j]))
+    return np.column_stack(cols), steps
+
+
+def _least_squares_fit(space: _Space, p0, t, x, f, max_nfev: int = 40):
+    """Bounded trust-region least squares (scipy) on ``F_θ − f`` from p0, the Jacobian by
+    :func:`_fd_jacobian`. Returns (point, RMS, model runs)."""
+    from scipy.optimize import least_squares
+
+    runs = 0
+
+    def simulate(P):
+        nonlocal runs
+        runs += len(P)
+        return _simulate_batch(space, P, t, x)
+
+    def fun(p):
+        F = simulate([p])[0]
+        return np.full(len(f), 1e3) if F is None else F - f
+
+    sol = least_squares(fun, np.clip(p0, space.lo, space.hi), jac=lambda p: _fd_jacobian(space, p, simulate, len(f))[0],
+                        bounds=(space.lo, space.hi), method="trf", x_scale="jac", max_nfev=max_nfev)
+    return sol.x, float(np.sqrt(np.mean(fun(sol.x) ** 2))), runs
+
+
+def identify_gms(t, x, friction, *, blocks: int = 4, method: str = "lsq", seed: int = 0, heldout=None,
                  smooth_s: float = 0.01, swarm: int = 40, iterations: int = 60,
                  progress: bool = False) -> IdentificationResult:
     """Identify a GMS model of ``blocks`` blocks from a displacement/friction time series.
@@ -357,7 +393,10 @@ def identify_gms(t, x, friction, *, blocks: int = 4, method: str = "pso", seed: 
         Sample times [s] (strictly increasing, uniform or not), displacement [m], friction [N].
     blocks : int
         N >= 1.
-    method : {"pso", "nelder-mead"}
+    method : {"lsq", "pso", "nelder-mead"}
+        "lsq" (default): bounded trust-region least squares (scipy) from the guess read off the data,
+        its Jacobian by central differences in one parallel batch: 7-27x faster than "pso" on the
+        documented cases, at a held-out error within 1.09x of it (docs/identification.md).
         "pso": a seeded particle swarm over the bounded search box (one particle starts from a guess
         read off the data), then a Nelder-Mead polish of the three best particles.
         "nelder-mead": bounded Nelder-Mead from the data-derived guess and three seeded random points.
@@ -380,14 +419,18 @@ def identify_gms(t, x, friction, *, blocks: int = 4, method: str = "pso", seed: 
     _validate_motion(t, x, f)
     if int(blocks) < 1:
         raise InputError(f"invalid blocks = {blocks}: must be >= 1")
-    if method not in ("pso", "nelder-mead"):
-        raise InputError(f"invalid method = {method!r}: expected 'pso' or 'nelder-mead'")
+    if method not in ("lsq", "pso", "nelder-mead"):
+        raise InputError(f"invalid method = {method!r}: expected 'lsq', 'pso' or 'nelder-mead'")
     if not (math.isfinite(smooth_s) and smooth_s >= 0):
         raise InputError(f"invalid smooth_s = {smooth_s}: must be a finite number >= 0")
     x = smooth_displacement(t, x, smooth_s)
     space = _Space(int(blocks), t, x, f)
-    best_p, rms, evals = _search(space, lambda P: _rms_batch(space, P, t, x, f), _initial_guess(space, t, x, f),
-                                 method=method, seed=seed, swarm=swarm, iterations=iterations, progress=progress)
+    guess = _initial_guess(space, t, x, f)
+    if method == "lsq":
+        best_p, rms, evals = _least_squares_fit(space, guess, t, x, f)
+    else:
+        best_p, rms, evals = _search(space, lambda P: _rms_batch(space, P, t, x, f), guess, method=method, seed=seed,
+                                     swarm=swarm, iterations=iterations, progress=progress)
     model = space.model(best_p)
     h_rms = h_norm = None
     if heldout is not None:

@@ -39,7 +39,7 @@ import numpy as np
 
 from . import _core
 from ._errors import InputError
-from .identify import IdentificationResult, _initial_guess, _search, _simulate_batch, _Space
+from .identify import IdentificationResult, _fd_jacobian, _initial_guess, _search, _simulate_batch, _Space
 
 __all__ = ["identify_from_rig", "RigIdentification", "read_rig_csv", "parameter_names"]
 
@@ -202,7 +202,7 @@ def _correlation_time(r) -> float:
     return float(1.0 + 2.0 * acf[1:k].sum())
 
 
-def identify_from_rig(t, x, u, *, blocks: int = 4, method: str = "pso", seed: int = 0, smooth_s: float = 1e-3,
+def identify_from_rig(t, x, u, *, blocks: int = 4, method: str = "lsq", seed: int = 0, smooth_s: float = 1e-3,
                       heldout=None, swarm: int = 12, iterations: int = 8, maxfev: int = 300, starts: int = 2,
                       progress: bool = False) -> RigIdentification:
     """Identify a GMS model of ``blocks`` blocks and the mass from a rig's ``t,x,u`` record.
@@ -218,7 +218,10 @@ def identify_from_rig(t, x, u, *, blocks: int = 4, method: str = "pso", seed: in
     heldout : (t, x, friction), optional
         A motion and its true friction (a simulation's, say): the identified model's error on it is
         reported, normalised by its range.
-    method, seed, swarm, iterations, maxfev, progress
+    method : {"lsq", "pso", "nelder-mead"}
+        How the starting points of the least squares are found besides the data's guess: a short
+        swarm with simplexes ("lsq", the default, and "pso"), or simplexes alone ("nelder-mead").
+    seed, swarm, iterations, maxfev, progress
         As :func:`frictionlab.identify_gms` (``maxfev`` bounds each Nelder–Mead polish).
     starts : int
         How many of the swarm's best points are polished (Nelder–Mead, then least squares).
@@ -228,8 +231,8 @@ def identify_from_rig(t, x, u, *, blocks: int = 4, method: str = "pso", seed: in
     _validate_rig(t, x, u)
     if int(blocks) < 1:
         raise InputError(f"invalid blocks = {blocks}: must be >= 1")
-    if method not in ("pso", "nelder-mead"):
-        raise InputError(f"invalid method = {method!r}: expected 'pso' or 'nelder-mead'")
+    if method not in ("lsq", "pso", "nelder-mead"):
+        raise InputError(f"invalid method = {method!r}: expected 'lsq', 'pso' or 'nelder-mead'")
     if not (math.isfinite(smooth_s) and smooth_s > 0):
         raise InputError(f"invalid smooth_s = {smooth_s}: must be a finite number > 0")
     xs, a_full, us_full, filt = _smooth_derivatives(t, x, u, smooth_s)
@@ -255,7 +258,8 @@ def identify_from_rig(t, x, u, *, blocks: int = 4, method: str = "pso", seed: in
         return out
 
     guess = _initial_guess(space, t, xs, f0)
-    _, _, evals, found = _search(space, cost, guess, method=method, seed=seed, swarm=swarm, iterations=iterations,
+    _, _, evals, found = _search(space, cost, guess, method="pso" if method == "lsq" else method, seed=seed,
+                                 swarm=swarm, iterations=iterations,
                                  progress=progress, maxfev=maxfev, starts_from_swarm=starts, with_candidates=True)
     # least squares from the data's guess and from every polished start: the k_i/alpha_i splits make
     # many basins, and a long global search tends to end in a wrong one that least squares cannot
@@ -287,18 +291,8 @@ def identify_from_rig(t, x, u, *, blocks: int = 4, method: str = "pso", seed: in
 
 
 def _jacobian(space, p, t, xs, filt):
-    """dF/dp of the filtered friction, by central differences (one parallel batch); a column is 0
-    where a probe left the valid models."""
-    dim = space.dim
-    steps = 1e-4 * np.maximum(1.0, np.abs(p))
-    eye = np.eye(dim)
-    P = [p + sgn * steps[j] * eye[j] for j in range(dim) for sgn in (1.0, -1.0)]
-    sims = _simulate(space, P, t, xs, filt)
-    cols = []
-    for j in range(dim):
-        fp, fm = sims[2 * j], sims[2 * j + 1]
-        cols.append(np.zeros(len(xs[filt.inside])) if fp is None or fm is None else (fp - fm) / (2 * steps[j]))
-    return np.column_stack(cols), steps
+    """dF/dp of the filtered friction (:func:`frictionlab.identify._fd_jacobian`)."""
+    return _fd_jacobian(space, p, lambda P: _simulate(space, P, t, xs, filt), len(xs[filt.inside]))
 
 
 def _polish(space, p0, t, xs, a, us, aa, filt):
