@@ -4,7 +4,8 @@
   least squares, the exponential curve (5) by bounded nonlinear least squares (scipy).
 * GMS identification from a time series of displacement and friction force (a tribometer, or a
   stage with a force estimate): the parameters that make the model, driven by the measured motion
-  (linear between samples, solved exactly), reproduce the measured force. Nelder-Mead (scipy) or
+  (linear between samples, solved exactly), reproduce the measured force. Least squares from a
+  guess read off the data (scipy's trust-region solver, the default), Nelder-Mead (scipy) or
   particle swarm optimisation (written here: scipy has none, and the PSO packages on PyPI are not
   maintained; it is vectorised over the swarm with the parallel batch of the core).
 
