@@ -96,10 +96,24 @@ struct Instance<C: Controller> {
     state: C::State,
 }
 
-const MAGIC_PID: u64 = 0x464c_5f50_4944_0001;
-const MAGIC_ADAPTIVE: u64 = 0x464c_5f41_4447_0001;
-const MAGIC_MODEL: u64 = 0x464c_5f4d_4442_0001;
-const MAGIC_ADAPTIVE_F32: u64 = 0x464c_5f41_4433_0001;
+/// A controller the C ABI offers, with the tag its instances carry (what tells an initialised
+/// instance of this kind from other memory).
+trait Kind: Controller {
+    const MAGIC: u64;
+}
+
+impl Kind for Pid {
+    const MAGIC: u64 = 0x464c_5f50_4944_0001;
+}
+impl Kind for AdaptiveGms {
+    const MAGIC: u64 = 0x464c_5f41_4447_0001;
+}
+impl Kind for AdaptiveGmsF32 {
+    const MAGIC: u64 = 0x464c_5f41_4433_0001;
+}
+impl Kind for ModelBased<FixedGms> {
+    const MAGIC: u64 = 0x464c_5f4d_4442_0001;
+}
 
 /// The GMS friction model with up to eight blocks in fixed storage (a drive has no heap).
 pub type FixedGms = Gms<Blocks, ExponentialStribeck>;
@@ -129,7 +143,32 @@ fn guard<T>(fallback: T, f: impl FnOnce() -> T) -> T {
     }
 }
 
-unsafe fn init<C: Controller>(mem: *mut c_void, len: usize, magic: u64, sample_s: f64, ctrl: C) -> FlStatus {
+/// `fl_X_init*`: the controller `build` makes (or why it cannot), then the memory and the sample
+/// period checked and the instance written; behind the panic guard.
+unsafe fn init_with<C: Kind>(
+    mem: *mut c_void,
+    len: usize,
+    sample_s: f64,
+    build: impl FnOnce() -> Result<C, FlStatus>,
+) -> c_int {
+    guard(FlStatus::Internal as c_int, || match build() {
+        Ok(c) => init(mem, len, sample_s, c) as c_int,
+        Err(e) => e as c_int,
+    })
+}
+
+/// The gains of a design from C: null and invalid designs told apart.
+unsafe fn design_params(design: *const FlAdaptiveGmsDesign) -> Result<AdaptiveGmsParams, FlStatus> {
+    if design.is_null() {
+        return Err(FlStatus::NullPointer);
+    }
+    match (*design).core_design().map(|d| d.params()) {
+        Some(Ok(p)) => Ok(p),
+        _ => Err(FlStatus::InvalidParameter),
+    }
+}
+
+unsafe fn init<C: Kind>(mem: *mut c_void, len: usize, sample_s: f64, ctrl: C) -> FlStatus {
     if mem.is_null() {
         return FlStatus::NullPointer;
     }
@@ -145,7 +184,7 @@ unsafe fn init<C: Controller>(mem: *mut c_void, len: usize, magic: u64, sample_s
     let state = ctrl.initial_state();
     let inst = Instance {
         head: Header {
-            magic,
+            magic: C::MAGIC,
             status: FlStatus::Ok as c_int,
             faulted: 0,
             sample_s,
@@ -158,7 +197,7 @@ unsafe fn init<C: Controller>(mem: *mut c_void, len: usize, magic: u64, sample_s
     FlStatus::Ok
 }
 
-unsafe fn instance<'a, C: Controller>(mem: *mut c_void, magic: u64) -> Result<&'a mut Instance<C>, FlStatus> {
+unsafe fn instance<'a, C: Kind>(mem: *mut c_void) -> Result<&'a mut Instance<C>, FlStatus> {
     if mem.is_null() {
         return Err(FlStatus::NullPointer);
     }
@@ -166,20 +205,31 @@ unsafe fn instance<'a, C: Controller>(mem: *mut c_void, magic: u64) -> Result<&'
         return Err(FlStatus::Misaligned);
     }
     let inst = &mut *(mem as *mut Instance<C>);
-    if inst.head.magic != magic {
+    if inst.head.magic != C::MAGIC {
         return Err(FlStatus::NotInitialised);
     }
     Ok(inst)
 }
 
-unsafe fn step<C: Controller>(
+/// `fl_X_step_checked`: one sample behind the panic guard, the status returned.
+unsafe fn step_checked<C: Kind>(
     mem: *mut c_void,
-    magic: u64,
     m: *const FlMeasurement,
     r: *const FlSetpoint,
     u_out: *mut f64,
-) -> FlStatus {
-    let inst = match instance::<C>(mem, magic) {
+) -> c_int {
+    guard(FlStatus::Internal as c_int, || step::<C>(mem, m, r, u_out) as c_int)
+}
+
+/// `fl_X_step`: one sample, the force returned (the last finite one on an error).
+unsafe fn step_value<C: Kind>(mem: *mut c_void, m: *const FlMeasurement, r: *const FlSetpoint) -> f64 {
+    let mut u = 0.0;
+    step_checked::<C>(mem, m, r, &mut u);
+    u
+}
+
+unsafe fn step<C: Kind>(mem: *mut c_void, m: *const FlMeasurement, r: *const FlSetpoint, u_out: *mut f64) -> FlStatus {
+    let inst = match instance::<C>(mem) {
         Ok(i) => i,
         Err(e) => return e,
     };
@@ -239,7 +289,7 @@ pub unsafe extern "C" fn fl_last_status(mem: *const c_void) -> c_int {
     }
     let head = &*(mem as *const Header);
     match head.magic {
-        MAGIC_PID | MAGIC_ADAPTIVE | MAGIC_ADAPTIVE_F32 | MAGIC_MODEL => head.status,
+        Pid::MAGIC | AdaptiveGms::MAGIC | AdaptiveGmsF32::MAGIC | <ModelBased<FixedGms>>::MAGIC => head.status,
         _ => FlStatus::NotInitialised as c_int,
     }
 }
@@ -274,9 +324,8 @@ pub extern "C" fn fl_pid_size() -> usize {
 /// measured one), sampled every `sample_s`.
 #[no_mangle]
 pub unsafe extern "C" fn fl_pid_init(mem: *mut c_void, len: usize, kp: f64, ki: f64, kd: f64, sample_s: f64) -> c_int {
-    guard(FlStatus::Internal as c_int, || match Pid::new(kp, ki, kd, None) {
-        Ok(c) => init(mem, len, MAGIC_PID, sample_s, c) as c_int,
-        Err(_) => FlStatus::InvalidParameter as c_int,
+    init_with(mem, len, sample_s, || {
+        Pid::new(kp, ki, kd, None).map_err(|_| FlStatus::InvalidParameter)
     })
 }
 
@@ -284,9 +333,7 @@ pub unsafe extern "C" fn fl_pid_init(mem: *mut c_void, len: usize, kp: f64, ki: 
 /// status in `fl_last_status`.
 #[no_mangle]
 pub unsafe extern "C" fn fl_pid_step(mem: *mut c_void, m: *const FlMeasurement, r: *const FlSetpoint) -> f64 {
-    let mut u = 0.0;
-    fl_pid_step_checked(mem, m, r, &mut u);
-    u
+    step_value::<Pid>(mem, m, r)
 }
 
 /// One sample, the force into `*u_out` (the last finite one on an error), the status returned.
@@ -297,9 +344,7 @@ pub unsafe extern "C" fn fl_pid_step_checked(
     r: *const FlSetpoint,
     u_out: *mut f64,
 ) -> c_int {
-    guard(FlStatus::Internal as c_int, || {
-        step::<Pid>(mem, MAGIC_PID, m, r, u_out) as c_int
-    })
+    step_checked::<Pid>(mem, m, r, u_out)
 }
 
 // --------------------------------------------------------------------------------- adaptive
@@ -469,39 +514,23 @@ pub unsafe extern "C" fn fl_adaptive_gms_init(
     design: *const FlAdaptiveGmsDesign,
     sample_s: f64,
 ) -> c_int {
-    guard(FlStatus::Internal as c_int, || {
-        if design.is_null() {
-            return FlStatus::NullPointer as c_int;
-        }
-        let params = match (*design).core_design().map(|d| d.params()) {
-            Some(Ok(p)) => p,
-            _ => return FlStatus::InvalidParameter as c_int,
-        };
-        init_adaptive(mem, len, params, sample_s)
+    init_with(mem, len, sample_s, || {
+        AdaptiveGms::new(design_params(design)?).map_err(|_| FlStatus::InvalidParameter)
     })
-}
-
-unsafe fn init_adaptive(mem: *mut c_void, len: usize, params: AdaptiveGmsParams, sample_s: f64) -> i32 {
-    match AdaptiveGms::new(params) {
-        Ok(c) => init(mem, len, MAGIC_ADAPTIVE, sample_s, c) as c_int,
-        Err(_) => FlStatus::InvalidParameter as c_int,
-    }
 }
 
 /// The compensator of `fl.AdaptiveGMS.paper()`: Table I's initial estimates, the documented gains.
 #[no_mangle]
 pub unsafe extern "C" fn fl_adaptive_gms_init_paper(mem: *mut c_void, len: usize, sample_s: f64) -> c_int {
-    guard(FlStatus::Internal as c_int, || {
-        init_adaptive(mem, len, AdaptiveGmsParams::paper(), sample_s)
+    init_with(mem, len, sample_s, || {
+        AdaptiveGms::new(AdaptiveGmsParams::paper()).map_err(|_| FlStatus::InvalidParameter)
     })
 }
 
 /// One sample: the force in newtons. On an error the last finite force, with the status in `fl_last_status`.
 #[no_mangle]
 pub unsafe extern "C" fn fl_adaptive_gms_step(mem: *mut c_void, m: *const FlMeasurement, r: *const FlSetpoint) -> f64 {
-    let mut u = 0.0;
-    fl_adaptive_gms_step_checked(mem, m, r, &mut u);
-    u
+    step_value::<AdaptiveGms>(mem, m, r)
 }
 
 /// One sample, the force into `*u_out` (the last finite one on an error), the status returned.
@@ -512,9 +541,7 @@ pub unsafe extern "C" fn fl_adaptive_gms_step_checked(
     r: *const FlSetpoint,
     u_out: *mut f64,
 ) -> c_int {
-    guard(FlStatus::Internal as c_int, || {
-        step::<AdaptiveGms>(mem, MAGIC_ADAPTIVE, m, r, u_out) as c_int
-    })
+    step_checked::<AdaptiveGms>(mem, m, r, u_out)
 }
 
 /// The current estimates into `*out`.
@@ -524,7 +551,7 @@ pub unsafe extern "C" fn fl_adaptive_gms_estimates(mem: *mut c_void, out: *mut F
         if out.is_null() {
             return FlStatus::NullPointer as c_int;
         }
-        let inst = match instance::<AdaptiveGms>(mem, MAGIC_ADAPTIVE) {
+        let inst = match instance::<AdaptiveGms>(mem) {
             Ok(i) => i,
             Err(e) => return e as c_int,
         };
@@ -562,17 +589,8 @@ pub unsafe extern "C" fn fl_adaptive_gms_f32_init(
     design: *const FlAdaptiveGmsDesign,
     sample_s: f64,
 ) -> c_int {
-    guard(FlStatus::Internal as c_int, || {
-        if design.is_null() {
-            return FlStatus::NullPointer as c_int;
-        }
-        match (*design).core_design().map(|d| d.params()) {
-            Some(Ok(p)) => match AdaptiveGmsF32::new(p) {
-                Ok(c) => init(mem, len, MAGIC_ADAPTIVE_F32, sample_s, c) as c_int,
-                Err(_) => FlStatus::InvalidParameter as c_int,
-            },
-            _ => FlStatus::InvalidParameter as c_int,
-        }
+    init_with(mem, len, sample_s, || {
+        AdaptiveGmsF32::new(design_params(design)?).map_err(|_| FlStatus::InvalidParameter)
     })
 }
 
@@ -584,9 +602,7 @@ pub unsafe extern "C" fn fl_adaptive_gms_f32_step_checked(
     r: *const FlSetpoint,
     u_out: *mut f64,
 ) -> c_int {
-    guard(FlStatus::Internal as c_int, || {
-        step::<AdaptiveGmsF32>(mem, MAGIC_ADAPTIVE_F32, m, r, u_out) as c_int
-    })
+    step_checked::<AdaptiveGmsF32>(mem, m, r, u_out)
 }
 
 /// One sample: the force in newtons. On an error the last finite force, with the status in `fl_last_status`.
@@ -596,9 +612,7 @@ pub unsafe extern "C" fn fl_adaptive_gms_f32_step(
     m: *const FlMeasurement,
     r: *const FlSetpoint,
 ) -> f64 {
-    let mut u = 0.0;
-    fl_adaptive_gms_f32_step_checked(mem, m, r, &mut u);
-    u
+    step_value::<AdaptiveGmsF32>(mem, m, r)
 }
 
 // ------------------------------------------------------------------------------ model-based
@@ -637,14 +651,11 @@ pub unsafe extern "C" fn fl_model_based_init(
     params: *const FlModelBasedParams,
     sample_s: f64,
 ) -> c_int {
-    guard(FlStatus::Internal as c_int, || {
+    init_with(mem, len, sample_s, || {
         if params.is_null() {
-            return FlStatus::NullPointer as c_int;
+            return Err(FlStatus::NullPointer);
         }
-        match model_based(&*params) {
-            Some(c) => init(mem, len, MAGIC_MODEL, sample_s, c) as c_int,
-            None => FlStatus::InvalidParameter as c_int,
-        }
+        model_based(&*params).ok_or(FlStatus::InvalidParameter)
     })
 }
 
@@ -684,9 +695,7 @@ fn model_based(p: &FlModelBasedParams) -> Option<ModelBased<FixedGms>> {
 /// One sample: the force in newtons. On an error the last finite force, with the status in `fl_last_status`.
 #[no_mangle]
 pub unsafe extern "C" fn fl_model_based_step(mem: *mut c_void, m: *const FlMeasurement, r: *const FlSetpoint) -> f64 {
-    let mut u = 0.0;
-    fl_model_based_step_checked(mem, m, r, &mut u);
-    u
+    step_value::<ModelBased<FixedGms>>(mem, m, r)
 }
 
 /// One sample, the force into `*u_out` (the last finite one on an error), the status returned.
@@ -697,7 +706,5 @@ pub unsafe extern "C" fn fl_model_based_step_checked(
     r: *const FlSetpoint,
     u_out: *mut f64,
 ) -> c_int {
-    guard(FlStatus::Internal as c_int, || {
-        step::<ModelBased<FixedGms>>(mem, MAGIC_MODEL, m, r, u_out) as c_int
-    })
+    step_checked::<ModelBased<FixedGms>>(mem, m, r, u_out)
 }
