@@ -46,7 +46,7 @@ def test_identified_model_predicts_held_out_motion():
 
 def test_least_squares_is_the_default_and_predicts_as_well_as_the_swarm():
     """The default method: least squares from the data's guess. On the documented 4 s / 5 kHz cases
-    (benchmarks/identify_synthetic.py) 6.3x and 7.0x faster than PSO in the same run, at 1.090x and
+    (benchmarks/identify_synthetic.py) 6.9x and 7.3x faster than PSO in the same run, at 1.090x and
     1.005x PSO's held-out error; here, on the short case, within 1.1x of the swarm above."""
     t, x, F = make(**TRAIN)
     held = make(**HELD)

@@ -74,16 +74,6 @@ def _cmd_simulate(args) -> int:
     return 0
 
 
-REFERENCE_T_END = {"step": 1.0, "random-step": 5.0, "ramp": 4.0, "triangle": 4.0, "multisine": 20.0}
-
-
-def _reference(name: str, seed: int):
-    from . import control as c
-
-    return {"step": c.Step(), "random-step": c.RandomSteps(seed=seed), "ramp": c.Ramp(), "triangle": c.Triangle(),
-            "multisine": c.Multisine(seed=seed + 1)}[name]
-
-
 def _add_loop_options(parser) -> None:
     """--encoder-resolution ... --force-resolution: the loop between plant and controller."""
     g = parser.add_argument_group("sensing and actuation (default: ideal)")
@@ -145,8 +135,8 @@ def _cmd_track(args) -> int:
         t0, t1 = run.time[0], run.time[-1]
         print(f"adapted for {how}: RMS error {run.rms(t0, t0 + 0.25 * (t1 - t0)):.3e} m in the first quarter, "
               f"{run.rms(t0 + 0.75 * (t1 - t0)):.3e} m in the last")
-    t_end = args.t_end if args.t_end is not None else REFERENCE_T_END[args.reference]
-    r = c.track(plant, ctrl, _reference(args.reference, args.seed), t_end=t_end, sample_s=args.sample,
+    t_end = args.t_end if args.t_end is not None else c.REFERENCE_T_END[args.reference]
+    r = c.track(plant, ctrl, c.named_reference(args.reference, args.seed), t_end=t_end, sample_s=args.sample,
                 record_every=args.record_every, progress=sys.stderr.isatty(), description=args.controller, **loop)
     r.to_csv(args.out)
     if args.plot:
@@ -302,6 +292,7 @@ def _cmd_demo(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from .control import REFERENCE_T_END
     from .io import KNOWN_MODELS
 
     from .simulate import DEFAULT_DT_S

@@ -366,6 +366,19 @@ class Recorded(_Reference):
         return _core.Reference.samples(t.tolist(), x.tolist(), cs(t, 1).tolist(), cs(t, 2).tolist())
 
 
+#: The references the command line and sweeps name, with their default durations [s].
+REFERENCE_T_END = {"step": 1.0, "random-step": 5.0, "ramp": 4.0, "triangle": 4.0, "multisine": 20.0}
+
+
+def named_reference(name: str, seed: int = 0) -> "Reference":
+    """The reference a name of :data:`REFERENCE_T_END` stands for (``seed``: the random steps' levels, the
+    multisine's phases)."""
+    if name not in REFERENCE_T_END:
+        raise InputError(f"invalid reference = {name!r}: expected one of {', '.join(REFERENCE_T_END)}")
+    return {"step": Step, "random-step": lambda: RandomSteps(seed=seed), "ramp": Ramp, "triangle": Triangle,
+            "multisine": lambda: Multisine(seed=seed + 1)}[name]()
+
+
 Controller = Union[PID, Oracle, ModelBased, AdaptiveGMS]
 Reference = Union[Step, RandomSteps, Ramp, Triangle, Multisine, SpeedSweep, Recorded]
 

@@ -380,7 +380,7 @@ def _least_squares_fit(space: _Space, p0, t, x, f, max_nfev: int = 40):
 
     sol = least_squares(fun, np.clip(p0, space.lo, space.hi), jac=lambda p: _fd_jacobian(space, p, simulate, len(f))[0],
                         bounds=(space.lo, space.hi), method="trf", x_scale="jac", max_nfev=max_nfev)
-    return sol.x, float(np.sqrt(np.mean(fun(sol.x) ** 2))), runs
+    return sol.x, float(np.sqrt(np.mean(sol.fun ** 2))), runs  # sol.fun: the residual at sol.x
 
 
 def identify_gms(t, x, friction, *, blocks: int = 4, method: str = "lsq", seed: int = 0, heldout=None,
@@ -396,7 +396,7 @@ def identify_gms(t, x, friction, *, blocks: int = 4, method: str = "lsq", seed: 
         N >= 1.
     method : {"lsq", "pso", "nelder-mead"}
         "lsq" (default): bounded trust-region least squares (scipy) from the guess read off the data,
-        its Jacobian by central differences in one parallel batch: 7-27x faster than "pso" on the
+        its Jacobian by central differences in one parallel batch: about 7x faster than "pso" on the
         documented cases, at a held-out error within 1.09x of it (docs/identification.md).
         "pso": a seeded particle swarm over the bounded search box (one particle starts from a guess
         read off the data), then a Nelder-Mead polish of the three best particles.

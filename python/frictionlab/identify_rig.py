@@ -266,9 +266,7 @@ def identify_from_rig(t, x, u, *, blocks: int = 4, method: str = "lsq", seed: in
     # leave (measured on the documented chain: with a 40 x 60 swarm and 1000-evaluation simplexes the
     # residual stayed at 3.9-5.0 mN over three seeds; from the guess, 1.31 mN, the hidden parameters' 1.36)
     polished = [_polish(space, p, t, xs, a, us, aa, filt) for p in [guess] + [c[0] for c in found]]
-    best_p, mass, rms = min(polished, key=lambda c: c[2])
-    F = _simulate(space, [best_p], t, xs, filt)[0]
-    mass, r = _profiled(F, a, us, aa)
+    best_p, mass, r, rms = min(polished, key=lambda c: c[3])
     intervals, pinned, tau = _intervals(space, best_p, mass, r, t, xs, a, filt)
     model = space.model(best_p)
     h_rms = h_norm = None
@@ -297,7 +295,8 @@ def _jacobian(space, p, t, xs, filt):
 
 def _polish(space, p0, t, xs, a, us, aa, filt):
     """Trust-region least squares (scipy, bounded) on the residual ``u − m a − F_θ`` over (θ, m), from
-    the search's best point, with the Jacobian from :func:`_jacobian`. The swarm and the simplex find
+    the search's best point, with the Jacobian from :func:`_jacobian`. Returns (θ, mass, residual,
+    RMS), the start's own if least squares did not improve on it. The swarm and the simplex find
     the basin; Gauss–Newton steps find its bottom (on the documented chain the residual fell from
     4.8 mN to the true parameters' 1.4 mN)."""
     from scipy.optimize import least_squares
@@ -327,13 +326,14 @@ def _polish(space, p0, t, xs, a, us, aa, filt):
     hi = np.concatenate([space.hi, [np.inf]])
     z0 = np.clip(np.concatenate([p0, [max(m0, 1e-6)]]), lo, hi)
     sol = least_squares(fun, z0, jac=jac, bounds=(lo, hi), method="trf", x_scale="jac", max_nfev=60)
+    r0 = us - m0 * a - F0
+    rms0 = float(np.sqrt(np.mean(r0 ** 2)))
     F = friction(sol.x[:-1])
     if F is None:
-        return p0, m0, float(np.sqrt(np.mean((us - m0 * a - F0) ** 2)))
+        return p0, m0, r0, rms0
     m, r = _profiled(F, a, us, aa)
     rms = float(np.sqrt(np.mean(r ** 2)))
-    rms0 = float(np.sqrt(np.mean((us - m0 * a - F0) ** 2)))
-    return (sol.x[:-1], m, rms) if rms <= rms0 else (p0, m0, rms0)
+    return (sol.x[:-1], m, r, rms) if rms <= rms0 else (p0, m0, r0, rms0)
 
 
 def _intervals(space, p, mass, r, t, xs, a, filt):

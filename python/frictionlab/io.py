@@ -190,13 +190,18 @@ def plant_from_dict(data: dict, where: str = "parameters") -> Plant:
     return Plant(mass_kg=p.get("mass_kg", 1.0), friction=friction)
 
 
+def read_text(path) -> str:
+    """A file's text, or an error naming the file and why it cannot be read."""
+    try:
+        return Path(path).read_text()
+    except OSError as e:
+        raise InputError(f"cannot read {path}: {e.strerror}") from None
+
+
 def load_plant(path) -> Plant:
     """Read a parameter file (``.toml`` or ``.json``, either layout) into a :class:`Plant`."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as e:
-        raise InputError(f"cannot read {path}: {e.strerror}") from None
+    text = read_text(path)
     try:
         if path.suffix.lower() == ".json":
             data = json.loads(text)

@@ -137,12 +137,10 @@ def _axis(d: dict, i: int) -> Axis:
 
 def load_sweep(path) -> SweepConfig:
     """Read and validate a sweep file (every error names the key and the value)."""
+    from .io import read_text
+
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as e:
-        raise InputError(f"cannot read {path}: {e.strerror}") from None
-    return parse_sweep(text, str(path), path.resolve().parent)
+    return parse_sweep(read_text(path), str(path), path.resolve().parent)
 
 
 def parse_sweep(text: str, where: str, base_dir: Path) -> SweepConfig:
@@ -163,6 +161,11 @@ def parse_sweep(text: str, where: str, base_dir: Path) -> SweepConfig:
     bad = sorted(set(base) - allowed)
     if bad:
         raise InputError(f"invalid {path}: [base] has an unknown key {bad[0]!r} (allowed: {', '.join(sorted(allowed))})")
+    from .control import REFERENCE_T_END
+
+    if base.get("reference", "triangle") not in REFERENCE_T_END:
+        raise InputError(f"invalid {path}: [base] reference = {base.get('reference')!r}; expected one of "
+                         f"{', '.join(REFERENCE_T_END)}")
     if base.get("controller", "pid") not in CONTROLLERS:
         raise InputError(f"invalid {path}: [base] controller = {base.get('controller')!r}; expected one of "
                          f"{', '.join(CONTROLLERS)}")
@@ -230,7 +233,6 @@ def _scenario(cfg: SweepConfig, nominal, values: Dict[str, float]):
     """The plant, sensing, actuation and reference seed of one run."""
     from dataclasses import replace
 
-    from . import control as c
     from .models import GMS, ExponentialStribeck, Plant
 
     plant, sensing, actuation = nominal
@@ -257,10 +259,18 @@ def _scenario(cfg: SweepConfig, nominal, values: Dict[str, float]):
                    c_n_per_s=value("friction.c_n_per_s", f.c_n_per_s), stribeck=s,
                    viscous_n_s_per_m=value("friction.viscous_n_s_per_m", f.viscous_n_s_per_m), slip_law=f.slip_law)
     plant = Plant(mass_kg=value("plant.mass_kg", plant.mass_kg), friction=friction)
-    sens = replace(sensing, **{k.split(".", 1)[1]: (int(v) if k == "sensing.seed" else value(k, getattr(
-        sensing, k.split(".", 1)[1]))) for k, v in values.items() if k.startswith("sensing.")})
-    act = replace(actuation, **{k.split(".", 1)[1]: (int(round(v)) if k == "actuation.delay_samples" else value(
-        k, getattr(actuation, k.split(".", 1)[1]) or 0.0)) for k, v in values.items() if k.startswith("actuation.")})
+    # whole-number parameters are taken as given (a seed) or rounded (a delay), not scaled
+    whole = {"sensing.seed": int, "actuation.delay_samples": lambda v: int(round(v))}
+
+    def updated(obj, prefix):
+        changes = {}
+        for k, v in values.items():
+            if k.startswith(prefix):
+                field = k[len(prefix):]
+                changes[field] = whole[k](v) if k in whole else value(k, getattr(obj, field) or 0.0)
+        return replace(obj, **changes)
+
+    sens, act = updated(sensing, "sensing."), updated(actuation, "actuation.")
     return plant, sens, act, int(values.get("reference.seed", 0))
 
 
@@ -285,17 +295,15 @@ class _Runner:
         self.nominal, self.controller, self.runs = _Runner._cache[key]
 
     def chunk(self, rows: Sequence[int], threads: int) -> List[dict]:
-        from .cli import REFERENCE_T_END, _reference
+        from .control import REFERENCE_T_END, named_reference
 
         b = self.cfg.base
         name = b.get("reference", "triangle")
-        if name not in REFERENCE_T_END:
-            raise InputError(f"invalid sweep: [base] reference = {name!r}; expected one of {', '.join(REFERENCE_T_END)}")
         t_end = float(b.get("t_end_s", REFERENCE_T_END[name]))
         jobs = []
         for i in rows:
             plant, sens, act, seed = _scenario(self.cfg, self.nominal, self.runs[i])
-            ref = _reference(name, seed)._core(t_end)
+            ref = named_reference(name, seed)._core(t_end)
             jobs.append((plant._handle, self.controller._core(plant), ref, sens._core(), act._core()))
         out = _core.track_batch(jobs, sample=float(b.get("sample_s", 1e-4)), t_end=t_end,
                                 metrics_from=float(b.get("metrics_from_s", 0.5 * t_end)),
