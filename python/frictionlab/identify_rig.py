@@ -175,13 +175,10 @@ def _smooth_derivatives(t, x, u, smooth_s):
     return xs, filt.second_derivative(x), filt.smooth(u_mid), filt
 
 
-def _simulate(space: _Space, P, t, x, filt=None):
+def _simulate(space: _Space, P, t, x, filt):
     """The friction of each candidate driven by x (None where a candidate is not a valid model),
-    filtered as u is when ``filt`` is given, and cut to the interior where the filter fits."""
-    out = _simulate_batch(space, P, t, x)
-    if filt is None:
-        return out
-    return [None if F is None else filt.smooth(F)[filt.inside] for F in out]
+    filtered as u is and cut to the interior where the filter fits."""
+    return [None if F is None else filt.smooth(F)[filt.inside] for F in _simulate_batch(space, P, t, x)]
 
 
 def _profiled(F, a, us, aa):
