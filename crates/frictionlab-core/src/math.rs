@@ -22,6 +22,14 @@ mod imp {
     pub fn sqrt(x: f64) -> f64 {
         x.sqrt()
     }
+    #[inline(always)]
+    pub fn sin(x: f64) -> f64 {
+        x.sin()
+    }
+    #[inline(always)]
+    pub fn ceil(x: f64) -> f64 {
+        x.ceil()
+    }
 }
 
 #[cfg(any(not(feature = "std"), target_os = "none"))]
@@ -41,6 +49,14 @@ mod imp {
     #[inline(always)]
     pub fn sqrt(x: f64) -> f64 {
         libm::sqrt(x)
+    }
+    #[inline(always)]
+    pub fn sin(x: f64) -> f64 {
+        libm::sin(x)
+    }
+    #[inline(always)]
+    pub fn ceil(x: f64) -> f64 {
+        libm::ceil(x)
     }
 }
 

@@ -24,6 +24,8 @@ pub enum SimError {
     /// The switching logic chattered without making progress.
     #[error("more than {limit} friction-mode switches within one step ending at t = {t_s:.9} s: the model chatters (Zeno behaviour); check the parameters or reduce dt")]
     TooManySwitches { t_s: f64, limit: usize },
+    #[error("the friction model is too stiff for the explicit integrator at t = {t_s:.9} s: its internal state's rate {} 1/s needs more than {steps} RK4 steps within one step dt; check sigma0 and the speed", Num(*rate_per_s))]
+    TooStiff { t_s: f64, rate_per_s: f64, steps: u64 },
 }
 
 impl SimError {

@@ -66,7 +66,7 @@ impl<F: FrictionModel> Plant<F> {
         let z = &y[2..];
         let (head, rates) = dy.split_at_mut(2);
         head[0] = v;
-        head[1] = self.acceleration(u, self.friction.friction(v, z));
+        head[1] = self.acceleration(u, self.friction.friction_in_modes(v, z, modes));
         self.friction.rates(v, z, modes, rates);
     }
 

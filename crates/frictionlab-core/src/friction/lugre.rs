@@ -15,7 +15,7 @@
 //! the model is smooth (stiff, though: the bristle's rate `σ₀|v|/g(v)` reaches 3.7e4 s⁻¹ at
 //! 0.37 m/s in the benchmark).
 
-use super::{FrictionModel, Label, Transition};
+use super::{reverse_if_needed, Direction, FrictionModel, Label, Transition};
 use crate::error::{check, ParamError};
 use crate::math::exp;
 use crate::stribeck::StribeckCurve;
@@ -87,36 +87,68 @@ impl<C: StribeckCurve> LuGre<C> {
     /// ż at velocity v and bristle deflection z.
     #[inline]
     pub fn bristle_rate(&self, v: f64, z: f64) -> f64 {
-        v - self.sigma0_n_per_m * v.abs() * z / self.curve.eval(v.abs())
+        self.rate_at_speed(v, v.abs(), z)
+    }
+
+    /// ż with |v| given as `speed` (within a direction of motion, `d·v`: smooth in v).
+    #[inline]
+    fn rate_at_speed(&self, v: f64, speed: f64, z: f64) -> f64 {
+        v - self.sigma0_n_per_m * speed * z / self.curve.eval(v.abs())
+    }
+
+    #[inline]
+    fn force_at_speed(&self, v: f64, speed: f64, z: f64) -> f64 {
+        let zdot = self.rate_at_speed(v, speed, z);
+        self.sigma0_n_per_m * z + self.sigma1(v) * zdot + self.viscous_n_s_per_m * v
     }
 }
 
 impl<C: StribeckCurve + Clone + core::fmt::Debug> FrictionModel for LuGre<C> {
-    type Mode = ();
+    /// The direction of motion, switched where the velocity passes through zero (located by the
+    /// integrator), so that |v| is smooth within a step and RK4 keeps its order.
+    type Mode = Direction;
 
     fn states(&self) -> usize {
         1
     }
     fn modes(&self) -> usize {
-        0
+        1
     }
-    fn rest_mode(&self) {}
+    fn rest_mode(&self) -> Direction {
+        Direction::Positive
+    }
 
     fn friction(&self, v: f64, z: &[f64]) -> f64 {
-        let zdot = self.bristle_rate(v, z[0]);
-        self.sigma0_n_per_m * z[0] + self.sigma1(v) * zdot + self.viscous_n_s_per_m * v
+        self.force_at_speed(v, v.abs(), z[0])
+    }
+    #[inline]
+    fn friction_in_modes(&self, v: f64, z: &[f64], modes: &[Direction]) -> f64 {
+        self.force_at_speed(v, modes[0].sign() * v, z[0])
     }
 
-    fn rates(&self, v: f64, z: &[f64], _: &[()], out: &mut [f64]) {
-        out[0] = self.bristle_rate(v, z[0]);
+    fn rates(&self, v: f64, z: &[f64], modes: &[Direction], out: &mut [f64]) {
+        out[0] = self.rate_at_speed(v, modes[0].sign() * v, z[0]);
     }
 
-    fn switching_value(&self, _: usize, _: (), _: f64, _: &[f64]) -> f64 {
-        1.0 // no modes: nothing ever switches
+    /// `σ₀|v|/g(v)`: the bristle equation's eigenvalue.
+    #[inline]
+    fn fastest_rate(&self, v: f64, _: &[f64]) -> f64 {
+        self.sigma0_n_per_m * v.abs() / self.curve.eval(v.abs())
     }
 
-    fn update_modes(&self, _: f64, _: &[f64], _: &mut [()], _: impl FnMut(usize, Transition)) -> usize {
-        0
+    fn switching_value(&self, _: usize, d: Direction, v: f64, _: &[f64]) -> f64 {
+        d.sign() * v
+    }
+
+    /// A reversal (counted as [`Transition::Stick`], the velocity through zero) sets the direction.
+    fn update_modes(
+        &self,
+        v: f64,
+        _: &[f64],
+        modes: &mut [Direction],
+        mut on_switch: impl FnMut(usize, Transition),
+    ) -> usize {
+        reverse_if_needed(v, modes, &mut on_switch)
     }
 
     /// `|z| ≤ max(g(0), g(v))/σ₀`: no steady sliding deflects the bristles further (for a curve
@@ -141,9 +173,10 @@ impl<C: StribeckCurve + Clone + core::fmt::Debug> FrictionModel for LuGre<C> {
         v: f64,
         dt: f64,
         z: &mut [f64],
-        _: &mut [()],
-        _: impl FnMut(usize, Transition),
+        modes: &mut [Direction],
+        mut on_switch: impl FnMut(usize, Transition),
     ) {
+        reverse_if_needed(v, modes, &mut on_switch);
         if v == 0.0 {
             return;
         }
@@ -157,10 +190,13 @@ impl<C: StribeckCurve + Clone + core::fmt::Debug> FrictionModel for LuGre<C> {
         Label { stem: "z", index: None }
     }
     fn mode_label(&self, _: usize) -> Label {
-        Label { stem: "", index: None }
+        Label {
+            stem: "moving_positive",
+            index: None,
+        }
     }
-    fn mode_flag(&self, _: ()) -> bool {
-        false
+    fn mode_flag(&self, d: Direction) -> bool {
+        d == Direction::Positive
     }
 }
 
@@ -186,7 +222,13 @@ mod tests {
         for v in [-3e-3, -1e-4, 2e-5, 1e-3, 0.1] {
             let mut z = [0.0];
             // ten time constants at the slowest of these speeds
-            m.advance_at_constant_velocity(v, 10.0 * 1.5 / (1e5 * v.abs()), &mut z, &mut [], |_, _| {});
+            m.advance_at_constant_velocity(
+                v,
+                10.0 * 1.5 / (1e5 * v.abs()),
+                &mut z,
+                &mut [Direction::Positive],
+                |_, _| {},
+            );
             let f = m.friction(v, &z);
             let want = m.curve.eval(v.abs()) * v.signum() + 0.4 * v;
             assert!((f - want).abs() < 1e-3 * want.abs(), "v = {v}: {f} vs {want}");
@@ -198,7 +240,7 @@ mod tests {
         let m = benchmark();
         let (v, t) = (3e-4, 2e-3);
         let mut z = [2e-6];
-        m.advance_at_constant_velocity(v, t, &mut z, &mut [], |_, _| {});
+        m.advance_at_constant_velocity(v, t, &mut z, &mut [Direction::Positive], |_, _| {});
         let mut y = 2e-6;
         let n = 20_000;
         let h = t / n as f64;

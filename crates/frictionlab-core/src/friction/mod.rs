@@ -15,10 +15,16 @@
 //! model's switching rules. At a switch the states and the velocity are continuous: only the
 //! mode, and with it `ż`, jumps.
 
+pub mod dahl;
+pub mod elasto_plastic;
 pub mod gms;
 pub mod lugre;
+pub mod maxwell_slip;
+pub use dahl::Dahl;
+pub use elasto_plastic::ElastoPlastic;
 pub use gms::{BlockMode, Direction, Gms, InverseS, SlipLaw, Transition};
 pub use lugre::LuGre;
+pub use maxwell_slip::MaxwellSlip;
 
 use core::fmt;
 
@@ -39,6 +45,23 @@ impl fmt::Display for Label {
             Some(i) => write!(f, "{}_{}", self.stem, i),
             None => f.write_str(self.stem),
         }
+    }
+}
+
+/// The single-mode bookkeeping of the bristle models: the direction of motion flips where the
+/// velocity passes through zero, counted as [`Transition::Stick`].
+#[inline]
+pub(crate) fn reverse_if_needed(
+    v: f64,
+    modes: &mut [Direction],
+    mut on_switch: impl FnMut(usize, Transition),
+) -> usize {
+    if modes[0].sign() * v < 0.0 {
+        modes[0] = Direction::of(v);
+        on_switch(0, Transition::Stick);
+        1
+    } else {
+        0
     }
 }
 
@@ -72,8 +95,25 @@ pub trait FrictionModel {
 
     /// The friction force \[N\] at velocity `v` with internal states `z`.
     fn friction(&self, v: f64, z: &[f64]) -> f64;
+    /// The friction force with the modes known: what the integrator differentiates. A model whose
+    /// force has a kink a mode resolves (a bristle model's |v|, smooth within one direction of
+    /// motion) uses the mode's branch; the default is [`FrictionModel::friction`].
+    #[inline]
+    fn friction_in_modes(&self, v: f64, z: &[f64], _modes: &[Self::Mode]) -> f64 {
+        self.friction(v, z)
+    }
     /// `ż` with the modes held fixed, into `out`.
     fn rates(&self, v: f64, z: &[f64], modes: &[Self::Mode], out: &mut [f64]);
+
+    /// An estimate of the fastest rate \[1/s\] of the internal states at `(v, z)`: the magnitude of
+    /// the largest eigenvalue of `∂ż/∂z` (a bristle model: `σ₀|v|/g(v)`). An explicit integrator
+    /// bounds its step by it (the simulation crate's `HybridRk4`); 0 (the
+    /// default) means the model sets no bound (GMS: its slip law's rate `C/s(v)` is far below the
+    /// steps used).
+    #[inline]
+    fn fastest_rate(&self, _v: f64, _z: &[f64]) -> f64 {
+        0.0
+    }
 
     /// Element `i`'s switching function in `mode` at `(v, z)`; see [`FrictionModel::fires`].
     fn switching_value(&self, i: usize, mode: Self::Mode, v: f64, z: &[f64]) -> f64;

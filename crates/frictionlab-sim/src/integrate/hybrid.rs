@@ -170,8 +170,24 @@ impl<F: FrictionModel> Stepper<F> for HybridRk4 {
             let (ta, tb) = grid.bounds(j);
             let mut t = ta;
             let mut switches = 0usize;
+            let mut bounded_steps = 0u64;
             while t < tb {
-                let h = tb - t;
+                // a stiff model's step is bounded by its fastest rate (see `MAX_RATE_TIMES_STEP`)
+                let rate = plant.friction().fastest_rate(state.y[1], &state.y[2..]);
+                let (h, end) = match bounded_step(rate, tb - t) {
+                    Some(hb) => {
+                        bounded_steps += 1;
+                        if bounded_steps > MAX_BOUNDED_STEPS {
+                            return Err(SimError::TooStiff {
+                                t_s: t,
+                                rate_per_s: rate,
+                                steps: MAX_BOUNDED_STEPS,
+                            });
+                        }
+                        (hb, t + hb)
+                    }
+                    None => (tb - t, tb),
+                };
                 {
                     let Buffers { k, tmp, trial, .. } = &mut self.buf;
                     rk4(plant, &state.modes, u, t, h, &state.y, trial, k, tmp);
@@ -195,11 +211,11 @@ impl<F: FrictionModel> Stepper<F> for HybridRk4 {
                     }
                     Some(_) => {
                         state.y.copy_from_slice(&self.buf.best);
-                        t = tb;
+                        t = end;
                     }
                     None => {
                         state.y.copy_from_slice(&self.buf.trial);
-                        t = tb;
+                        t = end;
                     }
                 }
                 self.t_now = t;
@@ -222,6 +238,21 @@ impl<F: FrictionModel> Stepper<F> for HybridRk4 {
     fn switch_log(&self) -> &[SwitchEvent] {
         self.switches.log()
     }
+}
+
+/// The largest `|λ| h` a step may take, with λ the model's [`FrictionModel::fastest_rate`] at the
+/// step's start. RK4's stability limit on a decaying mode is 2.785; at 0.5 its amplification
+/// `R(−0.5) = 0.60677` is within 3e-4 of `e^{−0.5}`, so the bristle's transients are followed, not
+/// merely kept stable (the convergence study is in docs/models.md).
+pub const MAX_RATE_TIMES_STEP: f64 = 0.5;
+
+/// More bounded sub-steps than this within one step of the grid is reported as too stiff.
+pub const MAX_BOUNDED_STEPS: u64 = 1 << 20;
+
+/// The step a rate `rate` allows, if it is shorter than `span`.
+#[inline]
+fn bounded_step(rate: f64, span: f64) -> Option<f64> {
+    (rate.is_finite() && rate * span > MAX_RATE_TIMES_STEP).then(|| MAX_RATE_TIMES_STEP / rate)
 }
 
 /// One classical RK4 step of size `h` from `(t, y0)` into `out`, modes frozen; `u(t, x, v)` at

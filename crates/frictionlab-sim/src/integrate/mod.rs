@@ -323,3 +323,18 @@ pub(crate) fn rk4_after_k1(
         *o = y + h6 * (a + 2.0 * (b + c) + d);
     }
 }
+
+impl Simulate for frictionlab_core::friction::Dahl {
+    type Stepper = HybridRk4;
+}
+
+impl<S: AsRef<[f64]> + Clone + core::fmt::Debug + Send + Sync> Simulate for frictionlab_core::friction::MaxwellSlip<S> {
+    type Stepper = HybridRk4;
+}
+
+impl<C> Simulate for frictionlab_core::friction::ElastoPlastic<C>
+where
+    C: frictionlab_core::stribeck::StribeckCurve + Clone + core::fmt::Debug + Send + Sync,
+{
+    type Stepper = HybridRk4;
+}
