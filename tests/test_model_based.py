@@ -73,13 +73,20 @@ def test_track_cli_model_based_from_a_parameter_file(tmp_path, capsys):
     assert "only the model-based controller" in capsys.readouterr().err
 
 
-def test_a_parameter_file_for_another_model_is_refused_naming_both(tmp_path, capsys):
+def test_a_parameter_file_for_an_unknown_model_or_with_another_models_keys_is_refused(tmp_path, capsys):
     params = tmp_path / "p.json"
-    d = plant_to_dict(PLANT)
-    d["friction"]["model"] = "lugre"
-    params.write_text(json.dumps(d))
     out = tmp_path / "o.csv"
+    d = plant_to_dict(PLANT)
+    d["friction"]["model"] = "karnopp"
+    params.write_text(json.dumps(d))
     assert main(["track", "--controller", "model-based", "--friction-params", str(params), "--reference", "triangle",
                  "--out", str(out)]) == 2
     err = capsys.readouterr().err
-    assert "'lugre'" in err and "'gms'" in err
+    assert "'karnopp'" in err and all(f"'{m}'" in err for m in ("gms", "lugre", "dahl", "elasto-plastic",
+                                                                "maxwell-slip"))
+    d["friction"]["model"] = "lugre"  # GMS's keys under LuGre's name
+    params.write_text(json.dumps(d))
+    assert main(["track", "--controller", "model-based", "--friction-params", str(params), "--reference", "triangle",
+                 "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "model 'lugre'" in err and "unknown key" in err

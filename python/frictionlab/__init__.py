@@ -4,7 +4,8 @@ The numerics run in a Rust core; this package is the front: validated models, nu
 and out, result objects with plots, the command line and the paper's reproduction.
 """
 from ._errors import InputError, ParameterError, SaturationWarning, SimulationError, StabilityWarning
-from .models import GMS, SLIP_LAWS, ExponentialStribeck, Plant, PolynomialStribeck
+from .models import (FRICTION_MODELS, GMS, SLIP_LAWS, Dahl, ElastoPlastic, ExponentialStribeck, LuGre, MaxwellSlip, Plant,
+                     PolynomialStribeck)
 from .result import MotionResult, SimulationResult, SwitchLog
 from .loop import Actuation, Sensing, sampled_loop_poles
 from .control import (DEFAULT_SAMPLE_S, PAPER_ADAPTATION, PID, AdaptationStage, AdaptiveGMS, ModelBased, Multisine, Oracle, Ramp,
@@ -17,7 +18,8 @@ from .stribeck_fit import fit_polynomial
 __version__ = "0.1.0"
 
 __all__ = [
-    "DEFAULT_DT_S", "ExponentialStribeck", "ForceProfile", "GMS", "InitialState", "InputError", "MotionResult",
+    "DEFAULT_DT_S", "ExponentialStribeck", "ForceProfile", "GMS", "LuGre", "Dahl", "ElastoPlastic", "MaxwellSlip",
+    "FRICTION_MODELS", "InitialState", "InputError", "MotionResult",
     "ParameterError", "SaturationWarning", "StabilityWarning", "Plant", "PolynomialStribeck", "SLIP_LAWS", "SimulationError", "SimulationResult", "SwitchLog",
     "simulate", "simulate_motion", "simulate_batch", "DEFAULT_SAMPLE_S", "PID", "AdaptiveGMS", "ModelBased", "Oracle", "Step", "RandomSteps", "Ramp",
     "Triangle", "Multisine", "SpeedSweep", "Recorded", "Sensing", "Actuation", "TrackingResult", "track", "sampled_loop_poles", "adapt_first", "adapt_in_stages", "AdaptationStage", "PAPER_ADAPTATION",

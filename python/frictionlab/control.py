@@ -14,7 +14,7 @@ import numpy as np
 from . import _core
 from ._errors import InputError, SaturationWarning, SimulationError, StabilityWarning
 from .loop import Actuation, Sensing, sampled_loop_poles
-from .models import GMS, ExponentialStribeck, Plant
+from .models import FRICTION_MODELS, GMS, ExponentialStribeck, FrictionModel, Plant
 from .result import TrackingResult
 from .stribeck_fit import PAPER_FIT_INTERVAL_M_PER_S, fit_polynomial
 
@@ -83,7 +83,7 @@ class ModelBased:
     ``frictionlab identify`` writes (its ``mass_kg`` included).
     """
 
-    friction: GMS
+    friction: FrictionModel
     mass_kg: float = 1.0
     kappa: float = 200.0
     ki_n_per_m_s: float = 0.0
@@ -91,8 +91,9 @@ class ModelBased:
     _handle: object = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self):
-        if not isinstance(self.friction, GMS):
-            raise InputError(f"invalid friction = {self.friction!r:.60}: expected a frictionlab.GMS")
+        if not isinstance(self.friction, FRICTION_MODELS):
+            raise InputError(f"invalid friction = {self.friction!r:.60}: expected one of "
+                             f"{', '.join(c.__name__ for c in FRICTION_MODELS)}")
         object.__setattr__(self, "_handle", _core.ModelBased(
             self.friction._handle, mass_kg=float(self.mass_kg), kappa=float(self.kappa),
             ki_n_per_m_s=float(self.ki_n_per_m_s), drive=str(self.drive)))
@@ -417,7 +418,8 @@ def _stability_note(plant: Plant, controller, sample_s: float, actuation: Option
 
 def _truth(plant: Plant, c: AdaptiveGMS) -> Optional["_core.AdaptiveTruth"]:
     f = plant.friction
-    if not isinstance(f.stribeck, ExponentialStribeck) or f.blocks != c.blocks:
+    # the linear parameterisation's true values exist only for a GMS plant of the estimator's shape
+    if not isinstance(f, GMS) or not isinstance(f.stribeck, ExponentialStribeck) or f.blocks != c.blocks:
         return None
     try:
         beta, _, _ = fit_polynomial(f.stribeck, c.order, c.speed_interval_m_per_s)

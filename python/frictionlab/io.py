@@ -23,6 +23,40 @@ Layout 1, frictionlab's own (every key optional; the paper's value where left ou
     shape = 0.78
     # or: kind = "polynomial", coefficients = [...], speed_limits_m_per_s = [lo, hi]
 
+``model`` in ``[friction]`` names the friction model: ``"gms"`` (the default, above),
+``"lugre"``, ``"dahl"``, ``"elasto-plastic"`` or ``"maxwell-slip"``. Their parameters (each
+required, except a viscous term, 0 when left out, and LuGre's micro-damping velocity)::
+
+    [friction]                       # LuGre (Canudas de Wit et al. 1995)
+    model = "lugre"
+    sigma0_n_per_m = 1e5
+    sigma1_n_s_per_m = 316.2
+    viscous_n_s_per_m = 0.4          # sigma2
+    micro_damping_velocity_m_per_s = 1e-4   # optional: sigma1(v) = sigma1 exp(-(v/v_d)^2)
+    [friction.stribeck]              # g(v), as above; the 1995 benchmark's has shape = 2
+    kind = "exponential"
+    coulomb_n = 1.0
+    static_n = 1.5
+    stribeck_velocity_m_per_s = 1e-3
+    shape = 2.0
+
+    [friction]                       # Dahl (1968)
+    model = "dahl"
+    sigma0_n_per_m = 1e5
+    coulomb_n = 1.0
+
+    [friction]                       # elasto-plastic (Dupont et al. 2002); and a [friction.stribeck]
+    model = "elasto-plastic"
+    sigma0_n_per_m = 1e5
+    sigma1_n_s_per_m = 316.2
+    viscous_n_s_per_m = 0.4
+    breakaway_deflection_m = 5e-6    # z_ba, below min g(v)/sigma0
+
+    [friction]                       # Maxwell-slip (Lampaert et al. 2003)
+    model = "maxwell-slip"
+    stiffness_n_per_m = [1e4, 5e3]
+    thresholds_n = [0.2, 0.3]        # W_i
+
 Layout 2, what ``frictionlab identify`` writes (JSON)::
 
     {"k": [...], "alpha": [...], "C": 24.0,
@@ -41,7 +75,7 @@ from typing import Dict, List, Tuple
 import numpy as np
 
 from ._errors import InputError
-from .models import GMS, ExponentialStribeck, Plant, PolynomialStribeck
+from .models import GMS, Dahl, ElastoPlastic, ExponentialStribeck, LuGre, MaxwellSlip, Plant, PolynomialStribeck
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -133,14 +167,68 @@ def _take(d: dict, allowed: set, where: str) -> dict:
 
 
 #: The friction models a parameter file may name (``model = ...``); the default is "gms".
-KNOWN_MODELS = ("gms",)
+KNOWN_MODELS = ("gms", "lugre", "dahl", "elasto-plastic", "maxwell-slip")
+
+#: Each model's ``[friction]`` keys besides ``model`` and ``stribeck``: (required, optional).
+_MODEL_KEYS = {
+    "lugre": (("sigma0_n_per_m", "sigma1_n_s_per_m"), ("viscous_n_s_per_m", "micro_damping_velocity_m_per_s")),
+    "dahl": (("sigma0_n_per_m", "coulomb_n"), ("viscous_n_s_per_m",)),
+    "elasto-plastic": (("sigma0_n_per_m", "sigma1_n_s_per_m", "breakaway_deflection_m"), ("viscous_n_s_per_m",)),
+    "maxwell-slip": (("stiffness_n_per_m", "thresholds_n"), ("viscous_n_s_per_m",)),
+}
+_NEEDS_STRIBECK = ("lugre", "elasto-plastic")
 
 
-def _check_model(d: dict, where: str) -> None:
+def _check_model(d: dict, where: str, only_gms: bool = False) -> str:
     model = d.get("model", "gms")
-    if model not in KNOWN_MODELS:
-        raise InputError(f"invalid {where}: model = {model!r}, but frictionlab knows only "
-                         f"{', '.join(repr(m) for m in KNOWN_MODELS)}; this file cannot describe a GMS plant")
+    known = ("gms",) if only_gms else KNOWN_MODELS
+    if model not in known:
+        extra = "; this layout describes GMS only (use the [plant]/[friction] layout)" if only_gms else ""
+        raise InputError(f"invalid {where}: model = {model!r}; the known models are "
+                         f"{', '.join(repr(m) for m in known)}{extra}")
+    return model
+
+
+def _stribeck_from(s, where: str, default):
+    """A ``[friction.stribeck]`` table (or None: ``default``)."""
+    if s is None:
+        return default
+    kind = s.get("kind", "exponential") if isinstance(s, dict) else None
+    if kind == "exponential":
+        _take(s, {"kind", "coulomb_n", "static_n", "stribeck_velocity_m_per_s", "shape"}, f"{where}: [friction.stribeck]")
+        ps = default or GMS.paper().stribeck
+        if default is None:
+            missing = [k for k in ("coulomb_n", "static_n", "stribeck_velocity_m_per_s", "shape") if k not in s]
+            if missing:
+                raise InputError(f"invalid {where}: [friction.stribeck] needs {missing[0]!r} for this model")
+        return ExponentialStribeck(
+            coulomb_n=s.get("coulomb_n", ps.coulomb_n), static_n=s.get("static_n", ps.static_n),
+            stribeck_velocity_m_per_s=s.get("stribeck_velocity_m_per_s", ps.stribeck_velocity_m_per_s),
+            shape=s.get("shape", ps.shape))
+    if kind == "polynomial":
+        _take(s, {"kind", "coefficients", "speed_limits_m_per_s"}, f"{where}: [friction.stribeck]")
+        if "coefficients" not in s:
+            raise InputError(f"invalid {where}: [friction.stribeck] of kind 'polynomial' needs 'coefficients'")
+        return PolynomialStribeck(s["coefficients"], s.get("speed_limits_m_per_s"))
+    raise InputError(f"invalid {where}: [friction.stribeck] kind = {kind!r}; expected 'exponential' or 'polynomial'")
+
+
+def _other_model(model: str, f: dict, where: str):
+    """A non-GMS ``[friction]`` table: every required key present, no unknown one."""
+    required, optional = _MODEL_KEYS[model]
+    allowed = {"model", *required, *optional} | ({"stribeck"} if model in _NEEDS_STRIBECK else set())
+    _take(f, allowed, f"{where}: [friction] (model {model!r})")
+    missing = [k for k in required if k not in f]
+    if model in _NEEDS_STRIBECK and "stribeck" not in f:
+        missing.append("stribeck")
+    if missing:
+        raise InputError(f"invalid {where}: [friction] with model = {model!r} needs {missing[0]!r}")
+    kw = {k: f[k] for k in (*required, *optional) if k in f}
+    if model in _NEEDS_STRIBECK:
+        kw["stribeck"] = _stribeck_from(f["stribeck"], where, None)
+        kw.setdefault("viscous_n_s_per_m", 0.0)
+    cls = {"lugre": LuGre, "dahl": Dahl, "elasto-plastic": ElastoPlastic, "maxwell-slip": MaxwellSlip}[model]
+    return cls(**kw)
 
 
 def plant_from_dict(data: dict, where: str = "parameters") -> Plant:
@@ -150,7 +238,7 @@ def plant_from_dict(data: dict, where: str = "parameters") -> Plant:
         _take(data, {"k", "alpha", "C", "stribeck", "mass_kg", "rms_error", "viscous_n_s_per_m", "heldout_rms_error",
                      "method", "blocks", "normalised_rms_error", "seed", "evaluations", "smooth_s", "model",
                      "mass_interval_kg", "intervals", "heldout_normalised_rms_error", "data"}, where)
-        _check_model(data, where)
+        _check_model(data, where, only_gms=True)
         s = _take(data.get("stribeck", {}), {"F_C", "F_S", "V_S", "sigma_S"}, f"{where}: stribeck")
         ps = paper.stribeck
         curve = ExponentialStribeck(coulomb_n=s.get("F_C", ps.coulomb_n), static_n=s.get("F_S", ps.static_n),
@@ -162,28 +250,15 @@ def plant_from_dict(data: dict, where: str = "parameters") -> Plant:
         return Plant(mass_kg=data.get("mass_kg", 1.0), friction=friction)
     _take(data, {"plant", "friction"}, where)
     p = _take(data.get("plant", {}), {"mass_kg"}, f"{where}: [plant]")
-    f = _take(data.get("friction", {}), {"model", "stiffness_n_per_m", "alpha", "c_n_per_s", "viscous_n_s_per_m",
-                                         "slip_law", "stribeck"}, f"{where}: [friction]")
-    _check_model(f, f"{where}: [friction]")
-    s = f.get("stribeck")
-    if s is None:
-        curve = paper.stribeck
-    else:
-        kind = s.get("kind", "exponential") if isinstance(s, dict) else None
-        if kind == "exponential":
-            _take(s, {"kind", "coulomb_n", "static_n", "stribeck_velocity_m_per_s", "shape"}, f"{where}: [friction.stribeck]")
-            ps = paper.stribeck
-            curve = ExponentialStribeck(
-                coulomb_n=s.get("coulomb_n", ps.coulomb_n), static_n=s.get("static_n", ps.static_n),
-                stribeck_velocity_m_per_s=s.get("stribeck_velocity_m_per_s", ps.stribeck_velocity_m_per_s),
-                shape=s.get("shape", ps.shape))
-        elif kind == "polynomial":
-            _take(s, {"kind", "coefficients", "speed_limits_m_per_s"}, f"{where}: [friction.stribeck]")
-            if "coefficients" not in s:
-                raise InputError(f"invalid {where}: [friction.stribeck] of kind 'polynomial' needs 'coefficients'")
-            curve = PolynomialStribeck(s["coefficients"], s.get("speed_limits_m_per_s"))
-        else:
-            raise InputError(f"invalid {where}: [friction.stribeck] kind = {kind!r}; expected 'exponential' or 'polynomial'")
+    f = data.get("friction", {})
+    if not isinstance(f, dict):
+        raise InputError(f"invalid {where}: [friction] must be a table")
+    model = _check_model(f, f"{where}: [friction]")
+    if model != "gms":
+        return Plant(mass_kg=p.get("mass_kg", 1.0), friction=_other_model(model, f, where))
+    _take(f, {"model", "stiffness_n_per_m", "alpha", "c_n_per_s", "viscous_n_s_per_m", "slip_law", "stribeck"},
+          f"{where}: [friction]")
+    curve = _stribeck_from(f.get("stribeck"), where, paper.stribeck)
     friction = GMS(stiffness_n_per_m=f.get("stiffness_n_per_m", paper.stiffness_n_per_m),
                    alpha=f.get("alpha", paper.alpha), c_n_per_s=f.get("c_n_per_s", paper.c_n_per_s), stribeck=curve,
                    viscous_n_s_per_m=f.get("viscous_n_s_per_m", 0.0), slip_law=f.get("slip_law", "paper"))
@@ -217,9 +292,5 @@ def load_plant(path) -> Plant:
 
 
 def plant_to_dict(plant: Plant) -> dict:
-    """Layout 1 as a dict (JSON-serialisable)."""
-    f = plant.friction
-    return {"plant": {"mass_kg": plant.mass_kg},
-            "friction": {"stiffness_n_per_m": list(f.stiffness_n_per_m), "alpha": list(f.alpha),
-                         "c_n_per_s": f.c_n_per_s, "viscous_n_s_per_m": f.viscous_n_s_per_m,
-                         "slip_law": f.slip_law, "stribeck": {k: v for k, v in f.stribeck.to_dict().items() if v is not None}}}
+    """Layout 1 as a dict (JSON-serialisable), for any friction model."""
+    return {"plant": {"mass_kg": plant.mass_kg}, "friction": plant.friction.to_dict()}

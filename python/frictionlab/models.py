@@ -26,7 +26,8 @@ from . import _core
 from ._convert import number, vector
 from ._errors import InputError
 
-__all__ = ["ExponentialStribeck", "PolynomialStribeck", "GMS", "Plant", "SLIP_LAWS"]
+__all__ = ["ExponentialStribeck", "PolynomialStribeck", "GMS", "LuGre", "Dahl", "ElastoPlastic", "MaxwellSlip",
+           "FrictionModel", "FRICTION_MODELS", "Plant", "SLIP_LAWS"]
 
 SLIP_LAWS = ("paper", "al-bender-2005")
 
@@ -195,6 +196,190 @@ class GMS:
         """N, the number of elementary blocks."""
         return len(self.stiffness_n_per_m)
 
+    kind = "gms"
+
+    def to_dict(self) -> dict:
+        """The ``[friction]`` table of a parameter file."""
+        return {"model": "gms", "stiffness_n_per_m": list(self.stiffness_n_per_m), "alpha": list(self.alpha),
+                "c_n_per_s": self.c_n_per_s, "viscous_n_s_per_m": self.viscous_n_s_per_m, "slip_law": self.slip_law,
+                "stribeck": {k: v for k, v in self.stribeck.to_dict().items() if v is not None}}
+
+
+def _check_stribeck(curve):
+    if not isinstance(curve, (ExponentialStribeck, PolynomialStribeck)):
+        raise InputError(f"invalid stribeck = {curve!r:.60}: expected ExponentialStribeck or PolynomialStribeck")
+
+
+def _numbers(obj, names):
+    for n in names:
+        object.__setattr__(obj, n, number(n, getattr(obj, n)))
+
+
+def _benchmark_curve() -> "ExponentialStribeck":
+    """The 1995 benchmark's g(v): F_C = 1 N, F_S = 1.5 N, v_s = 1 mm/s, shape 2."""
+    return ExponentialStribeck(coulomb_n=1.0, static_n=1.5, stribeck_velocity_m_per_s=1e-3, shape=2.0)
+
+
+@dataclass(frozen=True)
+class LuGre:
+    """The LuGre model (Canudas de Wit, Olsson, Åström & Lischinsky, IEEE TAC 40(3), 1995).
+
+    ``dz/dt = v - sigma0 |v| z / g(v)``, ``F = sigma0 z + sigma1(v) dz/dt + sigma2 v``, with g the
+    Stribeck curve. With ``micro_damping_velocity_m_per_s = v_d`` the micro-damping is
+    ``sigma1 exp(-(v/v_d)^2)`` (Åström & Canudas de Wit, IEEE Control Systems Magazine 28(6), 2008),
+    which makes the model passive; without it sigma1 is constant, as in 1995.
+
+    Examples
+    --------
+    >>> import frictionlab as fl
+    >>> m = fl.LuGre.benchmark()
+    >>> m.sigma0_n_per_m, round(m.sigma1_n_s_per_m, 1), m.stribeck.static_n
+    (100000.0, 316.2, 1.5)
+    """
+
+    sigma0_n_per_m: float
+    sigma1_n_s_per_m: float
+    viscous_n_s_per_m: float
+    stribeck: Stribeck
+    micro_damping_velocity_m_per_s: Optional[float] = None
+    _handle: object = field(init=False, repr=False, compare=False)
+
+    kind = "lugre"
+
+    def __post_init__(self):
+        _numbers(self, ("sigma0_n_per_m", "sigma1_n_s_per_m", "viscous_n_s_per_m"))
+        _check_stribeck(self.stribeck)
+        vd = self.micro_damping_velocity_m_per_s
+        if vd is not None:
+            object.__setattr__(self, "micro_damping_velocity_m_per_s", number("micro_damping_velocity_m_per_s", vd))
+        object.__setattr__(self, "_handle", _core.Friction.lugre(
+            self.sigma0_n_per_m, self.sigma1_n_s_per_m, self.viscous_n_s_per_m, self.stribeck._handle,
+            self.micro_damping_velocity_m_per_s))
+
+    @classmethod
+    def benchmark(cls) -> "LuGre":
+        """The 1995 paper's parameters: sigma0 = 1e5 N/m, sigma1 = sqrt(1e5) N s/m, sigma2 = 0.4 N s/m,
+        F_C = 1 N, F_S = 1.5 N, v_s = 1e-3 m/s (g with shape 2)."""
+        return cls(sigma0_n_per_m=1e5, sigma1_n_s_per_m=1e5 ** 0.5, viscous_n_s_per_m=0.4,
+                   stribeck=_benchmark_curve())
+
+    def to_dict(self) -> dict:
+        """The ``[friction]`` table of a parameter file."""
+        d = {"model": "lugre", "sigma0_n_per_m": self.sigma0_n_per_m, "sigma1_n_s_per_m": self.sigma1_n_s_per_m,
+             "viscous_n_s_per_m": self.viscous_n_s_per_m,
+             "stribeck": {k: v for k, v in self.stribeck.to_dict().items() if v is not None}}
+        if self.micro_damping_velocity_m_per_s is not None:
+            d["micro_damping_velocity_m_per_s"] = self.micro_damping_velocity_m_per_s
+        return d
+
+
+@dataclass(frozen=True)
+class Dahl:
+    """The Dahl model (Dahl 1968; exponent 1), bristle form: ``dz/dt = v - sigma0 |v| z / F_C``,
+    ``F = sigma0 z + sigma2 v`` (sigma2 optional; Dahl has none). No stiction, no Stribeck effect;
+    rate-independent hysteresis.
+
+    Examples
+    --------
+    >>> import frictionlab as fl
+    >>> fl.Dahl(sigma0_n_per_m=1e5, coulomb_n=1.0).kind
+    'dahl'
+    """
+
+    sigma0_n_per_m: float
+    coulomb_n: float
+    viscous_n_s_per_m: float = 0.0
+    _handle: object = field(init=False, repr=False, compare=False)
+
+    kind = "dahl"
+
+    def __post_init__(self):
+        _numbers(self, ("sigma0_n_per_m", "coulomb_n", "viscous_n_s_per_m"))
+        object.__setattr__(self, "_handle", _core.Friction.dahl(self.sigma0_n_per_m, self.coulomb_n,
+                                                                self.viscous_n_s_per_m))
+
+    def to_dict(self) -> dict:
+        """The ``[friction]`` table of a parameter file."""
+        return {"model": "dahl", "sigma0_n_per_m": self.sigma0_n_per_m, "coulomb_n": self.coulomb_n,
+                "viscous_n_s_per_m": self.viscous_n_s_per_m}
+
+
+@dataclass(frozen=True)
+class ElastoPlastic:
+    """The elasto-plastic model (Dupont, Hayward, Armstrong & Altpeter, IEEE TAC 47(5), 2002).
+
+    ``dz/dt = v (1 - alpha(z, v) sigma0 z sgn(v) / g(v))``, ``F = sigma0 z + sigma1 dz/dt + sigma2 v``;
+    alpha = 0 below the breakaway deflection z_ba (purely elastic presliding, no drift) and when
+    unloading, 1 beyond ``z_max = g(v)/sigma0``, a smooth sine blend between. Requires
+    ``0 <= z_ba < min g / sigma0``.
+    """
+
+    sigma0_n_per_m: float
+    sigma1_n_s_per_m: float
+    viscous_n_s_per_m: float
+    breakaway_deflection_m: float
+    stribeck: Stribeck
+    _handle: object = field(init=False, repr=False, compare=False)
+
+    kind = "elasto-plastic"
+
+    def __post_init__(self):
+        _numbers(self, ("sigma0_n_per_m", "sigma1_n_s_per_m", "viscous_n_s_per_m", "breakaway_deflection_m"))
+        _check_stribeck(self.stribeck)
+        object.__setattr__(self, "_handle", _core.Friction.elasto_plastic(
+            self.sigma0_n_per_m, self.sigma1_n_s_per_m, self.viscous_n_s_per_m, self.breakaway_deflection_m,
+            self.stribeck._handle))
+
+    def to_dict(self) -> dict:
+        """The ``[friction]`` table of a parameter file."""
+        return {"model": "elasto-plastic", "sigma0_n_per_m": self.sigma0_n_per_m,
+                "sigma1_n_s_per_m": self.sigma1_n_s_per_m, "viscous_n_s_per_m": self.viscous_n_s_per_m,
+                "breakaway_deflection_m": self.breakaway_deflection_m,
+                "stribeck": {k: v for k, v in self.stribeck.to_dict().items() if v is not None}}
+
+
+@dataclass(frozen=True)
+class MaxwellSlip:
+    """The Maxwell-slip model (Lampaert, Al-Bender & Swevers 2003; Iwan 1966): elements of stiffness
+    k_i and constant slip threshold W_i in parallel. An element sticks (``dF_i/dt = k_i v``) until
+    ``|F_i| = W_i``, then slides with ``F_i = ±W_i`` until the motion reverses; ``F = sum F_i + sigma2 v``.
+
+    Examples
+    --------
+    >>> import frictionlab as fl
+    >>> fl.MaxwellSlip(stiffness_n_per_m=[1e4, 5e3], thresholds_n=[0.2, 0.3]).elements
+    2
+    """
+
+    stiffness_n_per_m: Tuple[float, ...]
+    thresholds_n: Tuple[float, ...]
+    viscous_n_s_per_m: float = 0.0
+    _handle: object = field(init=False, repr=False, compare=False)
+
+    kind = "maxwell-slip"
+
+    def __post_init__(self):
+        object.__setattr__(self, "stiffness_n_per_m", vector("stiffness_n_per_m", self.stiffness_n_per_m))
+        object.__setattr__(self, "thresholds_n", vector("thresholds_n", self.thresholds_n))
+        _numbers(self, ("viscous_n_s_per_m",))
+        object.__setattr__(self, "_handle", _core.Friction.maxwell_slip(
+            list(self.stiffness_n_per_m), list(self.thresholds_n), self.viscous_n_s_per_m))
+
+    @property
+    def elements(self) -> int:
+        """N, the number of elasto-slide elements."""
+        return len(self.stiffness_n_per_m)
+
+    def to_dict(self) -> dict:
+        """The ``[friction]`` table of a parameter file."""
+        return {"model": "maxwell-slip", "stiffness_n_per_m": list(self.stiffness_n_per_m),
+                "thresholds_n": list(self.thresholds_n), "viscous_n_s_per_m": self.viscous_n_s_per_m}
+
+
+FrictionModel = Union[GMS, LuGre, Dahl, ElastoPlastic, MaxwellSlip]
+#: Every friction model class, in the order parameter files and comparisons list them.
+FRICTION_MODELS = (GMS, LuGre, Dahl, ElastoPlastic, MaxwellSlip)
+
 
 @dataclass(frozen=True)
 class Plant:
@@ -204,18 +389,19 @@ class Plant:
     ----------
     mass_kg : float
         m [kg], > 0.
-    friction : GMS
+    friction : GMS, LuGre, Dahl, ElastoPlastic or MaxwellSlip
         The friction model.
     """
 
     mass_kg: float
-    friction: GMS
+    friction: FrictionModel
     _handle: object = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
         object.__setattr__(self, "mass_kg", number("mass_kg", self.mass_kg))
-        if not isinstance(self.friction, GMS):
-            raise InputError(f"invalid friction = {self.friction!r}: expected a GMS model")
+        if not isinstance(self.friction, FRICTION_MODELS):
+            raise InputError(f"invalid friction = {self.friction!r:.80}: expected one of "
+                             f"{', '.join(c.__name__ for c in FRICTION_MODELS)}")
         object.__setattr__(self, "_handle", _core.PlantModel(self.mass_kg, self.friction._handle))
 
     @classmethod

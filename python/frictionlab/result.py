@@ -8,7 +8,7 @@ from __future__ import annotations
 import csv
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Dict, Optional
+from typing import Dict, Optional, Tuple
 
 import numpy as np
 
@@ -69,15 +69,20 @@ class SimulationResult(Columns):
     friction : ndarray, shape (n,)
         Total friction F_f [N].
     block_forces : ndarray, shape (N, n)
-        Each block's force F_i [N].
+        The friction model's internal states, one row each: the block forces F_i [N] of GMS and
+        Maxwell-slip, the bristle deflection z [m] of LuGre, Dahl and the elasto-plastic model.
     sticking : ndarray of bool, shape (N, n)
-        Whether each block sticks.
+        Each element's mode flag: whether a GMS or Maxwell-slip element sticks; for a bristle model,
+        whether it moves in the positive direction (its one mode, located at velocity reversals).
     breakaway_counts, stick_counts : ndarray, shape (N,)
-        Regime changes per block over the run.
+        Regime changes per element over the run (a bristle model counts its reversals as sticks).
     steps : int
         RK4 steps taken.
     switches : SwitchLog
         The first ``log_switches`` located switches (empty unless asked for).
+    state_names, flag_names : tuple of str
+        The states' and flags' names, as the CSV columns have them (``F_1``…, ``stick_1``…; ``z``,
+        ``moving_positive``).
     """
 
     time: np.ndarray
@@ -92,6 +97,8 @@ class SimulationResult(Columns):
     steps: int
     switches: SwitchLog
     meta: Dict[str, object] = field(default_factory=dict)
+    state_names: Tuple[str, ...] = ()
+    flag_names: Tuple[str, ...] = ()
 
     @classmethod
     def _from_core(cls, d: dict, meta: Optional[dict] = None) -> "SimulationResult":
@@ -101,7 +108,8 @@ class SimulationResult(Columns):
         return cls(time=d["t"], x=d["x"], v=d["v"], u=d["u"], friction=d["friction"],
                    block_forces=d["states"].T, sticking=d["flags"].T,
                    breakaway_counts=np.asarray(d["breakaway_counts"]), stick_counts=np.asarray(d["stick_counts"]),
-                   steps=int(d["steps"]), switches=log, meta=dict(meta or {}))
+                   steps=int(d["steps"]), switches=log, meta=dict(meta or {}),
+                   state_names=tuple(d["state_names"]), flag_names=tuple(d["flag_names"]))
 
     @property
     def blocks(self) -> int:
@@ -109,12 +117,13 @@ class SimulationResult(Columns):
         return self.block_forces.shape[0]
 
     def columns(self) -> Dict[str, np.ndarray]:
-        """Every signal by its CSV column name: t, x, v, u, friction, F_1..F_N, stick_1..stick_N."""
+        """Every signal by its CSV column name: t, x, v, u, friction, then the model's states and flags
+        (GMS, Maxwell-slip: F_1..F_N, stick_1..stick_N; LuGre, Dahl, elasto-plastic: z, moving_positive)."""
         cols = {"t": self.time, "x": self.x, "v": self.v, "u": self.u, "friction": self.friction}
-        for i in range(self.blocks):
-            cols[f"F_{i + 1}"] = self.block_forces[i]
-        for i in range(self.blocks):
-            cols[f"stick_{i + 1}"] = self.sticking[i].astype(int)
+        names = self.state_names or tuple(f"F_{i + 1}" for i in range(self.blocks))
+        flags = self.flag_names or tuple(f"stick_{i + 1}" for i in range(self.blocks))
+        cols.update(zip(names, self.block_forces))
+        cols.update((n, f.astype(int)) for n, f in zip(flags, self.sticking))
         return cols
 
     def plot(self, ax=None):
@@ -149,12 +158,16 @@ class MotionResult(Columns):
     sticking: np.ndarray
     breakaway_counts: np.ndarray
     stick_counts: np.ndarray
+    state_names: Tuple[str, ...] = ()
+    flag_names: Tuple[str, ...] = ()
 
     def columns(self) -> Dict[str, np.ndarray]:
         """t, x, v, friction, F_1..F_N, stick_1..stick_N."""
         cols = {"t": self.time, "x": self.x, "v": self.v, "friction": self.friction}
-        cols.update({f"F_{i + 1}": f for i, f in enumerate(self.block_forces)})
-        cols.update({f"stick_{i + 1}": s.astype(int) for i, s in enumerate(self.sticking)})
+        names = self.state_names or tuple(f"F_{i + 1}" for i in range(len(self.block_forces)))
+        flags = self.flag_names or tuple(f"stick_{i + 1}" for i in range(len(self.sticking)))
+        cols.update(zip(names, self.block_forces))
+        cols.update((n, f.astype(int)) for n, f in zip(flags, self.sticking))
         return cols
 
     def dissipated_energy(self) -> float:

@@ -9,7 +9,7 @@ import numpy as np
 from . import _core
 from ._convert import array
 from ._errors import InputError
-from .models import GMS, Plant
+from .models import FRICTION_MODELS, Plant
 from .result import MotionResult, SimulationResult
 
 __all__ = ["simulate", "simulate_motion", "simulate_batch", "ForceProfile", "InitialState", "DEFAULT_DT_S"]
@@ -54,14 +54,26 @@ class ForceProfile:
 
 @dataclass(frozen=True)
 class InitialState:
-    """Start of a run: position [m], velocity [m/s] and block forces [N], every block sticking.
+    """Start of a run: position [m], velocity [m/s] and the friction model's internal states, every
+    element in its rest mode (GMS, Maxwell-slip: sticking).
 
-    A block force above its threshold at ``v_m_per_s`` is rejected (it could not be sticking).
+    ``block_forces_n`` (GMS, Maxwell-slip: the element forces [N]) and ``states`` (any model, in its
+    own units: LuGre's z [m]) are the same thing; give at most one. A block force above its threshold
+    at ``v_m_per_s``, or a bristle deflection beyond its steady maximum, is rejected.
     """
 
     x_m: float = 0.0
     v_m_per_s: float = 0.0
     block_forces_n: Optional[Sequence[float]] = None
+    states: Optional[Sequence[float]] = None
+
+    def __post_init__(self):
+        if self.block_forces_n is not None and self.states is not None:
+            raise InputError("invalid InitialState: give block_forces_n or states, not both")
+
+    def _states(self):
+        z = self.states if self.states is not None else self.block_forces_n
+        return None if z is None else [float(f) for f in z]
 
 
 Force = Union[ForceProfile, Callable[[float], float], float, tuple]
@@ -112,8 +124,7 @@ def simulate(plant: Plant, force: Force, *, t_end: Optional[float] = None, dt: f
     initial = initial or InitialState()
     options = _core.RunOptions(dt=float(dt), record_every=int(record_every), switching=str(switching),
                                log_switches=int(log_switches), max_steps=int(max_steps))
-    start = _core.InitialState(float(initial.x_m), float(initial.v_m_per_s),
-                               None if initial.block_forces_n is None else [float(f) for f in initial.block_forces_n])
+    start = _core.InitialState(float(initial.x_m), float(initial.v_m_per_s), initial._states())
     if isinstance(force, tuple) and len(force) == 2:
         force = ForceProfile(*force)
     if isinstance(force, ForceProfile):
@@ -130,12 +141,15 @@ def simulate(plant: Plant, force: Force, *, t_end: Optional[float] = None, dt: f
     return SimulationResult._from_core(d, {"dt": float(dt), "switching": switching})
 
 
-def simulate_motion(friction: GMS, t, x, *, initial_block_forces: Optional[Sequence[float]] = None) -> MotionResult:
-    """Friction of ``friction`` under the prescribed motion ``x(t)``, linear between samples.
+def simulate_motion(friction, t, x, *, initial_block_forces: Optional[Sequence[float]] = None,
+                    initial_states: Optional[Sequence[float]] = None) -> MotionResult:
+    """Friction of ``friction`` (any model) under the prescribed motion ``x(t)``, linear between samples.
 
-    The velocity is constant on each segment, where the GMS model has a closed-form solution:
-    the result is exact for that motion (no integration error). This is how friction is
-    characterised on a rig: presliding hysteresis, Stribeck curves from constant-velocity sweeps.
+    The velocity is constant on each segment, where GMS, Maxwell-slip, LuGre and Dahl have
+    closed-form solutions: the result is exact for that motion (no integration error); the
+    elasto-plastic model is integrated by RK4 in sub-steps of 0.05 bristle time constants. This is how
+    friction is characterised on a rig: presliding hysteresis, Stribeck curves from constant-velocity
+    sweeps. ``initial_block_forces`` (GMS, Maxwell-slip) and ``initial_states`` are the same; give one.
 
     Examples
     --------
@@ -145,14 +159,19 @@ def simulate_motion(friction: GMS, t, x, *, initial_block_forces: Optional[Seque
     >>> bool(r.sticking[:, -1].any())
     False
     """
-    if not isinstance(friction, GMS):
-        raise InputError(f"invalid friction = {friction!r:.80}: expected a frictionlab.GMS")
+    if not isinstance(friction, FRICTION_MODELS):
+        raise InputError(f"invalid friction = {friction!r:.80}: expected one of "
+                         f"{', '.join(c.__name__ for c in FRICTION_MODELS)}")
+    if initial_block_forces is not None and initial_states is not None:
+        raise InputError("invalid initial state: give initial_block_forces or initial_states, not both")
     t, x = array("t", t), array("x", x)
-    f0 = None if initial_block_forces is None else [float(f) for f in initial_block_forces]
+    z0 = initial_states if initial_states is not None else initial_block_forces
+    f0 = None if z0 is None else [float(f) for f in z0]
     d = _core.simulate_motion(friction._handle, t, x, forces0=f0)
     return MotionResult(time=t, x=x, v=d["v"], friction=d["friction"],
                         block_forces=d["states"].T, sticking=d["flags"].T,
-                        breakaway_counts=np.asarray(d["breakaway_counts"]), stick_counts=np.asarray(d["stick_counts"]))
+                        breakaway_counts=np.asarray(d["breakaway_counts"]), stick_counts=np.asarray(d["stick_counts"]),
+                        state_names=tuple(d["state_names"]), flag_names=tuple(d["flag_names"]))
 
 
 def simulate_batch(plants, profiles, *, dt: float = DEFAULT_DT_S, record_every: int = 1, progress: bool = False,

@@ -3,20 +3,22 @@
 //! Each controller, reference and truth is a validated core value wrapped in a class; a run takes
 //! them as they are. What is recorded, and every derived gain, comes from the Rust crates.
 use frictionlab_core::control::{
-    AdaptiveGms as CoreAdaptive, AdaptiveGmsDesign, AdaptiveGmsState, FrictionDrive, GammaShape,
-    ModelBased as CoreModelBased, ModelBasedParams, Pid as CorePid, StickRegressor, MAX_BLOCKS, MAX_ORDER,
+    AdaptiveGms as CoreAdaptive, AdaptiveGmsDesign, AdaptiveGmsState, FrictionDrive, GammaShape, ModelBasedParams,
+    Pid as CorePid, StickRegressor, MAX_BLOCKS, MAX_ORDER,
 };
 use frictionlab_sim::{
     run_closed_loop, Actuation as CoreActuation, AdaptiveRecord, AdaptiveTruth as CoreTruth, LoopController,
     LoopOptions, LoopOutput, Oracle as CoreOracle, Plant, Reference as CoreReference, Sensing as CoreSensing, SimError,
     VelocityEstimate,
 };
-use frictionlab_sim::{run_sweep, GmsModel, SweepController, SweepJob, SweepOptions};
+use frictionlab_sim::{run_indexed, Simulate, SweepController, SweepOptions};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{model_series, rows, vec1};
 use crate::error::{param, sim, InputError};
+use crate::model::{with_model_based, with_plant, AnyJob, AnyModelBased};
+use frictionlab_core::friction::FrictionModel;
 
 /// The first `len` of `M` entries from `v`, or an error naming `field`.
 fn fixed<const M: usize>(field: &str, v: &[f64]) -> PyResult<[f64; M]> {
@@ -68,7 +70,7 @@ impl Oracle {
 /// controller along the desired motion, the measured one, or both.
 #[pyclass(frozen, module = "frictionlab._core")]
 pub struct ModelBased {
-    inner: CoreModelBased<GmsModel>,
+    inner: AnyModelBased,
 }
 
 #[pymethods]
@@ -93,7 +95,7 @@ impl ModelBased {
             drive,
         };
         Ok(Self {
-            inner: CoreModelBased::new(friction.inner.clone(), p).map_err(param)?,
+            inner: AnyModelBased::new(&friction.inner, p).map_err(param)?,
         })
     }
 }
@@ -442,9 +444,9 @@ impl Reference {
 
 /// A closed-loop run's arrays as the dict the Python layer reads.
 /// A run of a controller that records nothing of its own, from its initial state.
-fn run_plain<'py, C: LoopController>(
+fn run_plain<'py, F: Simulate, C: LoopController>(
     py: Python<'py>,
-    plant: &Plant,
+    plant: &Plant<F>,
     c: &C,
     r: &CoreReference,
     opts: &LoopOptions,
@@ -463,10 +465,10 @@ fn run_plain<'py, C: LoopController>(
     .map(|o| package(py, plant, o, c.term_names(), &[]))
 }
 
-fn package<'py, S>(
+fn package<'py, F: FrictionModel, S>(
     py: Python<'py>,
-    plant: &Plant,
-    out: LoopOutput<S>,
+    plant: &Plant<F>,
+    out: LoopOutput<S, F::Mode>,
     names: &[&str],
     extra_names: &[String],
 ) -> PyResult<Bound<'py, PyDict>> {
@@ -544,7 +546,6 @@ pub fn simulate_closed_loop<'py>(
         actuation: actuation.map_or(CoreActuation::ideal(), |a| a.inner),
         ..LoopOptions::new(t_end)
     };
-    let plant: &Plant = &plant.inner;
     let r = &reference.inner;
     let mut py_err: Option<PyErr> = None;
     let mut report = |f: f64| -> bool {
@@ -560,12 +561,30 @@ pub fn simulate_closed_loop<'py>(
         }
         true
     };
+    let result = with_plant!(&plant.inner, p => closed_loop_on(py, p, controller, r, &opts, truth, &mut report))?;
+    if let Some(e) = py_err {
+        return Err(e);
+    }
+    result.map_err(sim)?
+}
+
+/// [`simulate_closed_loop`] on one plant type: the controller's type decides the run.
+#[allow(clippy::type_complexity)]
+fn closed_loop_on<'py, F: Simulate>(
+    py: Python<'py>,
+    plant: &Plant<F>,
+    controller: &Bound<'py, PyAny>,
+    r: &CoreReference,
+    opts: &LoopOptions,
+    truth: Option<&AdaptiveTruth>,
+    report: &mut impl FnMut(f64) -> bool,
+) -> PyResult<Result<PyResult<Bound<'py, PyDict>>, SimError>> {
     let result = if let Ok(c) = controller.cast::<Pid>() {
-        run_plain(py, plant, &c.get().inner, r, &opts, &mut report)
+        run_plain(py, plant, &c.get().inner, r, opts, report)
     } else if let Ok(c) = controller.cast::<ModelBased>() {
-        run_plain(py, plant, &c.get().inner, r, &opts, &mut report)
+        with_model_based!(&c.get().inner, m => run_plain(py, plant, m, r, opts, report))
     } else if let Ok(c) = controller.cast::<Oracle>() {
-        run_plain(py, plant, &c.get().inner, r, &opts, &mut report)
+        run_plain(py, plant, &c.get().inner, r, opts, report)
     } else if let Ok(a) = controller.cast::<AdaptiveGms>() {
         let a = a.get();
         let c = &a.inner;
@@ -587,9 +606,9 @@ pub fn simulate_closed_loop<'py>(
             c,
             a.state,
             r,
-            &opts,
+            opts,
             |s, m, tr, sp, out| record.record(s, m, tr, sp, out),
-            &mut report,
+            report,
         )
         .map(|o| {
             let fin = o.final_controller;
@@ -599,14 +618,11 @@ pub fn simulate_closed_loop<'py>(
         })
     } else {
         return Err(InputError::new_err(format!(
-            "invalid controller = {:.60}: expected a core Pid, Oracle or AdaptiveGms",
+            "invalid controller = {:.60}: expected a core Pid, ModelBased, Oracle or AdaptiveGms",
             controller.repr()?.to_string()
         )));
     };
-    if let Some(e) = py_err {
-        return Err(e);
-    }
-    result.map_err(sim)?
+    Ok(result)
 }
 
 /// A run's metrics as Python receives them: RMS, max and final error, blow-up time, message.
@@ -645,7 +661,15 @@ pub fn track_batch(
             let a = c.get();
             SweepController::Adaptive(Box::new((a.inner, a.state)))
         } else if let Ok(c) = controller.cast::<ModelBased>() {
-            SweepController::ModelBased(c.get().inner.clone())
+            match &c.get().inner {
+                AnyModelBased::Gms(m) => SweepController::ModelBased(m.clone()),
+                other => {
+                    return Err(InputError::new_err(format!(
+                        "invalid job {i}: a sweep's model-based compensator must use a GMS model, not {}",
+                        other.kind()
+                    )))
+                }
+            }
         } else if let Ok(c) = controller.cast::<Oracle>() {
             SweepController::Oracle(c.get().inner)
         } else {
@@ -653,13 +677,13 @@ pub fn track_batch(
                 "invalid job {i}: the controller is not a frictionlab controller"
             )));
         };
-        built.push(SweepJob {
-            plant: plant.inner.clone(),
+        built.push(AnyJob::new(
+            &plant.inner,
             controller,
-            reference: reference.inner.clone(),
-            sensing: sensing.as_ref().map_or(CoreSensing::ideal(), |s| s.inner),
-            actuation: actuation.as_ref().map_or(CoreActuation::ideal(), |a| a.inner),
-        });
+            reference.inner.clone(),
+            sensing.as_ref().map_or(CoreSensing::ideal(), |s| s.inner),
+            actuation.as_ref().map_or(CoreActuation::ideal(), |a| a.inner),
+        ));
     }
     let opts = SweepOptions {
         sample_s: sample,
@@ -668,7 +692,9 @@ pub fn track_batch(
         record_every,
         threads,
     };
-    let out = py.detach(|| run_sweep(&built, &opts)).map_err(sim)?;
+    let out = py
+        .detach(|| run_indexed(built.len(), opts.threads, |i| built[i].run(&opts)))
+        .map_err(sim)?;
     Ok(out
         .into_iter()
         .map(|m| (m.rms_error_m, m.max_error_m, m.final_error_m, m.blew_up_at_s, m.message))

@@ -3,10 +3,10 @@
 //! PyO3 binding of frictionlab: converts arrays and maps errors; the numerics live in the
 //! `frictionlab-core` and `frictionlab-sim` crates.
 
-use frictionlab_core::friction::Transition;
+use frictionlab_core::friction::{Dahl, ElastoPlastic, FrictionModel, LuGre, MaxwellSlip, Transition};
 use frictionlab_core::stribeck::{ExponentialStribeck, PolynomialStribeck, Stribeck, StribeckCurve};
 use frictionlab_sim::motion::run_motion;
-use frictionlab_sim::{GmsModel, Plant, PlantState, RunOptions, RunOutput, SimError, SwitchHandling};
+use frictionlab_sim::{Plant, PlantState, RunOptions, RunOutput, SimError, SwitchHandling};
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -14,9 +14,11 @@ use pyo3::types::PyDict;
 mod control;
 mod convert;
 mod error;
+mod model;
 
 use convert::{model_series, vec1};
 use error::{param, sim, InputError, ParameterError, SimulationError};
+use model::{with_model, with_plant, AnyPlant, Model};
 
 /// A validated Stribeck curve (immutable): eq. (5)'s exponential or eq. (12)'s polynomial.
 #[pyclass(frozen, name = "StribeckCurve", module = "frictionlab._core")]
@@ -57,10 +59,11 @@ impl PyStribeck {
     }
 }
 
-/// A validated GMS friction model (immutable).
+/// A validated friction model of any kind (immutable): GMS by the constructor, the others by
+/// their static methods.
 #[pyclass(frozen, module = "frictionlab._core")]
 pub(crate) struct Friction {
-    pub(crate) inner: GmsModel,
+    pub(crate) inner: Model,
 }
 
 #[pymethods]
@@ -76,27 +79,121 @@ impl Friction {
         slip_law: &str,
     ) -> PyResult<Self> {
         Ok(Self {
-            inner: convert::gms(
+            inner: Model::Gms(convert::gms(
                 stiffness_n_per_m,
                 alpha,
                 c_n_per_s,
                 stribeck.inner.clone(),
                 viscous_n_s_per_m,
                 slip_law,
-            )?,
+            )?),
         })
     }
 
+    /// LuGre (Canudas de Wit et al. 1995), with Åström & Canudas de Wit's σ₁(v) if `v_d` is given.
+    #[staticmethod]
+    #[pyo3(signature = (sigma0_n_per_m, sigma1_n_s_per_m, viscous_n_s_per_m, stribeck, micro_damping_velocity_m_per_s = None))]
+    fn lugre(
+        sigma0_n_per_m: f64,
+        sigma1_n_s_per_m: f64,
+        viscous_n_s_per_m: f64,
+        stribeck: &PyStribeck,
+        micro_damping_velocity_m_per_s: Option<f64>,
+    ) -> PyResult<Self> {
+        let mut m = LuGre::new(
+            sigma0_n_per_m,
+            sigma1_n_s_per_m,
+            viscous_n_s_per_m,
+            stribeck.inner.clone(),
+        )
+        .map_err(param)?;
+        if let Some(vd) = micro_damping_velocity_m_per_s {
+            m = m.with_micro_damping_velocity(vd).map_err(param)?;
+        }
+        Ok(Self { inner: Model::LuGre(m) })
+    }
+
+    /// Dahl (1968), bristle form.
+    #[staticmethod]
+    fn dahl(sigma0_n_per_m: f64, coulomb_n: f64, viscous_n_s_per_m: f64) -> PyResult<Self> {
+        Ok(Self {
+            inner: Model::Dahl(Dahl::new(sigma0_n_per_m, coulomb_n, viscous_n_s_per_m).map_err(param)?),
+        })
+    }
+
+    /// Elasto-plastic (Dupont et al. 2002).
+    #[staticmethod]
+    fn elasto_plastic(
+        sigma0_n_per_m: f64,
+        sigma1_n_s_per_m: f64,
+        viscous_n_s_per_m: f64,
+        breakaway_deflection_m: f64,
+        stribeck: &PyStribeck,
+    ) -> PyResult<Self> {
+        let m = ElastoPlastic::new(
+            sigma0_n_per_m,
+            sigma1_n_s_per_m,
+            viscous_n_s_per_m,
+            breakaway_deflection_m,
+            stribeck.inner.clone(),
+        )
+        .map_err(param)?;
+        Ok(Self {
+            inner: Model::ElastoPlastic(m),
+        })
+    }
+
+    /// Maxwell-slip (Lampaert et al. 2003): elasto-slide elements with constant thresholds.
+    #[staticmethod]
+    fn maxwell_slip(stiffness_n_per_m: Vec<f64>, thresholds_n: Vec<f64>, viscous_n_s_per_m: f64) -> PyResult<Self> {
+        Ok(Self {
+            inner: Model::MaxwellSlip(
+                MaxwellSlip::new(stiffness_n_per_m, thresholds_n, viscous_n_s_per_m).map_err(param)?,
+            ),
+        })
+    }
+
+    /// The number of internal states (GMS and Maxwell-slip: one per element; bristle models: 1).
     #[getter]
-    fn blocks(&self) -> usize {
-        self.inner.blocks()
+    fn states(&self) -> usize {
+        self.inner.states()
+    }
+
+    /// `"gms"`, `"lugre"`, `"dahl"`, `"elasto-plastic"` or `"maxwell-slip"`.
+    #[getter]
+    fn kind(&self) -> &'static str {
+        self.inner.kind()
+    }
+
+    /// The friction at speeds `v` with the internal states `z` (one row of states per speed).
+    fn force<'py>(
+        &self,
+        py: Python<'py>,
+        v: PyReadonlyArray1<'py, f64>,
+        z: Vec<Vec<f64>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let v = v.as_slice()?;
+        let n = self.inner.states();
+        if z.len() != v.len() || z.iter().any(|r| r.len() != n) {
+            return Err(InputError::new_err(format!(
+                "invalid z: expected {} rows of {n} states, one per speed",
+                v.len()
+            )));
+        }
+        Ok(vec1(
+            py,
+            v.iter()
+                .zip(&z)
+                .map(|(&v, z)| with_model!(&self.inner, m => m.friction(v, z)))
+                .collect(),
+        ))
     }
 }
 
 /// A validated plant: mass plus friction (immutable).
 #[pyclass(frozen, module = "frictionlab._core")]
 pub(crate) struct PlantModel {
-    pub(crate) inner: Plant,
+    pub(crate) inner: AnyPlant,
 }
 
 #[pymethods]
@@ -104,7 +201,7 @@ impl PlantModel {
     #[new]
     fn new(mass_kg: f64, friction: &Friction) -> PyResult<Self> {
         Ok(Self {
-            inner: Plant::new(mass_kg, friction.inner.clone()).map_err(param)?,
+            inner: friction.inner.plant(mass_kg).map_err(param)?,
         })
     }
 }
@@ -120,7 +217,10 @@ fn handling(name: &str) -> PyResult<SwitchHandling> {
 }
 
 /// The initial state a run starts from (at rest at 0 if none is given).
-fn initial_state(plant: &Plant, initial: Option<&PyInitialState>) -> Result<PlantState, SimError> {
+fn initial_state<F: FrictionModel>(
+    plant: &Plant<F>,
+    initial: Option<&PyInitialState>,
+) -> Result<PlantState<F::Mode>, SimError> {
     match initial {
         Some(i) => i.state(plant),
         None => Ok(plant.rest_state()),
@@ -128,7 +228,11 @@ fn initial_state(plant: &Plant, initial: Option<&PyInitialState>) -> Result<Plan
 }
 
 /// A run's output as the dict the Python layer reads.
-fn output<'py>(py: Python<'py>, plant: &Plant, out: RunOutput) -> PyResult<Bound<'py, PyDict>> {
+fn output<'py, F: FrictionModel>(
+    py: Python<'py>,
+    plant: &Plant<F>,
+    out: RunOutput<F::Mode>,
+) -> PyResult<Bound<'py, PyDict>> {
     let r = out.recording;
     let d = PyDict::new(py);
     model_series(&d, plant.friction(), r.states, r.flags)?;
@@ -206,11 +310,28 @@ impl PyInitialState {
 }
 
 impl PyInitialState {
-    fn state(&self, plant: &Plant) -> Result<PlantState, SimError> {
-        match &self.states {
-            Some(f) => PlantState::sticking(plant, self.x_m, self.v_m_per_s, f),
-            None => plant.state(self.x_m, self.v_m_per_s, &vec![0.0; plant.blocks()]),
-        }
+    fn state<F: FrictionModel>(&self, plant: &Plant<F>) -> Result<PlantState<F::Mode>, SimError> {
+        let zeros;
+        let g = plant.friction();
+        let z = match &self.states {
+            Some(z) if z.len() != g.states() => {
+                // named as the model names its states: GMS's and Maxwell-slip's are forces
+                let (field, what) = match g.state_label(0).stem {
+                    "F" => ("initial forces", "elements"),
+                    _ => ("initial states", "states"),
+                };
+                return Err(SimError::input(
+                    field,
+                    format!("has {} entries; the model has {} {what}", z.len(), g.states()),
+                ));
+            }
+            Some(z) => z.as_slice(),
+            None => {
+                zeros = vec![0.0; plant.friction().states()];
+                &zeros
+            }
+        };
+        plant.state(self.x_m, self.v_m_per_s, z)
     }
 }
 
@@ -227,19 +348,19 @@ fn simulate_zoh<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let (t, u) = (t.as_slice()?.to_vec(), u.as_slice()?.to_vec());
     let opts = options.inner;
-    let p = plant.inner.clone();
-    let state = initial_state(&p, initial.as_deref()).map_err(sim)?;
-    let out = py
-        .detach(|| frictionlab_sim::run_zoh(&p, state, &t, &u, &opts))
-        .map_err(sim)?;
-    output(py, &p, out)
+    with_plant!(&plant.inner, p => {
+        let state = initial_state(p, initial.as_deref()).map_err(sim)?;
+        let out = py
+            .detach(|| frictionlab_sim::run_zoh(p, state, &t, &u, &opts))
+            .map_err(sim)?;
+        output(py, p, out)
+    })
 }
 
 /// Open-loop run under a force `u(t)` given as a Python callable, on the grid `0, dt, …, t_end`.
 #[pyfunction]
 #[pyo3(signature = (plant, force, t_end, options, initial = None))]
 fn simulate_callable<'py>(
-    py: Python<'py>,
     plant: &PlantModel,
     force: &Bound<'py, PyAny>,
     t_end: f64,
@@ -250,7 +371,18 @@ fn simulate_callable<'py>(
     if !force.is_callable() {
         return Err(InputError::new_err("invalid force: it is not callable"));
     }
-    let state = initial_state(&plant.inner, initial.as_deref()).map_err(sim)?;
+    with_plant!(&plant.inner, p => simulate_callable_on(p, force, t_end, &opts, initial.as_deref()))
+}
+
+fn simulate_callable_on<'py, F: frictionlab_sim::Simulate>(
+    plant: &Plant<F>,
+    force: &Bound<'py, PyAny>,
+    t_end: f64,
+    opts: &RunOptions,
+    initial: Option<&PyInitialState>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let py = force.py();
+    let state = initial_state(plant, initial).map_err(sim)?;
     // A Python error (or a non-finite value) is kept and the run is stopped with NaN; the kept error
     // is raised in preference to whatever the stopped run reports.
     let mut err: Option<PyErr> = None;
@@ -272,11 +404,11 @@ fn simulate_callable<'py>(
             }
         }
     };
-    let result = frictionlab_sim::run_function(&plant.inner, state, t_end, &mut u, &opts);
+    let result = frictionlab_sim::run_function(plant, state, t_end, &mut u, opts);
     if let Some(e) = err {
         return Err(e);
     }
-    output(py, &plant.inner, result.map_err(sim)?)
+    output(py, plant, result.map_err(sim)?)
 }
 
 /// Friction under a prescribed motion x(t), linear between samples (exact for that motion).
@@ -290,12 +422,12 @@ fn simulate_motion<'py>(
     forces0: Option<Vec<f64>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (t, x) = (t.as_slice()?.to_vec(), x.as_slice()?.to_vec());
-    let model = friction.inner.clone();
-    let out = py
-        .detach(move || run_motion(&model, &t, &x, forces0.as_deref()))
-        .map_err(sim)?;
     let d = PyDict::new(py);
-    model_series(&d, &friction.inner, out.states, out.flags)?;
+    let out = with_model!(&friction.inner, m => {
+        let out = py.detach(|| run_motion(m, &t, &x, forces0.as_deref())).map_err(sim)?;
+        model_series(&d, m, out.states.clone(), out.flags.clone())?;
+        out
+    });
     d.set_item("v", vec1(py, out.v))?;
     d.set_item("friction", vec1(py, out.friction))?;
     d.set_item("breakaway_counts", out.counts.breakaway)?;
@@ -323,12 +455,12 @@ fn simulate_motion_batch<'py>(
         )));
     }
     frictionlab_sim::error::check_finite("x", &x).map_err(sim)?;
-    let models: Vec<GmsModel> = frictions.iter().map(|f| f.inner.clone()).collect();
+    let models: Vec<Model> = frictions.iter().map(|f| f.inner.clone()).collect();
     let n = t.len();
     let out = py.detach(|| {
         frictionlab_sim::run_batch(
             models.len(),
-            |i| run_motion(&models[i], &t, &x, None).map(|o| o.friction),
+            |i| with_model!(&models[i], m => run_motion(m, &t, &x, None).map(|o| o.friction)),
             |_, _| true,
         )
     });
@@ -361,19 +493,20 @@ fn simulate_pd_continuous<'py>(
         }
     }
     let opts = options.inner;
-    let p = plant.inner.clone();
-    let out = py
-        .detach(|| {
-            frictionlab_sim::run_state_feedback(
-                &p,
-                PlantState::at_rest(p.blocks()),
-                t_end,
-                &mut |_, x, v| kp * (x_ref - x) - kd * v,
-                &opts,
-            )
-        })
-        .map_err(sim)?;
-    output(py, &p, out)
+    with_plant!(&plant.inner, p => {
+        let out = py
+            .detach(|| {
+                frictionlab_sim::run_state_feedback(
+                    p,
+                    p.rest_state(),
+                    t_end,
+                    &mut |_, x, v| kp * (x_ref - x) - kd * v,
+                    &opts,
+                )
+            })
+            .map_err(sim)?;
+        output(py, p, out)
+    })
 }
 
 /// Open-loop runs of many (plant, held-force profile) scenarios in parallel, without the GIL.
@@ -399,7 +532,7 @@ fn simulate_batch<'py>(
         log_switches: 0,
         ..options.inner
     };
-    let plants: Vec<Plant> = plants.iter().map(|p| p.inner.clone()).collect();
+    let plants: Vec<AnyPlant> = plants.iter().map(|p| p.inner.clone()).collect();
     let n = plants.len();
     let mut py_err: Option<PyErr> = None;
     let progress: Option<Py<PyAny>> = progress.map(|p| p.clone().unbind());
@@ -408,7 +541,7 @@ fn simulate_batch<'py>(
             n,
             |i| {
                 let (t, u) = &profiles[i];
-                frictionlab_sim::run_zoh(&plants[i], PlantState::at_rest(plants[i].blocks()), t, u, &opts)
+                with_plant!(&plants[i], p => frictionlab_sim::run_zoh(p, p.rest_state(), t, u, &opts).map(BatchRun::from))
             },
             |done, total| {
                 Python::attach(|py| {
@@ -441,10 +574,46 @@ fn simulate_batch<'py>(
                 false => InputError::new_err(msg),
             }
         })?;
-        let d = output(py, &plants[i], r)?;
+        let d = with_plant!(&plants[i], p => output(py, p, r.into_output(p)))?;
         out.push(d);
     }
     Ok(out)
+}
+
+/// An open-loop run's output with its final modes dropped, so that runs under different models fit
+/// one batch.
+struct BatchRun(RunOutput<()>);
+
+impl<M> From<RunOutput<M>> for BatchRun {
+    fn from(o: RunOutput<M>) -> Self {
+        BatchRun(RunOutput {
+            recording: o.recording,
+            counts: o.counts,
+            steps: o.steps,
+            final_state: PlantState {
+                y: o.final_state.y,
+                modes: Vec::new(),
+            },
+            switches: o.switches,
+        })
+    }
+}
+
+impl BatchRun {
+    /// Back to the output type `output` takes for `plant` (the final modes are not read there).
+    fn into_output<F: FrictionModel>(self, plant: &Plant<F>) -> RunOutput<F::Mode> {
+        let o = self.0;
+        RunOutput {
+            recording: o.recording,
+            counts: o.counts,
+            steps: o.steps,
+            final_state: PlantState {
+                y: o.final_state.y,
+                modes: vec![plant.friction().rest_mode(); plant.friction().modes()],
+            },
+            switches: o.switches,
+        }
+    }
 }
 
 #[pymodule]

@@ -10,6 +10,7 @@ use rayon::prelude::*;
 
 use crate::closed_loop::{run_closed_loop, LoopController, LoopOptions};
 use crate::error::SimError;
+use crate::integrate::Simulate;
 use crate::oracle::Oracle;
 use crate::plant::{GmsModel, Plant};
 use crate::reference::Reference;
@@ -26,10 +27,10 @@ pub enum SweepController {
     Oracle(Oracle),
 }
 
-/// One run: a plant, a controller, a reference and the loop between them.
+/// One run: a plant (under any friction model), a controller, a reference and the loop between them.
 #[derive(Debug, Clone)]
-pub struct SweepJob {
-    pub plant: Plant,
+pub struct SweepJob<F = GmsModel> {
+    pub plant: Plant<F>,
     pub controller: SweepController,
     pub reference: Reference,
     pub sensing: Sensing,
@@ -102,7 +103,8 @@ fn metrics<S, M>(out: Result<crate::closed_loop::LoopOutput<S, M>, SimError>, fr
     }
 }
 
-fn run_one(job: &SweepJob, opts: &SweepOptions) -> RunMetrics {
+/// One job's metrics (what [`run_sweep`] computes for each).
+pub fn run_job<F: Simulate>(job: &SweepJob<F>, opts: &SweepOptions) -> RunMetrics {
     let lo = LoopOptions {
         sample_s: opts.sample_s,
         record_every: opts.record_every.max(1),
@@ -112,7 +114,14 @@ fn run_one(job: &SweepJob, opts: &SweepOptions) -> RunMetrics {
     };
     let (p, r, from) = (&job.plant, &job.reference, opts.metrics_from_s);
     // one closed loop from the controller's starting state, reduced to its metrics
-    fn go<C: LoopController>(p: &Plant, r: &Reference, lo: &LoopOptions, c: &C, s0: C::State, from: f64) -> RunMetrics {
+    fn go<F: Simulate, C: LoopController>(
+        p: &Plant<F>,
+        r: &Reference,
+        lo: &LoopOptions,
+        c: &C,
+        s0: C::State,
+        from: f64,
+    ) -> RunMetrics {
         metrics(
             run_closed_loop(p, p.rest_state(), c, s0, r, lo, |_, _, _, _, _| {}, |_| true),
             from,
@@ -127,12 +136,22 @@ fn run_one(job: &SweepJob, opts: &SweepOptions) -> RunMetrics {
 }
 
 /// Every job's metrics, in order, computed in parallel on `opts.threads` threads.
-pub fn run_sweep(jobs: &[SweepJob], opts: &SweepOptions) -> Result<Vec<RunMetrics>, SimError> {
+pub fn run_sweep<F: Simulate>(jobs: &[SweepJob<F>], opts: &SweepOptions) -> Result<Vec<RunMetrics>, SimError> {
+    run_indexed(jobs.len(), opts.threads, |i| run_job(&jobs[i], opts))
+}
+
+/// `run(i)` for `i` in `0..n`, in order, computed in parallel on `threads` threads (0 = one per
+/// core): for batches whose jobs are not all of one type (plants under different friction models).
+pub fn run_indexed(
+    n: usize,
+    threads: usize,
+    run: impl Fn(usize) -> RunMetrics + Sync + Send,
+) -> Result<Vec<RunMetrics>, SimError> {
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.threads)
+        .num_threads(threads)
         .build()
         .map_err(|e| SimError::input("threads", e.to_string()))?;
-    Ok(pool.install(|| jobs.par_iter().map(|j| run_one(j, opts)).collect()))
+    Ok(pool.install(|| (0..n).into_par_iter().map(run).collect()))
 }
 
 #[cfg(test)]
