@@ -11,7 +11,8 @@ from .loop import Actuation, Sensing, sampled_loop_poles
 from .control import (DEFAULT_SAMPLE_S, PAPER_ADAPTATION, PID, AdaptationStage, AdaptiveGMS, ModelBased, Multisine, Oracle, Ramp,
                       RandomSteps, Recorded, SpeedSweep, Step, TrackingResult, Triangle, adapt_first, adapt_in_stages,
                       track)
-from .simulate import DEFAULT_DT_S, ForceProfile, InitialState, simulate, simulate_batch, simulate_motion
+from .simulate import (DEFAULT_DT_S, ForceProfile, InitialState, simulate, simulate_batch, simulate_feedback,
+                       simulate_motion)
 from .identify import IdentificationResult, fit_exponential_stribeck, fit_polynomial_stribeck, identify_gms
 from .stribeck_fit import fit_polynomial
 
@@ -21,7 +22,7 @@ __all__ = [
     "DEFAULT_DT_S", "ExponentialStribeck", "ForceProfile", "GMS", "LuGre", "Dahl", "ElastoPlastic", "MaxwellSlip",
     "FRICTION_MODELS", "InitialState", "InputError", "MotionResult",
     "ParameterError", "SaturationWarning", "StabilityWarning", "Plant", "PolynomialStribeck", "SLIP_LAWS", "SimulationError", "SimulationResult", "SwitchLog",
-    "simulate", "simulate_motion", "simulate_batch", "DEFAULT_SAMPLE_S", "PID", "AdaptiveGMS", "ModelBased", "Oracle", "Step", "RandomSteps", "Ramp",
+    "simulate", "simulate_motion", "simulate_batch", "simulate_feedback", "DEFAULT_SAMPLE_S", "PID", "AdaptiveGMS", "ModelBased", "Oracle", "Step", "RandomSteps", "Ramp",
     "Triangle", "Multisine", "SpeedSweep", "Recorded", "Sensing", "Actuation", "TrackingResult", "track", "sampled_loop_poles", "adapt_first", "adapt_in_stages", "AdaptationStage", "PAPER_ADAPTATION",
     "fit_polynomial",
     "identify_gms", "IdentificationResult", "fit_exponential_stribeck", "fit_polynomial_stribeck",

@@ -276,9 +276,10 @@ def _cmd_sweep(args) -> int:
 def _cmd_reproduce(args) -> int:
     from tqdm import tqdm
 
-    from .paper import reproduce
+    from .paper import lugre1995, reproduce
 
-    for line in reproduce(Path(args.out), quick=args.quick):
+    run = lugre1995.reproduce if args.paper == "lugre-1995" else reproduce
+    for line in run(Path(args.out), quick=args.quick):
         tqdm.write(line)  # above the progress bar, not through it
     return 0
 
@@ -396,8 +397,12 @@ def build_parser() -> argparse.ArgumentParser:
     w.set_defaults(run=_cmd_sweep)
 
     r = sub.add_parser("reproduce", help="reproduce the paper's Figs. 3-7 and Table I into a folder",
-                       description="Figures (PNG + CSV), table1.csv/.md, summary.json and report.md into OUT.")
+                       description="Figures (PNG + CSV), table1.csv/.md, summary.json and report.md into OUT. "
+                                   "--paper lugre-1995: the LuGre benchmark of Canudas de Wit et al. (1995) instead "
+                                   "(presliding, hysteresis loops, stick-slip, hunting; figures and summary.json).")
     r.add_argument("--out", required=True, metavar="DIR")
+    r.add_argument("--paper", choices=["nilkhamhang-sano", "lugre-1995"], default="nilkhamhang-sano",
+                   help="which paper to reproduce (default: Nilkhamhang & Sano's, the GMS compensator)")
     r.add_argument("--quick", action="store_true", help="shortened runs (seconds), for tests")
     r.set_defaults(run=_cmd_reproduce)
 

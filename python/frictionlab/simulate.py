@@ -12,7 +12,8 @@ from ._errors import InputError
 from .models import FRICTION_MODELS, Plant
 from .result import MotionResult, SimulationResult
 
-__all__ = ["simulate", "simulate_motion", "simulate_batch", "ForceProfile", "InitialState", "DEFAULT_DT_S"]
+__all__ = ["simulate", "simulate_motion", "simulate_batch", "simulate_feedback", "ForceProfile", "InitialState",
+           "DEFAULT_DT_S"]
 
 #: Default largest integration step [s]: RK4 with located switches gives |x - x_exact| of order
 #: 1e-13..1e-12 m on the paper's plant under +-1.2 N profiles (see docs/numerics.md).
@@ -139,6 +140,30 @@ def simulate(plant: Plant, force: Force, *, t_end: Optional[float] = None, dt: f
     else:
         raise InputError(f"invalid force = {force!r:.80}: expected a ForceProfile, (t, u), a function or a number")
     return SimulationResult._from_core(d, {"dt": float(dt), "switching": switching})
+
+
+def simulate_feedback(plant: Plant, *, kp: float, kv: float = 0.0, ki: float = 0.0, target_m: float = 0.0,
+                      target_speed_m_per_s: float = 0.0, t_end: float, dt: float = DEFAULT_DT_S,
+                      record_every: int = 1, max_steps: int = 1_000_000_000) -> SimulationResult:
+    """The plant from rest under continuous-time feedback, integrated with it (not sampled):
+    ``u = kp (x_d + s t - x) - kv v - ki xi`` with ``xi' = x - x_d - s t`` (x_d = ``target_m``,
+    s = ``target_speed_m_per_s``). A PID on a step with s = 0, or a spring ``kp`` pulled at s with
+    kv = ki = 0: the experiments of Canudas de Wit et al. (1995). ``result.u`` is the applied force and
+    ``result.meta["xi"]`` the integral at each recorded sample.
+
+    Examples
+    --------
+    >>> import frictionlab as fl
+    >>> r = fl.simulate_feedback(fl.Plant(1.0, fl.LuGre.benchmark()), kp=2.0, target_speed_m_per_s=0.1, t_end=1.0)
+    >>> bool(abs(r.u[-1] - 2.0 * (0.1 - r.x[-1])) < 1e-12)
+    True
+    """
+    if not isinstance(plant, Plant):
+        raise InputError(f"invalid plant = {plant!r:.80}: expected a frictionlab.Plant")
+    options = _core.RunOptions(dt=float(dt), record_every=int(record_every), max_steps=int(max_steps))
+    d = _core.simulate_feedback(plant._handle, kp=float(kp), kv=float(kv), ki=float(ki), target_m=float(target_m),
+                                target_speed_m_per_s=float(target_speed_m_per_s), t_end=float(t_end), options=options)
+    return SimulationResult._from_core(d, {"dt": float(dt), "xi": d["xi"]})
 
 
 def simulate_motion(friction, t, x, *, initial_block_forces: Optional[Sequence[float]] = None,

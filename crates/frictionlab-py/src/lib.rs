@@ -509,6 +509,34 @@ fn simulate_pd_continuous<'py>(
     })
 }
 
+/// The plant under a continuous-time PID `u = kp (x_d + s t − x) − kv v − ki ∫(x − x_d − s t)`, from
+/// rest (a spring pulled at s when kv = ki = 0); the integral is returned as `xi`.
+#[pyfunction]
+#[pyo3(signature = (plant, *, kp, kv, ki, target_m, target_speed_m_per_s, t_end, options))]
+#[allow(clippy::too_many_arguments)]
+fn simulate_feedback<'py>(
+    py: Python<'py>,
+    plant: &PlantModel,
+    kp: f64,
+    kv: f64,
+    ki: f64,
+    target_m: f64,
+    target_speed_m_per_s: f64,
+    t_end: f64,
+    options: &PyRunOptions,
+) -> PyResult<Bound<'py, PyDict>> {
+    let pid = frictionlab_sim::ContinuousPid::new(kp, kv, ki, target_m, target_speed_m_per_s).map_err(param)?;
+    let opts = options.inner;
+    with_plant!(&plant.inner, p => {
+        let (out, xi) = py
+            .detach(|| frictionlab_sim::run_feedback(p, pid, t_end, &opts))
+            .map_err(sim)?;
+        let d = output(py, p, out)?;
+        d.set_item("xi", vec1(py, xi))?;
+        Ok(d)
+    })
+}
+
 /// Open-loop runs of many (plant, held-force profile) scenarios in parallel, without the GIL.
 /// Returns one result dict per scenario, or raises the first error with its scenario index.
 #[pyfunction]
@@ -629,6 +657,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_batch, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_motion_batch, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_pd_continuous, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_feedback, m)?)?;
     m.add_function(wrap_pyfunction!(control::simulate_closed_loop, m)?)?;
     m.add_function(wrap_pyfunction!(control::track_batch, m)?)?;
     m.add_class::<control::Pid>()?;

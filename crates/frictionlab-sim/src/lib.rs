@@ -14,6 +14,7 @@
 pub mod batch;
 pub mod closed_loop;
 pub mod error;
+pub mod feedback;
 pub mod integrate;
 pub mod motion;
 pub mod oracle;
@@ -30,6 +31,7 @@ pub use closed_loop::{
     run_closed_loop, LoopController, LoopOptions, LoopOutput, LoopRecording, Truth, DEFAULT_SAMPLE_S,
 };
 pub use error::SimError;
+pub use feedback::{run_feedback, ContinuousPid, WithFeedback};
 pub use integrate::{
     HybridRk4, Integrator, Simulate, Stepper, StepperOptions, SwitchCounts, SwitchEvent, SwitchHandling,
 };
