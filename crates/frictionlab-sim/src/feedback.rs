@@ -3,9 +3,9 @@
 //! s; with K_v = K_i = 0 and `x_d = 0` it is a spring K_p whose free end is pulled at s).
 //!
 //! The controller's states are integrated with the plant's, by the same RK4 with located switches:
-//! [`WithFeedback`] appends `[x, ξ, t]` to the friction model's states (rates `v`, `x − x_d − s t`,
-//! 1) and returns `F − u` as its "friction", so that the plant under zero input is the closed loop,
-//! exactly. [`run_feedback`] unwraps the run: its recording has the true friction, the applied u and
+//! [`WithFeedback`] appends `[x, ξ, t]` to the friction model's states (with the rates `v`,
+//! `x − x_d − s t` and one) and returns `F − u` as its "friction", so that the plant under zero input
+//! is the closed loop, exactly. [`run_feedback`] unwraps the run: its recording has the true friction, the applied u and
 //! the model's own states only.
 
 use frictionlab_core::error::{check, ParamError};
