@@ -15,6 +15,7 @@ from .simulate import (DEFAULT_DT_S, ForceProfile, InitialState, simulate, simul
                        simulate_motion)
 from .identify import IdentificationResult, fit_exponential_stribeck, fit_polynomial_stribeck, identify_gms
 from .stribeck_fit import fit_polynomial
+from .model_selection import compare_models, identify_model
 
 __version__ = "0.1.0"
 
@@ -25,5 +26,5 @@ __all__ = [
     "simulate", "simulate_motion", "simulate_batch", "simulate_feedback", "DEFAULT_SAMPLE_S", "PID", "AdaptiveGMS", "ModelBased", "Oracle", "Step", "RandomSteps", "Ramp",
     "Triangle", "Multisine", "SpeedSweep", "Recorded", "Sensing", "Actuation", "TrackingResult", "track", "sampled_loop_poles", "adapt_first", "adapt_in_stages", "AdaptationStage", "PAPER_ADAPTATION",
     "fit_polynomial",
-    "identify_gms", "IdentificationResult", "fit_exponential_stribeck", "fit_polynomial_stribeck",
+    "identify_gms", "identify_model", "compare_models", "IdentificationResult", "fit_exponential_stribeck", "fit_polynomial_stribeck",
 ]

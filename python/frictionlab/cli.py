@@ -163,9 +163,15 @@ def _header(path) -> List[str]:
 
 def _cmd_identify(args) -> int:
     from .identify import identify_gms, read_motion_csv
+    from .model_selection import identify_model
 
     header = _header(args.data)
+    if args.blocks is None and args.model in ("gms", "maxwell-slip"):
+        raise InputError(f"missing --blocks: the {args.model} model needs its number of elements")
     if "u" in header and "friction" not in header:
+        if args.model != "gms":
+            raise InputError(f"invalid --model {args.model}: identification from a rig's t,x,u data fits GMS only; "
+                             f"give t,x,friction data to fit {args.model}")
         return _identify_rig(args)
     if "friction" not in header:
         raise InputError(f"invalid {args.data}: the header {','.join(header)!r} is neither t,x,friction (a measured "
@@ -173,12 +179,46 @@ def _cmd_identify(args) -> int:
     t, x, f = read_motion_csv(args.data)
     held = read_motion_csv(args.heldout) if args.heldout else None
     smooth = 0.01 if args.smooth is None else args.smooth
-    r = identify_gms(t, x, f, blocks=args.blocks, method=args.method, seed=args.seed, heldout=held,
-                     smooth_s=smooth, progress=sys.stderr.isatty())
+    if args.model == "gms":
+        r = identify_gms(t, x, f, blocks=args.blocks, method=args.method, seed=args.seed, heldout=held,
+                         smooth_s=smooth, progress=sys.stderr.isatty())
+    else:
+        if args.method != "lsq":
+            raise InputError(f"invalid --method {args.method}: {args.model} is fitted by least squares only (lsq)")
+        r = identify_model(t, x, f, model=args.model, blocks=args.blocks or 1, heldout=held, smooth_s=smooth)
     r.save(args.out)
     extra = f", held-out {100 * r.heldout_normalised_rms_error:.2f}%" if r.heldout_normalised_rms_error is not None else ""
     print(f"wrote {args.out}: RMS force error {r.rms_error_n:.4g} N ({100 * r.normalised_rms_error:.2f}% of the force "
           f"range{extra}); {r.evaluations} model runs in {r.seconds:.1f} s; model driven by x smoothed over {smooth:g} s")
+    return 0
+
+
+def _counts(text: str) -> List[int]:
+    try:
+        if "-" in text:
+            lo, hi = (int(v) for v in text.split("-", 1))
+            counts = list(range(lo, hi + 1))
+        else:
+            counts = [int(v) for v in text.split(",")]
+    except ValueError:
+        raise InputError(f"invalid --blocks {text!r}: expected a range 'N-M' or a list 'N,M,...' of integers") from None
+    if not counts or min(counts) < 1:
+        raise InputError(f"invalid --blocks {text!r}: element counts must be >= 1")
+    return counts
+
+
+def _cmd_compare_models(args) -> int:
+    from .identify import read_motion_csv
+    from .model_selection import compare_models
+
+    train, held = read_motion_csv(args.data), read_motion_csv(args.heldout)
+    models = [m.strip() for m in args.models.split(",") if m.strip()]
+    table = compare_models(train, held, blocks=_counts(args.blocks), models=models, smooth_s=args.smooth,
+                           out=args.out)
+    out = Path(args.out)
+    print(table.drop(columns="fitted").to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    print(f"wrote {out / 'models.csv'}, {out / 'models.md'}, {out / 'heldout.png'} and {len(table)} parameter files "
+          f"in {out / 'params'}")
     return 0
 
 
@@ -338,11 +378,12 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--out", required=True, metavar="OUT.csv")
     t.set_defaults(run=_cmd_track)
 
-    i = sub.add_parser("identify", help="identify a GMS model from measured displacement and friction",
-                       description="Fit k_i, alpha_i, C and the Stribeck curve so that the model driven by the measured "
-                                   "motion reproduces the measured force. DATA.csv: header t,x,friction (s, m, N).")
+    i = sub.add_parser("identify", help="identify a friction model from measured displacement and friction",
+                       description="Fit the model's parameters (GMS: k_i, alpha_i, C and the Stribeck curve) so that "
+                                   "the model driven by the measured motion reproduces the measured force. DATA.csv: "
+                                   "header t,x,friction (s, m, N), or t,x,u (a rig's record; GMS only).")
     i.add_argument("--data", required=True, metavar="DATA.csv")
-    i.add_argument("--blocks", required=True, type=int, metavar="N")
+    i.add_argument("--blocks", type=int, metavar="N", help="elements of a GMS or Maxwell-slip model (required for those)")
     i.add_argument("--out", required=True, metavar="PARAMS.json")
     i.add_argument("--method", choices=["lsq", "pso", "nelder-mead"], default="lsq",
                    help="lsq (default): least squares from a guess read off the data; pso: a particle swarm, then "
@@ -355,6 +396,22 @@ def build_parser() -> argparse.ArgumentParser:
                         "t,x,u: the standard deviation of the Gaussian filter on both sides (default 0.001)")
     i.add_argument("--model", choices=list(KNOWN_MODELS), default="gms", help="the friction model to fit")
     i.set_defaults(run=_cmd_identify)
+
+    c = sub.add_parser("compare-models", help="fit every friction model and rank them on held-out data",
+                       description="Fit GMS and Maxwell-slip (once per element count), LuGre, Dahl and the "
+                                   "elasto-plastic model to TRAIN.csv (t,x,friction) by least squares; rank them by "
+                                   "their NRMS force error on VAL.csv. Writes DIR/models.csv, models.md, heldout.png "
+                                   "and each fitted model's parameter file in DIR/params/.")
+    c.add_argument("--data", required=True, metavar="TRAIN.csv")
+    c.add_argument("--heldout", required=True, metavar="VAL.csv")
+    c.add_argument("--out", required=True, metavar="DIR")
+    c.add_argument("--blocks", default="1-6", metavar="N-M",
+                   help="element counts for GMS and Maxwell-slip, a range 'N-M' or a list 'N,M,...' (default 1-6)")
+    c.add_argument("--models", default=",".join(KNOWN_MODELS), metavar="LIST",
+                   help=f"which models, comma-separated (default: all, {','.join(KNOWN_MODELS)})")
+    c.add_argument("--smooth", type=float, default=0.01, metavar="S",
+                   help="drive the models with x smoothed over S seconds (default 0.01; 0 disables)")
+    c.set_defaults(run=_cmd_compare_models)
 
     e = sub.add_parser("experiment", help="write an experiment's reference trajectory to run on a stage",
                        description="Write REF.csv (t,x) for your position loop to track, and say how to record it.")

@@ -148,7 +148,7 @@ class IdentificationResult:
 
     Attributes
     ----------
-    model : GMS
+    model : GMS, or another friction model (:func:`frictionlab.identify_model`)
     rms_error_n : float
         RMS force error on the data it was fitted to [N].
     normalised_rms_error : float
@@ -162,7 +162,7 @@ class IdentificationResult:
         The smoothing window the model was driven with.
     """
 
-    model: GMS
+    model: object
     rms_error_n: float
     normalised_rms_error: float
     heldout_rms_error_n: Optional[float]
@@ -173,8 +173,17 @@ class IdentificationResult:
     smooth_s: float = 0.0
 
     def to_dict(self) -> dict:
-        """The PARAMS.json layout (accepted by ``frictionlab simulate --params``)."""
+        """The PARAMS.json layout (accepted by ``frictionlab simulate --params``): for GMS the compact
+        layout ``identify`` has always written; for another model its ``[friction]`` table with the
+        fit's figures under ``fit``."""
         m = self.model
+        if not isinstance(m, GMS):
+            fit = {"rms_error": self.rms_error_n, "normalised_rms_error": self.normalised_rms_error,
+                   "method": self.method, "evaluations": self.evaluations, "smooth_s": self.smooth_s}
+            if self.heldout_rms_error_n is not None:
+                fit["heldout_rms_error"] = self.heldout_rms_error_n
+                fit["heldout_normalised_rms_error"] = self.heldout_normalised_rms_error
+            return {"friction": m.to_dict(), "fit": fit}
         s = m.stribeck
         d = {"k": list(m.stiffness_n_per_m), "alpha": list(m.alpha), "C": m.c_n_per_s,
              "stribeck": {"F_C": s.coulomb_n, "F_S": s.static_n, "V_S": s.stribeck_velocity_m_per_s, "sigma_S": s.shape},
@@ -226,11 +235,11 @@ class _Space:
         return GMS(stiffness_n_per_m=k, alpha=alpha, c_n_per_s=math.exp(lc), stribeck=curve)
 
 
-def _initial_guess(space: _Space, t, x, f) -> np.ndarray:
-    """A starting point read off the data: the Stribeck curve fitted to quasi-steady sliding samples,
-    the total presliding stiffness from the force/displacement slope just after each reversal
-    (where every block sticks), equal fractions, and C from a 20 ms lag."""
-    n = space.n
+def _read_off(t, x, f) -> dict:
+    """Scales read off the data, the starting point of every model's search: the Coulomb level, the
+    static peak and the Stribeck velocity (robust statistics of |F| against speed), and the total
+    presliding stiffness (the force/displacement slope just after each reversal, where every element
+    sticks)."""
     v = np.gradient(x, t)
     speed = np.abs(v)
     af = np.abs(f)
@@ -242,7 +251,6 @@ def _initial_guess(space: _Space, t, x, f) -> np.ndarray:
     order = np.argsort(speed)
     above = af[order] > thr
     vs = float(speed[order][np.flatnonzero(above)[-1]]) if above.any() else float(np.median(speed))
-    curve = ExponentialStribeck(coulomb_n=max(fc, 1e-9), static_n=fs, stribeck_velocity_m_per_s=max(vs, 1e-9), shape=1.0)
     slopes = []
     for r in np.flatnonzero(np.diff(np.sign(v)) != 0):
         seg = slice(r + 1, min(r + 1 + max(5, len(t) // 400), len(t)))
@@ -250,9 +258,23 @@ def _initial_guess(space: _Space, t, x, f) -> np.ndarray:
         if np.ptp(dx) > 0:
             slopes.append(np.polyfit(dx, f[seg] - f[r], 1)[0])
     k_total = float(np.median(slopes)) if slopes else float(np.ptp(f) / max(np.ptp(x), 1e-12)) * 10
-    k_total = abs(k_total) or 1.0
+    return {"coulomb_n": max(fc, 1e-9), "static_n": fs, "stribeck_velocity_m_per_s": max(vs, 1e-9),
+            "stiffness_n_per_m": abs(k_total) or 1.0,
+            "force_n": float(np.percentile(af, 99)) or 1e-9,
+            "speed_m_per_s": float(np.percentile(np.abs(np.diff(x) / np.diff(t)), 99)) or 1e-3,
+            "travel_m": float(np.ptp(x))}
+
+
+def _initial_guess(space: _Space, t, x, f) -> np.ndarray:
+    """A starting point read off the data (:func:`_read_off`): the Stribeck curve's levels, the total
+    presliding stiffness split 2:1 from the first block to the last, equal fractions, and C from a
+    20 ms lag."""
+    n = space.n
+    d = _read_off(t, x, f)
+    curve = ExponentialStribeck(coulomb_n=d["coulomb_n"], static_n=d["static_n"],
+                                stribeck_velocity_m_per_s=d["stribeck_velocity_m_per_s"], shape=1.0)
     w = np.linspace(2.0, 1.0, n)
-    k = k_total * w / w.sum()
+    k = d["stiffness_n_per_m"] * w / w.sum()
     p = np.concatenate([np.log(k), np.zeros(n - 1),
                         [math.log(curve.static_n / 0.02), math.log(curve.coulomb_n),
                          math.log(max(curve.static_n - curve.coulomb_n, 1e-3 * curve.static_n)),

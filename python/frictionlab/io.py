@@ -248,7 +248,7 @@ def plant_from_dict(data: dict, where: str = "parameters") -> Plant:
                        alpha=data.get("alpha", paper.alpha), c_n_per_s=data.get("C", paper.c_n_per_s),
                        stribeck=curve, viscous_n_s_per_m=data.get("viscous_n_s_per_m", 0.0))
         return Plant(mass_kg=data.get("mass_kg", 1.0), friction=friction)
-    _take(data, {"plant", "friction"}, where)
+    _take(data, {"plant", "friction", "fit"}, where)  # fit: what identify reports of the fit, not read
     p = _take(data.get("plant", {}), {"mass_kg"}, f"{where}: [plant]")
     f = data.get("friction", {})
     if not isinstance(f, dict):

@@ -1,0 +1,139 @@
+"""The model family from Python: every model validated with named errors, in parameter files,
+simulated force-driven, under prescribed motion, in closed loop and in batches; identified from
+data; and compared, the true model ranked first."""
+import json
+import re
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import frictionlab as fl
+from frictionlab.cli import main
+from frictionlab.io import load_plant, plant_from_dict, plant_to_dict
+
+CURVE = fl.ExponentialStribeck(coulomb_n=1.0, static_n=1.5, stribeck_velocity_m_per_s=1e-3, shape=2.0)
+MODELS = [fl.GMS.paper(), fl.LuGre.benchmark(), fl.Dahl(sigma0_n_per_m=1e5, coulomb_n=1.0),
+          fl.ElastoPlastic(1e5, 316.2, 0.4, 5e-6, CURVE), fl.MaxwellSlip([1e4, 5e3], [0.2, 0.3])]
+GMS_TRUE = fl.GMS([2e4, 8e3, 3e3], [0.5, 0.3, 0.2], 60.0, fl.ExponentialStribeck(0.5, 1.4, 2e-3, 1.3))
+
+
+@pytest.mark.parametrize("make, field", [
+    (lambda: fl.LuGre(0.0, 1.0, 0.0, CURVE), "sigma0_n_per_m"),
+    (lambda: fl.LuGre(1e5, -1.0, 0.0, CURVE), "sigma1_n_s_per_m"),
+    (lambda: fl.LuGre(1e5, 1.0, 0.0, CURVE, micro_damping_velocity_m_per_s=0.0), "micro_damping_velocity_m_per_s"),
+    (lambda: fl.Dahl(1e5, float("nan")), "coulomb_n"),
+    (lambda: fl.ElastoPlastic(1e5, 1.0, 0.0, 1e-5, CURVE), "breakaway_deflection_m"),
+    (lambda: fl.MaxwellSlip([1e4, 1e4], [0.1]), "thresholds_n"),
+    (lambda: fl.MaxwellSlip([1e4, -1.0], [0.1, 0.1]), "stiffness_n_per_m[1]"),
+    (lambda: fl.ExponentialStribeck(1.0, 0.5, 1e-3, 2.0), "static_n"),
+])
+def test_bad_parameters_are_named(make, field):
+    with pytest.raises(fl.ParameterError, match="invalid " + re.escape(field)):
+        make()
+
+
+@pytest.mark.parametrize("model", MODELS, ids=lambda m: m.kind)
+def test_every_model_round_trips_through_a_parameter_file_and_simulates(model, tmp_path):
+    plant = fl.Plant(mass_kg=1.3, friction=model)
+    assert plant_from_dict(plant_to_dict(plant)) == plant
+    path = tmp_path / "p.json"
+    path.write_text(json.dumps(plant_to_dict(plant)))
+    assert load_plant(path) == plant
+    force = tmp_path / "f.csv"
+    force.write_text("t,u\n0,1.6\n0.5,-1.6\n1.0,0\n1.5,0\n")
+    out = tmp_path / "o.csv"
+    assert main(["simulate", "--force", str(force), "--params", str(path), "--out", str(out)]) == 0
+    header = out.read_text().splitlines()[0].split(",")
+    assert header[:5] == ["t", "x", "v", "u", "friction"]
+    states = {"gms": ["F_1", "F_2", "F_3", "F_4"], "maxwell-slip": ["F_1", "F_2"]}.get(model.kind, ["z"])
+    assert header[5:5 + len(states)] == states
+
+
+def test_an_unknown_model_lists_the_known_ones():
+    with pytest.raises(fl.InputError) as e:
+        plant_from_dict({"friction": {"model": "karnopp"}})
+    assert all(f"'{m}'" in str(e.value) for m in ("gms", "lugre", "dahl", "elasto-plastic", "maxwell-slip"))
+    with pytest.raises(fl.InputError, match="needs 'coulomb_n'"):
+        plant_from_dict({"friction": {"model": "dahl", "sigma0_n_per_m": 1e5}})
+    with pytest.raises(fl.InputError, match="needs 'stribeck'"):
+        plant_from_dict({"friction": {"model": "lugre", "sigma0_n_per_m": 1e5, "sigma1_n_s_per_m": 1.0}})
+
+
+@pytest.mark.parametrize("model", MODELS[1:], ids=lambda m: m.kind)
+def test_every_model_is_a_plant_in_closed_loop_and_in_batches(model):
+    plant = fl.Plant(1.0, model)
+    for c in (fl.PID.paper_pid(), fl.ModelBased.from_plant(plant), fl.Oracle()):
+        r = fl.track(plant, c, fl.Triangle(), t_end=1.0, record_every=10)
+        assert np.all(np.isfinite(r.x)) and r.rms() < 1e-3
+    # the model-based compensator with the true model tracks far better than PID
+    pid = fl.track(plant, fl.PID.paper_pid(), fl.Triangle(), t_end=2.0).rms_second_half()
+    mb = fl.track(plant, fl.ModelBased.from_plant(plant), fl.Triangle(), t_end=2.0).rms_second_half()
+    assert mb < pid / 10, (mb, pid)
+    runs = fl.simulate_batch([plant, fl.Plant.paper()], fl.ForceProfile([0, 0.2, 0.4], [1.6, -1.6, 0.0]))
+    alone = fl.simulate(plant, fl.ForceProfile([0, 0.2, 0.4], [1.6, -1.6, 0.0]))
+    assert np.array_equal(runs[0].x, alone.x) and runs[0].state_names == alone.state_names
+    t = np.linspace(0, 1, 501)
+    m = fl.simulate_motion(model, t, 1e-4 * np.sin(2 * np.pi * t))
+    assert m.friction.shape == t.shape and np.all(np.isfinite(m.friction))
+
+
+def _data(model, seed, x_fn, T=2.0, fs=2000, noise=0.01):
+    rng = np.random.default_rng(seed)
+    t = np.arange(int(T * fs) + 1) / fs
+    x = x_fn(t)
+    f = fl.simulate_motion(model, t, x).friction
+    return t, x + rng.normal(0, 2e-7, len(t)), f + rng.normal(0, noise * np.ptp(f), len(t))
+
+
+TRAIN = lambda t: 2e-3 * np.sin(2 * np.pi * 0.5 * t) + 2e-5 * np.sin(2 * np.pi * 3 * t)  # noqa: E731
+HELD = lambda t: 1.5e-3 * np.sin(2 * np.pi * 0.8 * t + 0.3) + 3e-5 * np.sin(2 * np.pi * 5 * t + 1)  # noqa: E731
+
+
+def test_each_bristle_model_is_identified_from_its_own_data():
+    for true in (fl.LuGre.benchmark(), fl.ElastoPlastic(1e5, 316.2, 0.4, 5e-6, CURVE), fl.Dahl(5e4, 0.9)):
+        train, held = _data(true, 1, TRAIN), _data(true, 2, HELD)
+        r = fl.identify_model(*train, model=true.kind, heldout=held)
+        # at the noise level (1% of the force range)
+        assert r.heldout_normalised_rms_error < 0.0115, (true.kind, r)
+        assert r.model.kind == true.kind
+
+
+def _write(path, data):
+    t, x, f = data
+    fl.io.write_csv(path, {"t": t, "x": x, "friction": f})
+
+
+@pytest.mark.parametrize("true, first", [(GMS_TRUE, "gms-3"), (fl.LuGre.benchmark(), "lugre")],
+                         ids=["gms-data", "lugre-data"])
+def test_compare_models_ranks_the_true_model_first(true, first, tmp_path):
+    _write(tmp_path / "train.csv", _data(true, 1, TRAIN))
+    _write(tmp_path / "val.csv", _data(true, 2, HELD))
+    out = tmp_path / "cmp"
+    assert main(["compare-models", "--data", str(tmp_path / "train.csv"), "--heldout", str(tmp_path / "val.csv"),
+                 "--out", str(out), "--blocks", "1-3"]) == 0
+    table = pd.read_csv(out / "models.csv")
+    assert list(table.columns) == ["model", "parameters", "fit_nrms", "heldout_nrms", "seconds"]
+    assert len(table) == 3 + 3 + 3 and table["heldout_nrms"].is_monotonic_increasing
+    assert table["model"][0] == first, table
+    # a clear margin over the next model of another kind (measured: 1.4x to 1.5x)
+    other = table[~table["model"].str.startswith(first.split("-")[0])]
+    assert other["heldout_nrms"].iloc[0] > 1.2 * table["heldout_nrms"][0], table
+    assert (out / "heldout.png").stat().st_size > 0 and "First: **" in (out / "models.md").read_text()
+    # the winner's parameter file drives the model-based compensator
+    params = out / "params" / f"{first}.json"
+    assert load_plant(params).friction.kind == true.kind
+    assert main(["track", "--controller", "model-based", "--friction-params", str(params), "--reference",
+                 "triangle", "--t-end", "0.5", "--out", str(tmp_path / "trk.csv")]) == 0
+
+
+def test_identify_cli_fits_other_models_and_refuses_what_it_cannot(tmp_path):
+    _write(tmp_path / "d.csv", _data(fl.LuGre.benchmark(), 1, TRAIN))
+    out = tmp_path / "p.json"
+    assert main(["identify", "--data", str(tmp_path / "d.csv"), "--model", "lugre", "--out", str(out)]) == 0
+    d = json.loads(out.read_text())
+    assert d["friction"]["model"] == "lugre" and d["fit"]["normalised_rms_error"] < 0.012
+    assert load_plant(out).friction.kind == "lugre"
+    assert main(["identify", "--data", str(tmp_path / "d.csv"), "--model", "gms", "--out", str(out)]) == 2
+    assert main(["identify", "--data", str(tmp_path / "d.csv"), "--model", "dahl", "--method", "pso",
+                 "--out", str(out)]) == 2
