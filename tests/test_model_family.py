@@ -137,3 +137,32 @@ def test_identify_cli_fits_other_models_and_refuses_what_it_cannot(tmp_path):
     assert main(["identify", "--data", str(tmp_path / "d.csv"), "--model", "gms", "--out", str(out)]) == 2
     assert main(["identify", "--data", str(tmp_path / "d.csv"), "--model", "dahl", "--method", "pso",
                  "--out", str(out)]) == 2
+
+
+def test_the_lugre_observer_compensates_a_lugre_plant_and_its_gain_helps():
+    plant = fl.Plant(1.0, fl.LuGre.benchmark())
+    pid = fl.track(plant, fl.PID.paper_pid(), fl.Triangle(), t_end=2.0).rms_second_half()
+    open_loop = fl.track(plant, fl.LuGreObserver.from_plant(plant, observer_gain_per_s=0.0), fl.Triangle(),
+                         t_end=2.0).rms_second_half()
+    observer = fl.track(plant, fl.LuGreObserver.from_plant(plant), fl.Triangle(), t_end=2.0).rms_second_half()
+    # measured: PID 1.5e-5 m, k = 0 3.6e-8 m, k = 1000 1/s 2.5e-9 m
+    assert observer < open_loop / 5 < pid / 100, (observer, open_loop, pid)
+    with pytest.raises(fl.InputError, match="runs a frictionlab.LuGre"):
+        fl.LuGreObserver(fl.GMS.paper())
+    with pytest.raises(fl.ParameterError, match="observer_gain_per_s"):
+        fl.LuGreObserver(fl.LuGre.benchmark(), observer_gain_per_s=-1.0)
+
+
+def test_track_runs_the_lugre_observer_from_a_parameter_file(tmp_path, capsys):
+    params = tmp_path / "lugre.json"
+    params.write_text(json.dumps(plant_to_dict(fl.Plant(1.0, fl.LuGre.benchmark()))))
+    out = tmp_path / "o.csv"
+    assert main(["track", "--controller", "lugre-observer", "--params", str(params), "--reference", "triangle",
+                 "--t-end", "0.5", "--observer-gain", "2000", "--out", str(out)]) == 0
+    # on the GMS plant it needs a LuGre model to run
+    assert main(["track", "--controller", "lugre-observer", "--reference", "triangle", "--out", str(out)]) == 2
+    assert "needs a LuGre model" in capsys.readouterr().err
+    assert main(["track", "--controller", "lugre-observer", "--friction-params", str(params), "--reference",
+                 "triangle", "--t-end", "0.5", "--out", str(out)]) == 0
+    assert main(["track", "--controller", "pid", "--observer-gain", "5", "--reference", "triangle",
+                 "--out", str(out)]) == 2

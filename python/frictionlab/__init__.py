@@ -8,7 +8,7 @@ from .models import (FRICTION_MODELS, GMS, SLIP_LAWS, Dahl, ElastoPlastic, Expon
                      PolynomialStribeck)
 from .result import MotionResult, SimulationResult, SwitchLog
 from .loop import Actuation, Sensing, sampled_loop_poles
-from .control import (DEFAULT_SAMPLE_S, PAPER_ADAPTATION, PID, AdaptationStage, AdaptiveGMS, ModelBased, Multisine, Oracle, Ramp,
+from .control import (DEFAULT_SAMPLE_S, PAPER_ADAPTATION, PID, AdaptationStage, AdaptiveGMS, LuGreObserver, ModelBased, Multisine, Oracle, Ramp,
                       RandomSteps, Recorded, SpeedSweep, Step, TrackingResult, Triangle, adapt_first, adapt_in_stages,
                       track)
 from .simulate import (DEFAULT_DT_S, ForceProfile, InitialState, simulate, simulate_batch, simulate_feedback,
@@ -23,7 +23,7 @@ __all__ = [
     "DEFAULT_DT_S", "ExponentialStribeck", "ForceProfile", "GMS", "LuGre", "Dahl", "ElastoPlastic", "MaxwellSlip",
     "FRICTION_MODELS", "InitialState", "InputError", "MotionResult",
     "ParameterError", "SaturationWarning", "StabilityWarning", "Plant", "PolynomialStribeck", "SLIP_LAWS", "SimulationError", "SimulationResult", "SwitchLog",
-    "simulate", "simulate_motion", "simulate_batch", "simulate_feedback", "DEFAULT_SAMPLE_S", "PID", "AdaptiveGMS", "ModelBased", "Oracle", "Step", "RandomSteps", "Ramp",
+    "simulate", "simulate_motion", "simulate_batch", "simulate_feedback", "DEFAULT_SAMPLE_S", "PID", "AdaptiveGMS", "ModelBased", "LuGreObserver", "Oracle", "Step", "RandomSteps", "Ramp",
     "Triangle", "Multisine", "SpeedSweep", "Recorded", "Sensing", "Actuation", "TrackingResult", "track", "sampled_loop_poles", "adapt_first", "adapt_in_stages", "AdaptationStage", "PAPER_ADAPTATION",
     "fit_polynomial",
     "identify_gms", "identify_model", "compare_models", "IdentificationResult", "fit_exponential_stribeck", "fit_polynomial_stribeck",

@@ -61,6 +61,9 @@ class Pid:
 class Oracle:
     def __init__(self, mass_kg: float, kappa: float) -> None: ...
 
+class LuGreObserver:
+    def __init__(self, friction: Friction, *, mass_kg: float, kappa: float, observer_gain_per_s: float) -> None: ...
+
 class ModelBased:
     def __init__(self, friction: Friction, *, mass_kg: float, kappa: float, ki_n_per_m_s: float, drive: str) -> None: ...
 

@@ -112,12 +112,26 @@ def _cmd_track(args) -> int:
 
     plant = load_plant(args.params) if args.params else Plant.paper()
     loop = _loop(args)
-    if args.controller != "model-based" and (args.friction_params or args.friction_drive != "desired"):
-        raise ValueError(f"invalid --friction-params/--friction-drive: only the model-based controller uses them "
+    if args.controller not in ("model-based", "lugre-observer") and args.friction_params:
+        raise ValueError(f"invalid --friction-params: only the model-based and LuGre-observer controllers use it "
                          f"(got --controller {args.controller})")
+    if args.controller != "model-based" and args.friction_drive != "desired":
+        raise ValueError(f"invalid --friction-drive: only the model-based controller uses it "
+                         f"(got --controller {args.controller})")
+    if args.controller != "lugre-observer" and args.observer_gain is not None:
+        raise ValueError(f"invalid --observer-gain: only the LuGre observer uses it (got --controller {args.controller})")
     if args.controller == "model-based":
         source = load_plant(args.friction_params) if args.friction_params else plant
         ctrl = c.ModelBased.from_plant(source, drive=args.friction_drive)
+    elif args.controller == "lugre-observer":
+        source = load_plant(args.friction_params) if args.friction_params else plant
+        if source.friction.kind != "lugre":
+            raise ValueError(f"invalid --controller lugre-observer: it needs a LuGre model, and "
+                             f"{'--friction-params' if args.friction_params else 'the plant'} has a "
+                             f"{source.friction.kind} one; give --friction-params with a LuGre model (frictionlab "
+                             f"identify --model lugre, or compare-models, writes one)")
+        gain = {} if args.observer_gain is None else {"observer_gain_per_s": args.observer_gain}
+        ctrl = c.LuGreObserver.from_plant(source, **gain)
     else:
         # the adaptive compensator is told the drive's limit, so that its laws pause while the command saturates
         ctrl = {"pd": c.PID.paper_pd(), "pid": c.PID.paper_pid(), "adaptive": c.AdaptiveGMS(u_max_n=args.u_max),
@@ -356,9 +370,13 @@ def build_parser() -> argparse.ArgumentParser:
     t = sub.add_parser("track", help="closed-loop tracking with the paper's controllers",
                        description="Run a controller (paper gains, documented defaults) on the plant following a "
                                    "reference; write t,x_ref,x,u,friction (and the adaptive estimates and V) to OUT.csv.")
-    t.add_argument("--controller", required=True, choices=["pd", "pid", "adaptive", "oracle", "model-based"])
-    t.add_argument("--friction-params", metavar="P", help="model-based only: the friction model (and mass_kg) it "
-                   "compensates, .toml or .json, e.g. what `frictionlab identify` wrote (default: the plant's own)")
+    t.add_argument("--controller", required=True,
+                   choices=["pd", "pid", "adaptive", "oracle", "model-based", "lugre-observer"])
+    t.add_argument("--observer-gain", type=float, default=None, metavar="K",
+                   help="lugre-observer only: k, the observer's gain on the position error [1/s] (default 1000)")
+    t.add_argument("--friction-params", metavar="P", help="model-based and lugre-observer: the friction model (and "
+                   "mass_kg) it compensates, .toml or .json, e.g. what `frictionlab identify` wrote (default: the "
+                   "plant's own; the LuGre observer needs a LuGre model)")
     t.add_argument("--friction-drive", choices=["desired", "measured", "both"], default="desired",
                    help="model-based only: the motion its friction model follows (default: desired, feedforward)")
     t.add_argument("--reference", required=True, choices=list(REFERENCE_T_END))

@@ -14,11 +14,11 @@ import numpy as np
 from . import _core
 from ._errors import InputError, SaturationWarning, SimulationError, StabilityWarning
 from .loop import Actuation, Sensing, sampled_loop_poles
-from .models import FRICTION_MODELS, GMS, ExponentialStribeck, FrictionModel, Plant
+from .models import FRICTION_MODELS, GMS, ExponentialStribeck, FrictionModel, LuGre, Plant
 from .result import TrackingResult
 from .stribeck_fit import PAPER_FIT_INTERVAL_M_PER_S, fit_polynomial
 
-__all__ = ["PID", "Oracle", "ModelBased", "AdaptiveGMS", "Step", "RandomSteps", "Ramp", "Triangle", "Multisine", "SpeedSweep", "Recorded",
+__all__ = ["PID", "Oracle", "ModelBased", "LuGreObserver", "AdaptiveGMS", "Step", "RandomSteps", "Ramp", "Triangle", "Multisine", "SpeedSweep", "Recorded",
            "TrackingResult", "track", "adapt_first", "adapt_in_stages", "AdaptationStage", "PAPER_ADAPTATION",
            "DEFAULT_SAMPLE_S"]
 
@@ -112,6 +112,45 @@ class ModelBased:
         return cls.from_plant(load_plant(path), **kw)
 
     def _core(self, plant: Plant) -> "_core.ModelBased":
+        return self._handle
+
+
+@dataclass(frozen=True)
+class LuGreObserver:
+    """The observer-based compensator of Canudas de Wit, Olsson, Åström & Lischinsky (1995, Section V):
+    ``dz^/dt = v - sigma0 |v| z^ / g(v) - k e`` driven by the measured velocity and corrected by the
+    position error ``e = x - x_d``; ``F^ = sigma0 z^ + sigma1 dz^/dt + sigma2 v`` is added to the
+    feedback of eq. (20) (the one every compensator here uses, so they differ only in their friction
+    term). ``observer_gain_per_s`` is k [1/s]; 0 runs the model open loop on the measured velocity.
+
+    Examples
+    --------
+    >>> import frictionlab as fl
+    >>> plant = fl.Plant(1.0, fl.LuGre.benchmark())
+    >>> r = fl.track(plant, fl.LuGreObserver(plant.friction), fl.Triangle(), t_end=1.0)
+    >>> bool(r.rms() < 1e-7)
+    True
+    """
+
+    friction: LuGre
+    mass_kg: float = 1.0
+    kappa: float = 200.0
+    observer_gain_per_s: float = 1000.0
+    _handle: object = field(default=None, init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        if not isinstance(self.friction, LuGre):
+            raise InputError(f"invalid friction = {self.friction!r:.60}: the LuGre observer runs a frictionlab.LuGre")
+        object.__setattr__(self, "_handle", _core.LuGreObserver(
+            self.friction._handle, mass_kg=float(self.mass_kg), kappa=float(self.kappa),
+            observer_gain_per_s=float(self.observer_gain_per_s)))
+
+    @classmethod
+    def from_plant(cls, plant: Plant, **kw) -> "LuGreObserver":
+        """The compensator with a LuGre plant's own model and mass; ``kw`` sets the other fields."""
+        return cls(**{"friction": plant.friction, "mass_kg": plant.mass_kg, **kw})
+
+    def _core(self, plant: Plant) -> "_core.LuGreObserver":
         return self._handle
 
 
@@ -380,7 +419,7 @@ def named_reference(name: str, seed: int = 0) -> "Reference":
             "multisine": lambda: Multisine(seed=seed + 1)}[name]()
 
 
-Controller = Union[PID, Oracle, ModelBased, AdaptiveGMS]
+Controller = Union[PID, Oracle, ModelBased, LuGreObserver, AdaptiveGMS]
 Reference = Union[Step, RandomSteps, Ramp, Triangle, Multisine, SpeedSweep, Recorded]
 
 
@@ -395,6 +434,8 @@ def _linear_gains(plant: Plant, controller) -> Tuple[float, float, float]:
         mass = float(controller.mass_kg)
         k = float(controller.kappa)
         return 1.0 + k * k, k * (1.0 + mass), float(controller.ki_n_per_m_s)
+    elif isinstance(controller, LuGreObserver):
+        mass = float(controller.mass_kg)
     else:
         mass = float(controller.initial_mass_kg)
     k = float(controller.kappa)

@@ -3,8 +3,9 @@
 //! Each controller, reference and truth is a validated core value wrapped in a class; a run takes
 //! them as they are. What is recorded, and every derived gain, comes from the Rust crates.
 use frictionlab_core::control::{
-    AdaptiveGms as CoreAdaptive, AdaptiveGmsDesign, AdaptiveGmsState, FrictionDrive, GammaShape, ModelBasedParams,
-    Pid as CorePid, StickRegressor, MAX_BLOCKS, MAX_ORDER,
+    AdaptiveGms as CoreAdaptive, AdaptiveGmsDesign, AdaptiveGmsState, FrictionDrive, GammaShape,
+    LuGreObserver as CoreLuGreObserver, LuGreObserverParams, ModelBasedParams, Pid as CorePid, StickRegressor,
+    MAX_BLOCKS, MAX_ORDER,
 };
 use frictionlab_sim::{
     run_closed_loop, Actuation as CoreActuation, AdaptiveRecord, AdaptiveTruth as CoreTruth, LoopController,
@@ -96,6 +97,34 @@ impl ModelBased {
         };
         Ok(Self {
             inner: AnyModelBased::new(&friction.inner, p).map_err(param)?,
+        })
+    }
+}
+
+/// The LuGre observer-based compensator (Canudas de Wit et al. 1995) over a LuGre model.
+#[pyclass(frozen, module = "frictionlab._core")]
+pub struct LuGreObserver {
+    inner: CoreLuGreObserver<frictionlab_core::stribeck::Stribeck<Vec<f64>>>,
+}
+
+#[pymethods]
+impl LuGreObserver {
+    #[new]
+    #[pyo3(signature = (friction, *, mass_kg, kappa, observer_gain_per_s))]
+    fn new(friction: &crate::Friction, mass_kg: f64, kappa: f64, observer_gain_per_s: f64) -> PyResult<Self> {
+        let crate::model::Model::LuGre(model) = &friction.inner else {
+            return Err(InputError::new_err(format!(
+                "invalid friction: the LuGre observer runs a LuGre model, not {}",
+                friction.inner.kind()
+            )));
+        };
+        let p = LuGreObserverParams {
+            mass_kg,
+            kappa,
+            observer_gain_per_s,
+        };
+        Ok(Self {
+            inner: CoreLuGreObserver::new(model.clone(), p).map_err(param)?,
         })
     }
 }
@@ -583,6 +612,8 @@ fn closed_loop_on<'py, F: Simulate>(
         run_plain(py, plant, &c.get().inner, r, opts, report)
     } else if let Ok(c) = controller.cast::<ModelBased>() {
         with_model_based!(&c.get().inner, m => run_plain(py, plant, m, r, opts, report))
+    } else if let Ok(c) = controller.cast::<LuGreObserver>() {
+        run_plain(py, plant, &c.get().inner, r, opts, report)
     } else if let Ok(c) = controller.cast::<Oracle>() {
         run_plain(py, plant, &c.get().inner, r, opts, report)
     } else if let Ok(a) = controller.cast::<AdaptiveGms>() {
@@ -618,7 +649,7 @@ fn closed_loop_on<'py, F: Simulate>(
         })
     } else {
         return Err(InputError::new_err(format!(
-            "invalid controller = {:.60}: expected a core Pid, ModelBased, Oracle or AdaptiveGms",
+            "invalid controller = {:.60}: expected a core Pid, ModelBased, LuGreObserver, Oracle or AdaptiveGms",
             controller.repr()?.to_string()
         )));
     };
@@ -670,6 +701,8 @@ pub fn track_batch(
                     )))
                 }
             }
+        } else if let Ok(c) = controller.cast::<LuGreObserver>() {
+            SweepController::LuGreObserver(c.get().inner.clone())
         } else if let Ok(c) = controller.cast::<Oracle>() {
             SweepController::Oracle(c.get().inner)
         } else {

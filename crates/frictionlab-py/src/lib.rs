@@ -663,6 +663,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<control::Pid>()?;
     m.add_class::<control::Oracle>()?;
     m.add_class::<control::ModelBased>()?;
+    m.add_class::<control::LuGreObserver>()?;
     m.add_class::<control::AdaptiveGms>()?;
     m.add_class::<control::AdaptiveTruth>()?;
     m.add_class::<control::Reference>()?;

@@ -5,7 +5,8 @@
 //! Runs go through rayon on a pool of the requested size; a run's failure is one of its metrics,
 //! never the batch's.
 
-use frictionlab_core::control::{AdaptiveGms, AdaptiveGmsState, ModelBased, Pid};
+use frictionlab_core::control::{AdaptiveGms, AdaptiveGmsState, LuGreObserver, ModelBased, Pid};
+use frictionlab_core::stribeck::Stribeck;
 use rayon::prelude::*;
 
 use crate::closed_loop::{run_closed_loop, LoopController, LoopOptions};
@@ -24,6 +25,7 @@ pub enum SweepController {
     /// twenty times the others' size.
     Adaptive(Box<(AdaptiveGms, AdaptiveGmsState)>),
     ModelBased(ModelBased<GmsModel>),
+    LuGreObserver(LuGreObserver<Stribeck<Vec<f64>>>),
     Oracle(Oracle),
 }
 
@@ -131,6 +133,7 @@ pub fn run_job<F: Simulate>(job: &SweepJob<F>, opts: &SweepOptions) -> RunMetric
         SweepController::Pid(c) => go(p, r, &lo, c, c.initial_state(), from),
         SweepController::Adaptive(cs) => go(p, r, &lo, &cs.0, cs.1, from),
         SweepController::ModelBased(c) => go(p, r, &lo, c, c.initial_state(), from),
+        SweepController::LuGreObserver(c) => go(p, r, &lo, c, c.initial_state(), from),
         SweepController::Oracle(c) => go(p, r, &lo, c, (), from),
     }
 }

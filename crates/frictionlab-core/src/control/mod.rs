@@ -7,6 +7,7 @@
 //! Sign convention: `e = x_d − x` (eq. 18), `u` pushes in +x.
 
 pub mod adaptive_gms;
+pub mod lugre_observer;
 pub mod model_based;
 pub mod pid;
 
@@ -14,6 +15,7 @@ pub use adaptive_gms::{
     AdaptiveGms, AdaptiveGmsDesign, AdaptiveGmsF32, AdaptiveGmsParams, AdaptiveGmsState, AdaptiveGmsStateOf,
     GammaShape, StickRegressor, MAX_BLOCKS, MAX_ORDER,
 };
+pub use lugre_observer::{LuGreObserver, LuGreObserverParams, LuGreObserverState};
 pub use model_based::{FrictionDrive, ModelBased, ModelBasedParams, ModelBasedState, MAX_MODEL_STATES};
 pub use pid::{Pid, PidState};
 

@@ -96,6 +96,12 @@ impl<C: StribeckCurve> LuGre<C> {
         v - self.sigma0_n_per_m * speed * z / self.curve.eval(v.abs())
     }
 
+    /// `σ₀ z + σ₁(v) ż + σ₂ v` for a given ż (an observer's, say, with its correction in it).
+    #[inline]
+    pub fn force_with_rate(&self, v: f64, z: f64, zdot: f64) -> f64 {
+        self.sigma0_n_per_m * z + self.sigma1(v) * zdot + self.viscous_n_s_per_m * v
+    }
+
     #[inline]
     fn force_at_speed(&self, v: f64, speed: f64, z: f64) -> f64 {
         let zdot = self.rate_at_speed(v, speed, z);
