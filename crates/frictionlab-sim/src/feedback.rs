@@ -108,6 +108,15 @@ impl<F: FrictionModel> FrictionModel for WithFeedback<F> {
         out[n + 1] = z[n] - p.target_m - p.target_speed_m_per_s * z[n + 2];
         out[n + 2] = 1.0;
     }
+    fn friction_and_rates(&self, v: f64, z: &[f64], modes: &[F::Mode], out: &mut [f64]) -> f64 {
+        let n = self.n();
+        let f = self.model.friction_and_rates(v, &z[..n], modes, &mut out[..n]);
+        let p = &self.pid;
+        out[n] = v;
+        out[n + 1] = z[n] - p.target_m - p.target_speed_m_per_s * z[n + 2];
+        out[n + 2] = 1.0;
+        f - self.u(v, z)
+    }
     fn fastest_rate(&self, v: f64, z: &[f64]) -> f64 {
         self.model.fastest_rate(v, &z[..self.n()])
     }

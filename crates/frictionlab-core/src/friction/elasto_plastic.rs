@@ -159,6 +159,13 @@ impl<C: StribeckCurve + Clone + core::fmt::Debug> FrictionModel for ElastoPlasti
     fn rates(&self, v: f64, z: &[f64], modes: &[Direction], out: &mut [f64]) {
         out[0] = self.rate_in(v, modes[0].sign(), z[0], self.curve.eval(v.abs()));
     }
+    /// One evaluation of g(v) for both.
+    #[inline]
+    fn friction_and_rates(&self, v: f64, z: &[f64], modes: &[Direction], out: &mut [f64]) -> f64 {
+        let zdot = self.rate_in(v, modes[0].sign(), z[0], self.curve.eval(v.abs()));
+        out[0] = zdot;
+        self.sigma0_n_per_m * z[0] + self.sigma1_n_s_per_m * zdot + self.viscous_n_s_per_m * v
+    }
     /// `σ₀|v|/g(v)`: the rate of the plastic branch, the fastest the bristle has.
     #[inline]
     fn fastest_rate(&self, v: f64, _: &[f64]) -> f64 {

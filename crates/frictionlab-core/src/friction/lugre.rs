@@ -93,7 +93,13 @@ impl<C: StribeckCurve> LuGre<C> {
     /// ż with |v| given as `speed` (within a direction of motion, `d·v`: smooth in v).
     #[inline]
     fn rate_at_speed(&self, v: f64, speed: f64, z: f64) -> f64 {
-        v - self.sigma0_n_per_m * speed * z / self.curve.eval(v.abs())
+        self.rate_with_curve(v, speed, z, self.curve.eval(v.abs()))
+    }
+
+    /// ż with `g = g(|v|)` given.
+    #[inline]
+    fn rate_with_curve(&self, v: f64, speed: f64, z: f64, g: f64) -> f64 {
+        v - self.sigma0_n_per_m * speed * z / g
     }
 
     /// `σ₀ z + σ₁(v) ż + σ₂ v` for a given ż (an observer's, say, with its correction in it).
@@ -134,6 +140,13 @@ impl<C: StribeckCurve + Clone + core::fmt::Debug> FrictionModel for LuGre<C> {
 
     fn rates(&self, v: f64, z: &[f64], modes: &[Direction], out: &mut [f64]) {
         out[0] = self.rate_at_speed(v, modes[0].sign() * v, z[0]);
+    }
+    /// One evaluation of g(v) for both.
+    #[inline]
+    fn friction_and_rates(&self, v: f64, z: &[f64], modes: &[Direction], out: &mut [f64]) -> f64 {
+        let zdot = self.rate_with_curve(v, modes[0].sign() * v, z[0], self.curve.eval(v.abs()));
+        out[0] = zdot;
+        self.force_with_rate(v, z[0], zdot)
     }
 
     /// `σ₀|v|/g(v)`: the bristle equation's eigenvalue.

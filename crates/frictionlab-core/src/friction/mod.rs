@@ -105,6 +105,15 @@ pub trait FrictionModel {
     /// `ż` with the modes held fixed, into `out`.
     fn rates(&self, v: f64, z: &[f64], modes: &[Self::Mode], out: &mut [f64]);
 
+    /// [`FrictionModel::friction_in_modes`] and [`FrictionModel::rates`] at once: what one stage of
+    /// an integrator needs. A model whose force and rates share work (a bristle model's g(v))
+    /// overrides it to do that work once; the result must equal the two calls'.
+    #[inline]
+    fn friction_and_rates(&self, v: f64, z: &[f64], modes: &[Self::Mode], out: &mut [f64]) -> f64 {
+        self.rates(v, z, modes, out);
+        self.friction_in_modes(v, z, modes)
+    }
+
     /// An estimate of the fastest rate \[1/s\] of the internal states at `(v, z)`: the magnitude of
     /// the largest eigenvalue of `∂ż/∂z` (a bristle model: `σ₀|v|/g(v)`). An explicit integrator
     /// bounds its step by it (the simulation crate's `HybridRk4`); 0 (the
