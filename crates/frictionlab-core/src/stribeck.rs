@@ -207,11 +207,9 @@ impl StribeckCurve for ExponentialStribeck {
     fn eval(&self, speed: f64) -> f64 {
         let r = speed / self.stribeck_velocity_m_per_s;
         // r^σ as exp(σ ln r): one log and one exp are cheaper than pow, and r = 0 gives exp(-∞) = 0;
-        // the Gaussian σ = 2 (the LuGre benchmark's) and σ = 1 exactly, as r·r and r
+        // the Gaussian σ = 2 (the LuGre benchmark's) exactly, as r·r
         let rs = if self.shape == 2.0 {
             r * r
-        } else if self.shape == 1.0 {
-            r
         } else if r > 0.0 {
             math::exp(self.shape * math::ln(r))
         } else {
