@@ -10,7 +10,7 @@ import pytest
 
 import frictionlab as fl
 from frictionlab.cli import main
-from frictionlab.io import load_plant, plant_from_dict, plant_to_dict
+from frictionlab.io import load_plant, plant_from_dict, plant_to_dict, write_csv
 
 CURVE = fl.ExponentialStribeck(coulomb_n=1.0, static_n=1.5, stribeck_velocity_m_per_s=1e-3, shape=2.0)
 MODELS = [fl.GMS.paper(), fl.LuGre.benchmark(), fl.Dahl(sigma0_n_per_m=1e5, coulomb_n=1.0),
@@ -101,7 +101,7 @@ def test_each_bristle_model_is_identified_from_its_own_data():
 
 def _write(path, data):
     t, x, f = data
-    fl.io.write_csv(path, {"t": t, "x": x, "friction": f})
+    write_csv(path, {"t": t, "x": x, "friction": f})
 
 
 @pytest.mark.parametrize("true, first", [(GMS_TRUE, "gms-3"), (fl.LuGre.benchmark(), "lugre")],

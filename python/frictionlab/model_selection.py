@@ -248,7 +248,10 @@ def _write_comparison(out: Path, table, fitted: Dict[str, IdentificationResult],
 
     out.mkdir(parents=True, exist_ok=True)
     table.drop(columns="fitted").to_csv(out / "models.csv", index=False, float_format="%.6g")
-    best, second = table.iloc[0], table.iloc[1] if len(table) > 1 else None
+    family = table["model"].str.replace(r"-\d+$", "", regex=True)
+    best = table.iloc[0]
+    others = table[family != family.iloc[0]]
+    second = others.iloc[0] if len(others) else None
     lines = ["# Model comparison", "",
              "Each model fitted by least squares on the training data; NRMS is the RMS force error over the "
              "data's force range. Sorted by the held-out NRMS.", "",
@@ -256,8 +259,9 @@ def _write_comparison(out: Path, table, fitted: Dict[str, IdentificationResult],
     lines += [f"| {r.model} | {r.parameters} | {100 * r.fit_nrms:.3f}% | {100 * r.heldout_nrms:.3f}% | "
               f"{r.seconds:.1f} |" for r in table.itertuples()]
     if second is not None:
-        lines += ["", f"First: **{best.model}**, held-out NRMS {100 * best.heldout_nrms:.3f}%; the next, "
-                      f"{second.model}, {100 * second.heldout_nrms:.3f}% ({second.heldout_nrms / best.heldout_nrms:.2f}x)."]
+        lines += ["", f"First: **{best.model}**, held-out NRMS {100 * best.heldout_nrms:.3f}%; the best model of "
+                      f"another family, {second.model}, {100 * second.heldout_nrms:.3f}% "
+                      f"({second.heldout_nrms / best.heldout_nrms:.2f}x)."]
     (out / "models.md").write_text("\n".join(lines) + "\n")
     params = out / "params"
     params.mkdir(exist_ok=True)
