@@ -60,16 +60,33 @@ macro_rules! with_plant {
 }
 pub(crate) use {with_model, with_plant};
 
+/// A model type's name in the parameter files.
+pub trait Kind {
+    const KIND: &'static str;
+}
+impl Kind for GmsModel {
+    const KIND: &'static str = "gms";
+}
+impl Kind for LuGreModel {
+    const KIND: &'static str = "lugre";
+}
+impl Kind for Dahl {
+    const KIND: &'static str = "dahl";
+}
+impl Kind for ElastoPlasticModel {
+    const KIND: &'static str = "elasto-plastic";
+}
+impl Kind for MaxwellSlipModel {
+    const KIND: &'static str = "maxwell-slip";
+}
+fn kind_of<F: Kind>(_: &F) -> &'static str {
+    F::KIND
+}
+
 impl Model {
     /// The parameter files' name of the model.
     pub fn kind(&self) -> &'static str {
-        match self {
-            Model::Gms(_) => "gms",
-            Model::LuGre(_) => "lugre",
-            Model::Dahl(_) => "dahl",
-            Model::ElastoPlastic(_) => "elasto-plastic",
-            Model::MaxwellSlip(_) => "maxwell-slip",
-        }
+        with_model!(self, m => kind_of(m))
     }
     pub fn states(&self) -> usize {
         with_model!(self, m => m.states())
@@ -113,13 +130,7 @@ pub(crate) use with_model_based;
 impl AnyModelBased {
     /// The parameter files' name of its model.
     pub fn kind(&self) -> &'static str {
-        match self {
-            AnyModelBased::Gms(_) => "gms",
-            AnyModelBased::LuGre(_) => "lugre",
-            AnyModelBased::Dahl(_) => "dahl",
-            AnyModelBased::ElastoPlastic(_) => "elasto-plastic",
-            AnyModelBased::MaxwellSlip(_) => "maxwell-slip",
-        }
+        with_model_based!(self, m => kind_of(m.model()))
     }
 
     pub fn new(model: &Model, p: ModelBasedParams) -> Result<Self, frictionlab_core::error::ParamError> {

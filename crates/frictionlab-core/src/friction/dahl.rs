@@ -10,9 +10,8 @@
 //! At constant velocity the bristle equation is linear in z: `z(t) = z_ss + (z₀ − z_ss) e^{−a t}`,
 //! `a = σ₀|v|/F_C`, `z_ss = F_C sgn(v)/σ₀`; `|z| ≤ F_C/σ₀` is invariant.
 
-use super::{reverse_if_needed, Direction, FrictionModel, Label, Transition};
+use super::{check_bristle, relax_bristle, reverse_if_needed, Direction, FrictionModel, Transition};
 use crate::error::{check, ParamError};
-use crate::math::exp;
 
 /// The Dahl model.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -52,19 +51,7 @@ impl Dahl {
 }
 
 impl FrictionModel for Dahl {
-    /// The direction of motion, switched where the velocity passes through zero (located by the
-    /// integrator), so that |v| is smooth within a step and RK4 keeps its order.
-    type Mode = Direction;
-
-    fn states(&self) -> usize {
-        1
-    }
-    fn modes(&self) -> usize {
-        1
-    }
-    fn rest_mode(&self) -> Direction {
-        Direction::Positive
-    }
+    bristle_mode_items!();
 
     #[inline]
     fn friction(&self, v: f64, z: &[f64]) -> f64 {
@@ -79,30 +66,13 @@ impl FrictionModel for Dahl {
     fn fastest_rate(&self, v: f64, _: &[f64]) -> f64 {
         self.sigma0_n_per_m * v.abs() / self.coulomb_n
     }
-    fn switching_value(&self, _: usize, d: Direction, v: f64, _: &[f64]) -> f64 {
-        d.sign() * v
-    }
-    /// A reversal (counted as [`Transition::Stick`], the velocity through zero) sets the direction.
-    fn update_modes(
-        &self,
-        v: f64,
-        _: &[f64],
-        modes: &mut [Direction],
-        mut on_switch: impl FnMut(usize, Transition),
-    ) -> usize {
-        reverse_if_needed(v, modes, &mut on_switch)
-    }
     /// `|z| ≤ F_C/σ₀`, the invariant set.
     fn check_initial(&self, _: f64, z: &[f64]) -> Result<(), ParamError> {
-        check::finite("initial bristle deflection z", z[0])?;
-        if z[0].abs() > self.coulomb_n / self.sigma0_n_per_m {
-            return Err(ParamError::new(
-                "initial bristle deflection z",
-                z[0],
-                "exceeds the largest deflection F_C/sigma0",
-            ));
-        }
-        Ok(())
+        check_bristle(
+            z[0],
+            self.coulomb_n / self.sigma0_n_per_m,
+            "exceeds the largest deflection F_C/sigma0",
+        )
     }
     fn advance_at_constant_velocity(
         &self,
@@ -113,24 +83,7 @@ impl FrictionModel for Dahl {
         mut on_switch: impl FnMut(usize, Transition),
     ) {
         reverse_if_needed(v, modes, &mut on_switch);
-        if v == 0.0 {
-            return;
-        }
-        let a = self.sigma0_n_per_m * v.abs() / self.coulomb_n;
-        let z_ss = self.coulomb_n * v.signum() / self.sigma0_n_per_m;
-        z[0] = z_ss + (z[0] - z_ss) * exp(-a * dt);
-    }
-    fn state_label(&self, _: usize) -> Label {
-        Label { stem: "z", index: None }
-    }
-    fn mode_label(&self, _: usize) -> Label {
-        Label {
-            stem: "moving_positive",
-            index: None,
-        }
-    }
-    fn mode_flag(&self, d: Direction) -> bool {
-        d == Direction::Positive
+        z[0] = relax_bristle(z[0], v, dt, self.sigma0_n_per_m, self.coulomb_n);
     }
 }
 

@@ -18,7 +18,7 @@
 //! The model is smooth in time but stiff (rate σ₀|v|/g(v), as LuGre); its constant-velocity step is
 //! RK4 in sub-steps of at most 0.05 time constants ([`ElastoPlastic::advance_at_constant_velocity`]).
 
-use super::{reverse_if_needed, Direction, FrictionModel, Label, Transition};
+use super::{check_bristle, reverse_if_needed, Direction, FrictionModel, Transition};
 use crate::error::{check, ParamError};
 use crate::math::{ceil, sin};
 use crate::stribeck::StribeckCurve;
@@ -46,17 +46,8 @@ impl<C: StribeckCurve> ElastoPlastic<C> {
         breakaway_deflection_m: f64,
         curve: C,
     ) -> Result<Self, ParamError> {
-        check::positive("sigma0_n_per_m", sigma0_n_per_m)?;
-        check::non_negative("sigma1_n_s_per_m", sigma1_n_s_per_m)?;
-        check::non_negative("viscous_n_s_per_m", viscous_n_s_per_m)?;
+        super::lugre::check_bristle_gains(sigma0_n_per_m, sigma1_n_s_per_m, viscous_n_s_per_m, &curve)?;
         check::non_negative("breakaway_deflection_m", breakaway_deflection_m)?;
-        if !curve.is_positive_everywhere() {
-            return Err(ParamError::new(
-                "stribeck",
-                curve.lower_bound(),
-                "must be positive at every speed: the model divides by g(v)",
-            ));
-        }
         if !(breakaway_deflection_m < curve.lower_bound() / sigma0_n_per_m) {
             return Err(ParamError::new(
                 "breakaway_deflection_m",
@@ -131,19 +122,7 @@ impl<C: StribeckCurve> ElastoPlastic<C> {
 }
 
 impl<C: StribeckCurve + Clone + core::fmt::Debug> FrictionModel for ElastoPlastic<C> {
-    /// The direction of motion, switched where the velocity passes through zero (located by the
-    /// integrator), so that |v| is smooth within a step and RK4 keeps its order.
-    type Mode = Direction;
-
-    fn states(&self) -> usize {
-        1
-    }
-    fn modes(&self) -> usize {
-        1
-    }
-    fn rest_mode(&self) -> Direction {
-        Direction::Positive
-    }
+    bristle_mode_items!();
 
     #[inline]
     fn friction(&self, v: f64, z: &[f64]) -> f64 {
@@ -171,31 +150,10 @@ impl<C: StribeckCurve + Clone + core::fmt::Debug> FrictionModel for ElastoPlasti
     fn fastest_rate(&self, v: f64, _: &[f64]) -> f64 {
         self.sigma0_n_per_m * v.abs() / self.curve.eval(v.abs())
     }
-    fn switching_value(&self, _: usize, d: Direction, v: f64, _: &[f64]) -> f64 {
-        d.sign() * v
-    }
-    /// A reversal (counted as [`Transition::Stick`], the velocity through zero) sets the direction.
-    fn update_modes(
-        &self,
-        v: f64,
-        _: &[f64],
-        modes: &mut [Direction],
-        mut on_switch: impl FnMut(usize, Transition),
-    ) -> usize {
-        reverse_if_needed(v, modes, &mut on_switch)
-    }
     /// `|z| ≤ max(g(0), g(v))/σ₀`, as LuGre.
     fn check_initial(&self, v: f64, z: &[f64]) -> Result<(), ParamError> {
-        check::finite("initial bristle deflection z", z[0])?;
         let limit = self.curve.eval(0.0).max(self.curve.eval(v.abs())) / self.sigma0_n_per_m;
-        if z[0].abs() > limit {
-            return Err(ParamError::new(
-                "initial bristle deflection z",
-                z[0],
-                "exceeds the bristles' largest steady deflection max(g(0), g(v))/sigma0",
-            ));
-        }
-        Ok(())
+        check_bristle(z[0], limit, super::lugre::LARGEST_STEADY_DEFLECTION)
     }
     /// RK4 at the constant v in sub-steps of at most 0.05 time constants g/(σ₀|v|).
     fn advance_at_constant_velocity(
@@ -223,18 +181,6 @@ impl<C: StribeckCurve + Clone + core::fmt::Debug> FrictionModel for ElastoPlasti
             y += h / 6.0 * (k1 + 2.0 * (k2 + k3) + k4);
         }
         z[0] = y;
-    }
-    fn state_label(&self, _: usize) -> Label {
-        Label { stem: "z", index: None }
-    }
-    fn mode_label(&self, _: usize) -> Label {
-        Label {
-            stem: "moving_positive",
-            index: None,
-        }
-    }
-    fn mode_flag(&self, d: Direction) -> bool {
-        d == Direction::Positive
     }
 }
 

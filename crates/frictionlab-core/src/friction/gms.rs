@@ -62,6 +62,45 @@ impl BlockMode {
     pub fn is_stick(self) -> bool {
         matches!(self, BlockMode::Stick)
     }
+    /// Whether a block's switching value `g` calls for a switch: a sliding block's `dir·v` at ≤ 0
+    /// (the velocity through zero), a sticking block's breakaway margin below 0 (GMS and
+    /// Maxwell-slip alike).
+    #[inline(always)]
+    pub fn fires(self, g: f64) -> bool {
+        match self {
+            BlockMode::Slip(_) => g <= 0.0,
+            BlockMode::Stick => g < 0.0,
+        }
+    }
+}
+
+/// The switching rules of elasto-slide blocks (GMS, Maxwell-slip) at velocity `v`: a sliding
+/// block with `dir·v ≤ 0` sticks; then a sticking block whose `margin(i)` is below 0 breaks away in
+/// the direction of motion (never at v = 0: nothing moves it). `on_switch(i, transition)` for each
+/// change; returns how many there were.
+#[inline]
+pub(crate) fn update_block_modes(
+    v: f64,
+    modes: &mut [BlockMode],
+    mut margin: impl FnMut(usize) -> f64,
+    mut on_switch: impl FnMut(usize, Transition),
+) -> usize {
+    let mut changes = 0;
+    for i in 0..modes.len() {
+        if let BlockMode::Slip(d) = modes[i] {
+            if d.sign() * v <= 0.0 {
+                modes[i] = BlockMode::Stick;
+                on_switch(i, Transition::Stick);
+                changes += 1;
+            }
+        }
+        if modes[i].is_stick() && v != 0.0 && margin(i) < 0.0 {
+            modes[i] = BlockMode::Slip(Direction::of(v));
+            on_switch(i, Transition::Breakaway);
+            changes += 1;
+        }
+    }
+    changes
 }
 
 /// A change of regime of one block.
@@ -302,31 +341,20 @@ impl<S: AsRef<[f64]>, C: StribeckCurve> Gms<S, C> {
         v: f64,
         forces: &[f64],
         modes: &mut [BlockMode],
-        mut on_switch: impl FnMut(usize, Transition),
+        on_switch: impl FnMut(usize, Transition),
     ) -> usize {
-        let mut changes = 0;
         let mut s = f64::NAN;
-        for i in 0..self.blocks() {
-            if let BlockMode::Slip(d) = modes[i] {
-                if d.sign() * v <= 0.0 {
-                    modes[i] = BlockMode::Stick;
-                    on_switch(i, Transition::Stick);
-                    changes += 1;
-                }
-            }
-            if modes[i].is_stick() {
+        update_block_modes(
+            v,
+            modes,
+            |i| {
                 if s.is_nan() {
                     s = self.stribeck(v);
                 }
-                // a block only breaks away if something moves it; at v = 0 it cannot
-                if v != 0.0 && self.breakaway_margin(i, s, forces[i]) < 0.0 {
-                    modes[i] = BlockMode::Slip(Direction::of(v));
-                    on_switch(i, Transition::Breakaway);
-                    changes += 1;
-                }
-            }
-        }
-        changes
+                self.breakaway_margin(i, s, forces[i])
+            },
+            on_switch,
+        )
     }
 
     /// Advances the friction state exactly over `dt` at the constant velocity `v`
@@ -417,10 +445,7 @@ impl<S: AsRef<[f64]>, C: StribeckCurve> super::FrictionModel for Gms<S, C> {
     }
     #[inline]
     fn fires(&self, mode: BlockMode, g: f64) -> bool {
-        match mode {
-            BlockMode::Slip(_) => g <= 0.0,
-            BlockMode::Stick => g < 0.0,
-        }
+        mode.fires(g)
     }
     fn update_modes(
         &self,

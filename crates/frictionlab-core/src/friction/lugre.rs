@@ -15,10 +15,35 @@
 //! the model is smooth (stiff, though: the bristle's rate `σ₀|v|/g(v)` reaches 3.7e4 s⁻¹ at
 //! 0.37 m/s in the benchmark).
 
-use super::{reverse_if_needed, Direction, FrictionModel, Label, Transition};
+use super::{check_bristle, relax_bristle, reverse_if_needed, Direction, FrictionModel, Transition};
 use crate::error::{check, ParamError};
 use crate::math::exp;
 use crate::stribeck::StribeckCurve;
+
+/// The rule an initial deflection beyond `max(g(0), g(v))/σ₀` breaks (LuGre and elasto-plastic).
+pub(crate) const LARGEST_STEADY_DEFLECTION: &str =
+    "exceeds the bristles' largest steady deflection max(g(0), g(v))/sigma0";
+
+/// The checks LuGre and the elasto-plastic model share: σ₀ > 0, σ₁ ≥ 0, σ₂ ≥ 0, all finite, and the
+/// curve positive everywhere (it divides the bristle equation).
+pub(crate) fn check_bristle_gains<C: StribeckCurve>(
+    sigma0_n_per_m: f64,
+    sigma1_n_s_per_m: f64,
+    viscous_n_s_per_m: f64,
+    curve: &C,
+) -> Result<(), ParamError> {
+    check::positive("sigma0_n_per_m", sigma0_n_per_m)?;
+    check::non_negative("sigma1_n_s_per_m", sigma1_n_s_per_m)?;
+    check::non_negative("viscous_n_s_per_m", viscous_n_s_per_m)?;
+    if !curve.is_positive_everywhere() {
+        return Err(ParamError::new(
+            "stribeck",
+            curve.lower_bound(),
+            "must be positive at every speed: the bristle equation divides by g(v)",
+        ));
+    }
+    Ok(())
+}
 
 /// The LuGre model over a Stribeck curve `C`.
 #[derive(Debug, Clone, PartialEq)]
@@ -39,16 +64,7 @@ impl<C: StribeckCurve> LuGre<C> {
         viscous_n_s_per_m: f64,
         curve: C,
     ) -> Result<Self, ParamError> {
-        check::positive("sigma0_n_per_m", sigma0_n_per_m)?;
-        check::non_negative("sigma1_n_s_per_m", sigma1_n_s_per_m)?;
-        check::non_negative("viscous_n_s_per_m", viscous_n_s_per_m)?;
-        if !curve.is_positive_everywhere() {
-            return Err(ParamError::new(
-                "stribeck",
-                curve.lower_bound(),
-                "must be positive at every speed: LuGre divides by g(v)",
-            ));
-        }
+        check_bristle_gains(sigma0_n_per_m, sigma1_n_s_per_m, viscous_n_s_per_m, &curve)?;
         Ok(Self {
             sigma0_n_per_m,
             sigma1_n_s_per_m,
@@ -116,19 +132,7 @@ impl<C: StribeckCurve> LuGre<C> {
 }
 
 impl<C: StribeckCurve + Clone + core::fmt::Debug> FrictionModel for LuGre<C> {
-    /// The direction of motion, switched where the velocity passes through zero (located by the
-    /// integrator), so that |v| is smooth within a step and RK4 keeps its order.
-    type Mode = Direction;
-
-    fn states(&self) -> usize {
-        1
-    }
-    fn modes(&self) -> usize {
-        1
-    }
-    fn rest_mode(&self) -> Direction {
-        Direction::Positive
-    }
+    bristle_mode_items!();
 
     fn friction(&self, v: f64, z: &[f64]) -> f64 {
         self.force_at_speed(v, v.abs(), z[0])
@@ -155,35 +159,11 @@ impl<C: StribeckCurve + Clone + core::fmt::Debug> FrictionModel for LuGre<C> {
         self.sigma0_n_per_m * v.abs() / self.curve.eval(v.abs())
     }
 
-    fn switching_value(&self, _: usize, d: Direction, v: f64, _: &[f64]) -> f64 {
-        d.sign() * v
-    }
-
-    /// A reversal (counted as [`Transition::Stick`], the velocity through zero) sets the direction.
-    fn update_modes(
-        &self,
-        v: f64,
-        _: &[f64],
-        modes: &mut [Direction],
-        mut on_switch: impl FnMut(usize, Transition),
-    ) -> usize {
-        reverse_if_needed(v, modes, &mut on_switch)
-    }
-
     /// `|z| ≤ max(g(0), g(v))/σ₀`: no steady sliding deflects the bristles further (for a curve
     /// that falls with speed, `g(0)/σ₀` bounds an invariant set).
     fn check_initial(&self, v: f64, z: &[f64]) -> Result<(), ParamError> {
-        let z0 = z[0];
-        check::finite("initial bristle deflection z", z0)?;
         let limit = self.curve.eval(0.0).max(self.curve.eval(v.abs())) / self.sigma0_n_per_m;
-        if z0.abs() > limit {
-            return Err(ParamError::new(
-                "initial bristle deflection z",
-                z0,
-                "exceeds the bristles' largest steady deflection max(g(0), g(v))/sigma0",
-            ));
-        }
-        Ok(())
+        check_bristle(z[0], limit, LARGEST_STEADY_DEFLECTION)
     }
 
     /// The exact solution at constant velocity (see the module docs).
@@ -196,26 +176,9 @@ impl<C: StribeckCurve + Clone + core::fmt::Debug> FrictionModel for LuGre<C> {
         mut on_switch: impl FnMut(usize, Transition),
     ) {
         reverse_if_needed(v, modes, &mut on_switch);
-        if v == 0.0 {
-            return;
+        if v != 0.0 {
+            z[0] = relax_bristle(z[0], v, dt, self.sigma0_n_per_m, self.curve.eval(v.abs()));
         }
-        let g = self.curve.eval(v.abs());
-        let a = self.sigma0_n_per_m * v.abs() / g;
-        let z_ss = g * v.signum() / self.sigma0_n_per_m;
-        z[0] = z_ss + (z[0] - z_ss) * exp(-a * dt);
-    }
-
-    fn state_label(&self, _: usize) -> Label {
-        Label { stem: "z", index: None }
-    }
-    fn mode_label(&self, _: usize) -> Label {
-        Label {
-            stem: "moving_positive",
-            index: None,
-        }
-    }
-    fn mode_flag(&self, d: Direction) -> bool {
-        d == Direction::Positive
     }
 }
 

@@ -16,7 +16,7 @@
 //! direction's; here an element stuck again at +W_i while moving back must unload, not break away
 //! with its force pushing along the motion).
 
-use super::gms::{Direction, BREAKAWAY_TOLERANCE};
+use super::gms::{update_block_modes, Direction, BREAKAWAY_TOLERANCE};
 use super::{BlockMode, FrictionModel, Label, Transition};
 use crate::error::{check, ParamError};
 
@@ -112,34 +112,16 @@ impl<S: AsRef<[f64]>> FrictionModel for MaxwellSlip<S> {
     }
     #[inline]
     fn fires(&self, mode: BlockMode, g: f64) -> bool {
-        match mode {
-            BlockMode::Slip(_) => g <= 0.0,
-            BlockMode::Stick => g < 0.0,
-        }
+        mode.fires(g)
     }
     fn update_modes(
         &self,
         v: f64,
         z: &[f64],
         modes: &mut [BlockMode],
-        mut on_switch: impl FnMut(usize, Transition),
+        on_switch: impl FnMut(usize, Transition),
     ) -> usize {
-        let mut changes = 0;
-        for i in 0..self.elements() {
-            if let BlockMode::Slip(d) = modes[i] {
-                if d.sign() * v <= 0.0 {
-                    modes[i] = BlockMode::Stick;
-                    on_switch(i, Transition::Stick);
-                    changes += 1;
-                }
-            }
-            if modes[i].is_stick() && v != 0.0 && self.loading_margin(i, v, z[i]) < 0.0 {
-                modes[i] = BlockMode::Slip(Direction::of(v));
-                on_switch(i, Transition::Breakaway);
-                changes += 1;
-            }
-        }
-        changes
+        update_block_modes(v, modes, |i| self.loading_margin(i, v, z[i]), on_switch)
     }
     fn check_initial(&self, _: f64, z: &[f64]) -> Result<(), ParamError> {
         for (i, &f) in z.iter().enumerate() {

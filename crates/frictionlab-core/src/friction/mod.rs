@@ -15,6 +15,54 @@
 //! model's switching rules. At a switch the states and the velocity are continuous: only the
 //! mode, and with it `ż`, jumps.
 
+/// The trait items every bristle model shares (one state z; its one mode the direction of motion,
+/// switched where v passes through zero): expands inside `impl FrictionModel`. Defined before the
+/// model modules, which use it.
+macro_rules! bristle_mode_items {
+    () => {
+        /// The direction of motion, switched where the velocity passes through zero (located by the
+        /// integrator), so that |v| is smooth within a step and RK4 keeps its order.
+        type Mode = $crate::friction::Direction;
+        fn states(&self) -> usize {
+            1
+        }
+        fn modes(&self) -> usize {
+            1
+        }
+        fn rest_mode(&self) -> $crate::friction::Direction {
+            $crate::friction::Direction::Positive
+        }
+        fn switching_value(&self, _: usize, d: $crate::friction::Direction, v: f64, _: &[f64]) -> f64 {
+            d.sign() * v
+        }
+        /// A reversal (counted as a `Transition::Stick`, the velocity through zero) sets the direction.
+        fn update_modes(
+            &self,
+            v: f64,
+            _: &[f64],
+            modes: &mut [$crate::friction::Direction],
+            mut on_switch: impl FnMut(usize, $crate::friction::Transition),
+        ) -> usize {
+            $crate::friction::reverse_if_needed(v, modes, &mut on_switch)
+        }
+        fn state_label(&self, _: usize) -> $crate::friction::Label {
+            $crate::friction::Label {
+                stem: "z",
+                index: None,
+            }
+        }
+        fn mode_label(&self, _: usize) -> $crate::friction::Label {
+            $crate::friction::Label {
+                stem: "moving_positive",
+                index: None,
+            }
+        }
+        fn mode_flag(&self, d: $crate::friction::Direction) -> bool {
+            d == $crate::friction::Direction::Positive
+        }
+    };
+}
+
 pub mod dahl;
 pub mod elasto_plastic;
 pub mod gms;
@@ -28,7 +76,7 @@ pub use maxwell_slip::MaxwellSlip;
 
 use core::fmt;
 
-use crate::error::ParamError;
+use crate::error::{self, ParamError};
 
 /// The name of one recorded column: a stem and, for per-element quantities, a 1-based index
 /// (`F_3`, `stick_3`), or the stem alone (`z`).
@@ -63,6 +111,26 @@ pub(crate) fn reverse_if_needed(
     } else {
         0
     }
+}
+
+/// A bristle model's initial deflection: finite and within `limit` (`rule` says which limit).
+pub(crate) fn check_bristle(z: f64, limit: f64, rule: &'static str) -> Result<(), ParamError> {
+    error::check::finite("initial bristle deflection z", z)?;
+    if z.abs() > limit {
+        return Err(ParamError::new("initial bristle deflection z", z, rule));
+    }
+    Ok(())
+}
+
+/// The exact solution of `ż = v − σ₀|v| z / g` at constant v and g over `dt`:
+/// `z_ss + (z − z_ss) e^{−σ₀|v|dt/g}` with `z_ss = g sgn(v)/σ₀`.
+#[inline]
+pub(crate) fn relax_bristle(z: f64, v: f64, dt: f64, sigma0: f64, g: f64) -> f64 {
+    if v == 0.0 {
+        return z;
+    }
+    let z_ss = g * v.signum() / sigma0;
+    z_ss + (z - z_ss) * crate::math::exp(-sigma0 * v.abs() / g * dt)
 }
 
 /// A friction model: states, rates, force, and the hooks a hybrid (switching) model needs.
