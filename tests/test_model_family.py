@@ -14,7 +14,8 @@ from frictionlab.io import load_plant, plant_from_dict, plant_to_dict, write_csv
 
 CURVE = fl.ExponentialStribeck(coulomb_n=1.0, static_n=1.5, stribeck_velocity_m_per_s=1e-3, shape=2.0)
 MODELS = [fl.GMS.paper(), fl.LuGre.benchmark(), fl.Dahl(sigma0_n_per_m=1e5, coulomb_n=1.0),
-          fl.ElastoPlastic(1e5, 316.2, 0.4, 5e-6, CURVE), fl.MaxwellSlip([1e4, 5e3], [0.2, 0.3])]
+          fl.ElastoPlastic(1e5, 316.2, 0.4, 5e-6, CURVE), fl.MaxwellSlip([1e4, 5e3], [0.2, 0.3]),
+          fl.StaticFriction(stribeck=CURVE, viscous_n_s_per_m=0.4)]
 GMS_TRUE = fl.GMS([2e4, 8e3, 3e3], [0.5, 0.3, 0.2], 60.0, fl.ExponentialStribeck(0.5, 1.4, 2e-3, 1.3))
 
 
@@ -27,6 +28,7 @@ GMS_TRUE = fl.GMS([2e4, 8e3, 3e3], [0.5, 0.3, 0.2], 60.0, fl.ExponentialStribeck
     (lambda: fl.MaxwellSlip([1e4, 1e4], [0.1]), "thresholds_n"),
     (lambda: fl.MaxwellSlip([1e4, -1.0], [0.1, 0.1]), "stiffness_n_per_m[1]"),
     (lambda: fl.ExponentialStribeck(1.0, 0.5, 1e-3, 2.0), "static_n"),
+    (lambda: fl.StaticFriction(stribeck=CURVE, viscous_n_s_per_m=-0.1), "viscous_n_s_per_m"),
 ])
 def test_bad_parameters_are_named(make, field):
     with pytest.raises(fl.ParameterError, match="invalid " + re.escape(field)):
@@ -46,14 +48,15 @@ def test_every_model_round_trips_through_a_parameter_file_and_simulates(model, t
     assert main(["simulate", "--force", str(force), "--params", str(path), "--out", str(out)]) == 0
     header = out.read_text().splitlines()[0].split(",")
     assert header[:5] == ["t", "x", "v", "u", "friction"]
-    states = {"gms": ["F_1", "F_2", "F_3", "F_4"], "maxwell-slip": ["F_1", "F_2"]}.get(model.kind, ["z"])
+    states = {"gms": ["F_1", "F_2", "F_3", "F_4"], "maxwell-slip": ["F_1", "F_2"], "static": ["stuck"]}.get(
+        model.kind, ["z"])
     assert header[5:5 + len(states)] == states
 
 
 def test_an_unknown_model_lists_the_known_ones():
     with pytest.raises(fl.InputError) as e:
         plant_from_dict({"friction": {"model": "karnopp"}})
-    assert all(f"'{m}'" in str(e.value) for m in ("gms", "lugre", "dahl", "elasto-plastic", "maxwell-slip"))
+    assert all(f"'{m}'" in str(e.value) for m in ("gms", "lugre", "dahl", "elasto-plastic", "maxwell-slip", "static"))
     with pytest.raises(fl.InputError, match="needs 'coulomb_n'"):
         plant_from_dict({"friction": {"model": "dahl", "sigma0_n_per_m": 1e5}})
     with pytest.raises(fl.InputError, match="needs 'stribeck'"):
@@ -114,7 +117,7 @@ def test_compare_models_ranks_the_true_model_first(true, first, tmp_path):
                  "--out", str(out), "--blocks", "1-3"]) == 0
     table = pd.read_csv(out / "models.csv")
     assert list(table.columns) == ["model", "parameters", "fit_nrms", "heldout_nrms", "seconds"]
-    assert len(table) == 3 + 3 + 3 and table["heldout_nrms"].is_monotonic_increasing
+    assert len(table) == 3 + 3 + 4 and table["heldout_nrms"].is_monotonic_increasing
     assert table["model"][0] == first, table
     # a clear margin over the next model of another kind (measured: 1.4x to 1.5x)
     other = table[~table["model"].str.startswith(first.split("-")[0])]
@@ -137,6 +140,18 @@ def test_identify_cli_fits_other_models_and_refuses_what_it_cannot(tmp_path):
     assert main(["identify", "--data", str(tmp_path / "d.csv"), "--model", "gms", "--out", str(out)]) == 2
     assert main(["identify", "--data", str(tmp_path / "d.csv"), "--model", "dahl", "--method", "pso",
                  "--out", str(out)]) == 2
+
+
+def test_the_static_model_holds_a_force_below_stiction_in_closed_loop_and_open_loop():
+    plant = fl.Plant(1.0, fl.StaticFriction(stribeck=CURVE))
+    held = fl.simulate(plant, fl.ForceProfile([0.0, 0.5, 1.0], [1.49, -1.49, 0.0]))
+    assert np.all(held.x == 0.0) and held.friction.tolist() == [1.49, -1.49, 0.0]
+    # Coulomb alone (F_S = F_C = 1 N): 2 N for 1 s accelerates it at 1 m/s², then it decelerates at
+    # 1 m/s² and stops at t = 2 s, x = 1 m, for good
+    coulomb = fl.Plant(1.0, fl.StaticFriction(stribeck=fl.ExponentialStribeck(1.0, 1.0, 1e-3, 2.0)))
+    r = fl.simulate(coulomb, fl.ForceProfile([0.0, 1.0, 3.0], [2.0, 0.0, 0.0]), log_switches=4)
+    assert r.switches.kind.tolist() == ["breakaway", "stick"] and r.v[-1] == pytest.approx(0.0, abs=1e-12)
+    assert r.switches.time[1] == pytest.approx(2.0, rel=1e-12) and r.x[-1] == pytest.approx(1.0, rel=1e-12)
 
 
 def test_the_lugre_observer_compensates_a_lugre_plant_and_its_gain_helps():

@@ -5,6 +5,7 @@ and out, result objects with plots, the command line and the paper's reproductio
 """
 from ._errors import InputError, ParameterError, SaturationWarning, SimulationError, StabilityWarning
 from .models import (FRICTION_MODELS, GMS, SLIP_LAWS, Dahl, ElastoPlastic, ExponentialStribeck, LuGre, MaxwellSlip, Plant,
+                     StaticFriction,
                      PolynomialStribeck)
 from .result import MotionResult, SimulationResult, SwitchLog
 from .loop import Actuation, Sensing, sampled_loop_poles
@@ -21,7 +22,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "DEFAULT_DT_S", "ExponentialStribeck", "ForceProfile", "GMS", "LuGre", "Dahl", "ElastoPlastic", "MaxwellSlip",
-    "FRICTION_MODELS", "InitialState", "InputError", "MotionResult",
+    "StaticFriction", "FRICTION_MODELS", "InitialState", "InputError", "MotionResult",
     "ParameterError", "SaturationWarning", "StabilityWarning", "Plant", "PolynomialStribeck", "SLIP_LAWS", "SimulationError", "SimulationResult", "SwitchLog",
     "simulate", "simulate_motion", "simulate_batch", "simulate_feedback", "DEFAULT_SAMPLE_S", "PID", "AdaptiveGMS", "ModelBased", "LuGreObserver", "Oracle", "Step", "RandomSteps", "Ramp",
     "Triangle", "Multisine", "SpeedSweep", "Recorded", "Sensing", "Actuation", "TrackingResult", "track", "sampled_loop_poles", "adapt_first", "adapt_in_stages", "AdaptationStage", "PAPER_ADAPTATION",

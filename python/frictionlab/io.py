@@ -24,7 +24,8 @@ Layout 1, frictionlab's own (every key optional; the paper's value where left ou
     # or: kind = "polynomial", coefficients = [...], speed_limits_m_per_s = [lo, hi]
 
 ``model`` in ``[friction]`` names the friction model: ``"gms"`` (the default, above),
-``"lugre"``, ``"dahl"``, ``"elasto-plastic"`` or ``"maxwell-slip"``. Their parameters (each
+``"lugre"``, ``"dahl"``, ``"elasto-plastic"``, ``"maxwell-slip"`` or ``"static"`` (a
+``[friction.stribeck]`` and an optional ``viscous_n_s_per_m``). Their parameters (each
 required, except a viscous term, 0 when left out, and LuGre's micro-damping velocity)::
 
     [friction]                       # LuGre (Canudas de Wit et al. 1995)
@@ -75,7 +76,8 @@ from typing import Dict, List, Tuple
 import numpy as np
 
 from ._errors import InputError
-from .models import GMS, Dahl, ElastoPlastic, ExponentialStribeck, LuGre, MaxwellSlip, Plant, PolynomialStribeck
+from .models import (GMS, Dahl, ElastoPlastic, ExponentialStribeck, LuGre, MaxwellSlip, Plant, PolynomialStribeck,
+                     StaticFriction)
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -167,7 +169,7 @@ def _take(d: dict, allowed: set, where: str) -> dict:
 
 
 #: The friction models a parameter file may name (``model = ...``); the default is "gms".
-KNOWN_MODELS = ("gms", "lugre", "dahl", "elasto-plastic", "maxwell-slip")
+KNOWN_MODELS = ("gms", "lugre", "dahl", "elasto-plastic", "maxwell-slip", "static")
 
 #: Each model's ``[friction]`` keys besides ``model`` and ``stribeck``: (required, optional).
 _MODEL_KEYS = {
@@ -175,8 +177,9 @@ _MODEL_KEYS = {
     "dahl": (("sigma0_n_per_m", "coulomb_n"), ("viscous_n_s_per_m",)),
     "elasto-plastic": (("sigma0_n_per_m", "sigma1_n_s_per_m", "breakaway_deflection_m"), ("viscous_n_s_per_m",)),
     "maxwell-slip": (("stiffness_n_per_m", "thresholds_n"), ("viscous_n_s_per_m",)),
+    "static": ((), ("viscous_n_s_per_m",)),
 }
-_NEEDS_STRIBECK = ("lugre", "elasto-plastic")
+_NEEDS_STRIBECK = ("lugre", "elasto-plastic", "static")
 
 
 def _check_model(d: dict, where: str, only_gms: bool = False) -> str:
@@ -227,7 +230,8 @@ def _other_model(model: str, f: dict, where: str):
     if model in _NEEDS_STRIBECK:
         kw["stribeck"] = _stribeck_from(f["stribeck"], where, None)
         kw.setdefault("viscous_n_s_per_m", 0.0)
-    cls = {"lugre": LuGre, "dahl": Dahl, "elasto-plastic": ElastoPlastic, "maxwell-slip": MaxwellSlip}[model]
+    cls = {"lugre": LuGre, "dahl": Dahl, "elasto-plastic": ElastoPlastic, "maxwell-slip": MaxwellSlip,
+           "static": StaticFriction}[model]
     return cls(**kw)
 
 

@@ -27,12 +27,12 @@ from . import _core
 from ._errors import InputError
 from .identify import (IdentificationResult, _initial_guess, _least_squares_fit, _read_off, _Space,
                        _validate_motion, smooth_displacement)
-from .models import Dahl, ElastoPlastic, ExponentialStribeck, LuGre, MaxwellSlip
+from .models import Dahl, ElastoPlastic, ExponentialStribeck, LuGre, MaxwellSlip, StaticFriction
 
 __all__ = ["MODEL_NAMES", "identify_model", "compare_models"]
 
 #: The models :func:`identify_model` fits, by their parameter files' names.
-MODEL_NAMES = ("gms", "lugre", "dahl", "elasto-plastic", "maxwell-slip")
+MODEL_NAMES = ("gms", "lugre", "dahl", "elasto-plastic", "maxwell-slip", "static")
 
 
 class _Box:
@@ -119,6 +119,18 @@ class _MaxwellSlipSpace(_Box):
         return MaxwellSlip(stiffness_n_per_m=np.exp(p[:n]), thresholds_n=np.exp(p[n:]))
 
 
+class _StaticSpace(_Box):
+    """The curve's four and log σ2."""
+
+    def __init__(self, d):
+        clo, chi, cg = _curve_box(d)
+        damp = d["force_n"] / d["speed_m_per_s"]
+        super().__init__(clo + [math.log(damp * 1e-6)], chi + [math.log(damp * 10)], [cg + [math.log(damp * 1e-3)]])
+
+    def model(self, p):
+        return StaticFriction(stribeck=_curve(*p[:4]), viscous_n_s_per_m=math.exp(p[4]))
+
+
 def _space(model: str, blocks: int, t, x, f):
     d = _read_off(t, x, f)
     if model == "gms":
@@ -141,6 +153,8 @@ def _space(model: str, blocks: int, t, x, f):
         return _DahlSpace(d)
     if model == "maxwell-slip":
         return _MaxwellSlipSpace(blocks, d)
+    if model == "static":
+        return _StaticSpace(d)
     raise InputError(f"invalid model = {model!r}: expected one of {', '.join(repr(m) for m in MODEL_NAMES)}")
 
 
@@ -199,7 +213,8 @@ def identify_model(t, x, friction, *, model: str = "gms", blocks: int = 4, heldo
 
 def _parameter_count(model) -> int:
     return {"gms": lambda m: 2 * m.blocks + 3, "lugre": lambda m: 7, "dahl": lambda m: 2,
-            "elasto-plastic": lambda m: 8, "maxwell-slip": lambda m: 2 * m.elements}[model.kind](model)
+            "elasto-plastic": lambda m: 8, "maxwell-slip": lambda m: 2 * m.elements,
+            "static": lambda m: 5}[model.kind](model)
 
 
 def compare_models(train, heldout, *, blocks: Sequence[int] = (1, 2, 3, 4, 5, 6),

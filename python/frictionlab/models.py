@@ -27,6 +27,7 @@ from ._convert import number, vector
 from ._errors import InputError
 
 __all__ = ["ExponentialStribeck", "PolynomialStribeck", "GMS", "LuGre", "Dahl", "ElastoPlastic", "MaxwellSlip",
+           "StaticFriction",
            "FrictionModel", "FRICTION_MODELS", "Plant", "SLIP_LAWS"]
 
 SLIP_LAWS = ("paper", "al-bender-2005")
@@ -376,9 +377,44 @@ class MaxwellSlip:
                 "thresholds_n": list(self.thresholds_n), "viscous_n_s_per_m": self.viscous_n_s_per_m}
 
 
-FrictionModel = Union[GMS, LuGre, Dahl, ElastoPlastic, MaxwellSlip]
+@dataclass(frozen=True)
+class StaticFriction:
+    """The static model with true stiction (Armstrong-Hélouvry et al., Automatica 30(7), 1994): sliding,
+    ``F = s(|v|) sgn(v) + sigma2 v``; stuck, the body is held by whatever force it takes up to
+    ``F_S = s(0)``: breakaway where the applied force reaches F_S and the stop where v reaches zero
+    with the force within F_S are located as events (no Karnopp band). Under prescribed motion a stuck
+    body's friction is indeterminate and reported as 0.
+
+    Examples
+    --------
+    >>> import frictionlab as fl
+    >>> m = fl.StaticFriction(stribeck=fl.ExponentialStribeck(1.0, 1.5, 1e-3, 2.0))
+    >>> r = fl.simulate(fl.Plant(1.0, m), 1.49, t_end=1.0)   # below F_S: it does not move
+    >>> float(abs(r.x).max()), float(r.friction[-1])
+    (0.0, 1.49)
+    """
+
+    stribeck: Stribeck
+    viscous_n_s_per_m: float = 0.0
+    _handle: object = field(init=False, repr=False, compare=False)
+
+    kind = "static"
+
+    def __post_init__(self):
+        _check_stribeck(self.stribeck)
+        _numbers(self, ("viscous_n_s_per_m",))
+        object.__setattr__(self, "_handle", _core.Friction.static_friction(self.stribeck._handle,
+                                                                           self.viscous_n_s_per_m))
+
+    def to_dict(self) -> dict:
+        """The ``[friction]`` table of a parameter file."""
+        return {"model": "static", "viscous_n_s_per_m": self.viscous_n_s_per_m,
+                "stribeck": {k: v for k, v in self.stribeck.to_dict().items() if v is not None}}
+
+
+FrictionModel = Union[GMS, LuGre, Dahl, ElastoPlastic, MaxwellSlip, StaticFriction]
 #: Every friction model class, in the order parameter files and comparisons list them.
-FRICTION_MODELS = (GMS, LuGre, Dahl, ElastoPlastic, MaxwellSlip)
+FRICTION_MODELS = (GMS, LuGre, Dahl, ElastoPlastic, MaxwellSlip, StaticFriction)
 
 
 @dataclass(frozen=True)
@@ -389,7 +425,7 @@ class Plant:
     ----------
     mass_kg : float
         m [kg], > 0.
-    friction : GMS, LuGre, Dahl, ElastoPlastic or MaxwellSlip
+    friction : GMS, LuGre, Dahl, ElastoPlastic, MaxwellSlip or StaticFriction
         The friction model.
     """
 

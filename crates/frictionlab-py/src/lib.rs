@@ -3,7 +3,7 @@
 //! PyO3 binding of frictionlab: converts arrays and maps errors; the numerics live in the
 //! `frictionlab-core` and `frictionlab-sim` crates.
 
-use frictionlab_core::friction::{Dahl, ElastoPlastic, FrictionModel, LuGre, MaxwellSlip, Transition};
+use frictionlab_core::friction::{Dahl, ElastoPlastic, FrictionModel, LuGre, MaxwellSlip, Static, Transition};
 use frictionlab_core::stribeck::{ExponentialStribeck, PolynomialStribeck, Stribeck, StribeckCurve};
 use frictionlab_sim::motion::run_motion;
 use frictionlab_sim::{Plant, PlantState, RunOptions, RunOutput, SimError, SwitchHandling};
@@ -150,6 +150,14 @@ impl Friction {
             inner: Model::MaxwellSlip(
                 MaxwellSlip::new(stiffness_n_per_m, thresholds_n, viscous_n_s_per_m).map_err(param)?,
             ),
+        })
+    }
+
+    /// The static model with true stiction: sliding `s(|v|) sgn(v) + σ₂ v`, stuck up to F_S = s(0).
+    #[staticmethod]
+    fn static_friction(stribeck: &PyStribeck, viscous_n_s_per_m: f64) -> PyResult<Self> {
+        Ok(Self {
+            inner: Model::Static(Static::new(stribeck.inner.clone(), viscous_n_s_per_m).map_err(param)?),
         })
     }
 

@@ -3,7 +3,7 @@
 //! the generic Rust code for that model.
 
 use frictionlab_core::control::{ModelBased, ModelBasedParams};
-use frictionlab_core::friction::{Dahl, ElastoPlastic, FrictionModel, LuGre, MaxwellSlip};
+use frictionlab_core::friction::{Dahl, ElastoPlastic, FrictionModel, LuGre, MaxwellSlip, Static};
 use frictionlab_core::stribeck::Stribeck;
 use frictionlab_sim::{
     run_job, Actuation, GmsModel, Plant, Reference, RunMetrics, Sensing, SweepController, SweepJob, SweepOptions,
@@ -12,6 +12,7 @@ use frictionlab_sim::{
 pub type LuGreModel = LuGre<Stribeck<Vec<f64>>>;
 pub type ElastoPlasticModel = ElastoPlastic<Stribeck<Vec<f64>>>;
 pub type MaxwellSlipModel = MaxwellSlip<Vec<f64>>;
+pub type StaticModel = Static<Stribeck<Vec<f64>>>;
 
 /// A validated friction model of any kind.
 #[derive(Debug, Clone)]
@@ -21,6 +22,7 @@ pub enum Model {
     Dahl(Dahl),
     ElastoPlastic(ElastoPlasticModel),
     MaxwellSlip(MaxwellSlipModel),
+    Static(StaticModel),
 }
 
 /// A plant under any friction model.
@@ -31,6 +33,7 @@ pub enum AnyPlant {
     Dahl(Plant<Dahl>),
     ElastoPlastic(Plant<ElastoPlasticModel>),
     MaxwellSlip(Plant<MaxwellSlipModel>),
+    Static(Plant<StaticModel>),
 }
 
 /// `with_model!(model, m => body)`: `body` with `m` bound to the concrete model.
@@ -42,6 +45,7 @@ macro_rules! with_model {
             $crate::model::Model::Dahl($m) => $body,
             $crate::model::Model::ElastoPlastic($m) => $body,
             $crate::model::Model::MaxwellSlip($m) => $body,
+            $crate::model::Model::Static($m) => $body,
         }
     };
 }
@@ -55,6 +59,7 @@ macro_rules! with_plant {
             $crate::model::AnyPlant::Dahl($p) => $body,
             $crate::model::AnyPlant::ElastoPlastic($p) => $body,
             $crate::model::AnyPlant::MaxwellSlip($p) => $body,
+            $crate::model::AnyPlant::Static($p) => $body,
         }
     };
 }
@@ -79,6 +84,9 @@ impl Kind for ElastoPlasticModel {
 impl Kind for MaxwellSlipModel {
     const KIND: &'static str = "maxwell-slip";
 }
+impl Kind for StaticModel {
+    const KIND: &'static str = "static";
+}
 fn kind_of<F: Kind>(_: &F) -> &'static str {
     F::KIND
 }
@@ -99,6 +107,7 @@ impl Model {
             Model::Dahl(m) => AnyPlant::Dahl(Plant::new(mass_kg, *m)?),
             Model::ElastoPlastic(m) => AnyPlant::ElastoPlastic(Plant::new(mass_kg, m.clone())?),
             Model::MaxwellSlip(m) => AnyPlant::MaxwellSlip(Plant::new(mass_kg, m.clone())?),
+            Model::Static(m) => AnyPlant::Static(Plant::new(mass_kg, m.clone())?),
         })
     }
 }
@@ -111,6 +120,7 @@ pub enum AnyModelBased {
     Dahl(ModelBased<Dahl>),
     ElastoPlastic(ModelBased<ElastoPlasticModel>),
     MaxwellSlip(ModelBased<MaxwellSlipModel>),
+    Static(ModelBased<StaticModel>),
 }
 
 /// `with_model_based!(c, m => body)`: `body` with `m` bound to the concrete `ModelBased<F>`.
@@ -122,6 +132,7 @@ macro_rules! with_model_based {
             $crate::model::AnyModelBased::Dahl($m) => $body,
             $crate::model::AnyModelBased::ElastoPlastic($m) => $body,
             $crate::model::AnyModelBased::MaxwellSlip($m) => $body,
+            $crate::model::AnyModelBased::Static($m) => $body,
         }
     };
 }
@@ -140,6 +151,7 @@ impl AnyModelBased {
             Model::Dahl(m) => AnyModelBased::Dahl(ModelBased::new(*m, p)?),
             Model::ElastoPlastic(m) => AnyModelBased::ElastoPlastic(ModelBased::new(m.clone(), p)?),
             Model::MaxwellSlip(m) => AnyModelBased::MaxwellSlip(ModelBased::new(m.clone(), p)?),
+            Model::Static(m) => AnyModelBased::Static(ModelBased::new(m.clone(), p)?),
         })
     }
 }
@@ -151,6 +163,7 @@ pub enum AnyJob {
     Dahl(SweepJob<Dahl>),
     ElastoPlastic(SweepJob<ElastoPlasticModel>),
     MaxwellSlip(SweepJob<MaxwellSlipModel>),
+    Static(SweepJob<StaticModel>),
 }
 
 impl AnyJob {
@@ -178,6 +191,7 @@ impl AnyJob {
             AnyPlant::Dahl(p) => job!(Dahl, p),
             AnyPlant::ElastoPlastic(p) => job!(ElastoPlastic, p),
             AnyPlant::MaxwellSlip(p) => job!(MaxwellSlip, p),
+            AnyPlant::Static(p) => job!(Static, p),
         }
     }
 
@@ -188,6 +202,7 @@ impl AnyJob {
             AnyJob::Dahl(j) => run_job(j, opts),
             AnyJob::ElastoPlastic(j) => run_job(j, opts),
             AnyJob::MaxwellSlip(j) => run_job(j, opts),
+            AnyJob::Static(j) => run_job(j, opts),
         }
     }
 }

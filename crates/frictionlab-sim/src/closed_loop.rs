@@ -206,13 +206,21 @@ pub fn run_closed_loop<F: Simulate, C: LoopController>(
     let tick = (samples / 100).max(1);
     let mut k = 0u64;
     let mut ref_cursor = usize::MAX;
+    // the force held over the last sample: a stuck static model's friction is that force
+    let mut u_held = 0.0;
     loop {
         let t = if k == samples {
             opts.t_end_s
         } else {
             opts.sample_s * k as f64
         };
-        let friction = integ.friction_now(plant, &state);
+        let friction = if F::USES_FORCE {
+            plant
+                .friction()
+                .friction_with_force(state.v(), state.z(), &state.modes, u_held)
+        } else {
+            integ.friction_now(plant, &state)
+        };
         let meas: Measurement = sensor.measure(t, state.x(), state.v());
         let truth = Truth { friction_n: friction };
         let sp = reference.at_from(t, &mut ref_cursor);
@@ -233,6 +241,7 @@ pub fn run_closed_loop<F: Simulate, C: LoopController>(
             });
         }
         let u = actuator.apply(u_command);
+        u_held = u;
         if k % opts.record_every as u64 == 0 || k == samples {
             // the states brought up to date for the record; the friction as the controller saw it
             integ.sync(&mut state);

@@ -66,7 +66,7 @@ impl<F: FrictionModel> Plant<F> {
         let z = &y[2..];
         let (head, rates) = dy.split_at_mut(2);
         head[0] = v;
-        head[1] = self.acceleration(u, self.friction.friction_and_rates(v, z, modes, rates));
+        head[1] = self.acceleration(u, self.friction.friction_and_rates_with_force(v, z, modes, u, rates));
     }
 
     /// At rest at `x = 0`, every internal state 0 and every element in its rest mode.

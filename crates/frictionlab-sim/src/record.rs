@@ -82,7 +82,9 @@ impl Recorder {
 
     /// Keeps a sample unconditionally (e.g. the last one of a run).
     pub fn push<F: FrictionModel>(&mut self, t: f64, plant: &Plant<F>, state: &PlantState<F::Mode>, force: f64) {
-        let friction = plant.friction().friction(state.v(), state.z());
+        let friction = plant
+            .friction()
+            .friction_with_force(state.v(), state.z(), &state.modes, force);
         self.push_with_friction(t, plant, state, force, friction);
     }
 

@@ -2,7 +2,9 @@
 //! under zero force, the response is odd under u → −u, passive models dissipate (and the 1995
 //! LuGre benchmark does not), Maxwell-slip and GMS have return-point memory; and each model's
 //! force-driven integration converges at the order the method promises.
-use frictionlab_core::friction::{BlockMode, Dahl, Direction, ElastoPlastic, FrictionModel, LuGre, MaxwellSlip};
+use frictionlab_core::friction::{
+    BlockMode, Dahl, Direction, ElastoPlastic, FrictionModel, LuGre, MaxwellSlip, Static,
+};
 use frictionlab_core::stribeck::ExponentialStribeck;
 use frictionlab_sim::motion::run_motion;
 use frictionlab_sim::{paper_friction, run_function, run_state_feedback, Plant, RunOptions, Simulate};
@@ -21,6 +23,10 @@ fn elasto_plastic() -> ElastoPlastic<ExponentialStribeck> {
 }
 fn maxwell_slip() -> MaxwellSlip<Vec<f64>> {
     MaxwellSlip::new(vec![1e4, 7e3, 5e3, 3e3], vec![0.3, 0.25, 0.2, 0.15], 0.0).unwrap()
+}
+
+fn stiction() -> Static<ExponentialStribeck> {
+    Static::new(benchmark_curve(), 0.4).unwrap()
 }
 
 fn opts(dt: f64) -> RunOptions {
@@ -51,6 +57,7 @@ fn each_model(mut f: impl FnMut(&str, &Run<'_>)) {
     f("elasto-plastic", &runner(Plant::new(1.0, elasto_plastic()).unwrap()));
     f("maxwell-slip", &runner(Plant::new(1.0, maxwell_slip()).unwrap()));
     f("gms", &runner(Plant::new(1.0, paper_friction()).unwrap()));
+    f("static", &runner(Plant::new(1.0, stiction()).unwrap()));
 }
 
 #[test]
@@ -289,7 +296,68 @@ fn every_model_converges_at_fourth_order() {
             "maxwell-slip",
             order("maxwell-slip", Plant::new(1.0, maxwell_slip()).unwrap(), 3.0),
         ),
+        ("static", order("static", Plant::new(1.0, stiction()).unwrap(), 3.0)),
     ] {
         assert!(p > 3.5, "{name}: order {p}");
     }
+}
+
+/// The static model's stick set is exact: a force within F_S does not move the body at all; the
+/// breakaway under a ramp is located where |u| = F_S; with Coulomb friction alone the motion is the
+/// closed form (a parabola, which RK4 integrates exactly), stopping where v reaches zero and staying
+/// stopped, or reversing without a stop when the force exceeds F_S there.
+#[test]
+fn the_static_model_sticks_breaks_away_and_stops_where_it_should() {
+    use frictionlab_sim::run_zoh;
+    let plant = Plant::new(1.0, stiction()).unwrap();
+    let held = run_function(&plant, plant.rest_state(), 2.0, &mut |_| 1.49, &opts(1e-3)).unwrap();
+    assert!(held.recording.x.iter().all(|&x| x == 0.0), "moved under 1.49 N < F_S");
+    assert!(
+        (held.recording.friction.last().unwrap() - 1.49).abs() < 1e-15,
+        "the friction holds it"
+    );
+    // a ramp of 1 N/s from rest breaks away at t = F_S = 1.5 s, located
+    let o = RunOptions {
+        log_switches: 8,
+        ..opts(1e-3)
+    };
+    let ramp = run_function(&plant, plant.rest_state(), 2.0, &mut |t| t, &o).unwrap();
+    let first = ramp.switches[0];
+    assert_eq!(first.transition, frictionlab_core::friction::Transition::Breakaway);
+    // at F_S (1 + 1e-12), the breakaway tolerance: 1.5 s + 1.5e-12 s
+    assert!((first.t_s - 1.5).abs() < 2e-12, "breakaway at {}", first.t_s);
+    // Coulomb alone (F_S = F_C = 1 N, no viscous term): 2 N for 1 s, then nothing: the body
+    // accelerates at 1 m/s², decelerates at 1 m/s² and stops at t = 2 s, x = 1 m, for good
+    let coulomb = Plant::new(
+        1.0,
+        Static::new(ExponentialStribeck::new(1.0, 1.0, 1e-3, 2.0).unwrap(), 0.0).unwrap(),
+    )
+    .unwrap();
+    let stop = run_zoh(&coulomb, coulomb.rest_state(), &[0.0, 1.0, 3.0], &[2.0, 0.0, 0.0], &o).unwrap();
+    let r = &stop.recording;
+    assert!(
+        (r.x[1] - 0.5).abs() < 1e-14 && (r.v[1] - 1.0).abs() < 1e-14,
+        "{} {}",
+        r.x[1],
+        r.v[1]
+    );
+    assert!(
+        (r.x[2] - 1.0).abs() < 1e-12 && r.v[2].abs() < 1e-12,
+        "x {} v {}",
+        r.x[2],
+        r.v[2]
+    );
+    let stopped = stop
+        .switches
+        .iter()
+        .find(|e| e.transition == frictionlab_core::friction::Transition::Stick);
+    assert!((stopped.unwrap().t_s - 2.0).abs() < 1e-12);
+    assert_eq!(stop.final_state.modes, vec![BlockMode::Stick]);
+    // pushed back with 3 N > F_S while moving forward: it reverses through v = 0 without stopping
+    let back = run_zoh(&coulomb, coulomb.rest_state(), &[0.0, 1.0, 3.0], &[2.0, -3.0, -3.0], &o).unwrap();
+    // forward at 1 m/s, decelerating at 4 m/s² until v = 0 (t = 1.25 s, x = 0.625 m), then back at
+    // -2 m/s²: at t = 3 s, x = 0.625 − (1.75)² = −2.4375 m
+    let xb = *back.recording.x.last().unwrap();
+    assert!((xb + 2.4375).abs() < 1e-12, "{xb}");
+    assert_eq!(back.final_state.modes, vec![BlockMode::Slip(Direction::Negative)]);
 }

@@ -68,11 +68,13 @@ pub mod elasto_plastic;
 pub mod gms;
 pub mod lugre;
 pub mod maxwell_slip;
+pub mod stiction;
 pub use dahl::Dahl;
 pub use elasto_plastic::ElastoPlastic;
 pub use gms::{BlockMode, Direction, Gms, InverseS, SlipLaw, Transition};
 pub use lugre::LuGre;
 pub use maxwell_slip::MaxwellSlip;
+pub use stiction::Static;
 
 use core::fmt;
 
@@ -190,6 +192,38 @@ pub trait FrictionModel {
     #[inline]
     fn fastest_rate(&self, _v: f64, _z: &[f64]) -> f64 {
         0.0
+    }
+
+    /// Whether the model's force and switching depend on the applied force (a stuck body's friction
+    /// is the force that holds it: the static model). If so, the integrator calls the `*_with_force`
+    /// hooks below with the applied force; their defaults ignore it.
+    const USES_FORCE: bool = false;
+    /// The force the plant feels with the applied force `u` known (default: [`FrictionModel::friction`]).
+    #[inline]
+    fn friction_with_force(&self, v: f64, z: &[f64], _modes: &[Self::Mode], _u: f64) -> f64 {
+        self.friction(v, z)
+    }
+    /// [`FrictionModel::friction_and_rates`] with the applied force known.
+    #[inline]
+    fn friction_and_rates_with_force(&self, v: f64, z: &[f64], modes: &[Self::Mode], _u: f64, out: &mut [f64]) -> f64 {
+        self.friction_and_rates(v, z, modes, out)
+    }
+    /// [`FrictionModel::switching_value`] with the applied force known.
+    #[inline]
+    fn switching_value_with_force(&self, i: usize, mode: Self::Mode, v: f64, z: &[f64], _u: f64) -> f64 {
+        self.switching_value(i, mode, v, z)
+    }
+    /// [`FrictionModel::update_modes`] with the applied force known.
+    #[inline]
+    fn update_modes_with_force(
+        &self,
+        v: f64,
+        z: &[f64],
+        modes: &mut [Self::Mode],
+        _u: f64,
+        on_switch: impl FnMut(usize, Transition),
+    ) -> usize {
+        self.update_modes(v, z, modes, on_switch)
     }
 
     /// Element `i`'s switching function in `mode` at `(v, z)`; see [`FrictionModel::fires`].

@@ -74,14 +74,21 @@ impl HybridRk4 {
     ) -> Option<f64> {
         let g = plant.friction();
         let mut best = f64::INFINITY;
+        // the applied force at the step's ends, for a model whose switching depends on it
+        let (u0, u1) = if F::USES_FORCE {
+            let end = &self.buf.trial;
+            (u(t, state.y[0], state.y[1]), u(t + h, end[0], end[1]))
+        } else {
+            (0.0, 0.0)
+        };
         for i in 0..g.modes() {
             let mode = state.modes[i];
             let end = &self.buf.trial;
-            let g1 = g.switching_value(i, mode, end[1], &end[2..]);
+            let g1 = g.switching_value_with_force(i, mode, end[1], &end[2..], u1);
             if !g.fires(mode, g1) {
                 continue;
             }
-            let g0 = g.switching_value(i, mode, state.y[1], &state.y[2..]);
+            let g0 = g.switching_value_with_force(i, mode, state.y[1], &state.y[2..], u0);
             let tau = self.locate(plant, state, u, t, h, i, g0, g1, best);
             best = best.min(tau);
         }
@@ -110,7 +117,12 @@ impl HybridRk4 {
                 k, tmp, probe, best, ..
             } = &mut self.buf;
             rk4(plant, &state.modes, u, t, c, &state.y, probe, k, tmp);
-            let gc = g.switching_value(i, mode, probe[1], &probe[2..]);
+            let uc = if F::USES_FORCE {
+                u(t + c, probe[0], probe[1])
+            } else {
+                0.0
+            };
+            let gc = g.switching_value_with_force(i, mode, probe[1], &probe[2..], uc);
             let fired = g.fires(mode, gc);
             if fired && c < best_so_far {
                 best.copy_from_slice(probe);
@@ -165,6 +177,11 @@ impl<F: FrictionModel> Stepper<F> for HybridRk4 {
         }
         let n = ((span / self.max_step_s) * (1.0 - 1e-9)).ceil().max(1.0) as u64;
         let grid = SubSteps { t0_s, t1_s, n };
+        if F::USES_FORCE {
+            // the force may have jumped at t0 (a held input's new sample): a stuck body breaks away now
+            let u0 = u(t0_s, state.y[0], state.y[1]);
+            self.switches.settle_under(plant.friction(), t0_s, state, Some(u0));
+        }
         let limit = MAX_SWITCHES_PER_STEP_PER_BLOCK * plant.friction().modes().max(1);
         for j in 0..n {
             let (ta, tb) = grid.bounds(j);
@@ -222,7 +239,8 @@ impl<F: FrictionModel> Stepper<F> for HybridRk4 {
                 // the modes change only where a switching function fired (or, checking at step ends,
                 // wherever the step ended)
                 if located.is_some() || self.handling == SwitchHandling::StepEnd {
-                    self.switches.settle(plant.friction(), t, state);
+                    let force = F::USES_FORCE.then(|| u(t, state.y[0], state.y[1]));
+                    self.switches.settle_under(plant.friction(), t, state, force);
                 }
             }
         }

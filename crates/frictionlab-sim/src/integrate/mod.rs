@@ -202,11 +202,22 @@ impl Switches {
 
     /// Applies `model`'s switching rules to `state` at time `t`, counting (and logging) each change.
     pub(crate) fn settle<F: FrictionModel>(&mut self, model: &F, t: f64, state: &mut PlantState<F::Mode>) {
+        self.settle_under(model, t, state, None)
+    }
+
+    /// [`Switches::settle`], with the applied force `u` if the model uses it.
+    pub(crate) fn settle_under<F: FrictionModel>(
+        &mut self,
+        model: &F,
+        t: f64,
+        state: &mut PlantState<F::Mode>,
+        u: Option<f64>,
+    ) {
         let (counts, log) = (&mut self.counts, &mut self.log);
         let v = state.y[1];
         let z = &state.y[2..];
         let own_state = model.states() == model.modes();
-        model.update_modes(v, z, &mut state.modes, |i, tr: Transition| {
+        let record = |i, tr: Transition| {
             counts.count(i, tr);
             if let Some((cap, l)) = log {
                 if l.len() < *cap {
@@ -219,7 +230,11 @@ impl Switches {
                     });
                 }
             }
-        });
+        };
+        match u {
+            Some(u) => model.update_modes_with_force(v, z, &mut state.modes, u, record),
+            None => model.update_modes(v, z, &mut state.modes, record),
+        };
     }
 }
 
@@ -333,6 +348,13 @@ impl<S: AsRef<[f64]> + Clone + core::fmt::Debug + Send + Sync> Simulate for fric
 }
 
 impl<C> Simulate for frictionlab_core::friction::ElastoPlastic<C>
+where
+    C: frictionlab_core::stribeck::StribeckCurve + Clone + core::fmt::Debug + Send + Sync,
+{
+    type Stepper = HybridRk4;
+}
+
+impl<C> Simulate for frictionlab_core::friction::Static<C>
 where
     C: frictionlab_core::stribeck::StribeckCurve + Clone + core::fmt::Debug + Send + Sync,
 {
