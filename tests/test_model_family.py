@@ -181,3 +181,12 @@ def test_track_runs_the_lugre_observer_from_a_parameter_file(tmp_path, capsys):
                  "triangle", "--t-end", "0.5", "--out", str(out)]) == 0
     assert main(["track", "--controller", "pid", "--observer-gain", "5", "--reference", "triangle",
                  "--out", str(out)]) == 2
+
+
+def test_the_static_model_under_a_pulled_spring_sticks_until_the_spring_reaches_stiction():
+    plant = fl.Plant(1.0, fl.StaticFriction(stribeck=CURVE))
+    r = fl.simulate_feedback(plant, kp=2.0, target_speed_m_per_s=0.1, t_end=20.0, record_every=10)
+    # the spring force 2 (0.1 t - x) reaches F_S = 1.5 N at t = 7.5 s; until then x = 0 exactly
+    before = r.time < 7.5 - 1e-9
+    assert np.all(r.x[before] == 0.0) and np.all(r.friction[before] == pytest.approx(0.2 * r.time[before]))
+    assert r.x[-1] > 0.5 and np.any(r.sticking[0][r.time > 10.0])  # it slides, and sticks again

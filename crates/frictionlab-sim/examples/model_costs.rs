@@ -6,7 +6,7 @@
 //! `taskset -c 1 cargo run --release -p frictionlab-sim --example model_costs` (docs/models.md).
 use std::time::Instant;
 
-use frictionlab_core::friction::{Dahl, ElastoPlastic, LuGre, MaxwellSlip};
+use frictionlab_core::friction::{Dahl, ElastoPlastic, LuGre, MaxwellSlip, Static};
 use frictionlab_core::stribeck::ExponentialStribeck;
 use frictionlab_sim::{paper_friction, run_feedback, run_function, ContinuousPid, Plant, RunOptions, Simulate};
 
@@ -82,5 +82,6 @@ fn main() {
         )
         .unwrap(),
     );
+    report("static", Plant::new(1.0, Static::new(curve, 0.4).unwrap()).unwrap());
     report("gms-4 (paper)", Plant::new(1.0, paper_friction()).unwrap());
 }

@@ -75,6 +75,16 @@ impl<F: FrictionModel> WithFeedback<F> {
     fn n(&self) -> usize {
         self.model.states()
     }
+    /// The appended states' rates: `ẋ = v`, `ξ̇ = x − x_d − s t`, `ṫ = 1`.
+    #[inline]
+    fn controller_rates(&self, v: f64, z: &[f64], out: &mut [f64]) {
+        let n = self.n();
+        let p = &self.pid;
+        out[n] = v;
+        out[n + 1] = z[n] - p.target_m - p.target_speed_m_per_s * z[n + 2];
+        out[n + 2] = 1.0;
+    }
+
     /// u from the appended states `[x, ξ, t]` and v.
     #[inline]
     fn u(&self, v: f64, z: &[f64]) -> f64 {
@@ -85,6 +95,36 @@ impl<F: FrictionModel> WithFeedback<F> {
 
 impl<F: FrictionModel> FrictionModel for WithFeedback<F> {
     type Mode = F::Mode;
+    // the model sees the controller's force (the plant's own input is 0 under a wrapped run)
+    const USES_FORCE: bool = F::USES_FORCE;
+    fn friction_with_force(&self, v: f64, z: &[f64], modes: &[F::Mode], u: f64) -> f64 {
+        let pid = self.u(v, z);
+        self.model.friction_with_force(v, &z[..self.n()], modes, u + pid) - pid
+    }
+    fn friction_and_rates_with_force(&self, v: f64, z: &[f64], modes: &[F::Mode], u: f64, out: &mut [f64]) -> f64 {
+        let n = self.n();
+        let pid = self.u(v, z);
+        let f = self
+            .model
+            .friction_and_rates_with_force(v, &z[..n], modes, u + pid, &mut out[..n]);
+        self.controller_rates(v, z, out);
+        f - pid
+    }
+    fn switching_value_with_force(&self, i: usize, mode: F::Mode, v: f64, z: &[f64], u: f64) -> f64 {
+        self.model
+            .switching_value_with_force(i, mode, v, &z[..self.n()], u + self.u(v, z))
+    }
+    fn update_modes_with_force(
+        &self,
+        v: f64,
+        z: &[f64],
+        modes: &mut [F::Mode],
+        u: f64,
+        on_switch: impl FnMut(usize, Transition),
+    ) -> usize {
+        self.model
+            .update_modes_with_force(v, &z[..self.n()], modes, u + self.u(v, z), on_switch)
+    }
     fn states(&self) -> usize {
         self.model.states() + 3
     }
@@ -103,18 +143,12 @@ impl<F: FrictionModel> FrictionModel for WithFeedback<F> {
     fn rates(&self, v: f64, z: &[f64], modes: &[F::Mode], out: &mut [f64]) {
         let n = self.n();
         self.model.rates(v, &z[..n], modes, &mut out[..n]);
-        let p = &self.pid;
-        out[n] = v;
-        out[n + 1] = z[n] - p.target_m - p.target_speed_m_per_s * z[n + 2];
-        out[n + 2] = 1.0;
+        self.controller_rates(v, z, out);
     }
     fn friction_and_rates(&self, v: f64, z: &[f64], modes: &[F::Mode], out: &mut [f64]) -> f64 {
         let n = self.n();
         let f = self.model.friction_and_rates(v, &z[..n], modes, &mut out[..n]);
-        let p = &self.pid;
-        out[n] = v;
-        out[n + 1] = z[n] - p.target_m - p.target_speed_m_per_s * z[n + 2];
-        out[n + 2] = 1.0;
+        self.controller_rates(v, z, out);
         f - self.u(v, z)
     }
     fn fastest_rate(&self, v: f64, z: &[f64]) -> f64 {

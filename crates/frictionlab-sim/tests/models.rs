@@ -141,6 +141,11 @@ fn passive_models_dissipate_and_the_1995_lugre_does_not() {
         "the 1995 LuGre is not passive: {d}, {worst_1995}"
     );
 
+    // the static model: sliding, F v = s(|v|)|v| + σ₂v² > 0; stuck, v = 0 and nothing is exchanged
+    for (v, _) in grid() {
+        let d = dissipation(&stiction(), &[BlockMode::Slip(Direction::of(v))], v, &[], &[]);
+        assert!(d > 0.0, "static at v {v}: {d}");
+    }
     // Maxwell-slip: a sliding element dissipates W_i|v|, a sticking one stores
     let ms = maxwell_slip();
     for v in [-1e-3f64, -1e-6, 1e-6, 1e-3] {
