@@ -35,6 +35,12 @@ pub trait StribeckCurve {
         f64::NEG_INFINITY
     }
 
+    /// A value no evaluation exceeds (default +∞: not known). A bristle model's invariant set is
+    /// `|z| ≤ upper_bound/σ₀`.
+    fn upper_bound(&self) -> f64 {
+        f64::INFINITY
+    }
+
     /// A value no evaluation at a speed up to `speed_m_per_s` falls below; at least
     /// [`StribeckCurve::lower_bound`] (the default). A curve that falls with speed can do better:
     /// a sticking block loaded past `α_i lower_bound` is then still known to hold while the speed
@@ -225,6 +231,11 @@ impl StribeckCurve for ExponentialStribeck {
     fn lower_bound(&self) -> f64 {
         // s = F_C + (F_S − F_C)·exp(·) with both terms of the sum ≥ 0, so no rounding goes below F_C
         self.coulomb_n
+    }
+
+    /// F_S = s(0), the curve's largest value (F_S ≥ F_C and exp(·) ≤ 1).
+    fn upper_bound(&self) -> f64 {
+        self.static_n
     }
 
     /// s falls with speed (F_S ≥ F_C), so s(w) bounds it up to w; less 1e-12 of it, far more than
@@ -445,6 +456,12 @@ impl<S: AsRef<[f64]>> StribeckCurve for Stribeck<S> {
         match self {
             Stribeck::Exponential(c) => c.lower_bound(),
             Stribeck::Polynomial(c) => c.lower_bound(),
+        }
+    }
+    fn upper_bound(&self) -> f64 {
+        match self {
+            Stribeck::Exponential(c) => c.upper_bound(),
+            Stribeck::Polynomial(c) => c.upper_bound(),
         }
     }
     fn lower_bound_up_to(&self, speed: f64) -> f64 {

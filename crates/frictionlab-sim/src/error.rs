@@ -26,6 +26,13 @@ pub enum SimError {
     TooManySwitches { t_s: f64, limit: usize },
     #[error("the friction model is too stiff for the explicit integrator at t = {t_s:.9} s: its internal state's rate {} 1/s needs more than {steps} RK4 steps within one step dt; check sigma0 and the speed", Num(*rate_per_s))]
     TooStiff { t_s: f64, rate_per_s: f64, steps: u64 },
+    #[error("the simulation failed: the friction model's state {state} = {} left the set the model keeps it in (|{state}| <= {}) at t = {t_s:.9} s; the integration is not following the model (reduce dt)", Num(*value), Num(*bound))]
+    StateOutOfBounds {
+        t_s: f64,
+        state: String,
+        value: f64,
+        bound: f64,
+    },
 }
 
 impl SimError {

@@ -91,6 +91,7 @@ fn metrics<S, M>(out: Result<crate::closed_loop::LoopOutput<S, M>, SimError>, fr
                 | SimError::Diverged { t_s, .. }
                 | SimError::TooManySwitches { t_s, .. }
                 | SimError::TooStiff { t_s, .. }
+                | SimError::StateOutOfBounds { t_s, .. }
                 | SimError::StribeckNotPositive { t_s, .. } => *t_s,
                 _ => f64::NAN,
             };

@@ -366,3 +366,91 @@ fn the_static_model_sticks_breaks_away_and_stops_where_it_should() {
     assert!((xb + 2.4375).abs() < 1e-12, "{xb}");
     assert_eq!(back.final_state.modes, vec![BlockMode::Slip(Direction::Negative)]);
 }
+
+/// A run whose bristle state leaves its invariant set reports when: a model that integrates the
+/// deflection without its saturation (what a failing integration of a bristle would produce), with
+/// LuGre's bound on it.
+#[test]
+fn a_bristle_state_that_leaves_its_bound_is_reported_with_the_time() {
+    use frictionlab_core::error::ParamError;
+    use frictionlab_core::friction::{Label, Transition};
+    use frictionlab_sim::SimError;
+    #[derive(Debug, Clone)]
+    struct Unsaturated;
+    impl FrictionModel for Unsaturated {
+        type Mode = ();
+        fn states(&self) -> usize {
+            1
+        }
+        fn modes(&self) -> usize {
+            0
+        }
+        fn rest_mode(&self) {}
+        fn friction(&self, _: f64, z: &[f64]) -> f64 {
+            1e4 * z[0]
+        }
+        fn rates(&self, v: f64, _: &[f64], _: &[()], out: &mut [f64]) {
+            out[0] = v; // no −σ₀|v|z/g: the deflection never saturates
+        }
+        fn state_out_of_bounds(&self, v: f64, z: &[f64]) -> Option<(usize, f64, f64)> {
+            lugre().state_out_of_bounds(v, z)
+        }
+        fn switching_value(&self, _: usize, _: (), _: f64, _: &[f64]) -> f64 {
+            1.0
+        }
+        fn update_modes(&self, _: f64, _: &[f64], _: &mut [()], _: impl FnMut(usize, Transition)) -> usize {
+            0
+        }
+        fn check_initial(&self, _: f64, _: &[f64]) -> Result<(), ParamError> {
+            Ok(())
+        }
+        fn advance_at_constant_velocity(
+            &self,
+            _: f64,
+            _: f64,
+            _: &mut [f64],
+            _: &mut [()],
+            _: impl FnMut(usize, Transition),
+        ) {
+        }
+        fn state_label(&self, _: usize) -> Label {
+            Label { stem: "z", index: None }
+        }
+        fn mode_label(&self, _: usize) -> Label {
+            Label { stem: "", index: None }
+        }
+        fn mode_flag(&self, _: ()) -> bool {
+            false
+        }
+    }
+    impl Simulate for Unsaturated {
+        type Stepper = frictionlab_sim::HybridRk4;
+    }
+    let plant = Plant::new(1.0, Unsaturated).unwrap();
+    // a 0.2 N push against a 1e4 N/m spring: z = x passes F_S/σ₀ = 15 µm before x settles at 20 µm
+    let err = run_function(&plant, plant.rest_state(), 1.0, &mut |_| 0.2, &opts(1e-4)).unwrap_err();
+    let SimError::StateOutOfBounds {
+        t_s,
+        state,
+        value,
+        bound,
+    } = &err
+    else {
+        panic!("{err}")
+    };
+    assert!(
+        state == "z" && value.abs() > *bound && (*bound - 1.5e-5).abs() < 1e-18,
+        "{err}"
+    );
+    assert!(*t_s > 0.0 && *t_s < 0.05, "{err}");
+    assert!(err.to_string().contains("at t = "), "{err}");
+    // the real models stay inside theirs on the benchmark's stick-slip
+    let (o, _) = frictionlab_sim::run_feedback(
+        &Plant::new(1.0, lugre()).unwrap(),
+        frictionlab_sim::ContinuousPid::new(2.0, 0.0, 0.0, 0.0, 0.1).unwrap(),
+        20.0,
+        &opts(1e-4),
+    )
+    .unwrap();
+    assert!(o.recording.states.iter().all(|z| z.abs() <= 1.5e-5 * (1.0 + 1e-9)));
+}

@@ -53,6 +53,12 @@ impl Dahl {
 impl FrictionModel for Dahl {
     bristle_mode_items!();
 
+    /// `|z| ≤ sup g/σ₀` is invariant: beyond it only a numerical failure goes.
+    #[inline]
+    fn state_out_of_bounds(&self, _: f64, z: &[f64]) -> Option<(usize, f64, f64)> {
+        super::bristle_out_of_bounds(z[0], self.coulomb_n / self.sigma0_n_per_m)
+    }
+
     #[inline]
     fn friction(&self, v: f64, z: &[f64]) -> f64 {
         self.sigma0_n_per_m * z[0] + self.viscous_n_s_per_m * v

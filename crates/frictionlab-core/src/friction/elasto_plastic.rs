@@ -124,6 +124,12 @@ impl<C: StribeckCurve> ElastoPlastic<C> {
 impl<C: StribeckCurve + Clone + core::fmt::Debug> FrictionModel for ElastoPlastic<C> {
     bristle_mode_items!();
 
+    /// `|z| ≤ sup g/σ₀` is invariant: beyond it only a numerical failure goes.
+    #[inline]
+    fn state_out_of_bounds(&self, _: f64, z: &[f64]) -> Option<(usize, f64, f64)> {
+        super::bristle_out_of_bounds(z[0], self.curve.upper_bound() / self.sigma0_n_per_m)
+    }
+
     #[inline]
     fn friction(&self, v: f64, z: &[f64]) -> f64 {
         let zdot = self.bristle_rate(v, z[0]);

@@ -134,6 +134,12 @@ impl<C: StribeckCurve> LuGre<C> {
 impl<C: StribeckCurve + Clone + core::fmt::Debug> FrictionModel for LuGre<C> {
     bristle_mode_items!();
 
+    /// `|z| ≤ sup g/σ₀` is invariant: beyond it only a numerical failure goes.
+    #[inline]
+    fn state_out_of_bounds(&self, _: f64, z: &[f64]) -> Option<(usize, f64, f64)> {
+        super::bristle_out_of_bounds(z[0], self.curve.upper_bound() / self.sigma0_n_per_m)
+    }
+
     fn friction(&self, v: f64, z: &[f64]) -> f64 {
         self.force_at_speed(v, v.abs(), z[0])
     }

@@ -124,6 +124,12 @@ pub(crate) fn check_bristle(z: f64, limit: f64, rule: &'static str) -> Result<()
     Ok(())
 }
 
+/// A bristle deflection beyond `bound` (with a margin for round-off), as `state_out_of_bounds` reports it.
+#[inline]
+pub(crate) fn bristle_out_of_bounds(z: f64, bound: f64) -> Option<(usize, f64, f64)> {
+    (z.abs() > bound * (1.0 + 1e-9)).then_some((0, z, bound))
+}
+
 /// The exact solution of `ż = v − σ₀|v| z / g` at constant v and g over `dt`:
 /// `z_ss + (z − z_ss) e^{−σ₀|v|dt/g}` with `z_ss = g sgn(v)/σ₀`.
 #[inline]
@@ -192,6 +198,15 @@ pub trait FrictionModel {
     #[inline]
     fn fastest_rate(&self, _v: f64, _z: &[f64]) -> f64 {
         0.0
+    }
+
+    /// A state outside the set the model keeps it in, as `(index, value, bound)`: a bristle
+    /// deflection beyond `sup g / σ₀` (where the curve's bound is known), which only a numerical
+    /// failure produces. The integrator checks it after every step and reports the time. Default:
+    /// none.
+    #[inline]
+    fn state_out_of_bounds(&self, _v: f64, _z: &[f64]) -> Option<(usize, f64, f64)> {
+        None
     }
 
     /// Whether the model's force and switching depend on the applied force (a stuck body's friction

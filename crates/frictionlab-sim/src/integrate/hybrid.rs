@@ -236,6 +236,14 @@ impl<F: FrictionModel> Stepper<F> for HybridRk4 {
                     }
                 }
                 self.t_now = t;
+                if let Some((i, value, bound)) = plant.friction().state_out_of_bounds(state.y[1], &state.y[2..]) {
+                    return Err(SimError::StateOutOfBounds {
+                        t_s: t,
+                        state: plant.friction().state_label(i).to_string(),
+                        value,
+                        bound,
+                    });
+                }
                 // the modes change only where a switching function fired (or, checking at step ends,
                 // wherever the step ended)
                 if located.is_some() || self.handling == SwitchHandling::StepEnd {
