@@ -190,3 +190,37 @@ def test_the_static_model_under_a_pulled_spring_sticks_until_the_spring_reaches_
     before = r.time < 7.5 - 1e-9
     assert np.all(r.x[before] == 0.0) and np.all(r.friction[before] == pytest.approx(0.2 * r.time[before]))
     assert r.x[-1] > 0.5 and np.any(r.sticking[0][r.time > 10.0])  # it slides, and sticks again
+
+
+def test_a_sweep_runs_a_lugre_plant_with_its_own_axes_and_refuses_another_models(tmp_path):
+    from frictionlab.sweep import run_sweep
+
+    params = tmp_path / "lugre.json"
+    params.write_text(json.dumps(plant_to_dict(fl.Plant(1.0, fl.LuGre.benchmark()))))
+    base = f"""[base]
+controller = "lugre-observer"
+params = "{params}"
+reference = "triangle"
+t_end_s = 0.5
+metrics_from_s = 0.25
+seed = 0
+
+[sweep]
+samples = 4
+
+[[axis]]
+parameter = "friction.sigma0_n_per_m"
+distribution = "uniform"
+low = 0.8
+high = 1.2
+relative = true
+"""
+    cfg = tmp_path / "s.toml"
+    cfg.write_text(base)
+    results = run_sweep(cfg, tmp_path / "out", workers=1)
+    table = pd.read_csv(tmp_path / "out" / "results.csv")
+    assert len(table) == 4 and table["rms_error_m"].notna().all() and (table["rms_error_m"] < 1e-6).all()
+    cfg.write_text(base.replace("friction.sigma0_n_per_m", "friction.c_n_per_s"))
+    with pytest.raises(fl.InputError, match="friction.c_n_per_s does not apply to a lugre model"):
+        run_sweep(cfg, tmp_path / "out2", workers=1)
+    assert results.name == "results.csv"

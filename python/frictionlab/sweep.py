@@ -59,7 +59,11 @@ PARAMETERS = {
     "friction.shape": "sigma_S",
     "friction.c_n_per_s": "C [N/s]",
     "friction.viscous_n_s_per_m": "viscous coefficient [N s/m]",
-    "friction.stiffness_scale": "a factor on every k_i",
+    "friction.stiffness_scale": "a factor on every k_i (GMS, Maxwell-slip)",
+    "friction.sigma0_n_per_m": "sigma0 [N/m] (LuGre, Dahl, elasto-plastic)",
+    "friction.sigma1_n_s_per_m": "sigma1 [N s/m] (LuGre, elasto-plastic)",
+    "friction.breakaway_deflection_m": "z_ba [m] (elasto-plastic)",
+    "friction.threshold_scale": "a factor on every W_i (Maxwell-slip)",
     "sensing.encoder_resolution_m": "encoder resolution [m]",
     "sensing.position_noise_m": "position noise [m]",
     "sensing.seed": "the noise's seed",
@@ -67,7 +71,7 @@ PARAMETERS = {
     "actuation.u_max_n": "force limit [N]",
     "reference.seed": "the random steps' levels, the multisine's phases",
 }
-CONTROLLERS = ("pd", "pid", "adaptive", "oracle", "model-based")
+CONTROLLERS = ("pd", "pid", "adaptive", "oracle", "model-based", "lugre-observer")
 METRICS = ("rms_error_m", "max_error_m", "final_error_m", "blew_up_at_s")
 
 
@@ -225,15 +229,18 @@ def _controller(cfg: SweepConfig, plant, sensing, actuation):
             ctrl, _ = c.adapt_first(plant, ctrl, float(b["adapt_first_s"]), sample_s=float(b.get("sample_s", 1e-4)),
                                     sensing=sensing, actuation=actuation)
         return ctrl
+    if name == "lugre-observer" and plant.friction.kind != "lugre":
+        raise InputError(f"invalid sweep: the lugre-observer controller needs a LuGre plant, not {plant.friction.kind}")
     return {"pd": c.PID.paper_pd, "pid": c.PID.paper_pid, "oracle": c.Oracle,
-            "model-based": lambda: c.ModelBased.from_plant(plant)}[name]()
+            "model-based": lambda: c.ModelBased.from_plant(plant),
+            "lugre-observer": lambda: c.LuGreObserver.from_plant(plant)}[name]()
 
 
 def _scenario(cfg: SweepConfig, nominal, values: Dict[str, float]):
     """The plant, sensing, actuation and reference seed of one run."""
     from dataclasses import replace
 
-    from .models import GMS, ExponentialStribeck, Plant
+    from .models import ExponentialStribeck, Plant
 
     plant, sensing, actuation = nominal
     rel = {a.parameter: a.relative for a in cfg.axes}
@@ -244,20 +251,30 @@ def _scenario(cfg: SweepConfig, nominal, values: Dict[str, float]):
         return nominal_value * values[name] if rel[name] else values[name]
 
     f = plant.friction
-    s = f.stribeck
-    if not isinstance(s, ExponentialStribeck) and any(k.startswith("friction.") and k not in (
-            "friction.c_n_per_s", "friction.viscous_n_s_per_m", "friction.stiffness_scale") for k in values):
-        raise InputError("invalid sweep: the Stribeck axes need the nominal plant's exponential curve")
-    if isinstance(s, ExponentialStribeck):
-        s = ExponentialStribeck(coulomb_n=value("friction.coulomb_n", s.coulomb_n),
-                                static_n=value("friction.static_n", s.static_n),
-                                stribeck_velocity_m_per_s=value("friction.stribeck_velocity_m_per_s",
-                                                                s.stribeck_velocity_m_per_s),
-                                shape=value("friction.shape", s.shape))
-    scale = values.get("friction.stiffness_scale", 1.0)
-    friction = GMS(stiffness_n_per_m=[k * scale for k in f.stiffness_n_per_m], alpha=f.alpha,
-                   c_n_per_s=value("friction.c_n_per_s", f.c_n_per_s), stribeck=s,
-                   viscous_n_s_per_m=value("friction.viscous_n_s_per_m", f.viscous_n_s_per_m), slip_law=f.slip_law)
+    curve_axes = ("friction.coulomb_n", "friction.static_n", "friction.stribeck_velocity_m_per_s", "friction.shape")
+    changes = {}
+    for k in values:
+        if not k.startswith("friction.") or k in curve_axes:
+            continue
+        name = k[len("friction."):]
+        if name in ("stiffness_scale", "threshold_scale"):
+            field = {"stiffness_scale": "stiffness_n_per_m", "threshold_scale": "thresholds_n"}[name]
+            if not hasattr(f, field):
+                raise InputError(f"invalid sweep: the axis {k} does not apply to a {f.kind} model")
+            changes[field] = [w * values[k] for w in getattr(f, field)]
+        elif hasattr(f, name) and isinstance(getattr(f, name), float):
+            changes[name] = value(k, getattr(f, name))
+        else:
+            raise InputError(f"invalid sweep: the axis {k} does not apply to a {f.kind} model")
+    if any(k in values for k in curve_axes):
+        s = getattr(f, "stribeck", None)
+        if not isinstance(s, ExponentialStribeck):
+            raise InputError("invalid sweep: the Stribeck axes need the nominal plant's exponential curve")
+        changes["stribeck"] = ExponentialStribeck(
+            coulomb_n=value("friction.coulomb_n", s.coulomb_n), static_n=value("friction.static_n", s.static_n),
+            stribeck_velocity_m_per_s=value("friction.stribeck_velocity_m_per_s", s.stribeck_velocity_m_per_s),
+            shape=value("friction.shape", s.shape))
+    friction = replace(f, **changes) if changes else f
     plant = Plant(mass_kg=value("plant.mass_kg", plant.mass_kg), friction=friction)
     # whole-number parameters are taken as given (a seed) or rounded (a delay), not scaled
     whole = {"sensing.seed": int, "actuation.delay_samples": lambda v: int(round(v))}
