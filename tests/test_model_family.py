@@ -123,6 +123,7 @@ def test_compare_models_ranks_the_true_model_first(true, first, tmp_path):
     other = table[~table["model"].str.startswith(first.split("-")[0])]
     assert other["heldout_nrms"].iloc[0] > 1.2 * table["heldout_nrms"][0], table
     assert (out / "heldout.png").stat().st_size > 0 and "First: **" in (out / "models.md").read_text()
+    assert sorted(p.stem for p in (out / "heldout").glob("*.png")) == sorted(table["model"])
     # the winner's parameter file drives the model-based compensator
     params = out / "params" / f"{first}.json"
     assert load_plant(params).friction.kind == true.kind

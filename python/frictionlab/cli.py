@@ -231,8 +231,8 @@ def _cmd_compare_models(args) -> int:
                            out=args.out)
     out = Path(args.out)
     print(table.drop(columns="fitted").to_string(index=False, float_format=lambda v: f"{v:.4g}"))
-    print(f"wrote {out / 'models.csv'}, {out / 'models.md'}, {out / 'heldout.png'} and {len(table)} parameter files "
-          f"in {out / 'params'}")
+    print(f"wrote {out / 'models.csv'}, {out / 'models.md'}, {out / 'heldout.png'}, one figure per model in "
+          f"{out / 'heldout'} and {len(table)} parameter files in {out / 'params'}")
     return 0
 
 
@@ -419,7 +419,8 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Fit GMS and Maxwell-slip (once per element count), LuGre, Dahl and the "
                                    "elasto-plastic model to TRAIN.csv (t,x,friction) by least squares; rank them by "
                                    "their NRMS force error on VAL.csv. Writes DIR/models.csv, models.md, heldout.png "
-                                   "and each fitted model's parameter file in DIR/params/.")
+                                   "(and heldout/MODEL.png for each) and each fitted model's parameter file in "
+                                   "DIR/params/.")
     c.add_argument("--data", required=True, metavar="TRAIN.csv")
     c.add_argument("--heldout", required=True, metavar="VAL.csv")
     c.add_argument("--out", required=True, metavar="DIR")

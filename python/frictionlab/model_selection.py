@@ -226,7 +226,8 @@ def compare_models(train, heldout, *, blocks: Sequence[int] = (1, 2, 3, 4, 5, 6)
     heldout_nrms, seconds`` (NRMS: RMS force error over that data's force range), sorted by
     ``heldout_nrms``, and ``fitted``, each row's identified model object. With ``out``
     (a folder) also writes ``models.csv``, ``models.md``, ``heldout.png`` (every model's prediction
-    against the held-out force) and each fitted model's parameter file ``params/<model>.json``
+    against the held-out force), ``heldout/<model>.png`` (each model's alone) and each fitted model's
+    parameter file ``params/<model>.json``
     (accepted by ``--params`` and ``--friction-params``).
     """
     import pandas as pd
@@ -288,10 +289,24 @@ def _write_comparison(out: Path, table, fitted: Dict[str, IdentificationResult],
     hxs = smooth_displacement(ht, hx, smooth_s)
     fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
     ax[0].plot(ht, hf, color="k", lw=2, label="held-out data")
+    each = out / "heldout"
+    each.mkdir(exist_ok=True)
     for r in table.itertuples():
         pred = _core.simulate_motion(fitted[r.model].model._handle, ht, hxs)["friction"]
         ax[0].plot(ht, pred, lw=1, label=f"{r.model} ({100 * r.heldout_nrms:.2f}%)")
         ax[1].plot(ht, pred - hf, lw=1)
+        # and one figure per model: its prediction against the data, force against displacement
+        f1, a1 = plt.subplots(1, 2, figsize=(10, 3.5))
+        a1[0].plot(ht, hf, color="k", lw=1.5, label="held-out data")
+        a1[0].plot(ht, pred, lw=1, label=r.model)
+        a1[0].set(xlabel="t [s]", ylabel="friction [N]", title=f"{r.model}: held-out NRMS {100 * r.heldout_nrms:.3f}%")
+        a1[0].legend(fontsize=8)
+        a1[1].plot(hx * 1e3, hf, color="k", lw=1.5)
+        a1[1].plot(hx * 1e3, pred, lw=1)
+        a1[1].set(xlabel="x [mm]", ylabel="friction [N]")
+        f1.tight_layout()
+        f1.savefig(each / f"{r.model}.png", dpi=100)
+        plt.close(f1)
     ax[0].set(ylabel="friction [N]", title="each model's prediction of the held-out force")
     ax[0].legend(fontsize=7, ncol=3)
     ax[1].set(xlabel="t [s]", ylabel="prediction - data [N]")
