@@ -3,9 +3,8 @@
 #![allow(clippy::needless_range_loop)]
 mod common;
 
-use frictionlab_core::friction::{FrictionModel, Gms, Label, Transition};
+use frictionlab_core::friction::{FrictionModel, Gms, Label};
 use frictionlab_core::stribeck::{ExponentialStribeck, Stribeck};
-use frictionlab_core::ParamError;
 use frictionlab_sim::*;
 
 /// Drives `S` through the ZOH force profile of [`common::reversal_profile`] on `plant` with steps
@@ -64,44 +63,16 @@ struct Viscous {
 }
 
 impl FrictionModel for Viscous {
-    type Mode = ();
+    modeless_model_items!();
     fn states(&self) -> usize {
         0
     }
-    fn modes(&self) -> usize {
-        0
-    }
-    fn rest_mode(&self) {}
     fn friction(&self, v: f64, _: &[f64]) -> f64 {
         self.c_n_s_per_m * v
     }
     fn rates(&self, _: f64, _: &[f64], _: &[()], _: &mut [f64]) {}
-    fn switching_value(&self, _: usize, _: (), _: f64, _: &[f64]) -> f64 {
-        1.0
-    }
-    fn update_modes(&self, _: f64, _: &[f64], _: &mut [()], _: impl FnMut(usize, Transition)) -> usize {
-        0
-    }
-    fn check_initial(&self, _: f64, _: &[f64]) -> Result<(), ParamError> {
-        Ok(())
-    }
-    fn advance_at_constant_velocity(
-        &self,
-        _: f64,
-        _: f64,
-        _: &mut [f64],
-        _: &mut [()],
-        _: impl FnMut(usize, Transition),
-    ) {
-    }
     fn state_label(&self, _: usize) -> Label {
         Label { stem: "", index: None }
-    }
-    fn mode_label(&self, _: usize) -> Label {
-        Label { stem: "", index: None }
-    }
-    fn mode_flag(&self, _: ()) -> bool {
-        false
     }
 }
 

@@ -7,6 +7,9 @@ use frictionlab_core::friction::{
 };
 use frictionlab_core::stribeck::ExponentialStribeck;
 use frictionlab_sim::motion::run_motion;
+#[macro_use]
+mod common;
+
 use frictionlab_sim::{paper_friction, run_function, run_state_feedback, Plant, RunOptions, Simulate};
 
 fn benchmark_curve() -> ExponentialStribeck {
@@ -372,20 +375,15 @@ fn the_static_model_sticks_breaks_away_and_stops_where_it_should() {
 /// LuGre's bound on it.
 #[test]
 fn a_bristle_state_that_leaves_its_bound_is_reported_with_the_time() {
-    use frictionlab_core::error::ParamError;
-    use frictionlab_core::friction::{Label, Transition};
+    use frictionlab_core::friction::Label;
     use frictionlab_sim::SimError;
     #[derive(Debug, Clone)]
     struct Unsaturated;
     impl FrictionModel for Unsaturated {
-        type Mode = ();
+        modeless_model_items!();
         fn states(&self) -> usize {
             1
         }
-        fn modes(&self) -> usize {
-            0
-        }
-        fn rest_mode(&self) {}
         fn friction(&self, _: f64, z: &[f64]) -> f64 {
             1e4 * z[0]
         }
@@ -395,32 +393,8 @@ fn a_bristle_state_that_leaves_its_bound_is_reported_with_the_time() {
         fn state_out_of_bounds(&self, v: f64, z: &[f64]) -> Option<(usize, f64, f64)> {
             lugre().state_out_of_bounds(v, z)
         }
-        fn switching_value(&self, _: usize, _: (), _: f64, _: &[f64]) -> f64 {
-            1.0
-        }
-        fn update_modes(&self, _: f64, _: &[f64], _: &mut [()], _: impl FnMut(usize, Transition)) -> usize {
-            0
-        }
-        fn check_initial(&self, _: f64, _: &[f64]) -> Result<(), ParamError> {
-            Ok(())
-        }
-        fn advance_at_constant_velocity(
-            &self,
-            _: f64,
-            _: f64,
-            _: &mut [f64],
-            _: &mut [()],
-            _: impl FnMut(usize, Transition),
-        ) {
-        }
         fn state_label(&self, _: usize) -> Label {
             Label { stem: "z", index: None }
-        }
-        fn mode_label(&self, _: usize) -> Label {
-            Label { stem: "", index: None }
-        }
-        fn mode_flag(&self, _: ()) -> bool {
-            false
         }
     }
     impl Simulate for Unsaturated {

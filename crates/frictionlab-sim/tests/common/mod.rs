@@ -1,5 +1,51 @@
 //! Shared helpers of the integration tests.
 #![allow(dead_code)]
+
+/// The trait items of a test's model without modes (a smooth model defined in a test): expands
+/// inside `impl FrictionModel`, which then gives `states`, `friction`, `rates` and `state_label`.
+#[macro_export]
+macro_rules! modeless_model_items {
+    () => {
+        type Mode = ();
+        fn modes(&self) -> usize {
+            0
+        }
+        fn rest_mode(&self) {}
+        fn switching_value(&self, _: usize, _: (), _: f64, _: &[f64]) -> f64 {
+            1.0
+        }
+        fn update_modes(
+            &self,
+            _: f64,
+            _: &[f64],
+            _: &mut [()],
+            _: impl FnMut(usize, frictionlab_core::friction::Transition),
+        ) -> usize {
+            0
+        }
+        fn check_initial(&self, _: f64, _: &[f64]) -> Result<(), frictionlab_core::error::ParamError> {
+            Ok(())
+        }
+        fn advance_at_constant_velocity(
+            &self,
+            _: f64,
+            _: f64,
+            _: &mut [f64],
+            _: &mut [()],
+            _: impl FnMut(usize, frictionlab_core::friction::Transition),
+        ) {
+        }
+        fn mode_label(&self, _: usize) -> frictionlab_core::friction::Label {
+            frictionlab_core::friction::Label {
+                stem: "",
+                index: None,
+            }
+        }
+        fn mode_flag(&self, _: ()) -> bool {
+            false
+        }
+    };
+}
 use frictionlab_sim::{run_function, run_zoh, Plant, PlantState, RunOptions, RunOutput, SwitchHandling};
 
 /// The held forces of [`reversal_profile`] \[N\], 30 ms each.
