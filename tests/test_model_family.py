@@ -225,3 +225,17 @@ relative = true
     with pytest.raises(fl.InputError, match="friction.c_n_per_s does not apply to a lugre model"):
         run_sweep(cfg, tmp_path / "out2", workers=1)
     assert results.name == "results.csv"
+
+
+@pytest.mark.parametrize("name, kind", [("lugre-1995", "lugre"), ("lugre-dissipative", "lugre"), ("dahl", "dahl"),
+                                        ("elasto-plastic", "elasto-plastic"), ("maxwell-slip", "maxwell-slip"),
+                                        ("static", "static")])
+def test_the_example_parameter_files_load_and_run(name, kind):
+    from pathlib import Path
+
+    plant = load_plant(Path(__file__).parent.parent / "examples" / "params" / f"{name}.toml")
+    assert plant.friction.kind == kind
+    r = fl.track(plant, fl.PID.paper_pid(), fl.Triangle(), t_end=0.5, record_every=10)
+    assert np.all(np.isfinite(r.x))
+    if name == "lugre-1995":
+        assert plant.friction == fl.LuGre.benchmark()
