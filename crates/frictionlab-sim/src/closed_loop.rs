@@ -214,13 +214,7 @@ pub fn run_closed_loop<F: Simulate, C: LoopController>(
         } else {
             opts.sample_s * k as f64
         };
-        let friction = if F::USES_FORCE {
-            plant
-                .friction()
-                .friction_with_force(state.v(), state.z(), &state.modes, u_held)
-        } else {
-            integ.friction_now(plant, &state)
-        };
+        let friction = integ.friction_now(plant, &state, u_held);
         let meas: Measurement = sensor.measure(t, state.x(), state.v());
         let truth = Truth { friction_n: friction };
         let sp = reference.at_from(t, &mut ref_cursor);

@@ -124,9 +124,13 @@ pub trait Stepper<F: FrictionModel>: Sized {
     /// Brings the state's internal states up to date, if the integrator defers them
     /// ([`StepperOptions::defer_states`]); when and how often it is called changes no result.
     fn sync(&mut self, _state: &mut PlantState<F::Mode>) {}
-    /// The total friction of `state` (as the integrator holds it).
-    fn friction_now(&self, plant: &Plant<F>, state: &PlantState<F::Mode>) -> f64 {
-        plant.friction().friction(state.v(), state.z())
+    /// The total friction of `state` (as the integrator holds it) under the applied force `u`
+    /// (which only a model with [`FrictionModel::USES_FORCE`] reads: a stuck static model's friction
+    /// is the force that holds it).
+    fn friction_now(&self, plant: &Plant<F>, state: &PlantState<F::Mode>, u: f64) -> f64 {
+        plant
+            .friction()
+            .friction_with_force(state.v(), state.z(), &state.modes, u)
     }
     /// Switches counted so far, per element.
     fn counts(&self) -> &SwitchCounts;

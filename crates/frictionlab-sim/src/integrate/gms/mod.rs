@@ -443,7 +443,7 @@ impl Stepper<crate::plant::GmsModel> for Integrator {
     }
 
     /// The total friction `Σ F_i + f_v v` of `state` (as the open run holds it, if one is).
-    fn friction_now(&self, plant: &Plant, state: &PlantState) -> f64 {
+    fn friction_now(&self, plant: &Plant, state: &PlantState, _u: f64) -> f64 {
         if self.composed.open {
             let r = &self.composed.run.start.r0;
             plant.friction().friction_of_sum(r[1], r[2] + r[3])
