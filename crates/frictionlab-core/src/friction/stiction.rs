@@ -61,9 +61,10 @@ impl<C: StribeckCurve> Static<C> {
     fn sliding(&self, d: f64, v: f64) -> f64 {
         d * self.curve.eval(v.abs()) + self.viscous_n_s_per_m * v
     }
+    /// `F_S(1 + tol) − |u|`: how far the applied force is from breaking the body away.
     #[inline]
-    fn holds(&self, u: f64) -> bool {
-        u.abs() <= self.static_n * (1.0 + BREAKAWAY_TOLERANCE)
+    fn breakaway_margin(&self, u: f64) -> f64 {
+        self.static_n * (1.0 + BREAKAWAY_TOLERANCE) - u.abs()
     }
 }
 
@@ -82,17 +83,10 @@ impl<C: StribeckCurve> FrictionModel for Static<C> {
     }
     /// `s(|v|) sgn(v) + σ₂ v`: 0 at rest, where the force that holds the body is unknown here.
     fn friction(&self, v: f64, _: &[f64]) -> f64 {
-        let d = if v > 0.0 {
-            1.0
-        } else if v < 0.0 {
-            -1.0
-        } else {
-            0.0
-        };
-        if d == 0.0 {
+        if v == 0.0 {
             0.0
         } else {
-            self.sliding(d, v)
+            self.sliding(v.signum(), v)
         }
     }
     fn friction_in_modes(&self, v: f64, _: &[f64], modes: &[BlockMode]) -> f64 {
@@ -126,7 +120,7 @@ impl<C: StribeckCurve> FrictionModel for Static<C> {
     fn switching_value_with_force(&self, _: usize, mode: BlockMode, v: f64, _: &[f64], u: f64) -> f64 {
         match mode {
             BlockMode::Slip(d) => d.sign() * v,
-            BlockMode::Stick => self.static_n * (1.0 + BREAKAWAY_TOLERANCE) - u.abs(),
+            BlockMode::Stick => self.breakaway_margin(u),
         }
     }
     fn fires(&self, mode: BlockMode, g: f64) -> bool {
@@ -178,7 +172,7 @@ impl<C: StribeckCurve> FrictionModel for Static<C> {
                 n += 1;
             }
         }
-        if modes[0].is_stick() && !self.holds(u) {
+        if modes[0].is_stick() && !(self.breakaway_margin(u) >= 0.0) {
             modes[0] = BlockMode::Slip(Direction::of(u));
             on_switch(0, Transition::Breakaway);
             n += 1;
