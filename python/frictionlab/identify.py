@@ -160,6 +160,9 @@ class IdentificationResult:
     seconds : float
     smooth_s : float
         The smoothing window the model was driven with.
+    parameters : int or None
+        How many free parameters the search fitted (GMS with N blocks: N stiffnesses, N − 1
+        fractions, C and the curve's four).
     """
 
     model: object
@@ -171,6 +174,7 @@ class IdentificationResult:
     evaluations: int
     seconds: float
     smooth_s: float = 0.0
+    parameters: Optional[int] = None
 
     def to_dict(self) -> dict:
         """The PARAMS.json layout (accepted by ``frictionlab simulate --params``): for GMS the compact
@@ -465,4 +469,5 @@ def identify_gms(t, x, friction, *, blocks: int = 4, method: str = "lsq", seed: 
         h_norm = h_rms / float(np.ptp(hf))
     return IdentificationResult(model=model, rms_error_n=rms, normalised_rms_error=rms / float(np.ptp(f)),
                                 heldout_rms_error_n=h_rms, heldout_normalised_rms_error=h_norm, method=method,
-                                evaluations=evals, seconds=time.perf_counter() - t0, smooth_s=float(smooth_s))
+                                evaluations=evals, seconds=time.perf_counter() - t0, smooth_s=float(smooth_s),
+                                parameters=space.dim)

@@ -208,13 +208,8 @@ def identify_model(t, x, friction, *, model: str = "gms", blocks: int = 4, heldo
         h_rms, h_norm = _heldout_error(fitted, heldout, smooth_s)
     return IdentificationResult(model=fitted, rms_error_n=best[1], normalised_rms_error=best[1] / float(np.ptp(f)),
                                 heldout_rms_error_n=h_rms, heldout_normalised_rms_error=h_norm, method="lsq",
-                                evaluations=runs, seconds=time.perf_counter() - t0, smooth_s=float(smooth_s))
-
-
-def _parameter_count(model) -> int:
-    return {"gms": lambda m: 2 * m.blocks + 3, "lugre": lambda m: 7, "dahl": lambda m: 2,
-            "elasto-plastic": lambda m: 8, "maxwell-slip": lambda m: 2 * m.elements,
-            "static": lambda m: 5}[model.kind](model)
+                                evaluations=runs, seconds=time.perf_counter() - t0, smooth_s=float(smooth_s),
+                                parameters=space.dim)
 
 
 def compare_models(train, heldout, *, blocks: Sequence[int] = (1, 2, 3, 4, 5, 6),
@@ -244,7 +239,7 @@ def compare_models(train, heldout, *, blocks: Sequence[int] = (1, 2, 3, 4, 5, 6)
             r = identify_model(*train, model=name, blocks=n or 1, heldout=heldout, smooth_s=smooth_s)
             label = f"{name}-{n}" if n else name
             fitted[label] = r
-            rows.append({"model": label, "parameters": _parameter_count(r.model), "fit_nrms": r.normalised_rms_error,
+            rows.append({"model": label, "parameters": r.parameters, "fit_nrms": r.normalised_rms_error,
                          "heldout_nrms": r.heldout_normalised_rms_error, "seconds": r.seconds, "fitted": r.model})
     table = pd.DataFrame(rows).sort_values("heldout_nrms", kind="stable").reset_index(drop=True)
     if out is not None:
