@@ -216,9 +216,7 @@ def _counts(text: str) -> List[int]:
             counts = [int(v) for v in text.split(",")]
     except ValueError:
         raise InputError(f"invalid --blocks {text!r}: expected a range 'N-M' or a list 'N,M,...' of integers") from None
-    if not counts or min(counts) < 1:
-        raise InputError(f"invalid --blocks {text!r}: element counts must be >= 1")
-    return counts
+    return counts  # compare_models checks the counts themselves
 
 
 def _cmd_compare_models(args) -> int:
@@ -416,8 +414,8 @@ def build_parser() -> argparse.ArgumentParser:
     i.set_defaults(run=_cmd_identify)
 
     c = sub.add_parser("compare-models", help="fit every friction model and rank them on held-out data",
-                       description="Fit GMS and Maxwell-slip (once per element count), LuGre, Dahl and the "
-                                   "elasto-plastic model to TRAIN.csv (t,x,friction) by least squares; rank them by "
+                       description="Fit GMS and Maxwell-slip (once per element count), LuGre, Dahl, the "
+                                   "elasto-plastic and the static model to TRAIN.csv (t,x,friction) by least squares; rank them by "
                                    "their NRMS force error on VAL.csv. Writes DIR/models.csv, models.md, heldout.png "
                                    "(and heldout/MODEL.png for each) and each fitted model's parameter file in "
                                    "DIR/params/.")

@@ -409,6 +409,35 @@ def _least_squares_fit(space: _Space, p0, t, x, f, max_nfev: int = 40):
     return sol.x, float(np.sqrt(np.mean(sol.fun ** 2))), runs  # sol.fun: the residual at sol.x
 
 
+def _checked_data(t, x, friction, blocks):
+    """t, x and friction as float arrays, checked (shape, finiteness, motion), and ``blocks >= 1``."""
+    t, x, f = (np.ascontiguousarray(a, dtype=float) for a in (t, x, friction))
+    if not (t.ndim == x.ndim == f.ndim == 1 and len(t) == len(x) == len(f)):
+        raise InputError("invalid data: t, x and friction must be 1-D and equally long")
+    _validate_motion(t, x, f)
+    if int(blocks) < 1:
+        raise InputError(f"invalid blocks = {blocks}: must be >= 1")
+    return t, x, f
+
+
+def _smoothed(t, x, smooth_s):
+    """x smoothed over ``smooth_s`` (checked: finite, >= 0) to drive the model with."""
+    if not (math.isfinite(smooth_s) and smooth_s >= 0):
+        raise InputError(f"invalid smooth_s = {smooth_s}: must be a finite number >= 0")
+    return smooth_displacement(t, x, smooth_s)
+
+
+def _heldout_error(model, heldout, smooth_s: float):
+    """``(rms, rms / force range)`` of ``model`` driven by a held-out ``(t, x, friction)``, x
+    smoothed as the fit's was."""
+    ht, hx, hf = (np.ascontiguousarray(a, dtype=float) for a in heldout)
+    _validate_motion(ht, hx, hf, "held-out data")
+    hx = smooth_displacement(ht, hx, smooth_s)
+    r = _core.simulate_motion(model._handle, ht, hx)["friction"] - hf
+    rms = float(np.sqrt(np.mean(r ** 2)))
+    return rms, rms / float(np.ptp(hf))
+
+
 def identify_gms(t, x, friction, *, blocks: int = 4, method: str = "lsq", seed: int = 0, heldout=None,
                  smooth_s: float = 0.01, swarm: int = 40, iterations: int = 60,
                  progress: bool = False) -> IdentificationResult:
@@ -440,17 +469,10 @@ def identify_gms(t, x, friction, *, blocks: int = 4, method: str = "lsq", seed: 
         Show a progress bar on a terminal.
     """
     t0 = time.perf_counter()
-    t, x, f = (np.ascontiguousarray(a, dtype=float) for a in (t, x, friction))
-    if not (t.ndim == x.ndim == f.ndim == 1 and len(t) == len(x) == len(f)):
-        raise InputError("invalid data: t, x and friction must be 1-D and equally long")
-    _validate_motion(t, x, f)
-    if int(blocks) < 1:
-        raise InputError(f"invalid blocks = {blocks}: must be >= 1")
+    t, x, f = _checked_data(t, x, friction, blocks)
     if method not in ("lsq", "pso", "nelder-mead"):
         raise InputError(f"invalid method = {method!r}: expected 'lsq', 'pso' or 'nelder-mead'")
-    if not (math.isfinite(smooth_s) and smooth_s >= 0):
-        raise InputError(f"invalid smooth_s = {smooth_s}: must be a finite number >= 0")
-    x = smooth_displacement(t, x, smooth_s)
+    x = _smoothed(t, x, smooth_s)
     space = _Space(int(blocks), t, x, f)
     guess = _initial_guess(space, t, x, f)
     if method == "lsq":
@@ -459,14 +481,7 @@ def identify_gms(t, x, friction, *, blocks: int = 4, method: str = "lsq", seed: 
         best_p, rms, evals = _search(space, lambda P: _rms_batch(space, P, t, x, f), guess, method=method, seed=seed,
                                      swarm=swarm, iterations=iterations, progress=progress)
     model = space.model(best_p)
-    h_rms = h_norm = None
-    if heldout is not None:
-        ht, hx, hf = (np.ascontiguousarray(a, dtype=float) for a in heldout)
-        _validate_motion(ht, hx, hf, "held-out data")
-        hx = smooth_displacement(ht, hx, smooth_s)
-        r = _core.simulate_motion(model._handle, ht, hx)["friction"] - hf
-        h_rms = float(np.sqrt(np.mean(r ** 2)))
-        h_norm = h_rms / float(np.ptp(hf))
+    h_rms, h_norm = _heldout_error(model, heldout, smooth_s) if heldout is not None else (None, None)
     return IdentificationResult(model=model, rms_error_n=rms, normalised_rms_error=rms / float(np.ptp(f)),
                                 heldout_rms_error_n=h_rms, heldout_normalised_rms_error=h_norm, method=method,
                                 evaluations=evals, seconds=time.perf_counter() - t0, smooth_s=float(smooth_s),

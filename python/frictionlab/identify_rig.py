@@ -33,13 +33,13 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
-from typing import Dict, Optional, Tuple
+from typing import Dict, Tuple
 
 import numpy as np
 
-from . import _core
 from ._errors import InputError
-from .identify import IdentificationResult, _fd_jacobian, _initial_guess, _search, _simulate_batch, _Space
+from .identify import (IdentificationResult, _fd_jacobian, _heldout_error, _initial_guess, _search, _simulate_batch,
+                       _Space)
 
 __all__ = ["identify_from_rig", "RigIdentification", "read_rig_csv", "parameter_names"]
 
@@ -266,12 +266,8 @@ def identify_from_rig(t, x, u, *, blocks: int = 4, method: str = "lsq", seed: in
     best_p, mass, r, rms = min(polished, key=lambda c: c[3])
     intervals, pinned, tau = _intervals(space, best_p, mass, r, t, xs, a, filt)
     model = space.model(best_p)
-    h_rms = h_norm = None
-    if heldout is not None:
-        ht, hx, hf = (np.ascontiguousarray(v, dtype=float) for v in heldout)
-        hr = _core.simulate_motion(model._handle, ht, hx)["friction"] - hf
-        h_rms = float(np.sqrt(np.mean(hr ** 2)))
-        h_norm = h_rms / float(np.ptp(hf))
+    # the held-out friction driven by its x as given (no smoothing: 0)
+    h_rms, h_norm = _heldout_error(model, heldout, 0.0) if heldout is not None else (None, None)
     lo, hi = intervals["mass_kg"]
     if not (hi - lo) <= 2 * MASS_INTERVAL_LIMIT * abs(mass):
         raise InputError(f"invalid data: the motion does not pin the mass down (m = {mass:.4g} kg, 95% interval "
@@ -280,7 +276,7 @@ def identify_from_rig(t, x, u, *, blocks: int = 4, method: str = "lsq", seed: in
     ident = IdentificationResult(model=model, rms_error_n=rms, normalised_rms_error=rms / float(np.ptp(us)),
                                  heldout_rms_error_n=h_rms, heldout_normalised_rms_error=h_norm, method=method,
                                  evaluations=evals + 2 * space.dim + 2, seconds=time.perf_counter() - t0,
-                                 smooth_s=float(smooth_s))
+                                 smooth_s=float(smooth_s), parameters=space.dim)
     return RigIdentification(identification=ident, mass_kg=mass, intervals=intervals, pinned=pinned,
                              rms_residual_n=rms, correlation_time_samples=tau)
 

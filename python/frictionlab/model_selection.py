@@ -17,22 +17,22 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Dict, List, Optional, Sequence
+from typing import Dict, Sequence
 
 import numpy as np
 
 from . import _core
 from ._errors import InputError
-from .identify import (IdentificationResult, _initial_guess, _least_squares_fit, _read_off, _Space,
-                       _validate_motion, smooth_displacement)
+from .io import KNOWN_MODELS
+from .identify import (IdentificationResult, _checked_data, _initial_guess, _least_squares_fit, _read_off, _smoothed,
+                       _Space, _heldout_error, smooth_displacement)
 from .models import Dahl, ElastoPlastic, ExponentialStribeck, LuGre, MaxwellSlip, StaticFriction
 
 __all__ = ["MODEL_NAMES", "identify_model", "compare_models"]
 
-#: The models :func:`identify_model` fits, by their parameter files' names.
-MODEL_NAMES = ("gms", "lugre", "dahl", "elasto-plastic", "maxwell-slip", "static")
+#: The models :func:`identify_model` fits, by their parameter files' names: every model a file may name.
+MODEL_NAMES = KNOWN_MODELS
 
 
 class _Box:
@@ -153,18 +153,8 @@ def _space(model: str, blocks: int, t, x, f):
         return _DahlSpace(d)
     if model == "maxwell-slip":
         return _MaxwellSlipSpace(blocks, d)
-    if model == "static":
-        return _StaticSpace(d)
-    raise InputError(f"invalid model = {model!r}: expected one of {', '.join(repr(m) for m in MODEL_NAMES)}")
-
-
-def _heldout_error(model, heldout, smooth_s):
-    ht, hx, hf = (np.ascontiguousarray(a, dtype=float) for a in heldout)
-    _validate_motion(ht, hx, hf, "held-out data")
-    hx = smooth_displacement(ht, hx, smooth_s)
-    r = _core.simulate_motion(model._handle, ht, hx)["friction"] - hf
-    rms = float(np.sqrt(np.mean(r ** 2)))
-    return rms, rms / float(np.ptp(hf))
+    assert model == "static", model  # identify_model has checked the name
+    return _StaticSpace(d)
 
 
 def identify_model(t, x, friction, *, model: str = "gms", blocks: int = 4, heldout=None,
@@ -183,17 +173,10 @@ def identify_model(t, x, friction, *, model: str = "gms", blocks: int = 4, heldo
     (0.8, True)
     """
     t0 = time.perf_counter()
-    t, x, f = (np.ascontiguousarray(a, dtype=float) for a in (t, x, friction))
-    if not (t.ndim == x.ndim == f.ndim == 1 and len(t) == len(x) == len(f)):
-        raise InputError("invalid data: t, x and friction must be 1-D and equally long")
-    _validate_motion(t, x, f)
+    t, x, f = _checked_data(t, x, friction, blocks)
     if model not in MODEL_NAMES:
         raise InputError(f"invalid model = {model!r}: expected one of {', '.join(repr(m) for m in MODEL_NAMES)}")
-    if int(blocks) < 1:
-        raise InputError(f"invalid blocks = {blocks}: must be >= 1")
-    if not (math.isfinite(smooth_s) and smooth_s >= 0):
-        raise InputError(f"invalid smooth_s = {smooth_s}: must be a finite number >= 0")
-    xs = smooth_displacement(t, x, smooth_s)
+    xs = _smoothed(t, x, smooth_s)
     space = _space(model, int(blocks), t, xs, f)
     best = None
     runs = 0
@@ -203,9 +186,7 @@ def identify_model(t, x, friction, *, model: str = "gms", blocks: int = 4, heldo
         if best is None or rms < best[1]:
             best = (p, rms)
     fitted = space.model(best[0])
-    h_rms = h_norm = None
-    if heldout is not None:
-        h_rms, h_norm = _heldout_error(fitted, heldout, smooth_s)
+    h_rms, h_norm = _heldout_error(fitted, heldout, smooth_s) if heldout is not None else (None, None)
     return IdentificationResult(model=fitted, rms_error_n=best[1], normalised_rms_error=best[1] / float(np.ptp(f)),
                                 heldout_rms_error_n=h_rms, heldout_normalised_rms_error=h_norm, method="lsq",
                                 evaluations=runs, seconds=time.perf_counter() - t0, smooth_s=float(smooth_s),
