@@ -160,42 +160,6 @@ impl Friction {
             inner: Model::Static(Static::new(stribeck.inner.clone(), viscous_n_s_per_m).map_err(param)?),
         })
     }
-
-    /// The number of internal states (GMS and Maxwell-slip: one per element; bristle models: 1).
-    #[getter]
-    fn states(&self) -> usize {
-        self.inner.states()
-    }
-
-    /// `"gms"`, `"lugre"`, `"dahl"`, `"elasto-plastic"` or `"maxwell-slip"`.
-    #[getter]
-    fn kind(&self) -> &'static str {
-        self.inner.kind()
-    }
-
-    /// The friction at speeds `v` with the internal states `z` (one row of states per speed).
-    fn force<'py>(
-        &self,
-        py: Python<'py>,
-        v: PyReadonlyArray1<'py, f64>,
-        z: Vec<Vec<f64>>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let v = v.as_slice()?;
-        let n = self.inner.states();
-        if z.len() != v.len() || z.iter().any(|r| r.len() != n) {
-            return Err(InputError::new_err(format!(
-                "invalid z: expected {} rows of {n} states, one per speed",
-                v.len()
-            )));
-        }
-        Ok(vec1(
-            py,
-            v.iter()
-                .zip(&z)
-                .map(|(&v, z)| with_model!(&self.inner, m => m.friction(v, z)))
-                .collect(),
-        ))
-    }
 }
 
 /// A validated plant: mass plus friction (immutable).

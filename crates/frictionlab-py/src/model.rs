@@ -3,7 +3,7 @@
 //! the generic Rust code for that model.
 
 use frictionlab_core::control::{ModelBased, ModelBasedParams};
-use frictionlab_core::friction::{Dahl, ElastoPlastic, FrictionModel, LuGre, MaxwellSlip, Static};
+use frictionlab_core::friction::{Dahl, ElastoPlastic, LuGre, MaxwellSlip, Static};
 use frictionlab_core::stribeck::Stribeck;
 use frictionlab_sim::{
     run_job, Actuation, GmsModel, Plant, Reference, RunMetrics, Sensing, SweepController, SweepJob, SweepOptions,
@@ -95,9 +95,6 @@ impl Model {
     /// The parameter files' name of the model.
     pub fn kind(&self) -> &'static str {
         with_model!(self, m => kind_of(m))
-    }
-    pub fn states(&self) -> usize {
-        with_model!(self, m => m.states())
     }
     /// The plant of mass `mass_kg` under this model.
     pub fn plant(&self, mass_kg: f64) -> Result<AnyPlant, frictionlab_core::error::ParamError> {
