@@ -5,7 +5,7 @@
 //! measured); in simulation it shows how much room friction leaves, the yardstick for the
 //! adaptive compensator. Sampled with a zero-order hold it is not perfect: F_f moves within a sample.
 
-use frictionlab_core::control::{Measurement, Setpoint};
+use frictionlab_core::control::{eq20_feedback, Measurement, Setpoint};
 use frictionlab_core::error::{check, ParamError};
 
 use crate::closed_loop::{LoopController, Truth};
@@ -35,11 +35,7 @@ impl LoopController for Oracle {
     }
     #[inline]
     fn step(&self, _: &mut (), m: &Measurement, truth: &Truth, r: &Setpoint, _dt: f64, terms: &mut [f64]) -> f64 {
-        let e1 = r.x_m - m.x_m;
-        let de1 = r.v_m_per_s - m.v_m_per_s;
-        let e2 = de1 + self.kappa * e1;
-        let ff = self.mass_kg * (r.a_m_per_s2 + self.kappa * de1);
-        let fb = self.kappa * e2 + e1;
+        let (ff, fb, _) = eq20_feedback(self.mass_kg, self.kappa, m, r);
         terms[0] = ff;
         terms[1] = fb;
         terms[2] = truth.friction_n;

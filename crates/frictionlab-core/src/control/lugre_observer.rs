@@ -13,7 +13,7 @@
 //! by the bristle equation's exact solution at that v ([`FrictionModel::advance_at_constant_velocity`])
 //! plus the correction `−k e T_s` for the error held over the sample.
 
-use super::{Controller, Measurement, Setpoint};
+use super::{eq20_feedback, Controller, Measurement, Setpoint};
 use crate::error::{check, ParamError};
 use crate::friction::{Direction, FrictionModel, LuGre};
 use crate::stribeck::StribeckCurve;
@@ -47,11 +47,10 @@ pub struct LuGreObserver<C> {
     model: LuGre<C>,
 }
 
-/// The observer's state: ẑ and the direction of motion it last saw.
+/// The observer's state: ẑ.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LuGreObserverState {
     pub z_hat_m: f64,
-    direction: Direction,
 }
 
 impl<C: StribeckCurve + Clone + core::fmt::Debug> LuGreObserver<C> {
@@ -74,10 +73,7 @@ impl<C: StribeckCurve + Clone + core::fmt::Debug> Controller for LuGreObserver<C
     type State = LuGreObserverState;
 
     fn initial_state(&self) -> Self::State {
-        LuGreObserverState {
-            z_hat_m: 0.0,
-            direction: Direction::Positive,
-        }
+        LuGreObserverState { z_hat_m: 0.0 }
     }
 
     fn term_names(&self) -> &'static [&'static str] {
@@ -92,18 +88,13 @@ impl<C: StribeckCurve + Clone + core::fmt::Debug> Controller for LuGreObserver<C
         let z = s.z_hat_m;
         let zdot = self.model.bristle_rate(v, z) - p.observer_gain_per_s * e;
         let friction = self.model.force_with_rate(v, z, zdot);
-        // carry ẑ to the next sample: the bristle equation at the measured v, and the correction
+        // carry ẑ to the next sample: the bristle equation at the measured v (its exact solution
+        // does not depend on the direction mode, which only an integrator needs), and the correction
         let mut zs = [z];
-        let mut d = [s.direction];
         self.model
-            .advance_at_constant_velocity(v, dt, &mut zs, &mut d, |_, _| {});
-        s.direction = d[0];
+            .advance_at_constant_velocity(v, dt, &mut zs, &mut [Direction::of(v)], |_, _| {});
         s.z_hat_m = zs[0] - p.observer_gain_per_s * e * dt;
-        let e1 = -e;
-        let de1 = r.v_m_per_s - v;
-        let e2 = de1 + p.kappa * e1;
-        let ff = p.mass_kg * (r.a_m_per_s2 + p.kappa * de1);
-        let fb = p.kappa * e2 + e1;
+        let (ff, fb, _) = eq20_feedback(p.mass_kg, p.kappa, m, r);
         terms[0] = ff;
         terms[1] = fb;
         terms[2] = friction;

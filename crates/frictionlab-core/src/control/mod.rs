@@ -36,6 +36,19 @@ pub struct Setpoint {
     pub a_m_per_s2: f64,
 }
 
+/// Eq. (20)'s feedforward `m (ẍ_d + κ ė₁)` and feedback `κ e₂ + e₁` with `e₁ = x_d − x`,
+/// `e₂ = ė₁ + κ e₁`, returned with e₁: the part of the law the oracle, the model-based and the
+/// LuGre-observer compensators share (they differ only in their friction term).
+#[inline]
+pub fn eq20_feedback(mass_kg: f64, kappa: f64, m: &Measurement, r: &Setpoint) -> (f64, f64, f64) {
+    let e1 = r.x_m - m.x_m;
+    let de1 = r.v_m_per_s - m.v_m_per_s;
+    let e2 = de1 + kappa * e1;
+    let ff = mass_kg * (r.a_m_per_s2 + kappa * de1);
+    let fb = kappa * e2 + e1;
+    (ff, fb, e1)
+}
+
 /// A sampled-data controller.
 pub trait Controller {
     type State: Clone;

@@ -18,7 +18,7 @@
 //! * **both**: the states follow the measured motion, and `F̂` is predicted from them half a sample
 //!   ahead along the desired velocity.
 
-use super::{Controller, Measurement, Setpoint};
+use super::{eq20_feedback, Controller, Measurement, Setpoint};
 use crate::error::{check, ParamError};
 use crate::friction::FrictionModel;
 
@@ -154,12 +154,9 @@ impl<F: FrictionModel> Controller for ModelBased<F> {
                 self.model.friction(v_bar, &z[..n])
             }
         };
-        let e1 = r.x_m - m.x_m;
-        let de1 = r.v_m_per_s - m.v_m_per_s;
-        let e2 = de1 + p.kappa * e1;
+        let (ff, fb, e1) = eq20_feedback(p.mass_kg, p.kappa, m, r);
         s.integral_m_s += e1 * dt;
-        let ff = p.mass_kg * (r.a_m_per_s2 + p.kappa * de1);
-        let fb = p.kappa * e2 + e1 + p.ki_n_per_m_s * s.integral_m_s;
+        let fb = fb + p.ki_n_per_m_s * s.integral_m_s;
         terms[0] = ff;
         terms[1] = fb;
         terms[2] = friction;
