@@ -69,8 +69,8 @@ pub use imp::*;
 /// of tanh(x)/x in x² (a convergent of Lambert's continued fraction; truncation below 7e-17
 /// relative on that interval, computed with mpmath), whose coefficients are all positive so it
 /// evaluates without cancellation; up to 20, `(e − 1)/(e + 1)` with `e = exp(2|x|)`; beyond, ±1
-/// (tanh(20) rounds to 1).
-#[inline]
+/// (tanh(20) rounds to 1). Inlined into the loops that call it, its rarely taken tail is not.
+#[inline(always)]
 pub fn tanh(x: f64) -> f64 {
     const P: [f64; 7] = [
         1.0,
@@ -99,7 +99,15 @@ pub fn tanh(x: f64) -> f64 {
         let p = (P[0] + P[1] * z) + (P[2] + P[3] * z) * z2 + ((P[4] + P[5] * z) + P[6] * z2) * z4;
         let q = (Q[0] + Q[1] * z) + (Q[2] + Q[3] * z) * z2 + ((Q[4] + Q[5] * z) + Q[6] * z2) * z4;
         x * (p / q)
-    } else if a <= 20.0 {
+    } else {
+        tanh_beyond_3(x, a)
+    }
+}
+
+/// [`tanh`] for `|x| > 3` (or NaN), `a = |x|`.
+#[inline(never)]
+fn tanh_beyond_3(x: f64, a: f64) -> f64 {
+    if a <= 20.0 {
         let e = exp(2.0 * a);
         ((e - 1.0) / (e + 1.0)).copysign(x)
     } else if a.is_nan() {

@@ -117,13 +117,13 @@ impl<T: Real> Law<T> {
     }
 
     /// The robust gain g(t) = min(a + b t, g_max).
-    #[inline]
+    #[inline(always)]
     pub(super) fn robust_gain(&self, t: T) -> T {
         (self.robust_a + self.robust_b * t).min(self.robust_gain_max)
     }
 
     /// See [`AdaptiveGms::robust_gain_at`].
-    #[inline]
+    #[inline(always)]
     pub(super) fn robust_gain_at(&self, t: T, s: &AdaptiveGmsStateOf<T>, sample_s: T) -> T {
         let g = self.robust_gain(t);
         let amplitude = s.delta_n * self.eta_delta;
@@ -148,7 +148,7 @@ impl<T: Real> Law<T> {
 
     /// Dispatches on the polynomial order: it is fixed at compile time in the body, so its vectors
     /// live in registers.
-    #[inline]
+    #[inline(always)]
     pub(super) fn step(
         &self,
         s: &mut AdaptiveGmsStateOf<T>,
@@ -317,19 +317,35 @@ impl<T: Real> Law<T> {
     }
 
     /// The estimates the laws use (N blocks, n coefficients; the rest of the arrays stays 0). Runs
-    /// every sample, so without a branch per value: `0·v` is ±0 for a finite v and NaN for ±∞ or
-    /// NaN, and one NaN makes the sum NaN.
-    #[inline]
+    /// every sample, so it adds them up rather than testing each: a sum with a NaN or infinite term
+    /// is never finite, so a finite sum proves every term finite; a non-finite one (every term finite
+    /// but the sum overflowing, or a term not finite) is settled value by value.
+    #[inline(always)]
     pub(super) fn state_is_finite(&self, s: &AdaptiveGmsStateOf<T>) -> bool {
-        let zero = |v: T| T::ZERO * v;
-        let mut acc = zero(s.mass_kg) + zero(s.delta_n);
+        let mut acc = [s.mass_kg, s.delta_n, T::ZERO, T::ZERO];
         for i in 0..self.blocks {
-            acc += zero(s.stiffness_n_per_m[i]) + zero(s.deflection_m[i]) + zero(s.stick_offset_n[i]);
+            acc[0] += s.stiffness_n_per_m[i];
+            acc[1] += s.deflection_m[i];
+            acc[2] += s.stick_offset_n[i];
             for l in 0..self.order {
-                acc += zero(s.psi[i][l]);
+                acc[3] += s.psi[i][l];
             }
         }
-        acc == T::ZERO
+        ((acc[0] + acc[1]) + (acc[2] + acc[3])).is_finite() || self.each_is_finite(s)
+    }
+
+    /// [`Self::state_is_finite`] value by value.
+    #[cold]
+    fn each_is_finite(&self, s: &AdaptiveGmsStateOf<T>) -> bool {
+        let blocks = 0..self.blocks;
+        s.mass_kg.is_finite()
+            && s.delta_n.is_finite()
+            && blocks.clone().all(|i| {
+                s.stiffness_n_per_m[i].is_finite()
+                    && s.deflection_m[i].is_finite()
+                    && s.stick_offset_n[i].is_finite()
+                    && s.psi[i][..self.order].iter().all(|p| p.is_finite())
+            })
     }
 }
 
@@ -347,10 +363,12 @@ macro_rules! controller_over_law {
                 &["feedforward", "feedback", "friction", "robust"]
             }
 
+            #[inline(always)]
             fn step(&self, s: &mut Self::State, m: &Measurement, r: &Setpoint, dt: f64, terms: &mut [f64]) -> f64 {
                 self.law.step(s, m, r, dt, terms)
             }
 
+            #[inline(always)]
             fn state_is_finite(&self, s: &Self::State) -> bool {
                 self.law.state_is_finite(s)
             }
