@@ -70,6 +70,14 @@ fn state_is_finite_catches_each_estimate() {
         f(&mut s, f64::MAX);
         assert!(c.state_is_finite(&s), "field {k} = MAX is finite");
     }
+    // finite estimates whose sum overflows: the check goes value by value, and finds them finite
+    let mut s = s0;
+    for f in &spoil {
+        f(&mut s, f64::MAX);
+    }
+    assert!(c.state_is_finite(&s), "every field at MAX");
+    s.deflection_m[1] = f64::NAN;
+    assert!(!c.state_is_finite(&s), "and a NaN among them");
 }
 
 #[test]
