@@ -534,15 +534,22 @@ def track(plant: Plant, controller: Controller, reference: Reference, *, t_end: 
     finally:
         if bar is not None:
             bar.close()
-    est = {k: d["extra"][:, j] for j, k in enumerate(d["extra_names"])}
+    # every signal is a row of one (columns, samples) array from Rust, a view without a copy
+    est = {k: d["extra"][j] for j, k in enumerate(d["extra_names"])}
     bound = None
     if "V0" in est:
-        bound = float(np.max(np.abs(est["model_error"])))
-        est["V"] = est.pop("V0") + 0.5 / controller.gamma_delta * (est["delta"] - bound) ** 2
+        err = est["model_error"]
+        bound = float(max(err.max(), -err.min()))
+        # V = V0 + (Δ̂ - Δ)² / (2 γ_Δ), in one new array
+        v = est["delta"] - bound
+        v *= v
+        v *= 0.5 / controller.gamma_delta
+        v += est.pop("V0")
+        est["V"] = v
     return TrackingResult(time=d["t"], x_ref=d["x_ref"], v_ref=d["v_ref"], x=d["x"], v=d["v"], u=d["u"],
-                          friction=d["friction"], terms={k: d["terms"][:, j] for j, k in enumerate(d["term_names"])},
+                          friction=d["friction"], terms={k: d["terms"][j] for j, k in enumerate(d["term_names"])},
                           estimates=est, final_estimates=d.get("estimates"),
-                          plant_sticking=d["flags"].T, plant_block_forces=d["states"].T,
+                          plant_sticking=d["flags"], plant_block_forces=d["states"],
                           x_measured=d["x_measured"], v_measured=d["v_measured"], u_command=d["u_command"],
                           delta_bound_n=bound, plant_steps=int(d["steps"]), a_ref=d["a_ref"])
 

@@ -7,16 +7,17 @@ use frictionlab_core::control::{
     LuGreObserver as CoreLuGreObserver, LuGreObserverParams, ModelBasedParams, Pid as CorePid, StickRegressor,
     MAX_BLOCKS, MAX_ORDER,
 };
+use frictionlab_sim::columns::SIGNALS;
 use frictionlab_sim::{
-    run_closed_loop, Actuation as CoreActuation, AdaptiveRecord, AdaptiveTruth as CoreTruth, LoopController,
-    LoopOptions, LoopOutput, Oracle as CoreOracle, Plant, Reference as CoreReference, Sensing as CoreSensing, SimError,
-    VelocityEstimate,
+    run_closed_loop_into, Actuation as CoreActuation, AdaptiveRecord, AdaptiveTruth as CoreTruth, Columns, LoopColumns,
+    LoopController, LoopOptions, LoopRun, Oracle as CoreOracle, Plant, Reference as CoreReference,
+    Sensing as CoreSensing, SimError, VelocityEstimate,
 };
 use frictionlab_sim::{run_indexed, Simulate, SweepController, SweepOptions};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{model_series, rows, vec1};
+use crate::convert::rows;
 use crate::error::{param, sim, InputError};
 use crate::model::{with_model_based, with_plant, AnyJob, AnyModelBased};
 use frictionlab_core::friction::FrictionModel;
@@ -481,52 +482,63 @@ fn run_plain<'py, F: Simulate, C: LoopController>(
     opts: &LoopOptions,
     report: &mut impl FnMut(f64) -> bool,
 ) -> Result<PyResult<Bound<'py, PyDict>>, SimError> {
-    run_closed_loop(
+    let mut sink = LoopColumns::new(0, |_: &C::State, _: &_, _: &_, _: &_, _: &mut [f64]| {});
+    run_closed_loop_into(
         plant,
         plant.rest_state(),
         c,
         c.initial_state(),
         r,
         opts,
-        |_, _, _, _, _| {},
+        &mut sink,
         report,
     )
-    .map(|o| package(py, plant, o, c.term_names(), &[]))
+    .map(|run| package(py, plant, run, sink.finish(), c.term_names(), &[]))
 }
 
-fn package<'py, F: FrictionModel, S>(
+/// A closed-loop record as numpy receives it, without a copy: the one buffer of [`Columns`] as a
+/// `(columns, samples)` array, and every signal a view of it (`x`, …; `states`, `terms` and `extra`
+/// `(width, samples)` blocks of rows); the flags a second `(modes, samples)` array.
+fn package<'py, F: FrictionModel, S, M>(
     py: Python<'py>,
     plant: &Plant<F>,
-    out: LoopOutput<S, F::Mode>,
+    run: LoopRun<S, M>,
+    columns: Option<Columns>,
     names: &[&str],
     extra_names: &[String],
 ) -> PyResult<Bound<'py, PyDict>> {
-    let r = out.recording;
+    let Some(cols) = columns else {
+        return Err(pyo3::exceptions::PyRuntimeError::new_err(
+            "internal error: the closed loop recorded fewer or more samples than it announced",
+        ));
+    };
+    let l = cols.layout;
+    let all = rows(py, cols.data, l.rows)?; // (width, rows): one row per column
+    let block = |a: usize, n: usize| all.get_item(pyo3::types::PySlice::new(py, a as isize, (a + n) as isize, 1));
     let d = PyDict::new(py);
-    d.set_item("terms", rows(py, r.terms, names.len())?)?;
-    d.set_item("term_names", names.to_vec())?;
-    d.set_item("extra", rows(py, r.extra, extra_names.len())?)?;
-    d.set_item("extra_names", extra_names.to_vec())?;
-    let p = r.plant;
-    model_series(&d, plant.friction(), p.states, p.flags)?;
-    for (name, v) in [
-        ("t", p.t),
-        ("x_ref", r.x_ref),
-        ("v_ref", r.v_ref),
-        ("a_ref", r.a_ref),
-        ("x_measured", r.x_measured),
-        ("v_measured", r.v_measured),
-        ("u_command", r.u_command),
-        ("x", p.x),
-        ("v", p.v),
-        ("u", p.u),
-        ("friction", p.friction),
-    ] {
-        d.set_item(name, vec1(py, v))?;
+    for (c, name) in SIGNALS.iter().enumerate() {
+        d.set_item(*name, all.get_item(c)?)?;
     }
-    d.set_item("breakaway_counts", out.counts.breakaway)?;
-    d.set_item("stick_counts", out.counts.stick)?;
-    d.set_item("steps", out.steps)?;
+    d.set_item("states", block(l.states_at(), l.n_states)?)?;
+    d.set_item("terms", block(l.terms_at(), l.n_terms)?)?;
+    d.set_item("extra", block(l.extra_at(), l.n_extra)?)?;
+    d.set_item("flags", rows(py, cols.flags, l.rows)?)?;
+    d.set_item("term_names", names.to_vec())?;
+    d.set_item("extra_names", extra_names.to_vec())?;
+    let m = plant.friction();
+    d.set_item(
+        "state_names",
+        (0..m.states())
+            .map(|i| m.state_label(i).to_string())
+            .collect::<Vec<_>>(),
+    )?;
+    d.set_item(
+        "flag_names",
+        (0..m.modes()).map(|i| m.mode_label(i).to_string()).collect::<Vec<_>>(),
+    )?;
+    d.set_item("breakaway_counts", run.counts.breakaway)?;
+    d.set_item("stick_counts", run.counts.stick)?;
+    d.set_item("steps", run.steps)?;
     Ok(d)
 }
 
@@ -631,19 +643,13 @@ fn closed_loop_on<'py, F: Simulate>(
         };
         let record = AdaptiveRecord::new(c, truth);
         let names = record.names();
-        run_closed_loop(
-            plant,
-            plant.rest_state(),
-            c,
-            a.state,
-            r,
-            opts,
-            |s, m, tr, sp, out| record.record(s, m, tr, sp, out),
-            report,
-        )
-        .map(|o| {
-            let fin = o.final_controller;
-            let d = package(py, plant, o, c.term_names(), &names)?;
+        let mut sink = LoopColumns::new(
+            record.width(),
+            |s: &AdaptiveGmsState, m: &_, tr: &_, sp: &_, out: &mut [f64]| record.record(s, m, tr, sp, out),
+        );
+        run_closed_loop_into(plant, plant.rest_state(), c, a.state, r, opts, &mut sink, report).map(|run| {
+            let fin = run.final_controller;
+            let d = package(py, plant, run, sink.finish(), c.term_names(), &names)?;
             d.set_item("estimates", estimates(py, c, &fin)?)?;
             Ok(d)
         })

@@ -2,7 +2,7 @@
 //! (switches located) between samples.
 
 use frictionlab_core::control::{Controller, Measurement, Setpoint};
-use frictionlab_core::friction::BlockMode;
+use frictionlab_core::friction::{BlockMode, FrictionModel};
 
 use crate::error::{check_budget, check_step, SimError, DEFAULT_MAX_STEPS};
 use crate::integrate::{Simulate, Stepper, StepperOptions, SwitchCounts, SwitchHandling};
@@ -141,6 +141,105 @@ pub struct LoopOutput<S, M = BlockMode> {
     pub steps: u64,
 }
 
+/// One recorded sample of a closed-loop run, as a [`LoopSink`] receives it: everything the loop
+/// knows at `t_s`, the plant's states brought up to date.
+#[derive(Debug, Clone, Copy)]
+pub struct LoopSample<'a, M, S> {
+    pub t_s: f64,
+    pub plant: &'a PlantState<M>,
+    /// The force the plant feels from `t_s` on (after the actuation chain) \[N\].
+    pub u_n: f64,
+    /// The plant's friction as the controller saw it \[N\].
+    pub friction_n: f64,
+    pub setpoint: &'a Setpoint,
+    /// What the controller measured (after the sensing chain).
+    pub measurement: &'a Measurement,
+    pub truth: &'a Truth,
+    /// The force the controller commanded (before the actuation chain) \[N\].
+    pub u_command_n: f64,
+    /// The controller's terms, named by [`LoopController::term_names`].
+    pub terms: &'a [f64],
+    /// The controller's state after this sample's step.
+    pub controller: &'a S,
+}
+
+/// Where a closed-loop run's recorded samples go: [`LoopRecording`] (one `Vec` per signal, what
+/// [`run_closed_loop`] returns) or [`LoopColumns`](crate::columns::LoopColumns) (every signal in
+/// one buffer, what the Python front receives).
+pub trait LoopSink<F: FrictionModel, S> {
+    /// Called once, before the first sample: exactly `rows` samples will be recorded if the run
+    /// completes, each with `n_terms` controller terms.
+    fn begin(&mut self, plant: &Plant<F>, rows: usize, n_terms: usize);
+    /// One recorded sample.
+    fn record(&mut self, plant: &Plant<F>, sample: &LoopSample<'_, F::Mode, S>);
+}
+
+/// A closed-loop run without its recording (which went to a [`LoopSink`]).
+#[derive(Debug, Clone)]
+pub struct LoopRun<S, M = BlockMode> {
+    pub counts: SwitchCounts,
+    pub final_plant: PlantState<M>,
+    pub final_controller: S,
+    pub steps: u64,
+}
+
+/// How many samples a run of `samples` sample periods records with `record_every`: every k-th
+/// from the first, and the last.
+pub fn recorded_rows(samples: u64, record_every: usize) -> usize {
+    let every = record_every.max(1) as u64;
+    (samples / every + 1 + u64::from(samples % every != 0)) as usize
+}
+
+/// [`LoopRecording`] as a [`LoopSink`], with the caller's `extra` values appended per sample.
+struct VecSink<X> {
+    rows: usize,
+    plant: Option<Recorder>,
+    rec: LoopRecording,
+    extra: X,
+}
+
+impl<F, S, X> LoopSink<F, S> for VecSink<X>
+where
+    F: FrictionModel,
+    X: FnMut(&S, &Measurement, &Truth, &Setpoint, &mut Vec<f64>),
+{
+    fn begin(&mut self, plant: &Plant<F>, rows: usize, n_terms: usize) {
+        // every recorded sample is pushed (the loop decides which are due)
+        self.rows = rows;
+        self.plant = Some(Recorder::new(plant.friction(), 1, rows));
+        self.rec = LoopRecording {
+            plant: Recording::default(),
+            x_ref: Vec::with_capacity(rows),
+            v_ref: Vec::with_capacity(rows),
+            a_ref: Vec::with_capacity(rows),
+            x_measured: Vec::with_capacity(rows),
+            v_measured: Vec::with_capacity(rows),
+            u_command: Vec::with_capacity(rows),
+            terms: Vec::with_capacity(rows * n_terms),
+            extra: Vec::new(),
+        };
+    }
+
+    fn record(&mut self, plant: &Plant<F>, s: &LoopSample<'_, F::Mode, S>) {
+        let rec = &mut self.rec;
+        if let Some(p) = self.plant.as_mut() {
+            p.push_with_friction(s.t_s, plant, s.plant, s.u_n, s.friction_n);
+        }
+        rec.x_ref.push(s.setpoint.x_m);
+        rec.v_ref.push(s.setpoint.v_m_per_s);
+        rec.a_ref.push(s.setpoint.a_m_per_s2);
+        rec.x_measured.push(s.measurement.x_m);
+        rec.v_measured.push(s.measurement.v_m_per_s);
+        rec.u_command.push(s.u_command_n);
+        rec.terms.extend_from_slice(s.terms);
+        (self.extra)(s.controller, s.measurement, s.truth, s.setpoint, &mut rec.extra);
+        if rec.x_ref.len() == 1 {
+            // as many values for every recorded sample as for the first
+            rec.extra.reserve(rec.extra.len() * self.rows.saturating_sub(1));
+        }
+    }
+}
+
 /// Runs `controller` against `plant` following `reference`.
 ///
 /// At each sample `t_k = k·Ts` the controller sees `(t_k, x, v)` as [`LoopOptions::sensing`] measures
@@ -157,9 +256,49 @@ pub fn run_closed_loop<F: Simulate, C: LoopController>(
     initial_controller: C::State,
     reference: &Reference,
     opts: &LoopOptions,
-    mut extra: impl FnMut(&C::State, &Measurement, &Truth, &Setpoint, &mut Vec<f64>),
-    mut progress: impl FnMut(f64) -> bool,
+    extra: impl FnMut(&C::State, &Measurement, &Truth, &Setpoint, &mut Vec<f64>),
+    progress: impl FnMut(f64) -> bool,
 ) -> Result<LoopOutput<C::State, F::Mode>, SimError> {
+    let mut sink = VecSink {
+        rows: 0,
+        plant: None,
+        rec: LoopRecording::default(),
+        extra,
+    };
+    let run = run_closed_loop_into(
+        plant,
+        initial,
+        controller,
+        initial_controller,
+        reference,
+        opts,
+        &mut sink,
+        progress,
+    )?;
+    let mut recording = sink.rec;
+    recording.plant = sink.plant.map(|p| p.rec).unwrap_or_default();
+    Ok(LoopOutput {
+        recording,
+        counts: run.counts,
+        final_plant: run.final_plant,
+        final_controller: run.final_controller,
+        steps: run.steps,
+    })
+}
+
+/// [`run_closed_loop`] with the recorded samples handed to `sink` (which [`LoopSink::begin`] tells
+/// how many there will be) instead of kept in a [`LoopRecording`].
+#[allow(clippy::too_many_arguments)]
+pub fn run_closed_loop_into<F: Simulate, C: LoopController, K: LoopSink<F, C::State>>(
+    plant: &Plant<F>,
+    initial: PlantState<F::Mode>,
+    controller: &C,
+    initial_controller: C::State,
+    reference: &Reference,
+    opts: &LoopOptions,
+    sink: &mut K,
+    mut progress: impl FnMut(f64) -> bool,
+) -> Result<LoopRun<C::State, F::Mode>, SimError> {
     check_step("sample period", opts.sample_s)?;
     check_step("dt", opts.dt_s)?;
     check_step("t_end", opts.t_end_s)?;
@@ -187,22 +326,9 @@ pub fn run_closed_loop<F: Simulate, C: LoopController>(
     let mut cstate = initial_controller;
     let n_terms = controller.term_names().len();
     let mut terms = vec![0.0; n_terms];
-    let cap = (samples as usize) / opts.record_every + 2;
-    // every recorded sample is pushed (the loop decides which are due)
-    let mut plant_rec = Recorder::new(plant.friction(), 1, cap);
     let mut sensor = Sensor::new(opts.sensing, opts.sample_s)?;
     let mut actuator = Actuator::new(opts.actuation)?;
-    let mut rec = LoopRecording {
-        plant: Recording::default(),
-        x_ref: Vec::with_capacity(cap),
-        v_ref: Vec::with_capacity(cap),
-        a_ref: Vec::with_capacity(cap),
-        x_measured: Vec::with_capacity(cap),
-        v_measured: Vec::with_capacity(cap),
-        u_command: Vec::with_capacity(cap),
-        terms: Vec::with_capacity(cap * n_terms),
-        extra: Vec::new(),
-    };
+    sink.begin(plant, recorded_rows(samples, opts.record_every), n_terms);
     let tick = (samples / 100).max(1);
     let mut k = 0u64;
     let mut ref_cursor = usize::MAX;
@@ -239,19 +365,21 @@ pub fn run_closed_loop<F: Simulate, C: LoopController>(
         if k % opts.record_every as u64 == 0 || k == samples {
             // the states brought up to date for the record; the friction as the controller saw it
             integ.sync(&mut state);
-            plant_rec.push_with_friction(t, plant, &state, u, friction);
-            rec.x_ref.push(sp.x_m);
-            rec.v_ref.push(sp.v_m_per_s);
-            rec.a_ref.push(sp.a_m_per_s2);
-            rec.x_measured.push(meas.x_m);
-            rec.v_measured.push(meas.v_m_per_s);
-            rec.u_command.push(u_command);
-            rec.terms.extend_from_slice(&terms);
-            extra(&cstate, &meas, &truth, &sp, &mut rec.extra);
-            if rec.x_ref.len() == 1 {
-                // as many values for every recorded sample as for the first
-                rec.extra.reserve(rec.extra.len() * (cap - 1));
-            }
+            sink.record(
+                plant,
+                &LoopSample {
+                    t_s: t,
+                    plant: &state,
+                    u_n: u,
+                    friction_n: friction,
+                    setpoint: &sp,
+                    measurement: &meas,
+                    truth: &truth,
+                    u_command_n: u_command,
+                    terms: &terms,
+                    controller: &cstate,
+                },
+            );
         }
         if k == samples {
             break;
@@ -268,9 +396,7 @@ pub fn run_closed_loop<F: Simulate, C: LoopController>(
         }
     }
     integ.sync(&mut state);
-    rec.plant = plant_rec.rec;
-    Ok(LoopOutput {
-        recording: rec,
+    Ok(LoopRun {
         counts: integ.counts().clone(),
         final_plant: state,
         final_controller: cstate,

@@ -3,7 +3,7 @@
 //! Simulation of a mass under friction, for any [`FrictionModel`](frictionlab_core::friction::FrictionModel):
 //! the plant ([`plant`]), RK4 integrators that locate friction-mode switches ([`integrate`]),
 //! open-loop runs ([`run`]), prescribed motion ([`motion`]), the sampled closed loop
-//! ([`closed_loop`]), recording ([`record`]), references ([`mod@reference`]), batches ([`batch`],
+//! ([`closed_loop`]), recording ([`record`]; a closed loop's into one buffer, [`columns`]), references ([`mod@reference`]), batches ([`batch`],
 //! and of closed loops reduced to their metrics, [`sweep`]),
 //! and what only a simulation knows: the oracle compensator ([`oracle`]) and the adaptive
 //! compensator's Lyapunov function and model error ([`truth`]).
@@ -13,6 +13,7 @@
 
 pub mod batch;
 pub mod closed_loop;
+pub mod columns;
 pub mod error;
 pub mod feedback;
 pub mod integrate;
@@ -28,8 +29,10 @@ pub mod truth;
 
 pub use batch::run_batch;
 pub use closed_loop::{
-    run_closed_loop, LoopController, LoopOptions, LoopOutput, LoopRecording, Truth, DEFAULT_SAMPLE_S,
+    recorded_rows, run_closed_loop, run_closed_loop_into, LoopController, LoopOptions, LoopOutput, LoopRecording,
+    LoopRun, LoopSample, LoopSink, Truth, DEFAULT_SAMPLE_S,
 };
+pub use columns::{ColumnLayout, Columns, LoopColumns};
 pub use error::SimError;
 pub use feedback::{run_feedback, ContinuousPid, WithFeedback};
 pub use integrate::{

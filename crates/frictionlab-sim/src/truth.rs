@@ -30,9 +30,11 @@ pub struct AdaptiveTruth {
 pub struct LyapunovWithoutDelta {
     blocks: usize,
     order: usize,
-    gamma_m: f64,
-    gamma_theta_stick: f64,
-    lambda: [f64; MAX_ORDER],
+    /// 1/γ_m, 1/Γ_stick and 1/λ_l (Γ_slip's eigenvalues): the function is evaluated every recorded
+    /// sample, and multiplying by these is a tenth of the cost of dividing.
+    inv_gamma_m: f64,
+    inv_gamma_theta_stick: f64,
+    inv_lambda: [f64; MAX_ORDER],
     mass_kg: f64,
     stiffness_n_per_m: [f64; MAX_BLOCKS],
     /// `Qᵀθ_i`: each block's true slip parameters in Γ's eigenbasis
@@ -47,33 +49,55 @@ impl LyapunovWithoutDelta {
         for (tp, theta) in truth_psi.iter_mut().zip(&truth.theta_slip).take(p.blocks) {
             *tp = compensator.eigen_coordinates(&theta[..p.order]);
         }
+        let lambda = compensator.gain_eigenvalues();
+        let mut inv_lambda = [0.0; MAX_ORDER];
+        for l in 0..p.order {
+            inv_lambda[l] = 1.0 / lambda[l];
+        }
         Self {
             blocks: p.blocks,
             order: p.order,
-            gamma_m: p.gamma_m,
-            gamma_theta_stick: p.gamma_theta_stick,
-            lambda: *compensator.gain_eigenvalues(),
+            inv_gamma_m: 1.0 / p.gamma_m,
+            inv_gamma_theta_stick: 1.0 / p.gamma_theta_stick,
+            inv_lambda,
             mass_kg: truth.mass_kg,
             stiffness_n_per_m: truth.stiffness_n_per_m,
             truth_psi,
         }
     }
 
-    /// Its value at the estimates `s` and the errors `e1`, `e2` (eqs. 18–19).
+    /// Its value at the estimates `s` and the errors `e1`, `e2` (eqs. 18–19). Each block's terms are
+    /// summed apart and the ½ taken out (exact in binary), so the blocks' sums run side by side.
     pub fn eval(&self, s: &AdaptiveGmsState, e1: f64, e2: f64) -> f64 {
-        let mt = s.mass_kg - self.mass_kg;
-        let mut v = 0.5 * e1 * e1 + 0.5 * self.mass_kg * e2 * e2 + 0.5 * mt * mt / self.gamma_m;
-        let psi = s.slip_coordinates();
-        for i in 0..self.blocks {
-            let kt = s.stiffness_n_per_m[i] - self.stiffness_n_per_m[i];
-            v += 0.5 * kt * kt / self.gamma_theta_stick;
-            // θ̃ᵀΓ⁻¹θ̃ = Σ_l ψ̃_l² / λ_l in Γ's eigenbasis
-            for l in 0..self.order {
-                let d = psi[i][l] - self.truth_psi[i][l];
-                v += 0.5 * d * d / self.lambda[l];
-            }
+        let mut per_block = [0.0; MAX_BLOCKS];
+        for (i, b) in per_block.iter_mut().enumerate().take(self.blocks) {
+            *b = self.block_term(s, i);
         }
-        v
+        self.combine(s, e1, e2, &per_block)
+    }
+
+    /// Block i's part of twice the function: `k̃_i²/Γ_stick + θ̃_iᵀΓ_slip⁻¹θ̃_i`.
+    #[inline(always)]
+    fn block_term(&self, s: &AdaptiveGmsState, i: usize) -> f64 {
+        let kt = s.stiffness_n_per_m[i] - self.stiffness_n_per_m[i];
+        let mut b = kt * kt * self.inv_gamma_theta_stick;
+        // θ̃ᵀΓ⁻¹θ̃ = Σ_l ψ̃_l² / λ_l in Γ's eigenbasis
+        let (psi, truth) = (&s.slip_coordinates()[i], &self.truth_psi[i]);
+        for l in 0..self.order {
+            let d = psi[l] - truth[l];
+            b += d * d * self.inv_lambda[l];
+        }
+        b
+    }
+
+    /// The function from the blocks' [`Self::block_term`]s (zero beyond the blocks).
+    #[inline(always)]
+    fn combine(&self, s: &AdaptiveGmsState, e1: f64, e2: f64, per_block: &[f64; MAX_BLOCKS]) -> f64 {
+        let mt = s.mass_kg - self.mass_kg;
+        const _: () = assert!(MAX_BLOCKS == 8, "the sum below adds eight blocks");
+        let b = per_block;
+        let blocks = ((b[0] + b[1]) + (b[2] + b[3])) + ((b[4] + b[5]) + (b[6] + b[7]));
+        0.5 * ((e1 * e1 + self.mass_kg * e2 * e2 + mt * mt * self.inv_gamma_m) + blocks)
     }
 }
 
@@ -123,26 +147,98 @@ impl<'a> AdaptiveRecord<'a> {
         names
     }
 
-    /// Appends one sample's values to `out`.
-    pub fn record(&self, s: &AdaptiveGmsState, m: &Measurement, truth: &Truth, r: &Setpoint, out: &mut Vec<f64>) {
+    /// How many values [`AdaptiveRecord::record`] writes per sample.
+    pub fn width(&self) -> usize {
+        let p = self.compensator.params();
+        2 * p.blocks + p.order + 2 + if self.truth.is_some() { 2 } else { 0 }
+    }
+
+    /// Writes one sample's values, named by [`AdaptiveRecord::names`], to `out[..self.width()]`.
+    ///
+    /// Runs at every recorded sample, so it is written for each polynomial order at compile time
+    /// (as the law is) and in one pass over the blocks; β̂ is summed in the order
+    /// [`AdaptiveGms::betas`] sums it, so the two agree to the last bit.
+    #[inline]
+    pub fn record(&self, s: &AdaptiveGmsState, m: &Measurement, truth: &Truth, r: &Setpoint, out: &mut [f64]) {
+        match self.compensator.params().order {
+            1 => self.record_order::<1>(s, m, truth, r, out),
+            2 => self.record_order::<2>(s, m, truth, r, out),
+            3 => self.record_order::<3>(s, m, truth, r, out),
+            4 => self.record_order::<4>(s, m, truth, r, out),
+            5 => self.record_order::<5>(s, m, truth, r, out),
+            6 => self.record_order::<6>(s, m, truth, r, out),
+            7 => self.record_order::<7>(s, m, truth, r, out),
+            8 => self.record_order::<8>(s, m, truth, r, out),
+            9 => self.record_order::<9>(s, m, truth, r, out),
+            _ => self.record_order::<MAX_ORDER>(s, m, truth, r, out), // the compensator allows 1..=10
+        }
+    }
+
+    #[inline(always)]
+    fn record_order<const NO: usize>(
+        &self,
+        s: &AdaptiveGmsState,
+        m: &Measurement,
+        truth: &Truth,
+        r: &Setpoint,
+        out: &mut [f64],
+    ) {
         let c = self.compensator;
         let p = c.params();
-        out.extend_from_slice(&c.betas(s)[..p.order]);
-        out.extend_from_slice(&s.stiffness_n_per_m[..p.blocks]);
-        out.push(s.mass_kg);
-        out.push(s.delta_n);
-        out.extend(
-            s.slip_direction[..p.blocks]
-                .iter()
-                .map(|&d| if d == 0 { 1.0 } else { 0.0 }),
-        );
-        if let Some((tr, lyapunov)) = &self.truth {
-            // the errors of eqs. (18)-(19), as the compensator forms them
-            let e1 = r.x_m - m.x_m;
-            let e2 = (r.v_m_per_s - m.v_m_per_s) + p.kappa * e1;
-            out.push(lyapunov.eval(s, e1, e2));
-            out.push(truth.friction_n - true_model_on_regressor(c, s, tr, m.v_m_per_s));
+        let nb = p.blocks;
+        let out = &mut out[..NO + 2 * nb + 2 + if self.truth.is_some() { 2 } else { 0 }];
+        // β̂ = Q Σ_i ψ_i
+        let q = c.gain_eigenvectors();
+        let mut psi_sum = [0.0; NO];
+        for (l, ps) in psi_sum.iter_mut().enumerate() {
+            let mut acc = 0.0;
+            for psi in &s.slip_coordinates()[..nb] {
+                acc += psi[l];
+            }
+            *ps = acc;
         }
+        for j in 0..NO {
+            let mut acc = 0.0;
+            for l in 0..NO {
+                acc += q[j][l] * psi_sum[l];
+            }
+            out[j] = acc;
+        }
+        out[NO + nb] = s.mass_kg;
+        out[NO + nb + 1] = s.delta_n;
+        let Some((tr, lyapunov)) = &self.truth else {
+            for i in 0..nb {
+                out[NO + i] = s.stiffness_n_per_m[i];
+                out[NO + nb + 2 + i] = if s.slip_direction[i] == 0 { 1.0 } else { 0.0 };
+            }
+            return;
+        };
+        // the errors of eqs. (18)-(19), as the compensator forms them
+        let e1 = r.x_m - m.x_m;
+        let e2 = (r.v_m_per_s - m.v_m_per_s) + p.kappa * e1;
+        // per block: the read-outs, its terms of V₀ (see `LyapunovWithoutDelta::eval`) and of θᵀω̂
+        // (see `true_model_on_regressor`), in one pass
+        let pw: [f64; NO] = c.slip_powers_of_order(m.v_m_per_s);
+        let mut per_block = [0.0; MAX_BLOCKS];
+        let mut model = 0.0;
+        for i in 0..nb {
+            let k = s.stiffness_n_per_m[i];
+            let d = s.slip_direction[i];
+            out[NO + i] = k;
+            out[NO + nb + 2 + i] = if d == 0 { 1.0 } else { 0.0 };
+            per_block[i] = lyapunov.block_term(s, i);
+            model += if d == 0 {
+                s.stick_offset_n[i] + tr.stiffness_n_per_m[i] * s.deflection_m[i]
+            } else {
+                let mut acc = 0.0;
+                for j in 0..NO {
+                    acc += tr.theta_slip[i][j] * pw[j];
+                }
+                d as f64 * acc
+            };
+        }
+        out[NO + 2 * nb + 2] = lyapunov.combine(s, e1, e2, &per_block);
+        out[NO + 2 * nb + 3] = truth.friction_n - model;
     }
 }
 
@@ -197,6 +293,84 @@ mod tests {
         let got = LyapunovWithoutDelta::new(&c, &truth).eval(&s, e1, e2);
         assert!((got - want).abs() < 1e-12 * want, "{got} vs {want}");
         assert!(slip > 1e-3 * want, "the slip term is tested: {slip} of {want}");
+    }
+
+    /// What a sample records equals the read-outs it is made of: β̂ to the last bit
+    /// ([`AdaptiveGms::betas`]), V₀ and the model error to round-off (their sums are grouped
+    /// differently), for every order the record is compiled for.
+    #[test]
+    fn record_is_the_read_outs() {
+        for order in 1..=MAX_ORDER {
+            let mut p = AdaptiveGmsParams::paper();
+            p.order = order;
+            p.gamma_theta_slip = [[0.0; MAX_ORDER]; MAX_ORDER];
+            for j in 0..order {
+                p.gamma_theta_slip[j][j] = 10f64.powi(3 + 2 * j as i32);
+                p.initial_beta[j] = 0.0;
+            }
+            let c = AdaptiveGms::new(p).unwrap();
+            let mut s = c.initial_state();
+            let nb = p.blocks;
+            for i in 0..nb {
+                let theta: Vec<f64> = (0..order).map(|j| 0.1 * (i + 1) as f64 / (j + 1) as f64).collect();
+                c.set_theta_slip(&mut s, i, &theta);
+                s.stiffness_n_per_m[i] = 1e4 + 100.0 * i as f64;
+                s.stick_offset_n[i] = 0.01 * i as f64;
+                s.deflection_m[i] = 1e-6 * (i + 1) as f64;
+            }
+            s.slip_direction[..4].copy_from_slice(&[0, 1, -1, 0]);
+            s.mass_kg = 1.2;
+            s.delta_n = 0.03;
+            let mut truth = AdaptiveTruth {
+                mass_kg: 1.0,
+                stiffness_n_per_m: [9e3; MAX_BLOCKS],
+                theta_slip: [[0.0; MAX_ORDER]; MAX_BLOCKS],
+            };
+            for i in 0..nb {
+                for j in 0..order {
+                    truth.theta_slip[i][j] = 0.09 * (i + 1) as f64 / (j + 2) as f64;
+                }
+            }
+            let m = Measurement {
+                t_s: 0.1,
+                x_m: 1e-4,
+                v_m_per_s: 2e-3,
+            };
+            let r = Setpoint {
+                x_m: 1.02e-4,
+                v_m_per_s: 2.1e-3,
+                a_m_per_s2: 0.0,
+            };
+            let tr = Truth { friction_n: 0.3 };
+            let rec = AdaptiveRecord::new(&c, Some(truth));
+            let mut out = vec![f64::NAN; rec.width() + 1];
+            rec.record(&s, &m, &tr, &r, &mut out);
+            assert_eq!(rec.names().len(), rec.width());
+            assert!(out[rec.width()].is_nan(), "writes no more than its width");
+            let b = c.betas(&s);
+            assert_eq!(&out[..order], &b[..order], "order {order}");
+            assert_eq!(&out[order..order + nb], &s.stiffness_n_per_m[..nb]);
+            assert_eq!(out[order + nb..order + nb + 2], [1.2, 0.03]);
+            assert_eq!(out[order + nb + 2..order + nb + 6], [1.0, 0.0, 0.0, 1.0]);
+            let e1 = r.x_m - m.x_m;
+            let e2 = (r.v_m_per_s - m.v_m_per_s) + p.kappa * e1;
+            let v0 = LyapunovWithoutDelta::new(&c, &truth).eval(&s, e1, e2);
+            let model_error = 0.3 - true_model_on_regressor(&c, &s, &truth, m.v_m_per_s);
+            let (got_v0, got_err) = (out[order + 2 * nb + 2], out[order + 2 * nb + 3]);
+            assert!(
+                (got_v0 - v0).abs() <= 1e-14 * v0.abs(),
+                "order {order}: {got_v0} vs {v0}"
+            );
+            assert!(
+                (got_err - model_error).abs() <= 1e-14,
+                "order {order}: {got_err} vs {model_error}"
+            );
+            // without the truth: the estimates only
+            let rec = AdaptiveRecord::new(&c, None);
+            let mut short = vec![f64::NAN; rec.width()];
+            rec.record(&s, &m, &tr, &r, &mut short);
+            assert_eq!(&short[..], &out[..rec.width()]);
+        }
     }
 
     /// On the estimator's own regressor the true model is the estimate with the true parameters: a

@@ -6,10 +6,11 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use frictionlab_core::control::{Controller, FrictionDrive, ModelBased, ModelBasedParams, Pid};
+use frictionlab_core::control::{Controller, FrictionDrive, Measurement, ModelBased, ModelBasedParams, Pid};
 use frictionlab_sim::sensing::{Actuator, Sensor};
 use frictionlab_sim::{
-    run_function, Actuation, LoopOptions, Plant, PlantState, Reference, RunOptions, Sensing, VelocityEstimate,
+    run_closed_loop_into, run_function, Actuation, LoopColumns, LoopOptions, Plant, PlantState, Reference, RunOptions,
+    Sensing, VelocityEstimate,
 };
 
 struct Counting;
@@ -189,6 +190,31 @@ fn a_runs_memory_is_what_it_records_not_how_long_it_runs() {
         peak_heap_of(run)
     };
     let closed = |t_end: f64| closed_with(t_end, (Sensing::ideal(), Actuation::ideal()));
+    // the one buffer the Python front receives: exactly the record (and a scratch row), at any length
+    let columns = |t_end: f64| {
+        let samples = (t_end / 1e-4).round() as usize;
+        let opts = LoopOptions {
+            dt_s: 1e-5,
+            record_every: samples / rows,
+            ..LoopOptions::new(t_end)
+        };
+        let run = || {
+            let mut sink = LoopColumns::new(2, |_: &_, m: &Measurement, _: &_, _: &_, out: &mut [f64]| {
+                out.copy_from_slice(&[m.x_m, m.v_m_per_s])
+            });
+            let rest = PlantState::at_rest(plant.blocks());
+            let r = run_closed_loop_into(&plant, rest, &ad, ad.initial_state(), &sine, &opts, &mut sink, |_| true);
+            let cols = sink.finish().expect("every sample recorded");
+            assert_eq!(cols.layout.rows, rows + 1);
+            // 11 signals, 4 block forces, 4 terms, 2 extra values; 4 flags
+            assert_eq!(
+                (cols.data.len(), cols.flags.len()),
+                ((11 + 4 + 4 + 2) * (rows + 1), 4 * (rows + 1))
+            );
+            r.unwrap().steps
+        };
+        peak_heap_of(run)
+    };
     for (what, (short, short_steps), (long, long_steps)) in [
         ("closed loop", closed(1.0), closed(30.0)),
         (
@@ -196,6 +222,7 @@ fn a_runs_memory_is_what_it_records_not_how_long_it_runs() {
             closed_with(1.0, realistic()),
             closed_with(30.0, realistic()),
         ),
+        ("closed loop into one buffer", columns(1.0), columns(30.0)),
         ("open loop", open(1.0), open(30.0)),
     ] {
         assert!(

@@ -202,9 +202,21 @@ impl AdaptiveGms {
         out
     }
 
+    /// Γ_slip's eigenvectors: `q[j][l]` is component j of eigenvector l (the first n of each;
+    /// Γ_slip = Q diag(λ) Qᵀ, θ = Qψ).
+    pub fn gain_eigenvectors(&self) -> &[[f64; MAX_ORDER]; MAX_ORDER] {
+        &self.law.q
+    }
+
     /// Γ_slip's eigenvalues λ_l (the first n; Γ_slip = Q diag(λ) Qᵀ).
     pub fn gain_eigenvalues(&self) -> &[f64; MAX_ORDER] {
         &self.law.lambda
+    }
+
+    /// [`Self::slip_powers`] as an array of the order, `N` = n (for a caller that dispatches on n).
+    #[inline(always)]
+    pub fn slip_powers_of_order<const N: usize>(&self, v: f64) -> [f64; N] {
+        self.law.powers(v)
     }
 
     /// `[1, w, …, w^(n−1)]` (then zeros) with `w = |v|` saturated to Ω: the slip regressor up to its sign.
