@@ -18,10 +18,12 @@ loop per plant step, and the batch speed-up. The controller-step target is measu
 The closed-loop target ("<= 60 ns per plant step") is read with the controller at Ts = 1e-4 and the
 plant stepped at dt = 1e-5, the step of the issue's own reference costs (naive RK4, 134-161 ns per
 step). It cannot mean one plant step per controller sample: the issue also allows the controller
-step alone 50 ns, which would leave 10 ns for the plant step. So the loop at Ts = dt = 1e-4 (the
-default of ``fl.track``) is printed beside the targets, not as one: per plant step and per simulated
-second, under the adaptive compensator and under PD, whose controller step costs 2.5 ns, so that
-row is close to the plant's own cost at that step. All closed-loop rows are timed from Python, so
+step alone 50 ns, which would leave 10 ns for the plant step. The loop at Ts = dt = 1e-4 (the
+default of ``fl.track``) is printed beside the targets: per plant step and per simulated second,
+under the adaptive compensator and under PD, whose controller step costs 2.5 ns, so that row is
+close to the plant's own cost at that step. Issue "scale" makes two targets of it, both measured in
+this run: the adaptive loop within 1.3x of the PD loop, and ``fl.track`` recording every sample (its
+default) within 1.3x of the same loop unrecorded. All closed-loop rows are timed from Python, so
 slightly pessimistic.
 
 Usage: python benchmarks/compare.py [--quick] [--json FILE] [--png FILE]
@@ -182,6 +184,7 @@ def measure_targets(plant, results, *, quick):
         steps = runs[1].plant_steps - runs[0].plant_steps
         return (s2 - s1) / steps * 1e9, steps / ((t2 - t1) / 1e-4), (s2 - s1) / (t2 - t1) * 1e3
 
+    at_ts = {}
     for name, ctrl, dt in (("adaptive", fl.AdaptiveGMS.paper(), 1e-5), ("adaptive", fl.AdaptiveGMS.paper(), 1e-4),
                            ("PD", fl.PID.paper_pd(), 1e-4)):
         ns, per_sample, ms_per_sim_s = per_plant_step(
@@ -191,15 +194,25 @@ def measure_targets(plant, results, *, quick):
             out.append({"target": "closed loop (GMS-4 + adaptive) <= 60 ns per plant step, Ts = 1e-4, dt = 1e-5",
                         "measured": measured, "ratio": 60.0 / ns})
         else:
+            at_ts[name] = ns
             info.append({"what": f"closed loop (GMS-4 + {name}), Ts = dt = 1e-4: one plant step per sample",
                          "measured": measured, "ns_per_plant_step": ns, "ms_per_sim_second": ms_per_sim_s})
-    # what fl.track costs with its defaults: every sample recorded, with the estimates, V0 and the
-    # model error
+    # issue "scale", item 3, both in this run: the adaptive loop against PD at one plant step per
+    # sample, and fl.track's default (every sample recorded, with the estimates, V and the model
+    # error) against the same loop unrecorded
     ctrl = fl.AdaptiveGMS.paper()
     ns, _, ms_per_sim_s = per_plant_step(lambda t_end: fl.track(plant, ctrl, fl.Triangle(), t_end=t_end))
     info.append({"what": "the same adaptive loop recording every sample (fl.track's default)",
                  "measured": f"{ns:.0f} ns per plant step ({ms_per_sim_s:.2f} ms per sim s)",
                  "ns_per_plant_step": ns, "ms_per_sim_second": ms_per_sim_s})
+    adaptive_vs_pd = at_ts["adaptive"] / at_ts["PD"]
+    out.append({"target": "adaptive loop within 1.3x of the PD loop per plant step, Ts = dt = 1e-4",
+                "measured": f"{adaptive_vs_pd:.2f}x ({at_ts['adaptive']:.0f} against {at_ts['PD']:.0f} ns)",
+                "ratio": 1.3 / adaptive_vs_pd})
+    recorded_vs_not = ns / at_ts["adaptive"]
+    out.append({"target": "fl.track recording every sample within 1.3x of the unrecorded loop, Ts = dt = 1e-4",
+                "measured": f"{recorded_vs_not:.2f}x ({ns:.0f} against {at_ts['adaptive']:.0f} ns)",
+                "ratio": 1.3 / recorded_vs_not})
     # batch: 64 scenarios of a 3 s reversal profile, simulate_batch against a loop of simulate
     levels = [1.2, -1.1, 0.9, 1.2, -1.2, 0.3, -0.8, 1.15, -1.05, 0.0]
     n_rep = 10
