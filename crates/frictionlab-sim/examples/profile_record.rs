@@ -64,13 +64,13 @@ fn run<C: Controller>(plant: &Plant, c: &C, opts: &LoopOptions, sink: &str) -> f
 }
 
 /// The adaptive compensator's run with its record as the Python front takes it.
-fn run_adaptive_recorded(plant: &Plant, c: &AdaptiveGms, opts: &LoopOptions) -> f64 {
+fn run_adaptive_recorded(plant: &Plant, c: &AdaptiveGms, opts: &LoopOptions, with_truth: bool) -> f64 {
     let truth = AdaptiveTruth {
         mass_kg: 1.0,
         stiffness_n_per_m: [1e4; MAX_BLOCKS],
         theta_slip: [[0.1; MAX_ORDER]; MAX_BLOCKS],
     };
-    let record = AdaptiveRecord::new(c, std::env::var("TRUTH").map_or(true, |s| s != "0").then_some(truth));
+    let record = AdaptiveRecord::new(c, with_truth.then_some(truth));
     let mut k = LoopColumns::new(record.width(), |s: &_, m: &_, tr: &_, sp: &_, out: &mut [f64]| {
         record.record(s, m, tr, sp, out)
     });
@@ -91,6 +91,7 @@ fn run_adaptive_recorded(plant: &Plant, c: &AdaptiveGms, opts: &LoopOptions) -> 
 
 fn main() {
     let extra = std::env::var("EXTRA").map_or(true, |s| s != "0");
+    let with_truth = std::env::var("TRUTH").map_or(true, |s| s != "0");
     let every: usize = std::env::var("RECORD_EVERY").map_or(1, |s| s.parse().expect("RECORD_EVERY: a count"));
     let repeat: usize = std::env::var("REPEAT").map_or(5, |s| s.parse().expect("REPEAT: a count"));
     let sink = std::env::var("SINK").unwrap_or_else(|_| "columns".to_string());
@@ -115,7 +116,7 @@ fn main() {
         x_end = if pd {
             run(&plant, &Pid::paper_pd(), &opts, &sink)
         } else if extra && sink == "columns" {
-            run_adaptive_recorded(&plant, &workloads::adaptive(), &opts)
+            run_adaptive_recorded(&plant, &workloads::adaptive(), &opts, with_truth)
         } else {
             run(&plant, &workloads::adaptive(), &opts, &sink)
         };
@@ -124,10 +125,10 @@ fn main() {
     println!(
         "{}{} sink {sink} record_every {every}: {:.1} ns/sample (least of {repeat}), final x {x_end:e}",
         if pd { "PD" } else { "adaptive" },
-        if !pd && extra && sink == "columns" {
-            " with its estimates, V0, model error"
-        } else {
-            ""
+        match (!pd && extra && sink == "columns", with_truth) {
+            (true, true) => " with its estimates, V0, model error",
+            (true, false) => " with its estimates",
+            _ => "",
         },
         best * 1e9 / (t_end / 1e-4),
     );
