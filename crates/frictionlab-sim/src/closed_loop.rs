@@ -34,6 +34,20 @@ pub trait LoopController {
         dt_s: f64,
         terms: &mut [f64],
     ) -> f64;
+    /// [`Controller::step_deferred`]: `step`, with part of the state's update possibly left for
+    /// the next step to apply first. By default, `step`.
+    #[inline(always)]
+    fn step_deferred(
+        &self,
+        state: &mut Self::State,
+        m: &Measurement,
+        truth: &Truth,
+        r: &Setpoint,
+        dt_s: f64,
+        terms: &mut [f64],
+    ) -> f64 {
+        self.step(state, m, truth, r, dt_s, terms)
+    }
     fn state_is_finite(&self, state: &Self::State) -> bool;
 }
 
@@ -56,6 +70,18 @@ impl<C: Controller> LoopController for C {
         terms: &mut [f64],
     ) -> f64 {
         Controller::step(self, state, m, r, dt_s, terms)
+    }
+    #[inline(always)]
+    fn step_deferred(
+        &self,
+        state: &mut C::State,
+        m: &Measurement,
+        _: &Truth,
+        r: &Setpoint,
+        dt_s: f64,
+        terms: &mut [f64],
+    ) -> f64 {
+        Controller::step_deferred(self, state, m, r, dt_s, terms)
     }
     #[inline(always)]
     fn state_is_finite(&self, state: &C::State) -> bool {
@@ -344,7 +370,17 @@ pub fn run_closed_loop_into<F: Simulate, C: LoopController, K: LoopSink<F, C::St
         let meas: Measurement = sensor.measure(t, state.x(), state.v());
         let truth = Truth { friction_n: friction };
         let sp = reference.at_from(t, &mut ref_cursor);
-        let u_command = controller.step(&mut cstate, &meas, &truth, &sp, opts.sample_s, &mut terms);
+        // a sample not recorded: the force now, the rest of the controller's sample (a learning law's
+        // update) left to the start of its next step, after this plant step, so that the CPU
+        // overlaps the two (docs/benchmarks.md); the states are the same. The check covers the
+        // estimates as the step left them: a deferred update's non-finite result is found a sample
+        // later. A recorded sample is stepped whole (the record reads its state).
+        let due = k % opts.record_every as u64 == 0 || k == samples;
+        let u_command = if due {
+            controller.step(&mut cstate, &meas, &truth, &sp, opts.sample_s, &mut terms)
+        } else {
+            controller.step_deferred(&mut cstate, &meas, &truth, &sp, opts.sample_s, &mut terms)
+        };
         if !u_command.is_finite() || !controller.state_is_finite(&cstate) {
             return Err(SimError::NonFinite {
                 t_s: t,
@@ -362,7 +398,7 @@ pub fn run_closed_loop_into<F: Simulate, C: LoopController, K: LoopSink<F, C::St
         }
         let u = actuator.apply(u_command);
         u_held = u;
-        if k % opts.record_every as u64 == 0 || k == samples {
+        if due {
             // the states brought up to date for the record; the friction as the controller saw it
             integ.sync(&mut state);
             sink.record(

@@ -58,6 +58,28 @@ pub trait Controller {
     fn term_names(&self) -> &'static [&'static str];
     /// One sample: returns the force \[N\], the terms' contributions in `terms`.
     fn step(&self, state: &mut Self::State, m: &Measurement, r: &Setpoint, dt_s: f64, terms: &mut [f64]) -> f64;
+    /// [`Controller::step`] split in two, for a loop with other work to do between the force and
+    /// the rest of the sample: this returns the same force (and terms) as `step`, and may leave part
+    /// of the sample's update of `state` (a learning law's) pending until [`Controller::finish_step`]
+    /// or the next `step_deferred`, which applies it first. The state evolves exactly as under
+    /// `step`; read it only after `finish_step`. By default, `step`.
+    ///
+    /// A simulated loop calls it to put the force before the plant step in program order and the
+    /// pending update after it, which the CPU then overlaps (docs/benchmarks.md).
+    #[inline(always)]
+    fn step_deferred(
+        &self,
+        state: &mut Self::State,
+        m: &Measurement,
+        r: &Setpoint,
+        dt_s: f64,
+        terms: &mut [f64],
+    ) -> f64 {
+        self.step(state, m, r, dt_s, terms)
+    }
+    /// Applies what [`Controller::step_deferred`] left pending (nothing if nothing is).
+    #[inline(always)]
+    fn finish_step(&self, _state: &mut Self::State) {}
     /// Whether every internal estimate is finite (a run stops when not).
     fn state_is_finite(&self, _state: &Self::State) -> bool {
         true

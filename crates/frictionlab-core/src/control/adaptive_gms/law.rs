@@ -7,7 +7,7 @@
 //! single precision). The design, Γ_slip's eigen-decomposition and the validation stay in `f64`,
 //! once, at construction; only the per-sample arithmetic changes type.
 
-use super::{AdaptiveGms, AdaptiveGmsParams, AdaptiveGmsStateOf, StickRegressor, MAX_BLOCKS, MAX_ORDER};
+use super::{AdaptiveGms, AdaptiveGmsParams, AdaptiveGmsStateOf, PendingUpdate, StickRegressor, MAX_BLOCKS, MAX_ORDER};
 use crate::control::{Controller, Measurement, Setpoint};
 use crate::error::ParamError;
 use crate::math::Real;
@@ -102,6 +102,7 @@ impl<T: Real> Law<T> {
             block_force_n: [T::ZERO; MAX_BLOCKS],
             x_prev_m: T::ZERO,
             started: false,
+            pending: None,
         }
     }
 
@@ -147,7 +148,7 @@ impl<T: Real> Law<T> {
     }
 
     /// Dispatches on the polynomial order: it is fixed at compile time in the body, so its vectors
-    /// live in registers.
+    /// live in registers. `defer`: leave the adaptation laws pending ([`Controller::step_deferred`]).
     #[inline(always)]
     pub(super) fn step(
         &self,
@@ -156,18 +157,38 @@ impl<T: Real> Law<T> {
         r: &Setpoint,
         dt: f64,
         terms: &mut [f64],
+        defer: bool,
     ) -> f64 {
         match self.order {
-            1 => self.step_order::<1>(s, m, r, dt, terms),
-            2 => self.step_order::<2>(s, m, r, dt, terms),
-            3 => self.step_order::<3>(s, m, r, dt, terms),
-            4 => self.step_order::<4>(s, m, r, dt, terms),
-            5 => self.step_order::<5>(s, m, r, dt, terms),
-            6 => self.step_order::<6>(s, m, r, dt, terms),
-            7 => self.step_order::<7>(s, m, r, dt, terms),
-            8 => self.step_order::<8>(s, m, r, dt, terms),
-            9 => self.step_order::<9>(s, m, r, dt, terms),
-            _ => self.step_order::<MAX_ORDER>(s, m, r, dt, terms), // `new` allows 1..=10 only
+            1 => self.step_order::<1>(s, m, r, dt, terms, defer),
+            2 => self.step_order::<2>(s, m, r, dt, terms, defer),
+            3 => self.step_order::<3>(s, m, r, dt, terms, defer),
+            4 => self.step_order::<4>(s, m, r, dt, terms, defer),
+            5 => self.step_order::<5>(s, m, r, dt, terms, defer),
+            6 => self.step_order::<6>(s, m, r, dt, terms, defer),
+            7 => self.step_order::<7>(s, m, r, dt, terms, defer),
+            8 => self.step_order::<8>(s, m, r, dt, terms, defer),
+            9 => self.step_order::<9>(s, m, r, dt, terms, defer),
+            _ => self.step_order::<MAX_ORDER>(s, m, r, dt, terms, defer), // `new` allows 1..=10 only
+        }
+    }
+
+    /// Applies the adaptation laws left pending by a deferred step, if any.
+    #[inline(always)]
+    pub(super) fn finish(&self, s: &mut AdaptiveGmsStateOf<T>) {
+        if let Some(p) = s.pending.take() {
+            match self.order {
+                1 => self.adapt::<1>(s, &p),
+                2 => self.adapt::<2>(s, &p),
+                3 => self.adapt::<3>(s, &p),
+                4 => self.adapt::<4>(s, &p),
+                5 => self.adapt::<5>(s, &p),
+                6 => self.adapt::<6>(s, &p),
+                7 => self.adapt::<7>(s, &p),
+                8 => self.adapt::<8>(s, &p),
+                9 => self.adapt::<9>(s, &p),
+                _ => self.adapt::<MAX_ORDER>(s, &p),
+            }
         }
     }
 
@@ -180,7 +201,12 @@ impl<T: Real> Law<T> {
         r: &Setpoint,
         dt: f64,
         terms: &mut [f64],
+        defer: bool,
     ) -> f64 {
+        // the last sample's laws first, if a deferred step left them
+        if let Some(p) = s.pending.take() {
+            self.adapt::<NO>(s, &p);
+        }
         let n_b = self.blocks;
         let dt = T::of(dt);
         let v = T::of(m.v_m_per_s);
@@ -214,15 +240,10 @@ impl<T: Real> Law<T> {
         // σ-modified law (30) for the slip parameters, forward Euler over one sample:
         // θ̂_i += dt Γ (ω_i e₂ − σ_θ θ̂_i) is, in Γ's eigenbasis, ψ_i ← (1 − dt σ_θ Λ) ψ_i ± dt e₂ Λ Qᵀ[1, w, …]:
         // diagonal, and the same for every slipping block up to its sign.
-        let mut gain_w = [T::ZERO; NO];
-        let mut keep = [T::ZERO; NO];
+        let mut gain_w = [T::ZERO; MAX_ORDER];
         for l in 0..NO {
             gain_w[l] = dt * e2 * self.lambda[l] * w_eig[l];
-            keep[l] = T::ONE - dt * self.sigma_theta * self.lambda[l];
         }
-        let k_gain = dt * self.gamma_theta_stick;
-        let k_keep = T::ONE - dt * self.gamma_theta_stick * self.sigma_theta;
-        let radius2 = self.theta_slip_radius * self.theta_slip_radius;
 
         // per block: the estimator's state χ̂ and the estimated force (21)
         let mut friction = T::ZERO;
@@ -285,6 +306,31 @@ impl<T: Real> Law<T> {
                 return u.to_f64();
             }
         }
+        let pending = PendingUpdate {
+            dt,
+            e2,
+            accel: T::of(r.a_m_per_s2) + self.kappa * de1,
+            gain_w,
+        };
+        if defer {
+            s.pending = Some(pending);
+        } else {
+            self.adapt::<NO>(s, &pending);
+        }
+        u.to_f64()
+    }
+
+    /// The adaptation laws (29)–(31) of one sample, from what that sample's step left in `p`.
+    #[inline(always)]
+    fn adapt<const NO: usize>(&self, s: &mut AdaptiveGmsStateOf<T>, p: &PendingUpdate<T>) {
+        let (n_b, dt, e2, gain_w) = (self.blocks, p.dt, p.e2, &p.gain_w);
+        let mut keep = [T::ZERO; NO];
+        for l in 0..NO {
+            keep[l] = T::ONE - dt * self.sigma_theta * self.lambda[l];
+        }
+        let k_gain = dt * self.gamma_theta_stick;
+        let k_keep = T::ONE - dt * self.gamma_theta_stick * self.sigma_theta;
+        let radius2 = self.theta_slip_radius * self.theta_slip_radius;
         // law (30), block by block on this sample's regressor (each block's parameters enter only its
         // own force): the stick entry k̂_i (regressor ω_i while sticking), then the slip entries
         for i in 0..n_b {
@@ -308,12 +354,10 @@ impl<T: Real> Law<T> {
             }
         }
         // laws (29) and (31), each projected onto its interval (for a scalar, clamping is the projection)
-        let m_next =
-            s.mass_kg + dt * self.gamma_m * ((T::of(r.a_m_per_s2) + self.kappa * de1) * e2 - self.sigma_m * s.mass_kg);
+        let m_next = s.mass_kg + dt * self.gamma_m * (p.accel * e2 - self.sigma_m * s.mass_kg);
         s.mass_kg = m_next.clamp(self.mass_lo, self.mass_hi);
         let delta_next = s.delta_n + dt * self.gamma_delta * (e2.abs() - self.sigma_delta * s.delta_n);
         s.delta_n = delta_next.clamp(T::ZERO, self.delta_max);
-        u.to_f64()
     }
 
     /// The estimates the laws use (N blocks, n coefficients; the rest of the arrays stays 0). Runs
@@ -365,7 +409,24 @@ macro_rules! controller_over_law {
 
             #[inline(always)]
             fn step(&self, s: &mut Self::State, m: &Measurement, r: &Setpoint, dt: f64, terms: &mut [f64]) -> f64 {
-                self.law.step(s, m, r, dt, terms)
+                self.law.step(s, m, r, dt, terms, false)
+            }
+
+            #[inline(always)]
+            fn step_deferred(
+                &self,
+                s: &mut Self::State,
+                m: &Measurement,
+                r: &Setpoint,
+                dt: f64,
+                terms: &mut [f64],
+            ) -> f64 {
+                self.law.step(s, m, r, dt, terms, true)
+            }
+
+            #[inline(always)]
+            fn finish_step(&self, s: &mut Self::State) {
+                self.law.finish(s)
             }
 
             #[inline(always)]

@@ -64,6 +64,18 @@ pub struct AdaptiveGmsStateOf<T> {
     pub block_force_n: [T; MAX_BLOCKS],
     x_prev_m: T,
     started: bool,
+    /// The adaptation laws of the last sample, not yet applied ([`Controller::step_deferred`]):
+    /// their dt, e₂, `ẍ_d + κ ė₁` and `dt e₂ Λ Qᵀ[1, w, …]`.
+    pending: Option<PendingUpdate<T>>,
+}
+
+/// What the laws (29)–(31) of one sample read that the next sample's estimator changes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct PendingUpdate<T> {
+    pub(super) dt: T,
+    pub(super) e2: T,
+    pub(super) accel: T,
+    pub(super) gain_w: [T; MAX_ORDER],
 }
 
 /// The compensator's state in double precision.

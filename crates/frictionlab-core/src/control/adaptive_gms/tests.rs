@@ -481,3 +481,52 @@ fn the_laws_pause_while_the_command_saturates() {
     }
     assert!(paused > 10, "the drive saturates most samples here: {paused}");
 }
+
+/// `step_deferred`, with `finish_step` now and then (or never: the next step applies what is
+/// pending), is `step`: the same force and terms at every sample and, once finished, the same
+/// state, bit for bit, in f64 and f32, through reversals (re-sticks, breakaways) and the
+/// saturation pause.
+#[test]
+fn a_deferred_step_is_a_step() {
+    let mut p = AdaptiveGmsParams::paper();
+    p.u_max_n = 0.3;
+    let w = std::f64::consts::PI * 2.0;
+    let sample = |k: usize| {
+        let t = k as f64 * 1e-4;
+        let m = Measurement {
+            t_s: t,
+            x_m: 1e-3 * crate::math::sin(w * t),
+            v_m_per_s: 1e-3 * w * crate::math::sin(w * t + 0.5 * std::f64::consts::PI),
+        };
+        let r = Setpoint {
+            x_m: m.x_m + 2e-6 * crate::math::sin(37.0 * t),
+            v_m_per_s: m.v_m_per_s,
+            a_m_per_s2: 0.0,
+        };
+        (m, r)
+    };
+    fn run<C: Controller>(c: &C, sample: &dyn Fn(usize) -> (Measurement, Setpoint)) -> usize
+    where
+        C::State: PartialEq + core::fmt::Debug,
+    {
+        let (mut a, mut b) = (c.initial_state(), c.initial_state());
+        let (mut ta, mut tb) = ([0.0; 4], [0.0; 4]);
+        let mut paused = 0;
+        for k in 0..20_000 {
+            let (m, r) = sample(k);
+            let ua = c.step(&mut a, &m, &r, 1e-4, &mut ta);
+            let ub = c.step_deferred(&mut b, &m, &r, 1e-4, &mut tb);
+            assert_eq!(ua.to_bits(), ub.to_bits(), "sample {k}");
+            assert_eq!(ta.map(f64::to_bits), tb.map(f64::to_bits), "sample {k}");
+            paused += usize::from(ua.abs() > 0.3);
+            if k % 7 == 0 {
+                c.finish_step(&mut b);
+                assert_eq!(a, b, "sample {k}");
+            }
+        }
+        paused
+    }
+    let paused = run(&AdaptiveGms::new(p).unwrap(), &sample);
+    assert!(paused > 10, "the pause is tested ({paused} samples)");
+    run(&AdaptiveGmsF32::new(p).unwrap(), &sample);
+}
