@@ -43,6 +43,8 @@ def test_the_c_example_tracks_the_triangle_20_times_better_than_the_c_pid(librar
     assert ratio >= 20, out  # measured: 129.5 (adaptive 4.0e-8 m, PID 5.2e-6 m)
     single = float(re.search(r"f32/f64 ([0-9.]+)", out).group(1))
     assert single <= 1.1, out  # measured: 0.999
+    # learning after the plant step (the deferred pair) is the same run: the example exits 1 if not
+    assert "the same error and estimates, bit for bit" in out, out
 
 
 def test_every_misuse_from_c_gets_a_status(library, tmp_path):

@@ -72,6 +72,26 @@ int main(void) {
     EXPECT(fl_adaptive_gms_init_paper(mem, n, 1e-4), FL_STATUS_OK);
     EXPECT(fl_adaptive_gms_step_checked(mem, &m, &r, &u), FL_STATUS_OK);
 
+    /* the deferred pair: the same checks; finish on nothing pending is fine. The overflow above is
+       in the learning, so the deferred step returns the law's (finite) force and finish finds the
+       fault; the instance is then faulted as before */
+    EXPECT(fl_adaptive_gms_finish(NULL), FL_STATUS_NULL_POINTER);
+    EXPECT(fl_adaptive_gms_step_deferred_checked(mem, NULL, &r, &u), FL_STATUS_NULL_POINTER);
+    EXPECT(fl_adaptive_gms_step_deferred_checked(mem, &bad, &r, &u), FL_STATUS_NON_FINITE_INPUT);
+    EXPECT(fl_adaptive_gms_step_deferred_checked(mem, &m, &r, &u), FL_STATUS_OK);
+    EXPECT(fl_adaptive_gms_finish(mem), FL_STATUS_OK);
+    EXPECT(fl_adaptive_gms_finish(mem), FL_STATUS_OK);
+    EXPECT(fl_adaptive_gms_step_deferred_checked(mem, &huge, &r, &u), FL_STATUS_OK);
+    EXPECT(fl_adaptive_gms_finish(mem), FL_STATUS_FAULTED);
+    held = u;
+    EXPECT(fl_adaptive_gms_step_deferred_checked(mem, &m, &r, &u), FL_STATUS_FAULTED);
+    if (u != held) { fprintf(stderr, "a faulted instance must hold the last finite force\n"); failures++; }
+    EXPECT(fl_adaptive_gms_finish(mem), FL_STATUS_FAULTED);
+    EXPECT(fl_adaptive_gms_f32_finish(mem), FL_STATUS_NOT_INITIALISED);
+    memset(raw, 0, n);
+    EXPECT(fl_adaptive_gms_finish(mem), FL_STATUS_NOT_INITIALISED);
+    EXPECT(fl_adaptive_gms_init_paper(mem, n, 1e-4), FL_STATUS_OK);
+
     /* the model-based compensator: bad parameters */
     FlModelBasedParams p = {1.0, 200.0, 0.0, 0, 1, {1e4}, {1.0}, 24.0, 0.0, 0.2, 1.05, 9.8e-4, 0.78};
     void *mb = aligned_alloc(16, (fl_model_based_size() + 15) / 16 * 16);

@@ -222,7 +222,28 @@ int fl_adaptive_gms_step_checked(void *mem,
                                  double *u_out);
 
 /*
- The current estimates into `*out`.
+ The force first, the learning later, for a drive that writes its output before the rest of the
+ sample's work: `fl_adaptive_gms_step_checked`'s force and status, with the sample's adaptation
+ laws left pending until `fl_adaptive_gms_finish` (or the next step, which applies them first).
+ The estimates evolve exactly as under `fl_adaptive_gms_step_checked`. The check of this call
+ covers the force and the estimates as the last sample's learning left them; this sample's
+ learning is checked by `fl_adaptive_gms_finish`, after the force has gone out: a measurement
+ that would overflow the learning (which `fl_adaptive_gms_step_checked` reports at once) is
+ reported there, and the instance is faulted from then on.
+ */
+int fl_adaptive_gms_step_deferred_checked(void *mem,
+                                          const FlMeasurement *m,
+                                          const FlSetpoint *r,
+                                          double *u_out);
+
+/*
+ Applies the learning `fl_adaptive_gms_step_deferred_checked` left pending (nothing if none is)
+ and checks the estimates: the status returned (`FL_STATUS_FAULTED` if one is not finite).
+ */
+int fl_adaptive_gms_finish(void *mem);
+
+/*
+ The current estimates into `*out` (after `fl_adaptive_gms_finish`, if a step was deferred).
  */
 int fl_adaptive_gms_estimates(void *mem, FlAdaptiveGmsEstimates *out);
 
@@ -248,6 +269,19 @@ int fl_adaptive_gms_f32_step_checked(void *mem,
                                      const FlMeasurement *m,
                                      const FlSetpoint *r,
                                      double *u_out);
+
+/*
+ `fl_adaptive_gms_step_deferred_checked` in single precision.
+ */
+int fl_adaptive_gms_f32_step_deferred_checked(void *mem,
+                                              const FlMeasurement *m,
+                                              const FlSetpoint *r,
+                                              double *u_out);
+
+/*
+ `fl_adaptive_gms_finish` in single precision.
+ */
+int fl_adaptive_gms_f32_finish(void *mem);
 
 /*
  One sample: the force in newtons. On an error the last finite force, with the status in `fl_last_status`.

@@ -218,7 +218,44 @@ unsafe fn step_checked<C: Kind>(
     r: *const FlSetpoint,
     u_out: *mut f64,
 ) -> c_int {
-    guard(FlStatus::Internal as c_int, || step::<C>(mem, m, r, u_out) as c_int)
+    guard(FlStatus::Internal as c_int, || {
+        step::<C>(mem, m, r, u_out, false) as c_int
+    })
+}
+
+/// `fl_X_step_deferred_checked`: [`step_checked`] with the controller's learning left pending.
+unsafe fn step_deferred_checked<C: Kind>(
+    mem: *mut c_void,
+    m: *const FlMeasurement,
+    r: *const FlSetpoint,
+    u_out: *mut f64,
+) -> c_int {
+    guard(FlStatus::Internal as c_int, || {
+        step::<C>(mem, m, r, u_out, true) as c_int
+    })
+}
+
+/// `fl_X_finish`: the pending learning applied, the estimates checked, the status returned.
+unsafe fn finish_checked<C: Kind>(mem: *mut c_void) -> c_int {
+    guard(FlStatus::Internal as c_int, || {
+        let inst = match instance::<C>(mem) {
+            Ok(i) => i,
+            Err(e) => return e as c_int,
+        };
+        let status = if inst.head.faulted != 0 {
+            FlStatus::Faulted
+        } else {
+            inst.ctrl.finish_step(&mut inst.state);
+            if inst.ctrl.state_is_finite(&inst.state) {
+                FlStatus::Ok
+            } else {
+                inst.head.faulted = 1;
+                FlStatus::Faulted
+            }
+        };
+        inst.head.status = status as c_int;
+        status as c_int
+    })
 }
 
 /// `fl_X_step`: one sample, the force returned (the last finite one on an error).
@@ -228,7 +265,13 @@ unsafe fn step_value<C: Kind>(mem: *mut c_void, m: *const FlMeasurement, r: *con
     u
 }
 
-unsafe fn step<C: Kind>(mem: *mut c_void, m: *const FlMeasurement, r: *const FlSetpoint, u_out: *mut f64) -> FlStatus {
+unsafe fn step<C: Kind>(
+    mem: *mut c_void,
+    m: *const FlMeasurement,
+    r: *const FlSetpoint,
+    u_out: *mut f64,
+    deferred: bool,
+) -> FlStatus {
     let inst = match instance::<C>(mem) {
         Ok(i) => i,
         Err(e) => return e,
@@ -259,9 +302,12 @@ unsafe fn step<C: Kind>(mem: *mut c_void, m: *const FlMeasurement, r: *const FlS
                 a_m_per_s2: r.a_m_per_s2,
             };
             let mut terms = [0.0; 8];
-            let u = inst
-                .ctrl
-                .step(&mut inst.state, &meas, &sp, inst.head.sample_s, &mut terms);
+            let (c, dt) = (&inst.ctrl, inst.head.sample_s);
+            let u = if deferred {
+                c.step_deferred(&mut inst.state, &meas, &sp, dt, &mut terms)
+            } else {
+                c.step(&mut inst.state, &meas, &sp, dt, &mut terms)
+            };
             if u.is_finite() && inst.ctrl.state_is_finite(&inst.state) {
                 inst.head.last_u = u;
                 FlStatus::Ok
@@ -544,7 +590,32 @@ pub unsafe extern "C" fn fl_adaptive_gms_step_checked(
     step_checked::<AdaptiveGms>(mem, m, r, u_out)
 }
 
-/// The current estimates into `*out`.
+/// The force first, the learning later, for a drive that writes its output before the rest of the
+/// sample's work: `fl_adaptive_gms_step_checked`'s force and status, with the sample's adaptation
+/// laws left pending until `fl_adaptive_gms_finish` (or the next step, which applies them first).
+/// The estimates evolve exactly as under `fl_adaptive_gms_step_checked`. The check of this call
+/// covers the force and the estimates as the last sample's learning left them; this sample's
+/// learning is checked by `fl_adaptive_gms_finish`, after the force has gone out: a measurement
+/// that would overflow the learning (which `fl_adaptive_gms_step_checked` reports at once) is
+/// reported there, and the instance is faulted from then on.
+#[no_mangle]
+pub unsafe extern "C" fn fl_adaptive_gms_step_deferred_checked(
+    mem: *mut c_void,
+    m: *const FlMeasurement,
+    r: *const FlSetpoint,
+    u_out: *mut f64,
+) -> c_int {
+    step_deferred_checked::<AdaptiveGms>(mem, m, r, u_out)
+}
+
+/// Applies the learning `fl_adaptive_gms_step_deferred_checked` left pending (nothing if none is)
+/// and checks the estimates: the status returned (`FL_STATUS_FAULTED` if one is not finite).
+#[no_mangle]
+pub unsafe extern "C" fn fl_adaptive_gms_finish(mem: *mut c_void) -> c_int {
+    finish_checked::<AdaptiveGms>(mem)
+}
+
+/// The current estimates into `*out` (after `fl_adaptive_gms_finish`, if a step was deferred).
 #[no_mangle]
 pub unsafe extern "C" fn fl_adaptive_gms_estimates(mem: *mut c_void, out: *mut FlAdaptiveGmsEstimates) -> c_int {
     guard(FlStatus::Internal as c_int, || {
@@ -603,6 +674,23 @@ pub unsafe extern "C" fn fl_adaptive_gms_f32_step_checked(
     u_out: *mut f64,
 ) -> c_int {
     step_checked::<AdaptiveGmsF32>(mem, m, r, u_out)
+}
+
+/// `fl_adaptive_gms_step_deferred_checked` in single precision.
+#[no_mangle]
+pub unsafe extern "C" fn fl_adaptive_gms_f32_step_deferred_checked(
+    mem: *mut c_void,
+    m: *const FlMeasurement,
+    r: *const FlSetpoint,
+    u_out: *mut f64,
+) -> c_int {
+    step_deferred_checked::<AdaptiveGmsF32>(mem, m, r, u_out)
+}
+
+/// `fl_adaptive_gms_finish` in single precision.
+#[no_mangle]
+pub unsafe extern "C" fn fl_adaptive_gms_f32_finish(mem: *mut c_void) -> c_int {
+    finish_checked::<AdaptiveGmsF32>(mem)
 }
 
 /// One sample: the force in newtons. On an error the last finite force, with the status in `fl_last_status`.
