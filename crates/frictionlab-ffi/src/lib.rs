@@ -211,27 +211,17 @@ unsafe fn instance<'a, C: Kind>(mem: *mut c_void) -> Result<&'a mut Instance<C>,
     Ok(inst)
 }
 
-/// `fl_X_step_checked`: one sample behind the panic guard, the status returned.
+/// `fl_X_step_checked` (`deferred`: `fl_X_step_deferred_checked`, the controller's learning left
+/// pending): one sample behind the panic guard, the status returned.
 unsafe fn step_checked<C: Kind>(
     mem: *mut c_void,
     m: *const FlMeasurement,
     r: *const FlSetpoint,
     u_out: *mut f64,
+    deferred: bool,
 ) -> c_int {
     guard(FlStatus::Internal as c_int, || {
-        step::<C>(mem, m, r, u_out, false) as c_int
-    })
-}
-
-/// `fl_X_step_deferred_checked`: [`step_checked`] with the controller's learning left pending.
-unsafe fn step_deferred_checked<C: Kind>(
-    mem: *mut c_void,
-    m: *const FlMeasurement,
-    r: *const FlSetpoint,
-    u_out: *mut f64,
-) -> c_int {
-    guard(FlStatus::Internal as c_int, || {
-        step::<C>(mem, m, r, u_out, true) as c_int
+        step::<C>(mem, m, r, u_out, deferred) as c_int
     })
 }
 
@@ -261,7 +251,7 @@ unsafe fn finish_checked<C: Kind>(mem: *mut c_void) -> c_int {
 /// `fl_X_step`: one sample, the force returned (the last finite one on an error).
 unsafe fn step_value<C: Kind>(mem: *mut c_void, m: *const FlMeasurement, r: *const FlSetpoint) -> f64 {
     let mut u = 0.0;
-    step_checked::<C>(mem, m, r, &mut u);
+    step_checked::<C>(mem, m, r, &mut u, false);
     u
 }
 
@@ -390,7 +380,7 @@ pub unsafe extern "C" fn fl_pid_step_checked(
     r: *const FlSetpoint,
     u_out: *mut f64,
 ) -> c_int {
-    step_checked::<Pid>(mem, m, r, u_out)
+    step_checked::<Pid>(mem, m, r, u_out, false)
 }
 
 // --------------------------------------------------------------------------------- adaptive
@@ -587,7 +577,7 @@ pub unsafe extern "C" fn fl_adaptive_gms_step_checked(
     r: *const FlSetpoint,
     u_out: *mut f64,
 ) -> c_int {
-    step_checked::<AdaptiveGms>(mem, m, r, u_out)
+    step_checked::<AdaptiveGms>(mem, m, r, u_out, false)
 }
 
 /// The force first, the learning later, for a drive that writes its output before the rest of the
@@ -605,7 +595,7 @@ pub unsafe extern "C" fn fl_adaptive_gms_step_deferred_checked(
     r: *const FlSetpoint,
     u_out: *mut f64,
 ) -> c_int {
-    step_deferred_checked::<AdaptiveGms>(mem, m, r, u_out)
+    step_checked::<AdaptiveGms>(mem, m, r, u_out, true)
 }
 
 /// Applies the learning `fl_adaptive_gms_step_deferred_checked` left pending (nothing if none is)
@@ -673,7 +663,7 @@ pub unsafe extern "C" fn fl_adaptive_gms_f32_step_checked(
     r: *const FlSetpoint,
     u_out: *mut f64,
 ) -> c_int {
-    step_checked::<AdaptiveGmsF32>(mem, m, r, u_out)
+    step_checked::<AdaptiveGmsF32>(mem, m, r, u_out, false)
 }
 
 /// `fl_adaptive_gms_step_deferred_checked` in single precision.
@@ -684,7 +674,7 @@ pub unsafe extern "C" fn fl_adaptive_gms_f32_step_deferred_checked(
     r: *const FlSetpoint,
     u_out: *mut f64,
 ) -> c_int {
-    step_deferred_checked::<AdaptiveGmsF32>(mem, m, r, u_out)
+    step_checked::<AdaptiveGmsF32>(mem, m, r, u_out, true)
 }
 
 /// `fl_adaptive_gms_finish` in single precision.
@@ -794,5 +784,5 @@ pub unsafe extern "C" fn fl_model_based_step_checked(
     r: *const FlSetpoint,
     u_out: *mut f64,
 ) -> c_int {
-    step_checked::<ModelBased<FixedGms>>(mem, m, r, u_out)
+    step_checked::<ModelBased<FixedGms>>(mem, m, r, u_out, false)
 }

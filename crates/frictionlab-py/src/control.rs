@@ -17,7 +17,7 @@ use frictionlab_sim::{run_indexed, Simulate, SweepController, SweepOptions};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::rows;
+use crate::convert::{model_names, rows};
 use crate::error::{param, sim, InputError};
 use crate::model::{with_model_based, with_plant, AnyJob, AnyModelBased};
 use frictionlab_core::friction::FrictionModel;
@@ -525,17 +525,7 @@ fn package<'py, F: FrictionModel, S, M>(
     d.set_item("flags", rows(py, cols.flags, l.rows)?)?;
     d.set_item("term_names", names.to_vec())?;
     d.set_item("extra_names", extra_names.to_vec())?;
-    let m = plant.friction();
-    d.set_item(
-        "state_names",
-        (0..m.states())
-            .map(|i| m.state_label(i).to_string())
-            .collect::<Vec<_>>(),
-    )?;
-    d.set_item(
-        "flag_names",
-        (0..m.modes()).map(|i| m.mode_label(i).to_string()).collect::<Vec<_>>(),
-    )?;
+    model_names(&d, plant.friction())?;
     d.set_item("breakaway_counts", run.counts.breakaway)?;
     d.set_item("stick_counts", run.counts.stick)?;
     d.set_item("steps", run.steps)?;

@@ -54,6 +54,11 @@ pub fn model_series<'py, F: FrictionModel>(
     let py = d.py();
     d.set_item("states", rows(py, states, model.states())?)?;
     d.set_item("flags", rows(py, flags, model.modes())?)?;
+    model_names(d, model)
+}
+
+/// A friction model's `state_names` and `flag_names` into `d`.
+pub fn model_names<F: FrictionModel>(d: &Bound<'_, PyDict>, model: &F) -> PyResult<()> {
     let names = |n: usize, f: &dyn Fn(usize) -> String| (0..n).map(f).collect::<Vec<_>>();
     d.set_item(
         "state_names",

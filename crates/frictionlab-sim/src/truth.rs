@@ -106,14 +106,19 @@ impl LyapunovWithoutDelta {
 pub fn true_model_on_regressor(c: &AdaptiveGms, s: &AdaptiveGmsState, truth: &AdaptiveTruth, v: f64) -> f64 {
     let p = c.params();
     let pw = c.slip_powers(v);
-    let mut f = 0.0;
-    for i in 0..p.blocks {
-        match s.slip_direction[i] {
-            0 => f += s.stick_offset_n[i] + truth.stiffness_n_per_m[i] * s.deflection_m[i],
-            d => f += d as f64 * (0..p.order).map(|j| truth.theta_slip[i][j] * pw[j]).sum::<f64>(),
-        }
+    (0..p.blocks)
+        .map(|i| true_block_force(s, truth, i, &pw[..p.order]))
+        .sum()
+}
+
+/// Block i's part of [`true_model_on_regressor`] on the slip regressor's powers `pw` (n of them): a
+/// sticking block `c_i + k_i ω_i`, a slipping one `sgn θ_iᵀ[1, w, …]`.
+#[inline(always)]
+fn true_block_force(s: &AdaptiveGmsState, truth: &AdaptiveTruth, i: usize, pw: &[f64]) -> f64 {
+    match s.slip_direction[i] {
+        0 => s.stick_offset_n[i] + truth.stiffness_n_per_m[i] * s.deflection_m[i],
+        d => d as f64 * pw.iter().zip(&truth.theta_slip[i]).map(|(p, t)| t * p).sum::<f64>(),
     }
-    f
 }
 
 /// What a closed-loop run records of the adaptive compensator at each sample, for
@@ -155,23 +160,12 @@ impl<'a> AdaptiveRecord<'a> {
 
     /// Writes one sample's values, named by [`AdaptiveRecord::names`], to `out[..self.width()]`.
     ///
-    /// Runs at every recorded sample, so it is written for each polynomial order at compile time
-    /// (as the law is) and in one pass over the blocks; β̂ is summed in the order
-    /// [`AdaptiveGms::betas`] sums it, so the two agree to the last bit.
+    /// Runs at every recorded sample, so it is compiled for each polynomial order (as the law is):
+    /// β̂ by [`AdaptiveGms::betas_of_order`], V₀ and the model error block by block as
+    /// [`LyapunovWithoutDelta::eval`] and [`true_model_on_regressor`] sum them.
     #[inline]
     pub fn record(&self, s: &AdaptiveGmsState, m: &Measurement, truth: &Truth, r: &Setpoint, out: &mut [f64]) {
-        match self.compensator.params().order {
-            1 => self.record_order::<1>(s, m, truth, r, out),
-            2 => self.record_order::<2>(s, m, truth, r, out),
-            3 => self.record_order::<3>(s, m, truth, r, out),
-            4 => self.record_order::<4>(s, m, truth, r, out),
-            5 => self.record_order::<5>(s, m, truth, r, out),
-            6 => self.record_order::<6>(s, m, truth, r, out),
-            7 => self.record_order::<7>(s, m, truth, r, out),
-            8 => self.record_order::<8>(s, m, truth, r, out),
-            9 => self.record_order::<9>(s, m, truth, r, out),
-            _ => self.record_order::<MAX_ORDER>(s, m, truth, r, out), // the compensator allows 1..=10
-        }
+        frictionlab_core::with_order!(self.compensator.params().order, NO => self.record_order::<NO>(s, m, truth, r, out))
     }
 
     #[inline(always)]
@@ -187,55 +181,28 @@ impl<'a> AdaptiveRecord<'a> {
         let p = c.params();
         let nb = p.blocks;
         let out = &mut out[..NO + 2 * nb + 2 + if self.truth.is_some() { 2 } else { 0 }];
-        // β̂ = Q Σ_i ψ_i
-        let q = c.gain_eigenvectors();
-        let mut psi_sum = [0.0; NO];
-        for (l, ps) in psi_sum.iter_mut().enumerate() {
-            let mut acc = 0.0;
-            for psi in &s.slip_coordinates()[..nb] {
-                acc += psi[l];
-            }
-            *ps = acc;
-        }
-        for j in 0..NO {
-            let mut acc = 0.0;
-            for l in 0..NO {
-                acc += q[j][l] * psi_sum[l];
-            }
-            out[j] = acc;
-        }
+        out[..NO].copy_from_slice(&c.betas_of_order::<NO>(s));
         out[NO + nb] = s.mass_kg;
         out[NO + nb + 1] = s.delta_n;
+        for i in 0..nb {
+            out[NO + i] = s.stiffness_n_per_m[i];
+            out[NO + nb + 2 + i] = if s.slip_direction[i] == 0 { 1.0 } else { 0.0 };
+        }
         let Some((tr, lyapunov)) = &self.truth else {
-            for i in 0..nb {
-                out[NO + i] = s.stiffness_n_per_m[i];
-                out[NO + nb + 2 + i] = if s.slip_direction[i] == 0 { 1.0 } else { 0.0 };
-            }
             return;
         };
         // the errors of eqs. (18)-(19), as the compensator forms them
         let e1 = r.x_m - m.x_m;
         let e2 = (r.v_m_per_s - m.v_m_per_s) + p.kappa * e1;
-        // per block: the read-outs, its terms of V₀ (see `LyapunovWithoutDelta::eval`) and of θᵀω̂
-        // (see `true_model_on_regressor`), in one pass
+        // per block: its terms of V₀ (`LyapunovWithoutDelta::eval`'s) and of θᵀω̂
+        // (`true_model_on_regressor`'s), in one pass over the blocks on the order's powers: 189-196
+        // ns a recorded sample against 208-212 calling the two (profile_record, interleaved)
         let pw: [f64; NO] = c.slip_powers_of_order(m.v_m_per_s);
         let mut per_block = [0.0; MAX_BLOCKS];
         let mut model = 0.0;
-        for i in 0..nb {
-            let k = s.stiffness_n_per_m[i];
-            let d = s.slip_direction[i];
-            out[NO + i] = k;
-            out[NO + nb + 2 + i] = if d == 0 { 1.0 } else { 0.0 };
-            per_block[i] = lyapunov.block_term(s, i);
-            model += if d == 0 {
-                s.stick_offset_n[i] + tr.stiffness_n_per_m[i] * s.deflection_m[i]
-            } else {
-                let mut acc = 0.0;
-                for j in 0..NO {
-                    acc += tr.theta_slip[i][j] * pw[j];
-                }
-                d as f64 * acc
-            };
+        for (i, b) in per_block.iter_mut().enumerate().take(nb) {
+            *b = lyapunov.block_term(s, i);
+            model += true_block_force(s, tr, i, &pw);
         }
         out[NO + 2 * nb + 2] = lyapunov.combine(s, e1, e2, &per_block);
         out[NO + 2 * nb + 3] = truth.friction_n - model;

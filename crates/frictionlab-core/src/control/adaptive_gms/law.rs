@@ -159,36 +159,14 @@ impl<T: Real> Law<T> {
         terms: &mut [f64],
         defer: bool,
     ) -> f64 {
-        match self.order {
-            1 => self.step_order::<1>(s, m, r, dt, terms, defer),
-            2 => self.step_order::<2>(s, m, r, dt, terms, defer),
-            3 => self.step_order::<3>(s, m, r, dt, terms, defer),
-            4 => self.step_order::<4>(s, m, r, dt, terms, defer),
-            5 => self.step_order::<5>(s, m, r, dt, terms, defer),
-            6 => self.step_order::<6>(s, m, r, dt, terms, defer),
-            7 => self.step_order::<7>(s, m, r, dt, terms, defer),
-            8 => self.step_order::<8>(s, m, r, dt, terms, defer),
-            9 => self.step_order::<9>(s, m, r, dt, terms, defer),
-            _ => self.step_order::<MAX_ORDER>(s, m, r, dt, terms, defer), // `new` allows 1..=10 only
-        }
+        crate::with_order!(self.order, NO => self.step_order::<NO>(s, m, r, dt, terms, defer))
     }
 
     /// Applies the adaptation laws left pending by a deferred step, if any.
     #[inline(always)]
     pub(super) fn finish(&self, s: &mut AdaptiveGmsStateOf<T>) {
         if let Some(p) = s.pending.take() {
-            match self.order {
-                1 => self.adapt::<1>(s, &p),
-                2 => self.adapt::<2>(s, &p),
-                3 => self.adapt::<3>(s, &p),
-                4 => self.adapt::<4>(s, &p),
-                5 => self.adapt::<5>(s, &p),
-                6 => self.adapt::<6>(s, &p),
-                7 => self.adapt::<7>(s, &p),
-                8 => self.adapt::<8>(s, &p),
-                9 => self.adapt::<9>(s, &p),
-                _ => self.adapt::<MAX_ORDER>(s, &p),
-            }
+            crate::with_order!(self.order, NO => self.adapt::<NO>(s, &p))
         }
     }
 

@@ -27,6 +27,58 @@
 //!   monomials on Ω, which equalises the convergence rates of β_1..β_n); σ_θ is one scalar, so the
 //!   leakage is `σ_θ Γ_θ θ̂`, as eq. (30) is written.
 
+/// `$body` with `$n` a `const usize` equal to the polynomial order `$order` (1 to
+/// [`MAX_ORDER`](crate::control::MAX_ORDER), which [`AdaptiveGms::new`] allows; anything else is
+/// taken as `MAX_ORDER`): for code that keeps its vectors of the order's length in registers, as
+/// the law, its read-outs and the simulation's record of them do.
+#[macro_export]
+macro_rules! with_order {
+    ($order:expr, $n:ident => $body:expr) => {
+        match $order {
+            1 => {
+                const $n: usize = 1;
+                $body
+            }
+            2 => {
+                const $n: usize = 2;
+                $body
+            }
+            3 => {
+                const $n: usize = 3;
+                $body
+            }
+            4 => {
+                const $n: usize = 4;
+                $body
+            }
+            5 => {
+                const $n: usize = 5;
+                $body
+            }
+            6 => {
+                const $n: usize = 6;
+                $body
+            }
+            7 => {
+                const $n: usize = 7;
+                $body
+            }
+            8 => {
+                const $n: usize = 8;
+                $body
+            }
+            9 => {
+                const $n: usize = 9;
+                $body
+            }
+            _ => {
+                const $n: usize = $crate::control::MAX_ORDER;
+                $body
+            }
+        }
+    };
+}
+
 mod design;
 mod law;
 mod linalg;
@@ -202,22 +254,24 @@ impl AdaptiveGms {
     /// Every β̂_j at once (the first n entries; the rest are 0): what [`AdaptiveGms::beta`] gives for
     /// each j, summing the blocks once instead of once per j.
     pub fn betas(&self, s: &AdaptiveGmsState) -> [f64; MAX_ORDER] {
-        let n = self.p.order;
-        let mut psi_sum = [0.0; MAX_ORDER];
-        for (l, ps) in psi_sum.iter_mut().enumerate().take(n) {
-            *ps = s.psi[..self.p.blocks].iter().map(|psi| psi[l]).sum::<f64>();
-        }
         let mut out = [0.0; MAX_ORDER];
-        for (j, o) in out.iter_mut().enumerate().take(n) {
-            *o = (0..n).map(|l| self.law.q[j][l] * psi_sum[l]).sum();
-        }
+        crate::with_order!(self.p.order, N => out[..N].copy_from_slice(&self.betas_of_order::<N>(s)));
         out
     }
 
-    /// Γ_slip's eigenvectors: `q[j][l]` is component j of eigenvector l (the first n of each;
-    /// Γ_slip = Q diag(λ) Qᵀ, θ = Qψ).
-    pub fn gain_eigenvectors(&self) -> &[[f64; MAX_ORDER]; MAX_ORDER] {
-        &self.law.q
+    /// [`Self::betas`] as an array of the order, `N` = n (for a caller that dispatches on n,
+    /// [`with_order!`](crate::with_order)): `β̂ = Q Σ_i ψ_i`.
+    #[inline(always)]
+    pub fn betas_of_order<const N: usize>(&self, s: &AdaptiveGmsState) -> [f64; N] {
+        let mut psi_sum = [0.0; N];
+        for (l, ps) in psi_sum.iter_mut().enumerate() {
+            *ps = s.psi[..self.p.blocks].iter().map(|psi| psi[l]).sum::<f64>();
+        }
+        let mut out = [0.0; N];
+        for (j, o) in out.iter_mut().enumerate() {
+            *o = (0..N).map(|l| self.law.q[j][l] * psi_sum[l]).sum();
+        }
+        out
     }
 
     /// Γ_slip's eigenvalues λ_l (the first n; Γ_slip = Q diag(λ) Qᵀ).
