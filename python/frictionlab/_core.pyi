@@ -4,6 +4,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 DEFAULT_DT_S: float
+MAX_RATE_TIMES_STEP: float
 DEFAULT_SAMPLE_S: float
 
 class ParameterError(ValueError): ...
@@ -41,7 +42,7 @@ class PlantModel:
 
 class RunOptions:
     def __init__(self, *, dt: float, record_every: int = 1, switching: str = "locate", log_switches: int = 0,
-                 max_steps: int = ...) -> None: ...
+                 max_steps: int = ..., max_rate_times_step: float = ...) -> None: ...
 
 class InitialState:
     def __init__(self, x_m: float = 0.0, v_m_per_s: float = 0.0, states: Optional[Sequence[float]] = None) -> None: ...
@@ -51,7 +52,8 @@ def simulate_zoh(plant: PlantModel, t: np.ndarray, u: np.ndarray, options: RunOp
 def simulate_callable(plant: PlantModel, force: Callable[[float], float], t_end: float, options: RunOptions,
                       initial: Optional[InitialState] = None) -> Dict[str, Any]: ...
 def simulate_motion(friction: Friction, t: np.ndarray, x: np.ndarray, *,
-                    forces0: Optional[Sequence[float]] = None) -> Dict[str, Any]: ...
+                    forces0: Optional[Sequence[float]] = None,
+                    max_rate_times_step: Optional[float] = None) -> Dict[str, Any]: ...
 class Pid:
     def __init__(self, kp: float, ki: float, kd: float, integral_limit_n: Optional[float] = None) -> None: ...
 

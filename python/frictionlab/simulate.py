@@ -18,6 +18,7 @@ __all__ = ["simulate", "simulate_motion", "simulate_batch", "simulate_feedback",
 #: Default largest integration step [s]: RK4 with located switches gives |x - x_exact| of order
 #: 1e-13..1e-12 m on the paper's plant under +-1.2 N profiles (see docs/numerics.md).
 DEFAULT_DT_S: float = _core.DEFAULT_DT_S
+MAX_RATE_TIMES_STEP: float = _core.MAX_RATE_TIMES_STEP
 
 
 
@@ -82,7 +83,8 @@ Force = Union[ForceProfile, Callable[[float], float], float, tuple]
 
 def simulate(plant: Plant, force: Force, *, t_end: Optional[float] = None, dt: float = DEFAULT_DT_S,
              record_every: int = 1, initial: Optional[InitialState] = None, switching: str = "locate",
-             log_switches: int = 0, max_steps: int = 1_000_000_000) -> SimulationResult:
+             log_switches: int = 0, max_steps: int = 1_000_000_000,
+             max_rate_times_step: float = MAX_RATE_TIMES_STEP) -> SimulationResult:
     """Simulate ``m x'' = u - F_f`` under a force input.
 
     Parameters
@@ -106,6 +108,10 @@ def simulate(plant: Plant, force: Force, *, t_end: Optional[float] = None, dt: f
         Keep a log of the first this-many switches in ``result.switches``.
     max_steps : int
         Refuse a run that would need more RK4 steps than this (a guard against a mistyped time).
+    max_rate_times_step : float
+        The largest ``|lambda| h`` of a step for a stiff model (the bristle models at speed), lambda its
+        fastest rate (default 0.5; in (0, 2.5]). Where this bound, not ``dt``, sets the step, it is the
+        knob that refines the run. GMS's own integrator ignores it.
 
     Returns
     -------
@@ -124,7 +130,8 @@ def simulate(plant: Plant, force: Force, *, t_end: Optional[float] = None, dt: f
         raise InputError(f"invalid plant = {plant!r:.80}: expected a frictionlab.Plant")
     initial = initial or InitialState()
     options = _core.RunOptions(dt=float(dt), record_every=int(record_every), switching=str(switching),
-                               log_switches=int(log_switches), max_steps=int(max_steps))
+                               log_switches=int(log_switches), max_steps=int(max_steps),
+                               max_rate_times_step=float(max_rate_times_step))
     start = _core.InitialState(float(initial.x_m), float(initial.v_m_per_s), initial._states())
     if isinstance(force, tuple) and len(force) == 2:
         force = ForceProfile(*force)
@@ -167,14 +174,18 @@ def simulate_feedback(plant: Plant, *, kp: float, kv: float = 0.0, ki: float = 0
 
 
 def simulate_motion(friction, t, x, *, initial_block_forces: Optional[Sequence[float]] = None,
-                    initial_states: Optional[Sequence[float]] = None) -> MotionResult:
+                    initial_states: Optional[Sequence[float]] = None,
+                    max_rate_times_step: Optional[float] = None) -> MotionResult:
     """Friction of ``friction`` (any model) under the prescribed motion ``x(t)``, linear between samples.
 
     The velocity is constant on each segment, where GMS, Maxwell-slip, LuGre and Dahl have
-    closed-form solutions: the result is exact for that motion (no integration error); the
-    elasto-plastic model is integrated by RK4 in sub-steps of 0.05 bristle time constants. This is how
-    friction is characterised on a rig: presliding hysteresis, Stribeck curves from constant-velocity
-    sweeps. ``initial_block_forces`` (GMS, Maxwell-slip) and ``initial_states`` are the same; give one.
+    closed-form solutions: the result is exact for that motion (no integration error). The
+    elasto-plastic model is exact in its elastic and plastic zones and integrated by RK4 in its blend
+    (between z_ba and z_max), in sub-steps of at most ``max_rate_times_step`` over the bristle's fastest
+    rate there (default 0.05: the force to about 1e-10 of its scale; the knob a convergence study
+    varies, in (0, 2.5]; the exact models ignore it). This is how friction is characterised on a rig:
+    presliding hysteresis, Stribeck curves from constant-velocity sweeps. ``initial_block_forces``
+    (GMS, Maxwell-slip) and ``initial_states`` are the same; give one.
 
     Examples
     --------
@@ -192,7 +203,8 @@ def simulate_motion(friction, t, x, *, initial_block_forces: Optional[Sequence[f
     t, x = array("t", t), array("x", x)
     z0 = initial_states if initial_states is not None else initial_block_forces
     f0 = None if z0 is None else [float(f) for f in z0]
-    d = _core.simulate_motion(friction._handle, t, x, forces0=f0)
+    rate_step = None if max_rate_times_step is None else float(max_rate_times_step)
+    d = _core.simulate_motion(friction._handle, t, x, forces0=f0, max_rate_times_step=rate_step)
     return MotionResult(time=t, x=x, v=d["v"], friction=d["friction"],
                         block_forces=d["states"].T, sticking=d["flags"].T,
                         breakaway_counts=np.asarray(d["breakaway_counts"]), stick_counts=np.asarray(d["stick_counts"]),

@@ -5,7 +5,7 @@
 
 use frictionlab_core::friction::{Dahl, ElastoPlastic, FrictionModel, LuGre, MaxwellSlip, Static, Transition};
 use frictionlab_core::stribeck::{ExponentialStribeck, PolynomialStribeck, Stribeck, StribeckCurve};
-use frictionlab_sim::motion::run_motion;
+use frictionlab_sim::motion::{run_motion, run_motion_with, MotionOptions};
 use frictionlab_sim::{Plant, PlantState, RunOptions, RunOutput, SimError, SwitchHandling};
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
@@ -244,9 +244,17 @@ struct PyRunOptions {
 #[pymethods]
 impl PyRunOptions {
     #[new]
-    #[pyo3(signature = (*, dt, record_every = 1, switching = "locate", log_switches = 0, max_steps = frictionlab_sim::error::DEFAULT_MAX_STEPS))]
-    fn new(dt: f64, record_every: usize, switching: &str, log_switches: usize, max_steps: u64) -> PyResult<Self> {
+    #[pyo3(signature = (*, dt, record_every = 1, switching = "locate", log_switches = 0, max_steps = frictionlab_sim::error::DEFAULT_MAX_STEPS, max_rate_times_step = frictionlab_sim::integrate::hybrid::MAX_RATE_TIMES_STEP))]
+    fn new(
+        dt: f64,
+        record_every: usize,
+        switching: &str,
+        log_switches: usize,
+        max_steps: u64,
+        max_rate_times_step: f64,
+    ) -> PyResult<Self> {
         frictionlab_sim::error::check_step("dt", dt).map_err(sim)?;
+        frictionlab_sim::error::check_rate_step(max_rate_times_step).map_err(sim)?;
         if record_every == 0 {
             return Err(InputError::new_err("invalid record_every = 0: it must be >= 1"));
         }
@@ -257,6 +265,7 @@ impl PyRunOptions {
                 handling: handling(switching)?,
                 max_steps,
                 log_switches,
+                max_rate_times_step,
                 ..RunOptions::default()
             },
         })
@@ -385,18 +394,23 @@ fn simulate_callable_on<'py, F: frictionlab_sim::Simulate>(
 
 /// Friction under a prescribed motion x(t), linear between samples (exact for that motion).
 #[pyfunction]
-#[pyo3(signature = (friction, t, x, *, forces0 = None))]
+#[pyo3(signature = (friction, t, x, *, forces0 = None, max_rate_times_step = None))]
 fn simulate_motion<'py>(
     py: Python<'py>,
     friction: &Friction,
     t: PyReadonlyArray1<'py, f64>,
     x: PyReadonlyArray1<'py, f64>,
     forces0: Option<Vec<f64>>,
+    max_rate_times_step: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (t, x) = (t.as_slice()?.to_vec(), x.as_slice()?.to_vec());
+    let mut opts = MotionOptions::default();
+    if let Some(c) = max_rate_times_step {
+        opts.max_rate_times_step = c;
+    }
     let d = PyDict::new(py);
     let out = with_model!(&friction.inner, m => {
-        let out = py.detach(|| run_motion(m, &t, &x, forces0.as_deref())).map_err(sim)?;
+        let out = py.detach(|| run_motion_with(m, &t, &x, forces0.as_deref(), &opts)).map_err(sim)?;
         model_series(&d, m, out.states.clone(), out.flags.clone())?;
         out
     });
@@ -646,5 +660,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InputError", m.py().get_type::<InputError>())?;
     m.add("SimulationError", m.py().get_type::<SimulationError>())?;
     m.add("DEFAULT_DT_S", frictionlab_sim::DEFAULT_DT_S)?;
+    m.add(
+        "MAX_RATE_TIMES_STEP",
+        frictionlab_sim::integrate::hybrid::MAX_RATE_TIMES_STEP,
+    )?;
     Ok(())
 }

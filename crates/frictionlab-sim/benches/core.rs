@@ -164,5 +164,60 @@ fn pd_second(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, pieces, pd_second);
+/// The elasto-plastic model at breakaway deflections up to 0.99 F_C/σ₀, where its blend is narrow
+/// and steep: prescribed motion (the 30-reversal motion of `tests/test_elasto_plastic.py`, per sample
+/// of 1e-4 s) and a 1 kg body under a held force profile (per 1e-4 s grid step).
+fn elasto_plastic_breakaway(c: &mut Criterion) {
+    use frictionlab_core::friction::ElastoPlastic;
+    use frictionlab_sim::{motion::run_motion, run_zoh, RunOptions};
+    let curve = ExponentialStribeck::new(1.0, 1.5, 1e-3, 2.0).unwrap();
+    let n = 5001;
+    let t: Vec<f64> = (0..n).map(|k| k as f64 * 1e-4).collect();
+    let x: Vec<f64> = t
+        .iter()
+        .map(|&t| {
+            let tau = if t < 0.4 {
+                t
+            } else if t < 0.43 {
+                0.4
+            } else {
+                t - 0.03
+            };
+            let w = 2.0 * std::f64::consts::PI;
+            2e-3 * (w * 3.0 * tau).sin() + 3e-6 * (w * 30.0 * tau).sin() + 1e-5 * tau
+        })
+        .collect();
+    let tk: Vec<f64> = (0..501).map(|k| k as f64 * 1e-3).collect();
+    let uk: Vec<f64> = tk
+        .iter()
+        .map(|&t| {
+            let w = 2.0 * std::f64::consts::PI;
+            2.5 * (w * 6.0 * (t + 0.01)).sin() + 1.2 * (w * 45.0 * t).sin()
+        })
+        .collect();
+    let mut motion = c.benchmark_group("elasto_plastic_motion_per_sample");
+    motion.throughput(Throughput::Elements(n as u64 - 1));
+    for frac in [0.5, 0.9, 0.99] {
+        let m = ElastoPlastic::new(1e5, 1e5f64.sqrt(), 0.4, frac * 1e-5, curve).unwrap();
+        motion.bench_with_input(BenchmarkId::new("z_ba_over_zmax", frac), &m, |b, m| {
+            b.iter(|| run_motion(m, &t, &x, None).unwrap())
+        });
+    }
+    motion.finish();
+    let mut pushes = c.benchmark_group("elasto_plastic_simulate_per_grid_step");
+    pushes.throughput(Throughput::Elements(5000));
+    for frac in [0.5, 0.9, 0.99] {
+        let plant = Plant::new(
+            1.0,
+            ElastoPlastic::new(1e5, 1e5f64.sqrt(), 0.4, frac * 1e-5, curve).unwrap(),
+        )
+        .unwrap();
+        pushes.bench_with_input(BenchmarkId::new("z_ba_over_zmax", frac), &plant, |b, p| {
+            b.iter(|| run_zoh(p, p.rest_state(), &tk, &uk, &RunOptions::default()).unwrap())
+        });
+    }
+    pushes.finish();
+}
+
+criterion_group!(benches, pieces, pd_second, elasto_plastic_breakaway);
 criterion_main!(benches);

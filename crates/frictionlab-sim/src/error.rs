@@ -55,6 +55,25 @@ pub fn check_step(field: &str, dt: f64) -> Result<f64, SimError> {
     Ok(dt)
 }
 
+/// The largest `|λ| h` an explicit step may be given: below RK4's stability limit on a decaying
+/// mode (2.785), with a margin.
+pub const LARGEST_RATE_TIMES_STEP: f64 = 2.5;
+
+/// Rejects a bound on `|λ| h` (a stiff model's step against its fastest rate) that is not in
+/// `(0, LARGEST_RATE_TIMES_STEP]`.
+pub fn check_rate_step(value: f64) -> Result<f64, SimError> {
+    if !(value > 0.0 && value <= LARGEST_RATE_TIMES_STEP) {
+        return Err(SimError::input(
+            "max_rate_times_step",
+            format!(
+                "{}; it must be a number > 0 and <= {LARGEST_RATE_TIMES_STEP} (RK4's stability limit is 2.785)",
+                Num(value)
+            ),
+        ));
+    }
+    Ok(value)
+}
+
 /// Rejects time grids that are not finite and strictly increasing.
 pub fn check_times(field: &str, t: &[f64]) -> Result<(), SimError> {
     if t.len() < 2 {

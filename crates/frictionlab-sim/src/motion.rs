@@ -8,7 +8,7 @@
 
 use frictionlab_core::friction::{FrictionModel, Transition};
 
-use crate::error::{check_finite, check_times, SimError};
+use crate::error::{check_finite, check_rate_step, check_times, SimError};
 use crate::integrate::SwitchCounts;
 
 /// Friction under a prescribed, piecewise-linear motion.
@@ -24,6 +24,24 @@ pub struct MotionOutput {
     pub counts: SwitchCounts,
 }
 
+/// Options of a prescribed-motion run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MotionOptions {
+    /// The largest `|λ| h` of a numerical sub-step, for a model without a closed form at constant
+    /// velocity ([`FrictionModel::advance_at_constant_velocity_bounded`]: the elasto-plastic blend);
+    /// the others are exact and ignore it. Default
+    /// [`DEFAULT_MAX_RATE_TIMES_STEP`](frictionlab_core::friction::elasto_plastic::DEFAULT_MAX_RATE_TIMES_STEP).
+    pub max_rate_times_step: f64,
+}
+
+impl Default for MotionOptions {
+    fn default() -> Self {
+        Self {
+            max_rate_times_step: frictionlab_core::friction::elasto_plastic::DEFAULT_MAX_RATE_TIMES_STEP,
+        }
+    }
+}
+
 /// Drives `model` through `x(t)` (linear between samples), from every element in its rest mode
 /// with the internal states `initial_states` (zeros if `None`; GMS: sticking block forces).
 pub fn run_motion<F: FrictionModel>(
@@ -32,6 +50,18 @@ pub fn run_motion<F: FrictionModel>(
     x: &[f64],
     initial_states: Option<&[f64]>,
 ) -> Result<MotionOutput, SimError> {
+    run_motion_with(model, t, x, initial_states, &MotionOptions::default())
+}
+
+/// [`run_motion`] with its options.
+pub fn run_motion_with<F: FrictionModel>(
+    model: &F,
+    t: &[f64],
+    x: &[f64],
+    initial_states: Option<&[f64]>,
+    opts: &MotionOptions,
+) -> Result<MotionOutput, SimError> {
+    check_rate_step(opts.max_rate_times_step)?;
     check_times("t", t)?;
     if x.len() != t.len() {
         return Err(SimError::input(
@@ -74,10 +104,11 @@ pub fn run_motion<F: FrictionModel>(
     for k in 0..len - 1 {
         let dt = t[k + 1] - t[k];
         let v = (x[k + 1] - x[k]) / dt;
-        model.advance_at_constant_velocity(v, dt, &mut forces, &mut modes, |i, tr: Transition| match tr {
+        let count = |i, tr: Transition| match tr {
             Transition::Breakaway => counts.breakaway[i] += 1,
             Transition::Stick => counts.stick[i] += 1,
-        });
+        };
+        model.advance_at_constant_velocity_bounded(v, dt, opts.max_rate_times_step, &mut forces, &mut modes, count);
         if let Some(i) = forces.iter().position(|f| !f.is_finite()) {
             return Err(SimError::NonFinite {
                 t_s: t[k + 1],

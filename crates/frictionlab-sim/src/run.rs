@@ -2,7 +2,7 @@
 
 use frictionlab_core::friction::{BlockMode, FrictionModel};
 
-use crate::error::{check_budget, check_finite, check_step, check_times, SimError, DEFAULT_MAX_STEPS};
+use crate::error::{check_budget, check_finite, check_rate_step, check_step, check_times, SimError, DEFAULT_MAX_STEPS};
 use crate::integrate::{Simulate, Stepper, StepperOptions, SwitchCounts, SwitchEvent, SwitchHandling};
 use crate::plant::{Plant, PlantState};
 use crate::record::{Recorder, Recording};
@@ -27,6 +27,10 @@ pub struct RunOptions {
     /// ([`Integrator::set_composed_runs`](crate::Integrator::set_composed_runs)); default true. The
     /// two agree to round-off; off is there to check that.
     pub composed_runs: bool,
+    /// The largest `|λ| h` of a step where a stiff model bounds it by its fastest rate
+    /// ([`StepperOptions::max_rate_times_step`]); default
+    /// [`MAX_RATE_TIMES_STEP`](crate::integrate::hybrid::MAX_RATE_TIMES_STEP).
+    pub max_rate_times_step: f64,
 }
 
 /// Default step: measured to keep |x − x_ref| near 1e-12 m (≤ 3e-12 m) on force profiles of the
@@ -43,6 +47,7 @@ impl Default for RunOptions {
             log_switches: 0,
             stribeck_series: true,
             composed_runs: true,
+            max_rate_times_step: crate::integrate::hybrid::MAX_RATE_TIMES_STEP,
         }
     }
 }
@@ -65,7 +70,9 @@ fn start<F: Simulate>(
     opts: &RunOptions,
 ) -> Result<F::Stepper, SimError> {
     let mut integ = F::Stepper::for_plant(plant, opts.dt_s, opts.handling)?;
+    check_rate_step(opts.max_rate_times_step)?;
     integ.configure(&StepperOptions {
+        max_rate_times_step: opts.max_rate_times_step,
         log_switches: opts.log_switches,
         stribeck_series: opts.stribeck_series,
         composed_runs: opts.composed_runs,

@@ -98,8 +98,11 @@ fn dissipation<F: FrictionModel>(m: &F, modes: &[F::Mode], v: f64, z: &[f64], st
     m.friction(v, z) * v - storage_gradient.iter().zip(&rates).map(|(g, r)| g * r).sum::<f64>()
 }
 
-fn bristle_dissipation<F: FrictionModel<Mode = Direction>>(m: &F, sigma0: f64, v: f64, z: f64) -> f64 {
-    dissipation(m, &[Direction::of(v)], v, &[z], &[sigma0 * z])
+/// The dissipation of a one-state bristle model in the modes its rules give at (v, z).
+fn bristle_dissipation<F: FrictionModel>(m: &F, sigma0: f64, v: f64, z: f64) -> f64 {
+    let mut modes = [m.rest_mode()];
+    m.update_modes(v, &[z], &mut modes, |_, _| {});
+    dissipation(m, &modes, v, &[z], &[sigma0 * z])
 }
 
 /// Speeds from 1e-7 to 1 m/s both ways, and bristle deflections over the invariant set |z| ≤ F_S/σ₀.
@@ -427,4 +430,55 @@ fn a_bristle_state_that_leaves_its_bound_is_reported_with_the_time() {
     )
     .unwrap();
     assert!(o.recording.states.iter().all(|z| z.abs() <= 1.5e-5 * (1.0 + 1e-9)));
+}
+
+/// `|∂ż/∂z|` of a one-state bristle model in the modes its rules give at (v, z), by a central
+/// difference that stays inside those modes.
+fn bristle_jacobian<F: FrictionModel>(m: &F, v: f64, z: f64) -> f64 {
+    let mut modes = [m.rest_mode()];
+    m.update_modes(v, &[z], &mut modes, |_, _| {});
+    let h = 1e-12; // the deflections are ~1e-5 m, the narrowest blend 1e-8 m
+    let rate = |z: f64| {
+        let mut out = [0.0];
+        m.rates(v, &[z], &modes, &mut out);
+        out[0]
+    };
+    ((rate(z + h) - rate(z - h)) / (2.0 * h)).abs()
+}
+
+/// The step bound of `HybridRk4` is `|λ| h ≤ 0.5` with λ = `fastest_rate`: a model that reports less
+/// than its state's actual rate gets steps past RK4's accuracy, or its stability (the elasto-plastic
+/// defect: its blend's slope was left out of the rate, 80× the reported one at z_ba = 0.99 F_C/σ₀).
+/// So for every bristle model, at speeds from 1e-6 to 1 m/s both ways and deflections across the
+/// invariant set, `fastest_rate` is at least the Jacobian.
+#[test]
+fn every_bristle_models_fastest_rate_bounds_its_jacobian() {
+    let eps = |frac: f64| ElastoPlastic::new(1e5, 1e5f64.sqrt(), 0.4, frac * 1e-5, benchmark_curve()).unwrap();
+    let check = |name: &str, m: &dyn Fn(f64, f64) -> (f64, f64)| {
+        for i in 0..=60 {
+            let v = 1e-6 * 10f64.powf(i as f64 / 10.0);
+            for j in -400..=400 {
+                let z = 1.5e-5 * j as f64 / 400.0;
+                for v in [v, -v] {
+                    let (rate, jac) = m(v, z);
+                    assert!(
+                        rate >= jac * (1.0 - 1e-5),
+                        "{name} at v {v}, z {z}: fastest_rate {rate} < {jac}"
+                    );
+                }
+            }
+        }
+    };
+    fn both<F: FrictionModel>(m: &F) -> impl Fn(f64, f64) -> (f64, f64) + '_ {
+        move |v, z| (m.fastest_rate(v, &[z]), bristle_jacobian(m, v, z))
+    }
+    check("lugre", &both(&lugre()));
+    check(
+        "lugre, micro-damping",
+        &both(&lugre().with_micro_damping_velocity(1e-4).unwrap()),
+    );
+    check("dahl", &both(&dahl()));
+    for frac in [0.0, 0.5, 0.9, 0.99, 0.999] {
+        check(&format!("elasto-plastic, z_ba = {frac} F_C/σ₀"), &both(&eps(frac)));
+    }
 }

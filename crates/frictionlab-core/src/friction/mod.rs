@@ -70,7 +70,7 @@ pub mod lugre;
 pub mod maxwell_slip;
 pub mod stiction;
 pub use dahl::Dahl;
-pub use elasto_plastic::ElastoPlastic;
+pub use elasto_plastic::{ElastoPlastic, EpMode, Zone};
 pub use gms::{BlockMode, Direction, Gms, InverseS, SlipLaw, Transition};
 pub use lugre::LuGre;
 pub use maxwell_slip::MaxwellSlip;
@@ -272,6 +272,22 @@ pub trait FrictionModel {
         modes: &mut [Self::Mode],
         on_switch: impl FnMut(usize, Transition),
     );
+
+    /// [`FrictionModel::advance_at_constant_velocity`] for a model that integrates numerically at
+    /// constant v (the elasto-plastic blend), with the largest `|λ| h` its sub-steps may take, λ the
+    /// states' fastest rate; a model with a closed form ignores it (the default).
+    #[inline]
+    fn advance_at_constant_velocity_bounded(
+        &self,
+        v: f64,
+        dt: f64,
+        _max_rate_times_step: f64,
+        z: &mut [f64],
+        modes: &mut [Self::Mode],
+        on_switch: impl FnMut(usize, Transition),
+    ) {
+        self.advance_at_constant_velocity(v, dt, z, modes, on_switch)
+    }
 
     /// The name of state `i` (`F_1…F_N` for GMS, `z` for a bristle model).
     fn state_label(&self, i: usize) -> Label;

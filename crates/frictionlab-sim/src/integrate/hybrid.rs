@@ -24,6 +24,8 @@ use crate::plant::{Plant, PlantState};
 #[derive(Debug, Clone)]
 pub struct HybridRk4 {
     max_step_s: f64,
+    /// The largest `|λ| h` of a step, λ the model's fastest rate ([`StepperOptions::max_rate_times_step`]).
+    max_rate_times_step: f64,
     handling: SwitchHandling,
     steps: u64,
     switches: Switches,
@@ -48,6 +50,7 @@ impl HybridRk4 {
         let n = 2 + states;
         Ok(Self {
             max_step_s,
+            max_rate_times_step: MAX_RATE_TIMES_STEP,
             handling,
             steps: 0,
             switches: Switches::new(modes),
@@ -144,6 +147,7 @@ impl<F: FrictionModel> Stepper<F> for HybridRk4 {
 
     fn configure(&mut self, opts: &StepperOptions) {
         self.switches.log_first(opts.log_switches);
+        self.max_rate_times_step = opts.max_rate_times_step;
     }
 
     fn settle_modes(&mut self, plant: &Plant<F>, state: &mut PlantState<F::Mode>) {
@@ -191,7 +195,7 @@ impl<F: FrictionModel> Stepper<F> for HybridRk4 {
             while t < tb {
                 // a stiff model's step is bounded by its fastest rate (see `MAX_RATE_TIMES_STEP`)
                 let rate = plant.friction().fastest_rate(state.y[1], &state.y[2..]);
-                let (h, end) = match bounded_step(rate, tb - t) {
+                let (h, end) = match bounded_step(rate, tb - t, self.max_rate_times_step) {
                     Some(hb) => {
                         bounded_steps += 1;
                         if bounded_steps > MAX_BOUNDED_STEPS {
@@ -266,8 +270,8 @@ impl<F: FrictionModel> Stepper<F> for HybridRk4 {
     }
 }
 
-/// The largest `|λ| h` a step may take, with λ the model's [`FrictionModel::fastest_rate`] at the
-/// step's start. RK4's stability limit on a decaying mode is 2.785; at 0.5 its amplification
+/// The default largest `|λ| h` a step may take ([`StepperOptions::max_rate_times_step`]), with λ the
+/// model's [`FrictionModel::fastest_rate`] at the step's start. RK4's stability limit on a decaying mode is 2.785; at 0.5 its amplification
 /// `R(−0.5) = 0.60677` is within 3e-4 of `e^{−0.5}`, so the bristle's transients are followed, not
 /// merely kept stable (the convergence study is in docs/models.md).
 pub const MAX_RATE_TIMES_STEP: f64 = 0.5;
@@ -275,10 +279,10 @@ pub const MAX_RATE_TIMES_STEP: f64 = 0.5;
 /// More bounded sub-steps than this within one step of the grid is reported as too stiff.
 pub const MAX_BOUNDED_STEPS: u64 = 1 << 20;
 
-/// The step a rate `rate` allows, if it is shorter than `span`.
+/// The step a rate `rate` allows under the bound `rate_step` on `|λ| h`, if it is shorter than `span`.
 #[inline]
-fn bounded_step(rate: f64, span: f64) -> Option<f64> {
-    (rate.is_finite() && rate * span > MAX_RATE_TIMES_STEP).then(|| MAX_RATE_TIMES_STEP / rate)
+fn bounded_step(rate: f64, span: f64, rate_step: f64) -> Option<f64> {
+    (rate.is_finite() && rate * span > rate_step).then(|| rate_step / rate)
 }
 
 /// One classical RK4 step of size `h` from `(t, y0)` into `out`, modes frozen; `u(t, x, v)` at

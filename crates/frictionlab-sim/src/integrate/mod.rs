@@ -141,7 +141,7 @@ pub trait Stepper<F: FrictionModel>: Sized {
 }
 
 /// The options of an integrator that a run sets.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepperOptions {
     /// Keep a log of the first this-many switches (0: none).
     pub log_switches: usize,
@@ -152,6 +152,11 @@ pub struct StepperOptions {
     /// Let the internal states lag between calls until [`Stepper::sync`] (for callers that read
     /// only x, v and [`Stepper::friction_now`] between calls, and sync before anything else).
     pub defer_states: bool,
+    /// [`HybridRk4`]: the largest `|λ| h` of a step, λ the model's
+    /// [`fastest_rate`](frictionlab_core::friction::FrictionModel::fastest_rate) (default
+    /// [`MAX_RATE_TIMES_STEP`](hybrid::MAX_RATE_TIMES_STEP)); the knob a convergence study varies
+    /// where a stiff model's steps are bounded by its rate rather than by dt.
+    pub max_rate_times_step: f64,
 }
 
 impl Default for StepperOptions {
@@ -161,6 +166,7 @@ impl Default for StepperOptions {
             stribeck_series: true,
             composed_runs: true,
             defer_states: false,
+            max_rate_times_step: hybrid::MAX_RATE_TIMES_STEP,
         }
     }
 }
