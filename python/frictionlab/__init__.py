@@ -17,6 +17,7 @@ from .simulate import (DEFAULT_DT_S, ForceProfile, InitialState, simulate, simul
 from .identify import IdentificationResult, fit_exponential_stribeck, fit_polynomial_stribeck, identify_gms
 from .stribeck_fit import fit_polynomial
 from .model_selection import compare_models, identify_model
+from . import emps
 
 __version__ = "0.1.0"
 
