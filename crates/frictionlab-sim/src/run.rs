@@ -70,7 +70,6 @@ fn start<F: Simulate>(
     opts: &RunOptions,
 ) -> Result<F::Stepper, SimError> {
     let mut integ = F::Stepper::for_plant(plant, opts.dt_s, opts.handling)?;
-    check_rate_step(opts.max_rate_times_step)?;
     integ.configure(&StepperOptions {
         max_rate_times_step: opts.max_rate_times_step,
         log_switches: opts.log_switches,
@@ -124,6 +123,7 @@ fn finish<F: Simulate>(
 
 fn check_options(opts: &RunOptions) -> Result<(), SimError> {
     check_step("dt", opts.dt_s)?;
+    check_rate_step(opts.max_rate_times_step)?;
     if opts.record_every == 0 {
         return Err(SimError::input("record_every", "0; it must be >= 1"));
     }

@@ -275,7 +275,8 @@ pub trait FrictionModel {
 
     /// [`FrictionModel::advance_at_constant_velocity`] for a model that integrates numerically at
     /// constant v (the elasto-plastic blend), with the largest `|λ| h` its sub-steps may take, λ the
-    /// states' fastest rate; a model with a closed form ignores it (the default).
+    /// states' fastest rate, which must be > 0 (`run_motion` checks it); a model with a closed form
+    /// ignores it (the default).
     #[inline]
     fn advance_at_constant_velocity_bounded(
         &self,
