@@ -3,180 +3,23 @@
 //! PyO3 binding of frictionlab: converts arrays and maps errors; the numerics live in the
 //! `frictionlab-core` and `frictionlab-sim` crates.
 
-use frictionlab_core::friction::{Dahl, ElastoPlastic, FrictionModel, LuGre, MaxwellSlip, Static, Transition};
-use frictionlab_core::stribeck::{ExponentialStribeck, PolynomialStribeck, Stribeck, StribeckCurve};
+use frictionlab_core::friction::{FrictionModel, Transition};
 use frictionlab_sim::motion::{run_motion, run_motion_with, MotionOptions};
 use frictionlab_sim::{Plant, PlantState, RunOptions, RunOutput, SimError, SwitchHandling};
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-mod control;
+mod adaptive;
+mod closed_loop;
+mod controller;
 mod convert;
 mod error;
 mod model;
 
 use convert::{model_series, vec1};
 use error::{param, sim, InputError, ParameterError, SimulationError};
-use model::{with_model, with_plant, AnyPlant, Model};
-
-/// A validated Stribeck curve (immutable): eq. (5)'s exponential or eq. (12)'s polynomial.
-#[pyclass(frozen, name = "StribeckCurve", module = "frictionlab._core")]
-struct PyStribeck {
-    inner: Stribeck<Vec<f64>>,
-}
-
-#[pymethods]
-impl PyStribeck {
-    #[staticmethod]
-    fn exponential(coulomb_n: f64, static_n: f64, stribeck_velocity_m_per_s: f64, shape: f64) -> PyResult<Self> {
-        let c = ExponentialStribeck::new(coulomb_n, static_n, stribeck_velocity_m_per_s, shape).map_err(param)?;
-        Ok(Self {
-            inner: Stribeck::Exponential(c),
-        })
-    }
-
-    #[staticmethod]
-    #[pyo3(signature = (coefficients, speed_limits_m_per_s = None))]
-    fn polynomial(coefficients: Vec<f64>, speed_limits_m_per_s: Option<(f64, f64)>) -> PyResult<Self> {
-        let c = PolynomialStribeck::new(coefficients, speed_limits_m_per_s).map_err(param)?;
-        Ok(Self {
-            inner: Stribeck::Polynomial(c),
-        })
-    }
-
-    /// s(|v|) at each speed.
-    fn eval<'py>(
-        &self,
-        py: Python<'py>,
-        speed_m_per_s: PyReadonlyArray1<'py, f64>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let c = &self.inner;
-        Ok(vec1(
-            py,
-            speed_m_per_s.as_slice()?.iter().map(|&v| c.eval(v.abs())).collect(),
-        ))
-    }
-}
-
-/// A validated friction model of any kind (immutable): GMS by the constructor, the others by
-/// their static methods.
-#[pyclass(frozen, module = "frictionlab._core")]
-pub(crate) struct Friction {
-    pub(crate) inner: Model,
-}
-
-#[pymethods]
-impl Friction {
-    #[new]
-    #[pyo3(signature = (stiffness_n_per_m, alpha, c_n_per_s, stribeck, viscous_n_s_per_m = 0.0, slip_law = "paper"))]
-    fn new(
-        stiffness_n_per_m: Vec<f64>,
-        alpha: Vec<f64>,
-        c_n_per_s: f64,
-        stribeck: &PyStribeck,
-        viscous_n_s_per_m: f64,
-        slip_law: &str,
-    ) -> PyResult<Self> {
-        Ok(Self {
-            inner: Model::Gms(convert::gms(
-                stiffness_n_per_m,
-                alpha,
-                c_n_per_s,
-                stribeck.inner.clone(),
-                viscous_n_s_per_m,
-                slip_law,
-            )?),
-        })
-    }
-
-    /// LuGre (Canudas de Wit et al. 1995), with Åström & Canudas de Wit's σ₁(v) if `v_d` is given.
-    #[staticmethod]
-    #[pyo3(signature = (sigma0_n_per_m, sigma1_n_s_per_m, viscous_n_s_per_m, stribeck, micro_damping_velocity_m_per_s = None))]
-    fn lugre(
-        sigma0_n_per_m: f64,
-        sigma1_n_s_per_m: f64,
-        viscous_n_s_per_m: f64,
-        stribeck: &PyStribeck,
-        micro_damping_velocity_m_per_s: Option<f64>,
-    ) -> PyResult<Self> {
-        let mut m = LuGre::new(
-            sigma0_n_per_m,
-            sigma1_n_s_per_m,
-            viscous_n_s_per_m,
-            stribeck.inner.clone(),
-        )
-        .map_err(param)?;
-        if let Some(vd) = micro_damping_velocity_m_per_s {
-            m = m.with_micro_damping_velocity(vd).map_err(param)?;
-        }
-        Ok(Self { inner: Model::LuGre(m) })
-    }
-
-    /// Dahl (1968), bristle form.
-    #[staticmethod]
-    fn dahl(sigma0_n_per_m: f64, coulomb_n: f64, viscous_n_s_per_m: f64) -> PyResult<Self> {
-        Ok(Self {
-            inner: Model::Dahl(Dahl::new(sigma0_n_per_m, coulomb_n, viscous_n_s_per_m).map_err(param)?),
-        })
-    }
-
-    /// Elasto-plastic (Dupont et al. 2002).
-    #[staticmethod]
-    fn elasto_plastic(
-        sigma0_n_per_m: f64,
-        sigma1_n_s_per_m: f64,
-        viscous_n_s_per_m: f64,
-        breakaway_deflection_m: f64,
-        stribeck: &PyStribeck,
-    ) -> PyResult<Self> {
-        let m = ElastoPlastic::new(
-            sigma0_n_per_m,
-            sigma1_n_s_per_m,
-            viscous_n_s_per_m,
-            breakaway_deflection_m,
-            stribeck.inner.clone(),
-        )
-        .map_err(param)?;
-        Ok(Self {
-            inner: Model::ElastoPlastic(m),
-        })
-    }
-
-    /// Maxwell-slip (Lampaert et al. 2003): elasto-slide elements with constant thresholds.
-    #[staticmethod]
-    fn maxwell_slip(stiffness_n_per_m: Vec<f64>, thresholds_n: Vec<f64>, viscous_n_s_per_m: f64) -> PyResult<Self> {
-        Ok(Self {
-            inner: Model::MaxwellSlip(
-                MaxwellSlip::new(stiffness_n_per_m, thresholds_n, viscous_n_s_per_m).map_err(param)?,
-            ),
-        })
-    }
-
-    /// The static model with true stiction: sliding `s(|v|) sgn(v) + σ₂ v`, stuck up to F_S = s(0).
-    #[staticmethod]
-    fn static_friction(stribeck: &PyStribeck, viscous_n_s_per_m: f64) -> PyResult<Self> {
-        Ok(Self {
-            inner: Model::Static(Static::new(stribeck.inner.clone(), viscous_n_s_per_m).map_err(param)?),
-        })
-    }
-}
-
-/// A validated plant: mass plus friction (immutable).
-#[pyclass(frozen, module = "frictionlab._core")]
-pub(crate) struct PlantModel {
-    pub(crate) inner: AnyPlant,
-}
-
-#[pymethods]
-impl PlantModel {
-    #[new]
-    fn new(mass_kg: f64, friction: &Friction) -> PyResult<Self> {
-        Ok(Self {
-            inner: friction.inner.plant(mass_kg).map_err(param)?,
-        })
-    }
-}
+use model::{for_each_model, match_model, with_model, with_plant, AnyPlant, Friction, Model, PlantModel, PyStribeck};
 
 fn handling(name: &str) -> PyResult<SwitchHandling> {
     match name {
@@ -644,17 +487,18 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_motion_batch, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_pd_continuous, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_feedback, m)?)?;
-    m.add_function(wrap_pyfunction!(control::simulate_closed_loop, m)?)?;
-    m.add_function(wrap_pyfunction!(control::track_batch, m)?)?;
-    m.add_class::<control::Pid>()?;
-    m.add_class::<control::Oracle>()?;
-    m.add_class::<control::ModelBased>()?;
-    m.add_class::<control::LuGreObserver>()?;
-    m.add_class::<control::AdaptiveGms>()?;
-    m.add_class::<control::AdaptiveTruth>()?;
-    m.add_class::<control::Reference>()?;
-    m.add_class::<control::Sensing>()?;
-    m.add_class::<control::Actuation>()?;
+    m.add_function(wrap_pyfunction!(closed_loop::simulate_closed_loop, m)?)?;
+    m.add_function(wrap_pyfunction!(closed_loop::track_batch, m)?)?;
+    m.add_class::<controller::Pid>()?;
+    m.add_class::<controller::Oracle>()?;
+    m.add_class::<controller::ModelBased>()?;
+    m.add_class::<controller::LuGreObserver>()?;
+    m.add_class::<adaptive::AdaptiveGms>()?;
+    m.add_class::<adaptive::AdaptiveTruth>()?;
+    m.add_class::<closed_loop::Reference>()?;
+    m.add_class::<closed_loop::Sensing>()?;
+    m.add_class::<closed_loop::Actuation>()?;
+    m.add("MODEL_KINDS", model::KINDS.to_vec())?;
     m.add("DEFAULT_SAMPLE_S", frictionlab_sim::DEFAULT_SAMPLE_S)?;
     m.add("ParameterError", m.py().get_type::<ParameterError>())?;
     m.add("InputError", m.py().get_type::<InputError>())?;

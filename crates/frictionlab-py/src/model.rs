@@ -1,92 +1,112 @@
-//! The friction models the binding knows, as one enum, and the plant over each: every entry point
-//! that takes a plant or a friction model matches once (`with_plant!`, `with_model!`) and then runs
-//! the generic Rust code for that model.
+//! The friction models the binding knows — one registry, [`for_each_model!`] — and their Python
+//! classes. Everything per model in the binding (the enums of a model, a plant, a model-based
+//! compensator over it; the `with_*!` dispatch; the parameter files' kind names) is generated from
+//! that one list: a new model is one line there and its constructor below.
 
 use frictionlab_core::control::{ModelBased, ModelBasedParams};
+use frictionlab_core::error::ParamError;
 use frictionlab_core::friction::{Dahl, ElastoPlastic, LuGre, MaxwellSlip, Static};
-use frictionlab_core::stribeck::Stribeck;
-use frictionlab_sim::{
-    run_job, Actuation, GmsModel, Plant, Reference, RunMetrics, Sensing, SweepController, SweepJob, SweepOptions,
-};
+use frictionlab_core::stribeck::{ExponentialStribeck, PolynomialStribeck, Stribeck, StribeckCurve};
+use frictionlab_sim::{GmsModel, Plant};
+use numpy::{PyArray1, PyReadonlyArray1};
+use pyo3::prelude::*;
+
+use crate::convert::{self, vec1};
+use crate::error::param;
 
 pub type LuGreModel = LuGre<Stribeck<Vec<f64>>>;
 pub type ElastoPlasticModel = ElastoPlastic<Stribeck<Vec<f64>>>;
 pub type MaxwellSlipModel = MaxwellSlip<Vec<f64>>;
 pub type StaticModel = Static<Stribeck<Vec<f64>>>;
 
-/// A validated friction model of any kind.
-#[derive(Debug, Clone)]
-pub enum Model {
-    Gms(GmsModel),
-    LuGre(LuGreModel),
-    Dahl(Dahl),
-    ElastoPlastic(ElastoPlasticModel),
-    MaxwellSlip(MaxwellSlipModel),
-    Static(StaticModel),
+/// **The model registry**: every friction model, one line each, `Variant Type "kind"` (the kind is
+/// the parameter files' `model = ...`). `for_each_model!(cb!(args))` calls `cb!{(args) list}`.
+macro_rules! for_each_model {
+    ($cb:ident!($($args:tt)*)) => {
+        $cb! { ($($args)*)
+            Gms GmsModel "gms",
+            LuGre LuGreModel "lugre",
+            Dahl Dahl "dahl",
+            ElastoPlastic ElastoPlasticModel "elasto-plastic",
+            MaxwellSlip MaxwellSlipModel "maxwell-slip",
+            Static StaticModel "static",
+        }
+    };
 }
 
-/// A plant under any friction model.
-#[derive(Debug, Clone)]
-pub enum AnyPlant {
-    Gms(Plant<GmsModel>),
-    LuGre(Plant<LuGreModel>),
-    Dahl(Plant<Dahl>),
-    ElastoPlastic(Plant<ElastoPlasticModel>),
-    MaxwellSlip(Plant<MaxwellSlipModel>),
-    Static(Plant<StaticModel>),
+/// `T` itself: the wrapper of [`Model`], whose variants hold the bare models.
+pub type Bare<T> = T;
+
+/// `by_model!{(Name, Wrapper, "doc")}`: an enum with one `Wrapper<Model>` variant per model.
+macro_rules! by_model {
+    (($name:ident, $wrap:ident, $doc:literal) $($v:ident $t:ident $k:literal,)*) => {
+        #[doc = $doc]
+        #[derive(Debug, Clone)]
+        pub enum $name {
+            $($v($wrap<$t>),)*
+        }
+    };
+}
+for_each_model!(by_model!(Model, Bare, "A validated friction model of any kind."));
+for_each_model!(by_model!(AnyPlant, Plant, "A plant under any friction model."));
+for_each_model!(by_model!(
+    AnyModelBased,
+    ModelBased,
+    "The model-based compensator over any friction model."
+));
+
+/// `match_model!{(Enum, value, m => body)}`: `body` with `m` bound to the variant's content.
+macro_rules! match_model {
+    (($enum:ident, $x:expr, $m:ident => $body:expr) $($v:ident $t:ident $k:literal,)*) => {
+        match $x {
+            $($crate::model::$enum::$v($m) => $body,)*
+        }
+    };
+}
+/// `map_model!{(From => To, value, m => body)}`: the same variant of `To`, holding `body`.
+macro_rules! map_model {
+    (($from:ident => $to:ident, $x:expr, $m:ident => $body:expr) $($v:ident $t:ident $k:literal,)*) => {
+        match $x {
+            $($crate::model::$from::$v($m) => $crate::model::$to::$v($body),)*
+        }
+    };
 }
 
 /// `with_model!(model, m => body)`: `body` with `m` bound to the concrete model.
 macro_rules! with_model {
-    ($model:expr, $m:ident => $body:expr) => {
-        match $model {
-            $crate::model::Model::Gms($m) => $body,
-            $crate::model::Model::LuGre($m) => $body,
-            $crate::model::Model::Dahl($m) => $body,
-            $crate::model::Model::ElastoPlastic($m) => $body,
-            $crate::model::Model::MaxwellSlip($m) => $body,
-            $crate::model::Model::Static($m) => $body,
-        }
+    ($x:expr, $m:ident => $body:expr) => {
+        for_each_model!(match_model!(Model, $x, $m => $body))
     };
 }
-
 /// `with_plant!(plant, p => body)`: `body` with `p` bound to the concrete `Plant<F>`.
 macro_rules! with_plant {
-    ($plant:expr, $p:ident => $body:expr) => {
-        match $plant {
-            $crate::model::AnyPlant::Gms($p) => $body,
-            $crate::model::AnyPlant::LuGre($p) => $body,
-            $crate::model::AnyPlant::Dahl($p) => $body,
-            $crate::model::AnyPlant::ElastoPlastic($p) => $body,
-            $crate::model::AnyPlant::MaxwellSlip($p) => $body,
-            $crate::model::AnyPlant::Static($p) => $body,
-        }
+    ($x:expr, $p:ident => $body:expr) => {
+        for_each_model!(match_model!(AnyPlant, $x, $p => $body))
     };
 }
-pub(crate) use {with_model, with_plant};
+/// `with_model_based!(c, m => body)`: `body` with `m` bound to the concrete `ModelBased<F>`.
+macro_rules! with_model_based {
+    ($x:expr, $m:ident => $body:expr) => {
+        for_each_model!(match_model!(AnyModelBased, $x, $m => $body))
+    };
+}
+pub(crate) use {for_each_model, match_model, with_model, with_model_based, with_plant};
 
 /// A model type's name in the parameter files.
 pub trait Kind {
     const KIND: &'static str;
 }
-impl Kind for GmsModel {
-    const KIND: &'static str = "gms";
+macro_rules! kinds {
+    (() $($v:ident $t:ident $k:literal,)*) => {
+        $(impl Kind for $t {
+            const KIND: &'static str = $k;
+        })*
+        /// Every model's kind, in the registry's order.
+        pub const KINDS: &[&str] = &[$($k),*];
+    };
 }
-impl Kind for LuGreModel {
-    const KIND: &'static str = "lugre";
-}
-impl Kind for Dahl {
-    const KIND: &'static str = "dahl";
-}
-impl Kind for ElastoPlasticModel {
-    const KIND: &'static str = "elasto-plastic";
-}
-impl Kind for MaxwellSlipModel {
-    const KIND: &'static str = "maxwell-slip";
-}
-impl Kind for StaticModel {
-    const KIND: &'static str = "static";
-}
+for_each_model!(kinds!());
+
 fn kind_of<F: Kind>(_: &F) -> &'static str {
     F::KIND
 }
@@ -97,109 +117,177 @@ impl Model {
         with_model!(self, m => kind_of(m))
     }
     /// The plant of mass `mass_kg` under this model.
-    pub fn plant(&self, mass_kg: f64) -> Result<AnyPlant, frictionlab_core::error::ParamError> {
-        Ok(match self {
-            Model::Gms(m) => AnyPlant::Gms(Plant::new(mass_kg, m.clone())?),
-            Model::LuGre(m) => AnyPlant::LuGre(Plant::new(mass_kg, m.clone())?),
-            Model::Dahl(m) => AnyPlant::Dahl(Plant::new(mass_kg, *m)?),
-            Model::ElastoPlastic(m) => AnyPlant::ElastoPlastic(Plant::new(mass_kg, m.clone())?),
-            Model::MaxwellSlip(m) => AnyPlant::MaxwellSlip(Plant::new(mass_kg, m.clone())?),
-            Model::Static(m) => AnyPlant::Static(Plant::new(mass_kg, m.clone())?),
-        })
+    #[allow(clippy::clone_on_copy)] // the registry's models are Clone, some also Copy
+    pub fn plant(&self, mass_kg: f64) -> Result<AnyPlant, ParamError> {
+        Ok(for_each_model!(
+            map_model!(Model => AnyPlant, self, m => Plant::new(mass_kg, m.clone())?)
+        ))
     }
 }
-
-/// The model-based compensator over any friction model.
-#[derive(Debug, Clone)]
-pub enum AnyModelBased {
-    Gms(ModelBased<GmsModel>),
-    LuGre(ModelBased<LuGreModel>),
-    Dahl(ModelBased<Dahl>),
-    ElastoPlastic(ModelBased<ElastoPlasticModel>),
-    MaxwellSlip(ModelBased<MaxwellSlipModel>),
-    Static(ModelBased<StaticModel>),
-}
-
-/// `with_model_based!(c, m => body)`: `body` with `m` bound to the concrete `ModelBased<F>`.
-macro_rules! with_model_based {
-    ($c:expr, $m:ident => $body:expr) => {
-        match $c {
-            $crate::model::AnyModelBased::Gms($m) => $body,
-            $crate::model::AnyModelBased::LuGre($m) => $body,
-            $crate::model::AnyModelBased::Dahl($m) => $body,
-            $crate::model::AnyModelBased::ElastoPlastic($m) => $body,
-            $crate::model::AnyModelBased::MaxwellSlip($m) => $body,
-            $crate::model::AnyModelBased::Static($m) => $body,
-        }
-    };
-}
-pub(crate) use with_model_based;
 
 impl AnyModelBased {
-    /// The parameter files' name of its model.
-    pub fn kind(&self) -> &'static str {
-        with_model_based!(self, m => kind_of(m.model()))
+    #[allow(clippy::clone_on_copy)]
+    pub fn new(model: &Model, p: ModelBasedParams) -> Result<Self, ParamError> {
+        Ok(for_each_model!(
+            map_model!(Model => AnyModelBased, model, m => ModelBased::new(m.clone(), p)?)
+        ))
+    }
+}
+
+/// A validated Stribeck curve (immutable): eq. (5)'s exponential or eq. (12)'s polynomial.
+#[pyclass(frozen, name = "StribeckCurve", module = "frictionlab._core")]
+pub struct PyStribeck {
+    inner: Stribeck<Vec<f64>>,
+}
+
+#[pymethods]
+impl PyStribeck {
+    #[staticmethod]
+    fn exponential(coulomb_n: f64, static_n: f64, stribeck_velocity_m_per_s: f64, shape: f64) -> PyResult<Self> {
+        let c = ExponentialStribeck::new(coulomb_n, static_n, stribeck_velocity_m_per_s, shape).map_err(param)?;
+        Ok(Self {
+            inner: Stribeck::Exponential(c),
+        })
     }
 
-    pub fn new(model: &Model, p: ModelBasedParams) -> Result<Self, frictionlab_core::error::ParamError> {
-        Ok(match model {
-            Model::Gms(m) => AnyModelBased::Gms(ModelBased::new(m.clone(), p)?),
-            Model::LuGre(m) => AnyModelBased::LuGre(ModelBased::new(m.clone(), p)?),
-            Model::Dahl(m) => AnyModelBased::Dahl(ModelBased::new(*m, p)?),
-            Model::ElastoPlastic(m) => AnyModelBased::ElastoPlastic(ModelBased::new(m.clone(), p)?),
-            Model::MaxwellSlip(m) => AnyModelBased::MaxwellSlip(ModelBased::new(m.clone(), p)?),
-            Model::Static(m) => AnyModelBased::Static(ModelBased::new(m.clone(), p)?),
+    #[staticmethod]
+    #[pyo3(signature = (coefficients, speed_limits_m_per_s = None))]
+    fn polynomial(coefficients: Vec<f64>, speed_limits_m_per_s: Option<(f64, f64)>) -> PyResult<Self> {
+        let c = PolynomialStribeck::new(coefficients, speed_limits_m_per_s).map_err(param)?;
+        Ok(Self {
+            inner: Stribeck::Polynomial(c),
+        })
+    }
+
+    /// s(|v|) at each speed.
+    fn eval<'py>(
+        &self,
+        py: Python<'py>,
+        speed_m_per_s: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let c = &self.inner;
+        Ok(vec1(
+            py,
+            speed_m_per_s.as_slice()?.iter().map(|&v| c.eval(v.abs())).collect(),
+        ))
+    }
+}
+
+/// A validated friction model of any kind (immutable): GMS by the constructor, the others by
+/// their static methods.
+#[pyclass(frozen, module = "frictionlab._core")]
+pub struct Friction {
+    pub(crate) inner: Model,
+}
+
+#[pymethods]
+impl Friction {
+    #[new]
+    #[pyo3(signature = (stiffness_n_per_m, alpha, c_n_per_s, stribeck, viscous_n_s_per_m = 0.0, slip_law = "paper"))]
+    fn new(
+        stiffness_n_per_m: Vec<f64>,
+        alpha: Vec<f64>,
+        c_n_per_s: f64,
+        stribeck: &PyStribeck,
+        viscous_n_s_per_m: f64,
+        slip_law: &str,
+    ) -> PyResult<Self> {
+        Ok(Self {
+            inner: Model::Gms(convert::gms(
+                stiffness_n_per_m,
+                alpha,
+                c_n_per_s,
+                stribeck.inner.clone(),
+                viscous_n_s_per_m,
+                slip_law,
+            )?),
+        })
+    }
+
+    /// LuGre (Canudas de Wit et al. 1995), with Åström & Canudas de Wit's σ₁(v) if `v_d` is given.
+    #[staticmethod]
+    #[pyo3(signature = (sigma0_n_per_m, sigma1_n_s_per_m, viscous_n_s_per_m, stribeck, micro_damping_velocity_m_per_s = None))]
+    fn lugre(
+        sigma0_n_per_m: f64,
+        sigma1_n_s_per_m: f64,
+        viscous_n_s_per_m: f64,
+        stribeck: &PyStribeck,
+        micro_damping_velocity_m_per_s: Option<f64>,
+    ) -> PyResult<Self> {
+        let mut m = LuGre::new(
+            sigma0_n_per_m,
+            sigma1_n_s_per_m,
+            viscous_n_s_per_m,
+            stribeck.inner.clone(),
+        )
+        .map_err(param)?;
+        if let Some(vd) = micro_damping_velocity_m_per_s {
+            m = m.with_micro_damping_velocity(vd).map_err(param)?;
+        }
+        Ok(Self { inner: Model::LuGre(m) })
+    }
+
+    /// Dahl (1968), bristle form.
+    #[staticmethod]
+    fn dahl(sigma0_n_per_m: f64, coulomb_n: f64, viscous_n_s_per_m: f64) -> PyResult<Self> {
+        Ok(Self {
+            inner: Model::Dahl(Dahl::new(sigma0_n_per_m, coulomb_n, viscous_n_s_per_m).map_err(param)?),
+        })
+    }
+
+    /// Elasto-plastic (Dupont et al. 2002).
+    #[staticmethod]
+    fn elasto_plastic(
+        sigma0_n_per_m: f64,
+        sigma1_n_s_per_m: f64,
+        viscous_n_s_per_m: f64,
+        breakaway_deflection_m: f64,
+        stribeck: &PyStribeck,
+    ) -> PyResult<Self> {
+        let m = ElastoPlastic::new(
+            sigma0_n_per_m,
+            sigma1_n_s_per_m,
+            viscous_n_s_per_m,
+            breakaway_deflection_m,
+            stribeck.inner.clone(),
+        )
+        .map_err(param)?;
+        Ok(Self {
+            inner: Model::ElastoPlastic(m),
+        })
+    }
+
+    /// Maxwell-slip (Lampaert et al. 2003): elasto-slide elements with constant thresholds.
+    #[staticmethod]
+    fn maxwell_slip(stiffness_n_per_m: Vec<f64>, thresholds_n: Vec<f64>, viscous_n_s_per_m: f64) -> PyResult<Self> {
+        Ok(Self {
+            inner: Model::MaxwellSlip(
+                MaxwellSlip::new(stiffness_n_per_m, thresholds_n, viscous_n_s_per_m).map_err(param)?,
+            ),
+        })
+    }
+
+    /// The static model with true stiction: sliding `s(|v|) sgn(v) + σ₂ v`, stuck up to F_S = s(0).
+    #[staticmethod]
+    fn static_friction(stribeck: &PyStribeck, viscous_n_s_per_m: f64) -> PyResult<Self> {
+        Ok(Self {
+            inner: Model::Static(Static::new(stribeck.inner.clone(), viscous_n_s_per_m).map_err(param)?),
         })
     }
 }
 
-/// A sweep's job on a plant of any model.
-pub enum AnyJob {
-    Gms(SweepJob<GmsModel>),
-    LuGre(SweepJob<LuGreModel>),
-    Dahl(SweepJob<Dahl>),
-    ElastoPlastic(SweepJob<ElastoPlasticModel>),
-    MaxwellSlip(SweepJob<MaxwellSlipModel>),
-    Static(SweepJob<StaticModel>),
+/// A validated plant: mass plus friction (immutable).
+#[pyclass(frozen, module = "frictionlab._core")]
+pub struct PlantModel {
+    pub(crate) inner: AnyPlant,
 }
 
-impl AnyJob {
-    pub fn new(
-        plant: &AnyPlant,
-        controller: SweepController,
-        reference: Reference,
-        sensing: Sensing,
-        actuation: Actuation,
-    ) -> Self {
-        macro_rules! job {
-            ($variant:ident, $p:expr) => {
-                AnyJob::$variant(SweepJob {
-                    plant: $p.clone(),
-                    controller,
-                    reference,
-                    sensing,
-                    actuation,
-                })
-            };
-        }
-        match plant {
-            AnyPlant::Gms(p) => job!(Gms, p),
-            AnyPlant::LuGre(p) => job!(LuGre, p),
-            AnyPlant::Dahl(p) => job!(Dahl, p),
-            AnyPlant::ElastoPlastic(p) => job!(ElastoPlastic, p),
-            AnyPlant::MaxwellSlip(p) => job!(MaxwellSlip, p),
-            AnyPlant::Static(p) => job!(Static, p),
-        }
-    }
-
-    pub fn run(&self, opts: &SweepOptions) -> RunMetrics {
-        match self {
-            AnyJob::Gms(j) => run_job(j, opts),
-            AnyJob::LuGre(j) => run_job(j, opts),
-            AnyJob::Dahl(j) => run_job(j, opts),
-            AnyJob::ElastoPlastic(j) => run_job(j, opts),
-            AnyJob::MaxwellSlip(j) => run_job(j, opts),
-            AnyJob::Static(j) => run_job(j, opts),
-        }
+#[pymethods]
+impl PlantModel {
+    #[new]
+    fn new(mass_kg: f64, friction: &Friction) -> PyResult<Self> {
+        Ok(Self {
+            inner: friction.inner.plant(mass_kg).map_err(param)?,
+        })
     }
 }

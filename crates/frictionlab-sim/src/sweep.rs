@@ -5,38 +5,42 @@
 //! Runs go through rayon on a pool of the requested size; a run's failure is one of its metrics,
 //! never the batch's.
 
-use frictionlab_core::control::{AdaptiveGms, AdaptiveGmsState, LuGreObserver, ModelBased, Pid};
-use frictionlab_core::stribeck::Stribeck;
 use rayon::prelude::*;
 
 use crate::closed_loop::{run_closed_loop, LoopController, LoopOptions};
 use crate::error::SimError;
 use crate::integrate::Simulate;
-use crate::oracle::Oracle;
-use crate::plant::{GmsModel, Plant};
+use crate::plant::Plant;
 use crate::reference::Reference;
 use crate::sensing::{Actuation, Sensing};
 
-/// The controllers a sweep can run, each with what it starts from.
+/// One run: a plant (under any friction model), a controller (any [`LoopController`]) with the
+/// state it starts from (its initial state, or a previous adaptation's estimates), a reference and
+/// the loop between them.
 #[derive(Debug, Clone)]
-pub enum SweepController {
-    Pid(Pid),
-    /// The compensator and its starting estimates (a previous adaptation's, say); boxed, it is
-    /// twenty times the others' size.
-    Adaptive(Box<(AdaptiveGms, AdaptiveGmsState)>),
-    ModelBased(ModelBased<GmsModel>),
-    LuGreObserver(LuGreObserver<Stribeck<Vec<f64>>>),
-    Oracle(Oracle),
-}
-
-/// One run: a plant (under any friction model), a controller, a reference and the loop between them.
-#[derive(Debug, Clone)]
-pub struct SweepJob<F = GmsModel> {
+pub struct SweepJob<F, C: LoopController> {
     pub plant: Plant<F>,
-    pub controller: SweepController,
+    pub controller: C,
+    pub start: C::State,
     pub reference: Reference,
     pub sensing: Sensing,
     pub actuation: Actuation,
+}
+
+impl<F, C: LoopController> SweepJob<F, C> {
+    /// A job whose controller starts from its initial state, in the ideal loop (exact sensing,
+    /// ideal actuation).
+    pub fn new(plant: Plant<F>, controller: C, reference: Reference) -> Self {
+        let start = controller.initial_state();
+        Self {
+            plant,
+            controller,
+            start,
+            reference,
+            sensing: Sensing::ideal(),
+            actuation: Actuation::ideal(),
+        }
+    }
 }
 
 /// What a sweep keeps of a run. A run that failed has NaN errors, the time it failed at (NaN when
@@ -107,40 +111,56 @@ fn metrics<S, M>(out: Result<crate::closed_loop::LoopOutput<S, M>, SimError>, fr
 }
 
 /// One job's metrics (what [`run_sweep`] computes for each).
-pub fn run_job<F: Simulate>(job: &SweepJob<F>, opts: &SweepOptions) -> RunMetrics {
+pub fn run_job<F: Simulate, C: LoopController>(job: &SweepJob<F, C>, opts: &SweepOptions) -> RunMetrics {
+    run_metrics(
+        &job.plant,
+        &job.controller,
+        job.start.clone(),
+        &job.reference,
+        job.sensing,
+        job.actuation,
+        opts,
+    )
+}
+
+/// The metrics of one closed loop of `controller` from `start` on `plant`, from rest.
+pub fn run_metrics<F: Simulate, C: LoopController>(
+    plant: &Plant<F>,
+    controller: &C,
+    start: C::State,
+    reference: &Reference,
+    sensing: Sensing,
+    actuation: Actuation,
+    opts: &SweepOptions,
+) -> RunMetrics {
     let lo = LoopOptions {
         sample_s: opts.sample_s,
         record_every: opts.record_every.max(1),
-        sensing: job.sensing,
-        actuation: job.actuation,
+        sensing,
+        actuation,
         ..LoopOptions::new(opts.t_end_s)
     };
-    let (p, r, from) = (&job.plant, &job.reference, opts.metrics_from_s);
-    // one closed loop from the controller's starting state, reduced to its metrics
-    fn go<F: Simulate, C: LoopController>(
-        p: &Plant<F>,
-        r: &Reference,
-        lo: &LoopOptions,
-        c: &C,
-        s0: C::State,
-        from: f64,
-    ) -> RunMetrics {
-        metrics(
-            run_closed_loop(p, p.rest_state(), c, s0, r, lo, |_, _, _, _, _| {}, |_| true),
-            from,
-        )
-    }
-    match &job.controller {
-        SweepController::Pid(c) => go(p, r, &lo, c, c.initial_state(), from),
-        SweepController::Adaptive(cs) => go(p, r, &lo, &cs.0, cs.1, from),
-        SweepController::ModelBased(c) => go(p, r, &lo, c, c.initial_state(), from),
-        SweepController::LuGreObserver(c) => go(p, r, &lo, c, c.initial_state(), from),
-        SweepController::Oracle(c) => go(p, r, &lo, c, (), from),
-    }
+    let out = run_closed_loop(
+        plant,
+        plant.rest_state(),
+        controller,
+        start,
+        reference,
+        &lo,
+        |_, _, _, _, _| {},
+        |_| true,
+    );
+    metrics(out, opts.metrics_from_s)
 }
 
 /// Every job's metrics, in order, computed in parallel on `opts.threads` threads.
-pub fn run_sweep<F: Simulate>(jobs: &[SweepJob<F>], opts: &SweepOptions) -> Result<Vec<RunMetrics>, SimError> {
+pub fn run_sweep<F: Simulate, C: LoopController + Sync>(
+    jobs: &[SweepJob<F, C>],
+    opts: &SweepOptions,
+) -> Result<Vec<RunMetrics>, SimError>
+where
+    C::State: Sync,
+{
     run_indexed(jobs.len(), opts.threads, |i| run_job(&jobs[i], opts))
 }
 
@@ -161,23 +181,15 @@ pub fn run_indexed(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use frictionlab_core::control::Pid;
 
     #[test]
     fn a_blow_up_is_a_runs_metric_not_the_batchs_failure() {
         let plant = Plant::paper();
         let reference = Reference::triangle(2e-3, 0.5, 0.1, 1.0).unwrap();
-        let good = SweepJob {
-            plant: plant.clone(),
-            controller: SweepController::Pid(Pid::paper_pid()),
-            reference: reference.clone(),
-            sensing: Sensing::ideal(),
-            actuation: Actuation::ideal(),
-        };
+        let good = SweepJob::new(plant.clone(), Pid::paper_pid(), reference.clone());
         // kp = 4e8 at 10 kHz: the sampled loop is unstable
-        let bad = SweepJob {
-            controller: SweepController::Pid(Pid::new(4e8, 0.0, 200.0, None).unwrap()),
-            ..good.clone()
-        };
+        let bad = SweepJob::new(plant, Pid::new(4e8, 0.0, 200.0, None).unwrap(), reference);
         let opts = SweepOptions {
             sample_s: 1e-4,
             t_end_s: 1.0,

@@ -1,0 +1,231 @@
+//! **The controller registry** ([`for_each_controller!`]) and the controllers' Python classes.
+//!
+//! Every controller a closed-loop run or a sweep can take is one line of the registry: its Python
+//! class, which hands over the core controller ([`Registered`]), and the variant of
+//! [`AnyController`] that holds it. A run dispatches once on the variant ([`AnyController::accept`])
+//! and then runs the generic Rust code for that controller type; a controller over a friction model
+//! (the model-based compensator) is generic over every model of the model registry.
+use frictionlab_core::control::{
+    FrictionDrive, LuGreObserver as CoreLuGreObserver, LuGreObserverParams, ModelBasedParams, Pid as CorePid,
+};
+use frictionlab_core::stribeck::Stribeck;
+use frictionlab_sim::{LoopController, Oracle as CoreOracle};
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+
+use crate::adaptive::{AdaptiveGms, StartedAdaptive};
+use crate::error::{param, InputError};
+use crate::model::{for_each_model, match_model, with_model_based, AnyModelBased, Friction, Model};
+
+/// A Python controller class that hands over its core controller.
+pub trait Registered {
+    type Core;
+    fn core(&self) -> Self::Core;
+}
+
+/// What runs on a controller of any type: `visit` gets the concrete controller and the state it
+/// starts from.
+pub trait Visit {
+    type Out;
+    fn visit<C: LoopController>(self, c: &C, start: C::State) -> Self::Out;
+}
+
+/// A core controller (or a family of them, over the friction models) that hands itself to a
+/// [`Visit`] as its concrete type.
+pub trait Accept {
+    fn accept<V: Visit>(&self, v: V) -> V::Out;
+}
+
+impl Accept for CorePid {
+    fn accept<V: Visit>(&self, v: V) -> V::Out {
+        v.visit(self, LoopController::initial_state(self))
+    }
+}
+impl Accept for CoreOracle {
+    #[allow(clippy::unit_arg)] // its state is ()
+    fn accept<V: Visit>(&self, v: V) -> V::Out {
+        v.visit(self, LoopController::initial_state(self))
+    }
+}
+impl Accept for CoreLuGreObserver<Stribeck<Vec<f64>>> {
+    fn accept<V: Visit>(&self, v: V) -> V::Out {
+        v.visit(self, LoopController::initial_state(self))
+    }
+}
+impl Accept for AnyModelBased {
+    fn accept<V: Visit>(&self, v: V) -> V::Out {
+        with_model_based!(self, m => v.visit(m, LoopController::initial_state(m)))
+    }
+}
+
+/// **The controller registry**: `Variant PythonClass`, one line per controller; the Python class
+/// is [`Registered`] and its core type is [`Accept`].
+macro_rules! for_each_controller {
+    ($cb:ident!($($args:tt)*)) => {
+        $cb! { ($($args)*)
+            Pid Pid,
+            Oracle Oracle,
+            ModelBased ModelBased,
+            LuGreObserver LuGreObserver,
+            AdaptiveGms AdaptiveGms,
+        }
+    };
+}
+
+macro_rules! any_controller {
+    (() $($v:ident $py:ident,)*) => {
+        /// A validated controller of any registered type, with the state it starts from.
+        #[derive(Debug, Clone)]
+        pub enum AnyController {
+            $($v(<$py as Registered>::Core),)*
+        }
+
+        impl AnyController {
+            /// The controller a Python object of a registered class holds; a `TypeError` otherwise.
+            pub fn from_py(obj: &Bound<'_, PyAny>) -> PyResult<Self> {
+                $(if let Ok(c) = obj.cast::<$py>() {
+                    return Ok(AnyController::$v(c.get().core()));
+                })*
+                Err(PyTypeError::new_err(format!(
+                    "invalid controller = {:.60}: expected a core {}",
+                    obj.repr()?.to_string(),
+                    [$(stringify!($py)),*].join(", ")
+                )))
+            }
+
+            /// `v` run on the concrete controller.
+            pub fn accept<V: Visit>(&self, v: V) -> V::Out {
+                match self {
+                    $(AnyController::$v(c) => c.accept(v),)*
+                }
+            }
+        }
+    };
+}
+for_each_controller!(any_controller!());
+
+impl Registered for Pid {
+    type Core = CorePid;
+    fn core(&self) -> CorePid {
+        self.inner
+    }
+}
+impl Registered for Oracle {
+    type Core = CoreOracle;
+    fn core(&self) -> CoreOracle {
+        self.inner
+    }
+}
+impl Registered for ModelBased {
+    type Core = AnyModelBased;
+    fn core(&self) -> AnyModelBased {
+        self.inner.clone()
+    }
+}
+impl Registered for LuGreObserver {
+    type Core = CoreLuGreObserver<Stribeck<Vec<f64>>>;
+    fn core(&self) -> Self::Core {
+        self.inner.clone()
+    }
+}
+impl Registered for AdaptiveGms {
+    type Core = StartedAdaptive;
+    fn core(&self) -> StartedAdaptive {
+        StartedAdaptive(Box::new((self.inner, self.state)))
+    }
+}
+
+/// `u = kp e + ki ∫e + kd ė` (PD with `ki = 0`).
+#[pyclass(frozen, module = "frictionlab._core")]
+pub struct Pid {
+    pub(crate) inner: CorePid,
+}
+
+#[pymethods]
+impl Pid {
+    #[new]
+    #[pyo3(signature = (kp, ki, kd, integral_limit_n = None))]
+    fn new(kp: f64, ki: f64, kd: f64, integral_limit_n: Option<f64>) -> PyResult<Self> {
+        Ok(Self {
+            inner: CorePid::new(kp, ki, kd, integral_limit_n).map_err(param)?,
+        })
+    }
+}
+
+/// Eq. (20) with the plant's true friction and mass (simulation only).
+#[pyclass(frozen, module = "frictionlab._core")]
+pub struct Oracle {
+    inner: CoreOracle,
+}
+
+#[pymethods]
+impl Oracle {
+    #[new]
+    fn new(mass_kg: f64, kappa: f64) -> PyResult<Self> {
+        Ok(Self {
+            inner: CoreOracle::new(mass_kg, kappa).map_err(param)?,
+        })
+    }
+}
+
+/// PD (with an optional integral) plus the friction of an identified model, integrated in the
+/// controller along the desired motion, the measured one, or both.
+#[pyclass(frozen, module = "frictionlab._core")]
+pub struct ModelBased {
+    inner: AnyModelBased,
+}
+
+#[pymethods]
+impl ModelBased {
+    #[new]
+    #[pyo3(signature = (friction, *, mass_kg, kappa, ki_n_per_m_s, drive))]
+    fn new(friction: &Friction, mass_kg: f64, kappa: f64, ki_n_per_m_s: f64, drive: &str) -> PyResult<Self> {
+        let drive = match drive {
+            "desired" => FrictionDrive::Desired,
+            "measured" => FrictionDrive::Measured,
+            "both" => FrictionDrive::Both,
+            other => {
+                return Err(InputError::new_err(format!(
+                    "invalid drive = {other:?}: expected 'desired', 'measured' or 'both'"
+                )))
+            }
+        };
+        let p = ModelBasedParams {
+            mass_kg,
+            kappa,
+            ki_n_per_m_s,
+            drive,
+        };
+        Ok(Self {
+            inner: AnyModelBased::new(&friction.inner, p).map_err(param)?,
+        })
+    }
+}
+
+/// The LuGre observer-based compensator (Canudas de Wit et al. 1995) over a LuGre model.
+#[pyclass(frozen, module = "frictionlab._core")]
+pub struct LuGreObserver {
+    inner: CoreLuGreObserver<frictionlab_core::stribeck::Stribeck<Vec<f64>>>,
+}
+
+#[pymethods]
+impl LuGreObserver {
+    #[new]
+    #[pyo3(signature = (friction, *, mass_kg, kappa, observer_gain_per_s))]
+    fn new(friction: &Friction, mass_kg: f64, kappa: f64, observer_gain_per_s: f64) -> PyResult<Self> {
+        let Model::LuGre(model) = &friction.inner else {
+            return Err(InputError::new_err(format!(
+                "invalid friction: the LuGre observer runs a LuGre model, not {}",
+                friction.inner.kind()
+            )));
+        };
+        let p = LuGreObserverParams {
+            mass_kg,
+            kappa,
+            observer_gain_per_s,
+        };
+        Ok(Self {
+            inner: CoreLuGreObserver::new(model.clone(), p).map_err(param)?,
+        })
+    }
+}
