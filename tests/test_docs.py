@@ -65,8 +65,14 @@ def _params(args: ast.arguments):
 def _runtime_params(obj):
     kinds = {inspect.Parameter.POSITIONAL_ONLY: "positional", inspect.Parameter.POSITIONAL_OR_KEYWORD: "positional",
              inspect.Parameter.KEYWORD_ONLY: "keyword", inspect.Parameter.VAR_POSITIONAL: "var"}
-    return [("*" + p.name if p.kind is inspect.Parameter.VAR_POSITIONAL else p.name, kinds[p.kind])
-            for p in inspect.signature(obj).parameters.values() if p.name != "self"]
+    out = []
+    for p in inspect.signature(obj).parameters.values():
+        if p.kind is inspect.Parameter.VAR_KEYWORD and p.name == "design":
+            # the adaptive compensator's **design: the core's one list of the design's fields, in order
+            out += [(name, "keyword") for name, _ in _core.adaptive_design_defaults()]
+        elif p.name != "self":
+            out.append(("*" + p.name if p.kind is inspect.Parameter.VAR_POSITIONAL else p.name, kinds[p.kind]))
+    return out
 
 
 def _stub():

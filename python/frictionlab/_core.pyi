@@ -1,11 +1,13 @@
 """Type stub of the compiled core (kept in step with the module by tests/test_docs.py)."""
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, List, Literal, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 DEFAULT_DT_S: float
 MAX_RATE_TIMES_STEP: float
 DEFAULT_SAMPLE_S: float
+#: The model registry's kinds, in its order.
+MODEL_KINDS: List[str]
 
 class ParameterError(ValueError): ...
 class InputError(ValueError): ...
@@ -67,13 +69,19 @@ class ModelBased:
     def __init__(self, friction: Friction, *, mass_kg: float, kappa: float, ki_n_per_m_s: float, drive: str) -> None: ...
 
 class AdaptiveGms:
-    def __init__(self, *, blocks: int, order: int, kappa: float, eta_delta: float, robust_a: float, robust_b: float,
-                 robust_gain_max: float, robust_slope_ratio: float, gamma_m: float, sigma_m: float, gamma_delta: float, sigma_delta: float,
-                 gamma_slip: float, gamma_slip_shape: str, gamma_stick: float, deflection_ref_m: float,
-                 theta_leak_per_s: float, speed_interval_m_per_s: Tuple[float, float], stick_regressor: str,
-                 mass_range_kg: Tuple[float, float], delta_max_n: float, stiffness_max_n_per_m: float,
-                 slip_force_max_n: float, u_max_n: float, initial_mass_kg: float, initial_delta_n: float, initial_stiffness_n_per_m: Sequence[float],
-                 initial_beta: Sequence[float]) -> None: ...
+    # every field optional (the core's paper design where left out); names and order checked
+    # against adaptive_design_defaults() by tests/test_registry.py
+    def __init__(self, *, blocks: int = ..., order: int = ..., kappa: float = ..., eta_delta: float = ...,
+                 robust_a: float = ..., robust_b: float = ..., robust_gain_max: float = ..., robust_slope_ratio: float = ...,
+                 gamma_m: float = ..., sigma_m: float = ..., gamma_delta: float = ..., sigma_delta: float = ...,
+                 gamma_slip: float = ..., gamma_slip_shape: Literal["whitened", "diagonal"] = ..., gamma_stick: float = ...,
+                 deflection_ref_m: float = ..., theta_leak_per_s: float = ...,
+                 speed_interval_m_per_s: Tuple[float, float] = ...,
+                 stick_regressor: Literal["displacement", "deflection"] = ...,
+                 mass_range_kg: Tuple[float, float] = ..., delta_max_n: float = ..., stiffness_max_n_per_m: float = ...,
+                 slip_force_max_n: float = ..., u_max_n: float = ..., initial_mass_kg: float = ...,
+                 initial_delta_n: float = ..., initial_stiffness_n_per_m: Sequence[float] = ...,
+                 initial_beta: Sequence[float] = ...) -> None: ...
     def with_estimates(self, mass_kg: float, delta_n: float, stiffness_n_per_m: Sequence[float],
                        theta_slip: Sequence[Sequence[float]]) -> "AdaptiveGms": ...
     @property
@@ -129,4 +137,5 @@ def simulate_feedback(plant: PlantModel, *, kp: float, kv: float, ki: float, tar
                       target_speed_m_per_s: float, t_end: float, options: RunOptions) -> dict: ...
 def simulate_pd_continuous(plant: PlantModel, kp: float, kd: float, x_ref: float, t_end: float,
                            options: RunOptions) -> Dict[str, Any]: ...
+def adaptive_design_defaults() -> List[Tuple[str, Any]]: ...
 def simulate_motion_batch(frictions: Sequence[Friction], t: np.ndarray, x: np.ndarray) -> list: ...

@@ -7,7 +7,8 @@ Every default the paper leaves open is documented in docs/paper-notes.md.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import Dict, Optional, Sequence, Tuple, Union
+import inspect
+from typing import Dict, Literal, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -154,6 +155,30 @@ class LuGreObserver:
         return self._handle
 
 
+#: The adaptive compensator's design fields and their defaults, in order, as the core holds them
+#: (``AdaptiveGmsDesign::paper()``): the class below takes its fields and defaults from here.
+_DESIGN: Dict[str, object] = dict(_core.adaptive_design_defaults())
+
+
+def _keyword_only_after(n: int):
+    """A dataclass whose fields past the first ``n`` are keyword-only (``kw_only`` is Python 3.10+)."""
+    def wrap(cls):
+        init = cls.__init__
+
+        def __init__(self, *args, **kwargs):
+            if len(args) > n:
+                raise TypeError(f"{cls.__name__}() takes at most {n} positional arguments ({', '.join(list(_DESIGN)[:n])}); "
+                                f"the other {len(cls.__dataclass_fields__) - n - 1} fields are keyword-only")
+            init(self, *args, **kwargs)
+
+        __init__.__doc__ = init.__doc__
+        __init__.__signature__ = inspect.signature(init)
+        cls.__init__ = __init__
+        return cls
+    return wrap
+
+
+@_keyword_only_after(2)
 @dataclass(frozen=True)
 class AdaptiveGMS:
     """The robust adaptive GMS compensator, eqs. (18)-(31).
@@ -177,7 +202,7 @@ class AdaptiveGMS:
     force over Ω at most ``slip_force_max_n`` (whitened Γ_slip). Any bound may be ``inf``; the initial
     estimates must lie in the set.
 
-    ``u_max_n``: the drive's force limit as the compensator knows it (None: unlimited). While the
+    ``u_max_n``: the drive's force limit as the compensator knows it (inf or None: unlimited). While the
     command exceeds it the adaptive laws pause, since the error a clipped command leaves is the
     missing force's and learning from it winds the estimates up. Give it the same limit as the
     loop's ``Actuation(u_max_n=...)``; :func:`track` warns when a limited actuator meets a compensator
@@ -190,56 +215,44 @@ class AdaptiveGMS:
     ``estimates`` (a dict from a previous run's ``final_estimates``) starts from learned values.
     """
 
-    blocks: int = 4
-    order: int = 4
-    kappa: float = 200.0
-    eta_delta: float = 2000.0
-    robust_a: float = 1000.0
-    robust_b: float = 100.0
-    robust_gain_max: float = 1.0e4
-    robust_slope_ratio: float = 0.5
-    gamma_m: float = 1.0e3
-    sigma_m: float = 1.0e-7
-    gamma_delta: float = 1.0e3
-    sigma_delta: float = 1.0e-2
-    gamma_slip: float = 1.0e3
-    gamma_slip_shape: str = "whitened"
-    gamma_stick: float = 1.0e3
-    deflection_ref_m: float = 1.0e-4
-    theta_leak_per_s: float = 1.0e-3
-    speed_interval_m_per_s: Tuple[float, float] = PAPER_FIT_INTERVAL_M_PER_S
-    stick_regressor: str = "displacement"
-    mass_range_kg: Tuple[float, float] = (0.5, 2.0)
-    delta_max_n: float = 1.0
-    stiffness_max_n_per_m: float = 1.0e5
-    slip_force_max_n: float = 1.0
-    u_max_n: Optional[float] = None
-    initial_mass_kg: float = 1.0
-    initial_delta_n: float = 0.0
-    initial_stiffness_n_per_m: Tuple[float, ...] = (1.5e4, 1.05e4, 0.75e4, 0.45e4)
-    initial_beta: Tuple[float, ...] = (0.3, 0.0, 0.0, 0.0)
+    blocks: int = _DESIGN["blocks"]
+    order: int = _DESIGN["order"]
+    kappa: float = _DESIGN["kappa"]
+    eta_delta: float = _DESIGN["eta_delta"]
+    robust_a: float = _DESIGN["robust_a"]
+    robust_b: float = _DESIGN["robust_b"]
+    robust_gain_max: float = _DESIGN["robust_gain_max"]
+    robust_slope_ratio: float = _DESIGN["robust_slope_ratio"]
+    gamma_m: float = _DESIGN["gamma_m"]
+    sigma_m: float = _DESIGN["sigma_m"]
+    gamma_delta: float = _DESIGN["gamma_delta"]
+    sigma_delta: float = _DESIGN["sigma_delta"]
+    gamma_slip: float = _DESIGN["gamma_slip"]
+    gamma_slip_shape: Literal["whitened", "diagonal"] = _DESIGN["gamma_slip_shape"]
+    gamma_stick: float = _DESIGN["gamma_stick"]
+    deflection_ref_m: float = _DESIGN["deflection_ref_m"]
+    theta_leak_per_s: float = _DESIGN["theta_leak_per_s"]
+    speed_interval_m_per_s: Tuple[float, float] = _DESIGN["speed_interval_m_per_s"]
+    stick_regressor: Literal["displacement", "deflection"] = _DESIGN["stick_regressor"]
+    mass_range_kg: Tuple[float, float] = _DESIGN["mass_range_kg"]
+    delta_max_n: float = _DESIGN["delta_max_n"]
+    stiffness_max_n_per_m: float = _DESIGN["stiffness_max_n_per_m"]
+    slip_force_max_n: float = _DESIGN["slip_force_max_n"]
+    u_max_n: Optional[float] = _DESIGN["u_max_n"]
+    initial_mass_kg: float = _DESIGN["initial_mass_kg"]
+    initial_delta_n: float = _DESIGN["initial_delta_n"]
+    initial_stiffness_n_per_m: Tuple[float, ...] = _DESIGN["initial_stiffness_n_per_m"]
+    initial_beta: Tuple[float, ...] = _DESIGN["initial_beta"]
     estimates: Optional[dict] = field(default=None, compare=False)
     _handle: object = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self):
-        # the core derives Γ_slip, Γ_stick and σ_θ from these fields and validates them, once
-        h = _core.AdaptiveGms(
-            blocks=int(self.blocks), order=int(self.order), kappa=float(self.kappa), eta_delta=float(self.eta_delta),
-            robust_a=float(self.robust_a), robust_b=float(self.robust_b), robust_gain_max=float(self.robust_gain_max),
-            robust_slope_ratio=float(self.robust_slope_ratio),
-            gamma_m=float(self.gamma_m), sigma_m=float(self.sigma_m), gamma_delta=float(self.gamma_delta),
-            sigma_delta=float(self.sigma_delta), gamma_slip=float(self.gamma_slip),
-            gamma_slip_shape=str(self.gamma_slip_shape), gamma_stick=float(self.gamma_stick),
-            deflection_ref_m=float(self.deflection_ref_m), theta_leak_per_s=float(self.theta_leak_per_s),
-            speed_interval_m_per_s=tuple(float(v) for v in self.speed_interval_m_per_s),
-            stick_regressor=str(self.stick_regressor),
-            mass_range_kg=tuple(float(v) for v in self.mass_range_kg), delta_max_n=float(self.delta_max_n),
-            stiffness_max_n_per_m=float(self.stiffness_max_n_per_m), slip_force_max_n=float(self.slip_force_max_n),
-            u_max_n=float("inf") if self.u_max_n is None else float(self.u_max_n),
-            initial_mass_kg=float(self.initial_mass_kg),
-            initial_delta_n=float(self.initial_delta_n),
-            initial_stiffness_n_per_m=[float(v) for v in self.initial_stiffness_n_per_m],
-            initial_beta=[float(v) for v in self.initial_beta])
+        # the core derives Γ_slip, Γ_stick and σ_θ from these fields and validates them, once; it
+        # raises TypeError for a value of the wrong type, naming the field
+        design = {name: getattr(self, name) for name in _DESIGN}
+        if design["u_max_n"] is None:
+            design["u_max_n"] = float("inf")  # None: unlimited, as inf
+        h = _core.AdaptiveGms(**design)
         if self.estimates is not None:
             e = self.estimates
             missing = sorted({"mass_kg", "delta_n", "stiffness_n_per_m", "theta_slip"} - set(e))
@@ -518,7 +531,7 @@ def track(plant: Plant, controller: Controller, reference: Reference, *, t_end: 
     if unstable:
         warnings.warn(unstable, StabilityWarning, stacklevel=2)
     if isinstance(controller, AdaptiveGMS) and actuation is not None and actuation.u_max_n is not None \
-            and controller.u_max_n is None:
+            and (controller.u_max_n is None or controller.u_max_n == float("inf")):
         warnings.warn(f"the actuator clips |u| at {actuation.u_max_n:g} N but the adaptive compensator does not know "
                       f"it and will adapt while saturated; give it AdaptiveGMS(u_max_n={actuation.u_max_n:g})",
                       SaturationWarning, stacklevel=2)

@@ -5,12 +5,14 @@ from typing import Tuple
 
 import numpy as np
 
+from . import _core
 from ._errors import InputError
 
 __all__ = ["fit_polynomial", "PAPER_FIT_INTERVAL_M_PER_S", "PAPER_FIT_SAMPLES"]
 
-#: Ω that reproduces Table I's LS/True column within 0.16% (found by search; docs/paper-notes.md).
-PAPER_FIT_INTERVAL_M_PER_S: Tuple[float, float] = (1.7e-5, 5.3e-3)
+#: Ω that reproduces Table I's LS/True column within 0.16% (found by search; docs/paper-notes.md): the
+#: adaptive compensator's default Ω, read from the core's design.
+PAPER_FIT_INTERVAL_M_PER_S: Tuple[float, float] = tuple(dict(_core.adaptive_design_defaults())["speed_interval_m_per_s"])
 #: Uniform samples of Ω used for the fit.
 PAPER_FIT_SAMPLES: int = 1001
 

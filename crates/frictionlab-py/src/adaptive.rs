@@ -1,7 +1,8 @@
 //! The adaptive GMS compensator's Python classes: its design, its truth (simulation only) and
 //! its estimates.
 use frictionlab_core::control::{
-    AdaptiveGms as CoreAdaptive, AdaptiveGmsDesign, AdaptiveGmsState, GammaShape, StickRegressor, MAX_BLOCKS, MAX_ORDER,
+    AdaptiveGms as CoreAdaptive, AdaptiveGmsDesign, AdaptiveGmsState, DesignField, GammaShape, StickRegressor,
+    MAX_BLOCKS, MAX_ORDER,
 };
 use frictionlab_sim::AdaptiveTruth as CoreTruth;
 use pyo3::prelude::*;
@@ -41,108 +42,117 @@ pub struct AdaptiveGms {
     pub(crate) state: AdaptiveGmsState,
 }
 
-fn gamma_shape(name: &str) -> PyResult<GammaShape> {
-    match name {
-        "whitened" => Ok(GammaShape::Whitened),
-        "diagonal" => Ok(GammaShape::Diagonal),
-        other => Err(InputError::new_err(format!(
-            "invalid gamma_slip_shape = {other:?}: expected 'diagonal' or 'whitened'"
-        ))),
-    }
+/// A design field's value as Python sees it (the per-block and per-coefficient arrays cut to
+/// `blocks` and `order`).
+fn field_value<'py>(py: Python<'py>, f: &DesignField<'_>, blocks: usize, order: usize) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match f {
+        DesignField::Count(v) => (**v).into_pyobject(py)?.into_any(),
+        DesignField::Real(v) => (**v).into_pyobject(py)?.into_any(),
+        DesignField::Range(v) => (**v).into_pyobject(py)?.into_any(),
+        DesignField::Shape(v) => v.name().into_pyobject(py)?.into_any(),
+        DesignField::Regressor(v) => v.name().into_pyobject(py)?.into_any(),
+        DesignField::PerBlock(v) => pyo3::types::PyTuple::new(py, &v[..blocks.min(MAX_BLOCKS)])?.into_any(),
+        DesignField::PerOrder(v) => pyo3::types::PyTuple::new(py, &v[..order.min(MAX_ORDER)])?.into_any(),
+    })
 }
 
-fn stick_regressor(name: &str) -> PyResult<StickRegressor> {
-    match name {
-        "displacement" => Ok(StickRegressor::DisplacementSinceStick),
-        "deflection" => Ok(StickRegressor::EstimatedDeflection),
-        other => Err(InputError::new_err(format!(
-            "invalid stick_regressor = {other:?}: expected 'displacement' or 'deflection'"
-        ))),
+/// Sets one design field from a Python value, or an error naming the field.
+fn set_field(name: &str, f: DesignField<'_>, value: &Bound<'_, PyAny>) -> PyResult<()> {
+    let wrong = |what: &str| {
+        pyo3::exceptions::PyTypeError::new_err(format!(
+            "invalid {name} = {:.60}: expected {what}",
+            value.repr().map_or_else(|_| "?".to_string(), |r| r.to_string())
+        ))
+    };
+    match f {
+        DesignField::Count(v) => *v = value.extract().map_err(|_| wrong("a whole number"))?,
+        DesignField::Real(v) => *v = value.extract().map_err(|_| wrong("a number"))?,
+        DesignField::Range(v) => *v = value.extract().map_err(|_| wrong("a (low, high) pair of numbers"))?,
+        DesignField::Shape(v) => {
+            let s: String = value.extract().map_err(|_| wrong("'whitened' or 'diagonal'"))?;
+            *v = GammaShape::from_name(&s).ok_or_else(|| {
+                InputError::new_err(format!("invalid {name} = {s:?}: expected 'whitened' or 'diagonal'"))
+            })?
+        }
+        DesignField::Regressor(v) => {
+            let s: String = value.extract().map_err(|_| wrong("'displacement' or 'deflection'"))?;
+            *v = StickRegressor::from_name(&s).ok_or_else(|| {
+                InputError::new_err(format!(
+                    "invalid {name} = {s:?}: expected 'displacement' or 'deflection'"
+                ))
+            })?
+        }
+        DesignField::PerBlock(v) => {
+            let x: Vec<f64> = value.extract().map_err(|_| wrong("a sequence of numbers"))?;
+            *v = fixed::<MAX_BLOCKS>(name, &x)?;
+        }
+        DesignField::PerOrder(v) => {
+            let x: Vec<f64> = value.extract().map_err(|_| wrong("a sequence of numbers"))?;
+            *v = fixed::<MAX_ORDER>(name, &x)?;
+        }
     }
+    Ok(())
+}
+
+/// The design's fields in order, each with its default (the paper's design): the one list the
+/// Python class takes its fields and defaults from.
+#[pyfunction]
+pub fn adaptive_design_defaults(py: Python<'_>) -> PyResult<Vec<(&'static str, Bound<'_, PyAny>)>> {
+    let mut d = AdaptiveGmsDesign::paper();
+    let (blocks, order) = (d.blocks, d.order);
+    d.fields()
+        .iter()
+        .map(|(name, f)| Ok((*name, field_value(py, f, blocks, order)?)))
+        .collect()
 }
 
 #[pymethods]
 impl AdaptiveGms {
+    /// The compensator of the paper's design with the given fields changed (any of
+    /// [`adaptive_design_defaults`]'s names); the per-block and per-coefficient arrays must have
+    /// `blocks` and `order` entries.
     #[new]
-    #[pyo3(signature = (*, blocks, order, kappa, eta_delta, robust_a, robust_b, robust_gain_max, robust_slope_ratio, gamma_m, sigma_m,
-                        gamma_delta, sigma_delta, gamma_slip, gamma_slip_shape, gamma_stick, deflection_ref_m,
-                        theta_leak_per_s, speed_interval_m_per_s, stick_regressor, mass_range_kg, delta_max_n,
-                        stiffness_max_n_per_m, slip_force_max_n, u_max_n, initial_mass_kg, initial_delta_n,
-                        initial_stiffness_n_per_m, initial_beta))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        blocks: usize,
-        order: usize,
-        kappa: f64,
-        eta_delta: f64,
-        robust_a: f64,
-        robust_b: f64,
-        robust_gain_max: f64,
-        robust_slope_ratio: f64,
-        gamma_m: f64,
-        sigma_m: f64,
-        gamma_delta: f64,
-        sigma_delta: f64,
-        gamma_slip: f64,
-        gamma_slip_shape: &str,
-        gamma_stick: f64,
-        deflection_ref_m: f64,
-        theta_leak_per_s: f64,
-        speed_interval_m_per_s: (f64, f64),
-        stick_regressor: &str,
-        mass_range_kg: (f64, f64),
-        delta_max_n: f64,
-        stiffness_max_n_per_m: f64,
-        slip_force_max_n: f64,
-        u_max_n: f64,
-        initial_mass_kg: f64,
-        initial_delta_n: f64,
-        initial_stiffness_n_per_m: Vec<f64>,
-        initial_beta: Vec<f64>,
-    ) -> PyResult<Self> {
-        if initial_stiffness_n_per_m.len() != blocks {
-            return Err(InputError::new_err(format!(
-                "invalid initial_stiffness_n_per_m: {} entries for {blocks} blocks",
-                initial_stiffness_n_per_m.len()
-            )));
+    #[pyo3(signature = (**design))]
+    fn new(design: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let paper = AdaptiveGmsDesign::paper();
+        let mut d = paper;
+        let mut lengths = (None, None);
+        for (key, value) in design.into_iter().flat_map(|g| g.iter()) {
+            let key: String = key.extract()?;
+            let Some((name, f)) = d.fields().into_iter().find(|(n, _)| *n == key) else {
+                let names: Vec<&str> = AdaptiveGmsDesign::paper().fields().iter().map(|(n, _)| *n).collect();
+                return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                    "invalid design field {key:?}: the design's fields are {}",
+                    names.join(", ")
+                )));
+            };
+            // the arrays' lengths are checked against blocks and order once every field is set
+            match f {
+                DesignField::PerBlock(_) => lengths.0 = Some(value.len()?),
+                DesignField::PerOrder(_) => lengths.1 = Some(value.len()?),
+                _ => {}
+            }
+            set_field(name, f, &value)?;
         }
-        if initial_beta.len() != order {
-            return Err(InputError::new_err(format!(
-                "invalid initial_beta: {} entries for order {order}",
-                initial_beta.len()
-            )));
+        for (len, want, default, field, what) in [
+            (lengths.0, d.blocks, paper.blocks, "initial_stiffness_n_per_m", "blocks"),
+            (lengths.1, d.order, paper.order, "initial_beta", "order"),
+        ] {
+            match len {
+                Some(n) if n != want => {
+                    return Err(InputError::new_err(format!(
+                        "invalid {field}: {n} entries for {what} = {want}"
+                    )))
+                }
+                None if want != default => {
+                    return Err(InputError::new_err(format!(
+                        "invalid {field}: not given, and {what} = {want} differs from the default's {default}"
+                    )))
+                }
+                _ => {}
+            }
         }
-        let design = AdaptiveGmsDesign {
-            blocks,
-            order,
-            kappa,
-            eta_delta,
-            robust_a,
-            robust_b,
-            robust_gain_max,
-            robust_slope_ratio,
-            gamma_m,
-            sigma_m,
-            gamma_delta,
-            sigma_delta,
-            gamma_slip,
-            gamma_slip_shape: self::gamma_shape(gamma_slip_shape)?,
-            gamma_stick,
-            deflection_ref_m,
-            theta_leak_per_s,
-            speed_interval_m_per_s,
-            stick_regressor: self::stick_regressor(stick_regressor)?,
-            mass_range_kg,
-            delta_max_n,
-            stiffness_max_n_per_m,
-            slip_force_max_n,
-            u_max_n,
-            initial_mass_kg,
-            initial_delta_n,
-            initial_stiffness_n_per_m: fixed::<MAX_BLOCKS>("initial_stiffness_n_per_m", &initial_stiffness_n_per_m)?,
-            initial_beta: fixed::<MAX_ORDER>("initial_beta", &initial_beta)?,
-        };
-        let inner = CoreAdaptive::new(design.params().map_err(param)?).map_err(param)?;
+        let inner = CoreAdaptive::new(d.params().map_err(param)?).map_err(param)?;
         let state = frictionlab_core::control::Controller::initial_state(&inner);
         Ok(Self { inner, state })
     }

@@ -489,6 +489,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_feedback, m)?)?;
     m.add_function(wrap_pyfunction!(closed_loop::simulate_closed_loop, m)?)?;
     m.add_function(wrap_pyfunction!(closed_loop::track_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(adaptive::adaptive_design_defaults, m)?)?;
     m.add_class::<controller::Pid>()?;
     m.add_class::<controller::Oracle>()?;
     m.add_class::<controller::ModelBased>()?;

@@ -13,7 +13,7 @@ pub mod pid;
 
 pub use adaptive_gms::{
     AdaptiveGms, AdaptiveGmsDesign, AdaptiveGmsF32, AdaptiveGmsParams, AdaptiveGmsState, AdaptiveGmsStateOf,
-    GammaShape, StickRegressor, MAX_BLOCKS, MAX_ORDER,
+    DesignField, GammaShape, StickRegressor, DESIGN_FIELDS, MAX_BLOCKS, MAX_ORDER,
 };
 pub use lugre_observer::{LuGreObserver, LuGreObserverParams, LuGreObserverState};
 pub use model_based::{FrictionDrive, ModelBased, ModelBasedParams, ModelBasedState, MAX_MODEL_STATES};

@@ -218,6 +218,87 @@ impl AdaptiveGmsDesign {
     }
 }
 
+/// One field of a design, as the layers above read and set it by name (the Python front's defaults
+/// and keywords, the C ABI's layout check): the design's fields are listed once, in
+/// [`AdaptiveGmsDesign::fields`].
+#[derive(Debug)]
+pub enum DesignField<'a> {
+    /// A count (`blocks`, `order`).
+    Count(&'a mut usize),
+    /// A real number (`f64::INFINITY` where unbounded).
+    Real(&'a mut f64),
+    /// A `(low, high)` pair.
+    Range(&'a mut (f64, f64)),
+    Shape(&'a mut GammaShape),
+    Regressor(&'a mut StickRegressor),
+    /// One value per block (the first `blocks` are used).
+    PerBlock(&'a mut [f64; MAX_BLOCKS]),
+    /// One value per polynomial coefficient (the first `order` are used).
+    PerOrder(&'a mut [f64; MAX_ORDER]),
+}
+
+/// How many fields a design has.
+pub const DESIGN_FIELDS: usize = 28;
+
+macro_rules! design_fields {
+    ($d:expr; $($f:ident: $kind:ident),* $(,)?) => {{
+        // every field named: a field added to the struct and not here does not compile
+        let AdaptiveGmsDesign { $($f),* } = $d;
+        [$((stringify!($f), DesignField::$kind($f))),*]
+    }};
+}
+
+impl AdaptiveGmsDesign {
+    /// Every field, in the struct's order, by name: the one list the Python front and the C ABI's
+    /// check read the design's names, kinds and defaults (of [`paper`](Self::paper)) from.
+    pub fn fields(&mut self) -> [(&'static str, DesignField<'_>); DESIGN_FIELDS] {
+        design_fields!(self;
+            blocks: Count, order: Count, kappa: Real, eta_delta: Real, robust_a: Real, robust_b: Real,
+            robust_gain_max: Real, robust_slope_ratio: Real, gamma_m: Real, sigma_m: Real, gamma_delta: Real,
+            sigma_delta: Real, gamma_slip: Real, gamma_slip_shape: Shape, gamma_stick: Real,
+            deflection_ref_m: Real, theta_leak_per_s: Real, speed_interval_m_per_s: Range,
+            stick_regressor: Regressor, mass_range_kg: Range, delta_max_n: Real, stiffness_max_n_per_m: Real,
+            slip_force_max_n: Real, u_max_n: Real, initial_mass_kg: Real, initial_delta_n: Real,
+            initial_stiffness_n_per_m: PerBlock, initial_beta: PerOrder,
+        )
+    }
+}
+
+impl GammaShape {
+    /// The name the Python front and the docs use.
+    pub const fn name(self) -> &'static str {
+        match self {
+            GammaShape::Whitened => "whitened",
+            GammaShape::Diagonal => "diagonal",
+        }
+    }
+    /// The shape of a name, or `None`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        [GammaShape::Whitened, GammaShape::Diagonal]
+            .into_iter()
+            .find(|s| s.name() == name)
+    }
+}
+
+impl StickRegressor {
+    /// The name the Python front and the docs use.
+    pub const fn name(self) -> &'static str {
+        match self {
+            StickRegressor::DisplacementSinceStick => "displacement",
+            StickRegressor::EstimatedDeflection => "deflection",
+        }
+    }
+    /// The regressor of a name, or `None`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        [
+            StickRegressor::DisplacementSinceStick,
+            StickRegressor::EstimatedDeflection,
+        ]
+        .into_iter()
+        .find(|s| s.name() == name)
+    }
+}
+
 /// `G = AᵀA / M` with `A[k][j] = w_k^j`, `w_k` evenly spaced over `[w_lo, 1]` (M = [`GRAM_POINTS`]).
 fn gram_of_monomials(w_lo: f64, n: usize) -> [[f64; MAX_ORDER]; MAX_ORDER] {
     let mut g = [[0.0; MAX_ORDER]; MAX_ORDER];

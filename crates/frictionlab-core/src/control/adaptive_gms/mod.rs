@@ -86,7 +86,7 @@ mod params;
 #[cfg(test)]
 mod tests;
 
-pub use design::{AdaptiveGmsDesign, GammaShape};
+pub use design::{AdaptiveGmsDesign, DesignField, GammaShape, DESIGN_FIELDS};
 pub use law::AdaptiveGmsF32;
 pub use params::{AdaptiveGmsParams, StickRegressor, MAX_BLOCKS, MAX_ORDER};
 

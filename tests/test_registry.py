@@ -1,0 +1,64 @@
+"""The registries: one list of models, of controllers and of the adaptive design, each read by every
+layer above it instead of copied."""
+import dataclasses
+import math
+
+import pytest
+
+import frictionlab as fl
+from frictionlab import _core
+
+
+def test_the_python_design_is_the_cores_list_in_order_with_its_defaults():
+    core = _core.adaptive_design_defaults()
+    fields = [f for f in dataclasses.fields(fl.AdaptiveGMS) if f.init and f.name != "estimates"]
+    assert [f.name for f in fields] == [n for n, _ in core]
+    for f, (name, default) in zip(fields, core):
+        assert f.default == default, name
+    # and the core's paper design is what the C ABI's tests check the C struct against; the
+    # defaults the compensator runs with are the core's, not a copy: a changed field reaches the core
+    a = fl.AdaptiveGMS(kappa=150.0)
+    assert a.gamma_matrices()[2] == fl.AdaptiveGMS().gamma_matrices()[2]
+
+
+def test_a_design_field_of_the_wrong_type_is_a_type_error_naming_it():
+    with pytest.raises(TypeError, match="kappa"):
+        fl.AdaptiveGMS(kappa="fast")
+    with pytest.raises(TypeError, match="positional"):
+        fl.AdaptiveGMS(4, 4, 200.0)
+    with pytest.raises(TypeError, match='design field "kapa"'):
+        _core.AdaptiveGms(kapa=1.0)
+    # a value of the right type but invalid is a ValueError naming the field
+    with pytest.raises(ValueError, match="kappa"):
+        fl.AdaptiveGMS(kappa=-1.0)
+
+
+def test_u_max_none_and_inf_are_the_same_unlimited_compensator():
+    assert math.isinf(fl.AdaptiveGMS().u_max_n)
+    r1 = fl.track(fl.Plant.paper(), fl.AdaptiveGMS(u_max_n=None), fl.Triangle(), t_end=0.05)
+    r2 = fl.track(fl.Plant.paper(), fl.AdaptiveGMS(), fl.Triangle(), t_end=0.05)
+    assert (r1.u == r2.u).all()
+
+
+def test_the_model_registry_is_the_python_model_list():
+    assert list(_core.MODEL_KINDS) == [c.kind for c in fl.models.FRICTION_MODELS]
+
+
+def test_the_model_based_compensator_runs_over_every_model_in_a_sweep():
+    # before the registry, a sweep's model-based compensator had to be GMS; now any model's plant
+    # and compensator go through the one controller registry (here with the plant's own model, so the
+    # error is the feedback's alone: below the PD's by orders of magnitude)
+    jobs = []
+    for plant in (fl.Plant(1.0, fl.LuGre.benchmark()), fl.Plant.paper()):
+        for c in (fl.ModelBased.from_plant(plant), fl.PID.paper_pd()):
+            jobs.append((plant._handle, c._core(plant), fl.Triangle()._core(0.5), None, None))
+    rows = _core.track_batch(jobs, sample=1e-4, t_end=0.5, metrics_from=0.25, record_every=10, threads=2)
+    for k in (0, 2):
+        mb, pd = rows[k][0], rows[k + 1][0]
+        assert rows[k][4] is None and mb < pd / 20, (k, mb, pd)
+
+
+def test_a_controller_that_is_not_registered_is_a_type_error():
+    with pytest.raises(TypeError, match="invalid controller"):
+        _core.simulate_closed_loop(fl.Plant.paper()._handle, object(), fl.Triangle()._core(1.0),
+                                   t_end=0.01, sample=1e-4, dt=1e-4)
