@@ -46,24 +46,6 @@ typedef enum {
 } FlStatus;
 
 /*
- What the drive measures at a sample.
- */
-typedef struct {
-  double t_s;
-  double x_m;
-  double v_m_per_s;
-} FlMeasurement;
-
-/*
- The desired motion at a sample.
- */
-typedef struct {
-  double x_m;
-  double v_m_per_s;
-  double a_m_per_s2;
-} FlSetpoint;
-
-/*
  The adaptive compensator's design, as `AdaptiveGmsDesign` in the core (normalised gains; Γ_slip,
  Γ_stick and σ_θ are derived from them at init). `fl_adaptive_gms_design_paper` fills the
  defaults of `fl.AdaptiveGMS.paper()`.
@@ -109,6 +91,24 @@ typedef struct {
   double initial_stiffness_n_per_m[8];
   double initial_beta[10];
 } FlAdaptiveGmsDesign;
+
+/*
+ What the drive measures at a sample.
+ */
+typedef struct {
+  double t_s;
+  double x_m;
+  double v_m_per_s;
+} FlMeasurement;
+
+/*
+ The desired motion at a sample.
+ */
+typedef struct {
+  double x_m;
+  double v_m_per_s;
+  double a_m_per_s2;
+} FlSetpoint;
 
 /*
  The adaptive compensator's estimates, as Table I reads them.
@@ -163,28 +163,6 @@ int fl_last_status(const void *mem);
  A short description of a status code (a static, NUL-terminated string).
  */
 const char *fl_status_message(int status);
-
-/*
- Bytes of state a PID instance needs (16-byte aligned).
- */
-size_t fl_pid_size(void);
-
-/*
- PID `u = kp e + ki ∫e dt + kd ė` (kd on the error's rate: the setpoint's velocity minus the
- measured one), sampled every `sample_s`.
- */
-int fl_pid_init(void *mem, size_t len, double kp, double ki, double kd, double sample_s);
-
-/*
- One sample: the force in newtons. On an error the last finite force (0 before the first), with the
- status in `fl_last_status`.
- */
-double fl_pid_step(void *mem, const FlMeasurement *m, const FlSetpoint *r);
-
-/*
- One sample, the force into `*u_out` (the last finite one on an error), the status returned.
- */
-int fl_pid_step_checked(void *mem, const FlMeasurement *m, const FlSetpoint *r, double *u_out);
 
 /*
  Bytes of state an adaptive compensator needs (16-byte aligned).
@@ -314,6 +292,28 @@ int fl_model_based_step_checked(void *mem,
                                 const FlMeasurement *m,
                                 const FlSetpoint *r,
                                 double *u_out);
+
+/*
+ Bytes of state a PID instance needs (16-byte aligned).
+ */
+size_t fl_pid_size(void);
+
+/*
+ PID `u = kp e + ki ∫e dt + kd ė` (kd on the error's rate: the setpoint's velocity minus the
+ measured one), sampled every `sample_s`.
+ */
+int fl_pid_init(void *mem, size_t len, double kp, double ki, double kd, double sample_s);
+
+/*
+ One sample: the force in newtons. On an error the last finite force (0 before the first), with the
+ status in `fl_last_status`.
+ */
+double fl_pid_step(void *mem, const FlMeasurement *m, const FlSetpoint *r);
+
+/*
+ One sample, the force into `*u_out` (the last finite one on an error), the status returned.
+ */
+int fl_pid_step_checked(void *mem, const FlMeasurement *m, const FlSetpoint *r, double *u_out);
 
 #ifdef __cplusplus
 }  // extern "C"
