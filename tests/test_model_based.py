@@ -31,7 +31,7 @@ def test_with_a_10_nm_encoder_the_desired_drive_stays_near_the_oracle(adapted):
     rms = {name: fl.track(PLANT, c, fl.Triangle(), t_end=4.0, **ENCODER).rms_second_half() for name, c in
            [("adaptive", adapted), ("oracle", fl.Oracle()),
             ("desired", fl.ModelBased.from_plant(PLANT)),
-            ("measured", fl.ModelBased.from_plant(PLANT, drive="measured"))]}
+            ("measured", fl.ModelBased.from_plant(PLANT, follow="measured"))]}
     # measured: 5.0e-8, 1.2e-8, 1.4e-8 and 5.3e-8 m: the measured drive carries the encoder's counts
     assert rms["desired"] < 2 * rms["oracle"] < rms["adaptive"]
     assert rms["desired"] < rms["measured"]
@@ -54,10 +54,16 @@ def test_bad_gains_and_drives_are_named():
         fl.ModelBased(friction=PLANT.friction, mass_kg=-1.0)
     with pytest.raises(fl.ParameterError, match="kappa"):
         fl.ModelBased.from_plant(PLANT, kappa=float("nan"))
-    with pytest.raises(fl.InputError, match="drive"):
-        fl.ModelBased.from_plant(PLANT, drive="sideways")
-    with pytest.raises(fl.InputError, match="friction"):
+    with pytest.raises(fl.InputError, match="follow"):
+        fl.ModelBased.from_plant(PLANT, follow="sideways")
+    with pytest.raises(TypeError, match="friction"):
         fl.ModelBased(friction="gms")
+
+
+def test_the_old_drive_keyword_still_works_with_a_deprecation_warning():
+    with pytest.warns(DeprecationWarning, match="follow"):
+        old = fl.ModelBased.from_plant(PLANT, drive="measured")
+    assert old == fl.ModelBased.from_plant(PLANT, follow="measured")
 
 
 def test_track_cli_model_based_from_a_parameter_file(tmp_path, capsys):
@@ -70,7 +76,7 @@ def test_track_cli_model_based_from_a_parameter_file(tmp_path, capsys):
     # the options belong to the model-based controller alone
     assert main(["track", "--controller", "pid", "--friction-params", str(params), "--reference", "triangle",
                  "--out", str(out)]) == 2
-    assert "only the model-based and LuGre-observer controllers" in capsys.readouterr().err
+    assert "only the model-based and lugre-observer controllers" in capsys.readouterr().err
 
 
 def test_a_parameter_file_for_an_unknown_model_or_with_another_models_keys_is_refused(tmp_path, capsys):

@@ -163,7 +163,7 @@ def test_the_lugre_observer_compensates_a_lugre_plant_and_its_gain_helps():
     observer = fl.track(plant, fl.LuGreObserver.from_plant(plant), fl.Triangle(), t_end=2.0).rms_second_half()
     # measured: PID 1.5e-5 m, k = 0 3.6e-8 m, k = 1000 1/s 2.5e-9 m
     assert observer < open_loop / 5 < pid / 100, (observer, open_loop, pid)
-    with pytest.raises(fl.InputError, match="runs a frictionlab.LuGre"):
+    with pytest.raises(TypeError, match="runs a frictionlab.LuGre"):
         fl.LuGreObserver(fl.GMS.paper())
     with pytest.raises(fl.ParameterError, match="observer_gain_per_s"):
         fl.LuGreObserver(fl.LuGre.benchmark(), observer_gain_per_s=-1.0)

@@ -9,9 +9,10 @@ from .models import (FRICTION_MODELS, GMS, SLIP_LAWS, Dahl, ElastoPlastic, Expon
                      PolynomialStribeck)
 from .result import MotionResult, SimulationResult, SwitchLog
 from .loop import Actuation, Sensing, sampled_loop_poles
-from .control import (DEFAULT_SAMPLE_S, PAPER_ADAPTATION, PID, AdaptationStage, AdaptiveGMS, LuGreObserver, ModelBased, Multisine, Oracle, Ramp,
-                      RandomSteps, Recorded, SpeedSweep, Step, TrackingResult, Triangle, adapt_first, adapt_in_stages,
-                      track)
+from .control import (CONTROLLERS, DEFAULT_SAMPLE_S, PAPER_ADAPTATION, PID, REFERENCE_T_END, AdaptationStage, AdaptiveGMS,
+                      ControllerEntry, LuGreObserver, ModelBased, Multisine, Oracle, Ramp, RandomSteps, Recorded,
+                      SpeedSweep, Step, TrackingResult, Triangle, adapt_first, adapt_in_stages, make_controller,
+                      named_reference, track)
 from .simulate import (DEFAULT_DT_S, ForceProfile, InitialState, simulate, simulate_batch, simulate_feedback,
                        simulate_motion)
 from .identify import IdentificationResult, fit_exponential_stribeck, fit_polynomial_stribeck, identify_gms
@@ -27,6 +28,6 @@ __all__ = [
     "ParameterError", "SaturationWarning", "StabilityWarning", "Plant", "PolynomialStribeck", "SLIP_LAWS", "SimulationError", "SimulationResult", "SwitchLog",
     "simulate", "simulate_motion", "simulate_batch", "simulate_feedback", "DEFAULT_SAMPLE_S", "PID", "AdaptiveGMS", "ModelBased", "LuGreObserver", "Oracle", "Step", "RandomSteps", "Ramp",
     "Triangle", "Multisine", "SpeedSweep", "Recorded", "Sensing", "Actuation", "TrackingResult", "track", "sampled_loop_poles", "adapt_first", "adapt_in_stages", "AdaptationStage", "PAPER_ADAPTATION",
-    "fit_polynomial",
+    "fit_polynomial", "CONTROLLERS", "ControllerEntry", "make_controller", "named_reference", "REFERENCE_T_END",
     "identify_gms", "identify_model", "compare_models", "IdentificationResult", "fit_exponential_stribeck", "fit_polynomial_stribeck",
 ]

@@ -66,7 +66,8 @@ class LuGreObserver:
     def __init__(self, friction: Friction, *, mass_kg: float, kappa: float, observer_gain_per_s: float) -> None: ...
 
 class ModelBased:
-    def __init__(self, friction: Friction, *, mass_kg: float, kappa: float, ki_n_per_m_s: float, drive: str) -> None: ...
+    def __init__(self, friction: Friction, *, mass_kg: float, kappa: float, ki_n_per_m_s: float,
+                 follow: Literal["desired", "measured", "both"]) -> None: ...
 
 class AdaptiveGms:
     # every field optional (the core's paper design where left out); names and order checked

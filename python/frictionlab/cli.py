@@ -112,30 +112,28 @@ def _cmd_track(args) -> int:
 
     plant = load_plant(args.params) if args.params else Plant.paper()
     loop = _loop(args)
-    if args.controller not in ("model-based", "lugre-observer") and args.friction_params:
-        raise ValueError(f"invalid --friction-params: only the model-based and LuGre-observer controllers use it "
+    entry = c.CONTROLLERS[args.controller]
+    if args.friction_params and not entry.uses_model:
+        raise ValueError(f"invalid --friction-params: only the "
+                         f"{' and '.join(e.name for e in c.CONTROLLERS.values() if e.uses_model)} controllers use it "
                          f"(got --controller {args.controller})")
-    if args.controller != "model-based" and args.friction_drive != "desired":
-        raise ValueError(f"invalid --friction-drive: only the model-based controller uses it "
-                         f"(got --controller {args.controller})")
-    if args.controller != "lugre-observer" and args.observer_gain is not None:
-        raise ValueError(f"invalid --observer-gain: only the LuGre observer uses it (got --controller {args.controller})")
-    if args.controller == "model-based":
-        source = load_plant(args.friction_params) if args.friction_params else plant
-        ctrl = c.ModelBased.from_plant(source, drive=args.friction_drive)
-    elif args.controller == "lugre-observer":
-        source = load_plant(args.friction_params) if args.friction_params else plant
-        if source.friction.kind != "lugre":
-            raise ValueError(f"invalid --controller lugre-observer: it needs a LuGre model, and "
-                             f"{'--friction-params' if args.friction_params else 'the plant'} has a "
-                             f"{source.friction.kind} one; give --friction-params with a LuGre model (frictionlab "
-                             f"identify --model lugre, or compare-models, writes one)")
-        gain = {} if args.observer_gain is None else {"observer_gain_per_s": args.observer_gain}
-        ctrl = c.LuGreObserver.from_plant(source, **gain)
-    else:
-        # the adaptive compensator is told the drive's limit, so that its laws pause while the command saturates
-        ctrl = {"pd": c.PID.paper_pd(), "pid": c.PID.paper_pid(), "adaptive": c.AdaptiveGMS(u_max_n=args.u_max),
-                "oracle": c.Oracle()}[args.controller]
+    options = {"follow": None if args.friction_drive == "desired" else args.friction_drive,
+               "observer_gain_per_s": args.observer_gain}
+    flags = {"follow": "--friction-drive", "observer_gain_per_s": "--observer-gain"}
+    for k, v in options.items():
+        if v is not None and k not in entry.options:
+            users = [e.name for e in c.CONTROLLERS.values() if k in e.options]
+            raise ValueError(f"invalid {flags[k]}: only the {' and '.join(users)} controller uses it "
+                             f"(got --controller {args.controller})")
+    if "u_max_n" in entry.options:
+        options["u_max_n"] = args.u_max  # the loop's limit, told to the controller
+    model = load_plant(args.friction_params) if args.friction_params else None
+    if args.controller == "lugre-observer" and (model or plant).friction.kind != "lugre":
+        raise ValueError(f"invalid --controller lugre-observer: it needs a LuGre model, and "
+                         f"{'--friction-params' if args.friction_params else 'the plant'} has a "
+                         f"{(model or plant).friction.kind} one; give --friction-params with a LuGre model "
+                         f"(frictionlab identify --model lugre, or compare-models, writes one)")
+    ctrl = c.make_controller(args.controller, plant, model=model, **options)
     if args.adapt_first is not None:
         if args.controller != "adaptive":
             raise ValueError(f"invalid --adapt-first: only the adaptive controller adapts (got --controller {args.controller})")
@@ -345,7 +343,7 @@ def _cmd_demo(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from .control import REFERENCE_T_END
+    from .control import CONTROLLERS, REFERENCE_T_END
     from .io import KNOWN_MODELS
 
     from .simulate import DEFAULT_DT_S
@@ -368,8 +366,8 @@ def build_parser() -> argparse.ArgumentParser:
     t = sub.add_parser("track", help="closed-loop tracking with the paper's controllers",
                        description="Run a controller (paper gains, documented defaults) on the plant following a "
                                    "reference; write t,x_ref,x,u,friction (and the adaptive estimates and V) to OUT.csv.")
-    t.add_argument("--controller", required=True,
-                   choices=["pd", "pid", "adaptive", "oracle", "model-based", "lugre-observer"])
+    t.add_argument("--controller", required=True, choices=list(CONTROLLERS),
+                   help="; ".join(f"{e.name}: {e.help}" for e in CONTROLLERS.values()))
     t.add_argument("--observer-gain", type=float, default=None, metavar="K",
                    help="lugre-observer only: k, the observer's gain on the position error [1/s] (default 1000)")
     t.add_argument("--friction-params", metavar="P", help="model-based and lugre-observer: the friction model (and "

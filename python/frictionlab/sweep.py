@@ -47,6 +47,7 @@ import numpy as np
 
 from . import _core
 from ._errors import InputError
+from .controllers import CONTROLLERS as _CONTROLLER_REGISTRY
 
 __all__ = ["SweepConfig", "load_sweep", "run_sweep", "PARAMETERS"]
 
@@ -71,7 +72,8 @@ PARAMETERS = {
     "actuation.u_max_n": "force limit [N]",
     "reference.seed": "the random steps' levels, the multisine's phases",
 }
-CONTROLLERS = ("pd", "pid", "adaptive", "oracle", "model-based", "lugre-observer")
+#: The controllers a sweep file may name: the controller registry's.
+CONTROLLERS = tuple(_CONTROLLER_REGISTRY)
 METRICS = ("rms_error_m", "max_error_m", "final_error_m", "blew_up_at_s")
 
 
@@ -223,17 +225,17 @@ def _controller(cfg: SweepConfig, plant, sensing, actuation):
 
     b = cfg.base
     name = b.get("controller", "pid")
-    if name == "adaptive":
-        ctrl = c.AdaptiveGMS(u_max_n=actuation.u_max_n)
-        if b.get("adapt_first_s"):
-            ctrl, _ = c.adapt_first(plant, ctrl, float(b["adapt_first_s"]), sample_s=float(b.get("sample_s", 1e-4)),
-                                    sensing=sensing, actuation=actuation)
-        return ctrl
+    entry = c.CONTROLLERS[name]
     if name == "lugre-observer" and plant.friction.kind != "lugre":
         raise InputError(f"invalid sweep: the lugre-observer controller needs a LuGre plant, not {plant.friction.kind}")
-    return {"pd": c.PID.paper_pd, "pid": c.PID.paper_pid, "oracle": c.Oracle,
-            "model-based": lambda: c.ModelBased.from_plant(plant),
-            "lugre-observer": lambda: c.LuGreObserver.from_plant(plant)}[name]()
+    options = {"u_max_n": actuation.u_max_n} if "u_max_n" in entry.options else {}
+    ctrl = c.make_controller(name, plant, **options)
+    if b.get("adapt_first_s"):
+        if name != "adaptive":
+            raise InputError(f"invalid sweep: adapt_first_s needs controller = 'adaptive', not {name!r}")
+        ctrl, _ = c.adapt_first(plant, ctrl, float(b["adapt_first_s"]), sample_s=float(b.get("sample_s", 1e-4)),
+                                sensing=sensing, actuation=actuation)
+    return ctrl
 
 
 def _scenario(cfg: SweepConfig, nominal, values: Dict[str, float]):

@@ -178,15 +178,15 @@ pub struct ModelBased {
 #[pymethods]
 impl ModelBased {
     #[new]
-    #[pyo3(signature = (friction, *, mass_kg, kappa, ki_n_per_m_s, drive))]
-    fn new(friction: &Friction, mass_kg: f64, kappa: f64, ki_n_per_m_s: f64, drive: &str) -> PyResult<Self> {
-        let drive = match drive {
+    #[pyo3(signature = (friction, *, mass_kg, kappa, ki_n_per_m_s, follow))]
+    fn new(friction: &Friction, mass_kg: f64, kappa: f64, ki_n_per_m_s: f64, follow: &str) -> PyResult<Self> {
+        let drive = match follow {
             "desired" => FrictionDrive::Desired,
             "measured" => FrictionDrive::Measured,
             "both" => FrictionDrive::Both,
             other => {
                 return Err(InputError::new_err(format!(
-                    "invalid drive = {other:?}: expected 'desired', 'measured' or 'both'"
+                    "invalid follow = {other:?}: expected 'desired', 'measured' or 'both'"
                 )))
             }
         };

@@ -1,0 +1,367 @@
+"""The controllers, and **the controller registry** (:data:`CONTROLLERS`): what the command line and
+sweep files name, each entry a factory.
+
+The paper's controllers: PD (49), PID (50), the robust adaptive GMS compensator (18)-(31) and the
+oracle compensator (true friction; a yardstick, not a realisable controller); and the model-based
+compensator and the LuGre observer. Every default the paper leaves open is documented in
+docs/paper-notes.md. Each class validates itself when made (through the core) and hands the core its
+controller (``_core(plant)``) and its linear part on the error (``linear_gains``), the two things a run
+asks of it.
+
+A new controller: its core file, its line in the binding's controller registry, its class here with
+its line in :data:`CONTROLLERS`, and its docs (docs/architecture.md, "A new controller").
+"""
+from __future__ import annotations
+
+import inspect
+import warnings
+from dataclasses import dataclass, field
+from typing import Callable, Dict, Literal, Optional, Tuple, Union
+
+import numpy as np
+
+from . import _core
+from ._errors import InputError
+from .models import FRICTION_MODELS, FrictionModel, LuGre, Plant
+
+__all__ = ["PID", "Oracle", "ModelBased", "LuGreObserver", "AdaptiveGMS", "Controller", "ControllerEntry",
+           "CONTROLLERS", "make_controller"]
+
+
+def _feedback_gains(kappa: float, mass_kg: float, ki: float = 0.0) -> Tuple[float, float, float]:
+    """(kp, kd, ki) of eq. (20)'s feedback on the error: kp = 1 + κ², kd = κ (1 + m)."""
+    k = float(kappa)
+    return 1.0 + k * k, k * (1.0 + float(mass_kg)), float(ki)
+
+
+@dataclass(frozen=True)
+class PID:
+    """``u = kp e + ki ∫e dt + kd ė``, e = x_d - x. ``ki = 0`` is PD.
+
+    ``integral_limit_n`` clamps ``|ki ∫e|`` (anti-windup); None (default, as in the paper) disables it.
+    """
+
+    kp: float
+    ki: float
+    kd: float
+    integral_limit_n: Optional[float] = None
+
+    @classmethod
+    def paper_pd(cls) -> "PID":
+        """Eq. (49): k_P = 4e4, k_D = 200."""
+        return cls(kp=4e4, ki=0.0, kd=200.0)
+
+    @classmethod
+    def paper_pid(cls) -> "PID":
+        """Eq. (50): k_P = 4e4, k_I = 4e5, k_D = 200."""
+        return cls(kp=4e4, ki=4e5, kd=200.0)
+
+    def __post_init__(self):
+        self._core(None)  # validates now, not when a run starts
+
+    def linear_gains(self, plant: Plant) -> Tuple[float, float, float]:
+        """(kp, kd, ki) on the error."""
+        return float(self.kp), float(self.kd), float(self.ki)
+
+    def _core(self, plant: Optional[Plant]) -> "_core.Pid":
+        return _core.Pid(float(self.kp), float(self.ki), float(self.kd),
+                         None if self.integral_limit_n is None else float(self.integral_limit_n))
+
+
+@dataclass(frozen=True)
+class Oracle:
+    """Eq. (20) with the plant's true friction and mass (no robust term): a yardstick."""
+
+    kappa: float = 200.0
+
+    def __post_init__(self):
+        _core.Oracle(1.0, float(self.kappa))  # validates κ now; the mass is the plant's
+
+    def linear_gains(self, plant: Plant) -> Tuple[float, float, float]:
+        """(kp, kd, ki) of eq. (20) with the plant's mass, its friction term left out."""
+        return _feedback_gains(self.kappa, plant.mass_kg)
+
+    def _core(self, plant: Plant) -> "_core.Oracle":
+        return _core.Oracle(plant.mass_kg, float(self.kappa))
+
+
+@dataclass(frozen=True)
+class ModelBased:
+    """Eq. (20)'s feedback with a known mass, an optional integral, and the friction of an identified
+    dynamic model integrated inside the controller:
+    ``u = m (ẍ_d + κ ė₁) + κ e₂ + e₁ + k_I ∫e₁ + F̂`` (the oracle's and the adaptive compensator's
+    feedback, so the three differ only in F̂).
+
+    ``follow`` says which motion the model's states follow: ``"desired"`` (feedforward: no sensor noise
+    or delay; F̂ read at the middle of the coming sample), ``"measured"`` (the measured displacement
+    over the last sample), or ``"both"`` (states from the measured motion, F̂ predicted half a sample
+    ahead along the desired velocity). :meth:`from_params` builds one from a parameter file, such as
+    ``frictionlab identify`` writes (its ``mass_kg`` included).
+    """
+
+    friction: FrictionModel
+    mass_kg: float = 1.0
+    kappa: float = 200.0
+    ki_n_per_m_s: float = 0.0
+    follow: Literal["desired", "measured", "both"] = "desired"
+    #: Deprecated: the old name of ``follow`` ("drive" means the servo drive elsewhere).
+    drive: Optional[str] = field(default=None, repr=False, compare=False)
+    _handle: object = field(default=None, init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        if self.drive is not None:
+            warnings.warn("ModelBased(drive=...) is deprecated: use follow=...", DeprecationWarning, stacklevel=3)
+            object.__setattr__(self, "follow", self.drive)
+            object.__setattr__(self, "drive", None)
+        if not isinstance(self.friction, FRICTION_MODELS):
+            raise TypeError(f"invalid friction = {self.friction!r:.60}: expected one of "
+                             f"{', '.join(c.__name__ for c in FRICTION_MODELS)}")
+        object.__setattr__(self, "_handle", _core.ModelBased(
+            self.friction._handle, mass_kg=float(self.mass_kg), kappa=float(self.kappa),
+            ki_n_per_m_s=float(self.ki_n_per_m_s), follow=str(self.follow)))
+
+    @classmethod
+    def from_plant(cls, plant: Plant, **kw) -> "ModelBased":
+        """The compensator with a plant's friction and mass (a plant's true ones: the best case); ``kw``
+        sets the other fields."""
+        return cls(**{"friction": plant.friction, "mass_kg": plant.mass_kg, **kw})
+
+    @classmethod
+    def from_params(cls, path, **kw) -> "ModelBased":
+        """The compensator with the friction and mass of a parameter file (``.toml`` or ``.json``)."""
+        from .io import load_plant
+
+        return cls.from_plant(load_plant(path), **kw)
+
+    def linear_gains(self, plant: Plant) -> Tuple[float, float, float]:
+        """(kp, kd, ki) of eq. (20) with its mass and integral, the friction term left out."""
+        return _feedback_gains(self.kappa, self.mass_kg, self.ki_n_per_m_s)
+
+    def _core(self, plant: Plant) -> "_core.ModelBased":
+        return self._handle
+
+
+@dataclass(frozen=True)
+class LuGreObserver:
+    """The observer-based compensator of Canudas de Wit, Olsson, Åström & Lischinsky (1995, Section V):
+    ``dz^/dt = v - sigma0 |v| z^ / g(v) - k e`` driven by the measured velocity and corrected by the
+    position error ``e = x - x_d``; ``F^ = sigma0 z^ + sigma1 dz^/dt + sigma2 v`` is added to the
+    feedback of eq. (20) (the one every compensator here uses, so they differ only in their friction
+    term). ``observer_gain_per_s`` is k [1/s]; 0 runs the model open loop on the measured velocity.
+
+    Examples
+    --------
+    >>> import frictionlab as fl
+    >>> plant = fl.Plant(1.0, fl.LuGre.benchmark())
+    >>> r = fl.track(plant, fl.LuGreObserver(plant.friction), fl.Triangle(), t_end=1.0)
+    >>> bool(r.rms() < 1e-7)
+    True
+    """
+
+    friction: LuGre
+    mass_kg: float = 1.0
+    kappa: float = 200.0
+    observer_gain_per_s: float = 1000.0
+    _handle: object = field(default=None, init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        if not isinstance(self.friction, LuGre):
+            raise TypeError(f"invalid friction = {self.friction!r:.60}: the LuGre observer runs a frictionlab.LuGre")
+        object.__setattr__(self, "_handle", _core.LuGreObserver(
+            self.friction._handle, mass_kg=float(self.mass_kg), kappa=float(self.kappa),
+            observer_gain_per_s=float(self.observer_gain_per_s)))
+
+    @classmethod
+    def from_plant(cls, plant: Plant, **kw) -> "LuGreObserver":
+        """The compensator with a LuGre plant's own model and mass; ``kw`` sets the other fields."""
+        return cls(**{"friction": plant.friction, "mass_kg": plant.mass_kg, **kw})
+
+    def linear_gains(self, plant: Plant) -> Tuple[float, float, float]:
+        """(kp, kd, ki) of eq. (20) with its mass, the friction term left out."""
+        return _feedback_gains(self.kappa, self.mass_kg)
+
+    def _core(self, plant: Plant) -> "_core.LuGreObserver":
+        return self._handle
+
+
+#: The adaptive compensator's design fields and their defaults, in order, as the core holds them
+#: (``AdaptiveGmsDesign::paper()``): the class below takes its fields and defaults from here.
+_DESIGN: Dict[str, object] = dict(_core.adaptive_design_defaults())
+
+
+def _keyword_only_after(n: int):
+    """A dataclass whose fields past the first ``n`` are keyword-only (``kw_only`` is Python 3.10+)."""
+    def wrap(cls):
+        init = cls.__init__
+
+        def __init__(self, *args, **kwargs):
+            if len(args) > n:
+                raise TypeError(f"{cls.__name__}() takes at most {n} positional arguments ({', '.join(list(_DESIGN)[:n])}); "
+                                f"the other {len(cls.__dataclass_fields__) - n - 1} fields are keyword-only")
+            init(self, *args, **kwargs)
+
+        __init__.__doc__ = init.__doc__
+        __init__.__signature__ = inspect.signature(init)
+        cls.__init__ = __init__
+        return cls
+    return wrap
+
+
+@_keyword_only_after(2)
+@dataclass(frozen=True)
+class AdaptiveGMS:
+    """The robust adaptive GMS compensator, eqs. (18)-(31).
+
+    Gains are given normalised (docs/paper-notes.md). The slip part of Γ_θ, per block, is
+    ``gamma_slip · D G⁻¹ D`` ("whitened", default) with G the Gram matrix of the monomials
+    ``(|v|/speed_ref)^(j-1)`` on Ω and ``D = diag(speed_ref^-(j-1))`` (``speed_ref`` = the top of Ω), so
+    every direction of β adapts at about ``gamma_slip/κ`` per second of slipping; or
+    ``gamma_slip · D²`` ("diagonal"). The stick part is ``gamma_stick / deflection_ref_m^2``.
+
+    The robust gain ``g(t) = min(robust_a + robust_b t, robust_gain_max)`` is further capped so that the
+    loop's velocity-feedback gain near e_2 = 0, ``κ(1 + m̂) + Δ̂ η_Δ g``, stays below
+    ``robust_slope_ratio · m̂ / T_s``: the sampled loop's stability limit is 2 m/T_s without delay, 1
+    with one sample of delay, 0.618 with two (docs/paper-notes.md, "Long-run stability").
+    ``robust_slope_ratio = inf`` is the paper's uncapped law.
+    σ_θ is set so that the fastest leakage ``σ_θ max Γ`` equals ``theta_leak_per_s``.
+
+    After every update the estimates are projected onto a known set (docs/paper-notes.md, "Long-run
+    stability"): m̂ in ``mass_range_kg``, Δ̂ ≤ ``delta_max_n``, 0 ≤ k̂_i ≤ ``stiffness_max_n_per_m``,
+    and each block's slip parameters in the ball of Γ_slip⁻¹ whose radius makes the block's RMS slip
+    force over Ω at most ``slip_force_max_n`` (whitened Γ_slip). Any bound may be ``inf``; the initial
+    estimates must lie in the set.
+
+    ``u_max_n``: the drive's force limit as the compensator knows it (inf or None: unlimited). While the
+    command exceeds it the adaptive laws pause, since the error a clipped command leaves is the
+    missing force's and learning from it winds the estimates up. Give it the same limit as the
+    loop's ``Actuation(u_max_n=...)``; :func:`track` warns when a limited actuator meets a compensator
+    that does not know the limit.
+
+    ``stick_regressor``: what k̂_i multiplies while block i sticks. ``"displacement"`` (default): the
+    displacement since it stuck (eq. 14 literally), added to the force it stuck with; ``"deflection"``:
+    an estimated deflection ``F̂(t_s)/k̂ + ∫ẋ``, whose gradient is biased (docs/paper-notes.md).
+
+    ``estimates`` (a dict from a previous run's ``final_estimates``) starts from learned values.
+    """
+
+    blocks: int = _DESIGN["blocks"]
+    order: int = _DESIGN["order"]
+    kappa: float = _DESIGN["kappa"]
+    eta_delta: float = _DESIGN["eta_delta"]
+    robust_a: float = _DESIGN["robust_a"]
+    robust_b: float = _DESIGN["robust_b"]
+    robust_gain_max: float = _DESIGN["robust_gain_max"]
+    robust_slope_ratio: float = _DESIGN["robust_slope_ratio"]
+    gamma_m: float = _DESIGN["gamma_m"]
+    sigma_m: float = _DESIGN["sigma_m"]
+    gamma_delta: float = _DESIGN["gamma_delta"]
+    sigma_delta: float = _DESIGN["sigma_delta"]
+    gamma_slip: float = _DESIGN["gamma_slip"]
+    gamma_slip_shape: Literal["whitened", "diagonal"] = _DESIGN["gamma_slip_shape"]
+    gamma_stick: float = _DESIGN["gamma_stick"]
+    deflection_ref_m: float = _DESIGN["deflection_ref_m"]
+    theta_leak_per_s: float = _DESIGN["theta_leak_per_s"]
+    speed_interval_m_per_s: Tuple[float, float] = _DESIGN["speed_interval_m_per_s"]
+    stick_regressor: Literal["displacement", "deflection"] = _DESIGN["stick_regressor"]
+    mass_range_kg: Tuple[float, float] = _DESIGN["mass_range_kg"]
+    delta_max_n: float = _DESIGN["delta_max_n"]
+    stiffness_max_n_per_m: float = _DESIGN["stiffness_max_n_per_m"]
+    slip_force_max_n: float = _DESIGN["slip_force_max_n"]
+    u_max_n: Optional[float] = _DESIGN["u_max_n"]
+    initial_mass_kg: float = _DESIGN["initial_mass_kg"]
+    initial_delta_n: float = _DESIGN["initial_delta_n"]
+    initial_stiffness_n_per_m: Tuple[float, ...] = _DESIGN["initial_stiffness_n_per_m"]
+    initial_beta: Tuple[float, ...] = _DESIGN["initial_beta"]
+    estimates: Optional[dict] = field(default=None, compare=False)
+    _handle: object = field(default=None, init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        # the core derives Γ_slip, Γ_stick and σ_θ from these fields and validates them, once; it
+        # raises TypeError for a value of the wrong type, naming the field
+        design = {name: getattr(self, name) for name in _DESIGN}
+        if design["u_max_n"] is None:
+            design["u_max_n"] = float("inf")  # None: unlimited, as inf
+        h = _core.AdaptiveGms(**design)
+        if self.estimates is not None:
+            e = self.estimates
+            missing = sorted({"mass_kg", "delta_n", "stiffness_n_per_m", "theta_slip"} - set(e))
+            if missing:
+                raise InputError(f"invalid estimates: missing {', '.join(missing)}")
+            h = h.with_estimates(float(e["mass_kg"]), float(e["delta_n"]), [float(v) for v in e["stiffness_n_per_m"]],
+                                 [[float(v) for v in row] for row in e["theta_slip"]])
+        object.__setattr__(self, "_handle", h)
+
+    @classmethod
+    def paper(cls) -> "AdaptiveGMS":
+        """κ = 200, η_Δ = 2000 (48), Table I's initial estimates, our documented gains."""
+        return cls()
+
+    def gamma_matrices(self) -> Tuple[np.ndarray, float, float]:
+        """(Γ_θ's slip block as an n x n matrix, its stick entry, σ_θ) as the core derives and uses them: the
+        gains of eq. (30) behind the normalised ``gamma_slip`` and ``gamma_stick``."""
+        h = self._handle
+        return np.array(h.gamma_theta_slip), h.gamma_theta_stick, h.sigma_theta
+
+    def linear_gains(self, plant: Plant) -> Tuple[float, float, float]:
+        """(kp, kd, ki) of eq. (20) with the initial mass estimate, the robust term off."""
+        return _feedback_gains(self.kappa, self.initial_mass_kg)
+
+    def _core(self, plant: Plant) -> "_core.AdaptiveGms":
+        return self._handle
+
+
+
+Controller = Union[PID, Oracle, ModelBased, LuGreObserver, AdaptiveGMS]
+
+
+@dataclass(frozen=True)
+class ControllerEntry:
+    """A controller as the command line and sweep files name it.
+
+    ``build(plant, model, **options)`` makes it for a plant; ``model`` is the plant whose friction
+    and mass a model-based controller compensates (``uses_model``: ``--friction-params``, else the
+    plant itself). ``options`` are the keywords ``build`` takes (None values are left out: the
+    controller's default).
+    """
+
+    name: str
+    help: str
+    build: Callable[..., Controller]
+    options: Tuple[str, ...] = ()
+    uses_model: bool = False
+
+
+#: **The controller registry**: name -> entry, in the order the command line lists them.
+CONTROLLERS: Dict[str, ControllerEntry] = {e.name: e for e in (
+    ControllerEntry("pd", "PD, eq. (49)", lambda plant, model: PID.paper_pd()),
+    ControllerEntry("pid", "PID, eq. (50)", lambda plant, model: PID.paper_pid()),
+    # told the drive's limit, so that its laws pause while the command saturates
+    ControllerEntry("adaptive", "the robust adaptive GMS compensator, eqs. (18)-(31)",
+                    lambda plant, model, **o: AdaptiveGMS(**o), options=("u_max_n",)),
+    ControllerEntry("oracle", "eq. (20) with the plant's true friction (a yardstick)", lambda plant, model: Oracle()),
+    ControllerEntry("model-based", "eq. (20) plus an identified model's friction",
+                    lambda plant, model, **o: ModelBased.from_plant(model, **o), options=("follow",), uses_model=True),
+    ControllerEntry("lugre-observer", "the LuGre observer-based compensator (1995)",
+                    lambda plant, model, **o: LuGreObserver.from_plant(model, **o),
+                    options=("observer_gain_per_s",), uses_model=True),
+)}
+
+
+def make_controller(name: str, plant: Plant, *, model: Optional[Plant] = None, **options) -> Controller:
+    """The controller :data:`CONTROLLERS` names, for ``plant``; ``model``: what a model-based one
+    compensates (default: the plant). An option the controller does not take is an error naming it
+    (None: not given)."""
+    entry = CONTROLLERS.get(name)
+    if entry is None:
+        raise InputError(f"invalid controller = {name!r}: expected one of {', '.join(CONTROLLERS)}")
+    given = {k: v for k, v in options.items() if v is not None}
+    for k in given:
+        if k not in entry.options:
+            users = [e.name for e in CONTROLLERS.values() if k in e.options]
+            raise InputError(f"invalid {k}: only the {' and '.join(users) or 'no'} controller(s) use it "
+                             f"(got controller {name!r})")
+    if model is not None and not entry.uses_model:
+        users = [e.name for e in CONTROLLERS.values() if e.uses_model]
+        raise InputError(f"invalid model: only the {' and '.join(users)} controllers compensate a given model "
+                         f"(got controller {name!r})")
+    return entry.build(plant, plant if model is None else model, **given)
