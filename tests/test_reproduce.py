@@ -81,3 +81,20 @@ def test_the_reports_verdicts_follow_the_numbers():
     assert "PID keeps oscillating" in cycling and "limit cycles: PD does not reproduce, PID reproduces" in cycling
     small_pd = rp._report(summary(5e-7, 4e-16, 5e-6), rows, {"ramp": {"pd": 1e-18, "pid": 1e-17}})
     assert "PD's error is considerable (> 10× the adaptive one's): does not reproduce" in small_pd
+
+
+def test_the_default_csvs_are_every_kth_row_of_the_full_ones(quick, tmp_path):
+    from frictionlab.paper.reproduce import FIG45_EVERY
+
+    assert main(["reproduce", "--out", str(tmp_path), "--quick", "--full"]) == 0
+    for name in ("fig4.csv", "fig5.csv"):
+        full = (tmp_path / name).read_text().splitlines()
+        short = (quick / name).read_text().splitlines()
+        assert short[0] == full[0]  # the header
+        assert short[1:] == full[1::FIG45_EVERY], name
+        assert len(short) - 1 == -(-(len(full) - 1) // FIG45_EVERY)
+    # the figures and the summary do not depend on it
+    a = json.loads((quick / "summary.json").read_text())
+    b = json.loads((tmp_path / "summary.json").read_text())
+    a.pop("seconds"), b.pop("seconds")
+    assert a == b

@@ -328,8 +328,13 @@ def _cmd_reproduce(args) -> int:
 
     from .paper import lugre1995, reproduce
 
-    run = lugre1995.reproduce if args.paper == "lugre-1995" else reproduce
-    for line in run(Path(args.out), quick=args.quick):
+    if args.paper == "lugre-1995":
+        if args.full:
+            raise ValueError("invalid --full: only the nilkhamhang-sano reproduction writes every-sample CSVs")
+        lines = lugre1995.reproduce(Path(args.out), quick=args.quick)
+    else:
+        lines = reproduce(Path(args.out), quick=args.quick, full=args.full)
+    for line in lines:
         tqdm.write(line)  # above the progress bar, not through it
     return 0
 
@@ -476,6 +481,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--paper", choices=["nilkhamhang-sano", "lugre-1995"], default="nilkhamhang-sano",
                    help="which paper to reproduce (default: Nilkhamhang & Sano's, the GMS compensator)")
     r.add_argument("--quick", action="store_true", help="shortened runs (seconds), for tests")
+    r.add_argument("--full", action="store_true",
+                   help="fig4.csv and fig5.csv at every controller sample (50 MB) instead of every 50th row (1 MB)")
     r.set_defaults(run=_cmd_reproduce)
 
     d = sub.add_parser("demo", help="a demonstration run of the paper's plant, with figures")

@@ -20,6 +20,9 @@ from . import fig3, figs, table1
 #: run, and the quick one used by the tests.
 FULL = {"adapt_s": tuple(s.seconds for s in C.PAPER_ADAPTATION), "random_step_s": 10.0, "ramp_s": 4.0}
 QUICK = {"adapt_s": (3.0, 1.0), "random_step_s": 2.0, "ramp_s": 1.0}
+#: fig4.csv and fig5.csv (every controller sample of the adaptation: 50 MB at full length) keep every
+#: FIG45_EVERY-th row (rows 0, k, 2k, …, exactly those of the full files) unless ``full``.
+FIG45_EVERY = 50
 
 
 
@@ -30,8 +33,11 @@ def _rms_of_samples(run, first: float, last: float) -> float:
     e = run.error[int(n * first):max(int(n * last), int(n * first) + 1)]
     return float(np.sqrt(np.mean(e ** 2)))
 
-def reproduce(out, *, quick: bool = False, progress: bool = None) -> Iterator[str]:
+def reproduce(out, *, quick: bool = False, progress: bool = None, full: bool = False) -> Iterator[str]:
     """Write fig3..fig7 (.png + .csv), table1.csv/.md, summary.json and report.md into ``out``.
+
+    ``full``: fig4.csv and fig5.csv at every sample (50 MB) rather than every :data:`FIG45_EVERY`-th
+    (1 MB); the figures and summary.json are the same either way.
 
     Yields one line per stage. Deterministic: every random choice is seeded (``summary.json``
     differs between runs only in ``seconds``). Writes nothing outside ``out``.
@@ -73,9 +79,12 @@ def reproduce(out, *, quick: bool = False, progress: bool = None) -> Iterator[st
     starts = list(np.cumsum(dur["adapt_s"])[:-1])
     save(figs.plot_fig4(run, ls_beta, stage_starts=starts)[0].figure, "fig4.png")
     save(figs.plot_fig5(run, true_k, stage_starts=starts)[0].figure, "fig5.png")
+    rows45 = slice(None) if full else slice(None, None, FIG45_EVERY)
     base = {"t": run.time, "x_ref": run.x_ref, "x": run.x}
-    write_csv(out / "fig4.csv", {**base, **{f"beta_{j}": run.estimates[f"beta_{j}"] for j in range(1, 5)}})
-    write_csv(out / "fig5.csv", {**base, **{k: run.estimates[k] for k in ["k_1", "k_2", "k_3", "k_4", "delta", "m", "V"]}})
+    fig4_cols = {**base, **{f"beta_{j}": run.estimates[f"beta_{j}"] for j in range(1, 5)}}
+    fig5_cols = {**base, **{k: run.estimates[k] for k in ["k_1", "k_2", "k_3", "k_4", "delta", "m", "V"]}}
+    write_csv(out / "fig4.csv", {k: v[rows45] for k, v in fig4_cols.items()})
+    write_csv(out / "fig5.csv", {k: v[rows45] for k, v in fig5_cols.items()})
     conv_beta = [float(run.estimates[f"beta_{j}"][-1]) for j in range(1, 5)]
     conv_k = [float(run.estimates[f"k_{i}"][-1]) for i in range(1, 5)]
     rows = table1.compute(ctrl0.initial_beta, ctrl0.initial_stiffness_n_per_m, conv_beta, conv_k, ls_beta, true_k)
@@ -194,6 +203,8 @@ def _report(s: dict, rows: list, swings: dict) -> str:
         "The paper's converged values lie mostly below LS/true (β̂ 0–7% below; k̂_1..3 6–14% below, k̂_4 7% above).",
         "",
         "## Figs. 4 and 5: convergence under persistently exciting references (stages dotted)",
+        f"(fig4.csv and fig5.csv hold every {FIG45_EVERY}th controller sample, or every one with `--full`.)",
+        "",
         "![fig4](fig4.png)",
         "![fig5](fig5.png)",
         "",
