@@ -42,6 +42,38 @@ def test_u_max_none_and_inf_are_the_same_unlimited_compensator():
 
 def test_the_model_registry_is_the_python_model_list():
     assert list(_core.MODEL_KINDS) == [c.kind for c in fl.models.FRICTION_MODELS]
+    assert list(fl.models.MODELS) == list(_core.MODEL_KINDS) == [k for k, _ in _core.model_parameters()]
+
+
+EXAMPLES = [fl.GMS.paper(), fl.LuGre.benchmark(), fl.Dahl(sigma0_n_per_m=1e5, coulomb_n=1.0, viscous_n_s_per_m=0.1),
+            fl.ElastoPlastic(sigma0_n_per_m=1e5, sigma1_n_s_per_m=300.0, viscous_n_s_per_m=0.4,
+                             breakaway_deflection_m=5e-6, stribeck=fl.ExponentialStribeck(1.0, 1.5, 1e-3, 2.0)),
+            fl.MaxwellSlip(stiffness_n_per_m=[1e4, 5e3], thresholds_n=[0.2, 0.3]),
+            fl.StaticFriction(stribeck=fl.ExponentialStribeck(1.0, 1.5, 1e-3, 2.0), viscous_n_s_per_m=0.2),
+            fl.LuGre(sigma0_n_per_m=1e5, sigma1_n_s_per_m=300.0, viscous_n_s_per_m=0.0,
+                     stribeck=fl.PolynomialStribeck([1.0, 10.0], (0.0, 0.01)), micro_damping_velocity_m_per_s=1e-3)]
+
+
+@pytest.mark.parametrize("model", EXAMPLES, ids=lambda m: m.kind)
+def test_every_models_parameters_are_its_fields_with_units_and_its_file_round_trips(model):
+    cls = type(model)
+    names = [p.name for p in cls.parameters()]
+    assert set(names) == {f.name for f in dataclasses.fields(cls) if f.init}
+    for p in cls.parameters():
+        assert (p.unit != "") == (p.shape in ("scalar", "per-element")), p
+    assert cls.from_dict(model.to_dict()) == model
+    assert list(model.to_dict())[1:] == [n for n in names if getattr(model, n) is not None]
+
+
+def test_a_required_parameter_left_out_of_a_file_is_named():
+    d = fl.LuGre.benchmark().to_dict()
+    del d["sigma1_n_s_per_m"]
+    with pytest.raises(fl.InputError, match="needs 'sigma1_n_s_per_m'"):
+        fl.LuGre.from_dict(d)
+    d = fl.Dahl(sigma0_n_per_m=1e5, coulomb_n=1.0).to_dict()
+    d["sigma9"] = 1.0
+    with pytest.raises(fl.InputError, match="unknown key 'sigma9'"):
+        fl.Dahl.from_dict(d)
 
 
 def test_the_model_based_compensator_runs_over_every_model_in_a_sweep():

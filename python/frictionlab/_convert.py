@@ -30,3 +30,13 @@ def array(name: str, value) -> np.ndarray:
 def vector(name: str, value) -> Tuple[float, ...]:
     """``value`` as a tuple of floats (a 1-D sequence), or an InputError naming ``name``."""
     return tuple(float(v) for v in array(name, value))
+
+
+def take(d, allowed, where: str) -> dict:
+    """``d`` if it is a table with no key outside ``allowed``, or an InputError naming the first unknown key."""
+    if not isinstance(d, dict):
+        raise InputError(f"invalid {where}: expected a table/object, got {d!r:.60}")
+    unknown = sorted(set(d) - set(allowed))
+    if unknown:
+        raise InputError(f"invalid {where}: unknown key {unknown[0]!r} (allowed: {', '.join(sorted(allowed))})")
+    return d

@@ -76,8 +76,8 @@ from typing import Dict, List, Tuple
 import numpy as np
 
 from ._errors import InputError
-from .models import (GMS, Dahl, ElastoPlastic, ExponentialStribeck, LuGre, MaxwellSlip, Plant, PolynomialStribeck,
-                     StaticFriction)
+from ._convert import take
+from .models import GMS, MODELS, ExponentialStribeck, Plant
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -159,27 +159,9 @@ def read_force_csv(path) -> Tuple[np.ndarray, np.ndarray]:
     return t, u
 
 
-def _take(d: dict, allowed: set, where: str) -> dict:
-    if not isinstance(d, dict):
-        raise InputError(f"invalid {where}: expected a table/object, got {d!r:.60}")
-    unknown = sorted(set(d) - allowed)
-    if unknown:
-        raise InputError(f"invalid {where}: unknown key {unknown[0]!r} (allowed: {', '.join(sorted(allowed))})")
-    return d
 
-
-#: The friction models a parameter file may name (``model = ...``); the default is "gms".
-KNOWN_MODELS = ("gms", "lugre", "dahl", "elasto-plastic", "maxwell-slip", "static")
-
-#: Each model's ``[friction]`` keys besides ``model`` and ``stribeck``: (required, optional).
-_MODEL_KEYS = {
-    "lugre": (("sigma0_n_per_m", "sigma1_n_s_per_m"), ("viscous_n_s_per_m", "micro_damping_velocity_m_per_s")),
-    "dahl": (("sigma0_n_per_m", "coulomb_n"), ("viscous_n_s_per_m",)),
-    "elasto-plastic": (("sigma0_n_per_m", "sigma1_n_s_per_m", "breakaway_deflection_m"), ("viscous_n_s_per_m",)),
-    "maxwell-slip": (("stiffness_n_per_m", "thresholds_n"), ("viscous_n_s_per_m",)),
-    "static": ((), ("viscous_n_s_per_m",)),
-}
-_NEEDS_STRIBECK = ("lugre", "elasto-plastic", "static")
+#: The friction models a parameter file may name (``model = ...``), the model registry's; the default is "gms".
+KNOWN_MODELS = tuple(MODELS)
 
 
 def _check_model(d: dict, where: str, only_gms: bool = False) -> str:
@@ -192,58 +174,15 @@ def _check_model(d: dict, where: str, only_gms: bool = False) -> str:
     return model
 
 
-def _stribeck_from(s, where: str, default):
-    """A ``[friction.stribeck]`` table (or None: ``default``)."""
-    if s is None:
-        return default
-    kind = s.get("kind", "exponential") if isinstance(s, dict) else None
-    if kind == "exponential":
-        _take(s, {"kind", "coulomb_n", "static_n", "stribeck_velocity_m_per_s", "shape"}, f"{where}: [friction.stribeck]")
-        ps = default or GMS.paper().stribeck
-        if default is None:
-            missing = [k for k in ("coulomb_n", "static_n", "stribeck_velocity_m_per_s", "shape") if k not in s]
-            if missing:
-                raise InputError(f"invalid {where}: [friction.stribeck] needs {missing[0]!r} for this model")
-        return ExponentialStribeck(
-            coulomb_n=s.get("coulomb_n", ps.coulomb_n), static_n=s.get("static_n", ps.static_n),
-            stribeck_velocity_m_per_s=s.get("stribeck_velocity_m_per_s", ps.stribeck_velocity_m_per_s),
-            shape=s.get("shape", ps.shape))
-    if kind == "polynomial":
-        _take(s, {"kind", "coefficients", "speed_limits_m_per_s"}, f"{where}: [friction.stribeck]")
-        if "coefficients" not in s:
-            raise InputError(f"invalid {where}: [friction.stribeck] of kind 'polynomial' needs 'coefficients'")
-        return PolynomialStribeck(s["coefficients"], s.get("speed_limits_m_per_s"))
-    raise InputError(f"invalid {where}: [friction.stribeck] kind = {kind!r}; expected 'exponential' or 'polynomial'")
-
-
-def _other_model(model: str, f: dict, where: str):
-    """A non-GMS ``[friction]`` table: every required key present, no unknown one."""
-    required, optional = _MODEL_KEYS[model]
-    allowed = {"model", *required, *optional} | ({"stribeck"} if model in _NEEDS_STRIBECK else set())
-    _take(f, allowed, f"{where}: [friction] (model {model!r})")
-    missing = [k for k in required if k not in f]
-    if model in _NEEDS_STRIBECK and "stribeck" not in f:
-        missing.append("stribeck")
-    if missing:
-        raise InputError(f"invalid {where}: [friction] with model = {model!r} needs {missing[0]!r}")
-    kw = {k: f[k] for k in (*required, *optional) if k in f}
-    if model in _NEEDS_STRIBECK:
-        kw["stribeck"] = _stribeck_from(f["stribeck"], where, None)
-        kw.setdefault("viscous_n_s_per_m", 0.0)
-    cls = {"lugre": LuGre, "dahl": Dahl, "elasto-plastic": ElastoPlastic, "maxwell-slip": MaxwellSlip,
-           "static": StaticFriction}[model]
-    return cls(**kw)
-
-
 def plant_from_dict(data: dict, where: str = "parameters") -> Plant:
     """Build a plant from either parameter layout (see the module docs)."""
     paper = GMS.paper()
     if "k" in data or "C" in data:
-        _take(data, {"k", "alpha", "C", "stribeck", "mass_kg", "rms_error", "viscous_n_s_per_m", "heldout_rms_error",
+        take(data, {"k", "alpha", "C", "stribeck", "mass_kg", "rms_error", "viscous_n_s_per_m", "heldout_rms_error",
                      "method", "blocks", "normalised_rms_error", "seed", "evaluations", "smooth_s", "model",
                      "mass_interval_kg", "intervals", "heldout_normalised_rms_error", "data"}, where)
         _check_model(data, where, only_gms=True)
-        s = _take(data.get("stribeck", {}), {"F_C", "F_S", "V_S", "sigma_S"}, f"{where}: stribeck")
+        s = take(data.get("stribeck", {}), {"F_C", "F_S", "V_S", "sigma_S"}, f"{where}: stribeck")
         ps = paper.stribeck
         curve = ExponentialStribeck(coulomb_n=s.get("F_C", ps.coulomb_n), static_n=s.get("F_S", ps.static_n),
                                     stribeck_velocity_m_per_s=s.get("V_S", ps.stribeck_velocity_m_per_s),
@@ -252,21 +191,13 @@ def plant_from_dict(data: dict, where: str = "parameters") -> Plant:
                        alpha=data.get("alpha", paper.alpha), c_n_per_s=data.get("C", paper.c_n_per_s),
                        stribeck=curve, viscous_n_s_per_m=data.get("viscous_n_s_per_m", 0.0))
         return Plant(mass_kg=data.get("mass_kg", 1.0), friction=friction)
-    _take(data, {"plant", "friction", "fit"}, where)  # fit: what identify reports of the fit, not read
-    p = _take(data.get("plant", {}), {"mass_kg"}, f"{where}: [plant]")
+    take(data, {"plant", "friction", "fit"}, where)  # fit: what identify reports of the fit, not read
+    p = take(data.get("plant", {}), {"mass_kg"}, f"{where}: [plant]")
     f = data.get("friction", {})
     if not isinstance(f, dict):
         raise InputError(f"invalid {where}: [friction] must be a table")
     model = _check_model(f, f"{where}: [friction]")
-    if model != "gms":
-        return Plant(mass_kg=p.get("mass_kg", 1.0), friction=_other_model(model, f, where))
-    _take(f, {"model", "stiffness_n_per_m", "alpha", "c_n_per_s", "viscous_n_s_per_m", "slip_law", "stribeck"},
-          f"{where}: [friction]")
-    curve = _stribeck_from(f.get("stribeck"), where, paper.stribeck)
-    friction = GMS(stiffness_n_per_m=f.get("stiffness_n_per_m", paper.stiffness_n_per_m),
-                   alpha=f.get("alpha", paper.alpha), c_n_per_s=f.get("c_n_per_s", paper.c_n_per_s), stribeck=curve,
-                   viscous_n_s_per_m=f.get("viscous_n_s_per_m", 0.0), slip_law=f.get("slip_law", "paper"))
-    return Plant(mass_kg=p.get("mass_kg", 1.0), friction=friction)
+    return Plant(mass_kg=p.get("mass_kg", 1.0), friction=MODELS[model].from_dict(f, where))
 
 
 def read_text(path) -> str:

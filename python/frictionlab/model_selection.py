@@ -24,15 +24,14 @@ import numpy as np
 
 from . import _core
 from ._errors import InputError
-from .io import KNOWN_MODELS
 from .identify import (IdentificationResult, _checked_data, _initial_guess, _least_squares_fit, _read_off, _smoothed,
                        _Space, _heldout_error, smooth_displacement)
-from .models import Dahl, ElastoPlastic, ExponentialStribeck, LuGre, MaxwellSlip, StaticFriction
+from .models import MODELS, Dahl, ElastoPlastic, ExponentialStribeck, LuGre, MaxwellSlip, StaticFriction
 
 __all__ = ["MODEL_NAMES", "identify_model", "compare_models"]
 
 #: The models :func:`identify_model` fits, by their parameter files' names: every model a file may name.
-MODEL_NAMES = KNOWN_MODELS
+MODEL_NAMES = tuple(MODELS)
 
 
 class _Box:
@@ -131,30 +130,26 @@ class _StaticSpace(_Box):
         return StaticFriction(stribeck=_curve(*p[:4]), viscous_n_s_per_m=math.exp(p[4]))
 
 
+def gms_space(blocks: int, d, t, x, f) -> _Space:
+    """GMS's space (identify's), from the data's starting point and two more spreads of the total
+    stiffness (equal, and 8:1 from the first block to the last) with a shorter lag: one start alone
+    stalls on some block counts."""
+    s = _Space(blocks, t, x, f)
+    g = _initial_guess(s, t, x, f)
+    n = blocks
+    others = []
+    for w in (np.ones(n), np.linspace(8.0, 1.0, n)):
+        h = g.copy()
+        h[:n] = np.log(d["stiffness_n_per_m"] * w / w.sum())
+        h[2 * n - 1] = g[2 * n - 1] + math.log(4.0)
+        others.append(np.clip(h, s.lo, s.hi))
+    s.guesses = [g] + (others if n > 1 else others[:1])
+    return s
+
+
 def _space(model: str, blocks: int, t, x, f):
-    d = _read_off(t, x, f)
-    if model == "gms":
-        s = _Space(blocks, t, x, f)
-        g = _initial_guess(s, t, x, f)
-        # and two more spreads of the total stiffness (equal, and 8:1 from the first block to the
-        # last), with a shorter lag: one start alone stalls on some block counts
-        n = blocks
-        others = []
-        for w in (np.ones(n), np.linspace(8.0, 1.0, n)):
-            h = g.copy()
-            h[:n] = np.log(d["stiffness_n_per_m"] * w / w.sum())
-            h[2 * n - 1] = g[2 * n - 1] + math.log(4.0)
-            others.append(np.clip(h, s.lo, s.hi))
-        s.guesses = [g] + (others if n > 1 else others[:1])
-        return s
-    if model in ("lugre", "elasto-plastic"):
-        return _BristleSpace(model, d)
-    if model == "dahl":
-        return _DahlSpace(d)
-    if model == "maxwell-slip":
-        return _MaxwellSlipSpace(blocks, d)
-    assert model == "static", model  # identify_model has checked the name
-    return _StaticSpace(d)
+    """The model class's own search space (the model registry: each class carries it)."""
+    return MODELS[model].search_space(blocks, _read_off(t, x, f), t, x, f)
 
 
 def identify_model(t, x, friction, *, model: str = "gms", blocks: int = 4, heldout=None,
@@ -216,7 +211,7 @@ def compare_models(train, heldout, *, blocks: Sequence[int] = (1, 2, 3, 4, 5, 6)
     if not counts or min(counts) < 1:
         raise InputError(f"invalid blocks = {list(blocks)}: element counts must be >= 1")
     for name in models:
-        for n in (counts if name in ("gms", "maxwell-slip") else [None]):
+        for n in (counts if MODELS[name].ELEMENTS else [None]):
             r = identify_model(*train, model=name, blocks=n or 1, heldout=heldout, smooth_s=smooth_s)
             label = f"{name}-{n}" if n else name
             fitted[label] = r

@@ -17,13 +17,13 @@ frictionlab.ParameterError: invalid sum(alpha) = 0.9: the fractions alpha_i must
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
-from typing import Optional, Tuple, Union
+from dataclasses import MISSING, dataclass, field, fields
+from typing import ClassVar, Dict, Optional, Tuple, Union
 
 import numpy as np
 
 from . import _core
-from ._convert import number, vector
+from ._convert import number, take, vector
 from ._errors import InputError
 
 __all__ = ["ExponentialStribeck", "PolynomialStribeck", "GMS", "LuGre", "Dahl", "ElastoPlastic", "MaxwellSlip",
@@ -144,7 +144,103 @@ def _evaluate(curve, speed):
 
 
 @dataclass(frozen=True)
-class GMS:
+class Parameter:
+    """One parameter of a friction model as the core lists it: the parameter files' key, its SI unit
+    ("1": dimensionless), what it is, its shape ("scalar", "per-element", "curve", "choice") and
+    whether a parameter file must give it."""
+
+    name: str
+    unit: str
+    description: str
+    shape: str
+    required: bool
+
+
+#: Every model's parameters, from the core's lists (their one home, units included): kind -> tuple.
+MODEL_PARAMETERS: Dict[str, Tuple[Parameter, ...]] = {
+    kind: tuple(Parameter(*row) for row in rows) for kind, rows in _core.model_parameters()}
+#: The exponential Stribeck curve's parameters.
+CURVE_PARAMETERS: Tuple[Parameter, ...] = tuple(Parameter(*row) for row in _core.curve_parameters())
+
+
+def stribeck_from_dict(s, where: str, default=None):
+    """A ``[friction.stribeck]`` table as a curve. With ``default`` (an exponential curve) its keys are
+    optional, taken from ``default`` where left out; without, every key of the kind is required."""
+    if s is None:
+        return default
+    kind = s.get("kind", "exponential") if isinstance(s, dict) else None
+    if kind == "exponential":
+        names = [p.name for p in CURVE_PARAMETERS]
+        take(s, {"kind", *names}, f"{where}: [friction.stribeck]")
+        if default is None:
+            missing = [k for k in names if k not in s]
+            if missing:
+                raise InputError(f"invalid {where}: [friction.stribeck] needs {missing[0]!r} for this model")
+        return ExponentialStribeck(**{k: s.get(k, getattr(default, k, None)) for k in names})
+    if kind == "polynomial":
+        take(s, {"kind", "coefficients", "speed_limits_m_per_s"}, f"{where}: [friction.stribeck]")
+        if "coefficients" not in s:
+            raise InputError(f"invalid {where}: [friction.stribeck] of kind 'polynomial' needs 'coefficients'")
+        return PolynomialStribeck(s["coefficients"], s.get("speed_limits_m_per_s"))
+    raise InputError(f"invalid {where}: [friction.stribeck] kind = {kind!r}; expected 'exponential' or 'polynomial'")
+
+
+class _Registered:
+    """What every model class of the registry carries besides its fields: its ``kind`` (the parameter
+    files' ``model = ...``), its parameters (:data:`MODEL_PARAMETERS`), its parameter-file table
+    (:meth:`from_dict`, :meth:`to_dict`) and its identification search space (:meth:`search_space`)."""
+
+    kind: ClassVar[str]
+    #: Whether the model has a number of elements (compare-models fits one per count).
+    ELEMENTS: ClassVar[bool] = False
+
+    @classmethod
+    def parameters(cls) -> Tuple[Parameter, ...]:
+        """The model's parameters, with their units, in the order parameter files write them."""
+        return MODEL_PARAMETERS[cls.kind]
+
+    def to_dict(self) -> dict:
+        """The ``[friction]`` table of a parameter file."""
+        d = {"model": self.kind}
+        for p in self.parameters():
+            v = getattr(self, p.name)
+            if v is None:
+                continue
+            if p.shape == "curve":
+                v = {k: x for k, x in v.to_dict().items() if x is not None}
+            elif p.shape == "per-element":
+                v = list(v)
+            d[p.name] = v
+        return d
+
+    @classmethod
+    def from_dict(cls, f: dict, where: str = "parameters"):
+        """The model of a ``[friction]`` table: every required key present, no unknown one; an
+        optional one left out takes the class's default (0 for a viscous term)."""
+        ps = cls.parameters()
+        take(f, {"model", *(p.name for p in ps)}, f"{where}: [friction] (model {cls.kind!r})")
+        missing = [p.name for p in ps if p.required and p.name not in f]
+        if missing:
+            raise InputError(f"invalid {where}: [friction] with model = {cls.kind!r} needs {missing[0]!r}")
+        defaults = {fl.name: fl.default for fl in fields(cls) if fl.init and fl.default is not MISSING}
+        kw = {}
+        for p in ps:
+            if p.name in f:
+                kw[p.name] = stribeck_from_dict(f[p.name], where) if p.shape == "curve" else f[p.name]
+            elif p.name not in defaults:
+                kw[p.name] = 0.0
+        return cls(**kw)
+
+    @classmethod
+    def search_space(cls, elements: int, data: dict, t, x, f):
+        """The identification's search space for this model (model_selection): bounds, starting
+        points and the map from search coordinates to a model. ``data``: what was read off the
+        data (force and speed scales, a stiffness, the Coulomb and static levels)."""
+        raise NotImplementedError(f"{cls.__name__} has no identification search space")
+
+
+@dataclass(frozen=True)
+class GMS(_Registered):
     """The generalized Maxwell-slip model, eqs. (2)-(4).
 
     Parameters
@@ -199,11 +295,24 @@ class GMS:
 
     kind = "gms"
 
-    def to_dict(self) -> dict:
-        """The ``[friction]`` table of a parameter file."""
-        return {"model": "gms", "stiffness_n_per_m": list(self.stiffness_n_per_m), "alpha": list(self.alpha),
-                "c_n_per_s": self.c_n_per_s, "viscous_n_s_per_m": self.viscous_n_s_per_m, "slip_law": self.slip_law,
-                "stribeck": {k: v for k, v in self.stribeck.to_dict().items() if v is not None}}
+    ELEMENTS = True
+
+    @classmethod
+    def from_dict(cls, f: dict, where: str = "parameters") -> "GMS":
+        """A ``[friction]`` table of GMS: every key optional, the paper's value where left out."""
+        paper = cls.paper()
+        take(f, {"model", *(p.name for p in cls.parameters())}, f"{where}: [friction]")
+        kw = {p.name: f.get(p.name, getattr(paper, p.name)) for p in cls.parameters() if p.name != "stribeck"}
+        return cls(stribeck=stribeck_from_dict(f.get("stribeck"), where, paper.stribeck), **kw)
+
+    @classmethod
+    def search_space(cls, elements, data, t, x, f):
+        """log k_i, the α_i's logits, log C and the curve's four (identify's space), from three spreads
+        of the total stiffness."""
+        from .model_selection import gms_space
+
+        return gms_space(elements, data, t, x, f)
+
 
 
 def _check_stribeck(curve):
@@ -222,7 +331,7 @@ def _benchmark_curve() -> "ExponentialStribeck":
 
 
 @dataclass(frozen=True)
-class LuGre:
+class LuGre(_Registered):
     """The LuGre model (Canudas de Wit, Olsson, Åström & Lischinsky, IEEE TAC 40(3), 1995).
 
     ``dz/dt = v - sigma0 |v| z / g(v)``, ``F = sigma0 z + sigma1(v) dz/dt + sigma2 v``, with g the
@@ -247,6 +356,13 @@ class LuGre:
 
     kind = "lugre"
 
+    @classmethod
+    def search_space(cls, elements, data, t, x, f):
+        """log σ0, log σ1, log σ2 and the curve's four."""
+        from .model_selection import _BristleSpace
+
+        return _BristleSpace("lugre", data)
+
     def __post_init__(self):
         _numbers(self, ("sigma0_n_per_m", "sigma1_n_s_per_m", "viscous_n_s_per_m"))
         _check_stribeck(self.stribeck)
@@ -264,18 +380,10 @@ class LuGre:
         return cls(sigma0_n_per_m=1e5, sigma1_n_s_per_m=1e5 ** 0.5, viscous_n_s_per_m=0.4,
                    stribeck=_benchmark_curve())
 
-    def to_dict(self) -> dict:
-        """The ``[friction]`` table of a parameter file."""
-        d = {"model": "lugre", "sigma0_n_per_m": self.sigma0_n_per_m, "sigma1_n_s_per_m": self.sigma1_n_s_per_m,
-             "viscous_n_s_per_m": self.viscous_n_s_per_m,
-             "stribeck": {k: v for k, v in self.stribeck.to_dict().items() if v is not None}}
-        if self.micro_damping_velocity_m_per_s is not None:
-            d["micro_damping_velocity_m_per_s"] = self.micro_damping_velocity_m_per_s
-        return d
 
 
 @dataclass(frozen=True)
-class Dahl:
+class Dahl(_Registered):
     """The Dahl model (Dahl 1968; exponent 1), bristle form: ``dz/dt = v - sigma0 |v| z / F_C``,
     ``F = sigma0 z + sigma2 v`` (sigma2 optional; Dahl has none). No stiction, no Stribeck effect;
     rate-independent hysteresis.
@@ -294,19 +402,22 @@ class Dahl:
 
     kind = "dahl"
 
+    @classmethod
+    def search_space(cls, elements, data, t, x, f):
+        """log σ0, log F_C."""
+        from .model_selection import _DahlSpace
+
+        return _DahlSpace(data)
+
     def __post_init__(self):
         _numbers(self, ("sigma0_n_per_m", "coulomb_n", "viscous_n_s_per_m"))
         object.__setattr__(self, "_handle", _core.Friction.dahl(self.sigma0_n_per_m, self.coulomb_n,
                                                                 self.viscous_n_s_per_m))
 
-    def to_dict(self) -> dict:
-        """The ``[friction]`` table of a parameter file."""
-        return {"model": "dahl", "sigma0_n_per_m": self.sigma0_n_per_m, "coulomb_n": self.coulomb_n,
-                "viscous_n_s_per_m": self.viscous_n_s_per_m}
 
 
 @dataclass(frozen=True)
-class ElastoPlastic:
+class ElastoPlastic(_Registered):
     """The elasto-plastic model (Dupont, Hayward, Armstrong & Altpeter, IEEE TAC 47(5), 2002).
 
     ``dz/dt = v (1 - alpha(z, v) sigma0 z sgn(v) / g(v))``, ``F = sigma0 z + sigma1 dz/dt + sigma2 v``;
@@ -324,6 +435,13 @@ class ElastoPlastic:
 
     kind = "elasto-plastic"
 
+    @classmethod
+    def search_space(cls, elements, data, t, x, f):
+        """log σ0, log σ1, log σ2, the curve's four and z_ba's logistic fraction of F_C/σ0."""
+        from .model_selection import _BristleSpace
+
+        return _BristleSpace("elasto-plastic", data)
+
     def __post_init__(self):
         _numbers(self, ("sigma0_n_per_m", "sigma1_n_s_per_m", "viscous_n_s_per_m", "breakaway_deflection_m"))
         _check_stribeck(self.stribeck)
@@ -331,16 +449,10 @@ class ElastoPlastic:
             self.sigma0_n_per_m, self.sigma1_n_s_per_m, self.viscous_n_s_per_m, self.breakaway_deflection_m,
             self.stribeck._handle))
 
-    def to_dict(self) -> dict:
-        """The ``[friction]`` table of a parameter file."""
-        return {"model": "elasto-plastic", "sigma0_n_per_m": self.sigma0_n_per_m,
-                "sigma1_n_s_per_m": self.sigma1_n_s_per_m, "viscous_n_s_per_m": self.viscous_n_s_per_m,
-                "breakaway_deflection_m": self.breakaway_deflection_m,
-                "stribeck": {k: v for k, v in self.stribeck.to_dict().items() if v is not None}}
 
 
 @dataclass(frozen=True)
-class MaxwellSlip:
+class MaxwellSlip(_Registered):
     """The Maxwell-slip model (Lampaert, Al-Bender & Swevers 2003; Iwan 1966): elements of stiffness
     k_i and constant slip threshold W_i in parallel. An element sticks (``dF_i/dt = k_i v``) until
     ``|F_i| = W_i``, then slides with ``F_i = ±W_i`` until the motion reverses; ``F = sum F_i + sigma2 v``.
@@ -359,6 +471,15 @@ class MaxwellSlip:
 
     kind = "maxwell-slip"
 
+    ELEMENTS = True
+
+    @classmethod
+    def search_space(cls, elements, data, t, x, f):
+        """log k_i and log W_i of each element."""
+        from .model_selection import _MaxwellSlipSpace
+
+        return _MaxwellSlipSpace(elements, data)
+
     def __post_init__(self):
         object.__setattr__(self, "stiffness_n_per_m", vector("stiffness_n_per_m", self.stiffness_n_per_m))
         object.__setattr__(self, "thresholds_n", vector("thresholds_n", self.thresholds_n))
@@ -371,14 +492,10 @@ class MaxwellSlip:
         """N, the number of elasto-slide elements."""
         return len(self.stiffness_n_per_m)
 
-    def to_dict(self) -> dict:
-        """The ``[friction]`` table of a parameter file."""
-        return {"model": "maxwell-slip", "stiffness_n_per_m": list(self.stiffness_n_per_m),
-                "thresholds_n": list(self.thresholds_n), "viscous_n_s_per_m": self.viscous_n_s_per_m}
 
 
 @dataclass(frozen=True)
-class StaticFriction:
+class StaticFriction(_Registered):
     """The static model with true stiction (Armstrong-Hélouvry et al., Automatica 30(7), 1994): sliding,
     ``F = s(|v|) sgn(v) + sigma2 v``; stuck, the body is held by whatever force it takes up to
     ``F_S = s(0)``: breakaway where the applied force reaches F_S and the stop where v reaches zero
@@ -400,21 +517,27 @@ class StaticFriction:
 
     kind = "static"
 
+    @classmethod
+    def search_space(cls, elements, data, t, x, f):
+        """The curve's four and log σ2."""
+        from .model_selection import _StaticSpace
+
+        return _StaticSpace(data)
+
     def __post_init__(self):
         _check_stribeck(self.stribeck)
         _numbers(self, ("viscous_n_s_per_m",))
         object.__setattr__(self, "_handle", _core.Friction.static_friction(self.stribeck._handle,
                                                                            self.viscous_n_s_per_m))
 
-    def to_dict(self) -> dict:
-        """The ``[friction]`` table of a parameter file."""
-        return {"model": "static", "viscous_n_s_per_m": self.viscous_n_s_per_m,
-                "stribeck": {k: v for k, v in self.stribeck.to_dict().items() if v is not None}}
 
 
 FrictionModel = Union[GMS, LuGre, Dahl, ElastoPlastic, MaxwellSlip, StaticFriction]
-#: Every friction model class, in the order parameter files and comparisons list them.
+#: Every friction model class, in the order parameter files and comparisons list them: the Python side
+#: of the model registry (tests check it against the core's).
 FRICTION_MODELS = (GMS, LuGre, Dahl, ElastoPlastic, MaxwellSlip, StaticFriction)
+#: kind -> class.
+MODELS: Dict[str, type] = {c.kind: c for c in FRICTION_MODELS}
 
 
 @dataclass(frozen=True)

@@ -51,20 +51,30 @@ from .controllers import CONTROLLERS as _CONTROLLER_REGISTRY
 
 __all__ = ["SweepConfig", "load_sweep", "run_sweep", "PARAMETERS"]
 
+def _friction_axes() -> Dict[str, str]:
+    """``friction.<name>`` for the Stribeck curve's parameters and every scalar parameter of every
+    model of the registry (with its unit and the models that have it), and the two factors on the
+    per-element lists."""
+    from .models import CURVE_PARAMETERS, MODEL_PARAMETERS, MODELS
+
+    axes = {f"friction.{p.name}": f"{p.description} [{p.unit}] (the exponential Stribeck curve)"
+            for p in CURVE_PARAMETERS}
+    owners: Dict[str, list] = {}
+    for kind, ps in MODEL_PARAMETERS.items():
+        for p in ps:
+            if p.shape == "scalar" and f"friction.{p.name}" not in axes:
+                owners.setdefault(p.name, [p, []])[1].append(MODELS[kind].__name__)
+    for name, (p, models) in owners.items():
+        axes[f"friction.{name}"] = f"{p.description} [{p.unit}] ({', '.join(models)})"
+    axes["friction.stiffness_scale"] = "a factor on every k_i (GMS, Maxwell-slip)"
+    axes["friction.threshold_scale"] = "a factor on every W_i (Maxwell-slip)"
+    return axes
+
+
 #: What an axis may vary, and where it lives.
 PARAMETERS = {
     "plant.mass_kg": "the plant's mass [kg]",
-    "friction.coulomb_n": "F_C [N]",
-    "friction.static_n": "F_S [N]",
-    "friction.stribeck_velocity_m_per_s": "V_S [m/s]",
-    "friction.shape": "sigma_S",
-    "friction.c_n_per_s": "C [N/s]",
-    "friction.viscous_n_s_per_m": "viscous coefficient [N s/m]",
-    "friction.stiffness_scale": "a factor on every k_i (GMS, Maxwell-slip)",
-    "friction.sigma0_n_per_m": "sigma0 [N/m] (LuGre, Dahl, elasto-plastic)",
-    "friction.sigma1_n_s_per_m": "sigma1 [N s/m] (LuGre, elasto-plastic)",
-    "friction.breakaway_deflection_m": "z_ba [m] (elasto-plastic)",
-    "friction.threshold_scale": "a factor on every W_i (Maxwell-slip)",
+    **_friction_axes(),
     "sensing.encoder_resolution_m": "encoder resolution [m]",
     "sensing.position_noise_m": "position noise [m]",
     "sensing.seed": "the noise's seed",

@@ -500,6 +500,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<closed_loop::Sensing>()?;
     m.add_class::<closed_loop::Actuation>()?;
     m.add("MODEL_KINDS", model::KINDS.to_vec())?;
+    m.add_function(wrap_pyfunction!(model::model_parameters, m)?)?;
+    m.add_function(wrap_pyfunction!(model::curve_parameters, m)?)?;
     m.add("DEFAULT_SAMPLE_S", frictionlab_sim::DEFAULT_SAMPLE_S)?;
     m.add("ParameterError", m.py().get_type::<ParameterError>())?;
     m.add("InputError", m.py().get_type::<InputError>())?;

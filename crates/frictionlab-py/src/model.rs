@@ -5,7 +5,9 @@
 
 use frictionlab_core::control::{ModelBased, ModelBasedParams};
 use frictionlab_core::error::ParamError;
-use frictionlab_core::friction::{Dahl, ElastoPlastic, LuGre, MaxwellSlip, Static};
+use frictionlab_core::friction::{
+    Dahl, ElastoPlastic, LuGre, MaxwellSlip, Parameter, ParameterShape, Parameters, Static,
+};
 use frictionlab_core::stribeck::{ExponentialStribeck, PolynomialStribeck, Stribeck, StribeckCurve};
 use frictionlab_sim::{GmsModel, Plant};
 use numpy::{PyArray1, PyReadonlyArray1};
@@ -106,6 +108,40 @@ macro_rules! kinds {
     };
 }
 for_each_model!(kinds!());
+
+/// A parameter list as Python reads it: `(name, unit, description, shape, required)` each.
+type ParameterRows = Vec<(&'static str, &'static str, &'static str, &'static str, bool)>;
+
+fn rows_of(ps: &[Parameter]) -> ParameterRows {
+    ps.iter()
+        .map(|p| {
+            let shape = match p.shape {
+                ParameterShape::Scalar => "scalar",
+                ParameterShape::PerElement => "per-element",
+                ParameterShape::Curve => "curve",
+                ParameterShape::Choice => "choice",
+            };
+            (p.name, p.unit, p.description, shape, p.required)
+        })
+        .collect()
+}
+
+macro_rules! parameter_table {
+    (() $($v:ident $t:ident $k:literal,)*) => {
+        /// Every model's parameters (the core's lists, with their units), by kind, in the registry's order.
+        #[pyfunction]
+        pub fn model_parameters() -> Vec<(&'static str, ParameterRows)> {
+            vec![$(($k, rows_of(<$t as Parameters>::PARAMETERS)),)*]
+        }
+    };
+}
+for_each_model!(parameter_table!());
+
+/// The exponential Stribeck curve's parameters, with their units.
+#[pyfunction]
+pub fn curve_parameters() -> ParameterRows {
+    rows_of(frictionlab_core::stribeck::CURVE_PARAMETERS)
+}
 
 fn kind_of<F: Kind>(_: &F) -> &'static str {
     F::KIND

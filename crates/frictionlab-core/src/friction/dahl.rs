@@ -12,6 +12,7 @@
 
 use super::{check_bristle, relax_bristle, reverse_if_needed, Direction, FrictionModel, Transition};
 use crate::error::{check, ParamError};
+use crate::friction::{Parameter, Parameters, VISCOUS};
 
 /// The Dahl model.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -91,6 +92,14 @@ impl FrictionModel for Dahl {
         reverse_if_needed(v, modes, &mut on_switch);
         z[0] = relax_bristle(z[0], v, dt, self.sigma0_n_per_m, self.coulomb_n);
     }
+}
+
+impl Parameters for Dahl {
+    const PARAMETERS: &'static [Parameter] = &[
+        Parameter::scalar("sigma0_n_per_m", "N/m", "sigma0, the rest stiffness"),
+        Parameter::scalar("coulomb_n", "N", "F_C, the Coulomb level"),
+        VISCOUS,
+    ];
 }
 
 #[cfg(test)]

@@ -36,6 +36,7 @@
 
 use super::{check_bristle, Direction, FrictionModel, Label, Transition};
 use crate::error::{check, ParamError};
+use crate::friction::{Parameter, Parameters, VISCOUS};
 use crate::math::{sin, sqrt};
 use crate::stribeck::StribeckCurve;
 
@@ -390,6 +391,20 @@ impl<C: StribeckCurve + Clone + core::fmt::Debug> FrictionModel for ElastoPlasti
         z[0] = d * a;
         modes[0].zone = self.zone_after(modes[0].zone, d, z[0], g);
     }
+}
+
+impl<C> Parameters for ElastoPlastic<C> {
+    const PARAMETERS: &'static [Parameter] = &[
+        Parameter::scalar("sigma0_n_per_m", "N/m", "sigma0, the bristle stiffness"),
+        Parameter::scalar("sigma1_n_s_per_m", "N s/m", "sigma1, the micro-damping"),
+        VISCOUS,
+        Parameter::scalar(
+            "breakaway_deflection_m",
+            "m",
+            "z_ba, the breakaway deflection (below min g/sigma0)",
+        ),
+        Parameter::curve("g(v), the Stribeck curve"),
+    ];
 }
 
 #[cfg(test)]

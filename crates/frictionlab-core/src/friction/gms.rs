@@ -19,6 +19,7 @@
 //!   `Ḟ_i`, jumps.
 
 use crate::error::{check, ParamError};
+use crate::friction::{Parameter, Parameters, VISCOUS};
 use crate::math::{exp, sgn};
 use crate::stribeck::{ReciprocalSeries, StribeckCurve};
 
@@ -499,6 +500,34 @@ impl<S: AsRef<[f64]>, C: StribeckCurve> super::FrictionModel for Gms<S, C> {
     fn mode_flag(&self, mode: BlockMode) -> bool {
         mode.is_stick()
     }
+}
+
+impl<S, C> Parameters for Gms<S, C> {
+    const PARAMETERS: &'static [Parameter] = &[
+        Parameter::scalar("stiffness_n_per_m", "N/m", "k_i, each block's stiffness")
+            .per_element()
+            .optional(),
+        Parameter::scalar(
+            "alpha",
+            "1",
+            "alpha_i, each block's share of the Stribeck curve (they sum to 1)",
+        )
+        .per_element()
+        .optional(),
+        Parameter::scalar("c_n_per_s", "N/s", "C, the slip law's frictional-lag constant").optional(),
+        VISCOUS,
+        Parameter {
+            name: "slip_law",
+            unit: "",
+            description: "the slip law: \"paper\" (eq. 4) or \"al-bender-2005\"",
+            shape: super::ParameterShape::Choice,
+            required: false,
+        },
+        Parameter {
+            required: false,
+            ..Parameter::curve("s(v), the Stribeck curve")
+        },
+    ];
 }
 
 #[cfg(test)]

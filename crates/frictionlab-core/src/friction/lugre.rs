@@ -17,6 +17,7 @@
 
 use super::{check_bristle, relax_bristle, reverse_if_needed, Direction, FrictionModel, Transition};
 use crate::error::{check, ParamError};
+use crate::friction::{Parameter, Parameters, VISCOUS};
 use crate::math::exp;
 use crate::stribeck::StribeckCurve;
 
@@ -186,6 +187,21 @@ impl<C: StribeckCurve + Clone + core::fmt::Debug> FrictionModel for LuGre<C> {
             z[0] = relax_bristle(z[0], v, dt, self.sigma0_n_per_m, self.curve.eval(v.abs()));
         }
     }
+}
+
+impl<C> Parameters for LuGre<C> {
+    const PARAMETERS: &'static [Parameter] = &[
+        Parameter::scalar("sigma0_n_per_m", "N/m", "sigma0, the bristle stiffness"),
+        Parameter::scalar("sigma1_n_s_per_m", "N s/m", "sigma1, the micro-damping"),
+        VISCOUS,
+        Parameter::curve("g(v), the Stribeck curve"),
+        Parameter::scalar(
+            "micro_damping_velocity_m_per_s",
+            "m/s",
+            "v_d: sigma1(v) = sigma1 exp(-(v/v_d)^2) (absent: constant sigma1)",
+        )
+        .optional(),
+    ];
 }
 
 #[cfg(test)]

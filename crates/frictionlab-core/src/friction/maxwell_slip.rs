@@ -19,6 +19,7 @@
 use super::gms::{update_block_modes, Direction, BREAKAWAY_TOLERANCE};
 use super::{BlockMode, FrictionModel, Label, Transition};
 use crate::error::{check, ParamError};
+use crate::friction::{Parameter, Parameters, VISCOUS};
 
 /// The Maxwell-slip model with per-element stiffnesses and thresholds in `S` (an array, a `Vec`).
 #[derive(Debug, Clone, PartialEq)]
@@ -184,6 +185,14 @@ impl<S: AsRef<[f64]>> FrictionModel for MaxwellSlip<S> {
     fn mode_flag(&self, mode: BlockMode) -> bool {
         mode.is_stick()
     }
+}
+
+impl<S> Parameters for MaxwellSlip<S> {
+    const PARAMETERS: &'static [Parameter] = &[
+        Parameter::scalar("stiffness_n_per_m", "N/m", "k_i, each element's stiffness").per_element(),
+        Parameter::scalar("thresholds_n", "N", "W_i, each element's slip threshold").per_element(),
+        VISCOUS,
+    ];
 }
 
 #[cfg(test)]

@@ -18,6 +18,7 @@
 use super::gms::{Direction, BREAKAWAY_TOLERANCE};
 use super::{BlockMode, FrictionModel, Label, Transition};
 use crate::error::{check, ParamError};
+use crate::friction::{Parameter, Parameters, VISCOUS};
 use crate::stribeck::StribeckCurve;
 
 /// The static model over a Stribeck curve `C`.
@@ -204,4 +205,8 @@ impl<C: StribeckCurve> FrictionModel for Static<C> {
     fn mode_flag(&self, mode: BlockMode) -> bool {
         mode.is_stick()
     }
+}
+
+impl<C> Parameters for Static<C> {
+    const PARAMETERS: &'static [Parameter] = &[VISCOUS, Parameter::curve("s(v), the Stribeck curve (F_S = s(0))")];
 }
