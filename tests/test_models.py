@@ -59,12 +59,14 @@ def test_plant_rejects_bad_mass(mass):
         fl.Plant(mass_kg=mass, friction=fl.GMS.paper())
 
 
-def test_type_errors_are_input_errors():
-    with pytest.raises(fl.InputError, match="c_n_per_s"):
+def test_a_wrong_type_is_a_type_error_and_a_bad_value_an_input_error():
+    with pytest.raises(TypeError, match="c_n_per_s"):
         gms(c_n_per_s="fast")
+    with pytest.raises(TypeError, match="stiffness_n_per_m"):
+        gms(stiffness_n_per_m="stiff")
     with pytest.raises(fl.InputError, match="slip_law"):
         gms(slip_law="lugre")
-    with pytest.raises(fl.InputError, match="friction"):
+    with pytest.raises(TypeError, match="friction"):
         fl.Plant(mass_kg=1.0, friction=None)
     assert issubclass(fl.ParameterError, ValueError) and issubclass(fl.InputError, ValueError)
     assert issubclass(fl.SimulationError, RuntimeError)

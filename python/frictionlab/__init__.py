@@ -7,6 +7,7 @@ from ._errors import InputError, ParameterError, SaturationWarning, SimulationEr
 from .models import (FRICTION_MODELS, GMS, SLIP_LAWS, Dahl, ElastoPlastic, ExponentialStribeck, LuGre, MaxwellSlip, Plant,
                      StaticFriction,
                      PolynomialStribeck)
+from .terms import Terms, WithTerms
 from .result import MotionResult, SimulationResult, SwitchLog
 from .loop import Actuation, Sensing, sampled_loop_poles
 from .control import (CONTROLLERS, DEFAULT_SAMPLE_S, PAPER_ADAPTATION, PID, REFERENCE_T_END, AdaptationStage, AdaptiveGMS,
@@ -24,7 +25,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "DEFAULT_DT_S", "ExponentialStribeck", "ForceProfile", "GMS", "LuGre", "Dahl", "ElastoPlastic", "MaxwellSlip",
-    "StaticFriction", "FRICTION_MODELS", "InitialState", "InputError", "MotionResult",
+    "StaticFriction", "FRICTION_MODELS", "Terms", "WithTerms", "InitialState", "InputError", "MotionResult",
     "ParameterError", "SaturationWarning", "StabilityWarning", "Plant", "PolynomialStribeck", "SLIP_LAWS", "SimulationError", "SimulationResult", "SwitchLog",
     "simulate", "simulate_motion", "simulate_batch", "simulate_feedback", "DEFAULT_SAMPLE_S", "PID", "AdaptiveGMS", "ModelBased", "LuGreObserver", "Oracle", "Step", "RandomSteps", "Ramp",
     "Triangle", "Multisine", "SpeedSweep", "Recorded", "Sensing", "Actuation", "TrackingResult", "track", "sampled_loop_poles", "adapt_first", "adapt_in_stages", "AdaptationStage", "PAPER_ADAPTATION",

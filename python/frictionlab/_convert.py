@@ -9,19 +9,24 @@ from ._errors import InputError
 
 
 def number(name: str, value) -> float:
-    """``value`` as a float, or an InputError naming ``name``."""
+    """``value`` as a float, or a TypeError naming ``name`` (a string, None, a list: not a number)."""
+    if isinstance(value, (str, bytes)):
+        raise TypeError(f"invalid {name} = {value!r}: expected a number")
     try:
         return float(value)
     except (TypeError, ValueError):
-        raise InputError(f"invalid {name} = {value!r}: expected a number") from None
+        raise TypeError(f"invalid {name} = {value!r}: expected a number") from None
 
 
 def array(name: str, value) -> np.ndarray:
-    """``value`` as a 1-D float array (contiguous; possibly the caller's own), or an InputError naming ``name``."""
+    """``value`` as a 1-D float array (contiguous; possibly the caller's own): a TypeError naming ``name``
+    if it is not numbers, an InputError if it is not one-dimensional."""
+    if isinstance(value, (str, bytes)):
+        raise TypeError(f"invalid {name}: expected numbers, got {value!r:.80}")
     try:
         arr = np.ascontiguousarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise InputError(f"invalid {name}: expected numbers, got {value!r:.80}") from None
+        raise TypeError(f"invalid {name}: expected numbers, got {value!r:.80}") from None
     if arr.ndim != 1:
         raise InputError(f"invalid {name}: expected a 1-D array, got shape {arr.shape}")
     return arr

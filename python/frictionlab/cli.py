@@ -501,7 +501,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     args = parser.parse_args(argv)
     try:
         return args.run(args)
-    except (InputError, ValueError) as e:
+    except (InputError, ValueError, TypeError) as e:
+        # a value of the wrong type in a file or an option is bad input too
         print(f"frictionlab: error: {e}", file=sys.stderr)
         return EXIT_INPUT
     except (SimulationError, RuntimeError) as e:

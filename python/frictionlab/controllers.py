@@ -22,7 +22,7 @@ import numpy as np
 
 from . import _core
 from ._errors import InputError
-from .models import FRICTION_MODELS, FrictionModel, LuGre, Plant
+from .models import FRICTION_MODELS, FrictionModel, LuGre, Plant, _Registered
 
 __all__ = ["PID", "Oracle", "ModelBased", "LuGreObserver", "AdaptiveGMS", "Controller", "ControllerEntry",
            "CONTROLLERS", "make_controller"]
@@ -113,9 +113,9 @@ class ModelBased:
             warnings.warn("ModelBased(drive=...) is deprecated: use follow=...", DeprecationWarning, stacklevel=3)
             object.__setattr__(self, "follow", self.drive)
             object.__setattr__(self, "drive", None)
-        if not isinstance(self.friction, FRICTION_MODELS):
+        if not isinstance(self.friction, _Registered):
             raise TypeError(f"invalid friction = {self.friction!r:.60}: expected one of "
-                             f"{', '.join(c.__name__ for c in FRICTION_MODELS)}")
+                            f"{', '.join(c.__name__ for c in FRICTION_MODELS)} (or a WithTerms of one)")
         object.__setattr__(self, "_handle", _core.ModelBased(
             self.friction._handle, mass_kg=float(self.mass_kg), kappa=float(self.kappa),
             ki_n_per_m_s=float(self.ki_n_per_m_s), follow=str(self.follow)))

@@ -197,6 +197,10 @@ def plant_from_dict(data: dict, where: str = "parameters") -> Plant:
     if not isinstance(f, dict):
         raise InputError(f"invalid {where}: [friction] must be a table")
     model = _check_model(f, f"{where}: [friction]")
+    if "terms" in f:
+        from .terms import WithTerms
+
+        return Plant(mass_kg=p.get("mass_kg", 1.0), friction=WithTerms.from_dict(f, where))
     return Plant(mass_kg=p.get("mass_kg", 1.0), friction=MODELS[model].from_dict(f, where))
 
 

@@ -548,7 +548,7 @@ class Plant:
     ----------
     mass_kg : float
         m [kg], > 0.
-    friction : GMS, LuGre, Dahl, ElastoPlastic, MaxwellSlip or StaticFriction
+    friction : GMS, LuGre, Dahl, ElastoPlastic, MaxwellSlip or StaticFriction, or a WithTerms of one
         The friction model.
     """
 
@@ -558,9 +558,9 @@ class Plant:
 
     def __post_init__(self):
         object.__setattr__(self, "mass_kg", number("mass_kg", self.mass_kg))
-        if not isinstance(self.friction, FRICTION_MODELS):
-            raise InputError(f"invalid friction = {self.friction!r:.80}: expected one of "
-                             f"{', '.join(c.__name__ for c in FRICTION_MODELS)}")
+        if not isinstance(self.friction, _Registered):
+            raise TypeError(f"invalid friction = {self.friction!r:.80}: expected one of "
+                            f"{', '.join(c.__name__ for c in FRICTION_MODELS)} (or a WithTerms of one)")
         object.__setattr__(self, "_handle", _core.PlantModel(self.mass_kg, self.friction._handle))
 
     @classmethod

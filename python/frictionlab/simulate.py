@@ -9,7 +9,7 @@ import numpy as np
 from . import _core
 from ._convert import array
 from ._errors import InputError
-from .models import FRICTION_MODELS, Plant
+from .models import FRICTION_MODELS, Plant, _Registered
 from .result import MotionResult, SimulationResult
 
 __all__ = ["simulate", "simulate_motion", "simulate_batch", "simulate_feedback", "ForceProfile", "InitialState",
@@ -195,9 +195,9 @@ def simulate_motion(friction, t, x, *, initial_block_forces: Optional[Sequence[f
     >>> bool(r.sticking[:, -1].any())
     False
     """
-    if not isinstance(friction, FRICTION_MODELS):
-        raise InputError(f"invalid friction = {friction!r:.80}: expected one of "
-                         f"{', '.join(c.__name__ for c in FRICTION_MODELS)}")
+    if not isinstance(friction, _Registered):
+        raise TypeError(f"invalid friction = {friction!r:.80}: expected one of "
+                        f"{', '.join(c.__name__ for c in FRICTION_MODELS)} (or a WithTerms of one)")
     if initial_block_forces is not None and initial_states is not None:
         raise InputError("invalid initial state: give initial_block_forces or initial_states, not both")
     t, x = array("t", t), array("x", x)

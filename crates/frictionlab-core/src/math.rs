@@ -27,6 +27,10 @@ mod imp {
         x.sin()
     }
     #[inline(always)]
+    pub fn cos(x: f64) -> f64 {
+        x.cos()
+    }
+    #[inline(always)]
     pub fn ceil(x: f64) -> f64 {
         x.ceil()
     }
@@ -53,6 +57,10 @@ mod imp {
     #[inline(always)]
     pub fn sin(x: f64) -> f64 {
         libm::sin(x)
+    }
+    #[inline(always)]
+    pub fn cos(x: f64) -> f64 {
+        libm::cos(x)
     }
     #[inline(always)]
     pub fn ceil(x: f64) -> f64 {

@@ -52,6 +52,11 @@ impl Accept for CoreLuGreObserver<Stribeck<Vec<f64>>> {
         v.visit(self, LoopController::initial_state(self))
     }
 }
+impl<T: Accept> Accept for Box<T> {
+    fn accept<V: Visit>(&self, v: V) -> V::Out {
+        (**self).accept(v)
+    }
+}
 impl Accept for AnyModelBased {
     fn accept<V: Visit>(&self, v: V) -> V::Out {
         with_model_based!(self, m => v.visit(m, LoopController::initial_state(m)))
@@ -117,9 +122,10 @@ impl Registered for Oracle {
     }
 }
 impl Registered for ModelBased {
-    type Core = AnyModelBased;
-    fn core(&self) -> AnyModelBased {
-        self.inner.clone()
+    /// Boxed: with terms around its model it is several times the other controllers' size.
+    type Core = Box<AnyModelBased>;
+    fn core(&self) -> Box<AnyModelBased> {
+        Box::new(self.inner.clone())
     }
 }
 impl Registered for LuGreObserver {

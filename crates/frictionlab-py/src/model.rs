@@ -6,7 +6,8 @@
 use frictionlab_core::control::{ModelBased, ModelBasedParams};
 use frictionlab_core::error::ParamError;
 use frictionlab_core::friction::{
-    Dahl, ElastoPlastic, LuGre, MaxwellSlip, Parameter, ParameterShape, Parameters, Static,
+    Dahl, ElastoPlastic, LuGre, MaxwellSlip, Parameter, ParameterShape, Parameters, Static, Terms, WithTerms,
+    MAX_HARMONICS,
 };
 use frictionlab_core::stribeck::{ExponentialStribeck, PolynomialStribeck, Stribeck, StribeckCurve};
 use frictionlab_sim::{GmsModel, Plant};
@@ -21,17 +22,18 @@ pub type ElastoPlasticModel = ElastoPlastic<Stribeck<Vec<f64>>>;
 pub type MaxwellSlipModel = MaxwellSlip<Vec<f64>>;
 pub type StaticModel = Static<Stribeck<Vec<f64>>>;
 
-/// **The model registry**: every friction model, one line each, `Variant Type "kind"` (the kind is
-/// the parameter files' `model = ...`). `for_each_model!(cb!(args))` calls `cb!{(args) list}`.
+/// **The model registry**: every friction model, one line each, `Variant VariantWithTerms Type
+/// "kind"` (the kind is the parameter files' `model = ...`; the second variant holds the model with
+/// [`Terms`] around it). `for_each_model!(cb!(args))` calls `cb!{(args) list}`.
 macro_rules! for_each_model {
     ($cb:ident!($($args:tt)*)) => {
         $cb! { ($($args)*)
-            Gms GmsModel "gms",
-            LuGre LuGreModel "lugre",
-            Dahl Dahl "dahl",
-            ElastoPlastic ElastoPlasticModel "elasto-plastic",
-            MaxwellSlip MaxwellSlipModel "maxwell-slip",
-            Static StaticModel "static",
+            Gms GmsTerms GmsModel "gms",
+            LuGre LuGreTerms LuGreModel "lugre",
+            Dahl DahlTerms Dahl "dahl",
+            ElastoPlastic ElastoPlasticTerms ElastoPlasticModel "elasto-plastic",
+            MaxwellSlip MaxwellSlipTerms MaxwellSlipModel "maxwell-slip",
+            Static StaticTerms StaticModel "static",
         }
     };
 }
@@ -41,11 +43,11 @@ pub type Bare<T> = T;
 
 /// `by_model!{(Name, Wrapper, "doc")}`: an enum with one `Wrapper<Model>` variant per model.
 macro_rules! by_model {
-    (($name:ident, $wrap:ident, $doc:literal) $($v:ident $t:ident $k:literal,)*) => {
+    (($name:ident, $wrap:ident, $doc:literal) $($v:ident $vt:ident $t:ident $k:literal,)*) => {
         #[doc = $doc]
         #[derive(Debug, Clone)]
         pub enum $name {
-            $($v($wrap<$t>),)*
+            $($v($wrap<$t>), $vt($wrap<WithTerms<$t>>),)*
         }
     };
 }
@@ -59,17 +61,20 @@ for_each_model!(by_model!(
 
 /// `match_model!{(Enum, value, m => body)}`: `body` with `m` bound to the variant's content.
 macro_rules! match_model {
-    (($enum:ident, $x:expr, $m:ident => $body:expr) $($v:ident $t:ident $k:literal,)*) => {
+    (($enum:ident, $x:expr, $m:ident => $body:expr) $($v:ident $vt:ident $t:ident $k:literal,)*) => {
         match $x {
-            $($crate::model::$enum::$v($m) => $body,)*
+            $($crate::model::$enum::$v($m) => $body, $crate::model::$enum::$vt($m) => $body,)*
         }
     };
 }
 /// `map_model!{(From => To, value, m => body)}`: the same variant of `To`, holding `body`.
 macro_rules! map_model {
-    (($from:ident => $to:ident, $x:expr, $m:ident => $body:expr) $($v:ident $t:ident $k:literal,)*) => {
+    (($from:ident => $to:ident, $x:expr, $m:ident => $body:expr) $($v:ident $vt:ident $t:ident $k:literal,)*) => {
         match $x {
-            $($crate::model::$from::$v($m) => $crate::model::$to::$v($body),)*
+            $(
+                $crate::model::$from::$v($m) => $crate::model::$to::$v($body),
+                $crate::model::$from::$vt($m) => $crate::model::$to::$vt($body),
+            )*
         }
     };
 }
@@ -99,7 +104,7 @@ pub trait Kind {
     const KIND: &'static str;
 }
 macro_rules! kinds {
-    (() $($v:ident $t:ident $k:literal,)*) => {
+    (() $($v:ident $vt:ident $t:ident $k:literal,)*) => {
         $(impl Kind for $t {
             const KIND: &'static str = $k;
         })*
@@ -127,7 +132,7 @@ fn rows_of(ps: &[Parameter]) -> ParameterRows {
 }
 
 macro_rules! parameter_table {
-    (() $($v:ident $t:ident $k:literal,)*) => {
+    (() $($v:ident $vt:ident $t:ident $k:literal,)*) => {
         /// Every model's parameters (the core's lists, with their units), by kind, in the registry's order.
         #[pyfunction]
         pub fn model_parameters() -> Vec<(&'static str, ParameterRows)> {
@@ -141,6 +146,16 @@ for_each_model!(parameter_table!());
 #[pyfunction]
 pub fn curve_parameters() -> ParameterRows {
     rows_of(frictionlab_core::stribeck::CURVE_PARAMETERS)
+}
+
+impl<F: Kind> Kind for WithTerms<F> {
+    const KIND: &'static str = F::KIND;
+}
+
+/// The terms' parameters, with their units (a `[friction.terms]` table).
+#[pyfunction]
+pub fn terms_parameters() -> ParameterRows {
+    rows_of(frictionlab_core::friction::TERMS_PARAMETERS)
 }
 
 fn kind_of<F: Kind>(_: &F) -> &'static str {
@@ -301,6 +316,60 @@ impl Friction {
                 MaxwellSlip::new(stiffness_n_per_m, thresholds_n, viscous_n_s_per_m).map_err(param)?,
             ),
         })
+    }
+
+    /// This model with [`Terms`] around it (all zero: none); the harmonics' lengths must agree.
+    #[pyo3(signature = (*, offset_n = 0.0, viscous_asymmetry_n_s_per_m = 0.0, map_period_m = 0.0, map_cos_n = Vec::new(), map_sin_n = Vec::new(), drift_amplitude = 0.0, drift_time_constant_s = 0.0, drift_rate_per_s = 0.0))]
+    #[allow(clippy::too_many_arguments)]
+    fn with_terms(
+        &self,
+        offset_n: f64,
+        viscous_asymmetry_n_s_per_m: f64,
+        map_period_m: f64,
+        map_cos_n: Vec<f64>,
+        map_sin_n: Vec<f64>,
+        drift_amplitude: f64,
+        drift_time_constant_s: f64,
+        drift_rate_per_s: f64,
+    ) -> PyResult<Self> {
+        if map_cos_n.len() != map_sin_n.len() {
+            return Err(crate::error::InputError::new_err(format!(
+                "invalid map_sin_n: {} entries, map_cos_n has {} (one of each per harmonic)",
+                map_sin_n.len(),
+                map_cos_n.len()
+            )));
+        }
+        if map_cos_n.len() > MAX_HARMONICS {
+            return Err(crate::error::InputError::new_err(format!(
+                "invalid map_cos_n: {} harmonics, at most {MAX_HARMONICS} are supported",
+                map_cos_n.len()
+            )));
+        }
+        let mut terms = Terms {
+            offset_n,
+            viscous_asymmetry_n_s_per_m,
+            map_period_m,
+            map_harmonics: map_cos_n.len(),
+            drift_amplitude,
+            drift_time_constant_s,
+            drift_rate_per_s,
+            ..Terms::none()
+        };
+        terms.map_cos_n[..map_cos_n.len()].copy_from_slice(&map_cos_n);
+        terms.map_sin_n[..map_sin_n.len()].copy_from_slice(&map_sin_n);
+        macro_rules! wrap {
+            (() $($v:ident $vt:ident $t:ident $k:literal,)*) => {
+                match &self.inner {
+                    $(
+                        Model::$v(m) => Model::$vt(WithTerms::new(m.clone(), terms).map_err(param)?),
+                        Model::$vt(m) => Model::$vt(WithTerms::new(m.model().clone(), terms).map_err(param)?),
+                    )*
+                }
+            };
+        }
+        #[allow(clippy::clone_on_copy)]
+        let inner = for_each_model!(wrap!());
+        Ok(Self { inner })
     }
 
     /// The static model with true stiction: sliding `s(|v|) sgn(v) + σ₂ v`, stuck up to F_S = s(0).

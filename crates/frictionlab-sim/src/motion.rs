@@ -84,6 +84,8 @@ pub fn run_motion_with<F: FrictionModel>(
         }
         None => vec![0.0; n],
     };
+    // the states that follow the position and the time (a WithTerms wrapper's) start at the first sample's
+    model.place(t[0], x[0], &mut forces);
     let mut modes = vec![model.rest_mode(); n_modes];
     let mut counts = SwitchCounts::new(n_modes);
     let len = t.len();

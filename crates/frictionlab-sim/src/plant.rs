@@ -71,13 +71,15 @@ impl<F: FrictionModel> Plant<F> {
 
     /// At rest at `x = 0`, every internal state 0 and every element in its rest mode.
     pub fn rest_state(&self) -> PlantState<F::Mode> {
+        // (the states that follow the position and the time, a WithTerms wrapper's, are 0 there too)
         PlantState {
             y: vec![0.0; 2 + self.friction.states()],
             modes: vec![self.friction.rest_mode(); self.friction.modes()],
         }
     }
 
-    /// A state given by position, velocity and internal states, every element in its rest mode.
+    /// A state given by position, velocity and internal states, every element in its rest mode (the
+    /// states that follow the position and the time, if the model has any, set to `x_m` and 0).
     ///
     /// A state the model cannot be in (for GMS: a sticking block over its threshold at `v`) is
     /// rejected, rather than silently switched.
@@ -98,6 +100,8 @@ impl<F: FrictionModel> Plant<F> {
         let mut y = Vec::with_capacity(2 + z.len());
         y.extend_from_slice(&[x_m, v_m_per_s]);
         y.extend_from_slice(z);
+        // the states that follow the position and the time (a WithTerms wrapper's): at x_m, at t = 0
+        g.place(0.0, x_m, &mut y[2..]);
         Ok(PlantState {
             y,
             modes: vec![g.rest_mode(); g.modes()],

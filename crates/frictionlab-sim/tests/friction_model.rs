@@ -118,3 +118,105 @@ fn a_model_defined_elsewhere_runs_through_the_generic_runs() {
     // PD on a viscous mass settles on the step with no steady-state error
     assert!((lo.final_plant.x() - 1e-3).abs() < 1e-9, "{}", lo.final_plant.x());
 }
+
+/// Terms around a model: no terms on GMS (through the generic integrator, as every model with terms
+/// runs) is GMS bit for bit, and the wrapper's position state is the plant's own position.
+#[test]
+fn no_terms_around_gms_is_gms_and_the_terms_position_is_the_plants() {
+    use frictionlab_core::friction::{Terms, WithTerms};
+    let plant = Plant::paper();
+    let wrapped = Plant::new(1.0, WithTerms::new(paper_friction(), Terms::none()).unwrap()).unwrap();
+    let (t, u) = common::reversal_profile();
+    let opts = RunOptions {
+        dt_s: 1e-5,
+        ..RunOptions::default()
+    };
+    let mut generic = HybridRk4::for_plant(&plant, 1e-5, SwitchHandling::Locate).unwrap();
+    let mut a = plant.rest_state();
+    generic.settle_modes(&plant, &mut a);
+    let b = run_zoh(&wrapped, wrapped.rest_state(), &t, &u, &opts).unwrap();
+    for k in 0..t.len() - 1 {
+        let uk = u[k];
+        generic
+            .advance(&plant, &mut a, t[k], t[k + 1], &mut |_, _, _| uk)
+            .unwrap();
+    }
+    let fin = &b.final_state;
+    assert_eq!(a.x().to_bits(), fin.x().to_bits());
+    assert_eq!(a.z(), &fin.z()[..4]);
+    assert_eq!(
+        fin.z()[4].to_bits(),
+        fin.x().to_bits(),
+        "the terms' position is the plant's"
+    );
+    assert!(
+        (fin.z()[5] - t[t.len() - 1]).abs() < 1e-12,
+        "the terms' time is the run's"
+    );
+}
+
+/// Under prescribed motion the force is the scaled model plus the terms at each sample's position and
+/// time, from wherever and whenever the motion starts.
+#[test]
+fn terms_under_prescribed_motion_are_exact_at_the_samples() {
+    use frictionlab_core::friction::{Dahl, Terms, WithTerms};
+    let d = Dahl::new(2e4, 0.8, 0.1).unwrap();
+    let mut terms = Terms::none();
+    terms.offset_n = -0.3;
+    terms.viscous_asymmetry_n_s_per_m = 5.0;
+    terms.map_period_m = 2e-3;
+    terms.map_harmonics = 1;
+    terms.map_sin_n[0] = 0.05;
+    terms.drift_amplitude = -0.25;
+    terms.drift_time_constant_s = 0.5;
+    let w = WithTerms::new(d, terms).unwrap();
+    let t: Vec<f64> = (0..=2000).map(|k| 3.0 + k as f64 * 1e-3).collect();
+    let x: Vec<f64> = t.iter().map(|&s| 0.01 + 1e-3 * (6.0 * s).sin()).collect();
+    let plain = motion::run_motion(&d, &t, &x, None).unwrap();
+    let with = motion::run_motion(&w, &t, &x, None).unwrap();
+    for k in 1..t.len() {
+        let want = terms.level(t[k]) * plain.friction[k] + terms.added(with.v[k], x[k]);
+        assert!(
+            (with.friction[k] - want).abs() < 1e-12,
+            "sample {k}: {} vs {want}",
+            with.friction[k]
+        );
+        assert!((with.states[3 * k + 1] - x[k]).abs() < 1e-15 && (with.states[3 * k + 2] - t[k]).abs() < 1e-12);
+    }
+}
+
+/// An offset on a body with true stiction: held while it is below the static level, sliding once it
+/// exceeds it.
+#[test]
+fn an_offset_the_static_model_can_hold_is_held_and_one_it_cannot_is_not() {
+    use frictionlab_core::friction::{Static, Terms, WithTerms};
+    let curve: Stribeck<Vec<f64>> = Stribeck::Exponential(ExponentialStribeck::new(1.0, 1.5, 1e-3, 2.0).unwrap());
+    for (offset, moves) in [(1.0, false), (2.0, true)] {
+        let mut terms = Terms::none();
+        terms.offset_n = offset;
+        let plant = Plant::new(
+            1.0,
+            WithTerms::new(Static::new(curve.clone(), 0.0).unwrap(), terms).unwrap(),
+        )
+        .unwrap();
+        let out = run_zoh(
+            &plant,
+            plant.rest_state(),
+            &[0.0, 0.5],
+            &[0.0, 0.0],
+            &RunOptions::default(),
+        )
+        .unwrap();
+        let x = out.final_state.x();
+        assert_eq!(x != 0.0, moves, "offset {offset}: x = {x}");
+        if moves {
+            assert!(x < 0.0, "the offset pushes it backward: x = {x}");
+        } else {
+            assert_eq!(
+                *out.recording.friction.last().unwrap(),
+                0.0,
+                "held: friction and offset balance u = 0"
+            );
+        }
+    }
+}

@@ -69,12 +69,14 @@ pub mod gms;
 pub mod lugre;
 pub mod maxwell_slip;
 pub mod stiction;
+pub mod terms;
 pub use dahl::Dahl;
 pub use elasto_plastic::{ElastoPlastic, EpMode, Zone};
 pub use gms::{BlockMode, Direction, Gms, InverseS, SlipLaw, Transition};
 pub use lugre::LuGre;
 pub use maxwell_slip::MaxwellSlip;
 pub use stiction::Static;
+pub use terms::{Terms, WithTerms, MAX_HARMONICS};
 
 use core::fmt;
 
@@ -147,6 +149,37 @@ impl Parameter {
 pub trait Parameters {
     const PARAMETERS: &'static [Parameter];
 }
+
+/// The parameters of [`Terms`] (a `[friction.terms]` table), each optional (none: no term).
+pub const TERMS_PARAMETERS: &[Parameter] = &[
+    Parameter::scalar(
+        "offset_n",
+        "N",
+        "F_0, a constant force on the plant (present at rest too)",
+    )
+    .optional(),
+    Parameter::scalar(
+        "viscous_asymmetry_n_s_per_m",
+        "N s/m",
+        "delta_sigma: the viscous level sigma2 + delta_sigma forward, sigma2 - delta_sigma backward",
+    )
+    .optional(),
+    Parameter::scalar("map_period_m", "m", "L, the position map's period").optional(),
+    Parameter::scalar("map_cos_n", "N", "a_k: P(x) += a_k cos(2 pi k x / L)")
+        .per_element()
+        .optional(),
+    Parameter::scalar("map_sin_n", "N", "b_k: P(x) += b_k sin(2 pi k x / L)")
+        .per_element()
+        .optional(),
+    Parameter::scalar(
+        "drift_amplitude",
+        "1",
+        "A: the level lambda(t) = 1 + A (1 - exp(-t/tau)) + r t",
+    )
+    .optional(),
+    Parameter::scalar("drift_time_constant_s", "s", "tau, the drift's time constant").optional(),
+    Parameter::scalar("drift_rate_per_s", "1/s", "r, the level's linear drift").optional(),
+];
 
 /// The viscous term every model has: `σ₂ v`, optional (0 when a file leaves it out).
 pub const VISCOUS: Parameter = Parameter::scalar(
@@ -367,6 +400,13 @@ pub trait FrictionModel {
     ) {
         self.advance_at_constant_velocity(v, dt, z, modes, on_switch)
     }
+
+    /// Sets the states that follow the position and the time (a [`WithTerms`] wrapper's) to where
+    /// a run starts: `t_s` and `x_m`. The prescribed-motion path calls it at the first sample and a
+    /// plant's state at its position; the default (a model whose force depends on `v` and `z` alone)
+    /// does nothing.
+    #[inline]
+    fn place(&self, _t_s: f64, _x_m: f64, _z: &mut [f64]) {}
 
     /// The name of state `i` (`F_1…F_N` for GMS, `z` for a bristle model).
     fn state_label(&self, i: usize) -> Label;

@@ -349,6 +349,15 @@ pub(crate) fn rk4_after_k1(
     }
 }
 
+/// Any model with terms (GMS too) runs on the generic hybrid integrator: the GMS integrator's
+/// reductions are for the plain model's structure.
+impl<F> Simulate for frictionlab_core::friction::WithTerms<F>
+where
+    F: FrictionModel + Clone + core::fmt::Debug + Send + Sync,
+{
+    type Stepper = HybridRk4;
+}
+
 impl Simulate for frictionlab_core::friction::Dahl {
     type Stepper = HybridRk4;
 }

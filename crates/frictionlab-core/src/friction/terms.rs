@@ -1,0 +1,418 @@
+//! Friction that depends on where and when, around any model: [`WithTerms`].
+//!
+//! `F = λ(t) F_model(v, z) + F₀ + δ_σ |v| + P(x)`, with
+//! * `F₀`, a constant **force offset** (a cable, an inclined axis: a force on the plant, present at
+//!   rest too, which the friction must hold);
+//! * `δ_σ |v|`, the **viscous asymmetry**: the viscous level `σ₂ + δ_σ` moving forward and `σ₂ − δ_σ`
+//!   backward. (An asymmetric *Coulomb* level is, while moving, a constant: `F_C⁺ sgn⁺ − F_C⁻ sgn⁻ =
+//!   F̄_C sgn v + (F_C⁺ − F_C⁻)/2`, the same as an offset, so it is not a separate term: the offset is
+//!   the parameterisation, and identification never fits both.)
+//! * `P(x) = Σ_k a_k cos(2πk x/L) + b_k sin(2πk x/L)`, a **position map** over the stroke (ripple,
+//!   cogging, a screw's pitch error) of up to [`MAX_HARMONICS`] harmonics of period `L`;
+//! * `λ(t) = 1 + A (1 − e^{−t/τ}) + r t`, a **level that drifts** (warm-up: A < 0; wear: r), which
+//!   scales every friction level of the model at once. For a bristle model that is σ₀, σ₁ and g(v)
+//!   scaled together (the deflection's dynamics unchanged); for GMS the k_i, C and s(v).
+//!
+//! # Why a wrapper that carries the position and the time as states
+//! The terms need the position and the time, which [`FrictionModel`]'s hooks do not see. Rather
+//! than add them to every hook of every model, integrator and compensator, the wrapper keeps two
+//! states of its own after the model's: the position it sees (rate `v`) and the time (rate 1).
+//! Every integrator then runs it unchanged, and exactly: the position state integrates the same
+//! velocity as the plant's own position, and RK4 and the constant-velocity advance integrate a
+//! constant rate without error. [`FrictionModel::place`] sets both where a run starts (the
+//! prescribed-motion path at its first sample, a plant's state at its position). The model-based
+//! compensator, which integrates its model along the motion it follows, evaluates the map at that
+//! motion's position. The terms add no mode and no switching: the map and the drift are smooth; the
+//! asymmetry's kink at v = 0 is where every model already switches (a reversal).
+use super::{FrictionModel, Label, Transition};
+use crate::error::{check, ParamError};
+use crate::math;
+
+/// The most position-map harmonics a [`Terms`] holds (fixed storage: no allocation).
+pub const MAX_HARMONICS: usize = 8;
+
+/// The terms' parameters (see the module docs); [`Terms::none`] adds nothing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Terms {
+    /// F₀ \[N\].
+    pub offset_n: f64,
+    /// δ_σ \[N s/m\].
+    pub viscous_asymmetry_n_s_per_m: f64,
+    /// L \[m\] (> 0 where the map has harmonics).
+    pub map_period_m: f64,
+    /// How many harmonics the map has (0: none).
+    pub map_harmonics: usize,
+    /// a_k \[N\].
+    pub map_cos_n: [f64; MAX_HARMONICS],
+    /// b_k \[N\].
+    pub map_sin_n: [f64; MAX_HARMONICS],
+    /// A (dimensionless; > −1).
+    pub drift_amplitude: f64,
+    /// τ \[s\] (> 0 where A ≠ 0).
+    pub drift_time_constant_s: f64,
+    /// r \[1/s\].
+    pub drift_rate_per_s: f64,
+}
+
+impl Terms {
+    /// No term: the model alone.
+    pub const fn none() -> Self {
+        Self {
+            offset_n: 0.0,
+            viscous_asymmetry_n_s_per_m: 0.0,
+            map_period_m: 0.0,
+            map_harmonics: 0,
+            map_cos_n: [0.0; MAX_HARMONICS],
+            map_sin_n: [0.0; MAX_HARMONICS],
+            drift_amplitude: 0.0,
+            drift_time_constant_s: 0.0,
+            drift_rate_per_s: 0.0,
+        }
+    }
+
+    /// Every value finite, the map's period > 0 if it has harmonics, τ > 0 if A ≠ 0, A > −1.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        check::finite("offset_n", self.offset_n)?;
+        check::finite("viscous_asymmetry_n_s_per_m", self.viscous_asymmetry_n_s_per_m)?;
+        check::finite("drift_rate_per_s", self.drift_rate_per_s)?;
+        check::finite("drift_amplitude", self.drift_amplitude)?;
+        if self.map_harmonics > MAX_HARMONICS {
+            return Err(ParamError::new(
+                "map_harmonics",
+                self.map_harmonics as f64,
+                "at most 8 harmonics are supported",
+            ));
+        }
+        for k in 0..self.map_harmonics {
+            check::finite("map_cos_n", self.map_cos_n[k]).map_err(|e| ParamError::at(e.field, k, e.value, e.rule))?;
+            check::finite("map_sin_n", self.map_sin_n[k]).map_err(|e| ParamError::at(e.field, k, e.value, e.rule))?;
+        }
+        if self.map_harmonics > 0 {
+            check::positive("map_period_m", self.map_period_m)?;
+        }
+        if self.drift_amplitude != 0.0 {
+            check::positive("drift_time_constant_s", self.drift_time_constant_s)?;
+        }
+        if !(self.drift_amplitude > -1.0) {
+            return Err(ParamError::new(
+                "drift_amplitude",
+                self.drift_amplitude,
+                "must be > -1 (the level stays positive)",
+            ));
+        }
+        Ok(())
+    }
+
+    /// λ(t), the factor on the model's friction.
+    #[inline]
+    pub fn level(&self, t_s: f64) -> f64 {
+        let mut l = 1.0 + self.drift_rate_per_s * t_s;
+        if self.drift_amplitude != 0.0 {
+            l += self.drift_amplitude * (1.0 - math::exp(-t_s / self.drift_time_constant_s));
+        }
+        l
+    }
+
+    /// P(x), the position map \[N\].
+    #[inline]
+    pub fn map(&self, x_m: f64) -> f64 {
+        let mut p = 0.0;
+        if self.map_harmonics > 0 {
+            let w = 2.0 * core::f64::consts::PI * x_m / self.map_period_m;
+            for k in 0..self.map_harmonics {
+                let a = w * (k + 1) as f64;
+                p += self.map_cos_n[k] * math::cos(a) + self.map_sin_n[k] * math::sin(a);
+            }
+        }
+        p
+    }
+
+    /// The force the terms add besides the scaled model: `F₀ + δ_σ|v| + P(x)`.
+    #[inline]
+    pub fn added(&self, v: f64, x_m: f64) -> f64 {
+        self.offset_n + self.viscous_asymmetry_n_s_per_m * v.abs() + self.map(x_m)
+    }
+
+    /// Whether the terms add nothing.
+    pub fn is_none(&self) -> bool {
+        *self == Self::none()
+    }
+}
+
+/// A friction model with [`Terms`] around it; two states after the model's: the position and the
+/// time the terms see.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WithTerms<F> {
+    model: F,
+    terms: Terms,
+}
+
+impl<F: FrictionModel> WithTerms<F> {
+    /// `model` with `terms` (validated).
+    pub fn new(model: F, terms: Terms) -> Result<Self, ParamError> {
+        terms.validate()?;
+        Ok(Self { model, terms })
+    }
+    pub fn model(&self) -> &F {
+        &self.model
+    }
+    pub fn terms(&self) -> &Terms {
+        &self.terms
+    }
+    /// The model's own states' count (the position and the time follow).
+    #[inline]
+    fn n(&self) -> usize {
+        self.model.states()
+    }
+    /// (the model's states, the position, the time) of `z`.
+    #[inline]
+    fn split<'a>(&self, z: &'a [f64]) -> (&'a [f64], f64, f64) {
+        let n = self.n();
+        (&z[..n], z[n], z[n + 1])
+    }
+    /// `λ F + added` at the position and time of `z`.
+    #[inline]
+    fn total(&self, f_model: f64, v: f64, x: f64, t: f64) -> f64 {
+        self.terms.level(t) * f_model + self.terms.added(v, x)
+    }
+    /// The applied force as the model sees it: `(u − added)/λ` (a stuck static model holds it).
+    #[inline]
+    fn model_force(&self, u: f64, v: f64, x: f64, t: f64) -> f64 {
+        (u - self.terms.added(v, x)) / self.terms.level(t)
+    }
+}
+
+impl<F: FrictionModel> FrictionModel for WithTerms<F> {
+    type Mode = F::Mode;
+
+    fn states(&self) -> usize {
+        self.model.states() + 2
+    }
+    fn modes(&self) -> usize {
+        self.model.modes()
+    }
+    fn rest_mode(&self) -> F::Mode {
+        self.model.rest_mode()
+    }
+    #[inline]
+    fn friction(&self, v: f64, z: &[f64]) -> f64 {
+        let (zm, x, t) = self.split(z);
+        self.total(self.model.friction(v, zm), v, x, t)
+    }
+    #[inline]
+    fn friction_in_modes(&self, v: f64, z: &[f64], modes: &[F::Mode]) -> f64 {
+        let (zm, x, t) = self.split(z);
+        self.total(self.model.friction_in_modes(v, zm, modes), v, x, t)
+    }
+    #[inline]
+    fn rates(&self, v: f64, z: &[f64], modes: &[F::Mode], out: &mut [f64]) {
+        let n = self.n();
+        self.model.rates(v, &z[..n], modes, &mut out[..n]);
+        out[n] = v;
+        out[n + 1] = 1.0;
+    }
+    #[inline]
+    fn friction_and_rates(&self, v: f64, z: &[f64], modes: &[F::Mode], out: &mut [f64]) -> f64 {
+        let (zm, x, t) = self.split(z);
+        let n = zm.len();
+        let f = self.model.friction_and_rates(v, zm, modes, &mut out[..n]);
+        out[n] = v;
+        out[n + 1] = 1.0;
+        self.total(f, v, x, t)
+    }
+    #[inline]
+    fn fastest_rate(&self, v: f64, z: &[f64]) -> f64 {
+        self.model.fastest_rate(v, &z[..self.n()])
+    }
+    #[inline]
+    fn state_out_of_bounds(&self, v: f64, z: &[f64]) -> Option<(usize, f64, f64)> {
+        self.model.state_out_of_bounds(v, &z[..self.n()])
+    }
+
+    const USES_FORCE: bool = F::USES_FORCE;
+    #[inline]
+    fn friction_with_force(&self, v: f64, z: &[f64], modes: &[F::Mode], u: f64) -> f64 {
+        let (zm, x, t) = self.split(z);
+        self.total(
+            self.model
+                .friction_with_force(v, zm, modes, self.model_force(u, v, x, t)),
+            v,
+            x,
+            t,
+        )
+    }
+    #[inline]
+    fn friction_and_rates_with_force(&self, v: f64, z: &[f64], modes: &[F::Mode], u: f64, out: &mut [f64]) -> f64 {
+        let (zm, x, t) = self.split(z);
+        let n = zm.len();
+        let uf = self.model_force(u, v, x, t);
+        let f = self
+            .model
+            .friction_and_rates_with_force(v, zm, modes, uf, &mut out[..n]);
+        out[n] = v;
+        out[n + 1] = 1.0;
+        self.total(f, v, x, t)
+    }
+    #[inline]
+    fn switching_value_with_force(&self, i: usize, mode: F::Mode, v: f64, z: &[f64], u: f64) -> f64 {
+        let (zm, x, t) = self.split(z);
+        self.model
+            .switching_value_with_force(i, mode, v, zm, self.model_force(u, v, x, t))
+    }
+    #[inline]
+    fn update_modes_with_force(
+        &self,
+        v: f64,
+        z: &[f64],
+        modes: &mut [F::Mode],
+        u: f64,
+        on_switch: impl FnMut(usize, Transition),
+    ) -> usize {
+        let (zm, x, t) = self.split(z);
+        self.model
+            .update_modes_with_force(v, zm, modes, self.model_force(u, v, x, t), on_switch)
+    }
+
+    #[inline]
+    fn switching_value(&self, i: usize, mode: F::Mode, v: f64, z: &[f64]) -> f64 {
+        self.model.switching_value(i, mode, v, &z[..self.n()])
+    }
+    #[inline]
+    fn fires(&self, mode: F::Mode, g: f64) -> bool {
+        self.model.fires(mode, g)
+    }
+    fn update_modes(
+        &self,
+        v: f64,
+        z: &[f64],
+        modes: &mut [F::Mode],
+        on_switch: impl FnMut(usize, Transition),
+    ) -> usize {
+        self.model.update_modes(v, &z[..self.n()], modes, on_switch)
+    }
+    fn check_initial(&self, v: f64, z: &[f64]) -> Result<(), ParamError> {
+        let (zm, x, t) = self.split(z);
+        check::finite("terms_x", x)?;
+        check::finite("terms_t", t)?;
+        self.model.check_initial(v, zm)
+    }
+    fn advance_at_constant_velocity(
+        &self,
+        v: f64,
+        dt: f64,
+        z: &mut [f64],
+        modes: &mut [F::Mode],
+        on_switch: impl FnMut(usize, Transition),
+    ) {
+        let n = self.n();
+        self.model
+            .advance_at_constant_velocity(v, dt, &mut z[..n], modes, on_switch);
+        z[n] += v * dt;
+        z[n + 1] += dt;
+    }
+    fn advance_at_constant_velocity_bounded(
+        &self,
+        v: f64,
+        dt: f64,
+        max_rate_times_step: f64,
+        z: &mut [f64],
+        modes: &mut [F::Mode],
+        on_switch: impl FnMut(usize, Transition),
+    ) {
+        let n = self.n();
+        self.model
+            .advance_at_constant_velocity_bounded(v, dt, max_rate_times_step, &mut z[..n], modes, on_switch);
+        z[n] += v * dt;
+        z[n + 1] += dt;
+    }
+    fn place(&self, t_s: f64, x_m: f64, z: &mut [f64]) {
+        let n = self.n();
+        self.model.place(t_s, x_m, &mut z[..n]);
+        z[n] = x_m;
+        z[n + 1] = t_s;
+    }
+    fn state_label(&self, i: usize) -> Label {
+        match i.checked_sub(self.n()) {
+            None => self.model.state_label(i),
+            Some(0) => Label {
+                stem: "terms_x",
+                index: None,
+            },
+            Some(_) => Label {
+                stem: "terms_t",
+                index: None,
+            },
+        }
+    }
+    fn mode_label(&self, i: usize) -> Label {
+        self.model.mode_label(i)
+    }
+    fn mode_flag(&self, mode: F::Mode) -> bool {
+        self.model.mode_flag(mode)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::friction::{Dahl, Direction};
+
+    fn terms() -> Terms {
+        let mut t = Terms::none();
+        t.offset_n = -3.0;
+        t.viscous_asymmetry_n_s_per_m = 2.0;
+        t.map_period_m = 0.01;
+        t.map_harmonics = 2;
+        t.map_cos_n[0] = 0.5;
+        t.map_sin_n[1] = 0.25;
+        t.drift_amplitude = -0.2;
+        t.drift_time_constant_s = 10.0;
+        t.drift_rate_per_s = 1e-3;
+        t
+    }
+
+    #[test]
+    fn the_force_is_the_scaled_model_plus_the_terms_at_the_states_position_and_time() {
+        let d = Dahl::new(1e5, 1.0, 0.5).unwrap();
+        let w = WithTerms::new(d, terms()).unwrap();
+        let (v, zd, x, t) = (-0.02, 4e-6, 0.0031, 7.0);
+        let z = [zd, x, t];
+        let lam = 1.0 - 0.2 * (1.0 - (-0.7f64).exp()) + 7e-3;
+        let map = 0.5 * (2.0 * core::f64::consts::PI * 0.31).cos() + 0.25 * (4.0 * core::f64::consts::PI * 0.31).sin();
+        let want = lam * d.friction(v, &[zd]) - 3.0 + 2.0 * 0.02 + map;
+        assert!((w.friction(v, &z) - want).abs() < 1e-12 * want.abs().max(1.0));
+        let mut out = [0.0; 3];
+        let mut inner = [0.0; 1];
+        let f = w.friction_and_rates(v, &z, &[Direction::Negative], &mut out);
+        d.rates(v, &[zd], &[Direction::Negative], &mut inner);
+        assert_eq!((out[0], out[1], out[2]), (inner[0], v, 1.0));
+        assert_eq!(f, w.friction_in_modes(v, &z, &[Direction::Negative]));
+    }
+
+    #[test]
+    fn no_terms_is_the_model_bit_for_bit_and_placing_sets_the_position_and_time() {
+        let d = Dahl::new(1e5, 1.0, 0.5).unwrap();
+        let w = WithTerms::new(d, Terms::none()).unwrap();
+        let mut z = [3e-6, 0.0, 0.0];
+        w.place(2.5, 0.125, &mut z);
+        assert_eq!(z, [3e-6, 0.125, 2.5]);
+        assert_eq!(w.friction(0.01, &z).to_bits(), d.friction(0.01, &[3e-6]).to_bits());
+        let mut m = [Direction::Positive];
+        w.advance_at_constant_velocity(0.01, 0.5, &mut z, &mut m, |_, _| {});
+        assert_eq!((z[1], z[2]), (0.125 + 0.005, 3.0));
+    }
+
+    #[test]
+    fn invalid_terms_are_named() {
+        let d = Dahl::new(1e5, 1.0, 0.5).unwrap();
+        let mut t = terms();
+        t.map_period_m = 0.0;
+        assert_eq!(WithTerms::new(d, t).unwrap_err().field, "map_period_m");
+        let mut t = terms();
+        t.drift_amplitude = -1.0;
+        assert_eq!(WithTerms::new(d, t).unwrap_err().field, "drift_amplitude");
+        let mut t = terms();
+        t.offset_n = f64::NAN;
+        assert_eq!(WithTerms::new(d, t).unwrap_err().field, "offset_n");
+    }
+}

@@ -1,0 +1,121 @@
+"""Friction that depends on where and when, around any model: :class:`WithTerms`.
+
+``F = λ(t) F_model(v, z) + F₀ + δ_σ |v| + P(x)``:
+
+* ``offset_n`` F₀: a constant force on the plant (a cable, an inclined axis), present at rest too;
+  the friction must hold it. While moving, an asymmetric *Coulomb* level is the same constant
+  (``F_C⁺ sgn⁺ − F_C⁻ sgn⁻ = F̄_C sgn v + (F_C⁺ − F_C⁻)/2``), so the offset is the one parameter for both.
+* ``viscous_asymmetry_n_s_per_m`` δ_σ: the viscous level ``σ₂ + δ_σ`` forward, ``σ₂ − δ_σ`` backward.
+* ``map_period_m`` L, ``map_cos_n`` a_k, ``map_sin_n`` b_k: a position map over the stroke,
+  ``P(x) = Σ_k a_k cos(2πk x/L) + b_k sin(2πk x/L)`` (ripple, cogging, a screw's pitch error), up to 8
+  harmonics.
+* ``drift_amplitude`` A, ``drift_time_constant_s`` τ, ``drift_rate_per_s`` r: every friction level of the
+  model scaled by ``λ(t) = 1 + A (1 − e^{−t/τ}) + r t`` (warm-up: A < 0; wear: r).
+
+The wrapper keeps two states after the model's, the position and the time the terms see (named
+``terms_x`` and ``terms_t`` in results), so every integrator, prescribed motion and the model-based
+compensator run it unchanged and exactly (docs/models.md, "Terms").
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+from typing import Dict, Tuple
+
+from . import _core
+from ._convert import number, take, vector
+from ._errors import InputError
+from .models import MODELS, Parameter, _Registered
+
+__all__ = ["Terms", "WithTerms", "TERMS_PARAMETERS"]
+
+#: The terms' parameters, from the core's list (their one home, units included).
+TERMS_PARAMETERS: Tuple[Parameter, ...] = tuple(Parameter(*row) for row in _core.terms_parameters())
+
+
+@dataclass(frozen=True)
+class Terms:
+    """The terms' parameters (the module docs); every one 0 by default: no term."""
+
+    offset_n: float = 0.0
+    viscous_asymmetry_n_s_per_m: float = 0.0
+    map_period_m: float = 0.0
+    map_cos_n: Tuple[float, ...] = ()
+    map_sin_n: Tuple[float, ...] = ()
+    drift_amplitude: float = 0.0
+    drift_time_constant_s: float = 0.0
+    drift_rate_per_s: float = 0.0
+
+    def __post_init__(self):
+        for f in fields(self):
+            v = getattr(self, f.name)
+            object.__setattr__(self, f.name, vector(f.name, v) if isinstance(f.default, tuple) else number(f.name, v))
+
+    def to_dict(self) -> Dict[str, object]:
+        """The ``[friction.terms]`` table: the terms that are not 0."""
+        return {f.name: (list(getattr(self, f.name)) if isinstance(f.default, tuple) else getattr(self, f.name))
+                for f in fields(self) if getattr(self, f.name) != f.default}
+
+    @classmethod
+    def from_dict(cls, d, where: str = "parameters") -> "Terms":
+        """A ``[friction.terms]`` table (every key optional; unknown keys are an error)."""
+        take(d, {p.name for p in TERMS_PARAMETERS}, f"{where}: [friction.terms]")
+        return cls(**d)
+
+    def is_none(self) -> bool:
+        """Whether every term is 0 (the model alone)."""
+        return self == Terms()
+
+
+@dataclass(frozen=True)
+class WithTerms(_Registered):
+    """``model`` with :class:`Terms` around it; a friction model wherever one is taken (a plant, prescribed
+    motion, the model-based compensator, parameter files: ``[friction.terms]``).
+
+    Examples
+    --------
+    >>> import frictionlab as fl
+    >>> m = fl.WithTerms(fl.Dahl(sigma0_n_per_m=1e5, coulomb_n=1.0), fl.Terms(offset_n=-0.5))
+    >>> r = fl.simulate_motion(m, [0.0, 1.0], [0.0, 0.01])   # sliding forward at 1 cm/s
+    >>> round(float(r.friction[-1]), 6)                        # F_C plus the offset
+    0.5
+    """
+
+    model: _Registered
+    terms: Terms = field(default_factory=Terms)
+    _handle: object = field(default=None, init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        if not isinstance(self.model, _Registered) or isinstance(self.model, WithTerms):
+            raise TypeError(f"invalid model = {self.model!r:.60}: expected one of "
+                            f"{', '.join(c.__name__ for c in MODELS.values())}")
+        if not isinstance(self.terms, Terms):
+            raise TypeError(f"invalid terms = {self.terms!r:.60}: expected a frictionlab.Terms")
+        t = self.terms
+        if len(t.map_cos_n) != len(t.map_sin_n):
+            raise InputError(f"invalid map_sin_n: {len(t.map_sin_n)} entries, map_cos_n has {len(t.map_cos_n)} "
+                             f"(one of each per harmonic)")
+        object.__setattr__(self, "_handle", self.model._handle.with_terms(
+            **{f.name: (list(getattr(t, f.name)) if isinstance(f.default, tuple) else getattr(t, f.name))
+               for f in fields(t)}))
+
+    @property
+    def kind(self) -> str:  # type: ignore[override]
+        """The model's kind."""
+        return self.model.kind
+
+    def parameters(self) -> Tuple[Parameter, ...]:  # type: ignore[override]
+        """The model's parameters, then the terms'."""
+        return self.model.parameters() + TERMS_PARAMETERS
+
+    def to_dict(self) -> dict:
+        """The model's ``[friction]`` table with its ``[friction.terms]`` in it."""
+        d = self.model.to_dict()
+        d["terms"] = self.terms.to_dict()
+        return d
+
+    @classmethod
+    def from_dict(cls, f: dict, where: str = "parameters") -> "WithTerms":
+        """A ``[friction]`` table with a ``[friction.terms]`` table in it."""
+        rest = {k: v for k, v in f.items() if k != "terms"}
+        model = MODELS[rest.get("model", "gms")].from_dict(rest, where)
+        return cls(model, Terms.from_dict(f.get("terms", {}), where))
