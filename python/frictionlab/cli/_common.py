@@ -1,0 +1,85 @@
+"""What the commands share: argument types, the loop's options, the exit codes."""
+from __future__ import annotations
+
+import argparse
+from typing import List
+
+from .._errors import InputError
+
+EXIT_INPUT = 2
+EXIT_RUN = 1
+
+
+def positive_float(name: str):
+    def parse(text: str) -> float:
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"invalid {name} = {text!r}: expected a number") from None
+        if not (v > 0.0) or v == float("inf"):
+            raise argparse.ArgumentTypeError(f"invalid {name} = {text!r}: it must be a finite number > 0")
+        return v
+    return parse
+
+
+def whole_number(name: str, least: int):
+    def parse(text: str) -> int:
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"invalid {name} = {text!r}: expected a whole number") from None
+        if not v.is_integer():
+            raise argparse.ArgumentTypeError(f"invalid {name} = {text!r}: it must be a whole number")
+        if v < least:
+            raise argparse.ArgumentTypeError(f"invalid {name} = {text!r}: it must be >= {least}")
+        return int(v)
+    return parse
+
+
+def seconds_or_paper(text: str):
+    if text == "paper":
+        return text
+    try:
+        return positive_float("adapt-first")(text)
+    except argparse.ArgumentTypeError:
+        raise argparse.ArgumentTypeError(
+            f"invalid adapt-first = {text!r}: expected seconds (a finite number > 0) or 'paper'") from None
+
+
+def add_loop_options(parser) -> None:
+    """--encoder-resolution ... --force-resolution: the loop between plant and controller."""
+    g = parser.add_argument_group("sensing and actuation (default: ideal)")
+    g.add_argument("--encoder-resolution", type=positive_float("encoder-resolution"), metavar="M",
+                   help="quantise the measured position to M metres (precision stages: 1e-9 to 1e-8)")
+    g.add_argument("--position-noise", type=positive_float("position-noise"), metavar="M",
+                   help="Gaussian position noise of standard deviation M metres (seeded by --seed)")
+    g.add_argument("--velocity", choices=["exact", "difference", "filtered"], default="exact",
+                   help="the controllers' velocity: the plant's, the backward difference of the measured position, "
+                        "or that difference low-pass filtered at --velocity-cutoff (default: exact)")
+    g.add_argument("--velocity-cutoff", type=positive_float("velocity-cutoff"), default=1000.0, metavar="HZ",
+                   help="cut-off of the filtered velocity (default 1000 Hz)")
+    g.add_argument("--delay-samples", type=whole_number("delay-samples", 0), default=0, metavar="N",
+                   help="computation delay: the force commanded at a sample acts N samples later")
+    g.add_argument("--u-max", type=positive_float("u-max"), metavar="N",
+                   help="actuator saturation |u| <= N newtons (the adaptive compensator is told it: its laws pause while saturated)")
+    g.add_argument("--force-resolution", type=positive_float("force-resolution"), metavar="N",
+                   help="quantise the applied force to N newtons (a DAC)")
+
+
+def loop_parts(args) -> dict:
+    """The sensing and actuation of the loop options (``add_loop_options``)."""
+    from .. import control as c
+
+    return dict(sensing=c.Sensing(encoder_resolution_m=args.encoder_resolution or 0.0,
+                                  position_noise_m=args.position_noise or 0.0, velocity=args.velocity,
+                                  velocity_cutoff_hz=args.velocity_cutoff, seed=args.seed),
+                actuation=c.Actuation(delay_samples=args.delay_samples, u_max_n=args.u_max,
+                                      force_resolution_n=args.force_resolution or 0.0))
+
+
+def csv_header(path) -> List[str]:
+    try:
+        with open(path, newline="") as fh:
+            return [h.strip() for h in fh.readline().split(",")]
+    except OSError as e:
+        raise InputError(f"cannot read {path}: {e.strerror}") from None

@@ -1,0 +1,83 @@
+"""`frictionlab identify`: a friction model fitted to measured motion and force (t,x,friction or a rig's t,x,u)."""
+from __future__ import annotations
+
+import sys
+
+from .._errors import InputError
+from ._common import csv_header
+
+
+def run(args) -> int:
+    from ..identify import identify_gms, read_motion_csv
+    from ..model_selection import identify_model
+
+    header = csv_header(args.data)
+    if args.blocks is None and args.model in ("gms", "maxwell-slip"):
+        raise InputError(f"missing --blocks: the {args.model} model needs its number of elements")
+    if "u" in header and "friction" not in header:
+        if args.model != "gms":
+            raise InputError(f"invalid --model {args.model}: identification from a rig's t,x,u data fits GMS only; "
+                             f"give t,x,friction data to fit {args.model}")
+        return _identify_rig(args)
+    if "friction" not in header:
+        raise InputError(f"invalid {args.data}: the header {','.join(header)!r} is neither t,x,friction (a measured "
+                         f"friction force) nor t,x,u (a rig's commanded force)")
+    t, x, f = read_motion_csv(args.data)
+    held = read_motion_csv(args.heldout) if args.heldout else None
+    smooth = 0.01 if args.smooth is None else args.smooth
+    if args.model == "gms":
+        r = identify_gms(t, x, f, blocks=args.blocks, method=args.method, seed=args.seed, heldout=held,
+                         smooth_s=smooth, progress=sys.stderr.isatty())
+    else:
+        if args.method != "lsq":
+            raise InputError(f"invalid --method {args.method}: {args.model} is fitted by least squares only (lsq)")
+        r = identify_model(t, x, f, model=args.model, blocks=args.blocks or 1, heldout=held, smooth_s=smooth)
+    r.save(args.out)
+    extra = f", held-out {100 * r.heldout_normalised_rms_error:.2f}%" if r.heldout_normalised_rms_error is not None else ""
+    print(f"wrote {args.out}: RMS force error {r.rms_error_n:.4g} N ({100 * r.normalised_rms_error:.2f}% of the force "
+          f"range{extra}); {r.evaluations} model runs in {r.seconds:.1f} s; model driven by x smoothed over {smooth:g} s")
+    return 0
+
+
+def _identify_rig(args) -> int:
+    from ..identify import read_motion_csv
+    from ..identify_rig import identify_from_rig, read_rig_csv
+
+    t, x, u = read_rig_csv(args.data)
+    held = read_motion_csv(args.heldout) if args.heldout else None
+    smooth = 1e-3 if args.smooth is None else args.smooth
+    r = identify_from_rig(t, x, u, blocks=args.blocks, method=args.method, seed=args.seed, heldout=held,
+                          smooth_s=smooth, progress=sys.stderr.isatty())
+    r.save(args.out)
+    i = r.identification
+    lo, hi = r.intervals["mass_kg"]
+    loose = [k for k, ok in r.pinned.items() if not ok]
+    extra = f", held-out friction {100 * i.heldout_normalised_rms_error:.2f}%" if i.heldout_normalised_rms_error is not None else ""
+    print(f"wrote {args.out}: mass {r.mass_kg:.5g} kg (95%: {lo:.5g} to {hi:.5g}); RMS residual {r.rms_residual_n:.4g} N "
+          f"({100 * i.normalised_rms_error:.2f}% of the force range{extra}); {i.evaluations} model runs in {i.seconds:.1f} s")
+    print("not pinned down by these data (95% interval wider than +-50%): " + (", ".join(loose) if loose else "none"))
+    return 0
+
+
+def add(sub) -> None:
+    """Its subcommand on ``sub``."""
+    from ..io import KNOWN_MODELS
+
+    i = sub.add_parser("identify", help="identify a friction model from measured displacement and friction",
+                       description="Fit the model's parameters (GMS: k_i, alpha_i, C and the Stribeck curve) so that "
+                                   "the model driven by the measured motion reproduces the measured force. DATA.csv: "
+                                   "header t,x,friction (s, m, N), or t,x,u (a rig's record; GMS only).")
+    i.add_argument("--data", required=True, metavar="DATA.csv")
+    i.add_argument("--blocks", type=int, metavar="N", help="elements of a GMS or Maxwell-slip model (required for those)")
+    i.add_argument("--out", required=True, metavar="PARAMS.json")
+    i.add_argument("--method", choices=["lsq", "pso", "nelder-mead"], default="lsq",
+                   help="lsq (default): least squares from a guess read off the data; pso: a particle swarm, then "
+                        "simplexes (slower; kept for comparison); nelder-mead: simplexes")
+    i.add_argument("--seed", type=int, default=0)
+    i.add_argument("--heldout", metavar="DATA2.csv",
+                   help="a second data set, t,x,friction, to report the friction error on")
+    i.add_argument("--smooth", type=float, default=None, metavar="S",
+                   help="t,x,friction: drive the model with x smoothed over S seconds (default 0.01; 0 disables); "
+                        "t,x,u: the standard deviation of the Gaussian filter on both sides (default 0.001)")
+    i.add_argument("--model", choices=list(KNOWN_MODELS), default="gms", help="the friction model to fit")
+    i.set_defaults(run=run)
