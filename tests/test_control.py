@@ -185,7 +185,9 @@ def test_track_cli_contract(tmp_path):
     pd = tmp_path / "pd.csv"
     assert main(["track", "--controller", "pd", "--reference", "random-step", "--seed", "3", "--t-end", "1",
                  "--out", str(pd)]) == 0
-    assert pd.read_text().splitlines()[0] == "t,x_ref,x,u,friction"
+    # the plant's states and flags follow, by the model's own names
+    assert pd.read_text().splitlines()[0] == ("t,x_ref,x,u,friction," + ",".join(f"plant_F_{i}" for i in range(1, 5))
+                                              + "," + ",".join(f"plant_stick_{i}" for i in range(1, 5)))
     assert main(["track", "--controller", "pid", "--reference", "step", "--adapt-first", "1",
                  "--out", str(pd)]) == 2
     with pytest.raises(SystemExit) as bad:

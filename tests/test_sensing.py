@@ -83,7 +83,8 @@ def test_track_cli_takes_the_loop_options(tmp_path):
                  "1e-8", "--velocity", "filtered", "--delay-samples", "1", "--u-max", "3", "--record-every", "10",
                  "--out", str(out)]) == 0
     rows = out.read_text().splitlines()
-    assert rows[0].split(",")[-3:] == ["x_measured", "v_measured", "u_command"]
+    header = rows[0].split(",")
+    assert [c for c in header if not c.startswith("plant_")][-3:] == ["x_measured", "v_measured", "u_command"]
     assert len(rows) == 1 + 51
 
 

@@ -142,7 +142,8 @@ def track(plant: Plant, controller: Controller, reference: Reference, *, t_end: 
     return TrackingResult(time=d["t"], x_ref=d["x_ref"], v_ref=d["v_ref"], x=d["x"], v=d["v"], u=d["u"],
                           friction=d["friction"], terms={k: d["terms"][j] for j, k in enumerate(d["term_names"])},
                           estimates=est, final_estimates=d.get("estimates"),
-                          plant_sticking=d["flags"], plant_block_forces=d["states"],
+                          plant_flags=d["flags"], plant_states=d["states"],
+                          state_names=tuple(d["state_names"]), flag_names=tuple(d["flag_names"]),
                           x_measured=d["x_measured"], v_measured=d["v_measured"], u_command=d["u_command"],
                           delta_bound_n=bound, plant_steps=int(d["steps"]), a_ref=d["a_ref"])
 
@@ -221,8 +222,9 @@ def _join(runs: Sequence[TrackingResult]) -> TrackingResult:
         estimates={k: np.concatenate([r.estimates[k] for r in runs])
                    for k in runs[0].estimates if all(k in r.estimates for r in runs)},
         final_estimates=runs[-1].final_estimates,
-        plant_sticking=np.concatenate([r.plant_sticking for r in runs], axis=1),
-        plant_block_forces=np.concatenate([r.plant_block_forces for r in runs], axis=1),
+        plant_flags=np.concatenate([r.plant_flags for r in runs], axis=1),
+        plant_states=np.concatenate([r.plant_states for r in runs], axis=1),
+        state_names=runs[0].state_names, flag_names=runs[0].flag_names,
         delta_bound_n=max(bounds) if bounds else None,
         plant_steps=sum(r.plant_steps for r in runs) if all(r.plant_steps is not None for r in runs) else None,
         a_ref=np.concatenate([r.a_ref for r in runs]) if all(r.a_ref is not None for r in runs) else None)

@@ -54,8 +54,45 @@ class SwitchLog(Columns):
         return {"time": self.time, "block": self.block, "kind": self.kind, "v": self.v, "force": self.force}
 
 
+def _named_rows(names: Tuple[str, ...], prefixes: Tuple[str, ...], what: str) -> slice:
+    """The rows among ``names`` that start with one of ``prefixes`` (GMS's and Maxwell-slip's ``F_i``,
+    ``stick_i``; the static model's ``stuck``), as a slice (they come first, so the rows stay a view).
+    Where there are rows but none of them is named so, all of them, with a DeprecationWarning: the GMS
+    words once stood for any model's states and flags."""
+    rows = [i for i, n in enumerate(names) if n.startswith(prefixes)]
+    if names and not rows:
+        import warnings
+
+        warnings.warn(f"{what} is a GMS or Maxwell-slip word; this model's rows are {', '.join(names)}: use .states, "
+                      f".flags and their names", DeprecationWarning, stacklevel=4)
+        return slice(None)
+    return slice(rows[0], rows[-1] + 1) if rows else slice(0, 0)
+
+
+class _ElementWords:
+    """The GMS words on a result (``block_forces``, ``sticking``, ``blocks``): for a GMS or Maxwell-slip
+    model its element forces and stick flags (the static model: its stuck flag); for another model its
+    states and flags with a DeprecationWarning (they once stood for them). The generic names are
+    ``states`` and ``flags``."""
+
+    @property
+    def block_forces(self) -> np.ndarray:
+        """The element forces F_i [N] (GMS, Maxwell-slip): the rows of ``states`` named ``F_i``."""
+        return self.states[_named_rows(self.state_names, ("F_",), "block_forces")]
+
+    @property
+    def sticking(self) -> np.ndarray:
+        """Whether each element sticks (GMS, Maxwell-slip; the static model: whether it is stuck)."""
+        return self.flags[_named_rows(self.flag_names, ("stick", "stuck"), "sticking")]
+
+    @property
+    def blocks(self) -> int:
+        """N, the number of elements (GMS, Maxwell-slip)."""
+        return len(self.block_forces)
+
+
 @dataclass(frozen=True, eq=False)
-class SimulationResult(Columns):
+class SimulationResult(_ElementWords, Columns):
     """An open-loop run of a plant.
 
     Attributes
@@ -68,12 +105,16 @@ class SimulationResult(Columns):
         The force applied from each sample time on [N].
     friction : ndarray, shape (n,)
         Total friction F_f [N].
-    block_forces : ndarray, shape (N, n)
-        The friction model's internal states, one row each: the block forces F_i [N] of GMS and
-        Maxwell-slip, the bristle deflection z [m] of LuGre, Dahl and the elasto-plastic model.
-    sticking : ndarray of bool, shape (N, n)
-        Each element's mode flag: whether a GMS or Maxwell-slip element sticks; for a bristle model,
-        whether it moves in the positive direction (its one mode, located at velocity reversals).
+    states : ndarray, shape (N, n)
+        The friction model's internal states, one row each, named by ``state_names``: the element
+        forces F_i [N] of GMS and Maxwell-slip, the bristle deflection z [m] of LuGre, Dahl and the
+        elasto-plastic model (and ``terms_x``, ``terms_t`` of a model with terms).
+    flags : ndarray of bool, shape (M, n)
+        Each element's mode flag, named by ``flag_names``: whether a GMS or Maxwell-slip element sticks;
+        for a bristle model, whether it moves in the positive direction.
+    block_forces, sticking, blocks
+        GMS and Maxwell-slip: the element forces, their stick flags and their count (the old names,
+        kept; on another model's result they warn and give ``states``/``flags``).
     breakaway_counts, stick_counts : ndarray, shape (N,)
         Regime changes per element over the run (a bristle model counts its reversals as sticks).
     steps : int
@@ -90,8 +131,8 @@ class SimulationResult(Columns):
     v: np.ndarray
     u: np.ndarray
     friction: np.ndarray
-    block_forces: np.ndarray
-    sticking: np.ndarray
+    states: np.ndarray
+    flags: np.ndarray
     breakaway_counts: np.ndarray
     stick_counts: np.ndarray
     steps: int
@@ -106,24 +147,17 @@ class SimulationResult(Columns):
                         np.asarray(d["switch_kind"], dtype=object), np.asarray(d["switch_v"]),
                         np.asarray(d["switch_force"]))
         return cls(time=d["t"], x=d["x"], v=d["v"], u=d["u"], friction=d["friction"],
-                   block_forces=d["states"].T, sticking=d["flags"].T,
+                   states=d["states"].T, flags=d["flags"].T,
                    breakaway_counts=np.asarray(d["breakaway_counts"]), stick_counts=np.asarray(d["stick_counts"]),
                    steps=int(d["steps"]), switches=log, meta=dict(meta or {}),
                    state_names=tuple(d["state_names"]), flag_names=tuple(d["flag_names"]))
-
-    @property
-    def blocks(self) -> int:
-        """N, the number of elementary blocks."""
-        return self.block_forces.shape[0]
 
     def columns(self) -> Dict[str, np.ndarray]:
         """Every signal by its CSV column name: t, x, v, u, friction, then the model's states and flags
         (GMS, Maxwell-slip: F_1..F_N, stick_1..stick_N; LuGre, Dahl, elasto-plastic: z, moving_positive)."""
         cols = {"t": self.time, "x": self.x, "v": self.v, "u": self.u, "friction": self.friction}
-        names = self.state_names or tuple(f"F_{i + 1}" for i in range(self.blocks))
-        flags = self.flag_names or tuple(f"stick_{i + 1}" for i in range(self.blocks))
-        cols.update(zip(names, self.block_forces))
-        cols.update((n, f.astype(int)) for n, f in zip(flags, self.sticking))
+        cols.update(zip(self.state_names, self.states))
+        cols.update((n, f.astype(int)) for n, f in zip(self.flag_names, self.flags))
         return cols
 
     def plot(self, ax=None):
@@ -135,7 +169,7 @@ class SimulationResult(Columns):
 
 
 @dataclass(frozen=True, eq=False)
-class MotionResult(Columns):
+class MotionResult(_ElementWords, Columns):
     """Friction under a prescribed motion.
 
     Attributes
@@ -145,8 +179,10 @@ class MotionResult(Columns):
     v : ndarray, shape (n,)
         Velocity of the segment ending at each sample (0 at the first).
     friction : ndarray, shape (n,)
-    block_forces : ndarray, shape (N, n)
-    sticking : ndarray of bool, shape (N, n)
+    states, flags : ndarray
+        The model's states and mode flags, one row each, named by ``state_names`` and ``flag_names``
+        (``block_forces``, ``sticking``: GMS's and Maxwell-slip's old names, as on
+        :class:`SimulationResult`).
     breakaway_counts, stick_counts : ndarray, shape (N,)
     """
 
@@ -154,20 +190,18 @@ class MotionResult(Columns):
     x: np.ndarray
     v: np.ndarray
     friction: np.ndarray
-    block_forces: np.ndarray
-    sticking: np.ndarray
+    states: np.ndarray
+    flags: np.ndarray
     breakaway_counts: np.ndarray
     stick_counts: np.ndarray
     state_names: Tuple[str, ...] = ()
     flag_names: Tuple[str, ...] = ()
 
     def columns(self) -> Dict[str, np.ndarray]:
-        """t, x, v, friction, F_1..F_N, stick_1..stick_N."""
+        """t, x, v, friction, then the model's states and flags by their names."""
         cols = {"t": self.time, "x": self.x, "v": self.v, "friction": self.friction}
-        names = self.state_names or tuple(f"F_{i + 1}" for i in range(len(self.block_forces)))
-        flags = self.flag_names or tuple(f"stick_{i + 1}" for i in range(len(self.sticking)))
-        cols.update(zip(names, self.block_forces))
-        cols.update((n, f.astype(int)) for n, f in zip(flags, self.sticking))
+        cols.update(zip(self.state_names, self.states))
+        cols.update((n, f.astype(int)) for n, f in zip(self.flag_names, self.flags))
         return cols
 
     def dissipated_energy(self) -> float:
@@ -208,10 +242,9 @@ class TrackingResult(Columns):
         own block states), and with the true model known ``V`` (eq. 32) and ``model_error`` (δ, eq. 22).
     final_estimates : dict or None
         Adaptive only: the learned estimates, to continue from (``AdaptiveGMS(estimates=...)``).
-    plant_sticking : ndarray of bool, shape (N, n)
-        Whether each of the plant's blocks sticks.
-    plant_block_forces : ndarray, shape (N, n)
-        The plant's block forces F_i [N].
+    plant_states, plant_flags : ndarray
+        The plant's friction states and mode flags, one row each, named by ``state_names`` and
+        ``flag_names`` (``plant_block_forces``, ``plant_sticking``: GMS's and Maxwell-slip's old names).
     delta_bound_n : float or None
         Δ used in V: the largest |δ| seen in the run (the tightest bound (24) holds with).
     plant_steps : int or None
@@ -231,14 +264,26 @@ class TrackingResult(Columns):
     terms: Dict[str, np.ndarray]
     estimates: Dict[str, np.ndarray]
     final_estimates: Optional[dict]
-    plant_sticking: np.ndarray
-    plant_block_forces: np.ndarray
+    plant_states: np.ndarray
+    plant_flags: np.ndarray
     x_measured: np.ndarray
     v_measured: np.ndarray
     u_command: np.ndarray
     delta_bound_n: Optional[float] = None
     plant_steps: Optional[int] = None
     a_ref: Optional[np.ndarray] = None
+    state_names: Tuple[str, ...] = ()
+    flag_names: Tuple[str, ...] = ()
+
+    @property
+    def plant_block_forces(self) -> np.ndarray:
+        """The plant's element forces F_i [N] (GMS, Maxwell-slip): the rows of ``plant_states`` named ``F_i``."""
+        return self.plant_states[_named_rows(self.state_names, ("F_",), "plant_block_forces")]
+
+    @property
+    def plant_sticking(self) -> np.ndarray:
+        """Whether each of the plant's elements sticks (GMS, Maxwell-slip): ``plant_flags``."""
+        return self.plant_flags[_named_rows(self.flag_names, ("stick", "stuck"), "plant_sticking")]
 
     @property
     def error(self) -> np.ndarray:
@@ -261,7 +306,8 @@ class TrackingResult(Columns):
         return self.rms(0.5 * (self.time[0] + self.time[-1]))
 
     def columns(self) -> Dict[str, np.ndarray]:
-        """t, x_ref, x, u, friction, then the estimates and V (adaptive)."""
+        """t, x_ref, x, u, friction, the estimates and V (adaptive), what the controller measured and
+        commanded where it differs from the truth, then the plant's states and flags by their names."""
         cols = {"t": self.time, "x_ref": self.x_ref, "x": self.x, "u": self.u, "friction": self.friction}
         for k in sorted(k for k in self.estimates if k.startswith("beta_")):
             cols[k] = self.estimates[k]
@@ -274,6 +320,8 @@ class TrackingResult(Columns):
         for k, truth in (("x_measured", self.x), ("v_measured", self.v), ("u_command", self.u)):
             if not np.array_equal(getattr(self, k), truth):
                 cols[k] = getattr(self, k)
+        cols.update((f"plant_{n}", z) for n, z in zip(self.state_names, self.plant_states))
+        cols.update((f"plant_{n}", f.astype(int)) for n, f in zip(self.flag_names, self.plant_flags))
         return cols
 
     def plot(self, ax=None):

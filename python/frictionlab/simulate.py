@@ -200,13 +200,18 @@ def simulate_motion(friction, t, x, *, initial_block_forces: Optional[Sequence[f
                         f"{', '.join(c.__name__ for c in FRICTION_MODELS)} (or a WithTerms of one)")
     if initial_block_forces is not None and initial_states is not None:
         raise InputError("invalid initial state: give initial_block_forces or initial_states, not both")
+    if initial_block_forces is not None and friction.kind not in ("gms", "maxwell-slip"):
+        import warnings
+
+        warnings.warn(f"initial_block_forces names a GMS or Maxwell-slip model's element forces; a {friction.kind} "
+                      f"model has states: use initial_states", DeprecationWarning, stacklevel=2)
     t, x = array("t", t), array("x", x)
     z0 = initial_states if initial_states is not None else initial_block_forces
     f0 = None if z0 is None else [float(f) for f in z0]
     rate_step = None if max_rate_times_step is None else float(max_rate_times_step)
     d = _core.simulate_motion(friction._handle, t, x, forces0=f0, max_rate_times_step=rate_step)
     return MotionResult(time=t, x=x, v=d["v"], friction=d["friction"],
-                        block_forces=d["states"].T, sticking=d["flags"].T,
+                        states=d["states"].T, flags=d["flags"].T,
                         breakaway_counts=np.asarray(d["breakaway_counts"]), stick_counts=np.asarray(d["stick_counts"]),
                         state_names=tuple(d["state_names"]), flag_names=tuple(d["flag_names"]))
 

@@ -100,14 +100,9 @@ pub struct LoopOptions {
     /// Record every k-th sample (the last is always kept).
     pub record_every: usize,
     pub max_steps: u64,
-    /// GMS: take 1/s from a local series where it is as accurate as evaluating s
-    /// ([`Integrator::set_stribeck_series`](crate::Integrator::set_stribeck_series)); default true.
-    pub stribeck_series: bool,
-    /// GMS: run reduced steps on the four sums with the blocks composed at the end of each run,
-    /// runs going on from sample to sample
-    /// ([`Integrator::set_composed_runs`](crate::Integrator::set_composed_runs)); default true. The
-    /// two agree to round-off; off is there to check that.
-    pub composed_runs: bool,
+    /// The GMS integrator's own options ([`GmsOptions`](crate::GmsOptions)); every other model's
+    /// integrator ignores them.
+    pub gms: crate::GmsOptions,
     /// What the controller measures (default: the true position and velocity).
     pub sensing: Sensing,
     /// What the plant feels of the command (default: all of it, at once).
@@ -130,8 +125,7 @@ impl LoopOptions {
             t_end_s,
             record_every: 1,
             max_steps: DEFAULT_MAX_STEPS,
-            stribeck_series: true,
-            composed_runs: true,
+            gms: crate::GmsOptions::default(),
             sensing: Sensing::ideal(),
             actuation: Actuation::ideal(),
         }
@@ -342,8 +336,7 @@ pub fn run_closed_loop_into<F: Simulate, C: LoopController, K: LoopSink<F, C::St
     let mut state = initial;
     let mut integ = F::Stepper::for_plant(plant, opts.dt_s.min(opts.sample_s), SwitchHandling::Locate)?;
     integ.configure(&StepperOptions {
-        stribeck_series: opts.stribeck_series,
-        composed_runs: opts.composed_runs,
+        gms: opts.gms,
         // one sample per call, and only x, v and the total friction read between calls
         defer_states: true,
         ..StepperOptions::default()

@@ -36,7 +36,7 @@ pub use columns::{ColumnLayout, Columns, LoopColumns};
 pub use error::SimError;
 pub use feedback::{run_feedback, ContinuousPid, WithFeedback};
 pub use integrate::{
-    HybridRk4, Integrator, Simulate, Stepper, StepperOptions, SwitchCounts, SwitchEvent, SwitchHandling,
+    GmsOptions, HybridRk4, Integrator, Simulate, Stepper, StepperOptions, SwitchCounts, SwitchEvent, SwitchHandling,
 };
 pub use oracle::Oracle;
 pub use plant::{paper_friction, GmsModel, Plant, PlantState};

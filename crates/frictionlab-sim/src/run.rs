@@ -19,14 +19,9 @@ pub struct RunOptions {
     pub max_steps: u64,
     /// Keep a log of the first this-many switches in [`RunOutput::switches`] (0: none).
     pub log_switches: usize,
-    /// GMS: take 1/s from a local series where it is as accurate as evaluating s
-    /// ([`Integrator::set_stribeck_series`](crate::Integrator::set_stribeck_series)); default true.
-    pub stribeck_series: bool,
-    /// GMS: run reduced steps on the four sums with the blocks composed at the end of each run,
-    /// runs going on from one input sample (or grid step) to the next
-    /// ([`Integrator::set_composed_runs`](crate::Integrator::set_composed_runs)); default true. The
-    /// two agree to round-off; off is there to check that.
-    pub composed_runs: bool,
+    /// The GMS integrator's own options ([`GmsOptions`](crate::GmsOptions)); every other model's
+    /// integrator ignores them.
+    pub gms: crate::GmsOptions,
     /// The largest `|λ| h` of a step where a stiff model bounds it by its fastest rate
     /// ([`StepperOptions::max_rate_times_step`]); default
     /// [`MAX_RATE_TIMES_STEP`](crate::integrate::hybrid::MAX_RATE_TIMES_STEP).
@@ -45,8 +40,7 @@ impl Default for RunOptions {
             handling: SwitchHandling::Locate,
             max_steps: DEFAULT_MAX_STEPS,
             log_switches: 0,
-            stribeck_series: true,
-            composed_runs: true,
+            gms: crate::GmsOptions::default(),
             max_rate_times_step: crate::integrate::hybrid::MAX_RATE_TIMES_STEP,
         }
     }
@@ -73,8 +67,7 @@ fn start<F: Simulate>(
     integ.configure(&StepperOptions {
         max_rate_times_step: opts.max_rate_times_step,
         log_switches: opts.log_switches,
-        stribeck_series: opts.stribeck_series,
-        composed_runs: opts.composed_runs,
+        gms: opts.gms,
         // the loops below sync the states before every sample they record, and at the end
         defer_states: true,
     });

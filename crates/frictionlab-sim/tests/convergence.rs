@@ -128,7 +128,7 @@ fn stribeck_series_changes_only_round_off() {
 
     // at dt = Ts and at dt = Ts/10, where the reversals get series centred ahead of the motion
     for dt in [1e-4, 1e-5] {
-        let closed = |series: bool| adaptive_triangle(dt, |o| o.stribeck_series = series);
+        let closed = |series: bool| adaptive_triangle(dt, |o| o.gms.stribeck_series = series);
         let (a, b) = (closed(true), closed(false));
         assert_eq!(a.counts, b.counts);
         assert!(a.counts.total() > 20, "{:?}", a.counts);
@@ -148,7 +148,7 @@ fn stribeck_series_changes_only_round_off() {
 #[test]
 fn composed_runs_in_the_closed_loop_change_only_round_off() {
     for dt in [1e-4, 1e-5] {
-        let closed = |composed: bool| adaptive_triangle(dt, |o| o.composed_runs = composed);
+        let closed = |composed: bool| adaptive_triangle(dt, |o| o.gms.composed_runs = composed);
         let (a, b) = (closed(true), closed(false));
         assert_eq!(a.counts, b.counts);
         assert_eq!(a.steps, b.steps);
@@ -188,7 +188,10 @@ fn composed_runs_in_open_loop_runs_change_only_round_off() {
     for every in [1, 7] {
         let opts = |composed: bool| RunOptions {
             record_every: every,
-            composed_runs: composed,
+            gms: frictionlab_sim::GmsOptions {
+                composed_runs: composed,
+                ..Default::default()
+            },
             ..RunOptions::default()
         };
         let zoh = |composed| run_zoh(&plant, PlantState::at_rest(4), &t, &u, &opts(composed)).unwrap();

@@ -135,7 +135,7 @@ def reproduce(out, *, quick: bool = False) -> Iterator[str]:
     data = compute(quick=quick)
 
     pre = data["presliding"]["run"]
-    write_csv(out / "presliding.csv", {"t": pre.time, "force": pre.u, "x": pre.x, "v": pre.v, "z": pre.block_forces[0]})
+    write_csv(out / "presliding.csv", {"t": pre.time, "force": pre.u, "x": pre.x, "v": pre.v, "z": pre.states[0]})
     fig, ax = plt.subplots(1, 2, figsize=(10, 4))
     ax[0].plot(pre.time, pre.x * 1e6)
     ax[0].set(xlabel="t [s]", ylabel="x [µm]", title="presliding: displacement")
@@ -163,7 +163,7 @@ def reproduce(out, *, quick: bool = False) -> Iterator[str]:
     for name, ylabel, series in (("stick_slip", "v [m/s]", "v"), ("hunting", "x [m]", "x")):
         r = data[name]["run"]
         write_csv(out / f"{name}.csv", {"t": r.time, "x": r.x, "v": r.v, "u": r.u, "friction": r.friction,
-                                         "z": r.block_forces[0]})
+                                         "z": r.states[0]})
         fig, ax = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
         ax[0].plot(r.time, getattr(r, series))
         ax[0].set(ylabel=ylabel, title=name.replace("_", "-"))

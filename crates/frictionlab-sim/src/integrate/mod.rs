@@ -16,7 +16,7 @@ use frictionlab_core::friction::{FrictionModel, Transition};
 use crate::error::SimError;
 use crate::plant::{GmsModel, Plant, PlantState};
 
-pub use gms::Integrator;
+pub use gms::{GmsOptions, Integrator};
 pub use hybrid::HybridRk4;
 
 /// How mode switches inside a step are handled.
@@ -145,10 +145,8 @@ pub trait Stepper<F: FrictionModel>: Sized {
 pub struct StepperOptions {
     /// Keep a log of the first this-many switches (0: none).
     pub log_switches: usize,
-    /// GMS: take 1/s from a local series where it is as accurate as evaluating s.
-    pub stribeck_series: bool,
-    /// GMS: run reduced steps on four sums, the blocks composed at the end of each run.
-    pub composed_runs: bool,
+    /// The GMS integrator's own options (every other integrator ignores them).
+    pub gms: gms::GmsOptions,
     /// Let the internal states lag between calls until [`Stepper::sync`] (for callers that read
     /// only x, v and [`Stepper::friction_now`] between calls, and sync before anything else).
     pub defer_states: bool,
@@ -163,8 +161,7 @@ impl Default for StepperOptions {
     fn default() -> Self {
         Self {
             log_switches: 0,
-            stribeck_series: true,
-            composed_runs: true,
+            gms: gms::GmsOptions::default(),
             defer_states: false,
             max_rate_times_step: hybrid::MAX_RATE_TIMES_STEP,
         }

@@ -2,7 +2,7 @@
 //! Each includes this file with `#[path]`, so none of it becomes part of the crate's API.
 #![allow(dead_code)]
 use frictionlab_core::control::{AdaptiveGms, AdaptiveGmsParams, Controller, Measurement, Setpoint};
-use frictionlab_sim::{run_closed_loop, LoopOptions, LoopOutput, Plant, PlantState, Reference};
+use frictionlab_sim::{run_closed_loop, GmsOptions, LoopOptions, LoopOutput, Plant, PlantState, Reference};
 
 /// `n` samples at 10 kHz of a 0.5 Hz, 1 mm sine (reversals, so blocks stick, break away and re-stick),
 /// with the setpoint 1 µm ahead.
@@ -72,7 +72,10 @@ pub fn closed_loop_with<C: Controller>(
         t_end_s,
         record_every: 1000,
         max_steps: u64::MAX,
-        stribeck_series,
+        gms: GmsOptions {
+            stribeck_series,
+            ..GmsOptions::default()
+        },
         ..LoopOptions::new(t_end_s)
     };
     from_rest(plant, controller, reference, &opts).expect("the workload runs")

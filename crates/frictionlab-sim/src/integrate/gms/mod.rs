@@ -105,6 +105,28 @@ struct SeriesCache {
     last_radius: f64,
 }
 
+/// The GMS integrator's own options (the generic run, loop and stepper options carry them as their
+/// `gms` field, read by this integrator alone; every other model's ignores them).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct GmsOptions {
+    /// Take 1/s from a local series where it is as accurate as evaluating s
+    /// ([`Integrator::set_stribeck_series`]); default true.
+    pub stribeck_series: bool,
+    /// Run reduced steps on the four sums with the blocks composed at the end of each run, runs
+    /// going on from call to call ([`Integrator::set_composed_runs`]); default true. The two agree
+    /// to round-off; off is there to check that.
+    pub composed_runs: bool,
+}
+
+impl Default for GmsOptions {
+    fn default() -> Self {
+        Self {
+            stribeck_series: true,
+            composed_runs: true,
+        }
+    }
+}
+
 /// A run of composed steps ([`Integrator::set_composed_runs`]).
 #[derive(Debug, Clone)]
 struct Composed {
@@ -228,8 +250,8 @@ impl Stepper<crate::plant::GmsModel> for Integrator {
         if opts.log_switches > 0 {
             self.log_switches(opts.log_switches);
         }
-        self.set_stribeck_series(opts.stribeck_series);
-        self.set_composed_runs(opts.composed_runs);
+        self.set_stribeck_series(opts.gms.stribeck_series);
+        self.set_composed_runs(opts.gms.composed_runs);
         self.set_defer_blocks(opts.defer_states);
     }
 
