@@ -98,6 +98,12 @@ macro_rules! any_controller {
                 )))
             }
 
+            /// Every registered controller's Python class, added to the module.
+            pub fn add_classes(m: &Bound<'_, PyModule>) -> PyResult<()> {
+                $(m.add_class::<$py>()?;)*
+                Ok(())
+            }
+
             /// `v` run on the concrete controller.
             pub fn accept<V: Visit>(&self, v: V) -> V::Out {
                 match self {

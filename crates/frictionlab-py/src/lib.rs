@@ -490,11 +490,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(closed_loop::simulate_closed_loop, m)?)?;
     m.add_function(wrap_pyfunction!(closed_loop::track_batch, m)?)?;
     m.add_function(wrap_pyfunction!(adaptive::adaptive_design_defaults, m)?)?;
-    m.add_class::<controller::Pid>()?;
-    m.add_class::<controller::Oracle>()?;
-    m.add_class::<controller::ModelBased>()?;
-    m.add_class::<controller::LuGreObserver>()?;
-    m.add_class::<adaptive::AdaptiveGms>()?;
+    controller::AnyController::add_classes(m)?; // every class of the controller registry
     m.add_class::<adaptive::AdaptiveTruth>()?;
     m.add_class::<closed_loop::Reference>()?;
     m.add_class::<closed_loop::Sensing>()?;
