@@ -29,11 +29,15 @@ def test_a_force_profile_is_its_own_copy_and_a_value():
     assert len({p, q}) == 1
 
 
-def test_results_compare_and_hash_by_identity_without_raising():
-    for name, r in _results().items():
-        assert r == r, name
-        assert (r == _results()[name]) is False, name
-        hash(r)
+def test_results_compare_and_hash_by_identity():
+    first, again = _results(), _results()
+    for name, r in first.items():
+        other = again[name]
+        # the same run twice gives equal arrays but two results: identity, not value, decides
+        assert np.array_equal(r.time, other.time), name
+        assert (r == other) is False and (r != other) is True, name
+        assert hash(r) == object.__hash__(r), name
+        assert len({r, other, r}) == 2, name
 
 
 @pytest.mark.parametrize("name", ["simulation", "motion", "tracking", "switches"])
@@ -49,8 +53,13 @@ def test_every_result_has_columns_csv_and_pandas(name, tmp_path):
 
 
 def test_the_switch_log_and_every_result_name_time_the_same_way():
+    # every result's times are `time` [s], written as the CSV's first column `t`; none is named otherwise
     for name, r in _results().items():
-        assert isinstance(r.time, np.ndarray), name
+        cols = r.columns()
+        assert list(cols)[0] == "t" and cols["t"] is r.time, name
+        assert not any(hasattr(r, alias) for alias in ("t", "times", "t_s")), name
+    log = _results()["switches"]
+    assert len(log.time) == 10 and np.all(np.diff(log.time) >= 0) and log.time[0] > 0
 
 
 @pytest.mark.parametrize("name, n_axes", [("simulation", 3), ("motion", 1), ("tracking", 2)])

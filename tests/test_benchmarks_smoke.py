@@ -50,5 +50,17 @@ def test_realism_runs_at_a_small_size(tmp_path):
     data = json.loads(out.read_text())
     assert len(data["comparison"]) == 2 * 7 and len(data["hunting"]) == 5 * 3
     for row in data["comparison"]:
-        assert all(row[c]["rms_m"] > 0 for c in ("PD", "PID", "adaptive", "oracle")), row
-    assert table.read_text().count("\n") == 2 + 14 + 1 + 2 + 15
+        rms = {c: row[c]["rms_m"] for c in ("PD", "PID", "adaptive", "oracle")}
+        # in every loop the oracle (the true friction) and the adaptive compensator beat the PD; the
+        # adaptive one beats the PID tenfold (measured: 24x to 110x at this size), except where the
+        # drive saturates nearly all the time (0.45 N on random steps: every controller about equal)
+        assert 0 < rms["oracle"] < rms["PD"] and rms["adaptive"] < rms["PD"], row
+        if row["loop"] != "saturation 0.45 N" or row["reference"] != "random steps":
+            assert rms["adaptive"] < rms["PID"] / 10, row
+    # the table is the data: every row's numbers, as the JSON holds them
+    text = table.read_text()
+    for row in data["comparison"]:
+        cells = " | ".join(f"{row[c]['rms_m']:.2e}" for c in ("PD", "PID", "adaptive", "oracle"))
+        assert f"| {row['loop']} | {row['reference']} | {cells} |" in text, row
+    for h in data["hunting"]:
+        assert f"| {h['loop']} | {h['controller']} | {h['breakaways']} | {h['error_p2p_m']:.2e} |" in text, h

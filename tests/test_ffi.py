@@ -36,13 +36,15 @@ def build(library, name, tmp_path) -> Path:
     return exe
 
 
-def test_the_c_example_tracks_the_triangle_20_times_better_than_the_c_pid(library, tmp_path):
+def test_the_c_example_tracks_the_triangle_over_100_times_better_than_the_c_pid(library, tmp_path):
     out = subprocess.run([str(build(library, "closed_loop", tmp_path))], capture_output=True, text=True,
                          check=True, timeout=300).stdout
     ratio = float(re.search(r"PID/adaptive ([0-9.]+)", out).group(1))
-    assert ratio >= 20, out  # measured: 129.5 (adaptive 4.0e-8 m, PID 5.2e-6 m)
+    # measured: 129.5 (adaptive 4.0e-8 m, PID 5.2e-6 m) on x86-64 with glibc; the run is deterministic,
+    # and another maths library moves its last bits, not the ratio: +-8%
+    assert 120.0 <= ratio <= 140.0, out
     single = float(re.search(r"f32/f64 ([0-9.]+)", out).group(1))
-    assert single <= 1.1, out  # measured: 0.999
+    assert 0.95 <= single <= 1.05, out  # measured: 0.999 (the f32 law as accurate as the f64 one)
     # learning after the plant step (the deferred pair) is the same run: the example exits 1 if not
     assert "the same error and estimates, bit for bit" in out, out
 

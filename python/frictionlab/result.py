@@ -50,8 +50,8 @@ class SwitchLog(Columns):
         return len(self.time)
 
     def columns(self) -> Dict[str, np.ndarray]:
-        """time, block, kind, v, force."""
-        return {"time": self.time, "block": self.block, "kind": self.kind, "v": self.v, "force": self.force}
+        """t, block, kind, v, force (times are ``t`` in every CSV)."""
+        return {"t": self.time, "block": self.block, "kind": self.kind, "v": self.v, "force": self.force}
 
 
 def _named_rows(names: Tuple[str, ...], prefixes: Tuple[str, ...], what: str) -> slice:
@@ -294,10 +294,15 @@ class TrackingResult(Columns):
         """RMS tracking error [m] over the samples at times ``start_s <= t < stop_s`` [s] (default: from
         the first sample; through the last).
 
-        >>> import frictionlab as fl
+        >>> import numpy as np, frictionlab as fl
         >>> r = fl.track(fl.Plant.paper(), fl.PID.paper_pd(), fl.Step(1e-4), t_end=0.5)
-        >>> round(r.rms(0.25) * 1e6, 2), round(r.rms(0.0, 0.25) * 1e6, 2)   # µm: PD keeps its error on a step
-        (9.05, 8.57)
+        >>> bool(r.rms(0.25) == np.sqrt(np.mean(r.error[r.time >= 0.25] ** 2)))
+        True
+
+        PD keeps an error on a step where friction holds the mass, at most F_S / k_P = 1.05 / 4e4 m:
+
+        >>> bool(0.0 < r.rms(0.25) < 1.05 / 4e4)
+        True
         """
         return rms_between(self.time, self.error, start_s, stop_s)
 

@@ -83,3 +83,16 @@ def csv_header(path) -> List[str]:
             return [h.strip() for h in fh.readline().split(",")]
     except OSError as e:
         raise InputError(f"cannot read {path}: {e.strerror}") from None
+
+
+def save_plot(result, path, title: str = "") -> None:
+    """``result.plot()`` saved to ``path`` (PNG, 120 dpi) without a display; ``title`` on its first axes."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    axes = result.plot()
+    if title:
+        axes[0].set_title(title)
+    axes[0].figure.savefig(path, dpi=120)
+    plt.close(axes[0].figure)

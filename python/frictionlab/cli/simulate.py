@@ -1,7 +1,7 @@
 """`frictionlab simulate`: a force profile applied to the plant."""
 from __future__ import annotations
 
-from ._common import positive_float
+from ._common import positive_float, save_plot
 
 
 def run(args) -> int:
@@ -14,13 +14,7 @@ def run(args) -> int:
     result = simulate(plant, ForceProfile(t, u), dt=args.dt)
     result.to_csv(args.out)
     if args.plot:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        axes = result.plot()
-        axes[0].figure.savefig(args.plot, dpi=120)
-        plt.close(axes[0].figure)
+        save_plot(result, args.plot)
     print(f"wrote {args.out}: {len(result.time)} rows, {int(result.breakaway_counts.sum() + result.stick_counts.sum())} "
           f"switches, {result.steps} steps of at most {args.dt:g} s")
     return 0

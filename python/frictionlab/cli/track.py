@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import sys
 
-from ._common import add_loop_options, loop_parts, positive_float, seconds_or_paper, whole_number
+from ._common import add_loop_options, loop_parts, positive_float, save_plot, seconds_or_paper, whole_number
 
 
 def run(args) -> int:
@@ -53,14 +53,7 @@ def run(args) -> int:
                 record_every=args.record_every, progress=sys.stderr.isatty(), description=args.controller, **loop)
     r.to_csv(args.out)
     if args.plot:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        axes = r.plot()
-        axes[0].set_title(f"{args.controller} on {args.reference}")
-        axes[0].figure.savefig(args.plot, dpi=120)
-        plt.close(axes[0].figure)
+        save_plot(r, args.plot, f"{args.controller} on {args.reference}")
     print(f"wrote {args.out}: {len(r.time)} rows; RMS error {r.rms():.3e} m (second half {r.rms_second_half():.3e} m), "
           f"max {abs(r.error).max():.3e} m")
     return 0

@@ -20,6 +20,7 @@ mod events;
 mod grading;
 mod rk4;
 mod series;
+mod step;
 
 use frictionlab_core::friction::{BlockMode, InverseS};
 use frictionlab_core::stribeck::{ReciprocalSeries, StribeckCurve};
@@ -27,8 +28,9 @@ use frictionlab_core::stribeck::{ReciprocalSeries, StribeckCurve};
 use self::composed::Run;
 use self::rk4::{rk4_from_start, StepStart};
 use self::series::inverse_s;
+use self::step::{RunOutcome, SwitchTally};
 use super::{
-    non_finite, Stepper, StepperOptions, SubSteps, SwitchCounts, SwitchEvent, SwitchHandling, Switches,
+    Stepper, StepperOptions, SubSteps, SwitchCounts, SwitchEvent, SwitchHandling, Switches,
     MAX_SWITCHES_PER_STEP_PER_BLOCK,
 };
 use crate::error::{check_step, SimError};
@@ -318,40 +320,11 @@ impl Stepper<crate::plant::GmsModel> for Integrator {
         'sub: while j < n_sub {
             let (ta, tb) = grid.bounds(j);
             let mut t = ta;
-            let mut switches = 0usize;
-            let mut refinements = 0usize;
+            let mut sw = SwitchTally::default();
             // time to a located velocity zero that ends a slip phase, approached by graded steps
             let mut located_zero: Option<f64> = None;
             while t < tb {
-                let mut h = tb - t;
-                self.any_slip = plant.friction().freeze(&state.modes, &mut self.coef);
-                let stale = self.any_slip && !self.series_covers(plant, state.y[1]);
-                if stale {
-                    self.cache.series = None;
-                }
-                let inv_s = inverse_s(&self.cache.series, self.any_slip);
-                let u0 = u(t, state.y[0], state.y[1]);
-                self.start = StepStart::new(
-                    plant,
-                    &self.coef,
-                    inv_s,
-                    u0,
-                    &state.y,
-                    &mut self.buf.k1,
-                    self.opts.use_reduction,
-                );
-                self.stats.reduced_steps += self.start.reduced as u64;
-                if stale {
-                    self.renew_series(plant, state.y[1], self.start.accel);
-                }
-                self.stats.series_steps += (self.any_slip && self.cache.series.is_some()) as u64;
-                if self.opts.handling == SwitchHandling::Locate {
-                    if let Some(s) =
-                        self.graded_step(sing, state.y[1], self.start.accel, t, located_zero.map(|tz| tz - t))
-                    {
-                        h = h.min(s);
-                    }
-                }
+                let h = self.choose_step(plant, state, u, t, tb, sing, located_zero);
                 // a run saves nothing on one sub-step, unless it may stay open into the next call
                 if compose
                     && (j + 1 < n_sub || self.opts.defer_blocks)
@@ -361,93 +334,31 @@ impl Stepper<crate::plant::GmsModel> for Integrator {
                     && h == tb - t
                     && located_zero.is_none()
                 {
-                    if self.open_run(plant, state, &grid, j) {
-                        let done = self.run_steps(plant, u, &grid, j, sing, true);
-                        if done > 0 {
-                            if j + done == n_sub && self.opts.defer_blocks {
-                                self.write_run_xv(state);
-                                self.composed.open = true;
-                                return Ok(());
-                            }
-                            self.close_run(state);
+                    match self.try_run(plant, state, u, &grid, j, sing) {
+                        RunOutcome::LeftOpen => return Ok(()),
+                        RunOutcome::Took(done) => {
                             j += done;
                             continue 'sub;
                         }
+                        RunOutcome::NotTaken => {}
                     }
-                    self.composed.blocked = true;
                 }
-                rk4_from_start(
+                let t_next = self.trial_step(plant, state, u, t, h, tb, check_curve)?;
+                match self.resolve(
                     plant,
-                    (&self.coef, inverse_s(&self.cache.series, self.any_slip)),
-                    &self.start,
+                    state,
                     u,
                     t,
                     h,
-                    &state.y,
-                    &mut self.buf.trial,
-                    [
-                        &mut self.buf.k1,
-                        &mut self.buf.k2,
-                        &mut self.buf.k3,
-                        &mut self.buf.k4,
-                        &mut self.buf.tmp,
-                    ],
-                );
-                self.stats.steps += 1;
-                if let Some(bad) = self.buf.trial.iter().position(|v| !v.is_finite()) {
-                    return Err(non_finite(plant.friction(), bad, t + h, t));
-                }
-                let t_next = if h == tb - t { tb } else { t + h };
-                if check_curve && self.any_slip {
-                    for v in [state.y[1], self.buf.trial[1]] {
-                        let s = plant.friction().stribeck(v);
-                        if !(s > 0.0) {
-                            return Err(SimError::StribeckNotPositive {
-                                t_s: t_next,
-                                speed_m_per_s: v.abs(),
-                                s_n: s,
-                            });
-                        }
-                    }
-                }
-                match self.opts.handling {
-                    SwitchHandling::StepEnd => {
-                        state.y.copy_from_slice(&self.buf.trial);
-                        t = t_next;
-                        self.t_now = t;
-                        self.settle_modes(plant, state);
-                    }
-                    SwitchHandling::Locate => match self.earliest_switch(plant, state, u, t, h) {
-                        None => {
-                            state.y.copy_from_slice(&self.buf.trial);
-                            t = t_next;
-                            located_zero = located_zero.filter(|&tz| tz > t);
-                        }
-                        Some((tau, slip_end)) => {
-                            // The zero as graded_step will see it, (t + τ) − t, which may round
-                            // below τ: deciding on τ itself could refine towards a zero that
-                            // graded_step then deems close enough to jump, without progress.
-                            let zero_at = t + tau;
-                            if slip_end && zero_at - t > self.jump_distance(sing, self.start.accel, t) {
-                                // too far to jump to the zero in one step: approach it
-                                located_zero = Some(zero_at);
-                                refinements += 1;
-                                if refinements > 64 * limit {
-                                    return Err(SimError::TooManySwitches { t_s: tb, limit });
-                                }
-                                continue;
-                            }
-                            state.y.copy_from_slice(&self.buf.best);
-                            t = if tau >= h { t_next } else { t + tau };
-                            located_zero = None;
-                            self.t_now = t;
-                            self.settle_modes(plant, state);
-                            switches += 1;
-                            if switches > limit {
-                                return Err(SimError::TooManySwitches { t_s: tb, limit });
-                            }
-                        }
-                    },
+                    t_next,
+                    tb,
+                    sing,
+                    limit,
+                    &mut located_zero,
+                    &mut sw,
+                )? {
+                    Some(t_new) => t = t_new,
+                    None => continue, // refine towards a located velocity zero
                 }
             }
             j += 1;
