@@ -30,14 +30,17 @@ def test_adaptive_after_convergence_beats_pid_fivefold_on_the_triangle(triangle,
     assert rms * 5 <= triangle["pid"], (rms, triangle["pid"])
 
 
-def test_multisine_error_halves_and_lyapunov_stays_bounded(adapted):
+def test_multisine_error_falls_by_40_percent_and_lyapunov_never_exceeds_its_start(adapted):
     _, run = adapted
     t1 = run.time[-1]
     # learning lowers the error: by 41% with the robust slope capped at the sampled loop's limit (the
-    # uncapped law, which runs away within minutes, halved it); measured 7.29e-8 -> 4.32e-8 m
-    assert run.rms(0.75 * t1) < 0.65 * run.rms(0.0, 0.25 * t1)
+    # uncapped law, which runs away within minutes, halved it); measured 7.29e-8 -> 4.32e-8 m, a
+    # ratio of 0.593: asserted within 5% of it
+    ratio = run.rms(0.75 * t1) / run.rms(0.0, 0.25 * t1)
+    assert 0.56 < ratio < 0.62, ratio
+    # eq. (32)'s V along the run: its largest value is its first (measured: V_max = V_0, V_end = 0.974 V_0)
     V = run.estimates["V"]
-    assert np.all(np.isfinite(V)) and V.max() <= 1.5 * V[0]
+    assert np.all(np.isfinite(V)) and V.max() <= V[0] * (1 + 1e-12) and V[-1] < 0.99 * V[0]
     assert run.delta_bound_n > 0
 
 
