@@ -257,7 +257,7 @@ def test_a_closed_loop_records_the_plants_block_forces_as_an_open_loop_run_does(
 
 def test_a_recorded_run_is_one_buffer_of_contiguous_columns():
     """Every recorded signal is a contiguous view into the one buffer Rust filled (no copy, no
-    per-sample Python), each as long as the run's samples; the derived V is the one new array."""
+    per-sample Python), each as long as the run's samples; V too, completed in place by the truth room."""
     r = fl.track(PLANT, fl.AdaptiveGMS.paper(), fl.Triangle(), t_end=0.0503, record_every=2)
     n = len(r.time)
     assert n == 503 // 2 + 2  # every 2nd sample from the first, and the last (t = 0.0503 s)
@@ -270,11 +270,11 @@ def test_a_recorded_run_is_one_buffer_of_contiguous_columns():
 
     views = [r.time, r.x, r.v, r.u, r.friction, r.x_ref, r.v_ref, r.a_ref, r.x_measured, r.v_measured,
              r.u_command, *r.terms.values(), *r.plant_block_forces,
-             *(v for k, v in r.estimates.items() if k != "V")]
+             *r.estimates.values()]
+    assert "V" in r.estimates and "V0" not in r.estimates
     buffer = root(r.x)
     for a in views:
         assert a.shape == (n,) and a.flags.c_contiguous and root(a) is buffer
-    assert root(r.estimates["V"]) is not buffer
     assert r.plant_sticking.shape == (4, n) and r.plant_sticking.dtype == bool
     # ideal sensing and actuation: what the controller saw and commanded is the plant's
     assert np.array_equal(r.x_measured, r.x) and np.array_equal(r.u_command, r.u)

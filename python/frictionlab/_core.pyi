@@ -24,7 +24,7 @@ class StribeckCurve:
 
 class Friction:
     def __init__(self, stiffness_n_per_m: Sequence[float], alpha: Sequence[float], c_n_per_s: float,
-                 stribeck: StribeckCurve, viscous_n_s_per_m: float = 0.0, slip_law: str = "paper") -> None: ...
+                 stribeck: StribeckCurve, viscous_n_s_per_m: float = 0.0, slip_law: Literal["paper", "al-bender-2005"] = "paper") -> None: ...
     @staticmethod
     def lugre(sigma0_n_per_m: float, sigma1_n_s_per_m: float, viscous_n_s_per_m: float, stribeck: StribeckCurve,
               micro_damping_velocity_m_per_s: Optional[float] = None) -> "Friction": ...
@@ -46,7 +46,7 @@ class PlantModel:
     def __init__(self, mass_kg: float, friction: Friction) -> None: ...
 
 class RunOptions:
-    def __init__(self, *, dt: float, record_every: int = 1, switching: str = "locate", log_switches: int = 0,
+    def __init__(self, *, dt: float, record_every: int = 1, switching: Literal["locate", "step-end"] = "locate", log_switches: int = 0,
                  max_steps: int = ..., max_rate_times_step: float = ...) -> None: ...
 
 class InitialState:
@@ -97,6 +97,8 @@ class AdaptiveGms:
 
 class AdaptiveTruth:
     def __init__(self, mass_kg: float, stiffness_n_per_m: Sequence[float], theta_slip: Sequence[Sequence[float]]) -> None: ...
+    @staticmethod
+    def of_plant(plant: PlantModel, controller: AdaptiveGms, beta: Sequence[float]) -> Optional["AdaptiveTruth"]: ...
 
 class Reference:
     @staticmethod
@@ -120,7 +122,7 @@ class Reference:
     def samples(t: Sequence[float], x: Sequence[float], v: Sequence[float], a: Sequence[float]) -> "Reference": ...
 
 class Sensing:
-    def __init__(self, *, encoder_resolution_m: float = 0.0, position_noise_m: float = 0.0, velocity: str = "exact",
+    def __init__(self, *, encoder_resolution_m: float = 0.0, position_noise_m: float = 0.0, velocity: Literal["exact", "difference", "filtered"] = "exact",
                  velocity_cutoff_hz: float = 1000.0, seed: int = 0) -> None: ...
 
 class Actuation:

@@ -51,16 +51,17 @@ def _stability_note(plant: Plant, controller, sample_s: float, actuation: Option
 
 
 def _truth(plant: Plant, c: AdaptiveGMS) -> Optional["_core.AdaptiveTruth"]:
+    """The plant's true parameters in the compensator's parameterisation (the simulation crate's truth
+    room composes them), from the least-squares polynomial of a plain GMS plant's exponential curve on Ω:
+    None for any other plant."""
     f = plant.friction
-    # the linear parameterisation's true values exist only for a GMS plant of the estimator's shape
-    if not isinstance(f, GMS) or not isinstance(f.stribeck, ExponentialStribeck) or f.blocks != c.blocks:
+    if not isinstance(f, GMS) or not isinstance(f.stribeck, ExponentialStribeck):
         return None
     try:
         beta, _, _ = fit_polynomial(f.stribeck, c.order, c.speed_interval_m_per_s)
     except InputError:
         return None  # an invalid Ω: the core rejects it with the controller's own field name
-    return _core.AdaptiveTruth(plant.mass_kg, [float(k) for k in f.stiffness_n_per_m],
-                               [[float(a * b) for b in beta] for a in f.alpha])
+    return _core.AdaptiveTruth.of_plant(plant._handle, c._handle, [float(b) for b in beta])
 
 
 def track(plant: Plant, controller: Controller, reference: Reference, *, t_end: float,
@@ -127,18 +128,10 @@ def track(plant: Plant, controller: Controller, reference: Reference, *, t_end: 
     finally:
         if bar is not None:
             bar.close()
-    # every signal is a row of one (columns, samples) array from Rust, a view without a copy
+    # every signal is a row of one (columns, samples) array from Rust, a view without a copy; V (eq. 32)
+    # and its bound Δ come completed from the truth room
     est = {k: d["extra"][j] for j, k in enumerate(d["extra_names"])}
-    bound = None
-    if "V0" in est:
-        err = est["model_error"]
-        bound = float(max(err.max(), -err.min()))
-        # V = V0 + (Δ̂ - Δ)² / (2 γ_Δ), in one new array
-        v = est["delta"] - bound
-        v *= v
-        v *= 0.5 / controller.gamma_delta
-        v += est.pop("V0")
-        est["V"] = v
+    bound = d.get("delta_bound_n")
     return TrackingResult(time=d["t"], x_ref=d["x_ref"], v_ref=d["v_ref"], x=d["x"], v=d["v"], u=d["u"],
                           friction=d["friction"], terms={k: d["terms"][j] for j, k in enumerate(d["term_names"])},
                           estimates=est, final_estimates=d.get("estimates"),

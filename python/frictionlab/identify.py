@@ -20,7 +20,7 @@ import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Optional, Tuple
+from typing import Literal, Optional, Tuple
 
 import numpy as np
 
@@ -438,7 +438,7 @@ def _heldout_error(model, heldout, smooth_s: float):
     return rms, rms / float(np.ptp(hf))
 
 
-def identify_gms(t, x, friction, *, blocks: int = 4, method: str = "lsq", seed: int = 0, heldout=None,
+def identify_gms(t, x, friction, *, blocks: int = 4, method: Literal["lsq", "pso", "nelder-mead"] = "lsq", seed: int = 0, heldout=None,
                  smooth_s: float = 0.01, swarm: int = 40, iterations: int = 60,
                  progress: bool = False) -> IdentificationResult:
     """Identify a GMS model of ``blocks`` blocks from a displacement/friction time series.

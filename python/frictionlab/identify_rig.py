@@ -33,7 +33,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
-from typing import Dict, Tuple
+from typing import Dict, Literal, Tuple
 
 import numpy as np
 
@@ -199,7 +199,7 @@ def _correlation_time(r) -> float:
     return float(1.0 + 2.0 * acf[1:k].sum())
 
 
-def identify_from_rig(t, x, u, *, blocks: int = 4, method: str = "lsq", seed: int = 0, smooth_s: float = 1e-3,
+def identify_from_rig(t, x, u, *, blocks: int = 4, method: Literal["lsq", "pso", "nelder-mead"] = "lsq", seed: int = 0, smooth_s: float = 1e-3,
                       heldout=None, swarm: int = 12, iterations: int = 8, maxfev: int = 300, starts: int = 2,
                       progress: bool = False) -> RigIdentification:
     """Identify a GMS model of ``blocks`` blocks and the mass from a rig's ``t,x,u`` record.

@@ -5,7 +5,7 @@ command (:class:`Actuation`), and whether the sampled linear loop can be stable 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
+from typing import Literal, Optional
 
 import numpy as np
 
@@ -28,7 +28,7 @@ class Sensing:
     """
     encoder_resolution_m: float = 0.0
     position_noise_m: float = 0.0
-    velocity: str = "exact"
+    velocity: Literal["exact", "difference", "filtered"] = "exact"
     velocity_cutoff_hz: float = 1000.0
     seed: int = 0
 

@@ -18,7 +18,7 @@ frictionlab.ParameterError: invalid sum(alpha) = 0.9: the fractions alpha_i must
 from __future__ import annotations
 
 from dataclasses import MISSING, dataclass, field, fields
-from typing import ClassVar, Dict, Optional, Tuple, Union
+from typing import ClassVar, Dict, Literal, Optional, Tuple, Union
 
 import numpy as np
 
@@ -266,7 +266,7 @@ class GMS(_Registered):
     c_n_per_s: float
     stribeck: Stribeck
     viscous_n_s_per_m: float = 0.0
-    slip_law: str = "paper"
+    slip_law: Literal["paper", "al-bender-2005"] = "paper"
     _handle: object = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):

@@ -244,6 +244,22 @@ impl AdaptiveTruth {
             order,
         })
     }
+
+    /// The true parameters of a plain GMS plant in `controller`'s parameterisation (the simulation
+    /// crate's truth), `beta` the least-squares polynomial of the plant's curve on Ω; None where the
+    /// plant is not plain GMS or its shape is not the compensator's.
+    #[staticmethod]
+    fn of_plant(plant: &crate::model::PlantModel, controller: &AdaptiveGms, beta: Vec<f64>) -> Option<Self> {
+        let crate::model::AnyPlant::Gms(p) = &plant.inner else {
+            return None;
+        };
+        let c = &controller.inner;
+        CoreTruth::of_gms_plant(p, c, &beta).map(|inner| Self {
+            inner,
+            blocks: c.params().blocks,
+            order: c.params().order,
+        })
+    }
 }
 
 /// The adaptive compensator's final estimates, in the form [`AdaptiveGms::with_estimates`] takes.

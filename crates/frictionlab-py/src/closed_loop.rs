@@ -5,9 +5,9 @@ use frictionlab_core::control::AdaptiveGmsState;
 use frictionlab_core::friction::FrictionModel;
 use frictionlab_sim::columns::SIGNALS;
 use frictionlab_sim::{
-    run_closed_loop_into, run_indexed, run_metrics, Actuation as CoreActuation, AdaptiveRecord, Columns, LoopColumns,
-    LoopController, LoopOptions, LoopRun, Plant, Reference as CoreReference, Sensing as CoreSensing, SimError,
-    Simulate, SweepOptions, VelocityEstimate,
+    complete_lyapunov, run_closed_loop_into, run_indexed, run_metrics, Actuation as CoreActuation, AdaptiveRecord,
+    Columns, LoopColumns, LoopController, LoopOptions, LoopRun, Plant, Reference as CoreReference,
+    Sensing as CoreSensing, SimError, Simulate, SweepOptions, VelocityEstimate,
 };
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -316,8 +316,16 @@ fn closed_loop_on<'py, F: Simulate>(
     Ok(
         run_closed_loop_into(plant, plant.rest_state(), c, start, reference, opts, &mut sink, report).map(|run| {
             let fin = run.final_controller;
-            let d = package(py, plant, run, sink.finish(), c.term_names(), &names)?;
+            let mut names = names;
+            // eq. (32)'s V completed with the run's bound Δ (the truth room's), where the truth is known
+            let mut cols = sink.finish();
+            let bound = cols.as_mut().and_then(|cols| {
+                let first = cols.layout.extra_at();
+                complete_lyapunov(cols, first, &mut names, p.gamma_delta)
+            });
+            let d = package(py, plant, run, cols, c.term_names(), &names)?;
             d.set_item("estimates", estimates(py, c, &fin)?)?;
+            d.set_item("delta_bound_n", bound)?;
             Ok(d)
         }),
     )

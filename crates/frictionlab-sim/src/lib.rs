@@ -45,4 +45,4 @@ pub use reference::Reference;
 pub use run::{run_function, run_state_feedback, run_zoh, RunOptions, RunOutput, DEFAULT_DT_S};
 pub use sensing::{Actuation, Sensing, VelocityEstimate};
 pub use sweep::{run_indexed, run_job, run_metrics, run_sweep, RunMetrics, SweepJob, SweepOptions};
-pub use truth::{true_model_on_regressor, AdaptiveRecord, AdaptiveTruth, LyapunovWithoutDelta};
+pub use truth::{complete_lyapunov, true_model_on_regressor, AdaptiveRecord, AdaptiveTruth, LyapunovWithoutDelta};

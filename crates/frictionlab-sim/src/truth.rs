@@ -10,6 +10,8 @@
 use frictionlab_core::control::{AdaptiveGms, AdaptiveGmsState, Measurement, Setpoint, MAX_BLOCKS, MAX_ORDER};
 
 use crate::closed_loop::Truth;
+use crate::columns::Columns;
+use crate::plant::{GmsModel, Plant};
 
 /// The true parameters of the linear parameterisation, known in simulation: m, k_i and
 /// θ_{i,j} = α_i β_j (β the least-squares polynomial). For the Lyapunov function (32).
@@ -119,6 +121,52 @@ fn true_block_force(s: &AdaptiveGmsState, truth: &AdaptiveTruth, i: usize, pw: &
         0 => s.stick_offset_n[i] + truth.stiffness_n_per_m[i] * s.deflection_m[i],
         d => d as f64 * pw.iter().zip(&truth.theta_slip[i]).map(|(p, t)| t * p).sum::<f64>(),
     }
+}
+
+impl AdaptiveTruth {
+    /// The true parameters of a GMS plant in the compensator's parameterisation: the plant's mass
+    /// and stiffnesses, and `θ_{i,j} = α_i β_j` with `beta` the least-squares polynomial of the
+    /// plant's Stribeck curve on Ω (what eq. 12 fits; the fit itself is the front's
+    /// `fit_polynomial`, which Table I prints). `None` where the plant's block count or `beta`'s
+    /// length is not the compensator's: the parameterisation has no true value then.
+    pub fn of_gms_plant(plant: &Plant<GmsModel>, compensator: &AdaptiveGms, beta: &[f64]) -> Option<Self> {
+        let p = compensator.params();
+        let g = plant.friction();
+        if g.blocks() != p.blocks || beta.len() != p.order {
+            return None;
+        }
+        let mut truth = AdaptiveTruth {
+            mass_kg: plant.mass_kg(),
+            stiffness_n_per_m: [0.0; MAX_BLOCKS],
+            theta_slip: [[0.0; MAX_ORDER]; MAX_BLOCKS],
+        };
+        for i in 0..p.blocks {
+            truth.stiffness_n_per_m[i] = g.stiffness_n_per_m()[i];
+            for j in 0..p.order {
+                truth.theta_slip[i][j] = g.alpha()[i] * beta[j];
+            }
+        }
+        Some(truth)
+    }
+}
+
+/// Completes eq. (32)'s V in a closed loop's record, in place: the column `V0` (V without its Δ̃
+/// term) becomes `V = V0 + (Δ̂ − Δ)²/(2γ_Δ)`, Δ the tightest bound (24) holds with over the run,
+/// the largest |δ| of the `model_error` column. Returns Δ, or `None` if the record has no such
+/// columns (no truth). `names` are the extra columns' names; the first extra column is `first`.
+pub fn complete_lyapunov(cols: &mut Columns, first: usize, names: &mut [String], gamma_delta: f64) -> Option<f64> {
+    let at = |n: &str| names.iter().position(|m| m == n).map(|k| first + k);
+    let (v0, err, delta) = (at("V0")?, at("model_error")?, at("delta")?);
+    let bound = cols.column(err).iter().fold(0.0f64, |b, &e| b.max(e.abs()));
+    let rows = cols.layout.rows;
+    let c = 0.5 / gamma_delta;
+    let (d_at, v_at) = (delta * rows, v0 * rows);
+    for k in 0..rows {
+        let d = cols.data[d_at + k] - bound;
+        cols.data[v_at + k] += d * d * c;
+    }
+    names[v0 - first] = "V".to_string();
+    Some(bound)
 }
 
 /// What a closed-loop run records of the adaptive compensator at each sample, for
