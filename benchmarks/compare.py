@@ -188,7 +188,7 @@ def measure_targets(plant, results, *, quick):
     for name, ctrl, dt in (("adaptive", fl.AdaptiveGMS.paper(), 1e-5), ("adaptive", fl.AdaptiveGMS.paper(), 1e-4),
                            ("PD", fl.PID.paper_pd(), 1e-4)):
         ns, per_sample, ms_per_sim_s = per_plant_step(
-            lambda t_end, ctrl=ctrl, dt=dt: fl.track(plant, ctrl, fl.Triangle(), t_end=t_end, dt=dt, record_every=1000))
+            lambda t_end, ctrl=ctrl, dt=dt: fl.track(plant, ctrl, fl.Triangle(), t_end_s=t_end, dt_s=dt, record_every=1000))
         measured = f"{ns:.0f} ns per plant step ({per_sample:.2f} per sample; {ms_per_sim_s:.2f} ms per sim s)"
         if dt == 1e-5:
             out.append({"target": "closed loop (GMS-4 + adaptive) <= 60 ns per plant step, Ts = 1e-4, dt = 1e-5",
@@ -201,7 +201,7 @@ def measure_targets(plant, results, *, quick):
     # sample, and fl.track's default (every sample recorded, with the estimates, V and the model
     # error) against the same loop unrecorded
     ctrl = fl.AdaptiveGMS.paper()
-    ns, _, ms_per_sim_s = per_plant_step(lambda t_end: fl.track(plant, ctrl, fl.Triangle(), t_end=t_end))
+    ns, _, ms_per_sim_s = per_plant_step(lambda t_end: fl.track(plant, ctrl, fl.Triangle(), t_end_s=t_end))
     info.append({"what": "the same adaptive loop recording every sample (fl.track's default)",
                  "measured": f"{ns:.0f} ns per plant step ({ms_per_sim_s:.2f} ms per sim s)",
                  "ns_per_plant_step": ns, "ms_per_sim_second": ms_per_sim_s})

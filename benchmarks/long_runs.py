@@ -74,7 +74,7 @@ def main(argv=None) -> int:
                 t0 = time.perf_counter()
                 row = {"loop": loop, "reference": name, "seed": seed}
                 try:
-                    r = fl.track(plant, ctrl, make(seed), t_end=t_end, record_every=10_000, **kw)
+                    r = fl.track(plant, ctrl, make(seed), t_end_s=t_end, record_every=10_000, **kw)
                     e = r.estimates
                     row.update(ok=True, rms_last_tenth_m=r.rms(0.9 * t_end), max_error_m=float(np.abs(r.error).max()),
                                **{f"{k}_range": [float(e[k].min()), float(e[k].max())]

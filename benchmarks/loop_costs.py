@@ -15,9 +15,9 @@ import frictionlab as fl
 
 def main():
     plant, ref = fl.Plant.paper(), fl.Triangle()
-    runs = {"adaptive": lambda t: fl.track(plant, fl.AdaptiveGMS.paper(), ref, t_end=t, record_every=1000),
-            "recorded": lambda t: fl.track(plant, fl.AdaptiveGMS.paper(), ref, t_end=t),
-            "pd": lambda t: fl.track(plant, fl.PID.paper_pd(), ref, t_end=t, record_every=1000)}
+    runs = {"adaptive": lambda t: fl.track(plant, fl.AdaptiveGMS.paper(), ref, t_end_s=t, record_every=1000),
+            "recorded": lambda t: fl.track(plant, fl.AdaptiveGMS.paper(), ref, t_end_s=t),
+            "pd": lambda t: fl.track(plant, fl.PID.paper_pd(), ref, t_end_s=t, record_every=1000)}
     times = {k: {0.5: [], 2.5: []} for k in runs}
     for run in runs.values():
         run(0.5), run(2.5)

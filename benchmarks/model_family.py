@@ -58,7 +58,7 @@ def main():
                 else:
                     ctrl = make()
                 try:
-                    r = fl.track(plant, ctrl, fl.Triangle(), t_end=4.0, **kw)
+                    r = fl.track(plant, ctrl, fl.Triangle(), t_end_s=4.0, **kw)
                     cells.append(f"{r.rms_second_half():.2e}")
                 except fl.SimulationError as e:
                     cells.append(f"blew up ({str(e)[:40]}…)")

@@ -60,7 +60,7 @@ def compare(adapt_s: float):
             row = {"loop": loop_name, "reference": ref_name}
             for c_name, c in controllers.items():
                 try:
-                    r = fl.track(PLANT, c, ref, t_end=t_end, record_every=1, **loop)
+                    r = fl.track(PLANT, c, ref, t_end_s=t_end, record_every=1, **loop)
                     half = r.time >= 0.5 * t_end
                     row[c_name] = {"rms_m": r.rms_second_half(), "max_m": float(np.abs(r.error[half]).max()),
                                    "u_max_n": float(np.abs(r.u).max()),
@@ -88,7 +88,7 @@ def hunting(t_end: float = 20.0):
                  sensing=fl.Sensing(encoder_resolution_m=1e-7, velocity=DIFF))}
     for name, loop in loops.items():
         for c_name, c in HUNTING_CONTROLLERS.items():
-            r = fl.track(PLANT, c, fl.Step(1e-4), t_end=t_end, record_every=1, **loop)
+            r = fl.track(PLANT, c, fl.Step(1e-4), t_end_s=t_end, record_every=1, **loop)
             half = r.time >= 0.5 * t_end
             stick = r.plant_sticking[0][half]
             breakaways = int(np.sum(stick[:-1] & ~stick[1:]))

@@ -57,7 +57,7 @@ def main(argv=None) -> int:
         ctrls = {"PID": fl.PID.paper_pid(), f"adaptive (after {adapt_s:g} s)": adapted,
                  "model-based (identified)": fl.ModelBased.from_plant(ident.plant()),
                  "model-based (hidden, true)": fl.ModelBased.from_plant(HIDDEN), "oracle": fl.Oracle()}
-        rows.append((loop_name, {k: fl.track(HIDDEN, c, fl.Triangle(), t_end=4.0, sensing=sensing).rms_second_half()
+        rows.append((loop_name, {k: fl.track(HIDDEN, c, fl.Triangle(), t_end_s=4.0, sensing=sensing).rms_second_half()
                                  for k, c in ctrls.items()}))
     names = list(rows[0][1])
     print("4. triangle, RMS error over the second half [m]:")

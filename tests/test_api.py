@@ -12,7 +12,7 @@ def _results():
     sim = fl.simulate(PLANT, fl.ForceProfile([0, 0.02, 0.04], [1.2, -1.2, 0.0]), log_switches=10)
     t = np.linspace(0, 0.1, 101)
     motion = fl.simulate_motion(fl.GMS.paper(), t, 1e-3 * t)
-    tracking = fl.track(PLANT, fl.PID.paper_pd(), fl.Step(1e-4), t_end=0.05)
+    tracking = fl.track(PLANT, fl.PID.paper_pd(), fl.Step(1e-4), t_end_s=0.05)
     return {"simulation": sim, "motion": motion, "tracking": tracking, "switches": sim.switches}
 
 
@@ -77,7 +77,7 @@ def test_plot_takes_ax_everywhere(name, n_axes):
 
 
 def test_rms_takes_times():
-    r = fl.track(PLANT, fl.PID.paper_pd(), fl.Step(1e-4), t_end=0.5)
+    r = fl.track(PLANT, fl.PID.paper_pd(), fl.Step(1e-4), t_end_s=0.5)
     e, t = r.error, r.time
     assert r.rms() == pytest.approx(np.sqrt(np.mean(e ** 2)), rel=1e-15)
     assert r.rms(0.1, 0.2) == pytest.approx(np.sqrt(np.mean(e[(t >= 0.1 - 1e-12) & (t < 0.2 - 1e-12)] ** 2)), rel=1e-15)

@@ -10,7 +10,7 @@ PLANT = fl.Plant.paper()
 
 @pytest.fixture(scope="module")
 def triangle():
-    return {name: fl.track(PLANT, c, fl.Triangle(), t_end=3.0).rms_second_half()
+    return {name: fl.track(PLANT, c, fl.Triangle(), t_end_s=3.0).rms_second_half()
             for name, c in [("pd", fl.PID.paper_pd()), ("pid", fl.PID.paper_pid()), ("oracle", fl.Oracle())]}
 
 
@@ -26,7 +26,7 @@ def test_triangle_ordering(triangle):
 
 def test_adaptive_after_convergence_beats_pid_fivefold_on_the_triangle(triangle, adapted):
     ctrl, _ = adapted
-    rms = fl.track(PLANT, ctrl, fl.Triangle(), t_end=3.0).rms_second_half()
+    rms = fl.track(PLANT, ctrl, fl.Triangle(), t_end_s=3.0).rms_second_half()
     assert rms * 5 <= triangle["pid"], (rms, triangle["pid"])
 
 
@@ -46,7 +46,7 @@ def test_multisine_error_falls_by_40_percent_and_lyapunov_never_exceeds_its_star
 
 def test_steady_state_error_after_steps(adapted):
     ctrl, _ = adapted
-    runs = {n: fl.track(PLANT, c, fl.Step(1e-4), t_end=2.0)
+    runs = {n: fl.track(PLANT, c, fl.Step(1e-4), t_end_s=2.0)
             for n, c in [("pd", fl.PID.paper_pd()), ("pid", fl.PID.paper_pid()), ("adaptive", ctrl)]}
 
     def mean_abs(r, a, b):
@@ -71,7 +71,7 @@ def test_estimator_states_follow_the_estimated_model():
     k0 = (4e4, 3e4, 2e4, 1e4)  # far from the plant's k, and frozen
     c = fl.AdaptiveGMS(gamma_slip=1e-30, gamma_stick=1e-30, gamma_m=1e-30, gamma_delta=1e-30,
                        initial_stiffness_n_per_m=k0)
-    r = fl.track(PLANT, c, fl.Triangle(speed_m_per_s=1e-3, half_period_s=0.2), t_end=0.8)
+    r = fl.track(PLANT, c, fl.Triangle(speed_m_per_s=1e-3, half_period_s=0.2), t_end_s=0.8)
     beta = np.array([0.3, 0, 0, 0]) / 4
     lo, hi = c.speed_interval_m_per_s
     defl, slip, f_prev = np.zeros(4), np.zeros(4, int), np.zeros(4)
@@ -104,7 +104,7 @@ def test_estimator_states_follow_the_estimated_model():
 ])
 def test_bad_gains_are_named(kw, needle):
     with pytest.raises(ValueError, match=needle):
-        fl.track(PLANT, fl.AdaptiveGMS(**kw), fl.Step(), t_end=0.01)
+        fl.track(PLANT, fl.AdaptiveGMS(**kw), fl.Step(), t_end_s=0.01)
 
 
 @pytest.mark.parametrize("make", [
@@ -148,13 +148,13 @@ def test_the_core_derives_the_gains_as_documented(c):
 
 def test_bad_pid_and_references():
     with pytest.raises(fl.ParameterError, match="kp"):
-        fl.track(PLANT, fl.PID(kp=-1, ki=0, kd=0), fl.Step(), t_end=0.01)
+        fl.track(PLANT, fl.PID(kp=-1, ki=0, kd=0), fl.Step(), t_end_s=0.01)
     with pytest.raises(fl.InputError, match="accel"):
-        fl.track(PLANT, fl.PID.paper_pd(), fl.Triangle(accel_m_per_s2=1e-4), t_end=0.1)
+        fl.track(PLANT, fl.PID.paper_pd(), fl.Triangle(accel_m_per_s2=1e-4), t_end_s=0.1)
     with pytest.raises(fl.InputError, match="t_end"):
-        fl.track(PLANT, fl.PID.paper_pd(), fl.Step(), t_end=0.0)
+        fl.track(PLANT, fl.PID.paper_pd(), fl.Step(), t_end_s=0.0)
     with pytest.raises(fl.InputError, match="sample"):
-        fl.track(PLANT, fl.PID.paper_pd(), fl.Step(), t_end=0.1, sample_s=-1)
+        fl.track(PLANT, fl.PID.paper_pd(), fl.Step(), t_end_s=0.1, sample_s=-1)
 
 
 def test_unstable_controller_stops_with_the_time():
@@ -162,18 +162,18 @@ def test_unstable_controller_stops_with_the_time():
     # blew up here before the estimates were projected onto their known set; now it stays bounded.)
     with pytest.warns(fl.StabilityWarning):
         with pytest.raises(fl.SimulationError, match="t = 0.0026"):
-            fl.track(PLANT, fl.AdaptiveGMS(kappa=2e4), fl.Multisine(), t_end=5.0)
-    r = fl.track(PLANT, fl.AdaptiveGMS(gamma_slip=1e9), fl.Multisine(), t_end=5.0, record_every=100)
+            fl.track(PLANT, fl.AdaptiveGMS(kappa=2e4), fl.Multisine(), t_end_s=5.0)
+    r = fl.track(PLANT, fl.AdaptiveGMS(gamma_slip=1e9), fl.Multisine(), t_end_s=5.0, record_every=100)
     assert np.abs(r.error).max() < 1e-5
 
 
 def test_recorded_reference_matches_the_analytic_one():
     tri = fl.Triangle()
-    r1 = fl.track(PLANT, fl.PID.paper_pid(), tri, t_end=1.0, record_every=10)
+    r1 = fl.track(PLANT, fl.PID.paper_pid(), tri, t_end_s=1.0, record_every=10)
     t = np.linspace(0, 1.0, 20001)
     from frictionlab import _core  # noqa: F401  (the analytic reference sampled through a PID-free run)
     x = np.interp(t, r1.time, r1.x_ref)
-    r2 = fl.track(PLANT, fl.PID.paper_pid(), fl.Recorded(t, x), t_end=1.0, record_every=10)
+    r2 = fl.track(PLANT, fl.PID.paper_pid(), fl.Recorded(t, x), t_end_s=1.0, record_every=10)
     assert np.abs(r2.x_ref - r1.x_ref).max() < 1e-8
 
 
@@ -239,8 +239,8 @@ def test_adapt_in_stages_joins_runs_and_keeps_the_controllers_gains():
 
 
 def test_plant_steps_count_the_integrators_steps():
-    coarse = fl.track(PLANT, fl.PID.paper_pd(), fl.Triangle(), t_end=0.5, record_every=100)
-    fine = fl.track(PLANT, fl.PID.paper_pd(), fl.Triangle(), t_end=0.5, dt=1e-5, record_every=100)
+    coarse = fl.track(PLANT, fl.PID.paper_pd(), fl.Triangle(), t_end_s=0.5, record_every=100)
+    fine = fl.track(PLANT, fl.PID.paper_pd(), fl.Triangle(), t_end_s=0.5, dt_s=1e-5, record_every=100)
     samples = 5_000
     # one step per sample, and more at located switches; ten per sample with dt = Ts/10
     assert samples <= coarse.plant_steps < 1.1 * samples
@@ -248,7 +248,7 @@ def test_plant_steps_count_the_integrators_steps():
 
 
 def test_a_closed_loop_records_the_plants_block_forces_as_an_open_loop_run_does():
-    r = fl.track(PLANT, fl.PID.paper_pd(), fl.Triangle(), t_end=0.6, record_every=7)
+    r = fl.track(PLANT, fl.PID.paper_pd(), fl.Triangle(), t_end_s=0.6, record_every=7)
     assert r.plant_block_forces.shape == (4, len(r.time))
     np.testing.assert_allclose(r.plant_block_forces.sum(axis=0), r.friction, rtol=0, atol=1e-12)
     # a sticking block's force is within its threshold, a slipping one's at most alpha_i F_S (Lemma 1)
@@ -258,7 +258,7 @@ def test_a_closed_loop_records_the_plants_block_forces_as_an_open_loop_run_does(
 def test_a_recorded_run_is_one_buffer_of_contiguous_columns():
     """Every recorded signal is a contiguous view into the one buffer Rust filled (no copy, no
     per-sample Python), each as long as the run's samples; V too, completed in place by the truth room."""
-    r = fl.track(PLANT, fl.AdaptiveGMS.paper(), fl.Triangle(), t_end=0.0503, record_every=2)
+    r = fl.track(PLANT, fl.AdaptiveGMS.paper(), fl.Triangle(), t_end_s=0.0503, record_every=2)
     n = len(r.time)
     assert n == 503 // 2 + 2  # every 2nd sample from the first, and the last (t = 0.0503 s)
     assert r.time[-1] == 0.0503 and r.time[1] == 2e-4

@@ -185,7 +185,7 @@ def test_simulate_converges_at_fourth_order_to_the_independent_solution(the_push
     steps = ((2e-4, 0.2), (1e-4, 0.1), (5e-5, 0.05), (2.5e-5, 0.025))   # (dt, max |lambda| h), halved
     errors, force_errors = [], []
     for dt, c in steps:
-        r = fl.simulate(plant, fl.ForceProfile(tk, uk), dt=dt, max_rate_times_step=c)
+        r = fl.simulate(plant, fl.ForceProfile(tk, uk), dt_s=dt, max_rate_times_step=c)
         errors.append(np.max(np.abs(r.x - states[:, 0])))
         force_errors.append(np.max(np.abs(r.friction - forces)) / np.max(np.abs(forces)))
     order = np.polyfit(np.log2([s[0] for s in steps]), np.log2(errors), 1)[0]

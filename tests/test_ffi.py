@@ -59,7 +59,7 @@ def test_every_misuse_from_c_gets_a_status(library, tmp_path):
 def test_the_c_called_compensator_is_the_simulated_one_to_the_last_bit(library, tmp_path, sensing):
     """fl.track's recorded measurement stream, replayed through the C ABI, gives the very forces the
     simulation's compensator commanded."""
-    r = fl.track(fl.Plant.paper(), fl.AdaptiveGMS.paper(), fl.Triangle(), t_end=2.0, sensing=sensing)
+    r = fl.track(fl.Plant.paper(), fl.AdaptiveGMS.paper(), fl.Triangle(), t_end_s=2.0, sensing=sensing)
     stream = np.column_stack([r.time, r.x_measured, r.v_measured, r.x_ref, r.v_ref, r.a_ref])
     csv = tmp_path / "stream.csv"
     np.savetxt(csv, stream, delimiter=",", header="t,x,v,x_ref,v_ref,a_ref", comments="", fmt="%.17g")

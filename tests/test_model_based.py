@@ -19,7 +19,7 @@ def adapted():
 
 
 def test_with_the_true_model_it_beats_the_adaptive_compensator_and_matches_the_oracle(adapted):
-    rms = {name: fl.track(PLANT, c, fl.Triangle(), t_end=4.0).rms_second_half() for name, c in
+    rms = {name: fl.track(PLANT, c, fl.Triangle(), t_end_s=4.0).rms_second_half() for name, c in
            [("adaptive", adapted), ("oracle", fl.Oracle()), ("model-based", fl.ModelBased.from_plant(PLANT))]}
     # measured: 6.8e-8, 7.3e-9 and 4.5e-11 m: reading the model at each sample's middle beats the oracle,
     # which holds the friction of the sample's start
@@ -28,7 +28,7 @@ def test_with_the_true_model_it_beats_the_adaptive_compensator_and_matches_the_o
 
 
 def test_with_a_10_nm_encoder_the_desired_drive_stays_near_the_oracle(adapted):
-    rms = {name: fl.track(PLANT, c, fl.Triangle(), t_end=4.0, **ENCODER).rms_second_half() for name, c in
+    rms = {name: fl.track(PLANT, c, fl.Triangle(), t_end_s=4.0, **ENCODER).rms_second_half() for name, c in
            [("adaptive", adapted), ("oracle", fl.Oracle()),
             ("desired", fl.ModelBased.from_plant(PLANT)),
             ("measured", fl.ModelBased.from_plant(PLANT, follow="measured"))]}
@@ -44,7 +44,7 @@ def test_a_wrong_model_costs_what_its_friction_error_costs():
                   stribeck=fl.ExponentialStribeck(coulomb_n=0.1, static_n=0.525,
                                                   stribeck_velocity_m_per_s=f.stribeck.stribeck_velocity_m_per_s,
                                                   shape=f.stribeck.shape))
-    rms = [fl.track(PLANT, c, fl.Triangle(), t_end=4.0).rms_second_half()
+    rms = [fl.track(PLANT, c, fl.Triangle(), t_end_s=4.0).rms_second_half()
            for c in (fl.ModelBased.from_plant(PLANT), fl.ModelBased(friction=half), fl.PID.paper_pd())]
     assert rms[0] < rms[1] < rms[2]
 

@@ -67,11 +67,11 @@ def test_an_unknown_model_lists_the_known_ones():
 def test_every_model_is_a_plant_in_closed_loop_and_in_batches(model):
     plant = fl.Plant(1.0, model)
     for c in (fl.PID.paper_pid(), fl.ModelBased.from_plant(plant), fl.Oracle()):
-        r = fl.track(plant, c, fl.Triangle(), t_end=1.0, record_every=10)
+        r = fl.track(plant, c, fl.Triangle(), t_end_s=1.0, record_every=10)
         assert np.all(np.isfinite(r.x)) and r.rms() < 1e-3
     # the model-based compensator with the true model tracks far better than PID
-    pid = fl.track(plant, fl.PID.paper_pid(), fl.Triangle(), t_end=2.0).rms_second_half()
-    mb = fl.track(plant, fl.ModelBased.from_plant(plant), fl.Triangle(), t_end=2.0).rms_second_half()
+    pid = fl.track(plant, fl.PID.paper_pid(), fl.Triangle(), t_end_s=2.0).rms_second_half()
+    mb = fl.track(plant, fl.ModelBased.from_plant(plant), fl.Triangle(), t_end_s=2.0).rms_second_half()
     assert mb < pid / 10, (mb, pid)
     runs = fl.simulate_batch([plant, fl.Plant.paper()], fl.ForceProfile([0, 0.2, 0.4], [1.6, -1.6, 0.0]))
     alone = fl.simulate(plant, fl.ForceProfile([0, 0.2, 0.4], [1.6, -1.6, 0.0]))
@@ -157,10 +157,10 @@ def test_the_static_model_holds_a_force_below_stiction_in_closed_loop_and_open_l
 
 def test_the_lugre_observer_compensates_a_lugre_plant_and_its_gain_helps():
     plant = fl.Plant(1.0, fl.LuGre.benchmark())
-    pid = fl.track(plant, fl.PID.paper_pid(), fl.Triangle(), t_end=2.0).rms_second_half()
+    pid = fl.track(plant, fl.PID.paper_pid(), fl.Triangle(), t_end_s=2.0).rms_second_half()
     open_loop = fl.track(plant, fl.LuGreObserver.from_plant(plant, observer_gain_per_s=0.0), fl.Triangle(),
-                         t_end=2.0).rms_second_half()
-    observer = fl.track(plant, fl.LuGreObserver.from_plant(plant), fl.Triangle(), t_end=2.0).rms_second_half()
+                         t_end_s=2.0).rms_second_half()
+    observer = fl.track(plant, fl.LuGreObserver.from_plant(plant), fl.Triangle(), t_end_s=2.0).rms_second_half()
     # measured: PID 1.5e-5 m, k = 0 3.6e-8 m, k = 1000 1/s 2.5e-9 m
     assert observer < open_loop / 5 < pid / 100, (observer, open_loop, pid)
     with pytest.raises(TypeError, match="runs a frictionlab.LuGre"):
@@ -186,7 +186,7 @@ def test_track_runs_the_lugre_observer_from_a_parameter_file(tmp_path, capsys):
 
 def test_the_static_model_under_a_pulled_spring_sticks_until_the_spring_reaches_stiction():
     plant = fl.Plant(1.0, fl.StaticFriction(stribeck=CURVE))
-    r = fl.simulate_feedback(plant, kp=2.0, target_speed_m_per_s=0.1, t_end=20.0, record_every=10)
+    r = fl.simulate_feedback(plant, kp=2.0, target_speed_m_per_s=0.1, t_end_s=20.0, record_every=10)
     # the spring force 2 (0.1 t - x) reaches F_S = 1.5 N at t = 7.5 s; until then x = 0 exactly
     before = r.time < 7.5 - 1e-9
     assert np.all(r.x[before] == 0.0) and np.all(r.friction[before] == pytest.approx(0.2 * r.time[before]))
@@ -235,7 +235,7 @@ def test_the_example_parameter_files_load_and_run(name, kind):
 
     plant = load_plant(Path(__file__).parent.parent / "examples" / "params" / f"{name}.toml")
     assert plant.friction.kind == kind
-    r = fl.track(plant, fl.PID.paper_pid(), fl.Triangle(), t_end=0.5, record_every=10)
+    r = fl.track(plant, fl.PID.paper_pid(), fl.Triangle(), t_end_s=0.5, record_every=10)
     assert np.all(np.isfinite(r.x))
     if name == "lugre-1995":
         assert plant.friction == fl.LuGre.benchmark()

@@ -38,7 +38,7 @@ def test_any_parameters_either_work_or_raise_a_named_value_error(k, a, c, fc, fs
         return
     assert all(math.isfinite(v) and v > 0 for v in (plant.mass_kg, c, fc))
     try:
-        r = fl.simulate(plant, 0.5, t_end=0.01)
+        r = fl.simulate(plant, 0.5, t_end_s=0.01)
     except fl.SimulationError as e:
         # valid but absurd values (say m = 1e-302 kg) may blow up: then the error must say when
         assert "non-finite at t = " in str(e)
@@ -53,7 +53,7 @@ forces = st.one_of(st.floats(-5.0, 5.0), st.sampled_from([float("nan"), float("i
 @given(st.lists(times, min_size=1, max_size=6), st.lists(forces, min_size=1, max_size=6))
 def test_any_profile_either_runs_or_raises_a_named_input_error(t, u):
     try:
-        r = fl.simulate(fl.Plant.paper(), fl.ForceProfile(t, u), dt=1e-3)
+        r = fl.simulate(fl.Plant.paper(), fl.ForceProfile(t, u), dt_s=1e-3)
     except fl.InputError as e:
         assert str(e).startswith("invalid ")
     except fl.SimulationError as e:
@@ -67,4 +67,4 @@ def test_absurd_durations_are_refused_not_run():
     with pytest.raises(fl.InputError, match="max_steps"):
         fl.simulate(fl.Plant.paper(), fl.ForceProfile([0.0, 1e308], [0.0, 0.0]))
     with pytest.raises(fl.InputError, match="max_steps"):
-        fl.simulate(fl.Plant.paper(), 0.0, t_end=10.0, max_steps=1000)
+        fl.simulate(fl.Plant.paper(), 0.0, t_end_s=10.0, max_steps=1000)

@@ -35,8 +35,8 @@ def test_a_design_field_of_the_wrong_type_is_a_type_error_naming_it():
 
 def test_u_max_none_and_inf_are_the_same_unlimited_compensator():
     assert math.isinf(fl.AdaptiveGMS().u_max_n)
-    r1 = fl.track(fl.Plant.paper(), fl.AdaptiveGMS(u_max_n=None), fl.Triangle(), t_end=0.05)
-    r2 = fl.track(fl.Plant.paper(), fl.AdaptiveGMS(), fl.Triangle(), t_end=0.05)
+    r1 = fl.track(fl.Plant.paper(), fl.AdaptiveGMS(u_max_n=None), fl.Triangle(), t_end_s=0.05)
+    r2 = fl.track(fl.Plant.paper(), fl.AdaptiveGMS(), fl.Triangle(), t_end_s=0.05)
     assert (r1.u == r2.u).all()
 
 

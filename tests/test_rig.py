@@ -54,7 +54,7 @@ def test_mass_and_friction_from_a_pid_loop_behind_a_10_nm_encoder(rig_data):
     assert lo < r.mass_kg < hi and (hi - lo) < 0.02 * r.mass_kg
     assert set(r.intervals) == set(r.pinned) and "k_1" in r.intervals and "sigma_S" in r.intervals
     # the identified model compensates the hidden plant far better than PID, within 2x of the oracle
-    rms = [fl.track(HIDDEN, c, fl.Triangle(), t_end=2.0).rms_second_half()
+    rms = [fl.track(HIDDEN, c, fl.Triangle(), t_end_s=2.0).rms_second_half()
            for c in (fl.ModelBased.from_plant(r.plant()), fl.Oracle(), fl.PID.paper_pid())]
     assert rms[0] < 2 * rms[1] < rms[2]
 

@@ -8,8 +8,8 @@ PLANT = fl.Plant.paper()
 
 
 def test_ideal_sensing_and_actuation_change_nothing():
-    base = fl.track(PLANT, fl.PID.paper_pid(), fl.Triangle(), t_end=0.4)
-    ideal = fl.track(PLANT, fl.PID.paper_pid(), fl.Triangle(), t_end=0.4, sensing=fl.Sensing(),
+    base = fl.track(PLANT, fl.PID.paper_pid(), fl.Triangle(), t_end_s=0.4)
+    ideal = fl.track(PLANT, fl.PID.paper_pid(), fl.Triangle(), t_end_s=0.4, sensing=fl.Sensing(),
                      actuation=fl.Actuation())
     for k in ("x", "v", "u", "friction"):
         np.testing.assert_array_equal(getattr(base, k), getattr(ideal, k))
@@ -19,7 +19,7 @@ def test_ideal_sensing_and_actuation_change_nothing():
 
 def test_the_controller_sees_the_encoder_and_the_plant_feels_the_actuator():
     q = 1e-8
-    r = fl.track(PLANT, fl.PID.paper_pd(), fl.Triangle(), t_end=0.3,
+    r = fl.track(PLANT, fl.PID.paper_pd(), fl.Triangle(), t_end_s=0.3,
                  sensing=fl.Sensing(encoder_resolution_m=q, velocity="difference"),
                  actuation=fl.Actuation(delay_samples=2, u_max_n=0.3, force_resolution_n=1e-3))
     # measured positions are whole counts, within half a count of the truth
@@ -37,7 +37,7 @@ def test_the_controller_sees_the_encoder_and_the_plant_feels_the_actuator():
 
 
 def test_noise_is_seeded():
-    run = lambda seed: fl.track(PLANT, fl.PID.paper_pd(), fl.Step(1e-4), t_end=0.05,  # noqa: E731
+    run = lambda seed: fl.track(PLANT, fl.PID.paper_pd(), fl.Step(1e-4), t_end_s=0.05,  # noqa: E731
                                 sensing=fl.Sensing(position_noise_m=2e-9, seed=seed))
     a, b, c = run(1), run(1), run(2)
     np.testing.assert_array_equal(a.x_measured, b.x_measured)
@@ -103,8 +103,8 @@ def test_the_adaptive_compensator_stays_within_the_sampled_loops_slope_limit(nam
     uncapped = dataclasses.replace(fl.AdaptiveGMS.paper(), robust_slope_ratio=inf, mass_range_kg=(1e-6, inf),
                                    delta_max_n=inf, stiffness_max_n_per_m=inf, slip_force_max_n=inf)
     with pytest.raises(fl.SimulationError, match="blew up"):
-        fl.track(PLANT, uncapped, reference, t_end=t_end, record_every=1000, **loop)
-    r = fl.track(PLANT, fl.AdaptiveGMS.paper(), reference, t_end=t_end, record_every=100, **loop)
+        fl.track(PLANT, uncapped, reference, t_end_s=t_end, record_every=1000, **loop)
+    r = fl.track(PLANT, fl.AdaptiveGMS.paper(), reference, t_end_s=t_end, record_every=100, **loop)
     m, delta = r.estimates["m"], r.estimates["delta"]
     # the slope κ(1 + m̂) + Δ̂ η_Δ g never exceeds 0.5 m̂/T_s: the run stays bounded
     assert np.all(np.abs(r.error) < 1e-5), name
@@ -125,8 +125,8 @@ def test_projection_onto_the_known_set_keeps_a_noisy_loop_bounded():
     free = dataclasses.replace(ctrl, mass_range_kg=(1e-6, inf), delta_max_n=inf, stiffness_max_n_per_m=inf,
                                slip_force_max_n=inf)
     with pytest.raises(fl.SimulationError, match="blew up"):
-        fl.track(PLANT, free, fl.Multisine(seed=1), t_end=40.0, record_every=1000, **loop)
-    r = fl.track(PLANT, ctrl, fl.Multisine(seed=1), t_end=40.0, record_every=100, **loop)
+        fl.track(PLANT, free, fl.Multisine(seed=1), t_end_s=40.0, record_every=1000, **loop)
+    r = fl.track(PLANT, ctrl, fl.Multisine(seed=1), t_end_s=40.0, record_every=100, **loop)
     e = r.estimates
     assert ctrl.mass_range_kg[0] <= e["m"].min() and e["m"].max() <= ctrl.mass_range_kg[1]
     assert e["delta"].max() <= ctrl.delta_max_n
@@ -170,7 +170,7 @@ def test_the_sampled_loop_check_has_the_velocity_feedback_limit_of_the_derivatio
 def test_an_unstable_sampled_loop_is_named_before_and_when_it_blows_up():
     with pytest.warns(fl.StabilityWarning, match="kp = 40001.*0.01 s"):
         with pytest.raises(fl.SimulationError, match="blew up.*the sampled linear loop is unstable: kp = 40001"):
-            fl.track(PLANT, fl.AdaptiveGMS.paper(), fl.Step(), t_end=1.0, sample_s=0.01)
+            fl.track(PLANT, fl.AdaptiveGMS.paper(), fl.Step(), t_end_s=1.0, sample_s=0.01)
 
 
 def test_a_stable_loop_warns_of_nothing():
@@ -179,7 +179,7 @@ def test_a_stable_loop_warns_of_nothing():
     with warnings.catch_warnings():
         warnings.simplefilter("error", fl.StabilityWarning)
         for c in (fl.PID.paper_pd(), fl.PID.paper_pid(), fl.AdaptiveGMS.paper(), fl.Oracle()):
-            fl.track(PLANT, c, fl.Step(), t_end=0.01, actuation=fl.Actuation(delay_samples=1))
+            fl.track(PLANT, c, fl.Step(), t_end_s=0.01, actuation=fl.Actuation(delay_samples=1))
 
 
 def test_the_adaptive_laws_pause_while_the_drive_saturates():
@@ -192,8 +192,8 @@ def test_the_adaptive_laws_pause_while_the_drive_saturates():
     assert np.mean(np.abs(run.u_command) > 0.7) > 0.01  # it did saturate
     assert blind.estimates["delta_n"] > 0.05 > 0.01 > told.estimates["delta_n"]
     with pytest.warns(fl.SaturationWarning):
-        rms_blind = fl.track(PLANT, blind, fl.Triangle(), t_end=4.0, actuation=act).rms_second_half()
-    rms_told = fl.track(PLANT, told, fl.Triangle(), t_end=4.0, actuation=act).rms_second_half()
+        rms_blind = fl.track(PLANT, blind, fl.Triangle(), t_end_s=4.0, actuation=act).rms_second_half()
+    rms_told = fl.track(PLANT, told, fl.Triangle(), t_end_s=4.0, actuation=act).rms_second_half()
     assert rms_told < 1e-7 < 3e-7 < rms_blind, (rms_told, rms_blind)
     with pytest.raises(fl.ParameterError, match="u_max_n"):
         fl.AdaptiveGMS(u_max_n=0.0)
@@ -208,4 +208,4 @@ def test_the_track_command_tells_the_adaptive_compensator_the_drive_limit(tmp_pa
     assert "warning" not in capsys.readouterr().err
     # the same run in Python, the compensator not told: the warning the CLI avoids
     with pytest.warns(fl.SaturationWarning):
-        fl.track(PLANT, fl.AdaptiveGMS.paper(), fl.Triangle(), t_end=0.2, actuation=fl.Actuation(u_max_n=0.7))
+        fl.track(PLANT, fl.AdaptiveGMS.paper(), fl.Triangle(), t_end_s=0.2, actuation=fl.Actuation(u_max_n=0.7))

@@ -24,10 +24,10 @@ def test_fourth_order_against_the_independent_reference(reversal_profile):
     plant = fl.Plant.paper()
     x_ref, _ = solve_ivp_zoh(plant, t, u)
     dts = np.array([4e-4, 2e-4, 1e-4])
-    errs = [np.abs(fl.simulate(plant, (t, u), dt=dt).x - x_ref).max() for dt in dts]
+    errs = [np.abs(fl.simulate(plant, (t, u), dt_s=dt).x - x_ref).max() for dt in dts]
     order = np.polyfit(np.log(dts), np.log(errs), 1)[0]
     assert order > 3.5, (errs, order)
-    naive = np.abs(fl.simulate(plant, (t, u), dt=1e-4, switching="step-end").x - x_ref).max()
+    naive = np.abs(fl.simulate(plant, (t, u), dt_s=1e-4, switching="step-end").x - x_ref).max()
     assert naive > 1e4 * errs[-1]
 
 
@@ -35,23 +35,23 @@ def test_pure_python_loop_agrees_with_the_naive_core_mode(reversal_profile):
     t, u = reversal_profile
     plant = fl.Plant.paper()
     x_py, _ = python_rk4_zoh(plant, t, u, dt=2e-4)
-    x_core = fl.simulate(plant, (t, u), dt=2e-4, switching="step-end").x
+    x_core = fl.simulate(plant, (t, u), dt_s=2e-4, switching="step-end").x
     np.testing.assert_allclose(x_core, x_py, atol=1e-12)
 
 
 def test_callable_and_constant_forces():
     plant = fl.Plant.paper()
-    r = fl.simulate(plant, lambda t: 1.3 * np.sin(2 * np.pi * 6 * t), t_end=0.5, dt=1e-4, record_every=10)
+    r = fl.simulate(plant, lambda t: 1.3 * np.sin(2 * np.pi * 6 * t), t_end_s=0.5, dt_s=1e-4, record_every=10)
     assert r.time[0] == 0.0 and r.time[-1] == 0.5
     np.testing.assert_allclose(np.diff(r.time), 1e-3, rtol=1e-9)
     assert r.breakaway_counts.sum() >= 8
     # an undamped presliding spring overshoots a step to twice its force. The threshold falls with
     # speed (alpha_i s(v)): 0.1 N peaks at 8 µm, 0.08 N on block 1, and at most 0.63 mm/s, where
     # block 1's threshold is still 0.16 N, so nothing breaks away (0.2 N would break block 1)
-    c = fl.simulate(plant, 0.1, t_end=0.1)
+    c = fl.simulate(plant, 0.1, t_end_s=0.1)
     assert c.breakaway_counts.sum() == 0
     assert c.x.max() == pytest.approx(2 * 0.1 / 25e3, rel=1e-6)
-    assert fl.simulate(plant, 0.2, t_end=0.1).breakaway_counts[0] == 1
+    assert fl.simulate(plant, 0.2, t_end_s=0.1).breakaway_counts[0] == 1
 
 
 def test_record_every_keeps_the_last_sample(reversal_profile):
@@ -73,16 +73,16 @@ def test_switch_log_matches_counts(reversal_profile):
 
 def test_initial_state_and_its_validation():
     plant = fl.Plant.paper()
-    r = fl.simulate(plant, 0.0, t_end=0.05, initial=fl.InitialState(x_m=1e-6, v_m_per_s=1e-3))
+    r = fl.simulate(plant, 0.0, t_end_s=0.05, initial=fl.InitialState(x_m=1e-6, v_m_per_s=1e-3))
     assert r.x[0] == 1e-6 and r.v[0] == 1e-3
     with pytest.raises(fl.InputError, match=r"initial forces\[0\]"):
-        fl.simulate(plant, 0.0, t_end=0.05, initial=fl.InitialState(block_forces_n=[1.0, 0, 0, 0]))
+        fl.simulate(plant, 0.0, t_end_s=0.05, initial=fl.InitialState(block_forces_n=[1.0, 0, 0, 0]))
     with pytest.raises(fl.InputError, match="initial forces"):
-        fl.simulate(plant, 0.0, t_end=0.05, initial=fl.InitialState(block_forces_n=[0.0]))
+        fl.simulate(plant, 0.0, t_end_s=0.05, initial=fl.InitialState(block_forces_n=[0.0]))
 
 
 @pytest.mark.parametrize("kw, needle", [
-    (dict(dt=0.0), "invalid dt"), (dict(dt=-1e-4), "invalid dt"), (dict(dt=float("nan")), "invalid dt"),
+    (dict(dt_s=0.0), "invalid dt"), (dict(dt_s=-1e-4), "invalid dt"), (dict(dt_s=float("nan")), "invalid dt"),
     (dict(record_every=0), "record_every"), (dict(switching="magic"), "switching"),
 ])
 def test_bad_options(kw, needle):
@@ -109,20 +109,20 @@ def test_force_function_errors_propagate():
             raise KeyError("boom")
         return 0.0
     with pytest.raises(KeyError, match="boom"):
-        fl.simulate(fl.Plant.paper(), bad, t_end=0.02)
+        fl.simulate(fl.Plant.paper(), bad, t_end_s=0.02)
     with pytest.raises(fl.InputError, match="u\\(t\\) returned NaN"):
-        fl.simulate(fl.Plant.paper(), lambda t: float("nan") if t > 0.01 else 0.0, t_end=0.02)
+        fl.simulate(fl.Plant.paper(), lambda t: float("nan") if t > 0.01 else 0.0, t_end_s=0.02)
     with pytest.raises(fl.InputError, match="t_end"):
         fl.simulate(fl.Plant.paper(), lambda t: 0.0)
 
 
 def test_blow_up_says_when():
     with pytest.raises(fl.SimulationError, match=r"non-finite at t = \d"):
-        fl.simulate(fl.Plant.paper(), lambda t: float(np.exp(800.0 * t)), t_end=1.0)
+        fl.simulate(fl.Plant.paper(), lambda t: float(np.exp(800.0 * t)), t_end_s=1.0)
     curve = fl.PolynomialStribeck([1.0, -1000.0])
     plant = fl.Plant(1.0, fl.GMS([1e4], [1.0], 24.0, curve))
     with pytest.raises(fl.SimulationError, match="Stribeck curve is not positive"):
-        fl.simulate(plant, 3.0, t_end=1.0)
+        fl.simulate(plant, 3.0, t_end_s=1.0)
 
 
 def test_result_helpers(tmp_path, reversal_profile):

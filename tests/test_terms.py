@@ -49,8 +49,8 @@ def test_a_parameter_file_round_trips_its_terms_and_refuses_an_unknown_one(tmp_p
 def test_the_model_based_compensator_with_the_plants_position_map_removes_its_ripple():
     ripple = fl.Terms(map_period_m=1e-3, map_cos_n=[0.1], map_sin_n=[0.05])
     plant = fl.Plant(1.0, fl.WithTerms(fl.GMS.paper(), ripple))
-    without = fl.track(plant, fl.ModelBased.from_plant(fl.Plant.paper()), fl.Triangle(), t_end=1.0)
-    with_map = fl.track(plant, fl.ModelBased.from_plant(plant), fl.Triangle(), t_end=1.0)
+    without = fl.track(plant, fl.ModelBased.from_plant(fl.Plant.paper()), fl.Triangle(), t_end_s=1.0)
+    with_map = fl.track(plant, fl.ModelBased.from_plant(plant), fl.Triangle(), t_end_s=1.0)
     assert with_map.rms() < without.rms() / 100, (with_map.rms(), without.rms())
 
 

@@ -1,6 +1,8 @@
 """The one place where user values become numbers, with an error that names the field and the value."""
 from __future__ import annotations
 
+import functools
+import warnings
 from typing import Tuple
 
 import numpy as np
@@ -45,3 +47,22 @@ def take(d, allowed, where: str) -> dict:
     if unknown:
         raise InputError(f"invalid {where}: unknown key {unknown[0]!r} (allowed: {', '.join(sorted(allowed))})")
     return d
+
+
+def renamed(**old_to_new):
+    """A function whose keywords ``old`` are now ``new`` (names carry their unit: ``t_end`` is
+    ``t_end_s``): the old name still works, with a DeprecationWarning; both at once is a TypeError."""
+    def wrap(f):
+        @functools.wraps(f)
+        def g(*args, **kwargs):
+            for old, new in old_to_new.items():
+                if old in kwargs:
+                    if new in kwargs:
+                        raise TypeError(f"{f.__name__}() got both {new}= and its old name {old}=")
+                    warnings.warn(f"{f.__name__}({old}=...) is deprecated: use {new}=...", DeprecationWarning,
+                                  stacklevel=2)
+                    kwargs[new] = kwargs.pop(old)
+            return f(*args, **kwargs)
+        g.renamed = dict(old_to_new)
+        return g
+    return wrap

@@ -13,6 +13,7 @@ import numpy as np
 
 from . import _core
 from ._errors import InputError, SaturationWarning, SimulationError, StabilityWarning
+from ._convert import renamed
 from .controllers import (CONTROLLERS, PID, AdaptiveGMS, Controller, ControllerEntry, LuGreObserver, ModelBased,
                           Oracle, make_controller)
 from .loop import Actuation, Sensing, sampled_loop_poles
@@ -64,8 +65,9 @@ def _truth(plant: Plant, c: AdaptiveGMS) -> Optional["_core.AdaptiveTruth"]:
     return _core.AdaptiveTruth.of_plant(plant._handle, c._handle, [float(b) for b in beta])
 
 
-def track(plant: Plant, controller: Controller, reference: Reference, *, t_end: float,
-          sample_s: float = DEFAULT_SAMPLE_S, dt: Optional[float] = None, record_every: int = 1,
+@renamed(t_end="t_end_s", dt="dt_s")
+def track(plant: Plant, controller: Controller, reference: Reference, *, t_end_s: float,
+          sample_s: float = DEFAULT_SAMPLE_S, dt_s: Optional[float] = None, record_every: int = 1,
           sensing: Optional[Sensing] = None, actuation: Optional[Actuation] = None,
           progress: bool = False, description: str = "") -> TrackingResult:
     """Run ``controller`` on ``plant`` following ``reference`` for ``t_end`` seconds.
@@ -79,7 +81,7 @@ def track(plant: Plant, controller: Controller, reference: Reference, *, t_end: 
     Examples
     --------
     >>> import frictionlab as fl
-    >>> r = fl.track(fl.Plant.paper(), fl.PID.paper_pd(), fl.Step(1e-4), t_end=0.5)
+    >>> r = fl.track(fl.Plant.paper(), fl.PID.paper_pd(), fl.Step(1e-4), t_end_s=0.5)
     >>> bool(1e-7 < abs(r.error[-1]) < 1e-4)    # PD keeps a steady-state error
     True
     """
@@ -93,8 +95,8 @@ def track(plant: Plant, controller: Controller, reference: Reference, *, t_end: 
         raise TypeError(f"invalid sensing = {sensing!r:.60}: expected a frictionlab.Sensing")
     if actuation is not None and not isinstance(actuation, Actuation):
         raise TypeError(f"invalid actuation = {actuation!r:.60}: expected a frictionlab.Actuation")
-    t_end = float(t_end)
-    dt = float(sample_s if dt is None else dt)
+    t_end = float(t_end_s)
+    dt = float(sample_s if dt_s is None else dt_s)
     truth = _truth(plant, controller) if isinstance(controller, AdaptiveGMS) else None
     bar = None
     cb = None
@@ -149,7 +151,7 @@ def adapt_first(plant: Plant, controller: AdaptiveGMS, seconds: float, *, refere
 
     Returns the controller carrying the learned estimates, and the adaptation run.
     """
-    run = track(plant, controller, reference or Multisine(), t_end=seconds, sample_s=sample_s,
+    run = track(plant, controller, reference or Multisine(), t_end_s=seconds, sample_s=sample_s,
                 record_every=max(1, int(round(1e-3 / sample_s))), sensing=sensing, actuation=actuation,
                 progress=progress, description="adapting")
     return replace(controller, estimates=run.final_estimates), run

@@ -153,7 +153,7 @@ class LuGreObserver:
     --------
     >>> import frictionlab as fl
     >>> plant = fl.Plant(1.0, fl.LuGre.benchmark())
-    >>> r = fl.track(plant, fl.LuGreObserver(plant.friction), fl.Triangle(), t_end=1.0)
+    >>> r = fl.track(plant, fl.LuGreObserver(plant.friction), fl.Triangle(), t_end_s=1.0)
     >>> bool(r.rms() < 1e-7)
     True
     """

@@ -506,7 +506,7 @@ class StaticFriction(_Registered):
     --------
     >>> import frictionlab as fl
     >>> m = fl.StaticFriction(stribeck=fl.ExponentialStribeck(1.0, 1.5, 1e-3, 2.0))
-    >>> r = fl.simulate(fl.Plant(1.0, m), 1.49, t_end=1.0)   # below F_S: it does not move
+    >>> r = fl.simulate(fl.Plant(1.0, m), 1.49, t_end_s=1.0)   # below F_S: it does not move
     >>> float(abs(r.x).max()), float(r.friction[-1])
     (0.0, 1.49)
     """

@@ -295,7 +295,7 @@ class TrackingResult(Columns):
         the first sample; through the last).
 
         >>> import numpy as np, frictionlab as fl
-        >>> r = fl.track(fl.Plant.paper(), fl.PID.paper_pd(), fl.Step(1e-4), t_end=0.5)
+        >>> r = fl.track(fl.Plant.paper(), fl.PID.paper_pd(), fl.Step(1e-4), t_end_s=0.5)
         >>> bool(r.rms(0.25) == np.sqrt(np.mean(r.error[r.time >= 0.25] ** 2)))
         True
 

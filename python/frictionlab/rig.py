@@ -116,6 +116,6 @@ def run_rig(plant, t_ref, x_ref, *, controller=None, sample_s: float = 1e-4, sen
 
     t_ref, x_ref = np.asarray(t_ref, float), np.asarray(x_ref, float)
     ctrl = PID.paper_pid() if controller is None else controller
-    r = track(plant, ctrl, Recorded(t_ref, x_ref), t_end=float(t_ref[-1]), sample_s=sample_s, sensing=sensing,
+    r = track(plant, ctrl, Recorded(t_ref, x_ref), t_end_s=float(t_ref[-1]), sample_s=sample_s, sensing=sensing,
               actuation=actuation)
     return r.time, r.x_measured, r.u_command, r

@@ -7,7 +7,7 @@ from typing import Callable, Optional, Sequence, Union
 import numpy as np
 
 from . import _core
-from ._convert import array
+from ._convert import array, renamed
 from ._errors import InputError
 from .models import FRICTION_MODELS, Plant, _Registered
 from .result import MotionResult, SimulationResult
@@ -81,7 +81,8 @@ class InitialState:
 Force = Union[ForceProfile, Callable[[float], float], float, tuple]
 
 
-def simulate(plant: Plant, force: Force, *, t_end: Optional[float] = None, dt: float = DEFAULT_DT_S,
+@renamed(t_end="t_end_s", dt="dt_s")
+def simulate(plant: Plant, force: Force, *, t_end_s: Optional[float] = None, dt_s: float = DEFAULT_DT_S,
              record_every: int = 1, initial: Optional[InitialState] = None, switching: str = "locate",
              log_switches: int = 0, max_steps: int = 1_000_000_000,
              max_rate_times_step: float = MAX_RATE_TIMES_STEP) -> SimulationResult:
@@ -93,9 +94,9 @@ def simulate(plant: Plant, force: Force, *, t_end: Optional[float] = None, dt: f
     force : ForceProfile, (t, u) tuple, callable or float
         A zero-order-hold profile (recorded at its own sample times, run ends at its last time);
         a function ``u(t)`` evaluated at the integrator's stage times; or a constant [N].
-    t_end : float, optional
+    t_end_s : float, optional
         End time [s]; required for a function or a constant, not allowed with a profile.
-    dt : float
+    dt_s : float
         Largest integration step [s]. Switches are located inside steps, so accuracy is
         fourth order in dt across stick-slip transitions.
     record_every : int
@@ -110,7 +111,7 @@ def simulate(plant: Plant, force: Force, *, t_end: Optional[float] = None, dt: f
         Refuse a run that would need more RK4 steps than this (a guard against a mistyped time).
     max_rate_times_step : float
         The largest ``|lambda| h`` of a step for a stiff model (the bristle models at speed), lambda its
-        fastest rate (default 0.5; in (0, 2.5]). Where this bound, not ``dt``, sets the step, it is the
+        fastest rate (default 0.5; in (0, 2.5]). Where this bound, not ``dt_s``, sets the step, it is the
         knob that refines the run. GMS's own integrator ignores it.
 
     Returns
@@ -129,28 +130,29 @@ def simulate(plant: Plant, force: Force, *, t_end: Optional[float] = None, dt: f
     if not isinstance(plant, Plant):
         raise InputError(f"invalid plant = {plant!r:.80}: expected a frictionlab.Plant")
     initial = initial or InitialState()
-    options = _core.RunOptions(dt=float(dt), record_every=int(record_every), switching=str(switching),
+    options = _core.RunOptions(dt=float(dt_s), record_every=int(record_every), switching=str(switching),
                                log_switches=int(log_switches), max_steps=int(max_steps),
                                max_rate_times_step=float(max_rate_times_step))
     start = _core.InitialState(float(initial.x_m), float(initial.v_m_per_s), initial._states())
     if isinstance(force, tuple) and len(force) == 2:
         force = ForceProfile(*force)
     if isinstance(force, ForceProfile):
-        if t_end is not None:
-            raise InputError("invalid t_end: a ForceProfile ends at its last sample time; leave t_end out")
+        if t_end_s is not None:
+            raise InputError("invalid t_end_s: a ForceProfile ends at its last sample time; leave t_end_s out")
         d = _core.simulate_zoh(plant._handle, force.t, force.u, options, start)
     elif callable(force) or isinstance(force, (int, float)):
-        if t_end is None:
-            raise InputError("missing t_end: required when the force is a function or a constant")
+        if t_end_s is None:
+            raise InputError("missing t_end_s: required when the force is a function or a constant")
         fn = force if callable(force) else (lambda _t, c=float(force): c)
-        d = _core.simulate_callable(plant._handle, fn, float(t_end), options, start)
+        d = _core.simulate_callable(plant._handle, fn, float(t_end_s), options, start)
     else:
         raise InputError(f"invalid force = {force!r:.80}: expected a ForceProfile, (t, u), a function or a number")
-    return SimulationResult._from_core(d, {"dt": float(dt), "switching": switching})
+    return SimulationResult._from_core(d, {"dt": float(dt_s), "switching": switching})
 
 
+@renamed(t_end="t_end_s", dt="dt_s")
 def simulate_feedback(plant: Plant, *, kp: float, kv: float = 0.0, ki: float = 0.0, target_m: float = 0.0,
-                      target_speed_m_per_s: float = 0.0, t_end: float, dt: float = DEFAULT_DT_S,
+                      target_speed_m_per_s: float = 0.0, t_end_s: float, dt_s: float = DEFAULT_DT_S,
                       record_every: int = 1, max_steps: int = 1_000_000_000) -> SimulationResult:
     """The plant from rest under continuous-time feedback, integrated with it (not sampled):
     ``u = kp (x_d + s t - x) - kv v - ki xi`` with ``xi' = x - x_d - s t`` (x_d = ``target_m``,
@@ -161,16 +163,16 @@ def simulate_feedback(plant: Plant, *, kp: float, kv: float = 0.0, ki: float = 0
     Examples
     --------
     >>> import frictionlab as fl
-    >>> r = fl.simulate_feedback(fl.Plant(1.0, fl.LuGre.benchmark()), kp=2.0, target_speed_m_per_s=0.1, t_end=1.0)
+    >>> r = fl.simulate_feedback(fl.Plant(1.0, fl.LuGre.benchmark()), kp=2.0, target_speed_m_per_s=0.1, t_end_s=1.0)
     >>> bool(abs(r.u[-1] - 2.0 * (0.1 - r.x[-1])) < 1e-12)
     True
     """
     if not isinstance(plant, Plant):
         raise InputError(f"invalid plant = {plant!r:.80}: expected a frictionlab.Plant")
-    options = _core.RunOptions(dt=float(dt), record_every=int(record_every), max_steps=int(max_steps))
+    options = _core.RunOptions(dt=float(dt_s), record_every=int(record_every), max_steps=int(max_steps))
     d = _core.simulate_feedback(plant._handle, kp=float(kp), kv=float(kv), ki=float(ki), target_m=float(target_m),
-                                target_speed_m_per_s=float(target_speed_m_per_s), t_end=float(t_end), options=options)
-    return SimulationResult._from_core(d, {"dt": float(dt), "xi": d["xi"]})
+                                target_speed_m_per_s=float(target_speed_m_per_s), t_end=float(t_end_s), options=options)
+    return SimulationResult._from_core(d, {"dt": float(dt_s), "xi": d["xi"]})
 
 
 def simulate_motion(friction, t, x, *, initial_block_forces: Optional[Sequence[float]] = None,
@@ -216,7 +218,8 @@ def simulate_motion(friction, t, x, *, initial_block_forces: Optional[Sequence[f
                         state_names=tuple(d["state_names"]), flag_names=tuple(d["flag_names"]))
 
 
-def simulate_batch(plants, profiles, *, dt: float = DEFAULT_DT_S, record_every: int = 1, progress: bool = False,
+@renamed(dt="dt_s")
+def simulate_batch(plants, profiles, *, dt_s: float = DEFAULT_DT_S, record_every: int = 1, progress: bool = False,
                    max_steps: int = 1_000_000_000):
     """Many open-loop runs in parallel (all cores, without the GIL): one per (plant, profile) pair.
 
@@ -225,7 +228,7 @@ def simulate_batch(plants, profiles, *, dt: float = DEFAULT_DT_S, record_every: 
     plants : Plant or sequence of Plant
     profiles : ForceProfile, (t, u) or sequence of them
         A single plant or profile is used for every scenario (a parameter sweep, or a set of inputs).
-    dt, record_every, max_steps
+    dt_s, record_every, max_steps
         As in :func:`simulate`. Memory is what is recorded: decimate long runs with ``record_every``.
     progress : bool
         Show a progress bar (updated about every 5% of the batch).
@@ -266,9 +269,9 @@ def simulate_batch(plants, profiles, *, dt: float = DEFAULT_DT_S, record_every: 
     try:
         ds = _core.simulate_batch([p._handle for p in plants], [(list(map(float, f.t)), list(map(float, f.u)))
                                                                 for f in profiles],
-                                  _core.RunOptions(dt=float(dt), record_every=int(record_every), max_steps=int(max_steps)),
+                                  _core.RunOptions(dt=float(dt_s), record_every=int(record_every), max_steps=int(max_steps)),
                                   progress=cb)
     finally:
         if bar is not None:
             bar.close()
-    return [SimulationResult._from_core(d, {"dt": float(dt)}) for d in ds]
+    return [SimulationResult._from_core(d, {"dt": float(dt_s)}) for d in ds]

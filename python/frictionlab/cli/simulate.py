@@ -11,7 +11,7 @@ def run(args) -> int:
 
     plant = load_plant(args.params) if args.params else Plant.paper()
     t, u = read_force_csv(args.force)
-    result = simulate(plant, ForceProfile(t, u), dt=args.dt)
+    result = simulate(plant, ForceProfile(t, u), dt_s=args.dt)
     result.to_csv(args.out)
     if args.plot:
         save_plot(result, args.plot)

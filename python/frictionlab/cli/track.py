@@ -49,7 +49,7 @@ def run(args) -> int:
         print(f"adapted for {how}: RMS error {run.rms(t0, t0 + 0.25 * (t1 - t0)):.3e} m in the first quarter, "
               f"{run.rms(t0 + 0.75 * (t1 - t0)):.3e} m in the last")
     t_end = args.t_end if args.t_end is not None else c.REFERENCE_T_END[args.reference]
-    r = c.track(plant, ctrl, c.named_reference(args.reference, args.seed), t_end=t_end, sample_s=args.sample,
+    r = c.track(plant, ctrl, c.named_reference(args.reference, args.seed), t_end_s=t_end, sample_s=args.sample,
                 record_every=args.record_every, progress=sys.stderr.isatty(), description=args.controller, **loop)
     r.to_csv(args.out)
     if args.plot:

@@ -90,7 +90,7 @@ def compute(*, quick: bool = False) -> Dict[str, object]:
     d = QUICK if quick else FULL
     p = plant()
     out: Dict[str, object] = {}
-    pre = simulate(p, presliding_force, t_end=PRESLIDING_CORNERS[-1][0], dt=d["dt"], record_every=10)
+    pre = simulate(p, presliding_force, t_end_s=PRESLIDING_CORNERS[-1][0], dt_s=d["dt"], record_every=10)
     k_peak = int(np.argmin(np.abs(pre.time - PRESLIDING_CORNERS[1][0])))
     out["presliding"] = {"run": pre, "summary": {
         "displacement_at_peak_force_m": float(pre.x[k_peak]),
@@ -114,10 +114,10 @@ def compute(*, quick: bool = False) -> Dict[str, object]:
         widths[f"{w:g}"] = float(f_up - f_down)
     out["hysteresis"] = {"loops": loops, "summary": {"loop_width_at_1.5mm_per_s_n": widths}}
     ss = simulate_feedback(p, kp=STICK_SLIP["spring_n_per_m"], target_speed_m_per_s=STICK_SLIP["pull_speed_m_per_s"],
-                           t_end=d["stick_slip_s"], dt=d["dt"], record_every=5)
+                           t_end_s=d["stick_slip_s"], dt_s=d["dt"], record_every=5)
     out["stick_slip"] = {"run": ss, "summary": stick_slip_metrics(ss.time, ss.v)}
     hu = simulate_feedback(p, kp=HUNTING["kp"], kv=HUNTING["kv"], ki=HUNTING["ki"], target_m=HUNTING["target_m"],
-                           t_end=d["hunting_s"], dt=d["dt"], record_every=20)
+                           t_end_s=d["hunting_s"], dt_s=d["dt"], record_every=20)
     out["hunting"] = {"run": hu, "summary": hunting_metrics(hu.time, hu.x)}
     return out
 

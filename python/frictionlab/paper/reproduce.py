@@ -100,7 +100,7 @@ def reproduce(out, *, quick: bool = False, progress: bool = None, full: bool = F
         ref, t_end, hold = refs[key]
         res = {}
         for name, c in (("adaptive", ctrl), ("pd", C.PID.paper_pd()), ("pid", C.PID.paper_pid())):
-            res[name] = C.track(plant, c, ref, t_end=t_end, record_every=10)
+            res[name] = C.track(plant, c, ref, t_end_s=t_end, record_every=10)
             bar.update()
         tracking[key] = {n: figs.metrics(r, hold) for n, r in res.items()}
         # how much the error still moves over the last fifth of the run: a limit cycle, or a settled error
