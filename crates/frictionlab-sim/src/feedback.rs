@@ -95,6 +95,7 @@ impl<F: FrictionModel> WithFeedback<F> {
 
 impl<F: FrictionModel> FrictionModel for WithFeedback<F> {
     type Mode = F::Mode;
+    frictionlab_core::leading_states_items!();
     // the model sees the controller's force (the plant's own input is 0 under a wrapped run)
     const USES_FORCE: bool = F::USES_FORCE;
     fn friction_with_force(&self, v: f64, z: &[f64], modes: &[F::Mode], u: f64) -> f64 {
@@ -128,12 +129,6 @@ impl<F: FrictionModel> FrictionModel for WithFeedback<F> {
     fn states(&self) -> usize {
         self.model.states() + 3
     }
-    fn modes(&self) -> usize {
-        self.model.modes()
-    }
-    fn rest_mode(&self) -> F::Mode {
-        self.model.rest_mode()
-    }
     fn friction(&self, v: f64, z: &[f64]) -> f64 {
         self.model.friction(v, &z[..self.n()]) - self.u(v, z)
     }
@@ -150,24 +145,6 @@ impl<F: FrictionModel> FrictionModel for WithFeedback<F> {
         let f = self.model.friction_and_rates(v, &z[..n], modes, &mut out[..n]);
         self.controller_rates(v, z, out);
         f - self.u(v, z)
-    }
-    fn fastest_rate(&self, v: f64, z: &[f64]) -> f64 {
-        self.model.fastest_rate(v, &z[..self.n()])
-    }
-    fn switching_value(&self, i: usize, mode: F::Mode, v: f64, z: &[f64]) -> f64 {
-        self.model.switching_value(i, mode, v, &z[..self.n()])
-    }
-    fn fires(&self, mode: F::Mode, g: f64) -> bool {
-        self.model.fires(mode, g)
-    }
-    fn update_modes(
-        &self,
-        v: f64,
-        z: &[f64],
-        modes: &mut [F::Mode],
-        on_switch: impl FnMut(usize, Transition),
-    ) -> usize {
-        self.model.update_modes(v, &z[..self.n()], modes, on_switch)
     }
     fn check_initial(&self, v: f64, z: &[f64]) -> Result<(), ParamError> {
         self.model.check_initial(v, &z[..self.n()])
@@ -201,12 +178,6 @@ impl<F: FrictionModel> FrictionModel for WithFeedback<F> {
             },
             _ => Label { stem: "t", index: None },
         }
-    }
-    fn mode_label(&self, i: usize) -> Label {
-        self.model.mode_label(i)
-    }
-    fn mode_flag(&self, mode: F::Mode) -> bool {
-        self.model.mode_flag(mode)
     }
 }
 

@@ -63,6 +63,49 @@ macro_rules! bristle_mode_items {
     };
 }
 
+/// The trait items of a wrapper that appends states of its own after its `model`'s (`WithTerms`
+/// here, the simulation crate's `WithFeedback`): every hook that sees only the model's modes and its
+/// leading `self.n()` states, delegated. Expands inside `impl FrictionModel`; the wrapper has a
+/// field `model` and a method `n()`, the model's state count.
+#[macro_export]
+macro_rules! leading_states_items {
+    () => {
+        fn modes(&self) -> usize {
+            self.model.modes()
+        }
+        fn rest_mode(&self) -> Self::Mode {
+            self.model.rest_mode()
+        }
+        #[inline]
+        fn fastest_rate(&self, v: f64, z: &[f64]) -> f64 {
+            self.model.fastest_rate(v, &z[..self.n()])
+        }
+        #[inline]
+        fn switching_value(&self, i: usize, mode: Self::Mode, v: f64, z: &[f64]) -> f64 {
+            self.model.switching_value(i, mode, v, &z[..self.n()])
+        }
+        #[inline]
+        fn fires(&self, mode: Self::Mode, g: f64) -> bool {
+            self.model.fires(mode, g)
+        }
+        fn update_modes(
+            &self,
+            v: f64,
+            z: &[f64],
+            modes: &mut [Self::Mode],
+            on_switch: impl FnMut(usize, $crate::friction::Transition),
+        ) -> usize {
+            self.model.update_modes(v, &z[..self.n()], modes, on_switch)
+        }
+        fn mode_label(&self, i: usize) -> $crate::friction::Label {
+            self.model.mode_label(i)
+        }
+        fn mode_flag(&self, mode: Self::Mode) -> bool {
+            self.model.mode_flag(mode)
+        }
+    };
+}
+
 pub mod dahl;
 pub mod elasto_plastic;
 pub mod gms;

@@ -184,15 +184,10 @@ impl<F: FrictionModel> WithTerms<F> {
 
 impl<F: FrictionModel> FrictionModel for WithTerms<F> {
     type Mode = F::Mode;
+    crate::leading_states_items!();
 
     fn states(&self) -> usize {
         self.model.states() + 2
-    }
-    fn modes(&self) -> usize {
-        self.model.modes()
-    }
-    fn rest_mode(&self) -> F::Mode {
-        self.model.rest_mode()
     }
     #[inline]
     fn friction(&self, v: f64, z: &[f64]) -> f64 {
@@ -219,10 +214,6 @@ impl<F: FrictionModel> FrictionModel for WithTerms<F> {
         out[n] = v;
         out[n + 1] = 1.0;
         self.total(f, v, x, t)
-    }
-    #[inline]
-    fn fastest_rate(&self, v: f64, z: &[f64]) -> f64 {
-        self.model.fastest_rate(v, &z[..self.n()])
     }
     #[inline]
     fn state_out_of_bounds(&self, v: f64, z: &[f64]) -> Option<(usize, f64, f64)> {
@@ -273,23 +264,6 @@ impl<F: FrictionModel> FrictionModel for WithTerms<F> {
             .update_modes_with_force(v, zm, modes, self.model_force(u, v, x, t), on_switch)
     }
 
-    #[inline]
-    fn switching_value(&self, i: usize, mode: F::Mode, v: f64, z: &[f64]) -> f64 {
-        self.model.switching_value(i, mode, v, &z[..self.n()])
-    }
-    #[inline]
-    fn fires(&self, mode: F::Mode, g: f64) -> bool {
-        self.model.fires(mode, g)
-    }
-    fn update_modes(
-        &self,
-        v: f64,
-        z: &[f64],
-        modes: &mut [F::Mode],
-        on_switch: impl FnMut(usize, Transition),
-    ) -> usize {
-        self.model.update_modes(v, &z[..self.n()], modes, on_switch)
-    }
     fn check_initial(&self, v: f64, z: &[f64]) -> Result<(), ParamError> {
         let (zm, x, t) = self.split(z);
         check::finite("terms_x", x)?;
@@ -343,12 +317,6 @@ impl<F: FrictionModel> FrictionModel for WithTerms<F> {
                 index: None,
             },
         }
-    }
-    fn mode_label(&self, i: usize) -> Label {
-        self.model.mode_label(i)
-    }
-    fn mode_flag(&self, mode: F::Mode) -> bool {
-        self.model.mode_flag(mode)
     }
 }
 
