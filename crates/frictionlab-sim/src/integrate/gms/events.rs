@@ -90,23 +90,7 @@ impl Integrator {
     ) -> f64 {
         let (b, b_is_trial) = super::super::first_firing(t, h, ga, gb, |c| {
             // from the step's own first stage, so that a probe at c = h reproduces the trial step
-            rk4_from_start(
-                plant,
-                (&self.coef, inverse_s(&self.cache.series, self.any_slip)),
-                &self.start,
-                u,
-                t,
-                c,
-                &state.y,
-                &mut self.buf.probe,
-                [
-                    &mut self.buf.k1,
-                    &mut self.buf.k2,
-                    &mut self.buf.k3,
-                    &mut self.buf.k4,
-                    &mut self.buf.tmp,
-                ],
-            );
+            self.step_from_start(plant, u, t, c, &state.y, super::step::StepBuffer::Probe);
             let g = plant.friction();
             let gc = g.switching_value(i, mode, self.buf.probe[1], &self.buf.probe[2..]);
             let fired = g.fires(mode, gc);

@@ -26,7 +26,7 @@ use frictionlab_core::friction::{BlockMode, InverseS};
 use frictionlab_core::stribeck::{ReciprocalSeries, StribeckCurve};
 
 use self::composed::Run;
-use self::rk4::{rk4_from_start, StepStart};
+use self::rk4::StepStart;
 use self::series::inverse_s;
 use self::step::{RunOutcome, SwitchTally};
 use super::{

@@ -22,6 +22,13 @@ pub(super) enum RunOutcome {
     LeftOpen,
 }
 
+/// Which buffer [`Integrator::step_from_start`] writes: the trial step's end, or an event probe's.
+#[derive(Debug, Clone, Copy)]
+pub(super) enum StepBuffer {
+    Trial,
+    Probe,
+}
+
 /// The located switches and the refinements towards a velocity zero in one sub-step, each bounded.
 #[derive(Debug, Default)]
 pub(super) struct SwitchTally {
@@ -30,6 +37,43 @@ pub(super) struct SwitchTally {
 }
 
 impl Integrator {
+    /// RK4 over `h` from the current step's start (`self.start`, its first stage already taken) at
+    /// `(t, y)` with the modes frozen into `self.coef`: the trial step, and each probe of event
+    /// location (so that a probe at `h` reproduces the trial step).
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn step_from_start(
+        &mut self,
+        plant: &Plant,
+        u: &mut impl FnMut(f64, f64, f64) -> f64,
+        t: f64,
+        h: f64,
+        y: &[f64],
+        into: StepBuffer,
+    ) {
+        let out = match into {
+            StepBuffer::Trial => &mut self.buf.trial,
+            StepBuffer::Probe => &mut self.buf.probe,
+        };
+        rk4_from_start(
+            plant,
+            (&self.coef, inverse_s(&self.cache.series, self.any_slip)),
+            &self.start,
+            u,
+            t,
+            h,
+            y,
+            out,
+            [
+                &mut self.buf.k1,
+                &mut self.buf.k2,
+                &mut self.buf.k3,
+                &mut self.buf.k4,
+                &mut self.buf.tmp,
+            ],
+        );
+    }
+
     /// Freezes the modes, starts the step at `(t, state)` under `u` and returns its length: to the
     /// sub-step's end `tb`, or shorter where it is graded towards the Stribeck curve's onset
     /// singularity or a located velocity zero (`located_zero`).
@@ -118,23 +162,7 @@ impl Integrator {
         tb: f64,
         check_curve: bool,
     ) -> Result<f64, SimError> {
-        rk4_from_start(
-            plant,
-            (&self.coef, inverse_s(&self.cache.series, self.any_slip)),
-            &self.start,
-            u,
-            t,
-            h,
-            &state.y,
-            &mut self.buf.trial,
-            [
-                &mut self.buf.k1,
-                &mut self.buf.k2,
-                &mut self.buf.k3,
-                &mut self.buf.k4,
-                &mut self.buf.tmp,
-            ],
-        );
+        self.step_from_start(plant, u, t, h, &state.y, StepBuffer::Trial);
         self.stats.steps += 1;
         if let Some(bad) = self.buf.trial.iter().position(|v| !v.is_finite()) {
             return Err(non_finite(plant.friction(), bad, t + h, t));
