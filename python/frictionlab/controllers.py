@@ -347,21 +347,27 @@ CONTROLLERS: Dict[str, ControllerEntry] = {e.name: e for e in (
 )}
 
 
-def make_controller(name: str, plant: Plant, *, model: Optional[Plant] = None, **options) -> Controller:
+def make_controller(name: str, plant: Plant, *, model: Optional[Plant] = None,
+                    names: Optional[Dict[str, str]] = None, **options) -> Controller:
     """The controller :data:`CONTROLLERS` names, for ``plant``; ``model``: what a model-based one
     compensates (default: the plant). An option the controller does not take is an error naming it
-    (None: not given)."""
+    (None: not given). ``names``: how the caller's user names the options, ``model`` and
+    ``controller`` in messages (the command line's flags); by default, as here."""
+    label = {"controller": "controller", **(names or {})}.get
     entry = CONTROLLERS.get(name)
     if entry is None:
-        raise InputError(f"invalid controller = {name!r}: expected one of {', '.join(CONTROLLERS)}")
+        raise InputError(f"invalid {label('controller')} = {name!r}: expected one of {', '.join(CONTROLLERS)}")
+
+    def refuse(key: str, users):
+        users = list(users)
+        many = len(users) > 1
+        raise InputError(f"invalid {label(key, key)}: only the {' and '.join(users) or 'no'} "
+                         f"controller{'s use' if many else ' uses'} it (got {label('controller')} {name})")
+
     given = {k: v for k, v in options.items() if v is not None}
     for k in given:
         if k not in entry.options:
-            users = [e.name for e in CONTROLLERS.values() if k in e.options]
-            raise InputError(f"invalid {k}: only the {' and '.join(users) or 'no'} controller(s) use it "
-                             f"(got controller {name!r})")
+            refuse(k, (e.name for e in CONTROLLERS.values() if k in e.options))
     if model is not None and not entry.uses_model:
-        users = [e.name for e in CONTROLLERS.values() if e.uses_model]
-        raise InputError(f"invalid model: only the {' and '.join(users)} controllers compensate a given model "
-                         f"(got controller {name!r})")
+        refuse("model", (e.name for e in CONTROLLERS.values() if e.uses_model))
     return entry.build(plant, plant if model is None else model, **given)

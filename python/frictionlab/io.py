@@ -159,7 +159,6 @@ def read_force_csv(path) -> Tuple[np.ndarray, np.ndarray]:
     return t, u
 
 
-
 #: The friction models a parameter file may name (``model = ...``), the model registry's; the default is "gms".
 KNOWN_MODELS = tuple(MODELS)
 

@@ -13,20 +13,9 @@ def run(args) -> int:
 
     plant = load_plant(args.params) if args.params else Plant.paper()
     loop = loop_parts(args)
-    entry = c.CONTROLLERS[args.controller]
-    if args.friction_params and not entry.uses_model:
-        raise ValueError(f"invalid --friction-params: only the "
-                         f"{' and '.join(e.name for e in c.CONTROLLERS.values() if e.uses_model)} controllers use it "
-                         f"(got --controller {args.controller})")
     options = {"follow": None if args.friction_drive == "desired" else args.friction_drive,
                "observer_gain_per_s": args.observer_gain}
-    flags = {"follow": "--friction-drive", "observer_gain_per_s": "--observer-gain"}
-    for k, v in options.items():
-        if v is not None and k not in entry.options:
-            users = [e.name for e in c.CONTROLLERS.values() if k in e.options]
-            raise ValueError(f"invalid {flags[k]}: only the {' and '.join(users)} controller uses it "
-                             f"(got --controller {args.controller})")
-    if "u_max_n" in entry.options:
+    if "u_max_n" in c.CONTROLLERS[args.controller].options:
         options["u_max_n"] = args.u_max  # the loop's limit, told to the controller
     model = load_plant(args.friction_params) if args.friction_params else None
     if args.controller == "lugre-observer" and (model or plant).friction.kind != "lugre":
@@ -34,7 +23,9 @@ def run(args) -> int:
                          f"{'--friction-params' if args.friction_params else 'the plant'} has a "
                          f"{(model or plant).friction.kind} one; give --friction-params with a LuGre model "
                          f"(frictionlab identify --model lugre, or compare-models, writes one)")
-    ctrl = c.make_controller(args.controller, plant, model=model, **options)
+    flags = {"controller": "--controller", "model": "--friction-params", "follow": "--friction-drive",
+             "observer_gain_per_s": "--observer-gain"}
+    ctrl = c.make_controller(args.controller, plant, model=model, names=flags, **options)
     if args.adapt_first is not None:
         if args.controller != "adaptive":
             raise ValueError(f"invalid --adapt-first: only the adaptive controller adapts (got --controller {args.controller})")
