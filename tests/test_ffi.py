@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import frictionlab as fl
+from frictionlab import _core
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples" / "c"
@@ -70,3 +71,66 @@ def test_the_c_called_compensator_is_the_simulated_one_to_the_last_bit(library, 
     assert len(u_c) == len(r.u_command)
     assert np.array_equal(u_c.view(np.uint64), r.u_command.view(np.uint64)), \
         f"first difference at sample {np.flatnonzero(u_c != r.u_command)[:1]}"
+
+
+def _flat_values(model) -> list:
+    """A model's values in the core's parameter order, as the C ABI's FlModel holds them: a curve as
+    its exponential four, a choice as its index, an optional parameter left out as NaN."""
+    values = []
+    for p in model.parameters():
+        v = getattr(model, p.name)
+        if p.shape == "per-element":
+            values += list(v)
+        elif p.shape == "curve":
+            values += [v.coulomb_n, v.static_n, v.stribeck_velocity_m_per_s, v.shape]
+        elif p.shape == "choice":
+            values.append(float(p.choices.index(v)))
+        else:
+            values.append(float("nan") if v is None else float(v))
+    return values
+
+
+_C_MODELS = {
+    "gms": fl.GMS.paper(),
+    "lugre": fl.LuGre.benchmark(),
+    "dahl": fl.Dahl(sigma0_n_per_m=1e5, coulomb_n=1.0, viscous_n_s_per_m=0.4),
+    "elasto-plastic": fl.ElastoPlastic(sigma0_n_per_m=1e5, sigma1_n_s_per_m=300.0, viscous_n_s_per_m=0.4,
+                                       breakaway_deflection_m=1e-6, stribeck=fl.ExponentialStribeck.paper()),
+    "maxwell-slip": fl.MaxwellSlip(stiffness_n_per_m=[1e4, 5e3], thresholds_n=[0.4, 0.6], viscous_n_s_per_m=0.1),
+    "static": fl.StaticFriction(stribeck=fl.ExponentialStribeck.paper(), viscous_n_s_per_m=0.2),
+}
+
+
+def test_the_c_abi_offers_every_model_of_the_registry():
+    assert sorted(_C_MODELS) == sorted(_core.MODEL_KINDS), "a model of the registry is missing from this test"
+
+
+@pytest.mark.parametrize("kind", sorted(_C_MODELS))
+def test_the_c_model_based_compensator_over_every_model_is_the_simulated_one(library, tmp_path, kind):
+    """The model-based compensator through the C ABI, built from the model's values in the core's
+    parameter order (the same constructor the binding uses), replays fl.track's measurement stream
+    with the very forces the simulation's compensator commanded, over every model of the registry."""
+    model = _C_MODELS[kind]
+    plant = fl.Plant(1.0, model)
+    ctrl = fl.ModelBased(model, mass_kg=1.0, kappa=200.0, ki_n_per_m_s=0.0, follow="both")
+    r = fl.track(plant, ctrl, fl.Triangle(), t_end_s=0.5,
+                 sensing=fl.Sensing(encoder_resolution_m=1e-8, velocity="difference"))
+    values = _flat_values(model)
+    elements = len(getattr(model, "stiffness_n_per_m", [0.0]))
+    head = [str(list(_core.MODEL_KINDS).index(kind)), str(elements), "1.0", "200.0", "0.0", "2", str(len(values))]
+    stream = np.column_stack([r.time, r.x_measured, r.v_measured, r.x_ref, r.v_ref, r.a_ref])
+    csv = tmp_path / "stream.csv"
+    with csv.open("w") as fh:
+        fh.write(",".join(head + [repr(v) for v in values]) + "\n")
+        np.savetxt(fh, stream, delimiter=",", header="t,x,v,x_ref,v_ref,a_ref", comments="", fmt="%.17g")
+    with csv.open() as fh:
+        p = subprocess.run([str(build(library, "replay_model", tmp_path)), "1e-4"], stdin=fh, capture_output=True,
+                           text=True, check=True, timeout=300)
+    names, c_kind = p.stderr.splitlines()[:2]
+    assert c_kind == kind
+    assert names.split(",") == [q.name for q in model.parameters()]
+    u_c = np.array([float.fromhex(v) for v in p.stdout.split()])
+    assert len(u_c) == len(r.u_command)
+    assert np.array_equal(u_c.view(np.uint64), r.u_command.view(np.uint64)), \
+        f"{kind}: first difference at sample {np.flatnonzero(u_c != r.u_command)[:1]}"
+    assert np.abs(r.u_command).max() > 0.1

@@ -154,6 +154,11 @@ class Parameter:
     description: str
     shape: str
     required: bool
+    #: A choice's names (the first the default); empty for the other shapes.
+    choices: Tuple[str, ...] = ()
+
+    def __post_init__(self):
+        object.__setattr__(self, "choices", tuple(self.choices))
 
 
 #: Every model's parameters, from the core's lists (their one home, units included): kind -> tuple.
@@ -198,6 +203,31 @@ class _Registered:
     def parameters(cls) -> Tuple[Parameter, ...]:
         """The model's parameters, with their units, in the order parameter files write them."""
         return MODEL_PARAMETERS[cls.kind]
+
+    def __post_init__(self):
+        """Each field checked by its parameter's shape, then the core's model built from them by the
+        one constructor of the registry (``_core.Friction.of_kind``)."""
+        values = {}
+        for p in self.parameters():
+            v = getattr(self, p.name)
+            if v is None:
+                continue
+            if p.shape == "per-element":
+                v = vector(p.name, v)
+                object.__setattr__(self, p.name, v)
+                values[p.name] = list(v)
+            elif p.shape == "curve":
+                _check_stribeck(v)
+                values[p.name] = v._handle
+            elif p.shape == "choice":
+                if v not in p.choices:
+                    raise InputError(f"invalid {p.name} = {v!r}: expected one of {p.choices}")
+                values[p.name] = v
+            else:
+                v = number(p.name, v)
+                object.__setattr__(self, p.name, v)
+                values[p.name] = v
+        object.__setattr__(self, "_handle", _core.Friction.of_kind(self.kind, values))
 
     def to_dict(self) -> dict:
         """The ``[friction]`` table of a parameter file."""
@@ -269,18 +299,6 @@ class GMS(_Registered):
     slip_law: Literal["paper", "al-bender-2005"] = "paper"
     _handle: object = field(init=False, repr=False, compare=False)
 
-    def __post_init__(self):
-        object.__setattr__(self, "stiffness_n_per_m", vector("stiffness_n_per_m", self.stiffness_n_per_m))
-        object.__setattr__(self, "alpha", vector("alpha", self.alpha))
-        object.__setattr__(self, "c_n_per_s", number("c_n_per_s", self.c_n_per_s))
-        object.__setattr__(self, "viscous_n_s_per_m", number("viscous_n_s_per_m", self.viscous_n_s_per_m))
-        if not isinstance(self.stribeck, (ExponentialStribeck, PolynomialStribeck)):
-            raise InputError(f"invalid stribeck = {self.stribeck!r}: expected ExponentialStribeck or PolynomialStribeck")
-        if self.slip_law not in SLIP_LAWS:
-            raise InputError(f"invalid slip_law = {self.slip_law!r}: expected one of {SLIP_LAWS}")
-        handle = _core.Friction(list(self.stiffness_n_per_m), list(self.alpha), self.c_n_per_s,
-                                self.stribeck._handle, self.viscous_n_s_per_m, self.slip_law)
-        object.__setattr__(self, "_handle", handle)
 
     @classmethod
     def paper(cls) -> "GMS":
@@ -318,11 +336,6 @@ class GMS(_Registered):
 def _check_stribeck(curve):
     if not isinstance(curve, (ExponentialStribeck, PolynomialStribeck)):
         raise InputError(f"invalid stribeck = {curve!r:.60}: expected ExponentialStribeck or PolynomialStribeck")
-
-
-def _numbers(obj, names):
-    for n in names:
-        object.__setattr__(obj, n, number(n, getattr(obj, n)))
 
 
 def _benchmark_curve() -> "ExponentialStribeck":
@@ -363,15 +376,6 @@ class LuGre(_Registered):
 
         return _BristleSpace("lugre", data)
 
-    def __post_init__(self):
-        _numbers(self, ("sigma0_n_per_m", "sigma1_n_s_per_m", "viscous_n_s_per_m"))
-        _check_stribeck(self.stribeck)
-        vd = self.micro_damping_velocity_m_per_s
-        if vd is not None:
-            object.__setattr__(self, "micro_damping_velocity_m_per_s", number("micro_damping_velocity_m_per_s", vd))
-        object.__setattr__(self, "_handle", _core.Friction.lugre(
-            self.sigma0_n_per_m, self.sigma1_n_s_per_m, self.viscous_n_s_per_m, self.stribeck._handle,
-            self.micro_damping_velocity_m_per_s))
 
     @classmethod
     def benchmark(cls) -> "LuGre":
@@ -409,10 +413,6 @@ class Dahl(_Registered):
 
         return _DahlSpace(data)
 
-    def __post_init__(self):
-        _numbers(self, ("sigma0_n_per_m", "coulomb_n", "viscous_n_s_per_m"))
-        object.__setattr__(self, "_handle", _core.Friction.dahl(self.sigma0_n_per_m, self.coulomb_n,
-                                                                self.viscous_n_s_per_m))
 
 
 
@@ -442,12 +442,6 @@ class ElastoPlastic(_Registered):
 
         return _BristleSpace("elasto-plastic", data)
 
-    def __post_init__(self):
-        _numbers(self, ("sigma0_n_per_m", "sigma1_n_s_per_m", "viscous_n_s_per_m", "breakaway_deflection_m"))
-        _check_stribeck(self.stribeck)
-        object.__setattr__(self, "_handle", _core.Friction.elasto_plastic(
-            self.sigma0_n_per_m, self.sigma1_n_s_per_m, self.viscous_n_s_per_m, self.breakaway_deflection_m,
-            self.stribeck._handle))
 
 
 
@@ -480,12 +474,6 @@ class MaxwellSlip(_Registered):
 
         return _MaxwellSlipSpace(elements, data)
 
-    def __post_init__(self):
-        object.__setattr__(self, "stiffness_n_per_m", vector("stiffness_n_per_m", self.stiffness_n_per_m))
-        object.__setattr__(self, "thresholds_n", vector("thresholds_n", self.thresholds_n))
-        _numbers(self, ("viscous_n_s_per_m",))
-        object.__setattr__(self, "_handle", _core.Friction.maxwell_slip(
-            list(self.stiffness_n_per_m), list(self.thresholds_n), self.viscous_n_s_per_m))
 
     @property
     def elements(self) -> int:
@@ -524,11 +512,6 @@ class StaticFriction(_Registered):
 
         return _StaticSpace(data)
 
-    def __post_init__(self):
-        _check_stribeck(self.stribeck)
-        _numbers(self, ("viscous_n_s_per_m",))
-        object.__setattr__(self, "_handle", _core.Friction.static_friction(self.stribeck._handle,
-                                                                           self.viscous_n_s_per_m))
 
 
 

@@ -7,6 +7,11 @@
 #include <stdint.h>
 
 /*
+ The most values an [`FlModel`] holds.
+ */
+#define FL_MODEL_VALUES 32
+
+/*
  What every call returns (or records, for the steps that return a force).
  */
 typedef enum {
@@ -129,7 +134,44 @@ typedef struct {
 } FlAdaptiveGmsEstimates;
 
 /*
- The model-based compensator: its gains and an exponential-Stribeck GMS model of up to 8 blocks.
+ A friction model of any kind, as C hands it over.
+ */
+typedef struct {
+  /*
+   The model: its index in the core's registry, in the order of `fl_model_kind_name(kind)`
+   (0 is GMS).
+   */
+  uint32_t kind;
+  /*
+   The length of each per-element parameter (GMS's blocks, Maxwell-slip's elements), 1 to 8.
+   */
+  uint32_t elements;
+  /*
+   The model's parameters in the core's order (`fl_model_parameter`), one after another: a
+   scalar one value; a per-element parameter `elements` values; a Stribeck curve four (the
+   exponential curve's F_C, F_S, V_S, shape); a choice its index. NaN for an optional
+   parameter left out.
+   */
+  double values[FL_MODEL_VALUES];
+} FlModel;
+
+/*
+ The model-based compensator over any model: its gains and the model.
+ */
+typedef struct {
+  double mass_kg;
+  double kappa;
+  double ki_n_per_m_s;
+  /*
+   What drives the model: 0 the desired motion, 1 the measured one, 2 both.
+   */
+  uint32_t follow;
+  FlModel model;
+} FlModelBasedModelParams;
+
+/*
+ The model-based compensator: its gains and an exponential-Stribeck GMS model of up to 8 blocks
+ (the first interface; [`FlModelBasedModelParams`] takes any model).
  */
 typedef struct {
   double mass_kg;
@@ -149,6 +191,25 @@ typedef struct {
   double stribeck_velocity_m_per_s;
   double shape;
 } FlModelBasedParams;
+
+/*
+ One parameter of a model, as `fl_model_parameter` describes it.
+ */
+typedef struct {
+  /*
+   The parameter files' name (UTF-8, `name_len` bytes, not NUL-terminated).
+   */
+  const uint8_t *name;
+  size_t name_len;
+  /*
+   0 scalar, 1 per-element, 2 curve, 3 choice.
+   */
+  uint32_t shape;
+  /*
+   1 if it must be given.
+   */
+  uint32_t required;
+} FlParameterInfo;
 
 #ifdef __cplusplus
 extern "C" {
@@ -269,14 +330,34 @@ double fl_adaptive_gms_f32_step(void *mem,
                                 const FlSetpoint *r);
 
 /*
- Bytes of state a model-based compensator needs (16-byte aligned).
+ Bytes of state a model-based compensator needs, over any model (16-byte aligned).
  */
 size_t fl_model_based_size(void);
 
 /*
- The compensator of `params`, sampled every `sample_s`.
+ The compensator over any model of the registry, sampled every `sample_s`.
+ */
+int fl_model_based_init_model(void *mem,
+                              size_t len,
+                              const FlModelBasedModelParams *params,
+                              double sample_s);
+
+/*
+ The GMS compensator of `params`, sampled every `sample_s` (the same instance as
+ `fl_model_based_init_model` with a GMS model builds).
  */
 int fl_model_based_init(void *mem, size_t len, const FlModelBasedParams *params, double sample_s);
+
+/*
+ The name of the registry's model `kind` (a static NUL-terminated string), or null past the end.
+ */
+const char *fl_model_kind_name(uint32_t kind);
+
+/*
+ The `index`-th parameter of model `kind` into `*out`: `FL_OK`, or `FL_INVALID_PARAMETER` past
+ the end of the list.
+ */
+int fl_model_parameter(uint32_t kind, uint32_t index, FlParameterInfo *out);
 
 /*
  One sample: the force in newtons. On an error the last finite force, with the status in `fl_last_status`.

@@ -1,11 +1,64 @@
-//! The model-based compensator behind the C ABI (a GMS model of up to eight blocks).
+//! The model-based compensator behind the C ABI, over every friction model of the core's registry
+//! ([`frictionlab_core::for_each_model!`]): the model is read from a flat array of values in the
+//! core's parameter order by the core's own [`FromParameters`], so a new model needs no code here.
+//! The earlier GMS-only entry point ([`fl_model_based_init`]) builds the same instance.
 use core::ffi::{c_int, c_void};
+
+use frictionlab_core::friction::{FromParameters, Parameter, ParameterShape, ParameterSource, Parameters};
+use frictionlab_core::ParamError;
 
 use crate::*;
 
-// ------------------------------------------------------------------------------ model-based
+/// The storages the registry's types are written over here: fixed, a drive has no heap.
+type E = Blocks;
+type C = ExponentialStribeck;
 
-/// The model-based compensator: its gains and an exponential-Stribeck GMS model of up to 8 blocks.
+/// The most values an [`FlModel`] holds.
+pub const FL_MODEL_VALUES: usize = 32;
+
+/// A friction model of any kind, as C hands it over.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlModel {
+    /// The model: its index in the core's registry, in the order of `fl_model_kind_name(kind)`
+    /// (0 is GMS).
+    pub kind: u32,
+    /// The length of each per-element parameter (GMS's blocks, Maxwell-slip's elements), 1 to 8.
+    pub elements: u32,
+    /// The model's parameters in the core's order (`fl_model_parameter`), one after another: a
+    /// scalar one value; a per-element parameter `elements` values; a Stribeck curve four (the
+    /// exponential curve's F_C, F_S, V_S, shape); a choice its index. NaN for an optional
+    /// parameter left out.
+    pub values: [f64; FL_MODEL_VALUES],
+}
+
+/// One parameter of a model, as `fl_model_parameter` describes it.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlParameterInfo {
+    /// The parameter files' name (UTF-8, `name_len` bytes, not NUL-terminated).
+    pub name: *const u8,
+    pub name_len: usize,
+    /// 0 scalar, 1 per-element, 2 curve, 3 choice.
+    pub shape: u32,
+    /// 1 if it must be given.
+    pub required: u32,
+}
+
+/// The model-based compensator over any model: its gains and the model.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlModelBasedModelParams {
+    pub mass_kg: f64,
+    pub kappa: f64,
+    pub ki_n_per_m_s: f64,
+    /// What drives the model: 0 the desired motion, 1 the measured one, 2 both.
+    pub follow: u32,
+    pub model: FlModel,
+}
+
+/// The model-based compensator: its gains and an exponential-Stribeck GMS model of up to 8 blocks
+/// (the first interface; [`FlModelBasedModelParams`] takes any model).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FlModelBasedParams {
@@ -25,13 +78,209 @@ pub struct FlModelBasedParams {
     pub shape: f64,
 }
 
-/// Bytes of state a model-based compensator needs (16-byte aligned).
-#[no_mangle]
-pub extern "C" fn fl_model_based_size() -> usize {
-    size_of::<Instance<ModelBased<FixedGms>>>()
+/// An [`FlModel`]'s values read in the order of one model's parameter list.
+struct Flat<'a> {
+    model: &'a FlModel,
+    /// Where each parameter of the list starts in `values`.
+    offsets: [usize; 16],
 }
 
-/// The compensator of `params`, sampled every `sample_s`.
+/// Each parameter's values.
+fn width(p: &Parameter, elements: usize) -> usize {
+    match p.shape {
+        ParameterShape::Scalar | ParameterShape::Choice => 1,
+        ParameterShape::PerElement => elements,
+        ParameterShape::Curve => 4,
+    }
+}
+
+impl<'a> Flat<'a> {
+    fn new(model: &'a FlModel, ps: &[Parameter]) -> Result<Self, FlStatus> {
+        let n = model.elements as usize;
+        if n == 0 || n > MAX_BLOCKS || ps.len() > 16 {
+            return Err(FlStatus::InvalidParameter);
+        }
+        let mut offsets = [0; 16];
+        let mut at = 0;
+        for (i, p) in ps.iter().enumerate() {
+            offsets[i] = at;
+            at += width(p, n);
+        }
+        if at > FL_MODEL_VALUES {
+            return Err(FlStatus::InvalidParameter);
+        }
+        Ok(Self { model, offsets })
+    }
+    /// The values of `p` (a parameter of the list `Flat` was made for), `None` if the first is NaN.
+    fn values(&self, p: &Parameter, ps: &[Parameter]) -> Option<&'a [f64]> {
+        let i = ps.iter().position(|q| q.name == p.name)?;
+        let v = &self.model.values[self.offsets[i]..self.offsets[i] + width(p, self.model.elements as usize)];
+        (!v[0].is_nan()).then_some(v)
+    }
+}
+
+/// A `Flat` over the list of the model being built.
+struct Source<'a> {
+    flat: Flat<'a>,
+    list: &'static [Parameter],
+}
+
+impl From<ParamError> for FlStatus {
+    fn from(_: ParamError) -> Self {
+        FlStatus::InvalidParameter
+    }
+}
+
+impl ParameterSource for Source<'_> {
+    type Elements = E;
+    type Curve = C;
+    type Error = FlStatus;
+    fn scalar(&self, p: &Parameter) -> Result<Option<f64>, FlStatus> {
+        Ok(self.flat.values(p, self.list).map(|v| v[0]))
+    }
+    fn elements(&self, p: &Parameter) -> Result<Option<E>, FlStatus> {
+        Ok(self.flat.values(p, self.list).map(|v| {
+            let mut data = [0.0; MAX_BLOCKS];
+            data[..v.len()].copy_from_slice(v);
+            Blocks { data, len: v.len() }
+        }))
+    }
+    fn curve(&self, p: &Parameter) -> Result<Option<C>, FlStatus> {
+        match self.flat.values(p, self.list) {
+            Some(v) => Ok(Some(ExponentialStribeck::new(v[0], v[1], v[2], v[3])?)),
+            None => Ok(None),
+        }
+    }
+    fn choice(&self, p: &Parameter) -> Result<Option<usize>, FlStatus> {
+        match self.flat.values(p, self.list) {
+            Some(&[i, ..]) if i >= 0.0 && (i as usize) as f64 == i && (i as usize) < p.choices.len() => {
+                Ok(Some(i as usize))
+            }
+            Some(_) => Err(FlStatus::InvalidParameter),
+            None => Ok(None),
+        }
+    }
+    fn missing(&self, _: &Parameter) -> FlStatus {
+        FlStatus::InvalidParameter
+    }
+}
+
+macro_rules! any_model_based {
+    (() $($v:ident $vt:ident $k:literal {$t:ty} <$($g:ident),*> $i:ident,)*) => {
+        /// The model-based compensator over any model of the registry.
+        #[derive(Debug, Clone)]
+        pub enum AnyModelBased {
+            $($v(ModelBased<$t>),)*
+        }
+        /// Its state.
+        #[derive(Debug, Clone)]
+        pub enum AnyModelBasedState {
+            $($v(<ModelBased<$t> as Controller>::State),)*
+        }
+
+        /// The model of `m` by the registry's constructor.
+        fn build(m: &FlModel, p: ModelBasedParams) -> Result<AnyModelBased, FlStatus> {
+            let kind = frictionlab_core::friction::parameters::MODEL_KINDS
+                .get(m.kind as usize)
+                .ok_or(FlStatus::InvalidParameter)?;
+            match *kind {
+                $($k => {
+                    let list = <$t as Parameters>::PARAMETERS;
+                    let src = Source { flat: Flat::new(m, list)?, list };
+                    let model = <$t as FromParameters<Source>>::from_parameters(&src)?;
+                    Ok(AnyModelBased::$v(ModelBased::new(model, p)?))
+                })*
+                _ => Err(FlStatus::InvalidParameter),
+            }
+        }
+
+        /// The parameter list of the model of registry index `kind`.
+        fn parameters_of(kind: u32) -> Option<&'static [Parameter]> {
+            let k = *frictionlab_core::friction::parameters::MODEL_KINDS.get(kind as usize)?;
+            match k {
+                $($k => Some(<$t as Parameters>::PARAMETERS),)*
+                _ => None,
+            }
+        }
+
+        /// A registry index's kind, NUL-terminated.
+        fn kind_name(kind: u32) -> Option<&'static [u8]> {
+            let k = *frictionlab_core::friction::parameters::MODEL_KINDS.get(kind as usize)?;
+            match k {
+                $($k => Some(concat!($k, "\0").as_bytes()),)*
+                _ => None,
+            }
+        }
+
+        impl Controller for AnyModelBased {
+            type State = AnyModelBasedState;
+            fn initial_state(&self) -> AnyModelBasedState {
+                match self {
+                    $(AnyModelBased::$v(c) => AnyModelBasedState::$v(c.initial_state()),)*
+                }
+            }
+            fn term_names(&self) -> &'static [&'static str] {
+                match self {
+                    $(AnyModelBased::$v(c) => c.term_names(),)*
+                }
+            }
+            #[inline]
+            fn step(&self, s: &mut AnyModelBasedState, m: &Measurement, r: &Setpoint, dt: f64, terms: &mut [f64]) -> f64 {
+                match (self, s) {
+                    $((AnyModelBased::$v(c), AnyModelBasedState::$v(s)) => c.step(s, m, r, dt, terms),)*
+                    #[allow(unreachable_patterns)]
+                    _ => f64::NAN,
+                }
+            }
+            fn state_is_finite(&self, s: &AnyModelBasedState) -> bool {
+                match (self, s) {
+                    $((AnyModelBased::$v(c), AnyModelBasedState::$v(s)) => c.state_is_finite(s),)*
+                    #[allow(unreachable_patterns)]
+                    _ => false,
+                }
+            }
+        }
+    };
+}
+frictionlab_core::for_each_model!(any_model_based!());
+
+fn follow(code: u32) -> Result<FrictionDrive, FlStatus> {
+    match code {
+        0 => Ok(FrictionDrive::Desired),
+        1 => Ok(FrictionDrive::Measured),
+        2 => Ok(FrictionDrive::Both),
+        _ => Err(FlStatus::InvalidParameter),
+    }
+}
+
+/// Bytes of state a model-based compensator needs, over any model (16-byte aligned).
+#[no_mangle]
+pub extern "C" fn fl_model_based_size() -> usize {
+    size_of::<Instance<AnyModelBased>>()
+}
+
+/// The compensator over any model of the registry, sampled every `sample_s`.
+#[no_mangle]
+pub unsafe extern "C" fn fl_model_based_init_model(
+    mem: *mut c_void,
+    len: usize,
+    params: *const FlModelBasedModelParams,
+    sample_s: f64,
+) -> c_int {
+    init_with(mem, len, sample_s, || {
+        let p = params.as_ref().ok_or(FlStatus::NullPointer)?;
+        let gains = ModelBasedParams {
+            mass_kg: p.mass_kg,
+            kappa: p.kappa,
+            ki_n_per_m_s: p.ki_n_per_m_s,
+            drive: follow(p.follow)?,
+        };
+        build(&p.model, gains)
+    })
+}
+
+/// The GMS compensator of `params`, sampled every `sample_s` (the same instance as
+/// `fl_model_based_init_model` with a GMS model builds).
 #[no_mangle]
 pub unsafe extern "C" fn fl_model_based_init(
     mem: *mut c_void,
@@ -40,50 +289,73 @@ pub unsafe extern "C" fn fl_model_based_init(
     sample_s: f64,
 ) -> c_int {
     init_with(mem, len, sample_s, || {
-        if params.is_null() {
-            return Err(FlStatus::NullPointer);
+        let p = params.as_ref().ok_or(FlStatus::NullPointer)?;
+        let n = p.blocks as usize;
+        if n == 0 || n > MAX_BLOCKS {
+            return Err(FlStatus::InvalidParameter);
         }
-        model_based(&*params).ok_or(FlStatus::InvalidParameter)
-    })
-}
-
-fn model_based(p: &FlModelBasedParams) -> Option<ModelBased<FixedGms>> {
-    let n = p.blocks as usize;
-    if n == 0 || n > MAX_BLOCKS {
-        return None;
-    }
-    let k = Blocks {
-        data: p.stiffness_n_per_m,
-        len: n,
-    };
-    let a = Blocks { data: p.alpha, len: n };
-    let curve = ExponentialStribeck::new(p.coulomb_n, p.static_n, p.stribeck_velocity_m_per_s, p.shape).ok()?;
-    let gms = Gms::new(k, a, p.c_n_per_s, curve)
-        .ok()?
-        .with_viscous(p.viscous_n_s_per_m)
-        .ok()?;
-    let drive = match p.drive {
-        0 => FrictionDrive::Desired,
-        1 => FrictionDrive::Measured,
-        2 => FrictionDrive::Both,
-        _ => return None,
-    };
-    ModelBased::new(
-        gms,
-        ModelBasedParams {
+        let mut values = [f64::NAN; FL_MODEL_VALUES];
+        values[..n].copy_from_slice(&p.stiffness_n_per_m[..n]);
+        values[n..2 * n].copy_from_slice(&p.alpha[..n]);
+        let rest = [
+            p.c_n_per_s,
+            p.viscous_n_s_per_m,
+            0.0, // the paper's slip law
+            p.coulomb_n,
+            p.static_n,
+            p.stribeck_velocity_m_per_s,
+            p.shape,
+        ];
+        values[2 * n..2 * n + 7].copy_from_slice(&rest);
+        let model = FlModel {
+            kind: 0,
+            elements: p.blocks,
+            values,
+        };
+        let gains = ModelBasedParams {
             mass_kg: p.mass_kg,
             kappa: p.kappa,
             ki_n_per_m_s: p.ki_n_per_m_s,
-            drive,
+            drive: follow(p.drive)?,
+        };
+        build(&model, gains)
+    })
+}
+
+/// The name of the registry's model `kind` (a static NUL-terminated string), or null past the end.
+#[no_mangle]
+pub extern "C" fn fl_model_kind_name(kind: u32) -> *const c_char {
+    kind_name(kind).map_or(core::ptr::null(), |s| s.as_ptr() as *const c_char)
+}
+
+/// The `index`-th parameter of model `kind` into `*out`: `FL_OK`, or `FL_INVALID_PARAMETER` past
+/// the end of the list.
+#[no_mangle]
+pub unsafe extern "C" fn fl_model_parameter(kind: u32, index: u32, out: *mut FlParameterInfo) -> c_int {
+    let Some(out) = out.as_mut() else {
+        return FlStatus::NullPointer as c_int;
+    };
+    let Some(p) = parameters_of(kind).and_then(|ps| ps.get(index as usize)) else {
+        return FlStatus::InvalidParameter as c_int;
+    };
+    *out = FlParameterInfo {
+        name: p.name.as_ptr(),
+        name_len: p.name.len(),
+        shape: match p.shape {
+            ParameterShape::Scalar => 0,
+            ParameterShape::PerElement => 1,
+            ParameterShape::Curve => 2,
+            ParameterShape::Choice => 3,
         },
-    )
-    .ok()
+        required: p.required as u32,
+    };
+    FlStatus::Ok as c_int
 }
 
 /// One sample: the force in newtons. On an error the last finite force, with the status in `fl_last_status`.
 #[no_mangle]
 pub unsafe extern "C" fn fl_model_based_step(mem: *mut c_void, m: *const FlMeasurement, r: *const FlSetpoint) -> f64 {
-    step_value::<ModelBased<FixedGms>>(mem, m, r)
+    step_value::<AnyModelBased>(mem, m, r)
 }
 
 /// One sample, the force into `*u_out` (the last finite one on an error), the status returned.
@@ -94,5 +366,5 @@ pub unsafe extern "C" fn fl_model_based_step_checked(
     r: *const FlSetpoint,
     u_out: *mut f64,
 ) -> c_int {
-    step_checked::<ModelBased<FixedGms>>(mem, m, r, u_out, false)
+    step_checked::<AnyModelBased>(mem, m, r, u_out, false)
 }

@@ -16,7 +16,7 @@ use crate::adaptive::{estimates, AdaptiveTruth};
 use crate::controller::{AnyController, Visit};
 use crate::convert::{model_names, rows};
 use crate::error::{sim, InputError};
-use crate::model::{for_each_model, match_model, with_plant, AnyPlant, PlantModel};
+use crate::model::{match_model, with_plant, AnyPlant, PlantModel};
 
 /// What the controller measures: encoder resolution, position noise, how the velocity is obtained.
 #[pyclass(frozen, module = "frictionlab._core")]

@@ -15,7 +15,7 @@ use pyo3::prelude::*;
 
 use crate::adaptive::{AdaptiveGms, StartedAdaptive};
 use crate::error::{param, InputError};
-use crate::model::{for_each_model, match_model, with_model_based, AnyModelBased, Friction, Model};
+use crate::model::{match_model, with_model_based, AnyModelBased, Friction, Model};
 
 /// A Python controller class that hands over its core controller.
 pub trait Registered {

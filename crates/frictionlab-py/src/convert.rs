@@ -1,34 +1,10 @@
 //! Conversion of Python-side descriptions into core types, and of results into numpy arrays.
-use frictionlab_core::friction::{FrictionModel, Gms, SlipLaw};
-use frictionlab_core::stribeck::Stribeck;
-use frictionlab_sim::GmsModel;
+use frictionlab_core::friction::FrictionModel;
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::error::{param, InputError};
-
-pub fn slip_law(name: &str) -> PyResult<SlipLaw> {
-    match name {
-        "paper" => Ok(SlipLaw::Paper),
-        "al-bender-2005" => Ok(SlipLaw::AlBender2005),
-        other => Err(InputError::new_err(format!(
-            "invalid slip_law = {other:?}: expected \"paper\" or \"al-bender-2005\""
-        ))),
-    }
-}
-
-pub fn gms(
-    stiffness: Vec<f64>,
-    alpha: Vec<f64>,
-    c: f64,
-    curve: Stribeck<Vec<f64>>,
-    viscous: f64,
-    law: &str,
-) -> PyResult<GmsModel> {
-    let g = Gms::new(stiffness, alpha, c, curve).map_err(param)?;
-    Ok(g.with_viscous(viscous).map_err(param)?.with_slip_law(slip_law(law)?))
-}
+use crate::error::InputError;
 
 pub fn vec1<'py>(py: Python<'py>, v: Vec<f64>) -> Bound<'py, PyArray1<f64>> {
     PyArray1::from_vec(py, v)

@@ -35,3 +35,23 @@ pub fn sim(e: SimError) -> PyErr {
         _ => SimulationError::new_err(e.to_string()),
     }
 }
+
+/// A `PyErr` that a core [`ParamError`] converts into: the error type of the binding's
+/// `ParameterSource` (the orphan rule keeps `From<ParamError>` off `PyErr` itself).
+pub struct Failed(pub PyErr);
+
+impl From<ParamError> for Failed {
+    fn from(e: ParamError) -> Self {
+        Failed(param(e))
+    }
+}
+impl From<PyErr> for Failed {
+    fn from(e: PyErr) -> Self {
+        Failed(e)
+    }
+}
+impl From<Failed> for PyErr {
+    fn from(e: Failed) -> Self {
+        e.0
+    }
+}

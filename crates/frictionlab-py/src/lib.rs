@@ -19,7 +19,7 @@ mod model;
 
 use convert::{model_series, vec1};
 use error::{param, sim, InputError, ParameterError, SimulationError};
-use model::{for_each_model, match_model, with_model, with_plant, AnyPlant, Friction, Model, PlantModel, PyStribeck};
+use model::{match_model, with_model, with_plant, AnyPlant, Friction, Model, PlantModel, PyStribeck};
 
 fn handling(name: &str) -> PyResult<SwitchHandling> {
     match name {

@@ -1,49 +1,36 @@
-//! The friction models the binding knows — one registry, [`for_each_model!`] — and their Python
-//! classes. Everything per model in the binding (the enums of a model, a plant, a model-based
-//! compensator over it; the `with_*!` dispatch; the parameter files' kind names) is generated from
-//! that one list: a new model is one line there and its constructor below.
+//! The friction models the binding knows — the core's registry,
+//! [`for_each_model!`](frictionlab_core::for_each_model) — and their
+//! Python classes. Everything per model in the binding (the enums of a model, a plant, a
+//! model-based compensator over it; the `with_*!` dispatch; the parameter files' kind names; the
+//! constructor, [`Friction::of_kind`], over the core's [`FromParameters`]) is generated from that
+//! one list: a new model needs nothing here.
 
 use frictionlab_core::control::{ModelBased, ModelBasedParams};
 use frictionlab_core::error::ParamError;
 use frictionlab_core::friction::{
-    Dahl, ElastoPlastic, LuGre, MaxwellSlip, Parameter, ParameterShape, Parameters, Static, Terms, WithTerms,
-    MAX_HARMONICS,
+    FromParameters, Parameter, ParameterShape, ParameterSource, Parameters, Terms, WithTerms, MAX_HARMONICS,
 };
 use frictionlab_core::stribeck::{ExponentialStribeck, PolynomialStribeck, Stribeck, StribeckCurve};
-use frictionlab_sim::{GmsModel, Plant};
+use frictionlab_sim::Plant;
 use numpy::{PyArray1, PyReadonlyArray1};
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
-use crate::convert::{self, vec1};
-use crate::error::param;
+use crate::convert::vec1;
+use crate::error::{param, Failed, InputError};
 
-pub type LuGreModel = LuGre<Stribeck<Vec<f64>>>;
-pub type ElastoPlasticModel = ElastoPlastic<Stribeck<Vec<f64>>>;
-pub type MaxwellSlipModel = MaxwellSlip<Vec<f64>>;
-pub type StaticModel = Static<Stribeck<Vec<f64>>>;
-
-/// **The model registry**: every friction model, one line each, `Variant VariantWithTerms Type
-/// "kind"` (the kind is the parameter files' `model = ...`; the second variant holds the model with
-/// [`Terms`] around it). `for_each_model!(cb!(args))` calls `cb!{(args) list}`.
-macro_rules! for_each_model {
-    ($cb:ident!($($args:tt)*)) => {
-        $cb! { ($($args)*)
-            Gms GmsTerms GmsModel "gms",
-            LuGre LuGreTerms LuGreModel "lugre",
-            Dahl DahlTerms Dahl "dahl",
-            ElastoPlastic ElastoPlasticTerms ElastoPlasticModel "elasto-plastic",
-            MaxwellSlip MaxwellSlipTerms MaxwellSlipModel "maxwell-slip",
-            Static StaticTerms StaticModel "static",
-        }
-    };
-}
+/// The storages the registry's types are written over (`for_each_model!`'s `E` and `C`): what a
+/// parameter file gives, on the heap.
+type E = Vec<f64>;
+type C = Stribeck<Vec<f64>>;
 
 /// `T` itself: the wrapper of [`Model`], whose variants hold the bare models.
 pub type Bare<T> = T;
 
 /// `by_model!{(Name, Wrapper, "doc")}`: an enum with one `Wrapper<Model>` variant per model.
 macro_rules! by_model {
-    (($name:ident, $wrap:ident, $doc:literal) $($v:ident $vt:ident $t:ident $k:literal,)*) => {
+    (($name:ident, $wrap:ident, $doc:literal) $($v:ident $vt:ident $k:literal {$t:ty} <$($g:ident),*> $i:ident,)*) => {
         #[doc = $doc]
         #[derive(Debug, Clone)]
         pub enum $name {
@@ -51,9 +38,9 @@ macro_rules! by_model {
         }
     };
 }
-for_each_model!(by_model!(Model, Bare, "A validated friction model of any kind."));
-for_each_model!(by_model!(AnyPlant, Plant, "A plant under any friction model."));
-for_each_model!(by_model!(
+frictionlab_core::for_each_model!(by_model!(Model, Bare, "A validated friction model of any kind."));
+frictionlab_core::for_each_model!(by_model!(AnyPlant, Plant, "A plant under any friction model."));
+frictionlab_core::for_each_model!(by_model!(
     AnyModelBased,
     ModelBased,
     "The model-based compensator over any friction model."
@@ -61,7 +48,7 @@ for_each_model!(by_model!(
 
 /// `match_model!{(Enum, value, m => body)}`: `body` with `m` bound to the variant's content.
 macro_rules! match_model {
-    (($enum:ident, $x:expr, $m:ident => $body:expr) $($v:ident $vt:ident $t:ident $k:literal,)*) => {
+    (($enum:ident, $x:expr, $m:ident => $body:expr) $($v:ident $vt:ident $k:literal {$t:ty} <$($g:ident),*> $i:ident,)*) => {
         match $x {
             $($crate::model::$enum::$v($m) => $body, $crate::model::$enum::$vt($m) => $body,)*
         }
@@ -69,7 +56,7 @@ macro_rules! match_model {
 }
 /// `map_model!{(From => To, value, m => body)}`: the same variant of `To`, holding `body`.
 macro_rules! map_model {
-    (($from:ident => $to:ident, $x:expr, $m:ident => $body:expr) $($v:ident $vt:ident $t:ident $k:literal,)*) => {
+    (($from:ident => $to:ident, $x:expr, $m:ident => $body:expr) $($v:ident $vt:ident $k:literal {$t:ty} <$($g:ident),*> $i:ident,)*) => {
         match $x {
             $(
                 $crate::model::$from::$v($m) => $crate::model::$to::$v($body),
@@ -82,29 +69,29 @@ macro_rules! map_model {
 /// `with_model!(model, m => body)`: `body` with `m` bound to the concrete model.
 macro_rules! with_model {
     ($x:expr, $m:ident => $body:expr) => {
-        for_each_model!(match_model!(Model, $x, $m => $body))
+        frictionlab_core::for_each_model!(match_model!(Model, $x, $m => $body))
     };
 }
 /// `with_plant!(plant, p => body)`: `body` with `p` bound to the concrete `Plant<F>`.
 macro_rules! with_plant {
     ($x:expr, $p:ident => $body:expr) => {
-        for_each_model!(match_model!(AnyPlant, $x, $p => $body))
+        frictionlab_core::for_each_model!(match_model!(AnyPlant, $x, $p => $body))
     };
 }
 /// `with_model_based!(c, m => body)`: `body` with `m` bound to the concrete `ModelBased<F>`.
 macro_rules! with_model_based {
     ($x:expr, $m:ident => $body:expr) => {
-        for_each_model!(match_model!(AnyModelBased, $x, $m => $body))
+        frictionlab_core::for_each_model!(match_model!(AnyModelBased, $x, $m => $body))
     };
 }
-pub(crate) use {for_each_model, match_model, with_model, with_model_based, with_plant};
+pub(crate) use {match_model, with_model, with_model_based, with_plant};
 
 /// A model type's name in the parameter files.
 pub trait Kind {
     const KIND: &'static str;
 }
 macro_rules! kinds {
-    (() $($v:ident $vt:ident $t:ident $k:literal,)*) => {
+    (() $($v:ident $vt:ident $k:literal {$t:ty} <$($g:ident),*> $i:ident,)*) => {
         $(impl Kind for $t {
             const KIND: &'static str = $k;
         })*
@@ -112,10 +99,17 @@ macro_rules! kinds {
         pub const KINDS: &[&str] = &[$($k),*];
     };
 }
-for_each_model!(kinds!());
+frictionlab_core::for_each_model!(kinds!());
 
-/// A parameter list as Python reads it: `(name, unit, description, shape, required)` each.
-type ParameterRows = Vec<(&'static str, &'static str, &'static str, &'static str, bool)>;
+/// A parameter list as Python reads it: `(name, unit, description, shape, required, choices)` each.
+type ParameterRows = Vec<(
+    &'static str,
+    &'static str,
+    &'static str,
+    &'static str,
+    bool,
+    Vec<&'static str>,
+)>;
 
 fn rows_of(ps: &[Parameter]) -> ParameterRows {
     ps.iter()
@@ -126,13 +120,13 @@ fn rows_of(ps: &[Parameter]) -> ParameterRows {
                 ParameterShape::Curve => "curve",
                 ParameterShape::Choice => "choice",
             };
-            (p.name, p.unit, p.description, shape, p.required)
+            (p.name, p.unit, p.description, shape, p.required, p.choices.to_vec())
         })
         .collect()
 }
 
 macro_rules! parameter_table {
-    (() $($v:ident $vt:ident $t:ident $k:literal,)*) => {
+    (() $($v:ident $vt:ident $k:literal {$t:ty} <$($g:ident),*> $i:ident,)*) => {
         /// Every model's parameters (the core's lists, with their units), by kind, in the registry's order.
         #[pyfunction]
         pub fn model_parameters() -> Vec<(&'static str, ParameterRows)> {
@@ -140,7 +134,7 @@ macro_rules! parameter_table {
         }
     };
 }
-for_each_model!(parameter_table!());
+frictionlab_core::for_each_model!(parameter_table!());
 
 /// The exponential Stribeck curve's parameters, with their units.
 #[pyfunction]
@@ -170,7 +164,7 @@ impl Model {
     /// The plant of mass `mass_kg` under this model.
     #[allow(clippy::clone_on_copy)] // the registry's models are Clone, some also Copy
     pub fn plant(&self, mass_kg: f64) -> Result<AnyPlant, ParamError> {
-        Ok(for_each_model!(
+        Ok(frictionlab_core::for_each_model!(
             map_model!(Model => AnyPlant, self, m => Plant::new(mass_kg, m.clone())?)
         ))
     }
@@ -179,7 +173,7 @@ impl Model {
 impl AnyModelBased {
     #[allow(clippy::clone_on_copy)]
     pub fn new(model: &Model, p: ModelBasedParams) -> Result<Self, ParamError> {
-        Ok(for_each_model!(
+        Ok(frictionlab_core::for_each_model!(
             map_model!(Model => AnyModelBased, model, m => ModelBased::new(m.clone(), p)?)
         ))
     }
@@ -231,90 +225,110 @@ pub struct Friction {
     pub(crate) inner: Model,
 }
 
+/// A parameter file's table as the core's models read it: a dict of the Python classes' fields, a
+/// curve as its `StribeckCurve` handle, a choice as its name, `None` or a left-out key as absent.
+struct DictSource<'a, 'py> {
+    kind: &'static str,
+    values: &'a Bound<'py, PyDict>,
+}
+
+impl DictSource<'_, '_> {
+    fn get(&self, p: &Parameter) -> PyResult<Option<Bound<'_, PyAny>>> {
+        Ok(self.values.get_item(p.name)?.filter(|v| !v.is_none()))
+    }
+    fn typed<T>(&self, p: &Parameter, r: PyResult<T>, expected: &str) -> PyResult<T> {
+        r.map_err(|_| {
+            PyTypeError::new_err(format!(
+                "invalid {}: expected {expected} (model {:?})",
+                p.name, self.kind
+            ))
+        })
+    }
+}
+
+impl ParameterSource for DictSource<'_, '_> {
+    type Elements = E;
+    type Curve = C;
+    type Error = Failed;
+    fn scalar(&self, p: &Parameter) -> Result<Option<f64>, Failed> {
+        Ok(self
+            .get(p)?
+            .map(|v| self.typed(p, v.extract(), "a number"))
+            .transpose()?)
+    }
+    fn elements(&self, p: &Parameter) -> Result<Option<E>, Failed> {
+        Ok(self
+            .get(p)?
+            .map(|v| self.typed(p, v.extract(), "a list of numbers"))
+            .transpose()?)
+    }
+    fn curve(&self, p: &Parameter) -> Result<Option<C>, Failed> {
+        let curve = |v: Bound<'_, PyAny>| -> PyResult<C> { Ok(v.extract::<PyRef<PyStribeck>>()?.inner.clone()) };
+        Ok(self
+            .get(p)?
+            .map(|v| self.typed(p, curve(v), "a StribeckCurve"))
+            .transpose()?)
+    }
+    fn choice(&self, p: &Parameter) -> Result<Option<usize>, Failed> {
+        let Some(v) = self.get(p)? else { return Ok(None) };
+        let name: String = self.typed(p, v.extract(), "a string")?;
+        match p.choices.iter().position(|c| *c == name) {
+            Some(i) => Ok(Some(i)),
+            None => Err(Failed(InputError::new_err(format!(
+                "invalid {} = {name:?}: expected one of {:?}",
+                p.name, p.choices
+            )))),
+        }
+    }
+    fn missing(&self, p: &Parameter) -> Failed {
+        Failed(InputError::new_err(format!(
+            "invalid model {:?}: {} is required",
+            self.kind, p.name
+        )))
+    }
+}
+
+/// A model of the registry built from a dict by the core's [`FromParameters`]: every key one of
+/// the kind's parameters.
+fn of_kind(kind: &str, values: &Bound<'_, PyDict>) -> PyResult<Model> {
+    macro_rules! build {
+        (() $($v:ident $vt:ident $k:literal {$t:ty} <$($g:ident),*> $i:ident,)*) => {
+            match kind {
+                $($k => {
+                    let ps = <$t as Parameters>::PARAMETERS;
+                    check_keys($k, ps, values)?;
+                    Model::$v(<$t as FromParameters<DictSource>>::from_parameters(&DictSource { kind: $k, values })?)
+                })*
+                other => Err(InputError::new_err(format!(
+                    "invalid model = {other:?}: expected one of {KINDS:?}"
+                )))?,
+            }
+        };
+    }
+    Ok(frictionlab_core::for_each_model!(build!()))
+}
+
+fn check_keys(kind: &str, ps: &[Parameter], values: &Bound<'_, PyDict>) -> PyResult<()> {
+    for key in values.keys() {
+        let key: String = key.extract()?;
+        if !ps.iter().any(|p| p.name == key) {
+            let names: Vec<_> = ps.iter().map(|p| p.name).collect();
+            return Err(InputError::new_err(format!(
+                "invalid parameter {key:?} for model {kind:?}: expected one of {names:?}"
+            )));
+        }
+    }
+    Ok(())
+}
+
 #[pymethods]
 impl Friction {
-    #[new]
-    #[pyo3(signature = (stiffness_n_per_m, alpha, c_n_per_s, stribeck, viscous_n_s_per_m = 0.0, slip_law = "paper"))]
-    fn new(
-        stiffness_n_per_m: Vec<f64>,
-        alpha: Vec<f64>,
-        c_n_per_s: f64,
-        stribeck: &PyStribeck,
-        viscous_n_s_per_m: f64,
-        slip_law: &str,
-    ) -> PyResult<Self> {
-        Ok(Self {
-            inner: Model::Gms(convert::gms(
-                stiffness_n_per_m,
-                alpha,
-                c_n_per_s,
-                stribeck.inner.clone(),
-                viscous_n_s_per_m,
-                slip_law,
-            )?),
-        })
-    }
-
-    /// LuGre (Canudas de Wit et al. 1995), with Åström & Canudas de Wit's σ₁(v) if `v_d` is given.
+    /// The model of kind `kind` (the parameter files' name) from `parameters`: the core's list of
+    /// the kind's parameters, by name (`model_parameters()`); a curve as a `StribeckCurve`.
     #[staticmethod]
-    #[pyo3(signature = (sigma0_n_per_m, sigma1_n_s_per_m, viscous_n_s_per_m, stribeck, micro_damping_velocity_m_per_s = None))]
-    fn lugre(
-        sigma0_n_per_m: f64,
-        sigma1_n_s_per_m: f64,
-        viscous_n_s_per_m: f64,
-        stribeck: &PyStribeck,
-        micro_damping_velocity_m_per_s: Option<f64>,
-    ) -> PyResult<Self> {
-        let mut m = LuGre::new(
-            sigma0_n_per_m,
-            sigma1_n_s_per_m,
-            viscous_n_s_per_m,
-            stribeck.inner.clone(),
-        )
-        .map_err(param)?;
-        if let Some(vd) = micro_damping_velocity_m_per_s {
-            m = m.with_micro_damping_velocity(vd).map_err(param)?;
-        }
-        Ok(Self { inner: Model::LuGre(m) })
-    }
-
-    /// Dahl (1968), bristle form.
-    #[staticmethod]
-    fn dahl(sigma0_n_per_m: f64, coulomb_n: f64, viscous_n_s_per_m: f64) -> PyResult<Self> {
+    fn of_kind(kind: &str, parameters: &Bound<'_, PyDict>) -> PyResult<Self> {
         Ok(Self {
-            inner: Model::Dahl(Dahl::new(sigma0_n_per_m, coulomb_n, viscous_n_s_per_m).map_err(param)?),
-        })
-    }
-
-    /// Elasto-plastic (Dupont et al. 2002).
-    #[staticmethod]
-    fn elasto_plastic(
-        sigma0_n_per_m: f64,
-        sigma1_n_s_per_m: f64,
-        viscous_n_s_per_m: f64,
-        breakaway_deflection_m: f64,
-        stribeck: &PyStribeck,
-    ) -> PyResult<Self> {
-        let m = ElastoPlastic::new(
-            sigma0_n_per_m,
-            sigma1_n_s_per_m,
-            viscous_n_s_per_m,
-            breakaway_deflection_m,
-            stribeck.inner.clone(),
-        )
-        .map_err(param)?;
-        Ok(Self {
-            inner: Model::ElastoPlastic(m),
-        })
-    }
-
-    /// Maxwell-slip (Lampaert et al. 2003): elasto-slide elements with constant thresholds.
-    #[staticmethod]
-    fn maxwell_slip(stiffness_n_per_m: Vec<f64>, thresholds_n: Vec<f64>, viscous_n_s_per_m: f64) -> PyResult<Self> {
-        Ok(Self {
-            inner: Model::MaxwellSlip(
-                MaxwellSlip::new(stiffness_n_per_m, thresholds_n, viscous_n_s_per_m).map_err(param)?,
-            ),
+            inner: of_kind(kind, parameters)?,
         })
     }
 
@@ -358,7 +372,7 @@ impl Friction {
         terms.map_cos_n[..map_cos_n.len()].copy_from_slice(&map_cos_n);
         terms.map_sin_n[..map_sin_n.len()].copy_from_slice(&map_sin_n);
         macro_rules! wrap {
-            (() $($v:ident $vt:ident $t:ident $k:literal,)*) => {
+            (() $($v:ident $vt:ident $k:literal {$t:ty} <$($g:ident),*> $i:ident,)*) => {
                 match &self.inner {
                     $(
                         Model::$v(m) => Model::$vt(WithTerms::new(m.clone(), terms).map_err(param)?),
@@ -368,16 +382,8 @@ impl Friction {
             };
         }
         #[allow(clippy::clone_on_copy)]
-        let inner = for_each_model!(wrap!());
+        let inner = frictionlab_core::for_each_model!(wrap!());
         Ok(Self { inner })
-    }
-
-    /// The static model with true stiction: sliding `s(|v|) sgn(v) + σ₂ v`, stuck up to F_S = s(0).
-    #[staticmethod]
-    fn static_friction(stribeck: &PyStribeck, viscous_n_s_per_m: f64) -> PyResult<Self> {
-        Ok(Self {
-            inner: Model::Static(Static::new(stribeck.inner.clone(), viscous_n_s_per_m).map_err(param)?),
-        })
     }
 }
 

@@ -12,7 +12,7 @@
 
 use super::{check_bristle, relax_bristle, reverse_if_needed, Direction, FrictionModel, Transition};
 use crate::error::{check, ParamError};
-use crate::friction::{Parameter, Parameters, VISCOUS};
+use crate::friction::{FromParameters, Parameter, ParameterSource, Parameters, VISCOUS};
 
 /// The Dahl model.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -100,6 +100,14 @@ impl Parameters for Dahl {
         Parameter::scalar("coulomb_n", "N", "F_C, the Coulomb level"),
         VISCOUS,
     ];
+}
+
+impl<P: ParameterSource> FromParameters<P> for Dahl {
+    fn from_parameters(src: &P) -> Result<Self, P::Error> {
+        let ps = Self::PARAMETERS;
+        let v = src.scalar(&ps[2])?.unwrap_or(0.0);
+        Ok(Dahl::new(src.need_scalar(&ps[0])?, src.need_scalar(&ps[1])?, v)?)
+    }
 }
 
 #[cfg(test)]

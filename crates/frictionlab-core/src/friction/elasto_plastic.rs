@@ -36,7 +36,7 @@
 
 use super::{check_bristle, Direction, FrictionModel, Label, Transition};
 use crate::error::{check, ParamError};
-use crate::friction::{Parameter, Parameters, VISCOUS};
+use crate::friction::{FromParameters, Parameter, ParameterSource, Parameters, VISCOUS};
 use crate::math::{sin, sqrt};
 use crate::stribeck::StribeckCurve;
 
@@ -405,6 +405,19 @@ impl<C> Parameters for ElastoPlastic<C> {
         ),
         Parameter::curve("g(v), the Stribeck curve"),
     ];
+}
+
+impl<P: ParameterSource> FromParameters<P> for ElastoPlastic<P::Curve> {
+    fn from_parameters(src: &P) -> Result<Self, P::Error> {
+        let ps = Self::PARAMETERS;
+        Ok(ElastoPlastic::new(
+            src.need_scalar(&ps[0])?,
+            src.need_scalar(&ps[1])?,
+            src.scalar(&ps[2])?.unwrap_or(0.0),
+            src.need_scalar(&ps[3])?,
+            src.need_curve(&ps[4])?,
+        )?)
+    }
 }
 
 #[cfg(test)]

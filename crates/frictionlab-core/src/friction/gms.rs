@@ -19,7 +19,7 @@
 //!   `Ḟ_i`, jumps.
 
 use crate::error::{check, ParamError};
-use crate::friction::{Parameter, Parameters, VISCOUS};
+use crate::friction::{FromParameters, Parameter, ParameterSource, Parameters, VISCOUS};
 use crate::math::{exp, sgn};
 use crate::stribeck::{ReciprocalSeries, StribeckCurve};
 
@@ -516,18 +516,30 @@ impl<S, C> Parameters for Gms<S, C> {
         .optional(),
         Parameter::scalar("c_n_per_s", "N/s", "C, the slip law's frictional-lag constant").optional(),
         VISCOUS,
-        Parameter {
-            name: "slip_law",
-            unit: "",
-            description: "the slip law: \"paper\" (eq. 4) or \"al-bender-2005\"",
-            shape: super::ParameterShape::Choice,
-            required: false,
-        },
+        Parameter::choice(
+            "slip_law",
+            "the slip law: \"paper\" (eq. 4) or \"al-bender-2005\"",
+            &["paper", "al-bender-2005"],
+        ),
         Parameter {
             required: false,
             ..Parameter::curve("s(v), the Stribeck curve")
         },
     ];
+}
+
+impl<P: ParameterSource> FromParameters<P> for Gms<P::Elements, P::Curve> {
+    fn from_parameters(src: &P) -> Result<Self, P::Error> {
+        let ps = Self::PARAMETERS;
+        let law = match src.choice(&ps[4])? {
+            Some(1) => SlipLaw::AlBender2005,
+            _ => SlipLaw::Paper,
+        };
+        let (k, a) = (src.need_elements(&ps[0])?, src.need_elements(&ps[1])?);
+        Ok(Gms::new(k, a, src.need_scalar(&ps[2])?, src.need_curve(&ps[5])?)?
+            .with_viscous(src.scalar(&ps[3])?.unwrap_or(0.0))?
+            .with_slip_law(law))
+    }
 }
 
 #[cfg(test)]

@@ -17,7 +17,7 @@
 
 use super::{check_bristle, relax_bristle, reverse_if_needed, Direction, FrictionModel, Transition};
 use crate::error::{check, ParamError};
-use crate::friction::{Parameter, Parameters, VISCOUS};
+use crate::friction::{FromParameters, Parameter, ParameterSource, Parameters, VISCOUS};
 use crate::math::exp;
 use crate::stribeck::StribeckCurve;
 
@@ -202,6 +202,22 @@ impl<C> Parameters for LuGre<C> {
         )
         .optional(),
     ];
+}
+
+impl<P: ParameterSource> FromParameters<P> for LuGre<P::Curve> {
+    fn from_parameters(src: &P) -> Result<Self, P::Error> {
+        let ps = Self::PARAMETERS;
+        let m = LuGre::new(
+            src.need_scalar(&ps[0])?,
+            src.need_scalar(&ps[1])?,
+            src.scalar(&ps[2])?.unwrap_or(0.0),
+            src.need_curve(&ps[3])?,
+        )?;
+        Ok(match src.scalar(&ps[4])? {
+            Some(vd) => m.with_micro_damping_velocity(vd)?,
+            None => m,
+        })
+    }
 }
 
 #[cfg(test)]

@@ -19,7 +19,7 @@
 use super::gms::{update_block_modes, Direction, BREAKAWAY_TOLERANCE};
 use super::{BlockMode, FrictionModel, Label, Transition};
 use crate::error::{check, ParamError};
-use crate::friction::{Parameter, Parameters, VISCOUS};
+use crate::friction::{FromParameters, Parameter, ParameterSource, Parameters, VISCOUS};
 
 /// The Maxwell-slip model with per-element stiffnesses and thresholds in `S` (an array, a `Vec`).
 #[derive(Debug, Clone, PartialEq)]
@@ -193,6 +193,14 @@ impl<S> Parameters for MaxwellSlip<S> {
         Parameter::scalar("thresholds_n", "N", "W_i, each element's slip threshold").per_element(),
         VISCOUS,
     ];
+}
+
+impl<P: ParameterSource> FromParameters<P> for MaxwellSlip<P::Elements> {
+    fn from_parameters(src: &P) -> Result<Self, P::Error> {
+        let ps = Self::PARAMETERS;
+        let (k, w) = (src.need_elements(&ps[0])?, src.need_elements(&ps[1])?);
+        Ok(MaxwellSlip::new(k, w, src.scalar(&ps[2])?.unwrap_or(0.0))?)
+    }
 }
 
 #[cfg(test)]

@@ -106,11 +106,39 @@ macro_rules! leading_states_items {
     };
 }
 
+/// **The model registry**: every friction model, one line each (a new model is its file, its `mod`
+/// line below and its line here), `Variant VariantWithTerms "kind" {Type} <generics> integrator,`
+///
+/// * `Variant`/`VariantWithTerms`: the names of its enum variants, bare and inside [`Terms`];
+/// * `"kind"`: the parameter files' `model = ...`;
+/// * `{Type}`: the model's type over the storages `E` (a per-element list) and `C` (a Stribeck
+///   curve), which each consumer names (`E`, `C` resolve where the callback expands: type aliases
+///   there, or the generics of an impl);
+/// * `<generics>`: which of `E`, `C` the type uses;
+/// * `integrator`: `hybrid` (the simulation crate's generic event-locating RK4) or `own` (the model
+///   brings its own integrator and its `Simulate` impl).
+///
+/// `for_each_model!(cb!(args))` calls `cb!{(args) lines}`.
+#[macro_export]
+macro_rules! for_each_model {
+    ($cb:ident!($($args:tt)*)) => {
+        $cb! { ($($args)*)
+            Gms GmsTerms "gms" {$crate::friction::Gms<E, C>} <E, C> own,
+            LuGre LuGreTerms "lugre" {$crate::friction::LuGre<C>} <C> hybrid,
+            Dahl DahlTerms "dahl" {$crate::friction::Dahl} <> hybrid,
+            ElastoPlastic ElastoPlasticTerms "elasto-plastic" {$crate::friction::ElastoPlastic<C>} <C> hybrid,
+            MaxwellSlip MaxwellSlipTerms "maxwell-slip" {$crate::friction::MaxwellSlip<E>} <E> hybrid,
+            Static StaticTerms "static" {$crate::friction::Static<C>} <C> hybrid,
+        }
+    };
+}
+
 pub mod dahl;
 pub mod elasto_plastic;
 pub mod gms;
 pub mod lugre;
 pub mod maxwell_slip;
+pub mod parameters;
 pub mod stiction;
 pub mod terms;
 pub use dahl::Dahl;
@@ -118,119 +146,13 @@ pub use elasto_plastic::{ElastoPlastic, EpMode, Zone};
 pub use gms::{BlockMode, Direction, Gms, InverseS, SlipLaw, Transition};
 pub use lugre::LuGre;
 pub use maxwell_slip::MaxwellSlip;
+pub use parameters::{
+    FromParameters, Parameter, ParameterShape, ParameterSource, Parameters, TERMS_PARAMETERS, VISCOUS,
+};
 pub use stiction::Static;
 pub use terms::{Terms, WithTerms, MAX_HARMONICS};
 
 use core::fmt;
-
-/// What a parameter of a friction model holds.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ParameterShape {
-    /// One number.
-    Scalar,
-    /// One number per element (block), the element count fixed by the list's length.
-    PerElement,
-    /// A Stribeck curve (its own parameters: [`crate::stribeck::CURVE_PARAMETERS`]).
-    Curve,
-    /// One of a few named choices (GMS's slip law).
-    Choice,
-}
-
-/// One parameter of a friction model, as parameter files, the docs and the simulation tools'
-/// variables name it: **the one place its unit is held**.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Parameter {
-    /// The parameter files' key.
-    pub name: &'static str,
-    /// The SI unit ("1": dimensionless; "" for a curve or a choice).
-    pub unit: &'static str,
-    /// What it is, in a few words, with its symbol.
-    pub description: &'static str,
-    pub shape: ParameterShape,
-    /// Whether a parameter file must give it (GMS's are all optional: the paper's values).
-    pub required: bool,
-}
-
-impl Parameter {
-    /// A required scalar.
-    pub const fn scalar(name: &'static str, unit: &'static str, description: &'static str) -> Self {
-        Self {
-            name,
-            unit,
-            description,
-            shape: ParameterShape::Scalar,
-            required: true,
-        }
-    }
-    /// The same parameter, optional in a parameter file.
-    pub const fn optional(self) -> Self {
-        Self {
-            required: false,
-            ..self
-        }
-    }
-    /// The same parameter, one value per element.
-    pub const fn per_element(self) -> Self {
-        Self {
-            shape: ParameterShape::PerElement,
-            ..self
-        }
-    }
-    /// The model's Stribeck curve (required).
-    pub const fn curve(description: &'static str) -> Self {
-        Self {
-            name: "stribeck",
-            unit: "",
-            description,
-            shape: ParameterShape::Curve,
-            required: true,
-        }
-    }
-}
-
-/// A friction model's parameters, in the order parameter files write them.
-pub trait Parameters {
-    const PARAMETERS: &'static [Parameter];
-}
-
-/// The parameters of [`Terms`] (a `[friction.terms]` table), each optional (none: no term).
-pub const TERMS_PARAMETERS: &[Parameter] = &[
-    Parameter::scalar(
-        "offset_n",
-        "N",
-        "F_0, a constant force on the plant (present at rest too)",
-    )
-    .optional(),
-    Parameter::scalar(
-        "viscous_asymmetry_n_s_per_m",
-        "N s/m",
-        "delta_sigma: the viscous level sigma2 + delta_sigma forward, sigma2 - delta_sigma backward",
-    )
-    .optional(),
-    Parameter::scalar("map_period_m", "m", "L, the position map's period").optional(),
-    Parameter::scalar("map_cos_n", "N", "a_k: P(x) += a_k cos(2 pi k x / L)")
-        .per_element()
-        .optional(),
-    Parameter::scalar("map_sin_n", "N", "b_k: P(x) += b_k sin(2 pi k x / L)")
-        .per_element()
-        .optional(),
-    Parameter::scalar(
-        "drift_amplitude",
-        "1",
-        "A: the level lambda(t) = 1 + A (1 - exp(-t/tau)) + r t",
-    )
-    .optional(),
-    Parameter::scalar("drift_time_constant_s", "s", "tau, the drift's time constant").optional(),
-    Parameter::scalar("drift_rate_per_s", "1/s", "r, the level's linear drift").optional(),
-];
-
-/// The viscous term every model has: `σ₂ v`, optional (0 when a file leaves it out).
-pub const VISCOUS: Parameter = Parameter::scalar(
-    "viscous_n_s_per_m",
-    "N s/m",
-    "sigma2, the viscous coefficient (F += sigma2 v)",
-)
-.optional();
 
 use crate::error::{self, ParamError};
 

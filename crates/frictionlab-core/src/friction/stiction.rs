@@ -18,7 +18,7 @@
 use super::gms::{Direction, BREAKAWAY_TOLERANCE};
 use super::{BlockMode, FrictionModel, Label, Transition};
 use crate::error::{check, ParamError};
-use crate::friction::{Parameter, Parameters, VISCOUS};
+use crate::friction::{FromParameters, Parameter, ParameterSource, Parameters, VISCOUS};
 use crate::stribeck::StribeckCurve;
 
 /// The static model over a Stribeck curve `C`.
@@ -209,4 +209,14 @@ impl<C: StribeckCurve> FrictionModel for Static<C> {
 
 impl<C> Parameters for Static<C> {
     const PARAMETERS: &'static [Parameter] = &[VISCOUS, Parameter::curve("s(v), the Stribeck curve (F_S = s(0))")];
+}
+
+impl<P: ParameterSource> FromParameters<P> for Static<P::Curve> {
+    fn from_parameters(src: &P) -> Result<Self, P::Error> {
+        let ps = Self::PARAMETERS;
+        Ok(Static::new(
+            src.need_curve(&ps[1])?,
+            src.scalar(&ps[0])?.unwrap_or(0.0),
+        )?)
+    }
 }

@@ -177,12 +177,23 @@ impl Simulate for GmsModel {
     type Stepper = Integrator;
 }
 
-impl<C> Simulate for frictionlab_core::friction::LuGre<C>
-where
-    C: frictionlab_core::stribeck::StribeckCurve + Clone + core::fmt::Debug + Send + Sync,
-{
-    type Stepper = HybridRk4;
+/// Every registry model marked `hybrid` runs on [`HybridRk4`]: a new model's one line in
+/// [`frictionlab_core::for_each_model!`] is its `Simulate` impl.
+macro_rules! simulate_hybrid {
+    (() $($v:ident $vt:ident $k:literal {$t:ty} <$($g:ident),*> $i:ident,)*) => {
+        $(simulate_hybrid!(@one $i {$t} <$($g),*>);)*
+    };
+    (@one own {$t:ty} <$($g:ident),*>) => {};
+    (@one hybrid {$t:ty} <$($g:ident),*>) => {
+        impl<$($g),*> Simulate for $t
+        where
+            $t: FrictionModel + Clone + core::fmt::Debug + Send + Sync,
+        {
+            type Stepper = HybridRk4;
+        }
+    };
 }
+frictionlab_core::for_each_model!(simulate_hybrid!());
 
 /// Switch counts and the optional log, shared by the integrators.
 #[derive(Debug, Clone)]
@@ -351,28 +362,6 @@ pub(crate) fn rk4_after_k1(
 impl<F> Simulate for frictionlab_core::friction::WithTerms<F>
 where
     F: FrictionModel + Clone + core::fmt::Debug + Send + Sync,
-{
-    type Stepper = HybridRk4;
-}
-
-impl Simulate for frictionlab_core::friction::Dahl {
-    type Stepper = HybridRk4;
-}
-
-impl<S: AsRef<[f64]> + Clone + core::fmt::Debug + Send + Sync> Simulate for frictionlab_core::friction::MaxwellSlip<S> {
-    type Stepper = HybridRk4;
-}
-
-impl<C> Simulate for frictionlab_core::friction::ElastoPlastic<C>
-where
-    C: frictionlab_core::stribeck::StribeckCurve + Clone + core::fmt::Debug + Send + Sync,
-{
-    type Stepper = HybridRk4;
-}
-
-impl<C> Simulate for frictionlab_core::friction::Static<C>
-where
-    C: frictionlab_core::stribeck::StribeckCurve + Clone + core::fmt::Debug + Send + Sync,
 {
     type Stepper = HybridRk4;
 }

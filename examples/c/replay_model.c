@@ -1,0 +1,41 @@
+/* Feeds a recorded measurement stream to the model-based compensator through the C ABI, over any
+ * friction model of the registry, and prints each force in C99's exact hexadecimal notation (for
+ * tests/test_ffi.py). stdin: one line `kind,elements,mass_kg,kappa,ki,follow,n,v_1,...,v_n` (the
+ * model's values in the core's parameter order, `nan` for an optional one left out), a header line,
+ * then rows t,x_measured,v_measured,x_ref,v_ref,a_ref; argv[1]: the sample period. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include "frictionlab.h"
+
+int main(int argc, char **argv) {
+    if (argc != 2) { fprintf(stderr, "usage: replay_model SAMPLE_S < model+stream.csv\n"); return 2; }
+    double ts = strtod(argv[1], NULL);
+    FlModelBasedModelParams p;
+    unsigned n;
+    if (scanf("%u,%u,%lf,%lf,%lf,%u,%u", &p.model.kind, &p.model.elements, &p.mass_kg, &p.kappa,
+              &p.ki_n_per_m_s, &p.follow, &n) != 7 || n > FL_MODEL_VALUES) return 2;
+    for (unsigned i = 0; i < FL_MODEL_VALUES; i++) p.model.values[i] = NAN;
+    for (unsigned i = 0; i < n; i++)
+        if (scanf(",%lf", &p.model.values[i]) != 1) return 2;
+    /* the parameter names the C ABI gives, to stderr: what a C user reads the order from */
+    FlParameterInfo info;
+    for (unsigned i = 0; fl_model_parameter(p.model.kind, i, &info) == FL_STATUS_OK; i++)
+        fprintf(stderr, "%s%.*s", i ? "," : "", (int)info.name_len, (const char *)info.name);
+    fprintf(stderr, "\n%s\n", fl_model_kind_name(p.model.kind));
+    void *mem = aligned_alloc(16, (fl_model_based_size() + 15) / 16 * 16);
+    int s = fl_model_based_init_model(mem, fl_model_based_size(), &p, ts);
+    if (s != FL_STATUS_OK) { fprintf(stderr, "init: %s\n", fl_status_message(s)); return 1; }
+    char line[1024];
+    if (!fgets(line, sizeof line, stdin) || !fgets(line, sizeof line, stdin)) return 1;
+    FlMeasurement m;
+    FlSetpoint r;
+    while (scanf("%lf,%lf,%lf,%lf,%lf,%lf", &m.t_s, &m.x_m, &m.v_m_per_s, &r.x_m, &r.v_m_per_s, &r.a_m_per_s2) == 6) {
+        double u;
+        s = fl_model_based_step_checked(mem, &m, &r, &u);
+        if (s != FL_STATUS_OK) { fprintf(stderr, "step at t = %g: %s\n", m.t_s, fl_status_message(s)); return 1; }
+        printf("%a\n", u);
+    }
+    free(mem);
+    return 0;
+}
