@@ -94,3 +94,43 @@ def test_a_controller_that_is_not_registered_is_a_type_error():
     with pytest.raises(TypeError, match="invalid controller"):
         _core.simulate_closed_loop(fl.Plant.paper()._handle, object(), fl.Triangle()._core(1.0),
                                    t_end=0.01, sample=1e-4, dt=1e-4)
+
+
+def test_the_cores_controller_registry_builds_each_controller_from_its_parameter_list():
+    """A controller of the core's registry (PID today) is built by the binding's one class from the
+    core's list of its parameters: the list carries the units, the class's fields are its names, and
+    what cannot be built is named."""
+    from frictionlab.controllers import CONTROLLER_PARAMETERS
+
+    assert list(CONTROLLER_PARAMETERS) == ["pid"]
+    pid = CONTROLLER_PARAMETERS["pid"]
+    assert [(p.name, p.unit) for p in pid] == [("kp", "N/m"), ("ki", "N/(m s)"), ("kd", "N s/m"),
+                                               ("integral_limit_n", "N")]
+    assert [f.name for f in dataclasses.fields(fl.PID)] == [p.name for p in pid]
+    c = fl.PID.paper_pid()._core(None)
+    assert isinstance(c, _core.Controller) and c.kind == "pid"
+    with pytest.raises(fl.InputError, match='"kq" for controller "pid"'):
+        _core.Controller("pid", {"kq": 1.0, "kd": 1.0})
+    with pytest.raises(fl.InputError, match='controller "pid": kp is required'):
+        _core.Controller("pid", {"kd": 1.0})
+    with pytest.raises(TypeError, match="invalid kp: expected a number"):
+        _core.Controller("pid", {"kp": "fast", "kd": 1.0})
+    with pytest.raises(fl.ParameterError, match="invalid kd = -1"):
+        _core.Controller("pid", {"kp": 1.0, "kd": -1.0})
+    with pytest.raises(fl.InputError, match='invalid controller = "pd2"'):
+        _core.Controller("pd2", {})
+
+
+def test_the_model_constructor_names_what_it_cannot_build():
+    curve = fl.ExponentialStribeck.paper()._handle
+    with pytest.raises(fl.InputError, match='"sigma2" for model "lugre"'):
+        _core.Friction.of_kind("lugre", {"sigma2": 1.0})
+    with pytest.raises(fl.InputError, match='model "lugre": sigma0_n_per_m is required'):
+        _core.Friction.of_kind("lugre", {"sigma1_n_s_per_m": 1.0, "stribeck": curve})
+    with pytest.raises(TypeError, match="invalid stribeck: expected a StribeckCurve"):
+        _core.Friction.of_kind("lugre", {"sigma0_n_per_m": 1e5, "sigma1_n_s_per_m": 1.0, "stribeck": 1.0})
+    with pytest.raises(fl.InputError, match="invalid slip_law = 'fast'"):
+        fl.GMS(stiffness_n_per_m=[1e4], alpha=[1.0], c_n_per_s=24.0, stribeck=fl.ExponentialStribeck.paper(),
+               slip_law="fast")
+    with pytest.raises(fl.InputError, match='invalid model = "coulomb"'):
+        _core.Friction.of_kind("coulomb", {})

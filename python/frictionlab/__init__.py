@@ -4,7 +4,7 @@ The numerics run in a Rust core; this package is the front: validated models, nu
 and out, result objects with plots, the command line and the paper's reproduction.
 """
 from ._errors import InputError, ParameterError, SaturationWarning, SimulationError, StabilityWarning
-from .models import (FRICTION_MODELS, GMS, SLIP_LAWS, Dahl, ElastoPlastic, ExponentialStribeck, LuGre, MaxwellSlip, Plant,
+from .models import (FRICTION_MODELS, GMS, SLIP_LAWS, Dahl, ElastoPlastic, ExponentialStribeck, LuGre, MaxwellSlip, Payload, Plant,
                      StaticFriction,
                      PolynomialStribeck)
 from .terms import Terms, WithTerms
@@ -26,7 +26,7 @@ __version__ = "0.1.0"
 __all__ = [
     "DEFAULT_DT_S", "ExponentialStribeck", "ForceProfile", "GMS", "LuGre", "Dahl", "ElastoPlastic", "MaxwellSlip",
     "StaticFriction", "FRICTION_MODELS", "Terms", "WithTerms", "InitialState", "InputError", "MotionResult",
-    "ParameterError", "SaturationWarning", "StabilityWarning", "Plant", "PolynomialStribeck", "SLIP_LAWS", "SimulationError", "SimulationResult", "SwitchLog",
+    "ParameterError", "SaturationWarning", "StabilityWarning", "Payload", "Plant", "PolynomialStribeck", "SLIP_LAWS", "SimulationError", "SimulationResult", "SwitchLog",
     "simulate", "simulate_motion", "simulate_batch", "simulate_feedback", "DEFAULT_SAMPLE_S", "PID", "AdaptiveGMS", "ModelBased", "LuGreObserver", "Oracle", "Step", "RandomSteps", "Ramp",
     "Triangle", "Multisine", "SpeedSweep", "Recorded", "Sensing", "Actuation", "TrackingResult", "track", "sampled_loop_poles", "adapt_first", "adapt_in_stages", "AdaptationStage", "PAPER_ADAPTATION",
     "fit_polynomial", "CONTROLLERS", "ControllerEntry", "make_controller", "named_reference", "REFERENCE_T_END",

@@ -8,21 +8,23 @@ docs/paper-notes.md. Each class validates itself when made (through the core) an
 controller (``_core(plant)``) and its linear part on the error (``linear_gains``), the two things a run
 asks of it.
 
-A new controller: its core file, its line in the binding's controller registry, its class here with
-its line in :data:`CONTROLLERS`, and its docs (docs/architecture.md, "A new controller").
+A new controller: its core file (with its line in the core's controller registry, beside its
+``mod`` line), its class here on :class:`_Parameterised` with its line in :data:`CONTROLLERS`, and its
+docs (docs/architecture.md, "A new controller").
 """
 from __future__ import annotations
 
 import inspect
 import warnings
 from dataclasses import dataclass, field
-from typing import Callable, Dict, Literal, Optional, Tuple, Union
+from typing import Callable, ClassVar, Dict, Literal, Optional, Tuple, Union
 
 import numpy as np
 
 from . import _core
 from ._errors import InputError
-from .models import FRICTION_MODELS, FrictionModel, LuGre, Plant, _Registered
+from ._convert import number
+from .models import FRICTION_MODELS, FrictionModel, LuGre, Parameter, Plant, _Registered
 
 __all__ = ["PID", "Oracle", "ModelBased", "LuGreObserver", "AdaptiveGMS", "Controller", "ControllerEntry",
            "CONTROLLERS", "make_controller"]
@@ -34,8 +36,40 @@ def _feedback_gains(kappa: float, mass_kg: float, ki: float = 0.0) -> Tuple[floa
     return 1.0 + k * k, k * (1.0 + float(mass_kg)), float(ki)
 
 
+#: The parameters of every controller of the core's registry (those built from a parameter list,
+#: :class:`_Parameterised`): name -> tuple of :class:`~frictionlab.models.Parameter`, with units.
+CONTROLLER_PARAMETERS: Dict[str, Tuple[Parameter, ...]] = {
+    kind: tuple(Parameter(*row) for row in rows) for kind, rows in _core.controller_parameters()}
+
+
+class _Parameterised:
+    """A controller of the core's registry, built from its parameter list by the binding's one
+    class (``_core.Controller``): its fields are named as its parameters, ``kind`` is its line in
+    the core's ``for_each_controller!``. A subclass adds only what is its own (``linear_gains``,
+    named constructors)."""
+
+    kind: ClassVar[str]
+
+    @classmethod
+    def parameters(cls) -> Tuple[Parameter, ...]:
+        """The controller's parameters, with their units (the core's list)."""
+        return CONTROLLER_PARAMETERS[cls.kind]
+
+    def __post_init__(self):
+        self._core(None)  # validates now, not when a run starts
+
+    def _core(self, plant: Optional[Plant]) -> "_core.Controller":
+        values = {}
+        for p in self.parameters():
+            v = getattr(self, p.name)
+            if v is None:
+                continue
+            values[p.name] = v._handle if p.shape == "curve" else (number(p.name, v) if p.shape == "scalar" else v)
+        return _core.Controller(self.kind, values)
+
+
 @dataclass(frozen=True)
-class PID:
+class PID(_Parameterised):
     """``u = kp e + ki ∫e dt + kd ė``, e = x_d - x. ``ki = 0`` is PD.
 
     ``integral_limit_n`` clamps ``|ki ∫e|`` (anti-windup); None (default, as in the paper) disables it.
@@ -56,16 +90,11 @@ class PID:
         """Eq. (50): k_P = 4e4, k_I = 4e5, k_D = 200."""
         return cls(kp=4e4, ki=4e5, kd=200.0)
 
-    def __post_init__(self):
-        self._core(None)  # validates now, not when a run starts
+    kind = "pid"
 
     def linear_gains(self, plant: Plant) -> Tuple[float, float, float]:
         """(kp, kd, ki) on the error."""
         return float(self.kp), float(self.kd), float(self.ki)
-
-    def _core(self, plant: Optional[Plant]) -> "_core.Pid":
-        return _core.Pid(float(self.kp), float(self.ki), float(self.kd),
-                         None if self.integral_limit_n is None else float(self.integral_limit_n))
 
 
 @dataclass(frozen=True)

@@ -77,7 +77,7 @@ import numpy as np
 
 from ._errors import InputError
 from ._convert import take
-from .models import GMS, MODELS, ExponentialStribeck, Plant
+from .models import GMS, MODELS, ExponentialStribeck, Payload, Plant
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -191,16 +191,24 @@ def plant_from_dict(data: dict, where: str = "parameters") -> Plant:
                        stribeck=curve, viscous_n_s_per_m=data.get("viscous_n_s_per_m", 0.0))
         return Plant(mass_kg=data.get("mass_kg", 1.0), friction=friction)
     take(data, {"plant", "friction", "fit"}, where)  # fit: what identify reports of the fit, not read
-    p = take(data.get("plant", {}), {"mass_kg"}, f"{where}: [plant]")
+    p = take(data.get("plant", {}), {"mass_kg", "payload_time_s", "payload_added_mass_kg"}, f"{where}: [plant]")
     f = data.get("friction", {})
     if not isinstance(f, dict):
         raise InputError(f"invalid {where}: [friction] must be a table")
     model = _check_model(f, f"{where}: [friction]")
+    payload = None
+    if "payload_time_s" in p or "payload_added_mass_kg" in p:
+        missing = [k for k in ("payload_time_s", "payload_added_mass_kg") if k not in p]
+        if missing:
+            raise InputError(f"invalid {where}: [plant] has a payload without {missing[0]!r}")
+        payload = Payload(time_s=p["payload_time_s"], added_mass_kg=p["payload_added_mass_kg"])
     if "terms" in f:
         from .terms import WithTerms
 
-        return Plant(mass_kg=p.get("mass_kg", 1.0), friction=WithTerms.from_dict(f, where))
-    return Plant(mass_kg=p.get("mass_kg", 1.0), friction=MODELS[model].from_dict(f, where))
+        friction = WithTerms.from_dict(f, where)
+    else:
+        friction = MODELS[model].from_dict(f, where)
+    return Plant(mass_kg=p.get("mass_kg", 1.0), friction=friction, payload=payload)
 
 
 def read_text(path) -> str:
@@ -231,4 +239,7 @@ def load_plant(path) -> Plant:
 
 def plant_to_dict(plant: Plant) -> dict:
     """Layout 1 as a dict (JSON-serialisable), for any friction model."""
-    return {"plant": {"mass_kg": plant.mass_kg}, "friction": plant.friction.to_dict()}
+    p = {"mass_kg": plant.mass_kg}
+    if plant.payload is not None:
+        p.update(payload_time_s=plant.payload.time_s, payload_added_mass_kg=plant.payload.added_mass_kg)
+    return {"plant": p, "friction": plant.friction.to_dict()}

@@ -28,7 +28,7 @@ from ._errors import InputError
 
 __all__ = ["ExponentialStribeck", "PolynomialStribeck", "GMS", "LuGre", "Dahl", "ElastoPlastic", "MaxwellSlip",
            "StaticFriction",
-           "FrictionModel", "FRICTION_MODELS", "Plant", "SLIP_LAWS"]
+           "FrictionModel", "FRICTION_MODELS", "Plant", "Payload", "SLIP_LAWS"]
 
 SLIP_LAWS = ("paper", "al-bender-2005")
 
@@ -524,6 +524,29 @@ MODELS: Dict[str, type] = {c.kind: c for c in FRICTION_MODELS}
 
 
 @dataclass(frozen=True)
+class Payload:
+    """A payload change: from ``time_s`` on the plant's mass is ``mass_kg + added_mass_kg`` (negative:
+    a load put down). Position, velocity and the friction states are continuous there (the load is
+    taken on at the axis' own speed); a run splits its integration step at ``time_s``, which must lie
+    inside the run.
+
+    Examples
+    --------
+    >>> import frictionlab as fl
+    >>> p = fl.Plant(1.0, fl.GMS.paper(), payload=fl.Payload(time_s=2.0, added_mass_kg=0.5))
+    >>> p.mass_at(1.0), p.mass_at(2.0)
+    (1.0, 1.5)
+    """
+
+    time_s: float
+    added_mass_kg: float
+
+    def __post_init__(self):
+        object.__setattr__(self, "time_s", number("payload time_s", self.time_s))
+        object.__setattr__(self, "added_mass_kg", number("payload added_mass_kg", self.added_mass_kg))
+
+
+@dataclass(frozen=True)
 class Plant:
     """A mass under friction, eq. (1): ``m x'' = u - F_f``.
 
@@ -533,10 +556,13 @@ class Plant:
         m [kg], > 0.
     friction : GMS, LuGre, Dahl, ElastoPlastic, MaxwellSlip or StaticFriction, or a WithTerms of one
         The friction model.
+    payload : Payload, optional
+        A change of the mass during the run.
     """
 
     mass_kg: float
     friction: FrictionModel
+    payload: Optional[Payload] = None
     _handle: object = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
@@ -544,7 +570,15 @@ class Plant:
         if not isinstance(self.friction, _Registered):
             raise TypeError(f"invalid friction = {self.friction!r:.80}: expected one of "
                             f"{', '.join(c.__name__ for c in FRICTION_MODELS)} (or a WithTerms of one)")
-        object.__setattr__(self, "_handle", _core.PlantModel(self.mass_kg, self.friction._handle))
+        if self.payload is not None and not isinstance(self.payload, Payload):
+            raise TypeError(f"invalid payload = {self.payload!r:.80}: expected a Payload")
+        payload = None if self.payload is None else (self.payload.time_s, self.payload.added_mass_kg)
+        object.__setattr__(self, "_handle", _core.PlantModel(self.mass_kg, self.friction._handle, payload))
+
+    def mass_at(self, t_s: float) -> float:
+        """The mass at time ``t_s`` [kg]."""
+        p = self.payload
+        return self.mass_kg + p.added_mass_kg if p is not None and t_s >= p.time_s else self.mass_kg
 
     @classmethod
     def paper(cls) -> "Plant":

@@ -287,7 +287,7 @@ def _scenario(cfg: SweepConfig, nominal, values: Dict[str, float]):
             stribeck_velocity_m_per_s=value("friction.stribeck_velocity_m_per_s", s.stribeck_velocity_m_per_s),
             shape=value("friction.shape", s.shape))
     friction = replace(f, **changes) if changes else f
-    plant = Plant(mass_kg=value("plant.mass_kg", plant.mass_kg), friction=friction)
+    plant = Plant(mass_kg=value("plant.mass_kg", plant.mass_kg), friction=friction, payload=plant.payload)
     # whole-number parameters are taken as given (a seed) or rounded (a delay), not scaled
     whole = {"sensing.seed": int, "actuation.delay_samples": lambda v: int(round(v))}
 

@@ -6,16 +6,22 @@
 //! and then runs the generic Rust code for that controller type; a controller over a friction model
 //! (the model-based compensator) is generic over every model of the model registry.
 use frictionlab_core::control::{
-    FrictionDrive, LuGreObserver as CoreLuGreObserver, LuGreObserverParams, ModelBasedParams, Pid as CorePid,
+    FrictionDrive, LuGreObserver as CoreLuGreObserver, LuGreObserverParams, ModelBasedParams,
 };
+use frictionlab_core::friction::{FromParameters, Parameters};
 use frictionlab_core::stribeck::Stribeck;
 use frictionlab_sim::{LoopController, Oracle as CoreOracle};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 use crate::adaptive::{AdaptiveGms, StartedAdaptive};
 use crate::error::{param, InputError};
-use crate::model::{match_model, with_model_based, AnyModelBased, Friction, Model};
+use crate::model::{
+    check_keys, match_model, rows_of, with_model_based, AnyModelBased, DictSource, Friction, Model, ParameterRows,
+};
+#[allow(unused_imports)] // the storages a line of the core's controller registry may name
+use crate::model::{C, E};
 
 /// A Python controller class that hands over its core controller.
 pub trait Registered {
@@ -36,11 +42,6 @@ pub trait Accept {
     fn accept<V: Visit>(&self, v: V) -> V::Out;
 }
 
-impl Accept for CorePid {
-    fn accept<V: Visit>(&self, v: V) -> V::Out {
-        v.visit(self, LoopController::initial_state(self))
-    }
-}
 impl Accept for CoreOracle {
     #[allow(clippy::unit_arg)] // its state is ()
     fn accept<V: Visit>(&self, v: V) -> V::Out {
@@ -63,16 +64,18 @@ impl Accept for AnyModelBased {
     }
 }
 
-/// **The controller registry**: `Variant PythonClass`, one line per controller; the Python class
-/// is [`Registered`] and its core type is [`Accept`].
+/// **The controller registry**: `Variant PythonClass`, one line per controller class; the Python
+/// class is [`Registered`] and its core type is [`Accept`]. The controllers of the core's own
+/// registry ([`frictionlab_core::for_each_controller!`]) are all behind one class, [`Controller`],
+/// built from their parameter lists: a new one of those needs no line here.
 macro_rules! for_each_controller {
     ($cb:ident!($($args:tt)*)) => {
         $cb! { ($($args)*)
-            Pid Pid,
             Oracle Oracle,
             ModelBased ModelBased,
             LuGreObserver LuGreObserver,
             AdaptiveGms AdaptiveGms,
+            Parameterised Controller,
         }
     };
 }
@@ -115,12 +118,6 @@ macro_rules! any_controller {
 }
 for_each_controller!(any_controller!());
 
-impl Registered for Pid {
-    type Core = CorePid;
-    fn core(&self) -> CorePid {
-        self.inner
-    }
-}
 impl Registered for Oracle {
     type Core = CoreOracle;
     fn core(&self) -> CoreOracle {
@@ -140,27 +137,16 @@ impl Registered for LuGreObserver {
         self.inner.clone()
     }
 }
+impl Registered for Controller {
+    type Core = Parameterised;
+    fn core(&self) -> Parameterised {
+        self.inner.clone()
+    }
+}
 impl Registered for AdaptiveGms {
     type Core = StartedAdaptive;
     fn core(&self) -> StartedAdaptive {
         StartedAdaptive(Box::new((self.inner, self.state)))
-    }
-}
-
-/// `u = kp e + ki ∫e + kd ė` (PD with `ki = 0`).
-#[pyclass(frozen, module = "frictionlab._core")]
-pub struct Pid {
-    pub(crate) inner: CorePid,
-}
-
-#[pymethods]
-impl Pid {
-    #[new]
-    #[pyo3(signature = (kp, ki, kd, integral_limit_n = None))]
-    fn new(kp: f64, ki: f64, kd: f64, integral_limit_n: Option<f64>) -> PyResult<Self> {
-        Ok(Self {
-            inner: CorePid::new(kp, ki, kd, integral_limit_n).map_err(param)?,
-        })
     }
 }
 
@@ -239,5 +225,69 @@ impl LuGreObserver {
         Ok(Self {
             inner: CoreLuGreObserver::new(model.clone(), p).map_err(param)?,
         })
+    }
+}
+
+macro_rules! parameterised {
+    (() $($v:ident $k:literal {$t:ty} <$($g:ident),*>,)*) => {
+        /// A controller of the core's registry, built from its parameter list.
+        #[derive(Debug, Clone)]
+        pub enum Parameterised {
+            $($v($t),)*
+        }
+
+        impl Accept for Parameterised {
+            fn accept<V: Visit>(&self, v: V) -> V::Out {
+                match self {
+                    $(Parameterised::$v(c) => v.visit(c, LoopController::initial_state(c)),)*
+                }
+            }
+        }
+
+        impl Parameterised {
+            fn of_kind(kind: &str, values: &Bound<'_, PyDict>) -> PyResult<(Self, &'static str)> {
+                match kind {
+                    $($k => {
+                        check_keys("controller", $k, <$t as Parameters>::PARAMETERS, values)?;
+                        let src = DictSource { what: "controller", kind: $k, values };
+                        Ok((Parameterised::$v(<$t as FromParameters<DictSource>>::from_parameters(&src)?), $k))
+                    })*
+                    other => Err(InputError::new_err(format!(
+                        "invalid controller = {other:?}: expected one of {:?}",
+                        [$($k),*]
+                    ))),
+                }
+            }
+        }
+
+        /// Every parameterised controller's parameters (the core's lists, with their units), by
+        /// name, in the registry's order.
+        #[pyfunction]
+        pub fn controller_parameters() -> Vec<(&'static str, ParameterRows)> {
+            vec![$(($k, rows_of(<$t as Parameters>::PARAMETERS)),)*]
+        }
+    };
+}
+frictionlab_core::for_each_controller!(parameterised!());
+
+/// A controller of the core's registry by its name and its parameters (the core's list,
+/// `controller_parameters()`): one class for all of them.
+#[pyclass(frozen, module = "frictionlab._core")]
+pub struct Controller {
+    inner: Parameterised,
+    kind: &'static str,
+}
+
+#[pymethods]
+impl Controller {
+    #[new]
+    fn new(kind: &str, parameters: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let (inner, kind) = Parameterised::of_kind(kind, parameters)?;
+        Ok(Self { inner, kind })
+    }
+    /// The registry's name of the controller.
+    #[getter]
+    fn kind(&self) -> &'static str {
+        self.kind
     }
 }

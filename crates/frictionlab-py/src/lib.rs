@@ -497,6 +497,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<closed_loop::Actuation>()?;
     m.add("MODEL_KINDS", model::KINDS.to_vec())?;
     m.add_function(wrap_pyfunction!(model::model_parameters, m)?)?;
+    m.add_function(wrap_pyfunction!(controller::controller_parameters, m)?)?;
     m.add_function(wrap_pyfunction!(model::curve_parameters, m)?)?;
     m.add_function(wrap_pyfunction!(model::terms_parameters, m)?)?;
     m.add("DEFAULT_SAMPLE_S", frictionlab_sim::DEFAULT_SAMPLE_S)?;

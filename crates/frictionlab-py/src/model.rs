@@ -22,8 +22,8 @@ use crate::error::{param, Failed, InputError};
 
 /// The storages the registry's types are written over (`for_each_model!`'s `E` and `C`): what a
 /// parameter file gives, on the heap.
-type E = Vec<f64>;
-type C = Stribeck<Vec<f64>>;
+pub(crate) type E = Vec<f64>;
+pub(crate) type C = Stribeck<Vec<f64>>;
 
 /// `T` itself: the wrapper of [`Model`], whose variants hold the bare models.
 pub type Bare<T> = T;
@@ -102,7 +102,7 @@ macro_rules! kinds {
 frictionlab_core::for_each_model!(kinds!());
 
 /// A parameter list as Python reads it: `(name, unit, description, shape, required, choices)` each.
-type ParameterRows = Vec<(
+pub(crate) type ParameterRows = Vec<(
     &'static str,
     &'static str,
     &'static str,
@@ -111,7 +111,7 @@ type ParameterRows = Vec<(
     Vec<&'static str>,
 )>;
 
-fn rows_of(ps: &[Parameter]) -> ParameterRows {
+pub(crate) fn rows_of(ps: &[Parameter]) -> ParameterRows {
     ps.iter()
         .map(|p| {
             let shape = match p.shape {
@@ -225,11 +225,13 @@ pub struct Friction {
     pub(crate) inner: Model,
 }
 
-/// A parameter file's table as the core's models read it: a dict of the Python classes' fields, a
-/// curve as its `StribeckCurve` handle, a choice as its name, `None` or a left-out key as absent.
-struct DictSource<'a, 'py> {
-    kind: &'static str,
-    values: &'a Bound<'py, PyDict>,
+/// A parameter file's table as the core's models (and parameterised controllers) read it: a dict of
+/// the Python classes' fields, a curve as its `StribeckCurve` handle, a choice as its name, `None`
+/// or a left-out key as absent. `what` and `kind` name it in messages (`model "lugre"`).
+pub(crate) struct DictSource<'a, 'py> {
+    pub(crate) what: &'static str,
+    pub(crate) kind: &'static str,
+    pub(crate) values: &'a Bound<'py, PyDict>,
 }
 
 impl DictSource<'_, '_> {
@@ -239,8 +241,8 @@ impl DictSource<'_, '_> {
     fn typed<T>(&self, p: &Parameter, r: PyResult<T>, expected: &str) -> PyResult<T> {
         r.map_err(|_| {
             PyTypeError::new_err(format!(
-                "invalid {}: expected {expected} (model {:?})",
-                p.name, self.kind
+                "invalid {}: expected {expected} ({} {:?})",
+                p.name, self.what, self.kind
             ))
         })
     }
@@ -282,8 +284,8 @@ impl ParameterSource for DictSource<'_, '_> {
     }
     fn missing(&self, p: &Parameter) -> Failed {
         Failed(InputError::new_err(format!(
-            "invalid model {:?}: {} is required",
-            self.kind, p.name
+            "invalid {} {:?}: {} is required",
+            self.what, self.kind, p.name
         )))
     }
 }
@@ -296,8 +298,9 @@ fn of_kind(kind: &str, values: &Bound<'_, PyDict>) -> PyResult<Model> {
             match kind {
                 $($k => {
                     let ps = <$t as Parameters>::PARAMETERS;
-                    check_keys($k, ps, values)?;
-                    Model::$v(<$t as FromParameters<DictSource>>::from_parameters(&DictSource { kind: $k, values })?)
+                    check_keys("model", $k, ps, values)?;
+                    let src = DictSource { what: "model", kind: $k, values };
+                    Model::$v(<$t as FromParameters<DictSource>>::from_parameters(&src)?)
                 })*
                 other => Err(InputError::new_err(format!(
                     "invalid model = {other:?}: expected one of {KINDS:?}"
@@ -308,13 +311,14 @@ fn of_kind(kind: &str, values: &Bound<'_, PyDict>) -> PyResult<Model> {
     Ok(frictionlab_core::for_each_model!(build!()))
 }
 
-fn check_keys(kind: &str, ps: &[Parameter], values: &Bound<'_, PyDict>) -> PyResult<()> {
+/// Every key of `values` one of `ps`' names.
+pub(crate) fn check_keys(what: &str, kind: &str, ps: &[Parameter], values: &Bound<'_, PyDict>) -> PyResult<()> {
     for key in values.keys() {
         let key: String = key.extract()?;
         if !ps.iter().any(|p| p.name == key) {
             let names: Vec<_> = ps.iter().map(|p| p.name).collect();
             return Err(InputError::new_err(format!(
-                "invalid parameter {key:?} for model {kind:?}: expected one of {names:?}"
+                "invalid parameter {key:?} for {what} {kind:?}: expected one of {names:?}"
             )));
         }
     }
@@ -395,10 +399,18 @@ pub struct PlantModel {
 
 #[pymethods]
 impl PlantModel {
+    /// `payload`: `(time_s, added_mass_kg)`, the mass's change during a run.
     #[new]
-    fn new(mass_kg: f64, friction: &Friction) -> PyResult<Self> {
+    #[pyo3(signature = (mass_kg, friction, payload = None))]
+    fn new(mass_kg: f64, friction: &Friction, payload: Option<(f64, f64)>) -> PyResult<Self> {
+        let plant = friction.inner.plant(mass_kg).map_err(param)?;
         Ok(Self {
-            inner: friction.inner.plant(mass_kg).map_err(param)?,
+            inner: match payload {
+                None => plant,
+                Some((t, dm)) => frictionlab_core::for_each_model!(
+                    map_model!(AnyPlant => AnyPlant, plant, p => p.with_payload(t, dm).map_err(param)?)
+                ),
+            },
         })
     }
 }

@@ -5,7 +5,7 @@ use frictionlab_core::control::{Controller, Measurement, Setpoint};
 use frictionlab_core::friction::{BlockMode, FrictionModel};
 
 use crate::error::{check_budget, check_step, SimError, DEFAULT_MAX_STEPS};
-use crate::integrate::{Simulate, Stepper, StepperOptions, SwitchCounts, SwitchHandling};
+use crate::integrate::{check_payload, Payloaded, Simulate, Stepper, StepperOptions, SwitchCounts, SwitchHandling};
 use crate::plant::{Plant, PlantState};
 use crate::record::{Recorder, Recording};
 use crate::reference::Reference;
@@ -333,6 +333,8 @@ pub fn run_closed_loop_into<F: Simulate, C: LoopController, K: LoopSink<F, C::St
         opts.dt_s.min(opts.sample_s),
         opts.max_steps,
     )?;
+    check_payload(plant, 0.0, opts.t_end_s)?;
+    let payload = Payloaded::new(plant);
     let mut state = initial;
     let mut integ = F::Stepper::for_plant(plant, opts.dt_s.min(opts.sample_s), SwitchHandling::Locate)?;
     integ.configure(&StepperOptions {
@@ -418,7 +420,7 @@ pub fn run_closed_loop_into<F: Simulate, C: LoopController, K: LoopSink<F, C::St
         } else {
             opts.sample_s * (k + 1) as f64
         };
-        integ.advance(plant, &mut state, t, t_next, &mut |_, _, _| u)?;
+        payload.advance(&mut integ, &mut state, t, t_next, &mut |_, _, _| u)?;
         k += 1;
         if k % tick == 0 && !progress(k as f64 / samples as f64) {
             return Err(SimError::input("run", format!("stopped at t = {t_next} s")));

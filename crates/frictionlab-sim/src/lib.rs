@@ -39,7 +39,7 @@ pub use integrate::{
     GmsOptions, HybridRk4, Integrator, Simulate, Stepper, StepperOptions, SwitchCounts, SwitchEvent, SwitchHandling,
 };
 pub use oracle::Oracle;
-pub use plant::{paper_friction, GmsModel, Plant, PlantState};
+pub use plant::{paper_friction, GmsModel, Payload, Plant, PlantState};
 pub use record::{Recorder, Recording};
 pub use reference::Reference;
 pub use run::{run_function, run_state_feedback, run_zoh, RunOptions, RunOutput, DEFAULT_DT_S};

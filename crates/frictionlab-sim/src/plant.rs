@@ -21,12 +21,23 @@ pub fn paper_friction() -> GmsModel {
     .expect("the paper's parameters are valid")
 }
 
-/// A mass `m` \[kg\] under the friction model `F` (GMS unless said otherwise).
+/// A mass `m` \[kg\] under the friction model `F` (GMS unless said otherwise), with an optional
+/// [`Payload`] change.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plant<F = GmsModel> {
     mass_kg: f64,
     inv_mass: f64,
     friction: F,
+    payload: Option<Payload>,
+}
+
+/// A payload change: from `time_s` on the mass is `m + added_mass_kg` (a load picked up, or put
+/// down where negative). The state (position, velocity, friction states) is continuous there: the
+/// load is taken on at the axis' own speed, as a gripper closing on a part carried with it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Payload {
+    pub time_s: f64,
+    pub added_mass_kg: f64,
 }
 
 impl<F: FrictionModel> Plant<F> {
@@ -41,7 +52,63 @@ impl<F: FrictionModel> Plant<F> {
             mass_kg,
             inv_mass: 1.0 / mass_kg,
             friction,
+            payload: None,
         })
+    }
+
+    /// This plant with a payload change at `time_s` (finite, ≥ 0) adding `added_mass_kg` (finite;
+    /// the mass after it must stay > 0).
+    pub fn with_payload(mut self, time_s: f64, added_mass_kg: f64) -> Result<Self, ParamError> {
+        if !(time_s.is_finite() && time_s >= 0.0) {
+            return Err(ParamError::new(
+                "payload time_s",
+                time_s,
+                "must be a finite number >= 0",
+            ));
+        }
+        if !added_mass_kg.is_finite() {
+            return Err(ParamError::new(
+                "payload added_mass_kg",
+                added_mass_kg,
+                "must be a finite number",
+            ));
+        }
+        if !(self.mass_kg + added_mass_kg > 0.0) {
+            return Err(ParamError::new(
+                "payload added_mass_kg",
+                added_mass_kg,
+                "must leave a mass > 0 (mass_kg + added_mass_kg)",
+            ));
+        }
+        self.payload = Some(Payload { time_s, added_mass_kg });
+        Ok(self)
+    }
+
+    pub fn payload(&self) -> Option<Payload> {
+        self.payload
+    }
+
+    /// The plant after its payload change (none after it), if it has one.
+    pub fn after_payload(&self) -> Option<Self>
+    where
+        F: Clone,
+    {
+        let p = self.payload?;
+        let m = self.mass_kg + p.added_mass_kg;
+        Some(Self {
+            mass_kg: m,
+            inv_mass: 1.0 / m,
+            friction: self.friction.clone(),
+            payload: None,
+        })
+    }
+
+    /// The mass at time `t_s`.
+    pub fn mass_at(&self, t_s: f64) -> f64 {
+        match self.payload {
+            Some(p) if t_s >= p.time_s => self.mass_kg + p.added_mass_kg,
+            _ => self.mass_kg,
+        }
     }
 
     pub(crate) fn inv_mass(&self) -> f64 {
@@ -121,6 +188,7 @@ impl Plant<GmsModel> {
             mass_kg: 1.0,
             inv_mass: 1.0,
             friction: paper_friction(),
+            payload: None,
         }
     }
 

@@ -6,6 +6,24 @@
 //!
 //! Sign convention: `e = x_d − x` (eq. 18), `u` pushes in +x.
 
+/// **The controller registry** of the controllers built from a parameter list (a new one is its
+/// file, its `mod` line below and its line here): `Variant "name" {Type} <generics>,`, the type over
+/// the storages `E` and `C` as in [`for_each_model!`](crate::for_each_model) (a controller that
+/// carries a Stribeck curve names `C`). Each type implements [`Controller`],
+/// [`Parameters`](crate::friction::Parameters) and
+/// [`FromParameters`](crate::friction::FromParameters); the binding offers every line as
+/// `_core.Controller(name, parameters)`, with no code of its own per controller.
+///
+/// `for_each_controller!(cb!(args))` calls `cb!{(args) lines}`.
+#[macro_export]
+macro_rules! for_each_controller {
+    ($cb:ident!($($args:tt)*)) => {
+        $cb! { ($($args)*)
+            Pid "pid" {$crate::control::Pid} <>,
+        }
+    };
+}
+
 pub mod adaptive_gms;
 pub mod lugre_observer;
 pub mod model_based;

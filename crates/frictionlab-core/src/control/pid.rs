@@ -2,6 +2,7 @@
 
 use super::{Controller, Measurement, Setpoint};
 use crate::error::{check, ParamError};
+use crate::friction::{FromParameters, Parameter, ParameterSource, Parameters};
 
 /// PID gains; `k_I = 0` is the PD controller. The integral is accumulated by the backward
 /// (implicit) Euler rule `I_k = I_{k−1} + e_k·dt`. Optional anti-windup clamps `|k_I I|`.
@@ -87,6 +88,28 @@ impl Controller for Pid {
         terms[1] = i;
         terms[2] = d;
         p + i + d
+    }
+}
+
+impl Parameters for Pid {
+    const PARAMETERS: &'static [Parameter] = &[
+        Parameter::scalar("kp", "N/m", "k_P, the proportional gain"),
+        Parameter::scalar("ki", "N/(m s)", "k_I, the integral gain (0: PD)").optional(),
+        Parameter::scalar("kd", "N s/m", "k_D, the derivative gain"),
+        Parameter::scalar("integral_limit_n", "N", "the clamp on |k_I I| (absent: none)").optional(),
+    ];
+}
+
+impl<P: ParameterSource> FromParameters<P> for Pid {
+    fn from_parameters(src: &P) -> Result<Self, P::Error> {
+        let ps = Self::PARAMETERS;
+        let ki = src.scalar(&ps[1])?.unwrap_or(0.0);
+        Ok(Pid::new(
+            src.need_scalar(&ps[0])?,
+            ki,
+            src.need_scalar(&ps[2])?,
+            src.scalar(&ps[3])?,
+        )?)
     }
 }
 

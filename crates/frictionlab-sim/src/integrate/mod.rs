@@ -168,6 +168,55 @@ impl Default for StepperOptions {
     }
 }
 
+/// A run's plant before and after its payload change ([`Plant::with_payload`]): advances the state
+/// over an interval with the mass of the time, the interval that holds the change split there
+/// (the state continuous across it). Without a payload it is the stepper's own `advance`.
+pub(crate) struct Payloaded<'a, F> {
+    before: &'a Plant<F>,
+    after: Option<(f64, Plant<F>)>,
+}
+
+impl<'a, F: FrictionModel + Clone> Payloaded<'a, F> {
+    pub(crate) fn new(plant: &'a Plant<F>) -> Self {
+        Self {
+            before: plant,
+            after: plant.payload().zip(plant.after_payload()).map(|(p, a)| (p.time_s, a)),
+        }
+    }
+
+    /// [`Stepper::advance`] from `t0_s` to `t1_s` across the payload change.
+    #[inline]
+    pub(crate) fn advance<S: Stepper<F>>(
+        &self,
+        integ: &mut S,
+        state: &mut PlantState<F::Mode>,
+        t0_s: f64,
+        t1_s: f64,
+        u: &mut impl FnMut(f64, f64, f64) -> f64,
+    ) -> Result<(), SimError> {
+        match &self.after {
+            None => integ.advance(self.before, state, t0_s, t1_s, u),
+            Some((tp, after)) if t0_s >= *tp => integ.advance(after, state, t0_s, t1_s, u),
+            Some((tp, after)) if t1_s > *tp => {
+                integ.advance(self.before, state, t0_s, *tp, u)?;
+                integ.advance(after, state, *tp, t1_s, u)
+            }
+            Some(_) => integ.advance(self.before, state, t0_s, t1_s, u),
+        }
+    }
+}
+
+/// A payload change at or past the run's end is no change in the run: an error naming it.
+pub(crate) fn check_payload<F: FrictionModel>(plant: &Plant<F>, t0_s: f64, t_end_s: f64) -> Result<(), SimError> {
+    match plant.payload() {
+        Some(p) if !(p.time_s > t0_s && p.time_s < t_end_s) => Err(SimError::input(
+            "payload time_s",
+            format!("= {} s is outside the run ({t0_s} s to {t_end_s} s)", p.time_s),
+        )),
+        _ => Ok(()),
+    }
+}
+
 /// A friction model the simulation layer can integrate: it names its integrator.
 pub trait Simulate: FrictionModel + Clone + Send + Sync {
     type Stepper: Stepper<Self> + Send;
