@@ -5,7 +5,8 @@
 //! discrete mode per element (GMS: whether each block sticks or slips; a smooth model has none),
 //! and an output, the friction force. [`FrictionModel`] is what every layer above is written
 //! over: the plant and its integrators, prescribed-motion runs, recording, batches and the
-//! binding. A new model is one file here implementing it, plus its parameter type.
+//! binding. A new model is one file here implementing it (with its parameter list and
+//! `FromParameters`), its `mod` line and its line in [`for_each_model!`](crate::for_each_model).
 //!
 //! # The hybrid hooks
 //! Within a mode the rates are smooth ([`FrictionModel::rates`]). Each element `i` has a

@@ -163,7 +163,7 @@ pub trait ParameterSource {
 }
 
 /// A model built from its [`Parameters`] list, read from any [`ParameterSource`]: the one
-/// constructor every consumer (binding, C ABI, FMU) calls, so that a new model needs none of its own
+/// constructor every consumer (the binding, the C ABI) calls, so that a new model needs none of its own
 /// there. An optional parameter left out takes its neutral value (no viscous term, the first choice).
 pub trait FromParameters<P: ParameterSource>: Parameters + Sized {
     fn from_parameters(src: &P) -> Result<Self, P::Error>;
