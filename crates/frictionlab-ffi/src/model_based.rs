@@ -244,13 +244,20 @@ macro_rules! any_model_based {
 }
 frictionlab_core::for_each_model!(any_model_based!());
 
-fn follow(code: u32) -> Result<FrictionDrive, FlStatus> {
-    match code {
-        0 => Ok(FrictionDrive::Desired),
-        1 => Ok(FrictionDrive::Measured),
-        2 => Ok(FrictionDrive::Both),
-        _ => Err(FlStatus::InvalidParameter),
-    }
+/// The compensator's gains from C, `follow` coded 0 desired, 1 measured, 2 both.
+fn gains(mass_kg: f64, kappa: f64, ki_n_per_m_s: f64, follow: u32) -> Result<ModelBasedParams, FlStatus> {
+    let drive = match follow {
+        0 => FrictionDrive::Desired,
+        1 => FrictionDrive::Measured,
+        2 => FrictionDrive::Both,
+        _ => return Err(FlStatus::InvalidParameter),
+    };
+    Ok(ModelBasedParams {
+        mass_kg,
+        kappa,
+        ki_n_per_m_s,
+        drive,
+    })
 }
 
 /// Bytes of state a model-based compensator needs, over any model (16-byte aligned).
@@ -269,13 +276,7 @@ pub unsafe extern "C" fn fl_model_based_init_model(
 ) -> c_int {
     init_with(mem, len, sample_s, || {
         let p = params.as_ref().ok_or(FlStatus::NullPointer)?;
-        let gains = ModelBasedParams {
-            mass_kg: p.mass_kg,
-            kappa: p.kappa,
-            ki_n_per_m_s: p.ki_n_per_m_s,
-            drive: follow(p.follow)?,
-        };
-        build(&p.model, gains)
+        build(&p.model, gains(p.mass_kg, p.kappa, p.ki_n_per_m_s, p.follow)?)
     })
 }
 
@@ -312,13 +313,7 @@ pub unsafe extern "C" fn fl_model_based_init(
             elements: p.blocks,
             values,
         };
-        let gains = ModelBasedParams {
-            mass_kg: p.mass_kg,
-            kappa: p.kappa,
-            ki_n_per_m_s: p.ki_n_per_m_s,
-            drive: follow(p.drive)?,
-        };
-        build(&model, gains)
+        build(&model, gains(p.mass_kg, p.kappa, p.ki_n_per_m_s, p.drive)?)
     })
 }
 
