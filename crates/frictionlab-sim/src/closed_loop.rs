@@ -5,7 +5,9 @@ use frictionlab_core::control::{Controller, Measurement, Setpoint};
 use frictionlab_core::friction::{BlockMode, FrictionModel};
 
 use crate::error::{check_budget, check_step, SimError, DEFAULT_MAX_STEPS};
-use crate::integrate::{check_payload, Payloaded, Simulate, Stepper, StepperOptions, SwitchCounts, SwitchHandling};
+use crate::integrate::{
+    check_payload, Advance, Payloaded, Plain, Simulate, Stepper, StepperOptions, SwitchCounts, SwitchHandling,
+};
 use crate::plant::{Plant, PlantState};
 use crate::record::{Recorder, Recording};
 use crate::reference::Reference;
@@ -317,6 +319,27 @@ pub fn run_closed_loop_into<F: Simulate, C: LoopController, K: LoopSink<F, C::St
     reference: &Reference,
     opts: &LoopOptions,
     sink: &mut K,
+    progress: impl FnMut(f64) -> bool,
+) -> Result<LoopRun<C::State, F::Mode>, SimError> {
+    check_payload(plant, 0.0, opts.t_end_s)?;
+    let (c, c0, r) = (controller, initial_controller, reference);
+    match Payloaded::new(plant) {
+        None => closed_loop(plant, &Plain(plant), initial, c, c0, r, opts, sink, progress),
+        Some(p) => closed_loop(plant, &p, initial, c, c0, r, opts, sink, progress),
+    }
+}
+
+/// [`run_closed_loop_into`] with the plant advanced by `advance`.
+#[allow(clippy::too_many_arguments)]
+fn closed_loop<F: Simulate, C: LoopController, K: LoopSink<F, C::State>, A: Advance<F>>(
+    plant: &Plant<F>,
+    advance: &A,
+    initial: PlantState<F::Mode>,
+    controller: &C,
+    initial_controller: C::State,
+    reference: &Reference,
+    opts: &LoopOptions,
+    sink: &mut K,
     mut progress: impl FnMut(f64) -> bool,
 ) -> Result<LoopRun<C::State, F::Mode>, SimError> {
     check_step("sample period", opts.sample_s)?;
@@ -333,8 +356,6 @@ pub fn run_closed_loop_into<F: Simulate, C: LoopController, K: LoopSink<F, C::St
         opts.dt_s.min(opts.sample_s),
         opts.max_steps,
     )?;
-    check_payload(plant, 0.0, opts.t_end_s)?;
-    let payload = Payloaded::new(plant);
     let mut state = initial;
     let mut integ = F::Stepper::for_plant(plant, opts.dt_s.min(opts.sample_s), SwitchHandling::Locate)?;
     integ.configure(&StepperOptions {
@@ -420,7 +441,7 @@ pub fn run_closed_loop_into<F: Simulate, C: LoopController, K: LoopSink<F, C::St
         } else {
             opts.sample_s * (k + 1) as f64
         };
-        payload.advance(&mut integ, &mut state, t, t_next, &mut |_, _, _| u)?;
+        advance.advance(&mut integ, &mut state, t, t_next, &mut |_, _, _| u)?;
         k += 1;
         if k % tick == 0 && !progress(k as f64 / samples as f64) {
             return Err(SimError::input("run", format!("stopped at t = {t_next} s")));

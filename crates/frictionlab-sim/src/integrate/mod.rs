@@ -168,25 +168,27 @@ impl Default for StepperOptions {
     }
 }
 
-/// A run's plant before and after its payload change ([`Plant::with_payload`]): advances the state
-/// over an interval with the mass of the time, the interval that holds the change split there
-/// (the state continuous across it). Without a payload it is the stepper's own `advance`.
-pub(crate) struct Payloaded<'a, F> {
-    before: &'a Plant<F>,
-    after: Option<(f64, Plant<F>)>,
+/// How a run advances its plant over an interval: [`Plain`] (the stepper's own advance) or
+/// [`Payloaded`] (across a payload change). A run is generic over it, so that a plant without a
+/// payload runs exactly the code it ran before payloads existed (measured: a run that only carried
+/// the payload's branch ran 3-11% slower, code layout in the hot loop).
+pub(crate) trait Advance<F: FrictionModel> {
+    fn advance<S: Stepper<F>>(
+        &self,
+        integ: &mut S,
+        state: &mut PlantState<F::Mode>,
+        t0_s: f64,
+        t1_s: f64,
+        u: &mut impl FnMut(f64, f64, f64) -> f64,
+    ) -> Result<(), SimError>;
 }
 
-impl<'a, F: FrictionModel + Clone> Payloaded<'a, F> {
-    pub(crate) fn new(plant: &'a Plant<F>) -> Self {
-        Self {
-            before: plant,
-            after: plant.payload().zip(plant.after_payload()).map(|(p, a)| (p.time_s, a)),
-        }
-    }
+/// A plant without a payload change.
+pub(crate) struct Plain<'a, F>(pub(crate) &'a Plant<F>);
 
-    /// [`Stepper::advance`] from `t0_s` to `t1_s` across the payload change.
-    #[inline]
-    pub(crate) fn advance<S: Stepper<F>>(
+impl<F: FrictionModel> Advance<F> for Plain<'_, F> {
+    #[inline(always)]
+    fn advance<S: Stepper<F>>(
         &self,
         integ: &mut S,
         state: &mut PlantState<F::Mode>,
@@ -194,14 +196,46 @@ impl<'a, F: FrictionModel + Clone> Payloaded<'a, F> {
         t1_s: f64,
         u: &mut impl FnMut(f64, f64, f64) -> f64,
     ) -> Result<(), SimError> {
-        match &self.after {
-            None => integ.advance(self.before, state, t0_s, t1_s, u),
-            Some((tp, after)) if t0_s >= *tp => integ.advance(after, state, t0_s, t1_s, u),
-            Some((tp, after)) if t1_s > *tp => {
-                integ.advance(self.before, state, t0_s, *tp, u)?;
-                integ.advance(after, state, *tp, t1_s, u)
-            }
-            Some(_) => integ.advance(self.before, state, t0_s, t1_s, u),
+        integ.advance(self.0, state, t0_s, t1_s, u)
+    }
+}
+
+/// A run's plant before and after its payload change ([`Plant::with_payload`]): the interval that
+/// holds the change is split there and continued with the heavier plant (the state continuous).
+pub(crate) struct Payloaded<'a, F> {
+    before: &'a Plant<F>,
+    time_s: f64,
+    after: Plant<F>,
+}
+
+impl<'a, F: FrictionModel + Clone> Payloaded<'a, F> {
+    /// `None` for a plant without a payload.
+    pub(crate) fn new(plant: &'a Plant<F>) -> Option<Self> {
+        Some(Self {
+            before: plant,
+            time_s: plant.payload()?.time_s,
+            after: plant.after_payload()?,
+        })
+    }
+}
+
+impl<F: FrictionModel + Clone> Advance<F> for Payloaded<'_, F> {
+    fn advance<S: Stepper<F>>(
+        &self,
+        integ: &mut S,
+        state: &mut PlantState<F::Mode>,
+        t0_s: f64,
+        t1_s: f64,
+        u: &mut impl FnMut(f64, f64, f64) -> f64,
+    ) -> Result<(), SimError> {
+        let tp = self.time_s;
+        if t0_s >= tp {
+            integ.advance(&self.after, state, t0_s, t1_s, u)
+        } else if t1_s > tp {
+            integ.advance(self.before, state, t0_s, tp, u)?;
+            integ.advance(&self.after, state, tp, t1_s, u)
+        } else {
+            integ.advance(self.before, state, t0_s, t1_s, u)
         }
     }
 }
