@@ -526,9 +526,10 @@ MODELS: Dict[str, type] = {c.kind: c for c in FRICTION_MODELS}
 @dataclass(frozen=True)
 class Payload:
     """A payload change: from ``time_s`` on the plant's mass is ``mass_kg + added_mass_kg`` (negative:
-    a load put down). Position, velocity and the friction states are continuous there (the load is
-    taken on at the axis' own speed); a run splits its integration step at ``time_s``, which must lie
-    inside the run.
+    a load put down), in closed loop (``track``, sweeps; an open-loop ``simulate`` holds the mass fixed
+    and refuses one). Position, velocity and the friction states are continuous there (the load is
+    taken on at the axis' own speed); the run splits its integration step at ``time_s``, which must
+    lie inside the run.
 
     Examples
     --------

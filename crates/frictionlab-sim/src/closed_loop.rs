@@ -329,7 +329,8 @@ pub fn run_closed_loop_into<F: Simulate, C: LoopController, K: LoopSink<F, C::St
     }
 }
 
-/// [`run_closed_loop_into`] with the plant advanced by `advance`.
+/// [`run_closed_loop_into`] with the plant advanced by `advance`. (Kept inline: out of line, with
+/// `#[inline(never)]`, the recorded adaptive loop ran 12% slower, docs/benchmarks.md.)
 #[allow(clippy::too_many_arguments)]
 fn closed_loop<F: Simulate, C: LoopController, K: LoopSink<F, C::State>, A: Advance<F>>(
     plant: &Plant<F>,

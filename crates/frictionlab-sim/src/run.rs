@@ -3,10 +3,7 @@
 use frictionlab_core::friction::{BlockMode, FrictionModel};
 
 use crate::error::{check_budget, check_finite, check_rate_step, check_step, check_times, SimError, DEFAULT_MAX_STEPS};
-use crate::integrate::{
-    check_payload, Advance, Payloaded, Plain, Simulate, Stepper, StepperOptions, SwitchCounts, SwitchEvent,
-    SwitchHandling,
-};
+use crate::integrate::{refuse_payload, Simulate, Stepper, StepperOptions, SwitchCounts, SwitchEvent, SwitchHandling};
 use crate::plant::{Plant, PlantState};
 use crate::record::{Recorder, Recording};
 
@@ -162,30 +159,15 @@ pub fn run_zoh<F: Simulate>(
     }
     check_finite("u", u)?;
     check_state(plant, &initial)?;
+    refuse_payload(plant)?;
     check_budget(t[0], t[t.len() - 1], t.len() - 1, opts.dt_s, opts.max_steps)?;
-    check_payload(plant, t[0], t[t.len() - 1])?;
-    match Payloaded::new(plant) {
-        None => zoh(plant, &Plain(plant), initial, t, u, opts),
-        Some(p) => zoh(plant, &p, initial, t, u, opts),
-    }
-}
-
-/// [`run_zoh`] with the plant advanced by `advance`.
-fn zoh<F: Simulate, A: Advance<F>>(
-    plant: &Plant<F>,
-    advance: &A,
-    initial: PlantState<F::Mode>,
-    t: &[f64],
-    u: &[f64],
-    opts: &RunOptions,
-) -> Result<RunOutput<F::Mode>, SimError> {
     let mut state = initial;
     let mut integ = start(plant, &mut state, opts)?;
     let mut rec = Recorder::new(plant.friction(), opts.record_every, t.len() / opts.record_every + 2);
     for k in 0..t.len() - 1 {
         offer::<F>(&mut rec, &mut integ, t[k], plant, &mut state, u[k]);
         let uk = u[k];
-        advance.advance(&mut integ, &mut state, t[k], t[k + 1], &mut |_, _, _| uk)?;
+        integ.advance(plant, &mut state, t[k], t[k + 1], &mut |_, _, _| uk)?;
     }
     let last = t.len() - 1;
     Ok(finish(rec, integ, state, plant, t[last], u[last]))
@@ -228,23 +210,8 @@ fn run_on_grid<F: Simulate>(
     check_options(opts)?;
     check_step("t_end", t_end_s)?;
     check_state(plant, &initial)?;
+    refuse_payload(plant)?;
     check_budget(0.0, t_end_s, 1, opts.dt_s, opts.max_steps)?;
-    check_payload(plant, 0.0, t_end_s)?;
-    match Payloaded::new(plant) {
-        None => on_grid(plant, &Plain(plant), initial, t_end_s, u, opts),
-        Some(p) => on_grid(plant, &p, initial, t_end_s, u, opts),
-    }
-}
-
-/// [`run_on_grid`] with the plant advanced by `advance`.
-fn on_grid<F: Simulate, A: Advance<F>>(
-    plant: &Plant<F>,
-    advance: &A,
-    initial: PlantState<F::Mode>,
-    t_end_s: f64,
-    u: &mut impl FnMut(f64, f64, f64) -> f64,
-    opts: &RunOptions,
-) -> Result<RunOutput<F::Mode>, SimError> {
     let n = (t_end_s / opts.dt_s * (1.0 - 1e-12)).ceil().max(1.0) as u64;
     let mut state = initial;
     let mut integ = start(plant, &mut state, opts)?;
@@ -265,7 +232,7 @@ fn on_grid<F: Simulate, A: Advance<F>>(
             return Err(SimError::input("u(t)", format!("returned {u0:e} at t = {t0:e} s")));
         }
         offer::<F>(&mut rec, &mut integ, t0, plant, &mut state, u0);
-        advance.advance(&mut integ, &mut state, t0, t1, u)?;
+        integ.advance(plant, &mut state, t0, t1, u)?;
         t0 = t1;
     }
     let u_end = u(t_end_s, state.y[0], state.y[1]);

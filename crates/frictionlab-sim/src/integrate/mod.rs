@@ -240,6 +240,23 @@ impl<F: FrictionModel + Clone> Advance<F> for Payloaded<'_, F> {
     }
 }
 
+/// The open-loop runs (a force profile or function) hold the mass fixed: a plant with a payload
+/// change is refused there, by name. (They ran 10% slower with the payload's path compiled in, and
+/// a payload is a closed-loop scenario: run the two masses as two runs, the second from the first's
+/// final state, which is what the closed loop does at the change.)
+pub(crate) fn refuse_payload<F: FrictionModel>(plant: &Plant<F>) -> Result<(), SimError> {
+    match plant.payload() {
+        Some(p) => Err(SimError::input(
+            "payload",
+            format!(
+                "at {} s: an open-loop run holds the mass fixed; a payload change runs in closed loop (track, sweeps)",
+                p.time_s
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
 /// A payload change at or past the run's end is no change in the run: an error naming it.
 pub(crate) fn check_payload<F: FrictionModel>(plant: &Plant<F>, t0_s: f64, t_end_s: f64) -> Result<(), SimError> {
     match plant.payload() {
