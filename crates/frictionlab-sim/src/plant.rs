@@ -1,6 +1,6 @@
 //! The plant of eq. (1): a mass under friction, `m ẍ = u − F_f`, for any [`FrictionModel`].
 
-use frictionlab_core::error::Num;
+use frictionlab_core::error::{check, Num};
 use frictionlab_core::friction::{BlockMode, FrictionModel, Gms, InverseS};
 use frictionlab_core::stribeck::{ExponentialStribeck, Stribeck};
 use frictionlab_core::ParamError;
@@ -59,20 +59,8 @@ impl<F: FrictionModel> Plant<F> {
     /// This plant with a payload change at `time_s` (finite, ≥ 0) adding `added_mass_kg` (finite;
     /// the mass after it must stay > 0).
     pub fn with_payload(mut self, time_s: f64, added_mass_kg: f64) -> Result<Self, ParamError> {
-        if !(time_s.is_finite() && time_s >= 0.0) {
-            return Err(ParamError::new(
-                "payload time_s",
-                time_s,
-                "must be a finite number >= 0",
-            ));
-        }
-        if !added_mass_kg.is_finite() {
-            return Err(ParamError::new(
-                "payload added_mass_kg",
-                added_mass_kg,
-                "must be a finite number",
-            ));
-        }
+        check::non_negative("payload time_s", time_s)?;
+        check::finite("payload added_mass_kg", added_mass_kg)?;
         if !(self.mass_kg + added_mass_kg > 0.0) {
             return Err(ParamError::new(
                 "payload added_mass_kg",
@@ -94,13 +82,8 @@ impl<F: FrictionModel> Plant<F> {
         F: Clone,
     {
         let p = self.payload?;
-        let m = self.mass_kg + p.added_mass_kg;
-        Some(Self {
-            mass_kg: m,
-            inv_mass: 1.0 / m,
-            friction: self.friction.clone(),
-            payload: None,
-        })
+        // the mass after it was checked > 0 by with_payload
+        Self::new(self.mass_kg + p.added_mass_kg, self.friction.clone()).ok()
     }
 
     /// The mass at time `t_s`.
