@@ -23,8 +23,7 @@ import numpy as np
 
 from . import _core
 from ._errors import InputError
-from ._convert import number
-from .models import FRICTION_MODELS, FrictionModel, LuGre, Parameter, Plant, _Registered
+from .models import FRICTION_MODELS, FrictionModel, LuGre, Parameter, Plant, _Registered, core_values
 
 __all__ = ["PID", "Oracle", "ModelBased", "LuGreObserver", "AdaptiveGMS", "Controller", "ControllerEntry",
            "CONTROLLERS", "make_controller"]
@@ -59,13 +58,7 @@ class _Parameterised:
         self._core(None)  # validates now, not when a run starts
 
     def _core(self, plant: Optional[Plant]) -> "_core.Controller":
-        values = {}
-        for p in self.parameters():
-            v = getattr(self, p.name)
-            if v is None:
-                continue
-            values[p.name] = v._handle if p.shape == "curve" else (number(p.name, v) if p.shape == "scalar" else v)
-        return _core.Controller(self.kind, values)
+        return _core.Controller(self.kind, core_values(self, self.parameters())[1])
 
 
 @dataclass(frozen=True)

@@ -190,6 +190,31 @@ def stribeck_from_dict(s, where: str, default=None):
     raise InputError(f"invalid {where}: [friction.stribeck] kind = {kind!r}; expected 'exponential' or 'polynomial'")
 
 
+def core_values(obj, parameters) -> Tuple[dict, dict]:
+    """``obj``'s fields named as ``parameters`` (the core's list of a model or a controller), each
+    checked by its parameter's shape: ``(checked, values)``, the fields as checked (a tuple of floats,
+    a float) and what the core's constructor reads (a list, a curve's handle, a choice's name). A
+    field that is None is left out of both (the core's neutral value)."""
+    checked, values = {}, {}
+    for p in parameters:
+        v = getattr(obj, p.name)
+        if v is None:
+            continue
+        if p.shape == "per-element":
+            checked[p.name] = vector(p.name, v)
+            values[p.name] = list(checked[p.name])
+        elif p.shape == "curve":
+            _check_stribeck(v)
+            values[p.name] = v._handle
+        elif p.shape == "choice":
+            if v not in p.choices:
+                raise InputError(f"invalid {p.name} = {v!r}: expected one of {p.choices}")
+            values[p.name] = v
+        else:
+            checked[p.name] = values[p.name] = number(p.name, v)
+    return checked, values
+
+
 class _Registered:
     """What every model class of the registry carries besides its fields: its ``kind`` (the parameter
     files' ``model = ...``), its parameters (:data:`MODEL_PARAMETERS`), its parameter-file table
@@ -205,28 +230,11 @@ class _Registered:
         return MODEL_PARAMETERS[cls.kind]
 
     def __post_init__(self):
-        """Each field checked by its parameter's shape, then the core's model built from them by the
-        one constructor of the registry (``_core.Friction.of_kind``)."""
-        values = {}
-        for p in self.parameters():
-            v = getattr(self, p.name)
-            if v is None:
-                continue
-            if p.shape == "per-element":
-                v = vector(p.name, v)
-                object.__setattr__(self, p.name, v)
-                values[p.name] = list(v)
-            elif p.shape == "curve":
-                _check_stribeck(v)
-                values[p.name] = v._handle
-            elif p.shape == "choice":
-                if v not in p.choices:
-                    raise InputError(f"invalid {p.name} = {v!r}: expected one of {p.choices}")
-                values[p.name] = v
-            else:
-                v = number(p.name, v)
-                object.__setattr__(self, p.name, v)
-                values[p.name] = v
+        """Each field checked by its parameter's shape (and kept as checked), then the core's model
+        built from them by the one constructor of the registry (``_core.Friction.of_kind``)."""
+        checked, values = core_values(self, self.parameters())
+        for name, v in checked.items():
+            object.__setattr__(self, name, v)
         object.__setattr__(self, "_handle", _core.Friction.of_kind(self.kind, values))
 
     def to_dict(self) -> dict:
