@@ -105,7 +105,8 @@ def test_the_cores_controller_registry_builds_each_controller_from_its_parameter
     assert list(CONTROLLER_PARAMETERS) == ["pid"]
     pid = CONTROLLER_PARAMETERS["pid"]
     assert [(p.name, p.unit) for p in pid] == [("kp", "N/m"), ("ki", "N/(m s)"), ("kd", "N s/m"),
-                                               ("integral_limit_n", "N")]
+                                               ("integral_limit_n", "N"), ("derivative", "")]
+    assert pid[-1].choices == ("error", "measurement")
     assert [f.name for f in dataclasses.fields(fl.PID)] == [p.name for p in pid]
     c = fl.PID.paper_pid()._core(None)
     assert isinstance(c, _core.Controller) and c.kind == "pid"
@@ -119,6 +120,8 @@ def test_the_cores_controller_registry_builds_each_controller_from_its_parameter
         _core.Controller("pid", {"kp": 1.0, "kd": -1.0})
     with pytest.raises(fl.InputError, match='invalid controller = "pd2"'):
         _core.Controller("pd2", {})
+    with pytest.raises(fl.InputError, match="invalid derivative = 'velocity'"):
+        fl.PID(kp=1.0, ki=0.0, kd=1.0, derivative="velocity")
 
 
 def test_the_model_constructor_names_what_it_cannot_build():

@@ -106,7 +106,7 @@ def test_the_cli_chain_experiment_rig_identify_track(tmp_path, capsys):
                  "--truth", str(truth)]) == 0
     assert data.read_text().splitlines()[0] == "t,x,u"
     assert truth.read_text().splitlines()[0] == "t,x,friction"
-    assert main(["identify", "--data", str(data), "--blocks", "3", "--out", str(out)]) == 0
+    assert main(["identify", "--data", str(data), "--blocks", "3", "--inverse", "kernel", "--out", str(out)]) == 0
     text = capsys.readouterr().out
     assert "mass 1.69" in text and "95%" in text and "not pinned down" in text
     saved = json.loads(out.read_text())
@@ -116,7 +116,7 @@ def test_the_cli_chain_experiment_rig_identify_track(tmp_path, capsys):
     # a file that is neither layout, and a rig without its plant
     bad = tmp_path / "bad.csv"
     bad.write_text("t,x,force\n0,0,0\n")
-    assert main(["identify", "--data", str(bad), "--blocks", "3", "--out", str(out)]) == 2
+    assert main(["identify", "--data", str(bad), "--blocks", "3", "--inverse", "kernel", "--out", str(out)]) == 2
     assert "neither t,x,friction" in capsys.readouterr().err
 
 

@@ -115,7 +115,7 @@ class Reference:
     def samples(t: Sequence[float], x: Sequence[float], v: Sequence[float], a: Sequence[float]) -> "Reference": ...
 
 class Sensing:
-    def __init__(self, *, encoder_resolution_m: float = 0.0, position_noise_m: float = 0.0, velocity: Literal["exact", "difference", "filtered"] = "exact",
+    def __init__(self, *, encoder_resolution_m: float = 0.0, position_noise_m: float = 0.0, velocity: Literal["exact", "difference", "averaged", "filtered"] = "exact",
                  velocity_cutoff_hz: float = 1000.0, seed: int = 0) -> None: ...
 
 class Actuation:
@@ -125,7 +125,7 @@ def simulate_closed_loop(plant: PlantModel, controller: Union[Controller, Oracle
                          t_end: float, sample: float, dt: float, record_every: int = 1,
                          truth: Optional[AdaptiveTruth] = None, sensing: Optional[Sensing] = None,
                          actuation: Optional[Actuation] = None, progress: Optional[Callable[[float], None]] = None,
-                         max_steps: int = ...) -> Dict[str, Any]: ...
+                         max_steps: int = ..., initial: Optional[InitialState] = None) -> Dict[str, Any]: ...
 def track_batch(jobs: Sequence[Tuple[PlantModel, Union[Controller, Oracle, ModelBased, LuGreObserver, AdaptiveGms], Reference,
                                      Optional[Sensing], Optional[Actuation]]], *, sample: float, t_end: float,
                 metrics_from: float, record_every: int,

@@ -69,13 +69,14 @@ def _truth(plant: Plant, c: AdaptiveGMS) -> Optional["_core.AdaptiveTruth"]:
 def track(plant: Plant, controller: Controller, reference: Reference, *, t_end_s: float,
           sample_s: float = DEFAULT_SAMPLE_S, dt_s: Optional[float] = None, record_every: int = 1,
           sensing: Optional[Sensing] = None, actuation: Optional[Actuation] = None,
-          progress: bool = False, description: str = "") -> TrackingResult:
+          progress: bool = False, description: str = "", initial: Optional["InitialState"] = None) -> TrackingResult:
     """Run ``controller`` on ``plant`` following ``reference`` for ``t_end`` seconds.
 
     The controller runs every ``sample_s`` with a zero-order hold on u; the plant is integrated
     with steps of at most ``dt`` (default: ``sample_s``) and located switches. ``sensing`` and
     ``actuation`` put a drive's encoder, velocity estimate, delay and output limits between the two
-    (default: ideal).
+    (default: ideal). ``initial``: the plant's state at t = 0 (a :class:`frictionlab.InitialState`;
+    default at rest at 0).
     ``progress=True`` shows a progress bar on a terminal.
 
     Examples
@@ -95,6 +96,10 @@ def track(plant: Plant, controller: Controller, reference: Reference, *, t_end_s
         raise TypeError(f"invalid sensing = {sensing!r:.60}: expected a frictionlab.Sensing")
     if actuation is not None and not isinstance(actuation, Actuation):
         raise TypeError(f"invalid actuation = {actuation!r:.60}: expected a frictionlab.Actuation")
+    from .simulate import InitialState
+
+    if initial is not None and not isinstance(initial, InitialState):
+        raise TypeError(f"invalid initial = {initial!r:.60}: expected a frictionlab.InitialState")
     t_end = float(t_end_s)
     dt = float(sample_s if dt_s is None else dt_s)
     truth = _truth(plant, controller) if isinstance(controller, AdaptiveGMS) else None
@@ -122,7 +127,10 @@ def track(plant: Plant, controller: Controller, reference: Reference, *, t_end_s
         d = _core.simulate_closed_loop(plant._handle, controller._core(plant), reference._core(t_end), t_end=t_end,
                                        sample=float(sample_s), dt=dt, record_every=int(record_every), truth=truth,
                                        sensing=None if sensing is None else sensing._core(),
-                                       actuation=None if actuation is None else actuation._core(), progress=cb)
+                                       actuation=None if actuation is None else actuation._core(), progress=cb,
+                                       initial=None if initial is None else
+                                       _core.InitialState(float(initial.x_m), float(initial.v_m_per_s),
+                                                          initial._states()))
     except SimulationError as e:
         if unstable:
             raise SimulationError(f"{e}; {unstable}") from None

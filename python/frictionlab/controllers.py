@@ -66,12 +66,15 @@ class PID(_Parameterised):
     """``u = kp e + ki ∫e dt + kd ė``, e = x_d - x. ``ki = 0`` is PD.
 
     ``integral_limit_n`` clamps ``|ki ∫e|`` (anti-windup); None (default, as in the paper) disables it.
+    ``derivative="measurement"``: the derivative term is ``-kd v̂`` (the measured velocity alone, no
+    kick from the reference's velocity), as many drives and the EMPS benchmark's stage run it.
     """
 
     kp: float
     ki: float
     kd: float
     integral_limit_n: Optional[float] = None
+    derivative: Literal["error", "measurement"] = "error"
 
     @classmethod
     def paper_pd(cls) -> "PID":

@@ -71,12 +71,15 @@ class EmpsData:
 
     t: np.ndarray
     x: np.ndarray
-    u: np.ndarray
+    u: Optional[np.ndarray] = None
     x_ref: Optional[np.ndarray] = None
 
     def __post_init__(self):
         n = len(self.t)
-        for name in ("t", "x", "u") + (("x_ref",) if self.x_ref is not None else ()):
+        for name in ("t", "x", "u", "x_ref"):
+            if getattr(self, name) is None:
+                continue
+            object.__setattr__(self, name, np.ascontiguousarray(getattr(self, name), dtype=float))
             a = getattr(self, name)
             if len(a) != n:
                 raise InputError(f"invalid {name}: it has {len(a)} samples but t has {n}")
@@ -109,22 +112,32 @@ def sample_period(t: np.ndarray) -> float:
     return float(mean)
 
 
-def load(path=None) -> EmpsData:
-    """The benchmark's estimation set (shipped with frictionlab), or a file with the same columns
-    ``t,x,u[,x_ref]`` (CSV, optionally gzip-compressed)."""
+def load(path=None, *, force_gain_n_per_v: Optional[float] = None, require_u: bool = True) -> EmpsData:
+    """The benchmark's estimation set (shipped with frictionlab), or a stage's record with the columns
+    ``t,x,u`` (s, m, N) and optionally ``x_ref`` (m), CSV, optionally gzip-compressed. Other columns are
+    accepted and ignored. ``force_gain_n_per_v``: ``u`` is in volts, the force is ``gain * u``.
+    ``require_u=False``: a record of the motion alone (``t,x``) is accepted too (for a prediction)."""
     path = DATA_FILE if path is None else Path(path)
+    if force_gain_n_per_v is not None and not (math.isfinite(force_gain_n_per_v) and force_gain_n_per_v > 0):
+        raise InputError(f"invalid force gain = {force_gain_n_per_v!r} N/V: it must be a finite number > 0")
     opener = gzip.open if str(path).endswith(".gz") else open
     try:
         with opener(path, "rt") as f:
-            header = f.readline().strip().split(",")
+            header = [h.strip() for h in f.readline().strip().split(",")]
             data = np.loadtxt(f, delimiter=",", ndmin=2)
-    except (OSError, ValueError) as e:
+    except (OSError, ValueError, EOFError) as e:
         raise InputError(f"invalid data file {str(path)!r}: {e}") from None
-    missing = [c for c in ("t", "x", "u") if c not in header]
+    missing = [c for c in (("t", "x", "u") if require_u else ("t", "x")) if c not in header]
     if missing:
         raise InputError(f"invalid data file {str(path)!r}: no column {missing[0]!r} (header: {','.join(header)})")
+    if data.shape[0] == 0 or data.shape[1] != len(header):
+        raise InputError(f"invalid data file {str(path)!r}: {data.shape[0]} rows of {data.shape[1]} columns under a "
+                         f"header of {len(header)}")
     col = {name: data[:, i] for i, name in enumerate(header)}
-    return EmpsData(t=col["t"], x=col["x"], u=col["u"], x_ref=col.get("x_ref"))
+    u = col.get("u")
+    if u is not None and force_gain_n_per_v is not None:
+        u = force_gain_n_per_v * u
+    return EmpsData(t=col["t"], x=col["x"], u=u, x_ref=col.get("x_ref"))
 
 
 def matlab_filtfilt(b, a, y) -> np.ndarray:
@@ -167,7 +180,7 @@ class Protocol:
     x: np.ndarray
     v: np.ndarray
     a: np.ndarray
-    u: np.ndarray
+    u: Optional[np.ndarray]
     period_s: float
     decimation: int
 
@@ -196,7 +209,7 @@ def protocol(data: EmpsData, *, cutoff_hz: float = 100.0, drop: int = 49, decima
         raise InputError(f"invalid data: {len(x)} samples leave too few after dropping {drop} for decimation "
                          f"by {decimation}")
     keep = slice(drop, None)
-    return Protocol(t=data.t[keep], x=x[keep], v=v[keep], a=acc[keep], u=data.u[keep], period_s=period,
+    return Protocol(t=data.t[keep], x=x[keep], v=v[keep], a=acc[keep], u=None if data.u is None else data.u[keep], period_s=period,
                     decimation=decimation)
 
 
@@ -230,6 +243,8 @@ def idim_ls(data: EmpsData, *, asymmetric: bool = False, train: Optional[Sequenc
     """The benchmark's IDIM-LS fit of ``data`` (symmetric: M, F_v, F_c, offset; ``asymmetric``: M,
     F_v+, F_c+, F_v-, F_c-), by :func:`protocol`. ``train`` (a boolean mask over the decimated samples)
     fits on part of the record; the relative error is then the training part's."""
+    if data.u is None:
+        raise InputError("invalid data: no force u to fit")
     p = protocol(data, **protocol_options)
     names, cols = _columns(p, asymmetric)
     w = np.column_stack([p.decimated(c) for c in cols])

@@ -22,13 +22,14 @@ class Sensing:
     ``encoder_resolution_m``: the position is quantised to this [m] (0: continuous); precision stages
     have 1-10 nm. ``position_noise_m``: Gaussian noise of this standard deviation [m] is added first,
     seeded by ``seed``. ``velocity``: ``"exact"`` (the plant's, simulation only), ``"difference"``
-    (the backward difference of the measured position, quantum q/Ts), or ``"filtered"`` (that
-    difference through a first-order low-pass at ``velocity_cutoff_hz``). Every controller, the
+    (the backward difference of the measured position, quantum q/Ts), ``"averaged"`` (the difference of
+    two-sample means, ``(x_k - x_{k-2}) / (2 Ts)``, the EMPS benchmark's drive), or ``"filtered"`` (the
+    backward difference through a first-order low-pass at ``velocity_cutoff_hz``). Every controller, the
     adaptive one's switching logic and estimator included, sees only these.
     """
     encoder_resolution_m: float = 0.0
     position_noise_m: float = 0.0
-    velocity: Literal["exact", "difference", "filtered"] = "exact"
+    velocity: Literal["exact", "difference", "averaged", "filtered"] = "exact"
     velocity_cutoff_hz: float = 1000.0
     seed: int = 0
 

@@ -7,7 +7,7 @@ use frictionlab_sim::columns::SIGNALS;
 use frictionlab_sim::{
     complete_lyapunov, run_closed_loop_into, run_indexed, run_metrics, Actuation as CoreActuation, AdaptiveRecord,
     Columns, LoopColumns, LoopController, LoopOptions, LoopRun, Plant, Reference as CoreReference,
-    Sensing as CoreSensing, SimError, Simulate, SweepOptions, VelocityEstimate,
+    PlantState, Sensing as CoreSensing, SimError, Simulate, SweepOptions, VelocityEstimate,
 };
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -16,6 +16,7 @@ use crate::adaptive::{estimates, AdaptiveTruth};
 use crate::controller::{AnyController, Visit};
 use crate::convert::{model_names, rows};
 use crate::error::{sim, InputError};
+use crate::{initial_state, PyInitialState};
 use crate::model::{match_model, with_plant, AnyPlant, PlantModel};
 
 /// What the controller measures: encoder resolution, position noise, how the velocity is obtained.
@@ -38,12 +39,13 @@ impl Sensing {
         let velocity = match velocity {
             "exact" => VelocityEstimate::Exact,
             "difference" => VelocityEstimate::Difference,
+            "averaged" => VelocityEstimate::Averaged,
             "filtered" => VelocityEstimate::Filtered {
                 cutoff_hz: velocity_cutoff_hz,
             },
             other => {
                 return Err(InputError::new_err(format!(
-                    "invalid velocity = {other:?}: expected 'exact', 'difference' or 'filtered'"
+                    "invalid velocity = {other:?}: expected 'exact', 'difference', 'averaged' or 'filtered'"
                 )))
             }
         };
@@ -159,9 +161,10 @@ impl Reference {
 }
 
 /// A run of a controller that records nothing of its own, from the state it starts from.
-struct PlainRun<'a, 'py, F, R> {
+struct PlainRun<'a, 'py, F: FrictionModel, R> {
     py: Python<'py>,
     plant: &'a Plant<F>,
+    initial: PlantState<F::Mode>,
     reference: &'a CoreReference,
     opts: &'a LoopOptions,
     report: &'a mut R,
@@ -174,7 +177,7 @@ impl<'py, F: Simulate, R: FnMut(f64) -> bool> Visit for PlainRun<'_, 'py, F, R> 
         let plant = self.plant;
         run_closed_loop_into(
             plant,
-            plant.rest_state(),
+            self.initial,
             c,
             start,
             self.reference,
@@ -222,9 +225,10 @@ fn package<'py, F: FrictionModel, S, M>(
     Ok(d)
 }
 
-/// Runs a closed loop. Returns arrays plus, for the adaptive controller, the final estimates.
+/// Runs a closed loop (from `initial`, at rest at 0 if none is given). Returns arrays plus, for the
+/// adaptive controller, the final estimates.
 #[pyfunction]
-#[pyo3(signature = (plant, controller, reference, *, t_end, sample, dt, record_every = 1, truth = None, sensing = None, actuation = None, progress = None, max_steps = frictionlab_sim::error::DEFAULT_MAX_STEPS))]
+#[pyo3(signature = (plant, controller, reference, *, t_end, sample, dt, record_every = 1, truth = None, sensing = None, actuation = None, progress = None, max_steps = frictionlab_sim::error::DEFAULT_MAX_STEPS, initial = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate_closed_loop<'py>(
     py: Python<'py>,
@@ -240,6 +244,7 @@ pub fn simulate_closed_loop<'py>(
     actuation: Option<&Actuation>,
     progress: Option<&Bound<'py, PyAny>>,
     max_steps: u64,
+    initial: Option<&PyInitialState>,
 ) -> PyResult<Bound<'py, PyDict>> {
     frictionlab_sim::error::check_step("t_end", t_end).map_err(sim)?;
     let opts = LoopOptions {
@@ -268,7 +273,10 @@ pub fn simulate_closed_loop<'py>(
         true
     };
     let controller = AnyController::from_py(controller)?;
-    let result = with_plant!(&plant.inner, p => closed_loop_on(py, p, &controller, r, &opts, truth, &mut report))?;
+    let result = with_plant!(&plant.inner, p => match initial_state(p, initial) {
+        Ok(start) => closed_loop_on(py, p, start, &controller, r, &opts, truth, &mut report)?,
+        Err(e) => Err(e),
+    });
     if let Some(e) = py_err {
         return Err(e);
     }
@@ -278,9 +286,11 @@ pub fn simulate_closed_loop<'py>(
 /// [`simulate_closed_loop`] on one plant type: the adaptive compensator records its estimates,
 /// every other controller only its terms.
 #[allow(clippy::type_complexity)]
+#[allow(clippy::too_many_arguments)]
 fn closed_loop_on<'py, F: Simulate>(
     py: Python<'py>,
     plant: &Plant<F>,
+    initial: PlantState<F::Mode>,
     controller: &AnyController,
     reference: &CoreReference,
     opts: &LoopOptions,
@@ -291,6 +301,7 @@ fn closed_loop_on<'py, F: Simulate>(
         return Ok(controller.accept(PlainRun {
             py,
             plant,
+            initial,
             reference,
             opts,
             report,
@@ -314,7 +325,7 @@ fn closed_loop_on<'py, F: Simulate>(
         |s: &AdaptiveGmsState, m: &_, tr: &_, sp: &_, out: &mut [f64]| record.record(s, m, tr, sp, out),
     );
     Ok(
-        run_closed_loop_into(plant, plant.rest_state(), c, start, reference, opts, &mut sink, report).map(|run| {
+        run_closed_loop_into(plant, initial, c, start, reference, opts, &mut sink, report).map(|run| {
             let fin = run.final_controller;
             let mut names = names;
             // eq. (32)'s V completed with the run's bound Δ (the truth room's), where the truth is known

@@ -32,7 +32,7 @@ fn handling(name: &str) -> PyResult<SwitchHandling> {
 }
 
 /// The initial state a run starts from (at rest at 0 if none is given).
-fn initial_state<F: FrictionModel>(
+pub(crate) fn initial_state<F: FrictionModel>(
     plant: &Plant<F>,
     initial: Option<&PyInitialState>,
 ) -> Result<PlantState<F::Mode>, SimError> {
@@ -118,7 +118,7 @@ impl PyRunOptions {
 /// Where a run starts: position, velocity and the model's internal states (None: zeros), every
 /// element in its rest mode; checked against the plant when a run starts.
 #[pyclass(frozen, name = "InitialState", module = "frictionlab._core")]
-struct PyInitialState {
+pub(crate) struct PyInitialState {
     x_m: f64,
     v_m_per_s: f64,
     states: Option<Vec<f64>>,

@@ -7,7 +7,11 @@
 //!   default), or estimated from the measured positions: the backward difference
 //!   `(x_k − x_{k−1})/T_s`, or that difference through a first-order low-pass filter with cut-off
 //!   `f_c` ([`VelocityEstimate::Filtered`]: `v̂_k = v̂_{k−1} + a (d_k − v̂_{k−1})`,
-//!   `a = 1 − exp(−2π f_c T_s)`). The estimates start at 0 (the plant starts at rest).
+//!   `a = 1 − exp(−2π f_c T_s)`), or the difference of two-sample means,
+//!   `v̂_k = (x̄_k − x̄_{k−1})/T_s` with `x̄_k = (x_k + x_{k−1})/2`, that is `(x_k − x_{k−2})/(2 T_s)`
+//!   ([`VelocityEstimate::Averaged`], the EMPS benchmark's drive). The estimates start at 0 and the
+//!   position history at the first measurement (the plant starts at rest, or the history is its
+//!   first position held).
 //! * **Actuation**: the command is quantised (`q_u · round(u/q_u)`, a DAC or a current loop's
 //!   resolution), saturated (`|u| ≤ u_max`), and applied after a computation delay of whole samples
 //!   (the force of sample k acts from sample k + d; 0 N before the first command arrives).
@@ -32,6 +36,8 @@ pub enum VelocityEstimate {
     Difference,
     /// The backward difference through a first-order low-pass filter with this cut-off \[Hz\].
     Filtered { cutoff_hz: f64 },
+    /// The difference of two-sample means, `(x_k − x_{k−2})/(2 T_s)`.
+    Averaged,
 }
 
 /// The sensing chain (see the module docs). `Default` is ideal.
@@ -157,8 +163,9 @@ pub struct Sensor {
     rng: SplitMix64,
     /// a second Gaussian draw kept from the last Box–Muller pair
     spare: Option<f64>,
-    /// the last measured position, and the velocity estimate
+    /// the last two measured positions (the last first), and the velocity estimate
     x_prev: Option<f64>,
+    x_prev2: Option<f64>,
     v_hat: f64,
     /// the filter's gain a
     gain: f64,
@@ -181,6 +188,7 @@ impl Sensor {
             rng: SplitMix64::new(s.seed),
             spare: None,
             x_prev: None,
+            x_prev2: None,
             v_hat: 0.0,
             gain,
             sample_s,
@@ -223,7 +231,13 @@ impl Sensor {
                 self.v_hat += self.gain * (d - self.v_hat);
                 self.v_hat
             }
+            VelocityEstimate::Averaged => {
+                // x̄_k − x̄_{k−1} = (x_k − x_{k−2})/2, the history at the first position
+                let first = self.x_prev.unwrap_or(xm);
+                (xm - self.x_prev2.unwrap_or(first)) / (2.0 * self.sample_s)
+            }
         };
+        self.x_prev2 = self.x_prev.or(Some(xm));
         self.x_prev = Some(xm);
         Measurement {
             t_s,
@@ -268,6 +282,19 @@ impl Actuator {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_averaged_estimate_is_the_difference_of_two_sample_means() {
+        let s = Sensing {
+            velocity: VelocityEstimate::Averaged,
+            ..Sensing::ideal()
+        };
+        let mut sensor = Sensor::new(s, 0.5).unwrap();
+        let xs = [1.0, 2.0, 4.0, 7.0];
+        let v: Vec<f64> = xs.iter().map(|&x| sensor.measure(0.0, x, 99.0).v_m_per_s).collect();
+        // x̄ = 1, 1.5, 3, 5.5 (the history at the first position): v̂ = 0, 1, 3, 5
+        assert_eq!(v, [0.0, 1.0, 3.0, 5.0]);
+    }
 
     #[test]
     fn ideal_sensing_and_actuation_change_nothing() {

@@ -53,9 +53,10 @@ def add_loop_options(parser) -> None:
                    help="quantise the measured position to M metres (precision stages: 1e-9 to 1e-8)")
     g.add_argument("--position-noise", type=positive_float("position-noise"), metavar="M",
                    help="Gaussian position noise of standard deviation M metres (seeded by --seed)")
-    g.add_argument("--velocity", choices=["exact", "difference", "filtered"], default="exact",
+    g.add_argument("--velocity", choices=["exact", "difference", "averaged", "filtered"], default="exact",
                    help="the controllers' velocity: the plant's, the backward difference of the measured position, "
-                        "or that difference low-pass filtered at --velocity-cutoff (default: exact)")
+                        "the difference of two-sample means ((x_k - x_{k-2})/2T), or the backward difference "
+                        "low-pass filtered at --velocity-cutoff (default: exact)")
     g.add_argument("--velocity-cutoff", type=positive_float("velocity-cutoff"), default=1000.0, metavar="HZ",
                    help="cut-off of the filtered velocity (default 1000 Hz)")
     g.add_argument("--delay-samples", type=whole_number("delay-samples", 0), default=0, metavar="N",

@@ -19,13 +19,42 @@ def _counts(text: str) -> List[int]:
     return counts  # compare_models checks the counts themselves
 
 
+def _run_record(args) -> int:
+    import sys
+
+    from ..emps import load
+    from ..record_compare import compare_on_record, write_comparison
+
+    if args.heldout:
+        raise InputError("invalid --heldout: a rig's t,x,u record is split by --train-fraction")
+    data = load(args.data, force_gain_n_per_v=args.force_gain)
+    models = [m.strip() for m in args.models.split(",") if m.strip()]
+    terms = args.terms or "viscous,asymmetry,position-map"
+    note = (lambda m: print(f"fitting {m} ...", file=sys.stderr)) if sys.stderr.isatty() else None
+    table, fitted = compare_on_record(data, models=models, blocks=_counts(args.blocks or "1-4"),
+                                      terms=[s for s in terms.split(",") if s.strip()],
+                                      train_fraction=args.train_fraction, progress=note)
+    write_comparison(args.out, table, fitted, args.train_fraction)
+    print(table.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    out = Path(args.out)
+    print(f"wrote {out / 'models.csv'}, {out / 'models.md'}, {out / 'heldout.png'} and {len(fitted)} parameter files "
+          f"in {out / 'params'}")
+    return 0
+
+
 def run(args) -> int:
     from ..identify import read_motion_csv
     from ..model_selection import compare_models
+    from ._common import csv_header
 
+    header = csv_header(args.data)
+    if "u" in header and "friction" not in header:
+        return _run_record(args)
+    if not args.heldout:
+        raise InputError("missing --heldout: t,x,friction data are scored on a second file")
     train, held = read_motion_csv(args.data), read_motion_csv(args.heldout)
     models = [m.strip() for m in args.models.split(",") if m.strip()]
-    table = compare_models(train, held, blocks=_counts(args.blocks), models=models, smooth_s=args.smooth,
+    table = compare_models(train, held, blocks=_counts(args.blocks or "1-6"), models=models, smooth_s=args.smooth,
                            out=args.out)
     out = Path(args.out)
     print(table.drop(columns="fitted").to_string(index=False, float_format=lambda v: f"{v:.4g}"))
@@ -44,13 +73,22 @@ def add(sub) -> None:
                                    "their NRMS force error on VAL.csv. Writes DIR/models.csv, models.md, heldout.png "
                                    "(and heldout/MODEL.png for each) and each fitted model's parameter file in "
                                    "DIR/params/.")
-    c.add_argument("--data", required=True, metavar="TRAIN.csv")
-    c.add_argument("--heldout", required=True, metavar="VAL.csv")
+    c.add_argument("--data", required=True, metavar="TRAIN.csv",
+                   help="t,x,friction; or a rig's record t,x,u[,x_ref] (then every model is fitted by the EMPS "
+                        "protocol beside the benchmark's IDIM-LS baselines, split by --train-fraction)")
+    c.add_argument("--heldout", metavar="VAL.csv", help="t,x,friction data: the held-out set (required for those)")
     c.add_argument("--out", required=True, metavar="DIR")
-    c.add_argument("--blocks", default="1-6", metavar="N-M",
-                   help="element counts for GMS and Maxwell-slip, a range 'N-M' or a list 'N,M,...' (default 1-6)")
+    c.add_argument("--blocks", default=None, metavar="N-M",
+                   help="element counts for GMS and Maxwell-slip, a range 'N-M' or a list 'N,M,...' (default 1-6; "
+                        "1-4 on a t,x,u record)")
     c.add_argument("--models", default=",".join(KNOWN_MODELS), metavar="LIST",
                    help=f"which models, comma-separated (default: all, {','.join(KNOWN_MODELS)})")
     c.add_argument("--smooth", type=float, default=0.01, metavar="S",
                    help="drive the models with x smoothed over S seconds (default 0.01; 0 disables)")
+    r = c.add_argument_group("a rig's t,x,u record")
+    r.add_argument("--train-fraction", type=float, default=0.8, metavar="F",
+                   help="fit on t < t0 + F (t_end - t0), score the rest (default 0.8)")
+    r.add_argument("--terms", default=None, metavar="LIST",
+                   help="the terms every model gets (default viscous,asymmetry,position-map)")
+    r.add_argument("--force-gain", type=float, default=None, metavar="N_PER_V", help="u is in volts")
     c.set_defaults(run=run)

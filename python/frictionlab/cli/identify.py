@@ -4,7 +4,7 @@ from __future__ import annotations
 import sys
 
 from .._errors import InputError
-from ._common import csv_header
+from ._common import csv_header, positive_float, whole_number
 
 
 def run(args) -> int:
@@ -15,10 +15,16 @@ def run(args) -> int:
     if args.blocks is None and args.model in ("gms", "maxwell-slip"):
         raise InputError(f"missing --blocks: the {args.model} model needs its number of elements")
     if "u" in header and "friction" not in header:
-        if args.model != "gms":
-            raise InputError(f"invalid --model {args.model}: identification from a rig's t,x,u data fits GMS only; "
-                             f"give t,x,friction data to fit {args.model}")
-        return _identify_rig(args)
+        if args.inverse == "kernel":
+            if args.model != "gms":
+                raise InputError(f"invalid --model {args.model}: --inverse kernel fits GMS only; the default "
+                                 f"(--inverse protocol) fits every model")
+            return _identify_rig(args)
+        return _identify_inverse(args)
+    for name in ("terms", "force_gain", "train_fraction"):
+        if getattr(args, name) is not None:
+            raise InputError(f"invalid --{name.replace('_', '-')}: it applies to a rig's t,x,u record, and "
+                             f"{args.data} is t,x,friction")
     if "friction" not in header:
         raise InputError(f"invalid {args.data}: the header {','.join(header)!r} is neither t,x,friction (a measured "
                          f"friction force) nor t,x,u (a rig's commanded force)")
@@ -36,6 +42,28 @@ def run(args) -> int:
     extra = f", held-out {100 * r.heldout_normalised_rms_error:.2f}%" if r.heldout_normalised_rms_error is not None else ""
     print(f"wrote {args.out}: RMS force error {r.rms_error_n:.4g} N ({100 * r.normalised_rms_error:.2f}% of the force "
           f"range{extra}); {r.evaluations} model runs in {r.seconds:.1f} s; model driven by x smoothed over {smooth:g} s")
+    return 0
+
+
+def _identify_inverse(args) -> int:
+    from ..emps import load
+    from ..inverse import identify_inverse
+
+    for name, default in (("smooth", None), ("method", "lsq"), ("heldout", None)):
+        if getattr(args, name) != default:
+            raise InputError(f"invalid --{name}: it applies to --inverse kernel (or t,x,friction data); the protocol "
+                             f"fits by least squares and holds out with --train-fraction")
+    data = load(args.data, force_gain_n_per_v=args.force_gain)
+    r = identify_inverse(data, model=args.model, blocks=args.blocks, terms=args.terms or "viscous,offset",
+                         train_fraction=args.train_fraction, map_harmonics=args.map_harmonics,
+                         map_period_m=args.map_period, cutoff_hz=args.cutoff_hz, drop=args.drop,
+                         decimation=args.decimation)
+    r.save(args.out)
+    lo, hi = r.intervals["mass_kg"]
+    held = (f", held-out {r.relerr_heldout_percent:.3f}%" if r.relerr_heldout_percent is not None else "")
+    print(f"wrote {args.out}: {args.model} with {', '.join(r.terms) or 'no terms'}; mass {r.mass_kg:.5g} kg "
+          f"(95%: {lo:.5g} to {hi:.5g}); relerr {r.relerr_percent:.3f}%{held} on the decimated force; "
+          f"{r.parameters} parameters, {r.evaluations} model runs in {r.seconds:.1f} s")
     return 0
 
 
@@ -80,4 +108,25 @@ def add(sub) -> None:
                    help="t,x,friction: drive the model with x smoothed over S seconds (default 0.01; 0 disables); "
                         "t,x,u: the standard deviation of the Gaussian filter on both sides (default 0.001)")
     i.add_argument("--model", choices=list(KNOWN_MODELS), default="gms", help="the friction model to fit")
+    r = i.add_argument_group("a rig's t,x,u record (docs/emps.md)")
+    r.add_argument("--inverse", choices=["protocol", "kernel"], default="protocol",
+                   help="protocol (default): the EMPS benchmark's filtering and decimation, every model and term; "
+                        "kernel: the Gaussian-kernel inverse dynamics of earlier releases (GMS only, --smooth)")
+    r.add_argument("--terms", metavar="LIST", default=None,
+                   help="comma-separated terms beside the model: viscous, asymmetry, offset, position-map "
+                        "(default viscous,offset)")
+    r.add_argument("--force-gain", type=positive_float("force-gain"), default=None, metavar="N_PER_V",
+                   help="u is in volts: the force is N_PER_V * u")
+    r.add_argument("--train-fraction", type=float, default=None, metavar="F",
+                   help="fit on t < t0 + F (t_end - t0) and report the relative error on the rest (held out)")
+    r.add_argument("--cutoff-hz", type=positive_float("cutoff-hz"), default=100.0, metavar="HZ",
+                   help="the Butterworth low-pass on x (default 100 Hz, the benchmark's)")
+    r.add_argument("--decimation", type=whole_number("decimation", 1), default=10, metavar="R",
+                   help="decimation of the regression (default 10)")
+    r.add_argument("--drop", type=whole_number("drop", 0), default=49, metavar="N",
+                   help="samples dropped at the start (default 49)")
+    r.add_argument("--map-harmonics", type=whole_number("map-harmonics", 1), default=3, metavar="K",
+                   help="harmonics of the position map (default 3)")
+    r.add_argument("--map-period", type=positive_float("map-period"), default=None, metavar="M",
+                   help="the position map's period (default: the record's stroke)")
     i.set_defaults(run=run)

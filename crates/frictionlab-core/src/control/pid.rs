@@ -1,4 +1,6 @@
-//! PD (eq. 49) and PID (eq. 50): `u = k_P e + k_I ∫e dt + k_D ė`, `e = x_d − x`.
+//! PD (eq. 49) and PID (eq. 50): `u = k_P e + k_I ∫e dt + k_D ė`, `e = x_d − x`; or with the
+//! derivative on the measurement, `u = k_P e + k_I ∫e dt − k_D v̂` (no kick from a reference's
+//! velocity: the loop of many drives, and of the EMPS benchmark's stage).
 
 use super::{Controller, Measurement, Setpoint};
 use crate::error::{check, ParamError};
@@ -22,6 +24,7 @@ pub struct Pid {
     ki: f64,
     kd: f64,
     integral_limit_n: Option<f64>,
+    derivative_on_measurement: bool,
 }
 
 /// The integral of the error [m·s].
@@ -44,7 +47,15 @@ impl Pid {
             ki,
             kd,
             integral_limit_n,
+            derivative_on_measurement: false,
         })
+    }
+    /// The same gains with the derivative on the measurement: `−k_D v̂` for `k_D ė`.
+    pub fn with_derivative_on_measurement(self) -> Self {
+        Self {
+            derivative_on_measurement: true,
+            ..self
+        }
     }
     /// Eq. (49): k_P = 4e4, k_D = 200.
     pub fn paper_pd() -> Self {
@@ -53,6 +64,7 @@ impl Pid {
             ki: 0.0,
             kd: 200.0,
             integral_limit_n: None,
+            derivative_on_measurement: false,
         }
     }
     /// Eq. (50): k_P = 4e4, k_I = 4e5, k_D = 200, no anti-windup.
@@ -62,6 +74,7 @@ impl Pid {
             ki: 4e5,
             kd: 200.0,
             integral_limit_n: None,
+            derivative_on_measurement: false,
         }
     }
 }
@@ -77,7 +90,11 @@ impl Controller for Pid {
     #[inline]
     fn step(&self, s: &mut PidState, m: &Measurement, r: &Setpoint, dt: f64, terms: &mut [f64]) -> f64 {
         let e = r.x_m - m.x_m;
-        let de = r.v_m_per_s - m.v_m_per_s;
+        let de = if self.derivative_on_measurement {
+            -m.v_m_per_s
+        } else {
+            r.v_m_per_s - m.v_m_per_s
+        };
         s.integral_m_s += e * dt;
         if let (Some(lim), true) = (self.integral_limit_n, self.ki > 0.0) {
             let i_max = lim / self.ki;
@@ -97,6 +114,11 @@ impl Parameters for Pid {
         Parameter::scalar("ki", "N/(m s)", "k_I, the integral gain (0: PD)").optional(),
         Parameter::scalar("kd", "N s/m", "k_D, the derivative gain"),
         Parameter::scalar("integral_limit_n", "N", "the clamp on |k_I I| (absent: none)").optional(),
+        Parameter::choice(
+            "derivative",
+            "what the derivative term differentiates: the error (k_D ė) or the measurement (−k_D v̂)",
+            &["error", "measurement"],
+        ),
     ];
 }
 
@@ -104,18 +126,41 @@ impl<P: ParameterSource> FromParameters<P> for Pid {
     fn from_parameters(src: &P) -> Result<Self, P::Error> {
         let ps = Self::PARAMETERS;
         let ki = src.scalar(&ps[1])?.unwrap_or(0.0);
-        Ok(Pid::new(
+        let pid = Pid::new(
             src.need_scalar(&ps[0])?,
             ki,
             src.need_scalar(&ps[2])?,
             src.scalar(&ps[3])?,
-        )?)
+        )?;
+        Ok(match src.choice(&ps[4])? {
+            Some(1) => pid.with_derivative_on_measurement(),
+            _ => pid,
+        })
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_derivative_on_the_measurement_ignores_the_reference_velocity() {
+        let c = Pid::new(4e4, 0.0, 200.0, None).unwrap().with_derivative_on_measurement();
+        let m = Measurement {
+            t_s: 0.0,
+            x_m: 1e-6,
+            v_m_per_s: -1e-3,
+        };
+        let r = Setpoint {
+            x_m: 3e-6,
+            v_m_per_s: 0.5,
+            a_m_per_s2: 0.0,
+        };
+        let mut t = [0.0; 3];
+        let u = c.step(&mut c.initial_state(), &m, &r, 1e-4, &mut t);
+        assert_eq!(t[2], 200.0 * 1e-3);
+        assert!((u - (0.08 + 0.2)).abs() < 1e-14);
+    }
 
     #[test]
     fn pid_by_hand_with_and_without_anti_windup() {
