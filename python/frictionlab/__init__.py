@@ -20,6 +20,9 @@ from .identify import IdentificationResult, fit_exponential_stribeck, fit_polyno
 from .stribeck_fit import fit_polynomial
 from .model_selection import compare_models, identify_model
 from . import emps
+from .inverse import InverseFit, Prediction, identify_inverse, predict_force
+from .replay import Replay, replay
+from .record_compare import compare_on_record
 
 __version__ = "0.1.0"
 
@@ -31,4 +34,5 @@ __all__ = [
     "Triangle", "Multisine", "SpeedSweep", "Recorded", "Sensing", "Actuation", "TrackingResult", "track", "sampled_loop_poles", "adapt_first", "adapt_in_stages", "AdaptationStage", "PAPER_ADAPTATION",
     "fit_polynomial", "CONTROLLERS", "ControllerEntry", "make_controller", "named_reference", "REFERENCE_T_END",
     "identify_gms", "identify_model", "compare_models", "IdentificationResult", "fit_exponential_stribeck", "fit_polynomial_stribeck",
+    "emps", "identify_inverse", "predict_force", "InverseFit", "Prediction", "replay", "Replay", "compare_on_record",
 ]
