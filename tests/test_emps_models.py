@@ -38,7 +38,7 @@ def static_asymmetric(data):
 
 def test_a_static_model_with_asymmetry_beats_the_asymmetric_baseline_and_pins_the_mass(static_asymmetric):
     f = static_asymmetric
-    # measured: 3.056 % (the asymmetric IDIM-LS: 3.1117 %), the mass 95.16 kg (IDIM-LS 95.11)
+    # measured: 2.945 % (the asymmetric IDIM-LS: 3.1117 %), the mass 95.156 kg (IDIM-LS 95.11)
     assert f.relerr_percent < PUB["relerr"] and f.relerr_percent < emps.PUBLISHED_ASYMMETRIC["relerr"]
     assert abs(f.mass_kg / PUB["M"] - 1) < 0.005
     lo, hi = f.intervals["mass_kg"]
@@ -137,9 +137,10 @@ def test_the_replay_of_the_baseline_agrees_with_an_independent_simulation_of_the
     r = replay(baseline_plant(base), data)
     p = base.parameters
     ref = _independent_replay(data, p["M"], p["F_v"], p["F_c"], p["offset"])
-    # measured: ours 0.001085 / 0.1248 / 4.770 / 4.571 %, the independent loop 0.0011 / 0.125 / 4.6 / 4.6 %
+    # measured: ours 0.001085 / 0.1248 / 4.770 / 4.571 %, the independent loop 0.001085 / 0.1247 / 4.772 /
+    # 4.569 %: 0.1 % apart at most (the bar is 10 %; asserted with a margin of 10x the measurement)
     for k in ("position", "velocity", "acceleration", "force"):
-        assert r.errors[k] == pytest.approx(ref[k], rel=0.10), (k, r.errors[k], ref[k])
+        assert r.errors[k] == pytest.approx(ref[k], rel=0.01), (k, r.errors[k], ref[k])
     # far from the published Simulink run's 0.0138 / 0.229 / 8.60 / 5.848 % in position: that run
     # differs from the loop the benchmark describes (its solver and its start are not published)
     assert r.errors["position"] < 0.0138
@@ -164,9 +165,9 @@ def test_identify_predict_and_replay_from_the_command_line(csv_file, tmp_path, c
     assert main(["identify", "--data", str(csv_file), "--model", "static", "--terms", "viscous,asymmetry",
                  "--out", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "mass 95.1" in text and "relerr 3.0" in text
+    assert "mass 95.1" in text and "relerr 2.94" in text
     assert main(["predict", "--params", str(out), "--data", str(csv_file), "--out", str(pred)]) == 0
-    assert "relerr 3.0" in capsys.readouterr().out
+    assert "relerr 2.94" in capsys.readouterr().out
     assert pred.read_text().splitlines()[0] == "t,u_pred,friction_n"
     assert main(["rig", "--replay", str(csv_file), "--params", str(out), "--out", str(sim)]) == 0
     line = capsys.readouterr().out

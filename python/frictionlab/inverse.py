@@ -87,13 +87,28 @@ def drive_position(p: Protocol) -> np.ndarray:
     return out
 
 
-def motion_velocity(p: Protocol) -> np.ndarray:
-    """The velocity a model driven by :func:`drive_position` sees at each sample (the segment's that
-    ends there, 0 at the first): what its viscous terms multiply in a prediction."""
+def drive(p: Protocol) -> Tuple[np.ndarray, np.ndarray]:
+    """The motion a model is run on: :func:`drive_position` at the protocol's times, with one sample
+    more in front, a sample period earlier on the first segment's line, so that the first sample
+    already has its velocity (a model's motion starts at rest: without it the first sample's friction
+    is its rest value, a spike that decimation spreads over its neighbours: +0.1 point of relerr for
+    the baseline). The run's first value is dropped (:func:`_after_lead`)."""
     x = drive_position(p)
-    v = np.zeros_like(x)
-    v[1:] = np.diff(x) / np.diff(p.t)
-    return v
+    t = np.ascontiguousarray(p.t, dtype=float)
+    h = t[1] - t[0]
+    return np.concatenate([[t[0] - h], t]), np.concatenate([[x[0] - (x[1] - x[0])], x])
+
+
+def _after_lead(F) -> np.ndarray:
+    """A run on :func:`drive` without its lead sample."""
+    return np.asarray(F)[1:]
+
+
+def motion_velocity(p: Protocol) -> np.ndarray:
+    """The velocity a model run on :func:`drive` sees at each sample (the segment's that ends there):
+    what its viscous terms multiply in a prediction."""
+    t, x = drive(p)
+    return np.diff(x) / np.diff(t)
 
 
 def _linear_columns(p: Protocol, terms, period_m: float, harmonics: int):
@@ -331,7 +346,7 @@ def identify_inverse(data: EmpsData, *, model: str = "static", blocks: Optional[
 
     space = cls.search_space(blocks or 1, _read_off(p.t, p.x, f_est), p.t, p.x, f_est)
     red = _Reduced(space, model, p, float(p.t[-1] - p.t[0]))
-    t, x = np.ascontiguousarray(p.t), drive_position(p)
+    t, x = drive(p)
     runs = 0
 
     def frictions(Q, search=True):
@@ -354,7 +369,7 @@ def identify_inverse(data: EmpsData, *, model: str = "static", blocks: Optional[
         it = iter(sims)
         out = []
         for good in ok:
-            F = next(it) if good else None
+            F = _after_lead(next(it)) if good else None
             out.append(None if F is None or not np.all(np.isfinite(F)) else p.decimated(F))
         return out
 
@@ -432,7 +447,7 @@ def predict_force(plant: Plant, data: EmpsData, **protocol_options) -> Predictio
     if not isinstance(plant, Plant):
         raise TypeError(f"invalid plant = {plant!r:.60}: expected a frictionlab.Plant")
     p = protocol(data, **protocol_options)
-    F = np.asarray(_core.simulate_motion(plant.friction._handle, np.ascontiguousarray(p.t), drive_position(p))["friction"])
+    F = _after_lead(_core.simulate_motion(plant.friction._handle, *drive(p))["friction"])
     u_pred = plant.mass_kg * p.a + F
     rel = None if data.u is None else relerr(p.decimated(p.u), p.decimated(u_pred))
     return Prediction(t=p.t, u_pred=u_pred, friction_n=F, relerr_percent=rel)
