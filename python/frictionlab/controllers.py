@@ -25,7 +25,7 @@ from . import _core
 from ._errors import InputError
 from .models import FRICTION_MODELS, FrictionModel, LuGre, Parameter, Plant, _Registered, core_values
 
-__all__ = ["PID", "Oracle", "ModelBased", "LuGreObserver", "AdaptiveGMS", "Controller", "ControllerEntry",
+__all__ = ["PID", "DOB", "Oracle", "ModelBased", "LuGreObserver", "AdaptiveGMS", "Controller", "ControllerEntry",
            "CONTROLLERS", "make_controller"]
 
 
@@ -91,6 +91,46 @@ class PID(_Parameterised):
     def linear_gains(self, plant: Plant) -> Tuple[float, float, float]:
         """(kp, kd, ki) on the error."""
         return float(self.kp), float(self.kd), float(self.ki)
+
+
+@dataclass(frozen=True)
+class DOB(_Parameterised):
+    """The disturbance observer on the paper's PD (the core's ``control::dob``):
+    ``u_k = kp e + kd ė + m_n ẍ_d + d̂_k``, the disturbance the nominal mass does not explain through a
+    low-pass of bandwidth W, ``d̂ = Q (u - m_n s v̂)``. First order (``dob_order = 1``, ``Q = W/(s+W)``):
+    ``ξ_k = e^{-W T} ξ_{k-1} + (1 - e^{-W T}) (u_{k-1} + m_n W v̂_k)``, ``d̂_k = ξ_k - m_n W v̂_k``, ξ_0 = 0,
+    u_{-1} = 0; second order: ``Q = W²/(s+W)²``, its state space discretised exactly under a zero-order
+    hold. ``u_{k-1}`` is the observer's own last command. W must lie below π/T_s (a run at a sample
+    period that breaks it stops with a named error).
+    """
+
+    kp: float
+    kd: float
+    dob_mass_kg: float
+    dob_cutoff_rad_per_s: float
+    dob_order: int = 1
+
+    kind = "dob"
+
+    @classmethod
+    def for_plant(cls, plant: Plant, cutoff_rad_per_s: float = 3000.0, order: int = 1,
+                  mass_kg: Optional[float] = None) -> "DOB":
+        """The paper's PD gains (k_P = 4e4, k_D = 200) with the observer at ``cutoff_rad_per_s`` and
+        the nominal mass ``mass_kg`` (default: the plant's own, what a perfect identification gives)."""
+        return cls(kp=4e4, kd=200.0, dob_mass_kg=plant.mass_kg if mass_kg is None else mass_kg,
+                   dob_cutoff_rad_per_s=cutoff_rad_per_s, dob_order=order)
+
+    def linear_gains(self, plant: Plant) -> Tuple[float, float, float]:
+        """(kp, kd, ki) on the error: the PD's (the observer's own dynamics left out)."""
+        return float(self.kp), float(self.kd), 0.0
+
+    def check_sample(self, sample_s: float) -> None:
+        """A named error unless W < π/T_s (the observer's discretisation needs it)."""
+        import math
+
+        if not self.dob_cutoff_rad_per_s * sample_s < math.pi:
+            raise InputError(f"invalid dob_cutoff_rad_per_s = {self.dob_cutoff_rad_per_s:g}: at a sample period of "
+                             f"{sample_s:g} s it must be below pi/T_s = {math.pi / sample_s:g} rad/s")
 
 
 @dataclass(frozen=True)
@@ -336,7 +376,7 @@ class AdaptiveGMS:
 
 
 
-Controller = Union[PID, Oracle, ModelBased, LuGreObserver, AdaptiveGMS]
+Controller = Union[PID, DOB, Oracle, ModelBased, LuGreObserver, AdaptiveGMS]
 
 
 @dataclass(frozen=True)
@@ -363,6 +403,8 @@ CONTROLLERS: Dict[str, ControllerEntry] = {e.name: e for e in (
     # told the drive's limit, so that its laws pause while the command saturates
     ControllerEntry("adaptive", "the robust adaptive GMS compensator, eqs. (18)-(31)",
                     lambda plant, model, **o: AdaptiveGMS(**o), options=("u_max_n",)),
+    ControllerEntry("dob", "the paper's PD, the mass feed-forward and a disturbance observer",
+                    lambda plant, model, **o: DOB.for_plant(plant, **o), options=("cutoff_rad_per_s", "order", "mass_kg")),
     ControllerEntry("oracle", "eq. (20) with the plant's true friction (a yardstick)", lambda plant, model: Oracle()),
     ControllerEntry("model-based", "eq. (20) plus an identified model's friction",
                     lambda plant, model, **o: ModelBased.from_plant(model, **o), options=("follow",), uses_model=True),

@@ -173,10 +173,12 @@ class InverseFit:
 
     @property
     def mass_kg(self) -> float:
+        """The identified mass [kg]."""
         return self.plant.mass_kg
 
     @property
     def intervals(self) -> Dict[str, Tuple[float, float]]:
+        """95% intervals of the linear parameters, ±1.96 standard deviations."""
         return {k: (v - 1.96 * self.std[k], v + 1.96 * self.std[k]) for k, v in self.linear.items()}
 
     def to_dict(self) -> dict:
@@ -193,6 +195,7 @@ class InverseFit:
         return d
 
     def save(self, path) -> Path:
+        """Write :meth:`to_dict` as JSON (a parameter file every command loads)."""
         path = Path(path)
         path.write_text(json.dumps(self.to_dict(), indent=2))
         return path

@@ -3,7 +3,7 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use frictionlab_core::control::{Controller, Measurement, Pid, Setpoint};
+use frictionlab_core::control::{Controller, Dob, Measurement, Pid, Setpoint};
 use frictionlab_core::friction::{BlockMode, Direction};
 use frictionlab_core::stribeck::{ExponentialStribeck, StribeckCurve};
 use frictionlab_sim::sensing::{Actuator, Sensor};
@@ -46,6 +46,23 @@ fn pieces(c: &mut Criterion) {
     c.bench_function("controller_step_pid", |b| {
         b.iter(|| pid.step(&mut ps, black_box(&m), black_box(&r), 1e-4, &mut terms))
     });
+    // the disturbance observer on the same sample stream as the adaptive step (below), both orders
+    for order in [1u8, 2] {
+        let dob = Dob::new(4e4, 200.0, 1.0, 3000.0, order).unwrap();
+        let samples = workloads::sine_samples(20_000);
+        let mut ds = dob.initial_state();
+        let mut k = 0usize;
+        c.bench_function(&format!("controller_step_dob_order{order}"), |b| {
+            b.iter(|| {
+                if k == samples.len() {
+                    k = 0;
+                }
+                let (m, r) = &samples[k];
+                k += 1;
+                dob.step(&mut ds, black_box(m), black_box(r), 1e-4, &mut terms)
+            })
+        });
+    }
     // The adaptive step on a realistic sample stream: a 0.5 Hz, 1 mm sine with reversals (so blocks
     // stick, break away and re-stick), the setpoint 1 µm ahead; the estimates restart every 2 s so they
     // stay in the range a run sees.

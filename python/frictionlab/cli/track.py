@@ -14,7 +14,8 @@ def run(args) -> int:
     plant = load_plant(args.params) if args.params else Plant.paper()
     loop = loop_parts(args)
     options = {"follow": None if args.friction_drive == "desired" else args.friction_drive,
-               "observer_gain_per_s": args.observer_gain}
+               "observer_gain_per_s": args.observer_gain, "cutoff_rad_per_s": args.dob_cutoff,
+               "order": args.dob_order, "mass_kg": args.dob_mass}
     if "u_max_n" in c.CONTROLLERS[args.controller].options:
         options["u_max_n"] = args.u_max  # the loop's limit, told to the controller
     model = load_plant(args.friction_params) if args.friction_params else None
@@ -24,7 +25,8 @@ def run(args) -> int:
                          f"{(model or plant).friction.kind} one; give --friction-params with a LuGre model "
                          f"(frictionlab identify --model lugre, or compare-models, writes one)")
     flags = {"controller": "--controller", "model": "--friction-params", "follow": "--friction-drive",
-             "observer_gain_per_s": "--observer-gain"}
+             "observer_gain_per_s": "--observer-gain", "cutoff_rad_per_s": "--dob-cutoff", "order": "--dob-order",
+             "mass_kg": "--dob-mass"}
     ctrl = c.make_controller(args.controller, plant, model=model, names=flags, **options)
     if args.adapt_first is not None:
         if args.controller != "adaptive":
@@ -66,6 +68,11 @@ def add(sub) -> None:
                    "plant's own; the LuGre observer needs a LuGre model)")
     t.add_argument("--friction-drive", choices=["desired", "measured", "both"], default="desired",
                    help="model-based only: the motion its friction model follows (default: desired, feedforward)")
+    t.add_argument("--dob-cutoff", type=positive_float("dob-cutoff"), default=None, metavar="W",
+                   help="dob: the observer's bandwidth [rad/s] (default 3000), below pi / --sample")
+    t.add_argument("--dob-order", type=int, choices=[1, 2], default=None, help="dob: the observer's order (default 1)")
+    t.add_argument("--dob-mass", type=positive_float("dob-mass"), default=None, metavar="KG",
+                   help="dob: the observer's nominal mass (default: the plant's)")
     t.add_argument("--reference", required=True, choices=list(REFERENCE_T_END))
     t.add_argument("--t-end", type=positive_float("t-end"), metavar="S",
                    help="duration (default per reference: " + ", ".join(f"{k} {v:g} s" for k, v in REFERENCE_T_END.items()) + ")")

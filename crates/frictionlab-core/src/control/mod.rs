@@ -20,11 +20,13 @@ macro_rules! for_each_controller {
     ($cb:ident!($($args:tt)*)) => {
         $cb! { ($($args)*)
             Pid "pid" {$crate::control::Pid} <>,
+            Dob "dob" {$crate::control::Dob} <>,
         }
     };
 }
 
 pub mod adaptive_gms;
+pub mod dob;
 pub mod lugre_observer;
 pub mod model_based;
 pub mod pid;
@@ -33,6 +35,7 @@ pub use adaptive_gms::{
     AdaptiveGms, AdaptiveGmsDesign, AdaptiveGmsF32, AdaptiveGmsParams, AdaptiveGmsState, AdaptiveGmsStateOf,
     DesignField, GammaShape, StickRegressor, DESIGN_FIELDS, MAX_BLOCKS, MAX_ORDER,
 };
+pub use dob::{Dob, DobOrder, DobState};
 pub use lugre_observer::{LuGreObserver, LuGreObserverParams, LuGreObserverState};
 pub use model_based::{FrictionDrive, ModelBased, ModelBasedParams, ModelBasedState, MAX_MODEL_STATES};
 pub use pid::{Pid, PidState};
