@@ -14,7 +14,7 @@ import numpy as np
 from . import _core
 from ._errors import InputError, SaturationWarning, SimulationError, StabilityWarning
 from ._convert import renamed
-from .controllers import (CONTROLLERS, DOB, PID, AdaptiveGMS, Controller, ControllerEntry, LuGreObserver, ModelBased,
+from .controllers import (CONTROLLERS, DOB, PID, FrictionFeedforward, AdaptiveGMS, Controller, ControllerEntry, LuGreObserver, ModelBased,
                           Oracle, make_controller)
 from .loop import Actuation, Sensing, sampled_loop_poles
 from .models import GMS, ExponentialStribeck, Plant
@@ -23,13 +23,13 @@ from .stribeck_fit import fit_polynomial
 from .trajectories import (REFERENCE_T_END, Multisine, RandomSteps, Ramp, Recorded, Reference, SpeedSweep, Step,
                            Triangle, named_reference)
 
-__all__ = ["PID", "DOB", "Oracle", "ModelBased", "LuGreObserver", "AdaptiveGMS", "Step", "RandomSteps", "Ramp", "Triangle",
+__all__ = ["PID", "DOB", "FrictionFeedforward", "Oracle", "ModelBased", "LuGreObserver", "AdaptiveGMS", "Step", "RandomSteps", "Ramp", "Triangle",
            "Multisine", "SpeedSweep", "Recorded", "TrackingResult", "track", "adapt_first", "adapt_in_stages",
            "AdaptationStage", "PAPER_ADAPTATION", "DEFAULT_SAMPLE_S", "CONTROLLERS", "ControllerEntry",
            "make_controller", "named_reference", "REFERENCE_T_END"]
 
 #: The controller classes' names, for messages.
-CONTROLLER_CLASSES = ("PID", "DOB", "Oracle", "ModelBased", "LuGreObserver", "AdaptiveGMS")
+CONTROLLER_CLASSES = ("PID", "DOB", "FrictionFeedforward", "Oracle", "ModelBased", "LuGreObserver", "AdaptiveGMS")
 
 #: Controller sample period [s]: 10 kHz (docs/paper-notes.md: 5e-5 and 1e-5 change the results little).
 DEFAULT_SAMPLE_S: float = _core.DEFAULT_SAMPLE_S

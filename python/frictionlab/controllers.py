@@ -25,7 +25,7 @@ from . import _core
 from ._errors import InputError
 from .models import FRICTION_MODELS, FrictionModel, LuGre, Parameter, Plant, _Registered, core_values
 
-__all__ = ["PID", "DOB", "Oracle", "ModelBased", "LuGreObserver", "AdaptiveGMS", "Controller", "ControllerEntry",
+__all__ = ["PID", "DOB", "FrictionFeedforward", "Oracle", "ModelBased", "LuGreObserver", "AdaptiveGMS", "Controller", "ControllerEntry",
            "CONTROLLERS", "make_controller"]
 
 
@@ -131,6 +131,41 @@ class DOB(_Parameterised):
         if not self.dob_cutoff_rad_per_s * sample_s < math.pi:
             raise InputError(f"invalid dob_cutoff_rad_per_s = {self.dob_cutoff_rad_per_s:g}: at a sample period of "
                              f"{sample_s:g} s it must be below pi/T_s = {math.pi / sample_s:g} rad/s")
+
+
+@dataclass(frozen=True)
+class FrictionFeedforward(_Parameterised):
+    """Friction feed-forward from a static curve (the core's ``control::feedforward``): the paper's PD,
+    the mass feed-forward and the curve at the reference velocity,
+    ``u = kp e + kd ė + m_n ẍ_d + s(|ẋ_d|) σ_δ(ẋ_d) + σ₂ ẋ_d``, the sign smoothed over a band,
+    ``σ_δ(v) = clamp(v/δ, -1, 1)`` (δ = ``smoothing_band_m_per_s``; 0: the bare sign), the curve
+    evaluated exactly.
+    """
+
+    kp: float
+    kd: float
+    ff_mass_kg: float
+    stribeck: object
+    viscous_n_s_per_m: float = 0.0
+    smoothing_band_m_per_s: float = 1e-5
+
+    kind = "feedforward"
+
+    @classmethod
+    def from_plant(cls, plant: Plant, smoothing_band_m_per_s: Optional[float] = None) -> "FrictionFeedforward":
+        """The paper's PD gains with ``plant``'s mass and its model's steady curve (its Stribeck curve
+        and viscous level; Dahl: F_C; Maxwell-slip: the thresholds' sum; terms left out): what a
+        perfect identification of the static curve gives. ``smoothing_band_m_per_s`` default 1e-5 m/s."""
+        if not isinstance(plant, Plant):
+            raise TypeError(f"invalid plant = {plant!r:.60}: expected a frictionlab.Plant")
+        curve, viscous = plant.friction.steady_curve()
+        band = 1e-5 if smoothing_band_m_per_s is None else smoothing_band_m_per_s
+        return cls(kp=4e4, kd=200.0, ff_mass_kg=plant.mass_kg, stribeck=curve, viscous_n_s_per_m=viscous,
+                   smoothing_band_m_per_s=band)
+
+    def linear_gains(self, plant: Plant) -> Tuple[float, float, float]:
+        """(kp, kd, ki) on the error: the PD's."""
+        return float(self.kp), float(self.kd), 0.0
 
 
 @dataclass(frozen=True)
@@ -376,7 +411,7 @@ class AdaptiveGMS:
 
 
 
-Controller = Union[PID, DOB, Oracle, ModelBased, LuGreObserver, AdaptiveGMS]
+Controller = Union[PID, DOB, FrictionFeedforward, Oracle, ModelBased, LuGreObserver, AdaptiveGMS]
 
 
 @dataclass(frozen=True)
@@ -405,6 +440,9 @@ CONTROLLERS: Dict[str, ControllerEntry] = {e.name: e for e in (
                     lambda plant, model, **o: AdaptiveGMS(**o), options=("u_max_n",)),
     ControllerEntry("dob", "the paper's PD, the mass feed-forward and a disturbance observer",
                     lambda plant, model, **o: DOB.for_plant(plant, **o), options=("cutoff_rad_per_s", "order", "mass_kg")),
+    ControllerEntry("feedforward", "the paper's PD, the mass feed-forward and a static friction curve at the "
+                                   "reference velocity", lambda plant, model, **o: FrictionFeedforward.from_plant(model, **o),
+                    options=("smoothing_band_m_per_s",), uses_model=True),
     ControllerEntry("oracle", "eq. (20) with the plant's true friction (a yardstick)", lambda plant, model: Oracle()),
     ControllerEntry("model-based", "eq. (20) plus an identified model's friction",
                     lambda plant, model, **o: ModelBased.from_plant(model, **o), options=("follow",), uses_model=True),

@@ -33,8 +33,6 @@ __all__ = ["ExponentialStribeck", "PolynomialStribeck", "GMS", "LuGre", "Dahl", 
 SLIP_LAWS = ("paper", "al-bender-2005")
 
 
-
-
 @dataclass(frozen=True)
 class ExponentialStribeck:
     """Eq. (5): ``s(v) = F_C + (F_S - F_C) exp(-(|v|/V_S)^sigma_S)``.
@@ -269,6 +267,12 @@ class _Registered:
                 kw[p.name] = 0.0
         return cls(**kw)
 
+    def steady_curve(self):
+        """``(curve, viscous)``: the model's friction in steady sliding, ``s(|v|) sgn v + σ₂ v`` (what a
+        static feed-forward of it uses). The models with a Stribeck curve give theirs; Dahl and
+        Maxwell-slip override."""
+        return self.stribeck, self.viscous_n_s_per_m
+
     @classmethod
     def search_space(cls, elements: int, data: dict, t, x, f):
         """The identification's search space for this model (model_selection): bounds, starting
@@ -307,7 +311,6 @@ class GMS(_Registered):
     slip_law: Literal["paper", "al-bender-2005"] = "paper"
     _handle: object = field(init=False, repr=False, compare=False)
 
-
     @classmethod
     def paper(cls) -> "GMS":
         """The paper's friction, eqs. (46)-(47)."""
@@ -338,7 +341,6 @@ class GMS(_Registered):
         from .model_selection import gms_space
 
         return gms_space(elements, data, t, x, f)
-
 
 
 def _check_stribeck(curve):
@@ -384,14 +386,12 @@ class LuGre(_Registered):
 
         return _BristleSpace("lugre", data)
 
-
     @classmethod
     def benchmark(cls) -> "LuGre":
         """The 1995 paper's parameters: sigma0 = 1e5 N/m, sigma1 = sqrt(1e5) N s/m, sigma2 = 0.4 N s/m,
         F_C = 1 N, F_S = 1.5 N, v_s = 1e-3 m/s (g with shape 2)."""
         return cls(sigma0_n_per_m=1e5, sigma1_n_s_per_m=1e5 ** 0.5, viscous_n_s_per_m=0.4,
                    stribeck=_benchmark_curve())
-
 
 
 @dataclass(frozen=True)
@@ -414,14 +414,18 @@ class Dahl(_Registered):
 
     kind = "dahl"
 
+    def steady_curve(self):
+        """A constant curve at F_C (Dahl has no Stribeck effect), and the viscous level."""
+        fc = self.coulomb_n
+        return ExponentialStribeck(coulomb_n=fc, static_n=fc, stribeck_velocity_m_per_s=1.0, shape=1.0), \
+            self.viscous_n_s_per_m
+
     @classmethod
     def search_space(cls, elements, data, t, x, f):
         """log σ0, log F_C."""
         from .model_selection import _DahlSpace
 
         return _DahlSpace(data)
-
-
 
 
 @dataclass(frozen=True)
@@ -451,8 +455,6 @@ class ElastoPlastic(_Registered):
         return _BristleSpace("elasto-plastic", data)
 
 
-
-
 @dataclass(frozen=True)
 class MaxwellSlip(_Registered):
     """The Maxwell-slip model (Lampaert, Al-Bender & Swevers 2003; Iwan 1966): elements of stiffness
@@ -475,6 +477,12 @@ class MaxwellSlip(_Registered):
 
     ELEMENTS = True
 
+    def steady_curve(self):
+        """A constant curve at the thresholds' sum (every element sliding), and the viscous level."""
+        w = float(sum(self.thresholds_n))
+        return ExponentialStribeck(coulomb_n=w, static_n=w, stribeck_velocity_m_per_s=1.0, shape=1.0), \
+            self.viscous_n_s_per_m
+
     @classmethod
     def search_space(cls, elements, data, t, x, f):
         """log k_i and log W_i of each element."""
@@ -482,12 +490,10 @@ class MaxwellSlip(_Registered):
 
         return _MaxwellSlipSpace(elements, data)
 
-
     @property
     def elements(self) -> int:
         """N, the number of elasto-slide elements."""
         return len(self.stiffness_n_per_m)
-
 
 
 @dataclass(frozen=True)
@@ -519,8 +525,6 @@ class StaticFriction(_Registered):
         from .model_selection import _StaticSpace
 
         return _StaticSpace(data)
-
-
 
 
 FrictionModel = Union[GMS, LuGre, Dahl, ElastoPlastic, MaxwellSlip, StaticFriction]

@@ -103,6 +103,10 @@ class WithTerms(_Registered):
         """The model's kind."""
         return self.model.kind
 
+    def steady_curve(self):
+        """The model's steady curve (:meth:`_Registered.steady_curve`); the terms are not in it."""
+        return self.model.steady_curve()
+
     def parameters(self) -> Tuple[Parameter, ...]:  # type: ignore[override]
         """The model's parameters, then the terms'."""
         return self.model.parameters() + TERMS_PARAMETERS

@@ -3,7 +3,7 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use frictionlab_core::control::{Controller, Dob, Measurement, Pid, Setpoint};
+use frictionlab_core::control::{Controller, Dob, FrictionFeedforward, Measurement, Pid, Setpoint};
 use frictionlab_core::friction::{BlockMode, Direction};
 use frictionlab_core::stribeck::{ExponentialStribeck, StribeckCurve};
 use frictionlab_sim::sensing::{Actuator, Sensor};
@@ -63,6 +63,20 @@ fn pieces(c: &mut Criterion) {
             })
         });
     }
+    // the friction feed-forward (the paper's curve: an exp and a powf per step) on the same stream
+    let ff = FrictionFeedforward::new(4e4, 200.0, 1.0, ExponentialStribeck::paper(), 0.0, 1e-5).unwrap();
+    let ff_samples = workloads::sine_samples(20_000);
+    let mut k = 0usize;
+    c.bench_function("controller_step_feedforward", |b| {
+        b.iter(|| {
+            if k == ff_samples.len() {
+                k = 0;
+            }
+            let (m, r) = &ff_samples[k];
+            k += 1;
+            ff.step(&mut (), black_box(m), black_box(r), 1e-4, &mut terms)
+        })
+    });
     // The adaptive step on a realistic sample stream: a 0.5 Hz, 1 mm sine with reversals (so blocks
     // stick, break away and re-stick), the setpoint 1 µm ahead; the estimates restart every 2 s so they
     // stay in the range a run sees.

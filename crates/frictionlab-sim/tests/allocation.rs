@@ -6,7 +6,7 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use frictionlab_core::control::{Controller, Dob, FrictionDrive, Measurement, ModelBased, ModelBasedParams, Pid};
+use frictionlab_core::control::{Controller, Dob, FrictionDrive, FrictionFeedforward, Measurement, ModelBased, ModelBasedParams, Pid};
 use frictionlab_sim::sensing::{Actuator, Sensor};
 use frictionlab_sim::{
     run_closed_loop_into, run_function, Actuation, LoopColumns, LoopOptions, Plant, PlantState, Reference, RunOptions,
@@ -87,6 +87,8 @@ fn controller_steps_do_not_allocate() {
     let (mut sa, mut sp, mut sm) = (ad.initial_state(), pid.initial_state(), mb.initial_state());
     let dobs = [Dob::new(4e4, 200.0, 1.0, 3000.0, 1).unwrap(), Dob::new(4e4, 200.0, 1.0, 3000.0, 2).unwrap()];
     let mut sd = [dobs[0].initial_state(), dobs[1].initial_state()];
+    let ff = FrictionFeedforward::new(4e4, 200.0, 1.0, frictionlab_core::stribeck::ExponentialStribeck::paper(), 0.1, 1e-5)
+        .unwrap();
     let mut terms = [0.0; 4];
     let samples = workloads::sine_samples(20_000);
     let before = allocations();
@@ -98,6 +100,7 @@ fn controller_steps_do_not_allocate() {
         for (d, s) in dobs.iter().zip(sd.iter_mut()) {
             acc += d.step(s, m, r, 1e-4, &mut terms);
         }
+        acc += ff.step(&mut (), m, r, 1e-4, &mut terms);
     }
     let after = allocations();
     assert!(acc.is_finite());

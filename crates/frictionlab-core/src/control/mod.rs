@@ -21,12 +21,14 @@ macro_rules! for_each_controller {
         $cb! { ($($args)*)
             Pid "pid" {$crate::control::Pid} <>,
             Dob "dob" {$crate::control::Dob} <>,
+            FrictionFeedforward "feedforward" {$crate::control::FrictionFeedforward<C>} <C>,
         }
     };
 }
 
 pub mod adaptive_gms;
 pub mod dob;
+pub mod feedforward;
 pub mod lugre_observer;
 pub mod model_based;
 pub mod pid;
@@ -36,6 +38,7 @@ pub use adaptive_gms::{
     DesignField, GammaShape, StickRegressor, DESIGN_FIELDS, MAX_BLOCKS, MAX_ORDER,
 };
 pub use dob::{Dob, DobOrder, DobState};
+pub use feedforward::FrictionFeedforward;
 pub use lugre_observer::{LuGreObserver, LuGreObserverParams, LuGreObserverState};
 pub use model_based::{FrictionDrive, ModelBased, ModelBasedParams, ModelBasedState, MAX_MODEL_STATES};
 pub use pid::{Pid, PidState};
