@@ -81,6 +81,11 @@ def test_a_dynamic_model_and_a_held_out_block(data):
     # measured: 2.97 % fitted, 3.00 % held out; the asymmetric baseline refitted on the block: 3.20 %
     assert f.relerr_heldout_percent < 3.2
     assert isinstance(f.plant.friction, fl.WithTerms) and f.plant.friction.kind == "lugre"
+    # the curve is pinned down (measured: F_S 18.1 +- 0.2 N), the bristle's stiffness is not (3e6 +- 1e7)
+    v, sd = f.model_values, f.model_std
+    assert sd["stribeck.static_n"] < 0.05 * v["stribeck.static_n"]
+    assert sd["sigma0_n_per_m"] > 0.5 * v["sigma0_n_per_m"]
+    assert set(v) <= set(f.intervals)
 
 
 def test_gms_slip_constant_is_bounded_by_physics(data):

@@ -24,8 +24,11 @@ terms of :class:`frictionlab.Terms` (viscous asymmetry δ_σ, offset F₀, posit
    else): GMS's slip time constant s(v)/C (eq. 4) between one sample period and a tenth of the
    record; every other bound is the model class's search space (docs/emps.md). The mass and the
    viscous level are kept ≥ 0 (bounded linear least squares);
-4. uncertainty of the linear parameters as the benchmark states it, ``σ̂² (WᵀW)⁻¹`` on the decimated
-   regressors (conditional on θ), 95% intervals ±1.96 σ.
+4. uncertainty: of the linear parameters as the benchmark states it, ``σ̂² (WᵀW)⁻¹`` on the decimated
+   regressors (conditional on θ); of the model's own parameters from the variable-projection
+   Jacobian, ``σ̂² (JᵀJ)⁺`` (their marginal covariance), mapped to each parameter by the delta method;
+   95% intervals ±1.96 σ. Statistical only: the residual's correlation and a bias of the model are
+   not in them.
 
 Terms (``terms=``): ``viscous`` (σ₂), ``asymmetry`` (δ_σ and the constant: while moving, asymmetric
 Coulomb levels *are* a constant, ``F_C⁺ sgn⁺ − F_C⁻ sgn⁻ = F̄_C sgn ẋ + (F_C⁺ − F_C⁻)/2``, so an
@@ -170,6 +173,10 @@ class InverseFit:
     decimated_prediction: np.ndarray = field(default=None, repr=False, compare=False)
     #: which decimated samples the fit used (all without a held-out block)
     train_rows: np.ndarray = field(default=None, repr=False, compare=False)
+    #: the model's searched parameters (``stiffness_n_per_m[0]``, ``stribeck.coulomb_n``, ...) and their
+    #: standard deviations (the variable-projection Jacobian, the delta method)
+    model_values: Dict[str, float] = field(default_factory=dict)
+    model_std: Dict[str, float] = field(default_factory=dict)
 
     @property
     def mass_kg(self) -> float:
@@ -178,8 +185,12 @@ class InverseFit:
 
     @property
     def intervals(self) -> Dict[str, Tuple[float, float]]:
-        """95% intervals of the linear parameters, ±1.96 standard deviations."""
-        return {k: (v - 1.96 * self.std[k], v + 1.96 * self.std[k]) for k, v in self.linear.items()}
+        """95% intervals of every fitted parameter, ±1.96 standard deviations: the linear ones and the
+        model's (``model_values``)."""
+        out = {k: (v - 1.96 * self.std[k], v + 1.96 * self.std[k]) for k, v in self.linear.items()}
+        out.update({k: (v - 1.96 * self.model_std[k], v + 1.96 * self.model_std[k])
+                    for k, v in self.model_values.items()})
+        return out
 
     def to_dict(self) -> dict:
         """The parameter file (layout 1) with the fit's figures under ``fit`` (docs/parameters.md)."""
@@ -189,7 +200,8 @@ class InverseFit:
         d["fit"] = {"method": "inverse-dynamics", "model": self.model_name, "terms": list(self.terms),
                     "relerr_percent": self.relerr_percent, "relerr_heldout_percent": self.relerr_heldout_percent,
                     "parameters": self.parameters, "evaluations": self.evaluations, "seconds": self.seconds,
-                    "linear": self.linear, "std": self.std,
+                    "linear": self.linear, "std": self.std, "model_parameters": self.model_values,
+                    "model_std": self.model_std,
                     "intervals": {k: list(v) for k, v in self.intervals.items()},
                     "protocol": self.protocol_options}
         return d
@@ -405,6 +417,7 @@ def identify_inverse(data: EmpsData, *, model: str = "static", blocks: Optional[
     dof = max(len(r) - len(beta) - red.dim, 1)
     cov = float(r @ r) / dof * np.linalg.pinv(W.T @ W)
     std = dict(zip(prob.names, map(float, np.sqrt(np.maximum(np.diag(cov), 0.0)))))
+    model_values, model_std = _model_std(red, q, jac(q), float(r @ r) / dof)
     yhat = Fd + prob.W @ beta
     rel = relerr(prob.y[prob.train], yhat[prob.train])
     held = relerr(prob.y[prob.test], yhat[prob.test]) if prob.test.any() else None
@@ -414,7 +427,49 @@ def identify_inverse(data: EmpsData, *, model: str = "static", blocks: Optional[
     return InverseFit(plant=plant, model_name=model, terms=terms, linear=lin, std=std, relerr_percent=rel,
                       relerr_heldout_percent=held, parameters=red.dim + len(beta), evaluations=runs,
                       seconds=time.perf_counter() - start, protocol_options=options, decimated_force=prob.y,
-                      decimated_prediction=yhat, train_rows=prob.train)
+                      decimated_prediction=yhat, train_rows=prob.train, model_values=model_values,
+                      model_std=model_std)
+
+
+def _model_values(m) -> Dict[str, float]:
+    """A model's searched parameters by name (a per-element one by element, the curve's as
+    ``stribeck.NAME``), its viscous term (fitted linearly) and its choices left out."""
+    out: Dict[str, float] = {}
+    for p in m.parameters():
+        v = getattr(m, p.name)
+        if p.name == "viscous_n_s_per_m" or v is None or p.shape == "choice":
+            continue
+        if p.shape == "per-element":
+            out.update({f"{p.name}[{i}]": float(x) for i, x in enumerate(v)})
+        elif p.shape == "curve":
+            out.update({f"stribeck.{k}": float(x) for k, x in v.to_dict().items()
+                        if isinstance(x, (int, float)) and not isinstance(x, bool)})
+        else:
+            out[p.name] = float(v)
+    return out
+
+
+def _model_std(red, q, J, s2):
+    """The model's parameters at the optimum and their standard deviations: the variable-projection
+    Jacobian ``J`` (the residual with the linear parameters re-solved, so its covariance
+    ``s² (JᵀJ)⁺`` is the nonlinear parameters' own), mapped from the search coordinates to each
+    parameter by the delta method (central differences of the coordinates' map)."""
+    base = _model_values(red.model(q))
+    cov = s2 * np.linalg.pinv(J.T @ J)
+    cols = []
+    for j in range(red.dim):
+        h = 1e-6 * max(1.0, abs(q[j]))
+        qp, qm = q.copy(), q.copy()
+        qp[j] += h
+        qm[j] -= h
+        try:
+            vp, vm = _model_values(red.model(qp)), _model_values(red.model(qm))
+            cols.append([(vp[k] - vm[k]) / (2 * h) for k in base])
+        except (ValueError, InputError):
+            cols.append([0.0] * len(base))
+    G = np.array(cols).T if cols else np.zeros((len(base), 0))
+    var = np.einsum("ij,jk,ik->i", G, cov, G) if len(base) else np.zeros(0)
+    return base, {k: float(math.sqrt(max(v, 0.0))) for k, v in zip(base, var)}
 
 
 def _with_terms(friction, lin, terms, period_m, harmonics):

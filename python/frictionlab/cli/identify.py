@@ -64,6 +64,9 @@ def _identify_inverse(args) -> int:
     print(f"wrote {args.out}: {args.model} with {', '.join(r.terms) or 'no terms'}; mass {r.mass_kg:.5g} kg "
           f"(95%: {lo:.5g} to {hi:.5g}); relerr {r.relerr_percent:.3f}%{held} on the decimated force; "
           f"{r.parameters} parameters, {r.evaluations} model runs in {r.seconds:.1f} s")
+    loose = [k for k, (lo, hi) in r.intervals.items() if k in r.model_values and
+             (hi - lo) > abs(r.model_values[k])]
+    print("not pinned down by these data (95% interval wider than +-50%): " + (", ".join(loose) if loose else "none"))
     return 0
 
 
