@@ -216,19 +216,10 @@ def test_bad_records_are_one_named_error_with_exit_status_2(csv_file, tmp_path, 
         extra = ["--terms", "viscous,ripple"]
     path = tmp_path / "bad.csv"
     np.savetxt(path, np.column_stack([t, x, u]), delimiter=",", header="t,x,u", comments="")
-    with pytest.raises(SystemExit) if case == "gain" else _nothing() as e:
-        status = main(["identify", "--data", str(path), "--model", "static", "--out", str(tmp_path / "o.json")] + extra)
-    status = e.value.code if case == "gain" else status
+    status = main(["identify", "--data", str(path), "--model", "static", "--out", str(tmp_path / "o.json")] + extra)
     err = capsys.readouterr().err
-    assert status == 2 and match in err, err
-
-
-class _nothing:
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *a):
-        return False
+    # one line, naming what is wrong
+    assert status == 2 and match in err and err.count("\n") == 1, err
 
 
 def test_compare_models_on_the_record_and_the_reproduction(csv_file, tmp_path, capsys):

@@ -119,7 +119,8 @@ def load(path=None, *, force_gain_n_per_v: Optional[float] = None, require_u: bo
     ``require_u=False``: a record of the motion alone (``t,x``) is accepted too (for a prediction)."""
     path = DATA_FILE if path is None else Path(path)
     if force_gain_n_per_v is not None and not (math.isfinite(force_gain_n_per_v) and force_gain_n_per_v > 0):
-        raise InputError(f"invalid force gain = {force_gain_n_per_v!r} N/V: it must be a finite number > 0")
+        raise InputError(f"invalid --force-gain / force_gain_n_per_v = {force_gain_n_per_v!r} N/V: it must be a finite "
+                         f"number > 0")
     opener = gzip.open if str(path).endswith(".gz") else open
     try:
         with opener(path, "rt") as f:

@@ -118,7 +118,7 @@ def add(sub) -> None:
     r.add_argument("--terms", metavar="LIST", default=None,
                    help="comma-separated terms beside the model: viscous, asymmetry, offset, position-map "
                         "(default viscous,offset)")
-    r.add_argument("--force-gain", type=positive_float("force-gain"), default=None, metavar="N_PER_V",
+    r.add_argument("--force-gain", type=float, default=None, metavar="N_PER_V",
                    help="u is in volts: the force is N_PER_V * u")
     r.add_argument("--train-fraction", type=float, default=None, metavar="F",
                    help="fit on t < t0 + F (t_end - t0) and report the relative error on the rest (held out)")

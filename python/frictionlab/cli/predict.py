@@ -31,7 +31,7 @@ def add(sub) -> None:
     p.add_argument("--params", required=True, metavar="PARAMS", help="a parameter file, .toml or .json")
     p.add_argument("--data", required=True, metavar="DATA.csv")
     p.add_argument("--out", required=True, metavar="PRED.csv")
-    p.add_argument("--force-gain", type=positive_float("force-gain"), default=None, metavar="N_PER_V",
+    p.add_argument("--force-gain", type=float, default=None, metavar="N_PER_V",
                    help="DATA's u is in volts: the force is N_PER_V * u")
     p.add_argument("--cutoff-hz", type=positive_float("cutoff-hz"), default=100.0, metavar="HZ")
     p.add_argument("--decimation", type=whole_number("decimation", 1), default=10, metavar="R")

@@ -56,7 +56,7 @@ def add(sub) -> None:
     g.add_argument("--replay", metavar="DATA.csv",
                    help="instead: replay a stage's record (t,x,u,x_ref) in its own loop, the EMPS benchmark's PD "
                         "(docs/emps.md), on the plant of PARAMS, and print the relative errors")
-    g.add_argument("--force-gain", type=positive_float("force-gain"), default=None, metavar="N_PER_V",
+    g.add_argument("--force-gain", type=float, default=None, metavar="N_PER_V",
                    help="--replay: the record's u is in volts")
     g.add_argument("--out", required=True, metavar="DATA.csv")
     g.add_argument("--controller", choices=["pid", "pd"], default="pid")
