@@ -161,9 +161,13 @@ def matlab_decimate(y, factor: int) -> np.ndarray:
     :func:`matlab_filtfilt`, then every r-th sample, the last one kept."""
     b, a = signal.cheby1(8, 0.05, 0.8 / factor)
     filtered = matlab_filtfilt(b, a, y)
-    n = len(y)
-    first = factor - (factor * math.ceil(n / factor) - n)     # MATLAB's nbeg, 1-based
-    return filtered[first - 1::factor]
+    return filtered[_first_kept(len(y), factor)::factor]
+
+
+def _first_kept(n: int, factor: int) -> int:
+    """The 0-based index of the first sample MATLAB's ``decimate`` keeps of n (its ``nbeg``, so that the
+    last sample is kept)."""
+    return factor - (factor * math.ceil(n / factor) - n) - 1
 
 
 def relerr(y, y_hat) -> float:
@@ -188,6 +192,14 @@ class Protocol:
     def decimated(self, column) -> np.ndarray:
         """A full-rate column of this protocol, decimated as the benchmark decimates."""
         return matlab_decimate(column, self.decimation)
+
+    def decimated_times(self) -> np.ndarray:
+        """The times of the samples :meth:`decimated` keeps."""
+        return self.t[_first_kept(len(self.t), self.decimation)::self.decimation]
+
+    def train_rows(self, train_fraction: float) -> np.ndarray:
+        """The decimated samples with ``t < t₀ + train_fraction (t_end − t₀)``: a training block."""
+        return self.decimated_times() < self.t[0] + train_fraction * (self.t[-1] - self.t[0])
 
 
 def protocol(data: EmpsData, *, cutoff_hz: float = 100.0, drop: int = 49, decimation: int = 10) -> Protocol:

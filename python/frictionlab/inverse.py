@@ -221,14 +221,8 @@ class _Problem:
         self.names, cols = _linear_columns(p, terms, period_m, harmonics)
         self.W = np.column_stack([p.decimated(c) for c in cols])
         self.y = p.decimated(p.u)
-        n = len(self.y)
-        # the decimated samples' times: the kept full-rate samples, aligned to the record's end
-        td = p.t[len(p.t) - 1 - (n - 1) * p.decimation::p.decimation]
-        if train_fraction is None:
-            self.train = np.ones(n, dtype=bool)
-        else:
-            t_split = p.t[0] + train_fraction * (p.t[-1] - p.t[0])
-            self.train = td < t_split
+        self.train = (np.ones(len(self.y), dtype=bool) if train_fraction is None
+                      else p.train_rows(train_fraction))
         self.test = ~self.train
         lo = np.full(len(self.names), -np.inf)
         for i, name in enumerate(self.names):

@@ -36,10 +36,7 @@ DEFAULT_TERMS = ("viscous", "asymmetry", "position-map")
 
 def train_mask(data: EmpsData, train_fraction: float, **protocol_options) -> np.ndarray:
     """The decimated samples with ``t < t₀ + train_fraction (t_end − t₀)``: the training block."""
-    p = protocol(data, **protocol_options)
-    n = len(p.decimated(p.v))
-    td = p.t[len(p.t) - 1 - (n - 1) * p.decimation::p.decimation]
-    return td < p.t[0] + train_fraction * (p.t[-1] - p.t[0])
+    return protocol(data, **protocol_options).train_rows(train_fraction)
 
 
 def _nrms(y, yhat) -> float:
@@ -67,10 +64,9 @@ def compare_on_record(data: EmpsData, *, models: Sequence[str] = tuple(MODELS), 
     for asym in (False, True):
         start = time.perf_counter()
         b = idim_ls(data, asymmetric=asym, train=train)
-        names, W = b.regressors
-        yhat = W @ np.array([b.parameters[k] for k in names])
+        yhat = b.y_hat
         rows.append({"model": "idim-ls-asymmetric" if asym else "idim-ls", "kind": "baseline",
-                     "terms": "asymmetry" if asym else "offset", "parameters": len(names),
+                     "terms": "asymmetry" if asym else "offset", "parameters": len(b.parameters),
                      "relerr_fit": b.relerr_percent, "relerr_heldout": relerr(b.y[~train], yhat[~train]),
                      "nrms_fit": _nrms(b.y[train], yhat[train]), "nrms_heldout": _nrms(b.y[~train], yhat[~train]),
                      "mass_kg": b.parameters["M"], "seconds": time.perf_counter() - start})

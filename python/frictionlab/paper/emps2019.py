@@ -66,8 +66,7 @@ def reproduce(out, *, quick: bool = False) -> Iterator[str]:
     held = {}
     for name, a in (("symmetric", False), ("asymmetric", True)):
         b = emps.idim_ls(data, asymmetric=a, train=train)
-        names, W = b.regressors
-        held[name] = emps.relerr(b.y[~train], (W @ np.array([b.parameters[k] for k in names]))[~train])
+        held[name] = emps.relerr(b.y[~train], b.y_hat[~train])
     yield (f"IDIM-LS: M {base.parameters['M']:.4f} kg, F_v {base.parameters['F_v']:.4f} N s/m, F_c "
            f"{base.parameters['F_c']:.4f} N, offset {base.parameters['offset']:.4f} N, relerr {base.relerr_percent:.4f}% "
            f"(published 4.0834%); asymmetric {asym.relerr_percent:.4f}% (published 3.1117%)")
@@ -124,7 +123,7 @@ def _figures(out, plt, data, base, fit, label, rep_base, rep_best) -> None:
     pb = predict_force(baseline_plant(base), data)
     pm = predict_force(fit.plant, data)
     y = p.decimated(p.u)
-    td = p.t[len(p.t) - 1 - (len(y) - 1) * p.decimation::p.decimation]
+    td = p.decimated_times()
     yb, ym = p.decimated(pb.u_pred), p.decimated(pm.u_pred)
     vd, xd = p.decimated(p.v), p.decimated(p.x)
 
