@@ -94,7 +94,7 @@ def test_bad_observers_are_named(tmp_path, capsys):
     assert e.value.code == 2
     assert main(["track", "--controller", "pd", "--dob-cutoff", "300", "--reference", "triangle", "--t-end", "0.1",
                  "--out", out]) == 2
-    assert "only the dob controller uses it" in capsys.readouterr().err
+    assert "only the dob and model-based-dob controllers use it" in capsys.readouterr().err
 
 
 def test_track_from_the_command_line(tmp_path, capsys):

@@ -68,4 +68,4 @@ def test_bad_inputs_are_named(tmp_path, capsys):
     assert "second half" in capsys.readouterr().out
     assert main(["track", "--controller", "pd", "--ff-band", "1e-4", "--reference", "triangle", "--t-end", "0.1",
                  "--out", out]) == 2
-    assert "only the feedforward controller uses it" in capsys.readouterr().err
+    assert "only the feedforward and friedland-park controllers use it" in capsys.readouterr().err

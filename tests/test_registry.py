@@ -102,9 +102,9 @@ def test_the_cores_controller_registry_builds_each_controller_from_its_parameter
     what cannot be built is named."""
     from frictionlab.controllers import CONTROLLER_PARAMETERS
 
-    assert list(CONTROLLER_PARAMETERS) == ["pid", "dob", "feedforward"]
+    assert list(CONTROLLER_PARAMETERS) == ["pid", "dob", "feedforward", "friedland-park"]
     # each one's Python class has its parameters as its fields, in the core's order
-    for cls in (fl.PID, fl.DOB, fl.FrictionFeedforward):
+    for cls in (fl.PID, fl.DOB, fl.FrictionFeedforward, fl.FriedlandPark):
         assert [f.name for f in dataclasses.fields(cls)] == [p.name for p in CONTROLLER_PARAMETERS[cls.kind]]
     pid = CONTROLLER_PARAMETERS["pid"]
     assert [(p.name, p.unit) for p in pid] == [("kp", "N/m"), ("ki", "N/(m s)"), ("kd", "N s/m"),

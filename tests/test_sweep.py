@@ -128,3 +128,59 @@ def test_an_unreachable_scheduler_is_an_error_within_seconds(tmp_path, capsys):
                  "--scheduler", "tcp://127.0.0.1:9"]) == 2
     assert time.perf_counter() - t0 < 30
     assert "cannot reach the Dask scheduler" in capsys.readouterr().err
+
+
+SCENARIOS = """
+[base]
+controller = "dob"
+reference = "triangle"
+t_end_s = 1.0
+record_every = 10
+
+[[axis]]
+parameter = "plant.drift_factor"
+distribution = "grid"
+values = [0.5, 1.0]
+
+[[axis]]
+parameter = "plant.drift_time_constant_s"
+distribution = "grid"
+values = [0.2]
+
+[[axis]]
+parameter = "plant.payload_added_kg"
+distribution = "grid"
+values = [0.0, 1.0]
+"""
+
+
+def test_drift_and_payload_are_axes(tmp_path):
+    """The scenario axes run the plant a track of the same plant runs: the row's metrics are fl.track's."""
+    r = rows(run_sweep(write(tmp_path, SCENARIOS), tmp_path / "s"))
+    assert len(r) == 4
+    nominal = fl.Plant.paper()
+    for x in r:
+        f = float(x["plant.drift_factor"])
+        plant = fl.Plant(nominal.mass_kg, fl.WithTerms(nominal.friction, fl.Terms(drift_amplitude=f - 1.0,
+                                                                                  drift_time_constant_s=0.2)),
+                         payload=fl.Payload(time_s=0.5, added_mass_kg=float(x["plant.payload_added_kg"])))
+        t = fl.track(plant, fl.DOB.for_plant(nominal), fl.Triangle(), t_end_s=1.0, record_every=10)
+        assert float(x["rms_error_m"]) == pytest.approx(t.rms(0.5), rel=1e-9)
+    # and they matter
+    assert len({x["rms_error_m"] for x in r}) == 4
+
+
+@pytest.mark.parametrize("axis, message", [
+    ('parameter = "plant.drift_factor"\ndistribution = "grid"\nvalues = [0.0]',
+     r"plant.drift_factor = 0.0: it must be > 0"),
+    ('parameter = "plant.drift_factor"\ndistribution = "uniform"\nlow = -0.5\nhigh = 1.0',
+     r"plant.drift_factor = -0.5: it must be > 0"),
+    ('parameter = "plant.payload_time_s"\ndistribution = "grid"\nvalues = [2.0]',
+     r"plant.payload_time_s = 2.0: outside the run \[0, 1\] s"),
+    ('parameter = "plant.drift_factor"\ndistribution = "grid"\nvalues = [0.5]\nrelative = true',
+     "no nominal value to be relative to"),
+])
+def test_bad_scenario_axes_are_named(tmp_path, axis, message):
+    text = '[base]\ncontroller = "pid"\nt_end_s = 1.0\n[[axis]]\n' + axis + "\n"
+    with pytest.raises(fl.InputError, match=message):
+        load_sweep(write(tmp_path, text))

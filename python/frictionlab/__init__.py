@@ -10,7 +10,7 @@ from .models import (FRICTION_MODELS, GMS, SLIP_LAWS, Dahl, ElastoPlastic, Expon
 from .terms import Terms, WithTerms
 from .result import MotionResult, SimulationResult, SwitchLog
 from .loop import Actuation, Sensing, sampled_loop_poles
-from .control import (CONTROLLERS, DOB, DEFAULT_SAMPLE_S, FrictionFeedforward, PAPER_ADAPTATION, PID, REFERENCE_T_END, AdaptationStage, AdaptiveGMS,
+from .control import (CONTROLLERS, DOB, DEFAULT_SAMPLE_S, FrictionFeedforward, FriedlandPark, dob_cutoff_rule, PAPER_ADAPTATION, PID, REFERENCE_T_END, AdaptationStage, AdaptiveGMS,
                       ControllerEntry, LuGreObserver, ModelBased, Multisine, Oracle, Ramp, RandomSteps, Recorded,
                       SpeedSweep, Step, TrackingResult, Triangle, adapt_first, adapt_in_stages, make_controller,
                       named_reference, track)
@@ -30,7 +30,7 @@ __all__ = [
     "DEFAULT_DT_S", "ExponentialStribeck", "ForceProfile", "GMS", "LuGre", "Dahl", "ElastoPlastic", "MaxwellSlip",
     "StaticFriction", "FRICTION_MODELS", "Terms", "WithTerms", "InitialState", "InputError", "MotionResult",
     "ParameterError", "SaturationWarning", "StabilityWarning", "Payload", "Plant", "PolynomialStribeck", "SLIP_LAWS", "SimulationError", "SimulationResult", "SwitchLog",
-    "simulate", "simulate_motion", "simulate_batch", "simulate_feedback", "DEFAULT_SAMPLE_S", "PID", "DOB", "FrictionFeedforward", "AdaptiveGMS", "ModelBased", "LuGreObserver", "Oracle", "Step", "RandomSteps", "Ramp",
+    "simulate", "simulate_motion", "simulate_batch", "simulate_feedback", "DEFAULT_SAMPLE_S", "PID", "DOB", "FrictionFeedforward", "FriedlandPark", "dob_cutoff_rule", "AdaptiveGMS", "ModelBased", "LuGreObserver", "Oracle", "Step", "RandomSteps", "Ramp",
     "Triangle", "Multisine", "SpeedSweep", "Recorded", "Sensing", "Actuation", "TrackingResult", "track", "sampled_loop_poles", "adapt_first", "adapt_in_stages", "AdaptationStage", "PAPER_ADAPTATION",
     "fit_polynomial", "CONTROLLERS", "ControllerEntry", "make_controller", "named_reference", "REFERENCE_T_END",
     "identify_gms", "identify_model", "compare_models", "IdentificationResult", "fit_exponential_stribeck", "fit_polynomial_stribeck",

@@ -63,7 +63,8 @@ class LuGreObserver:
 
 class ModelBased:
     def __init__(self, friction: Friction, *, mass_kg: float, kappa: float, ki_n_per_m_s: float,
-                 follow: Literal["desired", "measured", "both"]) -> None: ...
+                 follow: Literal["desired", "measured", "both"], dob_cutoff_rad_per_s: float = 0.0,
+                 dob_order: int = 1) -> None: ...
 
 class AdaptiveGms:
     # every field optional (the core's paper design where left out); names and order checked

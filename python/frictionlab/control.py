@@ -14,7 +14,7 @@ import numpy as np
 from . import _core
 from ._errors import InputError, SaturationWarning, SimulationError, StabilityWarning
 from ._convert import renamed
-from .controllers import (CONTROLLERS, DOB, PID, FrictionFeedforward, AdaptiveGMS, Controller, ControllerEntry, LuGreObserver, ModelBased,
+from .controllers import (CONTROLLERS, DOB, PID, FrictionFeedforward, FriedlandPark, dob_cutoff_rule, AdaptiveGMS, Controller, ControllerEntry, LuGreObserver, ModelBased,
                           Oracle, make_controller)
 from .loop import Actuation, Sensing, sampled_loop_poles
 from .models import GMS, ExponentialStribeck, Plant
@@ -23,13 +23,13 @@ from .stribeck_fit import fit_polynomial
 from .trajectories import (REFERENCE_T_END, Multisine, RandomSteps, Ramp, Recorded, Reference, SpeedSweep, Step,
                            Triangle, named_reference)
 
-__all__ = ["PID", "DOB", "FrictionFeedforward", "Oracle", "ModelBased", "LuGreObserver", "AdaptiveGMS", "Step", "RandomSteps", "Ramp", "Triangle",
+__all__ = ["PID", "DOB", "FrictionFeedforward", "FriedlandPark", "dob_cutoff_rule", "Oracle", "ModelBased", "LuGreObserver", "AdaptiveGMS", "Step", "RandomSteps", "Ramp", "Triangle",
            "Multisine", "SpeedSweep", "Recorded", "TrackingResult", "track", "adapt_first", "adapt_in_stages",
            "AdaptationStage", "PAPER_ADAPTATION", "DEFAULT_SAMPLE_S", "CONTROLLERS", "ControllerEntry",
            "make_controller", "named_reference", "REFERENCE_T_END"]
 
 #: The controller classes' names, for messages.
-CONTROLLER_CLASSES = ("PID", "DOB", "FrictionFeedforward", "Oracle", "ModelBased", "LuGreObserver", "AdaptiveGMS")
+CONTROLLER_CLASSES = ("PID", "DOB", "FrictionFeedforward", "FriedlandPark", "Oracle", "ModelBased", "LuGreObserver", "AdaptiveGMS")
 
 #: Controller sample period [s]: 10 kHz (docs/paper-notes.md: 5e-5 and 1e-5 change the results little).
 DEFAULT_SAMPLE_S: float = _core.DEFAULT_SAMPLE_S
@@ -103,6 +103,9 @@ def track(plant: Plant, controller: Controller, reference: Reference, *, t_end_s
     if hasattr(controller, "check_sample"):
         controller.check_sample(float(sample_s))
     t_end = float(t_end_s)
+    if plant.payload is not None and not 0.0 <= plant.payload.time_s <= t_end:
+        raise InputError(f"invalid payload time_s = {plant.payload.time_s:g}: outside the run [0, {t_end:g}] s "
+                         f"(the mass would never change)")
     dt = float(sample_s if dt_s is None else dt_s)
     truth = _truth(plant, controller) if isinstance(controller, AdaptiveGMS) else None
     bar = None

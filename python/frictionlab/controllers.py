@@ -15,6 +15,7 @@ docs (docs/architecture.md, "A new controller").
 from __future__ import annotations
 
 import inspect
+import math
 import warnings
 from dataclasses import dataclass, field
 from typing import Callable, ClassVar, Dict, Literal, Optional, Tuple, Union
@@ -25,7 +26,7 @@ from . import _core
 from ._errors import InputError
 from .models import FRICTION_MODELS, FrictionModel, LuGre, Parameter, Plant, _Registered, core_values
 
-__all__ = ["PID", "DOB", "FrictionFeedforward", "Oracle", "ModelBased", "LuGreObserver", "AdaptiveGMS", "Controller", "ControllerEntry",
+__all__ = ["PID", "DOB", "FrictionFeedforward", "FriedlandPark", "dob_cutoff_rule", "Oracle", "ModelBased", "LuGreObserver", "AdaptiveGMS", "Controller", "ControllerEntry",
            "CONTROLLERS", "make_controller"]
 
 
@@ -126,11 +127,72 @@ class DOB(_Parameterised):
 
     def check_sample(self, sample_s: float) -> None:
         """A named error unless W < π/T_s (the observer's discretisation needs it)."""
-        import math
+        _check_cutoff(self.dob_cutoff_rad_per_s, sample_s)
 
-        if not self.dob_cutoff_rad_per_s * sample_s < math.pi:
-            raise InputError(f"invalid dob_cutoff_rad_per_s = {self.dob_cutoff_rad_per_s:g}: at a sample period of "
-                             f"{sample_s:g} s it must be below pi/T_s = {math.pi / sample_s:g} rad/s")
+
+def _check_cutoff(cutoff: float, sample_s: float) -> None:
+    if not cutoff * sample_s < math.pi:
+        raise InputError(f"invalid dob_cutoff_rad_per_s = {cutoff:g}: at a sample period of "
+                         f"{sample_s:g} s it must be below pi/T_s = {math.pi / sample_s:g} rad/s")
+
+
+def dob_cutoff_rule(sample_s: float, delay_samples: int = 0) -> float:
+    """The observer bandwidth the league tunes with (docs/controllers.md, "Tuning the observer"):
+    ``W = min(0.25 / T_s, 0.5 / (d T_s))``, T_s the sample period and d the samples of delay between the
+    measurement and the force (d = 0: the first term alone). Measured on the paper's plant and
+    triangle (``python benchmarks/dob_tuning.py``): the error is least at W T_s = 0.25 at 10 kHz (one
+    or two samples of delay do not move the optimum), and with 4 to 12 samples of delay the loop
+    stays stable up to W d T_s = 2.1 to 1.2; the second term keeps at least twice that margin. The paper's 10 kHz loop: 2500 rad/s."""
+    if not (isinstance(sample_s, (int, float)) and sample_s > 0 and math.isfinite(sample_s)):
+        raise InputError(f"invalid sample_s = {sample_s!r}: it must be a finite number > 0")
+    if not (int(delay_samples) == delay_samples and delay_samples >= 0):
+        raise InputError(f"invalid delay_samples = {delay_samples!r}: it must be a whole number >= 0")
+    w = DOB_RULE_FACTOR / float(sample_s)
+    if delay_samples:
+        w = min(w, DOB_RULE_DELAY_FACTOR / (float(sample_s) * int(delay_samples)))
+    return w
+
+
+#: The factors of :func:`dob_cutoff_rule`.
+DOB_RULE_FACTOR = 0.25
+DOB_RULE_DELAY_FACTOR = 0.5
+
+
+@dataclass(frozen=True)
+class FriedlandPark(_Parameterised):
+    """The Friedland–Park Coulomb-friction observer (1992) on the paper's PD (the core's
+    ``control::friedland_park``): ``â = z - k h(v̂)``, ``ż = (k/m) σ(v̂) (u - â σ(v̂))``, sampled by forward
+    Euler with the last command; ``u = kp e + kd ė + m ẍ_d + â σ(v̂)``, σ the sign smoothed over
+    ``smoothing_band_m_per_s`` and h its integral. The estimate converges at ``k/m`` while the stage
+    moves; ``k T_s / m`` must be below 1."""
+
+    kp: float
+    kd: float
+    fp_mass_kg: float
+    fp_gain_n_s_per_m: float
+    smoothing_band_m_per_s: float = 0.0
+    fp_initial_n: float = 0.0
+
+    kind = "friedland-park"
+
+    @classmethod
+    def for_plant(cls, plant: Plant, rate_per_s: float = 1000.0, smoothing_band_m_per_s: float = 1e-5,
+                  mass_kg: Optional[float] = None, initial_n: float = 0.0) -> "FriedlandPark":
+        """The paper's PD gains with the observer converging at ``rate_per_s`` (k = m · rate) and the
+        mass ``mass_kg`` (default: the plant's own)."""
+        m = plant.mass_kg if mass_kg is None else mass_kg
+        return cls(kp=4e4, kd=200.0, fp_mass_kg=m, fp_gain_n_s_per_m=m * float(rate_per_s),
+                   smoothing_band_m_per_s=smoothing_band_m_per_s, fp_initial_n=initial_n)
+
+    def linear_gains(self, plant: Plant) -> Tuple[float, float, float]:
+        """(kp, kd, ki) on the error: the PD's."""
+        return float(self.kp), float(self.kd), 0.0
+
+    def check_sample(self, sample_s: float) -> None:
+        """A named error unless k T_s / m < 1."""
+        if not self.fp_gain_n_s_per_m * sample_s / self.fp_mass_kg < 1.0:
+            raise InputError(f"invalid fp_gain_n_s_per_m = {self.fp_gain_n_s_per_m:g}: at a sample period of "
+                             f"{sample_s:g} s, k T_s / m must be below 1 (k < {self.fp_mass_kg / sample_s:g})")
 
 
 @dataclass(frozen=True)
@@ -204,6 +266,10 @@ class ModelBased:
     kappa: float = 200.0
     ki_n_per_m_s: float = 0.0
     follow: Literal["desired", "measured", "both"] = "desired"
+    #: A disturbance observer beside the model (0: none): its bandwidth W [rad/s] and order; it
+    #: estimates what the model misses, ``d̂ = Q (u - F̂ - m s v̂)``, and adds it.
+    dob_cutoff_rad_per_s: float = 0.0
+    dob_order: int = 1
     #: Deprecated: the old name of ``follow`` ("drive" means the servo drive elsewhere).
     drive: Optional[str] = field(default=None, repr=False, compare=False)
     _handle: object = field(default=None, init=False, repr=False, compare=False)
@@ -218,7 +284,8 @@ class ModelBased:
                             f"{', '.join(c.__name__ for c in FRICTION_MODELS)} (or a WithTerms of one)")
         object.__setattr__(self, "_handle", _core.ModelBased(
             self.friction._handle, mass_kg=float(self.mass_kg), kappa=float(self.kappa),
-            ki_n_per_m_s=float(self.ki_n_per_m_s), follow=str(self.follow)))
+            ki_n_per_m_s=float(self.ki_n_per_m_s), follow=str(self.follow),
+            dob_cutoff_rad_per_s=float(self.dob_cutoff_rad_per_s), dob_order=int(self.dob_order)))
 
     @classmethod
     def from_plant(cls, plant: Plant, **kw) -> "ModelBased":
@@ -236,6 +303,11 @@ class ModelBased:
     def linear_gains(self, plant: Plant) -> Tuple[float, float, float]:
         """(kp, kd, ki) of eq. (20) with its mass and integral, the friction term left out."""
         return _feedback_gains(self.kappa, self.mass_kg, self.ki_n_per_m_s)
+
+    def check_sample(self, sample_s: float) -> None:
+        """With an observer: a named error unless W < π/T_s."""
+        if self.dob_cutoff_rad_per_s:
+            _check_cutoff(self.dob_cutoff_rad_per_s, sample_s)
 
     def _core(self, plant: Plant) -> "_core.ModelBased":
         return self._handle
@@ -396,6 +468,28 @@ class AdaptiveGMS:
         """κ = 200, η_Δ = 2000 (48), Table I's initial estimates, our documented gains."""
         return cls()
 
+    @classmethod
+    def from_plant(cls, plant: Plant, **kw) -> "AdaptiveGMS":
+        """The compensator started from an identified GMS plant, the way a user would start it after
+        ``frictionlab identify``: its blocks and stiffnesses, β̂(0) the least-squares polynomial of
+        the plant's Stribeck curve on Ω (as Table I's LS column is fitted), m̂(0) its mass (the mass
+        range widened to hold it, if it must be). ``kw`` sets the other design fields."""
+        from .models import GMS
+        from .stribeck_fit import fit_polynomial
+
+        f = plant.friction
+        if not isinstance(f, GMS):
+            raise InputError(f"invalid plant: the adaptive compensator starts from a GMS model, not {f.kind}")
+        order = int(kw.get("order", _DESIGN["order"]))
+        omega = kw.get("speed_interval_m_per_s", _DESIGN["speed_interval_m_per_s"])
+        beta, _, _ = fit_polynomial(f.stribeck, order, tuple(omega))
+        lo, hi = kw.get("mass_range_kg", _DESIGN["mass_range_kg"])
+        m = float(plant.mass_kg)
+        start = dict(blocks=len(f.stiffness_n_per_m), initial_stiffness_n_per_m=tuple(f.stiffness_n_per_m),
+                     initial_beta=tuple(float(b) for b in beta), initial_mass_kg=m,
+                     mass_range_kg=(min(lo, 0.5 * m), max(hi, 2.0 * m)))
+        return cls(**{**start, **kw})
+
     def gamma_matrices(self) -> Tuple[np.ndarray, float, float]:
         """(Γ_θ's slip block as an n x n matrix, its stick entry, σ_θ) as the core derives and uses them: the
         gains of eq. (30) behind the normalised ``gamma_slip`` and ``gamma_stick``."""
@@ -411,7 +505,7 @@ class AdaptiveGMS:
 
 
 
-Controller = Union[PID, DOB, FrictionFeedforward, Oracle, ModelBased, LuGreObserver, AdaptiveGMS]
+Controller = Union[PID, DOB, FrictionFeedforward, FriedlandPark, Oracle, ModelBased, LuGreObserver, AdaptiveGMS]
 
 
 @dataclass(frozen=True)
@@ -438,14 +532,24 @@ CONTROLLERS: Dict[str, ControllerEntry] = {e.name: e for e in (
     # told the drive's limit, so that its laws pause while the command saturates
     ControllerEntry("adaptive", "the robust adaptive GMS compensator, eqs. (18)-(31)",
                     lambda plant, model, **o: AdaptiveGMS(**o), options=("u_max_n",)),
+    ControllerEntry("adaptive-identified", "the adaptive compensator started from an identified model",
+                    lambda plant, model, **o: AdaptiveGMS.from_plant(model, **o), options=("u_max_n",),
+                    uses_model=True),
     ControllerEntry("dob", "the paper's PD, the mass feed-forward and a disturbance observer",
                     lambda plant, model, **o: DOB.for_plant(plant, **o), options=("cutoff_rad_per_s", "order", "mass_kg")),
     ControllerEntry("feedforward", "the paper's PD, the mass feed-forward and a static friction curve at the "
                                    "reference velocity", lambda plant, model, **o: FrictionFeedforward.from_plant(model, **o),
                     options=("smoothing_band_m_per_s",), uses_model=True),
+    ControllerEntry("friedland-park", "the paper's PD, the mass feed-forward and the Friedland-Park Coulomb "
+                    "observer (1992)", lambda plant, model, **o: FriedlandPark.for_plant(model, **o),
+                    options=("rate_per_s", "smoothing_band_m_per_s"), uses_model=True),
     ControllerEntry("oracle", "eq. (20) with the plant's true friction (a yardstick)", lambda plant, model: Oracle()),
     ControllerEntry("model-based", "eq. (20) plus an identified model's friction",
                     lambda plant, model, **o: ModelBased.from_plant(model, **o), options=("follow",), uses_model=True),
+    ControllerEntry("model-based-dob", "the model-based compensator and a disturbance observer for what the "
+                    "model misses", lambda plant, model, cutoff_rad_per_s=2500.0, order=1, **o: ModelBased.from_plant(
+                        model, dob_cutoff_rad_per_s=cutoff_rad_per_s, dob_order=order, **o),
+                    options=("follow", "cutoff_rad_per_s", "order"), uses_model=True),
     ControllerEntry("lugre-observer", "the LuGre observer-based compensator (1995)",
                     lambda plant, model, **o: LuGreObserver.from_plant(model, **o),
                     options=("observer_gain_per_s",), uses_model=True),
@@ -466,7 +570,8 @@ def make_controller(name: str, plant: Plant, *, model: Optional[Plant] = None,
     def refuse(key: str, users):
         users = list(users)
         many = len(users) > 1
-        raise InputError(f"invalid {label(key, key)}: only the {' and '.join(users) or 'no'} "
+        names = ", ".join(users[:-1]) + " and " + users[-1] if many else (users[0] if users else "no")
+        raise InputError(f"invalid {label(key, key)}: only the {names} "
                          f"controller{'s use' if many else ' uses'} it (got {label('controller')} {name})")
 
     given = {k: v for k, v in options.items() if v is not None}

@@ -74,6 +74,14 @@ def _friction_axes() -> Dict[str, str]:
 #: What an axis may vary, and where it lives.
 PARAMETERS = {
     "plant.mass_kg": "the plant's mass [kg]",
+    "plant.drift_factor": "f: every friction level scaled by 1 + (f - 1)(1 - exp(-t/tau)) (drift_time_constant_s "
+                          "tau, default 200 s)",
+    "plant.drift_time_constant_s": "tau of the drift [s] (with plant.drift_factor)",
+    "plant.ripple_n": "r: the position map r sin(2 pi x / L) added to the friction [N] (ripple_period_m L, "
+                      "default 1 mm)",
+    "plant.ripple_period_m": "L of the ripple [m] (with plant.ripple_n)",
+    "plant.payload_added_kg": "a mass added at plant.payload_time_s (default mid-run) [kg]",
+    "plant.payload_time_s": "when the payload is added [s] (with plant.payload_added_kg)",
     **_friction_axes(),
     "sensing.encoder_resolution_m": "encoder resolution [m]",
     "sensing.position_noise_m": "position noise [m]",
@@ -151,6 +159,32 @@ def _axis(d: dict, i: int) -> Axis:
     raise InputError(f"invalid {where} ({param}): distribution = {dist!r}; expected 'uniform', 'normal' or 'grid'")
 
 
+#: The scenario axes (drift, ripple, payload): their values' range, (low, high, low inclusive).
+_SCENARIO_AXES = {"plant.drift_factor": (0.0, math.inf, False), "plant.drift_time_constant_s": (0.0, math.inf, False),
+                  "plant.ripple_n": (-math.inf, math.inf, True), "plant.ripple_period_m": (0.0, math.inf, False),
+                  "plant.payload_added_kg": (-math.inf, math.inf, True), "plant.payload_time_s": None}
+
+
+def _check_scenario_axis(path: str, a: Axis, t_end: float) -> None:
+    """A scenario axis takes absolute values in its range, whatever its distribution can draw: a drift
+    factor > 0, a payload time inside the run."""
+    if a.parameter not in _SCENARIO_AXES:
+        return
+    if a.relative:
+        raise InputError(f"invalid {path}: the axis {a.parameter} has no nominal value to be relative to")
+    lo, hi, closed = _SCENARIO_AXES[a.parameter] or (0.0, t_end, True)
+    if a.distribution == "normal":
+        if math.isfinite(lo) or math.isfinite(hi):
+            raise InputError(f"invalid {path}: the axis {a.parameter} is bounded; give it a uniform or grid distribution")
+        return
+    values = a.values if a.distribution == "grid" else (a.low, a.high)
+    for v in values:
+        if not ((v >= lo if closed else v > lo) and v <= hi):
+            if a.parameter == "plant.payload_time_s":
+                raise InputError(f"invalid {path}: {a.parameter} = {v!r}: outside the run [0, {t_end:g}] s")
+            raise InputError(f"invalid {path}: {a.parameter} = {v!r}: it must be {'>=' if closed else '>'} {lo:g}")
+
+
 def load_sweep(path) -> SweepConfig:
     """Read and validate a sweep file (every error names the key and the value)."""
     from .io import read_text
@@ -193,6 +227,9 @@ def parse_sweep(text: str, where: str, base_dir: Path) -> SweepConfig:
     axes = tuple(_axis(d, i) for i, d in enumerate(data.get("axis", [])))
     if len({a.parameter for a in axes}) != len(axes):
         raise InputError(f"invalid {path}: a parameter appears on two axes")
+    t_end = float(base.get("t_end_s", REFERENCE_T_END[base.get("reference", "triangle")]))
+    for a in axes:
+        _check_scenario_axis(path, a, t_end)
     cfg = SweepConfig(base=base, samples=samples, axes=axes, text=text)
     _nominal(cfg)  # builds the nominal scenario once, so that a bad base fails now
     return cfg
@@ -287,7 +324,17 @@ def _scenario(cfg: SweepConfig, nominal, values: Dict[str, float]):
             stribeck_velocity_m_per_s=value("friction.stribeck_velocity_m_per_s", s.stribeck_velocity_m_per_s),
             shape=value("friction.shape", s.shape))
     friction = replace(f, **changes) if changes else f
-    plant = Plant(mass_kg=value("plant.mass_kg", plant.mass_kg), friction=friction, payload=plant.payload)
+    friction = _with_terms(friction, values)
+    payload = plant.payload
+    if "plant.payload_added_kg" in values:
+        from .control import REFERENCE_T_END
+        from .models import Payload
+
+        b = cfg.base
+        t_end = float(b.get("t_end_s", REFERENCE_T_END[b.get("reference", "triangle")]))
+        payload = Payload(time_s=values.get("plant.payload_time_s", 0.5 * t_end),
+                          added_mass_kg=values["plant.payload_added_kg"])
+    plant = Plant(mass_kg=value("plant.mass_kg", plant.mass_kg), friction=friction, payload=payload)
     # whole-number parameters are taken as given (a seed) or rounded (a delay), not scaled
     whole = {"sensing.seed": int, "actuation.delay_samples": lambda v: int(round(v))}
 
@@ -301,6 +348,28 @@ def _scenario(cfg: SweepConfig, nominal, values: Dict[str, float]):
 
     sens, act = updated(sensing, "sensing."), updated(actuation, "actuation.")
     return plant, sens, act, int(values.get("reference.seed", 0))
+
+
+def _with_terms(friction, values: Dict[str, float]):
+    """The friction with the drift and the ripple of a run's axes (``fl.Terms`` around it)."""
+    from dataclasses import replace
+
+    from .terms import Terms, WithTerms
+
+    kw = {}
+    if "plant.drift_factor" in values:
+        f = values["plant.drift_factor"]
+        if not f > 0:
+            raise InputError(f"invalid plant.drift_factor = {f!r}: it must be > 0 (the level's final scale)")
+        kw.update(drift_amplitude=f - 1.0, drift_time_constant_s=values.get("plant.drift_time_constant_s", 200.0))
+    if "plant.ripple_n" in values:
+        kw.update(map_period_m=values.get("plant.ripple_period_m", 1e-3), map_cos_n=(0.0,),
+                  map_sin_n=(values["plant.ripple_n"],))
+    if not kw:
+        return friction
+    if isinstance(friction, WithTerms):
+        return WithTerms(friction.model, replace(friction.terms, **kw))
+    return WithTerms(friction, Terms(**kw))
 
 
 def run_chunk(cfg_text: str, base_dir: str, rows: Sequence[int], threads: int = 0) -> List[dict]:

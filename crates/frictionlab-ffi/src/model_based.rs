@@ -257,6 +257,7 @@ fn gains(mass_kg: f64, kappa: f64, ki_n_per_m_s: f64, follow: u32) -> Result<Mod
         kappa,
         ki_n_per_m_s,
         drive,
+        observer: None,
     })
 }
 

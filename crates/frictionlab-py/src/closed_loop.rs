@@ -6,8 +6,8 @@ use frictionlab_core::friction::FrictionModel;
 use frictionlab_sim::columns::SIGNALS;
 use frictionlab_sim::{
     complete_lyapunov, run_closed_loop_into, run_indexed, run_metrics, Actuation as CoreActuation, AdaptiveRecord,
-    Columns, LoopColumns, LoopController, LoopOptions, LoopRun, Plant, Reference as CoreReference,
-    PlantState, Sensing as CoreSensing, SimError, Simulate, SweepOptions, VelocityEstimate,
+    Columns, LoopColumns, LoopController, LoopOptions, LoopRun, Plant, PlantState, Reference as CoreReference,
+    Sensing as CoreSensing, SimError, Simulate, SweepOptions, VelocityEstimate,
 };
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -16,8 +16,8 @@ use crate::adaptive::{estimates, AdaptiveTruth};
 use crate::controller::{AnyController, Visit};
 use crate::convert::{model_names, rows};
 use crate::error::{sim, InputError};
-use crate::{initial_state, PyInitialState};
 use crate::model::{match_model, with_plant, AnyPlant, PlantModel};
+use crate::{initial_state, PyInitialState};
 
 /// What the controller measures: encoder resolution, position noise, how the velocity is obtained.
 #[pyclass(frozen, module = "frictionlab._core")]

@@ -6,7 +6,7 @@
 //! and then runs the generic Rust code for that controller type; a controller over a friction model
 //! (the model-based compensator) is generic over every model of the model registry.
 use frictionlab_core::control::{
-    FrictionDrive, LuGreObserver as CoreLuGreObserver, LuGreObserverParams, ModelBasedParams,
+    DisturbanceObserver, FrictionDrive, LuGreObserver as CoreLuGreObserver, LuGreObserverParams, ModelBasedParams,
 };
 use frictionlab_core::friction::{FromParameters, Parameters};
 use frictionlab_core::stribeck::Stribeck;
@@ -176,8 +176,17 @@ pub struct ModelBased {
 #[pymethods]
 impl ModelBased {
     #[new]
-    #[pyo3(signature = (friction, *, mass_kg, kappa, ki_n_per_m_s, follow))]
-    fn new(friction: &Friction, mass_kg: f64, kappa: f64, ki_n_per_m_s: f64, follow: &str) -> PyResult<Self> {
+    #[pyo3(signature = (friction, *, mass_kg, kappa, ki_n_per_m_s, follow, dob_cutoff_rad_per_s=0.0, dob_order=1))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        friction: &Friction,
+        mass_kg: f64,
+        kappa: f64,
+        ki_n_per_m_s: f64,
+        follow: &str,
+        dob_cutoff_rad_per_s: f64,
+        dob_order: u8,
+    ) -> PyResult<Self> {
         let drive = match follow {
             "desired" => FrictionDrive::Desired,
             "measured" => FrictionDrive::Measured,
@@ -188,11 +197,18 @@ impl ModelBased {
                 )))
             }
         };
+        // a cut-off of 0: no observer; otherwise one with the compensator's mass
+        let observer = if dob_cutoff_rad_per_s == 0.0 {
+            None
+        } else {
+            Some(DisturbanceObserver::new(mass_kg, dob_cutoff_rad_per_s, dob_order).map_err(param)?)
+        };
         let p = ModelBasedParams {
             mass_kg,
             kappa,
             ki_n_per_m_s,
             drive,
+            observer,
         };
         Ok(Self {
             inner: AnyModelBased::new(&friction.inner, p).map_err(param)?,

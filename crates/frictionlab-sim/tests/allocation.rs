@@ -6,7 +6,10 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use frictionlab_core::control::{Controller, Dob, FrictionDrive, FrictionFeedforward, Measurement, ModelBased, ModelBasedParams, Pid};
+use frictionlab_core::control::{
+    Controller, DisturbanceObserver, Dob, FrictionDrive, FrictionFeedforward, FriedlandPark, Measurement, ModelBased,
+    ModelBasedParams, Pid,
+};
 use frictionlab_sim::sensing::{Actuator, Sensor};
 use frictionlab_sim::{
     run_closed_loop_into, run_function, Actuation, LoopColumns, LoopOptions, Plant, PlantState, Reference, RunOptions,
@@ -85,10 +88,32 @@ fn controller_steps_do_not_allocate() {
     )
     .unwrap();
     let (mut sa, mut sp, mut sm) = (ad.initial_state(), pid.initial_state(), mb.initial_state());
-    let dobs = [Dob::new(4e4, 200.0, 1.0, 3000.0, 1).unwrap(), Dob::new(4e4, 200.0, 1.0, 3000.0, 2).unwrap()];
+    let dobs = [
+        Dob::new(4e4, 200.0, 1.0, 3000.0, 1).unwrap(),
+        Dob::new(4e4, 200.0, 1.0, 3000.0, 2).unwrap(),
+    ];
     let mut sd = [dobs[0].initial_state(), dobs[1].initial_state()];
-    let ff = FrictionFeedforward::new(4e4, 200.0, 1.0, frictionlab_core::stribeck::ExponentialStribeck::paper(), 0.1, 1e-5)
-        .unwrap();
+    let ff = FrictionFeedforward::new(
+        4e4,
+        200.0,
+        1.0,
+        frictionlab_core::stribeck::ExponentialStribeck::paper(),
+        0.1,
+        1e-5,
+    )
+    .unwrap();
+    let fp = FriedlandPark::new(4e4, 200.0, 1.0, 1000.0, 1e-5, 0.0).unwrap();
+    let mut sf = fp.initial_state();
+    // the model-based compensator with an observer of what its model misses
+    let mbd = ModelBased::new(
+        frictionlab_sim::plant::paper_friction(),
+        ModelBasedParams {
+            observer: Some(DisturbanceObserver::new(1.0, 2500.0, 2).unwrap()),
+            ..ModelBasedParams::paper()
+        },
+    )
+    .unwrap();
+    let mut smd = mbd.initial_state();
     let mut terms = [0.0; 4];
     let samples = workloads::sine_samples(20_000);
     let before = allocations();
@@ -101,6 +126,8 @@ fn controller_steps_do_not_allocate() {
             acc += d.step(s, m, r, 1e-4, &mut terms);
         }
         acc += ff.step(&mut (), m, r, 1e-4, &mut terms);
+        acc += fp.step(&mut sf, m, r, 1e-4, &mut terms);
+        acc += mbd.step(&mut smd, m, r, 1e-4, &mut terms);
     }
     let after = allocations();
     assert!(acc.is_finite());

@@ -97,3 +97,67 @@ def save_plot(result, path, title: str = "") -> None:
         axes[0].set_title(title)
     axes[0].figure.savefig(path, dpi=120)
     plt.close(axes[0].figure)
+
+
+class DaskAndProgress:
+    """What a command that runs chunks of runs sets up (``sweep``, ``league``): a progress bar on a
+    terminal, and the Dask client its ``--scheduler`` or ``--dask-local N`` asks for (None: local
+    batches). A context manager: ``with DaskAndProgress(args, "sweep") as (client, progress): ...``."""
+
+    def __init__(self, args, what: str):
+        self.args, self.what = args, what
+        self.bar = self.client = self.cluster = None
+
+    def __enter__(self):
+        import sys
+
+        if sys.stderr.isatty():
+            from tqdm import tqdm
+            self.bar = tqdm(total=0, desc=self.what, unit="run", leave=False)
+        a = self.args
+        try:
+            if a.scheduler or a.dask_local:
+                try:
+                    from distributed import Client, LocalCluster
+                except ImportError:
+                    raise InputError("the Dask path needs dask.distributed: pip install 'dask[distributed]'") from None
+                if a.scheduler:
+                    try:
+                        self.client = Client(a.scheduler, timeout="5s")
+                    except (OSError, TimeoutError) as e:
+                        raise InputError(f"cannot reach the Dask scheduler at {a.scheduler!r} within 5 s: {e}") from None
+                else:
+                    self.cluster = LocalCluster(n_workers=a.dask_local, threads_per_worker=1, processes=True,
+                                                host="127.0.0.1", dashboard_address=None)
+                    self.client = Client(self.cluster)
+        except BaseException:
+            self.__exit__(None, None, None)
+            raise
+        return self.client, self.progress
+
+    def progress(self, done: int, total: int) -> None:
+        if self.bar is not None:
+            self.bar.total = total
+            self.bar.n = done
+            self.bar.refresh()
+
+    def __exit__(self, *exc):
+        if self.bar is not None:
+            self.bar.close()
+        if self.client is not None:
+            self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+        return False
+
+
+def add_dask_options(p) -> None:
+    """``--workers``, ``--chunk`` and the exclusive ``--scheduler`` / ``--dask-local``."""
+    p.add_argument("--workers", type=whole_number("workers", 0), default=0, metavar="N",
+                   help="threads of each local batch (default 0: one per core)")
+    p.add_argument("--chunk", type=whole_number("chunk", 1), default=16, metavar="N",
+                   help="runs per batch call, or per Dask task (default 16)")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--scheduler", metavar="ADDRESS", help="run the chunks on a Dask cluster (tcp://host:port)")
+    where.add_argument("--dask-local", type=whole_number("dask-local", 1), metavar="N",
+                       help="start a Dask LocalCluster of N worker processes on this machine and use it")

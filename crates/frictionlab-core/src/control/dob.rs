@@ -32,34 +32,21 @@ pub enum DobOrder {
     Second,
 }
 
-/// A disturbance observer on the paper's PD (see the module docs).
-///
-/// ```
-/// use frictionlab_core::control::{Controller, Dob, Measurement, Setpoint};
-/// let dob = Dob::new(4e4, 200.0, 1.0, 3000.0, 1).unwrap();
-/// let mut s = dob.initial_state();
-/// let m = Measurement { t_s: 0.0, x_m: 0.0, v_m_per_s: 0.0 };
-/// let r = Setpoint { x_m: 1e-5, v_m_per_s: 0.0, a_m_per_s2: 0.0 };
-/// let mut terms = [0.0; 4];
-/// // at rest, nothing applied yet: the estimate is 0 and the force the PD's
-/// assert!((dob.step(&mut s, &m, &r, 1e-4, &mut terms) - 0.4).abs() < 1e-12);
-/// ```
+/// The observer alone: the estimate `d̂ = Q (u − m_n s v̂)` from the measured velocity and the force
+/// known to have been applied over the last sample (see the module docs). [`Dob`] puts it on the
+/// paper's PD; the model-based compensator puts it beside its model, for what the model misses.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Dob {
-    kp: f64,
-    kd: f64,
+pub struct DisturbanceObserver {
     mass_kg: f64,
     cutoff_rad_per_s: f64,
     order: DobOrder,
 }
 
-/// The observer's state: its filter states, the last command, and the discretisation for the
-/// sample period it was computed at.
+/// The observer's filter states and the discretisation for the sample period it was computed at.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct DobState {
+pub struct ObserverState {
     pub xi: f64,
     pub x2: f64,
-    pub u_prev_n: f64,
     /// the sample period the constants below belong to (0: not computed yet)
     pub sample_s: f64,
     /// `e^{−W T}`, `1 − e^{−W T}`, and the second order's `Γ` and `Φ₂₁`
@@ -70,11 +57,9 @@ pub struct DobState {
     pub phi21: f64,
 }
 
-impl Dob {
-    /// Validates: `kp`, `kd` finite and ≥ 0; the mass and the cut-off finite and > 0; the order 1 or 2.
-    pub fn new(kp: f64, kd: f64, mass_kg: f64, cutoff_rad_per_s: f64, order: u8) -> Result<Self, ParamError> {
-        check::non_negative("kp", kp)?;
-        check::non_negative("kd", kd)?;
+impl DisturbanceObserver {
+    /// Validates: the mass and the cut-off finite and > 0; the order 1 or 2.
+    pub fn new(mass_kg: f64, cutoff_rad_per_s: f64, order: u8) -> Result<Self, ParamError> {
         check::positive("dob_mass_kg", mass_kg)?;
         check::positive("dob_cutoff_rad_per_s", cutoff_rad_per_s)?;
         let order = match order {
@@ -83,8 +68,6 @@ impl Dob {
             _ => return Err(ParamError::new("dob_order", order as f64, "it must be 1 or 2")),
         };
         Ok(Self {
-            kp,
-            kd,
             mass_kg,
             cutoff_rad_per_s,
             order,
@@ -104,7 +87,7 @@ impl Dob {
 
     /// The discretisation's constants for the sample period `t` (module docs).
     #[cold]
-    fn discretise(&self, s: &mut DobState, t: f64) {
+    fn discretise(&self, s: &mut ObserverState, t: f64) {
         let w = self.cutoff_rad_per_s;
         let decay = crate::math::exp(-w * t);
         let gain = 1.0 - decay;
@@ -118,6 +101,89 @@ impl Dob {
         s.g22 = (g2 - g1) * mw2;
         s.phi21 = w * t * decay;
     }
+
+    /// One sample: the estimate `d̂_k` from the measured velocity `v̂_k` and the force `u_prev_n`
+    /// applied over the last sample; NaN where `W T` is not in `(0, π)`.
+    #[inline]
+    pub fn estimate(&self, s: &mut ObserverState, v_m_per_s: f64, u_prev_n: f64, dt: f64) -> f64 {
+        if dt != s.sample_s {
+            if !(dt > 0.0 && self.cutoff_rad_per_s * dt < core::f64::consts::PI) {
+                // W beyond the Nyquist rate of this sample period: no estimate (the loop reports it)
+                return f64::NAN;
+            }
+            self.discretise(s, dt);
+        }
+        let mwv = self.mass_kg * self.cutoff_rad_per_s * v_m_per_s;
+        let xi = s.decay * s.xi + s.gain * (u_prev_n + mwv);
+        let d_hat = match self.order {
+            DobOrder::First => xi - mwv,
+            DobOrder::Second => {
+                let x2 = s.phi21 * s.xi + s.decay * s.x2 + s.g21 * u_prev_n + s.g22 * v_m_per_s;
+                s.x2 = x2;
+                x2
+            }
+        };
+        s.xi = xi;
+        d_hat
+    }
+
+    pub fn state_is_finite(&self, s: &ObserverState) -> bool {
+        s.xi.is_finite() && s.x2.is_finite()
+    }
+}
+
+/// A disturbance observer on the paper's PD (see the module docs).
+///
+/// ```
+/// use frictionlab_core::control::{Controller, Dob, Measurement, Setpoint};
+/// let dob = Dob::new(4e4, 200.0, 1.0, 3000.0, 1).unwrap();
+/// let mut s = dob.initial_state();
+/// let m = Measurement { t_s: 0.0, x_m: 0.0, v_m_per_s: 0.0 };
+/// let r = Setpoint { x_m: 1e-5, v_m_per_s: 0.0, a_m_per_s2: 0.0 };
+/// let mut terms = [0.0; 4];
+/// // at rest, nothing applied yet: the estimate is 0 and the force the PD's
+/// assert!((dob.step(&mut s, &m, &r, 1e-4, &mut terms) - 0.4).abs() < 1e-12);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dob {
+    kp: f64,
+    kd: f64,
+    observer: DisturbanceObserver,
+}
+
+/// The observer's state and the last command.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DobState {
+    pub observer: ObserverState,
+    pub u_prev_n: f64,
+}
+
+impl Dob {
+    /// Validates: `kp`, `kd` finite and ≥ 0; the mass and the cut-off finite and > 0; the order 1 or 2.
+    pub fn new(kp: f64, kd: f64, mass_kg: f64, cutoff_rad_per_s: f64, order: u8) -> Result<Self, ParamError> {
+        check::non_negative("kp", kp)?;
+        check::non_negative("kd", kd)?;
+        Ok(Self {
+            kp,
+            kd,
+            observer: DisturbanceObserver::new(mass_kg, cutoff_rad_per_s, order)?,
+        })
+    }
+    /// The observer alone.
+    pub fn observer(&self) -> &DisturbanceObserver {
+        &self.observer
+    }
+    /// The observer's bandwidth W \[rad/s\].
+    pub fn cutoff_rad_per_s(&self) -> f64 {
+        self.observer.cutoff_rad_per_s
+    }
+    /// The nominal mass m_n \[kg\].
+    pub fn mass_kg(&self) -> f64 {
+        self.observer.mass_kg
+    }
+    pub fn order(&self) -> DobOrder {
+        self.observer.order
+    }
 }
 
 impl Controller for Dob {
@@ -130,28 +196,10 @@ impl Controller for Dob {
     }
     #[inline]
     fn step(&self, s: &mut DobState, m: &Measurement, r: &Setpoint, dt: f64, terms: &mut [f64]) -> f64 {
-        if dt != s.sample_s {
-            if !(dt > 0.0 && self.cutoff_rad_per_s * dt < core::f64::consts::PI) {
-                // W beyond the Nyquist rate of this sample period: no estimate (the loop reports it)
-                return f64::NAN;
-            }
-            self.discretise(s, dt);
-        }
-        let w = self.cutoff_rad_per_s;
-        let mwv = self.mass_kg * w * m.v_m_per_s;
-        let xi = s.decay * s.xi + s.gain * (s.u_prev_n + mwv);
-        let d_hat = match self.order {
-            DobOrder::First => xi - mwv,
-            DobOrder::Second => {
-                let x2 = s.phi21 * s.xi + s.decay * s.x2 + s.g21 * s.u_prev_n + s.g22 * m.v_m_per_s;
-                s.x2 = x2;
-                x2
-            }
-        };
-        s.xi = xi;
+        let d_hat = self.observer.estimate(&mut s.observer, m.v_m_per_s, s.u_prev_n, dt);
         let e = r.x_m - m.x_m;
         let de = r.v_m_per_s - m.v_m_per_s;
-        let (p, d, ff) = (self.kp * e, self.kd * de, self.mass_kg * r.a_m_per_s2);
+        let (p, d, ff) = (self.kp * e, self.kd * de, self.observer.mass_kg * r.a_m_per_s2);
         terms[0] = p;
         terms[1] = d;
         terms[2] = ff;
@@ -161,7 +209,7 @@ impl Controller for Dob {
         u
     }
     fn state_is_finite(&self, s: &DobState) -> bool {
-        s.xi.is_finite() && s.x2.is_finite() && s.u_prev_n.is_finite()
+        self.observer.state_is_finite(&s.observer) && s.u_prev_n.is_finite()
     }
 }
 
@@ -170,7 +218,11 @@ impl Parameters for Dob {
         Parameter::scalar("kp", "N/m", "k_P, the PD's proportional gain"),
         Parameter::scalar("kd", "N s/m", "k_D, the PD's derivative gain"),
         Parameter::scalar("dob_mass_kg", "kg", "m_n, the observer's nominal mass"),
-        Parameter::scalar("dob_cutoff_rad_per_s", "rad/s", "W, the observer's bandwidth, below pi/T_s"),
+        Parameter::scalar(
+            "dob_cutoff_rad_per_s",
+            "rad/s",
+            "W, the observer's bandwidth, below pi/T_s",
+        ),
         Parameter::scalar("dob_order", "", "1: Q = W/(s+W); 2: Q = W^2/(s+W)^2").optional(),
     ];
 }
@@ -284,9 +336,18 @@ mod tests {
 
     #[test]
     fn bad_values_are_named() {
-        assert!(Dob::new(1.0, 1.0, 0.0, 100.0, 1).unwrap_err().to_string().contains("dob_mass_kg"));
-        assert!(Dob::new(1.0, 1.0, 1.0, -1.0, 1).unwrap_err().to_string().contains("dob_cutoff_rad_per_s"));
-        assert!(Dob::new(1.0, 1.0, 1.0, 1.0, 3).unwrap_err().to_string().contains("dob_order"));
+        assert!(Dob::new(1.0, 1.0, 0.0, 100.0, 1)
+            .unwrap_err()
+            .to_string()
+            .contains("dob_mass_kg"));
+        assert!(Dob::new(1.0, 1.0, 1.0, -1.0, 1)
+            .unwrap_err()
+            .to_string()
+            .contains("dob_cutoff_rad_per_s"));
+        assert!(Dob::new(1.0, 1.0, 1.0, 1.0, 3)
+            .unwrap_err()
+            .to_string()
+            .contains("dob_order"));
         // W beyond the Nyquist rate of the sample period (W T > pi): NaN, which the loops report
         let dob = Dob::new(1.0, 1.0, 1.0, 40000.0, 1).unwrap();
         let m = Measurement {

@@ -22,6 +22,7 @@ macro_rules! for_each_controller {
             Pid "pid" {$crate::control::Pid} <>,
             Dob "dob" {$crate::control::Dob} <>,
             FrictionFeedforward "feedforward" {$crate::control::FrictionFeedforward<C>} <C>,
+            FriedlandPark "friedland-park" {$crate::control::FriedlandPark} <>,
         }
     };
 }
@@ -29,6 +30,7 @@ macro_rules! for_each_controller {
 pub mod adaptive_gms;
 pub mod dob;
 pub mod feedforward;
+pub mod friedland_park;
 pub mod lugre_observer;
 pub mod model_based;
 pub mod pid;
@@ -37,8 +39,9 @@ pub use adaptive_gms::{
     AdaptiveGms, AdaptiveGmsDesign, AdaptiveGmsF32, AdaptiveGmsParams, AdaptiveGmsState, AdaptiveGmsStateOf,
     DesignField, GammaShape, StickRegressor, DESIGN_FIELDS, MAX_BLOCKS, MAX_ORDER,
 };
-pub use dob::{Dob, DobOrder, DobState};
+pub use dob::{DisturbanceObserver, Dob, DobOrder, DobState, ObserverState};
 pub use feedforward::FrictionFeedforward;
+pub use friedland_park::{FriedlandPark, FriedlandParkState};
 pub use lugre_observer::{LuGreObserver, LuGreObserverParams, LuGreObserverState};
 pub use model_based::{FrictionDrive, ModelBased, ModelBasedParams, ModelBasedState, MAX_MODEL_STATES};
 pub use pid::{Pid, PidState};

@@ -17,7 +17,15 @@
 //!   quantisation in it;
 //! * **both**: the states follow the measured motion, and `F̂` is predicted from them half a sample
 //!   ahead along the desired velocity.
+//!
+//! **With a disturbance observer** ([`ModelBasedParams::observer`]): the stack a careful drive
+//! engineer builds, the identified model as feed-forward and an observer
+//! ([`DisturbanceObserver`]) for what it misses. The observer sees the force the model does not
+//! account for, `u − F̂`, so its estimate is the residual `d̂ = Q (u − F̂ − m s v̂)` (the model's error
+//! and any load), not the friction the model already supplies: `u_k = … + F̂_k + d̂_k`, the observer
+//! fed `u_{k−1} − F̂_{k−1}` and the measured velocity, its nominal mass the compensator's `m`.
 
+use super::dob::{DisturbanceObserver, ObserverState};
 use super::{eq20_feedback, Controller, Measurement, Setpoint};
 use crate::error::{check, ParamError};
 use crate::friction::FrictionModel;
@@ -44,6 +52,8 @@ pub struct ModelBasedParams {
     /// k_I of the optional integral \[N/(m s)\] (0: none).
     pub ki_n_per_m_s: f64,
     pub drive: FrictionDrive,
+    /// A disturbance observer for what the model misses (module docs); None: the model alone.
+    pub observer: Option<DisturbanceObserver>,
 }
 
 impl ModelBasedParams {
@@ -54,6 +64,7 @@ impl ModelBasedParams {
             kappa: 200.0,
             ki_n_per_m_s: 0.0,
             drive: FrictionDrive::Desired,
+            observer: None,
         }
     }
 }
@@ -71,6 +82,9 @@ pub struct ModelBasedState<M> {
     pub z: [f64; MAX_MODEL_STATES],
     pub modes: [M; MAX_MODEL_STATES],
     pub integral_m_s: f64,
+    /// the observer's state and the last command less its friction term, `u_{k−1} − F̂_{k−1}`
+    pub observer: ObserverState,
+    pub residual_prev_n: f64,
     x_prev_m: f64,
     started: bool,
 }
@@ -117,13 +131,18 @@ impl<F: FrictionModel> Controller for ModelBased<F> {
             z: [0.0; MAX_MODEL_STATES],
             modes: [self.model.rest_mode(); MAX_MODEL_STATES],
             integral_m_s: 0.0,
+            observer: ObserverState::default(),
+            residual_prev_n: 0.0,
             x_prev_m: 0.0,
             started: false,
         }
     }
 
     fn term_names(&self) -> &'static [&'static str] {
-        &["feedforward", "feedback", "friction"]
+        match self.p.observer {
+            None => &["feedforward", "feedback", "friction"],
+            Some(_) => &["feedforward", "feedback", "friction", "disturbance"],
+        }
     }
 
     fn step(&self, s: &mut Self::State, m: &Measurement, r: &Setpoint, dt: f64, terms: &mut [f64]) -> f64 {
@@ -160,11 +179,24 @@ impl<F: FrictionModel> Controller for ModelBased<F> {
         terms[0] = ff;
         terms[1] = fb;
         terms[2] = friction;
-        ff + fb + friction
+        match &p.observer {
+            None => ff + fb + friction,
+            Some(obs) => {
+                let d_hat = obs.estimate(&mut s.observer, m.v_m_per_s, s.residual_prev_n, dt);
+                terms[3] = d_hat;
+                let residual = ff + fb + d_hat;
+                s.residual_prev_n = residual;
+                residual + friction
+            }
+        }
     }
 
     fn state_is_finite(&self, s: &Self::State) -> bool {
-        s.z[..self.model.states()].iter().all(|v| v.is_finite()) && s.integral_m_s.is_finite()
+        s.z[..self.model.states()].iter().all(|v| v.is_finite())
+            && s.integral_m_s.is_finite()
+            && s.observer.xi.is_finite()
+            && s.observer.x2.is_finite()
+            && s.residual_prev_n.is_finite()
     }
 }
 

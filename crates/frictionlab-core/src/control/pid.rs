@@ -145,7 +145,9 @@ mod tests {
 
     #[test]
     fn the_derivative_on_the_measurement_ignores_the_reference_velocity() {
-        let c = Pid::new(4e4, 0.0, 200.0, None).unwrap().with_derivative_on_measurement();
+        let c = Pid::new(4e4, 0.0, 200.0, None)
+            .unwrap()
+            .with_derivative_on_measurement();
         let m = Measurement {
             t_s: 0.0,
             x_m: 1e-6,

@@ -97,7 +97,7 @@ impl Terms {
             return Err(ParamError::new(
                 "drift_amplitude",
                 self.drift_amplitude,
-                "must be > -1 (the level stays positive)",
+                "must be > -1 (the drift factor f = 1 + A, the level's final scale, must be > 0)",
             ));
         }
         Ok(())

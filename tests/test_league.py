@@ -1,0 +1,122 @@
+"""The league: a small one run locally and on a Dask cluster gives the same results.csv; a run that
+blows up is a row with its time; bad league files are named errors."""
+import csv
+import math
+
+import pytest
+
+import frictionlab as fl
+from frictionlab.cli import main
+
+SMALL = """
+[league]
+controllers = ["pid", "dob", "model-based", "oracle"]
+references = ["triangle"]
+t_end_s = 1.0
+window_s = 0.5
+
+[identification]
+blocks = 2
+duration_s = 1.0
+
+[[scenario]]
+name = "nominal"
+
+[[scenario]]
+name = "tiny-mass"        # the mass to 0.005 kg at 0.2 s: the PD's sampled loop is unstable there
+kind = "payload"
+payload_fraction = -0.995
+payload_time_s = 0.2
+
+[[sensing]]
+name = "ideal"
+
+[[sensing]]
+name = "encoder"
+encoder_resolution_m = 1e-8
+velocity = "difference"
+delay_samples = 1
+seeds = [0, 1]
+"""
+
+
+def _rows(path):
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+@pytest.fixture(scope="module")
+def small_league(tmp_path_factory):
+    d = tmp_path_factory.mktemp("league")
+    cfg = d / "league.toml"
+    cfg.write_text(SMALL)
+    assert main(["league", "--config", str(cfg), "--out", str(d / "local")]) == 0
+    return cfg, d / "local"
+
+
+def test_the_league_writes_its_table_and_heat_map(small_league):
+    cfg, out = small_league
+    rows = _rows(out / "results.csv")
+    assert len(rows) == 2 * 1 * 3 * 4  # scenarios x references x (sensing, seed) x controllers
+    assert [r["run"] for r in rows] == [str(i) for i in range(len(rows))]
+    text = (out / "league.md").read_text()
+    assert "## nominal" in text and "## tiny-mass" in text and "(×1)" in text
+    assert (out / "heatmap.png").stat().st_size > 1000
+    assert fl.io.load_plant(out / "identified.json").mass_kg == pytest.approx(1.0, rel=0.01)
+    nominal = {(r["sensing"], r["seed"], r["controller"]): float(r["rms_error_m"]) for r in rows
+               if r["scenario"] == "nominal"}
+    # the oracle is the floor of the realisable ones under ideal sensing; PID the worst
+    assert nominal[("ideal", "0", "oracle")] < nominal[("ideal", "0", "dob")] < nominal[("ideal", "0", "pid")]
+
+
+def test_a_blown_up_run_is_a_row_with_its_time(small_league):
+    _, out = small_league
+    rows = [r for r in _rows(out / "results.csv") if r["scenario"] == "tiny-mass"]
+    blown = [r for r in rows if math.isfinite(float(r["blew_up_at_s"]))]
+    assert blown, "the tiny mass blows up some loop"
+    for r in blown:
+        assert float(r["blew_up_at_s"]) >= 0.2 and r["message"]
+    assert "blew up" in (out / "league.md").read_text()
+
+
+def test_local_and_dask_results_are_identical(small_league, tmp_path):
+    pytest.importorskip("distributed")
+    cfg, out = small_league
+    assert main(["league", "--config", str(cfg), "--out", str(tmp_path / "dask"), "--dask-local", "2",
+                 "--chunk", "5"]) == 0
+    assert (tmp_path / "dask" / "results.csv").read_text() == (out / "results.csv").read_text()
+
+
+@pytest.mark.parametrize("bad, needle", [
+    ('[[scenario]]\nname = "drift"\ndrift_factor = 0.0\n', "drift_factor = 0.0: it must be > 0"),
+    ('[[scenario]]\nname = "drift"\ndrift_factor = -0.5\n', "drift_factor = -0.5"),
+    ('[[scenario]]\nname = "payload"\npayload_time_s = 30.0\n', "payload_time_s = 30.0: outside the run [0, 20] s"),
+    ('[[scenario]]\nname = "payload"\npayload_time_s = -1.0\n', "payload_time_s = -1.0"),
+    ('[[scenario]]\nname = "wobble"\n', "kind = 'wobble'"),
+    ('[[scenario]]\nname = "ripple"\nripple_period_m = 0\n', "ripple_period_m = 0: it must be > 0"),
+])
+def test_bad_scenarios_are_named(tmp_path, capsys, bad, needle):
+    cfg = tmp_path / "l.toml"
+    cfg.write_text('[league]\ncontrollers = ["pid"]\n' + bad)
+    assert main(["league", "--config", str(cfg), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert needle in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_bad_league_keys_are_named(tmp_path, capsys):
+    for text, needle in (('[league]\ncontrollers = ["pdq"]\n', "controllers has 'pdq'"),
+                         ('[league]\ncontrollers = ["pid"]\nreferences = ["zigzag"]\n', "references has 'zigzag'"),
+                         ('[league]\ncontrollers = ["pid"]\nsample_s = -1\n', "sample_s = -1"),
+                         ('[league]\ncontrollers = ["pid"]\n[[sensing]]\nname = "x"\nposition_noise_m = -1\n',
+                          "position_noise_m"),
+                         ('[league]\ncontrollers = ["pid"]\n[[sensing]]\nname = "x"\nseeds = [-1]\n', "seeds = [-1]")):
+        cfg = tmp_path / "l.toml"
+        cfg.write_text(text)
+        assert main(["league", "--config", str(cfg), "--out", str(tmp_path / "o")]) == 2
+        assert needle in capsys.readouterr().err
+
+
+def test_a_payload_outside_the_run_is_refused_by_track(tmp_path, capsys):
+    plant = fl.Plant(1.0, fl.GMS.paper(), payload=fl.Payload(time_s=5.0, added_mass_kg=0.5))
+    with pytest.raises(fl.InputError, match=r"payload time_s = 5: outside the run \[0, 4\] s"):
+        fl.track(plant, fl.PID.paper_pd(), fl.Triangle(), t_end_s=4.0)
