@@ -134,3 +134,50 @@ def test_the_c_model_based_compensator_over_every_model_is_the_simulated_one(lib
     assert np.array_equal(u_c.view(np.uint64), r.u_command.view(np.uint64)), \
         f"{kind}: first difference at sample {np.flatnonzero(u_c != r.u_command)[:1]}"
     assert np.abs(r.u_command).max() > 0.1
+
+
+def _replay_baseline(library, tmp_path, r, args):
+    stream = np.column_stack([r.time, r.x_measured, r.v_measured, r.x_ref, r.v_ref, r.a_ref])
+    csv = tmp_path / "stream.csv"
+    np.savetxt(csv, stream, delimiter=",", header="t,x,v,x_ref,v_ref,a_ref", comments="", fmt="%.17g")
+    with csv.open() as fh:
+        p = subprocess.run([str(build(library, "replay_baseline", tmp_path)), *[repr(a) if isinstance(a, float)
+                                                                                else str(a) for a in args]],
+                           stdin=fh, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    return np.array([float.fromhex(v) for v in p.stdout.split()])
+
+
+@pytest.mark.parametrize("order", [1, 2])
+def test_the_c_disturbance_observer_is_the_simulated_one_to_the_last_bit(library, tmp_path, order):
+    plant = fl.Plant.paper()
+    dob = fl.DOB.for_plant(plant, cutoff_rad_per_s=3000.0, order=order)
+    r = fl.track(plant, dob, fl.Triangle(), t_end_s=1.0, sensing=fl.Sensing(encoder_resolution_m=1e-8,
+                                                                            velocity="difference"))
+    u_c = _replay_baseline(library, tmp_path, r, ["dob", 1e-4, 4e4, 200.0, plant.mass_kg, 3000.0, order])
+    assert len(u_c) == len(r.u_command)
+    assert np.array_equal(u_c.view(np.uint64), r.u_command.view(np.uint64)), \
+        f"first difference at sample {np.flatnonzero(u_c != r.u_command)[:1]}"
+
+
+def test_the_c_friction_feedforward_is_the_simulated_one_to_the_last_bit(library, tmp_path):
+    plant = fl.Plant.paper()
+    ff = fl.FrictionFeedforward.from_plant(plant, smoothing_band_m_per_s=1e-4)
+    r = fl.track(plant, ff, fl.Triangle(), t_end_s=1.0, sensing=fl.Sensing(encoder_resolution_m=1e-8,
+                                                                           velocity="difference"))
+    s = plant.friction.stribeck
+    u_c = _replay_baseline(library, tmp_path, r, ["feedforward", 1e-4, 4e4, 200.0, plant.mass_kg, s.coulomb_n,
+                                                  s.static_n, s.stribeck_velocity_m_per_s, s.shape, 0.0, 1e-4])
+    assert np.array_equal(u_c.view(np.uint64), r.u_command.view(np.uint64)), \
+        f"first difference at sample {np.flatnonzero(u_c != r.u_command)[:1]}"
+
+
+def test_the_c_baselines_refuse_bad_gains(library, tmp_path):
+    exe = build(library, "replay_baseline", tmp_path)
+    for args in (["dob", "1e-4", "4e4", "200", "1", "40000", "1"],     # W beyond pi/T_s
+                 ["dob", "1e-4", "4e4", "200", "0", "3000", "1"],      # no mass
+                 ["dob", "1e-4", "4e4", "200", "1", "3000", "3"],      # no such order
+                 ["feedforward", "1e-4", "4e4", "200", "1", "0.3", "0.2", "1e-3", "1", "0", "0"]):  # F_S < F_C
+        p = subprocess.run([str(exe), *args], input="t,x,v,x_ref,v_ref,a_ref\n", capture_output=True, text=True,
+                           timeout=60)
+        assert p.returncode == 1 and "init:" in p.stderr, (args, p.stderr)

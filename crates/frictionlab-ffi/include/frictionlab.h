@@ -330,6 +330,75 @@ double fl_adaptive_gms_f32_step(void *mem,
                                 const FlSetpoint *r);
 
 /*
+ Bytes of state a disturbance-observer instance needs (16-byte aligned).
+ */
+size_t fl_dob_size(void);
+
+/*
+ The disturbance observer on a PD, `u = kp e + kd ė + mass ẍ_d + d̂`, `d̂ = Q (u − mass s v̂)` with
+ `Q = W/(s+W)` (`order` 1) or `W²/(s+W)²` (`order` 2), `W = cutoff_rad_per_s`, discretised exactly
+ for `sample_s`; the observer's `u` is its own last command. Invalid: a gain < 0, a mass or a cut-off
+ ≤ 0, an order not 1 or 2, or `cutoff_rad_per_s * sample_s` not below π.
+ */
+int fl_dob_init(void *mem,
+                size_t len,
+                double kp,
+                double kd,
+                double mass_kg,
+                double cutoff_rad_per_s,
+                int order,
+                double sample_s);
+
+/*
+ One sample: the force in newtons. On an error the last finite force (0 before the first), with the
+ status in `fl_last_status`.
+ */
+double fl_dob_step(void *mem, const FlMeasurement *m, const FlSetpoint *r);
+
+/*
+ One sample, the force into `*u_out` (the last finite one on an error), the status returned.
+ */
+int fl_dob_step_checked(void *mem, const FlMeasurement *m, const FlSetpoint *r, double *u_out);
+
+/*
+ Bytes of state a friction feed-forward instance needs (16-byte aligned).
+ */
+size_t fl_feedforward_size(void);
+
+/*
+ Friction feed-forward on a PD, `u = kp e + kd ė + mass ẍ_d + s(|ẋ_d|) σ_δ(ẋ_d) + viscous ẋ_d`, s the
+ exponential Stribeck curve `F_C + (F_S − F_C) e^{−|v/V_S|^shape}`, `σ_δ(v) = clamp(v/δ, −1, 1)` with
+ δ = `band_m_per_s` (0: the bare sign). Invalid: a gain, mass, viscous level or band < 0, a curve the
+ core refuses (F_S < F_C, V_S ≤ 0, …).
+ */
+int fl_feedforward_init(void *mem,
+                        size_t len,
+                        double kp,
+                        double kd,
+                        double mass_kg,
+                        double coulomb_n,
+                        double static_n,
+                        double stribeck_velocity_m_per_s,
+                        double shape,
+                        double viscous_n_s_per_m,
+                        double band_m_per_s,
+                        double sample_s);
+
+/*
+ One sample: the force in newtons. On an error the last finite force (0 before the first), with the
+ status in `fl_last_status`.
+ */
+double fl_feedforward_step(void *mem, const FlMeasurement *m, const FlSetpoint *r);
+
+/*
+ One sample, the force into `*u_out` (the last finite one on an error), the status returned.
+ */
+int fl_feedforward_step_checked(void *mem,
+                                const FlMeasurement *m,
+                                const FlSetpoint *r,
+                                double *u_out);
+
+/*
  Bytes of state a model-based compensator needs, over any model (16-byte aligned).
  */
 size_t fl_model_based_size(void);
