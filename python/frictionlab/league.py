@@ -13,6 +13,7 @@ A league is a TOML file (``frictionlab league --config LEAGUE.toml --out DIR``; 
     t_end_s = 20.0             # each run (a scenario may set its own)
     window_s = 10.0            # RMS and max error over the last window_s of each run
     params = "plant.toml"      # optional: the nominal plant (default: the paper's)
+    reference_seed = 0         # the random steps' levels, the multisine's phases (the same in every row)
 
     [identification]           # what the model-fed compensators get (docs/rig-to-compensator.md)
     blocks = 4
@@ -107,6 +108,7 @@ class LeagueConfig:
     params: Optional[str]
     identification: dict
     text: str
+    reference_seed: int = 0
 
     @property
     def fingerprint(self) -> str:
@@ -150,7 +152,8 @@ def parse_league(text: str, where: str, base_dir: Path) -> LeagueConfig:
         raise InputError(f"invalid {where}: unknown table {unknown[0]!r} (allowed: league, identification, scenario, "
                          f"sensing)")
     lg = dict(data.get("league", {}))
-    allowed = {"controllers", "references", "sample_s", "t_end_s", "window_s", "params", "record_every"}
+    allowed = {"controllers", "references", "sample_s", "t_end_s", "window_s", "params", "record_every",
+               "reference_seed"}
     bad = sorted(set(lg) - allowed)
     if bad:
         raise InputError(f"invalid {where}: [league] has an unknown key {bad[0]!r} (allowed: {', '.join(sorted(allowed))})")
@@ -173,6 +176,9 @@ def parse_league(text: str, where: str, base_dir: Path) -> LeagueConfig:
     if not isinstance(record_every, int) or record_every < 1:
         raise InputError(f"invalid {where}: [league] record_every = {record_every!r}; a whole number >= 1")
     params = str((Path(base_dir) / lg["params"]).resolve()) if "params" in lg else None
+    reference_seed = lg.get("reference_seed", 0)
+    if not isinstance(reference_seed, int) or reference_seed < 0:
+        raise InputError(f"invalid {where}: [league] reference_seed = {reference_seed!r}; a whole number >= 0")
 
     ident = dict(data.get("identification", {}))
     allowed_ident = {"blocks", "sample_s", "duration_s", "encoder_resolution_m", "seed"}
@@ -236,7 +242,7 @@ def parse_league(text: str, where: str, base_dir: Path) -> LeagueConfig:
         Sensing(**sens)  # validates now, naming the field
         sensings.append(SensingCase(str(d.get("name", f"sensing-{i + 1}")), sens, delay, tuple(seeds)))
     cfg = LeagueConfig(controllers, references, tuple(scenarios), tuple(sensings), sample_s, record_every, params,
-                       ident, text)
+                       ident, text, reference_seed)
     return cfg
 
 
@@ -337,8 +343,10 @@ def run_chunk(cfg_text: str, base_dir: str, identified: dict, rows: Sequence[int
         ctrl = build_controller(name, nominal, ident, cfg.sample_s, se.delay_samples)
         sens = Sensing(**{**se.sensing, "seed": seed})
         act = Actuation(delay_samples=se.delay_samples)
-        jobs.append((plant._handle, ctrl._core(plant), named_reference(ref, seed)._core(sc.t_end_s), sens._core(),
-                     act._core()))
+        # the seeds are the noise's; the reference is the same in every row (its own seed), so that
+        # the sensing cases compare on one motion
+        jobs.append((plant._handle, ctrl._core(plant), named_reference(ref, cfg.reference_seed)._core(sc.t_end_s),
+                     sens._core(), act._core()))
     out = _core.track_batch(jobs, sample=cfg.sample_s, t_end=sc.t_end_s, metrics_from=sc.t_end_s - sc.window_s,
                             record_every=cfg.record_every, threads=int(threads))
     result = []

@@ -3,7 +3,7 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use frictionlab_core::control::{Controller, Dob, FrictionFeedforward, Measurement, Pid, Setpoint};
+use frictionlab_core::control::{Controller, Dob, FrictionFeedforward, FriedlandPark, Measurement, Pid, Setpoint};
 use frictionlab_core::friction::{BlockMode, Direction};
 use frictionlab_core::stribeck::{ExponentialStribeck, StribeckCurve};
 use frictionlab_sim::sensing::{Actuator, Sensor};
@@ -75,6 +75,20 @@ fn pieces(c: &mut Criterion) {
             let (m, r) = &ff_samples[k];
             k += 1;
             ff.step(&mut (), black_box(m), black_box(r), 1e-4, &mut terms)
+        })
+    });
+    // the Friedland-Park observer on the same stream
+    let fp = FriedlandPark::new(4e4, 200.0, 1.0, 1000.0, 1e-5, 0.0).unwrap();
+    let mut fs = fp.initial_state();
+    let mut k = 0usize;
+    c.bench_function("controller_step_friedland_park", |b| {
+        b.iter(|| {
+            if k == ff_samples.len() {
+                k = 0;
+            }
+            let (m, r) = &ff_samples[k];
+            k += 1;
+            fp.step(&mut fs, black_box(m), black_box(r), 1e-4, &mut terms)
         })
     });
     // The adaptive step on a realistic sample stream: a 0.5 Hz, 1 mm sine with reversals (so blocks
