@@ -120,3 +120,17 @@ def test_a_payload_outside_the_run_is_refused_by_track(tmp_path, capsys):
     plant = fl.Plant(1.0, fl.GMS.paper(), payload=fl.Payload(time_s=5.0, added_mass_kg=0.5))
     with pytest.raises(fl.InputError, match=r"payload time_s = 5: outside the run \[0, 4\] s"):
         fl.track(plant, fl.PID.paper_pd(), fl.Triangle(), t_end_s=4.0)
+
+
+def test_a_bad_payload_time_or_drift_factor_in_a_parameter_file_exits_2(tmp_path, capsys):
+    p = tmp_path / "p.toml"
+    out = str(tmp_path / "o.csv")
+    p.write_text("[plant]\nmass_kg = 1.0\npayload_time_s = 100.0\npayload_added_mass_kg = 0.5\n")
+    assert main(["track", "--params", str(p), "--controller", "pd", "--reference", "triangle", "--t-end", "4",
+                 "--out", out]) == 2
+    assert "payload time_s = 100: outside the run [0, 4] s" in capsys.readouterr().err
+    p.write_text("[friction]\nmodel = \"gms\"\n[friction.terms]\ndrift_amplitude = -1.0\ndrift_time_constant_s = 10.0\n")
+    assert main(["track", "--params", str(p), "--controller", "pd", "--reference", "triangle", "--t-end", "1",
+                 "--out", out]) == 2
+    err = capsys.readouterr().err
+    assert "drift_amplitude = -1" in err and "drift factor" in err, err
