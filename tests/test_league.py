@@ -7,6 +7,7 @@ import pytest
 
 import frictionlab as fl
 from frictionlab.cli import main
+from frictionlab.io import load_plant
 
 SMALL = """
 [league]
@@ -62,7 +63,7 @@ def test_the_league_writes_its_table_and_heat_map(small_league):
     text = (out / "league.md").read_text()
     assert "## nominal" in text and "## tiny-mass" in text and "(×1)" in text
     assert (out / "heatmap.png").stat().st_size > 1000
-    assert fl.io.load_plant(out / "identified.json").mass_kg == pytest.approx(1.0, rel=0.01)
+    assert load_plant(out / "identified.json").mass_kg == pytest.approx(1.0, rel=0.01)
     nominal = {(r["sensing"], r["seed"], r["controller"]): float(r["rms_error_m"]) for r in rows
                if r["scenario"] == "nominal"}
     # the oracle is the floor of the realisable ones under ideal sensing; PID the worst

@@ -23,6 +23,8 @@ from . import emps
 from .inverse import InverseFit, Prediction, identify_inverse, predict_force
 from .replay import Replay, replay
 from .record_compare import compare_on_record
+from . import fmu
+from .fmu import export_fmu
 
 __version__ = "0.1.0"
 
@@ -35,4 +37,5 @@ __all__ = [
     "fit_polynomial", "CONTROLLERS", "ControllerEntry", "make_controller", "named_reference", "REFERENCE_T_END",
     "identify_gms", "identify_model", "compare_models", "IdentificationResult", "fit_exponential_stribeck", "fit_polynomial_stribeck",
     "emps", "identify_inverse", "predict_force", "InverseFit", "Prediction", "replay", "Replay", "compare_on_record",
+    "fmu", "export_fmu",
 ]

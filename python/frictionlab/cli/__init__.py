@@ -1,5 +1,5 @@
 """The ``frictionlab`` command line: one module per command (``simulate``, ``track``, ``identify``,
-``compare-models``, ``predict``, ``experiment``, ``rig``, ``sweep``, ``league``, ``reproduce``, ``demo``), each with its
+``compare-models``, ``predict``, ``experiment``, ``rig``, ``sweep``, ``league``, ``fmu``, ``reproduce``, ``demo``), each with its
 ``add(sub)`` (its parser) and ``run(args)``; a new command is a module and its line in :data:`COMMANDS`.
 
 Errors are reported as one line ``frictionlab: error: ...`` with a non-zero exit status
@@ -12,13 +12,13 @@ import sys
 from typing import List, Optional
 
 from .._errors import InputError, SimulationError
-from . import compare_models, demo, experiment, identify, league, predict, reproduce, rig, simulate, sweep, track
+from . import compare_models, demo, experiment, fmu, identify, league, predict, reproduce, rig, simulate, sweep, track
 from ._common import EXIT_INPUT, EXIT_RUN
 
 __all__ = ["main", "build_parser", "COMMANDS", "EXIT_INPUT", "EXIT_RUN"]
 
 #: The commands, in the order ``frictionlab --help`` lists them.
-COMMANDS = (simulate, track, identify, compare_models, predict, experiment, rig, sweep, league, reproduce, demo)
+COMMANDS = (simulate, track, identify, compare_models, predict, experiment, rig, sweep, league, fmu, reproduce, demo)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,240 @@
+"""The FMUs (crates/frictionlab-fmu, frictionlab.fmu), checked by FMPy, the reference importer: the
+description validates for every model and kind, FMPy's simulation is `simulate`'s and
+`simulate_motion`'s, a PD closed in Python around the plant FMU is `track`'s, and bad values come
+back as fmi2Error with a logged message."""
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import frictionlab as fl
+from frictionlab.cli import main
+from frictionlab.io import load_plant
+
+fmpy = pytest.importorskip("fmpy")
+from fmpy.fmi1 import FMICallException  # noqa: E402
+from fmpy.validation import validate_fmu  # noqa: E402
+from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+PARAMS = ROOT / "examples" / "params"
+MODELS = {
+    "gms": None,  # the paper's plant
+    "lugre": PARAMS / "lugre-1995.toml",
+    "lugre-dissipative": PARAMS / "lugre-dissipative.toml",
+    "dahl": PARAMS / "dahl.toml",
+    "elasto-plastic": PARAMS / "elasto-plastic.toml",
+    "maxwell-slip": PARAMS / "maxwell-slip.toml",
+    "static": PARAMS / "static.toml",
+}
+
+
+@pytest.fixture(scope="module", autouse=True)
+def binary():
+    """The FMU binary of this checkout, built in release as the set-up builds it (and exported from
+    here, not from a copy an earlier set-up left beside the package)."""
+    if shutil.which("cargo") is None:
+        return fl.fmu.fmu_binary()
+    subprocess.run(["cargo", "build", "-p", "frictionlab-fmu", "--release", "--locked", "--quiet"], cwd=ROOT,
+                   check=True, timeout=1800)
+    built = ROOT / "target" / "release" / "libfrictionlab_fmu.so"
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("FRICTIONLAB_FMU_BINARY", str(built))
+        yield built
+
+
+def _plant(name):
+    return fl.Plant.paper() if MODELS[name] is None else load_plant(MODELS[name])
+
+
+@pytest.mark.parametrize("kind", ["plant", "friction"])
+@pytest.mark.parametrize("name", sorted(MODELS))
+def test_every_fmu_validates(binary, tmp_path, name, kind):
+    path = fl.export_fmu(_plant(name), kind=kind, out=tmp_path / f"{name}.fmu")
+    assert validate_fmu(str(path)) == []
+    md = fmpy.read_model_description(str(path))
+    names = [v.name for v in md.modelVariables]
+    assert names[0] == ("u" if kind == "plant" else "v")
+    # every parameter of the model is a parameter of the FMU, with its unit and start value
+    plant = _plant(name)
+    params = {v.name: v for v in md.modelVariables if v.causality == "parameter"}
+    for p in plant.friction.parameters():
+        value = getattr(plant.friction, p.name)
+        if p.shape == "scalar" and value is not None:
+            assert float(params[p.name].start) == pytest.approx(value, rel=0, abs=0), p.name
+            assert (params[p.name].unit or "1") == p.unit or p.unit == "1" and params[p.name].unit is None
+    if kind == "plant":
+        assert float(params["mass_kg"].start) == plant.mass_kg and params["mass_kg"].unit == "kg"
+
+
+def _held_input(t, u, name):
+    """FMPy's input signal for a value held over each communication step: every time twice."""
+    tt = np.repeat(t, 2)[1:]
+    uu = np.repeat(u, 2)[:-1]
+    return np.array(list(zip(tt, uu)), dtype=[("time", float), (name, float)])
+
+
+@pytest.mark.parametrize("name", ["gms", "lugre"])
+def test_fmpy_simulates_what_simulate_does(binary, tmp_path, name):
+    plant = _plant(name)
+    path = fl.export_fmu(plant, out=tmp_path / "p.fmu")
+    h, stop = 1e-3, 0.5
+    t = np.arange(0.0, stop + h / 2, h)
+    u = 1.2 * np.sin(2 * np.pi * 2 * t) + 0.3 * np.sign(np.sin(2 * np.pi * 7 * t))
+    res = fmpy.simulate_fmu(str(path), stop_time=stop, step_size=h, output_interval=h,
+                            input=_held_input(t, u, "u"), output=["x", "v", "friction"])
+    ref = fl.simulate(plant, (t, u), dt_s=1e-4)
+    assert len(res) == len(ref.time) and np.allclose(res["time"], ref.time, rtol=0, atol=1e-12)
+    assert np.max(np.abs(ref.x)) > 1e-4  # it moves, sticks and reverses
+    # measured: 0.0 for both (the FMU steps simulate's own integrator over simulate's grid)
+    assert np.max(np.abs(res["x"] - ref.x)) <= 1e-12
+    assert np.max(np.abs(res["v"] - ref.v)) <= 1e-9
+
+
+def test_the_friction_element_is_simulate_motion(binary, tmp_path):
+    plant = fl.Plant.paper()
+    path = fl.export_fmu(plant, kind="friction", out=tmp_path / "f.fmu")
+    h = 1e-4
+    t = np.arange(0.0, 0.2 + h / 2, h)
+    # reversals, none exactly on a sample: there the sign of a velocity of 1e-19 m/s (the FMU's held
+    # value against simulate_motion's difference of positions) would decide a block's mode
+    v = 2e-3 * np.sin(2 * np.pi * 10 * t + 0.3)
+    res = fmpy.simulate_fmu(str(path), stop_time=0.2, step_size=h, output_interval=h, input=_held_input(t, v, "v"),
+                            output=["friction", "x", "F_1"])
+    x = np.concatenate([[0.0], np.cumsum(v[:-1] * h)])
+    ref = fl.simulate_motion(plant.friction, t, x)
+    assert np.max(np.abs(res["x"] - x)) <= 1e-15
+    assert np.max(np.abs(res["friction"] - ref.friction)) <= 1e-12 * np.abs(ref.friction).max()
+    assert np.max(np.abs(res["F_1"] - ref.block_forces[0])) <= 1e-12
+
+
+class _Fmu:
+    """An instance through FMPy's low-level API, its log kept."""
+
+    def __init__(self, path, tmp_path, name="a"):
+        md = fmpy.read_model_description(str(path))
+        self.vr = {v.name: v.valueReference for v in md.modelVariables}
+        unzipped = fmpy.extract(str(path), str(tmp_path / f"unzipped-{name}"))
+        self.log = []
+        self._logger = fmi2CallbackLoggerTYPE(lambda env, inst, status, cat, msg: self.log.append(msg.decode()))
+        cb = fmi2CallbackFunctions()
+        cb.logger = self._logger
+        self.f = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier="frictionlab_fmu", instanceName=name)
+        self.f.instantiate(callbacks=cb)
+        self.f.setupExperiment(startTime=0.0)
+        self.f.enterInitializationMode()
+
+    def set(self, name, value):
+        self.f.setReal([self.vr[name]], [value])
+
+    def get(self, *names):
+        return self.f.getReal([self.vr[n] for n in names])
+
+
+def test_a_pd_around_the_plant_fmu_is_track(binary, tmp_path):
+    plant = fl.Plant.paper()
+    path = fl.export_fmu(plant, out=tmp_path / "p.fmu")
+    h = 1e-3
+    ref = fl.track(plant, fl.PID.paper_pd(), fl.Triangle(), t_end_s=1.0, sample_s=h, dt_s=1e-4)
+    m = _Fmu(path, tmp_path)
+    m.f.exitInitializationMode()
+    xs, us = [], []
+    for k in range(len(ref.time) - 1):
+        x, v = m.get("x", "v")
+        u = 4e4 * (ref.x_ref[k] - x) + 200.0 * (ref.v_ref[k] - v)
+        xs.append(x)
+        us.append(u)
+        m.set("u", u)
+        m.f.doStep(currentCommunicationPoint=k * h, communicationStepSize=h)
+    xs.append(m.get("x")[0])
+    m.f.terminate()
+    m.f.freeInstance()
+    # measured: 0.0 (the same integrator, the same force held over each sample)
+    assert np.max(np.abs(np.array(xs) - ref.x)) <= 1e-12
+    assert np.max(np.abs(np.array(us) - ref.u_command[:-1])) <= 1e-6
+
+
+def test_bad_values_are_fmi2_errors_with_their_message(binary, tmp_path):
+    path = fl.export_fmu(fl.Plant.paper(), out=tmp_path / "p.fmu")
+    m = _Fmu(path, tmp_path)
+    with pytest.raises(FMICallException, match="status 3"):
+        m.set("stiffness_n_per_m[2]", -5.0)
+    assert m.log[-1] == "invalid stiffness_n_per_m[2] = -5: it must be a finite number >= 0"
+    with pytest.raises(FMICallException, match="status 3"):
+        m.set("c_n_per_s", float("nan"))
+    assert "invalid c_n_per_s = NaN" in m.log[-1]
+    # a constraint between values fails where the values are complete: at the end of initialisation
+    m.set("alpha[1]", 0.5)
+    with pytest.raises(FMICallException, match="status 3"):
+        m.f.exitInitializationMode()
+    assert "alpha" in m.log[-1] and "1.25" in m.log[-1], m.log[-1]
+    with pytest.raises(FMICallException, match="status 3"):
+        m.f.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-3)
+    assert "after an error" in m.log[-1]
+
+    m = _Fmu(path, tmp_path, "b")
+    m.set("stribeck.static_n", 0.1)  # below F_C = 0.2
+    with pytest.raises(FMICallException, match="status 3"):
+        m.f.exitInitializationMode()
+    assert "static_n" in m.log[-1], m.log[-1]
+
+    lugre = load_plant(PARAMS / "lugre-1995.toml")
+    m = _Fmu(fl.export_fmu(lugre, out=tmp_path / "l.fmu"), tmp_path, "c")
+    m.f.exitInitializationMode()
+    with pytest.raises(FMICallException, match="status 3"):
+        m.set("sigma0_n_per_m", 1.0)
+    assert "cannot be set after initialisation" in m.log[-1]
+
+
+def test_a_run_that_blows_up_says_when(binary, tmp_path):
+    m = _Fmu(fl.export_fmu(fl.Plant.paper(), out=tmp_path / "p.fmu"), tmp_path)
+    m.f.exitInitializationMode()
+    m.set("u", 1e308)
+    t = 0.0
+    with pytest.raises(FMICallException, match="status 3"):
+        for _ in range(100):
+            m.f.doStep(currentCommunicationPoint=t, communicationStepSize=1e-3)
+            t += 1e-3
+    assert "t = " in m.log[-1], m.log[-1]
+
+
+def test_two_instances_do_not_share_state_and_a_state_comes_back(binary, tmp_path):
+    path = fl.export_fmu(fl.Plant.paper(), out=tmp_path / "p.fmu")
+    a, b = _Fmu(path, tmp_path, "a"), _Fmu(path, tmp_path, "b")
+    b.set("mass_kg", 2.0)
+    for m in (a, b):
+        m.f.exitInitializationMode()
+        m.set("u", 1.5)
+    for k in range(50):
+        a.f.doStep(currentCommunicationPoint=k * 1e-3, communicationStepSize=1e-3)
+        b.f.doStep(currentCommunicationPoint=k * 1e-3, communicationStepSize=1e-3)
+    ref1 = fl.simulate(fl.Plant.paper(), 1.5, t_end_s=0.05)
+    ref2 = fl.simulate(fl.Plant(2.0, fl.GMS.paper()), 1.5, t_end_s=0.05)
+    assert a.get("x")[0] == pytest.approx(ref1.x[-1], abs=1e-12)
+    assert b.get("x")[0] == pytest.approx(ref2.x[-1], abs=1e-12)
+    # a state saved, the run continued, the state set: the continuation is the same
+    s = a.f.getFMUstate()
+    for k in range(50, 80):
+        a.f.doStep(currentCommunicationPoint=k * 1e-3, communicationStepSize=1e-3)
+    first = a.get("x", "v", "F_1")
+    a.f.setFMUstate(s)
+    assert a.get("x")[0] == pytest.approx(ref1.x[-1], abs=1e-12)
+    for k in range(50, 80):
+        a.f.doStep(currentCommunicationPoint=k * 1e-3, communicationStepSize=1e-3)
+    assert np.allclose(a.get("x", "v", "F_1"), first, rtol=0, atol=1e-12)
+    a.f.freeFMUstate(s)
+
+
+def test_the_command_line_exports_and_refuses(binary, tmp_path, capsys):
+    out = tmp_path / "lugre.fmu"
+    assert main(["fmu", "--params", str(PARAMS / "lugre-1995.toml"), "--kind", "friction", "--out", str(out)]) == 0
+    assert "wrote" in capsys.readouterr().out
+    assert validate_fmu(str(out)) == []
+    assert main(["fmu", "--kind", "plant", "--out", str(tmp_path / "x.zip")]) == 2
+    assert "ends in .fmu" in capsys.readouterr().err
+    p = tmp_path / "t.toml"
+    p.write_text('[friction]\nmodel = "gms"\n[friction.terms]\noffset_n = 0.1\n')
+    assert main(["fmu", "--params", str(p), "--out", str(tmp_path / "t.fmu")]) == 2
+    assert "terms" in capsys.readouterr().err
