@@ -93,6 +93,32 @@ def test_fmpy_simulates_what_simulate_does(binary, tmp_path, name):
     assert np.max(np.abs(res["v"] - ref.v)) <= 1e-9
 
 
+TERMS = fl.Terms(offset_n=-0.05, viscous_asymmetry_n_s_per_m=2.0, map_period_m=2e-4, map_cos_n=(0.02, 0.0),
+                 map_sin_n=(0.0, 0.01), drift_amplitude=-0.3, drift_time_constant_s=0.1)
+
+
+@pytest.mark.parametrize("name", ["gms", "lugre"])
+def test_the_terms_travel_with_the_model(binary, tmp_path, name):
+    """Where and when: the offset, the viscous asymmetry, a position map and a drift around the model."""
+    base = _plant(name)
+    plant = fl.Plant(base.mass_kg, fl.WithTerms(base.friction, TERMS))
+    path = fl.export_fmu(plant, out=tmp_path / "p.fmu")
+    assert validate_fmu(str(path)) == []
+    names = {v.name for v in fmpy.read_model_description(str(path)).modelVariables}
+    assert {"terms.offset_n", "terms.map_cos_n[2]", "terms.drift_amplitude", "terms_x", "terms_t"} <= names
+    h, stop = 1e-3, 0.4
+    t = np.arange(0.0, stop + h / 2, h)
+    u = 1.5 * np.sin(2 * np.pi * 3 * t)
+    res = fmpy.simulate_fmu(str(path), stop_time=stop, step_size=h, output_interval=h,
+                            input=_held_input(t, u, "u"), output=["x", "friction"])
+    ref = fl.simulate(plant, (t, u), dt_s=1e-4)
+    assert np.max(np.abs(res["x"] - ref.x)) <= 1e-12
+    assert np.max(np.abs(res["friction"] - ref.friction)) <= 1e-9
+    # and they matter
+    plain = fl.simulate(base, (t, u), dt_s=1e-4)
+    assert np.max(np.abs(plain.x - ref.x)) > 1e-5
+
+
 def test_the_friction_element_is_simulate_motion(binary, tmp_path):
     plant = fl.Plant.paper()
     path = fl.export_fmu(plant, kind="friction", out=tmp_path / "f.fmu")
@@ -235,6 +261,6 @@ def test_the_command_line_exports_and_refuses(binary, tmp_path, capsys):
     assert main(["fmu", "--kind", "plant", "--out", str(tmp_path / "x.zip")]) == 2
     assert "ends in .fmu" in capsys.readouterr().err
     p = tmp_path / "t.toml"
-    p.write_text('[friction]\nmodel = "gms"\n[friction.terms]\noffset_n = 0.1\n')
+    p.write_text('[friction]\nmodel = "gms"\n[friction.stribeck]\nkind = "polynomial"\ncoefficients = [0.9, -500.0]\n')
     assert main(["fmu", "--params", str(p), "--out", str(tmp_path / "t.fmu")]) == 2
-    assert "terms" in capsys.readouterr().err
+    assert "only the exponential Stribeck curve" in capsys.readouterr().err

@@ -61,8 +61,9 @@ def fmu_config(plant, kind: str = "plant", step_s: float = 1e-4) -> str:
     if not (isinstance(step_s, (int, float)) and math.isfinite(step_s) and step_s > 0):
         raise InputError(f"invalid step_s = {step_s!r}: it must be a finite number > 0")
     model = plant.friction
+    terms = None
     if isinstance(model, WithTerms):
-        raise InputError("invalid plant: a model with terms (offset, position map, drift) is not exported as an FMU yet")
+        model, terms = model.model, model.terms
     if kind == "plant" and plant.payload is not None:
         raise InputError("invalid plant: a payload change is not exported as an FMU (the mass is a parameter)")
     lines = ["frictionlab-fmu 1", f"kind {kind}", f"model {model.kind}"]
@@ -85,6 +86,10 @@ def fmu_config(plant, kind: str = "plant", step_s: float = 1e-4) -> str:
             params.append(f"p {p.name} {p.choices.index(v)}")
         else:
             params.append(f"p {p.name} {_number(v)}")
+    if terms is not None:
+        for name, value in terms.to_dict().items():
+            values = value if isinstance(value, list) else [value]
+            params.append(f"t {name} " + " ".join(_number(x) for x in values))
     lines.append(f"elements {elements}")
     if kind == "plant":
         lines += [f"mass_kg {_number(plant.mass_kg)}", f"step_s {_number(step_s)}"]

@@ -10,7 +10,7 @@
 //!   `fmi2ExitInitializationMode`, which builds the model by the core's own constructor: a
 //!   constraint between values (Σα = 1, F_S ≥ F_C, z_ba < F_C/σ₀) fails there with `fmi2Error` and
 //!   the core's message. A value invalid on its own (not finite, or negative: no parameter of these
-//!   models may be) fails at `fmi2SetReal`. After an error every `fmi2DoStep` returns `fmi2Error`.
+//!   models may be; a term may) fails at `fmi2SetReal`. After an error every `fmi2DoStep` returns `fmi2Error`.
 //! * **Messages** go to the importer's logger callback, naming the variable and the value; a run
 //!   that blows up says when.
 //! * **No panic crosses the boundary**: every entry point catches one and returns `fmi2Fatal`.
@@ -24,7 +24,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 pub mod sim;
 pub mod spec;
 
-use sim::{build, parameters_of, width, Shape, Sim, Values};
+use sim::{build, parameters_of, terms_of, width, Shape, Sim, Values};
 use spec::{model_description, variables, Kind, Role, Spec, Var};
 
 type Status = c_int;
@@ -90,16 +90,31 @@ fn prepare(text: &str) -> Result<Prepared, String> {
             ));
         }
     }
+    for (name, _) in &spec.terms {
+        if !frictionlab_core::friction::TERMS_PARAMETERS
+            .iter()
+            .any(|p| p.name == name)
+        {
+            return Err(format!("invalid configuration: there is no term {name}"));
+        }
+    }
     let values: Vec<Option<Vec<f64>>> = list
         .iter()
         .map(|p| spec.params.iter().find(|(n, _)| n == p.name).map(|(_, v)| v.clone()))
         .collect();
+    let terms: Vec<Option<Vec<f64>>> = frictionlab_core::friction::TERMS_PARAMETERS
+        .iter()
+        .map(|p| spec.terms.iter().find(|(n, _)| n == p.name).map(|(_, v)| v.clone()))
+        .collect();
+    let terms = terms_of(&terms).map_err(|e| e.0)?;
     let (_, shape) = build(
         &spec.model,
         spec.kind,
         &Values { list, values: &values },
+        terms,
         spec.mass_kg,
         spec.step_s,
+        0.0,
     )
     .map_err(|e| e.0)?;
     let vars = variables(&spec, list, &shape.states)?;
@@ -142,6 +157,41 @@ impl Instance {
         }
         out
     }
+    /// The terms as the variables hold them now (None: the model has none).
+    fn term_values(&self) -> Vec<Option<Vec<f64>>> {
+        let list = frictionlab_core::friction::TERMS_PARAMETERS;
+        let mut out: Vec<Option<Vec<f64>>> = vec![None; list.len()];
+        for v in &self.vars {
+            if let Role::Term { param, offset } = v.role {
+                let vals = out[param].get_or_insert_with(Vec::new);
+                if vals.len() <= offset {
+                    vals.resize(offset + 1, 0.0);
+                }
+                vals[offset] = self.values[v.value_reference as usize];
+            }
+        }
+        out
+    }
+    /// The simulation of the variables' values now, starting at the instance's time.
+    fn build_now(&self) -> Result<Box<dyn Sim>, String> {
+        let values = self.parameter_values();
+        let terms = terms_of(&self.term_values()).map_err(|e| e.0)?;
+        let (mass, step) = self.mass_and_step();
+        build(
+            &self.spec.model,
+            self.spec.kind,
+            &Values {
+                list: self.list,
+                values: &values,
+            },
+            terms,
+            mass,
+            step,
+            self.t,
+        )
+        .map(|(sim, _)| sim)
+        .map_err(|e| e.0)
+    }
     fn mass_and_step(&self) -> (f64, f64) {
         let of = |r: Role| {
             self.vars
@@ -179,6 +229,17 @@ impl Instance {
                     return self.fail(&format!("invalid {name} = {value}: it must be a finite number"));
                 }
             }
+            Role::Term { .. } => {
+                // a term may be negative (an offset, a coefficient); its range is checked with the rest
+                if matches!(self.phase, Phase::Stepping | Phase::Terminated) {
+                    return self.fail(&format!(
+                        "invalid {name}: a parameter of fixed variability cannot be set after initialisation"
+                    ));
+                }
+                if !value.is_finite() {
+                    return self.fail(&format!("invalid {name} = {value}: it must be a finite number"));
+                }
+            }
             _ => {
                 if matches!(self.phase, Phase::Stepping | Phase::Terminated) {
                     return self.fail(&format!(
@@ -194,19 +255,8 @@ impl Instance {
         OK
     }
     fn exit_initialisation(&mut self) -> Status {
-        let values = self.parameter_values();
-        let (mass, step) = self.mass_and_step();
-        match build(
-            &self.spec.model,
-            self.spec.kind,
-            &Values {
-                list: self.list,
-                values: &values,
-            },
-            mass,
-            step,
-        ) {
-            Ok((sim, _)) => {
+        match self.build_now() {
+            Ok(sim) => {
                 self.sim = Some(sim);
                 self.phase = Phase::Stepping;
                 self.refresh_outputs();
@@ -214,7 +264,7 @@ impl Instance {
             }
             Err(e) => {
                 self.phase = Phase::Error;
-                self.fail(&e.0)
+                self.fail(&e)
             }
         }
     }
@@ -693,27 +743,17 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: *mut c_void, state: *mut c_void) -> 
                 }
             }
             (_, None) => i.sim = None,
-            (None, Some(_)) => {
+            (None, Some(s)) => {
                 // saved while stepping, restored before initialisation: build the simulation first
-                let values = i.parameter_values();
-                let (mass, step) = i.mass_and_step();
-                match build(
-                    &i.spec.model,
-                    i.spec.kind,
-                    &Values {
-                        list: i.list,
-                        values: &values,
-                    },
-                    mass,
-                    step,
-                ) {
-                    Ok((mut sim, _)) => {
-                        if let Err(e) = sim.restore(saved.sim.as_ref().unwrap().as_ref()) {
+                i.values = saved.values.clone();
+                match i.build_now() {
+                    Ok(mut sim) => {
+                        if let Err(e) = sim.restore(s.as_ref()) {
                             return i.fail(&e.0);
                         }
                         i.sim = Some(sim);
                     }
-                    Err(e) => return i.fail(&e.0),
+                    Err(e) => return i.fail(&e),
                 }
             }
         }

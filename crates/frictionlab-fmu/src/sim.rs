@@ -6,7 +6,8 @@
 use std::any::Any;
 
 use frictionlab_core::friction::{
-    FrictionModel, FromParameters, Parameter, ParameterShape, ParameterSource, Parameters,
+    FrictionModel, FromParameters, Parameter, ParameterShape, ParameterSource, Parameters, Terms, WithTerms,
+    MAX_HARMONICS, TERMS_PARAMETERS,
 };
 use frictionlab_core::stribeck::{ExponentialStribeck, Stribeck};
 use frictionlab_core::ParamError;
@@ -120,7 +121,7 @@ impl<F: Simulate + 'static> PlantSim<F>
 where
     F::Mode: 'static,
 {
-    fn new(friction: F, mass_kg: f64, step_s: f64) -> Result<Self, Failure> {
+    fn new(friction: F, mass_kg: f64, step_s: f64, t0: f64) -> Result<Self, Failure> {
         if !(step_s > 0.0 && step_s.is_finite()) {
             return Err(Failure(format!(
                 "invalid step_s = {step_s}: it must be a finite number > 0"
@@ -128,6 +129,9 @@ where
         }
         let plant = Plant::new(mass_kg, friction)?;
         let mut state = plant.rest_state();
+        // the states that follow the position and the time (the terms') start where the run does
+        let x0 = state.x();
+        plant.friction().place(t0, x0, &mut state.y[2..]);
         let integ = stepper(&plant, &mut state, step_s)?;
         Ok(Self {
             plant,
@@ -257,27 +261,21 @@ macro_rules! registry {
             }
         }
 
-        /// The simulation of `kind` over the model `model` with `values`, and the model's shape.
+        /// The simulation of `kind` over the model `model` with `values` (and `terms` around it),
+        /// starting at `t0`, and the model's shape.
         pub fn build(
             model: &str,
             kind: Kind,
             values: &Values,
+            terms: Option<Terms>,
             mass_kg: f64,
             step_s: f64,
+            t0: f64,
         ) -> Result<(Box<dyn Sim>, Shape), Failure> {
             match model {
                 $($k => {
                     let m = <$t as FromParameters<Values>>::from_parameters(values)?;
-                    let shape = shape_of(&m);
-                    let sim: Box<dyn Sim> = match kind {
-                        Kind::Plant => Box::new(PlantSim::new(m, mass_kg, step_s)?),
-                        Kind::Friction => {
-                            let (n, nm) = (m.states(), m.modes());
-                            let rest = m.rest_mode();
-                            Box::new(FrictionSim { model: m, z: vec![0.0; n], modes: vec![rest; nm], x: 0.0, v_last: 0.0 })
-                        }
-                    };
-                    Ok((sim, shape))
+                    simulation(m, kind, terms, mass_kg, step_s, t0)
                 })*
                 other => Err(Failure(format!("invalid model {other:?}: the registry has {}",
                     [$($k),*].join(", ")))),
@@ -286,6 +284,97 @@ macro_rules! registry {
     };
 }
 frictionlab_core::for_each_model!(registry!());
+
+/// The terms of `values` (by their position in [`TERMS_PARAMETERS`]; None: left out), or None if
+/// none is given.
+pub fn terms_of(values: &[Option<Vec<f64>>]) -> Result<Option<Terms>, Failure> {
+    if values.iter().all(Option::is_none) {
+        return Ok(None);
+    }
+    let one = |name: &str| -> f64 {
+        TERMS_PARAMETERS
+            .iter()
+            .position(|p| p.name == name)
+            .and_then(|i| values[i].as_ref())
+            .map(|v| v[0])
+            .unwrap_or(0.0)
+    };
+    let many = |name: &str| -> Vec<f64> {
+        TERMS_PARAMETERS
+            .iter()
+            .position(|p| p.name == name)
+            .and_then(|i| values[i].clone())
+            .unwrap_or_default()
+    };
+    let (cos, sin) = (many("map_cos_n"), many("map_sin_n"));
+    if cos.len() != sin.len() || cos.len() > MAX_HARMONICS {
+        return Err(Failure(format!(
+            "invalid terms: {} map_cos_n and {} map_sin_n coefficients (one of each per harmonic, at most {MAX_HARMONICS})",
+            cos.len(),
+            sin.len()
+        )));
+    }
+    let mut t = Terms {
+        offset_n: one("offset_n"),
+        viscous_asymmetry_n_s_per_m: one("viscous_asymmetry_n_s_per_m"),
+        map_period_m: one("map_period_m"),
+        map_harmonics: cos.len(),
+        drift_amplitude: one("drift_amplitude"),
+        drift_time_constant_s: one("drift_time_constant_s"),
+        drift_rate_per_s: one("drift_rate_per_s"),
+        ..Terms::none()
+    };
+    t.map_cos_n[..cos.len()].copy_from_slice(&cos);
+    t.map_sin_n[..sin.len()].copy_from_slice(&sin);
+    Ok(Some(t))
+}
+
+/// The simulation of `kind` over `m` (with `terms` around it, if any).
+fn simulation<F: Simulate + core::fmt::Debug + 'static>(
+    m: F,
+    kind: Kind,
+    terms: Option<Terms>,
+    mass_kg: f64,
+    step_s: f64,
+    t0: f64,
+) -> Result<(Box<dyn Sim>, Shape), Failure>
+where
+    F::Mode: 'static,
+{
+    fn make<G: Simulate + 'static>(
+        m: G,
+        kind: Kind,
+        mass_kg: f64,
+        step_s: f64,
+        t0: f64,
+    ) -> Result<(Box<dyn Sim>, Shape), Failure>
+    where
+        G::Mode: 'static,
+    {
+        let shape = shape_of(&m);
+        let sim: Box<dyn Sim> = match kind {
+            Kind::Plant => Box::new(PlantSim::new(m, mass_kg, step_s, t0)?),
+            Kind::Friction => {
+                let (n, nm) = (m.states(), m.modes());
+                let rest = m.rest_mode();
+                let mut z = vec![0.0; n];
+                m.place(t0, 0.0, &mut z);
+                Box::new(FrictionSim {
+                    model: m,
+                    z,
+                    modes: vec![rest; nm],
+                    x: 0.0,
+                    v_last: 0.0,
+                })
+            }
+        };
+        Ok((sim, shape))
+    }
+    match terms {
+        None => make(m, kind, mass_kg, step_s, t0),
+        Some(t) => make(WithTerms::new(m, t)?, kind, mass_kg, step_s, t0),
+    }
+}
 
 /// How many values a parameter of the list takes with `elements` elements.
 pub fn width(p: &Parameter, elements: usize) -> usize {

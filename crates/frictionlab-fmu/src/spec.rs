@@ -14,6 +14,8 @@
 //! p stiffness_n_per_m 1e4 7e3 5e3 3e3
 //! p stribeck 0.2 1.05 9.8e-4 0.78   # a curve: the exponential curve's F_C, F_S, V_S, shape
 //! p slip_law 0                  # a choice: its index
+//! t offset_n 0.1                # a term around the model (docs/models.md, "Terms")
+//! t map_cos_n 0.01 0.002        # the position map's coefficients, one per harmonic
 //! ```
 //! A parameter without a `p` line is left out of the model (an optional one) and is no variable of
 //! the FMU.
@@ -37,6 +39,8 @@ pub struct Spec {
     pub step_s: f64,
     /// `(name, values)` of every parameter given, in the file's order.
     pub params: Vec<(String, Vec<f64>)>,
+    /// `(name, values)` of every term given (none: the model without terms).
+    pub terms: Vec<(String, Vec<f64>)>,
 }
 
 impl Spec {
@@ -50,7 +54,7 @@ impl Spec {
             return Err("the configuration does not start with 'frictionlab-fmu 1'".into());
         }
         let (mut kind, mut model, mut elements, mut mass, mut step) = (None, None, 1usize, 1.0, 1e-4);
-        let mut params = Vec::new();
+        let (mut params, mut terms) = (Vec::new(), Vec::new());
         for line in lines {
             let mut w = line.split_whitespace();
             let key = w.next().unwrap_or("");
@@ -81,12 +85,12 @@ impl Spec {
                 }
                 "mass_kg" => mass = number(one()?)?,
                 "step_s" => step = number(one()?)?,
-                "p" => {
+                "p" | "t" => {
                     let (name, vals) = rest
                         .split_first()
                         .ok_or_else(|| format!("invalid configuration line {line:?}: a parameter needs a name"))?;
                     let vals = vals.iter().map(|s| number(s)).collect::<Result<Vec<_>, _>>()?;
-                    params.push((name.to_string(), vals));
+                    if key == "p" { &mut params } else { &mut terms }.push((name.to_string(), vals));
                 }
                 other => return Err(format!("invalid configuration line {line:?}: unknown key {other:?}")),
             }
@@ -98,6 +102,7 @@ impl Spec {
             mass_kg: mass,
             step_s: step,
             params,
+            terms,
         })
     }
 }
@@ -113,6 +118,11 @@ pub enum Role {
     Step,
     /// Value `offset` of the parameter `param` (an index into the model's parameter list).
     Param {
+        param: usize,
+        offset: usize,
+    },
+    /// Value `offset` of the term `param` (an index into the terms' parameter list).
+    Term {
         param: usize,
         offset: usize,
     },
@@ -261,6 +271,34 @@ pub fn variables(spec: &Spec, list: &[Parameter], states: &[String]) -> Result<V
                 Role::Param { param: pi, offset: k },
                 if unit == "1" { "" } else { unit },
                 &description,
+                Some(v),
+            );
+        }
+    }
+    for (pi, p) in frictionlab_core::friction::TERMS_PARAMETERS.iter().enumerate() {
+        let Some((_, vals)) = spec.terms.iter().find(|(n, _)| n == p.name) else {
+            continue;
+        };
+        if p.shape != ParameterShape::PerElement && vals.len() != 1 {
+            return Err(format!(
+                "invalid configuration: the term {} has {} values, expected 1",
+                p.name,
+                vals.len()
+            ));
+        }
+        for (k, &v) in vals.iter().enumerate() {
+            let name = match p.shape {
+                ParameterShape::PerElement => format!("terms.{}[{}]", p.name, k + 1),
+                _ => format!("terms.{}", p.name),
+            };
+            let unit = if p.unit == "1" { "" } else { p.unit };
+            push(
+                &mut vars,
+                name,
+                false,
+                Role::Term { param: pi, offset: k },
+                unit,
+                p.description,
                 Some(v),
             );
         }
@@ -423,7 +461,9 @@ mod tests {
 
     #[test]
     fn a_configuration_is_read_and_its_errors_named() {
-        let s = Spec::parse("frictionlab-fmu 1\nkind plant\nmodel gms\nelements 2\np alpha 0.5 0.5\n").unwrap();
+        let s = Spec::parse("frictionlab-fmu 1\nkind plant\nmodel gms\nelements 2\np alpha 0.5 0.5\nt offset_n -0.1\n")
+            .unwrap();
+        assert_eq!(s.terms, vec![("offset_n".to_string(), vec![-0.1])]);
         assert_eq!((s.kind, s.model.as_str(), s.elements), (Kind::Plant, "gms", 2));
         assert_eq!(s.params, vec![("alpha".to_string(), vec![0.5, 0.5])]);
         assert!(Spec::parse("kind plant").unwrap_err().contains("frictionlab-fmu 1"));
