@@ -264,3 +264,22 @@ def test_the_command_line_exports_and_refuses(binary, tmp_path, capsys):
     p.write_text('[friction]\nmodel = "gms"\n[friction.stribeck]\nkind = "polynomial"\ncoefficients = [0.9, -500.0]\n')
     assert main(["fmu", "--params", str(p), "--out", str(tmp_path / "t.fmu")]) == 2
     assert "only the exponential Stribeck curve" in capsys.readouterr().err
+
+
+def test_the_gms_integrator_options_are_parameters(binary, tmp_path):
+    """simulate's GMS options (the local Stribeck series, composed runs) as Boolean parameters: off,
+    the run agrees with the default one to round-off, as the integrator's own tests have it."""
+    plant = fl.Plant.paper()
+    path = fl.export_fmu(plant, out=tmp_path / "p.fmu")
+    md = fmpy.read_model_description(str(path))
+    opts = {v.name: v for v in md.modelVariables if v.type == "Boolean"}
+    assert set(opts) == {"gms.stribeck_series", "gms.composed_runs"}
+    assert all(v.start in (True, "true") for v in opts.values())
+    h, stop = 1e-3, 0.3
+    t = np.arange(0.0, stop + h / 2, h)
+    u = 1.2 * np.sin(2 * np.pi * 3 * t)
+    kw = dict(stop_time=stop, step_size=h, output_interval=h, input=_held_input(t, u, "u"), output=["x"])
+    on = fmpy.simulate_fmu(str(path), **kw)
+    off = fmpy.simulate_fmu(str(path), start_values={"gms.stribeck_series": False, "gms.composed_runs": False}, **kw)
+    d = np.max(np.abs(on["x"] - off["x"]))
+    assert 0.0 < d <= 1e-12, d  # different arithmetic, the same run

@@ -24,7 +24,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 pub mod sim;
 pub mod spec;
 
-use sim::{build, parameters_of, terms_of, width, Shape, Sim, Values};
+use sim::{build, parameters_of, terms_of, width, GmsOptions, Integration, Shape, Sim, Values};
 use spec::{model_description, variables, Kind, Role, Spec, Var};
 
 type Status = c_int;
@@ -113,7 +113,10 @@ fn prepare(text: &str) -> Result<Prepared, String> {
         &Values { list, values: &values },
         terms,
         spec.mass_kg,
-        spec.step_s,
+        Integration {
+            step_s: spec.step_s,
+            gms: GmsOptions::default(),
+        },
         0.0,
     )
     .map_err(|e| e.0)?;
@@ -177,6 +180,17 @@ impl Instance {
         let values = self.parameter_values();
         let terms = terms_of(&self.term_values()).map_err(|e| e.0)?;
         let (mass, step) = self.mass_and_step();
+        let option = |i: usize| {
+            self.vars
+                .iter()
+                .find(|v| v.role == Role::GmsOption(i))
+                .map(|v| self.values[v.value_reference as usize] != 0.0)
+        };
+        let defaults = GmsOptions::default();
+        let gms = GmsOptions {
+            stribeck_series: option(0).unwrap_or(defaults.stribeck_series),
+            composed_runs: option(1).unwrap_or(defaults.composed_runs),
+        };
         build(
             &self.spec.model,
             self.spec.kind,
@@ -186,7 +200,7 @@ impl Instance {
             },
             terms,
             mass,
-            step,
+            Integration { step_s: step, gms },
             self.t,
         )
         .map(|(sim, _)| sim)
@@ -220,6 +234,11 @@ impl Instance {
         if integer {
             return self.fail(&format!(
                 "invalid {name}: it is an Integer variable, set it with fmi2SetInteger"
+            ));
+        }
+        if role_is_boolean(role) {
+            return self.fail(&format!(
+                "invalid {name}: it is a Boolean variable, set it with fmi2SetBoolean"
             ));
         }
         match role {
@@ -300,6 +319,10 @@ impl Instance {
             }
         }
     }
+}
+
+fn role_is_boolean(r: Role) -> bool {
+    matches!(r, Role::GmsOption(_))
 }
 
 /// The configuration's model description, or why the configuration is not one: for the exporter
@@ -565,7 +588,7 @@ pub unsafe extern "C" fn fmi2GetReal(c: *mut c_void, vr: *const u32, n: usize, v
             return i.fail("fmi2GetReal: a null array");
         };
         for (k, &r) in vrs.iter().enumerate() {
-            let Some(v) = i.var(r) else {
+            let Some(v) = i.var(r).filter(|v| !v.integer && !v.boolean) else {
                 return i.fail(&format!(
                     "invalid value reference {r}: the FMU has no Real variable with it"
                 ));
@@ -600,13 +623,22 @@ pub unsafe extern "C" fn fmi2GetInteger(c: *mut c_void, vr: *const u32, n: usize
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetBoolean(c: *mut c_void, _vr: *const u32, n: usize, _value: *mut c_int) -> Status {
+pub unsafe extern "C" fn fmi2GetBoolean(c: *mut c_void, vr: *const u32, n: usize, value: *mut c_int) -> Status {
     with(c, |i| {
-        if n == 0 {
-            OK
-        } else {
-            i.fail("the FMU has no Boolean variables")
+        let Some((vrs, out)) = slices(vr, n, value) else {
+            return i.fail("fmi2GetBoolean: a null array");
+        };
+        for (k, &r) in vrs.iter().enumerate() {
+            match i.var(r) {
+                Some(v) if v.boolean => out[k] = (i.values[r as usize] != 0.0) as c_int,
+                _ => {
+                    return i.fail(&format!(
+                        "invalid value reference {r}: the FMU has no Boolean variable with it"
+                    ))
+                }
+            }
         }
+        OK
     })
 }
 
@@ -675,13 +707,26 @@ pub unsafe extern "C" fn fmi2SetInteger(c: *mut c_void, vr: *const u32, n: usize
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetBoolean(c: *mut c_void, _vr: *const u32, n: usize, _value: *const c_int) -> Status {
+pub unsafe extern "C" fn fmi2SetBoolean(c: *mut c_void, vr: *const u32, n: usize, value: *const c_int) -> Status {
     with(c, |i| {
-        if n == 0 {
-            OK
-        } else {
-            i.fail("the FMU has no Boolean variables")
+        let Some((vrs, vals)) = slices(vr, n, value as *mut c_int) else {
+            return i.fail("fmi2SetBoolean: a null array");
+        };
+        for (&r, &v) in vrs.iter().zip(vals.iter()) {
+            let Some(var) = i.var(r).filter(|v| v.boolean) else {
+                return i.fail(&format!(
+                    "invalid value reference {r}: the FMU has no Boolean variable with it"
+                ));
+            };
+            let name = var.name.clone();
+            if matches!(i.phase, Phase::Stepping | Phase::Terminated) {
+                return i.fail(&format!(
+                    "invalid {name}: a parameter of fixed variability cannot be set after initialisation"
+                ));
+            }
+            i.values[r as usize] = if v != 0 { 1.0 } else { 0.0 };
         }
+        OK
     })
 }
 

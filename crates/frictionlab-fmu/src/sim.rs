@@ -12,6 +12,7 @@ use frictionlab_core::friction::{
 use frictionlab_core::stribeck::{ExponentialStribeck, Stribeck};
 use frictionlab_core::ParamError;
 use frictionlab_sim::integrate::{Simulate, Stepper, StepperOptions, SwitchHandling};
+pub use frictionlab_sim::GmsOptions;
 use frictionlab_sim::{Plant, PlantState};
 
 use crate::spec::Kind;
@@ -98,19 +99,33 @@ impl ParameterSource for Values<'_> {
     }
 }
 
+/// How the plant is integrated inside a communication step: `simulate`'s step and its GMS options.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Integration {
+    pub step_s: f64,
+    pub gms: GmsOptions,
+}
+
 /// The plant: the mass under the model's friction, integrated by the model's stepper.
 struct PlantSim<F: Simulate> {
     plant: Plant<F>,
     state: PlantState<F::Mode>,
     integ: F::Stepper,
-    step_s: f64,
+    integration: Integration,
 }
 
-fn stepper<F: Simulate>(plant: &Plant<F>, state: &mut PlantState<F::Mode>, step_s: f64) -> Result<F::Stepper, Failure> {
-    let mut integ = F::Stepper::for_plant(plant, step_s, SwitchHandling::Locate).map_err(|e| Failure(e.to_string()))?;
-    // the options `simulate` runs with (RunOptions' defaults), the states synced after every step
+fn stepper<F: Simulate>(
+    plant: &Plant<F>,
+    state: &mut PlantState<F::Mode>,
+    integration: Integration,
+) -> Result<F::Stepper, Failure> {
+    let mut integ =
+        F::Stepper::for_plant(plant, integration.step_s, SwitchHandling::Locate).map_err(|e| Failure(e.to_string()))?;
+    // the options `simulate` runs with (RunOptions' defaults but the GMS ones given), the states
+    // synced after every step
     integ.configure(&StepperOptions {
         defer_states: true,
+        gms: integration.gms,
         ..StepperOptions::default()
     });
     integ.settle_modes(plant, state);
@@ -121,7 +136,8 @@ impl<F: Simulate + 'static> PlantSim<F>
 where
     F::Mode: 'static,
 {
-    fn new(friction: F, mass_kg: f64, step_s: f64, t0: f64) -> Result<Self, Failure> {
+    fn new(friction: F, mass_kg: f64, integration: Integration, t0: f64) -> Result<Self, Failure> {
+        let step_s = integration.step_s;
         if !(step_s > 0.0 && step_s.is_finite()) {
             return Err(Failure(format!(
                 "invalid step_s = {step_s}: it must be a finite number > 0"
@@ -132,12 +148,12 @@ where
         // the states that follow the position and the time (the terms') start where the run does
         let x0 = state.x();
         plant.friction().place(t0, x0, &mut state.y[2..]);
-        let integ = stepper(&plant, &mut state, step_s)?;
+        let integ = stepper(&plant, &mut state, integration)?;
         Ok(Self {
             plant,
             state,
             integ,
-            step_s,
+            integration,
         })
     }
 }
@@ -169,7 +185,7 @@ where
             .downcast_ref::<PlantState<F::Mode>>()
             .ok_or_else(|| Failure("the FMU state is not one of this instance".into()))?;
         self.state = s.clone();
-        self.integ = stepper(&self.plant, &mut self.state, self.step_s)?;
+        self.integ = stepper(&self.plant, &mut self.state, self.integration)?;
         Ok(())
     }
 }
@@ -269,13 +285,13 @@ macro_rules! registry {
             values: &Values,
             terms: Option<Terms>,
             mass_kg: f64,
-            step_s: f64,
+            integration: Integration,
             t0: f64,
         ) -> Result<(Box<dyn Sim>, Shape), Failure> {
             match model {
                 $($k => {
                     let m = <$t as FromParameters<Values>>::from_parameters(values)?;
-                    simulation(m, kind, terms, mass_kg, step_s, t0)
+                    simulation(m, kind, terms, mass_kg, integration, t0)
                 })*
                 other => Err(Failure(format!("invalid model {other:?}: the registry has {}",
                     [$($k),*].join(", ")))),
@@ -335,7 +351,7 @@ fn simulation<F: Simulate + core::fmt::Debug + 'static>(
     kind: Kind,
     terms: Option<Terms>,
     mass_kg: f64,
-    step_s: f64,
+    integration: Integration,
     t0: f64,
 ) -> Result<(Box<dyn Sim>, Shape), Failure>
 where
@@ -345,7 +361,7 @@ where
         m: G,
         kind: Kind,
         mass_kg: f64,
-        step_s: f64,
+        integration: Integration,
         t0: f64,
     ) -> Result<(Box<dyn Sim>, Shape), Failure>
     where
@@ -353,7 +369,7 @@ where
     {
         let shape = shape_of(&m);
         let sim: Box<dyn Sim> = match kind {
-            Kind::Plant => Box::new(PlantSim::new(m, mass_kg, step_s, t0)?),
+            Kind::Plant => Box::new(PlantSim::new(m, mass_kg, integration, t0)?),
             Kind::Friction => {
                 let (n, nm) = (m.states(), m.modes());
                 let rest = m.rest_mode();
@@ -371,8 +387,8 @@ where
         Ok((sim, shape))
     }
     match terms {
-        None => make(m, kind, mass_kg, step_s, t0),
-        Some(t) => make(WithTerms::new(m, t)?, kind, mass_kg, step_s, t0),
+        None => make(m, kind, mass_kg, integration, t0),
+        Some(t) => make(WithTerms::new(m, t)?, kind, mass_kg, integration, t0),
     }
 }
 

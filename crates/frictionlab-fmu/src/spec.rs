@@ -126,7 +126,21 @@ pub enum Role {
         param: usize,
         offset: usize,
     },
+    /// One of the GMS integrator's options (a Boolean): 0 the Stribeck series, 1 composed runs.
+    GmsOption(usize),
 }
+
+/// The GMS integrator's options a plant FMU of a GMS model offers, as `simulate` has them.
+pub const GMS_OPTIONS: [(&str, &str); 2] = [
+    (
+        "gms.stribeck_series",
+        "take 1/s from a local series where it is as accurate (simulate's default: on)",
+    ),
+    (
+        "gms.composed_runs",
+        "run reduced steps with the blocks composed at the end of each run (default: on)",
+    ),
+];
 
 /// One variable of the FMU.
 #[derive(Debug, Clone, PartialEq)]
@@ -134,6 +148,7 @@ pub struct Var {
     pub name: String,
     pub value_reference: u32,
     pub integer: bool,
+    pub boolean: bool,
     pub role: Role,
     pub unit: String,
     pub description: String,
@@ -171,6 +186,7 @@ pub fn variables(spec: &Spec, list: &[Parameter], states: &[String]) -> Result<V
     let mut vr = 0u32;
     let mut push = |vars: &mut Vec<Var>, name: String, integer, role, unit: &str, description: &str, start| {
         vars.push(Var {
+            boolean: matches!(role, Role::GmsOption(_)),
             name,
             value_reference: vr,
             integer,
@@ -228,6 +244,11 @@ pub fn variables(spec: &Spec, list: &[Parameter], states: &[String]) -> Result<V
             "the integrator's largest step inside a communication step",
             Some(spec.step_s),
         );
+    }
+    if spec.kind == Kind::Plant && spec.model == "gms" {
+        for (i, (name, d)) in GMS_OPTIONS.iter().enumerate() {
+            push(&mut vars, name.to_string(), false, Role::GmsOption(i), "", d, Some(1.0));
+        }
     }
     for (pi, p) in list.iter().enumerate() {
         let Some((_, vals)) = spec.params.iter().find(|(n, _)| n == p.name) else {
@@ -396,7 +417,7 @@ pub fn model_description(spec: &Spec, text: &str, vars: &[Var], feedthrough: boo
             escape(&v.name),
             v.value_reference,
             escape(&v.description),
-            if v.integer { "fixed" } else { variability },
+            if v.integer || v.boolean { "fixed" } else { variability },
             initial.map(|s| format!(" initial=\"{s}\"")).unwrap_or_default(),
         ));
         let start = v.start.map(|s| {
@@ -409,7 +430,10 @@ pub fn model_description(spec: &Spec, text: &str, vars: &[Var], feedthrough: boo
                 }
             )
         });
-        if v.integer {
+        if v.boolean {
+            let on = if v.start.unwrap_or(0.0) != 0.0 { "true" } else { "false" };
+            x.push_str(&format!("      <Boolean start=\"{on}\"/>\n"));
+        } else if v.integer {
             x.push_str(&format!("      <Integer{}/>\n", start.unwrap_or_default()));
         } else {
             let unit = if v.unit.is_empty() {
