@@ -9,6 +9,10 @@ if command -v rustup >/dev/null 2>&1 && ! rustup target list --installed | grep 
     echo "==> rustup target add $BARE_METAL_TARGET (the drive build)"
     rustup target add "$BARE_METAL_TARGET" || echo "==> could not add $BARE_METAL_TARGET; the bare-metal build will be skipped (README)"
 fi
+if command -v rustup >/dev/null 2>&1 && ! rustup component list --installed 2>/dev/null | grep -q "^llvm-tools"; then
+    echo "==> rustup component add llvm-tools (llvm-objdump: the single-precision steps' disassembly check)"
+    rustup component add llvm-tools || echo "==> could not add llvm-tools; tests/test_cortex_m.py will be skipped (README)"
+fi
 echo "==> cargo test --workspace"
 cargo test --workspace --locked
 echo "==> cargo build -p frictionlab-core --no-default-features (the core builds without std)"

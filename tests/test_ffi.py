@@ -181,3 +181,60 @@ def test_the_c_baselines_refuse_bad_gains(library, tmp_path):
         p = subprocess.run([str(exe), *args], input="t,x,v,x_ref,v_ref,a_ref\n", capture_output=True, text=True,
                            timeout=60)
         assert p.returncode == 1 and "init:" in p.stderr, (args, p.stderr)
+
+
+def _replay_single(library, tmp_path, r, args):
+    stream = np.column_stack([r.time, r.x_measured, r.v_measured, r.x_ref, r.v_ref, r.a_ref])
+    csv = tmp_path / "stream.csv"
+    np.savetxt(csv, stream, delimiter=",", header="t,x,v,x_ref,v_ref,a_ref", comments="", fmt="%.17g")
+    with csv.open() as fh:
+        p = subprocess.run([str(build(library, "replay_single", tmp_path)), *[str(a) for a in args]], stdin=fh,
+                           capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    return np.array([float.fromhex(v) for v in p.stdout.split()]), p.stderr
+
+
+def _pid_f32(r, kp, ki, kd, ts):
+    """The PID in numpy float32, operation by operation as the core's PidF32 (IEEE single, no fused
+    multiply-add): the bits the C ABI must give."""
+    f = np.float32
+    kp, ki, kd, ts = f(kp), f(ki), f(kd), f(ts)
+    integral, out = f(0.0), []
+    for k in range(len(r.time)):
+        x, v = f(r.x_measured[k]), f(r.v_measured[k])
+        e = f(r.x_ref[k]) - x
+        de = f(r.v_ref[k]) - v
+        integral = f(integral + f(e * ts))
+        p, i, d = f(kp * e), f(ki * integral), f(kd * de)
+        out.append(f(f(p + i) + d))
+    return np.array(out, dtype=np.float32)
+
+
+def test_the_single_precision_pid_is_ieee_single_to_the_bit(library, tmp_path):
+    r = fl.track(fl.Plant.paper(), fl.PID.paper_pid(), fl.Triangle(), t_end_s=1.0,
+                 sensing=fl.Sensing(encoder_resolution_m=1e-8, velocity="difference"))
+    u, err = _replay_single(library, tmp_path, r, ["pid", 1e-4, 4e4, 4e5, 200.0])
+    want = _pid_f32(r, 4e4, 4e5, 200.0, 1e-4)
+    assert np.array_equal(u.astype(np.float32).view(np.uint32), want.view(np.uint32))
+    # and it is the f64 PID to f32's rounding of the positions
+    assert np.max(np.abs(u - r.u_command)) <= 2e-4 * np.abs(r.u_command).max()
+    assert "nan: -6, last status -6" in err and "null: -1" in err
+
+
+@pytest.mark.parametrize("kind, args, rel", [
+    ("dob", [4e4, 200.0, 1.0, 3000.0, 1], 3e-4),  # measured 1.1e-4: the observer state's f32 rounding
+    ("feedforward", [4e4, 200.0, 1.0, 0.2, 1.05, 9.8e-4, 0.78, 0.0, 1e-5], 1e-4),
+    ("adaptive", [], 1e-3),
+])
+def test_the_single_precision_controllers_are_their_f64_laws(library, tmp_path, kind, args, rel):
+    plant = fl.Plant.paper()
+    ctrl = {"dob": fl.DOB.for_plant(plant, cutoff_rad_per_s=3000.0),
+            "feedforward": fl.FrictionFeedforward.from_plant(plant),
+            "adaptive": fl.AdaptiveGMS.paper()}[kind]
+    r = fl.track(plant, ctrl, fl.Triangle(), t_end_s=1.0, sensing=fl.Sensing(encoder_resolution_m=1e-8,
+                                                                             velocity="difference"))
+    u, err = _replay_single(library, tmp_path, r, [kind, 1e-4, *args])
+    assert len(u) == len(r.u_command)
+    # replayed open loop on the f64 run's measurements: the force to f32's rounding
+    assert np.max(np.abs(u - r.u_command)) <= rel * np.abs(r.u_command).max(), np.max(np.abs(u - r.u_command))
+    assert "nan: -6" in err

@@ -150,10 +150,16 @@ pub trait Real:
     fn sqrt(self) -> Self;
     fn tanh(self) -> Self;
     fn is_finite(self) -> bool;
+    /// A small whole number (a direction, -1, 0 or 1) in this type, without going through `f64`.
+    fn of_i8(x: i8) -> Self;
     const INFINITY: Self;
 }
 
 impl Real for f64 {
+    #[inline(always)]
+    fn of_i8(x: i8) -> f64 {
+        x as f64
+    }
     const ZERO: f64 = 0.0;
     const ONE: f64 = 1.0;
     const INFINITY: f64 = f64::INFINITY;
@@ -200,6 +206,10 @@ impl Real for f64 {
 }
 
 impl Real for f32 {
+    #[inline(always)]
+    fn of_i8(x: i8) -> f32 {
+        x as f32
+    }
     const ZERO: f32 = 0.0;
     const ONE: f32 = 1.0;
     const INFINITY: f32 = f32::INFINITY;

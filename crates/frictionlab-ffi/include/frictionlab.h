@@ -211,6 +211,24 @@ typedef struct {
   uint32_t required;
 } FlParameterInfo;
 
+/*
+ What the drive measures at sample `sample` (its time `sample · T_s`), in single precision.
+ */
+typedef struct {
+  uint32_t sample;
+  float x_m;
+  float v_m_per_s;
+} FlMeasurementF32;
+
+/*
+ The desired motion at a sample, in single precision.
+ */
+typedef struct {
+  float x_m;
+  float v_m_per_s;
+  float a_m_per_s2;
+} FlSetpointF32;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -464,6 +482,139 @@ double fl_pid_step(void *mem, const FlMeasurement *m, const FlSetpoint *r);
  One sample, the force into `*u_out` (the last finite one on an error), the status returned.
  */
 int fl_pid_step_checked(void *mem, const FlMeasurement *m, const FlSetpoint *r, double *u_out);
+
+/*
+ Bytes of state a single-precision PID instance needs (16-byte aligned).
+ */
+size_t fl_pid_sp_size(void);
+
+/*
+ One sample of the single-precision PID: the force in newtons (the last finite one on an
+ error, with the status in `fl_last_status`).
+ */
+float fl_pid_sp_step(void *mem, const FlMeasurementF32 *m, const FlSetpointF32 *r);
+
+/*
+ One sample of the single-precision PID, the force into `*u_out` (the last finite one on an
+ error), the status returned.
+ */
+int fl_pid_sp_step_checked(void *mem,
+                           const FlMeasurementF32 *m,
+                           const FlSetpointF32 *r,
+                           float *u_out);
+
+/*
+ Bytes of state a single-precision disturbance observer instance needs (16-byte aligned).
+ */
+size_t fl_dob_sp_size(void);
+
+/*
+ One sample of the single-precision disturbance observer: the force in newtons (the last finite one on an
+ error, with the status in `fl_last_status`).
+ */
+float fl_dob_sp_step(void *mem,
+                     const FlMeasurementF32 *m,
+                     const FlSetpointF32 *r);
+
+/*
+ One sample of the single-precision disturbance observer, the force into `*u_out` (the last finite one on an
+ error), the status returned.
+ */
+int fl_dob_sp_step_checked(void *mem,
+                           const FlMeasurementF32 *m,
+                           const FlSetpointF32 *r,
+                           float *u_out);
+
+/*
+ Bytes of state a single-precision friction feed-forward instance needs (16-byte aligned).
+ */
+size_t fl_feedforward_sp_size(void);
+
+/*
+ One sample of the single-precision friction feed-forward: the force in newtons (the last finite one on an
+ error, with the status in `fl_last_status`).
+ */
+float fl_feedforward_sp_step(void *mem,
+                             const FlMeasurementF32 *m,
+                             const FlSetpointF32 *r);
+
+/*
+ One sample of the single-precision friction feed-forward, the force into `*u_out` (the last finite one on an
+ error), the status returned.
+ */
+int fl_feedforward_sp_step_checked(void *mem,
+                                   const FlMeasurementF32 *m,
+                                   const FlSetpointF32 *r,
+                                   float *u_out);
+
+/*
+ Bytes of state a single-precision adaptive GMS compensator instance needs (16-byte aligned).
+ */
+size_t fl_adaptive_gms_sp_size(void);
+
+/*
+ One sample of the single-precision adaptive GMS compensator: the force in newtons (the last finite one on an
+ error, with the status in `fl_last_status`).
+ */
+float fl_adaptive_gms_sp_step(void *mem,
+                              const FlMeasurementF32 *m,
+                              const FlSetpointF32 *r);
+
+/*
+ One sample of the single-precision adaptive GMS compensator, the force into `*u_out` (the last finite one on an
+ error), the status returned.
+ */
+int fl_adaptive_gms_sp_step_checked(void *mem,
+                                    const FlMeasurementF32 *m,
+                                    const FlSetpointF32 *r,
+                                    float *u_out);
+
+/*
+ The PID `u = kp e + ki ∫e + kd ė` in single precision, sampled every `sample_s`.
+ */
+int fl_pid_sp_init(void *mem, size_t len, float kp, float ki, float kd, float sample_s);
+
+/*
+ The disturbance observer (`fl_dob_init`'s law) in single precision, discretised for `sample_s`.
+ */
+int fl_dob_sp_init(void *mem,
+                   size_t len,
+                   float kp,
+                   float kd,
+                   float mass_kg,
+                   float cutoff_rad_per_s,
+                   int order,
+                   float sample_s);
+
+/*
+ The friction feed-forward (`fl_feedforward_init`'s law) in single precision.
+ */
+int fl_feedforward_sp_init(void *mem,
+                           size_t len,
+                           float kp,
+                           float kd,
+                           float mass_kg,
+                           float coulomb_n,
+                           float static_n,
+                           float stribeck_velocity_m_per_s,
+                           float shape,
+                           float viscous_n_s_per_m,
+                           float band_m_per_s,
+                           float sample_s);
+
+/*
+ The adaptive GMS compensator in single precision end to end, with the design `design` (as
+ `fl_adaptive_gms_f32_init`'s), sampled every `sample_s`.
+ */
+int fl_adaptive_gms_sp_init(void *mem,
+                            size_t len,
+                            const FlAdaptiveGmsDesign *design,
+                            float sample_s);
+
+/*
+ The adaptive GMS compensator in single precision with the paper's design.
+ */
+int fl_adaptive_gms_sp_init_paper(void *mem, size_t len, float sample_s);
 
 #ifdef __cplusplus
 }  // extern "C"

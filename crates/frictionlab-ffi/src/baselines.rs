@@ -21,6 +21,7 @@ pub extern "C" fn fl_dob_size() -> usize {
 /// for `sample_s`; the observer's `u` is its own last command. Invalid: a gain < 0, a mass or a cut-off
 /// ≤ 0, an order not 1 or 2, or `cutoff_rad_per_s * sample_s` not below π.
 #[no_mangle]
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN must fail the check too
 pub unsafe extern "C" fn fl_dob_init(
     mem: *mut c_void,
     len: usize,

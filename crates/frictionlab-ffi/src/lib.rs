@@ -34,10 +34,12 @@ mod adaptive;
 mod baselines;
 mod model_based;
 mod pid;
+mod single;
 pub use adaptive::*;
 pub use baselines::*;
 pub use model_based::*;
 pub use pid::*;
+pub use single::*;
 
 #[cfg(all(target_os = "none", feature = "panic-handler"))]
 #[panic_handler]
@@ -336,9 +338,19 @@ pub unsafe extern "C" fn fl_last_status(mem: *const c_void) -> c_int {
         return FlStatus::Misaligned as c_int;
     }
     let head = &*(mem as *const Header);
-    match head.magic {
-        Pid::MAGIC | AdaptiveGms::MAGIC | AdaptiveGmsF32::MAGIC | AnyModelBased::MAGIC => head.status,
-        _ => FlStatus::NotInitialised as c_int,
+    let known = [
+        Pid::MAGIC,
+        AdaptiveGms::MAGIC,
+        <AdaptiveGmsF32 as Kind>::MAGIC,
+        AnyModelBased::MAGIC,
+        <frictionlab_core::control::Dob as Kind>::MAGIC,
+        <frictionlab_core::control::FrictionFeedforward<ExponentialStribeck> as Kind>::MAGIC,
+    ];
+    // the single-precision instances' header starts as this one: the tag, then the status
+    if known.contains(&head.magic) || single::MAGICS_F32.contains(&head.magic) {
+        head.status
+    } else {
+        FlStatus::NotInitialised as c_int
     }
 }
 

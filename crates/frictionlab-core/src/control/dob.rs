@@ -169,6 +169,10 @@ impl Dob {
             observer: DisturbanceObserver::new(mass_kg, cutoff_rad_per_s, order)?,
         })
     }
+    /// `(k_P, k_D)`.
+    pub fn gains(&self) -> (f64, f64) {
+        (self.kp, self.kd)
+    }
     /// The observer alone.
     pub fn observer(&self) -> &DisturbanceObserver {
         &self.observer

@@ -53,6 +53,18 @@ impl<C: StribeckCurve> FrictionFeedforward<C> {
         })
     }
 
+    /// `(k_P, k_D, m_n, the curve, σ₂, δ)`.
+    pub fn parts(&self) -> (f64, f64, f64, &C, f64, f64) {
+        (
+            self.kp,
+            self.kd,
+            self.mass_kg,
+            &self.curve,
+            self.viscous_n_s_per_m,
+            self.band_m_per_s,
+        )
+    }
+
     /// `F̂(v)`, the feed-forward's friction at the velocity `v`.
     #[inline]
     pub fn friction(&self, v: f64) -> f64 {

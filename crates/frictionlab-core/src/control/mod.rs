@@ -34,6 +34,7 @@ pub mod friedland_park;
 pub mod lugre_observer;
 pub mod model_based;
 pub mod pid;
+pub mod single;
 
 pub use adaptive_gms::{
     AdaptiveGms, AdaptiveGmsDesign, AdaptiveGmsF32, AdaptiveGmsParams, AdaptiveGmsState, AdaptiveGmsStateOf,
@@ -45,6 +46,7 @@ pub use friedland_park::{FriedlandPark, FriedlandParkState};
 pub use lugre_observer::{LuGreObserver, LuGreObserverParams, LuGreObserverState};
 pub use model_based::{FrictionDrive, ModelBased, ModelBasedParams, ModelBasedState, MAX_MODEL_STATES};
 pub use pid::{Pid, PidState};
+pub use single::{ControllerF32, DobF32, DobF32State, FeedforwardF32, MeasurementF32, PidF32, SetpointF32};
 
 /// What the controller measures at a sample: what a drive has, and nothing a simulation alone
 /// knows (the true friction lives in the simulation layer).

@@ -57,6 +57,16 @@ impl Pid {
             ..self
         }
     }
+    /// `(k_P, k_I, k_D, the integral's limit, whether the derivative is on the measurement)`.
+    pub fn parts(&self) -> (f64, f64, f64, Option<f64>, bool) {
+        (
+            self.kp,
+            self.ki,
+            self.kd,
+            self.integral_limit_n,
+            self.derivative_on_measurement,
+        )
+    }
     /// Eq. (49): k_P = 4e4, k_D = 200.
     pub fn paper_pd() -> Self {
         Self {

@@ -149,17 +149,11 @@ impl<T: Real> Law<T> {
 
     /// Dispatches on the polynomial order: it is fixed at compile time in the body, so its vectors
     /// live in registers. `defer`: leave the adaptation laws pending ([`Controller::step_deferred`]).
+    /// Everything in `T`: the `f64` interface converts at the boundary ([`Sample::of`]), the
+    /// single-precision one hands `f32`s straight in (`control::single`).
     #[inline(always)]
-    pub(super) fn step(
-        &self,
-        s: &mut AdaptiveGmsStateOf<T>,
-        m: &Measurement,
-        r: &Setpoint,
-        dt: f64,
-        terms: &mut [f64],
-        defer: bool,
-    ) -> f64 {
-        crate::with_order!(self.order, NO => self.step_order::<NO>(s, m, r, dt, terms, defer))
+    pub(crate) fn step(&self, s: &mut AdaptiveGmsStateOf<T>, q: &Sample<T>, terms: &mut [T; 4], defer: bool) -> T {
+        crate::with_order!(self.order, NO => self.step_order::<NO>(s, q, terms, defer))
     }
 
     /// Applies the adaptation laws left pending by a deferred step, if any.
@@ -175,20 +169,16 @@ impl<T: Real> Law<T> {
     fn step_order<const NO: usize>(
         &self,
         s: &mut AdaptiveGmsStateOf<T>,
-        m: &Measurement,
-        r: &Setpoint,
-        dt: f64,
-        terms: &mut [f64],
+        q: &Sample<T>,
+        terms: &mut [T; 4],
         defer: bool,
-    ) -> f64 {
+    ) -> T {
         // the last sample's laws first, if a deferred step left them
         if let Some(p) = s.pending.take() {
             self.adapt::<NO>(s, &p);
         }
         let n_b = self.blocks;
-        let dt = T::of(dt);
-        let v = T::of(m.v_m_per_s);
-        let x = T::of(m.x_m);
+        let (dt, v, x) = (q.dt, q.v_m_per_s, q.x_m);
         if !s.started {
             s.x_prev_m = x;
             s.started = true;
@@ -212,8 +202,8 @@ impl<T: Real> Law<T> {
         };
 
         // errors (18)-(19); the laws below need only these and the regressor
-        let e1 = T::of(r.x_m) - x;
-        let de1 = T::of(r.v_m_per_s) - v;
+        let e1 = q.x_ref_m - x;
+        let de1 = q.v_ref_m_per_s - v;
         let e2 = de1 + self.kappa * e1;
         // σ-modified law (30) for the slip parameters, forward Euler over one sample:
         // θ̂_i += dt Γ (ω_i e₂ − σ_θ θ̂_i) is, in Γ's eigenbasis, ψ_i ← (1 − dt σ_θ Λ) ψ_i ± dt e₂ Λ Qᵀ[1, w, …]:
@@ -227,7 +217,7 @@ impl<T: Real> Law<T> {
         let mut friction = T::ZERO;
         for i in 0..n_b {
             let d = s.slip_direction[i];
-            if d != 0 && T::of(d as f64) * v <= T::ZERO {
+            if d != 0 && T::of_i8(d) * v <= T::ZERO {
                 // velocity through zero: re-stick, keeping the estimated force
                 s.slip_direction[i] = 0;
                 match self.stick_regressor {
@@ -260,34 +250,31 @@ impl<T: Real> Law<T> {
             } else {
                 // safeguard: an estimated slip force never pushes along the motion (a learned
                 // polynomial may dip below zero on Ω; uncorrected, that runs the loop away)
-                T::of(s.slip_direction[i] as f64) * slip_force.max(T::ZERO)
+                T::of_i8(s.slip_direction[i]) * slip_force.max(T::ZERO)
             };
             s.block_force_n[i] = f_i;
             friction += f_i;
         }
 
         // control law (20) with the robust term (25)
-        let lambda = s.delta_n * self.eta_delta * (self.robust_gain_at(T::of(m.t_s), s, dt) * e2).tanh();
-        let ff = s.mass_kg * (T::of(r.a_m_per_s2) + self.kappa * de1);
+        let lambda = s.delta_n * self.eta_delta * (self.robust_gain_at(q.t_s, s, dt) * e2).tanh();
+        let ff = s.mass_kg * (q.a_ref_m_per_s2 + self.kappa * de1);
         let fb = self.kappa * e2 + e1;
         let u = ff + fb + friction + lambda;
-        terms[0] = ff.to_f64();
-        terms[1] = fb.to_f64();
-        terms[2] = friction.to_f64();
-        terms[3] = lambda.to_f64();
+        *terms = [ff, fb, friction, lambda];
 
         if !(u.abs() <= self.u_max) {
             // the actuator clips this command: the error it leaves is the missing force's, not the
             // estimates', and learning from it winds them up; the laws pause (a NaN u falls through
             // to the laws and is caught as non-finite)
             if u.is_finite() {
-                return u.to_f64();
+                return u;
             }
         }
         let pending = PendingUpdate {
             dt,
             e2,
-            accel: T::of(r.a_m_per_s2) + self.kappa * de1,
+            accel: q.a_ref_m_per_s2 + self.kappa * de1,
             gain_w,
         };
         if defer {
@@ -295,7 +282,7 @@ impl<T: Real> Law<T> {
         } else {
             self.adapt::<NO>(s, &pending);
         }
-        u.to_f64()
+        u
     }
 
     /// The adaptation laws (29)–(31) of one sample, from what that sample's step left in `p`.
@@ -316,7 +303,7 @@ impl<T: Real> Law<T> {
             let w_stick = if d == 0 { s.deflection_m[i] } else { T::ZERO };
             s.stiffness_n_per_m[i] = k_keep * s.stiffness_n_per_m[i] + k_gain * w_stick * e2;
             s.stiffness_n_per_m[i] = s.stiffness_n_per_m[i].clamp(T::ZERO, self.stiffness_max);
-            let sign = T::of(d as f64);
+            let sign = T::of_i8(d);
             let psi = &mut s.psi[i];
             let mut norm2 = T::ZERO;
             for l in 0..NO {
@@ -371,6 +358,35 @@ impl<T: Real> Law<T> {
     }
 }
 
+/// One sample's inputs in the law's float type: the time (for the robust gain's ramp), the measured
+/// position and velocity, the setpoint, the sample period.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample<T> {
+    pub t_s: T,
+    pub x_m: T,
+    pub v_m_per_s: T,
+    pub x_ref_m: T,
+    pub v_ref_m_per_s: T,
+    pub a_ref_m_per_s2: T,
+    pub dt: T,
+}
+
+impl<T: Real> Sample<T> {
+    /// The `f64` interface's sample, converted.
+    #[inline(always)]
+    pub fn of(m: &Measurement, r: &Setpoint, dt: f64) -> Self {
+        Self {
+            t_s: T::of(m.t_s),
+            x_m: T::of(m.x_m),
+            v_m_per_s: T::of(m.v_m_per_s),
+            x_ref_m: T::of(r.x_m),
+            v_ref_m_per_s: T::of(r.v_m_per_s),
+            a_ref_m_per_s2: T::of(r.a_m_per_s2),
+            dt: T::of(dt),
+        }
+    }
+}
+
 /// The `Controller` of a compensator over its law in float type `T`: the same four methods for both.
 macro_rules! controller_over_law {
     ($ty:ty, $t:ty) => {
@@ -387,7 +403,12 @@ macro_rules! controller_over_law {
 
             #[inline(always)]
             fn step(&self, s: &mut Self::State, m: &Measurement, r: &Setpoint, dt: f64, terms: &mut [f64]) -> f64 {
-                self.law.step(s, m, r, dt, terms, false)
+                let mut t = [<$t>::ZERO; 4];
+                let u = self.law.step(s, &Sample::of(m, r, dt), &mut t, false);
+                for (o, v) in terms.iter_mut().zip(t) {
+                    *o = v.to_f64();
+                }
+                u.to_f64()
             }
 
             #[inline(always)]
@@ -399,7 +420,12 @@ macro_rules! controller_over_law {
                 dt: f64,
                 terms: &mut [f64],
             ) -> f64 {
-                self.law.step(s, m, r, dt, terms, true)
+                let mut t = [<$t>::ZERO; 4];
+                let u = self.law.step(s, &Sample::of(m, r, dt), &mut t, true);
+                for (o, v) in terms.iter_mut().zip(t) {
+                    *o = v.to_f64();
+                }
+                u.to_f64()
             }
 
             #[inline(always)]
@@ -447,5 +473,10 @@ impl AdaptiveGmsF32 {
 impl AdaptiveGmsF32 {
     fn initial_psi(&self) -> [f64; MAX_ORDER] {
         self.psi0
+    }
+    /// One sample of the single-precision law on `f32` inputs (what `control::single` steps).
+    #[inline(always)]
+    pub(crate) fn step_sample(&self, s: &mut AdaptiveGmsStateOf<f32>, q: &Sample<f32>, terms: &mut [f32; 4]) -> f32 {
+        self.law.step(s, q, terms, false)
     }
 }

@@ -80,7 +80,7 @@ macro_rules! with_order {
 }
 
 mod design;
-mod law;
+pub(crate) mod law;
 mod linalg;
 mod params;
 #[cfg(test)]

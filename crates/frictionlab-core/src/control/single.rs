@@ -1,0 +1,370 @@
+//! The controllers in single precision end to end, for a drive whose FPU has no double precision
+//! (a Cortex-M4F): [`ControllerF32`], the twin of [`Controller`](super::Controller) whose every
+//! per-sample quantity is an `f32`, and whose time is a sample counter (an `f32` time loses a 20 kHz
+//! sample after minutes). A step's call graph holds no double-precision arithmetic (checked from
+//! the disassembly of the thumbv7em build, `tests/test_cortex_m.py`); the gains and the discretised
+//! constants are derived in `f64` once, when the controller is made.
+//!
+//! * [`PidF32`] (from a [`Pid`]), [`DobF32`] (a [`Dob`] at a sample period), [`FeedforwardF32`] (a
+//!   [`FrictionFeedforward`] over the exponential Stribeck curve, evaluated in `f32` with `libm`'s
+//!   `expf`/`logf`), and the adaptive compensator's single-precision law ([`AdaptiveGmsF32`]).
+//! * Their laws are the `f64` ones term for term; the results differ by the rounding of `f32`.
+
+use super::adaptive_gms::law::Sample;
+use super::{AdaptiveGmsF32, Controller, Dob, DobOrder, FrictionFeedforward, Pid};
+use crate::stribeck::ExponentialStribeck;
+
+/// What a single-precision controller measures at sample `sample` (its time `sample · T_s`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MeasurementF32 {
+    pub sample: u32,
+    pub x_m: f32,
+    pub v_m_per_s: f32,
+}
+
+/// The desired motion at a sample, in single precision.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SetpointF32 {
+    pub x_m: f32,
+    pub v_m_per_s: f32,
+    pub a_m_per_s2: f32,
+}
+
+/// A sampled controller in single precision (the twin of [`Controller`]).
+pub trait ControllerF32 {
+    type State: Clone;
+    fn initial_state(&self) -> Self::State;
+    /// One sample at the sample period `dt_s`: the force \[N\], the terms in `terms`.
+    fn step_f32(&self, s: &mut Self::State, m: &MeasurementF32, r: &SetpointF32, dt_s: f32, terms: &mut [f32]) -> f32;
+    /// Whether every internal estimate is finite.
+    fn state_is_finite(&self, _s: &Self::State) -> bool {
+        true
+    }
+}
+
+/// [`Pid`] in single precision.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PidF32 {
+    kp: f32,
+    ki: f32,
+    kd: f32,
+    /// `integral_limit_n / ki` (∞: no limit)
+    integral_max: f32,
+    on_measurement: bool,
+}
+
+impl Pid {
+    /// This PID in single precision.
+    pub fn single(&self) -> PidF32 {
+        let (kp, ki, kd, limit, on_measurement) = self.parts();
+        PidF32 {
+            kp: kp as f32,
+            ki: ki as f32,
+            kd: kd as f32,
+            integral_max: match limit {
+                Some(l) if ki > 0.0 => (l / ki) as f32,
+                _ => f32::INFINITY,
+            },
+            on_measurement,
+        }
+    }
+}
+
+impl ControllerF32 for PidF32 {
+    type State = f32;
+    fn initial_state(&self) -> f32 {
+        0.0
+    }
+    #[inline]
+    fn step_f32(&self, s: &mut f32, m: &MeasurementF32, r: &SetpointF32, dt: f32, terms: &mut [f32]) -> f32 {
+        let e = r.x_m - m.x_m;
+        let de = if self.on_measurement {
+            -m.v_m_per_s
+        } else {
+            r.v_m_per_s - m.v_m_per_s
+        };
+        *s += e * dt;
+        if self.integral_max < f32::INFINITY {
+            *s = s.clamp(-self.integral_max, self.integral_max);
+        }
+        let (p, i, d) = (self.kp * e, self.ki * *s, self.kd * de);
+        terms[0] = p;
+        terms[1] = i;
+        terms[2] = d;
+        p + i + d
+    }
+    fn state_is_finite(&self, s: &f32) -> bool {
+        s.is_finite()
+    }
+}
+
+/// [`Dob`] in single precision, its discretisation computed once for one sample period.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DobF32 {
+    kp: f32,
+    kd: f32,
+    mass_kg: f32,
+    /// `m_n W`
+    mw: f32,
+    second_order: bool,
+    decay: f32,
+    gain: f32,
+    g21: f32,
+    g22: f32,
+    phi21: f32,
+}
+
+/// The observer's filter states and the last command.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DobF32State {
+    pub xi: f32,
+    pub x2: f32,
+    pub u_prev_n: f32,
+}
+
+impl Dob {
+    /// This observer in single precision at the sample period `sample_s` (None: W·T_s not in (0, π)).
+    pub fn single(&self, sample_s: f64) -> Option<DobF32> {
+        let w = self.cutoff_rad_per_s();
+        if !(sample_s > 0.0 && w * sample_s < core::f64::consts::PI) {
+            return None;
+        }
+        let (kp, kd) = self.gains();
+        let mn = self.mass_kg();
+        let decay = crate::math::exp(-w * sample_s);
+        let gain = 1.0 - decay;
+        let g1 = gain / w;
+        let g2 = (gain - w * sample_s * decay) / w;
+        Some(DobF32 {
+            kp: kp as f32,
+            kd: kd as f32,
+            mass_kg: mn as f32,
+            mw: (mn * w) as f32,
+            second_order: self.order() == DobOrder::Second,
+            decay: decay as f32,
+            gain: gain as f32,
+            g21: (g2 * w) as f32,
+            g22: ((g2 - g1) * mn * w * w) as f32,
+            phi21: (w * sample_s * decay) as f32,
+        })
+    }
+}
+
+impl ControllerF32 for DobF32 {
+    type State = DobF32State;
+    fn initial_state(&self) -> DobF32State {
+        DobF32State::default()
+    }
+    #[inline]
+    fn step_f32(&self, s: &mut DobF32State, m: &MeasurementF32, r: &SetpointF32, _dt: f32, terms: &mut [f32]) -> f32 {
+        let mwv = self.mw * m.v_m_per_s;
+        let xi = self.decay * s.xi + self.gain * (s.u_prev_n + mwv);
+        let d_hat = if self.second_order {
+            let x2 = self.phi21 * s.xi + self.decay * s.x2 + self.g21 * s.u_prev_n + self.g22 * m.v_m_per_s;
+            s.x2 = x2;
+            x2
+        } else {
+            xi - mwv
+        };
+        s.xi = xi;
+        let e = r.x_m - m.x_m;
+        let de = r.v_m_per_s - m.v_m_per_s;
+        let (p, d, ff) = (self.kp * e, self.kd * de, self.mass_kg * r.a_m_per_s2);
+        terms[0] = p;
+        terms[1] = d;
+        terms[2] = ff;
+        terms[3] = d_hat;
+        let u = p + d + ff + d_hat;
+        s.u_prev_n = u;
+        u
+    }
+    fn state_is_finite(&self, s: &DobF32State) -> bool {
+        s.xi.is_finite() && s.x2.is_finite() && s.u_prev_n.is_finite()
+    }
+}
+
+/// [`FrictionFeedforward`] over the exponential Stribeck curve, in single precision.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FeedforwardF32 {
+    kp: f32,
+    kd: f32,
+    mass_kg: f32,
+    coulomb_n: f32,
+    excess_n: f32,
+    inv_stribeck_velocity: f32,
+    shape: f32,
+    viscous: f32,
+    band: f32,
+}
+
+impl FrictionFeedforward<ExponentialStribeck> {
+    /// This feed-forward in single precision.
+    pub fn single(&self) -> FeedforwardF32 {
+        let (kp, kd, m, c, viscous, band) = self.parts();
+        FeedforwardF32 {
+            kp: kp as f32,
+            kd: kd as f32,
+            mass_kg: m as f32,
+            coulomb_n: c.coulomb_n() as f32,
+            excess_n: (c.static_n() - c.coulomb_n()) as f32,
+            inv_stribeck_velocity: (1.0 / c.stribeck_velocity_m_per_s()) as f32,
+            shape: c.shape() as f32,
+            viscous: viscous as f32,
+            band: band as f32,
+        }
+    }
+}
+
+impl FeedforwardF32 {
+    /// `F̂(v)` in single precision: `F_C + (F_S − F_C) e^{−(|v|/V_S)^σ}` times the smoothed sign, plus
+    /// the viscous term.
+    #[inline]
+    pub fn friction(&self, v: f32) -> f32 {
+        let sign = if self.band > 0.0 {
+            (v / self.band).clamp(-1.0, 1.0)
+        } else if v > 0.0 {
+            1.0
+        } else if v < 0.0 {
+            -1.0
+        } else {
+            0.0
+        };
+        let r = v.abs() * self.inv_stribeck_velocity;
+        let rs = if self.shape == 2.0 {
+            r * r
+        } else if r > 0.0 {
+            libm::expf(self.shape * libm::logf(r))
+        } else {
+            0.0
+        };
+        (self.coulomb_n + self.excess_n * libm::expf(-rs)) * sign + self.viscous * v
+    }
+}
+
+impl ControllerF32 for FeedforwardF32 {
+    type State = ();
+    fn initial_state(&self) {}
+    #[inline]
+    fn step_f32(&self, _: &mut (), m: &MeasurementF32, r: &SetpointF32, _dt: f32, terms: &mut [f32]) -> f32 {
+        let e = r.x_m - m.x_m;
+        let de = r.v_m_per_s - m.v_m_per_s;
+        let (p, d, ff, f) = (
+            self.kp * e,
+            self.kd * de,
+            self.mass_kg * r.a_m_per_s2,
+            self.friction(r.v_m_per_s),
+        );
+        terms[0] = p;
+        terms[1] = d;
+        terms[2] = ff;
+        terms[3] = f;
+        p + d + ff + f
+    }
+}
+
+/// The samples after which the adaptive compensator's time stops growing in `f32` (2²⁴: beyond it an
+/// `f32` no longer counts every sample); its robust gain has long reached its cap by then.
+const TIME_SAMPLES_MAX: u32 = 1 << 24;
+
+impl ControllerF32 for AdaptiveGmsF32 {
+    type State = <AdaptiveGmsF32 as Controller>::State;
+    fn initial_state(&self) -> Self::State {
+        Controller::initial_state(self)
+    }
+    #[inline]
+    fn step_f32(&self, s: &mut Self::State, m: &MeasurementF32, r: &SetpointF32, dt: f32, terms: &mut [f32]) -> f32 {
+        let q = Sample {
+            t_s: m.sample.min(TIME_SAMPLES_MAX) as f32 * dt,
+            x_m: m.x_m,
+            v_m_per_s: m.v_m_per_s,
+            x_ref_m: r.x_m,
+            v_ref_m_per_s: r.v_m_per_s,
+            a_ref_m_per_s2: r.a_m_per_s2,
+            dt,
+        };
+        let mut t = [0.0f32; 4];
+        let u = self.step_sample(s, &q, &mut t);
+        terms[..4].copy_from_slice(&t);
+        u
+    }
+    fn state_is_finite(&self, s: &Self::State) -> bool {
+        Controller::state_is_finite(self, s)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::{Measurement, Setpoint};
+
+    fn stream(n: usize) -> Vec<(MeasurementF32, SetpointF32)> {
+        (0..n)
+            .map(|k| {
+                let t = k as f32 * 1e-4;
+                let x = 1e-3 * libm::sinf(3.0 * t);
+                let v = 3e-3 * libm::cosf(3.0 * t);
+                let m = MeasurementF32 {
+                    sample: k as u32,
+                    x_m: x - 2e-7,
+                    v_m_per_s: v * 0.99,
+                };
+                let r = SetpointF32 {
+                    x_m: x,
+                    v_m_per_s: v,
+                    a_m_per_s2: -9e-3 * libm::sinf(3.0 * t),
+                };
+                (m, r)
+            })
+            .collect()
+    }
+
+    /// The f32 twin against the f64 law on the same samples: the same force to f32's rounding.
+    fn close<C: Controller, S: ControllerF32>(c64: &C, c32: &S, rel: f64) {
+        let (mut s64, mut s32) = (c64.initial_state(), c32.initial_state());
+        let (mut t64, mut t32) = ([0.0f64; 4], [0.0f32; 4]);
+        let mut worst = 0.0f64;
+        let mut scale = 0.0f64;
+        for (m, r) in stream(20_000) {
+            let m64 = Measurement {
+                t_s: m.sample as f64 * 1e-4,
+                x_m: m.x_m as f64,
+                v_m_per_s: m.v_m_per_s as f64,
+            };
+            let r64 = Setpoint {
+                x_m: r.x_m as f64,
+                v_m_per_s: r.v_m_per_s as f64,
+                a_m_per_s2: r.a_m_per_s2 as f64,
+            };
+            let u64 = c64.step(&mut s64, &m64, &r64, 1e-4, &mut t64);
+            let u32 = c32.step_f32(&mut s32, &m, &r, 1e-4, &mut t32) as f64;
+            worst = worst.max((u64 - u32).abs());
+            scale = scale.max(u64.abs());
+        }
+        assert!(worst <= rel * scale, "worst {worst:e} of {scale:e}");
+    }
+
+    /// The f32 error's floor is the position's: x ≈ 1 mm carries 1e-10 m of rounding in `f32`, which
+    /// `k_P = 4e4` turns into 4e-6 N of the 0.17 N the stream needs (2.5e-5 of it).
+    #[test]
+    fn the_twins_are_the_f64_laws_to_f32_rounding() {
+        close(&Pid::paper_pid(), &Pid::paper_pid().single(), 2e-4);
+        for order in [1, 2] {
+            let dob = Dob::new(4e4, 200.0, 1.0, 3000.0, order).unwrap();
+            // open loop, the observer integrates the stream's PD error (its command grows to 33 N): its
+            // f32 rounding with it
+            close(&dob, &dob.single(1e-4).unwrap(), 1e-3);
+        }
+        let ff = FrictionFeedforward::new(4e4, 200.0, 1.0, ExponentialStribeck::paper(), 0.1, 1e-5).unwrap();
+        close(&ff, &ff.single(), 2e-4);
+        let ad = AdaptiveGmsF32::new(super::super::AdaptiveGmsDesign::paper().params().unwrap()).unwrap();
+        let ad64 = super::super::AdaptiveGms::new(super::super::AdaptiveGmsDesign::paper().params().unwrap()).unwrap();
+        close(&ad64, &ad, 1e-3);
+    }
+
+    #[test]
+    fn a_dob_beyond_nyquist_has_no_single_precision_twin() {
+        let dob = Dob::new(4e4, 200.0, 1.0, 40_000.0, 1).unwrap();
+        assert!(dob.single(1e-4).is_none());
+        assert!(dob.single(1e-5).is_some());
+    }
+}
