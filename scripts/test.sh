@@ -13,6 +13,21 @@ if command -v rustup >/dev/null 2>&1 && ! rustup component list --installed 2>/d
     echo "==> rustup component add llvm-tools (llvm-objdump: the single-precision steps' disassembly check)"
     rustup component add llvm-tools || echo "==> could not add llvm-tools; tests/test_cortex_m.py will be skipped (README)"
 fi
+if ! command -v qemu-system-arm >/dev/null 2>&1; then
+    # the emulated Cortex-M4F/M7 of tests/test_cortex_m.py (docs/embedded.md)
+    if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+        echo "==> apt-get install qemu-system-arm (the emulated Cortex-M of tests/test_cortex_m.py)"
+        (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq qemu-system-arm >/dev/null) \
+            || echo "==> could not install qemu-system-arm"
+    fi
+    if ! command -v qemu-system-arm >/dev/null 2>&1; then
+        if [ "${CI:-}" = "true" ]; then
+            echo "qemu-system-arm is missing and could not be installed (Debian: apt-get install qemu-system-arm)" >&2
+            exit 1
+        fi
+        echo "    skipped: the emulated Cortex-M tests need qemu-system-arm (Debian: apt-get install qemu-system-arm)"
+    fi
+fi
 echo "==> cargo test --workspace"
 cargo test --workspace --locked
 echo "==> cargo build -p frictionlab-core --no-default-features (the core builds without std)"

@@ -1,10 +1,11 @@
 //! Elementary functions: the platform's libm with `std` on a hosted target, the pure-Rust `libm` crate
-//! without `std` or on bare metal.
+//! without `std`, on bare metal, or with the feature `libm` (a host build that must give a bare-metal
+//! build's bits: the Cortex-M harness's host side).
 //!
 //! The core is `no_std` so the same step functions can run on a drive; on a host the
 //! system maths library is markedly faster for `exp`/`powf`, which dominate a GMS step.
 
-#[cfg(all(feature = "std", not(target_os = "none")))]
+#[cfg(all(feature = "std", not(feature = "libm"), not(target_os = "none")))]
 mod imp {
     #[inline(always)]
     pub fn exp(x: f64) -> f64 {
@@ -36,7 +37,7 @@ mod imp {
     }
 }
 
-#[cfg(any(not(feature = "std"), target_os = "none"))]
+#[cfg(any(not(feature = "std"), feature = "libm", target_os = "none"))]
 mod imp {
     #[inline(always)]
     pub fn exp(x: f64) -> f64 {

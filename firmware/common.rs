@@ -1,0 +1,166 @@
+// The replay both sides run (the firmware and its host twin include this file): a controller of the
+// C ABI built with the harness's defaults at the stream's sample period, stepped once a row.
+// A row: t_s, x_m, v_m_per_s, x_ref_m, v_ref_m_per_s, a_ref_m_per_s2 (f64).
+
+use frictionlab_ffi::*;
+
+/// The controllers the harness knows, in the order `budget` lists them.
+pub const NAMES: [&str; 9] = [
+    "pid",
+    "pid-f32",
+    "dob",
+    "dob-f32",
+    "feedforward",
+    "feedforward-f32",
+    "adaptive",
+    "adaptive-f32",
+    "model-based",
+];
+
+/// Room for the largest instance (the adaptive compensator's), 16-byte aligned.
+#[repr(C, align(16))]
+pub struct Memory(pub [u8; 8192]);
+
+/// The instance's bytes (what the controller keeps between samples).
+#[allow(dead_code)] // the firmware reports it; the host does not
+pub fn instance_size(k: usize) -> usize {
+    match k {
+        0 => fl_pid_size(),
+        1 => fl_pid_sp_size(),
+        2 => fl_dob_size(),
+        3 => fl_dob_sp_size(),
+        4 => fl_feedforward_size(),
+        5 => fl_feedforward_sp_size(),
+        6 => fl_adaptive_gms_size(),
+        7 => fl_adaptive_gms_sp_size(),
+        _ => fl_model_based_size(),
+    }
+}
+
+/// Whether controller `k` is single precision (its force a `float`).
+pub fn single(k: usize) -> bool {
+    k % 2 == 1 && k < 8
+}
+
+/// The paper's GMS plant's friction, for the model-based compensator (driven by the desired motion).
+fn paper_model_based() -> FlModelBasedParams {
+    let mut stiffness_n_per_m = [0.0; 8];
+    stiffness_n_per_m[..4].copy_from_slice(&[1e4, 7e3, 5e3, 3e3]);
+    let mut alpha = [0.0; 8];
+    alpha[..4].copy_from_slice(&[0.25; 4]);
+    FlModelBasedParams {
+        mass_kg: 1.0,
+        kappa: 200.0,
+        ki_n_per_m_s: 0.0,
+        drive: 0,
+        blocks: 4,
+        stiffness_n_per_m,
+        alpha,
+        c_n_per_s: 24.0,
+        viscous_n_s_per_m: 0.0,
+        coulomb_n: 0.2,
+        static_n: 1.05,
+        stribeck_velocity_m_per_s: 98e-5,
+        shape: 0.78,
+    }
+}
+
+/// Controller `k` in `mem` at the sample period `ts`: the paper's PID gains (PD's and the mass
+/// feed-forward for the observer and the feed-forward), the DOB at 3000 rad/s, the paper's adaptive
+/// design, the model-based compensator on the paper's GMS. The C ABI's status.
+///
+/// # Safety
+/// `mem` must hold [`Memory`].
+pub unsafe fn init(k: usize, mem: *mut Memory, ts: f64) -> i32 {
+    let (m, len) = (mem as *mut core::ffi::c_void, core::mem::size_of::<Memory>());
+    let tf = ts as f32;
+    match k {
+        0 => fl_pid_init(m, len, 4e4, 4e5, 200.0, ts),
+        1 => fl_pid_sp_init(m, len, 4e4, 4e5, 200.0, tf),
+        2 => fl_dob_init(m, len, 4e4, 200.0, 1.0, 3000.0, 1, ts),
+        3 => fl_dob_sp_init(m, len, 4e4, 200.0, 1.0, 3000.0, 1, tf),
+        4 => fl_feedforward_init(m, len, 4e4, 200.0, 1.0, 0.2, 1.05, 98e-5, 0.78, 0.0, 1e-5, ts),
+        5 => fl_feedforward_sp_init(m, len, 4e4, 200.0, 1.0, 0.2, 1.05, 98e-5, 0.78, 0.0, 1e-5, tf),
+        6 => fl_adaptive_gms_init_paper(m, len, ts),
+        7 => fl_adaptive_gms_sp_init_paper(m, len, tf),
+        _ => fl_model_based_init(m, len, &paper_model_based(), ts),
+    }
+}
+
+/// The inputs of one step, converted for the controller's interface before the step is timed.
+pub enum Input {
+    Double(FlMeasurement, FlSetpoint),
+    Single(FlMeasurementF32, FlSetpointF32),
+}
+
+/// Row `n` of the stream as controller `k` takes it.
+pub fn input(k: usize, n: u32, row: &[f64]) -> Input {
+    if single(k) {
+        Input::Single(
+            FlMeasurementF32 {
+                sample: n,
+                x_m: row[1] as f32,
+                v_m_per_s: row[2] as f32,
+            },
+            FlSetpointF32 {
+                x_m: row[3] as f32,
+                v_m_per_s: row[4] as f32,
+                a_m_per_s2: row[5] as f32,
+            },
+        )
+    } else {
+        Input::Double(
+            FlMeasurement {
+                t_s: row[0],
+                x_m: row[1],
+                v_m_per_s: row[2],
+            },
+            FlSetpoint {
+                x_m: row[3],
+                v_m_per_s: row[4],
+                a_m_per_s2: row[5],
+            },
+        )
+    }
+}
+
+/// One step of controller `k` (the unchecked entry point): the force's bits (a float's in the low
+/// 32 for a single-precision controller).
+///
+/// # Safety
+/// `mem` must hold an instance [`init`] made for `k`.
+#[inline(never)]
+pub unsafe fn step(k: usize, mem: *mut Memory, i: &Input) -> u64 {
+    let m = mem as *mut core::ffi::c_void;
+    match i {
+        Input::Double(a, b) => {
+            let u = match k {
+                0 => fl_pid_step(m, a, b),
+                2 => fl_dob_step(m, a, b),
+                4 => fl_feedforward_step(m, a, b),
+                6 => fl_adaptive_gms_step(m, a, b),
+                _ => fl_model_based_step(m, a, b),
+            };
+            u.to_bits()
+        }
+        Input::Single(a, b) => {
+            let u = match k {
+                1 => fl_pid_sp_step(m, a, b),
+                3 => fl_dob_sp_step(m, a, b),
+                5 => fl_feedforward_sp_step(m, a, b),
+                _ => fl_adaptive_gms_sp_step(m, a, b),
+            };
+            u.to_bits() as u64
+        }
+    }
+}
+
+/// `bits` as the output's hex: 16 digits for a double, 8 for a float.
+pub fn hex(bits: u64, single: bool, out: &mut [u8]) -> usize {
+    let digits = if single { 8 } else { 16 };
+    for d in 0..digits {
+        let nibble = ((bits >> (4 * (digits - 1 - d))) & 0xf) as u8;
+        out[d] = if nibble < 10 { b'0' + nibble } else { b'a' + nibble - 10 };
+    }
+    digits
+}
