@@ -2,7 +2,7 @@
 //! out, the time a sample counter, for a drive whose FPU has no double precision (a Cortex-M4F). A
 //! step's call graph holds no double-precision arithmetic (`tests/test_cortex_m.py` checks the
 //! disassembly of the thumbv7em build); `init` may convert, once. The core's
-//! [`ControllerF32`](frictionlab_core::control::ControllerF32) twins: [`PidF32`], [`DobF32`],
+//! [`ControllerF32`] twins: [`PidF32`], [`DobF32`],
 //! [`FeedforwardF32`] and the adaptive compensator's single-precision law. The conventions are the
 //! others' (state in caller memory, a status for every misuse, the last finite force on an error).
 use core::ffi::{c_int, c_void};

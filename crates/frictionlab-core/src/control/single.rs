@@ -1,5 +1,5 @@
 //! The controllers in single precision end to end, for a drive whose FPU has no double precision
-//! (a Cortex-M4F): [`ControllerF32`], the twin of [`Controller`](super::Controller) whose every
+//! (a Cortex-M4F): [`ControllerF32`], the twin of [`Controller`] whose every
 //! per-sample quantity is an `f32`, and whose time is a sample counter (an `f32` time loses a 20 kHz
 //! sample after minutes). A step's call graph holds no double-precision arithmetic (checked from
 //! the disassembly of the thumbv7em build, `tests/test_cortex_m.py`); the gains and the discretised
