@@ -190,7 +190,14 @@ impl Real for f64 {
     }
     #[inline(always)]
     fn clamp(self, lo: f64, hi: f64) -> f64 {
-        f64::clamp(self, lo, hi)
+        // f64::clamp's result (a NaN stays NaN) without its check that lo <= hi
+        if self < lo {
+            lo
+        } else if self > hi {
+            hi
+        } else {
+            self
+        }
     }
     #[inline(always)]
     fn sqrt(self) -> f64 {
@@ -240,7 +247,14 @@ impl Real for f32 {
     }
     #[inline(always)]
     fn clamp(self, lo: f32, hi: f32) -> f32 {
-        f32::clamp(self, lo, hi)
+        // f32::clamp's result (a NaN stays NaN) without its check that lo <= hi
+        if self < lo {
+            lo
+        } else if self > hi {
+            hi
+        } else {
+            self
+        }
     }
     #[inline(always)]
     fn sqrt(self) -> f32 {

@@ -331,12 +331,18 @@ impl<T: Real> Law<T> {
     /// but the sum overflowing, or a term not finite) is settled value by value.
     #[inline(always)]
     pub(super) fn state_is_finite(&self, s: &AdaptiveGmsStateOf<T>) -> bool {
+        // the order a compile-time constant inside (as in the step): the inner loop unrolled
+        crate::with_order!(self.order, NO => self.state_is_finite_order::<NO>(s))
+    }
+
+    #[inline(always)]
+    fn state_is_finite_order<const NO: usize>(&self, s: &AdaptiveGmsStateOf<T>) -> bool {
         let mut acc = [s.mass_kg, s.delta_n, T::ZERO, T::ZERO];
         for i in 0..self.blocks {
             acc[0] += s.stiffness_n_per_m[i];
             acc[1] += s.deflection_m[i];
             acc[2] += s.stick_offset_n[i];
-            for l in 0..self.order {
+            for l in 0..NO {
                 acc[3] += s.psi[i][l];
             }
         }
