@@ -55,7 +55,7 @@ import itertools
 import json
 import math
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
@@ -360,7 +360,8 @@ def run_chunk(cfg_text: str, base_dir: str, identified: dict, rows: Sequence[int
 def _chunks(cfg: LeagueConfig, chunk: int) -> List[List[int]]:
     """Run indices in chunks of at most ``chunk``, each of one scenario (one batch shares t_end)."""
     out: List[List[int]] = []
-    for _, idx in itertools.groupby(range(len(cfg.runs())), key=lambda i: cfg.runs()[i][0].name):
+    all_runs = cfg.runs()
+    for _, idx in itertools.groupby(range(len(all_runs)), key=lambda i: all_runs[i][0].name):
         idx = list(idx)
         out += [idx[k:k + chunk] for k in range(0, len(idx), chunk)]
     return out
