@@ -237,13 +237,25 @@ impl Real for f32 {
     fn signum(self) -> f32 {
         f32::signum(self)
     }
+    /// A comparison and a select, not `f32::max`: without a `vmaxnm` (ARMv8) that is a call of
+    /// `fmaxf` on a Cortex-M4F. A NaN `self` gives `o`, as `f32::max`; the bound `o` the callers pass
+    /// is never NaN, and where the two compare equal (±0) the result is `o`.
     #[inline(always)]
     fn max(self, o: f32) -> f32 {
-        f32::max(self, o)
+        if self > o {
+            self
+        } else {
+            o
+        }
     }
+    /// As [`Real::max`]'s f32 form: a NaN `self` gives `o`, and ±0 against ±0 gives `o`.
     #[inline(always)]
     fn min(self, o: f32) -> f32 {
-        f32::min(self, o)
+        if self < o {
+            self
+        } else {
+            o
+        }
     }
     #[inline(always)]
     fn clamp(self, lo: f32, hi: f32) -> f32 {

@@ -138,12 +138,7 @@ unsafe fn step_f32<C: KindF32>(
             FlStatus::Faulted
         } else {
             let (m, r) = (&*m, &*r);
-            if !(m.x_m.is_finite()
-                && m.v_m_per_s.is_finite()
-                && r.x_m.is_finite()
-                && r.v_m_per_s.is_finite()
-                && r.a_m_per_s2.is_finite())
-            {
+            if !all_finite([m.x_m, m.v_m_per_s, r.x_m, r.v_m_per_s, r.a_m_per_s2]) {
                 FlStatus::NonFiniteInput
             } else {
                 let meas = MeasurementF32 {
@@ -157,10 +152,12 @@ unsafe fn step_f32<C: KindF32>(
                     a_m_per_s2: r.a_m_per_s2,
                 };
                 let mut terms = [0.0f32; 8];
-                let u = inst
-                    .ctrl
-                    .step_f32(&mut inst.state, &meas, &sp, inst.head.sample_s, &mut terms);
-                if u.is_finite() && inst.ctrl.state_is_finite(&inst.state) {
+                let (u, finite) =
+                    inst.ctrl
+                        .step_checked_f32(&mut inst.state, &meas, &sp, inst.head.sample_s, &mut terms);
+                #[cfg(feature = "scratch-double")]
+                let u = (u as f64 * core::hint::black_box(1.0f64)) as f32;
+                if finite {
                     inst.head.last_u = u;
                     FlStatus::Ok
                 } else {
@@ -175,6 +172,19 @@ unsafe fn step_f32<C: KindF32>(
         }
         status as c_int
     })
+}
+
+/// Whether every value is finite, as one sum: `x − x` is 0 for a finite `x` and NaN for an infinite or
+/// NaN one, and a sum with a NaN term is NaN (on an M4F, a dozen instructions for five values where
+/// five separate tests take twenty).
+#[inline(always)]
+#[allow(clippy::eq_op)] // x − x is the point: 0 exactly when x is finite
+fn all_finite<const N: usize>(values: [f32; N]) -> bool {
+    let mut acc = values[0] - values[0];
+    for x in &values[1..] {
+        acc += x - x;
+    }
+    acc == 0.0
 }
 
 unsafe fn step_value_f32<C: KindF32>(mem: *mut c_void, m: *const FlMeasurementF32, r: *const FlSetpointF32) -> f32 {

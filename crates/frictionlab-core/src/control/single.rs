@@ -11,7 +11,7 @@
 //! * Their laws are the `f64` ones term for term; the results differ by the rounding of `f32`.
 
 use super::adaptive_gms::law::Sample;
-use super::{AdaptiveGmsF32, Controller, Dob, DobOrder, FrictionFeedforward, Pid};
+use super::{AdaptiveGmsF32, AdaptiveGmsStateOf, Controller, Dob, DobOrder, FrictionFeedforward, Pid};
 use crate::stribeck::ExponentialStribeck;
 
 /// What a single-precision controller measures at sample `sample` (its time `sample · T_s`).
@@ -39,6 +39,22 @@ pub trait ControllerF32 {
     /// Whether every internal estimate is finite.
     fn state_is_finite(&self, _s: &Self::State) -> bool {
         true
+    }
+    /// [`Self::step_f32`], and whether its force and the state after it are finite: what a C entry
+    /// point checks after every step. A controller may answer from what the step computed rather
+    /// than by reading its state again; the answer is the same for a state every step of which was
+    /// checked so from a finite start.
+    #[inline(always)]
+    fn step_checked_f32(
+        &self,
+        s: &mut Self::State,
+        m: &MeasurementF32,
+        r: &SetpointF32,
+        dt_s: f32,
+        terms: &mut [f32],
+    ) -> (f32, bool) {
+        let u = self.step_f32(s, m, r, dt_s, terms);
+        (u, u.is_finite() && self.state_is_finite(s))
     }
 }
 
@@ -95,6 +111,20 @@ impl ControllerF32 for PidF32 {
     }
     fn state_is_finite(&self, s: &f32) -> bool {
         s.is_finite()
+    }
+    /// The force alone settles it: it holds `ki · ∫e`, which is infinite or NaN (`0 · ∞`) when the
+    /// integral is not finite, and a sum with such a term is never finite.
+    #[inline(always)]
+    fn step_checked_f32(
+        &self,
+        s: &mut f32,
+        m: &MeasurementF32,
+        r: &SetpointF32,
+        dt: f32,
+        terms: &mut [f32],
+    ) -> (f32, bool) {
+        let u = self.step_f32(s, m, r, dt, terms);
+        (u, u.is_finite())
     }
 }
 
@@ -273,6 +303,37 @@ impl ControllerF32 for AdaptiveGmsF32 {
     }
     #[inline]
     fn step_f32(&self, s: &mut Self::State, m: &MeasurementF32, r: &SetpointF32, dt: f32, terms: &mut [f32]) -> f32 {
+        self.step_witnessed::<false>(s, m, r, dt, terms).0
+    }
+    fn state_is_finite(&self, s: &Self::State) -> bool {
+        Controller::state_is_finite(self, s)
+    }
+    /// From the law's witness (the sum of the estimates the step wrote), not a second pass over the
+    /// state: about 150 instructions a step less on a Cortex-M4F.
+    #[inline]
+    fn step_checked_f32(
+        &self,
+        s: &mut Self::State,
+        m: &MeasurementF32,
+        r: &SetpointF32,
+        dt: f32,
+        terms: &mut [f32],
+    ) -> (f32, bool) {
+        let (u, witness) = self.step_witnessed::<true>(s, m, r, dt, terms);
+        (u, u.is_finite() && self.witness_holds(s, witness))
+    }
+}
+
+impl AdaptiveGmsF32 {
+    #[inline(always)]
+    fn step_witnessed<const W: bool>(
+        &self,
+        s: &mut AdaptiveGmsStateOf<f32>,
+        m: &MeasurementF32,
+        r: &SetpointF32,
+        dt: f32,
+        terms: &mut [f32],
+    ) -> (f32, f32) {
         let q = Sample {
             t_s: m.sample.min(TIME_SAMPLES_MAX) as f32 * dt,
             x_m: m.x_m,
@@ -283,12 +344,9 @@ impl ControllerF32 for AdaptiveGmsF32 {
             dt,
         };
         let mut t = [0.0f32; 4];
-        let u = self.step_sample(s, &q, &mut t);
+        let out = self.step_sample::<W>(s, &q, &mut t);
         terms[..4].copy_from_slice(&t);
-        u
-    }
-    fn state_is_finite(&self, s: &Self::State) -> bool {
-        Controller::state_is_finite(self, s)
+        out
     }
 }
 
@@ -359,6 +417,59 @@ mod tests {
         let ad = AdaptiveGmsF32::new(super::super::AdaptiveGmsDesign::paper().params().unwrap()).unwrap();
         let ad64 = super::super::AdaptiveGms::new(super::super::AdaptiveGmsDesign::paper().params().unwrap()).unwrap();
         close(&ad64, &ad, 1e-3);
+    }
+
+    /// `step_checked_f32`'s answer (the adaptive law's witness, the PID's force) against the plain
+    /// step followed by `state_is_finite` on a copy of the same state: on the stream, and on samples
+    /// so large that single precision overflows and the estimates become infinite or NaN.
+    fn checked_agrees<C: ControllerF32>(c: &C) -> usize
+    where
+        C::State: Clone,
+    {
+        let (mut a, mut b) = (c.initial_state(), c.initial_state());
+        let (mut ta, mut tb) = ([0.0f32; 4], [0.0f32; 4]);
+        let mut faults = 0;
+        let samples = stream(3000);
+        for (k, (m, r)) in samples.into_iter().enumerate() {
+            // from sample 2000 on the reference runs off past 1e36 m, to where f32 overflows
+            let r = if k >= 2000 {
+                SetpointF32 {
+                    x_m: 1e36 * (k - 1999) as f32,
+                    ..r
+                }
+            } else {
+                r
+            };
+            let (u, finite) = c.step_checked_f32(&mut a, &m, &r, 1e-4, &mut ta);
+            let u_b = c.step_f32(&mut b, &m, &r, 1e-4, &mut tb);
+            assert_eq!(u.to_bits(), u_b.to_bits(), "sample {k}");
+            assert_eq!(finite, u_b.is_finite() && c.state_is_finite(&b), "sample {k}");
+            if !finite {
+                faults += 1;
+                break; // a C instance stops here (faulted)
+            }
+        }
+        faults
+    }
+
+    #[test]
+    fn the_checked_step_says_what_the_state_says() {
+        let ad = AdaptiveGmsF32::new(super::super::AdaptiveGmsDesign::paper().params().unwrap()).unwrap();
+        assert_eq!(checked_agrees(&ad), 1, "the run-off must fault");
+        assert_eq!(checked_agrees(&Pid::paper_pid().single()), 1);
+        // and a state made non-finite by hand is found however it got there
+        let (m, r) = stream(1)[0];
+        for field in 0..4 {
+            let mut s = ControllerF32::initial_state(&ad);
+            match field {
+                0 => s.stiffness_n_per_m[2] = f32::NAN,
+                1 => s.deflection_m[1] = f32::INFINITY,
+                2 => s.mass_kg = f32::NAN,
+                _ => s.delta_n = f32::NEG_INFINITY,
+            }
+            let (_, finite) = ad.step_checked_f32(&mut s, &m, &r, 1e-4, &mut [0.0; 4]);
+            assert!(!finite, "field {field}");
+        }
     }
 
     #[test]

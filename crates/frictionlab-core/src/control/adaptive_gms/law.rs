@@ -151,33 +151,57 @@ impl<T: Real> Law<T> {
     /// live in registers. `defer`: leave the adaptation laws pending ([`Controller::step_deferred`]).
     /// Everything in `T`: the `f64` interface converts at the boundary ([`Sample::of`]), the
     /// single-precision one hands `f32`s straight in (`control::single`).
+    ///
+    /// `W`: also return a *witness* of the estimates' finiteness, the sum of every estimate this
+    /// step wrote (the slip parameters through each block's `θᵀΓ⁻¹θ`, which the projection computes
+    /// anyway), so that a C entry point need not read the whole state again ([`Self::witness_holds`]);
+    /// `T::ZERO` without it, and the arithmetic of the force the same either way.
     #[inline(always)]
-    pub(crate) fn step(&self, s: &mut AdaptiveGmsStateOf<T>, q: &Sample<T>, terms: &mut [T; 4], defer: bool) -> T {
-        crate::with_order!(self.order, NO => self.step_order::<NO>(s, q, terms, defer))
+    pub(crate) fn step<const W: bool>(
+        &self,
+        s: &mut AdaptiveGmsStateOf<T>,
+        q: &Sample<T>,
+        terms: &mut [T; 4],
+        defer: bool,
+    ) -> (T, T) {
+        crate::with_order!(self.order, NO => self.step_order::<NO, W>(s, q, terms, defer))
+    }
+
+    /// Whether the estimates are finite after a step that returned `witness` (its `W` form): a finite
+    /// witness proves every estimate the step wrote finite (a sum with a NaN or infinite term never
+    /// is), the others unchanged since the step before; a non-finite one is settled value by value.
+    /// Holds for a state every step of which was checked so from a finite start (a C instance's).
+    #[inline(always)]
+    pub(crate) fn witness_holds(&self, s: &AdaptiveGmsStateOf<T>, witness: T) -> bool {
+        witness.is_finite() || self.each_is_finite(s)
     }
 
     /// Applies the adaptation laws left pending by a deferred step, if any.
     #[inline(always)]
     pub(super) fn finish(&self, s: &mut AdaptiveGmsStateOf<T>) {
         if let Some(p) = s.pending.take() {
-            crate::with_order!(self.order, NO => self.adapt::<NO>(s, &p))
+            crate::with_order!(self.order, NO => {
+                self.adapt::<NO, false>(s, &p);
+            })
         }
     }
 
     /// One sample of the compensator for polynomial order `NO` (= `self.order`).
     #[inline(always)]
-    fn step_order<const NO: usize>(
+    fn step_order<const NO: usize, const W: bool>(
         &self,
         s: &mut AdaptiveGmsStateOf<T>,
         q: &Sample<T>,
         terms: &mut [T; 4],
         defer: bool,
-    ) -> T {
+    ) -> (T, T) {
+        let mut witness = T::ZERO;
         // the last sample's laws first, if a deferred step left them
         if let Some(p) = s.pending.take() {
-            self.adapt::<NO>(s, &p);
+            witness += self.adapt::<NO, W>(s, &p);
         }
-        let n_b = self.blocks;
+        // (`blocks ≤ MAX_BLOCKS` holds by construction; saying so spares the arrays' bounds checks)
+        let n_b = self.blocks.min(MAX_BLOCKS);
         let (dt, v, x) = (q.dt, q.v_m_per_s, q.x_m);
         if !s.started {
             s.x_prev_m = x;
@@ -234,6 +258,10 @@ impl<T: Real> Law<T> {
             } else if d == 0 {
                 s.deflection_m[i] += dx; // ω_stick = ∫ ẋ dt, from the measured displacement
             }
+            if W {
+                // what the estimator writes; its forces are the force's terms, checked with it
+                witness += s.deflection_m[i] + s.stick_offset_n[i];
+            }
             // θ̂_{i,slip}ᵀ[1, w, …]: the slip force and, for a sticking block, its breakaway threshold
             let slip_force = dotn(&s.psi[i], &w_eig);
             let f_i = if s.slip_direction[i] == 0 {
@@ -268,7 +296,7 @@ impl<T: Real> Law<T> {
             // estimates', and learning from it winds them up; the laws pause (a NaN u falls through
             // to the laws and is caught as non-finite)
             if u.is_finite() {
-                return u;
+                return (u, witness);
             }
         }
         let pending = PendingUpdate {
@@ -280,15 +308,18 @@ impl<T: Real> Law<T> {
         if defer {
             s.pending = Some(pending);
         } else {
-            self.adapt::<NO>(s, &pending);
+            witness += self.adapt::<NO, W>(s, &pending);
         }
-        u
+        (u, witness)
     }
 
-    /// The adaptation laws (29)–(31) of one sample, from what that sample's step left in `p`.
+    /// The adaptation laws (29)–(31) of one sample, from what that sample's step left in `p`; with
+    /// `W`, the sum of what they wrote (each block's `θᵀΓ⁻¹θ` before the projection standing for its
+    /// slip parameters: finite exactly when they are, barring an overflow), else `T::ZERO`.
     #[inline(always)]
-    fn adapt<const NO: usize>(&self, s: &mut AdaptiveGmsStateOf<T>, p: &PendingUpdate<T>) {
-        let (n_b, dt, e2, gain_w) = (self.blocks, p.dt, p.e2, &p.gain_w);
+    fn adapt<const NO: usize, const W: bool>(&self, s: &mut AdaptiveGmsStateOf<T>, p: &PendingUpdate<T>) -> T {
+        let mut witness = T::ZERO;
+        let (n_b, dt, e2, gain_w) = (self.blocks.min(MAX_BLOCKS), p.dt, p.e2, &p.gain_w);
         let mut keep = [T::ZERO; NO];
         for l in 0..NO {
             keep[l] = T::ONE - dt * self.sigma_theta * self.lambda[l];
@@ -310,6 +341,9 @@ impl<T: Real> Law<T> {
                 psi[l] = keep[l] * psi[l] + sign * gain_w[l];
                 norm2 += psi[l] * psi[l] * self.inv_lambda[l];
             }
+            if W {
+                witness += norm2 + s.stiffness_n_per_m[i];
+            }
             // projection onto the ball θᵀΓ⁻¹θ ≤ r² in Γ⁻¹'s own metric: a radial scaling
             if norm2 > radius2 {
                 let scale = self.theta_slip_radius / norm2.sqrt();
@@ -323,6 +357,10 @@ impl<T: Real> Law<T> {
         s.mass_kg = m_next.clamp(self.mass_lo, self.mass_hi);
         let delta_next = s.delta_n + dt * self.gamma_delta * (e2.abs() - self.sigma_delta * s.delta_n);
         s.delta_n = delta_next.clamp(T::ZERO, self.delta_max);
+        if W {
+            witness += s.mass_kg + s.delta_n;
+        }
+        witness
     }
 
     /// The estimates the laws use (N blocks, n coefficients; the rest of the arrays stays 0). Runs
@@ -410,7 +448,7 @@ macro_rules! controller_over_law {
             #[inline(always)]
             fn step(&self, s: &mut Self::State, m: &Measurement, r: &Setpoint, dt: f64, terms: &mut [f64]) -> f64 {
                 let mut t = [<$t>::ZERO; 4];
-                let u = self.law.step(s, &Sample::of(m, r, dt), &mut t, false);
+                let (u, _) = self.law.step::<false>(s, &Sample::of(m, r, dt), &mut t, false);
                 for (o, v) in terms.iter_mut().zip(t) {
                     *o = v.to_f64();
                 }
@@ -427,7 +465,7 @@ macro_rules! controller_over_law {
                 terms: &mut [f64],
             ) -> f64 {
                 let mut t = [<$t>::ZERO; 4];
-                let u = self.law.step(s, &Sample::of(m, r, dt), &mut t, true);
+                let (u, _) = self.law.step::<false>(s, &Sample::of(m, r, dt), &mut t, true);
                 for (o, v) in terms.iter_mut().zip(t) {
                     *o = v.to_f64();
                 }
@@ -480,9 +518,21 @@ impl AdaptiveGmsF32 {
     fn initial_psi(&self) -> [f64; MAX_ORDER] {
         self.psi0
     }
-    /// One sample of the single-precision law on `f32` inputs (what `control::single` steps).
+    /// One sample of the single-precision law on `f32` inputs (what `control::single` steps), with
+    /// the witness of [`Law::step`]'s `W` form when `W`.
     #[inline(always)]
-    pub(crate) fn step_sample(&self, s: &mut AdaptiveGmsStateOf<f32>, q: &Sample<f32>, terms: &mut [f32; 4]) -> f32 {
-        self.law.step(s, q, terms, false)
+    pub(crate) fn step_sample<const W: bool>(
+        &self,
+        s: &mut AdaptiveGmsStateOf<f32>,
+        q: &Sample<f32>,
+        terms: &mut [f32; 4],
+    ) -> (f32, f32) {
+        self.law.step::<W>(s, q, terms, false)
+    }
+
+    /// See [`Law::witness_holds`].
+    #[inline(always)]
+    pub(crate) fn witness_holds(&self, s: &AdaptiveGmsStateOf<f32>, witness: f32) -> bool {
+        self.law.witness_holds(s, witness)
     }
 }
