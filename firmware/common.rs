@@ -124,35 +124,53 @@ pub fn input(k: usize, n: u32, row: &[f64]) -> Input {
     }
 }
 
-/// One step of controller `k` (the unchecked entry point): the force's bits (a float's in the low
-/// 32 for a single-precision controller).
-///
-/// # Safety
-/// `mem` must hold an instance [`init`] made for `k`.
+/// One step through a controller's C entry point (`fl_X_step`, the unchecked one that returns the
+/// force): the force's bits (a float's in the low 32 for a single-precision controller).
+pub type Step = unsafe fn(*mut Memory, &Input) -> u64;
+
+macro_rules! steps {
+    ($($name:ident: $variant:ident => $entry:ident),* $(,)?) => {
+        $(
+            /// # Safety
+            /// `mem` must hold an instance [`init`] made for this controller.
+            #[inline(never)]
+            unsafe fn $name(mem: *mut Memory, i: &Input) -> u64 {
+                match i {
+                    Input::$variant(a, b) => $entry(mem as *mut core::ffi::c_void, a, b).to_bits() as u64,
+                    _ => 0,
+                }
+            }
+        )*
+    };
+}
+
+steps! {
+    pid: Double => fl_pid_step,
+    pid_f32: Single => fl_pid_sp_step,
+    dob: Double => fl_dob_step,
+    dob_f32: Single => fl_dob_sp_step,
+    feedforward: Double => fl_feedforward_step,
+    feedforward_f32: Single => fl_feedforward_sp_step,
+    adaptive: Double => fl_adaptive_gms_step,
+    adaptive_f32: Single => fl_adaptive_gms_sp_step,
+    model_based: Double => fl_model_based_step,
+}
+
+/// The harness's own share of a timed step: the same call and dispatch with no controller behind it
+/// (what the budget subtracts).
 #[inline(never)]
-pub unsafe fn step(k: usize, mem: *mut Memory, i: &Input) -> u64 {
-    let m = mem as *mut core::ffi::c_void;
+#[allow(dead_code)] // the firmware times it; the host does not
+pub unsafe fn empty(mem: *mut Memory, i: &Input) -> u64 {
+    let _ = mem;
     match i {
-        Input::Double(a, b) => {
-            let u = match k {
-                0 => fl_pid_step(m, a, b),
-                2 => fl_dob_step(m, a, b),
-                4 => fl_feedforward_step(m, a, b),
-                6 => fl_adaptive_gms_step(m, a, b),
-                _ => fl_model_based_step(m, a, b),
-            };
-            u.to_bits()
-        }
-        Input::Single(a, b) => {
-            let u = match k {
-                1 => fl_pid_sp_step(m, a, b),
-                3 => fl_dob_sp_step(m, a, b),
-                5 => fl_feedforward_sp_step(m, a, b),
-                _ => fl_adaptive_gms_sp_step(m, a, b),
-            };
-            u.to_bits() as u64
-        }
+        Input::Double(a, _) => a.x_m.to_bits(),
+        Input::Single(a, _) => a.x_m.to_bits() as u64,
     }
+}
+
+/// Controller `k`'s step, chosen before the steps are timed.
+pub fn stepper(k: usize) -> Step {
+    [pid, pid_f32, dob, dob_f32, feedforward, feedforward_f32, adaptive, adaptive_f32, model_based][k.min(8)]
 }
 
 /// `bits` as the output's hex: 16 digits for a double, 8 for a float.

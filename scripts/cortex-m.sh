@@ -11,7 +11,9 @@
 # double-precision FPU), or on this machine with the same maths (--host). OUT.csv: u_n,u_bits (the
 # force and its IEEE-754 bits in hex, 16 digits for a double, 8 for a float).
 # budget: one line per controller, NAME INSTRUCTIONS_PER_STEP STACK_BYTES FLASH_BYTES STATE_BYTES, on
-# a 2000-sample closed-loop stream (the paper's plant, the triangle, a 10 nm encoder).
+# a 2000-sample closed-loop stream (the paper's plant, the triangle, a 10 nm encoder): the
+# instructions of a call of the controller's C entry point `fl_X_step`, averaged over the stream,
+# the harness's share (the same call of an empty function, timed the same way) subtracted.
 # Needs cargo with the thumbv7em-none-eabihf target, qemu-system-arm (Debian: apt-get install
 # qemu-system-arm) and rustup's llvm-tools (the budget's flash figures).
 set -euo pipefail
@@ -151,45 +153,21 @@ EOF
         cargo build -p frictionlab-ffi --release --target "$TARGET" --locked --quiet 2>/dev/null)
     local lib="$libdir/$TARGET/release/libfrictionlab_ffi.a"
     local llvm; llvm="$(rustc --print sysroot)/lib/rustlib/x86_64-unknown-linux-gnu/bin"
-    "$PY" - "$work/summary.txt" "$lib" "$llvm" <<'EOF'
-import re, subprocess, sys
-from collections import defaultdict
+    "$PY" - "$work/summary.txt" "$lib" "$llvm" "$ROOT/scripts" <<'EOF'
+import subprocess, sys
 summary, lib, llvm = sys.argv[1:4]
+sys.path.insert(0, sys.argv[4])
+from arm_callgraph import call_graph, reachable, sizes as sizes_of
 steps = {"pid": "fl_pid_step", "pid-f32": "fl_pid_sp_step", "dob": "fl_dob_step", "dob-f32": "fl_dob_sp_step",
          "feedforward": "fl_feedforward_step", "feedforward-f32": "fl_feedforward_sp_step",
          "adaptive": "fl_adaptive_gms_step", "adaptive-f32": "fl_adaptive_gms_sp_step",
          "model-based": "fl_model_based_step"}
-graph, sizes = defaultdict(set), {}
 try:
-    text = subprocess.run([f"{llvm}/llvm-objdump", "-dr", "--no-show-raw-insn", lib], capture_output=True, text=True,
-                          check=True).stdout
-    head = re.compile(r"^[0-9a-f]+ <(.+)>:$")
-    reloc = re.compile(r"^\s+[0-9a-f]+:\s+R_ARM_\w+\s+(\S+?)(?:[+-]0x[0-9a-f]+)?$")
-    cur = None
-    for line in text.splitlines():
-        m = head.match(line)
-        if m:
-            cur = m.group(1)
-            continue
-        m = reloc.match(line)
-        if m and cur:
-            graph[cur].add(m.group(1))
-    nm = subprocess.run([f"{llvm}/llvm-nm", "-S", "--defined-only", lib], capture_output=True, text=True).stdout
-    for line in nm.splitlines():
-        w = line.split()
-        if len(w) == 4:
-            sizes[w[3]] = max(sizes.get(w[3], 0), int(w[1], 16))
+    graph, sizes = call_graph(lib, f"{llvm}/llvm-objdump"), sizes_of(lib, f"{llvm}/llvm-nm")
 except (OSError, subprocess.CalledProcessError):
-    pass
+    graph, sizes = {}, {}
 def reach(root):
-    seen, todo = set(), [root]
-    while todo:
-        f = todo.pop()
-        if f in seen:
-            continue
-        seen.add(f)
-        todo.extend(graph.get(f, ()))
-    return seen
+    return reachable(graph, root)
 # the Rust core library's panic and formatting code (reached by every controller's bounds checks,
 # never run) and the compiler's helpers are shared: counted once, apart
 def shared(f):
@@ -202,7 +180,7 @@ for line in open(summary):
     w = line.split()
     name, vals = w[0], dict(zip(w[2::2], map(int, w[3::2])))
     per_tick = 20000 / vals["calibration"]
-    instructions = vals["ticks"] * per_tick / vals["steps"]
+    instructions = (vals["ticks"] - vals["harness"]) * per_tick / vals["steps"]
     print(f"{name} {instructions:.0f} {vals['stack']} {flash(steps[name]) if sizes else 'n/a'} {vals['state']}")
 if sizes:
     common = set().union(*(reach(s) for s in steps.values()))

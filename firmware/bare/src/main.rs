@@ -4,10 +4,12 @@
 //!
 //! Arguments (semihosting command line): `NAME SAMPLE_S STREAM.bin`. It reads the stream (rows of six
 //! little-endian f64), replays it through controller NAME of the C ABI, and writes one line per
-//! sample, the force's bits in hex, then `# steps N ticks T calibration C stack S state B`: the
-//! SysTick ticks spent inside the steps, the ticks of a loop of 20 000 instructions (under QEMU's
-//! `-icount shift=0` a tick is a fixed number of instructions), the stack the steps used (the
-//! painted stack's high-water mark) and the instance's bytes.
+//! sample, the force's bits in hex, then `# steps N ticks T harness H calibration C stack S state B`:
+//! the SysTick ticks spent inside the steps (each a call through a pointer of a function that calls
+//! the controller's C entry point), the ticks of the same call of an empty function after each
+//! (the harness's share, which the budget subtracts), the ticks of a loop of 20 000 instructions
+//! (under QEMU's `-icount shift=0` a tick is a fixed number of instructions), the stack the steps
+//! used (the painted stack's high-water mark) and the instance's bytes.
 #![no_std]
 #![no_main]
 
@@ -228,28 +230,31 @@ unsafe fn run() -> u32 {
     write_volatile(SYST_CVR, 0);
     write_volatile(SYST_CSR, 0b101);
     let cal = calibration();
-    let empty = {
-        let a = ticks();
-        elapsed(a, ticks())
-    };
+    // both called through a pointer, the controller's step and the harness's share of it
+    let step = common::stepper(k);
+    let empty = core::hint::black_box(common::empty as common::Step);
     let top: *mut u32;
     asm!("mov {0}, sp", out(reg) top);
     let low = paint();
     let out = &mut *addr_of_mut!(OUT);
     let mut at = 0;
-    let mut total: u64 = 0;
+    let (mut total, mut harness) = (0u64, 0u64);
     for n in 0..rows {
         let input = common::input(k, n as u32, &stream[6 * n..6 * n + 6]);
         let a = ticks();
-        let bits = common::step(k, mem, &input);
+        let bits = step(mem, &input);
         let b = ticks();
-        total += (elapsed(a, b).saturating_sub(empty)) as u64;
+        total += elapsed(a, b) as u64;
+        let a = ticks();
+        core::hint::black_box(empty(mem, &input));
+        let b = ticks();
+        harness += elapsed(a, b) as u64;
         at += common::hex(bits, common::single(k), &mut out[at..]);
         out[at] = b'\n';
         at += 1;
     }
     let stack = high_water(low, top);
-    at += summary(&mut out[at..], rows, total, cal, stack, common::instance_size(k));
+    at += summary(&mut out[at..], rows, total, harness, cal, stack, common::instance_size(k));
     write(&out[..at]);
     0
 }
@@ -271,11 +276,12 @@ fn decimal(v: u64, out: &mut [u8]) -> usize {
     n
 }
 
-fn summary(out: &mut [u8], rows: usize, total: u64, cal: u32, stack: usize, state: usize) -> usize {
+fn summary(out: &mut [u8], rows: usize, total: u64, harness: u64, cal: u32, stack: usize, state: usize) -> usize {
     let mut at = 0;
     for (label, v) in [
         (&b"# steps "[..], rows as u64),
         (b" ticks ", total),
+        (b" harness ", harness),
         (b" calibration ", cal as u64),
         (b" stack ", stack as u64),
         (b" state ", state as u64),

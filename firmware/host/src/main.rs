@@ -40,7 +40,7 @@ fn main() {
     let mut buf = [0u8; 16];
     for (n, row) in stream.chunks_exact(6).enumerate() {
         let input = common::input(k, n as u32, row);
-        let bits = unsafe { common::step(k, mem, &input) };
+        let bits = unsafe { common::stepper(k)(mem, &input) };
         let d = common::hex(bits, common::single(k), &mut buf);
         out.push_str(std::str::from_utf8(&buf[..d]).unwrap());
         out.push('\n');
