@@ -4,8 +4,10 @@
 
 use frictionlab_ffi::*;
 
-/// The controllers the harness knows, in the order `budget` lists them.
-pub const NAMES: [&str; 9] = [
+/// The controllers the harness knows, in the order `budget` lists them; the last, the f32 law behind
+/// the double interface (where this work started: it converts seven values a call in software on
+/// an M4F), only for `replay` and `profile`.
+pub const NAMES: [&str; 10] = [
     "pid",
     "pid-f32",
     "dob",
@@ -15,6 +17,7 @@ pub const NAMES: [&str; 9] = [
     "adaptive",
     "adaptive-f32",
     "model-based",
+    "adaptive-f32-double",
 ];
 
 /// Room for the largest instance (the adaptive compensator's), 16-byte aligned.
@@ -33,6 +36,7 @@ pub fn instance_size(k: usize) -> usize {
         5 => fl_feedforward_sp_size(),
         6 => fl_adaptive_gms_size(),
         7 => fl_adaptive_gms_sp_size(),
+        9 => fl_adaptive_gms_f32_size(),
         _ => fl_model_based_size(),
     }
 }
@@ -83,6 +87,11 @@ pub unsafe fn init(k: usize, mem: *mut Memory, ts: f64) -> i32 {
         5 => fl_feedforward_sp_init(m, len, 4e4, 200.0, 1.0, 0.2, 1.05, 98e-5, 0.78, 0.0, 1e-5, tf),
         6 => fl_adaptive_gms_init_paper(m, len, ts),
         7 => fl_adaptive_gms_sp_init_paper(m, len, tf),
+        9 => {
+            let mut design = core::mem::MaybeUninit::<FlAdaptiveGmsDesign>::uninit();
+            fl_adaptive_gms_design_paper(design.as_mut_ptr());
+            fl_adaptive_gms_f32_init(m, len, design.as_ptr(), ts)
+        }
         _ => fl_model_based_init(m, len, &paper_model_based(), ts),
     }
 }
@@ -154,6 +163,7 @@ steps! {
     adaptive: Double => fl_adaptive_gms_step,
     adaptive_f32: Single => fl_adaptive_gms_sp_step,
     model_based: Double => fl_model_based_step,
+    adaptive_f32_double: Double => fl_adaptive_gms_f32_step,
 }
 
 /// The harness's own share of a timed step: the same call and dispatch with no controller behind it
@@ -170,7 +180,18 @@ pub unsafe fn empty(mem: *mut Memory, i: &Input) -> u64 {
 
 /// Controller `k`'s step, chosen before the steps are timed.
 pub fn stepper(k: usize) -> Step {
-    [pid, pid_f32, dob, dob_f32, feedforward, feedforward_f32, adaptive, adaptive_f32, model_based][k.min(8)]
+    [
+        pid,
+        pid_f32,
+        dob,
+        dob_f32,
+        feedforward,
+        feedforward_f32,
+        adaptive,
+        adaptive_f32,
+        model_based,
+        adaptive_f32_double,
+    ][k.min(9)]
 }
 
 /// `bits` as the output's hex: 16 digits for a double, 8 for a float.

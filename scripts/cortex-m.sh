@@ -3,17 +3,22 @@
 #
 #   bash scripts/cortex-m.sh replay --controller NAME --stream IN.csv --out OUT.csv [--host] [--m7]
 #   bash scripts/cortex-m.sh budget [--m7]
+#   bash scripts/cortex-m.sh profile --controller NAME [--by part|function|line] [--m7]
 #
 # replay: IN.csv (header t_s,x_m,v_m_per_s,x_ref_m,v_ref_m_per_s,a_ref_m_per_s2; at most 5000 rows)
 # through controller NAME of the C ABI (pid, pid-f32, dob, dob-f32, feedforward, feedforward-f32,
-# adaptive, adaptive-f32, model-based), built with its defaults at the stream's sample period, in a
-# bare-metal firmware on QEMU's mps2-an386 (a Cortex-M4F; --m7: mps2-an500, a Cortex-M7 with the
+# adaptive, adaptive-f32, model-based; and adaptive-f32-double, the f32 law behind the double
+# interface), built with its defaults at the stream's sample period, in a bare-metal firmware on QEMU's mps2-an386 (a Cortex-M4F; --m7: mps2-an500, a Cortex-M7 with the
 # double-precision FPU), or on this machine with the same maths (--host). OUT.csv: u_n,u_bits (the
 # force and its IEEE-754 bits in hex, 16 digits for a double, 8 for a float).
 # budget: one line per controller, NAME INSTRUCTIONS_PER_STEP STACK_BYTES FLASH_BYTES STATE_BYTES, on
 # a 2000-sample closed-loop stream (the paper's plant, the triangle, a 10 nm encoder): the
 # instructions of a call of the controller's C entry point `fl_X_step`, averaged over the stream,
 # the harness's share (the same call of an empty function, timed the same way) subtracted.
+# profile: where NAME's step spends its instructions on the same stream's first 200 samples (the
+# firmware built with line tables, QEMU's execution log, scripts/cortex_m_profile.py; --by part: the
+# adaptive law's parts). Needs binutils-arm-none-eabi besides. A profile, not a measurement: its
+# total is the budget's plus the harness's call.
 # Needs cargo with the thumbv7em-none-eabihf target, qemu-system-arm (Debian: apt-get install
 # qemu-system-arm) and rustup's llvm-tools (the budget's flash figures).
 set -euo pipefail
@@ -25,13 +30,13 @@ PY="$ROOT/.venv/bin/python"
 
 die() { echo "cortex-m.sh: error: $*" >&2; exit 2; }
 
-build_bare() { # $1: m4 | m7 -> prints the ELF's path
+build_bare() { # $1: m4 | m7, $2: a suffix for the target directory (another build) -> the ELF's path
     local dir flags=(-C "link-arg=-T$FW/link.x")
     if [ "$1" = m7 ]; then
-        dir="$FW/target/m7"
+        dir="$FW/target/m7${2:-}"
         flags+=(-C target-cpu=cortex-m7 -C target-feature=+fp64)
     else
-        dir="$FW/target/m4"
+        dir="$FW/target/m4${2:-}"
     fi
     (cd "$FW" && CARGO_TARGET_DIR="$dir" CARGO_TARGET_THUMBV7EM_NONE_EABIHF_RUSTFLAGS="${flags[*]}" \
         cargo build -p frictionlab-firmware --release --target "$TARGET" --locked --quiet 2>/dev/null) \
@@ -125,20 +130,56 @@ with open(sys.argv[2], "w") as out:
 EOF
 }
 
+# budget_stream OUT.bin ROWS: the budget's closed-loop stream (the paper's plant under the adaptive
+# compensator, the triangle, a 10 nm encoder), its first ROWS samples
+budget_stream() {
+    "$PY" - "$1" "$2" <<'EOF'
+import sys
+import numpy as np
+import frictionlab as fl
+r = fl.track(fl.Plant.paper(), fl.AdaptiveGMS.paper(), fl.Triangle(), t_end_s=0.2,
+             sensing=fl.Sensing(encoder_resolution_m=1e-8, velocity="difference"))
+s = np.column_stack([r.time, r.x_measured, r.v_measured, r.x_ref, r.v_ref, r.a_ref])[:int(sys.argv[2])]
+s.astype("<f8").tofile(sys.argv[1])
+EOF
+}
+
+profile() {
+    local name="" by=part m7=0
+    while [ $# -gt 0 ]; do
+        case "$1" in
+            --controller) name="$2"; shift 2 ;;
+            --by) by="$2"; shift 2 ;;
+            --m7) m7=1; shift ;;
+            *) die "profile: unknown option $1" ;;
+        esac
+    done
+    [ -n "$name" ] || die "profile needs --controller NAME"
+    need_qemu
+    for t in addr2line nm objdump; do
+        command -v "arm-none-eabi-$t" >/dev/null 2>&1 \
+            || die "profile needs arm-none-eabi-$t (Debian: apt-get install binutils-arm-none-eabi)"
+    done
+    local work; work="$(mktemp -d)"
+    trap 'rm -rf "$work"' RETURN
+    budget_stream "$work/stream.bin" 201
+    local elf machine=mps2-an386 cpu=cortex-m4 flavour=m4
+    if [ "$m7" = 1 ]; then machine=mps2-an500; cpu=cortex-m7; flavour=m7; fi
+    elf="$(CARGO_PROFILE_RELEASE_DEBUG=line-tables-only build_bare "$flavour" -profile)"
+    (cd "$work" && timeout 600 qemu-system-arm -machine "$machine" -cpu "$cpu" -nographic -monitor none \
+        -serial none -icount shift=0 -semihosting-config "enable=on,target=native,arg=$name,arg=1e-4,arg=stream.bin" \
+        -d in_asm,exec,nochain -D exec.log -kernel "$elf" > out.txt)
+    if grep -q "^error" "$work/out.txt"; then cat "$work/out.txt" >&2; exit 2; fi
+    "$PY" "$ROOT/scripts/cortex_m_profile.py" "$elf" "$work/exec.log" --controller "$name" --by "$by"
+}
+
 budget() {
     local m7=0
     [ "${1:-}" = "--m7" ] && m7=1
     need_qemu
     local work; work="$(mktemp -d)"
     trap 'rm -rf "$work"' RETURN
-    "$PY" - "$work/stream.bin" <<'EOF'
-import sys
-import numpy as np
-import frictionlab as fl
-r = fl.track(fl.Plant.paper(), fl.AdaptiveGMS.paper(), fl.Triangle(), t_end_s=0.2,
-             sensing=fl.Sensing(encoder_resolution_m=1e-8, velocity="difference"))
-np.column_stack([r.time, r.x_measured, r.v_measured, r.x_ref, r.v_ref, r.a_ref]).astype("<f8").tofile(sys.argv[1])
-EOF
+    budget_stream "$work/stream.bin" 2001
     local elf machine=mps2-an386 cpu=cortex-m4
     if [ "$m7" = 1 ]; then elf="$(build_bare m7)"; machine=mps2-an500; cpu=cortex-m7; else elf="$(build_bare m4)"; fi
     local names="pid pid-f32 dob dob-f32 feedforward feedforward-f32 adaptive adaptive-f32 model-based"
@@ -192,5 +233,7 @@ EOF
 case "${1:-}" in
     replay) shift; replay "$@" ;;
     budget) shift; budget "$@" ;;
-    *) die "usage: cortex-m.sh replay --controller NAME --stream IN.csv --out OUT.csv [--host] [--m7] | budget [--m7]" ;;
+    profile) shift; profile "$@" ;;
+    *) die "usage: cortex-m.sh replay --controller NAME --stream IN.csv --out OUT.csv [--host] [--m7] | budget [--m7]" \
+           "| profile --controller NAME [--by part|function|line] [--m7]" ;;
 esac

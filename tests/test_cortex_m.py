@@ -80,8 +80,10 @@ def test_the_check_finds_the_double_interfaces_doubles(graph):
 
 # ---------------------------------------------------------------- the emulated Cortex-M4F and M7
 
+#: What the budget lists; the harness also replays the f32 law behind the double interface.
 NAMES = ["pid", "pid-f32", "dob", "dob-f32", "feedforward", "feedforward-f32", "adaptive", "adaptive-f32",
          "model-based"]
+REPLAYED = NAMES + ["adaptive-f32-double"]
 QEMU = shutil.which("qemu-system-arm")
 emulator = pytest.mark.skipif(QEMU is None and os.environ.get("CI") != "true",
                               reason="needs qemu-system-arm (Debian: apt-get install qemu-system-arm)")
@@ -117,7 +119,7 @@ def streams(tmp_path_factory):
 
 
 @emulator
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", REPLAYED)
 def test_the_emulated_m4f_gives_the_hosts_bits(streams, tmp_path, name):
     """Every controller, every stream: the C ABI on the emulated Cortex-M4F and on this machine (the
     same maths: libm on both) command the same forces, bit for bit."""
