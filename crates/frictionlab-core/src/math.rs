@@ -292,6 +292,23 @@ impl Real for f32 {
     }
 }
 
+/// The sign smoothed over a band `δ`: `clamp(v/δ, −1, 1)` for `δ > 0` (linear through zero, so a
+/// force built on it does not chatter at rest), the paper's `sgn` (`sgn 0 = 0`) for `δ = 0`. In the
+/// law's float type: the friction feed-forward's, its single-precision twin's and the
+/// Friedland–Park observer's.
+#[inline(always)]
+pub fn smoothed_sign<T: Real>(v: T, band: T) -> T {
+    if band > T::ZERO {
+        (v / band).clamp(-T::ONE, T::ONE)
+    } else if v > T::ZERO {
+        T::ONE
+    } else if v < T::ZERO {
+        -T::ONE
+    } else {
+        T::ZERO
+    }
+}
+
 /// Sign with `sgn(0) = 0`: the paper's sgn, used where a zero velocity must contribute nothing.
 #[inline(always)]
 pub fn sgn(x: f64) -> f64 {

@@ -15,6 +15,7 @@
 use super::{Controller, Measurement, Setpoint};
 use crate::error::{check, ParamError};
 use crate::friction::{FromParameters, Parameter, ParameterSource, Parameters, VISCOUS};
+use crate::math::smoothed_sign;
 use crate::stribeck::StribeckCurve;
 
 /// Friction feed-forward on the paper's PD (see the module docs).
@@ -68,16 +69,7 @@ impl<C: StribeckCurve> FrictionFeedforward<C> {
     /// `F̂(v)`, the feed-forward's friction at the velocity `v`.
     #[inline]
     pub fn friction(&self, v: f64) -> f64 {
-        let sign = if self.band_m_per_s > 0.0 {
-            (v / self.band_m_per_s).clamp(-1.0, 1.0)
-        } else if v > 0.0 {
-            1.0
-        } else if v < 0.0 {
-            -1.0
-        } else {
-            0.0
-        };
-        self.curve.eval(v.abs()) * sign + self.viscous_n_s_per_m * v
+        self.curve.eval(v.abs()) * smoothed_sign(v, self.band_m_per_s) + self.viscous_n_s_per_m * v
     }
 }
 

@@ -25,6 +25,7 @@
 use super::{Controller, Measurement, Setpoint};
 use crate::error::{check, ParamError};
 use crate::friction::{FromParameters, Parameter, ParameterSource, Parameters};
+use crate::math::smoothed_sign;
 
 /// The Friedland–Park observer on the paper's PD (see the module docs).
 ///
@@ -87,21 +88,9 @@ impl FriedlandPark {
     /// `(σ(v), h(v))`: the smoothed sign and its integral (module docs).
     #[inline]
     fn sign_and_integral(&self, v: f64) -> (f64, f64) {
-        let d = self.band_m_per_s;
-        let a = v.abs();
-        if d > 0.0 {
-            if a < d {
-                (v / d, 0.5 * v * v / d)
-            } else {
-                (if v > 0.0 { 1.0 } else { -1.0 }, a - 0.5 * d)
-            }
-        } else if v > 0.0 {
-            (1.0, a)
-        } else if v < 0.0 {
-            (-1.0, a)
-        } else {
-            (0.0, 0.0)
-        }
+        let (d, a) = (self.band_m_per_s, v.abs());
+        let h = if a < d { 0.5 * v * v / d } else { a - 0.5 * d };
+        (smoothed_sign(v, d), h)
     }
 }
 

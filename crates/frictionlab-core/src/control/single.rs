@@ -12,6 +12,7 @@
 
 use super::adaptive_gms::law::Sample;
 use super::{AdaptiveGmsF32, AdaptiveGmsStateOf, Controller, Dob, DobOrder, FrictionFeedforward, Pid};
+use crate::math::smoothed_sign;
 use crate::stribeck::ExponentialStribeck;
 
 /// What a single-precision controller measures at sample `sample` (its time `sample · T_s`).
@@ -250,15 +251,7 @@ impl FeedforwardF32 {
     /// the viscous term.
     #[inline]
     pub fn friction(&self, v: f32) -> f32 {
-        let sign = if self.band > 0.0 {
-            (v / self.band).clamp(-1.0, 1.0)
-        } else if v > 0.0 {
-            1.0
-        } else if v < 0.0 {
-            -1.0
-        } else {
-            0.0
-        };
+        let sign = smoothed_sign(v, self.band);
         let r = v.abs() * self.inv_stribeck_velocity;
         let rs = if self.shape == 2.0 {
             r * r
