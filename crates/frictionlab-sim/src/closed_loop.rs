@@ -372,7 +372,10 @@ fn closed_loop<F: Simulate, C: LoopController, K: LoopSink<F, C::State>, A: Adva
     let mut sensor = Sensor::new(opts.sensing, opts.sample_s)?;
     let mut actuator = Actuator::new(opts.actuation)?;
     sink.begin(plant, recorded_rows(samples, opts.record_every), n_terms);
-    let tick = (samples / 100).max(1);
+    // the next sample recorded and the next progress report, counted rather than found by a
+    // remainder each sample (a 64-bit division is tens of cycles)
+    let (every, tick) = (opts.record_every as u64, (samples / 100).max(1));
+    let (mut next_record, mut next_tick) = (0u64, tick);
     let mut k = 0u64;
     let mut ref_cursor = usize::MAX;
     // the force held over the last sample: a stuck static model's friction is that force
@@ -392,7 +395,10 @@ fn closed_loop<F: Simulate, C: LoopController, K: LoopSink<F, C::State>, A: Adva
         // overlaps the two (docs/benchmarks.md); the states are the same. The check covers the
         // estimates as the step left them: a deferred update's non-finite result is found a sample
         // later. A recorded sample is stepped whole (the record reads its state).
-        let due = k % opts.record_every as u64 == 0 || k == samples;
+        let due = k == next_record || k == samples;
+        if k == next_record {
+            next_record += every;
+        }
         let u_command = if due {
             controller.step(&mut cstate, &meas, &truth, &sp, opts.sample_s, &mut terms)
         } else {
@@ -444,8 +450,11 @@ fn closed_loop<F: Simulate, C: LoopController, K: LoopSink<F, C::State>, A: Adva
         };
         advance.advance(&mut integ, &mut state, t, t_next, &mut |_, _, _| u)?;
         k += 1;
-        if k % tick == 0 && !progress(k as f64 / samples as f64) {
-            return Err(SimError::input("run", format!("stopped at t = {t_next} s")));
+        if k == next_tick {
+            next_tick += tick;
+            if !progress(k as f64 / samples as f64) {
+                return Err(SimError::input("run", format!("stopped at t = {t_next} s")));
+            }
         }
     }
     integ.sync(&mut state);
