@@ -145,6 +145,7 @@ impl AsRef<[f64]> for Blocks {
     }
 }
 
+#[cfg_attr(target_os = "none", inline(always))]
 fn guard<T>(fallback: T, f: impl FnOnce() -> T) -> T {
     #[cfg(not(target_os = "none"))]
     {

@@ -115,6 +115,10 @@ unsafe fn init_f32<C: KindF32>(
     })
 }
 
+/// One checked step behind the panic guard. Inlined, with all it calls, into each `fl_X_sp_step*`
+/// entry point: a drive calls one function, not a chain (the compiler's own choice varied with the
+/// law's size, by twenty instructions a step on a Cortex-M4F).
+#[inline(always)]
 unsafe fn step_f32<C: KindF32>(
     mem: *mut c_void,
     m: *const FlMeasurementF32,
@@ -122,6 +126,18 @@ unsafe fn step_f32<C: KindF32>(
     u_out: *mut f32,
 ) -> c_int {
     guard(FlStatus::Internal as c_int, || {
+        step_f32_unguarded::<C>(mem, m, r, u_out)
+    })
+}
+
+#[inline(always)]
+unsafe fn step_f32_unguarded<C: KindF32>(
+    mem: *mut c_void,
+    m: *const FlMeasurementF32,
+    r: *const FlSetpointF32,
+    u_out: *mut f32,
+) -> c_int {
+    {
         if mem.is_null() {
             return FlStatus::NullPointer as c_int;
         }
@@ -171,7 +187,7 @@ unsafe fn step_f32<C: KindF32>(
             *u_out = inst.head.last_u;
         }
         status as c_int
-    })
+    }
 }
 
 /// Whether every value is finite, as one sum: `x − x` is 0 for a finite `x` and NaN for an infinite or
@@ -187,6 +203,7 @@ fn all_finite<const N: usize>(values: [f32; N]) -> bool {
     acc == 0.0
 }
 
+#[inline(always)]
 unsafe fn step_value_f32<C: KindF32>(mem: *mut c_void, m: *const FlMeasurementF32, r: *const FlSetpointF32) -> f32 {
     let mut u = 0.0f32;
     step_f32::<C>(mem, m, r, &mut u);

@@ -5,6 +5,7 @@
 use super::{Controller, Measurement, Setpoint};
 use crate::error::{check, ParamError};
 use crate::friction::{FromParameters, Parameter, ParameterSource, Parameters};
+use crate::math::Real;
 
 /// PID gains; `k_I = 0` is the PD controller. The integral is accumulated by the backward
 /// (implicit) Euler rule `I_k = I_{k−1} + e_k·dt`. Optional anti-windup clamps `|k_I I|`.
@@ -99,18 +100,54 @@ impl Controller for Pid {
     }
     #[inline]
     fn step(&self, s: &mut PidState, m: &Measurement, r: &Setpoint, dt: f64, terms: &mut [f64]) -> f64 {
-        let e = r.x_m - m.x_m;
-        let de = if self.derivative_on_measurement {
-            -m.v_m_per_s
-        } else {
-            r.v_m_per_s - m.v_m_per_s
+        let sample = [m.x_m, m.v_m_per_s, r.x_m, r.v_m_per_s];
+        self.law::<f64>().step(&mut s.integral_m_s, sample, dt, terms)
+    }
+}
+
+/// The PID's law in the float type `T`, what [`Pid`] (in `f64`) and its single-precision twin
+/// `PidF32` both run: `u = k_P e + k_I ∫e + k_D ė`, the integral clamped to `±integral_max`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct PidLaw<T> {
+    kp: T,
+    ki: T,
+    kd: T,
+    /// `integral_limit_n / ki`, where `limited`
+    integral_max: T,
+    limited: bool,
+    on_measurement: bool,
+}
+
+impl Pid {
+    /// The law in `T`, its gains converted (and the integral's bound formed in `f64`) once.
+    #[inline(always)]
+    pub(crate) fn law<T: Real>(&self) -> PidLaw<T> {
+        let (integral_max, limited) = match self.integral_limit_n {
+            Some(lim) if self.ki > 0.0 => (T::of(lim / self.ki), true),
+            _ => (T::INFINITY, false),
         };
-        s.integral_m_s += e * dt;
-        if let (Some(lim), true) = (self.integral_limit_n, self.ki > 0.0) {
-            let i_max = lim / self.ki;
-            s.integral_m_s = s.integral_m_s.clamp(-i_max, i_max);
+        PidLaw {
+            kp: T::of(self.kp),
+            ki: T::of(self.ki),
+            kd: T::of(self.kd),
+            integral_max,
+            limited,
+            on_measurement: self.derivative_on_measurement,
         }
-        let (p, i, d) = (self.kp * e, self.ki * s.integral_m_s, self.kd * de);
+    }
+}
+
+impl<T: Real> PidLaw<T> {
+    /// One sample on `[x, v, x_ref, v_ref]`: the force, its three terms into `terms`.
+    #[inline(always)]
+    pub(crate) fn step(&self, integral: &mut T, [x, v, x_ref, v_ref]: [T; 4], dt: T, terms: &mut [T]) -> T {
+        let e = x_ref - x;
+        let de = if self.on_measurement { -v } else { v_ref - v };
+        *integral += e * dt;
+        if self.limited {
+            *integral = integral.clamp(-self.integral_max, self.integral_max);
+        }
+        let (p, i, d) = (self.kp * e, self.ki * *integral, self.kd * de);
         terms[0] = p;
         terms[1] = i;
         terms[2] = d;

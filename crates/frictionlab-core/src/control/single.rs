@@ -11,6 +11,7 @@
 //! * Their laws are the `f64` ones term for term; the results differ by the rounding of `f32`.
 
 use super::adaptive_gms::law::Sample;
+use super::pid::PidLaw;
 use super::{AdaptiveGmsF32, AdaptiveGmsStateOf, Controller, Dob, DobOrder, FrictionFeedforward, Pid};
 use crate::math::smoothed_sign;
 use crate::stribeck::ExponentialStribeck;
@@ -59,31 +60,16 @@ pub trait ControllerF32 {
     }
 }
 
-/// [`Pid`] in single precision.
+/// [`Pid`] in single precision: the same law ([`Pid`]'s `PidLaw`) over `f32`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PidF32 {
-    kp: f32,
-    ki: f32,
-    kd: f32,
-    /// `integral_limit_n / ki` (∞: no limit)
-    integral_max: f32,
-    on_measurement: bool,
+    law: PidLaw<f32>,
 }
 
 impl Pid {
     /// This PID in single precision.
     pub fn single(&self) -> PidF32 {
-        let (kp, ki, kd, limit, on_measurement) = self.parts();
-        PidF32 {
-            kp: kp as f32,
-            ki: ki as f32,
-            kd: kd as f32,
-            integral_max: match limit {
-                Some(l) if ki > 0.0 => (l / ki) as f32,
-                _ => f32::INFINITY,
-            },
-            on_measurement,
-        }
+        PidF32 { law: self.law() }
     }
 }
 
@@ -94,21 +80,7 @@ impl ControllerF32 for PidF32 {
     }
     #[inline]
     fn step_f32(&self, s: &mut f32, m: &MeasurementF32, r: &SetpointF32, dt: f32, terms: &mut [f32]) -> f32 {
-        let e = r.x_m - m.x_m;
-        let de = if self.on_measurement {
-            -m.v_m_per_s
-        } else {
-            r.v_m_per_s - m.v_m_per_s
-        };
-        *s += e * dt;
-        if self.integral_max < f32::INFINITY {
-            *s = s.clamp(-self.integral_max, self.integral_max);
-        }
-        let (p, i, d) = (self.kp * e, self.ki * *s, self.kd * de);
-        terms[0] = p;
-        terms[1] = i;
-        terms[2] = d;
-        p + i + d
+        self.law.step(s, [m.x_m, m.v_m_per_s, r.x_m, r.v_m_per_s], dt, terms)
     }
     fn state_is_finite(&self, s: &f32) -> bool {
         s.is_finite()
