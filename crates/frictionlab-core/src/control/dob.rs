@@ -24,6 +24,7 @@
 use super::{Controller, Measurement, Setpoint};
 use crate::error::{check, ParamError};
 use crate::friction::{FromParameters, Parameter, ParameterSource, Parameters};
+use crate::math::Real;
 
 /// The observer's order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -47,14 +48,55 @@ pub struct DisturbanceObserver {
 pub struct ObserverState {
     pub xi: f64,
     pub x2: f64,
-    /// the sample period the constants below belong to (0: not computed yet)
+    /// the sample period `constants` belong to (0: not computed yet)
     pub sample_s: f64,
+    pub constants: ObserverConstants<f64>,
+}
+
+/// The observer's discretisation for one sample period (module docs), in the law's float type: the
+/// `f64` observer keeps it in its state, the single-precision one ([`super::DobF32`]) in itself.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ObserverConstants<T> {
+    /// `m_n W`
+    pub mw: T,
     /// `e^{−W T}`, `1 − e^{−W T}`, and the second order's `Γ` and `Φ₂₁`
-    pub decay: f64,
-    pub gain: f64,
-    pub g21: f64,
-    pub g22: f64,
-    pub phi21: f64,
+    pub decay: T,
+    pub gain: T,
+    pub g21: T,
+    pub g22: T,
+    pub phi21: T,
+}
+
+impl<T: Real> ObserverConstants<T> {
+    /// One sample of the filter: `(ξ, x₂)` advanced on the measured velocity `v` and the force
+    /// `u_prev` applied over the last sample; the estimate `d̂` returned.
+    #[inline(always)]
+    pub fn estimate(&self, order: DobOrder, xi: &mut T, x2: &mut T, v: T, u_prev: T) -> T {
+        let mwv = self.mw * v;
+        let xi_next = self.decay * *xi + self.gain * (u_prev + mwv);
+        let d_hat = match order {
+            DobOrder::First => xi_next - mwv,
+            DobOrder::Second => {
+                *x2 = self.phi21 * *xi + self.decay * *x2 + self.g21 * u_prev + self.g22 * v;
+                *x2
+            }
+        };
+        *xi = xi_next;
+        d_hat
+    }
+}
+
+/// The DOB's force `k_P e + k_D ė + m_n ẍ_d + d̂` on the errors `e`, `ė`, its four terms into
+/// `terms`; what [`Dob`] and its single-precision twin share.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn dob_force<T: Real>(kp: T, kd: T, mass_kg: T, e: T, de: T, a_ref: T, d_hat: T, terms: &mut [T]) -> T {
+    let (p, d, ff) = (kp * e, kd * de, mass_kg * a_ref);
+    terms[0] = p;
+    terms[1] = d;
+    terms[2] = ff;
+    terms[3] = d_hat;
+    p + d + ff + d_hat
 }
 
 impl DisturbanceObserver {
@@ -85,21 +127,29 @@ impl DisturbanceObserver {
         self.order
     }
 
-    /// The discretisation's constants for the sample period `t` (module docs).
-    #[cold]
-    fn discretise(&self, s: &mut ObserverState, t: f64) {
+    /// The discretisation's constants for the sample period `t` (module docs), formed in `f64` and
+    /// then converted.
+    pub fn constants<T: Real>(&self, t: f64) -> ObserverConstants<T> {
         let w = self.cutoff_rad_per_s;
         let decay = crate::math::exp(-w * t);
         let gain = 1.0 - decay;
         let g1 = gain / w;
         let g2 = (gain - w * t * decay) / w;
         let mw2 = self.mass_kg * w * w;
+        ObserverConstants {
+            mw: T::of(self.mass_kg * w),
+            decay: T::of(decay),
+            gain: T::of(gain),
+            g21: T::of(g2 * w),
+            g22: T::of((g2 - g1) * mw2),
+            phi21: T::of(w * t * decay),
+        }
+    }
+
+    #[cold]
+    fn discretise(&self, s: &mut ObserverState, t: f64) {
         s.sample_s = t;
-        s.decay = decay;
-        s.gain = gain;
-        s.g21 = g2 * w;
-        s.g22 = (g2 - g1) * mw2;
-        s.phi21 = w * t * decay;
+        s.constants = self.constants(t);
     }
 
     /// One sample: the estimate `d̂_k` from the measured velocity `v̂_k` and the force `u_prev_n`
@@ -113,18 +163,8 @@ impl DisturbanceObserver {
             }
             self.discretise(s, dt);
         }
-        let mwv = self.mass_kg * self.cutoff_rad_per_s * v_m_per_s;
-        let xi = s.decay * s.xi + s.gain * (u_prev_n + mwv);
-        let d_hat = match self.order {
-            DobOrder::First => xi - mwv,
-            DobOrder::Second => {
-                let x2 = s.phi21 * s.xi + s.decay * s.x2 + s.g21 * u_prev_n + s.g22 * v_m_per_s;
-                s.x2 = x2;
-                x2
-            }
-        };
-        s.xi = xi;
-        d_hat
+        let ObserverState { xi, x2, constants, .. } = s;
+        constants.estimate(self.order, xi, x2, v_m_per_s, u_prev_n)
     }
 
     pub fn state_is_finite(&self, s: &ObserverState) -> bool {
@@ -201,14 +241,17 @@ impl Controller for Dob {
     #[inline]
     fn step(&self, s: &mut DobState, m: &Measurement, r: &Setpoint, dt: f64, terms: &mut [f64]) -> f64 {
         let d_hat = self.observer.estimate(&mut s.observer, m.v_m_per_s, s.u_prev_n, dt);
-        let e = r.x_m - m.x_m;
-        let de = r.v_m_per_s - m.v_m_per_s;
-        let (p, d, ff) = (self.kp * e, self.kd * de, self.observer.mass_kg * r.a_m_per_s2);
-        terms[0] = p;
-        terms[1] = d;
-        terms[2] = ff;
-        terms[3] = d_hat;
-        let u = p + d + ff + d_hat;
+        let (e, de) = (r.x_m - m.x_m, r.v_m_per_s - m.v_m_per_s);
+        let u = dob_force(
+            self.kp,
+            self.kd,
+            self.observer.mass_kg,
+            e,
+            de,
+            r.a_m_per_s2,
+            d_hat,
+            terms,
+        );
         s.u_prev_n = u;
         u
     }

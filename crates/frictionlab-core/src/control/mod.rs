@@ -40,7 +40,7 @@ pub use adaptive_gms::{
     AdaptiveGms, AdaptiveGmsDesign, AdaptiveGmsF32, AdaptiveGmsParams, AdaptiveGmsState, AdaptiveGmsStateOf,
     DesignField, GammaShape, StickRegressor, DESIGN_FIELDS, MAX_BLOCKS, MAX_ORDER,
 };
-pub use dob::{DisturbanceObserver, Dob, DobOrder, DobState, ObserverState};
+pub use dob::{DisturbanceObserver, Dob, DobOrder, DobState, ObserverConstants, ObserverState};
 pub use feedforward::FrictionFeedforward;
 pub use friedland_park::{FriedlandPark, FriedlandParkState};
 pub use lugre_observer::{LuGreObserver, LuGreObserverParams, LuGreObserverState};

@@ -11,6 +11,7 @@
 //! * Their laws are the `f64` ones term for term; the results differ by the rounding of `f32`.
 
 use super::adaptive_gms::law::Sample;
+use super::dob::{dob_force, ObserverConstants};
 use super::pid::PidLaw;
 use super::{AdaptiveGmsF32, AdaptiveGmsStateOf, Controller, Dob, DobOrder, FrictionFeedforward, Pid};
 use crate::math::smoothed_sign;
@@ -101,20 +102,15 @@ impl ControllerF32 for PidF32 {
     }
 }
 
-/// [`Dob`] in single precision, its discretisation computed once for one sample period.
+/// [`Dob`] in single precision, its discretisation computed once for one sample period: the same
+/// filter ([`ObserverConstants::estimate`]) and force over `f32`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DobF32 {
     kp: f32,
     kd: f32,
     mass_kg: f32,
-    /// `m_n W`
-    mw: f32,
-    second_order: bool,
-    decay: f32,
-    gain: f32,
-    g21: f32,
-    g22: f32,
-    phi21: f32,
+    order: DobOrder,
+    constants: ObserverConstants<f32>,
 }
 
 /// The observer's filter states and the last command.
@@ -133,22 +129,12 @@ impl Dob {
             return None;
         }
         let (kp, kd) = self.gains();
-        let mn = self.mass_kg();
-        let decay = crate::math::exp(-w * sample_s);
-        let gain = 1.0 - decay;
-        let g1 = gain / w;
-        let g2 = (gain - w * sample_s * decay) / w;
         Some(DobF32 {
             kp: kp as f32,
             kd: kd as f32,
-            mass_kg: mn as f32,
-            mw: (mn * w) as f32,
-            second_order: self.order() == DobOrder::Second,
-            decay: decay as f32,
-            gain: gain as f32,
-            g21: (g2 * w) as f32,
-            g22: ((g2 - g1) * mn * w * w) as f32,
-            phi21: (w * sample_s * decay) as f32,
+            mass_kg: self.mass_kg() as f32,
+            order: self.order(),
+            constants: self.observer().constants(sample_s),
         })
     }
 }
@@ -160,24 +146,11 @@ impl ControllerF32 for DobF32 {
     }
     #[inline]
     fn step_f32(&self, s: &mut DobF32State, m: &MeasurementF32, r: &SetpointF32, _dt: f32, terms: &mut [f32]) -> f32 {
-        let mwv = self.mw * m.v_m_per_s;
-        let xi = self.decay * s.xi + self.gain * (s.u_prev_n + mwv);
-        let d_hat = if self.second_order {
-            let x2 = self.phi21 * s.xi + self.decay * s.x2 + self.g21 * s.u_prev_n + self.g22 * m.v_m_per_s;
-            s.x2 = x2;
-            x2
-        } else {
-            xi - mwv
-        };
-        s.xi = xi;
-        let e = r.x_m - m.x_m;
-        let de = r.v_m_per_s - m.v_m_per_s;
-        let (p, d, ff) = (self.kp * e, self.kd * de, self.mass_kg * r.a_m_per_s2);
-        terms[0] = p;
-        terms[1] = d;
-        terms[2] = ff;
-        terms[3] = d_hat;
-        let u = p + d + ff + d_hat;
+        let d_hat = self
+            .constants
+            .estimate(self.order, &mut s.xi, &mut s.x2, m.v_m_per_s, s.u_prev_n);
+        let (e, de) = (r.x_m - m.x_m, r.v_m_per_s - m.v_m_per_s);
+        let u = dob_force(self.kp, self.kd, self.mass_kg, e, de, r.a_m_per_s2, d_hat, terms);
         s.u_prev_n = u;
         u
     }
