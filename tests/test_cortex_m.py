@@ -54,7 +54,7 @@ def graph():
 @pytest.mark.parametrize("step", F32_STEPS)
 def test_no_double_precision_is_reachable_from_an_f32_step(graph, step):
     assert step in graph, f"{step} is not in the build"
-    assert len(reachable(graph, step)) > 1  # it calls something: the graph is read
+    # (a step inlined whole calls nothing; that the graph is read at all, the checks below show)
     assert doubles_reached(graph, step) == []
 
 
@@ -70,6 +70,8 @@ def test_the_check_fails_on_a_scratch_double():
 def test_the_check_finds_the_double_interfaces_doubles(graph):
     """The double interface's steps (the same laws in f64, and the f32 law behind a double interface)
     reach the helpers."""
+    assert sum(len(v) for v in graph.values()) > 100
+    assert len(reachable(graph, "fl_adaptive_gms_sp_step")) > 1  # the f32 law's maths: expf, sqrtf
     for step in ("fl_pid_step_checked", "fl_dob_step_checked", "fl_adaptive_gms_step_checked",
                  "fl_adaptive_gms_f32_step_checked"):
         found = doubles_reached(graph, step)
