@@ -71,21 +71,24 @@ impl LyapunovWithoutDelta {
     /// Its value at the estimates `s` and the errors `e1`, `e2` (eqs. 18–19). Each block's terms are
     /// summed apart and the ½ taken out (exact in binary), so the blocks' sums run side by side.
     pub fn eval(&self, s: &AdaptiveGmsState, e1: f64, e2: f64) -> f64 {
-        let mut per_block = [0.0; MAX_BLOCKS];
-        for (i, b) in per_block.iter_mut().enumerate().take(self.blocks) {
-            *b = self.block_term(s, i);
-        }
-        self.combine(s, e1, e2, &per_block)
+        frictionlab_core::with_order!(self.order, NO => {
+            let mut per_block = [0.0; MAX_BLOCKS];
+            for (i, b) in per_block.iter_mut().enumerate().take(self.blocks) {
+                *b = self.block_term::<NO>(s, i);
+            }
+            self.combine(s, e1, e2, &per_block)
+        })
     }
 
-    /// Block i's part of twice the function: `k̃_i²/Γ_stick + θ̃_iᵀΓ_slip⁻¹θ̃_i`.
+    /// Block i's part of twice the function: `k̃_i²/Γ_stick + θ̃_iᵀΓ_slip⁻¹θ̃_i`, for the order `NO`
+    /// (= the compensator's, fixed at compile time as in the law: the sum unrolled).
     #[inline(always)]
-    fn block_term(&self, s: &AdaptiveGmsState, i: usize) -> f64 {
+    fn block_term<const NO: usize>(&self, s: &AdaptiveGmsState, i: usize) -> f64 {
         let kt = s.stiffness_n_per_m[i] - self.stiffness_n_per_m[i];
         let mut b = kt * kt * self.inv_gamma_theta_stick;
         // θ̃ᵀΓ⁻¹θ̃ = Σ_l ψ̃_l² / λ_l in Γ's eigenbasis
         let (psi, truth) = (&s.slip_coordinates()[i], &self.truth_psi[i]);
-        for l in 0..self.order {
+        for l in 0..NO {
             let d = psi[l] - truth[l];
             b += d * d * self.inv_lambda[l];
         }
@@ -249,7 +252,7 @@ impl<'a> AdaptiveRecord<'a> {
         let mut per_block = [0.0; MAX_BLOCKS];
         let mut model = 0.0;
         for (i, b) in per_block.iter_mut().enumerate().take(nb) {
-            *b = lyapunov.block_term(s, i);
+            *b = lyapunov.block_term::<NO>(s, i);
             model += true_block_force(s, tr, i, &pw);
         }
         out[NO + 2 * nb + 2] = lyapunov.combine(s, e1, e2, &per_block);
