@@ -167,6 +167,26 @@ impl<T: Real> Law<T> {
         crate::with_order!(self.order, NO => self.step_order::<NO, W>(s, q, terms, defer))
     }
 
+    /// [`Self::step`] through the `f64` interface: the sample converted in, the force and the terms
+    /// converted out.
+    #[inline(always)]
+    pub(super) fn step_f64(
+        &self,
+        s: &mut AdaptiveGmsStateOf<T>,
+        m: &Measurement,
+        r: &Setpoint,
+        dt: f64,
+        terms: &mut [f64],
+        defer: bool,
+    ) -> f64 {
+        let mut t = [T::ZERO; 4];
+        let (u, _) = self.step::<false>(s, &Sample::of(m, r, dt), &mut t, defer);
+        for (o, v) in terms.iter_mut().zip(t) {
+            *o = v.to_f64();
+        }
+        u.to_f64()
+    }
+
     /// Whether the estimates are finite after a step that returned `witness` (its `W` form): a finite
     /// witness proves every estimate the step wrote finite (a sum with a NaN or infinite term never
     /// is), the others unchanged since the step before; a non-finite one is settled value by value.
@@ -447,12 +467,7 @@ macro_rules! controller_over_law {
 
             #[inline(always)]
             fn step(&self, s: &mut Self::State, m: &Measurement, r: &Setpoint, dt: f64, terms: &mut [f64]) -> f64 {
-                let mut t = [<$t>::ZERO; 4];
-                let (u, _) = self.law.step::<false>(s, &Sample::of(m, r, dt), &mut t, false);
-                for (o, v) in terms.iter_mut().zip(t) {
-                    *o = v.to_f64();
-                }
-                u.to_f64()
+                self.law.step_f64(s, m, r, dt, terms, false)
             }
 
             #[inline(always)]
@@ -464,12 +479,7 @@ macro_rules! controller_over_law {
                 dt: f64,
                 terms: &mut [f64],
             ) -> f64 {
-                let mut t = [<$t>::ZERO; 4];
-                let (u, _) = self.law.step::<false>(s, &Sample::of(m, r, dt), &mut t, true);
-                for (o, v) in terms.iter_mut().zip(t) {
-                    *o = v.to_f64();
-                }
-                u.to_f64()
+                self.law.step_f64(s, m, r, dt, terms, true)
             }
 
             #[inline(always)]
