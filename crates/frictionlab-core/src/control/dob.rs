@@ -86,19 +86,6 @@ impl<T: Real> ObserverConstants<T> {
     }
 }
 
-/// The DOB's force `k_P e + k_D ė + m_n ẍ_d + d̂` on the errors `e`, `ė`, its four terms into
-/// `terms`; what [`Dob`] and its single-precision twin share.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn dob_force<T: Real>(kp: T, kd: T, mass_kg: T, e: T, de: T, a_ref: T, d_hat: T, terms: &mut [T]) -> T {
-    let (p, d, ff) = (kp * e, kd * de, mass_kg * a_ref);
-    terms[0] = p;
-    terms[1] = d;
-    terms[2] = ff;
-    terms[3] = d_hat;
-    p + d + ff + d_hat
-}
-
 impl DisturbanceObserver {
     /// Validates: the mass and the cut-off finite and > 0; the order 1 or 2.
     pub fn new(mass_kg: f64, cutoff_rad_per_s: f64, order: u8) -> Result<Self, ParamError> {
@@ -242,16 +229,8 @@ impl Controller for Dob {
     fn step(&self, s: &mut DobState, m: &Measurement, r: &Setpoint, dt: f64, terms: &mut [f64]) -> f64 {
         let d_hat = self.observer.estimate(&mut s.observer, m.v_m_per_s, s.u_prev_n, dt);
         let (e, de) = (r.x_m - m.x_m, r.v_m_per_s - m.v_m_per_s);
-        let u = dob_force(
-            self.kp,
-            self.kd,
-            self.observer.mass_kg,
-            e,
-            de,
-            r.a_m_per_s2,
-            d_hat,
-            terms,
-        );
+        let gains = [self.kp, self.kd, self.observer.mass_kg];
+        let u = super::pd_plus(gains, e, de, r.a_m_per_s2, d_hat, terms);
         s.u_prev_n = u;
         u
     }

@@ -81,19 +81,9 @@ impl<C: StribeckCurve + Clone> Controller for FrictionFeedforward<C> {
     }
     #[inline]
     fn step(&self, _: &mut (), m: &Measurement, r: &Setpoint, _dt: f64, terms: &mut [f64]) -> f64 {
-        let e = r.x_m - m.x_m;
-        let de = r.v_m_per_s - m.v_m_per_s;
-        let (p, d, ff, f) = (
-            self.kp * e,
-            self.kd * de,
-            self.mass_kg * r.a_m_per_s2,
-            self.friction(r.v_m_per_s),
-        );
-        terms[0] = p;
-        terms[1] = d;
-        terms[2] = ff;
-        terms[3] = f;
-        p + d + ff + f
+        let (e, de) = (r.x_m - m.x_m, r.v_m_per_s - m.v_m_per_s);
+        let f = self.friction(r.v_m_per_s);
+        super::pd_plus([self.kp, self.kd, self.mass_kg], e, de, r.a_m_per_s2, f, terms)
     }
 }
 

@@ -117,14 +117,15 @@ impl Controller for FriedlandPark {
         }
         let a_hat = s.z_n - self.gain_n_s_per_m * h;
         s.a_hat_n = a_hat;
-        let e = r.x_m - m.x_m;
-        let de = r.v_m_per_s - m.v_m_per_s;
-        let (p, d, ff, f) = (self.kp * e, self.kd * de, self.mass_kg * r.a_m_per_s2, a_hat * sigma);
-        terms[0] = p;
-        terms[1] = d;
-        terms[2] = ff;
-        terms[3] = f;
-        let u = p + d + ff + f;
+        let (e, de) = (r.x_m - m.x_m, r.v_m_per_s - m.v_m_per_s);
+        let u = super::pd_plus(
+            [self.kp, self.kd, self.mass_kg],
+            e,
+            de,
+            r.a_m_per_s2,
+            a_hat * sigma,
+            terms,
+        );
         s.u_prev_n = u;
         u
     }

@@ -27,6 +27,21 @@ macro_rules! for_each_controller {
     };
 }
 
+/// The paper's PD with the mass feed-forward plus one compensation term `c`,
+/// `k_P e + k_D ė + m ẍ_d + c` on the errors `e`, `ė` (`gains = [k_P, k_D, m]`), its four terms into
+/// `terms`: what the disturbance observer, the friction feed-forward and the Friedland–Park
+/// observer add their estimates to, in either float type.
+#[inline(always)]
+pub(crate) fn pd_plus<T: crate::math::Real>(gains: [T; 3], e: T, de: T, a_ref: T, c: T, terms: &mut [T]) -> T {
+    let [kp, kd, mass_kg] = gains;
+    let (p, d, ff) = (kp * e, kd * de, mass_kg * a_ref);
+    terms[0] = p;
+    terms[1] = d;
+    terms[2] = ff;
+    terms[3] = c;
+    p + d + ff + c
+}
+
 pub mod adaptive_gms;
 pub mod dob;
 pub mod feedforward;

@@ -11,7 +11,8 @@
 //! * Their laws are the `f64` ones term for term; the results differ by the rounding of `f32`.
 
 use super::adaptive_gms::law::Sample;
-use super::dob::{dob_force, ObserverConstants};
+use super::dob::ObserverConstants;
+use super::pd_plus;
 use super::pid::PidLaw;
 use super::{AdaptiveGmsF32, AdaptiveGmsStateOf, Controller, Dob, DobOrder, FrictionFeedforward, Pid};
 use crate::math::smoothed_sign;
@@ -150,7 +151,7 @@ impl ControllerF32 for DobF32 {
             .constants
             .estimate(self.order, &mut s.xi, &mut s.x2, m.v_m_per_s, s.u_prev_n);
         let (e, de) = (r.x_m - m.x_m, r.v_m_per_s - m.v_m_per_s);
-        let u = dob_force(self.kp, self.kd, self.mass_kg, e, de, r.a_m_per_s2, d_hat, terms);
+        let u = pd_plus([self.kp, self.kd, self.mass_kg], e, de, r.a_m_per_s2, d_hat, terms);
         s.u_prev_n = u;
         u
     }
@@ -214,19 +215,9 @@ impl ControllerF32 for FeedforwardF32 {
     fn initial_state(&self) {}
     #[inline]
     fn step_f32(&self, _: &mut (), m: &MeasurementF32, r: &SetpointF32, _dt: f32, terms: &mut [f32]) -> f32 {
-        let e = r.x_m - m.x_m;
-        let de = r.v_m_per_s - m.v_m_per_s;
-        let (p, d, ff, f) = (
-            self.kp * e,
-            self.kd * de,
-            self.mass_kg * r.a_m_per_s2,
-            self.friction(r.v_m_per_s),
-        );
-        terms[0] = p;
-        terms[1] = d;
-        terms[2] = ff;
-        terms[3] = f;
-        p + d + ff + f
+        let (e, de) = (r.x_m - m.x_m, r.v_m_per_s - m.v_m_per_s);
+        let f = self.friction(r.v_m_per_s);
+        pd_plus([self.kp, self.kd, self.mass_kg], e, de, r.a_m_per_s2, f, terms)
     }
 }
 
