@@ -133,6 +133,11 @@ impl DisturbanceObserver {
         }
     }
 
+    /// Whether the sample period `t` can carry the bandwidth: `W t` in `(0, π)`.
+    pub fn discretisable(&self, t: f64) -> bool {
+        t > 0.0 && self.cutoff_rad_per_s * t < core::f64::consts::PI
+    }
+
     #[cold]
     fn discretise(&self, s: &mut ObserverState, t: f64) {
         s.sample_s = t;
@@ -144,7 +149,7 @@ impl DisturbanceObserver {
     #[inline]
     pub fn estimate(&self, s: &mut ObserverState, v_m_per_s: f64, u_prev_n: f64, dt: f64) -> f64 {
         if dt != s.sample_s {
-            if !(dt > 0.0 && self.cutoff_rad_per_s * dt < core::f64::consts::PI) {
+            if !self.discretisable(dt) {
                 // W beyond the Nyquist rate of this sample period: no estimate (the loop reports it)
                 return f64::NAN;
             }

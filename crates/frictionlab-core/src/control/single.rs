@@ -125,8 +125,7 @@ pub struct DobF32State {
 impl Dob {
     /// This observer in single precision at the sample period `sample_s` (None: W·T_s not in (0, π)).
     pub fn single(&self, sample_s: f64) -> Option<DobF32> {
-        let w = self.cutoff_rad_per_s();
-        if !(sample_s > 0.0 && w * sample_s < core::f64::consts::PI) {
+        if !self.observer().discretisable(sample_s) {
             return None;
         }
         let (kp, kd) = self.gains();
