@@ -137,57 +137,55 @@ unsafe fn step_f32_unguarded<C: KindF32>(
     r: *const FlSetpointF32,
     u_out: *mut f32,
 ) -> c_int {
-    {
-        if mem.is_null() {
-            return FlStatus::NullPointer as c_int;
-        }
-        if (mem as usize) % align_of::<InstanceF32<C>>() != 0 {
-            return FlStatus::Misaligned as c_int;
-        }
-        let inst = &mut *(mem as *mut InstanceF32<C>);
-        if inst.head.magic != C::MAGIC {
-            return FlStatus::NotInitialised as c_int;
-        }
-        let status = if m.is_null() || r.is_null() {
-            FlStatus::NullPointer
-        } else if inst.head.faulted != 0 {
-            FlStatus::Faulted
-        } else {
-            let (m, r) = (&*m, &*r);
-            if !all_finite([m.x_m, m.v_m_per_s, r.x_m, r.v_m_per_s, r.a_m_per_s2]) {
-                FlStatus::NonFiniteInput
-            } else {
-                let meas = MeasurementF32 {
-                    sample: m.sample,
-                    x_m: m.x_m,
-                    v_m_per_s: m.v_m_per_s,
-                };
-                let sp = SetpointF32 {
-                    x_m: r.x_m,
-                    v_m_per_s: r.v_m_per_s,
-                    a_m_per_s2: r.a_m_per_s2,
-                };
-                let mut terms = [0.0f32; 8];
-                let (u, finite) =
-                    inst.ctrl
-                        .step_checked_f32(&mut inst.state, &meas, &sp, inst.head.sample_s, &mut terms);
-                #[cfg(feature = "scratch-double")]
-                let u = (u as f64 * core::hint::black_box(1.0f64)) as f32;
-                if finite {
-                    inst.head.last_u = u;
-                    FlStatus::Ok
-                } else {
-                    inst.head.faulted = 1;
-                    FlStatus::Faulted
-                }
-            }
-        };
-        inst.head.status = status as c_int;
-        if !u_out.is_null() {
-            *u_out = inst.head.last_u;
-        }
-        status as c_int
+    if mem.is_null() {
+        return FlStatus::NullPointer as c_int;
     }
+    if (mem as usize) % align_of::<InstanceF32<C>>() != 0 {
+        return FlStatus::Misaligned as c_int;
+    }
+    let inst = &mut *(mem as *mut InstanceF32<C>);
+    if inst.head.magic != C::MAGIC {
+        return FlStatus::NotInitialised as c_int;
+    }
+    let status = if m.is_null() || r.is_null() {
+        FlStatus::NullPointer
+    } else if inst.head.faulted != 0 {
+        FlStatus::Faulted
+    } else {
+        let (m, r) = (&*m, &*r);
+        if !all_finite([m.x_m, m.v_m_per_s, r.x_m, r.v_m_per_s, r.a_m_per_s2]) {
+            FlStatus::NonFiniteInput
+        } else {
+            let meas = MeasurementF32 {
+                sample: m.sample,
+                x_m: m.x_m,
+                v_m_per_s: m.v_m_per_s,
+            };
+            let sp = SetpointF32 {
+                x_m: r.x_m,
+                v_m_per_s: r.v_m_per_s,
+                a_m_per_s2: r.a_m_per_s2,
+            };
+            let mut terms = [0.0f32; 8];
+            let (u, finite) = inst
+                .ctrl
+                .step_checked_f32(&mut inst.state, &meas, &sp, inst.head.sample_s, &mut terms);
+            #[cfg(feature = "scratch-double")]
+            let u = (u as f64 * core::hint::black_box(1.0f64)) as f32;
+            if finite {
+                inst.head.last_u = u;
+                FlStatus::Ok
+            } else {
+                inst.head.faulted = 1;
+                FlStatus::Faulted
+            }
+        }
+    };
+    inst.head.status = status as c_int;
+    if !u_out.is_null() {
+        *u_out = inst.head.last_u;
+    }
+    status as c_int
 }
 
 /// Whether every value is finite, as one sum: `x − x` is 0 for a finite `x` and NaN for an infinite or
