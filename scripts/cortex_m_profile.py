@@ -16,12 +16,9 @@ import subprocess
 from collections import Counter
 from pathlib import Path
 
+from arm_callgraph import DOUBLE
+
 _TB_START = re.compile(r"^0x([0-9a-f]+):")
-#: The compiler's software double-precision routines (as scripts/arm_callgraph.py's DOUBLE, by the
-#: names `nm -C` prints).
-DOUBLE_HELPER = re.compile(r"^(__aeabi_(d[a-z0-9]+|f2d|i2d|ui2d|l2d|ul2d)|__(add|sub|mul|div|neg)df3|__extendsfdf2|"
-                           r"__truncdfsf2|__fix(uns)?df[sd]i|__float(un)?(s|d|t)idf|__(eq|ne|lt|le|gt|ge|unord)df2|"
-                           r"compiler_builtins::float::.*)$")
 
 
 def _tool(name: str) -> str:
@@ -165,7 +162,7 @@ def _outside(a: int, symbols: list[tuple[int, int, str]]) -> str:
     """What an instruction without a frictionlab line is: a compiler helper, or the harness."""
     for start, size, name in symbols:
         if start <= a < start + size:
-            if DOUBLE_HELPER.match(name):
+            if DOUBLE.match(name) or name.startswith("compiler_builtins::float::"):
                 return "software double precision (the compiler's helpers: conversions, arithmetic)"
             if "frictionlab_firmware" in name:
                 return "the harness's call of the entry point"
