@@ -8,19 +8,12 @@ use frictionlab_sim::AdaptiveTruth as CoreTruth;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::controller::{Accept, Visit};
 use crate::error::{param, InputError};
 
 /// The compensator and the estimates it starts from; boxed, it is twenty times the other
 /// controllers' size.
 #[derive(Debug, Clone)]
 pub struct StartedAdaptive(pub Box<(CoreAdaptive, AdaptiveGmsState)>);
-
-impl Accept for StartedAdaptive {
-    fn accept<V: Visit>(&self, v: V) -> V::Out {
-        v.visit(&self.0 .0, self.0 .1)
-    }
-}
 
 /// The first `len` of `M` entries from `v`, or an error naming `field`.
 fn fixed<const M: usize>(field: &str, v: &[f64]) -> PyResult<[f64; M]> {

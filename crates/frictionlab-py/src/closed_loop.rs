@@ -6,14 +6,14 @@ use frictionlab_core::friction::FrictionModel;
 use frictionlab_sim::columns::SIGNALS;
 use frictionlab_sim::{
     complete_lyapunov, run_closed_loop_into, run_indexed, run_metrics, Actuation as CoreActuation, AdaptiveRecord,
-    Columns, LoopColumns, LoopController, LoopOptions, LoopRun, Plant, PlantState, Reference as CoreReference,
-    Sensing as CoreSensing, SimError, Simulate, SweepOptions, VelocityEstimate,
+    Columns, Erased, ErasedState, LoopColumns, LoopController, LoopOptions, LoopRun, Plant, PlantState,
+    Reference as CoreReference, Sensing as CoreSensing, SimError, Simulate, SweepOptions, VelocityEstimate,
 };
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::adaptive::{estimates, AdaptiveTruth};
-use crate::controller::{AnyController, Visit};
+use crate::controller::AnyController;
 use crate::convert::{model_names, rows};
 use crate::error::{sim, InputError};
 use crate::model::{match_model, with_plant, AnyPlant, PlantModel};
@@ -161,32 +161,19 @@ impl Reference {
 }
 
 /// A run of a controller that records nothing of its own, from the state it starts from.
-struct PlainRun<'a, 'py, F: FrictionModel, R> {
+fn plain_run<'py, F: Simulate>(
     py: Python<'py>,
-    plant: &'a Plant<F>,
+    plant: &Plant<F>,
     initial: PlantState<F::Mode>,
-    reference: &'a CoreReference,
-    opts: &'a LoopOptions,
-    report: &'a mut R,
-}
-
-impl<'py, F: Simulate, R: FnMut(f64) -> bool> Visit for PlainRun<'_, 'py, F, R> {
-    type Out = Result<PyResult<Bound<'py, PyDict>>, SimError>;
-    fn visit<C: LoopController>(self, c: &C, start: C::State) -> Self::Out {
-        let mut sink = LoopColumns::new(0, |_: &C::State, _: &_, _: &_, _: &_, _: &mut [f64]| {});
-        let plant = self.plant;
-        run_closed_loop_into(
-            plant,
-            self.initial,
-            c,
-            start,
-            self.reference,
-            self.opts,
-            &mut sink,
-            self.report,
-        )
-        .map(|run| package(self.py, plant, run, sink.finish(), c.term_names(), &[]))
-    }
+    controller: &Erased<'_>,
+    reference: &CoreReference,
+    opts: &LoopOptions,
+    report: &mut impl FnMut(f64) -> bool,
+) -> Result<PyResult<Bound<'py, PyDict>>, SimError> {
+    let mut sink = LoopColumns::new(0, |_: &ErasedState<'_>, _: &_, _: &_, _: &_, _: &mut [f64]| {});
+    let start = controller.initial_state();
+    run_closed_loop_into(plant, initial, controller, start, reference, opts, &mut sink, report)
+        .map(|run| package(py, plant, run, sink.finish(), controller.term_names(), &[]))
 }
 
 /// A closed-loop record as numpy receives it, without a copy: the one buffer of [`Columns`] as a
@@ -298,14 +285,15 @@ fn closed_loop_on<'py, F: Simulate>(
     report: &mut impl FnMut(f64) -> bool,
 ) -> PyResult<Result<PyResult<Bound<'py, PyDict>>, SimError>> {
     let AnyController::AdaptiveGms(a) = controller else {
-        return Ok(controller.accept(PlainRun {
+        return Ok(plain_run(
             py,
             plant,
             initial,
+            &controller.erased(),
             reference,
             opts,
             report,
-        }));
+        ));
     };
     let (c, start) = (&a.0 .0, a.0 .1);
     let p = c.params();
@@ -363,24 +351,10 @@ struct Job {
     actuation: CoreActuation,
 }
 
-/// A job's metrics on its concrete plant and controller.
-struct MetricsRun<'a, F> {
-    plant: &'a Plant<F>,
-    job: &'a Job,
-    opts: &'a SweepOptions,
-}
-
-impl<F: Simulate> Visit for MetricsRun<'_, F> {
-    type Out = frictionlab_sim::RunMetrics;
-    fn visit<C: LoopController>(self, c: &C, start: C::State) -> Self::Out {
-        let j = self.job;
-        run_metrics(self.plant, c, start, &j.reference, j.sensing, j.actuation, self.opts)
-    }
-}
-
 impl Job {
     fn run(&self, opts: &SweepOptions) -> frictionlab_sim::RunMetrics {
-        with_plant!(&self.plant, p => self.controller.accept(MetricsRun { plant: p, job: self, opts }))
+        let (j, c) = (self, self.controller.erased());
+        with_plant!(&self.plant, p => run_metrics(p, &c, c.initial_state(), &j.reference, j.sensing, j.actuation, opts))
     }
 }
 

@@ -2,15 +2,15 @@
 //!
 //! Every controller a closed-loop run or a sweep can take is one line of the registry: its Python
 //! class, which hands over the core controller ([`Registered`]), and the variant of
-//! [`AnyController`] that holds it. A run dispatches once on the variant ([`AnyController::accept`])
-//! and then runs the generic Rust code for that controller type; a controller over a friction model
-//! (the model-based compensator) is generic over every model of the model registry.
+//! [`AnyController`] that holds it. A run takes the controller as one type ([`AnyController::erased`],
+//! a virtual call a sample) and dispatches once on the plant's model; a controller over a friction
+//! model (the model-based compensator) is generic over every model of the model registry.
 use frictionlab_core::control::{
     DisturbanceObserver, FrictionDrive, LuGreObserver as CoreLuGreObserver, LuGreObserverParams, ModelBasedParams,
 };
 use frictionlab_core::friction::{FromParameters, Parameters};
 use frictionlab_core::stribeck::Stribeck;
-use frictionlab_sim::{LoopController, Oracle as CoreOracle};
+use frictionlab_sim::{Erased, LoopController, Oracle as CoreOracle};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -29,43 +29,42 @@ pub trait Registered {
     fn core(&self) -> Self::Core;
 }
 
-/// What runs on a controller of any type: `visit` gets the concrete controller and the state it
-/// starts from.
-pub trait Visit {
-    type Out;
-    fn visit<C: LoopController>(self, c: &C, start: C::State) -> Self::Out;
+/// A core controller (or a family of them, over the friction models) as one type, [`Erased`], with
+/// the state it starts from: a run is compiled once per plant type over [`Erased`], not once per
+/// plant type and controller type (docs/benchmarks.md, "The first build").
+pub trait Erase {
+    fn erased(&self) -> Erased<'_>;
 }
 
-/// A core controller (or a family of them, over the friction models) that hands itself to a
-/// [`Visit`] as its concrete type.
-pub trait Accept {
-    fn accept<V: Visit>(&self, v: V) -> V::Out;
-}
-
-impl Accept for CoreOracle {
+impl Erase for CoreOracle {
     #[allow(clippy::unit_arg)] // its state is ()
-    fn accept<V: Visit>(&self, v: V) -> V::Out {
-        v.visit(self, LoopController::initial_state(self))
+    fn erased(&self) -> Erased<'_> {
+        Erased::new(self, LoopController::initial_state(self))
     }
 }
-impl Accept for CoreLuGreObserver<Stribeck<Vec<f64>>> {
-    fn accept<V: Visit>(&self, v: V) -> V::Out {
-        v.visit(self, LoopController::initial_state(self))
+impl Erase for CoreLuGreObserver<Stribeck<Vec<f64>>> {
+    fn erased(&self) -> Erased<'_> {
+        Erased::new(self, LoopController::initial_state(self))
     }
 }
-impl<T: Accept> Accept for Box<T> {
-    fn accept<V: Visit>(&self, v: V) -> V::Out {
-        (**self).accept(v)
+impl<T: Erase> Erase for Box<T> {
+    fn erased(&self) -> Erased<'_> {
+        (**self).erased()
     }
 }
-impl Accept for AnyModelBased {
-    fn accept<V: Visit>(&self, v: V) -> V::Out {
-        with_model_based!(self, m => v.visit(m, LoopController::initial_state(m)))
+impl Erase for AnyModelBased {
+    fn erased(&self) -> Erased<'_> {
+        with_model_based!(self, m => Erased::new(m, LoopController::initial_state(m)))
+    }
+}
+impl Erase for StartedAdaptive {
+    fn erased(&self) -> Erased<'_> {
+        Erased::new(&self.0 .0, self.0 .1)
     }
 }
 
 /// **The controller registry**: `Variant PythonClass`, one line per controller class; the Python
-/// class is [`Registered`] and its core type is [`Accept`]. The controllers of the core's own
+/// class is [`Registered`] and its core type is [`Erase`]. The controllers of the core's own
 /// registry ([`frictionlab_core::for_each_controller!`]) are all behind one class, [`Controller`],
 /// built from their parameter lists: a new one of those needs no line here.
 macro_rules! for_each_controller {
@@ -107,10 +106,10 @@ macro_rules! any_controller {
                 Ok(())
             }
 
-            /// `v` run on the concrete controller.
-            pub fn accept<V: Visit>(&self, v: V) -> V::Out {
+            /// The controller as one type, with the state it starts from.
+            pub fn erased(&self) -> Erased<'_> {
                 match self {
-                    $(AnyController::$v(c) => c.accept(v),)*
+                    $(AnyController::$v(c) => c.erased(),)*
                 }
             }
         }
@@ -252,10 +251,10 @@ macro_rules! parameterised {
             $($v($t),)*
         }
 
-        impl Accept for Parameterised {
-            fn accept<V: Visit>(&self, v: V) -> V::Out {
+        impl Erase for Parameterised {
+            fn erased(&self) -> Erased<'_> {
                 match self {
-                    $(Parameterised::$v(c) => v.visit(c, LoopController::initial_state(c)),)*
+                    $(Parameterised::$v(c) => Erased::new(c, LoopController::initial_state(c)),)*
                 }
             }
         }

@@ -3,7 +3,7 @@
 //! Simulation of a mass under friction, for any [`FrictionModel`](frictionlab_core::friction::FrictionModel):
 //! the plant ([`plant`]), RK4 integrators that locate friction-mode switches ([`integrate`]),
 //! open-loop runs ([`run`]), prescribed motion ([`motion`]), the sampled closed loop
-//! ([`closed_loop`]), recording ([`record`]; a closed loop's into one buffer, [`columns`]), references ([`mod@reference`]), batches ([`batch`],
+//! ([`closed_loop`]; a controller of any type behind one type, [`erased`]), recording ([`record`]; a closed loop's into one buffer, [`columns`]), references ([`mod@reference`]), batches ([`batch`],
 //! and of closed loops reduced to their metrics, [`sweep`]),
 //! and what only a simulation knows: the oracle compensator ([`oracle`]) and the adaptive
 //! compensator's Lyapunov function and model error ([`truth`]).
@@ -14,6 +14,7 @@
 pub mod batch;
 pub mod closed_loop;
 pub mod columns;
+pub mod erased;
 pub mod error;
 pub mod feedback;
 pub mod integrate;
@@ -33,6 +34,7 @@ pub use closed_loop::{
     LoopRun, LoopSample, LoopSink, Truth, DEFAULT_SAMPLE_S,
 };
 pub use columns::{ColumnLayout, Columns, LoopColumns};
+pub use erased::{Erased, ErasedState};
 pub use error::SimError;
 pub use feedback::{run_feedback, ContinuousPid, WithFeedback};
 pub use integrate::{
