@@ -11,10 +11,11 @@ fi
 # shellcheck disable=SC1091
 . .venv/bin/activate
 export PIP_DISABLE_PIP_VERSION_CHECK=1
-echo "==> building and installing frictionlab (Rust core via maturin; first build takes a few minutes)"
-python -m pip install --quiet ".[test]"
-echo "==> building the FMU binary (frictionlab fmu; docs/fmi.md) and putting it beside the installed package"
-cargo build -p frictionlab-fmu --release --locked --quiet
-FL_PACKAGE="$(python -c 'import frictionlab, pathlib; print(pathlib.Path(frictionlab.__file__).parent)')"
-mkdir -p "$FL_PACKAGE/_fmu"
-cp target/release/libfrictionlab_fmu.so "$FL_PACKAGE/_fmu/frictionlab_fmu.so"
+echo "==> building frictionlab's wheel into target/wheels/ (the Rust core via maturin, the FMU binary beside it; about 2 minutes the first time)"
+rm -f target/wheels/frictionlab-*.whl
+python -m pip wheel --quiet --no-deps --wheel-dir target/wheels .
+WHEEL="$(ls target/wheels/frictionlab-*.whl)"
+echo "==> installing it, with what it and the tests need"
+# the same version number as any earlier build: reinstalled, its dependencies left as they are
+python -m pip install --quiet --force-reinstall --no-deps "$WHEEL"
+python -m pip install --quiet "$WHEEL[test]"

@@ -27,7 +27,9 @@ MODEL_IDENTIFIER = "frictionlab_fmu"
 
 def fmu_binary() -> Path:
     """The FMU binary this installation exports: ``$FRICTIONLAB_FMU_BINARY`` if set, else the one the
-    set-up copied beside the package (``frictionlab/_fmu/``), else the checkout's release build."""
+    wheel carries beside the package (``frictionlab/_fmu/``: the build backend,
+    ``build_backend/frictionlab_backend.py``, builds it with the extension), else the checkout's
+    release build."""
     import os
 
     given = os.environ.get("FRICTIONLAB_FMU_BINARY")
@@ -40,8 +42,8 @@ def fmu_binary() -> Path:
                       here.parents[1] / "target" / "release" / f"lib{MODEL_IDENTIFIER}.so"):
         if candidate.is_file():
             return candidate
-    raise InputError("the FMU binary is not built: run `cargo build -p frictionlab-fmu --release` in the checkout "
-                     "(scripts/_setup.sh does it)")
+    raise InputError("this installation has no FMU binary: frictionlab/_fmu/frictionlab_fmu.so is missing (a wheel "
+                     "built from frictionlab's source by `pip install .` carries it; the FMUs are linux64 only)")
 
 
 def _number(v: float) -> str:
