@@ -16,6 +16,7 @@ pub mod control;
 pub mod error;
 pub mod friction;
 pub mod math;
+pub mod parameter;
 pub mod stribeck;
 
 pub use error::ParamError;

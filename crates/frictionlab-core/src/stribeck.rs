@@ -497,11 +497,11 @@ impl<S> From<PolynomialStribeck<S>> for Stribeck<S> {
 
 /// The exponential curve's parameters (eq. 5), in the order parameter files write them; the
 /// polynomial curve's are its coefficients and its optional speed limits.
-pub const CURVE_PARAMETERS: &[crate::friction::Parameter] = &[
-    crate::friction::Parameter::scalar("coulomb_n", "N", "F_C, the Coulomb level"),
-    crate::friction::Parameter::scalar("static_n", "N", "F_S, the static level s(0)"),
-    crate::friction::Parameter::scalar("stribeck_velocity_m_per_s", "m/s", "V_S, the Stribeck velocity"),
-    crate::friction::Parameter::scalar("shape", "1", "sigma_S, the Stribeck shape exponent"),
+pub const CURVE_PARAMETERS: &[crate::parameter::Parameter] = &[
+    crate::parameter::Parameter::scalar("coulomb_n", "N", "F_C, the Coulomb level"),
+    crate::parameter::Parameter::scalar("static_n", "N", "F_S, the static level s(0)"),
+    crate::parameter::Parameter::scalar("stribeck_velocity_m_per_s", "m/s", "V_S, the Stribeck velocity"),
+    crate::parameter::Parameter::scalar("shape", "1", "sigma_S, the Stribeck shape exponent"),
 ];
 
 #[cfg(test)]

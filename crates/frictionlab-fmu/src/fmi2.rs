@@ -1,13 +1,15 @@
 //! The FMI 2.0 co-simulation functions (the standard's names), each behind the panic guard, over
-//! [`Instance`](crate::Instance).
+//! [`Instance`](crate::instance::Instance).
 #![allow(non_snake_case)] // the standard's function names
 
 use std::any::Any;
 use std::ffi::{c_char, c_int, c_void, CString};
 use std::panic::catch_unwind;
 
+use crate::instance::{
+    prepare, slices, text_of, uri_path, with, Callbacks, Instance, Phase, Status, DISCARD, ERROR, OK,
+};
 use crate::spec::{self, Role};
-use crate::{prepare, slices, text_of, uri_path, with, Callbacks, Instance, Phase, Status, DISCARD, ERROR, OK};
 
 // ------------------------------------------------------------------------- the FMI 2.0 functions
 

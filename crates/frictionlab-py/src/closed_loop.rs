@@ -16,8 +16,8 @@ use crate::adaptive::{estimates, AdaptiveTruth};
 use crate::controller::AnyController;
 use crate::convert::{model_names, rows};
 use crate::error::{sim, InputError};
+use crate::initial::{initial_state, PyInitialState};
 use crate::model::{match_model, with_plant, AnyPlant, PlantModel};
-use crate::{initial_state, PyInitialState};
 
 /// What the controller measures: encoder resolution, position noise, how the velocity is obtained.
 #[pyclass(frozen, module = "frictionlab._core")]

@@ -5,7 +5,7 @@
 
 use frictionlab_core::friction::{FrictionModel, Transition};
 use frictionlab_sim::motion::{run_motion, run_motion_with, MotionOptions};
-use frictionlab_sim::{Plant, PlantState, RunOptions, RunOutput, SimError, SwitchHandling};
+use frictionlab_sim::{Plant, PlantState, RunOptions, RunOutput, SwitchHandling};
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -15,10 +15,12 @@ mod closed_loop;
 mod controller;
 mod convert;
 mod error;
+mod initial;
 mod model;
 
 use convert::{model_series, vec1};
 use error::{param, sim, InputError, ParameterError, SimulationError};
+use initial::{initial_state, PyInitialState};
 use model::{match_model, with_model, with_plant, AnyPlant, Friction, Model, PlantModel, PyStribeck};
 
 fn handling(name: &str) -> PyResult<SwitchHandling> {
@@ -28,17 +30,6 @@ fn handling(name: &str) -> PyResult<SwitchHandling> {
         other => Err(InputError::new_err(format!(
             "invalid switching = {other:?}: expected \"locate\" or \"step-end\""
         ))),
-    }
-}
-
-/// The initial state a run starts from (at rest at 0 if none is given).
-pub(crate) fn initial_state<F: FrictionModel>(
-    plant: &Plant<F>,
-    initial: Option<&PyInitialState>,
-) -> Result<PlantState<F::Mode>, SimError> {
-    match initial {
-        Some(i) => i.state(plant),
-        None => Ok(plant.rest_state()),
     }
 }
 
@@ -112,50 +103,6 @@ impl PyRunOptions {
                 ..RunOptions::default()
             },
         })
-    }
-}
-
-/// Where a run starts: position, velocity and the model's internal states (None: zeros), every
-/// element in its rest mode; checked against the plant when a run starts.
-#[pyclass(frozen, name = "InitialState", module = "frictionlab._core")]
-pub(crate) struct PyInitialState {
-    x_m: f64,
-    v_m_per_s: f64,
-    states: Option<Vec<f64>>,
-}
-
-#[pymethods]
-impl PyInitialState {
-    #[new]
-    #[pyo3(signature = (x_m = 0.0, v_m_per_s = 0.0, states = None))]
-    fn new(x_m: f64, v_m_per_s: f64, states: Option<Vec<f64>>) -> Self {
-        Self { x_m, v_m_per_s, states }
-    }
-}
-
-impl PyInitialState {
-    fn state<F: FrictionModel>(&self, plant: &Plant<F>) -> Result<PlantState<F::Mode>, SimError> {
-        let zeros;
-        let g = plant.friction();
-        let z = match &self.states {
-            Some(z) if z.len() != g.states() => {
-                // named as the model names its states: GMS's and Maxwell-slip's are forces
-                let (field, what) = match g.state_label(0).stem {
-                    "F" => ("initial forces", "elements"),
-                    _ => ("initial states", "states"),
-                };
-                return Err(SimError::input(
-                    field,
-                    format!("has {} entries; the model has {} {what}", z.len(), g.states()),
-                ));
-            }
-            Some(z) => z.as_slice(),
-            None => {
-                zeros = vec![0.0; plant.friction().states()];
-                &zeros
-            }
-        };
-        plant.state(self.x_m, self.v_m_per_s, z)
     }
 }
 
