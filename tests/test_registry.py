@@ -15,10 +15,24 @@ def test_the_python_design_is_the_cores_list_in_order_with_its_defaults():
     assert [f.name for f in fields] == [n for n, _ in core]
     for f, (name, default) in zip(fields, core):
         assert f.default == default, name
-    # and the core's paper design is what the C ABI's tests check the C struct against; the
-    # defaults the compensator runs with are the core's, not a copy: a changed field reaches the core
-    a = fl.AdaptiveGMS(kappa=150.0)
-    assert a.gamma_matrices()[2] == fl.AdaptiveGMS().gamma_matrices()[2]
+    # and the core's paper design is what the C ABI's tests check the C struct against
+
+
+def test_a_changed_design_field_reaches_the_core():
+    """A field set in Python is the one the core derives its gains from (design.rs: σ_θ is
+    theta_leak_per_s over the fastest of Γ's rates; Γ_stick is gamma_stick over deflection_ref²), and
+    the one the compensator runs: a different κ commands a different force."""
+    base = fl.AdaptiveGMS()
+    slip, stick, sigma = base.gamma_matrices()
+    slip2, stick2, sigma2 = fl.AdaptiveGMS(theta_leak_per_s=2 * base.theta_leak_per_s).gamma_matrices()
+    assert sigma2 == pytest.approx(2 * sigma, rel=1e-15)
+    assert stick2 == stick and (slip2 == slip).all()
+    _, stick3, _ = fl.AdaptiveGMS(gamma_stick=3 * base.gamma_stick).gamma_matrices()
+    assert stick3 == pytest.approx(3 * stick, rel=1e-15)
+    _, stick4, _ = fl.AdaptiveGMS(deflection_ref_m=2 * base.deflection_ref_m).gamma_matrices()
+    assert stick4 == pytest.approx(stick / 4, rel=1e-15)
+    run = lambda c: fl.track(fl.Plant.paper(), c, fl.Triangle(), t_end_s=0.02).u_command  # noqa: E731
+    assert (run(base) != run(fl.AdaptiveGMS(kappa=2 * base.kappa))).any()
 
 
 def test_a_design_field_of_the_wrong_type_is_a_type_error_naming_it():
@@ -140,3 +154,14 @@ def test_the_model_constructor_names_what_it_cannot_build():
                slip_law="fast")
     with pytest.raises(fl.InputError, match='invalid model = "coulomb"'):
         _core.Friction.of_kind("coulomb", {})
+
+
+def test_every_model_has_an_identification_search_space_and_no_model_carries_one():
+    """The search spaces live with identification, keyed by the model's kind (a new model without
+    one fails here); the model classes know nothing of how they are identified."""
+    from frictionlab.model_selection import SEARCH_SPACES, search_space
+
+    assert list(SEARCH_SPACES) == [c.kind for c in fl.models.FRICTION_MODELS]
+    assert not any(hasattr(c, "search_space") for c in fl.models.FRICTION_MODELS)
+    with pytest.raises(fl.InputError, match="invalid model = 'karnopp': no identification search space"):
+        search_space("karnopp", 1, {}, None, None, None)

@@ -41,7 +41,6 @@ from pathlib import Path
 from typing import Dict, Optional, Sequence
 
 import numpy as np
-from scipy import signal
 
 from ._errors import InputError
 
@@ -147,6 +146,8 @@ def matlab_filtfilt(b, a, y) -> np.ndarray:
     pad = 3 * (max(len(a), len(b)) - 1)
     if len(y) <= pad:
         raise InputError(f"invalid data: {len(y)} samples; the filter needs more than {pad}")
+    from scipy import signal  # here, not at the top: scipy.signal is 0.6 s of every `import frictionlab`
+
     return signal.filtfilt(b, a, y, padtype="odd", padlen=pad)
 
 
@@ -159,6 +160,8 @@ def diffcent(y, period_s: float) -> np.ndarray:
 def matlab_decimate(y, factor: int) -> np.ndarray:
     """MATLAB's ``decimate(y, r)``: an order-8 Chebyshev type I low-pass at 0.8/r (0.05 dB ripple) by
     :func:`matlab_filtfilt`, then every r-th sample, the last one kept."""
+    from scipy import signal  # (as in matlab_filtfilt)
+
     b, a = signal.cheby1(8, 0.05, 0.8 / factor)
     filtered = matlab_filtfilt(b, a, y)
     return filtered[_first_kept(len(y), factor)::factor]
@@ -214,6 +217,8 @@ def protocol(data: EmpsData, *, cutoff_hz: float = 100.0, drop: int = 49, decima
         raise InputError(f"invalid drop = {drop!r}: it must be a whole number >= 0")
     if np.ptp(data.x) == 0:
         raise InputError("invalid x: the position never changes (a file without motion)")
+    from scipy import signal  # (as in matlab_filtfilt)
+
     b, a = signal.butter(4, cutoff_hz / nyquist)
     x = matlab_filtfilt(b, a, data.x)
     v = diffcent(x, period)

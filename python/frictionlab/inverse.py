@@ -352,8 +352,9 @@ def identify_inverse(data: EmpsData, *, model: str = "static", blocks: Optional[
     coef, *_ = np.linalg.lstsq(base, p.u, rcond=None)
     f_est = p.u - coef[0] * p.a - coef[3]
     from .identify import _read_off
+    from .model_selection import search_space
 
-    space = cls.search_space(blocks or 1, _read_off(p.t, p.x, f_est), p.t, p.x, f_est)
+    space = search_space(model, blocks or 1, _read_off(p.t, p.x, f_est), p.t, p.x, f_est)
     red = _Reduced(space, model, p, float(p.t[-1] - p.t[0]))
     t, x = drive(p)
     runs = 0

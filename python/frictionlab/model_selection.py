@@ -147,9 +147,37 @@ def gms_space(blocks: int, d, t, x, f) -> _Space:
     return s
 
 
+#: Every model's identification search space, by its kind: ``make(elements, data, t, x, f)`` gives the
+#: bounds, the starting points and the map from search coordinates to a model; ``data`` is what was
+#: read off the record (force and speed scales, a stiffness, the Coulomb and static levels). The models
+#: do not know how they are identified; a new model's space is its line here.
+SEARCH_SPACES = {
+    # log k_i, the α_i's logits, log C and the curve's four (identify's space)
+    "gms": gms_space,
+    # log σ0, log σ1, log σ2 and the curve's four
+    "lugre": lambda n, d, t, x, f: _BristleSpace("lugre", d),
+    # log σ0, log F_C
+    "dahl": lambda n, d, t, x, f: _DahlSpace(d),
+    # log σ0, log σ1, log σ2, the curve's four and z_ba's logistic fraction of F_C/σ0
+    "elasto-plastic": lambda n, d, t, x, f: _BristleSpace("elasto-plastic", d),
+    # log k_i and log W_i of each element
+    "maxwell-slip": lambda n, d, t, x, f: _MaxwellSlipSpace(n, d),
+    # the curve's four and log σ2
+    "static": lambda n, d, t, x, f: _StaticSpace(d),
+}
+
+
+def search_space(kind: str, elements: int, data: dict, t, x, f):
+    """The identification's search space of the model ``kind`` (:data:`SEARCH_SPACES`)."""
+    make = SEARCH_SPACES.get(kind)
+    if make is None:
+        raise InputError(f"invalid model = {kind!r}: no identification search space; expected one of "
+                         f"{', '.join(SEARCH_SPACES)}")
+    return make(elements, data, t, x, f)
+
+
 def _space(model: str, blocks: int, t, x, f):
-    """The model class's own search space (the model registry: each class carries it)."""
-    return MODELS[model].search_space(blocks, _read_off(t, x, f), t, x, f)
+    return search_space(model, blocks, _read_off(t, x, f), t, x, f)
 
 
 def identify_model(t, x, friction, *, model: str = "gms", blocks: int = 4, heldout=None,

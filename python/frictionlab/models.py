@@ -216,7 +216,8 @@ def core_values(obj, parameters) -> Tuple[dict, dict]:
 class _Registered:
     """What every model class of the registry carries besides its fields: its ``kind`` (the parameter
     files' ``model = ...``), its parameters (:data:`MODEL_PARAMETERS`), its parameter-file table
-    (:meth:`from_dict`, :meth:`to_dict`) and its identification search space (:meth:`search_space`)."""
+    (:meth:`from_dict`, :meth:`to_dict`); how it is identified is not its own business (its search space
+    is :data:`frictionlab.model_selection.SEARCH_SPACES`'s, keyed by its kind)."""
 
     kind: ClassVar[str]
     #: Whether the model has a number of elements (compare-models fits one per count).
@@ -273,12 +274,6 @@ class _Registered:
         Maxwell-slip override."""
         return self.stribeck, self.viscous_n_s_per_m
 
-    @classmethod
-    def search_space(cls, elements: int, data: dict, t, x, f):
-        """The identification's search space for this model (model_selection): bounds, starting
-        points and the map from search coordinates to a model. ``data``: what was read off the
-        data (force and speed scales, a stiffness, the Coulomb and static levels)."""
-        raise NotImplementedError(f"{cls.__name__} has no identification search space")
 
 
 @dataclass(frozen=True)
@@ -334,13 +329,6 @@ class GMS(_Registered):
         kw = {p.name: f.get(p.name, getattr(paper, p.name)) for p in cls.parameters() if p.name != "stribeck"}
         return cls(stribeck=stribeck_from_dict(f.get("stribeck"), where, paper.stribeck), **kw)
 
-    @classmethod
-    def search_space(cls, elements, data, t, x, f):
-        """log k_i, the α_i's logits, log C and the curve's four (identify's space), from three spreads
-        of the total stiffness."""
-        from .model_selection import gms_space
-
-        return gms_space(elements, data, t, x, f)
 
 
 def _check_stribeck(curve):
@@ -379,12 +367,6 @@ class LuGre(_Registered):
 
     kind = "lugre"
 
-    @classmethod
-    def search_space(cls, elements, data, t, x, f):
-        """log σ0, log σ1, log σ2 and the curve's four."""
-        from .model_selection import _BristleSpace
-
-        return _BristleSpace("lugre", data)
 
     @classmethod
     def benchmark(cls) -> "LuGre":
@@ -420,12 +402,6 @@ class Dahl(_Registered):
         return ExponentialStribeck(coulomb_n=fc, static_n=fc, stribeck_velocity_m_per_s=1.0, shape=1.0), \
             self.viscous_n_s_per_m
 
-    @classmethod
-    def search_space(cls, elements, data, t, x, f):
-        """log σ0, log F_C."""
-        from .model_selection import _DahlSpace
-
-        return _DahlSpace(data)
 
 
 @dataclass(frozen=True)
@@ -447,12 +423,6 @@ class ElastoPlastic(_Registered):
 
     kind = "elasto-plastic"
 
-    @classmethod
-    def search_space(cls, elements, data, t, x, f):
-        """log σ0, log σ1, log σ2, the curve's four and z_ba's logistic fraction of F_C/σ0."""
-        from .model_selection import _BristleSpace
-
-        return _BristleSpace("elasto-plastic", data)
 
 
 @dataclass(frozen=True)
@@ -483,12 +453,6 @@ class MaxwellSlip(_Registered):
         return ExponentialStribeck(coulomb_n=w, static_n=w, stribeck_velocity_m_per_s=1.0, shape=1.0), \
             self.viscous_n_s_per_m
 
-    @classmethod
-    def search_space(cls, elements, data, t, x, f):
-        """log k_i and log W_i of each element."""
-        from .model_selection import _MaxwellSlipSpace
-
-        return _MaxwellSlipSpace(elements, data)
 
     @property
     def elements(self) -> int:
@@ -519,12 +483,6 @@ class StaticFriction(_Registered):
 
     kind = "static"
 
-    @classmethod
-    def search_space(cls, elements, data, t, x, f):
-        """The curve's four and log σ2."""
-        from .model_selection import _StaticSpace
-
-        return _StaticSpace(data)
 
 
 FrictionModel = Union[GMS, LuGre, Dahl, ElastoPlastic, MaxwellSlip, StaticFriction]
