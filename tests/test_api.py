@@ -21,7 +21,7 @@ def test_a_force_profile_is_its_own_copy_and_a_value():
     p = fl.ForceProfile(t, u)
     t[1], u[0] = 5.0, 9.0
     assert p.t[1] == 0.1 and p.u[0] == 1.0, "the caller's arrays changed the profile"
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="read-only"):
         p.u[0] = 3.0
     q = fl.ForceProfile([0.0, 0.1, 0.2], [1.0, -1.0, 0.0])
     assert p == q and hash(p) == hash(q)

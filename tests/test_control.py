@@ -1,4 +1,6 @@
 """Closed-loop acceptance properties of issue 'controllers', on short runs."""
+import re
+
 import numpy as np
 import pytest
 
@@ -15,8 +17,8 @@ def triangle():
 
 
 @pytest.fixture(scope="module")
-def adapted():
-    return fl.adapt_first(PLANT, fl.AdaptiveGMS.paper(), 60.0)
+def adapted(paper_adaptation):
+    return paper_adaptation
 
 
 def test_triangle_ordering(triangle):
@@ -30,14 +32,18 @@ def test_adaptive_after_convergence_beats_pid_fivefold_on_the_triangle(triangle,
     assert rms * 5 <= triangle["pid"], (rms, triangle["pid"])
 
 
-def test_multisine_error_falls_by_40_percent_and_lyapunov_never_exceeds_its_start(adapted):
+def test_multisine_error_falls_as_it_learns_and_lyapunov_never_exceeds_its_start(adapted):
     _, run = adapted
     t1 = run.time[-1]
-    # learning lowers the error: by 41% with the robust slope capped at the sampled loop's limit (the
-    # uncapped law, which runs away within minutes, halved it); measured 7.29e-8 -> 4.32e-8 m, a
-    # ratio of 0.593: asserted within 5% of it
+    # learning lowers the error: the last quarter's RMS at most three quarters of the first's (the claim),
+    # measured 7.29e-8 -> 4.32e-8 m, a ratio of 0.593, with the robust slope capped at the sampled
+    # loop's limit (the uncapped law, which runs away within minutes, halved it)
     ratio = run.rms(0.75 * t1) / run.rms(0.0, 0.25 * t1)
-    assert 0.56 < ratio < 0.62, ratio
+    assert ratio < 0.75, ratio
+    # and, as a regression value, that 0.593: the run is deterministic on one machine, and 5% is what
+    # another libm's last bits, amplified over 60 s of learning, are allowed to move it (not measured:
+    # CI runs on the same image); a change of the law's numbers moves it by more
+    assert ratio == pytest.approx(0.593, rel=0.05), ratio
     # eq. (32)'s V along the run: its largest value is its first (measured: V_max = V_0, V_end = 0.974 V_0)
     V = run.estimates["V"]
     assert np.all(np.isfinite(V)) and V.max() <= V[0] * (1 + 1e-12) and V[-1] < 0.99 * V[0]
@@ -107,15 +113,21 @@ def test_bad_gains_are_named(kw, needle):
         fl.track(PLANT, fl.AdaptiveGMS(**kw), fl.Step(), t_end_s=0.01)
 
 
-@pytest.mark.parametrize("make", [
-    lambda: fl.AdaptiveGMS(eta_delta=1.0), lambda: fl.AdaptiveGMS(gamma_slip_shape="round"),
-    lambda: fl.PID(kp=float("nan"), ki=0, kd=0), lambda: fl.Oracle(kappa=-1.0),
-    lambda: fl.Triangle(speed_m_per_s=0.0), lambda: fl.Step(amplitude_m=float("inf"), ideal=True),
-    lambda: fl.Multisine(frequencies_hz=()), lambda: fl.SpeedSweep(period_s=0.0), lambda: fl.Ramp(accel_m_per_s2=-1),
-    lambda: fl.RandomSteps(hold_s=0.0), lambda: fl.Recorded([0, 1, 2], [0, 1, 2]),
+@pytest.mark.parametrize("make, error, needle", [
+    (lambda: fl.AdaptiveGMS(eta_delta=1.0), fl.ParameterError, "invalid eta_delta = 1"),
+    (lambda: fl.AdaptiveGMS(gamma_slip_shape="round"), fl.InputError, 'invalid gamma_slip_shape = "round"'),
+    (lambda: fl.PID(kp=float("nan"), ki=0, kd=0), fl.ParameterError, "invalid kp = NaN"),
+    (lambda: fl.Oracle(kappa=-1.0), fl.ParameterError, "invalid kappa = -1"),
+    (lambda: fl.Triangle(speed_m_per_s=0.0), fl.InputError, "invalid speed: 0"),
+    (lambda: fl.Step(amplitude_m=float("inf"), ideal=True), fl.InputError, "invalid amplitude: inf"),
+    (lambda: fl.Multisine(frequencies_hz=()), fl.InputError, "invalid frequencies"),
+    (lambda: fl.SpeedSweep(period_s=0.0), fl.InputError, "period_s = 0.0"),
+    (lambda: fl.Ramp(accel_m_per_s2=-1), fl.InputError, "invalid accel: -1"),
+    (lambda: fl.RandomSteps(hold_s=0.0), fl.InputError, "invalid hold: 0"),
+    (lambda: fl.Recorded([0, 1, 2], [0, 1, 2]), fl.InputError, ">= 4 samples"),
 ])
-def test_controllers_and_references_are_validated_when_made(make):
-    with pytest.raises(ValueError):
+def test_controllers_and_references_are_validated_when_made(make, error, needle):
+    with pytest.raises(error, match=re.escape(needle)):
         make()
 
 

@@ -3,6 +3,7 @@ its force predicted, its loop replayed, and the comparison against the benchmark
 import gzip
 import json
 import math
+import re
 import shutil
 
 import numpy as np
@@ -164,15 +165,20 @@ def test_the_loop_parts_are_the_benchmarks(data):
     assert np.allclose(r.terms["d"], -pid.kd * vm, rtol=1e-12, atol=1e-12)
 
 
-def test_identify_predict_and_replay_from_the_command_line(csv_file, tmp_path, capsys):
-    # the record as the benchmark ships it: jittered clock, an x_ref column
+def test_identify_predict_and_replay_from_the_command_line(csv_file, static_asymmetric, tmp_path, capsys):
+    # the record as the benchmark ships it: jittered clock, an x_ref column; the command identifies what
+    # the API identifies on the record it loads, and predict scores the file's model as identify did
     out, pred, sim = tmp_path / "p.json", tmp_path / "pred.csv", tmp_path / "sim.csv"
     assert main(["identify", "--data", str(csv_file), "--model", "static", "--terms", "viscous,asymmetry",
                  "--out", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "mass 95.1" in text and "relerr 2.94" in text
+    relerr = float(re.search(r"relerr ([0-9.]+)", text).group(1))
+    mass = float(re.search(r"mass ([0-9.]+)", text).group(1))
+    f = static_asymmetric
+    assert relerr == pytest.approx(f.relerr_percent, abs=0.006) and mass == pytest.approx(f.mass_kg, rel=1e-3)
+    assert relerr < PUB["relerr"] and abs(mass / PUB["M"] - 1) < 0.005
     assert main(["predict", "--params", str(out), "--data", str(csv_file), "--out", str(pred)]) == 0
-    assert "relerr 2.94" in capsys.readouterr().out
+    assert float(re.search(r"relerr ([0-9.]+)", capsys.readouterr().out).group(1)) == pytest.approx(relerr, abs=0.006)
     assert pred.read_text().splitlines()[0] == "t,u_pred,friction_n"
     assert main(["rig", "--replay", str(csv_file), "--params", str(out), "--out", str(sim)]) == 0
     line = capsys.readouterr().out

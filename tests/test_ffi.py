@@ -41,8 +41,18 @@ def test_the_c_example_tracks_the_triangle_over_100_times_better_than_the_c_pid(
     out = subprocess.run([str(build(library, "closed_loop", tmp_path))], capture_output=True, text=True,
                          check=True, timeout=300).stdout
     ratio = float(re.search(r"PID/adaptive ([0-9.]+)", out).group(1))
-    # measured: 129.5 (adaptive 4.0e-8 m, PID 5.2e-6 m) on x86-64 with glibc; the run is deterministic,
-    # and another maths library moves its last bits, not the ratio: +-8%
+    e_adaptive = float(re.search(r"adaptive ([0-9.e+-]+) m", out).group(1))
+    e_pid = float(re.search(r"PID ([0-9.e+-]+) m", out).group(1))
+    # against frictionlab's own loop on the same scenario (the paper's plant, the triangle, a differenced
+    # velocity, the last 2 s of 60 s): the C plant is a semi-implicit Euler of the same GMS, which PID's
+    # error, friction's, does not feel (measured: 5.2e-6 m both) and the adaptive floor, presliding's,
+    # does (4.0e-8 m against the exact plant's 3.05e-8 m)
+    sensing = fl.Sensing(velocity="difference")
+    rms = lambda c: fl.track(fl.Plant.paper(), c, fl.Triangle(), t_end_s=60.0, sensing=sensing).rms(58.0, 60.0)  # noqa: E731
+    assert e_pid == pytest.approx(rms(fl.PID.paper_pid()), rel=0.05), out
+    assert 1.0 <= e_adaptive / rms(fl.AdaptiveGMS.paper()) <= 1.5, out
+    # and, as a regression value, the ratio: measured 129.5 on x86-64 with glibc; the run is
+    # deterministic, and another maths library moves its last bits, not the ratio: +-8%
     assert 120.0 <= ratio <= 140.0, out
     single = float(re.search(r"f32/f64 ([0-9.]+)", out).group(1))
     assert 0.95 <= single <= 1.05, out  # measured: 0.999 (the f32 law as accurate as the f64 one)

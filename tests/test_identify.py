@@ -42,6 +42,8 @@ def test_identified_model_predicts_held_out_motion():
     r = identify_gms(t, x, F, blocks=3, method="pso", seed=0, heldout=held, iterations=40, swarm=32)
     assert r.heldout_normalised_rms_error <= 0.03, r
     assert r.normalised_rms_error <= 0.03
+    # a prediction, not the parameters: this short swarm predicts within 3% with a curve unlike TRUE's
+    # (measured: F_C 0.40 against 0.5 N, shape 0.66 against 1.3); the least squares below recovers them
 
 
 def test_least_squares_is_the_default_and_predicts_as_well_as_the_swarm():
@@ -54,6 +56,18 @@ def test_least_squares_is_the_default_and_predicts_as_well_as_the_swarm():
     pso = identify_gms(t, x, F, blocks=3, method="pso", seed=0, heldout=held, iterations=40, swarm=32)
     assert lsq.method == "lsq"
     assert lsq.heldout_normalised_rms_error <= 1.1 * pso.heldout_normalised_rms_error, (lsq, pso)
+    # and it finds the parameters the data came from (measured: the curve's four within 1.4%, C within
+    # 0.5%, the presliding stiffness sum(alpha k) within 3.3%; the blocks' k and alpha trade off against
+    # each other, k_2 by 9.5%, so they are held to 15% and 0.05)
+    m, s = lsq.model, lsq.model.stribeck
+    true = TRUE.stribeck
+    assert s.coulomb_n == pytest.approx(true.coulomb_n, rel=0.03) and s.static_n == pytest.approx(true.static_n, rel=0.03)
+    assert s.stribeck_velocity_m_per_s == pytest.approx(true.stribeck_velocity_m_per_s, rel=0.05)
+    assert s.shape == pytest.approx(true.shape, rel=0.05) and m.c_n_per_s == pytest.approx(TRUE.c_n_per_s, rel=0.05)
+    stiffness = lambda g: float(np.dot(g.stiffness_n_per_m, g.alpha))  # noqa: E731
+    assert stiffness(m) == pytest.approx(stiffness(TRUE), rel=0.06)
+    np.testing.assert_allclose(m.stiffness_n_per_m, TRUE.stiffness_n_per_m, rtol=0.15)
+    np.testing.assert_allclose(m.alpha, TRUE.alpha, atol=0.05)
     assert lsq.evaluations < pso.evaluations / 5
     with pytest.raises(fl.InputError, match="'lsq', 'pso' or 'nelder-mead'"):
         identify_gms(t, x, F, blocks=3, method="anneal")
@@ -64,6 +78,9 @@ def test_nelder_mead_and_reproducibility():
     a = identify_gms(t, x, F, blocks=2, method="nelder-mead", seed=3)
     b = identify_gms(t, x, F, blocks=2, method="nelder-mead", seed=3)
     assert a.model == b.model and a.normalised_rms_error <= 0.05
+    # two blocks for three: the friction levels still come out (measured: F_C 4.1%, F_S 4.1% off)
+    assert a.model.stribeck.coulomb_n == pytest.approx(TRUE.stribeck.coulomb_n, rel=0.06)
+    assert a.model.stribeck.static_n == pytest.approx(TRUE.stribeck.static_n, rel=0.06)
 
 
 def test_smoothing_keeps_the_signal():

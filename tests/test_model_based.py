@@ -1,5 +1,6 @@
 """The model-based compensator: eq. (20)'s feedback plus the friction of a known dynamic model."""
 import json
+import re
 
 import numpy as np
 import pytest
@@ -13,9 +14,8 @@ ENCODER = dict(sensing=fl.Sensing(encoder_resolution_m=1e-8, velocity="differenc
 
 
 @pytest.fixture(scope="module")
-def adapted():
-    ctrl, _ = fl.adapt_first(PLANT, fl.AdaptiveGMS.paper(), 60.0)
-    return ctrl
+def adapted(paper_adaptation):
+    return paper_adaptation[0]
 
 
 def test_with_the_true_model_it_beats_the_adaptive_compensator_and_matches_the_oracle(adapted):
@@ -72,7 +72,12 @@ def test_track_cli_model_based_from_a_parameter_file(tmp_path, capsys):
     out = tmp_path / "o.csv"
     assert main(["track", "--controller", "model-based", "--friction-params", str(params), "--reference", "triangle",
                  "--out", str(out)]) == 0
-    assert "second half 4.460e-11 m" in capsys.readouterr().out
+    # the command runs what the API runs (the model from the file, the triangle's default length), and
+    # with its own plant's model the compensator is at the integrator's floor, far below PD's 1e-5 m
+    printed = float(re.search(r"second half ([0-9.e+-]+) m", capsys.readouterr().out).group(1))
+    want = fl.track(PLANT, fl.ModelBased.from_plant(PLANT), fl.Triangle(),
+                    t_end_s=fl.REFERENCE_T_END["triangle"]).rms_second_half()
+    assert printed == pytest.approx(want, rel=1e-3) and printed < 1e-9
     # the options belong to the model-based controller alone
     assert main(["track", "--controller", "pid", "--friction-params", str(params), "--reference", "triangle",
                  "--out", str(out)]) == 2

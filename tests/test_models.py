@@ -1,3 +1,4 @@
+import dataclasses
 import math
 
 import numpy as np
@@ -92,5 +93,5 @@ def test_exponential_curve_values():
 
 
 def test_models_are_immutable():
-    with pytest.raises(Exception):
+    with pytest.raises(dataclasses.FrozenInstanceError, match="cannot assign to field 'mass_kg'"):
         fl.Plant.paper().mass_kg = 2.0

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import frictionlab as fl
+from conftest import independent_polynomial_fit
 from frictionlab.cli import main
 
 
@@ -103,8 +104,11 @@ def test_adaptive_from_an_identified_model():
     a = fl.AdaptiveGMS.from_plant(plant)
     assert a.blocks == 3 and a.initial_stiffness_n_per_m == (2e4, 1e4, 5e3)
     assert a.initial_mass_kg == 1.2
-    beta, _, _ = fl.fit_polynomial(fl.ExponentialStribeck.paper(), 4)
-    assert np.allclose(a.initial_beta, beta, rtol=0, atol=0)
+    # the least-squares polynomial of the plant's curve on the compensator's Ω, computed independently
+    from frictionlab.stribeck_fit import PAPER_FIT_INTERVAL_M_PER_S, PAPER_FIT_SAMPLES
+    beta = independent_polynomial_fit(fl.ExponentialStribeck.paper(), 4, PAPER_FIT_INTERVAL_M_PER_S,
+                                      PAPER_FIT_SAMPLES)
+    np.testing.assert_allclose(a.initial_beta, beta, rtol=1e-8)
     with pytest.raises(fl.InputError, match="starts from a GMS model, not lugre"):
         fl.AdaptiveGMS.from_plant(fl.Plant(1.0, fl.LuGre.benchmark()))
 

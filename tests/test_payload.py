@@ -15,15 +15,23 @@ def _plant(payload=None, model=None):
 
 
 def test_a_heavier_load_in_closed_loop_shows_in_the_error_after_the_change():
-    """PD on the triangle: a +50% load at mid-run (the gains unchanged) raises the second half's
-    tracking error against the unloaded run, and leaves the first half's untouched."""
+    """PD on the triangle: a +50% load at mid-run (the gains unchanged) leaves the first half's tracking
+    error untouched, and after the change the heavier plant lags by the force its extra inertia needs:
+    where the reference accelerates, the error grows by Δm·a/k_p on average (the quasi-static reading
+    of a PD loop; the friction's share and the loop's transients make it inexact: 20% allowed, measured
+    1.14e-6 m against Δm·a/k_p = 1.25e-6 m). The RMS error alone does not show it: it is friction's, and
+    the load moves it by half a percent (downwards)."""
     pd = fl.PID.paper_pd()
+    added = 0.5
     base = fl.track(_plant(), pd, fl.Triangle(), t_end_s=4.0)
-    loaded = fl.track(_plant(fl.Payload(time_s=2.0, added_mass_kg=0.5)), pd, fl.Triangle(), t_end_s=4.0)
+    loaded = fl.track(_plant(fl.Payload(time_s=2.0, added_mass_kg=added)), pd, fl.Triangle(), t_end_s=4.0)
     half = base.time < 2.0
     assert np.array_equal(loaded.error[half], base.error[half])
-    rms = lambda e: float(np.sqrt(np.mean(e ** 2)))
-    assert rms(loaded.error[~half]) != rms(base.error[~half])
+    kp = pd.linear_gains(_plant())[0]
+    accelerating = ~half & (np.abs(base.a_ref) > 0)
+    lag = np.mean((loaded.error - base.error)[accelerating] * np.sign(base.a_ref[accelerating]))
+    want = added * np.abs(base.a_ref[accelerating]).mean() / kp
+    assert lag == pytest.approx(want, rel=0.2)
 
 
 def test_a_payload_is_read_and_written_by_parameter_files(tmp_path):

@@ -6,6 +6,7 @@ import pytest
 
 from frictionlab.cli import main
 from frictionlab.paper.table1 import PAPER
+from conftest import independent_polynomial_fit
 
 
 @pytest.fixture(scope="module")
@@ -37,11 +38,21 @@ def test_summary_schema(quick):
     assert s["seconds"] > 0
 
 
-def test_ls_column_reproduces_table_1_within_one_percent(quick):
+def test_ls_column_is_the_least_squares_fit_on_its_interval(quick):
+    """Table I's LS column is the least-squares polynomial of the paper's curve on Ω. Ω itself was
+    chosen (by a search, docs/paper-notes.md) so that this column lands on the paper's: agreeing with
+    the paper is what Ω was picked for, not evidence of the fit, so the fit is checked against an
+    independent least squares on the same Ω and samples; and that it stays near the paper's column
+    (within 1%) is kept as the regression check of the choice of Ω."""
+    import frictionlab as fl
+    from frictionlab.stribeck_fit import PAPER_FIT_SAMPLES
+
     s = json.loads((quick / "summary.json").read_text())
     ours = np.array(s["table1"]["ls"]["beta"])
-    paper = np.array(PAPER["beta"]["ls_true"])
-    np.testing.assert_allclose(ours, paper, rtol=0.01)
+    omega = s["table1"]["ls"]["fit_interval_m_per_s"]
+    want = independent_polynomial_fit(fl.ExponentialStribeck.paper(), 4, omega, PAPER_FIT_SAMPLES)
+    np.testing.assert_allclose(ours, want, rtol=1e-8)
+    np.testing.assert_allclose(ours, np.array(PAPER["beta"]["ls_true"]), rtol=0.01)
 
 
 def test_fig3_errors_fall_with_order(quick):

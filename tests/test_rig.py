@@ -1,5 +1,6 @@
 """From a rig's records to a compensator: experiments, the virtual rig, identification from t,x,u."""
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -108,9 +109,11 @@ def test_the_cli_chain_experiment_rig_identify_track(tmp_path, capsys):
     assert truth.read_text().splitlines()[0] == "t,x,friction"
     assert main(["identify", "--data", str(data), "--blocks", "3", "--inverse", "kernel", "--out", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "mass 1.69" in text and "95%" in text and "not pinned down" in text
     saved = json.loads(out.read_text())
-    assert saved["model"] == "gms" and abs(saved["mass_kg"] / 1.7 - 1) < 0.01 and "intervals" in saved
+    # what it prints is what it saved, and that is the hidden plant's mass within 1%
+    printed = float(re.search(r"mass ([0-9.]+) kg", text).group(1))
+    assert printed == pytest.approx(saved["mass_kg"], rel=1e-4) and "95%" in text and "not pinned down" in text
+    assert saved["model"] == "gms" and abs(saved["mass_kg"] / HIDDEN.mass_kg - 1) < 0.01 and "intervals" in saved
     assert main(["track", "--params", str(params), "--controller", "model-based", "--friction-params", str(out),
                  "--reference", "triangle", "--t-end", "1", "--out", str(tmp_path / "o.csv")]) == 0
     # a file that is neither layout, and a rig without its plant

@@ -1,6 +1,9 @@
 """Monte Carlo sweeps: local batches and a Dask LocalCluster give the same rows; resume; bad input."""
 import csv
+import dataclasses
 import filecmp
+
+import numpy as np
 
 import pytest
 
@@ -52,11 +55,27 @@ def test_a_small_sweep_writes_one_row_per_run_with_its_parameters(tmp_path):
     assert [int(x["run"]) for x in r] == list(range(6))
     assert {x["plant.mass_kg"] for x in r} == {"1.0", "2.0"}
     assert all(0.8 <= float(x["friction.static_n"]) <= 1.2 for x in r)
-    assert all(1e-7 < float(x["rms_error_m"]) < 1e-4 and x["message"] == "" for x in r)
+    assert all(x["message"] == "" for x in r)
+    # each row's metrics are those of the same run through the API: the paper's plant with the row's
+    # mass and the row's factor on the static level, PID on the triangle, over the recorded samples
+    # from metrics_from_s on (to round-off: the RMS is summed in another order)
+    for x in r:
+        g = fl.GMS.paper()
+        curve = dataclasses.replace(g.stribeck, static_n=float(x["friction.static_n"]) * g.stribeck.static_n)
+        plant = fl.Plant(float(x["plant.mass_kg"]), dataclasses.replace(g, stribeck=curve))
+        run = fl.track(plant, fl.PID.paper_pid(), fl.Triangle(), t_end_s=0.5, record_every=10)
+        e = run.error[run.time >= 0.25]
+        assert float(x["rms_error_m"]) == pytest.approx(np.sqrt(np.mean(e ** 2)), rel=1e-12)
+        assert float(x["max_error_m"]) == np.abs(e).max()
     assert (tmp_path / "a" / "summary.md").read_text().startswith("# Sweep")
     assert (tmp_path / "a" / "rms_vs_plant_mass_kg.png").exists()
-    # the same draws on every call (seeded), the random axis drawn once per sample, the grid inside
-    assert runs(load_sweep(cfg)) == runs(load_sweep(cfg))
+    # the draws are the seed's: the same on every call, others under another seed; the random axis is
+    # drawn once per sample, the grid inside it
+    drawn = runs(load_sweep(cfg))
+    assert drawn == runs(load_sweep(cfg))
+    assert drawn != runs(load_sweep(write(tmp_path, SMALL.replace("seed = 3", "seed = 4"), "other.toml")))
+    assert [d["friction.static_n"] for d in drawn[::2]] == [d["friction.static_n"] for d in drawn[1::2]]
+    assert [d["plant.mass_kg"] for d in drawn] == [1.0, 2.0] * 3
 
 
 def test_the_dask_path_gives_the_same_results_file(tmp_path):
