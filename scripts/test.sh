@@ -28,8 +28,12 @@ if ! command -v qemu-system-arm >/dev/null 2>&1; then
         echo "    skipped: the emulated Cortex-M tests need qemu-system-arm (Debian: apt-get install qemu-system-arm)"
     fi
 fi
-echo "==> cargo test --workspace"
-cargo test --workspace --locked
+# every target of every crate in one build (the criterion benchmarks run once each, as a smoke test;
+# their timings live in docs/benchmarks.md): a second cargo call with another package set would
+# unify features differently and build the dependencies again (90 s)
+echo "==> cargo test --workspace --all-targets, then the doc tests"
+cargo test --workspace --all-targets --locked
+cargo test --workspace --doc --locked
 echo "==> cargo build -p frictionlab-core --no-default-features (the core builds without std)"
 cargo build -p frictionlab-core --no-default-features --locked
 echo "==> cargo build --target $BARE_METAL_TARGET (the core and the C ABI build for a Cortex-M4F/M7 drive)"
@@ -43,7 +47,5 @@ else
 fi
 echo "==> cargo doc (the API docs build without a warning: no broken links)"
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked
-echo "==> cargo test --benches (each criterion benchmark once, as a smoke test; timings live in docs/benchmarks.md)"
-cargo test -p frictionlab-sim --benches --locked
-echo "==> pytest"
-python -m pytest "$@"
+echo "==> pytest (one worker per core, each test file on one worker: its fixtures run once)"
+python -m pytest -n auto --dist loadfile "$@"
