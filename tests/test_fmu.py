@@ -2,12 +2,15 @@
 description validates for every model and kind, FMPy's simulation is `simulate`'s and
 `simulate_motion`'s, a PD closed in Python around the plant FMU is `track`'s, and bad values come
 back as fmi2Error with a logged message."""
+import os
 import shutil
 import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import frictionlab as fl
 from frictionlab.cli import main
@@ -283,3 +286,72 @@ def test_the_gms_integrator_options_are_parameters(binary, tmp_path):
     off = fmpy.simulate_fmu(str(path), start_values={"gms.stribeck_series": False, "gms.composed_runs": False}, **kw)
     d = np.max(np.abs(on["x"] - off["x"]))
     assert 0.0 < d <= 1e-12, d  # different arithmetic, the same run
+
+
+_SPECIAL = st.sampled_from([float("nan"), float("inf"), -float("inf"), 0.0, -0.0, 1e308, -1e308, 5e-324, -1.0])
+_VALUE = st.one_of(st.floats(-3, 3).map(lambda e: 10.0 ** e), st.floats(-3, 3).map(lambda e: -10.0 ** e), _SPECIAL)
+_FUZZED = {"statuses": {}, "calls": 0}
+
+
+def _called(fn, *args, **kw):
+    """One FMI call: ok, or an FMICallException with discard or error; never fatal, never a crash."""
+    _FUZZED["calls"] += 1
+    try:
+        fn(*args, **kw)
+        status = 0
+    except FMICallException as e:
+        status = e.status
+    _FUZZED["statuses"][status] = _FUZZED["statuses"].get(status, 0) + 1
+    assert status in (0, 2, 3), f"{fn.__name__}: status {status}"
+    return status
+
+
+@pytest.mark.parametrize("name", sorted(MODELS))
+def test_fuzzed_parameters_and_steps_are_statuses_never_a_crash(binary, tmp_path_factory, name):
+    """The FMU's boundary under generated input (issue 37, item 8): every real parameter set to a value
+    near 1, of either sign, or special (NaN, ±∞, ±0, the extremes, a subnormal), then steps of
+    generated sizes (zero, negative, NaN, huge among them) under generated forces. Each call returns
+    ok, discard or error, never fatal (a caught panic) and never a crash; a refused value or step size
+    leaves the instance as it was, and after an error of the model every step is an error. The same harness at a larger size: `FUZZ_EXAMPLES=2000 pytest tests/test_fmu.py -k fuzzed`."""
+    tmp = tmp_path_factory.mktemp(f"fuzz-{name}")
+    path = fl.export_fmu(_plant(name), out=tmp / f"{name}.fmu")
+    md = fmpy.read_model_description(str(path))
+    reals = [v for v in md.modelVariables if v.type == "Real" and v.causality == "parameter"]
+    unzipped = fmpy.extract(str(path), str(tmp / "unzipped"))
+    count = [0]
+
+    @settings(max_examples=int(os.environ.get("FUZZ_EXAMPLES", "25")), deadline=None)
+    @given(values=st.lists(st.tuples(st.integers(0, max(len(reals) - 1, 0)), _VALUE), max_size=4),
+           steps=st.lists(st.tuples(st.one_of(st.floats(-4, -1).map(lambda e: 10.0 ** e), _SPECIAL),
+                                    st.one_of(st.floats(-2, 2), _SPECIAL)), min_size=1, max_size=12))
+    def run(values, steps):
+        count[0] += 1
+        f = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier="frictionlab_fmu",
+                      instanceName=f"fuzz{count[0]}")
+        f.instantiate()
+        f.setupExperiment(startTime=0.0)
+        f.enterInitializationMode()
+        # a refused value or step size (fmi2Error) leaves the instance as it was; an error of the model
+        # (a constraint at the end of initialisation, a run that blows up) is final
+        for i, value in values:
+            v = reals[i]
+            # a multiple of the start value, or the value itself where the start is 0
+            start = float(v.start) if v.start not in (None, "") else 0.0
+            _called(f.setReal, [v.valueReference], [value * start if start and np.isfinite(value) else value])
+        failed = _called(f.exitInitializationMode) == 3
+        t = 0.0
+        u = [v.valueReference for v in md.modelVariables if v.name in ("u", "v") and v.causality == "input"]
+        for h, force in steps:
+            _called(f.setReal, u, [force])
+            s = _called(f.doStep, currentCommunicationPoint=t, communicationStepSize=h)
+            if failed:
+                assert s == 3, "a step after the model's error did not fail"
+            failed |= s == 3 and h > 0 and np.isfinite(h)
+            if s == 0:
+                t += h
+        if not failed:
+            _called(f.terminate)
+        f.freeInstance()
+
+    run()
+    print(f"{name}: {count[0]} instances, {_FUZZED['calls']} calls so far, statuses {_FUZZED['statuses']}")

@@ -10,7 +10,9 @@
 //!   `fmi2ExitInitializationMode`, which builds the model by the core's own constructor: a
 //!   constraint between values (Σα = 1, F_S ≥ F_C, z_ba < F_C/σ₀) fails there with `fmi2Error` and
 //!   the core's message. A value invalid on its own (not finite, or negative: no parameter of these
-//!   models may be; a term may) fails at `fmi2SetReal`. After an error every `fmi2DoStep` returns `fmi2Error`.
+//!   models may be; a term may) fails at `fmi2SetReal`, and an invalid step size at `fmi2DoStep`:
+//!   refused with `fmi2Error`, the instance left as it was. After an error of the model (a constraint
+//!   at the end of initialisation, a run that blows up) every `fmi2DoStep` returns `fmi2Error`.
 //! * **Messages** go to the importer's logger callback, naming the variable and the value; a run
 //!   that blows up says when.
 //! * **No panic crosses the boundary**: every entry point catches one and returns `fmi2Fatal`.
