@@ -45,3 +45,38 @@ def test_readme_python_snippets_run_and_show_what_they_say(monkeypatch, paper_ad
     assert np.abs(r.u).max() <= 5.0 and r.rms_second_half() < 1e-5
     import matplotlib.pyplot as plt
     plt.close("all")
+
+
+def _cli_block():
+    """The README's command summary: one entry per command line (continuation lines joined)."""
+    text = README.read_text()
+    block = text[text.index("Command line:"):]
+    block = block[block.index("```sh\n") + 6:]
+    block = block[:block.index("```")]
+    entries = []
+    for line in block.splitlines():
+        if line.startswith("frictionlab "):
+            entries.append(line)
+        elif entries:
+            entries[-1] += " " + line.strip()
+    return entries
+
+
+def test_the_readme_command_summary_is_the_command_line():
+    """Every command of the CLI is in the README's summary, every flag it shows is one the command
+    takes, and every set of choices it shows in braces is the command's whole set."""
+    from frictionlab.cli import build_parser
+
+    sub = next(a for a in build_parser()._actions if a.__class__.__name__ == "_SubParsersAction")
+    entries = _cli_block()
+    shown = {e.split()[1] for e in entries}
+    assert shown == set(sub.choices), f"missing: {set(sub.choices) - shown}; unknown: {shown - set(sub.choices)}"
+    for e in entries:
+        command = sub.choices[e.split()[1]]
+        flags = {o: a for a in command._actions for o in a.option_strings}
+        code = e.split(" #")[0]
+        for flag in re.findall(r"(--[a-z][a-z0-9-]*)", code):
+            assert flag in flags, f"{e.split()[1]}: the README shows {flag}, which the command does not take"
+        for flag, choices in re.findall(r"(--[a-z][a-z0-9-]*) \{([^}]*)\}", code):
+            want = [str(c) for c in flags[flag].choices]
+            assert choices.split(",") == want, f"{e.split()[1]} {flag}: README {{{choices}}}, the CLI {want}"
