@@ -1,7 +1,7 @@
 //! The adaptive GMS compensator behind the C ABI, in double and in single precision.
 use core::ffi::{c_int, c_void};
 
-use crate::*;
+use crate::instance::*;
 
 // --------------------------------------------------------------------------------- adaptive
 
@@ -311,4 +311,15 @@ pub unsafe extern "C" fn fl_adaptive_gms_f32_step(
     r: *const FlSetpoint,
 ) -> f64 {
     step_value::<AdaptiveGmsF32>(mem, m, r)
+}
+
+/// The gains of a design from C: null and invalid designs told apart.
+pub(crate) unsafe fn design_params(design: *const FlAdaptiveGmsDesign) -> Result<AdaptiveGmsParams, FlStatus> {
+    if design.is_null() {
+        return Err(FlStatus::NullPointer);
+    }
+    match (*design).core_design().map(|d| d.params()) {
+        Some(Ok(p)) => Ok(p),
+        _ => Err(FlStatus::InvalidParameter),
+    }
 }

@@ -6,7 +6,7 @@ use core::ffi::{c_int, c_void};
 use frictionlab_core::control::{Dob, FrictionFeedforward};
 use frictionlab_core::stribeck::ExponentialStribeck;
 
-use crate::*;
+use crate::instance::*;
 
 // ------------------------------------------------------------------------------- observer
 

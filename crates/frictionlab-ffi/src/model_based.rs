@@ -7,7 +7,7 @@ use core::ffi::{c_int, c_void};
 use frictionlab_core::friction::{FromParameters, Parameter, ParameterShape, ParameterSource, Parameters};
 use frictionlab_core::ParamError;
 
-use crate::*;
+use crate::instance::*;
 
 /// The storages the registry's types are written over here: fixed, a drive has no heap.
 type E = Blocks;
@@ -363,4 +363,8 @@ pub unsafe extern "C" fn fl_model_based_step_checked(
     u_out: *mut f64,
 ) -> c_int {
     step_checked::<AnyModelBased>(mem, m, r, u_out, false)
+}
+
+impl Kind for AnyModelBased {
+    const MAGIC: u64 = 0x464c_5f4d_4442_0001;
 }

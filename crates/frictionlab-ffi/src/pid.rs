@@ -1,7 +1,7 @@
 //! PD/PID behind the C ABI.
 use core::ffi::{c_int, c_void};
 
-use crate::*;
+use crate::instance::*;
 
 // ------------------------------------------------------------------------------------- PID
 

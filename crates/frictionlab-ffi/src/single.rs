@@ -13,7 +13,8 @@ use frictionlab_core::control::{
 };
 use frictionlab_core::stribeck::ExponentialStribeck;
 
-use crate::*;
+use crate::adaptive::{design_params, FlAdaptiveGmsDesign};
+use crate::instance::*;
 
 /// What the drive measures at sample `sample` (its time `sample · T_s`), in single precision.
 #[repr(C)]
