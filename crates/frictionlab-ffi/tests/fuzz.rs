@@ -115,23 +115,29 @@ struct Steps {
     )>,
 }
 
+/// A sample at rest at 0, for the calls whose point is the memory, not the sample.
+fn at_rest() -> (FlMeasurement, FlSetpoint) {
+    let m = FlMeasurement {
+        t_s: 0.0,
+        x_m: 0.0,
+        v_m_per_s: 0.0,
+    };
+    (
+        m,
+        FlSetpoint {
+            x_m: 0.0,
+            v_m_per_s: 0.0,
+            a_m_per_s2: 0.0,
+        },
+    )
+}
+
 unsafe fn run(name: &str, mem: &mut Memory, init: c_int, s: &Steps, stream: &[([f64; 3], [f64; 3])]) {
     let init = status(init, name);
     let p = mem.ptr();
     if init != FlStatus::Ok {
         // nothing was written: the memory holds no instance
-        let (m, r) = (
-            FlMeasurement {
-                t_s: 0.0,
-                x_m: 0.0,
-                v_m_per_s: 0.0,
-            },
-            FlSetpoint {
-                x_m: 0.0,
-                v_m_per_s: 0.0,
-                a_m_per_s2: 0.0,
-            },
-        );
+        let (m, r) = at_rest();
         let mut u = f64::NAN;
         assert_eq!(status((s.checked)(p, &m, &r, &mut u), name), FlStatus::NotInitialised);
         return;
@@ -196,18 +202,7 @@ unsafe fn run(name: &str, mem: &mut Memory, init: c_int, s: &Steps, stream: &[([
         status(fl_pid_init(other.ptr(), fl_pid_size(), 1.0, 0.0, 1.0, 1e-4), "pid"),
         FlStatus::Ok
     );
-    let (m, r) = (
-        FlMeasurement {
-            t_s: 0.0,
-            x_m: 0.0,
-            v_m_per_s: 0.0,
-        },
-        FlSetpoint {
-            x_m: 0.0,
-            v_m_per_s: 0.0,
-            a_m_per_s2: 0.0,
-        },
-    );
+    let (m, r) = at_rest();
     let mut u = 0.0;
     if name != "pid" {
         assert_eq!(
