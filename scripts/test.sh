@@ -2,7 +2,18 @@
 # The whole test suite: Rust (cargo test, a no_std build of the core, the bare-metal build, the API docs)
 # and Python (pytest, which also builds and runs the C examples against the C ABI).
 # Usage: bash scripts/test.sh [extra pytest arguments]
-source "$(dirname "${BASH_SOURCE[0]}")/_setup.sh"
+set -euo pipefail
+HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+# The Rust tests' build (every target but the binding's, which pytest tests; its own target folder and
+# log) runs beside the set-up below, whose wheel build leaves a core idle in its link-time
+# optimisation and whose pip installs wait on the disk (docs/benchmarks.md, "The test command").
+RUST_TESTS="$HERE/../target/tests"
+mkdir -p "$RUST_TESTS"
+RUST_TEST_ARGS=(--workspace --exclude frictionlab-py --locked --target-dir "$RUST_TESTS")
+(cd "$HERE/.." && cargo test "${RUST_TEST_ARGS[@]}" --all-targets --no-run >"$RUST_TESTS/build.log" 2>&1) &
+RUST_BUILD=$!
+trap 'kill "$RUST_BUILD" 2>/dev/null || true' EXIT
+source "$HERE/_setup.sh"
 # The bare-metal target the drive build is checked on (docs/embedded.md); rustup adds it when missing.
 BARE_METAL_TARGET=thumbv7em-none-eabihf
 if command -v rustup >/dev/null 2>&1 && ! rustup target list --installed | grep -qx "$BARE_METAL_TARGET"; then
@@ -28,12 +39,17 @@ if ! command -v qemu-system-arm >/dev/null 2>&1; then
         echo "    skipped: the emulated Cortex-M tests need qemu-system-arm (Debian: apt-get install qemu-system-arm)"
     fi
 fi
-# every target of every crate in one build (the criterion benchmarks run once each, as a smoke test;
+# every target of every crate but the binding in one build (the criterion benchmarks run once each, as a smoke test;
 # their timings live in docs/benchmarks.md): a second cargo call with another package set would
 # unify features differently and build the dependencies again (90 s)
-echo "==> cargo test --workspace --all-targets, then the doc tests"
-cargo test --workspace --all-targets --locked
-cargo test --workspace --doc --locked
+echo "==> cargo test (every target but the binding's), then the doc tests"
+if ! wait "$RUST_BUILD"; then
+    cat "$RUST_TESTS/build.log"
+    echo "the Rust tests did not build (above; target/tests/build.log)" >&2
+    exit 1
+fi
+cargo test "${RUST_TEST_ARGS[@]}" --all-targets
+cargo test "${RUST_TEST_ARGS[@]}" --doc
 echo "==> cargo build -p frictionlab-core --no-default-features (the core builds without std)"
 cargo build -p frictionlab-core --no-default-features --locked
 echo "==> cargo build --target $BARE_METAL_TARGET (the core and the C ABI build for a Cortex-M4F/M7 drive)"
