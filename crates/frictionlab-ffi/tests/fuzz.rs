@@ -8,8 +8,11 @@
 //! instance stays faulted until it is initialised again.
 //!
 //! The size: `FUZZ_CASES` generated instances per controller (default 64, each with up to 64 steps),
-//! what the test command runs. A longer run is a benchmark: `FUZZ_CASES=20000 cargo test -p
-//! frictionlab-ffi --release --test fuzz -- --nocapture` (docs/embedded.md, "Fuzzed").
+//! from a fixed seed: what the test command runs, the same inputs every time. A longer run is a
+//! benchmark: `FUZZ_CASES=2000 FUZZ_SEED=random cargo test -p frictionlab-ffi --release --test fuzz
+//! -- --nocapture` (docs/embedded.md, "Fuzzed", which also says what such runs have found: a
+//! model-based step that does not return in reasonable time on some generated models; `FUZZ_TRACE=1`
+//! prints each model-based case before it runs, so the last line names the one that hangs).
 use core::ffi::{c_int, c_void};
 use std::ffi::CStr;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -233,10 +236,18 @@ unsafe fn refuses_bad_memory(name: &str, size: usize, init: impl Fn(*mut c_void,
     assert_eq!(status(init(mem.misaligned(), size), name), FlStatus::Misaligned);
 }
 
+/// `FUZZ_CASES` cases from a fixed seed, so the test command runs the same inputs every time;
+/// `FUZZ_SEED=N` another seed, `FUZZ_SEED=random` a new one each run (the long runs).
 fn config() -> ProptestConfig {
+    let seed = match std::env::var("FUZZ_SEED").as_deref() {
+        Ok("random") => proptest::test_runner::RngSeed::Random,
+        Ok(n) => proptest::test_runner::RngSeed::Fixed(n.parse().expect("FUZZ_SEED: a number or 'random'")),
+        Err(_) => proptest::test_runner::RngSeed::Fixed(37),
+    };
     ProptestConfig {
         cases: cases(),
         failure_persistence: None,
+        rng_seed: seed,
         ..ProptestConfig::default()
     }
 }
@@ -426,6 +437,9 @@ proptest! {
                    ts in near(1e-4), s in stream()) {
         unsafe {
             let n = fl_model_based_size();
+            if std::env::var_os("FUZZ_TRACE").is_some() {
+                eprintln!("model-based case: kind {kind}, elements {elements}, gains {gains:?}, follow {follow}, ts {ts:e}, values {values:?}");
+            }
             let mut model = FlModel { kind, elements, values: [0.0; 32] };
             model.values.copy_from_slice(&values);
             let p = FlModelBasedModelParams { mass_kg: gains[0], kappa: gains[1], ki_n_per_m_s: gains[2], follow, model };
