@@ -10,7 +10,7 @@ use frictionlab_core::control::{
 };
 use frictionlab_core::friction::{FromParameters, Parameters};
 use frictionlab_core::stribeck::Stribeck;
-use frictionlab_sim::{Erased, LoopController, Oracle as CoreOracle};
+use frictionlab_sim::{Erased, Oracle as CoreOracle};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -39,12 +39,12 @@ pub trait Erase {
 impl Erase for CoreOracle {
     #[allow(clippy::unit_arg)] // its state is ()
     fn erased(&self) -> Erased<'_> {
-        Erased::new(self, LoopController::initial_state(self))
+        Erased::at_start(self)
     }
 }
 impl Erase for CoreLuGreObserver<Stribeck<Vec<f64>>> {
     fn erased(&self) -> Erased<'_> {
-        Erased::new(self, LoopController::initial_state(self))
+        Erased::at_start(self)
     }
 }
 impl<T: Erase> Erase for Box<T> {
@@ -54,7 +54,7 @@ impl<T: Erase> Erase for Box<T> {
 }
 impl Erase for AnyModelBased {
     fn erased(&self) -> Erased<'_> {
-        with_model_based!(self, m => Erased::new(m, LoopController::initial_state(m)))
+        with_model_based!(self, m => Erased::at_start(m))
     }
 }
 impl Erase for StartedAdaptive {
@@ -254,7 +254,7 @@ macro_rules! parameterised {
         impl Erase for Parameterised {
             fn erased(&self) -> Erased<'_> {
                 match self {
-                    $(Parameterised::$v(c) => Erased::new(c, LoopController::initial_state(c)),)*
+                    $(Parameterised::$v(c) => Erased::at_start(c),)*
                 }
             }
         }

@@ -105,6 +105,14 @@ impl Clone for ErasedState<'_> {
 }
 
 impl<'c> Erased<'c> {
+    /// `controller` from its own initial state.
+    pub fn at_start<C: LoopController + 'c>(controller: &'c C) -> Self
+    where
+        C::State: 'c,
+    {
+        Self::new(controller, controller.initial_state())
+    }
+
     /// `controller` from `start`.
     pub fn new<C: LoopController + 'c>(controller: &'c C, start: C::State) -> Self
     where
