@@ -8,7 +8,7 @@ schedule", quotes the output.
 import numpy as np
 
 import frictionlab as fl
-from frictionlab.stribeck_fit import fit_polynomial
+from frictionlab.identify.steady import fit_polynomial
 
 PLANT = fl.Plant.paper()
 ROWS = [

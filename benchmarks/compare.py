@@ -41,7 +41,7 @@ import numpy as np
 
 import frictionlab as fl
 from frictionlab import _core
-from frictionlab.reference import python_rk4_pd, solve_ivp_pd
+from frictionlab.simulate.reference import python_rk4_pd, solve_ivp_pd
 
 KP, KD, XREF, T_END = 4e4, 200.0, 1e-3, 1.0
 

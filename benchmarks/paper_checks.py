@@ -9,7 +9,7 @@ import frictionlab as fl
 plant = fl.Plant.paper()
 beta, _, _ = fl.fit_polynomial(plant.friction.stribeck, 4)
 paper = np.array([0.9200, -516.1794, 1.37e5, -1.24e7])
-from frictionlab.stribeck_fit import PAPER_FIT_INTERVAL_M_PER_S
+from frictionlab.identify.steady import PAPER_FIT_INTERVAL_M_PER_S
 
 print("LS beta on Omega =", PAPER_FIT_INTERVAL_M_PER_S,
       beta, "max rel diff from Table I", np.abs(beta / paper - 1).max())

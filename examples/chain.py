@@ -17,8 +17,8 @@ import sys
 import numpy as np
 
 import frictionlab as fl
-from frictionlab.identify_rig import identify_from_rig
-from frictionlab.rig import experiment, run_rig
+from frictionlab.identify.rig import identify_from_rig
+from frictionlab.experiments.rig import experiment, run_rig
 
 HIDDEN = fl.Plant(mass_kg=1.7, friction=fl.GMS(
     stiffness_n_per_m=[2e4, 8e3, 3e3], alpha=[0.5, 0.3, 0.2], c_n_per_s=60.0,

@@ -9,7 +9,11 @@ in a circle or upwards (docs/architecture.md).
   The crate root (`lib.rs`) declares every module, so an item defined there and used by a module is
   an edge to `(root)`, and a circle.
 
-    python scripts/import_graph.py [--python | --rust]   # exit status 1 if there is a circle
+The Python rooms stand on floors (:data:`LAYERS`, lowest first): a room imports only rooms on lower
+floors (an import upwards is reported as one, and fails the check as a circle does), and never a private
+name (``_x``) of another room. The compiled core's names are the core's (``from ._core import X``).
+
+    python scripts/import_graph.py [--python | --rust]   # exit status 1 on a circle, an upward or a private import
 """
 from __future__ import annotations
 
@@ -24,6 +28,15 @@ ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "python" / "frictionlab"
 
 
+#: The Python package's floors, lowest first: a room imports only from the floors below its own.
+LAYERS = (
+    ("_core",), ("_errors",), ("_convert",),
+    ("models",), ("io",), ("simulate",), ("identify",), ("control",), ("emps",), ("experiments",), ("studies",),
+    ("paper",), ("cli",), ("(package)",),
+)
+FLOOR = {room: i for i, rooms in enumerate(LAYERS) for room in rooms}
+
+
 def _py_node(module: str) -> str:
     """A module's node: its subpackage (``frictionlab.cli.track`` -> ``cli``) or its own name."""
     parts = module.split(".")[1:]
@@ -32,9 +45,13 @@ def _py_node(module: str) -> str:
     return parts[0]
 
 
+PRIVATE: list[str] = []  # "file: name from room", filled by python_graph
+
+
 def python_graph() -> dict[str, dict[str, set[str]]]:
     """node -> imported node -> {"top", "local"}: where the imports stand."""
     graph: dict[str, dict[str, set[str]]] = defaultdict(lambda: defaultdict(set))
+    PRIVATE.clear()
     for path in sorted(PACKAGE.rglob("*.py")):
         rel = path.relative_to(PACKAGE.parent).with_suffix("")
         parts = list(rel.parts)
@@ -65,6 +82,9 @@ def python_graph() -> dict[str, dict[str, set[str]]]:
                     there = _py_node(t)
                     if there != here:
                         graph[here][there].add("local" if id(node) in local_nodes else "top")
+                        if isinstance(node, ast.ImportFrom) and node.module and there != "_core":
+                            PRIVATE.extend(f"{path.relative_to(PACKAGE)}: {a.name} from {there}" for a in node.names
+                                           if a.name.startswith("_") and not a.name.startswith("__"))
         graph.setdefault(here, defaultdict(set))
     return graph
 
@@ -163,6 +183,17 @@ def main() -> int:
         for c in cycles(g):
             bad += 1
             print("  CIRCLE: " + " -> ".join(c))
+        for n in sorted(g):
+            for d in sorted(g[n]):
+                if n not in FLOOR or d not in FLOOR:
+                    bad += 1
+                    print(f"  NO FLOOR: {n if n not in FLOOR else d} is not in LAYERS")
+                elif FLOOR[d] >= FLOOR[n] and d != n:
+                    bad += 1
+                    print(f"  UPWARD: {n} (floor {FLOOR[n]}) imports {d} (floor {FLOOR[d]})")
+        for line in PRIVATE:
+            bad += 1
+            print(f"  PRIVATE: {line}")
     if a.rust or both:
         for crate, g in rust_graphs().items():
             print(f"Rust {crate}:")

@@ -4,7 +4,7 @@ import pytest
 
 import frictionlab as fl
 from frictionlab import _core
-from frictionlab.reference import solve_ivp_pd
+from frictionlab.simulate.reference import solve_ivp_pd
 
 
 def test_batch_matches_sequential_runs():

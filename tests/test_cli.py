@@ -7,7 +7,7 @@ import pytest
 
 import frictionlab as fl
 from frictionlab.cli import main
-from frictionlab.reference import solve_ivp_zoh
+from frictionlab.simulate.reference import solve_ivp_zoh
 
 
 def write(path, text):

@@ -90,5 +90,5 @@ def test_bad_records_are_named(data, tmp_path):
         emps.idim_ls(emps.EmpsData(t=data.t[:400], x=data.x[:400], u=data.u[:400]), asymmetric=True)
     bad = tmp_path / "bad.csv"
     bad.write_text("t,x\n0,0\n0.001,0\n")
-    with pytest.raises(fl.InputError, match="no column 'u'"):
+    with pytest.raises(fl.InputError, match="missing column 'u'"):
         emps.load(bad)

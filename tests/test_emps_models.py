@@ -13,8 +13,8 @@ import frictionlab as fl
 from frictionlab import emps
 from frictionlab.cli import main
 from frictionlab.io import load_plant
-from frictionlab.inverse import drive_position, identify_inverse, predict_force
-from frictionlab.replay import replay, rig_controller
+from frictionlab.identify.inverse import drive_position, identify_inverse, predict_force
+from frictionlab.experiments.replay import replay, rig_controller
 
 PUB = emps.PUBLISHED
 
@@ -199,7 +199,7 @@ def test_identify_predict_and_replay_from_the_command_line(csv_file, static_asym
 
 
 @pytest.mark.parametrize("case, match", [
-    ("decreasing", "it must increase"), ("uneven", "not uniformly sampled"), ("nan", "nan"),
+    ("decreasing", "must increase"), ("uneven", "not uniformly sampled"), ("nan", "nan"),
     ("still", "never changes"), ("short", "too few"), ("gain", "force-gain"), ("terms", "invalid terms"),
 ])
 def test_bad_records_are_one_named_error_with_exit_status_2(csv_file, tmp_path, capsys, case, match):

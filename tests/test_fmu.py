@@ -1,4 +1,4 @@
-"""The FMUs (crates/frictionlab-fmu, frictionlab.fmu), checked by FMPy, the reference importer: the
+"""The FMUs (crates/frictionlab-fmu, frictionlab.io.fmu), checked by FMPy, the reference importer: the
 description validates for every model and kind, FMPy's simulation is `simulate`'s and
 `simulate_motion`'s, a PD closed in Python around the plant FMU is `track`'s, and bad values come
 back as fmi2Error with a logged message."""

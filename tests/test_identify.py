@@ -108,7 +108,7 @@ def test_cli_writes_params_that_simulate_accepts(tmp_path):
 @pytest.mark.parametrize("mutate, needle", [
     (lambda t, x, f: (t, x, np.where(np.arange(len(f)) == 5, np.nan, f)), "friction[5]"),
     (lambda t, x, f: (t[:20], x[:20], f[:20]), "at least 50"),
-    (lambda t, x, f: (t, np.zeros_like(x), f), "does not move"),
+    (lambda t, x, f: (t, np.zeros_like(x), f), "column x is constant"),
     (lambda t, x, f: (np.where(np.arange(len(t)) == 9, t[8], t), x, f), "t[9]"),
 ])
 def test_bad_data(mutate, needle):

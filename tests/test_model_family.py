@@ -194,7 +194,7 @@ def test_the_static_model_under_a_pulled_spring_sticks_until_the_spring_reaches_
 
 
 def test_a_sweep_runs_a_lugre_plant_with_its_own_axes_and_refuses_another_models(tmp_path):
-    from frictionlab.sweep import run_sweep
+    from frictionlab.studies.sweep import run_sweep
 
     params = tmp_path / "lugre.json"
     params.write_text(json.dumps(plant_to_dict(fl.Plant(1.0, fl.LuGre.benchmark()))))

@@ -105,7 +105,7 @@ def test_adaptive_from_an_identified_model():
     assert a.blocks == 3 and a.initial_stiffness_n_per_m == (2e4, 1e4, 5e3)
     assert a.initial_mass_kg == 1.2
     # the least-squares polynomial of the plant's curve on the compensator's Ω, computed independently
-    from frictionlab.stribeck_fit import PAPER_FIT_INTERVAL_M_PER_S, PAPER_FIT_SAMPLES
+    from frictionlab.identify.steady import PAPER_FIT_INTERVAL_M_PER_S, PAPER_FIT_SAMPLES
     beta = independent_polynomial_fit(fl.ExponentialStribeck.paper(), 4, PAPER_FIT_INTERVAL_M_PER_S,
                                       PAPER_FIT_SAMPLES)
     np.testing.assert_allclose(a.initial_beta, beta, rtol=1e-8)

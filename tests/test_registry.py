@@ -114,7 +114,7 @@ def test_the_cores_controller_registry_builds_each_controller_from_its_parameter
     """A controller of the core's registry (PID today) is built by the binding's one class from the
     core's list of its parameters: the list carries the units, the class's fields are its names, and
     what cannot be built is named."""
-    from frictionlab.controllers import CONTROLLER_PARAMETERS
+    from frictionlab.control.controllers import CONTROLLER_PARAMETERS
 
     assert list(CONTROLLER_PARAMETERS) == ["pid", "dob", "feedforward", "friedland-park"]
     # each one's Python class has its parameters as its fields, in the core's order
@@ -159,7 +159,7 @@ def test_the_model_constructor_names_what_it_cannot_build():
 def test_every_model_has_an_identification_search_space_and_no_model_carries_one():
     """The search spaces live with identification, keyed by the model's kind (a new model without
     one fails here); the model classes know nothing of how they are identified."""
-    from frictionlab.model_selection import SEARCH_SPACES, search_space
+    from frictionlab.identify.spaces import SEARCH_SPACES, search_space
 
     assert list(SEARCH_SPACES) == [c.kind for c in fl.models.FRICTION_MODELS]
     assert not any(hasattr(c, "search_space") for c in fl.models.FRICTION_MODELS)

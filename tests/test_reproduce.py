@@ -45,7 +45,7 @@ def test_ls_column_is_the_least_squares_fit_on_its_interval(quick):
     independent least squares on the same Ω and samples; and that it stays near the paper's column
     (within 1%) is kept as the regression check of the choice of Ω."""
     import frictionlab as fl
-    from frictionlab.stribeck_fit import PAPER_FIT_SAMPLES
+    from frictionlab.identify.steady import PAPER_FIT_SAMPLES
 
     s = json.loads((quick / "summary.json").read_text())
     ours = np.array(s["table1"]["ls"]["beta"])

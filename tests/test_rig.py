@@ -10,9 +10,9 @@ import pytest
 
 import frictionlab as fl
 from frictionlab.cli import main
-from frictionlab.identify_rig import gaussian_pair, identify_from_rig
+from frictionlab.identify.rig import gaussian_pair, identify_from_rig
 from frictionlab.io import plant_to_dict
-from frictionlab.rig import EXPERIMENTS, experiment, run_rig
+from frictionlab.experiments.rig import EXPERIMENTS, experiment, run_rig
 
 ROOT = Path(__file__).resolve().parents[1]
 HIDDEN = fl.Plant(mass_kg=1.7, friction=fl.GMS(

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 import frictionlab as fl
-from frictionlab.reference import python_rk4_zoh, solve_ivp_zoh
+from frictionlab.simulate.reference import python_rk4_zoh, solve_ivp_zoh
 
 
 def test_default_dt_matches_an_independent_solve_ivp_reference(reversal_profile):

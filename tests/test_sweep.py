@@ -9,7 +9,7 @@ import pytest
 
 import frictionlab as fl
 from frictionlab.cli import main
-from frictionlab.sweep import load_sweep, run_sweep, runs
+from frictionlab.studies.sweep import load_sweep, run_sweep, runs
 
 SMALL = """
 [base]

@@ -42,7 +42,7 @@ def test_the_installed_wheel_makes_an_fmu_fmpy_validates(wheel, tmp_path):
                           check=True, capture_output=True, text=True).stdout.strip()
     (Path(site) / "outer.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
     env = {k: v for k, v in os.environ.items() if k != "FRICTIONLAB_FMU_BINARY"}
-    where = subprocess.run([str(python), "-c", "import frictionlab.fmu as f; print(f.fmu_binary())"],
+    where = subprocess.run([str(python), "-c", "import frictionlab.io.fmu as f; print(f.fmu_binary())"],
                            check=True, capture_output=True, text=True, env=env, cwd=tmp_path).stdout.strip()
     assert Path(where).is_relative_to(env_dir), f"the FMU binary came from {where}, not the installed wheel"
     fmu = tmp_path / "plant.fmu"

@@ -12,7 +12,18 @@ import sys
 from typing import List, Optional
 
 from .._errors import InputError, SimulationError
-from . import compare_models, demo, experiment, fmu, identify, league, predict, reproduce, rig, simulate, sweep, track
+from . import compare_models
+from . import demo
+from . import experiment
+from . import fmu
+from . import identify
+from . import league
+from . import predict
+from . import reproduce
+from . import rig
+from . import simulate
+from . import sweep
+from . import track
 from ._common import EXIT_INPUT, EXIT_RUN
 
 __all__ = ["main", "build_parser", "COMMANDS", "EXIT_INPUT", "EXIT_RUN"]

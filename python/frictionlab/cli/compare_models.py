@@ -23,7 +23,7 @@ def _run_record(args) -> int:
     import sys
 
     from ..emps import load
-    from ..record_compare import compare_on_record, write_comparison
+    from ..identify.compare import compare_on_record, write_comparison
 
     if args.heldout:
         raise InputError("invalid --heldout: a rig's t,x,u record is split by --train-fraction")
@@ -43,8 +43,8 @@ def _run_record(args) -> int:
 
 
 def run(args) -> int:
-    from ..identify import read_motion_csv
-    from ..model_selection import compare_models
+    from ..identify.motion import read_motion_csv
+    from ..identify.selection import compare_models
     from ._common import csv_header
 
     header = csv_header(args.data)
@@ -65,7 +65,7 @@ def run(args) -> int:
 
 def add(sub) -> None:
     """Its subcommand on ``sub``."""
-    from ..io import KNOWN_MODELS
+    from ..io.files import KNOWN_MODELS
 
     c = sub.add_parser("compare-models", help="fit every friction model and rank them on held-out data",
                        description="Fit GMS and Maxwell-slip (once per element count), LuGre, Dahl, the "

@@ -6,7 +6,7 @@ from pathlib import Path
 
 
 def run(args) -> int:
-    from ..demo import run_demo
+    from ..experiments.demo import run_demo
 
     for line in run_demo(Path(args.out)):
         print(line)

@@ -6,7 +6,7 @@ from ._common import positive_float
 
 def run(args) -> int:
     from ..io import write_csv
-    from ..rig import describe, experiment
+    from ..experiments.rig import describe, experiment
 
     t, x = experiment(args.kind, sample_s=args.sample, duration_s=args.duration)
     write_csv(args.out, {"t": t, "x": x})

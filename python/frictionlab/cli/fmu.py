@@ -5,7 +5,7 @@ from ._common import positive_float
 
 
 def run(args) -> int:
-    from ..fmu import export_fmu
+    from ..io.fmu import export_fmu
 
     path = export_fmu(params=args.params, kind=args.kind, out=args.out, step_s=args.step)
     print(f"wrote {path} (FMI 2.0 co-simulation, {args.kind}; check it with `fmpy validate {path}`)")

@@ -8,8 +8,8 @@ from ._common import csv_header, positive_float, whole_number
 
 
 def run(args) -> int:
-    from ..identify import identify_gms, read_motion_csv
-    from ..model_selection import identify_model
+    from ..identify.motion import identify_gms, read_motion_csv
+    from ..identify.selection import identify_model
 
     header = csv_header(args.data)
     if args.blocks is None and args.model in ("gms", "maxwell-slip"):
@@ -47,7 +47,7 @@ def run(args) -> int:
 
 def _identify_inverse(args) -> int:
     from ..emps import load
-    from ..inverse import identify_inverse
+    from ..identify.inverse import identify_inverse
 
     for name, default in (("smooth", None), ("method", "lsq"), ("heldout", None)):
         if getattr(args, name) != default:
@@ -71,8 +71,8 @@ def _identify_inverse(args) -> int:
 
 
 def _identify_rig(args) -> int:
-    from ..identify import read_motion_csv
-    from ..identify_rig import identify_from_rig, read_rig_csv
+    from ..identify.motion import read_motion_csv
+    from ..identify.rig import identify_from_rig, read_rig_csv
 
     t, x, u = read_rig_csv(args.data)
     held = read_motion_csv(args.heldout) if args.heldout else None
@@ -92,7 +92,7 @@ def _identify_rig(args) -> int:
 
 def add(sub) -> None:
     """Its subcommand on ``sub``."""
-    from ..io import KNOWN_MODELS
+    from ..io.files import KNOWN_MODELS
 
     i = sub.add_parser("identify", help="identify a friction model from measured displacement and friction",
                        description="Fit the model's parameters (GMS: k_i, alpha_i, C and the Stribeck curve) so that "

@@ -7,7 +7,7 @@ from ._common import DaskAndProgress, add_dask_options
 
 
 def run(args) -> int:
-    from ..league import run_league
+    from ..studies.league import run_league
 
     with DaskAndProgress(args, "league") as (client, progress):
         results = run_league(args.config, args.out, workers=args.workers, chunk=args.chunk, client=client,

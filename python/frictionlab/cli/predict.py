@@ -6,7 +6,7 @@ from ._common import positive_float
 
 def run(args) -> int:
     from ..emps import load
-    from ..inverse import predict_force
+    from ..identify.inverse import predict_force
     from ..io import load_plant, write_csv
 
     plant = load_plant(args.params)

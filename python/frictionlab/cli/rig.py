@@ -8,7 +8,7 @@ from ._common import add_loop_options, loop_parts, positive_float
 def _replay(args) -> int:
     from ..emps import load
     from ..io import load_plant, write_csv
-    from ..replay import replay
+    from ..experiments.replay import replay
 
     if args.experiment:
         raise InputError("invalid --experiment: --replay runs the record's own loop and reference")
@@ -30,7 +30,7 @@ def run(args) -> int:
         raise InputError("missing --experiment (or --replay DATA.csv)")
     from .. import control as c
     from ..io import load_plant, read_csv_columns, write_csv
-    from ..rig import run_rig
+    from ..experiments.rig import run_rig
 
     plant = load_plant(args.params)
     ref = read_csv_columns(args.experiment, ["t", "x"])

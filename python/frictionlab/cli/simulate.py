@@ -5,9 +5,9 @@ from ._common import positive_float, save_plot
 
 
 def run(args) -> int:
-    from ..io import load_plant, read_force_csv
-    from ..models import Plant
-    from ..simulate import ForceProfile, simulate
+    from ..io.files import load_plant, read_force_csv
+    from ..models.friction import Plant
+    from ..simulate.open_loop import ForceProfile, simulate
 
     plant = load_plant(args.params) if args.params else Plant.paper()
     t, u = read_force_csv(args.force)
@@ -22,7 +22,7 @@ def run(args) -> int:
 
 def add(sub) -> None:
     """Its subcommand on ``sub``."""
-    from ..simulate import DEFAULT_DT_S
+    from ..simulate.open_loop import DEFAULT_DT_S
 
     s = sub.add_parser("simulate", help="apply a force profile to the plant and record the response",
                        description="Apply FORCE.csv (header t,u; u held from its row's time to the next; the run ends "

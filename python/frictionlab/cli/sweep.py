@@ -7,7 +7,7 @@ from ._common import DaskAndProgress, add_dask_options
 
 
 def run(args) -> int:
-    from ..sweep import run_sweep
+    from ..studies.sweep import run_sweep
 
     with DaskAndProgress(args, "sweep") as (client, progress):
         results = run_sweep(args.config, args.out, workers=args.workers, chunk=args.chunk, client=client,

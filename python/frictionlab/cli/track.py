@@ -8,8 +8,8 @@ from ._common import add_loop_options, loop_parts, positive_float, save_plot, se
 
 def run(args) -> int:
     from .. import control as c
-    from ..io import load_plant
-    from ..models import Plant
+    from ..io.files import load_plant
+    from ..models.friction import Plant
 
     plant = load_plant(args.params) if args.params else Plant.paper()
     loop = loop_parts(args)
@@ -56,7 +56,7 @@ def run(args) -> int:
 
 def add(sub) -> None:
     """Its subcommand on ``sub``."""
-    from ..control import CONTROLLERS, REFERENCE_T_END
+    from ..control.closed_loop import CONTROLLERS, REFERENCE_T_END
 
     t = sub.add_parser("track", help="closed-loop tracking with the paper's controllers",
                        description="Run a controller (paper gains, documented defaults) on the plant following a "

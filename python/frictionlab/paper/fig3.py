@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..models import ExponentialStribeck
-from ..stribeck_fit import PAPER_FIT_INTERVAL_M_PER_S, fit_polynomial
+from ..models.friction import ExponentialStribeck
+from ..identify.steady import PAPER_FIT_INTERVAL_M_PER_S, fit_polynomial
 
 ORDERS = list(range(1, 11))
 

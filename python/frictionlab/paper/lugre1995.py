@@ -30,9 +30,9 @@ from typing import Dict, Iterator, Tuple
 
 import numpy as np
 
-from ..models import LuGre, Plant
-from ..result import write_csv
-from ..simulate import simulate, simulate_feedback, simulate_motion
+from ..models.friction import LuGre, Plant
+from ..io.table import write_csv
+from ..simulate.open_loop import simulate, simulate_feedback, simulate_motion
 
 #: The presliding force profile: (time [s], force [N]) corners, linear between them.
 PRESLIDING_CORNERS = ((0.0, 0.0), (10.0, 1.425), (12.0, 1.425), (32.0, -1.425), (34.0, -1.425), (54.0, 1.425))
@@ -135,7 +135,7 @@ def reproduce(out, *, quick: bool = False) -> Iterator[str]:
     data = compute(quick=quick)
 
     pre = data["presliding"]["run"]
-    write_csv(out / "presliding.csv", {"t": pre.time, "force": pre.u, "x": pre.x, "v": pre.v, "z": pre.states[0]})
+    write_csv(out / "presliding.csv", {"t": pre.time, "force": pre.u, "x": pre.x, "v": pre.v, "z": pre.states[0]}, numbers="shortest")
     fig, ax = plt.subplots(1, 2, figsize=(10, 4))
     ax[0].plot(pre.time, pre.x * 1e6)
     ax[0].set(xlabel="t [s]", ylabel="x [µm]", title="presliding: displacement")
@@ -156,14 +156,14 @@ def reproduce(out, *, quick: bool = False) -> Iterator[str]:
     fig.tight_layout()
     fig.savefig(out / "hysteresis.png", dpi=120)
     plt.close(fig)
-    write_csv(out / "hysteresis.csv", cols)
+    write_csv(out / "hysteresis.csv", cols, numbers="shortest")
     yield "hysteresis: loop widths " + ", ".join(
         f"{k} rad/s {v:.4f} N" for k, v in data["hysteresis"]["summary"]["loop_width_at_1.5mm_per_s_n"].items())
 
     for name, ylabel, series in (("stick_slip", "v [m/s]", "v"), ("hunting", "x [m]", "x")):
         r = data[name]["run"]
         write_csv(out / f"{name}.csv", {"t": r.time, "x": r.x, "v": r.v, "u": r.u, "friction": r.friction,
-                                         "z": r.states[0]})
+                                         "z": r.states[0]}, numbers="shortest")
         fig, ax = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
         ax[0].plot(r.time, getattr(r, series))
         ax[0].set(ylabel=ylabel, title=name.replace("_", "-"))

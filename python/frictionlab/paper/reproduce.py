@@ -11,10 +11,12 @@ from typing import Iterator
 import numpy as np
 
 from .. import control as C
-from ..models import Plant
-from ..result import write_csv
-from ..stribeck_fit import PAPER_FIT_INTERVAL_M_PER_S, fit_polynomial
-from . import fig3, figs, table1
+from ..models.friction import Plant
+from ..io.table import write_csv
+from ..identify.steady import PAPER_FIT_INTERVAL_M_PER_S, fit_polynomial
+from . import fig3
+from . import figs
+from . import table1
 
 #: Durations [s]: the adaptation stages (C.PAPER_ADAPTATION), the random-step and ramp runs; the full
 #: run, and the quick one used by the tests.
@@ -63,9 +65,9 @@ def reproduce(out, *, quick: bool = False, progress: bool = None, full: bool = F
     d3 = fig3.compute(plant.friction.stribeck)
     ax = fig3.plot(d3)
     save(ax[0].figure, "fig3.png")
-    write_csv(out / "fig3_curve.csv", {"v": d3["v"], "s": d3["s"]})
+    write_csv(out / "fig3_curve.csv", {"v": d3["v"], "s": d3["s"]}, numbers="shortest")
     write_csv(out / "fig3.csv", {"order": np.asarray(d3["order"], float), "max_abs_error": d3["max_abs_error"],
-                                 "rms_error": d3["rms_error"]})
+                                 "rms_error": d3["rms_error"]}, numbers="shortest")
     bar.update()
     yield f"fig3: LS errors for orders 1-10 on Ω = {PAPER_FIT_INTERVAL_M_PER_S} m/s"
 
@@ -83,8 +85,8 @@ def reproduce(out, *, quick: bool = False, progress: bool = None, full: bool = F
     base = {"t": run.time, "x_ref": run.x_ref, "x": run.x}
     fig4_cols = {**base, **{f"beta_{j}": run.estimates[f"beta_{j}"] for j in range(1, 5)}}
     fig5_cols = {**base, **{k: run.estimates[k] for k in ["k_1", "k_2", "k_3", "k_4", "delta", "m", "V"]}}
-    write_csv(out / "fig4.csv", {k: v[rows45] for k, v in fig4_cols.items()})
-    write_csv(out / "fig5.csv", {k: v[rows45] for k, v in fig5_cols.items()})
+    write_csv(out / "fig4.csv", {k: v[rows45] for k, v in fig4_cols.items()}, numbers="shortest")
+    write_csv(out / "fig5.csv", {k: v[rows45] for k, v in fig5_cols.items()}, numbers="shortest")
     conv_beta = [float(run.estimates[f"beta_{j}"][-1]) for j in range(1, 5)]
     conv_k = [float(run.estimates[f"k_{i}"][-1]) for i in range(1, 5)]
     rows = table1.compute(ctrl0.initial_beta, ctrl0.initial_stiffness_n_per_m, conv_beta, conv_k, ls_beta, true_k)
@@ -111,7 +113,7 @@ def reproduce(out, *, quick: bool = False, progress: bool = None, full: bool = F
         for n, r in res.items():
             cols[f"x_{n}"] = r.x
             cols[f"error_{n}"] = r.error
-        write_csv(out / f"{fig_name}.csv", cols)
+        write_csv(out / f"{fig_name}.csv", cols, numbers="shortest")
         yield f"{fig_name}: RMS error adaptive {tracking[key]['adaptive']['rms']:.3e} m, PD {tracking[key]['pd']['rms']:.3e} m, " \
               f"PID {tracking[key]['pid']['rms']:.3e} m"
 

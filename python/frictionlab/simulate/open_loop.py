@@ -6,10 +6,10 @@ from typing import Callable, Optional, Sequence, Union
 
 import numpy as np
 
-from . import _core
-from ._convert import array, renamed
-from ._errors import InputError
-from .models import FRICTION_MODELS, Plant, _Registered
+from .._core import DEFAULT_DT_S as CORE_DEFAULT_DT_S, InitialState as CoreInitialState, MAX_RATE_TIMES_STEP as CORE_MAX_RATE_TIMES_STEP, RunOptions, simulate_batch as core_simulate_batch, simulate_callable, simulate_feedback as core_simulate_feedback, simulate_motion as core_simulate_motion, simulate_zoh
+from .._convert import array, renamed
+from .._errors import InputError
+from ..models.friction import FRICTION_MODELS, Plant, RegisteredModel
 from .result import MotionResult, SimulationResult
 
 __all__ = ["simulate", "simulate_motion", "simulate_batch", "simulate_feedback", "ForceProfile", "InitialState",
@@ -17,8 +17,8 @@ __all__ = ["simulate", "simulate_motion", "simulate_batch", "simulate_feedback",
 
 #: Default largest integration step [s]: RK4 with located switches gives |x - x_exact| of order
 #: 1e-13..1e-12 m on the paper's plant under +-1.2 N profiles (see docs/numerics.md).
-DEFAULT_DT_S: float = _core.DEFAULT_DT_S
-MAX_RATE_TIMES_STEP: float = _core.MAX_RATE_TIMES_STEP
+DEFAULT_DT_S: float = CORE_DEFAULT_DT_S
+MAX_RATE_TIMES_STEP: float = CORE_MAX_RATE_TIMES_STEP
 
 
 
@@ -130,21 +130,21 @@ def simulate(plant: Plant, force: Force, *, t_end_s: Optional[float] = None, dt_
     if not isinstance(plant, Plant):
         raise InputError(f"invalid plant = {plant!r:.80}: expected a frictionlab.Plant")
     initial = initial or InitialState()
-    options = _core.RunOptions(dt=float(dt_s), record_every=int(record_every), switching=str(switching),
+    options = RunOptions(dt=float(dt_s), record_every=int(record_every), switching=str(switching),
                                log_switches=int(log_switches), max_steps=int(max_steps),
                                max_rate_times_step=float(max_rate_times_step))
-    start = _core.InitialState(float(initial.x_m), float(initial.v_m_per_s), initial._states())
+    start = CoreInitialState(float(initial.x_m), float(initial.v_m_per_s), initial._states())
     if isinstance(force, tuple) and len(force) == 2:
         force = ForceProfile(*force)
     if isinstance(force, ForceProfile):
         if t_end_s is not None:
             raise InputError("invalid t_end_s: a ForceProfile ends at its last sample time; leave t_end_s out")
-        d = _core.simulate_zoh(plant._handle, force.t, force.u, options, start)
+        d = simulate_zoh(plant._handle, force.t, force.u, options, start)
     elif callable(force) or isinstance(force, (int, float)):
         if t_end_s is None:
             raise InputError("missing t_end_s: required when the force is a function or a constant")
         fn = force if callable(force) else (lambda _t, c=float(force): c)
-        d = _core.simulate_callable(plant._handle, fn, float(t_end_s), options, start)
+        d = simulate_callable(plant._handle, fn, float(t_end_s), options, start)
     else:
         raise InputError(f"invalid force = {force!r:.80}: expected a ForceProfile, (t, u), a function or a number")
     return SimulationResult._from_core(d, {"dt": float(dt_s), "switching": switching})
@@ -169,8 +169,8 @@ def simulate_feedback(plant: Plant, *, kp: float, kv: float = 0.0, ki: float = 0
     """
     if not isinstance(plant, Plant):
         raise InputError(f"invalid plant = {plant!r:.80}: expected a frictionlab.Plant")
-    options = _core.RunOptions(dt=float(dt_s), record_every=int(record_every), max_steps=int(max_steps))
-    d = _core.simulate_feedback(plant._handle, kp=float(kp), kv=float(kv), ki=float(ki), target_m=float(target_m),
+    options = RunOptions(dt=float(dt_s), record_every=int(record_every), max_steps=int(max_steps))
+    d = core_simulate_feedback(plant._handle, kp=float(kp), kv=float(kv), ki=float(ki), target_m=float(target_m),
                                 target_speed_m_per_s=float(target_speed_m_per_s), t_end=float(t_end_s), options=options)
     return SimulationResult._from_core(d, {"dt": float(dt_s), "xi": d["xi"]})
 
@@ -197,7 +197,7 @@ def simulate_motion(friction, t, x, *, initial_block_forces: Optional[Sequence[f
     >>> bool(r.sticking[:, -1].any())
     False
     """
-    if not isinstance(friction, _Registered):
+    if not isinstance(friction, RegisteredModel):
         raise TypeError(f"invalid friction = {friction!r:.80}: expected one of "
                         f"{', '.join(c.__name__ for c in FRICTION_MODELS)} (or a WithTerms of one)")
     if initial_block_forces is not None and initial_states is not None:
@@ -211,7 +211,7 @@ def simulate_motion(friction, t, x, *, initial_block_forces: Optional[Sequence[f
     z0 = initial_states if initial_states is not None else initial_block_forces
     f0 = None if z0 is None else [float(f) for f in z0]
     rate_step = None if max_rate_times_step is None else float(max_rate_times_step)
-    d = _core.simulate_motion(friction._handle, t, x, forces0=f0, max_rate_times_step=rate_step)
+    d = core_simulate_motion(friction._handle, t, x, forces0=f0, max_rate_times_step=rate_step)
     return MotionResult(time=t, x=x, v=d["v"], friction=d["friction"],
                         states=d["states"].T, flags=d["flags"].T,
                         breakaway_counts=np.asarray(d["breakaway_counts"]), stick_counts=np.asarray(d["stick_counts"]),
@@ -267,9 +267,9 @@ def simulate_batch(plants, profiles, *, dt_s: float = DEFAULT_DT_S, record_every
         def cb(done, total):
             bar.update(done - bar.n)
     try:
-        ds = _core.simulate_batch([p._handle for p in plants], [(list(map(float, f.t)), list(map(float, f.u)))
+        ds = core_simulate_batch([p._handle for p in plants], [(list(map(float, f.t)), list(map(float, f.u)))
                                                                 for f in profiles],
-                                  _core.RunOptions(dt=float(dt_s), record_every=int(record_every), max_steps=int(max_steps)),
+                                  RunOptions(dt=float(dt_s), record_every=int(record_every), max_steps=int(max_steps)),
                                   progress=cb)
     finally:
         if bar is not None:

@@ -9,7 +9,7 @@ mass under friction,
 with F_θ the friction model driven by the measured motion (its viscous term written apart) and the
 terms of :class:`frictionlab.Terms` (viscous asymmetry δ_σ, offset F₀, position map P). The method:
 
-1. the signals by the EMPS benchmark's protocol (:func:`frictionlab.emps.protocol`): x through a
+1. the signals by the EMPS benchmark's protocol (:func:`frictionlab.identify.protocol.protocol`): x through a
    4th-order Butterworth low-pass by MATLAB's ``filtfilt``, ẋ and ẍ by central differences, the first
    samples dropped; every column below decimated by MATLAB's ``decimate`` (the residual is taken at
    the decimated rate, as the benchmark takes it). The friction model is driven by the *filtered*
@@ -39,20 +39,23 @@ and sines over ``map_period_m``, by default the record's stroke).
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Dict, Optional, Sequence, Tuple
 
 import numpy as np
 
-from . import _core
-from ._errors import InputError
-from .emps import EmpsData, Protocol, protocol, relerr
-from .models import GMS, MODELS, Plant
-from .terms import Terms, WithTerms
+from .._core import simulate_motion
+from .._errors import InputError
+from ..models.friction import MODELS, Plant
+from ..models.terms import Terms, WithTerms
+from .engine import fd_jacobian, least_squares_fit, run_models
+from .metrics import relerr
+from .protocol import Protocol, protocol
+from .record import Record
+from .result import Fit, interval95
+from .spaces import read_off, search_space
 
 __all__ = ["TERM_NAMES", "InverseFit", "identify_inverse", "predict_force", "Prediction"]
 
@@ -140,7 +143,7 @@ def _linear_columns(p: Protocol, terms, period_m: float, harmonics: int):
 
 
 @dataclass(frozen=True)
-class InverseFit:
+class InverseFit(Fit):
     """An identification from ``t,x,u`` (:func:`identify_inverse`).
 
     Attributes
@@ -187,14 +190,13 @@ class InverseFit:
     def intervals(self) -> Dict[str, Tuple[float, float]]:
         """95% intervals of every fitted parameter, ±1.96 standard deviations: the linear ones and the
         model's (``model_values``)."""
-        out = {k: (v - 1.96 * self.std[k], v + 1.96 * self.std[k]) for k, v in self.linear.items()}
-        out.update({k: (v - 1.96 * self.model_std[k], v + 1.96 * self.model_std[k])
-                    for k, v in self.model_values.items()})
+        out = {k: interval95(v, self.std[k]) for k, v in self.linear.items()}
+        out.update({k: interval95(v, self.model_std[k]) for k, v in self.model_values.items()})
         return out
 
     def to_dict(self) -> dict:
         """The parameter file (layout 1) with the fit's figures under ``fit`` (docs/parameters.md)."""
-        from .io import plant_to_dict
+        from ..io.files import plant_to_dict
 
         d = plant_to_dict(self.plant)
         d["fit"] = {"method": "inverse-dynamics", "model": self.model_name, "terms": list(self.terms),
@@ -205,12 +207,6 @@ class InverseFit:
                     "intervals": {k: list(v) for k, v in self.intervals.items()},
                     "protocol": self.protocol_options}
         return d
-
-    def save(self, path) -> Path:
-        """Write :meth:`to_dict` as JSON (a parameter file every command loads)."""
-        path = Path(path)
-        path.write_text(json.dumps(self.to_dict(), indent=2))
-        return path
 
 
 class _Problem:
@@ -297,22 +293,7 @@ class _Reduced:
 SEARCH_RATE_STEP = 0.5
 
 
-def _threaded_motion(handles, t, x, rate_step):
-    """Each model's friction under the motion, on a thread per core (the binding releases the GIL)."""
-    import os
-    from concurrent.futures import ThreadPoolExecutor
-
-    def one(h):
-        try:
-            return np.asarray(_core.simulate_motion(h, t, x, max_rate_times_step=rate_step)["friction"])
-        except (ValueError, RuntimeError):
-            return np.full(len(t), np.nan)
-
-    with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
-        return list(pool.map(one, handles))
-
-
-def identify_inverse(data: EmpsData, *, model: str = "static", blocks: Optional[int] = None,
+def identify_inverse(data: Record, *, model: str = "static", blocks: Optional[int] = None,
                      terms: Sequence[str] = ("viscous", "offset"), train_fraction: Optional[float] = None,
                      map_period_m: Optional[float] = None, map_harmonics: int = DEFAULT_HARMONICS,
                      max_nfev: int = 30, **protocol_options) -> InverseFit:
@@ -320,9 +301,7 @@ def identify_inverse(data: EmpsData, *, model: str = "static", blocks: Optional[
     the mass from ``data``'s ``t,x,u`` by its inverse dynamics (the module docs). ``terms``: which of
     :data:`TERM_NAMES` the fit uses. ``train_fraction``: fit on the decimated samples with
     ``t < t₀ + train_fraction (t_end − t₀)`` and score the rest (held out). ``protocol_options``:
-    :func:`frictionlab.emps.protocol`'s (``cutoff_hz``, ``drop``, ``decimation``)."""
-    from scipy.optimize import least_squares
-
+    :func:`frictionlab.identify.protocol.protocol`'s (``cutoff_hz``, ``drop``, ``decimation``)."""
     start = time.perf_counter()
     if model not in MODELS:
         raise InputError(f"invalid model = {model!r}: expected one of {', '.join(MODELS)}")
@@ -351,10 +330,7 @@ def identify_inverse(data: EmpsData, *, model: str = "static", blocks: Optional[
     base = np.column_stack([p.a, p.v, np.sign(p.v), np.ones_like(p.v)])
     coef, *_ = np.linalg.lstsq(base, p.u, rcond=None)
     f_est = p.u - coef[0] * p.a - coef[3]
-    from .identify import _read_off
-    from .model_selection import search_space
-
-    space = search_space(model, blocks or 1, _read_off(p.t, p.x, f_est), p.t, p.x, f_est)
+    space = search_space(model, blocks or 1, read_off(p.t, p.x, f_est), p.t, p.x, f_est)
     red = _Reduced(space, model, p, float(p.t[-1] - p.t[0]))
     t, x = drive(p)
     runs = 0
@@ -364,42 +340,23 @@ def identify_inverse(data: EmpsData, *, model: str = "static", blocks: Optional[
         elasto-plastic model's blend (RK4) is sub-stepped at SEARCH_RATE_STEP while searching, at the
         default for the result."""
         nonlocal runs
-        handles, ok = [], []
-        for q in Q:
-            try:
-                handles.append(red.model(q)._handle)
-                ok.append(True)
-            except (ValueError, InputError):
-                ok.append(False)
-        runs += len(handles)
-        if model == "elasto-plastic" and search:
-            sims = _threaded_motion(handles, t, x, SEARCH_RATE_STEP)
-        else:
-            sims = _core.simulate_motion_batch(handles, t, x) if handles else []
-        it = iter(sims)
-        out = []
-        for good in ok:
-            F = _after_lead(next(it)) if good else None
-            out.append(None if F is None or not np.all(np.isfinite(F)) else p.decimated(F))
-        return out
+        rate = SEARCH_RATE_STEP if model == "elasto-plastic" and search else None
+        sims = run_models(red.model, Q, t, x, rate_step=rate)
+        runs += sims.ran
+        return [None if F is None else p.decimated(_after_lead(F)) for F in sims]
 
-    def residual_of(Fd):
-        return np.full(int(prob.train.sum()), 1e6) if Fd is None else prob.solve(Fd)[1]
+    def residuals(Q):
+        return [np.full(n_train, 1e6) if Fd is None else prob.solve(Fd)[1] for Fd in frictions(Q)]
 
+    def jac(q):
+        return fd_jacobian(residuals, q, n_train)[0]
+
+    n_train = int(prob.train.sum())
     best = None
     if red.dim == 0:
         raise InputError(f"invalid model = {model!r}: nothing to search")
     for g in red.guesses:
-        def fun(q):
-            return residual_of(frictions([q])[0])
-
-        def jac(q):
-            steps = 1e-4 * np.maximum(1.0, np.abs(q))
-            probes = [q + s * steps[j] * np.eye(red.dim)[j] for j in range(red.dim) for s in (1.0, -1.0)]
-            R = [residual_of(F) for F in frictions(probes)]
-            return np.column_stack([(R[2 * j] - R[2 * j + 1]) / (2 * steps[j]) for j in range(red.dim)])
-
-        sol = least_squares(fun, g, jac=jac, bounds=(red.lo, red.hi), method="trf", x_scale="jac", max_nfev=max_nfev)
+        sol = least_squares_fit(residuals, g, red.lo, red.hi, n=n_train, max_nfev=max_nfev)
         cost = float(sol.fun @ sol.fun)
         if best is None or cost < best[1]:
             best = (sol.x, cost)
@@ -494,13 +451,13 @@ class Prediction:
     relerr_percent: Optional[float]
 
 
-def predict_force(plant: Plant, data: EmpsData, **protocol_options) -> Prediction:
+def predict_force(plant: Plant, data: Record, **protocol_options) -> Prediction:
     """The force ``plant`` predicts for ``data``'s motion: its friction driven by the protocol's filtered
-    position (:func:`drive_position`) plus ``m ẍ`` (ẍ by the protocol, :func:`frictionlab.emps.protocol`)."""
+    position (:func:`drive_position`) plus ``m ẍ`` (ẍ by the protocol, :func:`frictionlab.identify.protocol.protocol`)."""
     if not isinstance(plant, Plant):
         raise TypeError(f"invalid plant = {plant!r:.60}: expected a frictionlab.Plant")
     p = protocol(data, **protocol_options)
-    F = _after_lead(_core.simulate_motion(plant.friction._handle, *drive(p))["friction"])
+    F = _after_lead(simulate_motion(plant.friction._handle, *drive(p))["friction"])
     u_pred = plant.mass_kg * p.a + F
     rel = None if data.u is None else relerr(p.decimated(p.u), p.decimated(u_pred))
     return Prediction(t=p.t, u_pred=u_pred, friction_n=F, relerr_percent=rel)

@@ -6,8 +6,8 @@ from typing import Sequence, Tuple, Union
 
 import numpy as np
 
-from . import _core
-from ._errors import InputError
+from .._core import Reference as CoreReference
+from .._errors import InputError
 
 __all__ = ["Step", "RandomSteps", "Ramp", "Triangle", "Multisine", "SpeedSweep", "Recorded", "Reference",
            "REFERENCE_T_END", "named_reference"]
@@ -37,7 +37,7 @@ class Step(_Reference):
     accel_m_per_s2: float = 0.1
 
     def _core(self, t_end):
-        R = _core.Reference
+        R = CoreReference
         if self.ideal:
             return R.step(float(self.amplitude_m), float(self.at_s))
         speed, accel = float(self.max_speed_m_per_s), float(self.accel_m_per_s2)
@@ -60,8 +60,8 @@ class RandomSteps(_Reference):
     def _core(self, t_end):
         args = (float(self.amplitude_m), float(self.hold_s), float(t_end), int(self.seed))
         if self.ideal:
-            return _core.Reference.random_steps(*args)
-        return _core.Reference.random_moves(*args, float(self.max_speed_m_per_s), float(self.accel_m_per_s2))
+            return CoreReference.random_steps(*args)
+        return CoreReference.random_moves(*args, float(self.max_speed_m_per_s), float(self.accel_m_per_s2))
 
 
 @dataclass(frozen=True)
@@ -71,7 +71,7 @@ class Ramp(_Reference):
     accel_m_per_s2: float = 0.01
 
     def _core(self, t_end):
-        return _core.Reference.ramp(float(self.speed_m_per_s), float(self.accel_m_per_s2))
+        return CoreReference.ramp(float(self.speed_m_per_s), float(self.accel_m_per_s2))
 
 
 @dataclass(frozen=True)
@@ -82,7 +82,7 @@ class Triangle(_Reference):
     accel_m_per_s2: float = 0.1
 
     def _core(self, t_end):
-        return _core.Reference.triangle(float(self.speed_m_per_s), float(self.half_period_s),
+        return CoreReference.triangle(float(self.speed_m_per_s), float(self.half_period_s),
                                         float(self.accel_m_per_s2), float(t_end))
 
 
@@ -101,7 +101,7 @@ class Multisine(_Reference):
     seed: int = 1
 
     def _core(self, t_end):
-        return _core.Reference.multisine([float(f) for f in self.frequencies_hz], float(self.speed_each_m_per_s),
+        return CoreReference.multisine([float(f) for f in self.frequencies_hz], float(self.speed_each_m_per_s),
                                          float(self.fade_s), int(self.seed))
 
 
@@ -122,7 +122,7 @@ class SpeedSweep(_Reference):
             t.append(t[-1] + P / 2)
             v.append(-V if k % 2 == 0 else V)
             k += 1
-        return _core.Reference.velocity_knots(t, v)
+        return CoreReference.velocity_knots(t, v)
 
 
 @dataclass(frozen=True)
@@ -150,7 +150,7 @@ class Recorded(_Reference):
         if not np.all(np.isfinite(t)) or not np.all(np.isfinite(x)) or np.any(np.diff(t) <= 0):
             raise InputError("invalid recorded reference: t must strictly increase and all samples be finite")
         cs = CubicSpline(t, x)
-        return _core.Reference.samples(t.tolist(), x.tolist(), cs(t, 1).tolist(), cs(t, 2).tolist())
+        return CoreReference.samples(t.tolist(), x.tolist(), cs(t, 1).tolist(), cs(t, 2).tolist())
 
 
 #: The references the command line and sweeps name, with their default durations [s].

@@ -22,9 +22,9 @@ from typing import Callable, ClassVar, Dict, Literal, Optional, Tuple, Union
 
 import numpy as np
 
-from . import _core
-from ._errors import InputError
-from .models import FRICTION_MODELS, FrictionModel, LuGre, Parameter, Plant, _Registered, core_values
+from .._core import AdaptiveGms, Controller as CoreController, LuGreObserver as CoreLuGreObserver, ModelBased as CoreModelBased, Oracle as CoreOracle, adaptive_design_defaults, controller_parameters
+from .._errors import InputError
+from ..models.friction import FRICTION_MODELS, FrictionModel, LuGre, Parameter, Plant, RegisteredModel, core_values
 
 __all__ = ["PID", "DOB", "FrictionFeedforward", "FriedlandPark", "dob_cutoff_rule", "Oracle", "ModelBased", "LuGreObserver", "AdaptiveGMS", "Controller", "ControllerEntry",
            "CONTROLLERS", "make_controller"]
@@ -39,12 +39,12 @@ def _feedback_gains(kappa: float, mass_kg: float, ki: float = 0.0) -> Tuple[floa
 #: The parameters of every controller of the core's registry (those built from a parameter list,
 #: :class:`_Parameterised`): name -> tuple of :class:`~frictionlab.models.Parameter`, with units.
 CONTROLLER_PARAMETERS: Dict[str, Tuple[Parameter, ...]] = {
-    kind: tuple(Parameter(*row) for row in rows) for kind, rows in _core.controller_parameters()}
+    kind: tuple(Parameter(*row) for row in rows) for kind, rows in controller_parameters()}
 
 
 class _Parameterised:
     """A controller of the core's registry, built from its parameter list by the binding's one
-    class (``_core.Controller``): its fields are named as its parameters, ``kind`` is its line in
+    class (``CoreController``): its fields are named as its parameters, ``kind`` is its line in
     the core's ``for_each_controller!``. A subclass adds only what is its own (``linear_gains``,
     named constructors)."""
 
@@ -58,8 +58,8 @@ class _Parameterised:
     def __post_init__(self):
         self._core(None)  # validates now, not when a run starts
 
-    def _core(self, plant: Optional[Plant]) -> "_core.Controller":
-        return _core.Controller(self.kind, core_values(self, self.parameters())[1])
+    def _core(self, plant: Optional[Plant]) -> "CoreController":
+        return CoreController(self.kind, core_values(self, self.parameters())[1])
 
 
 @dataclass(frozen=True)
@@ -237,14 +237,14 @@ class Oracle:
     kappa: float = 200.0
 
     def __post_init__(self):
-        _core.Oracle(1.0, float(self.kappa))  # validates κ now; the mass is the plant's
+        CoreOracle(1.0, float(self.kappa))  # validates κ now; the mass is the plant's
 
     def linear_gains(self, plant: Plant) -> Tuple[float, float, float]:
         """(kp, kd, ki) of eq. (20) with the plant's mass, its friction term left out."""
         return _feedback_gains(self.kappa, plant.mass_kg)
 
-    def _core(self, plant: Plant) -> "_core.Oracle":
-        return _core.Oracle(plant.mass_kg, float(self.kappa))
+    def _core(self, plant: Plant) -> "CoreOracle":
+        return CoreOracle(plant.mass_kg, float(self.kappa))
 
 
 @dataclass(frozen=True)
@@ -279,10 +279,10 @@ class ModelBased:
             warnings.warn("ModelBased(drive=...) is deprecated: use follow=...", DeprecationWarning, stacklevel=3)
             object.__setattr__(self, "follow", self.drive)
             object.__setattr__(self, "drive", None)
-        if not isinstance(self.friction, _Registered):
+        if not isinstance(self.friction, RegisteredModel):
             raise TypeError(f"invalid friction = {self.friction!r:.60}: expected one of "
                             f"{', '.join(c.__name__ for c in FRICTION_MODELS)} (or a WithTerms of one)")
-        object.__setattr__(self, "_handle", _core.ModelBased(
+        object.__setattr__(self, "_handle", CoreModelBased(
             self.friction._handle, mass_kg=float(self.mass_kg), kappa=float(self.kappa),
             ki_n_per_m_s=float(self.ki_n_per_m_s), follow=str(self.follow),
             dob_cutoff_rad_per_s=float(self.dob_cutoff_rad_per_s), dob_order=int(self.dob_order)))
@@ -296,7 +296,7 @@ class ModelBased:
     @classmethod
     def from_params(cls, path, **kw) -> "ModelBased":
         """The compensator with the friction and mass of a parameter file (``.toml`` or ``.json``)."""
-        from .io import load_plant
+        from ..io.files import load_plant
 
         return cls.from_plant(load_plant(path), **kw)
 
@@ -309,7 +309,7 @@ class ModelBased:
         if self.dob_cutoff_rad_per_s:
             _check_cutoff(self.dob_cutoff_rad_per_s, sample_s)
 
-    def _core(self, plant: Plant) -> "_core.ModelBased":
+    def _core(self, plant: Plant) -> "CoreModelBased":
         return self._handle
 
 
@@ -339,7 +339,7 @@ class LuGreObserver:
     def __post_init__(self):
         if not isinstance(self.friction, LuGre):
             raise TypeError(f"invalid friction = {self.friction!r:.60}: the LuGre observer runs a frictionlab.LuGre")
-        object.__setattr__(self, "_handle", _core.LuGreObserver(
+        object.__setattr__(self, "_handle", CoreLuGreObserver(
             self.friction._handle, mass_kg=float(self.mass_kg), kappa=float(self.kappa),
             observer_gain_per_s=float(self.observer_gain_per_s)))
 
@@ -352,13 +352,13 @@ class LuGreObserver:
         """(kp, kd, ki) of eq. (20) with its mass, the friction term left out."""
         return _feedback_gains(self.kappa, self.mass_kg)
 
-    def _core(self, plant: Plant) -> "_core.LuGreObserver":
+    def _core(self, plant: Plant) -> "CoreLuGreObserver":
         return self._handle
 
 
 #: The adaptive compensator's design fields and their defaults, in order, as the core holds them
 #: (``AdaptiveGmsDesign::paper()``): the class below takes its fields and defaults from here.
-_DESIGN: Dict[str, object] = dict(_core.adaptive_design_defaults())
+_DESIGN: Dict[str, object] = dict(adaptive_design_defaults())
 
 
 def _keyword_only_after(n: int):
@@ -453,7 +453,7 @@ class AdaptiveGMS:
         design = {name: getattr(self, name) for name in _DESIGN}
         if design["u_max_n"] is None:
             design["u_max_n"] = float("inf")  # None: unlimited, as inf
-        h = _core.AdaptiveGms(**design)
+        h = AdaptiveGms(**design)
         if self.estimates is not None:
             e = self.estimates
             missing = sorted({"mass_kg", "delta_n", "stiffness_n_per_m", "theta_slip"} - set(e))
@@ -474,8 +474,8 @@ class AdaptiveGMS:
         ``frictionlab identify``: its blocks and stiffnesses, β̂(0) the least-squares polynomial of
         the plant's Stribeck curve on Ω (as Table I's LS column is fitted), m̂(0) its mass (the mass
         range widened to hold it, if it must be). ``kw`` sets the other design fields."""
-        from .models import GMS
-        from .stribeck_fit import fit_polynomial
+        from ..models.friction import GMS
+        from ..identify.steady import fit_polynomial
 
         f = plant.friction
         if not isinstance(f, GMS):
@@ -500,7 +500,7 @@ class AdaptiveGMS:
         """(kp, kd, ki) of eq. (20) with the initial mass estimate, the robust term off."""
         return _feedback_gains(self.kappa, self.initial_mass_kg)
 
-    def _core(self, plant: Plant) -> "_core.AdaptiveGms":
+    def _core(self, plant: Plant) -> "AdaptiveGms":
         return self._handle
 
 

@@ -16,7 +16,7 @@ from typing import List, Tuple
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .models import ExponentialStribeck, Plant
+from ..models.friction import ExponentialStribeck, Plant
 
 __all__ = ["solve_ivp_zoh", "python_rk4_zoh", "solve_ivp_pd", "python_rk4_pd"]
 

@@ -29,25 +29,23 @@ A sweep is a TOML file (``frictionlab sweep --config SWEEP.toml --out DIR``)::
 The controller is made once, for the nominal plant (and adapted on it), and then runs against every
 varied plant: the sweep asks how robust that controller is. Runs go in chunks, each one parallel
 Rust batch (all local cores by default, or ``workers``), or one task each on a Dask cluster; results
-stream into ``DIR/results.csv``, and a sweep interrupted part way restarts where it stopped.
+stream into ``DIR/results.csv``, and a sweep interrupted part way restarts where it stopped (the study
+engine, :mod:`frictionlab.studies.engine`).
 """
 from __future__ import annotations
 
-import csv
-import hashlib
 import itertools
-import json
 import math
-import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Dict, List, Optional, Sequence
 
 import numpy as np
 
-from . import _core
-from ._errors import InputError
-from .controllers import CONTROLLERS as _CONTROLLER_REGISTRY
+from .._core import track_batch
+from .._errors import InputError
+from ..control.controllers import CONTROLLERS as _CONTROLLER_REGISTRY
+from .engine import Study, check_keys, fingerprint, parse_toml, plain_chunks, read_toml, run_study
 
 __all__ = ["SweepConfig", "load_sweep", "run_sweep", "PARAMETERS"]
 
@@ -55,7 +53,7 @@ def _friction_axes() -> Dict[str, str]:
     """``friction.<name>`` for the Stribeck curve's parameters and every scalar parameter of every
     model of the registry (with its unit and the models that have it), and the two factors on the
     per-element lists."""
-    from .models import CURVE_PARAMETERS, MODEL_PARAMETERS, MODELS
+    from ..models.friction import CURVE_PARAMETERS, MODEL_PARAMETERS, MODELS
 
     axes = {f"friction.{p.name}": f"{p.description} [{p.unit}] (the exponential Stribeck curve)"
             for p in CURVE_PARAMETERS}
@@ -116,8 +114,8 @@ class SweepConfig:
 
     @property
     def fingerprint(self) -> str:
-        """What identifies the sweep's runs: the config's content."""
-        return hashlib.sha256(self.text.encode()).hexdigest()[:16]
+        """What identifies the sweep's runs: the config's content (:func:`.engine.fingerprint`)."""
+        return fingerprint(self.text)
 
 
 def _axis(d: dict, i: int) -> Axis:
@@ -187,31 +185,17 @@ def _check_scenario_axis(path: str, a: Axis, t_end: float) -> None:
 
 def load_sweep(path) -> SweepConfig:
     """Read and validate a sweep file (every error names the key and the value)."""
-    from .io import read_text
-
-    path = Path(path)
-    return parse_sweep(read_text(path), str(path), path.resolve().parent)
+    return parse_sweep(*read_toml(path))
 
 
 def parse_sweep(text: str, where: str, base_dir: Path) -> SweepConfig:
     """A sweep from its TOML text; a relative ``params`` path is taken from ``base_dir``."""
-    from .io import tomllib
-
     path = where
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise InputError(f"invalid {path}: not valid TOML: {e}") from None
-    unknown = sorted(set(data) - {"base", "sweep", "axis"})
-    if unknown:
-        raise InputError(f"invalid {path}: unknown table {unknown[0]!r} (allowed: base, sweep, axis)")
+    data = parse_toml(text, where, ("base", "sweep", "axis"))
     base = dict(data.get("base", {}))
-    allowed = {"controller", "adapt_first_s", "reference", "t_end_s", "metrics_from_s", "sample_s", "record_every",
-               "params", "seed", "sensing", "actuation"}
-    bad = sorted(set(base) - allowed)
-    if bad:
-        raise InputError(f"invalid {path}: [base] has an unknown key {bad[0]!r} (allowed: {', '.join(sorted(allowed))})")
-    from .control import REFERENCE_T_END
+    check_keys(base, ("controller", "adapt_first_s", "reference", "t_end_s", "metrics_from_s", "sample_s",
+                      "record_every", "params", "seed", "sensing", "actuation"), where, "[base]")
+    from ..control.closed_loop import REFERENCE_T_END
 
     if base.get("reference", "triangle") not in REFERENCE_T_END:
         raise InputError(f"invalid {path}: [base] reference = {base.get('reference')!r}; expected one of "
@@ -236,9 +220,9 @@ def parse_sweep(text: str, where: str, base_dir: Path) -> SweepConfig:
 
 
 def _nominal(cfg: SweepConfig):
-    from . import control as c
-    from .io import load_plant
-    from .models import Plant
+    from .. import control as c
+    from ..io.files import load_plant
+    from ..models.friction import Plant
 
     b = cfg.base
     plant = load_plant(b["params"]) if "params" in b else Plant.paper()
@@ -268,7 +252,7 @@ def runs(cfg: SweepConfig) -> List[Dict[str, float]]:
 
 
 def _controller(cfg: SweepConfig, plant, sensing, actuation):
-    from . import control as c
+    from .. import control as c
 
     b = cfg.base
     name = b.get("controller", "pid")
@@ -289,7 +273,7 @@ def _scenario(cfg: SweepConfig, nominal, values: Dict[str, float]):
     """The plant, sensing, actuation and reference seed of one run."""
     from dataclasses import replace
 
-    from .models import ExponentialStribeck, Plant
+    from ..models.friction import ExponentialStribeck, Plant
 
     plant, sensing, actuation = nominal
     rel = {a.parameter: a.relative for a in cfg.axes}
@@ -327,8 +311,8 @@ def _scenario(cfg: SweepConfig, nominal, values: Dict[str, float]):
     friction = _with_terms(friction, values)
     payload = plant.payload
     if "plant.payload_added_kg" in values:
-        from .control import REFERENCE_T_END
-        from .models import Payload
+        from ..control.closed_loop import REFERENCE_T_END
+        from ..models.friction import Payload
 
         b = cfg.base
         t_end = float(b.get("t_end_s", REFERENCE_T_END[b.get("reference", "triangle")]))
@@ -354,7 +338,7 @@ def _with_terms(friction, values: Dict[str, float]):
     """The friction with the drift and the ripple of a run's axes (``fl.Terms`` around it)."""
     from dataclasses import replace
 
-    from .terms import Terms, WithTerms
+    from ..models.terms import Terms, WithTerms
 
     kw = {}
     if "plant.drift_factor" in values:
@@ -393,7 +377,7 @@ class _Runner:
         self.nominal, self.controller, self.runs = _Runner._cache[key]
 
     def chunk(self, rows: Sequence[int], threads: int) -> List[dict]:
-        from .control import REFERENCE_T_END, named_reference
+        from ..control.closed_loop import REFERENCE_T_END, named_reference
 
         b = self.cfg.base
         name = b.get("reference", "triangle")
@@ -403,7 +387,7 @@ class _Runner:
             plant, sens, act, seed = _scenario(self.cfg, self.nominal, self.runs[i])
             ref = named_reference(name, seed)._core(t_end)
             jobs.append((plant._handle, self.controller._core(plant), ref, sens._core(), act._core()))
-        out = _core.track_batch(jobs, sample=float(b.get("sample_s", 1e-4)), t_end=t_end,
+        out = track_batch(jobs, sample=float(b.get("sample_s", 1e-4)), t_end=t_end,
                                 metrics_from=float(b.get("metrics_from_s", 0.5 * t_end)),
                                 record_every=int(b.get("record_every", 10)), threads=int(threads))
         result = []
@@ -417,79 +401,25 @@ def _columns(cfg: SweepConfig) -> List[str]:
     return ["run"] + [a.parameter for a in cfg.axes] + list(METRICS) + ["message"]
 
 
-def _read_done(path: Path) -> Dict[int, dict]:
-    if not path.exists():
-        return {}
-    with path.open(newline="") as fh:
-        return {int(r["run"]): r for r in csv.DictReader(fh)}
-
-
 def run_sweep(config_path, out_dir, *, workers: int = 0, chunk: int = 16, client=None,
               progress: Optional[Callable[[int, int], None]] = None) -> Path:
-    """Run (or resume) a sweep into ``out_dir``; return the path of ``results.csv``.
-
-    ``workers``: threads of each local batch (0: one per core). ``client``: a ``dask.distributed``
-    client; each chunk is then one task. ``progress(done, total)`` is called as chunks finish.
-    """
+    """Run (or resume) a sweep into ``out_dir``; return the path of ``results.csv`` (the study engine,
+    :func:`.engine.run_study`: ``workers``, ``chunk``, ``client`` and ``progress`` as there)."""
     cfg = load_sweep(config_path)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    stamp = out / "sweep.json"
-    if stamp.exists():
-        held = json.loads(stamp.read_text()).get("fingerprint")
-        if held != cfg.fingerprint:
-            raise InputError(f"invalid --out {out}: it holds the results of another sweep (fingerprint {held}, "
-                             f"this one {cfg.fingerprint}); choose another folder")
-    stamp.write_text(json.dumps({"fingerprint": cfg.fingerprint, "config": str(Path(config_path).resolve())}))
-    partial = out / "results.partial.csv"
-    done = _read_done(partial)
-    total = len(runs(cfg))
-    todo = [i for i in range(total) if i not in done]
-    cols = _columns(cfg)
-    new_file = not partial.exists()
-    t0 = time.perf_counter()
-    with partial.open("a", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=cols)
-        if new_file:
-            w.writeheader()
-        chunks = [todo[k:k + chunk] for k in range(0, len(todo), chunk)]
-        count = total - len(todo)
-
-        def write(rows):
-            nonlocal count
-            for r in rows:
-                w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in r.items()})
-            fh.flush()
-            count += len(rows)
-            if progress is not None:
-                progress(count, total)
-
-        if client is None:
-            runner = _Runner(cfg)
-            for ch in chunks:
-                write(runner.chunk(ch, workers))
-        else:
-            from distributed import as_completed
-
-            text, base_dir = cfg.text, str(Path(config_path).resolve().parent)
-            futures = [client.submit(run_chunk, text, base_dir, ch, 1, pure=False) for ch in chunks]
-            for fut in as_completed(futures):
-                write(fut.result())
-    seconds = time.perf_counter() - t0
-    rows = sorted(_read_done(partial).values(), key=lambda r: int(r["run"]))
-    results = out / "results.csv"
-    with results.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=cols)
-        w.writeheader()
-        w.writerows(rows)
+    base_dir = str(Path(config_path).resolve().parent)
+    study = Study(kind="sweep", text=cfg.text, config=Path(config_path), columns=tuple(_columns(cfg)),
+                  total=len(runs(cfg)), chunks=plain_chunks, run=lambda rows, threads: _Runner(cfg).chunk(rows, threads),
+                  task=(run_chunk, (cfg.text, base_dir)))
+    results, rows, seconds, ran = run_study(study, out_dir, workers=workers, chunk=chunk, client=client,
+                                            progress=progress)
     try:  # Parquet beside the CSV where pyarrow is installed (it is not a dependency)
         import pyarrow.csv as pacsv
         import pyarrow.parquet as pq
     except ImportError:
         pass
     else:
-        pq.write_table(pacsv.read_csv(results), out / "results.parquet")
-    _summarise(cfg, rows, out, seconds, len(todo))
+        pq.write_table(pacsv.read_csv(results), results.parent / "results.parquet")
+    _summarise(cfg, rows, results.parent, seconds, ran)
     return results
 
 

@@ -21,15 +21,15 @@ from __future__ import annotations
 from dataclasses import dataclass, field, fields
 from typing import Dict, Tuple
 
-from . import _core
-from ._convert import number, take, vector
-from ._errors import InputError
-from .models import MODELS, Parameter, _Registered
+from .._core import terms_parameters
+from .._convert import number, take, vector
+from .._errors import InputError
+from .friction import MODELS, Parameter, RegisteredModel
 
 __all__ = ["Terms", "WithTerms", "TERMS_PARAMETERS"]
 
 #: The terms' parameters, from the core's list (their one home, units included).
-TERMS_PARAMETERS: Tuple[Parameter, ...] = tuple(Parameter(*row) for row in _core.terms_parameters())
+TERMS_PARAMETERS: Tuple[Parameter, ...] = tuple(Parameter(*row) for row in terms_parameters())
 
 
 @dataclass(frozen=True)
@@ -67,7 +67,7 @@ class Terms:
 
 
 @dataclass(frozen=True)
-class WithTerms(_Registered):
+class WithTerms(RegisteredModel):
     """``model`` with :class:`Terms` around it; a friction model wherever one is taken (a plant, prescribed
     motion, the model-based compensator, parameter files: ``[friction.terms]``).
 
@@ -80,12 +80,12 @@ class WithTerms(_Registered):
     0.5
     """
 
-    model: _Registered
+    model: RegisteredModel
     terms: Terms = field(default_factory=Terms)
     _handle: object = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self):
-        if not isinstance(self.model, _Registered) or isinstance(self.model, WithTerms):
+        if not isinstance(self.model, RegisteredModel) or isinstance(self.model, WithTerms):
             raise TypeError(f"invalid model = {self.model!r:.60}: expected one of "
                             f"{', '.join(c.__name__ for c in MODELS.values())}")
         if not isinstance(self.terms, Terms):
@@ -104,7 +104,7 @@ class WithTerms(_Registered):
         return self.model.kind
 
     def steady_curve(self):
-        """The model's steady curve (:meth:`_Registered.steady_curve`); the terms are not in it."""
+        """The model's steady curve (:meth:`RegisteredModel.steady_curve`); the terms are not in it."""
         return self.model.steady_curve()
 
     def parameters(self) -> Tuple[Parameter, ...]:  # type: ignore[override]

@@ -13,9 +13,9 @@ def run_demo(out: Path) -> Iterator[str]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .models import GMS, Plant
-    from .result import write_csv
-    from .simulate import ForceProfile, simulate, simulate_motion
+    from ..models.friction import GMS, Plant
+    from ..io.table import write_csv
+    from ..simulate.open_loop import ForceProfile, simulate, simulate_motion
 
     out.mkdir(parents=True, exist_ok=True)
     levels = [1.2, -1.1, 0.9, 1.2, -1.2, 0.3, -0.8, 1.15, -1.05, 0.0]
@@ -36,7 +36,7 @@ def run_demo(out: Path) -> Iterator[str]:
     xs = np.concatenate([np.linspace(p, q, 400, endpoint=False) for p, q in zip(turns[:-1], turns[1:])] + [[turns[-1]]])
     ts = np.concatenate([[0.0], np.cumsum(np.abs(np.diff(xs)) / 1e-4)])
     m = simulate_motion(GMS.paper(), ts, xs)
-    write_csv(out / "demo_hysteresis.csv", {"t": ts, "x": xs, "friction": m.friction})
+    write_csv(out / "demo_hysteresis.csv", {"t": ts, "x": xs, "friction": m.friction}, numbers="shortest")
     ax = m.plot()
     ax.set_title("presliding hysteresis at 0.1 mm/s (inner loop closes)")
     ax.figure.savefig(out / "demo_hysteresis.png", dpi=120)

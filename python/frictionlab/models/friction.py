@@ -22,9 +22,9 @@ from typing import ClassVar, Dict, Literal, Optional, Tuple, Union
 
 import numpy as np
 
-from . import _core
-from ._convert import number, take, vector
-from ._errors import InputError
+from .._core import Friction, PlantModel, StribeckCurve, curve_parameters, model_parameters
+from .._convert import number, take, vector
+from .._errors import InputError
 
 __all__ = ["ExponentialStribeck", "PolynomialStribeck", "GMS", "LuGre", "Dahl", "ElastoPlastic", "MaxwellSlip",
            "StaticFriction",
@@ -66,7 +66,7 @@ class ExponentialStribeck:
             if f.init:
                 object.__setattr__(self, f.name, number(f.name, getattr(self, f.name)))
         # validated by the core, which also evaluates the curve
-        object.__setattr__(self, "_handle", _core.StribeckCurve.exponential(
+        object.__setattr__(self, "_handle", StribeckCurve.exponential(
             self.coulomb_n, self.static_n, self.stribeck_velocity_m_per_s, self.shape))
 
     @classmethod
@@ -115,7 +115,7 @@ class PolynomialStribeck:
             if len(lim) != 2:
                 raise InputError(f"invalid speed_limits_m_per_s = {lim!r}: expected (low, high)")
             object.__setattr__(self, "speed_limits_m_per_s", lim)
-        object.__setattr__(self, "_handle", _core.StribeckCurve.polynomial(list(self.coefficients), lim))
+        object.__setattr__(self, "_handle", StribeckCurve.polynomial(list(self.coefficients), lim))
 
     @property
     def order(self) -> int:
@@ -161,9 +161,9 @@ class Parameter:
 
 #: Every model's parameters, from the core's lists (their one home, units included): kind -> tuple.
 MODEL_PARAMETERS: Dict[str, Tuple[Parameter, ...]] = {
-    kind: tuple(Parameter(*row) for row in rows) for kind, rows in _core.model_parameters()}
+    kind: tuple(Parameter(*row) for row in rows) for kind, rows in model_parameters()}
 #: The exponential Stribeck curve's parameters.
-CURVE_PARAMETERS: Tuple[Parameter, ...] = tuple(Parameter(*row) for row in _core.curve_parameters())
+CURVE_PARAMETERS: Tuple[Parameter, ...] = tuple(Parameter(*row) for row in curve_parameters())
 
 
 def stribeck_from_dict(s, where: str, default=None):
@@ -213,7 +213,7 @@ def core_values(obj, parameters) -> Tuple[dict, dict]:
     return checked, values
 
 
-class _Registered:
+class RegisteredModel:
     """What every model class of the registry carries besides its fields: its ``kind`` (the parameter
     files' ``model = ...``), its parameters (:data:`MODEL_PARAMETERS`), its parameter-file table
     (:meth:`from_dict`, :meth:`to_dict`); how it is identified is not its own business (its search space
@@ -230,11 +230,11 @@ class _Registered:
 
     def __post_init__(self):
         """Each field checked by its parameter's shape (and kept as checked), then the core's model
-        built from them by the one constructor of the registry (``_core.Friction.of_kind``)."""
+        built from them by the one constructor of the registry (``Friction.of_kind``)."""
         checked, values = core_values(self, self.parameters())
         for name, v in checked.items():
             object.__setattr__(self, name, v)
-        object.__setattr__(self, "_handle", _core.Friction.of_kind(self.kind, values))
+        object.__setattr__(self, "_handle", Friction.of_kind(self.kind, values))
 
     def to_dict(self) -> dict:
         """The ``[friction]`` table of a parameter file."""
@@ -277,7 +277,7 @@ class _Registered:
 
 
 @dataclass(frozen=True)
-class GMS(_Registered):
+class GMS(RegisteredModel):
     """The generalized Maxwell-slip model, eqs. (2)-(4).
 
     Parameters
@@ -342,7 +342,7 @@ def _benchmark_curve() -> "ExponentialStribeck":
 
 
 @dataclass(frozen=True)
-class LuGre(_Registered):
+class LuGre(RegisteredModel):
     """The LuGre model (Canudas de Wit, Olsson, Åström & Lischinsky, IEEE TAC 40(3), 1995).
 
     ``dz/dt = v - sigma0 |v| z / g(v)``, ``F = sigma0 z + sigma1(v) dz/dt + sigma2 v``, with g the
@@ -377,7 +377,7 @@ class LuGre(_Registered):
 
 
 @dataclass(frozen=True)
-class Dahl(_Registered):
+class Dahl(RegisteredModel):
     """The Dahl model (Dahl 1968; exponent 1), bristle form: ``dz/dt = v - sigma0 |v| z / F_C``,
     ``F = sigma0 z + sigma2 v`` (sigma2 optional; Dahl has none). No stiction, no Stribeck effect;
     rate-independent hysteresis.
@@ -405,7 +405,7 @@ class Dahl(_Registered):
 
 
 @dataclass(frozen=True)
-class ElastoPlastic(_Registered):
+class ElastoPlastic(RegisteredModel):
     """The elasto-plastic model (Dupont, Hayward, Armstrong & Altpeter, IEEE TAC 47(5), 2002).
 
     ``dz/dt = v (1 - alpha(z, v) sigma0 z sgn(v) / g(v))``, ``F = sigma0 z + sigma1 dz/dt + sigma2 v``;
@@ -426,7 +426,7 @@ class ElastoPlastic(_Registered):
 
 
 @dataclass(frozen=True)
-class MaxwellSlip(_Registered):
+class MaxwellSlip(RegisteredModel):
     """The Maxwell-slip model (Lampaert, Al-Bender & Swevers 2003; Iwan 1966): elements of stiffness
     k_i and constant slip threshold W_i in parallel. An element sticks (``dF_i/dt = k_i v``) until
     ``|F_i| = W_i``, then slides with ``F_i = ±W_i`` until the motion reverses; ``F = sum F_i + sigma2 v``.
@@ -461,7 +461,7 @@ class MaxwellSlip(_Registered):
 
 
 @dataclass(frozen=True)
-class StaticFriction(_Registered):
+class StaticFriction(RegisteredModel):
     """The static model with true stiction (Armstrong-Hélouvry et al., Automatica 30(7), 1994): sliding,
     ``F = s(|v|) sgn(v) + sigma2 v``; stuck, the body is held by whatever force it takes up to
     ``F_S = s(0)``: breakaway where the applied force reaches F_S and the stop where v reaches zero
@@ -538,13 +538,13 @@ class Plant:
 
     def __post_init__(self):
         object.__setattr__(self, "mass_kg", number("mass_kg", self.mass_kg))
-        if not isinstance(self.friction, _Registered):
+        if not isinstance(self.friction, RegisteredModel):
             raise TypeError(f"invalid friction = {self.friction!r:.80}: expected one of "
                             f"{', '.join(c.__name__ for c in FRICTION_MODELS)} (or a WithTerms of one)")
         if self.payload is not None and not isinstance(self.payload, Payload):
             raise TypeError(f"invalid payload = {self.payload!r:.80}: expected a Payload")
         payload = None if self.payload is None else (self.payload.time_s, self.payload.added_mass_kg)
-        object.__setattr__(self, "_handle", _core.PlantModel(self.mass_kg, self.friction._handle, payload))
+        object.__setattr__(self, "_handle", PlantModel(self.mass_kg, self.friction._handle, payload))
 
     def mass_at(self, t_s: float) -> float:
         """The mass at time ``t_s`` [kg]."""

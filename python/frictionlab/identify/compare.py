@@ -5,7 +5,7 @@ The held-out split (the same for every row): the protocol's filtering over the w
 model fitted on the decimated samples with ``t < t₀ + f (t_end − t₀)`` (``f = 0.8`` by default) and
 scored on the rest. Rows:
 
-* ``idim-ls`` and ``idim-ls-asymmetric``: the benchmark's IDIM-LS models (:func:`frictionlab.emps.idim_ls`),
+* ``idim-ls`` and ``idim-ls-asymmetric``: the benchmark's IDIM-LS models (:func:`frictionlab.identify.linear.idim_ls`),
   refitted on the same training block;
 * every model of the registry (GMS and Maxwell-slip once per element count) with the same terms,
   by :func:`frictionlab.identify_inverse`.
@@ -23,10 +23,13 @@ from typing import Dict, Optional, Sequence
 
 import numpy as np
 
-from ._errors import InputError
-from .emps import EmpsData, idim_ls, protocol, relerr
+from .._errors import InputError
+from ..models.friction import MODELS
 from .inverse import InverseFit, identify_inverse
-from .models import MODELS
+from .linear import idim_ls
+from .metrics import nrms, relerr
+from .protocol import protocol
+from .record import Record
 
 __all__ = ["compare_on_record", "dynamic_against_static", "DEFAULT_TERMS", "train_mask"]
 
@@ -34,16 +37,12 @@ __all__ = ["compare_on_record", "dynamic_against_static", "DEFAULT_TERMS", "trai
 DEFAULT_TERMS = ("viscous", "asymmetry", "position-map")
 
 
-def train_mask(data: EmpsData, train_fraction: float, **protocol_options) -> np.ndarray:
+def train_mask(data: Record, train_fraction: float, **protocol_options) -> np.ndarray:
     """The decimated samples with ``t < t₀ + train_fraction (t_end − t₀)``: the training block."""
     return protocol(data, **protocol_options).train_rows(train_fraction)
 
 
-def _nrms(y, yhat) -> float:
-    return float(np.sqrt(np.mean((y - yhat) ** 2)) / np.ptp(y))
-
-
-def compare_on_record(data: EmpsData, *, models: Sequence[str] = tuple(MODELS), blocks: Sequence[int] = (1, 2, 3, 4),
+def compare_on_record(data: Record, *, models: Sequence[str] = tuple(MODELS), blocks: Sequence[int] = (1, 2, 3, 4),
                       terms: Sequence[str] = DEFAULT_TERMS, train_fraction: float = 0.8, progress=None):
     """The comparison of the module docs. Returns ``(table, fitted)``: a pandas DataFrame (one row per
     model, sorted by the held-out relerr; columns ``model, kind, terms, parameters, relerr_fit,
@@ -68,7 +67,7 @@ def compare_on_record(data: EmpsData, *, models: Sequence[str] = tuple(MODELS), 
         rows.append({"model": "idim-ls-asymmetric" if asym else "idim-ls", "kind": "baseline",
                      "terms": "asymmetry" if asym else "offset", "parameters": len(b.parameters),
                      "relerr_fit": b.relerr_percent, "relerr_heldout": relerr(b.y[~train], yhat[~train]),
-                     "nrms_fit": _nrms(b.y[train], yhat[train]), "nrms_heldout": _nrms(b.y[~train], yhat[~train]),
+                     "nrms_fit": nrms(b.y[train], yhat[train]), "nrms_heldout": nrms(b.y[~train], yhat[~train]),
                      "mass_kg": b.parameters["M"], "seconds": time.perf_counter() - start})
     fitted: Dict[str, InverseFit] = {}
     for name in models:
@@ -82,7 +81,7 @@ def compare_on_record(data: EmpsData, *, models: Sequence[str] = tuple(MODELS), 
             rows.append({"model": label, "kind": "static" if name == "static" else "dynamic",
                          "terms": ",".join(f.terms), "parameters": f.parameters, "relerr_fit": f.relerr_percent,
                          "relerr_heldout": f.relerr_heldout_percent,
-                         "nrms_fit": _nrms(y[train], yhat[train]), "nrms_heldout": _nrms(y[~train], yhat[~train]),
+                         "nrms_fit": nrms(y[train], yhat[train]), "nrms_heldout": nrms(y[~train], yhat[~train]),
                          "mass_kg": f.mass_kg, "seconds": f.seconds})
     table = pd.DataFrame(rows).sort_values("relerr_heldout", kind="stable").reset_index(drop=True)
     return table, fitted

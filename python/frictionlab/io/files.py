@@ -66,18 +66,17 @@ Layout 2, what ``frictionlab identify`` writes (JSON)::
 """
 from __future__ import annotations
 
-import csv
 import json
-import math
 import sys
 from pathlib import Path
-from typing import Dict, List, Tuple
+from typing import Tuple
 
 import numpy as np
 
-from ._errors import InputError
-from ._convert import take
-from .models import GMS, MODELS, ExponentialStribeck, Payload, Plant
+from .._errors import InputError
+from .._convert import take
+from .table import read_csv_columns
+from ..models.friction import GMS, MODELS, ExponentialStribeck, Payload, Plant
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -85,62 +84,6 @@ else:  # pragma: no cover
     import tomli as tomllib
 
 __all__ = ["read_force_csv", "read_csv_columns", "load_plant", "plant_to_dict", "plant_from_dict"]
-
-
-def read_csv_columns(path, required: List[str], *, allow_extra: bool = False) -> Dict[str, np.ndarray]:
-    """Read a numeric CSV with a header; every cell must be a finite number.
-
-    Errors name the file, the row (1 = the first data row) and the column.
-    """
-    path = Path(path)
-    try:
-        fh = path.open(newline="")
-    except OSError as e:
-        raise InputError(f"cannot read {path}: {e.strerror}") from None
-    with fh:
-        reader = csv.reader(fh)
-        try:
-            header = [h.strip() for h in next(reader)]
-        except StopIteration:
-            raise InputError(f"invalid {path}: the file is empty (expected the header {','.join(required)})") from None
-        missing = [c for c in required if c not in header]
-        if missing:
-            raise InputError(f"invalid {path}: missing column {missing[0]!r} (header is {','.join(header)!r}, "
-                             f"expected {','.join(required)!r})")
-        extra = [c for c in header if c not in required]
-        if extra and not allow_extra:
-            raise InputError(f"invalid {path}: unexpected column {extra[0]!r} (expected exactly {','.join(required)!r})")
-        if len(set(header)) != len(header):
-            raise InputError(f"invalid {path}: a column name appears twice in {','.join(header)!r}")
-        idx = {c: header.index(c) for c in required}
-        cols: Dict[str, list] = {c: [] for c in required}
-        for r, row in enumerate(reader, start=1):
-            if not row or all(not cell.strip() for cell in row):
-                continue
-            if len(row) != len(header):
-                raise InputError(f"invalid {path}: row {r} has {len(row)} cells, the header has {len(header)}")
-            for c, i in idx.items():
-                cell = row[i].strip()
-                try:
-                    v = float(cell)
-                except ValueError:
-                    raise InputError(f"invalid {path}: row {r}, column {c!r}: {cell!r} is not a number") from None
-                if not math.isfinite(v):
-                    raise InputError(f"invalid {path}: row {r}, column {c!r}: {cell!r} is not a finite number")
-                cols[c].append(v)
-    return {c: np.asarray(v, dtype=float) for c, v in cols.items()}
-
-
-def write_csv(path, columns: Dict[str, np.ndarray]) -> Path:
-    """Write equally long columns under a header, every value to full precision (%.17g)."""
-    path = Path(path)
-    names = list(columns)
-    data = np.column_stack([np.asarray(columns[n], dtype=float) for n in names])
-    try:
-        np.savetxt(path, data, delimiter=",", header=",".join(names), comments="", fmt="%.17g")
-    except OSError as e:
-        raise InputError(f"cannot write {path}: {e.strerror}") from None
-    return path
 
 
 def read_force_csv(path) -> Tuple[np.ndarray, np.ndarray]:
@@ -203,7 +146,7 @@ def plant_from_dict(data: dict, where: str = "parameters") -> Plant:
             raise InputError(f"invalid {where}: [plant] has a payload without {missing[0]!r}")
         payload = Payload(time_s=p["payload_time_s"], added_mass_kg=p["payload_added_mass_kg"])
     if "terms" in f:
-        from .terms import WithTerms
+        from ..models.terms import WithTerms
 
         friction = WithTerms.from_dict(f, where)
     else:

@@ -7,20 +7,23 @@ The controllers and references are re-exported here, where they were defined bef
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import Dict, Optional, Sequence, Tuple
+from typing import TYPE_CHECKING, Dict, Optional, Sequence, Tuple
 
 import numpy as np
 
-from . import _core
-from ._errors import InputError, SaturationWarning, SimulationError, StabilityWarning
-from ._convert import renamed
+from .._core import AdaptiveTruth, InitialState as CoreInitialState, simulate_closed_loop
+from .._core import DEFAULT_SAMPLE_S as CORE_DEFAULT_SAMPLE_S
+from .._errors import InputError, SaturationWarning, SimulationError, StabilityWarning
+from .._convert import renamed
 from .controllers import (CONTROLLERS, DOB, PID, FrictionFeedforward, FriedlandPark, dob_cutoff_rule, AdaptiveGMS, Controller, ControllerEntry, LuGreObserver, ModelBased,
                           Oracle, make_controller)
 from .loop import Actuation, Sensing, sampled_loop_poles
-from .models import GMS, ExponentialStribeck, Plant
-from .result import TrackingResult
-from .stribeck_fit import fit_polynomial
-from .trajectories import (REFERENCE_T_END, Multisine, RandomSteps, Ramp, Recorded, Reference, SpeedSweep, Step,
+from ..models.friction import GMS, ExponentialStribeck, Plant
+from ..simulate.result import TrackingResult
+from ..identify.steady import fit_polynomial
+if TYPE_CHECKING:
+    from ..simulate.open_loop import InitialState
+from .references import (REFERENCE_T_END, Multisine, RandomSteps, Ramp, Recorded, Reference, SpeedSweep, Step,
                            Triangle, named_reference)
 
 __all__ = ["PID", "DOB", "FrictionFeedforward", "FriedlandPark", "dob_cutoff_rule", "Oracle", "ModelBased", "LuGreObserver", "AdaptiveGMS", "Step", "RandomSteps", "Ramp", "Triangle",
@@ -32,7 +35,7 @@ __all__ = ["PID", "DOB", "FrictionFeedforward", "FriedlandPark", "dob_cutoff_rul
 CONTROLLER_CLASSES = ("PID", "DOB", "FrictionFeedforward", "FriedlandPark", "Oracle", "ModelBased", "LuGreObserver", "AdaptiveGMS")
 
 #: Controller sample period [s]: 10 kHz (docs/paper-notes.md: 5e-5 and 1e-5 change the results little).
-DEFAULT_SAMPLE_S: float = _core.DEFAULT_SAMPLE_S
+DEFAULT_SAMPLE_S: float = CORE_DEFAULT_SAMPLE_S
 
 
 
@@ -51,7 +54,7 @@ def _stability_note(plant: Plant, controller, sample_s: float, actuation: Option
             + f" has a pole at |z| = {rho:.3g} (friction left out); lower the gains or the sample period")
 
 
-def _truth(plant: Plant, c: AdaptiveGMS) -> Optional["_core.AdaptiveTruth"]:
+def _truth(plant: Plant, c: AdaptiveGMS) -> Optional["AdaptiveTruth"]:
     """The plant's true parameters in the compensator's parameterisation (the simulation crate's truth
     room composes them), from the least-squares polynomial of a plain GMS plant's exponential curve on Ω:
     None for any other plant."""
@@ -62,7 +65,7 @@ def _truth(plant: Plant, c: AdaptiveGMS) -> Optional["_core.AdaptiveTruth"]:
         beta, _, _ = fit_polynomial(f.stribeck, c.order, c.speed_interval_m_per_s)
     except InputError:
         return None  # an invalid Ω: the core rejects it with the controller's own field name
-    return _core.AdaptiveTruth.of_plant(plant._handle, c._handle, [float(b) for b in beta])
+    return AdaptiveTruth.of_plant(plant._handle, c._handle, [float(b) for b in beta])
 
 
 @renamed(t_end="t_end_s", dt="dt_s")
@@ -96,7 +99,7 @@ def track(plant: Plant, controller: Controller, reference: Reference, *, t_end_s
         raise TypeError(f"invalid sensing = {sensing!r:.60}: expected a frictionlab.Sensing")
     if actuation is not None and not isinstance(actuation, Actuation):
         raise TypeError(f"invalid actuation = {actuation!r:.60}: expected a frictionlab.Actuation")
-    from .simulate import InitialState
+    from ..simulate.open_loop import InitialState
 
     if initial is not None and not isinstance(initial, InitialState):
         raise TypeError(f"invalid initial = {initial!r:.60}: expected a frictionlab.InitialState")
@@ -129,12 +132,12 @@ def track(plant: Plant, controller: Controller, reference: Reference, *, t_end_s
                       f"it and will adapt while saturated; give it AdaptiveGMS(u_max_n={actuation.u_max_n:g})",
                       SaturationWarning, stacklevel=2)
     try:
-        d = _core.simulate_closed_loop(plant._handle, controller._core(plant), reference._core(t_end), t_end=t_end,
+        d = simulate_closed_loop(plant._handle, controller._core(plant), reference._core(t_end), t_end=t_end,
                                        sample=float(sample_s), dt=dt, record_every=int(record_every), truth=truth,
                                        sensing=None if sensing is None else sensing._core(),
                                        actuation=None if actuation is None else actuation._core(), progress=cb,
                                        initial=None if initial is None else
-                                       _core.InitialState(float(initial.x_m), float(initial.v_m_per_s),
+                                       CoreInitialState(float(initial.x_m), float(initial.v_m_per_s),
                                                           initial._states()))
     except SimulationError as e:
         if unstable:

@@ -5,14 +5,14 @@ compare their arrays explicitly.
 """
 from __future__ import annotations
 
-import csv
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Dict, Optional, Tuple
 
 import numpy as np
 
-from ._errors import InputError
+from .._errors import InputError
+from ..io.table import write_csv
 
 __all__ = ["SimulationResult", "MotionResult", "SwitchLog", "TrackingResult"]
 
@@ -25,7 +25,7 @@ class Columns:
 
     def to_csv(self, path) -> Path:
         """Write :meth:`columns` to ``path`` at full precision."""
-        return write_csv(path, self.columns())
+        return write_csv(path, self.columns(), numbers="shortest")
 
     def to_pandas(self):
         """The columns as a :class:`pandas.DataFrame` indexed by their first column (needs pandas)."""
@@ -358,26 +358,3 @@ def rms_between(time: np.ndarray, e: np.ndarray, start_s: Optional[float], stop_
         raise InputError(f"invalid rms interval [{start_s}, {stop_s}) s: it holds no sample of the run "
                          f"({time[0]:g} to {time[-1]:g} s)")
     return float(np.sqrt(np.mean(e[lo:hi] ** 2)))
-
-
-def write_csv(path, columns: Dict[str, np.ndarray]) -> Path:
-    """Write named columns of equal length; floats in shortest round-trip form, integers as such, text as text."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    names = list(columns)
-    data = [np.asarray(columns[n]) for n in names]
-    with path.open("w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(names)
-        for row in zip(*data):
-            w.writerow([_cell(v) for v in row])
-    return path
-
-
-def _cell(v):
-    """A CSV cell: a float in shortest round-trip form, an integer as such, anything else as text."""
-    if np.issubdtype(type(v), np.floating):
-        return repr(float(v))
-    if np.issubdtype(type(v), np.integer) or isinstance(v, (bool, np.bool_)):
-        return int(v)
-    return str(v)

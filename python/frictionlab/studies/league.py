@@ -46,11 +46,12 @@ nominal Coulomb level); ``payload`` (``payload_fraction`` p, ``payload_time_s``:
 Writes ``DIR/results.csv`` (one row per run; a run that blew up is a row with its time and
 message), ``DIR/league.md`` (a table per scenario: RMS and max error, the ratio to the best) and
 ``DIR/heatmap.png``; ``DIR/identified.json`` is the identification the model-fed compensators got.
+A league is a study on the study engine (:mod:`frictionlab.studies.engine`): one TOML loader, one
+fingerprint, one chunking, one local or Dask runner, one results writer with the sweep, and it
+resumes as a sweep does.
 """
 from __future__ import annotations
 
-import csv
-import hashlib
 import itertools
 import json
 import math
@@ -61,8 +62,9 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from . import _core
-from ._errors import InputError
+from .._core import track_batch
+from .._errors import InputError
+from .engine import Study, check_keys, fingerprint, parse_toml, plain_chunks, read_toml, run_study
 
 __all__ = ["LeagueConfig", "load_league", "run_league", "SCENARIO_KINDS", "COLUMNS"]
 
@@ -112,7 +114,7 @@ class LeagueConfig:
 
     @property
     def fingerprint(self) -> str:
-        return hashlib.sha256(self.text.encode()).hexdigest()[:16]
+        return fingerprint(self.text)
 
     def runs(self) -> List[Tuple[Scenario, str, SensingCase, int, str]]:
         """Every run, in run order: scenario, reference, sensing, seed, controller."""
@@ -132,31 +134,17 @@ def _number(where: str, key: str, value, *, positive=False, non_negative=False) 
 
 def load_league(path) -> LeagueConfig:
     """Read and validate a league file (every error names the key and the value)."""
-    from .io import read_text
-
-    path = Path(path)
-    return parse_league(read_text(path), str(path), path.resolve().parent)
+    return parse_league(*read_toml(path))
 
 
 def parse_league(text: str, where: str, base_dir: Path) -> LeagueConfig:
-    from .controllers import CONTROLLERS
-    from .io import tomllib
-    from .trajectories import REFERENCE_T_END
+    from ..control.controllers import CONTROLLERS
+    from ..control.references import REFERENCE_T_END
 
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise InputError(f"invalid {where}: not valid TOML: {e}") from None
-    unknown = sorted(set(data) - {"league", "identification", "scenario", "sensing"})
-    if unknown:
-        raise InputError(f"invalid {where}: unknown table {unknown[0]!r} (allowed: league, identification, scenario, "
-                         f"sensing)")
+    data = parse_toml(text, where, ("league", "identification", "scenario", "sensing"))
     lg = dict(data.get("league", {}))
-    allowed = {"controllers", "references", "sample_s", "t_end_s", "window_s", "params", "record_every",
-               "reference_seed"}
-    bad = sorted(set(lg) - allowed)
-    if bad:
-        raise InputError(f"invalid {where}: [league] has an unknown key {bad[0]!r} (allowed: {', '.join(sorted(allowed))})")
+    check_keys(lg, ("controllers", "references", "sample_s", "t_end_s", "window_s", "params", "record_every",
+                    "reference_seed"), where, "[league]")
     controllers = tuple(lg.get("controllers", ()))
     if not controllers:
         raise InputError(f"invalid {where}: [league] controllers must name at least one controller")
@@ -181,11 +169,7 @@ def parse_league(text: str, where: str, base_dir: Path) -> LeagueConfig:
         raise InputError(f"invalid {where}: [league] reference_seed = {reference_seed!r}; a whole number >= 0")
 
     ident = dict(data.get("identification", {}))
-    allowed_ident = {"blocks", "sample_s", "duration_s", "encoder_resolution_m", "seed"}
-    bad = sorted(set(ident) - allowed_ident)
-    if bad:
-        raise InputError(f"invalid {where}: [identification] has an unknown key {bad[0]!r} (allowed: "
-                         f"{', '.join(sorted(allowed_ident))})")
+    check_keys(ident, ("blocks", "sample_s", "duration_s", "encoder_resolution_m", "seed"), where, "[identification]")
 
     scenarios = []
     for i, d in enumerate(data.get("scenario", [{"name": "nominal"}])):
@@ -195,10 +179,7 @@ def parse_league(text: str, where: str, base_dir: Path) -> LeagueConfig:
         if kind not in SCENARIO_KINDS:
             raise InputError(f"invalid {w}: kind = {kind!r}; expected one of {', '.join(SCENARIO_KINDS)} (the name "
                              f"is the kind unless kind is given)")
-        keys = _SCENARIO_KEYS[kind] | {"name", "kind", "t_end_s", "window_s"}
-        bad = sorted(set(d) - keys)
-        if bad:
-            raise InputError(f"invalid {w}: unknown key {bad[0]!r} for a {kind} scenario (allowed: {', '.join(sorted(keys))})")
+        check_keys(d, _SCENARIO_KEYS[kind] | {"name", "kind", "t_end_s", "window_s"}, w, what=f"for a {kind} scenario")
         st = _number(w, "t_end_s", d.get("t_end_s", t_end), positive=True)
         sw = _number(w, "window_s", d.get("window_s", window if "t_end_s" not in d else 0.5 * st), positive=True)
         if sw > st:
@@ -227,9 +208,7 @@ def parse_league(text: str, where: str, base_dir: Path) -> LeagueConfig:
     sensings = []
     for i, d in enumerate(data.get("sensing", [{"name": "ideal"}])):
         w = f"{where}: [[sensing]] {i + 1}"
-        bad = sorted(set(d) - _SENSING_KEYS)
-        if bad:
-            raise InputError(f"invalid {w}: unknown key {bad[0]!r} (allowed: {', '.join(sorted(_SENSING_KEYS))})")
+        check_keys(d, _SENSING_KEYS, w)
         seeds = d.get("seeds", [0])
         if not isinstance(seeds, list) or not seeds or not all(isinstance(s, int) and s >= 0 for s in seeds):
             raise InputError(f"invalid {w}: seeds = {seeds!r}; expected a list of whole numbers >= 0")
@@ -237,7 +216,7 @@ def parse_league(text: str, where: str, base_dir: Path) -> LeagueConfig:
         if not isinstance(delay, int) or delay < 0:
             raise InputError(f"invalid {w}: delay_samples = {delay!r}; a whole number >= 0")
         sens = {k: v for k, v in d.items() if k not in ("name", "seeds", "delay_samples")}
-        from .loop import Sensing
+        from ..control.loop import Sensing
 
         Sensing(**sens)  # validates now, naming the field
         sensings.append(SensingCase(str(d.get("name", f"sensing-{i + 1}")), sens, delay, tuple(seeds)))
@@ -247,8 +226,8 @@ def parse_league(text: str, where: str, base_dir: Path) -> LeagueConfig:
 
 
 def nominal_plant(cfg: LeagueConfig):
-    from .io import load_plant
-    from .models import Plant
+    from ..io.files import load_plant
+    from ..models.friction import Plant
 
     return load_plant(cfg.params) if cfg.params else Plant.paper()
 
@@ -256,9 +235,9 @@ def nominal_plant(cfg: LeagueConfig):
 def identify_nominal(cfg: LeagueConfig) -> dict:
     """The identification a user would run on the nominal plant: the identification experiment on
     the rig (the paper's PID, a 10 nm encoder by default), then ``identify``; its parameter dict."""
-    from .identify_rig import identify_from_rig
-    from .loop import Sensing
-    from .rig import experiment, run_rig
+    from ..identify.rig import identify_from_rig
+    from ..control.loop import Sensing
+    from ..experiments.rig import experiment, run_rig
 
     o = cfg.identification
     sample = float(o.get("sample_s", 2e-4))
@@ -271,8 +250,8 @@ def identify_nominal(cfg: LeagueConfig) -> dict:
 
 def scenario_plant(nominal, sc: Scenario):
     """The plant a scenario runs (the nominal one changed as the module docs say)."""
-    from .models import Payload, Plant
-    from .terms import Terms, WithTerms
+    from ..models.friction import Payload, Plant
+    from ..models.terms import Terms, WithTerms
 
     o = sc.options
     if sc.kind == "drift":
@@ -292,7 +271,7 @@ def build_controller(name: str, nominal, identified, sample_s: float, delay_samp
     """A league compensator, tuned by its documented rule (docs/controllers.md): the observers'
     bandwidth from the sample period and the delay, every model and mass from the identification
     ``identified`` (a Plant), the adaptive one with the paper's start or the identified model's."""
-    from .controllers import (DOB, PID, AdaptiveGMS, FriedlandPark, FrictionFeedforward, ModelBased, Oracle,
+    from ..control.controllers import (DOB, PID, AdaptiveGMS, FriedlandPark, FrictionFeedforward, ModelBased, Oracle,
                               dob_cutoff_rule)
 
     w = dob_cutoff_rule(sample_s, delay_samples)
@@ -324,9 +303,9 @@ def run_chunk(cfg_text: str, base_dir: str, identified: dict, rows: Sequence[int
     """The league's runs ``rows`` (indices into :meth:`LeagueConfig.runs`, all of one scenario), as
     one Rust batch. Self-contained (it rebuilds everything from the config's text and the
     identification's dict), so a Dask worker runs it, and the local path runs the same code."""
-    from .io import plant_from_dict
-    from .loop import Actuation, Sensing
-    from .trajectories import named_reference
+    from ..io.files import plant_from_dict
+    from ..control.loop import Actuation, Sensing
+    from ..control.references import named_reference
 
     cfg = parse_league(cfg_text, "league", Path(base_dir))
     nominal = nominal_plant(cfg)
@@ -347,7 +326,7 @@ def run_chunk(cfg_text: str, base_dir: str, identified: dict, rows: Sequence[int
         # the sensing cases compare on one motion
         jobs.append((plant._handle, ctrl._core(plant), named_reference(ref, cfg.reference_seed)._core(sc.t_end_s),
                      sens._core(), act._core()))
-    out = _core.track_batch(jobs, sample=cfg.sample_s, t_end=sc.t_end_s, metrics_from=sc.t_end_s - sc.window_s,
+    out = track_batch(jobs, sample=cfg.sample_s, t_end=sc.t_end_s, metrics_from=sc.t_end_s - sc.window_s,
                             record_every=cfg.record_every, threads=int(threads))
     result = []
     for i, (sc_, ref, se, seed, name), (rms, mx, fin, blew, msg) in zip(rows, chosen, out):
@@ -357,32 +336,29 @@ def run_chunk(cfg_text: str, base_dir: str, identified: dict, rows: Sequence[int
     return result
 
 
-def _chunks(cfg: LeagueConfig, chunk: int) -> List[List[int]]:
-    """Run indices in chunks of at most ``chunk``, each of one scenario (one batch shares t_end)."""
+def _chunks(cfg: LeagueConfig, todo: Sequence[int], chunk: int) -> List[List[int]]:
+    """The runs ``todo`` in chunks of at most ``chunk``, each of one scenario (one batch shares t_end)."""
     out: List[List[int]] = []
     all_runs = cfg.runs()
-    for _, idx in itertools.groupby(range(len(all_runs)), key=lambda i: all_runs[i][0].name):
-        idx = list(idx)
-        out += [idx[k:k + chunk] for k in range(0, len(idx), chunk)]
+    for _, idx in itertools.groupby(todo, key=lambda i: all_runs[i][0].name):
+        out += plain_chunks(list(idx), chunk)
     return out
 
 
 def run_league(config_path, out_dir, *, workers: int = 0, chunk: int = 12, client=None,
                progress: Optional[Callable[[int, int], None]] = None) -> Path:
-    """Run a league into ``out_dir``; return the path of ``results.csv``.
-
-    ``workers``: threads of each local batch (0: one per core). ``client``: a ``dask.distributed``
-    client; each chunk is then one task. ``progress(done, total)`` is called as chunks finish.
-    """
+    """Run (or resume) a league into ``out_dir``; return the path of ``results.csv`` (the study engine,
+    :func:`.engine.run_study`: ``workers``, ``chunk``, ``client`` and ``progress`` as there). The
+    nominal plant is identified first, every time (deterministic: its seed is the file's), into
+    ``identified.json``."""
     cfg = load_league(config_path)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    ident_path = out / "identified.json"
     identified = identify_nominal(cfg)
-    ident_path.write_text(json.dumps(identified, indent=2))
+    (out / "identified.json").write_text(json.dumps(identified, indent=2))
     t_ident = time.perf_counter() - t0
-    from .io import plant_from_dict
+    from ..io.files import plant_from_dict
 
     ident = plant_from_dict(identified, "the identification")
     for se in cfg.sensings:  # every compensator built and its sample period checked before anything runs
@@ -391,33 +367,12 @@ def run_league(config_path, out_dir, *, workers: int = 0, chunk: int = 12, clien
             if hasattr(ctrl, "check_sample"):
                 ctrl.check_sample(cfg.sample_s)
     base_dir = str(Path(config_path).resolve().parent)
-    chunks = _chunks(cfg, chunk)
-    total = len(cfg.runs())
-    rows: List[dict] = []
-
-    def got(rs):
-        rows.extend(rs)
-        if progress is not None:
-            progress(len(rows), total)
-
-    if client is None:
-        for ch in chunks:
-            got(run_chunk(cfg.text, base_dir, identified, ch, workers))
-    else:
-        from distributed import as_completed
-
-        futures = [client.submit(run_chunk, cfg.text, base_dir, identified, ch, 1, pure=False) for ch in chunks]
-        for fut in as_completed(futures):
-            got(fut.result())
-    rows.sort(key=lambda r: r["run"])
-    seconds = time.perf_counter() - t0
-    results = out / "results.csv"
-    with results.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=COLUMNS)
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in r.items()})
-    _report(cfg, rows, out, seconds, t_ident, identified)
+    study = Study(kind="league", text=cfg.text, config=Path(config_path), columns=COLUMNS, total=len(cfg.runs()),
+                  chunks=lambda todo, n: _chunks(cfg, todo, n),
+                  run=lambda rows, threads: run_chunk(cfg.text, base_dir, identified, rows, threads),
+                  task=(run_chunk, (cfg.text, base_dir, identified)))
+    results, rows, seconds, _ = run_study(study, out, workers=workers, chunk=chunk, client=client, progress=progress)
+    _report(cfg, rows, out, time.perf_counter() - t0, t_ident, identified)
     return results
 
 
@@ -437,7 +392,7 @@ def summary(cfg: LeagueConfig, rows: List[dict]) -> Dict[Tuple[str, str, str], D
 
 
 def _describe(identified: dict) -> str:
-    from .io import plant_from_dict
+    from ..io.files import plant_from_dict
 
     p = plant_from_dict(identified, "the identification")
     f = p.friction

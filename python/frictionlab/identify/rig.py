@@ -37,9 +37,13 @@ from typing import Dict, Literal, Tuple
 
 import numpy as np
 
-from ._errors import InputError
-from .identify import (IdentificationResult, _fd_jacobian, _heldout_error, _initial_guess, _search, _simulate_batch,
-                       _Space)
+from .._errors import InputError
+from .engine import fd_jacobian, least_squares_fit, run_models, search
+from .metrics import rms as rms_of
+from .motion import heldout_error
+from .record import check_columns
+from .result import Fit, IdentificationResult
+from .spaces import GmsSpace, initial_guess
 
 __all__ = ["identify_from_rig", "RigIdentification", "read_rig_csv", "parameter_names"]
 
@@ -51,36 +55,18 @@ MASS_INTERVAL_LIMIT = 0.5
 
 def read_rig_csv(path) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     """DATA.csv with the header ``t,x,u`` (s, m, N)."""
-    from .io import read_csv_columns
+    from ..io.table import read_csv_columns
 
     c = read_csv_columns(path, ["t", "x", "u"])
-    _validate_rig(c["t"], c["x"], c["u"], str(path))
+    validate_rig(c["t"], c["x"], c["u"], str(path))
     return c["t"], c["x"], c["u"]
 
 
-def _validate_rig(t, x, u, where="data"):
-    if not (t.ndim == x.ndim == u.ndim == 1 and len(t) == len(x) == len(u)):
-        raise InputError(f"invalid {where}: t, x and u must be 1-D and equally long")
-    if len(t) < MIN_SAMPLES:
-        raise InputError(f"invalid {where}: {len(t)} samples; at least {MIN_SAMPLES} are needed to identify a mass "
-                         f"and a friction model from t,x,u")
-    for n, a in (("t", t), ("x", x), ("u", u)):
-        bad = np.flatnonzero(~np.isfinite(a))
-        if bad.size:
-            raise InputError(f"invalid {where}: {n}[{bad[0]}] = {a[bad[0]]} is not a finite number")
-    dt = np.diff(t)
-    bad = np.flatnonzero(dt <= 0)
-    if bad.size:
-        raise InputError(f"invalid {where}: t[{bad[0] + 1}] = {t[bad[0] + 1]} does not exceed t[{bad[0]}] = {t[bad[0]]}")
-    h = float(np.median(dt))
-    off = np.flatnonzero(np.abs(dt - h) > 1e-6 * h)
-    if off.size:
-        i = off[0]
-        raise InputError(f"invalid {where}: t is not uniformly sampled (t[{i + 1}] - t[{i}] = {dt[i]:.6g} s, the median "
-                         f"step is {h:.6g} s); identification from t,x,u differentiates x twice and needs a uniform grid")
-    for n, a in (("x", x), ("u", u)):
-        if np.ptp(a) <= 0:
-            raise InputError(f"invalid {where}: column {n} is constant ({a[0]:g}); nothing to identify")
+def validate_rig(t, x, u, where="data"):
+    """The checks of a ``t,x,u`` record (:func:`frictionlab.identify.record.check_columns`): at least
+    :data:`MIN_SAMPLES`, finite, uniformly sampled (x is differentiated twice on the grid), x and u not
+    constant."""
+    check_columns(where, min_samples=MIN_SAMPLES, uniform=True, t=t, x=x, u=u)
 
 
 def parameter_names(blocks: int):
@@ -89,7 +75,7 @@ def parameter_names(blocks: int):
             + ["C", "F_C", "F_S", "V_S", "sigma_S", "mass_kg"])
 
 
-def _physical(space: _Space, p, m) -> np.ndarray:
+def _physical(space: GmsSpace, p, m) -> np.ndarray:
     g = space.model(p)
     s = g.stribeck
     return np.concatenate([g.stiffness_n_per_m, g.alpha, [g.c_n_per_s, s.coulomb_n, s.static_n,
@@ -97,7 +83,7 @@ def _physical(space: _Space, p, m) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class RigIdentification:
+class RigIdentification(Fit):
     """A friction model and a mass identified from ``t,x,u``, with 95% intervals.
 
     ``intervals`` maps each of :func:`parameter_names` to ``(low, high)``; ``pinned`` to whether its
@@ -116,7 +102,7 @@ class RigIdentification:
         return self.identification.model
 
     def plant(self):
-        from .models import Plant
+        from ..models.friction import Plant
 
         return Plant(mass_kg=self.mass_kg, friction=self.model)
 
@@ -125,14 +111,6 @@ class RigIdentification:
         d.update(model="gms", data="t,x,u", mass_kg=self.mass_kg, mass_interval_kg=list(self.intervals["mass_kg"]),
                  intervals={k: list(v) for k, v in self.intervals.items()})
         return d
-
-    def save(self, path):
-        import json
-        from pathlib import Path
-
-        path = Path(path)
-        path.write_text(json.dumps(self.to_dict(), indent=2))
-        return path
 
 
 def gaussian_pair(sigma_s: float, sample_s: float):
@@ -175,10 +153,10 @@ def _smooth_derivatives(t, x, u, smooth_s):
     return xs, filt.second_derivative(x), filt.smooth(u_mid), filt
 
 
-def _simulate(space: _Space, P, t, x, filt):
+def _simulate(space: GmsSpace, P, t, x, filt):
     """The friction of each candidate driven by x (None where a candidate is not a valid model),
     filtered as u is and cut to the interior where the filter fits."""
-    return [None if F is None else filt.smooth(F)[filt.inside] for F in _simulate_batch(space, P, t, x)]
+    return [None if F is None else filt.smooth(F)[filt.inside] for F in run_models(space.model, P, t, x)]
 
 
 def _profiled(F, a, us, aa):
@@ -225,7 +203,7 @@ def identify_from_rig(t, x, u, *, blocks: int = 4, method: Literal["lsq", "pso",
     """
     t0 = time.perf_counter()
     t, x, u = (np.ascontiguousarray(v, dtype=float) for v in (t, x, u))
-    _validate_rig(t, x, u)
+    validate_rig(t, x, u)
     if int(blocks) < 1:
         raise InputError(f"invalid blocks = {blocks}: must be >= 1")
     if method not in ("lsq", "pso", "nelder-mead"):
@@ -243,19 +221,19 @@ def identify_from_rig(t, x, u, *, blocks: int = 4, method: Literal["lsq", "pso",
     m0 = float(np.linalg.lstsq(A, us, rcond=None)[0][0])
     m0 = m0 if m0 > 0 else float(np.ptp(us) / max(np.ptp(a), 1e-12))
     f0 = us_full - m0 * a_full
-    space = _Space(int(blocks), t, xs, f0)
+    space = GmsSpace(int(blocks), t, xs, f0)
 
     def cost(P):
         out = np.full(len(P), np.inf)
         for i, F in enumerate(_simulate(space, P, t, xs, filt)):
             if F is not None:
                 m, r = _profiled(F, a, us, aa)
-                e = float(np.sqrt(np.mean(r ** 2)))
+                e = rms_of(r)
                 out[i] = e if (m > 0 and math.isfinite(e)) else np.inf
         return out
 
-    guess = _initial_guess(space, t, xs, f0)
-    _, _, evals, found = _search(space, cost, guess, method="pso" if method == "lsq" else method, seed=seed,
+    guess = initial_guess(space, t, xs, f0)
+    _, _, evals, found = search(space.lo, space.hi, cost, guess, method="pso" if method == "lsq" else method, seed=seed,
                                  swarm=swarm, iterations=iterations,
                                  progress=progress, maxfev=maxfev, starts_from_swarm=starts, with_candidates=True)
     # least squares from the data's guess and from every polished start: the k_i/alpha_i splits make
@@ -267,7 +245,7 @@ def identify_from_rig(t, x, u, *, blocks: int = 4, method: Literal["lsq", "pso",
     intervals, pinned, tau = _intervals(space, best_p, mass, r, t, xs, a, filt)
     model = space.model(best_p)
     # the held-out friction driven by its x as given (no smoothing: 0)
-    h_rms, h_norm = _heldout_error(model, heldout, 0.0) if heldout is not None else (None, None)
+    h_rms, h_norm = heldout_error(model, heldout, 0.0) if heldout is not None else (None, None)
     lo, hi = intervals["mass_kg"]
     if not (hi - lo) <= 2 * MASS_INTERVAL_LIMIT * abs(mass):
         raise InputError(f"invalid data: the motion does not pin the mass down (m = {mass:.4g} kg, 95% interval "
@@ -282,8 +260,8 @@ def identify_from_rig(t, x, u, *, blocks: int = 4, method: Literal["lsq", "pso",
 
 
 def _jacobian(space, p, t, xs, filt):
-    """dF/dp of the filtered friction (:func:`frictionlab.identify._fd_jacobian`)."""
-    return _fd_jacobian(space, p, lambda P: _simulate(space, P, t, xs, filt), len(xs[filt.inside]))
+    """dF/dp of the filtered friction (:func:`frictionlab.identify.engine.fd_jacobian`)."""
+    return fd_jacobian(lambda P: _simulate(space, P, t, xs, filt), p, len(xs[filt.inside]))
 
 
 def _polish(space, p0, t, xs, a, us, aa, filt):
@@ -292,8 +270,6 @@ def _polish(space, p0, t, xs, a, us, aa, filt):
     RMS), the start's own if least squares did not improve on it. The swarm and the simplex find
     the basin; Gauss–Newton steps find its bottom (on the documented chain the residual fell from
     4.8 mN to the true parameters' 1.4 mN)."""
-    from scipy.optimize import least_squares
-
     F0 = _simulate(space, [p0], t, xs, filt)[0]
     m0, _ = _profiled(F0, a, us, aa)
     cache = {}
@@ -305,11 +281,12 @@ def _polish(space, p0, t, xs, a, us, aa, filt):
             cache[key] = _simulate(space, [q], t, xs, filt)[0]
         return cache[key]
 
-    def fun(z):
-        F = friction(z[:-1])
-        if F is None:
-            return np.full(len(a), 1e3)
-        return us - z[-1] * a - F
+    def residual(Z):
+        out = []
+        for z in Z:
+            F = friction(z[:-1])
+            out.append(None if F is None else us - z[-1] * a - F)
+        return out
 
     def jac(z):
         J, _ = _jacobian(space, z[:-1], t, xs, filt)
@@ -318,14 +295,14 @@ def _polish(space, p0, t, xs, a, us, aa, filt):
     lo = np.concatenate([space.lo, [1e-9]])
     hi = np.concatenate([space.hi, [np.inf]])
     z0 = np.clip(np.concatenate([p0, [max(m0, 1e-6)]]), lo, hi)
-    sol = least_squares(fun, z0, jac=jac, bounds=(lo, hi), method="trf", x_scale="jac", max_nfev=60)
+    sol = least_squares_fit(residual, z0, lo, hi, n=len(a), max_nfev=60, jac=jac)
     r0 = us - m0 * a - F0
-    rms0 = float(np.sqrt(np.mean(r0 ** 2)))
+    rms0 = rms_of(r0)
     F = friction(sol.x[:-1])
     if F is None:
         return p0, m0, r0, rms0
     m, r = _profiled(F, a, us, aa)
-    rms = float(np.sqrt(np.mean(r ** 2)))
+    rms = rms_of(r)
     return (sol.x[:-1], m, r, rms) if rms <= rms0 else (p0, m0, r0, rms0)
 
 

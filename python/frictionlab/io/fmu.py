@@ -16,7 +16,7 @@ import zipfile
 from pathlib import Path
 from typing import Literal, Optional, Union
 
-from ._errors import InputError
+from .._errors import InputError
 
 __all__ = ["export_fmu", "fmu_binary", "fmu_config"]
 
@@ -37,9 +37,9 @@ def fmu_binary() -> Path:
         if not Path(given).is_file():
             raise InputError(f"invalid FRICTIONLAB_FMU_BINARY = {given!r}: no such file")
         return Path(given)
-    here = Path(__file__).resolve().parent
-    for candidate in (here / "_fmu" / f"{MODEL_IDENTIFIER}.so",
-                      here.parents[1] / "target" / "release" / f"lib{MODEL_IDENTIFIER}.so"):
+    package = Path(__file__).resolve().parents[1]  # frictionlab/, this file in frictionlab/io/
+    for candidate in (package / "_fmu" / f"{MODEL_IDENTIFIER}.so",
+                      package.parents[1] / "target" / "release" / f"lib{MODEL_IDENTIFIER}.so"):
         if candidate.is_file():
             return candidate
     raise InputError("this installation has no FMU binary: frictionlab/_fmu/frictionlab_fmu.so is missing (a wheel "
@@ -53,8 +53,8 @@ def _number(v: float) -> str:
 def fmu_config(plant, kind: str = "plant", step_s: float = 1e-4) -> str:
     """The configuration the FMU carries (``resources/frictionlab.cfg``) for ``plant`` (a
     :class:`~frictionlab.Plant`; ``kind="friction"`` exports its friction element alone)."""
-    from .models import ExponentialStribeck, Plant
-    from .terms import WithTerms
+    from ..models.friction import ExponentialStribeck, Plant
+    from ..models.terms import WithTerms
 
     if kind not in KINDS:
         raise InputError(f"invalid kind = {kind!r}: expected plant or friction")
@@ -126,8 +126,8 @@ def export_fmu(plant=None, *, kind: Literal["plant", "friction"] = "plant", out:
     velocity ``v`` [m/s] held over a step, outputs ``friction``, the displacement ``x`` and the states.
     Every model parameter is a parameter of the FMU (fixed variability), its start value the plant's.
     """
-    from .io import load_plant
-    from .models import Plant
+    from .files import load_plant
+    from ..models.friction import Plant
 
     if plant is not None and params is not None:
         raise InputError("give either a plant or a parameter file, not both")

@@ -9,8 +9,8 @@ from typing import Literal, Optional
 
 import numpy as np
 
-from . import _core
-from ._errors import InputError
+from .._core import Actuation as CoreActuation, Sensing as CoreSensing
+from .._errors import InputError
 
 __all__ = ["Sensing", "Actuation", "sampled_loop_poles"]
 
@@ -36,8 +36,8 @@ class Sensing:
     def __post_init__(self):
         self._core()
 
-    def _core(self) -> "_core.Sensing":
-        return _core.Sensing(encoder_resolution_m=float(self.encoder_resolution_m),
+    def _core(self) -> "CoreSensing":
+        return CoreSensing(encoder_resolution_m=float(self.encoder_resolution_m),
                              position_noise_m=float(self.position_noise_m), velocity=str(self.velocity),
                              velocity_cutoff_hz=float(self.velocity_cutoff_hz), seed=int(self.seed))
 
@@ -62,8 +62,8 @@ class Actuation:
             raise InputError(f"invalid delay_samples = {d!r}: must be >= 0")
         self._core()
 
-    def _core(self) -> "_core.Actuation":
-        return _core.Actuation(delay_samples=int(self.delay_samples),
+    def _core(self) -> "CoreActuation":
+        return CoreActuation(delay_samples=int(self.delay_samples),
                                u_max_n=float("inf") if self.u_max_n is None else float(self.u_max_n),
                                force_resolution_n=float(self.force_resolution_n))
 
