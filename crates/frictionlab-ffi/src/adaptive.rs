@@ -170,7 +170,7 @@ pub unsafe extern "C" fn fl_adaptive_gms_init(
     design: *const FlAdaptiveGmsDesign,
     sample_s: f64,
 ) -> c_int {
-    init_with(mem, len, sample_s, || {
+    init_with::<F64, _>(mem, len, sample_s, || {
         AdaptiveGms::new(design_params(design)?).map_err(|_| FlStatus::InvalidParameter)
     })
 }
@@ -178,7 +178,7 @@ pub unsafe extern "C" fn fl_adaptive_gms_init(
 /// The compensator of `fl.AdaptiveGMS.paper()`: Table I's initial estimates, the documented gains.
 #[no_mangle]
 pub unsafe extern "C" fn fl_adaptive_gms_init_paper(mem: *mut c_void, len: usize, sample_s: f64) -> c_int {
-    init_with(mem, len, sample_s, || {
+    init_with::<F64, _>(mem, len, sample_s, || {
         AdaptiveGms::new(AdaptiveGmsParams::paper()).map_err(|_| FlStatus::InvalidParameter)
     })
 }
@@ -186,7 +186,7 @@ pub unsafe extern "C" fn fl_adaptive_gms_init_paper(mem: *mut c_void, len: usize
 /// One sample: the force in newtons. On an error the last finite force, with the status in `fl_last_status`.
 #[no_mangle]
 pub unsafe extern "C" fn fl_adaptive_gms_step(mem: *mut c_void, m: *const FlMeasurement, r: *const FlSetpoint) -> f64 {
-    step_value::<AdaptiveGms>(mem, m, r)
+    step_value::<F64, AdaptiveGms>(mem, m, r)
 }
 
 /// One sample, the force into `*u_out` (the last finite one on an error), the status returned.
@@ -197,7 +197,7 @@ pub unsafe extern "C" fn fl_adaptive_gms_step_checked(
     r: *const FlSetpoint,
     u_out: *mut f64,
 ) -> c_int {
-    step_checked::<AdaptiveGms>(mem, m, r, u_out, false)
+    step_checked::<F64, AdaptiveGms>(mem, m, r, u_out, false)
 }
 
 /// The force first, the learning later, for a drive that writes its output before the rest of the
@@ -215,7 +215,7 @@ pub unsafe extern "C" fn fl_adaptive_gms_step_deferred_checked(
     r: *const FlSetpoint,
     u_out: *mut f64,
 ) -> c_int {
-    step_checked::<AdaptiveGms>(mem, m, r, u_out, true)
+    step_checked::<F64, AdaptiveGms>(mem, m, r, u_out, true)
 }
 
 /// Applies the learning `fl_adaptive_gms_step_deferred_checked` left pending (nothing if none is)
@@ -232,7 +232,7 @@ pub unsafe extern "C" fn fl_adaptive_gms_estimates(mem: *mut c_void, out: *mut F
         if out.is_null() {
             return FlStatus::NullPointer as c_int;
         }
-        let inst = match instance::<AdaptiveGms>(mem) {
+        let inst = match instance::<F64, AdaptiveGms>(mem) {
             Ok(i) => i,
             Err(e) => return e as c_int,
         };
@@ -270,7 +270,7 @@ pub unsafe extern "C" fn fl_adaptive_gms_f32_init(
     design: *const FlAdaptiveGmsDesign,
     sample_s: f64,
 ) -> c_int {
-    init_with(mem, len, sample_s, || {
+    init_with::<F64, _>(mem, len, sample_s, || {
         AdaptiveGmsF32::new(design_params(design)?).map_err(|_| FlStatus::InvalidParameter)
     })
 }
@@ -283,7 +283,7 @@ pub unsafe extern "C" fn fl_adaptive_gms_f32_step_checked(
     r: *const FlSetpoint,
     u_out: *mut f64,
 ) -> c_int {
-    step_checked::<AdaptiveGmsF32>(mem, m, r, u_out, false)
+    step_checked::<F64, AdaptiveGmsF32>(mem, m, r, u_out, false)
 }
 
 /// `fl_adaptive_gms_step_deferred_checked` in single precision.
@@ -294,7 +294,7 @@ pub unsafe extern "C" fn fl_adaptive_gms_f32_step_deferred_checked(
     r: *const FlSetpoint,
     u_out: *mut f64,
 ) -> c_int {
-    step_checked::<AdaptiveGmsF32>(mem, m, r, u_out, true)
+    step_checked::<F64, AdaptiveGmsF32>(mem, m, r, u_out, true)
 }
 
 /// `fl_adaptive_gms_finish` in single precision.
@@ -310,7 +310,7 @@ pub unsafe extern "C" fn fl_adaptive_gms_f32_step(
     m: *const FlMeasurement,
     r: *const FlSetpoint,
 ) -> f64 {
-    step_value::<AdaptiveGmsF32>(mem, m, r)
+    step_value::<F64, AdaptiveGmsF32>(mem, m, r)
 }
 
 /// The gains of a design from C: null and invalid designs told apart.

@@ -32,7 +32,7 @@ pub unsafe extern "C" fn fl_dob_init(
     order: c_int,
     sample_s: f64,
 ) -> c_int {
-    init_with(mem, len, sample_s, || {
+    init_with::<F64, _>(mem, len, sample_s, || {
         if !(cutoff_rad_per_s * sample_s < core::f64::consts::PI) || !(1..=2).contains(&order) {
             return Err(FlStatus::InvalidParameter);
         }
@@ -44,7 +44,7 @@ pub unsafe extern "C" fn fl_dob_init(
 /// status in `fl_last_status`.
 #[no_mangle]
 pub unsafe extern "C" fn fl_dob_step(mem: *mut c_void, m: *const FlMeasurement, r: *const FlSetpoint) -> f64 {
-    step_value::<Dob>(mem, m, r)
+    step_value::<F64, Dob>(mem, m, r)
 }
 
 /// One sample, the force into `*u_out` (the last finite one on an error), the status returned.
@@ -55,7 +55,7 @@ pub unsafe extern "C" fn fl_dob_step_checked(
     r: *const FlSetpoint,
     u_out: *mut f64,
 ) -> c_int {
-    step_checked::<Dob>(mem, m, r, u_out, false)
+    step_checked::<F64, Dob>(mem, m, r, u_out, false)
 }
 
 // --------------------------------------------------------------------------- feed-forward
@@ -87,7 +87,7 @@ pub unsafe extern "C" fn fl_feedforward_init(
     band_m_per_s: f64,
     sample_s: f64,
 ) -> c_int {
-    init_with(mem, len, sample_s, || {
+    init_with::<F64, _>(mem, len, sample_s, || {
         let curve = ExponentialStribeck::new(coulomb_n, static_n, stribeck_velocity_m_per_s, shape)
             .map_err(|_| FlStatus::InvalidParameter)?;
         FrictionFeedforward::new(kp, kd, mass_kg, curve, viscous_n_s_per_m, band_m_per_s)
@@ -99,7 +99,7 @@ pub unsafe extern "C" fn fl_feedforward_init(
 /// status in `fl_last_status`.
 #[no_mangle]
 pub unsafe extern "C" fn fl_feedforward_step(mem: *mut c_void, m: *const FlMeasurement, r: *const FlSetpoint) -> f64 {
-    step_value::<Feedforward>(mem, m, r)
+    step_value::<F64, Feedforward>(mem, m, r)
 }
 
 /// One sample, the force into `*u_out` (the last finite one on an error), the status returned.
@@ -110,5 +110,5 @@ pub unsafe extern "C" fn fl_feedforward_step_checked(
     r: *const FlSetpoint,
     u_out: *mut f64,
 ) -> c_int {
-    step_checked::<Feedforward>(mem, m, r, u_out, false)
+    step_checked::<F64, Feedforward>(mem, m, r, u_out, false)
 }

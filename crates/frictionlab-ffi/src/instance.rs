@@ -1,6 +1,6 @@
 //! What every controller's C entry points share: the status codes, the measurement and setpoint
-//! types, the generic instance in caller memory (its header, its checks, its init and step), and
-//! the panic guard.
+//! types, the generic instance in caller memory (its header, its checks, its init and step, one
+//! for both precisions: [`Precision`], [`Abi`]), and the panic guard.
 #![allow(clippy::missing_safety_doc)]
 
 pub(crate) use core::ffi::{c_char, c_int, c_void};
@@ -53,27 +53,143 @@ pub struct FlSetpoint {
     pub a_m_per_s2: f64,
 }
 
-/// Every field before the controller: the same for every kind, so a status reads from any instance.
+/// What the drive measures at sample `sample` (its time `sample · T_s`), in single precision.
 #[repr(C)]
-pub(crate) struct Header {
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlMeasurementF32 {
+    pub sample: u32,
+    pub x_m: f32,
+    pub v_m_per_s: f32,
+}
+
+/// The desired motion at a sample, in single precision.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlSetpointF32 {
+    pub x_m: f32,
+    pub v_m_per_s: f32,
+    pub a_m_per_s2: f32,
+}
+
+/// A precision the C ABI offers a controller in: its real type and its measurement and setpoint
+/// structs. [`F64`] (`fl_X_*`) and [`F32`] (`fl_X_sp_*`, for an FPU without double precision): one
+/// instance layout, one init and one step for both ([`Inst`]).
+pub(crate) trait Precision {
+    type Real: Copy + PartialOrd;
+    type Meas;
+    type Sp;
+    const ZERO: Self::Real;
+    fn is_finite(x: Self::Real) -> bool;
+}
+
+/// Double precision: `double` in and out, the time in seconds.
+pub(crate) struct F64;
+/// Single precision: `float` in and out, the time a sample counter (`crate::single`).
+pub(crate) struct F32;
+
+impl Precision for F64 {
+    type Real = f64;
+    type Meas = FlMeasurement;
+    type Sp = FlSetpoint;
+    const ZERO: f64 = 0.0;
+    #[inline(always)]
+    fn is_finite(x: f64) -> bool {
+        x.is_finite()
+    }
+}
+
+impl Precision for F32 {
+    type Real = f32;
+    type Meas = FlMeasurementF32;
+    type Sp = FlSetpointF32;
+    const ZERO: f32 = 0.0;
+    #[inline(always)]
+    fn is_finite(x: f32) -> bool {
+        x.is_finite()
+    }
+}
+
+/// What one sample did: the inputs were not finite (the state untouched), or the force and whether
+/// the output and the state stayed finite.
+pub(crate) enum Advanced<R> {
+    NonFiniteInput,
+    Force(R, bool),
+}
+
+/// A controller as the C ABI runs it in precision `P`: the tag its instances carry (what tells an
+/// initialised instance of this kind from other memory), its state, and one sample.
+pub(crate) trait Abi<P: Precision> {
+    const TAG: u64;
+    type State;
+    fn start(&self) -> Self::State;
+    /// One sample (`deferred`: the learning left pending, where the controller has a finish step).
+    fn advance(&self, state: &mut Self::State, m: &P::Meas, r: &P::Sp, dt: P::Real, deferred: bool)
+        -> Advanced<P::Real>;
+}
+
+/// Every field before the controller: the same for every kind and precision up to the status, so a
+/// status reads from any instance (`fl_last_status`).
+#[repr(C)]
+pub(crate) struct Header<R> {
     pub(crate) magic: u64,
     pub(crate) status: c_int,
     pub(crate) faulted: c_int,
-    pub(crate) sample_s: f64,
-    pub(crate) last_u: f64,
+    pub(crate) sample_s: R,
+    pub(crate) last_u: R,
 }
 
+/// An instance in the caller's memory: the header, the controller, its state.
 #[repr(C, align(16))]
-pub(crate) struct Instance<C: Controller> {
-    pub(crate) head: Header,
+pub(crate) struct Inst<P: Precision, C: Abi<P>> {
+    pub(crate) head: Header<P::Real>,
     pub(crate) ctrl: C,
     pub(crate) state: C::State,
 }
 
-/// A controller the C ABI offers, with the tag its instances carry (what tells an initialised
-/// instance of this kind from other memory).
+/// A double-precision instance.
+pub(crate) type Instance<C> = Inst<F64, C>;
+
+/// A controller the C ABI offers in double precision, with its instances' tag.
 pub(crate) trait Kind: Controller {
     const MAGIC: u64;
+}
+
+impl<C: Kind> Abi<F64> for C {
+    const TAG: u64 = C::MAGIC;
+    type State = C::State;
+    fn start(&self) -> C::State {
+        self.initial_state()
+    }
+    #[inline(always)]
+    fn advance(&self, state: &mut C::State, m: &FlMeasurement, r: &FlSetpoint, dt: f64, deferred: bool)
+        -> Advanced<f64> {
+        if !(m.t_s.is_finite()
+            && m.x_m.is_finite()
+            && m.v_m_per_s.is_finite()
+            && r.x_m.is_finite()
+            && r.v_m_per_s.is_finite()
+            && r.a_m_per_s2.is_finite())
+        {
+            return Advanced::NonFiniteInput;
+        }
+        let meas = Measurement {
+            t_s: m.t_s,
+            x_m: m.x_m,
+            v_m_per_s: m.v_m_per_s,
+        };
+        let sp = Setpoint {
+            x_m: r.x_m,
+            v_m_per_s: r.v_m_per_s,
+            a_m_per_s2: r.a_m_per_s2,
+        };
+        let mut terms = [0.0; 8];
+        let u = if deferred {
+            self.step_deferred(state, &meas, &sp, dt, &mut terms)
+        } else {
+            self.step(state, &meas, &sp, dt, &mut terms)
+        };
+        Advanced::Force(u, u.is_finite() && self.state_is_finite(state))
+    }
 }
 
 impl Kind for Pid {
@@ -120,79 +236,83 @@ pub(crate) fn guard<T>(fallback: T, f: impl FnOnce() -> T) -> T {
 
 /// `fl_X_init*`: the controller `build` makes (or why it cannot), then the memory and the sample
 /// period checked and the instance written; behind the panic guard.
-pub(crate) unsafe fn init_with<C: Kind>(
+pub(crate) unsafe fn init_with<P: Precision, C: Abi<P>>(
     mem: *mut c_void,
     len: usize,
-    sample_s: f64,
+    sample_s: P::Real,
     build: impl FnOnce() -> Result<C, FlStatus>,
 ) -> c_int {
     guard(FlStatus::Internal as c_int, || match build() {
-        Ok(c) => init(mem, len, sample_s, c) as c_int,
+        Ok(c) => init::<P, C>(mem, len, sample_s, c) as c_int,
         Err(e) => e as c_int,
     })
 }
 
-pub(crate) unsafe fn init<C: Kind>(mem: *mut c_void, len: usize, sample_s: f64, ctrl: C) -> FlStatus {
+pub(crate) unsafe fn init<P: Precision, C: Abi<P>>(mem: *mut c_void, len: usize, sample_s: P::Real, ctrl: C) -> FlStatus {
     if mem.is_null() {
         return FlStatus::NullPointer;
     }
-    if len < size_of::<Instance<C>>() {
+    if len < size_of::<Inst<P, C>>() {
         return FlStatus::MemoryTooSmall;
     }
-    if (mem as usize) % align_of::<Instance<C>>() != 0 {
+    if (mem as usize) % align_of::<Inst<P, C>>() != 0 {
         return FlStatus::Misaligned;
     }
-    if !(sample_s > 0.0 && sample_s.is_finite()) {
+    if !(sample_s > P::ZERO && P::is_finite(sample_s)) {
         return FlStatus::InvalidParameter;
     }
-    let state = ctrl.initial_state();
-    let inst = Instance {
+    let state = ctrl.start();
+    let inst = Inst::<P, C> {
         head: Header {
-            magic: C::MAGIC,
+            magic: C::TAG,
             status: FlStatus::Ok as c_int,
             faulted: 0,
             sample_s,
-            last_u: 0.0,
+            last_u: P::ZERO,
         },
         ctrl,
         state,
     };
-    core::ptr::write(mem as *mut Instance<C>, inst);
+    core::ptr::write(mem as *mut Inst<P, C>, inst);
     FlStatus::Ok
 }
 
-pub(crate) unsafe fn instance<'a, C: Kind>(mem: *mut c_void) -> Result<&'a mut Instance<C>, FlStatus> {
+#[inline(always)]
+pub(crate) unsafe fn instance<'a, P: Precision, C: Abi<P>>(mem: *mut c_void) -> Result<&'a mut Inst<P, C>, FlStatus> {
     if mem.is_null() {
         return Err(FlStatus::NullPointer);
     }
-    if (mem as usize) % align_of::<Instance<C>>() != 0 {
+    if (mem as usize) % align_of::<Inst<P, C>>() != 0 {
         return Err(FlStatus::Misaligned);
     }
-    let inst = &mut *(mem as *mut Instance<C>);
-    if inst.head.magic != C::MAGIC {
+    let inst = &mut *(mem as *mut Inst<P, C>);
+    if inst.head.magic != C::TAG {
         return Err(FlStatus::NotInitialised);
     }
     Ok(inst)
 }
 
 /// `fl_X_step_checked` (`deferred`: `fl_X_step_deferred_checked`, the controller's learning left
-/// pending): one sample behind the panic guard, the status returned.
-pub(crate) unsafe fn step_checked<C: Kind>(
+/// pending): one sample behind the panic guard, the status returned. Inlined, with all it calls,
+/// into each entry point: a drive calls one function, not a chain (the compiler's own choice varied
+/// with the law's size, by twenty instructions a step on a Cortex-M4F).
+#[inline(always)]
+pub(crate) unsafe fn step_checked<P: Precision, C: Abi<P>>(
     mem: *mut c_void,
-    m: *const FlMeasurement,
-    r: *const FlSetpoint,
-    u_out: *mut f64,
+    m: *const P::Meas,
+    r: *const P::Sp,
+    u_out: *mut P::Real,
     deferred: bool,
 ) -> c_int {
     guard(FlStatus::Internal as c_int, || {
-        step::<C>(mem, m, r, u_out, deferred) as c_int
+        step::<P, C>(mem, m, r, u_out, deferred) as c_int
     })
 }
 
 /// `fl_X_finish`: the pending learning applied, the estimates checked, the status returned.
 pub(crate) unsafe fn finish_checked<C: Kind>(mem: *mut c_void) -> c_int {
     guard(FlStatus::Internal as c_int, || {
-        let inst = match instance::<C>(mem) {
+        let inst = match instance::<F64, C>(mem) {
             Ok(i) => i,
             Err(e) => return e as c_int,
         };
@@ -213,20 +333,22 @@ pub(crate) unsafe fn finish_checked<C: Kind>(mem: *mut c_void) -> c_int {
 }
 
 /// `fl_X_step`: one sample, the force returned (the last finite one on an error).
-pub(crate) unsafe fn step_value<C: Kind>(mem: *mut c_void, m: *const FlMeasurement, r: *const FlSetpoint) -> f64 {
-    let mut u = 0.0;
-    step_checked::<C>(mem, m, r, &mut u, false);
+#[inline(always)]
+pub(crate) unsafe fn step_value<P: Precision, C: Abi<P>>(mem: *mut c_void, m: *const P::Meas, r: *const P::Sp) -> P::Real {
+    let mut u = P::ZERO;
+    step_checked::<P, C>(mem, m, r, &mut u, false);
     u
 }
 
-pub(crate) unsafe fn step<C: Kind>(
+#[inline(always)]
+pub(crate) unsafe fn step<P: Precision, C: Abi<P>>(
     mem: *mut c_void,
-    m: *const FlMeasurement,
-    r: *const FlSetpoint,
-    u_out: *mut f64,
+    m: *const P::Meas,
+    r: *const P::Sp,
+    u_out: *mut P::Real,
     deferred: bool,
 ) -> FlStatus {
-    let inst = match instance::<C>(mem) {
+    let inst = match instance::<P, C>(mem) {
         Ok(i) => i,
         Err(e) => return e,
     };
@@ -235,37 +357,13 @@ pub(crate) unsafe fn step<C: Kind>(
     } else if inst.head.faulted != 0 {
         FlStatus::Faulted
     } else {
-        let (m, r) = (&*m, &*r);
-        if !(m.t_s.is_finite()
-            && m.x_m.is_finite()
-            && m.v_m_per_s.is_finite()
-            && r.x_m.is_finite()
-            && r.v_m_per_s.is_finite()
-            && r.a_m_per_s2.is_finite())
-        {
-            FlStatus::NonFiniteInput
-        } else {
-            let meas = Measurement {
-                t_s: m.t_s,
-                x_m: m.x_m,
-                v_m_per_s: m.v_m_per_s,
-            };
-            let sp = Setpoint {
-                x_m: r.x_m,
-                v_m_per_s: r.v_m_per_s,
-                a_m_per_s2: r.a_m_per_s2,
-            };
-            let mut terms = [0.0; 8];
-            let (c, dt) = (&inst.ctrl, inst.head.sample_s);
-            let u = if deferred {
-                c.step_deferred(&mut inst.state, &meas, &sp, dt, &mut terms)
-            } else {
-                c.step(&mut inst.state, &meas, &sp, dt, &mut terms)
-            };
-            if u.is_finite() && inst.ctrl.state_is_finite(&inst.state) {
+        match inst.ctrl.advance(&mut inst.state, &*m, &*r, inst.head.sample_s, deferred) {
+            Advanced::NonFiniteInput => FlStatus::NonFiniteInput,
+            Advanced::Force(u, true) => {
                 inst.head.last_u = u;
                 FlStatus::Ok
-            } else {
+            }
+            Advanced::Force(_, false) => {
                 inst.head.faulted = 1;
                 FlStatus::Faulted
             }

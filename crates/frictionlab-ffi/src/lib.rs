@@ -33,7 +33,7 @@ pub use adaptive::*;
 pub use baselines::*;
 use frictionlab_core::control::{AdaptiveGms, AdaptiveGmsF32, Pid};
 use frictionlab_core::stribeck::ExponentialStribeck;
-pub use instance::{Blocks, FlMeasurement, FlSetpoint, FlStatus};
+pub use instance::{Blocks, FlMeasurement, FlMeasurementF32, FlSetpoint, FlSetpointF32, FlStatus};
 use instance::{Header, Kind};
 pub use model_based::*;
 pub use pid::*;
@@ -56,7 +56,7 @@ pub unsafe extern "C" fn fl_last_status(mem: *const c_void) -> c_int {
     if (mem as usize) % 16 != 0 {
         return FlStatus::Misaligned as c_int;
     }
-    let head = &*(mem as *const Header);
+    let head = &*(mem as *const Header<f64>);
     let known = [
         Pid::MAGIC,
         AdaptiveGms::MAGIC,

@@ -275,7 +275,7 @@ pub unsafe extern "C" fn fl_model_based_init_model(
     params: *const FlModelBasedModelParams,
     sample_s: f64,
 ) -> c_int {
-    init_with(mem, len, sample_s, || {
+    init_with::<F64, _>(mem, len, sample_s, || {
         let p = params.as_ref().ok_or(FlStatus::NullPointer)?;
         build(&p.model, gains(p.mass_kg, p.kappa, p.ki_n_per_m_s, p.follow)?)
     })
@@ -290,7 +290,7 @@ pub unsafe extern "C" fn fl_model_based_init(
     params: *const FlModelBasedParams,
     sample_s: f64,
 ) -> c_int {
-    init_with(mem, len, sample_s, || {
+    init_with::<F64, _>(mem, len, sample_s, || {
         let p = params.as_ref().ok_or(FlStatus::NullPointer)?;
         let n = p.blocks as usize;
         if n == 0 || n > MAX_BLOCKS {
@@ -351,7 +351,7 @@ pub unsafe extern "C" fn fl_model_parameter(kind: u32, index: u32, out: *mut FlP
 /// One sample: the force in newtons. On an error the last finite force, with the status in `fl_last_status`.
 #[no_mangle]
 pub unsafe extern "C" fn fl_model_based_step(mem: *mut c_void, m: *const FlMeasurement, r: *const FlSetpoint) -> f64 {
-    step_value::<AnyModelBased>(mem, m, r)
+    step_value::<F64, AnyModelBased>(mem, m, r)
 }
 
 /// One sample, the force into `*u_out` (the last finite one on an error), the status returned.
@@ -362,7 +362,7 @@ pub unsafe extern "C" fn fl_model_based_step_checked(
     r: *const FlSetpoint,
     u_out: *mut f64,
 ) -> c_int {
-    step_checked::<AnyModelBased>(mem, m, r, u_out, false)
+    step_checked::<F64, AnyModelBased>(mem, m, r, u_out, false)
 }
 
 impl Kind for AnyModelBased {

@@ -15,7 +15,7 @@ pub extern "C" fn fl_pid_size() -> usize {
 /// measured one), sampled every `sample_s`.
 #[no_mangle]
 pub unsafe extern "C" fn fl_pid_init(mem: *mut c_void, len: usize, kp: f64, ki: f64, kd: f64, sample_s: f64) -> c_int {
-    init_with(mem, len, sample_s, || {
+    init_with::<F64, _>(mem, len, sample_s, || {
         Pid::new(kp, ki, kd, None).map_err(|_| FlStatus::InvalidParameter)
     })
 }
@@ -24,7 +24,7 @@ pub unsafe extern "C" fn fl_pid_init(mem: *mut c_void, len: usize, kp: f64, ki: 
 /// status in `fl_last_status`.
 #[no_mangle]
 pub unsafe extern "C" fn fl_pid_step(mem: *mut c_void, m: *const FlMeasurement, r: *const FlSetpoint) -> f64 {
-    step_value::<Pid>(mem, m, r)
+    step_value::<F64, Pid>(mem, m, r)
 }
 
 /// One sample, the force into `*u_out` (the last finite one on an error), the status returned.
@@ -35,5 +35,5 @@ pub unsafe extern "C" fn fl_pid_step_checked(
     r: *const FlSetpoint,
     u_out: *mut f64,
 ) -> c_int {
-    step_checked::<Pid>(mem, m, r, u_out, false)
+    step_checked::<F64, Pid>(mem, m, r, u_out, false)
 }
