@@ -3,22 +3,22 @@
 The numerics run in a Rust core; this package is the front: validated models, numpy in
 and out, result objects with plots, the command line and the paper's reproduction.
 """
+from . import emps
 from ._errors import InputError, ParameterError, SaturationWarning, SimulationError, StabilityWarning
+from .control import (CONTROLLERS, DEFAULT_SAMPLE_S, DOB, PAPER_ADAPTATION, PID, REFERENCE_T_END, Actuation,
+                      AdaptationStage, AdaptiveGMS, ControllerEntry, FrictionFeedforward, FriedlandPark,
+                      LuGreObserver, ModelBased, Multisine, Oracle, Ramp, RandomSteps, Recorded, Sensing, SpeedSweep,
+                      Step, TrackingResult, Triangle, adapt_first, adapt_in_stages, dob_cutoff_rule, make_controller,
+                      named_reference, sampled_loop_poles, track)
+from .experiments import Replay, replay
+from .identify import (IdentificationResult, InverseFit, Prediction, compare_models, compare_on_record,
+                       fit_exponential_stribeck, fit_polynomial, fit_polynomial_stribeck, identify_gms,
+                       identify_inverse, identify_model, predict_force)
+from .io import export_fmu, fmu
 from .models import (FRICTION_MODELS, GMS, SLIP_LAWS, Dahl, ElastoPlastic, ExponentialStribeck, LuGre, MaxwellSlip,
                      Payload, Plant, PolynomialStribeck, StaticFriction, Terms, WithTerms)
 from .simulate import (DEFAULT_DT_S, ForceProfile, InitialState, MotionResult, SimulationResult, SwitchLog, simulate,
                        simulate_batch, simulate_feedback, simulate_motion)
-from .identify import (IdentificationResult, InverseFit, Prediction, compare_models, compare_on_record,
-                       fit_exponential_stribeck, fit_polynomial, fit_polynomial_stribeck, identify_gms, identify_inverse,
-                       identify_model, predict_force)
-from .control import (CONTROLLERS, DEFAULT_SAMPLE_S, DOB, PAPER_ADAPTATION, PID, REFERENCE_T_END, Actuation,
-                      AdaptationStage, AdaptiveGMS, ControllerEntry, FrictionFeedforward, FriedlandPark, LuGreObserver,
-                      ModelBased, Multisine, Oracle, Ramp, RandomSteps, Recorded, Sensing, SpeedSweep, Step,
-                      TrackingResult, Triangle, adapt_first, adapt_in_stages, dob_cutoff_rule, make_controller,
-                      named_reference, sampled_loop_poles, track)
-from . import emps
-from .experiments import Replay, replay
-from .io import export_fmu, fmu
 
 __version__ = "0.1.0"
 

@@ -3,13 +3,14 @@
 
 ``frictionlab.control`` keeps every name it had as one module (user scripts import from it).
 """
-from .controllers import CONTROLLER_PARAMETERS, Controller
+from .controllers import CONTROLLER_PARAMETERS, Controller  # noqa: F401  (importable, not in __all__)
 from .loop import Actuation, Sensing, sampled_loop_poles
-from .references import Reference
-from .closed_loop import (CONTROLLERS, DEFAULT_SAMPLE_S, DOB, PAPER_ADAPTATION, PID, REFERENCE_T_END, AdaptationStage,
-                    AdaptiveGMS, ControllerEntry, FrictionFeedforward, FriedlandPark, LuGreObserver, ModelBased, Multisine,
-                    Oracle, Ramp, RandomSteps, Recorded, SpeedSweep, Step, TrackingResult, Triangle, adapt_first,
-                    adapt_in_stages, dob_cutoff_rule, make_controller, named_reference, track)
+from .references import Reference  # noqa: F401
+from .closed_loop import (CONTROLLERS, DEFAULT_SAMPLE_S, DOB, PAPER_ADAPTATION, PID, REFERENCE_T_END,
+                          AdaptationStage, AdaptiveGMS, ControllerEntry, FrictionFeedforward, FriedlandPark,
+                          LuGreObserver, ModelBased, Multisine, Oracle, Ramp, RandomSteps, Recorded, SpeedSweep,
+                          Step, TrackingResult, Triangle, adapt_first, adapt_in_stages, dob_cutoff_rule,
+                          make_controller, named_reference, track)
 
 __all__ = ["PID", "DOB", "FrictionFeedforward", "FriedlandPark", "dob_cutoff_rule", "Oracle", "ModelBased",
            "LuGreObserver", "AdaptiveGMS", "Step", "RandomSteps", "Ramp", "Triangle", "Multisine", "SpeedSweep",

@@ -7,24 +7,23 @@ The controllers and references are re-exported here, where they were defined bef
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING, Dict, Optional, Sequence, Tuple
+from typing import Dict, Optional, Sequence, Tuple
 
 import numpy as np
 
+from .._convert import renamed
 from .._core import AdaptiveTruth, InitialState as CoreInitialState, simulate_closed_loop
 from .._core import DEFAULT_SAMPLE_S as CORE_DEFAULT_SAMPLE_S
 from .._errors import InputError, SaturationWarning, SimulationError, StabilityWarning
-from .._convert import renamed
-from .controllers import (CONTROLLERS, DOB, PID, FrictionFeedforward, FriedlandPark, dob_cutoff_rule, AdaptiveGMS, Controller, ControllerEntry, LuGreObserver, ModelBased,
-                          Oracle, make_controller)
-from .loop import Actuation, Sensing, sampled_loop_poles
-from ..models.friction import GMS, ExponentialStribeck, Plant
-from ..simulate.result import TrackingResult
 from ..identify.steady import fit_polynomial
-if TYPE_CHECKING:
-    from ..simulate.open_loop import InitialState
+from ..models.friction import GMS, ExponentialStribeck, Plant
+from ..simulate.open_loop import InitialState
+from ..simulate.result import TrackingResult
+from .controllers import (CONTROLLERS, DOB, PID, FrictionFeedforward, FriedlandPark, dob_cutoff_rule, AdaptiveGMS,
+                          Controller, ControllerEntry, LuGreObserver, ModelBased, Oracle, make_controller)
+from .loop import Actuation, Sensing, sampled_loop_poles
 from .references import (REFERENCE_T_END, Multisine, RandomSteps, Ramp, Recorded, Reference, SpeedSweep, Step,
-                           Triangle, named_reference)
+                         Triangle, named_reference)
 
 __all__ = ["PID", "DOB", "FrictionFeedforward", "FriedlandPark", "dob_cutoff_rule", "Oracle", "ModelBased", "LuGreObserver", "AdaptiveGMS", "Step", "RandomSteps", "Ramp", "Triangle",
            "Multisine", "SpeedSweep", "Recorded", "TrackingResult", "track", "adapt_first", "adapt_in_stages",
@@ -99,7 +98,6 @@ def track(plant: Plant, controller: Controller, reference: Reference, *, t_end_s
         raise TypeError(f"invalid sensing = {sensing!r:.60}: expected a frictionlab.Sensing")
     if actuation is not None and not isinstance(actuation, Actuation):
         raise TypeError(f"invalid actuation = {actuation!r:.60}: expected a frictionlab.Actuation")
-    from ..simulate.open_loop import InitialState
 
     if initial is not None and not isinstance(initial, InitialState):
         raise TypeError(f"invalid initial = {initial!r:.60}: expected a frictionlab.InitialState")

@@ -22,9 +22,14 @@ from typing import Callable, ClassVar, Dict, Literal, Optional, Tuple, Union
 
 import numpy as np
 
-from .._core import AdaptiveGms, Controller as CoreController, LuGreObserver as CoreLuGreObserver, ModelBased as CoreModelBased, Oracle as CoreOracle, adaptive_design_defaults, controller_parameters
+from .._core import (AdaptiveGms, Controller as CoreController, LuGreObserver as CoreLuGreObserver,
+                     ModelBased as CoreModelBased, Oracle as CoreOracle, adaptive_design_defaults,
+                     controller_parameters)
 from .._errors import InputError
-from ..models.friction import FRICTION_MODELS, FrictionModel, LuGre, Parameter, Plant, RegisteredModel, core_values
+from ..identify.steady import fit_polynomial
+from ..io.files import load_plant
+from ..models.friction import (core_values, FRICTION_MODELS, FrictionModel, GMS, LuGre, Parameter, Plant,
+                               RegisteredModel)
 
 __all__ = ["PID", "DOB", "FrictionFeedforward", "FriedlandPark", "dob_cutoff_rule", "Oracle", "ModelBased", "LuGreObserver", "AdaptiveGMS", "Controller", "ControllerEntry",
            "CONTROLLERS", "make_controller"]
@@ -296,7 +301,6 @@ class ModelBased:
     @classmethod
     def from_params(cls, path, **kw) -> "ModelBased":
         """The compensator with the friction and mass of a parameter file (``.toml`` or ``.json``)."""
-        from ..io.files import load_plant
 
         return cls.from_plant(load_plant(path), **kw)
 
@@ -474,8 +478,6 @@ class AdaptiveGMS:
         ``frictionlab identify``: its blocks and stiffnesses, β̂(0) the least-squares polynomial of
         the plant's Stribeck curve on Ω (as Table I's LS column is fitted), m̂(0) its mass (the mass
         range widened to hold it, if it must be). ``kw`` sets the other design fields."""
-        from ..models.friction import GMS
-        from ..identify.steady import fit_polynomial
 
         f = plant.friction
         if not isinstance(f, GMS):

@@ -1,5 +1,8 @@
 """A demonstration run: the paper's plant under a force profile, and a presliding hysteresis loop."""
 from __future__ import annotations
+from ..io.table import write_csv
+from ..models.friction import GMS, Plant
+from ..simulate.open_loop import ForceProfile, simulate, simulate_motion
 
 from pathlib import Path
 from typing import Iterator
@@ -13,9 +16,6 @@ def run_demo(out: Path) -> Iterator[str]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..models.friction import GMS, Plant
-    from ..io.table import write_csv
-    from ..simulate.open_loop import ForceProfile, simulate, simulate_motion
 
     out.mkdir(parents=True, exist_ok=True)
     levels = [1.2, -1.1, 0.9, 1.2, -1.2, 0.3, -0.8, 1.15, -1.05, 0.0]

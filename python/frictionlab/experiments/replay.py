@@ -24,8 +24,13 @@ from typing import Dict, Optional
 import numpy as np
 
 from .._errors import InputError
+from ..control.closed_loop import track
+from ..control.controllers import PID
+from ..control.loop import Actuation, Sensing
+from ..control.references import Recorded
 from ..emps import RIG, EmpsData, diffcent, protocol, relerr
 from ..models.friction import Plant
+from ..simulate.open_loop import InitialState
 
 __all__ = ["Replay", "replay", "rig_controller"]
 
@@ -33,8 +38,6 @@ __all__ = ["Replay", "replay", "rig_controller"]
 def rig_controller(rig: Optional[Dict[str, float]] = None):
     """The benchmark's loop as frictionlab's parts: ``(PID, Sensing, Actuation)`` for the rig's
     constants (:data:`frictionlab.emps.RIG` by default)."""
-    from ..control.controllers import PID
-    from ..control.loop import Actuation, Sensing
 
     r = dict(RIG if rig is None else rig)
     g, kp, kv = r["g_tau_n_per_v"], r["k_p_per_s"], r["k_v_v_s_per_m"]
@@ -65,9 +68,6 @@ def replay(plant: Plant, data: EmpsData, *, rig: Optional[Dict[str, float]] = No
            drop: int = 49, **protocol_options) -> Replay:
     """Simulate ``plant`` in the benchmark's loop following ``data.x_ref`` and score it against
     ``data`` (the module docs)."""
-    from ..control.closed_loop import track
-    from ..simulate.open_loop import InitialState
-    from ..control.references import Recorded
 
     if not isinstance(plant, Plant):
         raise TypeError(f"invalid plant = {plant!r:.60}: expected a frictionlab.Plant")

@@ -24,6 +24,7 @@ from typing import Optional, Tuple
 import numpy as np
 
 from .._errors import InputError
+from ..control.closed_loop import PID, Recorded, track
 
 __all__ = ["EXPERIMENTS", "experiment", "run_rig", "describe"]
 
@@ -112,7 +113,6 @@ def run_rig(plant, t_ref, x_ref, *, controller=None, sample_s: float = 1e-4, sen
     Returns ``(t, x_measured, u_command, result)``: what the rig records, and the whole
     :class:`~frictionlab.TrackingResult` (true motion and friction) for checking.
     """
-    from ..control.closed_loop import PID, Recorded, track
 
     t_ref, x_ref = np.asarray(t_ref, float), np.asarray(x_ref, float)
     ctrl = PID.paper_pid() if controller is None else controller

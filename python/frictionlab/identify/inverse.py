@@ -48,6 +48,7 @@ import numpy as np
 
 from .._core import simulate_motion
 from .._errors import InputError
+from ..io.files import plant_to_dict
 from ..models.friction import MODELS, Plant
 from ..models.terms import Terms, WithTerms
 from .engine import fd_jacobian, least_squares_fit, run_models
@@ -196,7 +197,6 @@ class InverseFit(Fit):
 
     def to_dict(self) -> dict:
         """The parameter file (layout 1) with the fit's figures under ``fit`` (docs/parameters.md)."""
-        from ..io.files import plant_to_dict
 
         d = plant_to_dict(self.plant)
         d["fit"] = {"method": "inverse-dynamics", "model": self.model_name, "terms": list(self.terms),

@@ -21,6 +21,7 @@ import numpy as np
 
 from .._core import simulate_motion
 from .._errors import InputError
+from ..io.table import read_csv_columns
 from .engine import least_squares_fit, rms_costs, run_models, search
 from .metrics import rms
 from .record import check_columns
@@ -33,7 +34,6 @@ __all__ = ["identify_gms", "IdentificationResult", "read_motion_csv", "smooth_di
 
 def read_motion_csv(path) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     """DATA.csv with the header ``t,x,friction`` (s, m, N): strictly increasing t, finite values, motion."""
-    from ..io.table import read_csv_columns
 
     c = read_csv_columns(path, ["t", "x", "friction"])
     t, x, f = c["t"], c["x"], c["friction"]

@@ -38,6 +38,8 @@ from typing import Dict, Literal, Tuple
 import numpy as np
 
 from .._errors import InputError
+from ..io.table import read_csv_columns
+from ..models.friction import Plant
 from .engine import fd_jacobian, least_squares_fit, run_models, search
 from .metrics import rms as rms_of
 from .motion import heldout_error
@@ -55,7 +57,6 @@ MASS_INTERVAL_LIMIT = 0.5
 
 def read_rig_csv(path) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     """DATA.csv with the header ``t,x,u`` (s, m, N)."""
-    from ..io.table import read_csv_columns
 
     c = read_csv_columns(path, ["t", "x", "u"])
     validate_rig(c["t"], c["x"], c["u"], str(path))
@@ -102,7 +103,6 @@ class RigIdentification(Fit):
         return self.identification.model
 
     def plant(self):
-        from ..models.friction import Plant
 
         return Plant(mass_kg=self.mass_kg, friction=self.model)
 

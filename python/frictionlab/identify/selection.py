@@ -23,10 +23,11 @@ import numpy as np
 
 from .._core import simulate_motion
 from .._errors import InputError
+from ..io.files import plant_to_dict
+from ..models.friction import MODELS, Plant
 from .motion import checked_data, fit_record, heldout_error, smooth_displacement, smoothed
 from .result import IdentificationResult
 from .spaces import read_off, search_space
-from ..models.friction import MODELS
 
 __all__ = ["MODEL_NAMES", "identify_model", "compare_models"]
 
@@ -116,8 +117,6 @@ def _write_comparison(out: Path, table, fitted: Dict[str, IdentificationResult],
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..io.files import plant_to_dict
-    from ..models.friction import Plant
 
     out.mkdir(parents=True, exist_ok=True)
     table.drop(columns="fitted").to_csv(out / "models.csv", index=False, float_format="%.6g")

@@ -4,8 +4,8 @@ Above :mod:`frictionlab.models` (it builds models from files) and below everythi
 """
 from . import fmu
 from .files import KNOWN_MODELS, load_plant, plant_from_dict, plant_to_dict, read_force_csv, read_text
-from .table import read_csv_columns, write_csv
 from .fmu import export_fmu, fmu_binary, fmu_config
+from .table import read_csv_columns, write_csv
 
 __all__ = ["read_csv_columns", "write_csv", "read_force_csv", "read_text", "load_plant", "plant_from_dict",
            "plant_to_dict", "KNOWN_MODELS", "fmu", "export_fmu", "fmu_binary", "fmu_config"]

@@ -73,10 +73,11 @@ from typing import Tuple
 
 import numpy as np
 
-from .._errors import InputError
 from .._convert import take
-from .table import read_csv_columns
+from .._errors import InputError
 from ..models.friction import GMS, MODELS, ExponentialStribeck, Payload, Plant
+from ..models.terms import WithTerms
+from .table import read_csv_columns
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -146,7 +147,6 @@ def plant_from_dict(data: dict, where: str = "parameters") -> Plant:
             raise InputError(f"invalid {where}: [plant] has a payload without {missing[0]!r}")
         payload = Payload(time_s=p["payload_time_s"], added_mass_kg=p["payload_added_mass_kg"])
     if "terms" in f:
-        from ..models.terms import WithTerms
 
         friction = WithTerms.from_dict(f, where)
     else:

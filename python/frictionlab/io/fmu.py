@@ -17,6 +17,9 @@ from pathlib import Path
 from typing import Literal, Optional, Union
 
 from .._errors import InputError
+from ..models.friction import ExponentialStribeck, Plant
+from ..models.terms import WithTerms
+from .files import load_plant
 
 __all__ = ["export_fmu", "fmu_binary", "fmu_config"]
 
@@ -53,8 +56,6 @@ def _number(v: float) -> str:
 def fmu_config(plant, kind: str = "plant", step_s: float = 1e-4) -> str:
     """The configuration the FMU carries (``resources/frictionlab.cfg``) for ``plant`` (a
     :class:`~frictionlab.Plant`; ``kind="friction"`` exports its friction element alone)."""
-    from ..models.friction import ExponentialStribeck, Plant
-    from ..models.terms import WithTerms
 
     if kind not in KINDS:
         raise InputError(f"invalid kind = {kind!r}: expected plant or friction")
@@ -126,8 +127,6 @@ def export_fmu(plant=None, *, kind: Literal["plant", "friction"] = "plant", out:
     velocity ``v`` [m/s] held over a step, outputs ``friction``, the displacement ``x`` and the states.
     Every model parameter is a parameter of the FMU (fixed variability), its start value the plant's.
     """
-    from .files import load_plant
-    from ..models.friction import Plant
 
     if plant is not None and params is not None:
         raise InputError("give either a plant or a parameter file, not both")

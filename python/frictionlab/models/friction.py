@@ -22,8 +22,8 @@ from typing import ClassVar, Dict, Literal, Optional, Tuple, Union
 
 import numpy as np
 
-from .._core import Friction, PlantModel, StribeckCurve, curve_parameters, model_parameters
 from .._convert import number, take, vector
+from .._core import Friction, PlantModel, StribeckCurve, curve_parameters, model_parameters
 from .._errors import InputError
 
 __all__ = ["ExponentialStribeck", "PolynomialStribeck", "GMS", "LuGre", "Dahl", "ElastoPlastic", "MaxwellSlip",

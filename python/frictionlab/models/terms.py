@@ -21,8 +21,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field, fields
 from typing import Dict, Tuple
 
-from .._core import terms_parameters
 from .._convert import number, take, vector
+from .._core import terms_parameters
 from .._errors import InputError
 from .friction import MODELS, Parameter, RegisteredModel
 

@@ -28,10 +28,10 @@ from typing import Iterator
 import numpy as np
 
 from .. import emps
+from ..experiments.replay import replay
+from ..identify.compare import DEFAULT_TERMS, dynamic_against_static, train_mask
 from ..identify.inverse import identify_inverse, predict_force
 from ..models.friction import ExponentialStribeck, Plant, StaticFriction
-from ..identify.compare import DEFAULT_TERMS, dynamic_against_static, train_mask
-from ..experiments.replay import replay
 from ..models.terms import Terms, WithTerms
 
 #: The models the reproduction fits (label, model, elements); ``quick`` fits the first two.

@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..models.friction import ExponentialStribeck
 from ..identify.steady import PAPER_FIT_INTERVAL_M_PER_S, fit_polynomial
+from ..models.friction import ExponentialStribeck
 
 ORDERS = list(range(1, 11))
 

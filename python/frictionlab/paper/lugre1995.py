@@ -30,8 +30,8 @@ from typing import Dict, Iterator, Tuple
 
 import numpy as np
 
-from ..models.friction import LuGre, Plant
 from ..io.table import write_csv
+from ..models.friction import LuGre, Plant
 from ..simulate.open_loop import simulate, simulate_feedback, simulate_motion
 
 #: The presliding force profile: (time [s], force [N]) corners, linear between them.

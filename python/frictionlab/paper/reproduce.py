@@ -11,9 +11,9 @@ from typing import Iterator
 import numpy as np
 
 from .. import control as C
-from ..models.friction import Plant
-from ..io.table import write_csv
 from ..identify.steady import PAPER_FIT_INTERVAL_M_PER_S, fit_polynomial
+from ..io.table import write_csv
+from ..models.friction import Plant
 from . import fig3
 from . import figs
 from . import table1

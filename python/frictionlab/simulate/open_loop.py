@@ -6,8 +6,12 @@ from typing import Callable, Optional, Sequence, Union
 
 import numpy as np
 
-from .._core import DEFAULT_DT_S as CORE_DEFAULT_DT_S, InitialState as CoreInitialState, MAX_RATE_TIMES_STEP as CORE_MAX_RATE_TIMES_STEP, RunOptions, simulate_batch as core_simulate_batch, simulate_callable, simulate_feedback as core_simulate_feedback, simulate_motion as core_simulate_motion, simulate_zoh
 from .._convert import array, renamed
+from .._core import (DEFAULT_DT_S as CORE_DEFAULT_DT_S, InitialState as CoreInitialState,
+                     MAX_RATE_TIMES_STEP as CORE_MAX_RATE_TIMES_STEP, RunOptions,
+                     simulate_batch as core_simulate_batch, simulate_callable,
+                     simulate_feedback as core_simulate_feedback, simulate_motion as core_simulate_motion,
+                     simulate_zoh)
 from .._errors import InputError
 from ..models.friction import FRICTION_MODELS, Plant, RegisteredModel
 from .result import MotionResult, SimulationResult

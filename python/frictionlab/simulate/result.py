@@ -13,6 +13,7 @@ import numpy as np
 
 from .._errors import InputError
 from ..io.table import write_csv
+from .plot import plot_simulation
 
 __all__ = ["SimulationResult", "MotionResult", "SwitchLog", "TrackingResult"]
 
@@ -163,7 +164,6 @@ class SimulationResult(_ElementWords, Columns):
     def plot(self, ax=None):
         """Position, forces and block states against time on three axes (``ax``: three matplotlib axes, or
         None for a new figure); returns the axes."""
-        from .plot import plot_simulation
 
         return plot_simulation(self, ax)
 

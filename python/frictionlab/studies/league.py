@@ -64,6 +64,15 @@ import numpy as np
 
 from .._core import track_batch
 from .._errors import InputError
+from ..control.controllers import (AdaptiveGMS, CONTROLLERS, DOB, dob_cutoff_rule, FrictionFeedforward,
+                                   FriedlandPark, ModelBased, Oracle, PID)
+from ..control.loop import Actuation, Sensing
+from ..control.references import named_reference, REFERENCE_T_END
+from ..experiments.rig import experiment, run_rig
+from ..identify.rig import identify_from_rig
+from ..io.files import load_plant, plant_from_dict
+from ..models.friction import Payload, Plant
+from ..models.terms import Terms, WithTerms
 from .engine import Study, check_keys, fingerprint, parse_toml, plain_chunks, read_toml, run_study
 
 __all__ = ["LeagueConfig", "load_league", "run_league", "SCENARIO_KINDS", "COLUMNS"]
@@ -138,8 +147,6 @@ def load_league(path) -> LeagueConfig:
 
 
 def parse_league(text: str, where: str, base_dir: Path) -> LeagueConfig:
-    from ..control.controllers import CONTROLLERS
-    from ..control.references import REFERENCE_T_END
 
     data = parse_toml(text, where, ("league", "identification", "scenario", "sensing"))
     lg = dict(data.get("league", {}))
@@ -216,7 +223,6 @@ def parse_league(text: str, where: str, base_dir: Path) -> LeagueConfig:
         if not isinstance(delay, int) or delay < 0:
             raise InputError(f"invalid {w}: delay_samples = {delay!r}; a whole number >= 0")
         sens = {k: v for k, v in d.items() if k not in ("name", "seeds", "delay_samples")}
-        from ..control.loop import Sensing
 
         Sensing(**sens)  # validates now, naming the field
         sensings.append(SensingCase(str(d.get("name", f"sensing-{i + 1}")), sens, delay, tuple(seeds)))
@@ -226,8 +232,6 @@ def parse_league(text: str, where: str, base_dir: Path) -> LeagueConfig:
 
 
 def nominal_plant(cfg: LeagueConfig):
-    from ..io.files import load_plant
-    from ..models.friction import Plant
 
     return load_plant(cfg.params) if cfg.params else Plant.paper()
 
@@ -235,9 +239,6 @@ def nominal_plant(cfg: LeagueConfig):
 def identify_nominal(cfg: LeagueConfig) -> dict:
     """The identification a user would run on the nominal plant: the identification experiment on
     the rig (the paper's PID, a 10 nm encoder by default), then ``identify``; its parameter dict."""
-    from ..identify.rig import identify_from_rig
-    from ..control.loop import Sensing
-    from ..experiments.rig import experiment, run_rig
 
     o = cfg.identification
     sample = float(o.get("sample_s", 2e-4))
@@ -250,8 +251,6 @@ def identify_nominal(cfg: LeagueConfig) -> dict:
 
 def scenario_plant(nominal, sc: Scenario):
     """The plant a scenario runs (the nominal one changed as the module docs say)."""
-    from ..models.friction import Payload, Plant
-    from ..models.terms import Terms, WithTerms
 
     o = sc.options
     if sc.kind == "drift":
@@ -271,8 +270,6 @@ def build_controller(name: str, nominal, identified, sample_s: float, delay_samp
     """A league compensator, tuned by its documented rule (docs/controllers.md): the observers'
     bandwidth from the sample period and the delay, every model and mass from the identification
     ``identified`` (a Plant), the adaptive one with the paper's start or the identified model's."""
-    from ..control.controllers import (DOB, PID, AdaptiveGMS, FriedlandPark, FrictionFeedforward, ModelBased, Oracle,
-                              dob_cutoff_rule)
 
     w = dob_cutoff_rule(sample_s, delay_samples)
     m = identified.mass_kg
@@ -303,9 +300,6 @@ def run_chunk(cfg_text: str, base_dir: str, identified: dict, rows: Sequence[int
     """The league's runs ``rows`` (indices into :meth:`LeagueConfig.runs`, all of one scenario), as
     one Rust batch. Self-contained (it rebuilds everything from the config's text and the
     identification's dict), so a Dask worker runs it, and the local path runs the same code."""
-    from ..io.files import plant_from_dict
-    from ..control.loop import Actuation, Sensing
-    from ..control.references import named_reference
 
     cfg = parse_league(cfg_text, "league", Path(base_dir))
     nominal = nominal_plant(cfg)
@@ -358,7 +352,6 @@ def run_league(config_path, out_dir, *, workers: int = 0, chunk: int = 12, clien
     identified = identify_nominal(cfg)
     (out / "identified.json").write_text(json.dumps(identified, indent=2))
     t_ident = time.perf_counter() - t0
-    from ..io.files import plant_from_dict
 
     ident = plant_from_dict(identified, "the identification")
     for se in cfg.sensings:  # every compensator built and its sample period checked before anything runs
@@ -392,7 +385,6 @@ def summary(cfg: LeagueConfig, rows: List[dict]) -> Dict[Tuple[str, str, str], D
 
 
 def _describe(identified: dict) -> str:
-    from ..io.files import plant_from_dict
 
     p = plant_from_dict(identified, "the identification")
     f = p.friction

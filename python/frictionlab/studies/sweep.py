@@ -42,9 +42,14 @@ from typing import Callable, Dict, List, Optional, Sequence
 
 import numpy as np
 
+from .. import control as c
 from .._core import track_batch
 from .._errors import InputError
+from ..control.closed_loop import named_reference, REFERENCE_T_END
 from ..control.controllers import CONTROLLERS as _CONTROLLER_REGISTRY
+from ..io.files import load_plant
+from ..models.friction import CURVE_PARAMETERS, ExponentialStribeck, MODEL_PARAMETERS, MODELS, Payload, Plant
+from ..models.terms import Terms, WithTerms
 from .engine import Study, check_keys, fingerprint, parse_toml, plain_chunks, read_toml, run_study
 
 __all__ = ["SweepConfig", "load_sweep", "run_sweep", "PARAMETERS"]
@@ -53,7 +58,6 @@ def _friction_axes() -> Dict[str, str]:
     """``friction.<name>`` for the Stribeck curve's parameters and every scalar parameter of every
     model of the registry (with its unit and the models that have it), and the two factors on the
     per-element lists."""
-    from ..models.friction import CURVE_PARAMETERS, MODEL_PARAMETERS, MODELS
 
     axes = {f"friction.{p.name}": f"{p.description} [{p.unit}] (the exponential Stribeck curve)"
             for p in CURVE_PARAMETERS}
@@ -195,7 +199,6 @@ def parse_sweep(text: str, where: str, base_dir: Path) -> SweepConfig:
     base = dict(data.get("base", {}))
     check_keys(base, ("controller", "adapt_first_s", "reference", "t_end_s", "metrics_from_s", "sample_s",
                       "record_every", "params", "seed", "sensing", "actuation"), where, "[base]")
-    from ..control.closed_loop import REFERENCE_T_END
 
     if base.get("reference", "triangle") not in REFERENCE_T_END:
         raise InputError(f"invalid {path}: [base] reference = {base.get('reference')!r}; expected one of "
@@ -220,9 +223,6 @@ def parse_sweep(text: str, where: str, base_dir: Path) -> SweepConfig:
 
 
 def _nominal(cfg: SweepConfig):
-    from .. import control as c
-    from ..io.files import load_plant
-    from ..models.friction import Plant
 
     b = cfg.base
     plant = load_plant(b["params"]) if "params" in b else Plant.paper()
@@ -252,7 +252,6 @@ def runs(cfg: SweepConfig) -> List[Dict[str, float]]:
 
 
 def _controller(cfg: SweepConfig, plant, sensing, actuation):
-    from .. import control as c
 
     b = cfg.base
     name = b.get("controller", "pid")
@@ -273,7 +272,6 @@ def _scenario(cfg: SweepConfig, nominal, values: Dict[str, float]):
     """The plant, sensing, actuation and reference seed of one run."""
     from dataclasses import replace
 
-    from ..models.friction import ExponentialStribeck, Plant
 
     plant, sensing, actuation = nominal
     rel = {a.parameter: a.relative for a in cfg.axes}
@@ -311,8 +309,6 @@ def _scenario(cfg: SweepConfig, nominal, values: Dict[str, float]):
     friction = _with_terms(friction, values)
     payload = plant.payload
     if "plant.payload_added_kg" in values:
-        from ..control.closed_loop import REFERENCE_T_END
-        from ..models.friction import Payload
 
         b = cfg.base
         t_end = float(b.get("t_end_s", REFERENCE_T_END[b.get("reference", "triangle")]))
@@ -338,7 +334,6 @@ def _with_terms(friction, values: Dict[str, float]):
     """The friction with the drift and the ripple of a run's axes (``fl.Terms`` around it)."""
     from dataclasses import replace
 
-    from ..models.terms import Terms, WithTerms
 
     kw = {}
     if "plant.drift_factor" in values:
@@ -377,7 +372,6 @@ class _Runner:
         self.nominal, self.controller, self.runs = _Runner._cache[key]
 
     def chunk(self, rows: Sequence[int], threads: int) -> List[dict]:
-        from ..control.closed_loop import REFERENCE_T_END, named_reference
 
         b = self.cfg.base
         name = b.get("reference", "triangle")
