@@ -4,6 +4,11 @@
 
 Errors are reported as one line ``frictionlab: error: ...`` with a non-zero exit status
 (2 for invalid input, 1 for a run that could not finish); never a traceback.
+
+Each command's ``run`` imports what it needs inside the function: the parser of every command is
+built on every call (``frictionlab --help`` included), and a command's modules (scipy's optimisers
+and filters, pandas, matplotlib, the studies, Dask) would otherwise load for all of them. This is the
+package's one deliberate use of function-local imports of its own modules.
 """
 from __future__ import annotations
 
