@@ -179,7 +179,12 @@ def test_identify_predict_and_replay_from_the_command_line(csv_file, static_asym
     assert relerr < PUB["relerr"] and abs(mass / PUB["M"] - 1) < 0.005
     assert main(["predict", "--params", str(out), "--data", str(csv_file), "--out", str(pred)]) == 0
     assert float(re.search(r"relerr ([0-9.]+)", capsys.readouterr().out).group(1)) == pytest.approx(relerr, abs=0.006)
-    assert pred.read_text().splitlines()[0] == "t,u_pred,friction_n"
+    rows = pred.read_text().splitlines()
+    # one row per input row, the protocol's first 49 (dropped) empty, and the 95% band around u_pred
+    assert rows[0] == "t,u_pred,friction_n,u_lo,u_hi" and len(rows) == 1 + len(emps.load(csv_file).t)
+    assert rows[1].split(",")[1:] == ["", "", "", ""] and rows[49].split(",")[1] == "" and rows[50].split(",")[1]
+    lo, mid, hi = (float(v) for v in (rows[1000].split(",")[3], rows[1000].split(",")[1], rows[1000].split(",")[4]))
+    assert lo < mid < hi
     assert main(["rig", "--replay", str(csv_file), "--params", str(out), "--out", str(sim)]) == 0
     line = capsys.readouterr().out
     assert "position" in line and "force" in line
@@ -199,7 +204,7 @@ def test_identify_predict_and_replay_from_the_command_line(csv_file, static_asym
 
 
 @pytest.mark.parametrize("case, match", [
-    ("decreasing", "must increase"), ("uneven", "not uniformly sampled"), ("nan", "nan"),
+    ("decreasing", "must increase"), ("nan", "nan"),
     ("still", "never changes"), ("short", "too few"), ("gain", "force-gain"), ("terms", "invalid terms"),
 ])
 def test_bad_records_are_one_named_error_with_exit_status_2(csv_file, tmp_path, capsys, case, match):
@@ -208,8 +213,6 @@ def test_bad_records_are_one_named_error_with_exit_status_2(csv_file, tmp_path, 
     extra = []
     if case == "decreasing":
         t[10] = t[8]
-    elif case == "uneven":
-        t[10:] += 1e-5                       # 1 % of a step: beyond a clock's jitter
     elif case == "nan":
         x[5] = math.nan
     elif case == "still":
@@ -231,11 +234,14 @@ def test_bad_records_are_one_named_error_with_exit_status_2(csv_file, tmp_path, 
 def test_compare_models_on_the_record_and_the_reproduction(csv_file, tmp_path, capsys):
     out = tmp_path / "cmp"
     assert main(["compare-models", "--data", str(csv_file), "--models", "static,dahl", "--terms", "viscous,asymmetry",
-                 "--out", str(out)]) == 0
+                 "--folds", "2", "--out", str(out)]) == 0
     table = (out / "models.csv").read_text().splitlines()
     names = [r.split(",")[0] for r in table[1:]]
     assert set(names) == {"static", "dahl", "idim-ls", "idim-ls-asymmetric"}
-    assert "static model with the same terms" in (out / "models.md").read_text()
+    md = (out / "models.md").read_text()
+    assert "static model with the same terms" in md and "Recommended: **" in md
+    fit = json.loads((out / "params" / "dahl.json").read_text())["fit"]
+    assert len(fit["cross_validation"]["relerr_percent"]) == 2
     assert (out / "params" / "dahl.json").exists() and (out / "heldout.png").stat().st_size > 10_000
 
     rep = tmp_path / "rep"
@@ -246,9 +252,27 @@ def test_compare_models_on_the_record_and_the_reproduction(csv_file, tmp_path, c
     assert s["baseline"]["relerr"] == pytest.approx(4.0834, abs=1e-4)
     assert set(s["models"]) == {"static", "lugre"} and s["best_model"] in s["models"]
     for m in s["models"].values():
-        assert {"relerr_direct", "relerr_heldout", "mass_kg", "parameters", "seconds"} <= set(m)
+        assert {"relerr_direct", "relerr_heldout", "cv_mean", "cv_folds", "mass_kg", "parameters", "seconds"} <= set(m)
+    assert s["best_model"] == s["selection"]["model"]
     best = rep / "params" / f"{s['best_model']}.json"
     assert main(["track", "--params", str(best), "--controller", "pd", "--reference", "triangle", "--t-end", "0.05",
                  "--out", str(tmp_path / "t.csv")]) == 0
     for png in ("force_time.png", "force_velocity_position.png", "replay.png"):
         assert (rep / png).stat().st_size > 10_000
+
+
+def test_a_record_on_an_uneven_clock_is_resampled_and_says_so(csv_file, tmp_path, capsys):
+    # 1% of a step off from sample 10 on: beyond a clock's jitter; the record is identified on its mean
+    # step, linearly interpolated, and the fit record states the interpolation's error
+    d = emps.load(csv_file)
+    t, x, u = d.t[:6000].copy(), d.x[:6000].copy(), d.u[:6000].copy()
+    t[10:] += 1e-5
+    path = tmp_path / "uneven.csv"
+    np.savetxt(path, np.column_stack([t, x, u]), delimiter=",", header="t,x,u", comments="")
+    assert main(["identify", "--data", str(path), "--model", "static", "--out", str(tmp_path / "o.json")]) == 0
+    fit = json.loads((tmp_path / "o.json").read_text())["fit"]
+    (r,) = fit["protocol"]["resampled"]
+    assert r["samples"] == 6000 and r["step_s"] == pytest.approx((t[-1] - t[0]) / 5999)
+    assert 0 < r["x_error"] < 1e-6 and r["u_error"] > 0
+    with pytest.raises(fl.InputError, match="not uniformly sampled"):
+        emps.idim_ls(emps.EmpsData(t=t, x=x, u=u))   # the benchmark's own protocol keeps its check

@@ -53,11 +53,13 @@ EmpsData = Record
 STEP_TOLERANCE = SAMPLING_TOLERANCE
 
 
-def load(path=None, *, force_gain_n_per_v: Optional[float] = None, require_u: bool = True) -> EmpsData:
+def load(path=None, *, force_gain_n_per_v: Optional[float] = None, require_u: bool = True,
+         axis: str = "linear") -> EmpsData:
     """The benchmark's estimation set (shipped with frictionlab), or a stage's record with the columns
     ``t,x,u`` (s, m, N) and optionally ``x_ref`` (m), CSV, optionally gzip-compressed. Other columns are
     accepted and ignored. ``force_gain_n_per_v``: ``u`` is in volts, the force is ``gain * u``.
-    ``require_u=False``: a record of the motion alone (``t,x``) is accepted too (for a prediction)."""
+    ``require_u=False``: a record of the motion alone (``t,x``) is accepted too (for a prediction).
+    ``axis = "rotary"``: x in rad and u in N·m (or a drive's current)."""
     path = DATA_FILE if path is None else Path(path)
     if force_gain_n_per_v is not None and not (math.isfinite(force_gain_n_per_v) and force_gain_n_per_v > 0):
         raise InputError(f"invalid --force-gain / force_gain_n_per_v = {force_gain_n_per_v!r} N/V: it must be a finite "
@@ -69,6 +71,6 @@ def load(path=None, *, force_gain_n_per_v: Optional[float] = None, require_u: bo
     u = col.get("u")
     if u is not None and force_gain_n_per_v is not None:
         u = force_gain_n_per_v * u
-    return EmpsData(t=col["t"], x=col["x"], u=u, x_ref=col.get("x_ref"))
+    return EmpsData(t=col["t"], x=col["x"], u=u, x_ref=col.get("x_ref"), axis=axis, meta={"path": str(path)})
 
 

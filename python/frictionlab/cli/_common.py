@@ -79,11 +79,9 @@ def loop_parts(args) -> dict:
 
 
 def csv_header(path) -> List[str]:
-    try:
-        with open(path, newline="") as fh:
-            return [h.strip() for h in fh.readline().split(",")]
-    except OSError as e:
-        raise InputError(f"cannot read {path}: {e.strerror}") from None
+    from ..io.table import read_header
+
+    return read_header(path)
 
 
 def save_plot(result, path, title: str = "") -> None:
@@ -161,3 +159,22 @@ def add_dask_options(p) -> None:
     where.add_argument("--scheduler", metavar="ADDRESS", help="run the chunks on a Dask cluster (tcp://host:port)")
     where.add_argument("--dask-local", type=whole_number("dask-local", 1), metavar="N",
                        help="start a Dask LocalCluster of N worker processes on this machine and use it")
+
+
+def parse_bounds(items, axis: str = "linear"):
+    """``--bound NAME=LOW:HIGH`` (repeatable) as ``{name: (low, high)}``, a rotary name as its linear one."""
+    from ..models.axis import linear_name
+
+    out = {}
+    for item in items or ():
+        name, sep, rng = item.partition("=")
+        low, sep2, high = rng.partition(":")
+        try:
+            pair = (float(low), float(high))
+        except ValueError:
+            pair = None
+        if not (sep and sep2 and name.strip()) or pair is None:
+            raise InputError(f"invalid --bound {item!r}: expected NAME=LOW:HIGH, e.g. c_n_per_s=10:1e5")
+        name = name.strip()
+        out[linear_name(name, "--bound") if axis == "rotary" else name] = pair
+    return out

@@ -5,6 +5,7 @@ from pathlib import Path
 from typing import List
 
 from .._errors import InputError
+from ._common import parse_bounds
 
 
 def _counts(text: str) -> List[int]:
@@ -27,15 +28,43 @@ def _run_record(args) -> int:
 
     if args.heldout:
         raise InputError("invalid --heldout: a rig's t,x,u record is split by --train-fraction")
-    data = load(args.data, force_gain_n_per_v=args.force_gain)
+    records = [load(path, force_gain_n_per_v=args.force_gain, axis=args.axis) for path in args.data]
+    data = records[0] if len(records) == 1 else records
     models = [m.strip() for m in args.models.split(",") if m.strip()]
     terms = args.terms or "viscous,asymmetry,position-map"
-    note = (lambda m: print(f"fitting {m} ...", file=sys.stderr)) if sys.stderr.isatty() else None
-    table, fitted = compare_on_record(data, models=models, blocks=_counts(args.blocks or "1-4"),
-                                      terms=[s for s in terms.split(",") if s.strip()],
-                                      train_fraction=args.train_fraction, progress=note)
-    write_comparison(args.out, table, fitted, args.train_fraction)
-    print(table.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    counts = _counts(args.blocks or "1-4")
+    from ..models.friction import MODELS
+
+    bar = None
+    if sys.stderr.isatty():
+        from tqdm import tqdm
+
+        if any(m not in MODELS for m in models):
+            raise InputError(f"invalid --models: {', '.join(m for m in models if m not in MODELS)}; expected names of "
+                             f"{', '.join(MODELS)}")
+        fits = sum(len(counts) if MODELS[m].ELEMENTS else 1 for m in models) * (1 + args.folds)
+        bar = tqdm(total=fits, desc="compare-models", unit="fit", leave=False)
+
+    def note(label):
+        bar.set_postfix_str(label)
+        bar.update()
+
+    table, fitted, held, selection = compare_on_record(data, models=models, blocks=counts,
+                                                       terms=[s for s in terms.split(",") if s.strip()],
+                                                       train_fraction=args.train_fraction, folds=args.folds,
+                                                       bounds=parse_bounds(args.bound, args.axis),
+                                                       progress=note if bar is not None else None)
+    if bar is not None:
+        bar.close()
+    write_comparison(args.out, table, fitted, held, selection, args.train_fraction)
+    shown = table.drop(columns=["terms", "cv_folds", "flags", "held_at_bound", "nrms_fit", "nrms_heldout"])
+    print(shown.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    if selection is not None:
+        print(f"recommended: {selection['model']} (by {selection['criterion']}: {selection['rule']}; runner-up "
+              f"{selection['runner_up']})")
+        for r in table.itertuples():
+            if r.flags:
+                print(f"flagged {r.model}: {r.flags}")
     out = Path(args.out)
     print(f"wrote {out / 'models.csv'}, {out / 'models.md'}, {out / 'heldout.png'} and {len(fitted)} parameter files "
           f"in {out / 'params'}")
@@ -47,9 +76,12 @@ def run(args) -> int:
     from ..identify.selection import compare_models
     from ._common import csv_header
 
-    header = csv_header(args.data)
+    header = csv_header(args.data[0])
     if "u" in header and "friction" not in header:
         return _run_record(args)
+    if len(args.data) > 1:
+        raise InputError("invalid --data: several records are a rig's t,x,u records; t,x,friction data are one file")
+    args.data = args.data[0]
     if not args.heldout:
         raise InputError("missing --heldout: t,x,friction data are scored on a second file")
     train, held = read_motion_csv(args.data), read_motion_csv(args.heldout)
@@ -73,7 +105,7 @@ def add(sub) -> None:
                                    "their NRMS force error on VAL.csv. Writes DIR/models.csv, models.md, heldout.png "
                                    "(and heldout/MODEL.png for each) and each fitted model's parameter file in "
                                    "DIR/params/.")
-    c.add_argument("--data", required=True, metavar="TRAIN.csv",
+    c.add_argument("--data", required=True, metavar="TRAIN.csv", action="append",
                    help="t,x,friction; or a rig's record t,x,u[,x_ref] (then every model is fitted by the EMPS "
                         "protocol beside the benchmark's IDIM-LS baselines, split by --train-fraction)")
     c.add_argument("--heldout", metavar="VAL.csv", help="t,x,friction data: the held-out set (required for those)")
@@ -88,6 +120,13 @@ def add(sub) -> None:
     r = c.add_argument_group("a rig's t,x,u record")
     r.add_argument("--train-fraction", type=float, default=0.8, metavar="F",
                    help="fit on t < t0 + F (t_end - t0), score the rest (default 0.8)")
+    r.add_argument("--axis", choices=["linear", "rotary"], default="linear",
+                   help="rotary: x in rad, u in N·m (or the drive's current); the reports and files in rotary units")
+    r.add_argument("--bound", action="append", metavar="NAME=LOW:HIGH",
+                   help="override the search's box of a positive model parameter, for every model that has it")
+    r.add_argument("--folds", type=int, default=5, metavar="K",
+                   help="blocked cross-validation over K contiguous segments (default 5; 0: none, the held-out block "
+                        "ranks); the recommendation is the simplest model within one standard error of the best")
     r.add_argument("--terms", default=None, metavar="LIST",
                    help="the terms every model gets (default viscous,asymmetry,position-map)")
     r.add_argument("--force-gain", type=float, default=None, metavar="N_PER_V", help="u is in volts")

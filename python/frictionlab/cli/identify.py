@@ -4,23 +4,32 @@ from __future__ import annotations
 import sys
 
 from .._errors import InputError
-from ._common import csv_header, positive_float, whole_number
+from ._common import csv_header, parse_bounds, positive_float, whole_number
 
 
 def run(args) -> int:
     from ..identify.motion import identify_gms, read_motion_csv
     from ..identify.selection import identify_model
 
-    header = csv_header(args.data)
+    several = len(args.data) > 1
+    header = csv_header(args.data[0])
     if args.blocks is None and args.model in ("gms", "maxwell-slip"):
         raise InputError(f"missing --blocks: the {args.model} model needs its number of elements")
     if "u" in header and "friction" not in header:
         if args.inverse == "kernel":
+            if several:
+                raise InputError("invalid --data: --inverse kernel fits one record; the protocol (the default) fits "
+                                 "several")
+            args.data = args.data[0]
             if args.model != "gms":
                 raise InputError(f"invalid --model {args.model}: --inverse kernel fits GMS only; the default "
                                  f"(--inverse protocol) fits every model")
             return _identify_rig(args)
         return _identify_inverse(args)
+    if several:
+        raise InputError("invalid --data: several records are a rig's t,x,u records (the protocol); t,x,friction "
+                         "data are one file")
+    args.data = args.data[0]
     for name in ("terms", "force_gain", "train_fraction"):
         if getattr(args, name) is not None:
             raise InputError(f"invalid --{name.replace('_', '-')}: it applies to a rig's t,x,u record, and "
@@ -53,17 +62,37 @@ def _identify_inverse(args) -> int:
         if getattr(args, name) != default:
             raise InputError(f"invalid --{name}: it applies to --inverse kernel (or t,x,friction data); the protocol "
                              f"fits by least squares and holds out with --train-fraction")
-    data = load(args.data, force_gain_n_per_v=args.force_gain)
-    r = identify_inverse(data, model=args.model, blocks=args.blocks, terms=args.terms or "viscous,offset",
-                         train_fraction=args.train_fraction, map_harmonics=args.map_harmonics,
-                         map_period_m=args.map_period, cutoff_hz=args.cutoff_hz, drop=args.drop,
-                         decimation=args.decimation)
-    r.save(args.out)
+    import json
+
+    from ..identify.validate import cross_validate, flags
+    from ..models.axis import UNITS
+
+    records = [load(path, force_gain_n_per_v=args.force_gain, axis=args.axis) for path in args.data]
+    data = records[0] if len(records) == 1 else records
+    kw = dict(model=args.model, blocks=args.blocks, terms=args.terms or "viscous,offset",
+              map_harmonics=args.map_harmonics, map_period_m=args.map_period, cutoff_hz=args.cutoff_hz,
+              drop=args.drop, decimation=args.decimation, bounds=parse_bounds(args.bound, args.axis))
+    r = identify_inverse(data, train_fraction=args.train_fraction, **kw)
+    d = r.to_dict()
+    cv = None
+    if args.folds:
+        cv = cross_validate(data, folds=args.folds, **kw)
+        d["fit"]["cross_validation"] = cv.to_dict()
+    d["fit"]["flags"] = flags(r)
+    from pathlib import Path
+
+    Path(args.out).write_text(json.dumps(d, indent=2))  # a rotary fit's names are rotary already
+    u = UNITS[args.axis]
     lo, hi = r.intervals["mass_kg"]
     held = (f", held-out {r.relerr_heldout_percent:.3f}%" if r.relerr_heldout_percent is not None else "")
-    print(f"wrote {args.out}: {args.model} with {', '.join(r.terms) or 'no terms'}; mass {r.mass_kg:.5g} kg "
-          f"(95%: {lo:.5g} to {hi:.5g}); relerr {r.relerr_percent:.3f}%{held} on the decimated force; "
-          f"{r.parameters} parameters, {r.evaluations} model runs in {r.seconds:.1f} s")
+    folds = (f"; cross-validated {cv.mean:.3f}% (worst fold {cv.worst:.3f}%, {len(cv.errors)} folds)" if cv else "")
+    print(f"wrote {args.out}: {args.model} with {', '.join(r.terms) or 'no terms'}"
+          + (f", {len(records)} records" if len(records) > 1 else "")
+          + f"; {u.mass_name} {r.mass_kg:.5g} {u.mass} (95%: {lo:.5g} to {hi:.5g}; with the model's parameters free "
+          f"±{1.96 * (r.mass_std_joint or 0.0):.3g}); relerr {r.relerr_percent:.3f}%{held}{folds} on the decimated "
+          f"{u.force_name}; {r.parameters} parameters, {r.evaluations} model runs in {r.seconds:.1f} s")
+    for f in flags(r):
+        print(f"flagged: {f}")
     loose = [k for k, (lo, hi) in r.intervals.items() if k in r.model_values and
              (hi - lo) > abs(r.model_values[k])]
     print("not pinned down by these data (95% interval wider than +-50%): " + (", ".join(loose) if loose else "none"))
@@ -98,7 +127,9 @@ def add(sub) -> None:
                        description="Fit the model's parameters (GMS: k_i, alpha_i, C and the Stribeck curve) so that "
                                    "the model driven by the measured motion reproduces the measured force. DATA.csv: "
                                    "header t,x,friction (s, m, N), or t,x,u (a rig's record; GMS only).")
-    i.add_argument("--data", required=True, metavar="DATA.csv")
+    i.add_argument("--data", required=True, metavar="DATA.csv", action="append",
+                   help="the record; a rig's t,x,u records may be given several times (one fit, the parameters "
+                        "shared, each record's model started at its first sample)")
     i.add_argument("--blocks", type=int, metavar="N", help="elements of a GMS or Maxwell-slip model (required for those)")
     i.add_argument("--out", required=True, metavar="PARAMS.json")
     i.add_argument("--method", choices=["lsq", "pso", "nelder-mead"], default="lsq",
@@ -115,6 +146,15 @@ def add(sub) -> None:
     r.add_argument("--inverse", choices=["protocol", "kernel"], default="protocol",
                    help="protocol (default): the EMPS benchmark's filtering and decimation, every model and term; "
                         "kernel: the Gaussian-kernel inverse dynamics of earlier releases (GMS only, --smooth)")
+    r.add_argument("--axis", choices=["linear", "rotary"], default="linear",
+                   help="rotary: x in rad, u in N·m (or the drive's current), the inertia in kg·m² (per unit of u): "
+                        "the same equations; the parameter file names its fields in rotary units")
+    r.add_argument("--bound", action="append", metavar="NAME=LOW:HIGH",
+                   help="override the search's box of a positive model parameter (repeatable), e.g. c_n_per_s=1:1e4 "
+                        "or stribeck.stribeck_velocity_m_per_s=1e-4:0.01")
+    r.add_argument("--folds", type=int, default=0, metavar="K",
+                   help="blocked cross-validation over K contiguous segments (K groups of records, for several), "
+                        "written into the fit record (default 0: none)")
     r.add_argument("--terms", metavar="LIST", default=None,
                    help="comma-separated terms beside the model: viscous, asymmetry, offset, position-map "
                         "(default viscous,offset)")

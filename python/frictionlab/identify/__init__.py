@@ -14,7 +14,8 @@ Jacobian, the least-squares driver, the swarm), one check of a record (:mod:`.re
 error measures (:mod:`.metrics`), one result base (:mod:`.result`).
 """
 from .compare import compare_on_record
-from .inverse import TERM_NAMES, InverseFit, Prediction, identify_inverse, predict_force
+from .inverse import TERM_NAMES, InverseFit, identify_inverse
+from .prediction import Prediction, predict_force
 from .linear import IdimFit, idim_ls
 from .metrics import mae, nrms, relerr, rms
 from .motion import identify_gms, read_motion_csv, smooth_displacement

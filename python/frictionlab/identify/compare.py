@@ -18,18 +18,22 @@ the best dynamic model against the static one with the same terms, on the held-o
 """
 from __future__ import annotations
 
+import math
 import time
-from typing import Dict, Optional, Sequence
+from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
 from .._errors import InputError
 from ..models.friction import MODELS
+from ..models.terms import WithTerms
 from .inverse import InverseFit, identify_inverse
 from .linear import idim_ls
 from .metrics import nrms, relerr
 from .protocol import protocol
-from .record import Record
+from .record import Record, is_uniform, resample
+from .spaces import coordinate_names, physical_name
+from .validate import DEFAULT_FOLDS, CrossValidation, cross_validate, flags, fold_rows, record_folds, select
 
 __all__ = ["compare_on_record", "dynamic_against_static", "DEFAULT_TERMS", "train_mask"]
 
@@ -42,12 +46,30 @@ def train_mask(data: Record, train_fraction: float, **protocol_options) -> np.nd
     return protocol(data, **protocol_options).train_rows(train_fraction)
 
 
+def _core_model(f: InverseFit):
+    m = f.plant.friction
+    return m.model if isinstance(m, WithTerms) else m
+
+
+def _baseline_folds(data: Record, masks, asymmetric: bool) -> List[float]:
+    out = []
+    for train, score in masks:
+        b = idim_ls(data, asymmetric=asymmetric, train=train)
+        out.append(relerr(b.y[score], b.y_hat[score]))
+    return out
+
+
 def compare_on_record(data: Record, *, models: Sequence[str] = tuple(MODELS), blocks: Sequence[int] = (1, 2, 3, 4),
-                      terms: Sequence[str] = DEFAULT_TERMS, train_fraction: float = 0.8, progress=None):
-    """The comparison of the module docs. Returns ``(table, fitted)``: a pandas DataFrame (one row per
-    model, sorted by the held-out relerr; columns ``model, kind, terms, parameters, relerr_fit,
-    relerr_heldout, nrms_fit, nrms_heldout, mass_kg, seconds``) and each model row's
-    :class:`frictionlab.InverseFit`."""
+                      terms: Sequence[str] = DEFAULT_TERMS, train_fraction: float = 0.8,
+                      folds: int = DEFAULT_FOLDS, max_nfev: int = 30, bounds=None, progress=None):
+    """The comparison of the module docs. Returns ``(table, fitted, held_out, selection)``: a pandas DataFrame (one
+    row per model, sorted by the cross-validated relerr; columns ``model, kind, terms, parameters,
+    relerr_fit, relerr_heldout, nrms_fit, nrms_heldout, cv_mean, cv_worst, cv_se, cv_folds, flags,
+    held_at_bound, mass_kg, mass_std_kg, mass_std_joint_kg, seconds``), each model row's fit on the whole record
+    (:class:`frictionlab.InverseFit`, the one a user would take), its fit on the training block
+    (``train_fraction``, scored on the rest) and the recommendation
+    (:func:`.validate.select`). ``folds = 0``: no cross-validation (the held-out block ranks, and
+    selects). ``progress(label)`` before each fit."""
     import pandas as pd
 
     if not 0.0 < train_fraction < 1.0:
@@ -55,56 +77,126 @@ def compare_on_record(data: Record, *, models: Sequence[str] = tuple(MODELS), bl
     for name in models:
         if name not in MODELS:
             raise InputError(f"invalid models: {name!r} is not one of {', '.join(MODELS)}")
-    counts = [int(b) for b in blocks]
+    counts = sorted({int(b) for b in blocks})
     if not counts or min(counts) < 1:
         raise InputError(f"invalid blocks = {list(blocks)}: element counts must be >= 1")
-    train = train_mask(data, train_fraction)
+    for name in bounds or {}:
+        if not any(_has_parameter(m, n, name) for m in models for n in counts):
+            raise InputError(f"invalid bound {name!r}: none of the models compared ({', '.join(models)}) has it")
+    several = not isinstance(data, Record)
+    if several:
+        data = list(data)
+        uniform = [r if is_uniform(r.t) else resample(r)[0] for r in data]
+        train = np.concatenate([protocol(r).train_rows(train_fraction) for r in uniform])
+        masks = record_folds(data, folds) if folds else []
+    else:
+        rec0 = data if is_uniform(data.t) else resample(data)[0]
+        p = protocol(rec0)
+        train = p.train_rows(train_fraction)
+        masks = fold_rows(p, folds) if folds else []
     rows = []
-    for asym in (False, True):
+    for asym in (() if several else (False, True)):  # the benchmark's baselines fit one record
         start = time.perf_counter()
-        b = idim_ls(data, asymmetric=asym, train=train)
+        b = idim_ls(rec0, asymmetric=asym, train=train)
         yhat = b.y_hat
+        cv = _baseline_folds(rec0, masks, asym) if masks else []
+        full = idim_ls(rec0, asymmetric=asym)
         rows.append({"model": "idim-ls-asymmetric" if asym else "idim-ls", "kind": "baseline",
                      "terms": "asymmetry" if asym else "offset", "parameters": len(b.parameters),
-                     "relerr_fit": b.relerr_percent, "relerr_heldout": relerr(b.y[~train], yhat[~train]),
+                     "relerr_fit": full.relerr_percent, "relerr_heldout": relerr(b.y[~train], yhat[~train]),
                      "nrms_fit": nrms(b.y[train], yhat[train]), "nrms_heldout": nrms(b.y[~train], yhat[~train]),
-                     "mass_kg": b.parameters["M"], "seconds": time.perf_counter() - start})
+                     **_cv_columns(cv), "flags": "", "held_at_bound": "", "mass_kg": full.parameters["M"],
+                     "mass_std_kg": full.std["M"], "mass_std_joint_kg": full.std["M"],
+                     "seconds": time.perf_counter() - start})
     fitted: Dict[str, InverseFit] = {}
+    held_fits: Dict[str, InverseFit] = {}
+    folds_of: Dict[str, CrossValidation] = {}
     for name in models:
+        previous = None  # the same family's fits with one element fewer: the nested starts
         for n in (counts if MODELS[name].ELEMENTS else [None]):
             label = f"{name}-{n}" if n else name
+            nested = previous is not None and previous[0] == n - 1
+            own = {k: v for k, v in (bounds or {}).items() if _has_parameter(name, n or 1, k)}
+            kw = dict(model=name, blocks=n, terms=terms, max_nfev=max_nfev, bounds=own or None)
             if progress:
                 progress(label)
-            f = identify_inverse(data, model=name, blocks=n, terms=terms, train_fraction=train_fraction)
-            fitted[label] = f
-            y, yhat = f.decimated_force, f.decimated_prediction
+            start = time.perf_counter()
+            f = identify_inverse(data, starts=[_core_model(previous[1])] if nested else (), **kw)
+            h = identify_inverse(data, train_fraction=train_fraction, uncertainty=False,
+                                 starts=[_core_model(previous[2])] if nested else (), **kw)
+            cv = (cross_validate(data, folds=folds, starts=[[_core_model(g)] for g in previous[3].fits] if nested
+                                 else (), progress=(lambda i, lb=label: progress(f"{lb} fold {i + 1}/{folds}"))
+                                 if progress else None, **kw) if folds else None)
+            if MODELS[name].ELEMENTS:
+                previous = (n, f, h, cv)
+            fitted[label], held_fits[label] = f, h
+            if cv is not None:
+                folds_of[label] = cv
+            y, yhat = h.decimated_force, h.decimated_prediction
             rows.append({"model": label, "kind": "static" if name == "static" else "dynamic",
                          "terms": ",".join(f.terms), "parameters": f.parameters, "relerr_fit": f.relerr_percent,
-                         "relerr_heldout": f.relerr_heldout_percent,
+                         "relerr_heldout": h.relerr_heldout_percent,
                          "nrms_fit": nrms(y[train], yhat[train]), "nrms_heldout": nrms(y[~train], yhat[~train]),
-                         "mass_kg": f.mass_kg, "seconds": f.seconds})
-    table = pd.DataFrame(rows).sort_values("relerr_heldout", kind="stable").reset_index(drop=True)
-    return table, fitted
+                         **_cv_columns(cv.errors if cv else []), "flags": "; ".join(flags(f)),
+                         "held_at_bound": ", ".join(f"{n} ({side})" for n, side in f.at_bound),
+                         "mass_kg": f.mass_kg, "mass_std_kg": f.std["mass_kg"],
+                         "mass_std_joint_kg": f.mass_std_joint, "seconds": time.perf_counter() - start})
+    key = "cv_mean" if folds else "relerr_heldout"
+    table = pd.DataFrame(rows).sort_values(key, kind="stable").reset_index(drop=True)
+    candidates = [{"model": r["model"], "parameters": r["parameters"], "cv_mean": r[key],
+                   "cv_se": r["cv_se"] if folds else 0.0, "flags": r["flags"]} for r in rows if r["kind"] != "baseline"]
+    selection = select(candidates) if candidates else None
+    if selection is not None:
+        selection["criterion"] = "cross-validation" if folds else "the held-out block"
+        selection["folds"] = {k: v.to_dict() for k, v in folds_of.items()}
+    return table, fitted, held_fits, selection
+
+
+def _has_parameter(kind: str, elements: int, name: str) -> bool:
+    return name in {physical_name(c) for c in coordinate_names(kind, elements)}
+
+
+def _cv_columns(errors) -> Dict[str, object]:
+    if not len(errors):
+        return {"cv_mean": math.nan, "cv_worst": math.nan, "cv_se": math.nan, "cv_folds": ""}
+    e = np.asarray(errors, float)
+    return {"cv_mean": float(e.mean()), "cv_worst": float(e.max()),
+            "cv_se": float(e.std(ddof=1) / math.sqrt(len(e))), "cv_folds": " ".join(f"{v:.4g}" for v in e)}
 
 
 def dynamic_against_static(table) -> Optional[Dict[str, object]]:
-    """The best dynamic model against the static model with the same terms, on the held-out block:
-    ``{"dynamic", "static", "dynamic_relerr_heldout", "static_relerr_heldout", "winner"}`` (None without
-    both kinds in ``table``)."""
-    dyn = table[table["kind"] == "dynamic"]
-    sta = table[table["kind"] == "static"]
+    """The best dynamic model against the static model with the same terms, by the cross-validated
+    relerr where the table has it (else the held-out block's): ``{"dynamic", "static", "criterion",
+    "dynamic_relerr", "static_relerr", "dynamic_relerr_heldout", "static_relerr_heldout", "winner"}``
+    (None without both kinds in ``table``)."""
+    key = "cv_mean" if "cv_mean" in table and table["cv_mean"].notna().any() else "relerr_heldout"
+    dyn = table[table["kind"] == "dynamic"].sort_values(key, kind="stable")
+    sta = table[table["kind"] == "static"].sort_values(key, kind="stable")
     if dyn.empty or sta.empty:
         return None
     d, s = dyn.iloc[0], sta.iloc[0]
-    return {"dynamic": d["model"], "static": s["model"], "dynamic_relerr_heldout": float(d["relerr_heldout"]),
-            "static_relerr_heldout": float(s["relerr_heldout"]),
-            "winner": d["model"] if d["relerr_heldout"] < s["relerr_heldout"] else s["model"]}
+    return {"dynamic": d["model"], "static": s["model"],
+            "criterion": "cross-validation" if key == "cv_mean" else "the held-out block",
+            "dynamic_relerr": float(d[key]), "static_relerr": float(s[key]),
+            "dynamic_relerr_heldout": float(d["relerr_heldout"]), "static_relerr_heldout": float(s["relerr_heldout"]),
+            "winner": d["model"] if d[key] < s[key] else s["model"]}
 
 
-def write_comparison(out, table, fitted: Dict[str, InverseFit], train_fraction: float) -> None:
-    """``models.csv``, ``models.md`` (the table, the baselines in it, and the dynamic-against-static
-    line), ``heldout.png`` (the held-out block's force and each of the three best models' error) and
-    each fitted model's parameter file ``params/<model>.json`` into the folder ``out``."""
+def fit_record_with_folds(f: InverseFit, folds: Optional[dict]) -> dict:
+    """A fit's parameter file with its cross-validation in the fit record (``fit.cross_validation``)."""
+    d = f.to_dict()
+    if folds is not None:
+        d["fit"]["cross_validation"] = folds
+    return d
+
+
+def write_comparison(out, table, fitted: Dict[str, InverseFit], held_out: Dict[str, InverseFit],
+                     selection: Optional[dict], train_fraction: float) -> None:
+    """``models.csv``, ``models.md`` (the table with the folds, the baselines in it, the recommendation
+    and the dynamic-against-static line), ``heldout.png`` (the held-out block's force and each of the
+    three best models' error) and each model's parameter file (its fit on the whole record, its folds in
+    the fit record) ``params/<model>.json`` into the folder ``out``."""
+    import json
     from pathlib import Path
 
     import matplotlib
@@ -114,36 +206,46 @@ def write_comparison(out, table, fitted: Dict[str, InverseFit], train_fraction: 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     table.to_csv(out / "models.csv", index=False, float_format="%.6g")
+    folds = (selection or {}).get("folds", {})
+    k = next((v["folds"] for v in folds.values()), 0)
     lines = ["# Model comparison on a stage's record", "",
-             f"Every model fitted on the first {100 * train_fraction:g}% of the record (the protocol's filtering "
-             "over the whole record) and scored on the rest; relerr = 100 |y - y_hat| / |y| on the decimated "
-             "force, NRMS the RMS error over the force range. Sorted by the held-out relerr.", "",
-             "| model | kind | terms | parameters | relerr fit | relerr held-out | NRMS fit | NRMS held-out | mass [kg] "
-             "| seconds |", "|---|---|---|---|---|---|---|---|---|---|"]
-    lines += [f"| {r.model} | {r.kind} | {r.terms} | {r.parameters} | {r.relerr_fit:.3f}% | {r.relerr_heldout:.3f}% | "
-              f"{100 * r.nrms_fit:.3f}% | {100 * r.nrms_heldout:.3f}% | {r.mass_kg:.3f} | {r.seconds:.2f} |"
-              for r in table.itertuples()]
+             (f"Blocked cross-validation over {k} contiguous segments (each fold fitted without its segment and "
+              f"a guard of the filters' support either side, driven over the whole record, scored on its segment); "
+              if k else "") +
+             f"the held-out block: every model fitted on the first {100 * train_fraction:g}% of the record and "
+             "scored on the rest; relerr = 100 |y - y_hat| / |y| on the decimated force, NRMS the RMS error over "
+             "the force range; 'fit' is the fit on the whole record. Sorted by "
+             f"{'the cross-validated relerr' if k else 'the held-out relerr'}.", "",
+             "| model | kind | parameters | relerr fit | CV mean | CV worst | CV se | relerr held-out | mass [kg] "
+             "| flags | held at a bound | seconds |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in table.itertuples():
+        cv = "" if math.isnan(r.cv_mean) else f"{r.cv_mean:.3f}% | {r.cv_worst:.3f}% | {r.cv_se:.3f}%"
+        lines.append(f"| {r.model} | {r.kind} | {r.parameters} | {r.relerr_fit:.3f}% | {cv or ' | | '} | "
+                     f"{r.relerr_heldout:.3f}% | {r.mass_kg:.3f} ± {1.96 * r.mass_std_joint_kg:.3f} | {r.flags} | "
+                     f"{r.held_at_bound} | {r.seconds:.1f} |")
+    if selection is not None:
+        lines += ["", f"Recommended: **{selection['model']}**, by {selection['criterion']}: {selection['rule']}. "
+                      f"Runner-up: {selection['runner_up']}."]
     vs = dynamic_against_static(table)
     if vs is not None:
-        lines += ["", f"Best dynamic model: **{vs['dynamic']}**, held-out relerr {vs['dynamic_relerr_heldout']:.3f}%; "
-                      f"the static model with the same terms: {vs['static_relerr_heldout']:.3f}%. "
-                      f"On the held-out block **{vs['winner']}** wins."]
+        lines += ["", f"Best dynamic model by {vs['criterion']}: **{vs['dynamic']}**, {vs['dynamic_relerr']:.3f}%; "
+                      f"the static model with the same terms: {vs['static_relerr']:.3f}%. **{vs['winner']}** wins."]
     (out / "models.md").write_text("\n".join(lines) + "\n")
     params = out / "params"
     params.mkdir(exist_ok=True)
     for label, f in fitted.items():
-        f.save(params / f"{label}.json")
-    best = [m for m in table["model"] if m in fitted][:3]
+        (params / f"{label}.json").write_text(json.dumps(fit_record_with_folds(f, folds.get(label)), indent=2))
+    best = [m for m in table["model"] if m in held_out][:3]
     if best:
-        f0 = fitted[best[0]]
+        f0 = held_out[best[0]]
         y = f0.decimated_force
         held = ~f0.train_rows
         fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
         k = np.flatnonzero(held)
         ax[0].plot(k, y[k], color="k", lw=1.5, label="measured (decimated)")
         for m in best:
-            ax[0].plot(k, fitted[m].decimated_prediction[k], lw=0.8, label=m)
-            ax[1].plot(k, fitted[m].decimated_prediction[k] - y[k], lw=0.8, label=m)
+            ax[0].plot(k, held_out[m].decimated_prediction[k], lw=0.8, label=m)
+            ax[1].plot(k, held_out[m].decimated_prediction[k] - y[k], lw=0.8, label=m)
         ax[0].set(ylabel="force [N]", title="the held-out block: measured force and the best models' prediction")
         ax[0].legend(fontsize=8)
         ax[1].set(xlabel="decimated sample", ylabel="prediction - measured [N]")

@@ -46,102 +46,22 @@ from typing import Dict, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .._core import simulate_motion
 from .._errors import InputError
 from ..io.files import plant_to_dict
+from ..models.axis import rotary_names
 from ..models.friction import MODELS, Plant
 from ..models.terms import Terms, WithTerms
 from .engine import fd_jacobian, least_squares_fit, run_models
 from .metrics import relerr
-from .protocol import Protocol, protocol
-from .record import Record
+from .protocol import Protocol, first_kept, protocol
+from .prediction import Prediction, predict_force
+from .record import Record, is_uniform, resample
+from .regressors import (DEFAULT_HARMONICS, TERM_NAMES, after_lead, check_terms, drive, drive_position,
+                         linear_columns)
 from .result import Fit, interval95
-from .spaces import read_off, search_space
+from .spaces import coordinate_names, nested_start, physical_name, read_off, search_space
 
-__all__ = ["TERM_NAMES", "InverseFit", "identify_inverse", "predict_force", "Prediction"]
-
-#: The terms ``identify_inverse`` can fit, by their command-line names.
-TERM_NAMES = ("viscous", "asymmetry", "offset", "position-map")
-#: The harmonics of a position map when not given.
-DEFAULT_HARMONICS = 3
-
-
-def _check_terms(terms) -> Tuple[str, ...]:
-    if isinstance(terms, str):
-        terms = [s for s in terms.split(",") if s.strip()]
-    out = []
-    for s in terms:
-        s = s.strip()
-        if s not in TERM_NAMES:
-            raise InputError(f"invalid terms: {s!r}; expected a comma-separated list of {', '.join(TERM_NAMES)}")
-        if s not in out:
-            out.append(s)
-    return tuple(out)
-
-
-def drive_position(p: Protocol) -> np.ndarray:
-    """The position a model is driven by: the protocol's filtered position half a sample ahead,
-    ``(x_k + x_{k+1})/2`` (extrapolated at the last sample). A model driven by samples, linear between
-    them, sees at t_k the velocity of the segment that ends there; half a sample ahead, that velocity
-    is the protocol's central difference ``(x_{k+1} − x_{k−1})/2T`` and the friction is centred on
-    t_k as the protocol's acceleration is (the protocol is zero-phase throughout). Driven by the
-    samples themselves, every model lagged by half a sample and fitted 0.05 to 0.1 points of relerr
-    worse on EMPS."""
-    x = np.asarray(p.x, dtype=float)
-    out = np.empty_like(x)
-    out[:-1] = 0.5 * (x[:-1] + x[1:])
-    out[-1] = x[-1] + 0.5 * (x[-1] - x[-2])
-    return out
-
-
-def drive(p: Protocol) -> Tuple[np.ndarray, np.ndarray]:
-    """The motion a model is run on: :func:`drive_position` at the protocol's times, with one sample
-    more in front, a sample period earlier on the first segment's line, so that the first sample
-    already has its velocity (a model's motion starts at rest: without it the first sample's friction
-    is its rest value, a spike that decimation spreads over its neighbours: +0.1 point of relerr for
-    the baseline). The run's first value is dropped (:func:`_after_lead`)."""
-    x = drive_position(p)
-    t = np.ascontiguousarray(p.t, dtype=float)
-    h = t[1] - t[0]
-    return np.concatenate([[t[0] - h], t]), np.concatenate([[x[0] - (x[1] - x[0])], x])
-
-
-def _after_lead(F) -> np.ndarray:
-    """A run on :func:`drive` without its lead sample."""
-    return np.asarray(F)[1:]
-
-
-def motion_velocity(p: Protocol) -> np.ndarray:
-    """The velocity a model run on :func:`drive` sees at each sample (the segment's that ends there):
-    what its viscous terms multiply in a prediction."""
-    t, x = drive(p)
-    return np.diff(x) / np.diff(t)
-
-
-def _linear_columns(p: Protocol, terms, period_m: float, harmonics: int):
-    """(names, full-rate columns) of the parameters that enter linearly; the viscous ones on the
-    model's own velocity (:func:`motion_velocity`), so a prediction reproduces the fit exactly."""
-    names, cols = ["mass_kg"], [p.a]
-    v = motion_velocity(p)
-    if "viscous" in terms:
-        names.append("viscous_n_s_per_m")
-        cols.append(v)
-    if "asymmetry" in terms:
-        names.append("viscous_asymmetry_n_s_per_m")
-        cols.append(np.abs(v))
-    if "asymmetry" in terms or "offset" in terms:
-        names.append("offset_n")
-        cols.append(np.ones_like(p.v))
-    if "position-map" in terms:
-        w = 2.0 * math.pi * drive_position(p) / period_m
-        for k in range(1, harmonics + 1):
-            names.append(f"map_cos_n[{k - 1}]")
-            cols.append(np.cos(k * w))
-        for k in range(1, harmonics + 1):
-            names.append(f"map_sin_n[{k - 1}]")
-            cols.append(np.sin(k * w))
-    return names, cols
-
+__all__ = ["TERM_NAMES", "InverseFit", "identify_inverse", "predict_force", "Prediction", "drive_position"]
 
 @dataclass(frozen=True)
 class InverseFit(Fit):
@@ -181,6 +101,14 @@ class InverseFit(Fit):
     #: standard deviations (the variable-projection Jacobian, the delta method)
     model_values: Dict[str, float] = field(default_factory=dict)
     model_std: Dict[str, float] = field(default_factory=dict)
+    #: the searched coordinates the optimum left at a bound of the box: (name, "lower" or "upper")
+    at_bound: Tuple[Tuple[str, str], ...] = ()
+    #: the mass's standard deviation with the model's parameters free too (``std["mass_kg"]`` holds
+    #: them fixed); how much wider it is says how much the model trades off against the mass
+    mass_std_joint: Optional[float] = None
+    #: what :func:`predict_force` needs for a 95% prediction band: the linear parameters' names and
+    #: covariance, the residual's standard deviation at the full rate, the position map's period
+    band: Optional[Dict[str, object]] = field(default=None, repr=False, compare=False)
 
     @property
     def mass_kg(self) -> float:
@@ -205,26 +133,59 @@ class InverseFit(Fit):
                     "linear": self.linear, "std": self.std, "model_parameters": self.model_values,
                     "model_std": self.model_std,
                     "intervals": {k: list(v) for k, v in self.intervals.items()},
+                    "at_bound": [list(b) for b in self.at_bound], "mass_std_joint": self.mass_std_joint,
                     "protocol": self.protocol_options}
+        if self.band is not None:
+            d["fit"]["prediction_band"] = self.band
+        if self.plant.axis != "linear":
+            d["fit"] = rotary_names(d["fit"])
         return d
 
 
 class _Problem:
     """The decimated regression of one record: the force, the linear columns, the train/held-out rows."""
 
-    def __init__(self, p: Protocol, terms, period_m, harmonics, train_fraction):
+    def __init__(self, p: Protocol, terms, period_m, harmonics, train_fraction, rows=None):
         self.p = p
-        self.names, cols = _linear_columns(p, terms, period_m, harmonics)
+        self.names, cols = linear_columns(p, terms, period_m, harmonics)
         self.W = np.column_stack([p.decimated(c) for c in cols])
         self.y = p.decimated(p.u)
-        self.train = (np.ones(len(self.y), dtype=bool) if train_fraction is None
-                      else p.train_rows(train_fraction))
-        self.test = ~self.train
+        if rows is not None:
+            self.train, self.test = (np.asarray(r, dtype=bool) for r in rows)
+            for name, r in (("train", self.train), ("score", self.test)):
+                if r.shape != self.y.shape:
+                    raise InputError(f"invalid rows: the {name} mask has {r.shape[0]} entries, the record "
+                                     f"{len(self.y)} decimated samples")
+        else:
+            self.train = (np.ones(len(self.y), dtype=bool) if train_fraction is None
+                          else p.train_rows(train_fraction))
+            self.test = ~self.train
         lo = np.full(len(self.names), -np.inf)
         for i, name in enumerate(self.names):
             if name in ("mass_kg", "viscous_n_s_per_m"):
                 lo[i] = 0.0
         self.lo = lo
+
+    @classmethod
+    def stacked(cls, problems: Sequence["_Problem"], rows=None) -> "_Problem":
+        """Several records' problems as one: their decimated rows one after another, the parameters
+        shared (every record has the same columns). ``rows``: (train, score) over the stacked rows."""
+        if len(problems) == 1 and rows is None:
+            return problems[0]
+        out = cls.__new__(cls)
+        out.p = problems[0].p
+        out.names, out.lo = problems[0].names, problems[0].lo
+        out.W = np.vstack([q.W for q in problems])
+        out.y = np.concatenate([q.y for q in problems])
+        out.train = np.concatenate([q.train for q in problems])
+        out.test = np.concatenate([q.test for q in problems])
+        if rows is not None:
+            out.train, out.test = (np.asarray(r, dtype=bool) for r in rows)
+            for name, r in (("train", out.train), ("score", out.test)):
+                if r.shape != out.y.shape:
+                    raise InputError(f"invalid rows: the {name} mask has {r.shape[0]} entries, the records "
+                                     f"{len(out.y)} decimated samples")
+        return out
 
     def solve(self, Fd):
         """The linear parameters for the friction ``Fd`` (decimated): (beta, residual on the train rows)."""
@@ -258,7 +219,8 @@ def _fixed_viscous(space, probe):
 class _Reduced:
     """A model class's search space without its viscous coordinate(s), with physical bounds for GMS."""
 
-    def __init__(self, space, kind: str, p: Protocol, record_s: float):
+    def __init__(self, space, kind: str, p: Protocol, record_s: float, reversal_s: Optional[float] = None,
+                 bounds: Optional[Dict[str, Tuple[float, float]]] = None, elements: int = 1):
         self.space = space
         g0 = space.guesses[0]
         self.fixed = _fixed_viscous(space, g0)
@@ -267,16 +229,36 @@ class _Reduced:
         self.base[self.fixed] = space.lo[self.fixed]
         lo, hi = space.lo.copy(), space.hi.copy()
         if kind == "gms":
-            # log C: the slip time constant s(v)/C between a sample period and a tenth of the record,
-            # s(v) between the curve's lowest and highest guesses of the level
+            # log C: the slip time constant s(v)/C between a sample period and what the record can show:
+            # a tenth of the record, and half the shortest interval between two reversals of the motion
+            # (a memory that outlasts it never settles between them, and the record cannot tell it from
+            # the levels and the offset); s(v) between the curve's lowest and highest guesses of the level
             n = space.n
             fc = min(math.exp(g[2 * n]) for g in space.guesses)
             fs = max(math.exp(g[2 * n]) + math.exp(g[2 * n + 1]) for g in space.guesses)
-            lo[2 * n - 1] = math.log(fs / (0.1 * record_s))
+            longest = 0.1 * record_s if reversal_s is None else min(0.1 * record_s, 0.5 * reversal_s)
             hi[2 * n - 1] = math.log(fc / p.period_s)
+            lo[2 * n - 1] = min(math.log(fs / max(longest, 2 * p.period_s)), hi[2 * n - 1] - math.log(2.0))
+        if bounds:
+            names = coordinate_names(kind, elements)
+            by_physical = {physical_name(c): i for i, c in enumerate(names) if physical_name(c)}
+            for name, pair in bounds.items():
+                if name not in by_physical:
+                    raise InputError(f"invalid bound {name!r}: the {kind} model's bounded parameters are "
+                                     f"{', '.join(by_physical)}")
+                try:
+                    b_lo, b_hi = (float(v) for v in pair)
+                except (TypeError, ValueError):
+                    raise InputError(f"invalid bound {name} = {pair!r}: expected (low, high)") from None
+                if not (math.isfinite(b_lo) and math.isfinite(b_hi) and 0 < b_lo < b_hi):
+                    raise InputError(f"invalid bound {name} = ({b_lo!r}, {b_hi!r}): it must satisfy 0 < low < high "
+                                     f"(the parameter is positive)")
+                i = by_physical[name]
+                lo[i], hi[i] = math.log(b_lo), math.log(b_hi)
         self.lo, self.hi = lo[self.free], hi[self.free]
         self.dim = len(self.free)
         self.guesses = [np.clip(np.asarray(g, float)[self.free], self.lo, self.hi) for g in space.guesses]
+        self.user_bounds = dict(bounds or {})
 
     def full(self, q):
         p = self.base.copy()
@@ -293,14 +275,30 @@ class _Reduced:
 SEARCH_RATE_STEP = 0.5
 
 
-def identify_inverse(data: Record, *, model: str = "static", blocks: Optional[int] = None,
+def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = None,
                      terms: Sequence[str] = ("viscous", "offset"), train_fraction: Optional[float] = None,
                      map_period_m: Optional[float] = None, map_harmonics: int = DEFAULT_HARMONICS,
-                     max_nfev: int = 30, **protocol_options) -> InverseFit:
+                     max_nfev: int = 30, rows=None, starts: Sequence[object] = (), uncertainty: bool = True,
+                     bounds: Optional[Dict[str, Tuple[float, float]]] = None, **protocol_options) -> InverseFit:
     """Identify ``model`` (a model registry's name; ``blocks`` elements for GMS and Maxwell-slip) and
-    the mass from ``data``'s ``t,x,u`` by its inverse dynamics (the module docs). ``terms``: which of
+    the mass from ``data``'s ``t,x,u`` by its inverse dynamics (the module docs). ``data``: a
+    :class:`Record`, or a list of them (several records of one machine: the parameters shared, each
+    record's model started at rest at its first sample, its own protocol, so the records may differ in
+    sampling period; their decimated rows are scored together). A record whose clock is not uniform
+    (steps varying by more than :data:`~.record.SAMPLING_TOLERANCE`) is resampled to its mean step
+    first (:func:`.record.resample`; the fit record states the interpolation error). ``terms``: which of
     :data:`TERM_NAMES` the fit uses. ``train_fraction``: fit on the decimated samples with
-    ``t < t₀ + train_fraction (t_end − t₀)`` and score the rest (held out). ``protocol_options``:
+    ``t < t₀ + train_fraction (t_end − t₀)`` and score the rest (held out); or ``rows = (train,
+    score)``, two boolean masks over the decimated samples (a fold of :mod:`.validate`), the held-out
+    error then the score rows'. ``starts``: friction models of the same kind with one element fewer
+    (GMS, Maxwell-slip) whose optimum the search also starts from, split into this element count
+    (:func:`.spaces.nested_start`: the same model exactly, so the fit is never worse than theirs).
+    ``uncertainty=False``: no intervals of the model's parameters (a fold's fit, where only its error
+    counts: it saves the Jacobians' runs). A searched coordinate the optimum leaves at a bound of its
+    box is held there (``at_bound``): it is not counted in ``parameters`` nor in the intervals.
+    ``bounds``: ``{parameter: (low, high)}`` overriding the box of a positive parameter the search
+    takes the logarithm of (``c_n_per_s``, ``stribeck.stribeck_velocity_m_per_s``,
+    ``stiffness_n_per_m[0]``, ...: :func:`.spaces.physical_name`). ``protocol_options``:
     :func:`frictionlab.identify.protocol.protocol`'s (``cutoff_hz``, ``drop``, ``decimation``)."""
     start = time.perf_counter()
     if model not in MODELS:
@@ -310,18 +308,38 @@ def identify_inverse(data: Record, *, model: str = "static", blocks: Optional[in
         if blocks is None or int(blocks) < 1:
             raise InputError(f"invalid blocks = {blocks!r}: the {model} model needs its number of elements (>= 1)")
         blocks = int(blocks)
-    terms = _check_terms(terms)
-    if data.u is None:
-        raise InputError("invalid data: no force u to identify from")
+    terms = check_terms(terms)
+    records = [data] if isinstance(data, Record) else list(data)
+    if not records or not all(isinstance(r, Record) for r in records):
+        raise InputError(f"invalid data: expected a Record or a list of Records, got {type(data).__name__}")
+    axes = {r.axis for r in records}
+    if len(axes) > 1:
+        raise InputError(f"invalid data: records of different axes in one fit ({', '.join(sorted(axes))})")
+    for i, r in enumerate(records):
+        if r.u is None:
+            raise InputError(f"invalid data: record {i} has no force u to identify from")
+    resampled = []
+    for i, r in enumerate(records):
+        if not is_uniform(r.t):
+            records[i], err = resample(r)
+            resampled.append({"record": i, **err})
+    if train_fraction is not None and rows is not None:
+        raise InputError("invalid train_fraction and rows: give one of them")
     if train_fraction is not None and not (0.0 < train_fraction < 1.0):
         raise InputError(f"invalid train_fraction = {train_fraction!r}: it must be in (0, 1)")
     if not (isinstance(map_harmonics, int) and 1 <= map_harmonics <= 8):
         raise InputError(f"invalid map_harmonics = {map_harmonics!r}: a whole number from 1 to 8")
-    p = protocol(data, **protocol_options)
-    period_m = float(np.ptp(p.x)) if map_period_m is None else float(map_period_m)
+    protos = [protocol(r, **protocol_options) for r in records]
+    p = max(protos, key=lambda q: len(q.t))  # the longest record sets the scales of the search
+    period_m = (float(max(np.ptp(q.x) for q in protos)) if map_period_m is None else float(map_period_m))
     if not (math.isfinite(period_m) and period_m > 0):
         raise InputError(f"invalid map_period_m = {map_period_m!r}: it must be > 0")
-    prob = _Problem(p, terms, period_m, map_harmonics, train_fraction)
+    if len(protos) == 1:
+        prob = _Problem(p, terms, period_m, map_harmonics, train_fraction, rows)
+        problems = [prob]
+    else:
+        problems = [_Problem(q, terms, period_m, map_harmonics, train_fraction) for q in protos]
+        prob = _Problem.stacked(problems, rows)
     if prob.train.sum() <= prob.W.shape[1] + 8:
         raise InputError(f"invalid data: {int(prob.train.sum())} decimated samples to fit {prob.W.shape[1]} linear "
                          f"parameters and a model; a longer record is needed")
@@ -331,19 +349,28 @@ def identify_inverse(data: Record, *, model: str = "static", blocks: Optional[in
     coef, *_ = np.linalg.lstsq(base, p.u, rcond=None)
     f_est = p.u - coef[0] * p.a - coef[3]
     space = search_space(model, blocks or 1, read_off(p.t, p.x, f_est), p.t, p.x, f_est)
-    red = _Reduced(space, model, p, float(p.t[-1] - p.t[0]))
-    t, x = drive(p)
+    red = _Reduced(space, model, min(protos, key=lambda q: q.period_s), float(p.t[-1] - p.t[0]),
+                   reversal_s=_shortest_reversal(protos), bounds=bounds, elements=blocks or 1)
+    for smaller in starts:
+        red.guesses.append(np.clip(nested_start(space, smaller)[red.free], red.lo, red.hi))
+    drives = [drive(q) for q in protos]
     runs = 0
 
     def frictions(Q, search=True):
-        """The decimated friction of each point's model, one parallel batch; None where invalid. The
-        elasto-plastic model's blend (RK4) is sub-stepped at SEARCH_RATE_STEP while searching, at the
-        default for the result."""
+        """The decimated friction of each point's model over every record (one parallel batch a
+        record), None where invalid. The elasto-plastic model's blend (RK4) is sub-stepped at
+        SEARCH_RATE_STEP while searching, at the default for the result."""
         nonlocal runs
         rate = SEARCH_RATE_STEP if model == "elasto-plastic" and search else None
-        sims = run_models(red.model, Q, t, x, rate_step=rate)
-        runs += sims.ran
-        return [None if F is None else p.decimated(_after_lead(F)) for F in sims]
+        per = []
+        for q, (t, x) in zip(protos, drives):
+            sims = run_models(red.model, Q, t, x, rate_step=rate)
+            runs += sims.ran
+            per.append([None if F is None else q.decimated(after_lead(F)) for F in sims])
+        if len(per) == 1:
+            return per[0]
+        return [None if any(c[j] is None for c in per) else np.concatenate([c[j] for c in per])
+                for j in range(len(Q))]
 
     def residuals(Q):
         return [np.full(n_train, 1e6) if Fd is None else prob.solve(Fd)[1] for Fd in frictions(Q)]
@@ -366,21 +393,93 @@ def identify_inverse(data: Record, *, model: str = "static", blocks: Optional[in
     beta, r = prob.solve(Fd)
     lin = dict(zip(prob.names, map(float, beta)))
     W = prob.W[prob.train]
-    dof = max(len(r) - len(beta) - red.dim, 1)
+    # a coordinate the optimum left at a bound of its box is held there: not a free parameter
+    span = red.hi - red.lo
+    names = coordinate_names(model, blocks or 1)
+    free_names = [names[i] if i < len(names) else f"q[{i}]" for i in red.free]
+    sides = [("lower" if q[j] <= red.lo[j] + 1e-6 * span[j] else "upper" if q[j] >= red.hi[j] - 1e-6 * span[j]
+              else None) for j in range(red.dim)]
+    at_bound = tuple((free_names[j], side) for j, side in enumerate(sides) if side)
+    active = [j for j, side in enumerate(sides) if not side]
+    dof = max(len(r) - len(beta) - len(active), 1)
     cov = float(r @ r) / dof * np.linalg.pinv(W.T @ W)
     std = dict(zip(prob.names, map(float, np.sqrt(np.maximum(np.diag(cov), 0.0)))))
-    model_values, model_std = _model_std(red, q, jac(q), float(r @ r) / dof)
+    model_values, model_std, mass_joint = _model_values(friction), {}, None
+    if uncertainty:
+        model_values, model_std = _model_std(red, q, jac(q), float(r @ r) / dof, active)
+        mass_joint = _joint_mass_std(lambda Q: [None if F is None else F[prob.train] for F in frictions(Q)], q,
+                                     active, W, prob.names.index("mass_kg"), float(r @ r) / dof)
     yhat = Fd + prob.W @ beta
+    band = None
+    if uncertainty:
+        # the residual at the full rate, over the training rows (each full-rate sample belongs to the
+        # decimated row nearest it), for a prediction band of the measured force
+        rf, offset = [], 0
+        for pq, (t, x) in zip(protos, drives):
+            full = run_models(red.model, [q], t, x)[0]
+            u_hat = after_lead(full) + np.column_stack(linear_columns(pq, terms, period_m, map_harmonics)[1]) @ beta
+            nd = len(pq.decimated_times())
+            k = np.clip(np.rint((np.arange(len(pq.t)) - first_kept(len(pq.t), pq.decimation)) / pq.decimation)
+                        .astype(int), 0, nd - 1)
+            rf.append((pq.u - u_hat)[prob.train[offset:offset + nd][k]])
+            offset += nd
+        rf = np.concatenate(rf)
+        band = {"linear": list(prob.names), "covariance": cov.tolist(), "map_period_m": period_m,
+                "residual_std_n": float(np.sqrt(np.mean(rf ** 2))),
+                "method": "the linear parameters' covariance (delta method, the model's parameters held at "
+                          "their fit) plus the full-rate residual's variance"}
     rel = relerr(prob.y[prob.train], yhat[prob.train])
     held = relerr(prob.y[prob.test], yhat[prob.test]) if prob.test.any() else None
-    plant = Plant(mass_kg=lin["mass_kg"], friction=_with_terms(friction, lin, terms, period_m, map_harmonics))
+    plant = Plant(mass_kg=lin["mass_kg"], friction=_with_terms(friction, lin, terms, period_m, map_harmonics),
+                  axis=records[0].axis)
     options = {"cutoff_hz": protocol_options.get("cutoff_hz", 100.0), "drop": protocol_options.get("drop", 49),
                "decimation": p.decimation, "train_fraction": train_fraction}
+    if len(records) > 1:
+        options["records"] = len(records)
+    if resampled:
+        options["resampled"] = resampled
+    if records[0].axis != "linear":
+        options["axis"] = records[0].axis
     return InverseFit(plant=plant, model_name=model, terms=terms, linear=lin, std=std, relerr_percent=rel,
-                      relerr_heldout_percent=held, parameters=red.dim + len(beta), evaluations=runs,
+                      relerr_heldout_percent=held, parameters=len(active) + len(beta), evaluations=runs,
                       seconds=time.perf_counter() - start, protocol_options=options, decimated_force=prob.y,
                       decimated_prediction=yhat, train_rows=prob.train, model_values=model_values,
-                      model_std=model_std)
+                      model_std=model_std, at_bound=at_bound, mass_std_joint=mass_joint, band=band)
+
+
+def _joint_mass_std(train_frictions, q, active, W, mass_index: int, s2: float) -> Optional[float]:
+    """The mass's standard deviation with the model's parameters free as well: ``s² (JᵀJ)⁺`` of the
+    residual ``y − F_θ − W β`` over (θ, β) jointly (columns equilibrated first, as the rig's intervals
+    do), where the linear parameters' own ``std`` holds θ fixed. None if no probe of θ was valid."""
+    dF, _ = fd_jacobian(train_frictions, q, W.shape[0])
+    J = np.column_stack([-dF[:, active], -W])
+    q = q[active]
+    norms = np.linalg.norm(J, axis=0)
+    seen = norms > 0
+    if not seen[len(q) + mass_index]:
+        return None
+    Js = J[:, seen] / norms[seen]
+    inner = np.linalg.pinv(Js.T @ Js) / np.outer(norms[seen], norms[seen])
+    k = int(np.flatnonzero(np.flatnonzero(seen) == len(q) + mass_index)[0])
+    return float(math.sqrt(max(s2 * inner[k, k], 0.0)))
+
+
+def _shortest_reversal(protos) -> Optional[float]:
+    """The shortest interval [s] between two reversals of the motion (the filtered velocity's sign,
+    ignoring speeds below 1% of the records' largest), over every record; None without two reversals."""
+    best = None
+    top = max(float(np.max(np.abs(q.v))) for q in protos)
+    for q in protos:
+        v = np.asarray(q.v)
+        s = np.sign(v) * (np.abs(v) > 0.01 * top)
+        moving = np.flatnonzero(s != 0)
+        if moving.size < 2:
+            continue
+        flips = moving[1:][np.diff(s[moving]) != 0]
+        if flips.size >= 2:
+            d = float(np.min(np.diff(q.t[flips])))
+            best = d if best is None else min(best, d)
+    return best
 
 
 def _model_values(m) -> Dict[str, float]:
@@ -401,15 +500,17 @@ def _model_values(m) -> Dict[str, float]:
     return out
 
 
-def _model_std(red, q, J, s2):
+def _model_std(red, q, J, s2, active):
     """The model's parameters at the optimum and their standard deviations: the variable-projection
     Jacobian ``J`` (the residual with the linear parameters re-solved, so its covariance
-    ``s² (JᵀJ)⁺`` is the nonlinear parameters' own), mapped from the search coordinates to each
-    parameter by the delta method (central differences of the coordinates' map)."""
+    ``s² (JᵀJ)⁺`` is the nonlinear parameters' own) over the ``active`` coordinates (those at a bound
+    are held there), mapped from the search coordinates to each parameter by the delta method
+    (central differences of the coordinates' map)."""
     base = _model_values(red.model(q))
+    J = J[:, active]
     cov = s2 * np.linalg.pinv(J.T @ J)
     cols = []
-    for j in range(red.dim):
+    for j in active:
         h = 1e-6 * max(1.0, abs(q[j]))
         qp, qm = q.copy(), q.copy()
         qp[j] += h
@@ -439,25 +540,3 @@ def _with_terms(friction, lin, terms, period_m, harmonics):
     return WithTerms(friction, Terms(**kw)) if kw else friction
 
 
-@dataclass(frozen=True)
-class Prediction:
-    """:func:`predict_force`: at the protocol's rows, the predicted force ``u_pred = m ẍ + F`` and the
-    friction ``F`` [N]; ``relerr_percent`` against the record's force on the decimated samples (None
-    without one)."""
-
-    t: np.ndarray
-    u_pred: np.ndarray
-    friction_n: np.ndarray
-    relerr_percent: Optional[float]
-
-
-def predict_force(plant: Plant, data: Record, **protocol_options) -> Prediction:
-    """The force ``plant`` predicts for ``data``'s motion: its friction driven by the protocol's filtered
-    position (:func:`drive_position`) plus ``m ẍ`` (ẍ by the protocol, :func:`frictionlab.identify.protocol.protocol`)."""
-    if not isinstance(plant, Plant):
-        raise TypeError(f"invalid plant = {plant!r:.60}: expected a frictionlab.Plant")
-    p = protocol(data, **protocol_options)
-    F = _after_lead(simulate_motion(plant.friction._handle, *drive(p))["friction"])
-    u_pred = plant.mass_kg * p.a + F
-    rel = None if data.u is None else relerr(p.decimated(p.u), p.decimated(u_pred))
-    return Prediction(t=p.t, u_pred=u_pred, friction_n=F, relerr_percent=rel)

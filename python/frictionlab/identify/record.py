@@ -8,6 +8,7 @@ filter on a grid, uniform sampling within :data:`SAMPLING_TOLERANCE` of the mean
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Dict, Optional
 
@@ -15,7 +16,10 @@ import numpy as np
 
 from .._errors import InputError
 
-__all__ = ["Record", "SAMPLING_TOLERANCE", "check_columns", "sample_period"]
+__all__ = ["Record", "AXES", "SAMPLING_TOLERANCE", "check_columns", "sample_period", "is_uniform", "resample"]
+
+#: The kinds of axis a record (and a parameter file) can be of.
+AXES = ("linear", "rotary")
 
 #: Sampling tolerance: a step may differ from the mean step by this fraction of it (a real clock's
 #: jitter: 4e-5 of the step in the EMPS record) before the record counts as not uniformly sampled.
@@ -33,8 +37,12 @@ class Record:
     u: Optional[np.ndarray] = None
     x_ref: Optional[np.ndarray] = None
     meta: Dict[str, object] = field(default_factory=dict, compare=False)
+    #: "linear" (m, N, kg) or "rotary" (rad, N·m or the drive's current, kg·m²): the same equations
+    axis: str = "linear"
 
     def __post_init__(self):
+        if self.axis not in AXES:
+            raise InputError(f"invalid axis = {self.axis!r}: expected one of {', '.join(AXES)}")
         n = len(self.t)
         for name in ("t", "x", "u", "x_ref"):
             if getattr(self, name) is None:
@@ -107,3 +115,43 @@ def check_columns(where: str, *, min_samples: int, uniform: bool = False, still:
         if k != "t" and k not in still and np.ptp(a) <= 0:
             what = "the position never changes: nothing moves" if k == "x" else "nothing to identify"
             raise InputError(f"invalid {where}: column {k} is constant ({a[0]:g}); {what}")
+
+
+def is_uniform(t) -> bool:
+    """Whether ``t`` increases with steps within :data:`SAMPLING_TOLERANCE` of its mean step."""
+    try:
+        sample_period(t)
+    except InputError:
+        return False
+    return True
+
+
+def resample(record: Record, step_s: Optional[float] = None):
+    """``record`` on a uniform clock: every column linearly interpolated at ``t₀ + k h`` (``h`` the
+    record's mean step unless given), and the error that costs, stated: the largest difference between
+    the linear and a cubic-spline interpolation of x and of u at the new times (an estimate of the
+    interpolation's own error, which is of the order of the difference between the two). Returns
+    ``(record, {"step_s", "samples", "x_error", "u_error"})``. For a record whose clock is a host
+    polling a drive (steps that vary by several percent); a record that does not increase is an error."""
+    from scipy.interpolate import CubicSpline
+
+    t = np.asarray(record.t, dtype=float)
+    if t.size < 4:
+        raise InputError(f"invalid t: {t.size} samples; at least 4 are needed to resample")
+    _increasing(t, None)
+    h = float((t[-1] - t[0]) / (t.size - 1)) if step_s is None else float(step_s)
+    if not (math.isfinite(h) and h > 0):
+        raise InputError(f"invalid step_s = {step_s!r}: it must be a finite number > 0")
+    tn = t[0] + h * np.arange(int(math.floor((t[-1] - t[0]) / h + 1e-9)) + 1)
+    cols, err = {}, {}
+    for name in ("x", "u", "x_ref"):
+        v = getattr(record, name)
+        if v is None:
+            cols[name] = None
+            continue
+        lin = np.interp(tn, t, v)
+        cols[name] = lin
+        if name != "x_ref":
+            err[f"{name}_error"] = float(np.max(np.abs(lin - CubicSpline(t, v)(tn))))
+    out = Record(t=tn, x=cols["x"], u=cols["u"], x_ref=cols["x_ref"], meta=dict(record.meta), axis=record.axis)
+    return out, {"step_s": h, "samples": int(tn.size), **err}

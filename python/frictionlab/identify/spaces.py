@@ -9,13 +9,15 @@ the data too. The models do not know how they are identified; a new model's spac
 from __future__ import annotations
 
 import math
+from typing import List
 
 import numpy as np
 
 from .._errors import InputError
+from ..models.terms import WithTerms
 from ..models.friction import GMS, Dahl, ElastoPlastic, ExponentialStribeck, LuGre, MaxwellSlip, StaticFriction
 
-__all__ = ["SEARCH_SPACES", "search_space", "GmsSpace", "read_off", "initial_guess", "gms_space"]
+__all__ = ["SEARCH_SPACES", "search_space", "GmsSpace", "read_off", "initial_guess", "gms_space", "nested_start"]
 
 
 class GmsSpace:
@@ -240,3 +242,65 @@ def search_space(kind: str, elements: int, data: dict, t, x, f):
         raise InputError(f"invalid model = {kind!r}: no identification search space; expected one of "
                          f"{', '.join(SEARCH_SPACES)}")
     return make(elements, data, t, x, f)
+
+
+def nested_start(space, smaller) -> np.ndarray:
+    """The coordinates in ``space`` (a GMS or Maxwell-slip space of N elements) of ``smaller``, the same
+    kind's model with N − 1, its largest element split in two equal halves: a GMS block (k, α) as two
+    of (k/2, α/2) (each half's force is half the block's under every motion: its sticking rate k v, its
+    breakaway at α s(v) and its slip law C (α sgn v − F/s(v)) all halve), a Maxwell-slip element (k, W)
+    as two of (k/2, W/2). So a search from it starts at the smaller model's fit, exactly, unless a
+    bound of the box clips it."""
+    n = getattr(space, "n", None)
+    if isinstance(smaller, WithTerms):
+        smaller = smaller.model  # the terms are fitted linearly: the model alone starts the search
+    if isinstance(space, GmsSpace) and isinstance(smaller, GMS) and len(smaller.alpha) == n - 1:
+        k, a = list(smaller.stiffness_n_per_m), list(smaller.alpha)
+        j = int(np.argmax(a))
+        k[j:j + 1], a[j:j + 1] = [k[j] / 2] * 2, [a[j] / 2] * 2
+        s = smaller.stribeck
+        return np.concatenate([np.log(k), np.log(a[:-1]) - math.log(a[-1]),
+                               [math.log(smaller.c_n_per_s), math.log(s.coulomb_n),
+                                math.log(s.static_n - s.coulomb_n), math.log(s.stribeck_velocity_m_per_s),
+                                math.log(s.shape)]])
+    if isinstance(space, _MaxwellSlipSpace) and isinstance(smaller, MaxwellSlip) and \
+            len(smaller.thresholds_n) == n - 1:
+        k, w = list(smaller.stiffness_n_per_m), list(smaller.thresholds_n)
+        j = int(np.argmax(w))
+        k[j:j + 1], w[j:j + 1] = [k[j] / 2] * 2, [w[j] / 2] * 2
+        return np.concatenate([np.log(k), np.log(w)])
+    raise InputError(f"invalid starts: {type(smaller).__name__} with its element count is not a {space_kind(space)} "
+                     f"model of one element fewer than {n}")
+
+
+def space_kind(space) -> str:
+    return {GmsSpace: "GMS", _MaxwellSlipSpace: "Maxwell-slip"}.get(type(space), type(space).__name__)
+
+
+def coordinate_names(kind: str, elements: int = 1) -> List[str]:
+    """The names of a model's search coordinates, in the order of its space (:data:`SEARCH_SPACES`)."""
+    curve = ["log F_C", "log (F_S - F_C)", "log V_S", "log shape"]
+    n = elements
+    names = {
+        "gms": [f"log k_{i + 1}" for i in range(n)] + [f"logit alpha_{i + 1}" for i in range(n - 1)] + ["log C"] + curve,
+        "lugre": ["log sigma0", "log sigma1", "log sigma2"] + curve,
+        "elasto-plastic": ["log sigma0", "log sigma1", "log sigma2"] + curve + ["logit z_ba"],
+        "dahl": ["log sigma0", "log F_C"],
+        "maxwell-slip": [f"log k_{i + 1}" for i in range(n)] + [f"log W_{i + 1}" for i in range(n)],
+        "static": curve + ["log sigma2"],
+    }
+    return names.get(kind, [])
+
+
+def physical_name(coordinate: str) -> str:
+    """The model parameter a logarithmic search coordinate is the logarithm of (``log C`` →
+    ``c_n_per_s``, ``log k_2`` → ``stiffness_n_per_m[1]``), or "" for the others (logits, F_S − F_C)."""
+    fixed = {"log C": "c_n_per_s", "log F_C": "stribeck.coulomb_n", "log V_S": "stribeck.stribeck_velocity_m_per_s",
+             "log shape": "stribeck.shape", "log sigma0": "sigma0_n_per_m", "log sigma1": "sigma1_n_s_per_m",
+             "log sigma2": "viscous_n_s_per_m"}
+    if coordinate in fixed:
+        return fixed[coordinate]
+    for prefix, name in (("log k_", "stiffness_n_per_m"), ("log W_", "thresholds_n")):
+        if coordinate.startswith(prefix):
+            return f"{name}[{int(coordinate[len(prefix):]) - 1}]"
+    return ""

@@ -75,6 +75,7 @@ import numpy as np
 
 from .._convert import take
 from .._errors import InputError
+from ..models.axis import linear_names, rotary_names
 from ..models.friction import GMS, MODELS, ExponentialStribeck, Payload, Plant
 from ..models.terms import WithTerms
 from .table import read_csv_columns
@@ -118,8 +119,17 @@ def _check_model(d: dict, where: str, only_gms: bool = False) -> str:
 
 
 def plant_from_dict(data: dict, where: str = "parameters") -> Plant:
-    """Build a plant from either parameter layout (see the module docs)."""
+    """Build a plant from either parameter layout (see the module docs). ``axis = "rotary"`` at the top
+    of layout 1: the fields in rotary units (:mod:`frictionlab.models.axis`)."""
     paper = GMS.paper()
+    if not isinstance(data, dict):
+        raise InputError(f"invalid {where}: expected a table of parameters, not {type(data).__name__}")
+    axis = data.get("axis", "linear")
+    if "axis" in data:
+        if "k" in data or "C" in data:
+            raise InputError(f"invalid {where}: axis applies to layout 1 ([plant] and [friction]), not to layout 2")
+        data = {k: v for k, v in data.items() if k != "axis"}
+    data = linear_names(data, axis, where)
     if "k" in data or "C" in data:
         take(data, {"k", "alpha", "C", "stribeck", "mass_kg", "rms_error", "viscous_n_s_per_m", "heldout_rms_error",
                      "method", "blocks", "normalised_rms_error", "seed", "evaluations", "smooth_s", "model",
@@ -151,7 +161,7 @@ def plant_from_dict(data: dict, where: str = "parameters") -> Plant:
         friction = WithTerms.from_dict(f, where)
     else:
         friction = MODELS[model].from_dict(f, where)
-    return Plant(mass_kg=p.get("mass_kg", 1.0), friction=friction, payload=payload)
+    return Plant(mass_kg=p.get("mass_kg", 1.0), friction=friction, payload=payload, axis=axis)
 
 
 def read_text(path) -> str:
@@ -181,8 +191,10 @@ def load_plant(path) -> Plant:
 
 
 def plant_to_dict(plant: Plant) -> dict:
-    """Layout 1 as a dict (JSON-serialisable), for any friction model."""
+    """Layout 1 as a dict (JSON-serialisable), for any friction model; a rotary plant's with ``axis`` and
+    its fields in rotary units."""
     p = {"mass_kg": plant.mass_kg}
     if plant.payload is not None:
         p.update(payload_time_s=plant.payload.time_s, payload_added_mass_kg=plant.payload.added_mass_kg)
-    return {"plant": p, "friction": plant.friction.to_dict()}
+    d = {"plant": p, "friction": plant.friction.to_dict()}
+    return d if plant.axis == "linear" else {"axis": plant.axis, **rotary_names(d)}

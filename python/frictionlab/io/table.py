@@ -22,7 +22,7 @@ import numpy as np
 
 from .._errors import InputError
 
-__all__ = ["read_csv_columns", "write_csv", "NUMBER_FORMATS", "RowWriter", "read_rows"]
+__all__ = ["read_csv_columns", "read_header", "write_csv", "NUMBER_FORMATS", "RowWriter", "read_rows"]
 
 #: The writer's number formats (see the module docs).
 NUMBER_FORMATS = ("full", "shortest")
@@ -34,6 +34,17 @@ def _open_text(path: Path):
         return opener(path, "rt", newline="")
     except OSError as e:
         raise InputError(f"cannot read {path}: {e.strerror or e}") from None
+
+
+def read_header(path) -> list:
+    """A CSV's column names (its first line; ``.gz``: gzip-compressed), without reading the rest."""
+    path = Path(path)
+    fh = _open_text(path)
+    try:
+        with fh:
+            return [h.strip() for h in fh.readline().split(",")]
+    except (OSError, EOFError, UnicodeDecodeError) as e:
+        raise InputError(f"invalid data file {str(path)!r}: {e}") from None
 
 
 def read_csv_columns(path, required: Sequence[str], *, optional: Sequence[str] = (),
@@ -87,17 +98,24 @@ def _read(path: Path, reader: Iterable, required, optional, allow_extra) -> Dict
     return {c: np.asarray(v, dtype=float) for c, v in cols.items()}
 
 
-def write_csv(path, columns: Dict[str, np.ndarray], *, numbers: str = "full") -> Path:
+def write_csv(path, columns: Dict[str, np.ndarray], *, numbers: str = "full", nan_as_empty: bool = False) -> Path:
     """Write equally long named columns under a header, the folder made if missing. ``numbers``:
     ``"full"``, every value as a float to ``%.17g``; ``"shortest"``, a float in its shortest round-trip
-    form, an integer as such, anything else as text."""
+    form, an integer as such, anything else as text. ``nan_as_empty``: a NaN is an empty cell (a value
+    that does not exist, as ``predict``'s rows before the protocol's warm-up)."""
     if numbers not in NUMBER_FORMATS:
         raise InputError(f"invalid numbers = {numbers!r}: expected one of {', '.join(NUMBER_FORMATS)}")
     path = Path(path)
     names = list(columns)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        if numbers == "full":
+        if numbers == "full" and nan_as_empty:
+            data = np.column_stack([np.asarray(columns[n], dtype=float) for n in names])
+            with path.open("w", newline="") as fh:
+                fh.write(",".join(names) + "\n")
+                for row in data:
+                    fh.write(",".join("" if v != v else "%.17g" % v for v in row) + "\n")
+        elif numbers == "full":
             data = np.column_stack([np.asarray(columns[n], dtype=float) for n in names])
             np.savetxt(path, data, delimiter=",", header=",".join(names), comments="", fmt="%.17g")
         else:

@@ -25,6 +25,7 @@ import numpy as np
 from .._convert import number, take, vector
 from .._core import Friction, PlantModel, StribeckCurve, curve_parameters, model_parameters
 from .._errors import InputError
+from .axis import AXES, UNITS, Units
 
 __all__ = ["ExponentialStribeck", "PolynomialStribeck", "GMS", "LuGre", "Dahl", "ElastoPlastic", "MaxwellSlip",
            "StaticFriction",
@@ -529,14 +530,20 @@ class Plant:
         The friction model.
     payload : Payload, optional
         A change of the mass during the run.
+    axis : {"linear", "rotary"}
+        What the numbers mean: linear (m, N, kg: the names' units) or rotary (rad, N·m, kg·m²: the same
+        equations, ``J θ'' = τ − T_f``; parameter files name the fields in rotary units, docs/parameters.md).
     """
 
     mass_kg: float
     friction: FrictionModel
     payload: Optional[Payload] = None
+    axis: str = "linear"
     _handle: object = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
+        if self.axis not in AXES:
+            raise InputError(f"invalid axis = {self.axis!r}: expected one of {', '.join(AXES)}")
         object.__setattr__(self, "mass_kg", number("mass_kg", self.mass_kg))
         if not isinstance(self.friction, RegisteredModel):
             raise TypeError(f"invalid friction = {self.friction!r:.80}: expected one of "
@@ -555,3 +562,9 @@ class Plant:
     def paper(cls) -> "Plant":
         """The paper's plant: m = 1 kg and the friction of eqs. (46)-(47)."""
         return cls(mass_kg=1.0, friction=GMS.paper())
+
+    @property
+    def units(self) -> Units:
+        """The names and units of the plant's quantities on its axis (:data:`frictionlab.models.axis.UNITS`)."""
+        return UNITS[self.axis]
+

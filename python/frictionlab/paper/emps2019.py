@@ -25,20 +25,16 @@ import time
 from pathlib import Path
 from typing import Iterator
 
-import numpy as np
-
 from .. import emps
 from ..experiments.replay import replay
-from ..identify.compare import DEFAULT_TERMS, dynamic_against_static, train_mask
-from ..identify.inverse import identify_inverse, predict_force
+from ..identify.compare import DEFAULT_TERMS, compare_on_record, dynamic_against_static, train_mask
+from ..identify.prediction import predict_force
 from ..models.friction import ExponentialStribeck, Plant, StaticFriction
 from ..models.terms import Terms, WithTerms
 
-#: The models the reproduction fits (label, model, elements); ``quick`` fits the first two.
-MODELS = (("static", "static", None), ("lugre", "lugre", None), ("dahl", "dahl", None),
-          ("elasto-plastic", "elasto-plastic", None), ("gms-1", "gms", 1), ("gms-2", "gms", 2), ("gms-3", "gms", 3),
-          ("gms-4", "gms", 4), ("maxwell-slip-2", "maxwell-slip", 2), ("maxwell-slip-4", "maxwell-slip", 4))
 TRAIN_FRACTION = 0.8
+#: The blocked cross-validation's folds (frictionlab.identify.validate).
+FOLDS = 5
 
 
 def baseline_plant(fit) -> Plant:
@@ -71,26 +67,31 @@ def reproduce(out, *, quick: bool = False) -> Iterator[str]:
            f"{base.parameters['F_c']:.4f} N, offset {base.parameters['offset']:.4f} N, relerr {base.relerr_percent:.4f}% "
            f"(published 4.0834%); asymmetric {asym.relerr_percent:.4f}% (published 3.1117%)")
 
-    models, fits = {}, {}
-    for label, kind, n in (MODELS[:2] if quick else MODELS):
-        kw = dict(model=kind, blocks=n, terms=DEFAULT_TERMS, max_nfev=8 if quick else 30)
-        direct = identify_inverse(data, **kw)
-        h = identify_inverse(data, train_fraction=TRAIN_FRACTION, **kw)
-        direct.save(out / "params" / f"{label}.json")
-        fits[label] = direct
-        models[label] = {"kind": "static" if kind == "static" else "dynamic", "relerr_direct": direct.relerr_percent,
-                         "relerr_heldout": h.relerr_heldout_percent, "mass_kg": direct.mass_kg,
-                         "mass_interval_kg": list(direct.intervals["mass_kg"]), "parameters": direct.parameters,
-                         "terms": list(direct.terms), "seconds": direct.seconds + h.seconds,
-                         "seconds_direct": direct.seconds}
-        yield (f"{label}: relerr {direct.relerr_percent:.3f}% direct, {h.relerr_heldout_percent:.3f}% held out; mass "
-               f"{direct.mass_kg:.3f} kg; {direct.parameters} parameters in {direct.seconds:.1f} s")
-    best = min(models, key=lambda m: models[m]["relerr_heldout"])
-
-    import pandas as pd
-
-    table = pd.DataFrame([{"model": m, "kind": v["kind"], "relerr_heldout": v["relerr_heldout"]} for m, v in
-                          models.items()]).sort_values("relerr_heldout", kind="stable")
+    names = ("static", "lugre") if quick else ("static", "lugre", "dahl", "elasto-plastic", "gms", "maxwell-slip")
+    table, fits, _, selection = compare_on_record(
+        data, models=names, blocks=(1, 2) if quick else (1, 2, 3, 4), terms=DEFAULT_TERMS,
+        train_fraction=TRAIN_FRACTION, folds=2 if quick else FOLDS, max_nfev=8 if quick else 30)
+    models = {}
+    for r in table.itertuples():
+        if r.kind == "baseline":
+            continue
+        direct = fits[r.model]
+        direct.save(out / "params" / f"{r.model}.json")
+        models[r.model] = {"kind": r.kind, "relerr_direct": r.relerr_fit, "relerr_heldout": r.relerr_heldout,
+                           "cv_mean": r.cv_mean, "cv_worst": r.cv_worst, "cv_se": r.cv_se,
+                           "cv_folds": selection["folds"][r.model]["relerr_percent"], "flags": r.flags,
+                           "held_at_bound": r.held_at_bound, "mass_kg": direct.mass_kg,
+                           "mass_interval_kg": list(direct.intervals["mass_kg"]),
+                           "mass_std_joint_kg": direct.mass_std_joint, "parameters": direct.parameters,
+                           "terms": list(direct.terms), "seconds": r.seconds, "seconds_direct": direct.seconds}
+        yield (f"{r.model}: relerr {r.relerr_fit:.3f}% direct, cross-validated {r.cv_mean:.3f}% (worst fold "
+               f"{r.cv_worst:.3f}%), {r.relerr_heldout:.3f}% on the last {100 * (1 - TRAIN_FRACTION):.0f}%; "
+               f"{direct.parameters} parameters" + (f"; flagged: {r.flags}" if r.flags else ""))
+    for r in table.itertuples():
+        if r.kind == "baseline":
+            held[r.model] = r.cv_mean
+    best = selection["model"]
+    yield f"recommended: {best} ({selection['rule']}; runner-up {selection['runner_up']})"
     vs = dynamic_against_static(table)
 
     rep_base = replay(baseline_plant(base), data)
@@ -102,11 +103,13 @@ def reproduce(out, *, quick: bool = False) -> Iterator[str]:
     summary = {
         "baseline": {"M": base.parameters["M"], "F_v": base.parameters["F_v"], "F_c": base.parameters["F_c"],
                      "offset": base.parameters["offset"], "relerr": base.relerr_percent,
-                     "relerr_heldout": held["symmetric"], "relative_std_percent": base.relative_std_percent(),
+                     "relerr_heldout": held["symmetric"], "cv_mean": held["idim-ls"],
+                     "relative_std_percent": base.relative_std_percent(),
                      "asymmetric": {**asym.parameters, "relerr": asym.relerr_percent,
-                                    "relerr_heldout": held["asymmetric"]},
+                                    "relerr_heldout": held["asymmetric"], "cv_mean": held["idim-ls-asymmetric"]},
                      "published": emps.PUBLISHED, "published_asymmetric": emps.PUBLISHED_ASYMMETRIC},
-        "models": models, "best_model": best, "dynamic_against_static": vs,
+        "models": models, "best_model": best, "selection": {k: v for k, v in selection.items() if k != "folds"},
+        "dynamic_against_static": vs,
         "replay": {"baseline": rep_base.errors, best: rep_best.errors,
                    "published_simulink": {"position": 0.013752, "velocity": 0.22911, "acceleration": 8.6036,
                                           "force": 5.848}},
@@ -187,18 +190,24 @@ def _report(s, fit, best) -> str:
     lines += [f"| relerr | {pub['relerr']}% | {b['relerr']:.4f}% | |",
               f"| relerr, asymmetric variant | {b['published_asymmetric']['relerr']}% | {b['asymmetric']['relerr']:.4f}% | |",
               "", f"## Every model (terms: {', '.join(fit.terms)})", "",
-              "| model | kind | parameters | relerr direct | relerr held-out | mass [kg] | seconds |",
-              "|---|---|---|---|---|---|---|",
-              f"| IDIM-LS | baseline | 4 | {b['relerr']:.3f}% | {b['relerr_heldout']:.3f}% | {b['M']:.3f} | |",
+              "Blocked cross-validation: 5 contiguous segments, each fold fitted without its segment and a guard of "
+              "the filters' support either side, scored on its segment (frictionlab.identify.validate); the "
+              "held-out column: fitted on the first 80%, scored on the rest.", "",
+              "| model | kind | parameters | relerr direct | CV mean | CV worst | CV folds | relerr held-out | flags |",
+              "|---|---|---|---|---|---|---|---|---|",
+              f"| IDIM-LS | baseline | 4 | {b['relerr']:.3f}% | {b['cv_mean']:.3f}% | | | {b['relerr_heldout']:.3f}% | |",
               f"| IDIM-LS asymmetric | baseline | 5 | {b['asymmetric']['relerr']:.3f}% | "
-              f"{b['asymmetric']['relerr_heldout']:.3f}% | {b['asymmetric']['M']:.3f} | |"]
-    for m, v in sorted(s["models"].items(), key=lambda kv: kv[1]["relerr_heldout"]):
-        lines.append(f"| {m} | {v['kind']} | {v['parameters']} | {v['relerr_direct']:.3f}% | {v['relerr_heldout']:.3f}% | "
-                     f"{v['mass_kg']:.3f} | {v['seconds']:.1f} |")
+              f"{b['asymmetric']['cv_mean']:.3f}% | | | {b['asymmetric']['relerr_heldout']:.3f}% | |"]
+    for m, v in sorted(s["models"].items(), key=lambda kv: kv[1]["cv_mean"]):
+        lines.append(f"| {m} | {v['kind']} | {v['parameters']} | {v['relerr_direct']:.3f}% | {v['cv_mean']:.3f}% | "
+                     f"{v['cv_worst']:.3f}% | {', '.join(f'{e:.2f}' for e in v['cv_folds'])} | "
+                     f"{v['relerr_heldout']:.3f}% | {v['flags']} |")
+    sel = s["selection"]
+    lines += ["", f"Recommended: **{best}**, {sel['rule']}; runner-up {sel['runner_up']}."]
     vs = s["dynamic_against_static"]
     if vs:
-        lines += ["", f"Best dynamic model {vs['dynamic']} ({vs['dynamic_relerr_heldout']:.3f}% held out) against the "
-                      f"static model with the same terms ({vs['static_relerr_heldout']:.3f}%): **{vs['winner']}** wins."]
+        lines += ["", f"Best dynamic model by {vs['criterion']}: {vs['dynamic']} ({vs['dynamic_relerr']:.3f}%) against "
+                      f"the static model with the same terms ({vs['static_relerr']:.3f}%): **{vs['winner']}** wins."]
     lines += ["", f"## {best}, identified on the whole set", "",
               "| parameter | value | 95% interval |", "|---|---|---|"]
     for k, v in fit.linear.items():

@@ -1,0 +1,153 @@
+"""Does a model generalise: the folds, the nested starts and the selection rule (identify/validate.py)."""
+import math
+
+import numpy as np
+import pytest
+
+import frictionlab as fl
+from frictionlab import emps
+from frictionlab.identify.inverse import identify_inverse
+from frictionlab.identify.protocol import protocol
+from frictionlab.identify.spaces import GmsSpace, nested_start, search_space, read_off
+from frictionlab.identify.validate import fold_rows, guard_rows, select
+
+
+@pytest.fixture(scope="module")
+def data():
+    return emps.load()
+
+
+def test_folds_partition_the_record_and_keep_a_guard_off_the_training_rows(data):
+    p = protocol(data)
+    n = len(p.decimated_times())
+    g = guard_rows(p)
+    # the 100 Hz Butterworth and the decimation's Chebyshev ring for tens of ms: a guard of 0.1-1 s here
+    assert 10 <= g <= 100
+    masks = fold_rows(p, 5)
+    scores = np.array([s for _, s in masks])
+    assert np.array_equal(scores.sum(axis=0), np.ones(n))           # every sample scored exactly once
+    for train, score in masks:
+        idx = np.flatnonzero(score)
+        assert np.all(np.diff(idx) == 1)                             # a contiguous segment
+        near = np.zeros(n, dtype=bool)
+        near[max(idx[0] - g, 0):idx[-1] + g + 1] = True
+        assert not np.any(train & near) and np.all(train | near)     # trained on everything but segment and guard
+    with pytest.raises(fl.InputError, match="invalid folds = 1"):
+        fold_rows(p, 1)
+    with pytest.raises(fl.InputError, match="allow at most"):
+        fold_rows(p, n)
+
+
+@pytest.mark.parametrize("kind", ["gms", "maxwell-slip"])
+def test_a_nested_start_is_the_smaller_model_exactly(kind):
+    t = np.linspace(0, 2, 4001)
+    x = 2e-3 * np.sin(2 * np.pi * t) + 5e-4 * np.sin(7 * np.pi * t)
+    if kind == "gms":
+        small = fl.GMS(stiffness_n_per_m=[8e4, 2e4], alpha=[0.7, 0.3], c_n_per_s=40.0,
+                       stribeck=fl.ExponentialStribeck(coulomb_n=1.0, static_n=1.5, stribeck_velocity_m_per_s=3e-3,
+                                                       shape=1.2))
+    else:
+        small = fl.MaxwellSlip(stiffness_n_per_m=[8e4, 2e4], thresholds_n=[0.6, 0.4])
+    f = fl.simulate_motion(small, t, x).friction
+    space = search_space(kind, 3, read_off(t, x, f), t, x, f)
+    q = nested_start(space, small)
+    assert np.all(q >= space.lo) and np.all(q <= space.hi)
+    big = space.model(q)
+    g = fl.simulate_motion(big, t, x).friction
+    assert np.max(np.abs(g - f)) <= 1e-9 * np.max(np.abs(f))
+    with pytest.raises(fl.InputError, match="one element fewer"):
+        nested_start(search_space(kind, 4, read_off(t, x, f), t, x, f), small)
+
+
+def test_gms_with_one_block_more_never_fits_worse(data):
+    # with the smaller model's optimum as one of its starts (split exactly), least squares can only go down
+    one = identify_inverse(data, model="gms", blocks=1, terms=("viscous", "offset"), max_nfev=4)
+    two = identify_inverse(data, model="gms", blocks=2, terms=("viscous", "offset"), max_nfev=4,
+                           starts=[one.plant.friction])
+    assert two.relerr_percent <= one.relerr_percent + 1e-9
+
+
+def test_the_one_standard_error_rule_takes_the_simplest_model_near_the_best():
+    rows = [{"model": "big", "parameters": 20, "cv_mean": 2.60, "cv_se": 0.10, "flags": ""},
+            {"model": "mid", "parameters": 16, "cv_mean": 2.68, "cv_se": 0.05, "flags": ""},
+            {"model": "small", "parameters": 12, "cv_mean": 2.75, "cv_se": 0.05, "flags": ""},
+            {"model": "shaky", "parameters": 8, "cv_mean": 2.55, "cv_se": 0.05, "flags": "F_C not pinned down"}]
+    s = select(rows)
+    # the flagged model is left out; the best is "big" (2.60 + 0.10 = 2.70), within it "mid" has the fewest
+    assert s["model"] == "mid" and s["best_cv"] == "big" and math.isclose(s["threshold"], 2.70)
+    assert "shaky" in s["rule"] and s["runner_up"] == "big"
+    # every row flagged: the rule runs over all of them
+    assert select([dict(r, flags="x") for r in rows])["model"] == "shaky"
+
+
+def test_the_prediction_band_holds_95_percent_of_noisy_samples():
+    # a static model under a motion that never reverses (the static model's sgn(v) would put a spike at
+    # every reversal that no filter aligns), at 1 kHz, its measured force with white noise of a known
+    # level: the band fitted on one realisation holds about 95% of another's samples
+    rng = np.random.default_rng(7)
+    t = np.arange(0.0, 20.0, 1e-3)
+    x = 0.02 * t + 0.002 * np.sin(2 * np.pi * 1.3 * t + 1.0) + 0.001 * np.sin(2 * np.pi * 0.37 * t)
+    plant = fl.Plant(mass_kg=2.0, friction=fl.StaticFriction(
+        stribeck=fl.ExponentialStribeck(coulomb_n=1.0, static_n=1.4, stribeck_velocity_m_per_s=0.01, shape=1.0),
+        viscous_n_s_per_m=5.0))
+    F = fl.simulate_motion(plant.friction, t, x).friction
+    a = np.gradient(np.gradient(x, t), t)
+    sigma = 0.05
+
+    def record():
+        return emps.EmpsData(t=t, x=x, u=plant.mass_kg * a + F + sigma * rng.standard_normal(len(t)))
+
+    fit = identify_inverse(record(), model="static", terms=("viscous",))
+    assert fit.band["residual_std_n"] == pytest.approx(sigma, rel=0.1)
+    p = fl.predict_force(fit.plant, (second := record()), band=fit.band)
+    u = second.u[p.first_row:]
+    inside = np.mean((u >= p.u_lo) & (u <= p.u_hi))
+    assert 0.93 <= inside <= 0.97, inside
+
+
+def test_bad_inputs_of_the_new_options_are_named(data, tmp_path, capsys):
+    from frictionlab.cli import main
+
+    short = emps.EmpsData(t=data.t[:4000], x=data.x[:4000], u=data.u[:4000])
+    rotary = emps.EmpsData(t=data.t[:4000], x=data.x[:4000], u=data.u[:4000], axis="rotary")
+    with pytest.raises(fl.InputError, match="records of different axes"):
+        identify_inverse([short, rotary], model="static")
+    with pytest.raises(fl.InputError, match=r"0 < low < high"):
+        identify_inverse(short, model="gms", blocks=1, bounds={"c_n_per_s": (-1.0, 10.0)})
+    with pytest.raises(fl.InputError, match="bounded parameters are"):
+        identify_inverse(short, model="static", bounds={"c_n_per_s": (1.0, 10.0)})
+    with pytest.raises(fl.InputError, match="from 2 to the 2 records"):
+        from frictionlab.identify.validate import cross_validate
+        cross_validate([short, short], folds=3, model="static")
+    csv = tmp_path / "r.csv"
+    np.savetxt(csv, np.column_stack([short.t, short.x, short.u]), delimiter=",", header="t,x,u", comments="")
+    for extra, match in ((["--bound", "c_n_per_s=5:1"], "0 < low < high"), (["--bound", "c_n_per_s"], "NAME=LOW:HIGH"),
+                         (["--folds", "1"], "invalid folds = 1")):
+        status = main(["identify", "--data", str(csv), "--model", "gms", "--blocks", "1", "--out",
+                       str(tmp_path / "o.json")] + extra)
+        assert status == 2 and match in capsys.readouterr().err, extra
+
+
+def test_a_rotary_parameter_file_names_its_fields_in_rotary_units(tmp_path):
+    from frictionlab.io import load_plant, plant_from_dict, plant_to_dict
+
+    plant = fl.Plant(mass_kg=2.5e-4, friction=fl.StaticFriction(
+        stribeck=fl.ExponentialStribeck(coulomb_n=0.01, static_n=0.02, stribeck_velocity_m_per_s=0.5, shape=1.0),
+        viscous_n_s_per_m=1e-4), axis="rotary")
+    d = plant_to_dict(plant)
+    assert d["axis"] == "rotary" and d["plant"] == {"inertia_kg_m2": 2.5e-4}
+    assert d["friction"]["viscous_n_m_s_per_rad"] == 1e-4
+    assert d["friction"]["stribeck"]["stribeck_velocity_rad_per_s"] == 0.5
+    back = plant_from_dict(d)
+    assert back == plant and back.axis == "rotary" and back.units.mass == "kg·m²"
+    # a file that mixes the two is a named error, either way round
+    mixed = {"axis": "rotary", "plant": {"mass_kg": 1.0}, "friction": d["friction"]}
+    with pytest.raises(fl.InputError, match="'mass_kg' is a linear field in a rotary file"):
+        plant_from_dict(mixed)
+    with pytest.raises(fl.InputError, match="'inertia_kg_m2' is a rotary field in a linear file"):
+        plant_from_dict({"plant": {"inertia_kg_m2": 1.0}})
+    toml = tmp_path / "r.toml"
+    toml.write_text('axis = "rotary"\n[plant]\ninertia_kg_m2 = 2.5e-4\n[friction]\nmodel = "dahl"\n'
+                    'sigma0_n_m_per_rad = 50.0\ncoulomb_n_m = 0.01\n')
+    p = load_plant(toml)
+    assert p.axis == "rotary" and p.friction.sigma0_n_per_m == 50.0 and p.mass_kg == 2.5e-4
