@@ -151,3 +151,16 @@ def test_a_rotary_parameter_file_names_its_fields_in_rotary_units(tmp_path):
                     'sigma0_n_m_per_rad = 50.0\ncoulomb_n_m = 0.01\n')
     p = load_plant(toml)
     assert p.axis == "rotary" and p.friction.sigma0_n_per_m == 50.0 and p.mass_kg == 2.5e-4
+
+
+def test_a_rotary_plants_fmu_has_rotary_units(tmp_path):
+    import re
+    import zipfile
+
+    fmpy = pytest.importorskip("fmpy")
+    plant = fl.Plant(mass_kg=2.5e-4, friction=fl.Dahl(sigma0_n_per_m=50.0, coulomb_n=0.01), axis="rotary")
+    out = fl.export_fmu(plant, out=tmp_path / "r.fmu")
+    xml = zipfile.ZipFile(out).read("modelDescription.xml").decode()
+    units = set(re.findall(r'unit="([^"]*)"', xml))
+    assert {"rad", "rad/s", "N.m", "kg.m2", "N.m/rad"} <= units and not units & {"m", "N", "kg", "N/m"}
+    assert fmpy.simulate_fmu(str(out), stop_time=0.01, start_values={"u": 0.02})["x"][-1] > 0

@@ -26,6 +26,7 @@ import numpy as np
 
 from .._errors import InputError
 from ..models.friction import MODELS
+from ..models.axis import UNITS
 from ..models.terms import WithTerms
 from .inverse import InverseFit, identify_inverse
 from .linear import idim_ls
@@ -61,7 +62,8 @@ def _baseline_folds(data: Record, masks, asymmetric: bool) -> List[float]:
 
 def compare_on_record(data: Record, *, models: Sequence[str] = tuple(MODELS), blocks: Sequence[int] = (1, 2, 3, 4),
                       terms: Sequence[str] = DEFAULT_TERMS, train_fraction: float = 0.8,
-                      folds: int = DEFAULT_FOLDS, max_nfev: int = 30, bounds=None, progress=None):
+                      folds: int = DEFAULT_FOLDS, max_nfev: int = 30, bounds=None, nested: bool = True,
+                      guesses: Optional[int] = None, progress=None):
     """The comparison of the module docs. Returns ``(table, fitted, held_out, selection)``: a pandas DataFrame (one
     row per model, sorted by the cross-validated relerr; columns ``model, kind, terms, parameters,
     relerr_fit, relerr_heldout, nrms_fit, nrms_heldout, cv_mean, cv_worst, cv_se, cv_folds, flags,
@@ -69,7 +71,9 @@ def compare_on_record(data: Record, *, models: Sequence[str] = tuple(MODELS), bl
     (:class:`frictionlab.InverseFit`, the one a user would take), its fit on the training block
     (``train_fraction``, scored on the rest) and the recommendation
     (:func:`.validate.select`). ``folds = 0``: no cross-validation (the held-out block ranks, and
-    selects). ``progress(label)`` before each fit."""
+    selects). ``nested=False``: no model starts from its family's smaller fit; ``guesses``: the model
+    classes' first starting points only (both for checking that the selection does not hang on the
+    starting set). ``progress(label)`` before each fit."""
     import pandas as pd
 
     if not 0.0 < train_fraction < 1.0:
@@ -115,16 +119,16 @@ def compare_on_record(data: Record, *, models: Sequence[str] = tuple(MODELS), bl
         previous = None  # the same family's fits with one element fewer: the nested starts
         for n in (counts if MODELS[name].ELEMENTS else [None]):
             label = f"{name}-{n}" if n else name
-            nested = previous is not None and previous[0] == n - 1
+            nested_here = nested and previous is not None and previous[0] == n - 1
             own = {k: v for k, v in (bounds or {}).items() if _has_parameter(name, n or 1, k)}
-            kw = dict(model=name, blocks=n, terms=terms, max_nfev=max_nfev, bounds=own or None)
+            kw = dict(model=name, blocks=n, terms=terms, max_nfev=max_nfev, bounds=own or None, guesses=guesses)
             if progress:
                 progress(label)
             start = time.perf_counter()
-            f = identify_inverse(data, starts=[_core_model(previous[1])] if nested else (), **kw)
+            f = identify_inverse(data, starts=[_core_model(previous[1])] if nested_here else (), **kw)
             h = identify_inverse(data, train_fraction=train_fraction, uncertainty=False,
-                                 starts=[_core_model(previous[2])] if nested else (), **kw)
-            cv = (cross_validate(data, folds=folds, starts=[[_core_model(g)] for g in previous[3].fits] if nested
+                                 starts=[_core_model(previous[2])] if nested_here else (), **kw)
+            cv = (cross_validate(data, folds=folds, starts=[[_core_model(g)] for g in previous[3].fits] if nested_here
                                  else (), progress=(lambda i, lb=label: progress(f"{lb} fold {i + 1}/{folds}"))
                                  if progress else None, **kw) if folds else None)
             if MODELS[name].ELEMENTS:
@@ -208,6 +212,7 @@ def write_comparison(out, table, fitted: Dict[str, InverseFit], held_out: Dict[s
     table.to_csv(out / "models.csv", index=False, float_format="%.6g")
     folds = (selection or {}).get("folds", {})
     k = next((v["folds"] for v in folds.values()), 0)
+    u = UNITS[next(iter(fitted.values())).plant.axis if fitted else "linear"]
     lines = ["# Model comparison on a stage's record", "",
              (f"Blocked cross-validation over {k} contiguous segments (each fold fitted without its segment and "
               f"a guard of the filters' support either side, driven over the whole record, scored on its segment); "
@@ -216,8 +221,8 @@ def write_comparison(out, table, fitted: Dict[str, InverseFit], held_out: Dict[s
              "scored on the rest; relerr = 100 |y - y_hat| / |y| on the decimated force, NRMS the RMS error over "
              "the force range; 'fit' is the fit on the whole record. Sorted by "
              f"{'the cross-validated relerr' if k else 'the held-out relerr'}.", "",
-             "| model | kind | parameters | relerr fit | CV mean | CV worst | CV se | relerr held-out | mass [kg] "
-             "| flags | held at a bound | seconds |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             f"| model | kind | parameters | relerr fit | CV mean | CV worst | CV se | relerr held-out | {u.mass_name} "
+             f"[{u.mass}] | flags | held at a bound | seconds |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in table.itertuples():
         cv = "" if math.isnan(r.cv_mean) else f"{r.cv_mean:.3f}% | {r.cv_worst:.3f}% | {r.cv_se:.3f}%"
         lines.append(f"| {r.model} | {r.kind} | {r.parameters} | {r.relerr_fit:.3f}% | {cv or ' | | '} | "

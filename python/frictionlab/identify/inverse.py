@@ -279,7 +279,8 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
                      terms: Sequence[str] = ("viscous", "offset"), train_fraction: Optional[float] = None,
                      map_period_m: Optional[float] = None, map_harmonics: int = DEFAULT_HARMONICS,
                      max_nfev: int = 30, rows=None, starts: Sequence[object] = (), uncertainty: bool = True,
-                     bounds: Optional[Dict[str, Tuple[float, float]]] = None, **protocol_options) -> InverseFit:
+                     bounds: Optional[Dict[str, Tuple[float, float]]] = None, guesses: Optional[int] = None,
+                     **protocol_options) -> InverseFit:
     """Identify ``model`` (a model registry's name; ``blocks`` elements for GMS and Maxwell-slip) and
     the mass from ``data``'s ``t,x,u`` by its inverse dynamics (the module docs). ``data``: a
     :class:`Record`, or a list of them (several records of one machine: the parameters shared, each
@@ -298,7 +299,8 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
     box is held there (``at_bound``): it is not counted in ``parameters`` nor in the intervals.
     ``bounds``: ``{parameter: (low, high)}`` overriding the box of a positive parameter the search
     takes the logarithm of (``c_n_per_s``, ``stribeck.stribeck_velocity_m_per_s``,
-    ``stiffness_n_per_m[0]``, ...: :func:`.spaces.physical_name`). ``protocol_options``:
+    ``stiffness_n_per_m[0]``, ...: :func:`.spaces.physical_name`). ``guesses``: how many of the model
+    class's starting points the search uses (default: all; the starting set of a stability check). ``protocol_options``:
     :func:`frictionlab.identify.protocol.protocol`'s (``cutoff_hz``, ``drop``, ``decimation``)."""
     start = time.perf_counter()
     if model not in MODELS:
@@ -351,6 +353,10 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
     space = search_space(model, blocks or 1, read_off(p.t, p.x, f_est), p.t, p.x, f_est)
     red = _Reduced(space, model, min(protos, key=lambda q: q.period_s), float(p.t[-1] - p.t[0]),
                    reversal_s=_shortest_reversal(protos), bounds=bounds, elements=blocks or 1)
+    if guesses is not None:
+        if not (isinstance(guesses, int) and guesses >= 1):
+            raise InputError(f"invalid guesses = {guesses!r}: a whole number >= 1")
+        red.guesses = red.guesses[:guesses]
     for smaller in starts:
         red.guesses.append(np.clip(nested_start(space, smaller)[red.free], red.lo, red.hi))
     drives = [drive(q) for q in protos]

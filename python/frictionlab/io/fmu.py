@@ -99,6 +99,23 @@ def fmu_config(plant, kind: str = "plant", step_s: float = 1e-4) -> str:
     return "\n".join(lines + params) + "\n"
 
 
+#: A linear FMU's units and their rotary names (FMI's unit strings, "." for a product).
+ROTARY_UNITS = {"N": "N.m", "N s/m": "N.m.s/rad", "N/m": "N.m/rad", "N/s": "N.m/s", "kg": "kg.m2", "m": "rad",
+                "m/s": "rad/s", "m/s2": "rad/s2"}
+
+
+def rotary_description(xml: str) -> str:
+    """A model description with its units on a rotary axis: every ``unit`` and ``<Unit name>`` of
+    :data:`ROTARY_UNITS` renamed (the equations, the variables and the binary are the linear ones)."""
+    import re
+
+    def swap(m):
+        return f'{m.group(1)}="{ROTARY_UNITS.get(m.group(2), m.group(2))}"'
+
+    xml = re.sub(r'(unit|<Unit name)="([^"]*)"', swap, xml)
+    return xml.replace("frictionlab: a mass under", "frictionlab: an inertia under")
+
+
 def _describe(binary: Path, config: str) -> str:
     lib = ctypes.CDLL(str(binary))
     f = lib.frictionlab_fmu_describe
@@ -126,6 +143,7 @@ def export_fmu(plant=None, *, kind: Literal["plant", "friction"] = "plant", out:
     ``step_s`` a parameter. ``kind="friction"``: the friction element alone, input the relative
     velocity ``v`` [m/s] held over a step, outputs ``friction``, the displacement ``x`` and the states.
     Every model parameter is a parameter of the FMU (fixed variability), its start value the plant's.
+    A rotary plant's FMU gives its variables rotary units (rad, rad/s, N.m, kg.m2: :func:`rotary_description`).
     """
 
     if plant is not None and params is not None:
@@ -135,6 +153,8 @@ def export_fmu(plant=None, *, kind: Literal["plant", "friction"] = "plant", out:
     config = fmu_config(plant, kind, step_s)
     binary = fmu_binary()
     description = _describe(binary, config)
+    if plant.axis == "rotary":
+        description = rotary_description(description)
     out = Path(out)
     if out.suffix != ".fmu":
         raise InputError(f"invalid out = {str(out)!r}: an FMU's file name ends in .fmu")
