@@ -164,3 +164,45 @@ def test_a_rotary_plants_fmu_has_rotary_units(tmp_path):
     units = set(re.findall(r'unit="([^"]*)"', xml))
     assert {"rad", "rad/s", "N.m", "kg.m2", "N.m/rad"} <= units and not units & {"m", "N", "kg", "N/m"}
     assert fmpy.simulate_fmu(str(out), stop_time=0.01, start_values={"u": 0.02})["x"][-1] > 0
+
+
+def test_several_rotary_records_on_uneven_clocks_in_one_fit_from_the_command_line(tmp_path, capsys):
+    # three records of one motor (a static model, J = 2e-3 kg m^2), each on its own clock: uniform at
+    # 1 kHz, uniform at 0.8 kHz, and a host's jittered polling; one fit, 3 folds (one record each)
+    import json
+
+    from frictionlab.cli import main
+
+    rng = np.random.default_rng(3)
+    friction = fl.StaticFriction(stribeck=fl.ExponentialStribeck(coulomb_n=0.05, static_n=0.08,
+                                                                 stribeck_velocity_m_per_s=0.5, shape=1.0),
+                                 viscous_n_s_per_m=2e-3)
+    paths = []
+    for i, (dt, jitter) in enumerate(((1e-3, 0.0), (1.25e-3, 0.0), (1e-3, 0.08))):
+        steps = dt * (1 + jitter * rng.standard_normal(6000).clip(-3, 3))
+        t = np.concatenate([[0.0], np.cumsum(steps)])
+        x = 3.0 * t + 0.4 * np.sin(2 * np.pi * (0.7 + 0.2 * i) * t)        # rad, never reversing
+        v = 3.0 + 0.4 * 2 * np.pi * (0.7 + 0.2 * i) * np.cos(2 * np.pi * (0.7 + 0.2 * i) * t)
+        a = -0.4 * (2 * np.pi * (0.7 + 0.2 * i)) ** 2 * np.sin(2 * np.pi * (0.7 + 0.2 * i) * t)
+        s = friction.stribeck
+        u = 2e-3 * a + s.coulomb_n + (s.static_n - s.coulomb_n) * np.exp(-(v / 0.5)) + 2e-3 * v
+        paths.append(tmp_path / f"r{i}.csv")
+        np.savetxt(paths[-1], np.column_stack([t, x, u + 1e-4 * rng.standard_normal(len(t))]), delimiter=",",
+                   header="t,x,u", comments="")
+    out = tmp_path / "motor.json"
+    args = ["identify", "--model", "static", "--terms", "viscous", "--axis", "rotary", "--folds", "3", "--out", str(out)]
+    for p in paths:
+        args += ["--data", str(p)]
+    assert main(args) == 0
+    text = capsys.readouterr().out
+    assert "inertia" in text and "kg·m²" in text and "3 records" in text
+    d = json.loads(out.read_text())
+    assert d["axis"] == "rotary" and d["plant"]["inertia_kg_m2"] == pytest.approx(2e-3, rel=0.02)
+    assert d["friction"]["stribeck"]["coulomb_n_m"] == pytest.approx(0.05, rel=0.1)
+    fit = d["fit"]
+    assert fit["protocol"]["records"] == 3 and [r["record"] for r in fit["protocol"]["resampled"]] == [2]
+    assert len(fit["cross_validation"]["relerr_percent"]) == 3
+    assert fl.io.load_plant(out).axis == "rotary"
+    pred = tmp_path / "pred.csv"
+    assert main(["predict", "--params", str(out), "--data", str(paths[0]), "--out", str(pred)]) == 0
+    assert pred.read_text().splitlines()[0] == "t,u_pred,friction_n,u_lo,u_hi"
