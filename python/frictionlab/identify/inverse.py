@@ -151,11 +151,7 @@ class _Problem:
         self.W = np.column_stack([p.decimated(c) for c in cols])
         self.y = p.decimated(p.u)
         if rows is not None:
-            self.train, self.test = (np.asarray(r, dtype=bool) for r in rows)
-            for name, r in (("train", self.train), ("score", self.test)):
-                if r.shape != self.y.shape:
-                    raise InputError(f"invalid rows: the {name} mask has {r.shape[0]} entries, the record "
-                                     f"{len(self.y)} decimated samples")
+            self._take_rows(rows)
         else:
             self.train = (np.ones(len(self.y), dtype=bool) if train_fraction is None
                           else p.train_rows(train_fraction))
@@ -180,12 +176,16 @@ class _Problem:
         out.train = np.concatenate([q.train for q in problems])
         out.test = np.concatenate([q.test for q in problems])
         if rows is not None:
-            out.train, out.test = (np.asarray(r, dtype=bool) for r in rows)
-            for name, r in (("train", out.train), ("score", out.test)):
-                if r.shape != out.y.shape:
-                    raise InputError(f"invalid rows: the {name} mask has {r.shape[0]} entries, the records "
-                                     f"{len(out.y)} decimated samples")
+            out._take_rows(rows)
         return out
+
+    def _take_rows(self, rows) -> None:
+        """``rows = (train, score)``: two boolean masks over the decimated samples, checked."""
+        self.train, self.test = (np.asarray(r, dtype=bool) for r in rows)
+        for name, r in (("train", self.train), ("score", self.test)):
+            if r.shape != self.y.shape:
+                raise InputError(f"invalid rows: the {name} mask has {r.shape[0]} entries, the data "
+                                 f"{len(self.y)} decimated samples")
 
     def solve(self, Fd):
         """The linear parameters for the friction ``Fd`` (decimated): (beta, residual on the train rows)."""
