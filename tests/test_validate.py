@@ -198,6 +198,7 @@ def test_several_rotary_records_on_uneven_clocks_in_one_fit_from_the_command_lin
     assert "inertia" in text and "kg·m²" in text and "3 records" in text
     d = json.loads(out.read_text())
     assert d["axis"] == "rotary" and d["plant"]["inertia_kg_m2"] == pytest.approx(2e-3, rel=0.02)
+    assert "mass_kg" not in out.read_text() and '"coulomb_n"' not in out.read_text()   # rotary names throughout
     assert d["friction"]["stribeck"]["coulomb_n_m"] == pytest.approx(0.05, rel=0.1)
     fit = d["fit"]
     assert fit["protocol"]["records"] == 3 and [r["record"] for r in fit["protocol"]["resampled"]] == [2]

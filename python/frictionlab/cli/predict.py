@@ -47,9 +47,13 @@ def prediction_band(path):
     fit = d.get("fit") if isinstance(d, dict) else None
     if not isinstance(fit, dict) or "prediction_band" not in fit:
         return None
-    from ..models.axis import linear_names
+    from ..models.axis import linear_name, linear_names
 
-    return linear_names({"band": fit["prediction_band"]}, d.get("axis", "linear"), str(path))["band"]
+    axis = d.get("axis", "linear")
+    band = linear_names({"band": fit["prediction_band"]}, axis, str(path))["band"]
+    if axis == "rotary" and isinstance(band.get("linear"), list):
+        band["linear"] = [linear_name(str(n), str(path)) for n in band["linear"]]
+    return band
 
 
 def add(sub) -> None:

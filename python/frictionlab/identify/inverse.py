@@ -48,7 +48,7 @@ import numpy as np
 
 from .._errors import InputError
 from ..io.files import plant_to_dict
-from ..models.axis import rotary_names
+from ..models.axis import rotary_name, rotary_names
 from ..models.friction import MODELS, Plant
 from ..models.terms import Terms, WithTerms
 from .engine import fd_jacobian, least_squares_fit, run_models
@@ -139,6 +139,9 @@ class InverseFit(Fit):
             d["fit"]["prediction_band"] = self.band
         if self.plant.axis != "linear":
             d["fit"] = rotary_names(d["fit"])
+            if "prediction_band" in d["fit"]:  # the band names its parameters as values: rotary too
+                band = d["fit"]["prediction_band"]
+                band["linear"] = [rotary_name(n) for n in band["linear"]]
         return d
 
 
