@@ -41,16 +41,17 @@ def run(args) -> int:
                                       **loop)
             how = f"{args.adapt_first:g} s on the multisine"
         t0, t1 = run.time[0], run.time[-1]
-        print(f"adapted for {how}: RMS error {run.rms(t0, t0 + 0.25 * (t1 - t0)):.3e} m in the first quarter, "
-              f"{run.rms(t0 + 0.75 * (t1 - t0)):.3e} m in the last")
+        print(f"adapted for {how}: RMS error {run.rms(t0, t0 + 0.25 * (t1 - t0)):.3e} {plant.units.position} in the "
+              f"first quarter, {run.rms(t0 + 0.75 * (t1 - t0)):.3e} {plant.units.position} in the last")
     t_end = args.t_end if args.t_end is not None else c.REFERENCE_T_END[args.reference]
     r = c.track(plant, ctrl, c.named_reference(args.reference, args.seed), t_end_s=t_end, sample_s=args.sample,
                 record_every=args.record_every, progress=sys.stderr.isatty(), description=args.controller, **loop)
     r.to_csv(args.out)
     if args.plot:
         save_plot(r, args.plot, f"{args.controller} on {args.reference}")
-    print(f"wrote {args.out}: {len(r.time)} rows; RMS error {r.rms():.3e} m (second half {r.rms_second_half():.3e} m), "
-          f"max {abs(r.error).max():.3e} m")
+    unit = plant.units.position
+    print(f"wrote {args.out}: {len(r.time)} rows; RMS error {r.rms():.3e} {unit} (second half {r.rms_second_half():.3e} "
+          f"{unit}), max {abs(r.error).max():.3e} {unit}")
     return 0
 
 

@@ -154,7 +154,7 @@ def track(plant: Plant, controller: Controller, reference: Reference, *, t_end_s
                           plant_flags=d["flags"], plant_states=d["states"],
                           state_names=tuple(d["state_names"]), flag_names=tuple(d["flag_names"]),
                           x_measured=d["x_measured"], v_measured=d["v_measured"], u_command=d["u_command"],
-                          delta_bound_n=bound, plant_steps=int(d["steps"]), a_ref=d["a_ref"])
+                          delta_bound_n=bound, plant_steps=int(d["steps"]), a_ref=d["a_ref"], axis=plant.axis)
 
 
 def adapt_first(plant: Plant, controller: AdaptiveGMS, seconds: float, *, reference: Optional[Reference] = None,
@@ -236,4 +236,5 @@ def _join(runs: Sequence[TrackingResult]) -> TrackingResult:
         state_names=runs[0].state_names, flag_names=runs[0].flag_names,
         delta_bound_n=max(bounds) if bounds else None,
         plant_steps=sum(r.plant_steps for r in runs) if all(r.plant_steps is not None for r in runs) else None,
-        a_ref=np.concatenate([r.a_ref for r in runs]) if all(r.a_ref is not None for r in runs) else None)
+        a_ref=np.concatenate([r.a_ref for r in runs]) if all(r.a_ref is not None for r in runs) else None,
+        axis=runs[0].axis)

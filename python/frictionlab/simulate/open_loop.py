@@ -151,7 +151,7 @@ def simulate(plant: Plant, force: Force, *, t_end_s: Optional[float] = None, dt_
         d = simulate_callable(plant._handle, fn, float(t_end_s), options, start)
     else:
         raise InputError(f"invalid force = {force!r:.80}: expected a ForceProfile, (t, u), a function or a number")
-    return SimulationResult._from_core(d, {"dt": float(dt_s), "switching": switching})
+    return SimulationResult._from_core(d, {"dt": float(dt_s), "switching": switching, "axis": plant.axis})
 
 
 @renamed(t_end="t_end_s", dt="dt_s")
@@ -176,7 +176,7 @@ def simulate_feedback(plant: Plant, *, kp: float, kv: float = 0.0, ki: float = 0
     options = RunOptions(dt=float(dt_s), record_every=int(record_every), max_steps=int(max_steps))
     d = core_simulate_feedback(plant._handle, kp=float(kp), kv=float(kv), ki=float(ki), target_m=float(target_m),
                                 target_speed_m_per_s=float(target_speed_m_per_s), t_end=float(t_end_s), options=options)
-    return SimulationResult._from_core(d, {"dt": float(dt_s), "xi": d["xi"]})
+    return SimulationResult._from_core(d, {"dt": float(dt_s), "xi": d["xi"], "axis": plant.axis})
 
 
 def simulate_motion(friction, t, x, *, initial_block_forces: Optional[Sequence[float]] = None,
@@ -278,4 +278,4 @@ def simulate_batch(plants, profiles, *, dt_s: float = DEFAULT_DT_S, record_every
     finally:
         if bar is not None:
             bar.close()
-    return [SimulationResult._from_core(d, {"dt": float(dt_s)}) for d in ds]
+    return [SimulationResult._from_core(d, {"dt": float(dt_s), "axis": p.axis}) for d, p in zip(ds, plants)]

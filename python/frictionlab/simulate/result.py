@@ -13,6 +13,7 @@ import numpy as np
 
 from .._errors import InputError
 from ..io.table import write_csv
+from ..models.axis import UNITS
 from .plot import plot_simulation
 
 __all__ = ["SimulationResult", "MotionResult", "SwitchLog", "TrackingResult"]
@@ -272,6 +273,8 @@ class TrackingResult(Columns):
     delta_bound_n: Optional[float] = None
     plant_steps: Optional[int] = None
     a_ref: Optional[np.ndarray] = None
+    #: "linear" or "rotary" (the plant's): the units of the plots' labels
+    axis: str = "linear"
     state_names: Tuple[str, ...] = ()
     flag_names: Tuple[str, ...] = ()
 
@@ -337,12 +340,13 @@ class TrackingResult(Columns):
         if ax is None:
             _, ax = plt.subplots(2, 1, sharex=True, figsize=(7, 5), constrained_layout=True)
         axes = ax
+        p = UNITS[self.axis].position
         axes[0].plot(self.time, self.x_ref * 1e3, "k--", label="x_ref")
         axes[0].plot(self.time, self.x * 1e3, label="x")
-        axes[0].set_ylabel("position [mm]")
+        axes[0].set_ylabel(f"position [m{p}]")
         axes[0].legend()
         axes[1].plot(self.time, self.error * 1e6)
-        axes[1].set_ylabel("error [µm]")
+        axes[1].set_ylabel(f"error [µ{p}]")
         axes[1].set_xlabel("t [s]")
         return axes
 
