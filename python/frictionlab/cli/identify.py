@@ -76,7 +76,14 @@ def _identify_inverse(args) -> int:
     d = r.to_dict()
     cv = None
     if args.folds:
-        cv = cross_validate(data, folds=args.folds, **kw)
+        bar = None
+        if sys.stderr.isatty():
+            from tqdm import tqdm
+
+            bar = tqdm(total=args.folds, desc=f"{args.model}: folds", unit="fold", leave=False)
+        cv = cross_validate(data, folds=args.folds, progress=(lambda i: bar.update()) if bar else None, **kw)
+        if bar is not None:
+            bar.close()
         d["fit"]["cross_validation"] = cv.to_dict()
     d["fit"]["flags"] = flags(r)
     from pathlib import Path
