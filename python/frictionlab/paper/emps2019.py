@@ -67,7 +67,8 @@ def reproduce(out, *, quick: bool = False) -> Iterator[str]:
            f"{base.parameters['F_c']:.4f} N, offset {base.parameters['offset']:.4f} N, relerr {base.relerr_percent:.4f}% "
            f"(published 4.0834%); asymmetric {asym.relerr_percent:.4f}% (published 3.1117%)")
 
-    names = ("static", "lugre") if quick else ("static", "lugre", "dahl", "elasto-plastic", "gms", "maxwell-slip")
+    # quick (the tests' size): the two cheapest models, two folds, short searches
+    names = ("static", "dahl") if quick else ("static", "lugre", "dahl", "elasto-plastic", "gms", "maxwell-slip")
     table, fits, _, selection = compare_on_record(
         data, models=names, blocks=(1, 2) if quick else (1, 2, 3, 4), terms=DEFAULT_TERMS,
         train_fraction=TRAIN_FRACTION, folds=2 if quick else FOLDS, max_nfev=8 if quick else 30)
