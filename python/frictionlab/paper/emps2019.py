@@ -27,7 +27,7 @@ from typing import Iterator
 
 from .. import emps
 from ..experiments.replay import replay
-from ..identify.compare import DEFAULT_TERMS, compare_on_record, dynamic_against_static, train_mask
+from ..identify.compare import DEFAULT_TERMS, compare_on_record, dynamic_against_static
 from ..identify.prediction import predict_force
 from ..models.friction import ExponentialStribeck, Plant, StaticFriction
 from ..models.terms import Terms, WithTerms
@@ -56,13 +56,8 @@ def reproduce(out, *, quick: bool = False) -> Iterator[str]:
     out = Path(out)
     (out / "params").mkdir(parents=True, exist_ok=True)
     data = emps.load()
-    train = train_mask(data, TRAIN_FRACTION)
 
     base, asym = emps.idim_ls(data), emps.idim_ls(data, asymmetric=True)
-    held = {}
-    for name, a in (("symmetric", False), ("asymmetric", True)):
-        b = emps.idim_ls(data, asymmetric=a, train=train)
-        held[name] = emps.relerr(b.y[~train], b.y_hat[~train])
     yield (f"IDIM-LS: M {base.parameters['M']:.4f} kg, F_v {base.parameters['F_v']:.4f} N s/m, F_c "
            f"{base.parameters['F_c']:.4f} N, offset {base.parameters['offset']:.4f} N, relerr {base.relerr_percent:.4f}% "
            f"(published 4.0834%); asymmetric {asym.relerr_percent:.4f}% (published 3.1117%)")
@@ -88,9 +83,9 @@ def reproduce(out, *, quick: bool = False) -> Iterator[str]:
         yield (f"{r.model}: relerr {r.relerr_fit:.3f}% direct, cross-validated {r.cv_mean:.3f}% (worst fold "
                f"{r.cv_worst:.3f}%), {r.relerr_heldout:.3f}% on the last {100 * (1 - TRAIN_FRACTION):.0f}%; "
                f"{direct.parameters} parameters" + (f"; flagged: {r.flags}" if r.flags else ""))
-    for r in table.itertuples():
-        if r.kind == "baseline":
-            held[r.model] = r.cv_mean
+    # the baselines' held-out and cross-validated errors: the comparison's own rows
+    baselines = {r.model: r for r in table.itertuples() if r.kind == "baseline"}
+    sym, asy = baselines["idim-ls"], baselines["idim-ls-asymmetric"]
     best = selection["model"]
     yield f"recommended: {best} ({selection['rule']}; runner-up {selection['runner_up']})"
     vs = dynamic_against_static(table)
@@ -104,10 +99,10 @@ def reproduce(out, *, quick: bool = False) -> Iterator[str]:
     summary = {
         "baseline": {"M": base.parameters["M"], "F_v": base.parameters["F_v"], "F_c": base.parameters["F_c"],
                      "offset": base.parameters["offset"], "relerr": base.relerr_percent,
-                     "relerr_heldout": held["symmetric"], "cv_mean": held["idim-ls"],
+                     "relerr_heldout": sym.relerr_heldout, "cv_mean": sym.cv_mean,
                      "relative_std_percent": base.relative_std_percent(),
                      "asymmetric": {**asym.parameters, "relerr": asym.relerr_percent,
-                                    "relerr_heldout": held["asymmetric"], "cv_mean": held["idim-ls-asymmetric"]},
+                                    "relerr_heldout": asy.relerr_heldout, "cv_mean": asy.cv_mean},
                      "published": emps.PUBLISHED, "published_asymmetric": emps.PUBLISHED_ASYMMETRIC},
         "models": models, "best_model": best, "selection": {k: v for k, v in selection.items() if k != "folds"},
         "dynamic_against_static": vs,
