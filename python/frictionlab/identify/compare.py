@@ -128,7 +128,7 @@ def compare_on_record(data: Record, *, models: Sequence[str] = tuple(MODELS), bl
             f = identify_inverse(data, starts=[_core_model(previous[1])] if nested_here else (), **kw)
             h = identify_inverse(data, train_fraction=train_fraction, uncertainty=False,
                                  starts=[_core_model(previous[2])] if nested_here else (), **kw)
-            cv = (cross_validate(data, folds=folds, starts=[[_core_model(g)] for g in previous[3].fits] if nested_here
+            cv = (cross_validate(data, folds=folds, masks=masks, starts=[[_core_model(g)] for g in previous[3].fits] if nested_here
                                  else (), progress=(lambda i, lb=label: progress(f"{lb} fold {i + 1}/{folds}"))
                                  if progress else None, **kw) if folds else None)
             if MODELS[name].ELEMENTS:

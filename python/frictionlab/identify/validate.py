@@ -131,16 +131,19 @@ def record_folds(records: Sequence[Record], folds: int, **protocol_options) -> L
 
 
 def cross_validate(data, *, folds: int = DEFAULT_FOLDS, starts: Sequence[Sequence[object]] = (),
-                   progress=None, **fit_options) -> CrossValidation:
+                   progress=None, masks=None, **fit_options) -> CrossValidation:
     """The blocked cross-validation of :func:`identify_inverse` with ``fit_options`` (its keywords:
     ``model``, ``blocks``, ``terms``, ...): over one record's segments (:func:`fold_rows`), or, for a
     list of records, over groups of consecutive records (:func:`record_folds`). ``starts``: for each
     fold, the models its search also starts from (a smaller model's fold fits,
-    :func:`.spaces.nested_start`). ``progress(i)`` after each fold."""
+    :func:`.spaces.nested_start`). ``progress(i)`` after each fold. ``masks``: the folds' ``(train,
+    score)`` rows when the caller has made them already (a comparison makes them once for every model)."""
     if "train_fraction" in fit_options or "rows" in fit_options:
         raise InputError("invalid options: cross-validation chooses the training rows itself")
     proto = {k: fit_options[k] for k in ("cutoff_hz", "drop", "decimation") if k in fit_options}
-    if isinstance(data, Record):
+    if masks is not None:
+        masks = list(masks)
+    elif isinstance(data, Record):
         p = protocol(data if is_uniform(data.t) else resample(data)[0], **proto)
         masks = fold_rows(p, folds, cutoff_hz=proto.get("cutoff_hz", 100.0))
     else:
