@@ -85,7 +85,8 @@ def _identify_inverse(args) -> int:
         if bar is not None:
             bar.close()
         d["fit"]["cross_validation"] = cv.to_dict()
-    d["fit"]["flags"] = flags(r)
+    flagged = flags(r)
+    d["fit"]["flags"] = flagged
     from pathlib import Path
 
     Path(args.out).write_text(json.dumps(d, indent=2))  # a rotary fit's names are rotary already
@@ -98,7 +99,7 @@ def _identify_inverse(args) -> int:
           + f"; {u.mass_name} {r.mass_kg:.5g} {u.mass} (95%: {lo:.5g} to {hi:.5g}; with the model's parameters free "
           f"±{1.96 * (r.mass_std_joint or 0.0):.3g}); relerr {r.relerr_percent:.3f}%{held}{folds} on the decimated "
           f"{u.force_name}; {r.parameters} parameters, {r.evaluations} model runs in {r.seconds:.1f} s")
-    for f in flags(r):
+    for f in flagged:
         print(f"flagged: {f}")
     loose = [k for k, (lo, hi) in r.intervals.items() if k in r.model_values and
              (hi - lo) > abs(r.model_values[k])]

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Dict, List, Optional, Sequence
+from typing import Dict, Optional, Sequence
 
 import numpy as np
 
@@ -52,12 +52,12 @@ def _core_model(f: InverseFit):
     return m.model if isinstance(m, WithTerms) else m
 
 
-def _baseline_folds(data: Record, masks, asymmetric: bool) -> List[float]:
-    out = []
+def _baseline_folds(data: Record, masks, asymmetric: bool) -> CrossValidation:
+    errors = []
     for train, score in masks:
         b = idim_ls(data, asymmetric=asymmetric, train=train)
-        out.append(relerr(b.y[score], b.y_hat[score]))
-    return out
+        errors.append(relerr(b.y[score], b.y_hat[score]))
+    return CrossValidation(tuple(errors), (), ())
 
 
 def compare_on_record(data: Record, *, models: Sequence[str] = tuple(MODELS), blocks: Sequence[int] = (1, 2, 3, 4),
@@ -103,7 +103,7 @@ def compare_on_record(data: Record, *, models: Sequence[str] = tuple(MODELS), bl
         start = time.perf_counter()
         b = idim_ls(rec0, asymmetric=asym, train=train)
         yhat = b.y_hat
-        cv = _baseline_folds(rec0, masks, asym) if masks else []
+        cv = _baseline_folds(rec0, masks, asym) if masks else None
         full = idim_ls(rec0, asymmetric=asym)
         rows.append({"model": "idim-ls-asymmetric" if asym else "idim-ls", "kind": "baseline",
                      "terms": "asymmetry" if asym else "offset", "parameters": len(b.parameters),
@@ -141,7 +141,7 @@ def compare_on_record(data: Record, *, models: Sequence[str] = tuple(MODELS), bl
                          "terms": ",".join(f.terms), "parameters": f.parameters, "relerr_fit": f.relerr_percent,
                          "relerr_heldout": h.relerr_heldout_percent,
                          "nrms_fit": nrms(y[train], yhat[train]), "nrms_heldout": nrms(y[~train], yhat[~train]),
-                         **_cv_columns(cv.errors if cv else []), "flags": "; ".join(flags(f)),
+                         **_cv_columns(cv), "flags": "; ".join(flags(f)),
                          "held_at_bound": ", ".join(f"{n} ({side})" for n, side in f.at_bound),
                          "mass_kg": f.mass_kg, "mass_std_kg": f.std["mass_kg"],
                          "mass_std_joint_kg": f.mass_std_joint, "seconds": time.perf_counter() - start})
@@ -160,12 +160,11 @@ def _has_parameter(kind: str, elements: int, name: str) -> bool:
     return name in {physical_name(c) for c in coordinate_names(kind, elements)}
 
 
-def _cv_columns(errors) -> Dict[str, object]:
-    if not len(errors):
+def _cv_columns(cv: Optional[CrossValidation]) -> Dict[str, object]:
+    if cv is None:
         return {"cv_mean": math.nan, "cv_worst": math.nan, "cv_se": math.nan, "cv_folds": ""}
-    e = np.asarray(errors, float)
-    return {"cv_mean": float(e.mean()), "cv_worst": float(e.max()),
-            "cv_se": float(e.std(ddof=1) / math.sqrt(len(e))), "cv_folds": " ".join(f"{v:.4g}" for v in e)}
+    return {"cv_mean": cv.mean, "cv_worst": cv.worst, "cv_se": cv.se,
+            "cv_folds": " ".join(f"{v:.4g}" for v in cv.errors)}
 
 
 def dynamic_against_static(table) -> Optional[Dict[str, object]]:
