@@ -3,7 +3,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 
 PAPER = {
     "beta": {"initial": [0.3, 0.0, 0.0, 0.0], "converged": [0.8845, -482.2020, 1.31e5, -1.24e7],

@@ -272,7 +272,6 @@ def build_controller(name: str, nominal, identified, sample_s: float, delay_samp
     ``identified`` (a Plant), the adaptive one with the paper's start or the identified model's."""
 
     w = dob_cutoff_rule(sample_s, delay_samples)
-    m = identified.mass_kg
     if name == "pd":
         return PID.paper_pd()
     if name == "pid":
