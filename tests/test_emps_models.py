@@ -250,7 +250,9 @@ def test_compare_models_on_the_record_and_the_reproduction(csv_file, tmp_path, c
     for k, pub in (("M", 95.1089), ("F_v", 203.5034), ("F_c", 20.3935), ("offset", -3.1648)):
         assert s["baseline"][k] == pytest.approx(pub, abs=1e-4)
     assert s["baseline"]["relerr"] == pytest.approx(4.0834, abs=1e-4)
-    assert set(s["models"]) == {"static", "dahl"} and s["best_model"] in s["models"]
+    # the two models, and the reduction of whichever the quick search leaves flagged (its curve not pinned)
+    assert {"static", "dahl"} <= set(s["models"]) and s["best_model"] in s["models"]
+    assert all(m in ("static", "dahl") or m in ("static-reduced", "dahl-reduced") for m in s["models"])
     for m in s["models"].values():
         assert {"relerr_direct", "relerr_heldout", "cv_mean", "cv_folds", "mass_kg", "parameters", "seconds"} <= set(m)
     assert s["best_model"] == s["selection"]["model"]

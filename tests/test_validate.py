@@ -207,3 +207,65 @@ def test_several_rotary_records_on_uneven_clocks_in_one_fit_from_the_command_lin
     pred = tmp_path / "pred.csv"
     assert main(["predict", "--params", str(out), "--data", str(paths[0]), "--out", str(pred)]) == 0
     assert pred.read_text().splitlines()[0] == "t,u_pred,friction_n,u_lo,u_hi"
+
+
+def _coulomb_viscous_record(seed=3):
+    # a motion that never reverses under Coulomb + viscous friction alone: a Stribeck curve's shape,
+    # hump and velocity have nothing to fit, so a static model's curve is not pinned down
+    rng = np.random.default_rng(seed)
+    t = np.arange(0.0, 12.0, 1e-3)
+    x = 0.02 * t + 0.002 * np.sin(2 * np.pi * 1.3 * t + 1.0) + 0.001 * np.sin(2 * np.pi * 0.37 * t)
+    F = 1.0 + 5.0 * np.gradient(x, t)
+    a = np.gradient(np.gradient(x, t), t)
+    return emps.EmpsData(t=t, x=x, u=2.0 * a + F + 0.05 * rng.standard_normal(len(t)))
+
+
+def test_a_held_parameter_is_not_searched_nor_counted():
+    rec = _coulomb_viscous_record()
+    free = identify_inverse(rec, model="static", terms=("viscous",), uncertainty=False)
+    held = identify_inverse(rec, model="static", terms=("viscous",), uncertainty=False,
+                            hold={"stribeck.shape": 1.0, "stribeck.excess_n": "floor"})
+    assert held.parameters <= free.parameters - 2  # (V_S, with no hump to shape, may end at a bound too)
+    curve = held.plant.friction.stribeck
+    assert curve.shape == 1.0 and held.protocol_options["held"] == {"stribeck.shape": 1.0, "stribeck.excess_n": "floor"}
+    # the floor of F_S - F_C is a thousandth of the force scale: no Stribeck hump left
+    assert 0 < curve.static_n - curve.coulomb_n < 0.01 * curve.coulomb_n
+    for hold, match in (({"c_n_per_s": 1.0}, "can be held are"), ({"stribeck.shape": -1.0}, "finite and > 0"),
+                        ({"stribeck.shape": "top"}, "a number, floor or ceiling")):
+        with pytest.raises(fl.InputError, match=match):
+            identify_inverse(rec, model="static", hold=hold)
+
+
+def test_a_flagged_model_competes_refitted_without_the_freedom_its_flags_name():
+    from frictionlab.identify.compare import compare_on_record
+    from frictionlab.identify.validate import flags, reduction
+
+    rec = _coulomb_viscous_record()
+    with pytest.warns(UserWarning, match="no idim-ls row"):  # a motion one way: sgn(v) is the offset
+        table, fitted, _, sel = compare_on_record(rec, models=["static"], terms=("viscous",), folds=2)
+    rows = {r.model: r for r in table.itertuples()}
+    assert rows["static"].flags and rows["static"].reduced_to == "static-reduced"
+    red = rows["static-reduced"]
+    assert not red.flags and "stribeck.shape=1.0" in red.held and red.parameters < rows["static"].parameters
+    # the reduced model fits as well (nothing was lost: the freedom had nothing to fit) and is the one chosen
+    assert red.cv_mean <= rows["static"].cv_mean + 0.05
+    assert sel["model"] == "static-reduced" and "static (reduced to static-reduced)" in sel["rule"]
+    assert not flags(fitted["static-reduced"]) and reduction(fitted["static-reduced"], "static") is None
+
+
+def test_an_element_not_pinned_down_removes_the_block():
+    import dataclasses
+
+    from frictionlab.identify.validate import reduction
+
+    rec = _coulomb_viscous_record()
+    f = identify_inverse(rec, model="maxwell-slip", blocks=2, terms=("viscous",), max_nfev=3)
+    shaky = dataclasses.replace(f, model_std={**f.model_std, "stiffness_n_per_m[1]": 10 * f.model_values[
+        "stiffness_n_per_m[1]"]})
+    assert reduction(shaky, "maxwell-slip", 2) == {"elements": 1}
+    # a single element's stiffness not pinned: presliding unresolved, the stiff limit is the static model
+    one = dataclasses.replace(f, model_values={"stiffness_n_per_m[0]": 1e5}, model_std={"stiffness_n_per_m[0]": 1e6})
+    assert reduction(one, "maxwell-slip", 1) == {"model": "static"}
+    # LuGre's micro-damping alone not pinned: held at its floor (none)
+    damp = dataclasses.replace(f, model_values={"sigma1_n_s_per_m": 3.0}, model_std={"sigma1_n_s_per_m": 30.0})
+    assert reduction(damp, "lugre", 1) == {"hold": {"sigma1_n_s_per_m": "floor"}}

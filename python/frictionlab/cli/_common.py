@@ -161,6 +161,28 @@ def add_dask_options(p) -> None:
                        help="start a Dask LocalCluster of N worker processes on this machine and use it")
 
 
+def parse_holds(items, axis: str = "linear"):
+    """``--hold NAME=VALUE`` (repeatable; VALUE a number, floor or ceiling) as ``{name: value}``, a rotary
+    name as its linear one."""
+    from ..models.axis import linear_name
+
+    out = {}
+    for item in items or ():
+        name, sep, value = item.partition("=")
+        value = value.strip()
+        if value not in ("floor", "ceiling"):
+            try:
+                value = float(value)
+            except ValueError:
+                value = None
+        if not (sep and name.strip()) or value is None:
+            raise InputError(f"invalid --hold {item!r}: expected NAME=VALUE (a number, floor or ceiling), e.g. "
+                             f"stribeck.shape=1")
+        name = name.strip()
+        out[linear_name(name, "--hold") if axis == "rotary" else name] = value
+    return out
+
+
 def parse_bounds(items, axis: str = "linear"):
     """``--bound NAME=LOW:HIGH`` (repeatable) as ``{name: (low, high)}``, a rotary name as its linear one."""
     from ..models.axis import linear_name

@@ -53,18 +53,21 @@ def _run_record(args) -> int:
                                                        terms=[s for s in terms.split(",") if s.strip()],
                                                        train_fraction=args.train_fraction, folds=args.folds,
                                                        bounds=parse_bounds(args.bound, args.axis),
-                                                       progress=note if bar is not None else None)
+                                                       reduce=not args.no_reduce, progress=note if bar is not None else None)
     if bar is not None:
         bar.close()
     write_comparison(args.out, table, fitted, held, selection, args.train_fraction)
-    shown = table.drop(columns=["terms", "cv_folds", "flags", "held_at_bound", "nrms_fit", "nrms_heldout"])
+    shown = table.drop(columns=["terms", "cv_folds", "flags", "held_at_bound", "held", "reduced_to", "nrms_fit",
+                                "nrms_heldout"])
     print(shown.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
     if selection is not None:
         print(f"recommended: {selection['model']} (by {selection['criterion']}: {selection['rule']}; runner-up "
               f"{selection['runner_up']})")
         for r in table.itertuples():
             if r.flags:
-                print(f"flagged {r.model}: {r.flags}")
+                print(f"flagged {r.model}: {r.flags}" + (f"; reduced to {r.reduced_to}" if r.reduced_to else ""))
+            if r.held:
+                print(f"{r.model} holds {r.held}")
     out = Path(args.out)
     print(f"wrote {out / 'models.csv'}, {out / 'models.md'}, {out / 'heldout.png'} and {len(fitted)} parameter files "
           f"in {out / 'params'}")
@@ -127,6 +130,9 @@ def add(sub) -> None:
     r.add_argument("--folds", type=int, default=5, metavar="K",
                    help="blocked cross-validation over K contiguous segments (default 5; 0: none, the held-out block "
                         "ranks); the recommendation is the simplest model within one standard error of the best")
+    r.add_argument("--no-reduce", action="store_true",
+                   help="leave a flagged model out of the recommendation without refitting it reduced (by default "
+                        "it is refitted without the freedom its flags name: a block removed, a parameter held)")
     r.add_argument("--terms", default=None, metavar="LIST",
                    help="the terms every model gets (default viscous,asymmetry,position-map)")
     r.add_argument("--force-gain", type=float, default=None, metavar="N_PER_V", help="u is in volts")

@@ -4,7 +4,7 @@ from __future__ import annotations
 import sys
 
 from .._errors import InputError
-from ._common import csv_header, parse_bounds, positive_float, whole_number
+from ._common import csv_header, parse_bounds, parse_holds, positive_float, whole_number
 
 
 def run(args) -> int:
@@ -64,14 +64,15 @@ def _identify_inverse(args) -> int:
                              f"fits by least squares and holds out with --train-fraction")
     import json
 
-    from ..identify.validate import cross_validate, flags
+    from ..identify.validate import cross_validate, flags, reduction
     from ..models.axis import UNITS
 
     records = [load(path, force_gain_n_per_v=args.force_gain, axis=args.axis) for path in args.data]
     data = records[0] if len(records) == 1 else records
     kw = dict(model=args.model, blocks=args.blocks, terms=args.terms or "viscous,offset",
               map_harmonics=args.map_harmonics, map_period_m=args.map_period, cutoff_hz=args.cutoff_hz,
-              drop=args.drop, decimation=args.decimation, bounds=parse_bounds(args.bound, args.axis))
+              drop=args.drop, decimation=args.decimation, bounds=parse_bounds(args.bound, args.axis),
+              hold=parse_holds(args.hold, args.axis) or None)
     r = identify_inverse(data, train_fraction=args.train_fraction, **kw)
     d = r.to_dict()
     cv = None
@@ -101,6 +102,11 @@ def _identify_inverse(args) -> int:
           f"{u.force_name}; {r.parameters} parameters, {r.evaluations} model runs in {r.seconds:.1f} s")
     for f in flagged:
         print(f"flagged: {f}")
+    plan = reduction(r, args.model, args.blocks or 1) if flagged else None
+    if plan is not None:
+        print("without that freedom: " + (f"--blocks {plan['elements']}" if "elements" in plan else
+                                          f"--model {plan['model']}" if "model" in plan else
+                                          " ".join(f"--hold {k}={v}" for k, v in plan["hold"].items())))
     loose = [k for k, (lo, hi) in r.intervals.items() if k in r.model_values and
              (hi - lo) > abs(r.model_values[k])]
     print("not pinned down by these data (95% interval wider than +-50%): " + (", ".join(loose) if loose else "none"))
@@ -160,6 +166,9 @@ def add(sub) -> None:
     r.add_argument("--bound", action="append", metavar="NAME=LOW:HIGH",
                    help="override the search's box of a positive model parameter (repeatable), e.g. c_n_per_s=1:1e4 "
                         "or stribeck.stribeck_velocity_m_per_s=1e-4:0.01")
+    r.add_argument("--hold", action="append", metavar="NAME=VALUE",
+                   help="hold a positive model parameter instead of searching it (repeatable): a number, or floor or "
+                        "ceiling of its box, e.g. stribeck.shape=1 or sigma1_n_s_per_m=floor")
     r.add_argument("--folds", type=int, default=0, metavar="K",
                    help="blocked cross-validation over K contiguous segments (K groups of records, for several), "
                         "written into the fit record (default 0: none)")

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from typing import Dict, Optional, Sequence
 
 import numpy as np
@@ -34,7 +35,8 @@ from .metrics import nrms, relerr
 from .protocol import protocol
 from .record import Record, is_uniform, resample
 from .spaces import coordinate_names, physical_name
-from .validate import DEFAULT_FOLDS, CrossValidation, cross_validate, flags, fold_rows, record_folds, select
+from .validate import (DEFAULT_FOLDS, REDUCTION_ROUNDS, CrossValidation, cross_validate, flags, fold_rows,
+                       record_folds, reduction, select)
 
 __all__ = ["compare_on_record", "dynamic_against_static", "DEFAULT_TERMS", "train_mask"]
 
@@ -63,17 +65,20 @@ def _baseline_folds(data: Record, masks, asymmetric: bool) -> CrossValidation:
 def compare_on_record(data: Record, *, models: Sequence[str] = tuple(MODELS), blocks: Sequence[int] = (1, 2, 3, 4),
                       terms: Sequence[str] = DEFAULT_TERMS, train_fraction: float = 0.8,
                       folds: int = DEFAULT_FOLDS, max_nfev: int = 30, bounds=None, nested: bool = True,
-                      guesses: Optional[int] = None, progress=None):
+                      guesses: Optional[int] = None, reduce: bool = True, progress=None):
     """The comparison of the module docs. Returns ``(table, fitted, held_out, selection)``: a pandas DataFrame (one
     row per model, sorted by the cross-validated relerr; columns ``model, kind, terms, parameters,
     relerr_fit, relerr_heldout, nrms_fit, nrms_heldout, cv_mean, cv_worst, cv_se, cv_folds, flags,
-    held_at_bound, mass_kg, mass_std_kg, mass_std_joint_kg, seconds``), each model row's fit on the whole record
+    held_at_bound, held, reduced_to, mass_kg, mass_std_kg, mass_std_joint_kg, seconds``), each model row's fit on the whole record
     (:class:`frictionlab.InverseFit`, the one a user would take), its fit on the training block
     (``train_fraction``, scored on the rest) and the recommendation
     (:func:`.validate.select`). ``folds = 0``: no cross-validation (the held-out block ranks, and
     selects). ``nested=False``: no model starts from its family's smaller fit; ``guesses``: the model
     classes' first starting points only (both for checking that the selection does not hang on the
-    starting set). ``progress(label)`` before each fit."""
+    starting set). ``reduce``: each flagged model refitted without the freedom its flags name
+    (:func:`.validate.reduction`), its reduction a row ``<model>-reduced`` (the flagged row names it in
+    ``reduced_to``); ``reduce=False``: flagged models are only left out of the selection.
+    ``progress(label)`` before each fit."""
     import pandas as pd
 
     if not 0.0 < train_fraction < 1.0:
@@ -101,7 +106,11 @@ def compare_on_record(data: Record, *, models: Sequence[str] = tuple(MODELS), bl
     rows = []
     for asym in (() if several else (False, True)):  # the benchmark's baselines fit one record
         start = time.perf_counter()
-        b = idim_ls(rec0, asymmetric=asym, train=train)
+        try:
+            b = idim_ls(rec0, asymmetric=asym, train=train)
+        except InputError as e:  # a motion in one direction: sgn(v) is the constant; no baseline then
+            warnings.warn(f"no {'idim-ls-asymmetric' if asym else 'idim-ls'} row: {e}", stacklevel=2)
+            continue
         yhat = b.y_hat
         cv = _baseline_folds(rec0, masks, asym) if masks else None
         full = idim_ls(rec0, asymmetric=asym)
@@ -109,12 +118,14 @@ def compare_on_record(data: Record, *, models: Sequence[str] = tuple(MODELS), bl
                      "terms": "asymmetry" if asym else "offset", "parameters": len(b.parameters),
                      "relerr_fit": full.relerr_percent, "relerr_heldout": relerr(b.y[~train], yhat[~train]),
                      "nrms_fit": nrms(b.y[train], yhat[train]), "nrms_heldout": nrms(b.y[~train], yhat[~train]),
-                     **_cv_columns(cv), "flags": "", "held_at_bound": "", "mass_kg": full.parameters["M"],
+                     **_cv_columns(cv), "flags": "", "held_at_bound": "", "held": "", "reduced_to": "",
+                     "mass_kg": full.parameters["M"],
                      "mass_std_kg": full.std["M"], "mass_std_joint_kg": full.std["M"],
                      "seconds": time.perf_counter() - start})
     fitted: Dict[str, InverseFit] = {}
     held_fits: Dict[str, InverseFit] = {}
     folds_of: Dict[str, CrossValidation] = {}
+    compared = {f"{m}-{c}" if MODELS[m].ELEMENTS else m for m in models for c in counts}
     for name in models:
         previous = None  # the same family's fits with one element fewer: the nested starts
         for n in (counts if MODELS[name].ELEMENTS else [None]):
@@ -133,27 +144,74 @@ def compare_on_record(data: Record, *, models: Sequence[str] = tuple(MODELS), bl
                                  if progress else None, **kw) if folds else None)
             if MODELS[name].ELEMENTS:
                 previous = (n, f, h, cv)
+            row = _row(label, name, f, h, cv, train, time.perf_counter() - start)
+            rows.append(row)
             fitted[label], held_fits[label] = f, h
             if cv is not None:
                 folds_of[label] = cv
-            y, yhat = h.decimated_force, h.decimated_prediction
-            rows.append({"model": label, "kind": "static" if name == "static" else "dynamic",
-                         "terms": ",".join(f.terms), "parameters": f.parameters, "relerr_fit": f.relerr_percent,
-                         "relerr_heldout": h.relerr_heldout_percent,
-                         "nrms_fit": nrms(y[train], yhat[train]), "nrms_heldout": nrms(y[~train], yhat[~train]),
-                         **_cv_columns(cv), "flags": "; ".join(flags(f)),
-                         "held_at_bound": ", ".join(f"{n} ({side})" for n, side in f.at_bound),
-                         "mass_kg": f.mass_kg, "mass_std_kg": f.std["mass_kg"],
-                         "mass_std_joint_kg": f.mass_std_joint, "seconds": time.perf_counter() - start})
+            if reduce and row["flags"]:
+                start = time.perf_counter()
+                target, g = _reduce(data, name, n or 1, f, kw, progress, label)
+                if target is not None:
+                    row["reduced_to"] = target if g is None else f"{label}-reduced"
+                    if g is None and target not in compared:
+                        row["reduced_to"] += " (not compared)"
+                if g is not None:
+                    rl = f"{label}-reduced"
+                    g_kw = {**kw, "hold": g.protocol_options["held"]}
+                    gh = identify_inverse(data, train_fraction=train_fraction, uncertainty=False, **g_kw)
+                    gcv = (cross_validate(data, folds=folds, masks=masks, progress=(
+                        lambda i, lb=rl: progress(f"{lb} fold {i + 1}/{folds}")) if progress else None, **g_kw)
+                        if folds else None)
+                    rows.append(_row(rl, name, g, gh, gcv, train, time.perf_counter() - start))
+                    fitted[rl], held_fits[rl] = g, gh
+                    if gcv is not None:
+                        folds_of[rl] = gcv
     key = "cv_mean" if folds else "relerr_heldout"
     table = pd.DataFrame(rows).sort_values(key, kind="stable").reset_index(drop=True)
     candidates = [{"model": r["model"], "parameters": r["parameters"], "cv_mean": r[key],
-                   "cv_se": r["cv_se"] if folds else 0.0, "flags": r["flags"]} for r in rows if r["kind"] != "baseline"]
+                   "cv_se": r["cv_se"] if folds else 0.0, "flags": r["flags"], "reduced_to": r["reduced_to"]}
+                  for r in rows if r["kind"] != "baseline"]
     selection = select(candidates) if candidates else None
     if selection is not None:
         selection["criterion"] = "cross-validation" if folds else "the held-out block"
         selection["folds"] = {k: v.to_dict() for k, v in folds_of.items()}
     return table, fitted, held_fits, selection
+
+
+def _row(label, name, f, h, cv, train, seconds) -> Dict[str, object]:
+    y, yhat = h.decimated_force, h.decimated_prediction
+    return {"model": label, "kind": "static" if name == "static" else "dynamic",
+            "terms": ",".join(f.terms), "parameters": f.parameters, "relerr_fit": f.relerr_percent,
+            "relerr_heldout": h.relerr_heldout_percent,
+            "nrms_fit": nrms(y[train], yhat[train]), "nrms_heldout": nrms(y[~train], yhat[~train]),
+            **_cv_columns(cv), "flags": "; ".join(flags(f)),
+            "held_at_bound": ", ".join(f"{n} ({side})" for n, side in f.at_bound),
+            "held": ", ".join(f"{k}={v}" for k, v in f.protocol_options.get("held", {}).items()), "reduced_to": "",
+            "mass_kg": f.mass_kg, "mass_std_kg": f.std["mass_kg"],
+            "mass_std_joint_kg": f.mass_std_joint, "seconds": seconds}
+
+
+def _reduce(data, name: str, n: int, f: InverseFit, kw: dict, progress, label: str):
+    """A flagged fit's reduction (:func:`.validate.reduction`), refitted up to REDUCTION_ROUNDS times:
+    ``(row, None)`` for a reduction that is another model (an element fewer, the static model: its own
+    row's label), ``(label, fit)`` for the refit with parameters held (flagged still if the rounds did
+    not clear it), ``(None, None)`` if nothing can be removed."""
+    g = f
+    for _ in range(REDUCTION_ROUNDS):
+        plan = reduction(g, name, n)
+        if plan is None:
+            break
+        if "elements" in plan or "model" in plan:
+            if g is not f:  # a held refit still flagged: it is the reduction, left out by its flags
+                return label, g
+            return (f"{name}-{plan['elements']}" if "elements" in plan else plan["model"]), None
+        if progress:
+            progress(f"{label} reduced")
+        g = identify_inverse(data, **{**kw, "hold": plan["hold"]})
+        if not flags(g):
+            break
+    return (None, None) if g is f else (label, g)
 
 
 def _has_parameter(kind: str, elements: int, name: str) -> bool:
@@ -221,12 +279,13 @@ def write_comparison(out, table, fitted: Dict[str, InverseFit], held_out: Dict[s
              "the force range; 'fit' is the fit on the whole record. Sorted by "
              f"{'the cross-validated relerr' if k else 'the held-out relerr'}.", "",
              f"| model | kind | parameters | relerr fit | CV mean | CV worst | CV se | relerr held-out | {u.mass_name} "
-             f"[{u.mass}] | flags | held at a bound | seconds |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             f"[{u.mass}] | flags | held at a bound | held | reduced to | seconds |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in table.itertuples():
         cv = "" if math.isnan(r.cv_mean) else f"{r.cv_mean:.3f}% | {r.cv_worst:.3f}% | {r.cv_se:.3f}%"
         lines.append(f"| {r.model} | {r.kind} | {r.parameters} | {r.relerr_fit:.3f}% | {cv or ' | | '} | "
                      f"{r.relerr_heldout:.3f}% | {r.mass_kg:.3f} ± {1.96 * r.mass_std_joint_kg:.3f} | {r.flags} | "
-                     f"{r.held_at_bound} | {r.seconds:.1f} |")
+                     f"{r.held_at_bound} | {r.held} | {r.reduced_to} | {r.seconds:.1f} |")
     if selection is not None:
         lines += ["", f"Recommended: **{selection['model']}**, by {selection['criterion']}: {selection['rule']}. "
                       f"Runner-up: {selection['runner_up']}."]

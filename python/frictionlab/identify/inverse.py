@@ -51,6 +51,7 @@ from ..io.files import plant_to_dict
 from ..models.axis import rotary_name, rotary_names
 from ..models.friction import MODELS, Plant
 from ..models.terms import Terms, WithTerms
+from .box import SearchBox, resolution, reversals
 from .engine import fd_jacobian, least_squares_fit, run_models
 from .metrics import relerr
 from .protocol import Protocol, first_kept, protocol
@@ -59,7 +60,7 @@ from .record import Record, is_uniform, resample
 from .regressors import (DEFAULT_HARMONICS, TERM_NAMES, after_lead, check_terms, drive, drive_position,
                          linear_columns)
 from .result import Fit, interval95
-from .spaces import coordinate_names, nested_start, physical_name, read_off, search_space
+from .spaces import coordinate_names, nested_start, read_off, search_space
 
 __all__ = ["TERM_NAMES", "InverseFit", "identify_inverse", "predict_force", "Prediction", "drive_position"]
 
@@ -106,6 +107,9 @@ class InverseFit(Fit):
     #: the mass's standard deviation with the model's parameters free too (``std["mass_kg"]`` holds
     #: them fixed); how much wider it is says how much the model trades off against the mass
     mass_std_joint: Optional[float] = None
+    #: the searched coordinate the mass trades off against most: the one whose holding narrows the
+    #: joint standard deviation most (None without intervals)
+    mass_partner: Optional[str] = None
     #: what :func:`predict_force` needs for a 95% prediction band: the linear parameters' names and
     #: covariance, the residual's standard deviation at the full rate, the position map's period
     band: Optional[Dict[str, object]] = field(default=None, repr=False, compare=False)
@@ -134,6 +138,7 @@ class InverseFit(Fit):
                     "model_std": self.model_std,
                     "intervals": {k: list(v) for k, v in self.intervals.items()},
                     "at_bound": [list(b) for b in self.at_bound], "mass_std_joint": self.mass_std_joint,
+                    "mass_partner": self.mass_partner,
                     "protocol": self.protocol_options}
         if self.band is not None:
             d["fit"]["prediction_band"] = self.band
@@ -202,76 +207,6 @@ class _Problem:
         return beta, r - W @ beta
 
 
-def _fixed_viscous(space, probe):
-    """Indices of the space's coordinates that move only the model's viscous term (fitted linearly here)."""
-    base = space.model(probe)
-    out = []
-    for i in range(space.dim):
-        q = probe.copy()
-        q[i] += 0.5
-        try:
-            m = space.model(q)
-        except (ValueError, InputError):
-            continue
-        if m.viscous_n_s_per_m != base.viscous_n_s_per_m and dataclasses.replace(m, viscous_n_s_per_m=0.0) == \
-                dataclasses.replace(base, viscous_n_s_per_m=0.0):
-            out.append(i)
-    return out
-
-
-class _Reduced:
-    """A model class's search space without its viscous coordinate(s), with physical bounds for GMS."""
-
-    def __init__(self, space, kind: str, p: Protocol, record_s: float, reversal_s: Optional[float] = None,
-                 bounds: Optional[Dict[str, Tuple[float, float]]] = None, elements: int = 1):
-        self.space = space
-        g0 = space.guesses[0]
-        self.fixed = _fixed_viscous(space, g0)
-        self.free = [i for i in range(space.dim) if i not in self.fixed]
-        self.base = g0.copy()
-        self.base[self.fixed] = space.lo[self.fixed]
-        lo, hi = space.lo.copy(), space.hi.copy()
-        if kind == "gms":
-            # log C: the slip time constant s(v)/C between a sample period and what the record can show:
-            # a tenth of the record, and half the shortest interval between two reversals of the motion
-            # (a memory that outlasts it never settles between them, and the record cannot tell it from
-            # the levels and the offset); s(v) between the curve's lowest and highest guesses of the level
-            n = space.n
-            fc = min(math.exp(g[2 * n]) for g in space.guesses)
-            fs = max(math.exp(g[2 * n]) + math.exp(g[2 * n + 1]) for g in space.guesses)
-            longest = 0.1 * record_s if reversal_s is None else min(0.1 * record_s, 0.5 * reversal_s)
-            hi[2 * n - 1] = math.log(fc / p.period_s)
-            lo[2 * n - 1] = min(math.log(fs / max(longest, 2 * p.period_s)), hi[2 * n - 1] - math.log(2.0))
-        if bounds:
-            names = coordinate_names(kind, elements)
-            by_physical = {physical_name(c): i for i, c in enumerate(names) if physical_name(c)}
-            for name, pair in bounds.items():
-                if name not in by_physical:
-                    raise InputError(f"invalid bound {name!r}: the {kind} model's bounded parameters are "
-                                     f"{', '.join(by_physical)}")
-                try:
-                    b_lo, b_hi = (float(v) for v in pair)
-                except (TypeError, ValueError):
-                    raise InputError(f"invalid bound {name} = {pair!r}: expected (low, high)") from None
-                if not (math.isfinite(b_lo) and math.isfinite(b_hi) and 0 < b_lo < b_hi):
-                    raise InputError(f"invalid bound {name} = ({b_lo!r}, {b_hi!r}): it must satisfy 0 < low < high "
-                                     f"(the parameter is positive)")
-                i = by_physical[name]
-                lo[i], hi[i] = math.log(b_lo), math.log(b_hi)
-        self.lo, self.hi = lo[self.free], hi[self.free]
-        self.dim = len(self.free)
-        self.guesses = [np.clip(np.asarray(g, float)[self.free], self.lo, self.hi) for g in space.guesses]
-        self.user_bounds = dict(bounds or {})
-
-    def full(self, q):
-        p = self.base.copy()
-        p[self.free] = q
-        return p
-
-    def model(self, q):
-        return dataclasses.replace(self.space.model(self.full(q)), viscous_n_s_per_m=0.0)
-
-
 #: The elasto-plastic blend's sub-step (its rate times the step) while an identification searches: 0.5
 #: rather than the default 0.05 cuts a run on EMPS from 2.7 s to 0.1 s; its force differs by far less
 #: than the fit's residual, and the result is evaluated at the default.
@@ -283,7 +218,7 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
                      map_period_m: Optional[float] = None, map_harmonics: int = DEFAULT_HARMONICS,
                      max_nfev: int = 30, rows=None, starts: Sequence[object] = (), uncertainty: bool = True,
                      bounds: Optional[Dict[str, Tuple[float, float]]] = None, guesses: Optional[int] = None,
-                     **protocol_options) -> InverseFit:
+                     hold: Optional[Dict[str, float]] = None, **protocol_options) -> InverseFit:
     """Identify ``model`` (a model registry's name; ``blocks`` elements for GMS and Maxwell-slip) and
     the mass from ``data``'s ``t,x,u`` by its inverse dynamics (the module docs). ``data``: a
     :class:`Record`, or a list of them (several records of one machine: the parameters shared, each
@@ -303,7 +238,10 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
     ``bounds``: ``{parameter: (low, high)}`` overriding the box of a positive parameter the search
     takes the logarithm of (``c_n_per_s``, ``stribeck.stribeck_velocity_m_per_s``,
     ``stiffness_n_per_m[0]``, ...: :func:`.spaces.physical_name`). ``guesses``: how many of the model
-    class's starting points the search uses (default: all; the starting set of a stability check). ``protocol_options``:
+    class's starting points the search uses (default: all; the starting set of a stability check).
+    ``hold``: ``{parameter: value}``, parameters of those ``bounds`` takes held at a value instead of
+    searched (not counted in ``parameters``; the fit record lists them: ``protocol.held``); the
+    reduction of a flagged model (:func:`.validate.reduction`). ``protocol_options``:
     :func:`frictionlab.identify.protocol.protocol`'s (``cutoff_hz``, ``drop``, ``decimation``)."""
     start = time.perf_counter()
     if model not in MODELS:
@@ -323,6 +261,7 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
     for i, r in enumerate(records):
         if r.u is None:
             raise InputError(f"invalid data: record {i} has no force u to identify from")
+    res = resolution(records)  # of the positions as recorded, before any resampling
     resampled = []
     for i, r in enumerate(records):
         if not is_uniform(r.t):
@@ -353,9 +292,11 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
     base = np.column_stack([p.a, p.v, np.sign(p.v), np.ones_like(p.v)])
     coef, *_ = np.linalg.lstsq(base, p.u, rcond=None)
     f_est = p.u - coef[0] * p.a - coef[3]
-    space = search_space(model, blocks or 1, read_off(p.t, p.x, f_est), p.t, p.x, f_est)
-    red = _Reduced(space, model, min(protos, key=lambda q: q.period_s), float(p.t[-1] - p.t[0]),
-                   reversal_s=_shortest_reversal(protos), bounds=bounds, elements=blocks or 1)
+    scales = read_off(p.t, p.x, f_est)
+    space = search_space(model, blocks or 1, scales, p.t, p.x, f_est)
+    red = SearchBox(space, model, min(protos, key=lambda q: q.period_s), float(p.t[-1] - p.t[0]),
+                    reversal_s=reversals(protos)[0], bounds=bounds, elements=blocks or 1, hold=hold,
+                    resolution_m=res, force_n=scales["force_n"])
     if guesses is not None:
         if not (isinstance(guesses, int) and guesses >= 1):
             raise InputError(f"invalid guesses = {guesses!r}: a whole number >= 1")
@@ -413,11 +354,12 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
     dof = max(len(r) - len(beta) - len(active), 1)
     cov = float(r @ r) / dof * np.linalg.pinv(W.T @ W)
     std = dict(zip(prob.names, map(float, np.sqrt(np.maximum(np.diag(cov), 0.0)))))
-    model_values, model_std, mass_joint = _model_values(friction), {}, None
+    model_values, model_std, mass_joint, partner = _model_values(friction), {}, None, None
     if uncertainty:
         model_values, model_std = _model_std(red, q, jac(q), float(r @ r) / dof, active)
-        mass_joint = _joint_mass_std(lambda Q: [None if F is None else F[prob.train] for F in frictions(Q)], q,
-                                     active, W, prob.names.index("mass_kg"), float(r @ r) / dof)
+        mass_joint, k = _joint_mass_std(lambda Q: [None if F is None else F[prob.train] for F in frictions(Q)], q,
+                                        active, W, prob.names.index("mass_kg"), float(r @ r) / dof)
+        partner = None if k is None else free_names[active[k]]
     yhat = Fd + prob.W @ beta
     band = None
     if uncertainty:
@@ -447,48 +389,47 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
         options["records"] = len(records)
     if resampled:
         options["resampled"] = resampled
+    if red.held:
+        options["held"] = dict(red.held)
     if records[0].axis != "linear":
         options["axis"] = records[0].axis
     return InverseFit(plant=plant, model_name=model, terms=terms, linear=lin, std=std, relerr_percent=rel,
                       relerr_heldout_percent=held, parameters=len(active) + len(beta), evaluations=runs,
                       seconds=time.perf_counter() - start, protocol_options=options, decimated_force=prob.y,
                       decimated_prediction=yhat, train_rows=prob.train, model_values=model_values,
-                      model_std=model_std, at_bound=at_bound, mass_std_joint=mass_joint, band=band)
+                      model_std=model_std, at_bound=at_bound, mass_std_joint=mass_joint, mass_partner=partner,
+                      band=band)
 
 
-def _joint_mass_std(train_frictions, q, active, W, mass_index: int, s2: float) -> Optional[float]:
+def _joint_mass_std(train_frictions, q, active, W, mass_index: int, s2: float):
     """The mass's standard deviation with the model's parameters free as well: ``s² (JᵀJ)⁺`` of the
     residual ``y − F_θ − W β`` over (θ, β) jointly (columns equilibrated first, as the rig's intervals
-    do), where the linear parameters' own ``std`` holds θ fixed. None if no probe of θ was valid."""
+    do), where the linear parameters' own ``std`` holds θ fixed; and the index into ``active`` of the
+    coordinate whose holding narrows it most (the mass's partner). ``(None, None)`` if no probe of θ
+    was valid."""
     dF, _ = fd_jacobian(train_frictions, q, W.shape[0])
     J = np.column_stack([-dF[:, active], -W])
-    q = q[active]
-    norms = np.linalg.norm(J, axis=0)
-    seen = norms > 0
-    if not seen[len(q) + mass_index]:
-        return None
-    Js = J[:, seen] / norms[seen]
-    inner = np.linalg.pinv(Js.T @ Js) / np.outer(norms[seen], norms[seen])
-    k = int(np.flatnonzero(np.flatnonzero(seen) == len(q) + mass_index)[0])
-    return float(math.sqrt(max(s2 * inner[k, k], 0.0)))
+    d = len(active)
 
+    def mass_var(cols):
+        Jc = J[:, cols]
+        norms = np.linalg.norm(Jc, axis=0)
+        seen = norms > 0
+        m = cols.index(d + mass_index)
+        if not seen[m]:
+            return None
+        Js = Jc[:, seen] / norms[seen]
+        inner = np.linalg.pinv(Js.T @ Js) / np.outer(norms[seen], norms[seen])
+        k = int(np.flatnonzero(np.flatnonzero(seen) == m)[0])
+        return max(s2 * inner[k, k], 0.0)
 
-def _shortest_reversal(protos) -> Optional[float]:
-    """The shortest interval [s] between two reversals of the motion (the filtered velocity's sign,
-    ignoring speeds below 1% of the records' largest), over every record; None without two reversals."""
-    best = None
-    top = max(float(np.max(np.abs(q.v))) for q in protos)
-    for q in protos:
-        v = np.asarray(q.v)
-        s = np.sign(v) * (np.abs(v) > 0.01 * top)
-        moving = np.flatnonzero(s != 0)
-        if moving.size < 2:
-            continue
-        flips = moving[1:][np.diff(s[moving]) != 0]
-        if flips.size >= 2:
-            d = float(np.min(np.diff(q.t[flips])))
-            best = d if best is None else min(best, d)
-    return best
+    every = list(range(J.shape[1]))
+    joint = mass_var(every)
+    if joint is None:
+        return None, None
+    without = [mass_var([c for c in every if c != j]) for j in range(d)]
+    partner = min(range(d), key=lambda j: without[j], default=None) if d else None
+    return float(math.sqrt(joint)), partner
 
 
 def _model_values(m) -> Dict[str, float]:

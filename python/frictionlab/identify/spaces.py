@@ -294,10 +294,11 @@ def coordinate_names(kind: str, elements: int = 1) -> List[str]:
 
 def physical_name(coordinate: str) -> str:
     """The model parameter a logarithmic search coordinate is the logarithm of (``log C`` →
-    ``c_n_per_s``, ``log k_2`` → ``stiffness_n_per_m[1]``), or "" for the others (logits, F_S − F_C)."""
+    ``c_n_per_s``, ``log k_2`` → ``stiffness_n_per_m[1]``; ``stribeck.excess_n`` is the curve's
+    F_S − F_C), or "" for the others (the logits)."""
     fixed = {"log C": "c_n_per_s", "log F_C": "stribeck.coulomb_n", "log V_S": "stribeck.stribeck_velocity_m_per_s",
              "log shape": "stribeck.shape", "log sigma0": "sigma0_n_per_m", "log sigma1": "sigma1_n_s_per_m",
-             "log sigma2": "viscous_n_s_per_m"}
+             "log sigma2": "viscous_n_s_per_m", "log (F_S - F_C)": "stribeck.excess_n"}
     if coordinate in fixed:
         return fixed[coordinate]
     for prefix, name in (("log k_", "stiffness_n_per_m"), ("log W_", "thresholds_n")):

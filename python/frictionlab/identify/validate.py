@@ -17,6 +17,25 @@ within one standard error of the best model's (the "one-standard-error rule" of 
 Statistical Learning*, §7.10), among the models no flag excludes (:func:`flags`: a parameter the
 record does not pin down, a trade-off with the mass). A coordinate the search leaves at a bound is
 held there and not counted, so such a model competes as the model without that freedom.
+
+**Reduction** (:func:`reduction`): a flagged model is refitted without the freedom its flags name
+before it competes. Not at the values it was fitted to (a value fitted on the whole record would leak
+into the folds and leave the model as flexible as before), but at values that remove the freedom:
+
+* a presliding stiffness not pinned down (LuGre's, the elasto-plastic model's or Dahl's σ₀, a single
+  GMS block's or Maxwell-slip element's k): the record does not resolve presliding, and the model's
+  stiff limit (σ₀, k → ∞, σ₁ → 0) is the static model with its curve: the ``static`` row;
+* a GMS or Maxwell-slip model of N > 1 elements with an element's parameter not pinned down (or the
+  mass trading off against one): the model of N − 1 elements (the block removed, its own row);
+* a Stribeck curve not pinned down: first its shape held at 1 (Tustin's exponential), then, if it is
+  still not pinned, the Stribeck effect removed (F_S − F_C at the floor of its box, V_S at the
+  ceiling): a Coulomb–viscous curve;
+* LuGre's (or the elasto-plastic model's) micro-damping σ₁ not pinned: held at the floor of its box
+  (none); GMS's slip rate C: at its ceiling (the shortest memory, a sample period).
+
+Up to :data:`REDUCTION_ROUNDS` rounds (each refit checked again); a model that is still flagged, or
+whose flag names nothing that can be removed (a GMS fraction α, the elasto-plastic breakaway), is left
+out of the selection.
 """
 from __future__ import annotations
 
@@ -31,11 +50,13 @@ from .._errors import InputError
 from .inverse import InverseFit, identify_inverse
 from .protocol import Protocol, matlab_filtfilt, protocol
 from .record import Record, is_uniform, resample
+from .spaces import coordinate_names, physical_name
 
 __all__ = ["DEFAULT_FOLDS", "CrossValidation", "fold_rows", "record_folds", "guard_rows", "cross_validate", "select",
-           "flags",
-           "MASS_INFLATION_LIMIT", "PINNED_LIMIT"]
+           "flags", "unpinned", "reduction", "REDUCTION_ROUNDS", "MASS_INFLATION_LIMIT", "PINNED_LIMIT"]
 
+#: The most refits a flagged model's reduction makes before it is left out.
+REDUCTION_ROUNDS = 3
 #: Folds when not given.
 DEFAULT_FOLDS = 5
 #: A model parameter whose 95% interval is wider than ±this fraction of its value is not pinned down.
@@ -168,15 +189,63 @@ def flags(fit: InverseFit) -> List[str]:
     holds it there already (``fit.at_bound``; it is not counted among the parameters), which is the
     refit without that freedom."""
     out = []
-    for k, v in fit.model_values.items():
-        s = fit.model_std.get(k, 0.0)
-        if not (1.96 * s <= PINNED_LIMIT * abs(v)):
-            out.append(f"{k} not pinned down (±{100 * 1.96 * s / abs(v) if v else math.inf:.0f}%)")
-    joint, alone = fit.mass_std_joint, fit.std.get("mass_kg", 0.0)
-    if joint is not None and alone > 0 and joint > MASS_INFLATION_LIMIT * alone:
+    for k in unpinned(fit):
+        v, s = fit.model_values[k], fit.model_std.get(k, 0.0)
+        out.append(f"{k} not pinned down (±{100 * 1.96 * s / abs(v) if v else math.inf:.0f}%)")
+    if _trades_off(fit):
+        joint, alone = fit.mass_std_joint, fit.std["mass_kg"]
         out.append(f"trades off against the mass (its standard deviation {joint / alone:.1f}x with the model's "
-                   f"parameters free)")
+                   f"parameters free; most with {fit.mass_partner})")
     return out
+
+
+def unpinned(fit: InverseFit) -> List[str]:
+    """The model parameters whose 95% interval is wider than ±PINNED_LIMIT of their value."""
+    return [k for k, v in fit.model_values.items() if not (1.96 * fit.model_std.get(k, 0.0) <= PINNED_LIMIT * abs(v))]
+
+
+def _trades_off(fit: InverseFit) -> bool:
+    joint, alone = fit.mass_std_joint, fit.std.get("mass_kg", 0.0)
+    return joint is not None and alone > 0 and joint > MASS_INFLATION_LIMIT * alone
+
+
+_CURVE = ("stribeck.coulomb_n", "stribeck.static_n", "stribeck.stribeck_velocity_m_per_s", "stribeck.shape",
+          "stribeck.excess_n")
+#: A presliding stiffness: not pinned, the model is its stiff limit, the static model.
+_PRESLIDING = ("sigma0_n_per_m", "stiffness_n_per_m[0]")
+#: What a parameter not pinned down is held at (the module docs), the curve's apart.
+_REMOVE = {"sigma1_n_s_per_m": "floor", "c_n_per_s": "ceiling"}
+
+
+def reduction(fit: InverseFit, kind: str, elements: int = 1):
+    """How to refit a flagged ``fit`` (a ``kind`` model of ``elements`` elements) without the freedom
+    its flags name (the module docs): ``{"model": "static"}`` (its stiff limit), ``{"elements": N −
+    1}``, ``{"hold": {parameter: value}}`` (what it held already and more, for
+    :func:`.inverse.identify_inverse`'s ``hold``), or None when nothing more can be removed (or nothing
+    is flagged)."""
+    names = unpinned(fit)
+    partner = fit.mass_partner if _trades_off(fit) else None
+    if partner:
+        names.append(physical_name(partner) or partner)
+    if not names:
+        return None
+    if kind != "static" and any(n in _PRESLIDING and (elements == 1 or n == "sigma0_n_per_m") for n in names):
+        return {"model": "static"}
+    if elements > 1 and any("[" in n or n.startswith("logit alpha") for n in names):
+        return {"elements": elements - 1}
+    held = dict(fit.protocol_options.get("held", {}))
+    hold = dict(held)
+    holdable = {physical_name(c) for c in coordinate_names(kind, elements)} - {"", "viscous_n_s_per_m"}
+    for n in names:
+        if n in _CURVE:
+            if "stribeck.shape" not in hold:
+                hold["stribeck.shape"] = 1.0
+            else:
+                hold.update({"stribeck.excess_n": "floor", "stribeck.stribeck_velocity_m_per_s": "ceiling"})
+        elif n in _REMOVE:
+            hold[n] = _REMOVE[n]
+    hold = {k: v for k, v in hold.items() if k in holdable}
+    return {"hold": hold} if hold != held else None
 
 
 def select(rows: Sequence[Dict[str, object]]) -> Dict[str, object]:
@@ -192,7 +261,8 @@ def select(rows: Sequence[Dict[str, object]]) -> Dict[str, object]:
     chosen = within[0]
     others = sorted((r for r in pool if r is not chosen), key=lambda r: (r["cv_mean"] > threshold, r["parameters"],
                                                                          r["cv_mean"]))
-    excluded = [r["model"] for r in rows if r not in pool]
+    excluded = [r["model"] + (f" (reduced to {r['reduced_to']})" if r.get("reduced_to") else "")
+                for r in rows if r not in pool]
     rule = (f"the fewest parameters within one standard error of the best cross-validated error "
             f"({best['model']}: {best['cv_mean']:.3f}% + {best['cv_se']:.3f}% = {threshold:.3f}%)"
             + (f"; flagged and left out: {', '.join(excluded)}" if excluded else ""))
