@@ -1,4 +1,5 @@
 """The controllers behind the C ABI (crates/frictionlab-ffi), called from C programs built here with cc."""
+import json
 import os
 import re
 import shutil
@@ -10,6 +11,7 @@ import pytest
 
 import frictionlab as fl
 from frictionlab import _core
+from frictionlab.drive import flat_values
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples" / "c"
@@ -83,21 +85,6 @@ def test_the_c_called_compensator_is_the_simulated_one_to_the_last_bit(library, 
         f"first difference at sample {np.flatnonzero(u_c != r.u_command)[:1]}"
 
 
-def _flat_values(model) -> list:
-    """A model's values in the core's parameter order, as the C ABI's FlModel holds them: a curve as
-    its exponential four, a choice as its index, an optional parameter left out as NaN."""
-    values = []
-    for p in model.parameters():
-        v = getattr(model, p.name)
-        if p.shape == "per-element":
-            values += list(v)
-        elif p.shape == "curve":
-            values += [v.coulomb_n, v.static_n, v.stribeck_velocity_m_per_s, v.shape]
-        elif p.shape == "choice":
-            values.append(float(p.choices.index(v)))
-        else:
-            values.append(float("nan") if v is None else float(v))
-    return values
 
 
 _C_MODELS = {
@@ -125,7 +112,7 @@ def test_the_c_model_based_compensator_over_every_model_is_the_simulated_one(lib
     ctrl = fl.ModelBased(model, mass_kg=1.0, kappa=200.0, ki_n_per_m_s=0.0, follow="both")
     r = fl.track(plant, ctrl, fl.Triangle(), t_end_s=0.5,
                  sensing=fl.Sensing(encoder_resolution_m=1e-8, velocity="difference"))
-    values = _flat_values(model)
+    values = flat_values(model)  # the exporter's, what the c-header writes
     elements = len(getattr(model, "stiffness_n_per_m", [0.0]))
     head = [str(list(_core.MODEL_KINDS).index(kind)), str(elements), "1.0", "200.0", "0.0", "2", str(len(values))]
     stream = np.column_stack([r.time, r.x_measured, r.v_measured, r.x_ref, r.v_ref, r.a_ref])
@@ -144,6 +131,37 @@ def test_the_c_model_based_compensator_over_every_model_is_the_simulated_one(lib
     assert np.array_equal(u_c.view(np.uint64), r.u_command.view(np.uint64)), \
         f"{kind}: first difference at sample {np.flatnonzero(u_c != r.u_command)[:1]}"
     assert np.abs(r.u_command).max() > 0.1
+
+
+@pytest.mark.parametrize("kind", ["gms", "lugre", "static"])
+def test_a_c_header_export_initialises_the_c_compensator_that_the_simulation_runs(library, tmp_path, kind):
+    """`frictionlab export --format c-header`'s header, compiled into a C program, initialises the
+    model-based compensator that replays fl.track's measurement stream with the very forces the
+    simulation's compensator commanded: the header is read back by the compiler and the C ABI."""
+    from frictionlab.cli import main
+
+    model = _C_MODELS[kind]
+    plant = fl.Plant(1.0, model)
+    params = tmp_path / "p.json"
+    params.write_text(json.dumps(fl.io.plant_to_dict(plant)))
+    header = tmp_path / "model.h"
+    assert main(["export", "--params", str(params), "--format", "c-header", "--name", "FL_STAGE", "--kappa",
+                 "150", "--follow", "both", "--out", str(header)]) == 0
+    exe = tmp_path / "replay_model_header"
+    subprocess.run(["cc", "-O2", "-Wall", "-Wextra", "-Werror", "-I", str(INCLUDE), "-I", str(tmp_path),
+                    "-DMODEL_HEADER=\"model.h\"", str(EXAMPLES / "replay_model.c"), str(library), "-lm", "-lpthread",
+                    "-ldl", "-o", str(exe)], check=True, timeout=300)
+    ctrl = fl.ModelBased(model, mass_kg=1.0, kappa=150.0, ki_n_per_m_s=0.0, follow="both")
+    r = fl.track(plant, ctrl, fl.Triangle(), t_end_s=0.3,
+                 sensing=fl.Sensing(encoder_resolution_m=1e-8, velocity="difference"))
+    csv = tmp_path / "stream.csv"
+    np.savetxt(csv, np.column_stack([r.time, r.x_measured, r.v_measured, r.x_ref, r.v_ref, r.a_ref]), delimiter=",",
+               header="t,x,v,x_ref,v_ref,a_ref", comments="", fmt="%.17g")
+    with csv.open() as fh:
+        p = subprocess.run([str(exe), "1e-4"], stdin=fh, capture_output=True, text=True, check=True, timeout=300)
+    assert p.stderr.split()[0] == kind
+    u_c = np.array([float.fromhex(v) for v in p.stdout.split()])
+    assert np.array_equal(u_c.view(np.uint64), r.u_command.view(np.uint64))
 
 
 def _replay_baseline(library, tmp_path, r, args):

@@ -10,6 +10,7 @@ from .control import (CONTROLLERS, DEFAULT_SAMPLE_S, DOB, PAPER_ADAPTATION, PID,
                       LuGreObserver, ModelBased, Multisine, Oracle, Ramp, RandomSteps, Recorded, Sensing, SpeedSweep,
                       Step, TrackingResult, Triangle, adapt_first, adapt_in_stages, dob_cutoff_rule, make_controller,
                       named_reference, sampled_loop_poles, track)
+from .drive import export
 from .experiments import Replay, replay
 from .identify import (IdentificationResult, InverseFit, Prediction, compare_models, compare_on_record,
                        fit_exponential_stribeck, fit_polynomial, fit_polynomial_stribeck, identify_gms,
@@ -31,5 +32,5 @@ __all__ = [
     "fit_polynomial", "CONTROLLERS", "ControllerEntry", "make_controller", "named_reference", "REFERENCE_T_END",
     "identify_gms", "identify_model", "compare_models", "IdentificationResult", "fit_exponential_stribeck", "fit_polynomial_stribeck",
     "emps", "identify_inverse", "predict_force", "InverseFit", "Prediction", "replay", "Replay", "compare_on_record",
-    "fmu", "export_fmu",
+    "fmu", "export_fmu", "export",
 ]

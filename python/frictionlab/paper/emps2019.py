@@ -76,13 +76,15 @@ def reproduce(out, *, quick: bool = False) -> Iterator[str]:
         models[r.model] = {"kind": r.kind, "relerr_direct": r.relerr_fit, "relerr_heldout": r.relerr_heldout,
                            "cv_mean": r.cv_mean, "cv_worst": r.cv_worst, "cv_se": r.cv_se,
                            "cv_folds": selection["folds"][r.model]["relerr_percent"], "flags": r.flags,
-                           "held_at_bound": r.held_at_bound, "mass_kg": direct.mass_kg,
+                           "held_at_bound": r.held_at_bound, "held": r.held, "reduced_to": r.reduced_to,
+                           "mass_kg": direct.mass_kg,
                            "mass_interval_kg": list(direct.intervals["mass_kg"]),
                            "mass_std_joint_kg": direct.mass_std_joint, "parameters": direct.parameters,
                            "terms": list(direct.terms), "seconds": r.seconds, "seconds_direct": direct.seconds}
         yield (f"{r.model}: relerr {r.relerr_fit:.3f}% direct, cross-validated {r.cv_mean:.3f}% (worst fold "
                f"{r.cv_worst:.3f}%), {r.relerr_heldout:.3f}% on the last {100 * (1 - TRAIN_FRACTION):.0f}%; "
-               f"{direct.parameters} parameters" + (f"; flagged: {r.flags}" if r.flags else ""))
+               f"{direct.parameters} parameters" + (f"; flagged: {r.flags}" if r.flags else "")
+               + (f"; reduced to {r.reduced_to}" if r.reduced_to else "") + (f"; holds {r.held}" if r.held else ""))
     # the baselines' held-out and cross-validated errors: the comparison's own rows
     baselines = {r.model: r for r in table.itertuples() if r.kind == "baseline"}
     sym, asy = baselines["idim-ls"], baselines["idim-ls-asymmetric"]
@@ -189,15 +191,16 @@ def _report(s, fit, best) -> str:
               "Blocked cross-validation: 5 contiguous segments, each fold fitted without its segment and a guard of "
               "the filters' support either side, scored on its segment (frictionlab.identify.validate); the "
               "held-out column: fitted on the first 80%, scored on the rest.", "",
-              "| model | kind | parameters | relerr direct | CV mean | CV worst | CV folds | relerr held-out | flags |",
-              "|---|---|---|---|---|---|---|---|---|",
-              f"| IDIM-LS | baseline | 4 | {b['relerr']:.3f}% | {b['cv_mean']:.3f}% | | | {b['relerr_heldout']:.3f}% | |",
+              "| model | kind | parameters | relerr direct | CV mean | CV worst | CV folds | relerr held-out | flags | "
+              "reduced to | held |",
+              "|---|---|---|---|---|---|---|---|---|---|---|",
+              f"| IDIM-LS | baseline | 4 | {b['relerr']:.3f}% | {b['cv_mean']:.3f}% | | | {b['relerr_heldout']:.3f}% | | | |",
               f"| IDIM-LS asymmetric | baseline | 5 | {b['asymmetric']['relerr']:.3f}% | "
-              f"{b['asymmetric']['cv_mean']:.3f}% | | | {b['asymmetric']['relerr_heldout']:.3f}% | |"]
+              f"{b['asymmetric']['cv_mean']:.3f}% | | | {b['asymmetric']['relerr_heldout']:.3f}% | | | |"]
     for m, v in sorted(s["models"].items(), key=lambda kv: kv[1]["cv_mean"]):
         lines.append(f"| {m} | {v['kind']} | {v['parameters']} | {v['relerr_direct']:.3f}% | {v['cv_mean']:.3f}% | "
                      f"{v['cv_worst']:.3f}% | {', '.join(f'{e:.2f}' for e in v['cv_folds'])} | "
-                     f"{v['relerr_heldout']:.3f}% | {v['flags']} |")
+                     f"{v['relerr_heldout']:.3f}% | {v['flags']} | {v['reduced_to']} | {v['held']} |")
     sel = s["selection"]
     lines += ["", f"Recommended: **{best}**, {sel['rule']}; runner-up {sel['runner_up']}."]
     vs = s["dynamic_against_static"]
