@@ -201,7 +201,9 @@ def test_track_cli_contract(tmp_path):
     assert main(["track", "--controller", "pd", "--reference", "random-step", "--seed", "3", "--t-end", "1",
                  "--out", str(pd)]) == 0
     # the plant's states and flags follow, by the model's own names
-    assert pd.read_text().splitlines()[0] == ("t,x_ref,x,u,friction," + ",".join(f"plant_F_{i}" for i in range(1, 5))
+    # (after the command split by role: the compensation as a signal)
+    assert pd.read_text().splitlines()[0] == ("t,x_ref,x,u,friction,u_feedback,u_feedforward,u_compensation,"
+                                              + ",".join(f"plant_F_{i}" for i in range(1, 5))
                                               + "," + ",".join(f"plant_stick_{i}" for i in range(1, 5)))
     assert main(["track", "--controller", "pid", "--reference", "step", "--adapt-first", "1",
                  "--out", str(pd)]) == 2
@@ -291,3 +293,25 @@ def test_a_recorded_run_is_one_buffer_of_contiguous_columns():
     # ideal sensing and actuation: what the controller saw and commanded is the plant's
     assert np.array_equal(r.x_measured, r.x) and np.array_equal(r.u_command, r.u)
     assert np.array_equal(sum(r.terms.values()), r.u)  # u = ((ff + fb) + friction) + robust, as summed here
+
+
+@pytest.mark.parametrize("name", sorted(fl.CONTROLLERS))
+def test_every_controllers_command_splits_into_feedback_feedforward_and_compensation(name, tmp_path):
+    """The compensation as a signal: every term a controller reports has a role, the three roles sum
+    to the command, and track's CSV carries them."""
+    from frictionlab.simulate.result import TERM_ROLES
+
+    plant = fl.Plant.paper()
+    model = fl.Plant(1.0, fl.LuGre.benchmark()) if name == "lugre-observer" else None
+    ctrl = fl.make_controller(name, plant, model=model)
+    r = fl.track(plant, ctrl, fl.Triangle(), t_end_s=0.2)
+    assert set(r.terms) <= set(TERM_ROLES), set(r.terms) - set(TERM_ROLES)
+    total = r.u_feedback + r.u_feedforward + r.u_compensation
+    assert np.allclose(total, r.u_command, rtol=1e-12, atol=1e-12 * np.abs(r.u_command).max())
+    if name in ("pd", "pid"):
+        assert not r.u_compensation.any()
+    else:
+        assert np.abs(r.u_compensation).max() > 0.1  # N: friction of about 1 N on the triangle
+    cols = fl.io.read_csv_columns(r.to_csv(tmp_path / "t.csv"), ["u_feedback", "u_feedforward", "u_compensation"],
+                                  allow_extra=True)
+    assert np.array_equal(cols["u_compensation"], r.u_compensation)

@@ -164,6 +164,32 @@ def test_a_c_header_export_initialises_the_c_compensator_that_the_simulation_run
     assert np.array_equal(u_c.view(np.uint64), r.u_command.view(np.uint64))
 
 
+@pytest.mark.parametrize("kind", ["gms", "static"])
+def test_the_c_abi_splits_the_command_as_the_simulation_does(library, tmp_path, kind):
+    """fl_last_split after each step: the feedback, the reference's inertia and the compensation of the
+    command, the very values fl.track's u_feedback, u_feedforward and u_compensation hold."""
+    model = _C_MODELS[kind]
+    plant = fl.Plant(1.0, model)
+    ctrl = fl.ModelBased(model, mass_kg=1.0, kappa=200.0, ki_n_per_m_s=0.0, follow="both")
+    r = fl.track(plant, ctrl, fl.Triangle(), t_end_s=0.3,
+                 sensing=fl.Sensing(encoder_resolution_m=1e-8, velocity="difference"))
+    values = flat_values(model)
+    elements = len(getattr(model, "stiffness_n_per_m", [0.0]))
+    head = [str(list(_core.MODEL_KINDS).index(kind)), str(elements), "1.0", "200.0", "0.0", "2", str(len(values))]
+    csv = tmp_path / "stream.csv"
+    with csv.open("w") as fh:
+        fh.write(",".join(head + [repr(v) for v in values]) + "\n")
+        np.savetxt(fh, np.column_stack([r.time, r.x_measured, r.v_measured, r.x_ref, r.v_ref, r.a_ref]),
+                   delimiter=",", header="t,x,v,x_ref,v_ref,a_ref", comments="", fmt="%.17g")
+    with csv.open() as fh:
+        p = subprocess.run([str(build(library, "replay_model", tmp_path)), "1e-4", "split"], stdin=fh,
+                           capture_output=True, text=True, check=True, timeout=300)
+    rows = np.array([[float.fromhex(v) for v in line.split()] for line in p.stdout.splitlines()])
+    for j, col in enumerate((r.u_command, r.u_feedback, r.u_feedforward, r.u_compensation)):
+        assert np.array_equal(rows[:, j].view(np.uint64), col.view(np.uint64)), j
+    assert np.abs(rows[:, 3]).max() > 0.1
+
+
 def _replay_baseline(library, tmp_path, r, args):
     stream = np.column_stack([r.time, r.x_measured, r.v_measured, r.x_ref, r.v_ref, r.a_ref])
     csv = tmp_path / "stream.csv"

@@ -2,7 +2,8 @@
  * friction model of the registry, and prints each force in C99's exact hexadecimal notation (for
  * tests/test_ffi.py). stdin: one line `kind,elements,mass_kg,kappa,ki,follow,n,v_1,...,v_n` (the
  * model's values in the core's parameter order, `nan` for an optional one left out), a header line,
- * then rows t,x_measured,v_measured,x_ref,v_ref,a_ref; argv[1]: the sample period.
+ * then rows t,x_measured,v_measured,x_ref,v_ref,a_ref; argv[1]: the sample period; argv[2] `split`:
+ * each line also holds the command's split by role (`fl_last_split`).
  * Built with -DMODEL_HEADER='"stage.h"' (a header `frictionlab export --format c-header --name FL_STAGE`
  * wrote), the compensator is the header's `FL_STAGE_MODEL_BASED` instead and stdin starts at the
  * header line. */
@@ -15,7 +16,8 @@
 #endif
 
 int main(int argc, char **argv) {
-    if (argc != 2) { fprintf(stderr, "usage: replay_model SAMPLE_S < model+stream.csv\n"); return 2; }
+    if (argc != 2 && argc != 3) { fprintf(stderr, "usage: replay_model SAMPLE_S [split] < model+stream.csv\n"); return 2; }
+    int split = argc == 3; /* each line: the force, then fl_last_split's feedback, feedforward, compensation */
     double ts = strtod(argv[1], NULL);
 #ifdef MODEL_HEADER
     FlModelBasedModelParams p = FL_STAGE_MODEL_BASED;
@@ -49,7 +51,13 @@ int main(int argc, char **argv) {
         double u;
         s = fl_model_based_step_checked(mem, &m, &r, &u);
         if (s != FL_STATUS_OK) { fprintf(stderr, "step at t = %g: %s\n", m.t_s, fl_status_message(s)); return 1; }
-        printf("%a\n", u);
+        if (split) {
+            FlCommandSplit c;
+            if (fl_last_split(mem, &c) != FL_STATUS_OK) return 1;
+            printf("%a %a %a %a\n", u, c.feedback, c.feedforward, c.compensation);
+        } else {
+            printf("%a\n", u);
+        }
     }
     free(mem);
     return 0;

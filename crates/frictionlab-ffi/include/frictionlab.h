@@ -51,6 +51,27 @@ typedef enum {
 } FlStatus;
 
 /*
+ The last finite command of an instance, split by what each part is for: the feedback on the
+ tracking error (P, I, D, a sliding surface's), the reference's inertia (`mass · a_ref`), and
+ what the compensator adds for friction (its model's force, a disturbance estimate, a robust
+ term). The three sum to the command (to rounding). Zero before the first step.
+ */
+typedef struct {
+  double feedback;
+  double feedforward;
+  double compensation;
+} FlCommandSplit;
+
+/*
+ [`FlCommandSplit`] of a single-precision instance.
+ */
+typedef struct {
+  float feedback;
+  float feedforward;
+  float compensation;
+} FlCommandSplitF32;
+
+/*
  The adaptive compensator's design, as `AdaptiveGmsDesign` in the core (normalised gains; Γ_slip,
  Γ_stick and σ_θ are derived from them at init). `fl_adaptive_gms_design_paper` fills the
  defaults of `fl.AdaptiveGMS.paper()`.
@@ -237,6 +258,18 @@ extern "C" {
  The status of the last call on an instance of any kind (`fl_X_step` returns only the force).
  */
 int fl_last_status(const void *mem);
+
+/*
+ The last finite command of a double-precision instance of any kind, split by role into `*out`
+ (a drive that shows or switches off what the compensator adds reads it after each step). A
+ single-precision instance: `FL_STATUS_NOT_INITIALISED` (use `fl_sp_last_split`).
+ */
+int fl_last_split(const void *mem, FlCommandSplit *out);
+
+/*
+ `fl_last_split` of a single-precision instance (`fl_X_sp_*`).
+ */
+int fl_sp_last_split(const void *mem, FlCommandSplitF32 *out);
 
 /*
  A short description of a status code (a static, NUL-terminated string).

@@ -75,7 +75,7 @@ pub struct FlSetpointF32 {
 /// structs. [`F64`] (`fl_X_*`) and [`F32`] (`fl_X_sp_*`, for an FPU without double precision): one
 /// instance layout, one init and one step for both ([`Inst`]).
 pub(crate) trait Precision {
-    type Real: Copy + PartialOrd;
+    type Real: Copy + PartialOrd + core::ops::AddAssign;
     type Meas;
     type Sp;
     const ZERO: Self::Real;
@@ -122,9 +122,26 @@ pub(crate) trait Abi<P: Precision> {
     const TAG: u64;
     type State;
     fn start(&self) -> Self::State;
-    /// One sample (`deferred`: the learning left pending, where the controller has a finish step).
-    fn advance(&self, state: &mut Self::State, m: &P::Meas, r: &P::Sp, dt: P::Real, deferred: bool)
-        -> Advanced<P::Real>;
+    /// The names of the terms `advance` writes (the core's `term_names`).
+    fn term_names(&self) -> &'static [&'static str];
+    /// One sample (`deferred`: the learning left pending, where the controller has a finish step),
+    /// each term's contribution into `terms`.
+    fn advance(&self, state: &mut Self::State, m: &P::Meas, r: &P::Sp, dt: P::Real, deferred: bool,
+               terms: &mut [P::Real; MAX_TERMS]) -> Advanced<P::Real>;
+}
+
+/// The most terms a controller reports.
+pub(crate) const MAX_TERMS: usize = 8;
+
+/// What a term of the command is: 0 feedback on the tracking error (`p`, `i`, `d`, `feedback`), 1
+/// the reference's inertia (`feedforward`), 2 what a compensator adds for friction (`friction`,
+/// `disturbance`, `robust`): the roles `fl_last_split` sums, as frictionlab's `TERM_ROLES` does.
+pub(crate) fn role_of(name: &str) -> u8 {
+    match name {
+        "p" | "i" | "d" | "feedback" => 0,
+        "feedforward" => 1,
+        _ => 2,
+    }
 }
 
 /// Every field before the controller: the same for every kind and precision up to the status, so a
@@ -136,6 +153,11 @@ pub(crate) struct Header<R> {
     pub(crate) faulted: c_int,
     pub(crate) sample_s: R,
     pub(crate) last_u: R,
+    /// The last finite command split by role (feedback, feedforward, compensation: [`role_of`]).
+    pub(crate) split: [R; 3],
+    /// Each term's role, and how many terms the controller reports.
+    pub(crate) roles: [u8; MAX_TERMS],
+    pub(crate) n_terms: u32,
 }
 
 /// An instance in the caller's memory: the header, the controller, its state.
@@ -160,9 +182,12 @@ impl<C: Kind> Abi<F64> for C {
     fn start(&self) -> C::State {
         self.initial_state()
     }
+    fn term_names(&self) -> &'static [&'static str] {
+        Controller::term_names(self)
+    }
     #[inline(always)]
-    fn advance(&self, state: &mut C::State, m: &FlMeasurement, r: &FlSetpoint, dt: f64, deferred: bool)
-        -> Advanced<f64> {
+    fn advance(&self, state: &mut C::State, m: &FlMeasurement, r: &FlSetpoint, dt: f64, deferred: bool,
+               terms: &mut [f64; MAX_TERMS]) -> Advanced<f64> {
         if !(m.t_s.is_finite()
             && m.x_m.is_finite()
             && m.v_m_per_s.is_finite()
@@ -182,11 +207,10 @@ impl<C: Kind> Abi<F64> for C {
             v_m_per_s: r.v_m_per_s,
             a_m_per_s2: r.a_m_per_s2,
         };
-        let mut terms = [0.0; 8];
         let u = if deferred {
-            self.step_deferred(state, &meas, &sp, dt, &mut terms)
+            self.step_deferred(state, &meas, &sp, dt, terms)
         } else {
-            self.step(state, &meas, &sp, dt, &mut terms)
+            self.step(state, &meas, &sp, dt, terms)
         };
         Advanced::Force(u, u.is_finite() && self.state_is_finite(state))
     }
@@ -262,6 +286,11 @@ pub(crate) unsafe fn init<P: Precision, C: Abi<P>>(mem: *mut c_void, len: usize,
         return FlStatus::InvalidParameter;
     }
     let state = ctrl.start();
+    let names = ctrl.term_names();
+    let mut roles = [2u8; MAX_TERMS];
+    for (role, name) in roles.iter_mut().zip(names) {
+        *role = role_of(name);
+    }
     let inst = Inst::<P, C> {
         head: Header {
             magic: C::TAG,
@@ -269,6 +298,9 @@ pub(crate) unsafe fn init<P: Precision, C: Abi<P>>(mem: *mut c_void, len: usize,
             faulted: 0,
             sample_s,
             last_u: P::ZERO,
+            split: [P::ZERO; 3],
+            roles,
+            n_terms: names.len().min(MAX_TERMS) as u32,
         },
         ctrl,
         state,
@@ -357,10 +389,16 @@ pub(crate) unsafe fn step<P: Precision, C: Abi<P>>(
     } else if inst.head.faulted != 0 {
         FlStatus::Faulted
     } else {
-        match inst.ctrl.advance(&mut inst.state, &*m, &*r, inst.head.sample_s, deferred) {
+        let mut terms = [P::ZERO; MAX_TERMS];
+        match inst.ctrl.advance(&mut inst.state, &*m, &*r, inst.head.sample_s, deferred, &mut terms) {
             Advanced::NonFiniteInput => FlStatus::NonFiniteInput,
             Advanced::Force(u, true) => {
                 inst.head.last_u = u;
+                let mut split = [P::ZERO; 3];
+                for (t, &role) in terms.iter().zip(&inst.head.roles).take(inst.head.n_terms as usize) {
+                    split[role as usize] += *t;
+                }
+                inst.head.split = split;
                 FlStatus::Ok
             }
             Advanced::Force(_, false) => {

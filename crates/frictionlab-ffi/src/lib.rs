@@ -34,7 +34,7 @@ pub use baselines::*;
 use frictionlab_core::control::{AdaptiveGms, AdaptiveGmsF32, Pid};
 use frictionlab_core::stribeck::ExponentialStribeck;
 pub use instance::{Blocks, FlMeasurement, FlMeasurementF32, FlSetpoint, FlSetpointF32, FlStatus};
-use instance::{Header, Kind};
+use instance::{guard, Header, Kind};
 pub use model_based::*;
 pub use pid::*;
 pub use single::*;
@@ -47,15 +47,16 @@ fn halt(_: &core::panic::PanicInfo) -> ! {
     }
 }
 
-/// The status of the last call on an instance of any kind (`fl_X_step` returns only the force).
-#[no_mangle]
-pub unsafe extern "C" fn fl_last_status(mem: *const c_void) -> c_int {
+/// Which precision the instance at `mem` is (`Ok(false)`: double, `Ok(true)`: single), or why it is
+/// not an instance.
+unsafe fn precision_of(mem: *const c_void) -> Result<bool, FlStatus> {
     if mem.is_null() {
-        return FlStatus::NullPointer as c_int;
+        return Err(FlStatus::NullPointer);
     }
     if (mem as usize) % 16 != 0 {
-        return FlStatus::Misaligned as c_int;
+        return Err(FlStatus::Misaligned);
     }
+    // the single-precision instances' header starts as this one: the tag, then the status
     let head = &*(mem as *const Header<f64>);
     let known = [
         Pid::MAGIC,
@@ -65,12 +66,83 @@ pub unsafe extern "C" fn fl_last_status(mem: *const c_void) -> c_int {
         <frictionlab_core::control::Dob as Kind>::MAGIC,
         <frictionlab_core::control::FrictionFeedforward<ExponentialStribeck> as Kind>::MAGIC,
     ];
-    // the single-precision instances' header starts as this one: the tag, then the status
-    if known.contains(&head.magic) || single::MAGICS_F32.contains(&head.magic) {
-        head.status
+    if known.contains(&head.magic) {
+        Ok(false)
+    } else if single::MAGICS_F32.contains(&head.magic) {
+        Ok(true)
     } else {
-        FlStatus::NotInitialised as c_int
+        Err(FlStatus::NotInitialised)
     }
+}
+
+/// The status of the last call on an instance of any kind (`fl_X_step` returns only the force).
+#[no_mangle]
+pub unsafe extern "C" fn fl_last_status(mem: *const c_void) -> c_int {
+    match precision_of(mem) {
+        Ok(_) => (*(mem as *const Header<f64>)).status,
+        Err(e) => e as c_int,
+    }
+}
+
+/// The last finite command of an instance, split by what each part is for: the feedback on the
+/// tracking error (P, I, D, a sliding surface's), the reference's inertia (`mass · a_ref`), and
+/// what the compensator adds for friction (its model's force, a disturbance estimate, a robust
+/// term). The three sum to the command (to rounding). Zero before the first step.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FlCommandSplit {
+    pub feedback: f64,
+    pub feedforward: f64,
+    pub compensation: f64,
+}
+
+/// [`FlCommandSplit`] of a single-precision instance.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FlCommandSplitF32 {
+    pub feedback: f32,
+    pub feedforward: f32,
+    pub compensation: f32,
+}
+
+/// The last finite command of a double-precision instance of any kind, split by role into `*out`
+/// (a drive that shows or switches off what the compensator adds reads it after each step). A
+/// single-precision instance: `FL_STATUS_NOT_INITIALISED` (use `fl_sp_last_split`).
+#[no_mangle]
+pub unsafe extern "C" fn fl_last_split(mem: *const c_void, out: *mut FlCommandSplit) -> c_int {
+    guard(FlStatus::Internal as c_int, || {
+        if out.is_null() {
+            return FlStatus::NullPointer as c_int;
+        }
+        match precision_of(mem) {
+            Ok(false) => {
+                let [feedback, feedforward, compensation] = (*(mem as *const Header<f64>)).split;
+                *out = FlCommandSplit { feedback, feedforward, compensation };
+                FlStatus::Ok as c_int
+            }
+            Ok(true) => FlStatus::NotInitialised as c_int,
+            Err(e) => e as c_int,
+        }
+    })
+}
+
+/// `fl_last_split` of a single-precision instance (`fl_X_sp_*`).
+#[no_mangle]
+pub unsafe extern "C" fn fl_sp_last_split(mem: *const c_void, out: *mut FlCommandSplitF32) -> c_int {
+    guard(FlStatus::Internal as c_int, || {
+        if out.is_null() {
+            return FlStatus::NullPointer as c_int;
+        }
+        match precision_of(mem) {
+            Ok(true) => {
+                let [feedback, feedforward, compensation] = (*(mem as *const Header<f32>)).split;
+                *out = FlCommandSplitF32 { feedback, feedforward, compensation };
+                FlStatus::Ok as c_int
+            }
+            Ok(false) => FlStatus::NotInitialised as c_int,
+            Err(e) => e as c_int,
+        }
+    })
 }
 
 /// A short description of a status code (a static, NUL-terminated string).

@@ -31,9 +31,12 @@ impl<C: KindF32> Abi<F32> for C {
     fn start(&self) -> Self::State {
         ControllerF32::initial_state(self)
     }
+    fn term_names(&self) -> &'static [&'static str] {
+        ControllerF32::term_names(self)
+    }
     #[inline(always)]
-    fn advance(&self, state: &mut Self::State, m: &FlMeasurementF32, r: &FlSetpointF32, dt: f32, _deferred: bool)
-        -> Advanced<f32> {
+    fn advance(&self, state: &mut Self::State, m: &FlMeasurementF32, r: &FlSetpointF32, dt: f32, _deferred: bool,
+               terms: &mut [f32; MAX_TERMS]) -> Advanced<f32> {
         if !all_finite([m.x_m, m.v_m_per_s, r.x_m, r.v_m_per_s, r.a_m_per_s2]) {
             return Advanced::NonFiniteInput;
         }
@@ -47,8 +50,7 @@ impl<C: KindF32> Abi<F32> for C {
             v_m_per_s: r.v_m_per_s,
             a_m_per_s2: r.a_m_per_s2,
         };
-        let mut terms = [0.0f32; 8];
-        let (u, finite) = self.step_checked_f32(state, &meas, &sp, dt, &mut terms);
+        let (u, finite) = self.step_checked_f32(state, &meas, &sp, dt, terms);
         #[cfg(feature = "scratch-double")]
         let u = (u as f64 * core::hint::black_box(1.0f64)) as f32;
         Advanced::Force(u, finite)

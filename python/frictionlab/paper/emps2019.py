@@ -75,7 +75,8 @@ def reproduce(out, *, quick: bool = False) -> Iterator[str]:
         direct.save(out / "params" / f"{r.model}.json")
         models[r.model] = {"kind": r.kind, "relerr_direct": r.relerr_fit, "relerr_heldout": r.relerr_heldout,
                            "cv_mean": r.cv_mean, "cv_worst": r.cv_worst, "cv_se": r.cv_se,
-                           "cv_folds": selection["folds"][r.model]["relerr_percent"], "flags": r.flags,
+                           "cv_folds": selection["folds"][r.model]["relerr_percent"],
+                           "cv_seconds": selection["folds"][r.model]["seconds"], "flags": r.flags,
                            "held_at_bound": r.held_at_bound, "held": r.held, "reduced_to": r.reduced_to,
                            "mass_kg": direct.mass_kg,
                            "mass_interval_kg": list(direct.intervals["mass_kg"]),

@@ -222,6 +222,15 @@ class MotionResult(_ElementWords, Columns):
         return ax
 
 
+#: What each controller term is (the core's term names): ``feedback`` on the tracking error,
+#: ``feedforward`` of the reference's inertia (m ẍ_d), ``compensation`` what a compensator adds for
+#: friction (its model's or its estimate's force, a position map's cogging, a disturbance observer's
+#: estimate, a robust term).
+TERM_ROLES = {"p": "feedback", "i": "feedback", "d": "feedback", "feedback": "feedback",
+              "feedforward": "feedforward", "friction": "compensation", "disturbance": "compensation",
+              "robust": "compensation"}
+
+
 @dataclass(frozen=True, eq=False)
 class TrackingResult(Columns):
     """A closed-loop run (compared by identity, as every result is).
@@ -237,7 +246,9 @@ class TrackingResult(Columns):
     error : ndarray
         ``x_ref - x`` [m].
     terms : dict of ndarray
-        Each control term's contribution to u [N].
+        Each control term's contribution to u [N]; ``u_feedback``, ``u_feedforward`` and
+        ``u_compensation`` sum them by role (:data:`TERM_ROLES`): the command split into what the
+        feedback, the reference's inertia and the friction compensation contribute.
     estimates : dict of ndarray
         Adaptive only: ``beta_1..n``, ``k_1..N``, ``m``, ``delta``, ``est_stick_i`` (the estimator's
         own block states), and with the true model known ``V`` (eq. 32) and ``model_error`` (δ, eq. 22).
@@ -288,6 +299,30 @@ class TrackingResult(Columns):
         """Whether each of the plant's elements sticks (GMS, Maxwell-slip): ``plant_flags``."""
         return self.plant_flags[_named_rows(self.flag_names, ("stick", "stuck"), "plant_sticking")]
 
+    def _role(self, role: str) -> np.ndarray:
+        out = np.zeros_like(self.u_command)
+        for k, v in self.terms.items():
+            if TERM_ROLES.get(k) == role:
+                out = out + v
+        return out
+
+    @property
+    def u_feedback(self) -> np.ndarray:
+        """What the feedback on the tracking error commanded [N] (the P, I, D terms, a sliding surface's)."""
+        return self._role("feedback")
+
+    @property
+    def u_feedforward(self) -> np.ndarray:
+        """The reference's inertia, m ẍ_d [N]."""
+        return self._role("feedforward")
+
+    @property
+    def u_compensation(self) -> np.ndarray:
+        """What the compensator adds for friction [N]: its model's force (with a map's cogging), a
+        disturbance estimate, a robust term. ``u_command = u_feedback + u_feedforward +
+        u_compensation``."""
+        return self._role("compensation")
+
     @property
     def error(self) -> np.ndarray:
         """Tracking error ``x_ref - x`` [m]."""
@@ -314,9 +349,13 @@ class TrackingResult(Columns):
         return self.rms(0.5 * (self.time[0] + self.time[-1]))
 
     def columns(self) -> Dict[str, np.ndarray]:
-        """t, x_ref, x, u, friction, the estimates and V (adaptive), what the controller measured and
-        commanded where it differs from the truth, then the plant's states and flags by their names."""
+        """t, x_ref, x, u, friction, the command split by role (``u_feedback``, ``u_feedforward``,
+        ``u_compensation``), the estimates and V (adaptive), what the controller measured and commanded
+        where it differs from the truth, then the plant's states and flags by their names."""
         cols = {"t": self.time, "x_ref": self.x_ref, "x": self.x, "u": self.u, "friction": self.friction}
+        if self.terms:
+            cols.update(u_feedback=self.u_feedback, u_feedforward=self.u_feedforward,
+                        u_compensation=self.u_compensation)
         for k in sorted(k for k in self.estimates if k.startswith("beta_")):
             cols[k] = self.estimates[k]
         for k in sorted(k for k in self.estimates if k.startswith("k_")):

@@ -38,6 +38,8 @@ pub struct SetpointF32 {
 pub trait ControllerF32 {
     type State: Clone;
     fn initial_state(&self) -> Self::State;
+    /// Names of the entries `step_f32` writes into `terms` (its `f64` twin's).
+    fn term_names(&self) -> &'static [&'static str];
     /// One sample at the sample period `dt_s`: the force \[N\], the terms in `terms`.
     fn step_f32(&self, s: &mut Self::State, m: &MeasurementF32, r: &SetpointF32, dt_s: f32, terms: &mut [f32]) -> f32;
     /// Whether every internal estimate is finite.
@@ -79,6 +81,9 @@ impl ControllerF32 for PidF32 {
     type State = f32;
     fn initial_state(&self) -> f32 {
         0.0
+    }
+    fn term_names(&self) -> &'static [&'static str] {
+        &["p", "i", "d"]
     }
     #[inline]
     fn step_f32(&self, s: &mut f32, m: &MeasurementF32, r: &SetpointF32, dt: f32, terms: &mut [f32]) -> f32 {
@@ -143,6 +148,9 @@ impl ControllerF32 for DobF32 {
     type State = DobF32State;
     fn initial_state(&self) -> DobF32State {
         DobF32State::default()
+    }
+    fn term_names(&self) -> &'static [&'static str] {
+        &["p", "d", "feedforward", "disturbance"]
     }
     #[inline]
     fn step_f32(&self, s: &mut DobF32State, m: &MeasurementF32, r: &SetpointF32, _dt: f32, terms: &mut [f32]) -> f32 {
@@ -212,6 +220,9 @@ impl FeedforwardF32 {
 impl ControllerF32 for FeedforwardF32 {
     type State = ();
     fn initial_state(&self) {}
+    fn term_names(&self) -> &'static [&'static str] {
+        &["p", "d", "feedforward", "friction"]
+    }
     #[inline]
     fn step_f32(&self, _: &mut (), m: &MeasurementF32, r: &SetpointF32, _dt: f32, terms: &mut [f32]) -> f32 {
         let (e, de) = (r.x_m - m.x_m, r.v_m_per_s - m.v_m_per_s);
@@ -228,6 +239,9 @@ impl ControllerF32 for AdaptiveGmsF32 {
     type State = <AdaptiveGmsF32 as Controller>::State;
     fn initial_state(&self) -> Self::State {
         Controller::initial_state(self)
+    }
+    fn term_names(&self) -> &'static [&'static str] {
+        Controller::term_names(self)
     }
     #[inline]
     fn step_f32(&self, s: &mut Self::State, m: &MeasurementF32, r: &SetpointF32, dt: f32, terms: &mut [f32]) -> f32 {
