@@ -26,7 +26,8 @@ def _motor(period=2 * math.pi):
 def test_a_velocity_table_read_back_deviates_as_stated_and_beats_even_breakpoints(tmp_path, points):
     plant = fl.Plant.paper()
     with pytest.warns(UserWarning, match="drops presliding"):  # GMS as a table: what it drops is named
-        r = export(plant, "velocity-table", tmp_path / "v.csv", points=points, max_velocity=0.2)
+        r = export(plant, "velocity-table", tmp_path / "v.csv", points=points, max_velocity=0.2, plot=tmp_path / "v.png")
+    assert (tmp_path / "v.png").stat().st_size > 10_000
     d, v, f, meta = read_velocity_table(tmp_path / "v.csv")
     assert len(v) == 2 * points and meta["max_deviation"] == r["max_deviation"]
     # an independent grid, both sides, the drive's interpolation against the model's curve
@@ -46,7 +47,7 @@ def test_a_cogging_table_read_back_differs_from_the_map_as_stated(tmp_path):
     plant = _motor()
     L, P = position_map(plant.friction)
     for K, kw in ((64, {}), (256, {"int8": True})):
-        r = export(plant, "cogging-table", tmp_path / f"c{K}.csv", points=K, **kw)
+        r = export(plant, "cogging-table", tmp_path / f"c{K}.csv", points=K, plot=tmp_path / "c.png", **kw)
         period, values, scale, meta = read_cogging_table(tmp_path / f"c{K}.csv")
         x = np.random.default_rng(K).uniform(-20, 20, 20000)
         err = np.abs(interpolate_cogging_table(period, values, x, scale=scale) - P(x)).max()
@@ -76,7 +77,8 @@ def test_an_odrive_map_indexes_the_positions_the_firmware_reads(tmp_path):
     with pytest.raises(fl.InputError, match="missing torque_constant"):
         export(plant, "odrive-anticogging", tmp_path / "m.csv", current_units=True, firmware="mainline")
     r = export(plant, "odrive-anticogging", tmp_path / "m.csv", current_units=True, firmware="mainline",
-               torque_constant=0.0085)
+               torque_constant=0.0085, plot=tmp_path / "m.png")
+    assert (tmp_path / "m.png").stat().st_size > 10_000
     values, meta = read_odrive_map(tmp_path / "m.csv")
     got = values[odrive_index(counts, 8192, "mainline")]
     assert len(values) == 3600 and np.abs(got - 0.0085 * P(2 * np.pi * counts / 8192)).max() <= r["max_error"] * 1.001

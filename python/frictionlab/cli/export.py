@@ -11,7 +11,7 @@ def run(args) -> int:
                     int8=args.int8, int8_scale=args.int8_scale, firmware=args.firmware, cpr=args.cpr,
                     current_units=args.current_units, torque_constant=args.torque_constant,
                     odrive_axis=args.odrive_axis, name=args.name, kappa=args.kappa, ki_n_per_m_s=args.ki,
-                    follow=args.follow)
+                    follow=args.follow, plot=args.plot)
     print(f"wrote {', '.join(report['files'])}: {report['summary']}")
     return 0
 
@@ -30,6 +30,7 @@ def add(sub) -> None:
     e.add_argument("--params", required=True, metavar="P", help="the parameter file (.toml or .json)")
     e.add_argument("--format", required=True, choices=FORMATS)
     e.add_argument("--out", required=True, metavar="FILE")
+    e.add_argument("--plot", metavar="FIG.png", help="the tables: a figure of the table against the model's curve or map")
     t = e.add_argument_group("tables")
     t.add_argument("--points", type=whole_number("points", 2), metavar="N",
                    help="velocity-table: breakpoints on each side; cogging-table: the table's size K (>= 3)")

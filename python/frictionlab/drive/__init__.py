@@ -38,11 +38,13 @@ def export(params: Union[str, Path, Plant], format: str, out: Union[str, Path], 
            max_velocity: Optional[float] = None, int8: bool = False, int8_scale: Optional[float] = None,
            firmware: str = "fork-54611550", cpr: int = 8192, current_units: bool = False,
            torque_constant: Optional[float] = None, odrive_axis: str = "axis0", name: str = "FL_MODEL",
-           kappa: float = 200.0, ki_n_per_m_s: float = 0.0, follow: str = "desired") -> Dict[str, object]:
+           kappa: float = 200.0, ki_n_per_m_s: float = 0.0, follow: str = "desired",
+           plot: Optional[Union[str, Path]] = None) -> Dict[str, object]:
     """Write ``params`` (a parameter file or a Plant) as ``format`` to ``out`` (and, for the tables, a
     metadata file ``<out>.json`` beside it: the model, the units, the stated error). Returns the
     report: ``{"format", "files", "summary", "warnings", ...the format's figures}``. A dynamic model as
-    a table warns (``UserWarning``) what the table drops."""
+    a table warns (``UserWarning``) what the table drops. ``plot``: a figure of the table (read back as
+    the drive interpolates it) against the model's curve or map, and their difference."""
     if format not in FORMATS:
         raise InputError(f"invalid format = {format!r}: expected one of {', '.join(FORMATS)}")
     plant = params if isinstance(params, Plant) else load_plant(params)
@@ -91,7 +93,7 @@ def export(params: Union[str, Path, Plant], format: str, out: Union[str, Path], 
         col = "iq_a" if mp["unit"] == "A" else "torque_n_m"
         write_csv(out, {"index": np.arange(mp["entries"]), col: mp["values"]})
         meta = {"format": format, "firmware": firmware, "source": mp["source"], "entries": mp["entries"],
-                "cpr": cpr, "unit": mp["unit"], "max_error": mp["max_error"],
+                "cpr": cpr, "unit": mp["unit"], "factor": mp["factor"], "max_error": mp["max_error"],
                 "indexing": ("entry = floor(position_counts) mod cpr" if firmware == "fork-54611550" else
                              "entry = floor(position_turns * 3600) mod 3600")}
         if firmware == "fork-54611550":
@@ -115,7 +117,57 @@ def export(params: Union[str, Path, Plant], format: str, out: Union[str, Path], 
     meta["model"] = model.kind
     meta_path.write_text(json.dumps(meta, indent=2) + "\n")
     report["files"].append(str(meta_path))
+    if plot is not None:
+        _plot(plant, format, out, plot, meta)
+        report["files"].append(str(plot))
     return report
+
+
+def _plot(plant: Plant, format: str, out: Path, path, meta: dict) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..models.axis import UNITS
+
+    u = UNITS[getattr(plant, "axis", "linear")]
+    fig, ax = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    if format == "velocity-table":
+        d, v, f, _ = read_velocity_table(out)
+        vmax = float(meta["max_velocity"])
+        s = np.concatenate([np.geomspace(vmax * 1e-6, vmax, 2000), np.linspace(0, vmax, 2001)[1:]])
+        grid = np.sort(np.concatenate([-s, s]))
+        curve = steady_friction(plant.friction, grid)
+        table = interpolate_velocity_table(d, v, f, grid)
+        ax[0].plot(grid, curve, color="k", lw=1.2, label="the model's steady friction")
+        ax[0].plot(grid, table, lw=0.9, label=f"the table, interpolated ({meta['points_per_side']} a side)")
+        ax[0].plot(v, f, "o", ms=4, label="breakpoints")
+        ax[1].plot(grid, table - curve, lw=0.9)
+        ax[1].set(xlabel=f"velocity [{u.velocity}]", ylabel=f"table - model [{u.force}]",
+                  title=f"largest deviation {meta['max_deviation']:.4g} {u.force}")
+        ax[0].set(ylabel=f"friction [{u.force}]")
+    else:
+        L, P = position_map(plant.friction)
+        x = np.linspace(0, L, 4000)
+        if format == "cogging-table":
+            period, values, scale, _ = read_cogging_table(out)
+            table = interpolate_cogging_table(period, values, x, scale=scale)
+            label, unit, factor = f"the table, interpolated (K = {meta['points']})", u.force, 1.0
+        else:
+            values, _ = read_odrive_map(out)
+            table = values[odrive_index(x / (2 * np.pi) * meta["cpr"], meta["cpr"], meta["firmware"])]
+            label = f"the map as {meta['firmware']} reads it ({meta['entries']} entries)"
+            unit, factor = meta["unit"], float(meta["factor"])
+        ax[0].plot(x, factor * P(x), color="k", lw=1.2, label="the model's position map")
+        ax[0].plot(x, table, lw=0.9, label=label)
+        ax[1].plot(x, table - factor * P(x), lw=0.9)
+        ax[0].set(ylabel=f"map [{unit}]")
+        ax[1].set(xlabel=f"position over the period [{u.position}]", ylabel=f"table - map [{unit}]",
+                  title=f"largest difference {meta['max_error']:.4g} {unit}")
+    ax[0].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def _odrivetool(values, axis: str, csv_name: str) -> str:

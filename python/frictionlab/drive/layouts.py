@@ -60,7 +60,7 @@ def odrive_index(position_counts, cpr: int, firmware: str) -> np.ndarray:
 def odrive_map(model, *, firmware: str = "fork-54611550", cpr: int = 8192, current_units: bool = False,
                torque_constant: Optional[float] = None) -> Dict[str, object]:
     """The model's position map in ``firmware``'s layout: ``{"values", "unit", "entries", "cpr",
-    "firmware", "source", "max_error"}`` (``max_error``: each entry against the map over the span the
+    "firmware", "source", "max_error", "factor"}`` (``factor``: the layout's unit per the model's) (``max_error``: each entry against the map over the span the
     firmware reads it for, both ends included, in the layout's unit)."""
     if firmware not in ODRIVE_FIRMWARES:
         raise InputError(f"invalid firmware = {firmware!r}: expected one of {', '.join(ODRIVE_FIRMWARES)}")
@@ -96,7 +96,7 @@ def odrive_map(model, *, firmware: str = "fork-54611550", cpr: int = 8192, curre
     lo = np.arange(entries)[:, None] + np.linspace(0.0, 1.0, 9)[None, :]
     err = values[:, None] - factor * P(2 * math.pi * lo / entries)
     return {"values": values, "unit": spec["unit"], "entries": entries, "cpr": cpr, "firmware": firmware,
-            "source": spec["source"], "max_error": float(np.max(np.abs(err)))}
+            "source": spec["source"], "max_error": float(np.max(np.abs(err))), "factor": factor}
 
 
 def flat_values(model) -> list:
