@@ -36,6 +36,9 @@ def test_folds_partition_the_record_and_keep_a_guard_off_the_training_rows(data)
         fold_rows(p, 1)
     with pytest.raises(fl.InputError, match="allow at most"):
         fold_rows(p, n)
+    short = emps.EmpsData(t=data.t[:1500], x=data.x[:1500], u=data.u[:1500])
+    with pytest.raises(fl.InputError, match="too short for folds = 2"):
+        fold_rows(protocol(short), 2)
 
 
 @pytest.mark.parametrize("kind", ["gms", "maxwell-slip"])

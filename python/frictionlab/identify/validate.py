@@ -93,6 +93,10 @@ def fold_rows(p: Protocol, folds: int, *, cutoff_hz: float = 100.0) -> List[Tupl
     n = len(p.decimated_times())
     g = guard_rows(p, cutoff_hz)
     most = n // (2 * g + 20)
+    if most < 2:
+        raise InputError(f"invalid data: the record's {n} decimated samples are too short for folds = {folds} "
+                         f"(two folds need {2 * (2 * g + 20)}: each segment 20 samples besides a guard of {g} on "
+                         f"either side)")
     if folds > most:
         raise InputError(f"invalid folds = {folds}: the record's {n} decimated samples allow at most {most} folds "
                          f"(each segment needs 20 samples besides a guard of {g} on either side)")
