@@ -105,43 +105,43 @@ pub struct FlCommandSplitF32 {
     pub compensation: f32,
 }
 
-/// The last finite command of a double-precision instance of any kind, split by role into `*out`
-/// (a drive that shows or switches off what the compensator adds reads it after each step). A
-/// single-precision instance: `FL_STATUS_NOT_INITIALISED` (use `fl_sp_last_split`).
-#[no_mangle]
-pub unsafe extern "C" fn fl_last_split(mem: *const c_void, out: *mut FlCommandSplit) -> c_int {
+/// `*out` from the split in the header of an instance of precision `single` (the other precision's
+/// instance: `NotInitialised`).
+unsafe fn read_split<R: Copy, T>(mem: *const c_void, out: *mut T, single: bool, make: impl FnOnce([R; 3]) -> T) -> c_int {
     guard(FlStatus::Internal as c_int, || {
         if out.is_null() {
             return FlStatus::NullPointer as c_int;
         }
         match precision_of(mem) {
-            Ok(false) => {
-                let [feedback, feedforward, compensation] = (*(mem as *const Header<f64>)).split;
-                *out = FlCommandSplit { feedback, feedforward, compensation };
+            Ok(s) if s == single => {
+                *out = make((*(mem as *const Header<R>)).split);
                 FlStatus::Ok as c_int
             }
-            Ok(true) => FlStatus::NotInitialised as c_int,
+            Ok(_) => FlStatus::NotInitialised as c_int,
             Err(e) => e as c_int,
         }
+    })
+}
+
+/// The last finite command of a double-precision instance of any kind, split by role into `*out`
+/// (a drive that shows or switches off what the compensator adds reads it after each step). A
+/// single-precision instance: `FL_STATUS_NOT_INITIALISED` (use `fl_sp_last_split`).
+#[no_mangle]
+pub unsafe extern "C" fn fl_last_split(mem: *const c_void, out: *mut FlCommandSplit) -> c_int {
+    read_split(mem, out, false, |[feedback, feedforward, compensation]: [f64; 3]| FlCommandSplit {
+        feedback,
+        feedforward,
+        compensation,
     })
 }
 
 /// `fl_last_split` of a single-precision instance (`fl_X_sp_*`).
 #[no_mangle]
 pub unsafe extern "C" fn fl_sp_last_split(mem: *const c_void, out: *mut FlCommandSplitF32) -> c_int {
-    guard(FlStatus::Internal as c_int, || {
-        if out.is_null() {
-            return FlStatus::NullPointer as c_int;
-        }
-        match precision_of(mem) {
-            Ok(true) => {
-                let [feedback, feedforward, compensation] = (*(mem as *const Header<f32>)).split;
-                *out = FlCommandSplitF32 { feedback, feedforward, compensation };
-                FlStatus::Ok as c_int
-            }
-            Ok(false) => FlStatus::NotInitialised as c_int,
-            Err(e) => e as c_int,
-        }
+    read_split(mem, out, true, |[feedback, feedforward, compensation]: [f32; 3]| FlCommandSplitF32 {
+        feedback,
+        feedforward,
+        compensation,
     })
 }
 
