@@ -21,9 +21,11 @@ terms of :class:`frictionlab.Terms` (viscous asymmetry δ_σ, offset F₀, posit
    parallel batch, from the model class's starting points;
 3. bounds from physics, not from the optimiser's convenience (an unbounded GMS drove its slip
    constant C to 0.014 N/s on EMPS: a memory of minutes that explains the estimation set and nothing
-   else): GMS's slip time constant s(v)/C (eq. 4) between one sample period and a tenth of the
-   record; every other bound is the model class's search space (docs/emps.md). The mass and the
-   viscous level are kept ≥ 0 (bounded linear least squares);
+   else), from what the record can show (:mod:`.box`): GMS's slip time constant s(v)/C between one
+   sample period and the record's longest memory; every presliding stiffness at most the force scale
+   over the record's position resolution; LuGre's σ₁/σ₀ at most the longest memory; every other bound
+   is the model class's search space (docs/emps.md). The mass and the viscous level are kept ≥ 0
+   (bounded linear least squares);
 4. uncertainty: of the linear parameters as the benchmark states it, ``σ̂² (WᵀW)⁻¹`` on the decimated
    regressors (conditional on θ); of the model's own parameters from the variable-projection
    Jacobian, ``σ̂² (JᵀJ)⁺`` (their marginal covariance), mapped to each parameter by the delta method;
@@ -218,7 +220,7 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
                      map_period_m: Optional[float] = None, map_harmonics: int = DEFAULT_HARMONICS,
                      max_nfev: int = 30, rows=None, starts: Sequence[object] = (), uncertainty: bool = True,
                      bounds: Optional[Dict[str, Tuple[float, float]]] = None, guesses: Optional[int] = None,
-                     hold: Optional[Dict[str, float]] = None, **protocol_options) -> InverseFit:
+                     hold: Optional[Dict[str, object]] = None, **protocol_options) -> InverseFit:
     """Identify ``model`` (a model registry's name; ``blocks`` elements for GMS and Maxwell-slip) and
     the mass from ``data``'s ``t,x,u`` by its inverse dynamics (the module docs). ``data``: a
     :class:`Record`, or a list of them (several records of one machine: the parameters shared, each
@@ -239,9 +241,10 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
     takes the logarithm of (``c_n_per_s``, ``stribeck.stribeck_velocity_m_per_s``,
     ``stiffness_n_per_m[0]``, ...: :func:`.spaces.physical_name`). ``guesses``: how many of the model
     class's starting points the search uses (default: all; the starting set of a stability check).
-    ``hold``: ``{parameter: value}``, parameters of those ``bounds`` takes held at a value instead of
-    searched (not counted in ``parameters``; the fit record lists them: ``protocol.held``); the
-    reduction of a flagged model (:func:`.validate.reduction`). ``protocol_options``:
+    ``hold``: ``{parameter: value}`` over the names ``bounds`` takes, each held at a number or at the
+    ``"floor"`` or ``"ceiling"`` of its box instead of searched (not counted in ``parameters``; the fit
+    record lists them, ``protocol.held``): how a flagged model is reduced
+    (:func:`.validate.reduction`). ``protocol_options``:
     :func:`frictionlab.identify.protocol.protocol`'s (``cutoff_hz``, ``drop``, ``decimation``)."""
     start = time.perf_counter()
     if model not in MODELS:
