@@ -269,6 +269,13 @@ def test_an_element_not_pinned_down_removes_the_block():
     # a single element's stiffness not pinned: presliding unresolved, the stiff limit is the static model
     one = dataclasses.replace(f, model_values={"stiffness_n_per_m[0]": 1e5}, model_std={"stiffness_n_per_m[0]": 1e6})
     assert reduction(one, "maxwell-slip", 1) == {"model": "static"}
+    # a curve not pinned: its shape first, the Stribeck effect only in the next round
+    curve = dataclasses.replace(f, model_values={"stribeck.coulomb_n": 1.0, "stribeck.shape": 2.0},
+                                model_std={"stribeck.coulomb_n": 5.0, "stribeck.shape": 5.0})
+    assert reduction(curve, "static") == {"hold": {"stribeck.shape": 1.0}}
+    again = dataclasses.replace(curve, protocol_options={"held": {"stribeck.shape": 1.0}})
+    assert reduction(again, "static") == {"hold": {"stribeck.shape": 1.0, "stribeck.excess_n": "floor",
+                                                   "stribeck.stribeck_velocity_m_per_s": "ceiling"}}
     # LuGre's micro-damping alone not pinned: held at its floor (none)
     damp = dataclasses.replace(f, model_values={"sigma1_n_s_per_m": 3.0}, model_std={"sigma1_n_s_per_m": 30.0})
     assert reduction(damp, "lugre", 1) == {"hold": {"sigma1_n_s_per_m": "floor"}}

@@ -241,8 +241,8 @@ def reduction(fit: InverseFit, kind: str, elements: int = 1):
     hold = dict(held)
     holdable = {physical_name(c) for c in coordinate_names(kind, elements)} - {"", "viscous_n_s_per_m"}
     for n in names:
-        if n in _CURVE:
-            if "stribeck.shape" not in hold:
+        if n in _CURVE:  # in stages: the shape first; the Stribeck effect in a later round
+            if "stribeck.shape" not in held:
                 hold["stribeck.shape"] = 1.0
             else:
                 hold.update({"stribeck.excess_n": "floor", "stribeck.stribeck_velocity_m_per_s": "ceiling"})
