@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from frictionlab.identify import Record
-from frictionlab.identify.compare import compare_on_record
+from frictionlab.identify.compare import compare_on_record, table_in_units
 from frictionlab.identify.record import resample
 from frictionlab.io import read_csv_columns
 
@@ -60,7 +60,7 @@ def main():
         folds=a.folds, progress=lambda m: print(f"{time.perf_counter() - t0:7.1f} s  {m}", flush=True))
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
-    table.to_csv(out / "models.csv", index=False, float_format="%.6g")
+    table_in_units(table, "rotary").to_csv(out / "models.csv", index=False, float_format="%.6g")
     for label, f in fitted.items():
         f.save(out / f"{label}.json")
     summary = {"clock": clock, "selection": {k: v for k, v in sel.items() if k != "folds"}, "folds": sel["folds"],

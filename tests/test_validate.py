@@ -279,3 +279,19 @@ def test_an_element_not_pinned_down_removes_the_block():
     # LuGre's micro-damping alone not pinned: held at its floor (none)
     damp = dataclasses.replace(f, model_values={"sigma1_n_s_per_m": 3.0}, model_std={"sigma1_n_s_per_m": 30.0})
     assert reduction(damp, "lugre", 1) == {"hold": {"sigma1_n_s_per_m": "floor"}}
+
+
+def test_a_rotary_comparisons_table_names_its_columns_and_parameters_in_rotary_units():
+    import pandas as pd
+
+    from frictionlab.identify.compare import table_in_units
+
+    t = pd.DataFrame({"model": ["gms-2"], "mass_kg": [2e-3], "mass_std_kg": [1e-5], "mass_std_joint_kg": [2e-5],
+                      "flags": ["stiffness_n_per_m[1] not pinned down (±80%); c_n_per_s not pinned down (±60%)"],
+                      "held": ["stribeck.excess_n=floor, stribeck.shape=1.0"]})
+    r = table_in_units(t, "rotary")
+    assert list(r.columns) == ["model", "inertia_kg_m2", "inertia_std_kg_m2", "inertia_std_joint_kg_m2", "flags",
+                               "held"]
+    assert r["flags"][0] == ("stiffness_n_m_per_rad[1] not pinned down (±80%); c_n_m_per_s not pinned down (±60%)")
+    assert r["held"][0] == "stribeck.excess_n_m=floor, stribeck.shape=1.0"
+    assert table_in_units(t, "linear") is t

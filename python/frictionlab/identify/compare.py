@@ -19,6 +19,7 @@ the best dynamic model against the static one with the same terms, on the held-o
 from __future__ import annotations
 
 import math
+import re
 import time
 import warnings
 from typing import Dict, Optional, Sequence
@@ -27,7 +28,7 @@ import numpy as np
 
 from .._errors import InputError
 from ..models.friction import MODELS
-from ..models.axis import UNITS
+from ..models.axis import UNITS, rotary_name
 from ..models.terms import WithTerms
 from .inverse import InverseFit, identify_inverse
 from .linear import idim_ls
@@ -38,7 +39,7 @@ from .spaces import coordinate_names, physical_name
 from .validate import (DEFAULT_FOLDS, REDUCTION_ROUNDS, CrossValidation, cross_validate, flags, fold_rows,
                        record_folds, reduction, select)
 
-__all__ = ["compare_on_record", "dynamic_against_static", "DEFAULT_TERMS", "train_mask"]
+__all__ = ["compare_on_record", "dynamic_against_static", "DEFAULT_TERMS", "train_mask", "table_in_units"]
 
 #: The terms every model of a record comparison gets by default.
 DEFAULT_TERMS = ("viscous", "asymmetry", "position-map")
@@ -214,6 +215,26 @@ def _reduce(data, name: str, n: int, f: InverseFit, kw: dict, progress, label: s
     return (None, None) if g is f else (label, g)
 
 
+#: A parameter's name inside a row's text (flags, holds): a linear unit suffix, maybe an element index.
+_NAME = re.compile(r"\b[a-z][a-z0-9_.]*_(?:n_s_per_m|n_per_m|m_per_s|n_per_s|n|m)(?:\[\d+\])?")
+#: The mass columns of a comparison's table, and their rotary names.
+_MASS_COLUMNS = {"mass_kg": "inertia_kg_m2", "mass_std_kg": "inertia_std_kg_m2",
+                 "mass_std_joint_kg": "inertia_std_joint_kg_m2"}
+
+
+def table_in_units(table, axis: str):
+    """The comparison's table as a file of ``axis`` names it: for a rotary axis the mass columns as the
+    inertia's and every parameter named in the flags and the holds in rotary units
+    (``stiffness_n_per_m[0]`` → ``stiffness_n_m_per_rad[0]``); a linear table unchanged."""
+    if axis != "rotary":
+        return table
+    out = table.rename(columns=_MASS_COLUMNS)
+    for col in ("flags", "held"):
+        if col in out:
+            out[col] = [_NAME.sub(lambda m: rotary_name(m.group(0)), str(v)) for v in out[col]]
+    return out
+
+
 def _has_parameter(kind: str, elements: int, name: str) -> bool:
     return name in {physical_name(c) for c in coordinate_names(kind, elements)}
 
@@ -266,10 +287,11 @@ def write_comparison(out, table, fitted: Dict[str, InverseFit], held_out: Dict[s
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    table.to_csv(out / "models.csv", index=False, float_format="%.6g")
+    axis = next(iter(fitted.values())).plant.axis if fitted else "linear"
+    table_in_units(table, axis).to_csv(out / "models.csv", index=False, float_format="%.6g")
     folds = (selection or {}).get("folds", {})
     k = next((v["folds"] for v in folds.values()), 0)
-    u = UNITS[next(iter(fitted.values())).plant.axis if fitted else "linear"]
+    u = UNITS[axis]
     lines = ["# Model comparison on a stage's record", "",
              (f"Blocked cross-validation over {k} contiguous segments (each fold fitted without its segment and "
               f"a guard of the filters' support either side, driven over the whole record, scored on its segment); "
@@ -281,11 +303,11 @@ def write_comparison(out, table, fitted: Dict[str, InverseFit], held_out: Dict[s
              f"| model | kind | parameters | relerr fit | CV mean | CV worst | CV se | relerr held-out | {u.mass_name} "
              f"[{u.mass}] | flags | held at a bound | held | reduced to | seconds |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for r in table.itertuples():
+    for r, named in zip(table.itertuples(), table_in_units(table, axis).itertuples()):
         cv = "" if math.isnan(r.cv_mean) else f"{r.cv_mean:.3f}% | {r.cv_worst:.3f}% | {r.cv_se:.3f}%"
         lines.append(f"| {r.model} | {r.kind} | {r.parameters} | {r.relerr_fit:.3f}% | {cv or ' | | '} | "
-                     f"{r.relerr_heldout:.3f}% | {r.mass_kg:.3f} ± {1.96 * r.mass_std_joint_kg:.3f} | {r.flags} | "
-                     f"{r.held_at_bound} | {r.held} | {r.reduced_to} | {r.seconds:.1f} |")
+                     f"{r.relerr_heldout:.3f}% | {r.mass_kg:.5g} ± {1.96 * r.mass_std_joint_kg:.3g} | {named.flags} | "
+                     f"{r.held_at_bound} | {named.held} | {r.reduced_to} | {r.seconds:.1f} |")
     if selection is not None:
         lines += ["", f"Recommended: **{selection['model']}**, by {selection['criterion']}: {selection['rule']}. "
                       f"Runner-up: {selection['runner_up']}."]
