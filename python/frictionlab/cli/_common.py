@@ -164,13 +164,14 @@ def add_dask_options(p) -> None:
 def parse_holds(items, axis: str = "linear"):
     """``--hold NAME=VALUE`` (repeatable; VALUE a number, floor or ceiling) as ``{name: value}``, a rotary
     name as its linear one."""
+    from ..identify.box import HOLD_WORDS
     from ..models.axis import linear_name
 
     out = {}
     for item in items or ():
         name, sep, value = item.partition("=")
         value = value.strip()
-        if value not in ("floor", "ceiling"):
+        if value not in HOLD_WORDS:
             try:
                 value = float(value)
             except ValueError:

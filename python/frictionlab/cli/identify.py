@@ -64,7 +64,8 @@ def _identify_inverse(args) -> int:
                              f"fits by least squares and holds out with --train-fraction")
     import json
 
-    from ..identify.validate import cross_validate, flags, reduction
+    from ..identify.compare import fit_record_with_folds
+    from ..identify.validate import cross_validate, flags, reduction, unpinned
     from ..models.axis import UNITS
 
     records = [load(path, force_gain_n_per_v=args.force_gain, axis=args.axis) for path in args.data]
@@ -74,7 +75,6 @@ def _identify_inverse(args) -> int:
               drop=args.drop, decimation=args.decimation, bounds=parse_bounds(args.bound, args.axis),
               hold=parse_holds(args.hold, args.axis) or None)
     r = identify_inverse(data, train_fraction=args.train_fraction, **kw)
-    d = r.to_dict()
     cv = None
     if args.folds:
         bar = None
@@ -85,7 +85,7 @@ def _identify_inverse(args) -> int:
         cv = cross_validate(data, folds=args.folds, progress=(lambda i: bar.update()) if bar else None, **kw)
         if bar is not None:
             bar.close()
-        d["fit"]["cross_validation"] = cv.to_dict()
+    d = fit_record_with_folds(r, cv.to_dict() if cv is not None else None)
     flagged = flags(r)
     d["fit"]["flags"] = flagged
     from pathlib import Path
@@ -107,8 +107,7 @@ def _identify_inverse(args) -> int:
         print("without that freedom: " + (f"--blocks {plan['elements']}" if "elements" in plan else
                                           f"--model {plan['model']}" if "model" in plan else
                                           " ".join(f"--hold {k}={v}" for k, v in plan["hold"].items())))
-    loose = [k for k, (lo, hi) in r.intervals.items() if k in r.model_values and
-             (hi - lo) > abs(r.model_values[k])]
+    loose = unpinned(r)
     print("not pinned down by these data (95% interval wider than +-50%): " + (", ".join(loose) if loose else "none"))
     return 0
 

@@ -56,7 +56,7 @@ def export(params: Union[str, Path, Plant], format: str, out: Union[str, Path], 
         notes.append(f"a table of the {model.kind} model drops {dynamic_parts(model)}")
         warnings.warn(notes[-1], stacklevel=2)
     report: Dict[str, object] = {"format": format, "files": [str(out)], "warnings": notes}
-    meta_path = out.with_name(out.name + ".json")
+    meta_path = _meta_path(out)
     if format == "velocity-table":
         if points is None or max_velocity is None:
             raise InputError("missing points or max_velocity: a velocity table needs its breakpoints per side and "
@@ -180,32 +180,34 @@ def _odrivetool(values, axis: str, csv_name: str) -> str:
             f"    odrv0.{axis}.controller.write_anticogging_map(i, v)\n")
 
 
-def _meta(path) -> dict:
-    p = Path(str(path) + ".json")
+def _meta_path(path) -> Path:
+    """Where a table's metadata lies: ``<table>.json`` beside it."""
+    path = Path(path)
+    return path.with_name(path.name + ".json")
+
+
+def _read(path):
+    """A table as written: its columns in the file's order, and its metadata."""
+    p = _meta_path(path)
     if not p.exists():
         raise InputError(f"invalid table {path}: its metadata file {p.name} is missing beside it")
-    return json.loads(p.read_text())
+    cols = read_csv_columns(path, read_header(path))
+    return list(cols.values()), json.loads(p.read_text())
 
 
 def read_velocity_table(path):
     """A velocity table as written: ``(direction, velocity, friction, metadata)``."""
-    meta = _meta(path)
-    head = read_header(path)
-    cols = read_csv_columns(path, head)
-    d, v, f = (cols[h] for h in head[:3])
+    (d, v, f, *_), meta = _read(path)
     return d, v, f, meta
 
 
 def read_cogging_table(path):
     """A cogging table as written: ``(period, values, scale, metadata)`` (values times scale is the map)."""
-    meta = _meta(path)
-    head = read_header(path)
-    cols = read_csv_columns(path, head)
-    return float(meta["period"]), cols[head[2]], meta["scale"], meta
+    cols, meta = _read(path)
+    return float(meta["period"]), cols[2], meta["scale"], meta
 
 
 def read_odrive_map(path):
     """An ODrive map as written: ``(values, metadata)``."""
-    meta = _meta(path)
-    head = read_header(path)
-    return read_csv_columns(path, head)[head[1]], meta
+    cols, meta = _read(path)
+    return cols[1], meta

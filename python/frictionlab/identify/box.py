@@ -32,7 +32,7 @@ from .._errors import InputError
 from .protocol import Protocol
 from .spaces import coordinate_names, physical_name
 
-__all__ = ["SearchBox", "reversals", "resolution", "HOLD_WORDS"]
+__all__ = ["SearchBox", "shortest_reversal", "resolution", "HOLD_WORDS"]
 
 #: Hold values that name a side of the box instead of a number.
 HOLD_WORDS = ("floor", "ceiling")
@@ -55,11 +55,11 @@ def fixed_viscous(space, probe):
     return out
 
 
-def reversals(protos: Sequence[Protocol]) -> Tuple[Optional[float], Optional[float]]:
-    """The shortest interval [s] and the shortest travel between two reversals of the motion (the
-    filtered velocity's sign, ignoring speeds below 1% of the records' largest), over every record;
-    ``(None, None)`` without two reversals in any record."""
-    best_t = best_x = None
+def shortest_reversal(protos: Sequence[Protocol]) -> Optional[float]:
+    """The shortest interval [s] between two reversals of the motion (the filtered velocity's sign,
+    ignoring speeds below 1% of the records' largest), over every record; None without two reversals
+    in any record."""
+    best = None
     top = max(float(np.max(np.abs(q.v))) for q in protos)
     for q in protos:
         v = np.asarray(q.v)
@@ -70,10 +70,8 @@ def reversals(protos: Sequence[Protocol]) -> Tuple[Optional[float], Optional[flo
         flips = moving[1:][np.diff(s[moving]) != 0]
         if flips.size >= 2:
             d = float(np.min(np.diff(q.t[flips])))
-            travel = float(min(np.ptp(q.x[a:b + 1]) for a, b in zip(flips[:-1], flips[1:])))
-            best_t = d if best_t is None else min(best_t, d)
-            best_x = travel if best_x is None else min(best_x, travel)
-    return best_t, best_x
+            best = d if best is None else min(best, d)
+    return best
 
 
 def resolution(records) -> Optional[float]:
@@ -157,7 +155,6 @@ class SearchBox:
         self.lo, self.hi = lo[self.free], hi[self.free]
         self.dim = len(self.free)
         self.guesses = [np.clip(np.asarray(g, float)[self.free], self.lo, self.hi) for g in space.guesses]
-        self.user_bounds = dict(bounds or {})
 
     def full(self, q):
         p = self.base.copy()

@@ -29,7 +29,6 @@ import numpy as np
 from .._errors import InputError
 from ..models.friction import MODELS
 from ..models.axis import UNITS, rotary_name
-from ..models.terms import WithTerms
 from .inverse import InverseFit, identify_inverse
 from .linear import idim_ls
 from .metrics import nrms, relerr
@@ -48,11 +47,6 @@ DEFAULT_TERMS = ("viscous", "asymmetry", "position-map")
 def train_mask(data: Record, train_fraction: float, **protocol_options) -> np.ndarray:
     """The decimated samples with ``t < t₀ + train_fraction (t_end − t₀)``: the training block."""
     return protocol(data, **protocol_options).train_rows(train_fraction)
-
-
-def _core_model(f: InverseFit):
-    m = f.plant.friction
-    return m.model if isinstance(m, WithTerms) else m
 
 
 def _baseline_folds(data: Record, masks, asymmetric: bool) -> CrossValidation:
@@ -137,12 +131,10 @@ def compare_on_record(data: Record, *, models: Sequence[str] = tuple(MODELS), bl
             if progress:
                 progress(label)
             start = time.perf_counter()
-            f = identify_inverse(data, starts=[_core_model(previous[1])] if nested_here else (), **kw)
-            h = identify_inverse(data, train_fraction=train_fraction, uncertainty=False,
-                                 starts=[_core_model(previous[2])] if nested_here else (), **kw)
-            cv = (cross_validate(data, folds=folds, masks=masks, starts=[[_core_model(g)] for g in previous[3].fits] if nested_here
-                                 else (), progress=(lambda i, lb=label: progress(f"{lb} fold {i + 1}/{folds}"))
-                                 if progress else None, **kw) if folds else None)
+            # a smaller model's fit starts the search as it is (nested_start takes the model out of its terms)
+            f = identify_inverse(data, starts=[previous[1].plant.friction] if nested_here else (), **kw)
+            h, cv = _held_out_and_folds(data, kw, train_fraction, folds, masks, progress, label,
+                                        previous[2:] if nested_here else None)
             if MODELS[name].ELEMENTS:
                 previous = (n, f, h, cv)
             row = _row(label, name, f, h, cv, train, time.perf_counter() - start)
@@ -159,11 +151,8 @@ def compare_on_record(data: Record, *, models: Sequence[str] = tuple(MODELS), bl
                         row["reduced_to"] += " (not compared)"
                 if g is not None:
                     rl = f"{label}-reduced"
-                    g_kw = {**kw, "hold": g.protocol_options["held"]}
-                    gh = identify_inverse(data, train_fraction=train_fraction, uncertainty=False, **g_kw)
-                    gcv = (cross_validate(data, folds=folds, masks=masks, progress=(
-                        lambda i, lb=rl: progress(f"{lb} fold {i + 1}/{folds}")) if progress else None, **g_kw)
-                        if folds else None)
+                    gh, gcv = _held_out_and_folds(data, {**kw, "hold": g.protocol_options["held"]}, train_fraction,
+                                                  folds, masks, progress, rl, None)
                     rows.append(_row(rl, name, g, gh, gcv, train, time.perf_counter() - start))
                     fitted[rl], held_fits[rl] = g, gh
                     if gcv is not None:
@@ -178,6 +167,21 @@ def compare_on_record(data: Record, *, models: Sequence[str] = tuple(MODELS), bl
         selection["criterion"] = "cross-validation" if folds else "the held-out block"
         selection["folds"] = {k: v.to_dict() for k, v in folds_of.items()}
     return table, fitted, held_fits, selection
+
+
+def _held_out_and_folds(data, kw: dict, train_fraction: float, folds: int, masks, progress, label: str, smaller):
+    """A model's fit on the training block (scored on the rest) and its folds (None without folds);
+    ``smaller``: the same family's ``(held-out fit, folds)`` with one element fewer, whose fits start
+    the searches (None: no nested start)."""
+    h = identify_inverse(data, train_fraction=train_fraction, uncertainty=False,
+                         starts=[smaller[0].plant.friction] if smaller else (), **kw)
+    cv = None
+    if folds:
+        cv = cross_validate(data, folds=folds, masks=masks,
+                            starts=[[g.plant.friction] for g in smaller[1].fits] if smaller else (),
+                            progress=(lambda i: progress(f"{label} fold {i + 1}/{folds}")) if progress else None,
+                            **kw)
+    return h, cv
 
 
 def _row(label, name, f, h, cv, train, seconds) -> Dict[str, object]:

@@ -53,7 +53,7 @@ from ..io.files import plant_to_dict
 from ..models.axis import rotary_name, rotary_names
 from ..models.friction import MODELS, Plant
 from ..models.terms import Terms, WithTerms
-from .box import SearchBox, resolution, reversals
+from .box import SearchBox, resolution, shortest_reversal
 from .engine import fd_jacobian, least_squares_fit, run_models
 from .metrics import relerr
 from .protocol import Protocol, first_kept, protocol
@@ -283,10 +283,8 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
         raise InputError(f"invalid map_period_m = {map_period_m!r}: it must be > 0")
     if len(protos) == 1:
         prob = _Problem(p, terms, period_m, map_harmonics, train_fraction, rows)
-        problems = [prob]
     else:
-        problems = [_Problem(q, terms, period_m, map_harmonics, train_fraction) for q in protos]
-        prob = _Problem.stacked(problems, rows)
+        prob = _Problem.stacked([_Problem(q, terms, period_m, map_harmonics, train_fraction) for q in protos], rows)
     if prob.train.sum() <= prob.W.shape[1] + 8:
         raise InputError(f"invalid data: {int(prob.train.sum())} decimated samples to fit {prob.W.shape[1]} linear "
                          f"parameters and a model; a longer record is needed")
@@ -298,7 +296,7 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
     scales = read_off(p.t, p.x, f_est)
     space = search_space(model, blocks or 1, scales, p.t, p.x, f_est)
     red = SearchBox(space, model, min(protos, key=lambda q: q.period_s), float(p.t[-1] - p.t[0]),
-                    reversal_s=reversals(protos)[0], bounds=bounds, elements=blocks or 1, hold=hold,
+                    reversal_s=shortest_reversal(protos), bounds=bounds, elements=blocks or 1, hold=hold,
                     resolution_m=res, force_n=scales["force_n"])
     if guesses is not None:
         if not (isinstance(guesses, int) and guesses >= 1):
