@@ -35,6 +35,10 @@ mod imp {
     pub fn ceil(x: f64) -> f64 {
         x.ceil()
     }
+    #[inline(always)]
+    pub fn floor(x: f64) -> f64 {
+        x.floor()
+    }
 }
 
 #[cfg(any(not(feature = "std"), feature = "libm", target_os = "none"))]
@@ -66,6 +70,10 @@ mod imp {
     #[inline(always)]
     pub fn ceil(x: f64) -> f64 {
         libm::ceil(x)
+    }
+    #[inline(always)]
+    pub fn floor(x: f64) -> f64 {
+        libm::floor(x)
     }
 }
 

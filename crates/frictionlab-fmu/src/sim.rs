@@ -7,7 +7,7 @@ use std::any::Any;
 
 use frictionlab_core::friction::{
     FrictionModel, FromParameters, Parameter, ParameterShape, ParameterSource, Parameters, Terms, WithTerms,
-    MAX_HARMONICS, TERMS_PARAMETERS,
+    TERMS_PARAMETERS,
 };
 use frictionlab_core::stribeck::{ExponentialStribeck, Stribeck};
 use frictionlab_core::ParamError;
@@ -283,7 +283,7 @@ macro_rules! registry {
             model: &str,
             kind: Kind,
             values: &Values,
-            terms: Option<Terms>,
+            terms: Option<Terms<frictionlab_sim::MapStore>>,
             mass_kg: f64,
             integration: Integration,
             t0: f64,
@@ -303,7 +303,7 @@ frictionlab_core::for_each_model!(registry!());
 
 /// The terms of `values` (by their position in [`TERMS_PARAMETERS`]; None: left out), or None if
 /// none is given.
-pub fn terms_of(values: &[Option<Vec<f64>>]) -> Result<Option<Terms>, Failure> {
+pub fn terms_of(values: &[Option<Vec<f64>>]) -> Result<Option<Terms<frictionlab_sim::MapStore>>, Failure> {
     if values.iter().all(Option::is_none) {
         return Ok(None);
     }
@@ -322,26 +322,15 @@ pub fn terms_of(values: &[Option<Vec<f64>>]) -> Result<Option<Terms>, Failure> {
             .and_then(|i| values[i].clone())
             .unwrap_or_default()
     };
-    let (cos, sin) = (many("map_cos_n"), many("map_sin_n"));
-    if cos.len() != sin.len() || cos.len() > MAX_HARMONICS {
-        return Err(Failure(format!(
-            "invalid terms: {} map_cos_n and {} map_sin_n coefficients (one of each per harmonic, at most {MAX_HARMONICS})",
-            cos.len(),
-            sin.len()
-        )));
-    }
-    let mut t = Terms {
+    let scalars = frictionlab_sim::TermScalars {
         offset_n: one("offset_n"),
         viscous_asymmetry_n_s_per_m: one("viscous_asymmetry_n_s_per_m"),
         map_period_m: one("map_period_m"),
-        map_harmonics: cos.len(),
         drift_amplitude: one("drift_amplitude"),
         drift_time_constant_s: one("drift_time_constant_s"),
         drift_rate_per_s: one("drift_rate_per_s"),
-        ..Terms::none()
     };
-    t.map_cos_n[..cos.len()].copy_from_slice(&cos);
-    t.map_sin_n[..sin.len()].copy_from_slice(&sin);
+    let t = frictionlab_sim::host_terms(scalars, &many("map_cos_n"), &many("map_sin_n"), &many("map_table_n"))?;
     Ok(Some(t))
 }
 
@@ -349,7 +338,7 @@ pub fn terms_of(values: &[Option<Vec<f64>>]) -> Result<Option<Terms>, Failure> {
 fn simulation<F: Simulate + core::fmt::Debug + 'static>(
     m: F,
     kind: Kind,
-    terms: Option<Terms>,
+    terms: Option<Terms<frictionlab_sim::MapStore>>,
     mass_kg: f64,
     integration: Integration,
     t0: f64,

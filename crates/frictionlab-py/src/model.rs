@@ -8,7 +8,7 @@
 use frictionlab_core::control::{ModelBased, ModelBasedParams};
 use frictionlab_core::error::ParamError;
 use frictionlab_core::friction::{
-    FromParameters, Parameter, ParameterShape, ParameterSource, Parameters, Terms, WithTerms, MAX_HARMONICS,
+    FromParameters, Parameter, ParameterShape, ParameterSource, Parameters, WithTerms,
 };
 use frictionlab_core::stribeck::{ExponentialStribeck, PolynomialStribeck, Stribeck, StribeckCurve};
 use frictionlab_sim::Plant;
@@ -34,7 +34,7 @@ macro_rules! by_model {
         #[doc = $doc]
         #[derive(Debug, Clone)]
         pub enum $name {
-            $($v($wrap<$t>), $vt($wrap<WithTerms<$t>>),)*
+            $($v($wrap<$t>), $vt($wrap<WithTerms<$t, frictionlab_sim::MapStore>>),)*
         }
     };
 }
@@ -142,7 +142,7 @@ pub fn curve_parameters() -> ParameterRows {
     rows_of(frictionlab_core::stribeck::CURVE_PARAMETERS)
 }
 
-impl<F: Kind> Kind for WithTerms<F> {
+impl<F: Kind, M> Kind for WithTerms<F, M> {
     const KIND: &'static str = F::KIND;
 }
 
@@ -336,8 +336,9 @@ impl Friction {
         })
     }
 
-    /// This model with [`Terms`] around it (all zero: none); the harmonics' lengths must agree.
-    #[pyo3(signature = (*, offset_n = 0.0, viscous_asymmetry_n_s_per_m = 0.0, map_period_m = 0.0, map_cos_n = Vec::new(), map_sin_n = Vec::new(), drift_amplitude = 0.0, drift_time_constant_s = 0.0, drift_rate_per_s = 0.0))]
+    /// This model with terms around it (all zero: none); a map is harmonics (`map_cos_n`, `map_sin_n`:
+    /// as many of each, any order) or a periodic table (`map_table_n`, K ≥ 3 points), not both.
+    #[pyo3(signature = (*, offset_n = 0.0, viscous_asymmetry_n_s_per_m = 0.0, map_period_m = 0.0, map_cos_n = Vec::new(), map_sin_n = Vec::new(), map_table_n = Vec::new(), drift_amplitude = 0.0, drift_time_constant_s = 0.0, drift_rate_per_s = 0.0))]
     #[allow(clippy::too_many_arguments)]
     fn with_terms(
         &self,
@@ -346,35 +347,20 @@ impl Friction {
         map_period_m: f64,
         map_cos_n: Vec<f64>,
         map_sin_n: Vec<f64>,
+        map_table_n: Vec<f64>,
         drift_amplitude: f64,
         drift_time_constant_s: f64,
         drift_rate_per_s: f64,
     ) -> PyResult<Self> {
-        if map_cos_n.len() != map_sin_n.len() {
-            return Err(crate::error::InputError::new_err(format!(
-                "invalid map_sin_n: {} entries, map_cos_n has {} (one of each per harmonic)",
-                map_sin_n.len(),
-                map_cos_n.len()
-            )));
-        }
-        if map_cos_n.len() > MAX_HARMONICS {
-            return Err(crate::error::InputError::new_err(format!(
-                "invalid map_cos_n: {} harmonics, at most {MAX_HARMONICS} are supported",
-                map_cos_n.len()
-            )));
-        }
-        let mut terms = Terms {
+        let scalars = frictionlab_sim::TermScalars {
             offset_n,
             viscous_asymmetry_n_s_per_m,
             map_period_m,
-            map_harmonics: map_cos_n.len(),
             drift_amplitude,
             drift_time_constant_s,
             drift_rate_per_s,
-            ..Terms::none()
         };
-        terms.map_cos_n[..map_cos_n.len()].copy_from_slice(&map_cos_n);
-        terms.map_sin_n[..map_sin_n.len()].copy_from_slice(&map_sin_n);
+        let terms = frictionlab_sim::host_terms(scalars, &map_cos_n, &map_sin_n, &map_table_n).map_err(param)?;
         macro_rules! wrap {
             (() $($v:ident $vt:ident $k:literal {$t:ty} <$($g:ident),*> $i:ident,)*) => {
                 match &self.inner {

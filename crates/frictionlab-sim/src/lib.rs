@@ -26,6 +26,7 @@ pub mod reference;
 pub mod run;
 pub mod sensing;
 pub mod sweep;
+pub mod terms;
 pub mod truth;
 
 pub use batch::run_batch;
@@ -47,4 +48,5 @@ pub use reference::Reference;
 pub use run::{run_function, run_state_feedback, run_zoh, RunOptions, RunOutput, DEFAULT_DT_S};
 pub use sensing::{Actuation, Sensing, VelocityEstimate};
 pub use sweep::{run_indexed, run_job, run_metrics, run_sweep, RunMetrics, SweepJob, SweepOptions};
+pub use terms::{host_terms, MapStore, TermScalars};
 pub use truth::{complete_lyapunov, true_model_on_regressor, AdaptiveRecord, AdaptiveTruth, LyapunovWithoutDelta};

@@ -165,8 +165,7 @@ fn terms_under_prescribed_motion_are_exact_at_the_samples() {
     terms.offset_n = -0.3;
     terms.viscous_asymmetry_n_s_per_m = 5.0;
     terms.map_period_m = 2e-3;
-    terms.map_harmonics = 1;
-    terms.map_sin_n[0] = 0.05;
+    terms.map_values = &[0.0, 0.05]; // a_1, b_1
     terms.drift_amplitude = -0.25;
     terms.drift_time_constant_s = 0.5;
     let w = WithTerms::new(d, terms).unwrap();

@@ -71,7 +71,8 @@ def _identify_inverse(args) -> int:
     records = [load(path, force_gain_n_per_v=args.force_gain, axis=args.axis) for path in args.data]
     data = records[0] if len(records) == 1 else records
     kw = dict(model=args.model, blocks=args.blocks, terms=args.terms or "viscous,offset",
-              map_harmonics=args.map_harmonics, map_period_m=args.map_period, cutoff_hz=args.cutoff_hz,
+              map_harmonics=args.map_harmonics, map_period_m=args.map_period, map_points=args.map_points,
+              map_smoothness=args.map_smoothness, cutoff_hz=args.cutoff_hz,
               drop=args.drop, decimation=args.decimation, bounds=parse_bounds(args.bound, args.axis),
               hold=parse_holds(args.hold, args.axis) or None)
     r = identify_inverse(data, train_fraction=args.train_fraction, **kw)
@@ -184,8 +185,29 @@ def add(sub) -> None:
                    help="decimation of the regression (default 10)")
     r.add_argument("--drop", type=whole_number("drop", 0), default=49, metavar="N",
                    help="samples dropped at the start (default 49)")
-    r.add_argument("--map-harmonics", type=whole_number("map-harmonics", 1), default=3, metavar="K",
-                   help="harmonics of the position map (default 3)")
+    r.add_argument("--map-harmonics", type=whole_number("map-harmonics", 1), default=None, metavar="N",
+                   help="the position map's order (default 3; with --map-points, the order the record resolves); "
+                        "an order beyond what the record resolves is an error naming the limit")
+    r.add_argument("--map-points", type=whole_number("map-points", 3), default=None, metavar="K",
+                   help="the identified map as a periodic table of K points (default: a harmonic series)")
+    r.add_argument("--map-smoothness", type=smoothness, default=None, metavar="W",
+                   help="the map's roughness penalty: a weight >= 0, or 'folds' to choose it by cross-validation "
+                        "(default: none for at most 8 harmonics, folds for more or a table)")
     r.add_argument("--map-period", type=positive_float("map-period"), default=None, metavar="M",
                    help="the position map's period (default: the record's stroke)")
     i.set_defaults(run=run)
+
+
+def smoothness(text: str):
+    """``--map-smoothness``: 'folds' or a number >= 0."""
+    if text == "folds":
+        return text
+    try:
+        v = float(text)
+    except ValueError:
+        v = float("nan")
+    if not (v >= 0 and v != float("inf")):
+        import argparse
+
+        raise argparse.ArgumentTypeError(f"invalid map-smoothness = {text!r}: a number >= 0 or 'folds'")
+    return v

@@ -54,13 +54,14 @@ from ..models.axis import rotary_name, rotary_names
 from ..models.friction import MODELS, Plant
 from ..models.terms import Terms, WithTerms
 from .box import SearchBox, resolution, shortest_reversal
+from .maps import FIRST_SMOOTHNESS, _inner_folds, choose_smoothness, map_order, roughness_weights, series_table
 from .engine import fd_jacobian, least_squares_fit, run_models
 from .metrics import relerr
 from .protocol import Protocol, first_kept, protocol
 from .prediction import Prediction, predict_force
 from .record import Record, is_uniform, resample
-from .regressors import (DEFAULT_HARMONICS, TERM_NAMES, after_lead, check_terms, drive, drive_position,
-                         linear_columns)
+from .regressors import (TERM_NAMES, after_lead, check_terms, drive, drive_position,
+                         linear_columns, linear_matrix)
 from .result import Fit, interval95
 from .spaces import coordinate_names, nested_start, read_off, search_space
 
@@ -158,7 +159,9 @@ class _Problem:
     def __init__(self, p: Protocol, terms, period_m, harmonics, train_fraction, rows=None):
         self.p = p
         self.names, cols = linear_columns(p, terms, period_m, harmonics)
-        self.W = np.column_stack([p.decimated(c) for c in cols])
+        self.W = np.column_stack([p.decimated(c) for c in cols[:MAX_ONE_BY_ONE]]
+                                 + ([p.decimated(np.column_stack(cols[MAX_ONE_BY_ONE:]))]
+                                    if len(cols) > MAX_ONE_BY_ONE else []))
         self.y = p.decimated(p.u)
         if rows is not None:
             self._take_rows(rows)
@@ -171,6 +174,7 @@ class _Problem:
             if name in ("mass_kg", "viscous_n_s_per_m"):
                 lo[i] = 0.0
         self.lo = lo
+        self.ridge, self._qr = None, None
 
     @classmethod
     def stacked(cls, problems: Sequence["_Problem"], rows=None) -> "_Problem":
@@ -181,6 +185,7 @@ class _Problem:
         out = cls.__new__(cls)
         out.p = problems[0].p
         out.names, out.lo = problems[0].names, problems[0].lo
+        out.ridge, out._qr = None, None
         out.W = np.vstack([q.W for q in problems])
         out.y = np.concatenate([q.y for q in problems])
         out.train = np.concatenate([q.train for q in problems])
@@ -192,22 +197,59 @@ class _Problem:
     def _take_rows(self, rows) -> None:
         """``rows = (train, score)``: two boolean masks over the decimated samples, checked."""
         self.train, self.test = (np.asarray(r, dtype=bool) for r in rows)
+        self._qr = None
         for name, r in (("train", self.train), ("score", self.test)):
             if r.shape != self.y.shape:
                 raise InputError(f"invalid rows: the {name} mask has {r.shape[0]} entries, the data "
                                  f"{len(self.y)} decimated samples")
 
     def solve(self, Fd):
-        """The linear parameters for the friction ``Fd`` (decimated): (beta, residual on the train rows)."""
+        """The linear parameters for the friction ``Fd`` (decimated): (beta, residual on the train rows).
+        With a ridge (the map's smoothness, :mod:`.maps`) the penalised least squares, by one QR of the
+        training rows stacked on the penalty's, kept for every friction the search tries."""
         from scipy.optimize import lsq_linear
 
         y = self.y - Fd
         W, r = self.W[self.train], y[self.train]
-        beta, *_ = np.linalg.lstsq(W, r, rcond=None)
+        if self.ridge is None:
+            beta, *_ = np.linalg.lstsq(W, r, rcond=None)
+            if np.any(beta < self.lo):
+                beta = lsq_linear(W, r, bounds=(self.lo, np.full_like(self.lo, np.inf))).x
+            return beta, r - W @ beta
+        if self._qr is None:
+            self._qr = np.linalg.qr(np.vstack([W, np.diag(np.sqrt(self.ridge))[self.ridge > 0]]))
+        q, R = self._qr
+        from scipy.linalg import solve_triangular
+
+        beta = solve_triangular(R, q[:len(r)].T @ r)
         if np.any(beta < self.lo):
-            beta = lsq_linear(W, r, bounds=(self.lo, np.full_like(self.lo, np.inf))).x
+            A = np.vstack([W, np.diag(np.sqrt(self.ridge))[self.ridge > 0]])
+            rr = np.concatenate([r, np.zeros(int((self.ridge > 0).sum()))])
+            beta = lsq_linear(A, rr, bounds=(self.lo, np.full_like(self.lo, np.inf))).x
         return beta, r - W @ beta
 
+    def residual(self, Fd) -> np.ndarray:
+        """What the search minimises the squares of: the training rows' residual, and with a ridge the
+        penalty's rows ``√w β`` (so the search's optimum is the penalised one)."""
+        beta, r = self.solve(Fd)
+        if self.ridge is None:
+            return r
+        return np.concatenate([r, np.sqrt(self.ridge[self.ridge > 0]) * beta[self.ridge > 0]])
+
+    def set_smoothness(self, smoothness: float) -> None:
+        """The map's ridge at ``smoothness`` (:func:`.maps.roughness_weights`; 0: none)."""
+        self.ridge = roughness_weights(self.names, self.W[self.train], smoothness)
+        self._qr = None
+
+    @property
+    def n_residual(self) -> int:
+        return int(self.train.sum()) + (0 if self.ridge is None else int((self.ridge > 0).sum()))
+
+
+#: The linear columns decimated one by one (as always); a long map's beyond them, as one array.
+MAX_ONE_BY_ONE = 24
+#: The folds inside the training rows that choose a map's smoothness.
+DEFAULT_MAP_FOLDS = 5
 
 #: The elasto-plastic blend's sub-step (its rate times the step) while an identification searches: 0.5
 #: rather than the default 0.05 cuts a run on EMPS from 2.7 s to 0.1 s; its force differs by far less
@@ -217,8 +259,8 @@ SEARCH_RATE_STEP = 0.5
 
 def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = None,
                      terms: Sequence[str] = ("viscous", "offset"), train_fraction: Optional[float] = None,
-                     map_period_m: Optional[float] = None, map_harmonics: int = DEFAULT_HARMONICS,
-                     max_nfev: int = 30, rows=None, starts: Sequence[object] = (), uncertainty: bool = True,
+                     map_period_m: Optional[float] = None, map_harmonics: Optional[int] = None,
+                     map_points: Optional[int] = None, map_smoothness=None, max_nfev: int = 30, rows=None, starts: Sequence[object] = (), uncertainty: bool = True,
                      bounds: Optional[Dict[str, Tuple[float, float]]] = None, guesses: Optional[int] = None,
                      hold: Optional[Dict[str, object]] = None, **protocol_options) -> InverseFit:
     """Identify ``model`` (a model registry's name; ``blocks`` elements for GMS and Maxwell-slip) and
@@ -241,7 +283,13 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
     takes the logarithm of (``c_n_per_s``, ``stribeck.stribeck_velocity_m_per_s``,
     ``stiffness_n_per_m[0]``, ...: :func:`.spaces.physical_name`). ``guesses``: how many of the model
     class's starting points the search uses (default: all; the starting set of a stability check).
-    ``hold``: ``{parameter: value}`` over the names ``bounds`` takes, each held at a number or at the
+    ``map_harmonics``: the position map's order (default 3; with ``map_points``, the order the record
+    resolves, at most K/2); an order beyond what the record resolves is an error naming the limit
+    (:func:`.maps.resolvable_order`). ``map_points``: the identified map as a periodic table of K points
+    (the series at its points, :mod:`.maps`). ``map_smoothness``: the map's roughness penalty, a
+    dimensionless weight ≥ 0, or ``"folds"`` (chosen by cross-validation inside the training rows); by
+    default none for a series of at most 8 harmonics (the fit as before the penalty existed), ``"folds"``
+    for a longer one or a table. ``hold``: ``{parameter: value}`` over the names ``bounds`` takes, each held at a number or at the
     ``"floor"`` or ``"ceiling"`` of its box instead of searched (not counted in ``parameters``; the fit
     record lists them, ``protocol.held``): how a flagged model is reduced
     (:func:`.validate.reduction`). ``protocol_options``:
@@ -274,13 +322,13 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
         raise InputError("invalid train_fraction and rows: give one of them")
     if train_fraction is not None and not (0.0 < train_fraction < 1.0):
         raise InputError(f"invalid train_fraction = {train_fraction!r}: it must be in (0, 1)")
-    if not (isinstance(map_harmonics, int) and 1 <= map_harmonics <= 8):
-        raise InputError(f"invalid map_harmonics = {map_harmonics!r}: a whole number from 1 to 8")
     protos = [protocol(r, **protocol_options) for r in records]
     p = max(protos, key=lambda q: len(q.t))  # the longest record sets the scales of the search
     period_m = (float(max(np.ptp(q.x) for q in protos)) if map_period_m is None else float(map_period_m))
     if not (math.isfinite(period_m) and period_m > 0):
-        raise InputError(f"invalid map_period_m = {map_period_m!r}: it must be > 0")
+        raise InputError(f"invalid map_period_m = {map_period_m!r}: it must be > 0 and finite")
+    map_harmonics, map_smoothness, map_info = map_order(protos, terms, period_m, map_harmonics, map_points,
+                                                         map_smoothness, protocol_options.get("cutoff_hz", 100.0))
     if len(protos) == 1:
         prob = _Problem(p, terms, period_m, map_harmonics, train_fraction, rows)
     else:
@@ -324,21 +372,34 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
                 for j in range(len(Q))]
 
     def residuals(Q):
-        return [np.full(n_train, 1e6) if Fd is None else prob.solve(Fd)[1] for Fd in frictions(Q)]
+        return [np.full(prob.n_residual, 1e6) if Fd is None else prob.residual(Fd) for Fd in frictions(Q)]
 
     def jac(q):
-        return fd_jacobian(residuals, q, n_train)[0]
+        return fd_jacobian(residuals, q, prob.n_residual)[0]
 
-    n_train = int(prob.train.sum())
-    best = None
+    def searched(guesses):
+        best = None
+        for g in guesses:
+            sol = least_squares_fit(residuals, g, red.lo, red.hi, n=prob.n_residual, max_nfev=max_nfev)
+            cost = float(sol.fun @ sol.fun)
+            if best is None or cost < best[1]:
+                best = (sol.x, cost)
+        return best[0]
+
     if red.dim == 0:
         raise InputError(f"invalid model = {model!r}: nothing to search")
-    for g in red.guesses:
-        sol = least_squares_fit(residuals, g, red.lo, red.hi, n=n_train, max_nfev=max_nfev)
-        cost = float(sol.fun @ sol.fun)
-        if best is None or cost < best[1]:
-            best = (sol.x, cost)
-    q = best[0]
+    if map_smoothness == "folds":
+        prob.set_smoothness(FIRST_SMOOTHNESS)
+        q = searched(red.guesses)
+        sizes = [len(q_.decimated_times()) for q_ in protos]
+        masks = _inner_folds(sizes, prob.train, protos, DEFAULT_MAP_FOLDS, protocol_options.get("cutoff_hz", 100.0))
+        choice = choose_smoothness(prob.W, prob.y, frictions([q], search=False)[0], prob.names, masks)
+        map_info["smoothness_folds"] = choice
+        prob.set_smoothness(choice["smoothness"])
+        q = searched([q])
+    else:
+        prob.set_smoothness(float(map_smoothness or 0.0))
+        q = searched(red.guesses)
     friction = red.model(q)
     Fd = frictions([q], search=False)[0]
     beta, r = prob.solve(Fd)
@@ -352,8 +413,14 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
               else None) for j in range(red.dim)]
     at_bound = tuple((free_names[j], side) for j, side in enumerate(sides) if side)
     active = [j for j, side in enumerate(sides) if not side]
-    dof = max(len(r) - len(beta) - len(active), 1)
-    cov = float(r @ r) / dof * np.linalg.pinv(W.T @ W)
+    G = W.T @ W
+    if prob.ridge is None:
+        lin_dof, cov_unit = float(len(beta)), np.linalg.pinv(G)
+    else:  # the penalised estimator: its effective parameters and its sandwich covariance
+        inv = np.linalg.pinv(G + np.diag(prob.ridge))
+        lin_dof, cov_unit = float(np.trace(inv @ G)), inv @ G @ inv
+    dof = max(len(r) - lin_dof - len(active), 1)
+    cov = float(r @ r) / dof * cov_unit
     std = dict(zip(prob.names, map(float, np.sqrt(np.maximum(np.diag(cov), 0.0)))))
     model_values, model_std, mass_joint, partner = _model_values(friction), {}, None, None
     if uncertainty:
@@ -369,7 +436,7 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
         rf, offset = [], 0
         for pq, (t, x) in zip(protos, drives):
             full = run_models(red.model, [q], t, x)[0]
-            u_hat = after_lead(full) + np.column_stack(linear_columns(pq, terms, period_m, map_harmonics)[1]) @ beta
+            u_hat = after_lead(full) + linear_matrix(pq, terms, period_m, map_harmonics) @ beta
             nd = len(pq.decimated_times())
             k = np.clip(np.rint((np.arange(len(pq.t)) - first_kept(len(pq.t), pq.decimation)) / pq.decimation)
                         .astype(int), 0, nd - 1)
@@ -382,8 +449,8 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
                           "their fit) plus the full-rate residual's variance"}
     rel = relerr(prob.y[prob.train], yhat[prob.train])
     held = relerr(prob.y[prob.test], yhat[prob.test]) if prob.test.any() else None
-    plant = Plant(mass_kg=lin["mass_kg"], friction=_with_terms(friction, lin, terms, period_m, map_harmonics),
-                  axis=records[0].axis)
+    plant = Plant(mass_kg=lin["mass_kg"],
+                  friction=_with_terms(friction, lin, terms, period_m, map_harmonics, map_points), axis=records[0].axis)
     options = {"cutoff_hz": protocol_options.get("cutoff_hz", 100.0), "drop": protocol_options.get("drop", 49),
                "decimation": p.decimation, "train_fraction": train_fraction}
     if len(records) > 1:
@@ -394,8 +461,10 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
         options["held"] = dict(red.held)
     if records[0].axis != "linear":
         options["axis"] = records[0].axis
+    if map_info:
+        options["map"] = map_info
     return InverseFit(plant=plant, model_name=model, terms=terms, linear=lin, std=std, relerr_percent=rel,
-                      relerr_heldout_percent=held, parameters=len(active) + len(beta), evaluations=runs,
+                      relerr_heldout_percent=held, parameters=len(active) + int(round(lin_dof)), evaluations=runs,
                       seconds=time.perf_counter() - start, protocol_options=options, decimated_force=prob.y,
                       decimated_prediction=yhat, train_rows=prob.train, model_values=model_values,
                       model_std=model_std, at_bound=at_bound, mass_std_joint=mass_joint, mass_partner=partner,
@@ -476,7 +545,7 @@ def _model_std(red, q, J, s2, active):
     return base, {k: float(math.sqrt(max(v, 0.0))) for k, v in zip(base, var)}
 
 
-def _with_terms(friction, lin, terms, period_m, harmonics):
+def _with_terms(friction, lin, terms, period_m, harmonics, points=None):
     """The identified model with its linear parameters put back: σ₂ into the model, the rest as Terms."""
     friction = dataclasses.replace(friction, viscous_n_s_per_m=lin.get("viscous_n_s_per_m", 0.0))
     kw = {}
@@ -486,8 +555,12 @@ def _with_terms(friction, lin, terms, period_m, harmonics):
         kw["offset_n"] = lin["offset_n"]
     if "position-map" in terms:
         kw["map_period_m"] = period_m
-        kw["map_cos_n"] = tuple(lin[f"map_cos_n[{k}]"] for k in range(harmonics))
-        kw["map_sin_n"] = tuple(lin[f"map_sin_n[{k}]"] for k in range(harmonics))
+        cos = tuple(lin[f"map_cos_n[{k}]"] for k in range(harmonics))
+        sin = tuple(lin[f"map_sin_n[{k}]"] for k in range(harmonics))
+        if points is None:
+            kw["map_cos_n"], kw["map_sin_n"] = cos, sin
+        else:
+            kw["map_table_n"] = tuple(float(v) for v in series_table(cos, sin, points))
     return WithTerms(friction, Terms(**kw)) if kw else friction
 
 

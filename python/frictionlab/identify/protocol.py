@@ -39,7 +39,7 @@ def matlab_filtfilt(b, a, y) -> np.ndarray:
         raise InputError(f"invalid data: {len(y)} samples; the filter needs more than {pad}")
     from scipy import signal  # here, not at the top: scipy.signal is 0.6 s of every `import frictionlab`
 
-    return signal.filtfilt(b, a, y, padtype="odd", padlen=pad)
+    return signal.filtfilt(b, a, y, padtype="odd", padlen=pad, axis=0)
 
 
 def diffcent(y, period_s: float) -> np.ndarray:
@@ -50,7 +50,7 @@ def diffcent(y, period_s: float) -> np.ndarray:
 
 def matlab_decimate(y, factor: int) -> np.ndarray:
     """MATLAB's ``decimate(y, r)``: an order-8 Chebyshev type I low-pass at 0.8/r (0.05 dB ripple) by
-    :func:`matlab_filtfilt`, then every r-th sample, the last one kept."""
+    :func:`matlab_filtfilt`, then every r-th sample, the last one kept (a 2-D ``y``: each column)."""
     from scipy import signal  # (as in matlab_filtfilt)
 
     b, a = signal.cheby1(8, 0.05, 0.8 / factor)
@@ -78,7 +78,8 @@ class Protocol:
     decimation: int
 
     def decimated(self, column) -> np.ndarray:
-        """A full-rate column of this protocol, decimated as the benchmark decimates."""
+        """A full-rate column of this protocol (or the columns of a 2-D array, each alike), decimated as
+        the benchmark decimates."""
         return matlab_decimate(column, self.decimation)
 
     def decimated_times(self) -> np.ndarray:

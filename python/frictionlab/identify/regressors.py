@@ -13,7 +13,7 @@ from .._errors import InputError
 from .protocol import Protocol
 
 __all__ = ["TERM_NAMES", "DEFAULT_HARMONICS", "check_terms", "drive_position", "drive", "after_lead",
-           "motion_velocity", "linear_columns", "columns_by_name"]
+           "motion_velocity", "linear_columns", "linear_matrix", "columns_by_name"]
 
 #: The terms ``identify_inverse`` can fit, by their command-line names.
 TERM_NAMES = ("viscous", "asymmetry", "offset", "position-map")
@@ -96,6 +96,11 @@ def linear_columns(p: Protocol, terms, period_m: float, harmonics: int):
             names.append(f"map_sin_n[{k - 1}]")
             cols.append(np.sin(k * w))
     return names, cols
+
+
+def linear_matrix(p: Protocol, terms, period_m: float, harmonics: int) -> np.ndarray:
+    """:func:`linear_columns`' columns side by side (full rate)."""
+    return np.column_stack(linear_columns(p, terms, period_m, harmonics)[1])
 
 
 def columns_by_name(p: Protocol, names, period_m: float) -> np.ndarray:

@@ -151,7 +151,7 @@ pub use parameters::{
     FromParameters, Parameter, ParameterShape, ParameterSource, Parameters, TERMS_PARAMETERS, VISCOUS,
 };
 pub use stiction::Static;
-pub use terms::{Terms, WithTerms, MAX_HARMONICS};
+pub use terms::{MapKind, Terms, WithTerms};
 
 use core::fmt;
 

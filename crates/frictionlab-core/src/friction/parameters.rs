@@ -35,6 +35,13 @@ pub const TERMS_PARAMETERS: &[Parameter] = &[
         .per_element()
         .optional(),
     Parameter::scalar(
+        "map_table_n",
+        "N",
+        "P(j L / K), j = 0..K-1: the map as a periodic table of K >= 3 points (Catmull-Rom), instead of harmonics",
+    )
+    .per_element()
+    .optional(),
+    Parameter::scalar(
         "drift_amplitude",
         "1",
         "A: the level lambda(t) = 1 + A (1 - exp(-t/tau)) + r t",

@@ -7,8 +7,11 @@
 //!   backward. (An asymmetric *Coulomb* level is, while moving, a constant: `F_C⁺ sgn⁺ − F_C⁻ sgn⁻ =
 //!   F̄_C sgn v + (F_C⁺ − F_C⁻)/2`, the same as an offset, so it is not a separate term: the offset is
 //!   the parameterisation, and identification never fits both.)
-//! * `P(x) = Σ_k a_k cos(2πk x/L) + b_k sin(2πk x/L)`, a **position map** over the stroke (ripple,
-//!   cogging, a screw's pitch error) of up to [`MAX_HARMONICS`] harmonics of period `L`;
+//! * `P(x)`, a **position map** of period `L` (ripple, cogging, a screw's pitch error): either a
+//!   harmonic series of any order, `Σ_k a_k cos(2πk x/L) + b_k sin(2πk x/L)`, or a periodic table of
+//!   K ≥ 3 values at `x_j = j L/K`, interpolated by the periodic Catmull-Rom cubic (see [`MapKind`]);
+//!   its values are in storage the caller provides (`M`: a `&'static [f64]` on a drive, a shared
+//!   vector on a host), so the terms never allocate;
 //! * `λ(t) = 1 + A (1 − e^{−t/τ}) + r t`, a **level that drifts** (warm-up: A < 0; wear: r), which
 //!   scales every friction level of the model at once. For a bristle model that is σ₀, σ₁ and g(v)
 //!   scaled together (the deflection's dynamics unchanged); for GMS the k_i, C and s(v).
@@ -28,24 +31,40 @@ use super::{FrictionModel, Label, Transition};
 use crate::error::{check, ParamError};
 use crate::math;
 
-/// The most position-map harmonics a [`Terms`] holds (fixed storage: no allocation).
-pub const MAX_HARMONICS: usize = 8;
+/// How a position map's values are read ([`Terms::map_values`]).
+///
+/// * `Harmonics`: `2n` values, `a_1 … a_n` then `b_1 … b_n`; evaluated by the angle-addition
+///   recurrence (one sine and one cosine an evaluation, whatever the order; the recurrence's rounding
+///   grows as k ε, 1e-13 relative at order 1000).
+/// * `Table`: K ≥ 3 values `P_j = P(j L/K)`, j = 0 … K − 1, interpolated by the periodic
+///   Catmull-Rom cubic: on `[x_j, x_{j+1}]`, with `s` the fraction of the interval,
+///   `P = w₀ P_{j−1} + w₁ P_j + w₂ P_{j+1} + w₃ P_{j+2}`, `w₀ = (−s + 2s² − s³)/2`,
+///   `w₁ = (2 − 5s² + 3s³)/2`, `w₂ = (s + 4s² − 3s³)/2`, `w₃ = (s³ − s²)/2` (indices modulo K). It
+///   passes through every value, is linear in them (identification's least squares) and local (four
+///   values a point), and has a continuous slope: the force on the plant is C¹ in the position, so
+///   the RK4 step, whose error constant needs the force's derivatives, loses at most one order at a
+///   knot it crosses (a kink would cost two), and no event is needed. Linear interpolation (what a
+///   drive does with its table) would put a kink at every knot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MapKind {
+    Harmonics,
+    Table,
+}
 
-/// The terms' parameters (see the module docs); [`Terms::none`] adds nothing.
+/// The terms' parameters (see the module docs); [`Terms::none`] adds nothing. `M` holds the position
+/// map's values ([`MapKind`]): any storage that reads as a slice.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Terms {
+pub struct Terms<M = &'static [f64]> {
     /// F₀ \[N\].
     pub offset_n: f64,
     /// δ_σ \[N s/m\].
     pub viscous_asymmetry_n_s_per_m: f64,
-    /// L \[m\] (> 0 where the map has harmonics).
+    /// L \[m\] (> 0 where the map has values).
     pub map_period_m: f64,
-    /// How many harmonics the map has (0: none).
-    pub map_harmonics: usize,
-    /// a_k \[N\].
-    pub map_cos_n: [f64; MAX_HARMONICS],
-    /// b_k \[N\].
-    pub map_sin_n: [f64; MAX_HARMONICS],
+    /// How [`Self::map_values`] are read.
+    pub map_kind: MapKind,
+    /// The map's values \[N\] (none: no map).
+    pub map_values: M,
     /// A (dimensionless; > −1).
     pub drift_amplitude: f64,
     /// τ \[s\] (> 0 where A ≠ 0).
@@ -54,40 +73,78 @@ pub struct Terms {
     pub drift_rate_per_s: f64,
 }
 
-impl Terms {
+impl Terms<&'static [f64]> {
     /// No term: the model alone.
     pub const fn none() -> Self {
         Self {
             offset_n: 0.0,
             viscous_asymmetry_n_s_per_m: 0.0,
             map_period_m: 0.0,
-            map_harmonics: 0,
-            map_cos_n: [0.0; MAX_HARMONICS],
-            map_sin_n: [0.0; MAX_HARMONICS],
+            map_kind: MapKind::Harmonics,
+            map_values: &[],
             drift_amplitude: 0.0,
             drift_time_constant_s: 0.0,
             drift_rate_per_s: 0.0,
         }
     }
+}
 
-    /// Every value finite, the map's period > 0 if it has harmonics, τ > 0 if A ≠ 0, A > −1.
+impl<M: AsRef<[f64]>> Terms<M> {
+    /// These terms' scalars with `map_values` as the map's storage (no map: an empty one).
+    pub fn with_map_values<N: AsRef<[f64]>>(&self, map_kind: MapKind, map_values: N) -> Terms<N> {
+        Terms {
+            offset_n: self.offset_n,
+            viscous_asymmetry_n_s_per_m: self.viscous_asymmetry_n_s_per_m,
+            map_period_m: self.map_period_m,
+            map_kind,
+            map_values,
+            drift_amplitude: self.drift_amplitude,
+            drift_time_constant_s: self.drift_time_constant_s,
+            drift_rate_per_s: self.drift_rate_per_s,
+        }
+    }
+
+    /// The harmonics of a series map (0 for a table or no map).
+    pub fn map_harmonics(&self) -> usize {
+        match self.map_kind {
+            MapKind::Harmonics => self.map_values.as_ref().len() / 2,
+            MapKind::Table => 0,
+        }
+    }
+
+    /// Every value finite, the map's period > 0 and finite if it has values, a series an even count
+    /// of values, a table at least 3, τ > 0 if A ≠ 0, A > −1.
     pub fn validate(&self) -> Result<(), ParamError> {
         check::finite("offset_n", self.offset_n)?;
         check::finite("viscous_asymmetry_n_s_per_m", self.viscous_asymmetry_n_s_per_m)?;
         check::finite("drift_rate_per_s", self.drift_rate_per_s)?;
         check::finite("drift_amplitude", self.drift_amplitude)?;
-        if self.map_harmonics > MAX_HARMONICS {
-            return Err(ParamError::new(
-                "map_harmonics",
-                self.map_harmonics as f64,
-                "at most 8 harmonics are supported",
-            ));
+        let values = self.map_values.as_ref();
+        let field = match self.map_kind {
+            MapKind::Harmonics => "map_values",
+            MapKind::Table => "map_table_n",
+        };
+        for (k, &v) in values.iter().enumerate() {
+            check::finite(field, v).map_err(|e| ParamError::at(e.field, k, e.value, e.rule))?;
         }
-        for k in 0..self.map_harmonics {
-            check::finite("map_cos_n", self.map_cos_n[k]).map_err(|e| ParamError::at(e.field, k, e.value, e.rule))?;
-            check::finite("map_sin_n", self.map_sin_n[k]).map_err(|e| ParamError::at(e.field, k, e.value, e.rule))?;
+        match self.map_kind {
+            MapKind::Harmonics if values.len() % 2 != 0 => {
+                return Err(ParamError::new(
+                    "map_values",
+                    values.len() as f64,
+                    "a harmonic series holds a_1..a_n then b_1..b_n: an even count of values",
+                ))
+            }
+            MapKind::Table if !values.is_empty() && values.len() < 3 => {
+                return Err(ParamError::new(
+                    "map_table_n",
+                    values.len() as f64,
+                    "a periodic table needs at least 3 points",
+                ))
+            }
+            _ => {}
         }
-        if self.map_harmonics > 0 {
+        if !values.is_empty() {
             check::positive("map_period_m", self.map_period_m)?;
         }
         if self.drift_amplitude != 0.0 {
@@ -116,15 +173,14 @@ impl Terms {
     /// P(x), the position map \[N\].
     #[inline]
     pub fn map(&self, x_m: f64) -> f64 {
-        let mut p = 0.0;
-        if self.map_harmonics > 0 {
-            let w = 2.0 * core::f64::consts::PI * x_m / self.map_period_m;
-            for k in 0..self.map_harmonics {
-                let a = w * (k + 1) as f64;
-                p += self.map_cos_n[k] * math::cos(a) + self.map_sin_n[k] * math::sin(a);
-            }
+        let values = self.map_values.as_ref();
+        if values.is_empty() {
+            return 0.0;
         }
-        p
+        match self.map_kind {
+            MapKind::Harmonics => harmonic_series(values, 2.0 * core::f64::consts::PI * x_m / self.map_period_m),
+            MapKind::Table => periodic_catmull_rom(values, x_m / self.map_period_m),
+        }
     }
 
     /// The force the terms add besides the scaled model: `F₀ + δ_σ|v| + P(x)`.
@@ -135,28 +191,66 @@ impl Terms {
 
     /// Whether the terms add nothing.
     pub fn is_none(&self) -> bool {
-        *self == Self::none()
+        self.offset_n == 0.0
+            && self.viscous_asymmetry_n_s_per_m == 0.0
+            && self.map_values.as_ref().is_empty()
+            && self.drift_amplitude == 0.0
+            && self.drift_rate_per_s == 0.0
     }
+}
+
+/// `Σ_k a_k cos(k w) + b_k sin(k w)` over `values = a_1..a_n, b_1..b_n`, by angle addition.
+#[inline]
+fn harmonic_series(values: &[f64], w: f64) -> f64 {
+    let n = values.len() / 2;
+    let (c1, s1) = (math::cos(w), math::sin(w));
+    let (mut c, mut s) = (c1, s1);
+    let mut p = 0.0;
+    for k in 0..n {
+        p += values[k] * c + values[n + k] * s;
+        let c_next = c * c1 - s * s1;
+        s = s * c1 + c * s1;
+        c = c_next;
+    }
+    p
+}
+
+/// The periodic Catmull-Rom cubic through `values` at `u` periods ([`MapKind::Table`]).
+#[inline]
+fn periodic_catmull_rom(values: &[f64], u: f64) -> f64 {
+    let k = values.len();
+    let pos = (u - math::floor(u)) * k as f64;
+    let j0 = math::floor(pos);
+    let s = pos - j0;
+    // (u − ⌊u⌋)·K can round to K itself for u just below a whole number
+    let j = (j0 as usize) % k;
+    let at = |i: usize| values[(j + k + i - 1) % k];
+    let (s2, s3) = (s * s, s * s * s);
+    let w0 = 0.5 * (-s + 2.0 * s2 - s3);
+    let w1 = 0.5 * (2.0 - 5.0 * s2 + 3.0 * s3);
+    let w2 = 0.5 * (s + 4.0 * s2 - 3.0 * s3);
+    let w3 = 0.5 * (s3 - s2);
+    w0 * at(0) + w1 * at(1) + w2 * at(2) + w3 * at(3)
 }
 
 /// A friction model with [`Terms`] around it; two states after the model's: the position and the
 /// time the terms see.
 #[derive(Debug, Clone, PartialEq)]
-pub struct WithTerms<F> {
+pub struct WithTerms<F, M = &'static [f64]> {
     model: F,
-    terms: Terms,
+    terms: Terms<M>,
 }
 
-impl<F: FrictionModel> WithTerms<F> {
+impl<F: FrictionModel, M: AsRef<[f64]>> WithTerms<F, M> {
     /// `model` with `terms` (validated).
-    pub fn new(model: F, terms: Terms) -> Result<Self, ParamError> {
+    pub fn new(model: F, terms: Terms<M>) -> Result<Self, ParamError> {
         terms.validate()?;
         Ok(Self { model, terms })
     }
     pub fn model(&self) -> &F {
         &self.model
     }
-    pub fn terms(&self) -> &Terms {
+    pub fn terms(&self) -> &Terms<M> {
         &self.terms
     }
     /// The model's own states' count (the position and the time follow).
@@ -182,7 +276,7 @@ impl<F: FrictionModel> WithTerms<F> {
     }
 }
 
-impl<F: FrictionModel> FrictionModel for WithTerms<F> {
+impl<F: FrictionModel, M: AsRef<[f64]>> FrictionModel for WithTerms<F, M> {
     type Mode = F::Mode;
     crate::leading_states_items!();
 
@@ -330,9 +424,8 @@ mod tests {
         t.offset_n = -3.0;
         t.viscous_asymmetry_n_s_per_m = 2.0;
         t.map_period_m = 0.01;
-        t.map_harmonics = 2;
-        t.map_cos_n[0] = 0.5;
-        t.map_sin_n[1] = 0.25;
+        // a_1, a_2, b_1, b_2
+        t.map_values = &[0.5, 0.0, 0.0, 0.25];
         t.drift_amplitude = -0.2;
         t.drift_time_constant_s = 10.0;
         t.drift_rate_per_s = 1e-3;
@@ -382,5 +475,61 @@ mod tests {
         let mut t = terms();
         t.offset_n = f64::NAN;
         assert_eq!(WithTerms::new(d, t).unwrap_err().field, "offset_n");
+        let mut t = terms();
+        t.map_values = &[0.5, 0.25, 0.1];
+        assert_eq!(WithTerms::new(d, t).unwrap_err().field, "map_values");
+        let mut t = terms();
+        t.map_kind = MapKind::Table;
+        t.map_values = &[0.5, 0.25];
+        assert_eq!(WithTerms::new(d, t).unwrap_err().field, "map_table_n");
+        t.map_values = &[0.5, f64::INFINITY, 0.0];
+        let e = WithTerms::new(d, t).unwrap_err();
+        assert_eq!((e.field, e.index), ("map_table_n", Some(1)));
+        let mut t = terms();
+        t.map_period_m = f64::NAN;
+        assert_eq!(WithTerms::new(d, t).unwrap_err().field, "map_period_m");
+    }
+
+    #[test]
+    fn a_long_series_by_recurrence_is_the_direct_sum() {
+        let n = 400;
+        let mut values = [0.0; 800];
+        for k in 0..n {
+            values[k] = 1.0 / (k + 1) as f64;
+            values[n + k] = -0.5 / (k + 2) as f64;
+        }
+        let leaked: &'static [f64] = std::boxed::Box::leak(std::boxed::Box::new(values));
+        let mut t = Terms::none();
+        t.map_period_m = 0.7;
+        t.map_values = leaked;
+        for &x in &[-3.3, 0.0, 0.123, 0.69999, 12.5] {
+            let w = 2.0 * core::f64::consts::PI * x / 0.7;
+            let want: f64 = (0..n)
+                .map(|k| leaked[k] * (w * (k + 1) as f64).cos() + leaked[n + k] * (w * (k + 1) as f64).sin())
+                .sum();
+            assert!((t.map(x) - want).abs() < 1e-11, "{x}: {} against {want}", t.map(x));
+        }
+    }
+
+    #[test]
+    fn a_table_passes_through_its_points_periodically_with_a_continuous_slope() {
+        static V: [f64; 5] = [1.0, -2.0, 0.5, 3.0, 0.0];
+        let mut t = Terms::none();
+        t.map_period_m = 2.0;
+        t.map_kind = MapKind::Table;
+        t.map_values = &V;
+        for (j, &v) in V.iter().enumerate() {
+            let x = 2.0 * j as f64 / 5.0;
+            assert!((t.map(x) - v).abs() < 1e-12);
+            assert!((t.map(x + 6.0) - v).abs() < 1e-12, "periodic");
+            assert!((t.map(x - 2.0) - v).abs() < 1e-12, "periodic below 0");
+            // the slope on each side of a knot: the central difference of its neighbours
+            let h = 1e-6;
+            let (left, right) = ((t.map(x) - t.map(x - h)) / h, (t.map(x + h) - t.map(x)) / h);
+            let want = (V[(j + 1) % 5] - V[(j + 4) % 5]) / 2.0 / 0.4;
+            assert!((left - want).abs() < 1e-4 && (right - want).abs() < 1e-4, "{j}: {left} {right} {want}");
+        }
+        // just below a whole period: the last interval, not an index past the end
+        assert!((t.map(2.0 - 1e-17) - 1.0).abs() < 1e-9);
     }
 }

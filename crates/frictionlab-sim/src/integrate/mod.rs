@@ -459,9 +459,10 @@ pub(crate) fn rk4_after_k1(
 
 /// Any model with terms (GMS too) runs on the generic hybrid integrator: the GMS integrator's
 /// reductions are for the plain model's structure.
-impl<F> Simulate for frictionlab_core::friction::WithTerms<F>
+impl<F, M> Simulate for frictionlab_core::friction::WithTerms<F, M>
 where
     F: FrictionModel + Clone + core::fmt::Debug + Send + Sync,
+    M: AsRef<[f64]> + Clone + core::fmt::Debug + Send + Sync,
 {
     type Stepper = HybridRk4;
 }
