@@ -133,14 +133,26 @@ def test_the_c_model_based_compensator_over_every_model_is_the_simulated_one(lib
     assert np.abs(r.u_command).max() > 0.1
 
 
-@pytest.mark.parametrize("kind", ["gms", "lugre", "static"])
-def test_a_c_header_export_initialises_the_c_compensator_that_the_simulation_runs(library, tmp_path, kind):
+_HEADER_TERMS = {
+    "none": None,
+    "series": fl.Terms(offset_n=0.05, viscous_asymmetry_n_s_per_m=0.3, map_period_m=2e-3,
+                       map_cos_n=(0.1, 0.0, 0.02), map_sin_n=(0.0, -0.05, 0.01)),
+    "table": fl.Terms(map_period_m=1e-3, map_table_n=tuple(0.1 * np.sin(np.arange(64) * 0.7) ** 3),
+                      drift_amplitude=-0.1, drift_time_constant_s=0.2),
+}
+
+
+@pytest.mark.parametrize("kind, terms", [("gms", "none"), ("lugre", "none"), ("static", "none"), ("gms", "table"),
+                                         ("static", "series"), ("lugre", "table")])
+def test_a_c_header_export_initialises_the_c_compensator_that_the_simulation_runs(library, tmp_path, kind, terms):
     """`frictionlab export --format c-header`'s header, compiled into a C program, initialises the
     model-based compensator that replays fl.track's measurement stream with the very forces the
-    simulation's compensator commanded: the header is read back by the compiler and the C ABI."""
+    simulation's compensator commanded: the header is read back by the compiler and the C ABI; a model
+    with terms through fl_model_based_init_model_terms, its map (a series or a table) read from the
+    header's static array."""
     from frictionlab.cli import main
 
-    model = _C_MODELS[kind]
+    model = _C_MODELS[kind] if _HEADER_TERMS[terms] is None else fl.WithTerms(_C_MODELS[kind], _HEADER_TERMS[terms])
     plant = fl.Plant(1.0, model)
     params = tmp_path / "p.json"
     params.write_text(json.dumps(fl.io.plant_to_dict(plant)))

@@ -5,8 +5,8 @@
  * then rows t,x_measured,v_measured,x_ref,v_ref,a_ref; argv[1]: the sample period; argv[2] `split`:
  * each line also holds the command's split by role (`fl_last_split`).
  * Built with -DMODEL_HEADER='"stage.h"' (a header `frictionlab export --format c-header --name FL_STAGE`
- * wrote), the compensator is the header's `FL_STAGE_MODEL_BASED` instead and stdin starts at the
- * header line. */
+ * wrote), the compensator is the header's `FL_STAGE_MODEL_BASED` instead (with the header's terms,
+ * `fl_model_based_init_model_terms`, when it has them) and stdin starts at the header line. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -36,7 +36,13 @@ int main(int argc, char **argv) {
     fprintf(stderr, "\n%s\n", fl_model_kind_name(p.model.kind));
 #endif
     void *mem = aligned_alloc(16, (fl_model_based_size() + 15) / 16 * 16);
+#ifdef FL_STAGE_HAS_TERMS
+    /* the header's terms, its map read from the header's static array */
+    int s = fl_model_based_init_model_terms(mem, fl_model_based_size(), &p, &FL_STAGE_TERMS, FL_STAGE_MAP_VALUES,
+                                            FL_STAGE_MAP_LEN, ts);
+#else
     int s = fl_model_based_init_model(mem, fl_model_based_size(), &p, ts);
+#endif
     if (s != FL_STATUS_OK) { fprintf(stderr, "init: %s\n", fl_status_message(s)); return 1; }
     char line[1024];
 #ifdef MODEL_HEADER

@@ -191,6 +191,27 @@ typedef struct {
 } FlModelBasedModelParams;
 
 /*
+ The terms around a model (`fl_model_based_init_model_terms`): every one 0 adds nothing. The
+ position map's values are not here but in the caller's storage, handed over beside this.
+ */
+typedef struct {
+  double offset_n;
+  double viscous_asymmetry_n_s_per_m;
+  /*
+   The map's period (> 0 where it has values).
+   */
+  double map_period_m;
+  /*
+   How the map's values are read: 0 a harmonic series, `a_1 … a_n` then `b_1 … b_n` (an even
+   count); 1 a periodic table of K ≥ 3 values at `x_j = j L/K` (the periodic Catmull-Rom cubic).
+   */
+  uint32_t map_kind;
+  double drift_amplitude;
+  double drift_time_constant_s;
+  double drift_rate_per_s;
+} FlTerms;
+
+/*
  The model-based compensator: its gains and an exponential-Stribeck GMS model of up to 8 blocks
  (the first interface; [`FlModelBasedModelParams`] takes any model).
  */
@@ -461,6 +482,20 @@ int fl_model_based_init_model(void *mem,
                               size_t len,
                               const FlModelBasedModelParams *params,
                               double sample_s);
+
+/*
+ The compensator over any model of the registry with `terms` around it (null: none), sampled every
+ `sample_s`. The position map's `map_len` values are read from `map_values` on every step, not
+ copied: that storage (a `static const double[]` on a drive) must outlive the instance and stay
+ unchanged while it runs. `map_values` may be null when `map_len` is 0 (no map).
+ */
+int fl_model_based_init_model_terms(void *mem,
+                                    size_t len,
+                                    const FlModelBasedModelParams *params,
+                                    const FlTerms *terms,
+                                    const double *map_values,
+                                    size_t map_len,
+                                    double sample_s);
 
 /*
  The GMS compensator of `params`, sampled every `sample_s` (the same instance as

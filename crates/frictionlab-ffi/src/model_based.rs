@@ -4,7 +4,9 @@
 //! The earlier GMS-only entry point ([`fl_model_based_init`]) builds the same instance.
 use core::ffi::{c_int, c_void};
 
-use frictionlab_core::friction::{FromParameters, Parameter, ParameterShape, ParameterSource, Parameters};
+use frictionlab_core::friction::{
+    FromParameters, MapKind, Parameter, ParameterShape, ParameterSource, Parameters, Terms, WithTerms,
+};
 use frictionlab_core::ParamError;
 
 use crate::instance::*;
@@ -30,6 +32,23 @@ pub struct FlModel {
     /// exponential curve's F_C, F_S, V_S, shape); a choice its index. NaN for an optional
     /// parameter left out.
     pub values: [f64; FL_MODEL_VALUES],
+}
+
+/// The terms around a model (`fl_model_based_init_model_terms`): every one 0 adds nothing. The
+/// position map's values are not here but in the caller's storage, handed over beside this.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlTerms {
+    pub offset_n: f64,
+    pub viscous_asymmetry_n_s_per_m: f64,
+    /// The map's period (> 0 where it has values).
+    pub map_period_m: f64,
+    /// How the map's values are read: 0 a harmonic series, `a_1 … a_n` then `b_1 … b_n` (an even
+    /// count); 1 a periodic table of K ≥ 3 values at `x_j = j L/K` (the periodic Catmull-Rom cubic).
+    pub map_kind: u32,
+    pub drift_amplitude: f64,
+    pub drift_time_constant_s: f64,
+    pub drift_rate_per_s: f64,
 }
 
 /// One parameter of a model, as `fl_model_parameter` describes it.
@@ -170,16 +189,16 @@ macro_rules! any_model_based {
         /// The model-based compensator over any model of the registry.
         #[derive(Debug, Clone)]
         pub enum AnyModelBased {
-            $($v(ModelBased<$t>),)*
+            $($v(ModelBased<$t>), $vt(ModelBased<WithTerms<$t>>),)*
         }
         /// Its state.
         #[derive(Debug, Clone)]
         pub enum AnyModelBasedState {
-            $($v(<ModelBased<$t> as Controller>::State),)*
+            $($v(<ModelBased<$t> as Controller>::State), $vt(<ModelBased<WithTerms<$t>> as Controller>::State),)*
         }
 
-        /// The model of `m` by the registry's constructor.
-        fn build(m: &FlModel, p: ModelBasedParams) -> Result<AnyModelBased, FlStatus> {
+        /// The model of `m` by the registry's constructor, with `terms` around it if given.
+        fn build(m: &FlModel, p: ModelBasedParams, terms: Option<Terms>) -> Result<AnyModelBased, FlStatus> {
             let kind = frictionlab_core::friction::parameters::MODEL_KINDS
                 .get(m.kind as usize)
                 .ok_or(FlStatus::InvalidParameter)?;
@@ -188,7 +207,10 @@ macro_rules! any_model_based {
                     let list = <$t as Parameters>::PARAMETERS;
                     let src = Source { flat: Flat::new(m, list)?, list };
                     let model = <$t as FromParameters<Source>>::from_parameters(&src)?;
-                    Ok(AnyModelBased::$v(ModelBased::new(model, p)?))
+                    Ok(match terms {
+                        None => AnyModelBased::$v(ModelBased::new(model, p)?),
+                        Some(t) => AnyModelBased::$vt(ModelBased::new(WithTerms::new(model, t)?, p)?),
+                    })
                 })*
                 _ => Err(FlStatus::InvalidParameter),
             }
@@ -216,25 +238,28 @@ macro_rules! any_model_based {
             type State = AnyModelBasedState;
             fn initial_state(&self) -> AnyModelBasedState {
                 match self {
-                    $(AnyModelBased::$v(c) => AnyModelBasedState::$v(c.initial_state()),)*
+                    $(AnyModelBased::$v(c) => AnyModelBasedState::$v(c.initial_state()),
+                      AnyModelBased::$vt(c) => AnyModelBasedState::$vt(c.initial_state()),)*
                 }
             }
             fn term_names(&self) -> &'static [&'static str] {
                 match self {
-                    $(AnyModelBased::$v(c) => c.term_names(),)*
+                    $(AnyModelBased::$v(c) => c.term_names(), AnyModelBased::$vt(c) => c.term_names(),)*
                 }
             }
             #[inline]
             fn step(&self, s: &mut AnyModelBasedState, m: &Measurement, r: &Setpoint, dt: f64, terms: &mut [f64]) -> f64 {
                 match (self, s) {
-                    $((AnyModelBased::$v(c), AnyModelBasedState::$v(s)) => c.step(s, m, r, dt, terms),)*
+                    $((AnyModelBased::$v(c), AnyModelBasedState::$v(s)) => c.step(s, m, r, dt, terms),
+                      (AnyModelBased::$vt(c), AnyModelBasedState::$vt(s)) => c.step(s, m, r, dt, terms),)*
                     #[allow(unreachable_patterns)]
                     _ => f64::NAN,
                 }
             }
             fn state_is_finite(&self, s: &AnyModelBasedState) -> bool {
                 match (self, s) {
-                    $((AnyModelBased::$v(c), AnyModelBasedState::$v(s)) => c.state_is_finite(s),)*
+                    $((AnyModelBased::$v(c), AnyModelBasedState::$v(s)) => c.state_is_finite(s),
+                      (AnyModelBased::$vt(c), AnyModelBasedState::$vt(s)) => c.state_is_finite(s),)*
                     #[allow(unreachable_patterns)]
                     _ => false,
                 }
@@ -277,7 +302,55 @@ pub unsafe extern "C" fn fl_model_based_init_model(
 ) -> c_int {
     init_with::<F64, _>(mem, len, sample_s, || {
         let p = params.as_ref().ok_or(FlStatus::NullPointer)?;
-        build(&p.model, gains(p.mass_kg, p.kappa, p.ki_n_per_m_s, p.follow)?)
+        build(&p.model, gains(p.mass_kg, p.kappa, p.ki_n_per_m_s, p.follow)?, None)
+    })
+}
+
+/// The compensator over any model of the registry with `terms` around it (null: none), sampled every
+/// `sample_s`. The position map's `map_len` values are read from `map_values` on every step, not
+/// copied: that storage (a `static const double[]` on a drive) must outlive the instance and stay
+/// unchanged while it runs. `map_values` may be null when `map_len` is 0 (no map).
+#[no_mangle]
+pub unsafe extern "C" fn fl_model_based_init_model_terms(
+    mem: *mut c_void,
+    len: usize,
+    params: *const FlModelBasedModelParams,
+    terms: *const FlTerms,
+    map_values: *const f64,
+    map_len: usize,
+    sample_s: f64,
+) -> c_int {
+    init_with::<F64, _>(mem, len, sample_s, || {
+        let p = params.as_ref().ok_or(FlStatus::NullPointer)?;
+        let t = match terms.as_ref() {
+            None => None,
+            Some(t) => {
+                let values: &'static [f64] = if map_len == 0 {
+                    &[]
+                } else if map_values.is_null() {
+                    return Err(FlStatus::NullPointer);
+                } else {
+                    // SAFETY: the caller's storage of map_len values, which outlives the instance (above)
+                    core::slice::from_raw_parts(map_values, map_len)
+                };
+                let kind = match t.map_kind {
+                    0 => MapKind::Harmonics,
+                    1 => MapKind::Table,
+                    _ => return Err(FlStatus::InvalidParameter),
+                };
+                Some(Terms {
+                    offset_n: t.offset_n,
+                    viscous_asymmetry_n_s_per_m: t.viscous_asymmetry_n_s_per_m,
+                    map_period_m: t.map_period_m,
+                    map_kind: kind,
+                    map_values: values,
+                    drift_amplitude: t.drift_amplitude,
+                    drift_time_constant_s: t.drift_time_constant_s,
+                    drift_rate_per_s: t.drift_rate_per_s,
+                })
+            }
+        };
+        build(&p.model, gains(p.mass_kg, p.kappa, p.ki_n_per_m_s, p.follow)?, t)
     })
 }
 
@@ -314,7 +387,7 @@ pub unsafe extern "C" fn fl_model_based_init(
             elements: p.blocks,
             values,
         };
-        build(&model, gains(p.mass_kg, p.kappa, p.ki_n_per_m_s, p.drive)?)
+        build(&model, gains(p.mass_kg, p.kappa, p.ki_n_per_m_s, p.drive)?, None)
     })
 }
 

@@ -22,8 +22,10 @@ converts between N·m and A as the layout needs.
 **C header.** The model as the C ABI's ``FlModel`` (its registry index and its values in the core's
 parameter order, ``fl_model_parameter``), the mass, an ``FlModelBasedModelParams`` initializer for
 ``fl_model_based_init_model`` (the compensator's gains given), the steady curve's constants for
-``fl_feedforward_init``, and the terms (offset, asymmetry, map), which the C ABI's compensators do not
-take: a drive adds them in its own code. Every constant names its unit.
+``fl_feedforward_init``, and, where the model has terms, an ``FlTerms`` initializer and the map's values
+as a ``static const double[]`` for ``fl_model_based_init_model_terms`` (which reads the map from that
+array, the caller's storage, on every step: nothing is copied or allocated). Every constant names its
+unit.
 """
 from __future__ import annotations
 
@@ -167,16 +169,26 @@ def c_header(plant, *, name: str = "FL_MODEL", kappa: float = 200.0, ki_n_per_m_
                   f"#define {name}_STATIC_{u['n'].upper()} {_c(curve.static_n)}",
                   f"#define {name}_STRIBECK_VELOCITY_{u['m'].upper()}_PER_S {_c(curve.stribeck_velocity_m_per_s)}",
                   f"#define {name}_SHAPE {_c(curve.shape)}"]
-    lines += [f"#define {name}_VISCOUS_{u['n'].upper()}_S_PER_{u['m'].upper()} {_c(viscous)}", "",
-              "/* the terms: not in the C ABI's compensators; add offset + asymmetry |v| + the map in the drive */"]
+    lines += [f"#define {name}_VISCOUS_{u['n'].upper()}_S_PER_{u['m'].upper()} {_c(viscous)}"]
     t = terms
-    lines += [f"#define {name}_OFFSET_{u['n'].upper()} {_c(t.offset_n if t else 0.0)}",
-              f"#define {name}_VISCOUS_ASYMMETRY_{u['n'].upper()}_S_PER_{u['m'].upper()} "
-              f"{_c(t.viscous_asymmetry_n_s_per_m if t else 0.0)}",
-              f"#define {name}_MAP_HARMONICS {len(t.map_cos_n) if t else 0}u",
-              f"#define {name}_MAP_PERIOD_{u['m'].upper()} {_c(t.map_period_m if t else 0.0)}"]
-    if t and t.map_cos_n:
-        lines += [f"static const double {name}_MAP_COS_{u['n'].upper()}[] = {{ {', '.join(_c(v) for v in t.map_cos_n)} }};",
-                  f"static const double {name}_MAP_SIN_{u['n'].upper()}[] = {{ {', '.join(_c(v) for v in t.map_sin_n)} }};"]
+    if t is not None and not t.is_none():
+        table = bool(t.map_table_n)
+        values = list(t.map_table_n) if table else list(t.map_cos_n) + list(t.map_sin_n)
+        lines += ["", f"/* the terms around the model, for fl_model_based_init_model_terms(mem, len, &{name}_MODEL_BASED,",
+                  f" * &{name}_TERMS, {name}_MAP_VALUES, {name}_MAP_LEN, sample_s); the map's values stay in this",
+                  " * static array, which the instance reads on every step */",
+                  f"#define {name}_HAS_TERMS 1",
+                  f"static const FlTerms {name}_TERMS = {{",
+                  f"    .offset_n = {_c(t.offset_n)}, .viscous_asymmetry_n_s_per_m = {_c(t.viscous_asymmetry_n_s_per_m)},",
+                  f"    .map_period_m = {_c(t.map_period_m)}, .map_kind = {1 if table else 0}u /* "
+                  f"{'a periodic table' if table else 'a harmonic series: a_1..a_n then b_1..b_n'} */,",
+                  f"    .drift_amplitude = {_c(t.drift_amplitude)}, .drift_time_constant_s = {_c(t.drift_time_constant_s)}, "
+                  f".drift_rate_per_s = {_c(t.drift_rate_per_s)},", "};",
+                  f"#define {name}_MAP_LEN {len(values)}u",
+                  f"#define {name}_MAP_PERIOD_{u['m'].upper()} {_c(t.map_period_m)}"]
+        if values:
+            lines.append(f"static const double {name}_MAP_VALUES[] = {{ {', '.join(_c(v) for v in values)} }};")
+        else:
+            lines.append(f"#define {name}_MAP_VALUES NULL")
     lines += ["", f"#endif /* {name}_H */", ""]
     return "\n".join(lines)

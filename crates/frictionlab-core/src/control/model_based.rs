@@ -151,6 +151,13 @@ impl<F: FrictionModel> Controller for ModelBased<F> {
         if !s.started {
             s.x_prev_m = m.x_m;
             s.started = true;
+            // a model with terms sees the position and the time where the loop starts (its map is
+            // read at the motion it follows, not at a copy integrated from 0)
+            let x0 = match p.drive {
+                FrictionDrive::Desired => r.x_m,
+                FrictionDrive::Measured | FrictionDrive::Both => m.x_m,
+            };
+            self.model.place(m.t_s, x0, &mut s.z[..n]);
         }
         let v_meas = (m.x_m - s.x_prev_m) / dt;
         s.x_prev_m = m.x_m;
