@@ -95,3 +95,25 @@ def test_bad_exports_are_named_errors_with_exit_2(tmp_path, capsys):
                          (["--format", "c-header", "--name", "lower"], "upper-case C identifier")):
         assert main(["export", "--params", str(params), "--out", str(tmp_path / "o")] + extra) == 2, extra
         assert match in capsys.readouterr().err, extra
+
+
+def test_a_model_whose_map_is_a_table_exports_as_a_cogging_table_and_an_odrive_map(tmp_path):
+    """A table map (map_table_n, the periodic Catmull-Rom cubic) tabulates like a series: read back, the
+    drive's interpolation differs from the map as stated; the ODrive map indexes the same positions."""
+    u = np.arange(512) / 512
+    table = tuple(0.3 * np.cos(2 * np.pi * 7 * u) + 0.1 * np.sin(2 * np.pi * 36 * u))
+    base = _motor().friction.model
+    plant = fl.Plant(mass_kg=2.3e-3, friction=fl.WithTerms(base, fl.Terms(map_period_m=2 * math.pi, map_table_n=table)),
+                     axis="rotary")
+    L, P = position_map(plant.friction)
+    assert np.allclose(P(2 * np.pi * u), table, atol=1e-12)  # the map passes through its points
+    r = export(plant, "cogging-table", tmp_path / "c.csv", points=1024)
+    period, values, scale, meta = read_cogging_table(tmp_path / "c.csv")
+    x = np.random.default_rng(5).uniform(-20, 20, 20000)
+    err = np.abs(interpolate_cogging_table(period, values, x, scale=scale) - P(x)).max()
+    assert err <= r["max_error"] * 1.02 and err >= 0.8 * r["max_error"] and r["max_error"] < 0.01
+    r = export(plant, "odrive-anticogging", tmp_path / "od.csv", current_units=True)
+    values, meta = read_odrive_map(tmp_path / "od.csv")
+    counts = np.random.default_rng(1).uniform(-1e5, 1e5, 5000)
+    assert np.abs(values[odrive_index(counts, 8192, "fork-54611550")] - P(2 * np.pi * counts / 8192)).max() \
+        <= r["max_error"] * 1.001

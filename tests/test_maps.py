@@ -131,3 +131,55 @@ def test_identify_on_the_command_line_takes_the_map_options_and_names_bad_ones(r
         except SystemExit as e:  # argparse's own refusal of a value
             status = e.code
         assert status == 2 and match in capsys.readouterr().err, extra
+
+
+def test_max_speed_fits_the_slow_rows_alone_and_names_a_bad_value(record):
+    full = identify_inverse(record, model="static", terms="viscous,position-map", map_period_m=PERIOD,
+                            map_harmonics=11, map_smoothness=0.0)
+    slow = identify_inverse(record, model="static", terms="viscous,position-map", map_period_m=PERIOD,
+                            map_harmonics=11, map_smoothness=0.0, max_speed=0.01)
+    v = np.abs(protocol(record).decimated(protocol(record).v))
+    assert slow.protocol_options["rows_fitted"] == int((v < 0.01).sum()) < len(v)
+    assert slow.protocol_options["max_speed"] == 0.01 and "max_speed" not in full.protocol_options
+    # on this record the model is right at every speed: the slow rows give the same map
+    a, b = (np.asarray(f.plant.friction.terms.map_cos_n) for f in (full, slow))
+    assert np.abs(a - b).max() < 0.02
+    for bad in (0.0, -1.0, float("nan"), float("inf")):
+        with pytest.raises(fl.InputError, match="invalid max_speed"):
+            identify_inverse(record, model="static", terms="viscous", max_speed=bad)
+    with pytest.raises(fl.InputError, match="or a max_speed above"):
+        identify_inverse(record, model="static", terms="viscous", max_speed=1e-9)
+
+
+def test_map_max_speed_takes_the_map_from_the_slow_rows_and_the_rest_from_every_row(record):
+    f = identify_inverse(record, model="static", terms="viscous,position-map", map_period_m=PERIOD, map_points=64,
+                         map_max_speed=0.01)
+    first = f.protocol_options["map"]["first_stage"]
+    v = np.abs(protocol(record).decimated(protocol(record).v))
+    assert first["rows_fitted"] == int((v < 0.01).sum()) and first["max_speed"] == 0.01
+    assert "max_speed" not in f.protocol_options  # the second stage fits every row
+    assert set(f.linear) <= set(f.intervals)  # the map's intervals are the first stage's
+    table = np.asarray(f.plant.friction.terms.map_table_n)
+    assert np.corrcoef(table, true_map())[0, 1] > 0.999
+    # the record is the model's at every speed: both stages find the plant (mass 1 kg, 50 N s/m)
+    assert abs(f.mass_kg - 1.0) < 0.1 and abs(f.linear["viscous_n_s_per_m"] - 50.0) < 2.0
+    again = fl.identify.predict_force(f.plant, record)
+    assert abs(again.relerr_percent - f.relerr_percent) < 0.5
+    with pytest.raises(fl.InputError, match="give one of them"):
+        identify_inverse(record, model="static", terms="viscous,position-map", map_period_m=PERIOD,
+                         max_speed=0.01, map_max_speed=0.01)
+    with pytest.raises(fl.InputError, match="invalid map_max_speed = 0.01: the fit has no position map"):
+        identify_inverse(record, model="static", terms="viscous", map_max_speed=0.01)
+
+
+def test_a_record_that_moves_one_way_says_its_map_holds_the_level():
+    t = np.arange(0.0, 6.0, 1e-3)
+    x = 0.004 * t + 0.0005 * np.sin(2 * np.pi * 0.5 * t)  # forward all along: 3.5-4.5 mm/s
+    curve = fl.ExponentialStribeck(coulomb_n=1.0, static_n=1.2, stribeck_velocity_m_per_s=0.002, shape=1.0)
+    friction = fl.WithTerms(fl.StaticFriction(curve, viscous_n_s_per_m=50.0),
+                            fl.Terms(map_period_m=PERIOD, map_table_n=tuple(true_map())))
+    u = fl.simulate_motion(friction, t, x).friction
+    with pytest.warns(UserWarning, match="moves one way only"):
+        f = identify_inverse(Record(t=t, x=x, u=u), model="static", terms="viscous,position-map",
+                             map_period_m=PERIOD, map_harmonics=3)
+    assert f.protocol_options["map"]["one_way"] is True

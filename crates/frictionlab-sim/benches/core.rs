@@ -264,5 +264,27 @@ fn elasto_plastic_breakaway(c: &mut Criterion) {
     pushes.finish();
 }
 
-criterion_group!(benches, pieces, pd_second, elasto_plastic_breakaway);
+/// One evaluation of a position map: a periodic table (any K: four values a point) against a harmonic
+/// series (one sine and one cosine, then the recurrence, n steps).
+fn position_maps(c: &mut Criterion) {
+    use frictionlab_core::friction::{MapKind, Terms};
+    let table: Vec<f64> = (0..8192).map(|j| (j as f64 * 0.37).sin()).collect();
+    let series: Vec<f64> = (0..88).map(|k| 1.0 / (k + 1) as f64).collect();
+    for (name, kind, values) in [
+        ("position_map_table_k8192", MapKind::Table, &table[..]),
+        ("position_map_series_n44", MapKind::Harmonics, &series[..]),
+        ("position_map_series_n3", MapKind::Harmonics, &series[..6]),
+    ] {
+        let t = Terms::none().with_map_values(kind, values);
+        let mut x = 0.0f64;
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                x += 1.3e-4;
+                t.map(black_box(x))
+            })
+        });
+    }
+}
+
+criterion_group!(benches, pieces, pd_second, elasto_plastic_breakaway, position_maps);
 criterion_main!(benches);

@@ -72,7 +72,8 @@ def _identify_inverse(args) -> int:
     data = records[0] if len(records) == 1 else records
     kw = dict(model=args.model, blocks=args.blocks, terms=args.terms or "viscous,offset",
               map_harmonics=args.map_harmonics, map_period_m=args.map_period, map_points=args.map_points,
-              map_smoothness=args.map_smoothness, cutoff_hz=args.cutoff_hz,
+              map_smoothness=args.map_smoothness, max_speed=args.max_speed, map_max_speed=args.map_max_speed,
+              cutoff_hz=args.cutoff_hz,
               drop=args.drop, decimation=args.decimation, bounds=parse_bounds(args.bound, args.axis),
               hold=parse_holds(args.hold, args.axis) or None)
     r = identify_inverse(data, train_fraction=args.train_fraction, **kw)
@@ -193,6 +194,12 @@ def add(sub) -> None:
     r.add_argument("--map-smoothness", type=smoothness, default=None, metavar="W",
                    help="the map's roughness penalty: a weight >= 0, or 'folds' to choose it by cross-validation "
                         "(default: none for at most 8 harmonics, folds for more or a table)")
+    r.add_argument("--max-speed", type=positive_float("max-speed"), default=None, metavar="V",
+                   help="fit on the samples moving slower than V alone (m/s, rad/s rotary): where the drive's "
+                        "force at speed is not what the model sees")
+    r.add_argument("--map-max-speed", type=positive_float("map-max-speed"), default=None, metavar="V",
+                   help="the position map from the samples slower than V alone, then the rest from every sample "
+                        "with the map held")
     r.add_argument("--map-period", type=positive_float("map-period"), default=None, metavar="M",
                    help="the position map's period (default: the record's stroke)")
     i.set_defaults(run=run)

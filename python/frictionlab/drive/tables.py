@@ -55,17 +55,9 @@ def steady_friction(model, v) -> np.ndarray:
 def position_map(model):
     """``(period, P)``: the model's position map, P a function of x, or None without one."""
     _, terms = _split(model)
-    if terms is None or not terms.map_cos_n:
+    if terms is None or not (terms.map_cos_n or terms.map_table_n):
         return None
-    L = terms.map_period_m
-    a, b = np.asarray(terms.map_cos_n), np.asarray(terms.map_sin_n)
-    k = np.arange(1, len(a) + 1)
-
-    def P(x):
-        w = 2.0 * np.pi * np.asarray(x, dtype=float)[..., None] * k / L
-        return (np.cos(w) @ a + np.sin(w) @ b)
-
-    return L, P
+    return terms.map_period_m, terms.map_at
 
 
 def dynamic_parts(model) -> Optional[str]:

@@ -56,6 +56,7 @@ from ..models.terms import Terms, WithTerms
 from .box import SearchBox, resolution, shortest_reversal
 from .maps import FIRST_SMOOTHNESS, _inner_folds, choose_smoothness, map_order, roughness_weights, series_table
 from .engine import fd_jacobian, least_squares_fit, run_models
+from .uncertainty import joint_mass_std as _joint_mass_std, model_std as _model_std, model_values as _model_values
 from .metrics import relerr
 from .protocol import Protocol, first_kept, protocol
 from .prediction import Prediction, predict_force
@@ -260,7 +261,8 @@ SEARCH_RATE_STEP = 0.5
 def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = None,
                      terms: Sequence[str] = ("viscous", "offset"), train_fraction: Optional[float] = None,
                      map_period_m: Optional[float] = None, map_harmonics: Optional[int] = None,
-                     map_points: Optional[int] = None, map_smoothness=None, max_nfev: int = 30, rows=None, starts: Sequence[object] = (), uncertainty: bool = True,
+                     map_points: Optional[int] = None, map_smoothness=None, max_speed: Optional[float] = None,
+                     map_max_speed: Optional[float] = None, max_nfev: int = 30, rows=None, starts: Sequence[object] = (), uncertainty: bool = True,
                      bounds: Optional[Dict[str, Tuple[float, float]]] = None, guesses: Optional[int] = None,
                      hold: Optional[Dict[str, object]] = None, **protocol_options) -> InverseFit:
     """Identify ``model`` (a model registry's name; ``blocks`` elements for GMS and Maxwell-slip) and
@@ -289,12 +291,22 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
     (the series at its points, :mod:`.maps`). ``map_smoothness``: the map's roughness penalty, a
     dimensionless weight ≥ 0, or ``"folds"`` (chosen by cross-validation inside the training rows); by
     default none for a series of at most 8 harmonics (the fit as before the penalty existed), ``"folds"``
-    for a longer one or a table. ``hold``: ``{parameter: value}`` over the names ``bounds`` takes, each held at a number or at the
+    for a longer one or a table. ``max_speed``: fit on the decimated rows moving slower than this alone
+    (the held-out rows are scored as they are): where the drive's force at speed is not what the model
+    sees (an ODrive's measured current falls below the command at speed, and its map fitted over every
+    row came out 1.5x too small, benchmarks/odrive_cogging.py). ``map_max_speed``: the map alone from
+    those rows: a first fit with ``max_speed`` gives the map, then everything else is fitted on every
+    training row with the map held at it (the fit record's ``map.first_stage``; the prediction band
+    leaves the map's own uncertainty out). ``hold``: ``{parameter: value}`` over the names ``bounds`` takes, each held at a number or at the
     ``"floor"`` or ``"ceiling"`` of its box instead of searched (not counted in ``parameters``; the fit
     record lists them, ``protocol.held``): how a flagged model is reduced
     (:func:`.validate.reduction`). ``protocol_options``:
     :func:`frictionlab.identify.protocol.protocol`'s (``cutoff_hz``, ``drop``, ``decimation``)."""
+    args = dict(locals())
     start = time.perf_counter()
+    if map_max_speed is not None:
+        return _map_from_slow_rows(args, start)
+    fixed_map = protocol_options.pop("_fixed_map", None)
     if model not in MODELS:
         raise InputError(f"invalid model = {model!r}: expected one of {', '.join(MODELS)}")
     cls = MODELS[model]
@@ -333,9 +345,34 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
         prob = _Problem(p, terms, period_m, map_harmonics, train_fraction, rows)
     else:
         prob = _Problem.stacked([_Problem(q, terms, period_m, map_harmonics, train_fraction) for q in protos], rows)
+    if "position-map" in terms:
+        vd = np.concatenate([q.decimated(q.v) for q in protos])[prob.train]
+        scale_v = float(np.max(np.abs(vd))) if len(vd) else 0.0
+        if scale_v > 0 and (np.all(vd > -1e-3 * scale_v) or np.all(vd < 1e-3 * scale_v)):
+            import warnings
+
+            warnings.warn("the record moves one way only: its position map is fitted with the direction's "
+                          "friction level folded in (the map's zero mean and the level, and a level that depends "
+                          "on the direction, cannot be told apart without motion both ways)", stacklevel=2)
+            map_info["one_way"] = True
+    y_fixed = np.zeros_like(prob.y)
+    if fixed_map is not None:  # the map held (map_max_speed's second stage): its force off the target
+        idx = [i for i, n in enumerate(prob.names) if n in fixed_map]
+        y_fixed = prob.W[:, idx] @ np.array([fixed_map[prob.names[i]] for i in idx])
+        keep = [i for i in range(len(prob.names)) if i not in idx]
+        prob.y, prob.W = prob.y - y_fixed, prob.W[:, keep]
+        prob.names, prob.lo = [prob.names[i] for i in keep], prob.lo[keep]
+    if max_speed is not None:
+        if isinstance(max_speed, bool) or not isinstance(max_speed, (int, float)) or not (
+                math.isfinite(max_speed) and max_speed > 0):
+            raise InputError(f"invalid max_speed = {max_speed!r}: it must be a finite number > 0")
+        slow = np.concatenate([np.abs(q.decimated(q.v)) < max_speed for q in protos])
+        prob.train = prob.train & slow
+        prob._qr = None
     if prob.train.sum() <= prob.W.shape[1] + 8:
         raise InputError(f"invalid data: {int(prob.train.sum())} decimated samples to fit {prob.W.shape[1]} linear "
-                         f"parameters and a model; a longer record is needed")
+                         f"parameters and a model; a longer record is needed"
+                         + (f" (or a max_speed above {max_speed!r}, which leaves these)" if max_speed else ""))
 
     # the friction the baseline leaves (u - m a, m from a Coulomb + viscous fit), for the model's scales
     base = np.column_stack([p.a, p.v, np.sign(p.v), np.ones_like(p.v)])
@@ -404,6 +441,7 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
     Fd = frictions([q], search=False)[0]
     beta, r = prob.solve(Fd)
     lin = dict(zip(prob.names, map(float, beta)))
+    lin_all = {**lin, **(fixed_map or {})}
     W = prob.W[prob.train]
     # a coordinate the optimum left at a bound of its box is held there: not a free parameter
     span = red.hi - red.lo
@@ -418,7 +456,9 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
         lin_dof, cov_unit = float(len(beta)), np.linalg.pinv(G)
     else:  # the penalised estimator: its effective parameters and its sandwich covariance
         inv = np.linalg.pinv(G + np.diag(prob.ridge))
-        lin_dof, cov_unit = float(np.trace(inv @ G)), inv @ G @ inv
+        hat = np.diag(inv @ G)
+        lin_dof, cov_unit = float(hat.sum()), inv @ G @ inv
+        map_info["effective_parameters"] = float(hat[prob.ridge > 0].sum())
     dof = max(len(r) - lin_dof - len(active), 1)
     cov = float(r @ r) / dof * cov_unit
     std = dict(zip(prob.names, map(float, np.sqrt(np.maximum(np.diag(cov), 0.0)))))
@@ -436,7 +476,9 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
         rf, offset = [], 0
         for pq, (t, x) in zip(protos, drives):
             full = run_models(red.model, [q], t, x)[0]
-            u_hat = after_lead(full) + linear_matrix(pq, terms, period_m, map_harmonics) @ beta
+            names_all = linear_columns(pq, terms, period_m, map_harmonics)[0]
+            u_hat = after_lead(full) + linear_matrix(pq, terms, period_m, map_harmonics) @ np.array(
+                [lin_all[n] for n in names_all])
             nd = len(pq.decimated_times())
             k = np.clip(np.rint((np.arange(len(pq.t)) - first_kept(len(pq.t), pq.decimation)) / pq.decimation)
                         .astype(int), 0, nd - 1)
@@ -447,8 +489,10 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
                 "residual_std_n": float(np.sqrt(np.mean(rf ** 2))),
                 "method": "the linear parameters' covariance (delta method, the model's parameters held at "
                           "their fit) plus the full-rate residual's variance"}
-    rel = relerr(prob.y[prob.train], yhat[prob.train])
-    held = relerr(prob.y[prob.test], yhat[prob.test]) if prob.test.any() else None
+    y_all, yhat = prob.y + y_fixed, yhat + y_fixed
+    rel = relerr(y_all[prob.train], yhat[prob.train])
+    held = relerr(y_all[prob.test], yhat[prob.test]) if prob.test.any() else None
+    lin = lin_all
     plant = Plant(mass_kg=lin["mass_kg"],
                   friction=_with_terms(friction, lin, terms, period_m, map_harmonics, map_points), axis=records[0].axis)
     options = {"cutoff_hz": protocol_options.get("cutoff_hz", 100.0), "drop": protocol_options.get("drop", 49),
@@ -463,86 +507,42 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
         options["axis"] = records[0].axis
     if map_info:
         options["map"] = map_info
+    if max_speed is not None:
+        options["max_speed"] = float(max_speed)
+        options["rows_fitted"] = int(prob.train.sum())
     return InverseFit(plant=plant, model_name=model, terms=terms, linear=lin, std=std, relerr_percent=rel,
                       relerr_heldout_percent=held, parameters=len(active) + int(round(lin_dof)), evaluations=runs,
-                      seconds=time.perf_counter() - start, protocol_options=options, decimated_force=prob.y,
+                      seconds=time.perf_counter() - start, protocol_options=options, decimated_force=y_all,
                       decimated_prediction=yhat, train_rows=prob.train, model_values=model_values,
                       model_std=model_std, at_bound=at_bound, mass_std_joint=mass_joint, mass_partner=partner,
                       band=band)
 
 
-def _joint_mass_std(train_frictions, q, active, W, mass_index: int, s2: float):
-    """The mass's standard deviation with the model's parameters free as well: ``s² (JᵀJ)⁺`` of the
-    residual ``y − F_θ − W β`` over (θ, β) jointly (columns equilibrated first, as the rig's intervals
-    do), where the linear parameters' own ``std`` holds θ fixed; and the index into ``active`` of the
-    coordinate whose holding narrows it most (the mass's partner). ``(None, None)`` if no probe of θ
-    was valid."""
-    dF, _ = fd_jacobian(train_frictions, q, W.shape[0])
-    J = np.column_stack([-dF[:, active], -W])
-    d = len(active)
-
-    def mass_var(cols):
-        Jc = J[:, cols]
-        norms = np.linalg.norm(Jc, axis=0)
-        seen = norms > 0
-        m = cols.index(d + mass_index)
-        if not seen[m]:
-            return None
-        Js = Jc[:, seen] / norms[seen]
-        inner = np.linalg.pinv(Js.T @ Js) / np.outer(norms[seen], norms[seen])
-        k = int(np.flatnonzero(np.flatnonzero(seen) == m)[0])
-        return max(s2 * inner[k, k], 0.0)
-
-    every = list(range(J.shape[1]))
-    joint = mass_var(every)
-    if joint is None:
-        return None, None
-    without = [mass_var([c for c in every if c != j]) for j in range(d)]
-    partner = min(range(d), key=lambda j: without[j], default=None) if d else None
-    return float(math.sqrt(joint)), partner
-
-
-def _model_values(m) -> Dict[str, float]:
-    """A model's searched parameters by name (a per-element one by element, the curve's as
-    ``stribeck.NAME``), its viscous term (fitted linearly) and its choices left out."""
-    out: Dict[str, float] = {}
-    for p in m.parameters():
-        v = getattr(m, p.name)
-        if p.name == "viscous_n_s_per_m" or v is None or p.shape == "choice":
-            continue
-        if p.shape == "per-element":
-            out.update({f"{p.name}[{i}]": float(x) for i, x in enumerate(v)})
-        elif p.shape == "curve":
-            out.update({f"stribeck.{k}": float(x) for k, x in v.to_dict().items()
-                        if isinstance(x, (int, float)) and not isinstance(x, bool)})
-        else:
-            out[p.name] = float(v)
-    return out
-
-
-def _model_std(red, q, J, s2, active):
-    """The model's parameters at the optimum and their standard deviations: the variable-projection
-    Jacobian ``J`` (the residual with the linear parameters re-solved, so its covariance
-    ``s² (JᵀJ)⁺`` is the nonlinear parameters' own) over the ``active`` coordinates (those at a bound
-    are held there), mapped from the search coordinates to each parameter by the delta method
-    (central differences of the coordinates' map)."""
-    base = _model_values(red.model(q))
-    J = J[:, active]
-    cov = s2 * np.linalg.pinv(J.T @ J)
-    cols = []
-    for j in active:
-        h = 1e-6 * max(1.0, abs(q[j]))
-        qp, qm = q.copy(), q.copy()
-        qp[j] += h
-        qm[j] -= h
-        try:
-            vp, vm = _model_values(red.model(qp)), _model_values(red.model(qm))
-            cols.append([(vp[k] - vm[k]) / (2 * h) for k in base])
-        except (ValueError, InputError):
-            cols.append([0.0] * len(base))
-    G = np.array(cols).T if cols else np.zeros((len(base), 0))
-    var = np.einsum("ij,jk,ik->i", G, cov, G) if len(base) else np.zeros(0)
-    return base, {k: float(math.sqrt(max(v, 0.0))) for k, v in zip(base, var)}
+def _map_from_slow_rows(args: dict, start: float) -> InverseFit:
+    """``identify_inverse`` with ``map_max_speed`` (its docs): the map from the slow rows, then the rest
+    on every row with the map held."""
+    a = {k: v for k, v in args.items() if k not in ("data", "protocol_options", "map_max_speed")}
+    po = dict(args["protocol_options"])
+    if a["max_speed"] is not None:
+        raise InputError("invalid max_speed and map_max_speed: give one of them")
+    if "position-map" not in check_terms(a["terms"]):
+        raise InputError(f"invalid map_max_speed = {args['map_max_speed']!r}: the fit has no position map "
+                         f"(add the position-map term)")
+    first = identify_inverse(args["data"], **{**a, "max_speed": args["map_max_speed"], "uncertainty": False}, **po)
+    info = first.protocol_options["map"]
+    fixed = {n: v for n, v in first.linear.items() if n.startswith("map_")}
+    second = identify_inverse(args["data"], **{**a, "map_harmonics": info["harmonics"], "map_smoothness": 0.0},
+                              _fixed_map=fixed, **po)
+    options = dict(second.protocol_options)
+    options["map"] = {**options.get("map", {}), "first_stage": {
+        "max_speed": float(args["map_max_speed"]), "rows_fitted": first.protocol_options["rows_fitted"],
+        "relerr_percent": first.relerr_percent, **{k: v for k, v in info.items() if k != "period_m"}}}
+    # the map's standard deviations are the first stage's (conditional on its model, as every one is)
+    std = {**second.std, **{n: first.std[n] for n in fixed}}
+    n_map = info.get("effective_parameters", len(fixed))
+    return dataclasses.replace(second, protocol_options=options, seconds=time.perf_counter() - start,
+                               evaluations=first.evaluations + second.evaluations, std=std,
+                               parameters=second.parameters + int(round(n_map)))
 
 
 def _with_terms(friction, lin, terms, period_m, harmonics, points=None):

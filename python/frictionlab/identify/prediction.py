@@ -13,7 +13,7 @@ from ..models.friction import Plant
 from .metrics import relerr
 from .protocol import protocol
 from .record import Record
-from .regressors import after_lead, columns_by_name, drive
+from .regressors import after_lead, columns_by_name, drive, filtered_map
 
 __all__ = ["Prediction", "predict_force"]
 
@@ -37,14 +37,16 @@ class Prediction:
 def predict_force(plant: Plant, data: Record, *, band: Optional[Dict[str, object]] = None,
                   **protocol_options) -> Prediction:
     """The force ``plant`` predicts for ``data``'s motion: its friction driven by the protocol's filtered
-    position (:func:`drive_position`) plus ``m ẍ`` (ẍ by the protocol, :func:`frictionlab.identify.protocol.protocol`).
+    position (:func:`drive_position`; a position map seen through the position's filter, as the fit sees
+    it: :func:`.regressors.map_columns`) plus ``m ẍ`` (ẍ by the protocol, :func:`frictionlab.identify.protocol.protocol`).
     ``band`` (a fit's ``prediction_band``, :attr:`InverseFit.band`): also the 95% band of the measured
     force, ``u_pred ± 1.96 √(wᵀ Σ w + s²)`` with w the sample's linear regressors, Σ their covariance and
     s the fit's full-rate residual standard deviation."""
     if not isinstance(plant, Plant):
         raise TypeError(f"invalid plant = {plant!r:.60}: expected a frictionlab.Plant")
     p = protocol(data, **protocol_options)
-    F = after_lead(simulate_motion(plant.friction._handle, *drive(p))["friction"])
+    F = filtered_map(p, getattr(plant.friction, "terms", None),
+                     after_lead(simulate_motion(plant.friction._handle, *drive(p))["friction"]))
     u_pred = plant.mass_kg * p.a + F
     rel = None if data.u is None else relerr(p.decimated(p.u), p.decimated(u_pred))
     lo = hi = None

@@ -76,11 +76,22 @@ class Protocol:
     u: Optional[np.ndarray]
     period_s: float
     decimation: int
+    #: the Butterworth's cutoff the position was filtered at [Hz]
+    cutoff_hz: float = 100.0
 
     def decimated(self, column) -> np.ndarray:
         """A full-rate column of this protocol (or the columns of a 2-D array, each alike), decimated as
         the benchmark decimates."""
         return matlab_decimate(column, self.decimation)
+
+    def filtered(self, column) -> np.ndarray:
+        """A full-rate column through the position's Butterworth (zero-phase, as the position was): a
+        term whose force shows in the acceleration, as a position map's does, must be seen through the
+        filter the acceleration was (:func:`frictionlab.identify.regressors.linear_columns`)."""
+        from scipy import signal
+
+        b, a = signal.butter(4, self.cutoff_hz / (0.5 / self.period_s))
+        return matlab_filtfilt(b, a, column)
 
     def decimated_times(self) -> np.ndarray:
         """The times of the samples :meth:`decimated` keeps."""
@@ -114,4 +125,5 @@ def protocol(data: Record, *, cutoff_hz: float = 100.0, drop: int = 49, decimati
                          f"by {decimation}")
     keep = slice(drop, None)
     return Protocol(t=data.t[keep], x=x[keep], v=v[keep], a=acc[keep], u=None if data.u is None else data.u[keep], period_s=period,
+                    cutoff_hz=float(cutoff_hz),
                     decimation=decimation)

@@ -13,7 +13,7 @@ from .._errors import InputError
 from .protocol import Protocol
 
 __all__ = ["TERM_NAMES", "DEFAULT_HARMONICS", "check_terms", "drive_position", "drive", "after_lead",
-           "motion_velocity", "linear_columns", "linear_matrix", "columns_by_name"]
+           "motion_velocity", "linear_columns", "linear_matrix", "map_columns", "filtered_map", "columns_by_name"]
 
 #: The terms ``identify_inverse`` can fit, by their command-line names.
 TERM_NAMES = ("viscous", "asymmetry", "offset", "position-map")
@@ -88,14 +88,32 @@ def linear_columns(p: Protocol, terms, period_m: float, harmonics: int):
         names.append("offset_n")
         cols.append(np.ones_like(p.v))
     if "position-map" in terms:
-        w = 2.0 * math.pi * drive_position(p) / period_m
-        for k in range(1, harmonics + 1):
-            names.append(f"map_cos_n[{k - 1}]")
-            cols.append(np.cos(k * w))
-        for k in range(1, harmonics + 1):
-            names.append(f"map_sin_n[{k - 1}]")
-            cols.append(np.sin(k * w))
+        names += [f"map_cos_n[{k}]" for k in range(harmonics)] + [f"map_sin_n[{k}]" for k in range(harmonics)]
+        cols += list(map_columns(p, period_m, harmonics).T)
     return names, cols
+
+
+def map_columns(p: Protocol, period_m: float, harmonics: int) -> np.ndarray:
+    """The position map's full-rate columns, cos(k w) for k = 1..n then sin(k w), w = 2π x/L at the
+    drive position, each through the position's Butterworth (:meth:`Protocol.filtered`): the map's
+    force shows in the record as much in the acceleration (its ripple, m ẍ = u − P(x) at a constant
+    current) as in the force, and the acceleration is the filtered position's; a column left
+    unfiltered while ẍ is filtered makes the fitted map the true one times the filter's gain at the
+    map's frequency (a map fitted on an ODrive's spin-ups at decimation 4 came out 1.73x too small
+    against its measured holding-current map, 1.53x with the filter; benchmarks/odrive_cogging.py).
+    Below the filter's band (every row of a slow stage) it changes nothing."""
+    w = 2.0 * math.pi * drive_position(p) / period_m
+    k = np.arange(1, harmonics + 1)
+    return p.filtered(np.concatenate([np.cos(np.outer(w, k)), np.sin(np.outer(w, k))], axis=1))
+
+
+def filtered_map(p: Protocol, terms, friction_full: np.ndarray) -> np.ndarray:
+    """A model's friction on :func:`drive` (lead sample dropped) with its position map seen through the
+    position's filter, as the fit's columns see it (:func:`map_columns`): ``F − P + H P``."""
+    if terms is None or not (terms.map_cos_n or terms.map_table_n):
+        return friction_full
+    P = terms.map_at(drive_position(p))
+    return friction_full - P + p.filtered(P)
 
 
 def linear_matrix(p: Protocol, terms, period_m: float, harmonics: int) -> np.ndarray:
@@ -106,7 +124,8 @@ def linear_matrix(p: Protocol, terms, period_m: float, harmonics: int) -> np.nda
 def columns_by_name(p: Protocol, names, period_m: float) -> np.ndarray:
     """The full-rate linear columns of a fit's parameters by their names (:func:`linear_columns`')."""
     v = motion_velocity(p)
-    w = 2.0 * math.pi * drive_position(p) / period_m
+    harmonics = max([int(n[10:-1]) + 1 for n in names if n.startswith("map_")] or [0])
+    maps = map_columns(p, period_m, harmonics) if harmonics else None
     cols = []
     for n in names:
         if n == "mass_kg":
@@ -118,8 +137,8 @@ def columns_by_name(p: Protocol, names, period_m: float) -> np.ndarray:
         elif n == "offset_n":
             cols.append(np.ones_like(p.a))
         elif n.startswith("map_cos_n[") or n.startswith("map_sin_n["):
-            k = int(n[10:-1]) + 1
-            cols.append(np.cos(k * w) if n.startswith("map_cos") else np.sin(k * w))
+            k = int(n[10:-1])
+            cols.append(maps[:, k] if n.startswith("map_cos") else maps[:, harmonics + k])
         else:
             raise InputError(f"invalid prediction_band: unknown linear parameter {n!r}")
     return np.column_stack(cols)
