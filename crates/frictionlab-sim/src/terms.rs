@@ -1,4 +1,4 @@
-//! The terms of a host's models: [`Terms`](frictionlab_core::friction::Terms) over a shared map
+//! The terms of a host's models: [`Terms`] over a shared map
 //! storage ([`MapStore`]), built from the parameter files' names (the binding's and the FMU's one
 //! path).
 use std::sync::Arc;
