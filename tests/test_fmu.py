@@ -100,15 +100,23 @@ TERMS = fl.Terms(offset_n=-0.05, viscous_asymmetry_n_s_per_m=2.0, map_period_m=2
                  map_sin_n=(0.0, 0.01), drift_amplitude=-0.3, drift_time_constant_s=0.1)
 
 
-@pytest.mark.parametrize("name", ["gms", "lugre"])
-def test_the_terms_travel_with_the_model(binary, tmp_path, name):
-    """Where and when: the offset, the viscous asymmetry, a position map and a drift around the model."""
+#: the same with the map as a periodic table of 48 points (the core's Catmull-Rom cubic)
+TABLE_TERMS = fl.Terms(offset_n=-0.05, map_period_m=2e-4,
+                       map_table_n=tuple(0.02 * np.cos(np.arange(48) * 2 * np.pi / 48) ** 3),
+                       drift_amplitude=-0.3, drift_time_constant_s=0.1)
+
+
+@pytest.mark.parametrize("name, terms", [("gms", "series"), ("lugre", "series"), ("gms", "table")])
+def test_the_terms_travel_with_the_model(binary, tmp_path, name, terms):
+    """Where and when: the offset, the viscous asymmetry, a position map (a series or a table) and a
+    drift around the model."""
     base = _plant(name)
-    plant = fl.Plant(base.mass_kg, fl.WithTerms(base.friction, TERMS))
+    plant = fl.Plant(base.mass_kg, fl.WithTerms(base.friction, TERMS if terms == "series" else TABLE_TERMS))
     path = fl.export_fmu(plant, out=tmp_path / "p.fmu")
     assert validate_fmu(str(path)) == []
     names = {v.name for v in fmpy.read_model_description(str(path)).modelVariables}
-    assert {"terms.offset_n", "terms.map_cos_n[2]", "terms.drift_amplitude", "terms_x", "terms_t"} <= names
+    mapped = "terms.map_cos_n[2]" if terms == "series" else "terms.map_table_n[48]"
+    assert {"terms.offset_n", mapped, "terms.drift_amplitude", "terms_x", "terms_t"} <= names
     h, stop = 1e-3, 0.4
     t = np.arange(0.0, stop + h / 2, h)
     u = 1.5 * np.sin(2 * np.pi * 3 * t)
