@@ -38,7 +38,7 @@ from frictionlab.identify.metrics import relerr
 from frictionlab.identify.protocol import protocol
 from frictionlab.identify.record import is_uniform, resample
 from frictionlab.identify.validate import cross_validate
-from odrive_maps import load_map
+from odrive_maps import load_map, standstill
 from odrive_spinups import COUNTS_PER_REV, records
 
 TERMS = ("viscous", "asymmetry", "position-map")
@@ -85,24 +85,6 @@ def comp_prediction(plant, comp):
         y.append(q.decimated(q.u))
         yh.append(q.decimated(p.u_pred))
     return relerr(np.concatenate(y), np.concatenate(yh))
-
-
-def standstill(path):
-    """(positions [counts], iq - command [A]) where no count moved over 20 ms in the compensated runs."""
-    from frictionlab.io import read_csv_columns
-
-    c = read_csv_columns(path, ["run", "set_current_a", "t_s", "position_counts", "iq_a"])
-    cmd = c["set_current_a"] * np.where(c["run"] % 2 == 0, 1.0, -1.0)
-    pos, held = [], []
-    for run in np.unique(c["run"]):
-        m = np.flatnonzero(c["run"] == run)
-        t, x = c["t_s"][m], c["position_counts"][m]
-        for j in range(len(m)):
-            w = (t >= t[j] - 0.01) & (t <= t[j] + 0.01)
-            if np.ptp(x[w]) < 1.0:
-                pos.append(x[j])
-                held.append(c["iq_a"][m[j]] - cmd[m[j]])
-    return np.array(pos), np.array(held)
 
 
 def with_map(plant, terms):

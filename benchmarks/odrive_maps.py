@@ -44,6 +44,22 @@ def compare(a, b):
     return s, r, float(np.sqrt(np.mean(d ** 2)) / (0.5 * np.ptp(a)))
 
 
+def standstill(path):
+    """(positions [counts], iq - command [A]) of a spin-up file where no count moved over 20 ms."""
+    c = read_csv_columns(path, ["run", "set_current_a", "t_s", "position_counts", "iq_a"])
+    cmd = c["set_current_a"] * np.where(c["run"] % 2 == 0, 1.0, -1.0)
+    held, pos = [], []
+    for run in np.unique(c["run"]):
+        m = np.flatnonzero(c["run"] == run)
+        t, x = c["t_s"][m], c["position_counts"][m]
+        for j in range(len(m)):
+            w = (t >= t[j] - 0.01) & (t <= t[j] + 0.01)
+            if np.ptp(x[w]) < 1.0:  # no count moved over 20 ms
+                held.append(c["iq_a"][m[j]] - cmd[m[j]])
+                pos.append(x[j])
+    return np.array(pos), np.array(held)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dir", required=True, help="the folder of the ODrive CSVs")
@@ -65,18 +81,7 @@ def main():
         print(f"map {name:10s} against a: shift {s * 16:5d} counts, correlation {r:.3f}, RMS difference "
               f"{rel:.3f} of a's half range")
     # the compensated spin-ups at standstill: iq - command, against map a
-    c = read_csv_columns(d / "spinup_3_comp.csv", ["run", "set_current_a", "t_s", "position_counts", "iq_a"])
-    cmd = c["set_current_a"] * np.where(c["run"] % 2 == 0, 1.0, -1.0)
-    held, pos = [], []
-    for run in np.unique(c["run"]):
-        m = np.flatnonzero(c["run"] == run)
-        t, x = c["t_s"][m], c["position_counts"][m]
-        for j in range(len(m)):
-            w = (t >= t[j] - 0.01) & (t <= t[j] + 0.01)
-            if np.ptp(x[w]) < 1.0:  # no count moved over 20 ms
-                held.append(c["iq_a"][m[j]] - cmd[m[j]])
-                pos.append(x[j])
-    held, pos = np.array(held), np.array(pos)
+    pos, held = standstill(d / "spinup_3_comp.csv")
     if len(held) == 0:
         print("no standstill samples in the compensated spin-ups")
         return
