@@ -31,7 +31,7 @@ PACKAGE = ROOT / "python" / "frictionlab"
 #: The Python package's floors, lowest first: a room imports only from the floors below its own.
 LAYERS = (
     ("_core",), ("_errors",), ("_convert",),
-    ("models",), ("io",), ("simulate",), ("identify",), ("control",), ("drive",), ("emps",), ("experiments",), ("studies",),
+    ("models",), ("io",), ("simulate",), ("identify",), ("control",), ("drive",), ("actuators",), ("emps",), ("experiments",), ("studies",),
     ("paper",), ("cli",), ("(package)",),
 )
 FLOOR = {room: i for i, rooms in enumerate(LAYERS) for room in rooms}
