@@ -70,7 +70,8 @@ def against(mine, ref):
     orders = {int(k): {"amplitude_map_a": float(abs(fm[k])), "amplitude_measured_a": float(abs(fr[k])),
                        "phase_difference_deg": float(np.degrees(np.angle(fm[k] * np.conj(fr[k]))))}
               for k in ORDERS}
-    return {"orders": orders, "correlation": r0, "best_shift_counts": (s if s <= len(ref) // 2 else s - len(ref)) * step,
+    shift = (s if s <= len(ref) // 2 else s - len(ref)) * step
+    return {"orders": orders, "correlation": r0, "best_shift_counts": shift,
             "correlation_at_best_shift": rs, "rms_difference_over_half_range": rms, "scale_of_measured_on_map": scale,
             "map_std_a": float(np.std(mine)), "measured_std_a": float(np.std(ref))}
 
@@ -112,7 +113,8 @@ def breakaway(recs, plants, first=17):
         rr = r if is_uniform(r.t) else resample(r)[0]
         counts = rr.x * COUNTS_PER_REV / (2 * math.pi)
         row = {"run": r.meta["run"], "command_a": r.meta["set_current_a"] * (1 if r.meta["run"] % 2 == 0 else -1),
-               "travel_counts": float(counts[-1] - counts[0]), "spins": bool(abs(counts[-1] - counts[0]) > COUNTS_PER_REV)}
+               "travel_counts": float(counts[-1] - counts[0]),
+               "spins": bool(abs(counts[-1] - counts[0]) > COUNTS_PER_REV)}
         for name, plant in plants.items():
             sim = fl.simulate(plant, fl.ForceProfile(rr.t - rr.t[0], rr.u), initial=fl.InitialState(x_m=float(rr.x[0])),
                               dt_s=2e-5)

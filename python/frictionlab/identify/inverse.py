@@ -54,7 +54,7 @@ from ..models.axis import rotary_name, rotary_names
 from ..models.friction import MODELS, Plant
 from ..models.terms import Terms, WithTerms
 from .box import SearchBox, resolution, shortest_reversal
-from .maps import FIRST_SMOOTHNESS, _inner_folds, choose_smoothness, map_order, roughness_weights, series_table
+from .maps import FIRST_SMOOTHNESS, inner_folds, choose_smoothness, map_order, roughness_weights, series_table
 from .engine import fd_jacobian, least_squares_fit, run_models
 from .uncertainty import joint_mass_std as _joint_mass_std, model_std as _model_std, model_values as _model_values
 from .metrics import relerr
@@ -262,7 +262,8 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
                      terms: Sequence[str] = ("viscous", "offset"), train_fraction: Optional[float] = None,
                      map_period_m: Optional[float] = None, map_harmonics: Optional[int] = None,
                      map_points: Optional[int] = None, map_smoothness=None, max_speed: Optional[float] = None,
-                     map_max_speed: Optional[float] = None, max_nfev: int = 30, rows=None, starts: Sequence[object] = (), uncertainty: bool = True,
+                     map_max_speed: Optional[float] = None, max_nfev: int = 30, rows=None,
+                     starts: Sequence[object] = (), uncertainty: bool = True,
                      bounds: Optional[Dict[str, Tuple[float, float]]] = None, guesses: Optional[int] = None,
                      hold: Optional[Dict[str, object]] = None, **protocol_options) -> InverseFit:
     """Identify ``model`` (a model registry's name; ``blocks`` elements for GMS and Maxwell-slip) and
@@ -297,9 +298,10 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
     row came out 1.5x too small, benchmarks/odrive_cogging.py). ``map_max_speed``: the map alone from
     those rows: a first fit with ``max_speed`` gives the map, then everything else is fitted on every
     training row with the map held at it (the fit record's ``map.first_stage``; the prediction band
-    leaves the map's own uncertainty out). ``hold``: ``{parameter: value}`` over the names ``bounds`` takes, each held at a number or at the
-    ``"floor"`` or ``"ceiling"`` of its box instead of searched (not counted in ``parameters``; the fit
-    record lists them, ``protocol.held``): how a flagged model is reduced
+    leaves the map's own uncertainty out). ``hold``: ``{parameter: value}`` over the names ``bounds``
+    takes, each held at a number or at the ``"floor"`` or ``"ceiling"`` of its box instead of searched
+    (not counted in ``parameters``; the fit record lists them, ``protocol.held``): how a flagged model is
+    reduced
     (:func:`.validate.reduction`). ``protocol_options``:
     :func:`frictionlab.identify.protocol.protocol`'s (``cutoff_hz``, ``drop``, ``decimation``)."""
     args = dict(locals())
@@ -429,7 +431,7 @@ def identify_inverse(data, *, model: str = "static", blocks: Optional[int] = Non
         prob.set_smoothness(FIRST_SMOOTHNESS)
         q = searched(red.guesses)
         sizes = [len(q_.decimated_times()) for q_ in protos]
-        masks = _inner_folds(sizes, prob.train, protos, DEFAULT_MAP_FOLDS, protocol_options.get("cutoff_hz", 100.0))
+        masks = inner_folds(sizes, prob.train, protos, DEFAULT_MAP_FOLDS, protocol_options.get("cutoff_hz", 100.0))
         choice = choose_smoothness(prob.W, prob.y, frictions([q], search=False)[0], prob.names, masks)
         map_info["smoothness_folds"] = choice
         prob.set_smoothness(choice["smoothness"])

@@ -38,7 +38,7 @@ from .protocol import Protocol
 from .regressors import DEFAULT_HARMONICS, drive_position
 
 __all__ = ["SMOOTHNESS_GRID", "pass_band_hz", "resolvable_order", "roughness_weights", "choose_smoothness",
-           "series_table", "map_column_indices", "map_order"]
+           "series_table", "map_column_indices", "map_order", "inner_folds"]
 
 #: The smoothness weights the folds choose from (dimensionless; the module docs).
 SMOOTHNESS_GRID = tuple(10.0 ** e for e in range(-8, 5))
@@ -109,7 +109,7 @@ def roughness_weights(names: Sequence[str], W_train: np.ndarray, smoothness: flo
     return w
 
 
-def _inner_folds(sizes: Sequence[int], train: np.ndarray, protos: Sequence[Protocol], folds: int,
+def inner_folds(sizes: Sequence[int], train: np.ndarray, protos: Sequence[Protocol], folds: int,
                  cutoff_hz: float) -> List[Tuple[np.ndarray, np.ndarray]]:
     """(fit, score) masks over the stacked rows, inside the training rows: records in groups when
     there are at least ``folds`` records, else contiguous segments of the longest record."""
