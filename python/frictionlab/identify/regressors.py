@@ -13,7 +13,8 @@ from .._errors import InputError
 from .protocol import Protocol
 
 __all__ = ["TERM_NAMES", "DEFAULT_HARMONICS", "check_terms", "drive_position", "drive", "after_lead",
-           "motion_velocity", "linear_columns", "linear_matrix", "map_columns", "filtered_map", "columns_by_name"]
+           "motion_velocity", "linear_columns", "linear_matrix", "map_columns", "map_needs_filter", "filtered_map",
+           "columns_by_name"]
 
 #: The terms ``identify_inverse`` can fit, by their command-line names.
 TERM_NAMES = ("viscous", "asymmetry", "offset", "position-map")
@@ -101,16 +102,29 @@ def map_columns(p: Protocol, period_m: float, harmonics: int) -> np.ndarray:
     unfiltered while ẍ is filtered makes the fitted map the true one times the filter's gain at the
     map's frequency (a map fitted on an ODrive's spin-ups at decimation 4 came out 1.73x too small
     against its measured holding-current map, 1.53x with the filter; benchmarks/odrive_cogging.py).
-    Below the filter's band (every row of a slow stage) it changes nothing."""
+    Where the map's highest frequency on the record (its top speed times n/L) is below a tenth of the
+    cutoff, the filter's gain there differs from 1 by less than 1e-8 and the columns are left as they
+    are (:func:`map_needs_filter`): filtering them would only add its end transients."""
     w = 2.0 * math.pi * drive_position(p) / period_m
     k = np.arange(1, harmonics + 1)
-    return p.filtered(np.concatenate([np.cos(np.outer(w, k)), np.sin(np.outer(w, k))], axis=1))
+    cols = np.concatenate([np.cos(np.outer(w, k)), np.sin(np.outer(w, k))], axis=1)
+    return p.filtered(cols) if map_needs_filter(p, period_m, harmonics) else cols
+
+
+def map_needs_filter(p: Protocol, period_m: float, order: int) -> bool:
+    """Whether a map of ``order`` over ``period_m`` reaches a tenth of the position filter's cutoff on
+    this record (:func:`map_columns`)."""
+    return float(np.max(np.abs(p.v))) * order / period_m >= 0.1 * p.cutoff_hz
 
 
 def filtered_map(p: Protocol, terms, friction_full: np.ndarray) -> np.ndarray:
     """A model's friction on :func:`drive` (lead sample dropped) with its position map seen through the
-    position's filter, as the fit's columns see it (:func:`map_columns`): ``F − P + H P``."""
+    position's filter, as the fit's columns see it (:func:`map_columns`): ``F − P + H P`` (a table's
+    order taken as K/2)."""
     if terms is None or not (terms.map_cos_n or terms.map_table_n):
+        return friction_full
+    order = len(terms.map_cos_n) or len(terms.map_table_n) // 2
+    if not map_needs_filter(p, terms.map_period_m, order):
         return friction_full
     P = terms.map_at(drive_position(p))
     return friction_full - P + p.filtered(P)
