@@ -183,3 +183,17 @@ def test_a_record_that_moves_one_way_says_its_map_holds_the_level():
         f = identify_inverse(Record(t=t, x=x, u=u), model="static", terms="viscous,position-map",
                              map_period_m=PERIOD, map_harmonics=3)
     assert f.protocol_options["map"]["one_way"] is True
+
+
+def test_a_map_is_seen_through_the_position_filter_only_where_it_reaches_a_tenth_of_its_cutoff(record):
+    from frictionlab.identify.regressors import drive_position, map_columns, map_needs_filter
+
+    p = protocol(record)
+    top = float(np.max(np.abs(p.v)))  # m/s: order 1 is top/L Hz, below 10 Hz here; order 11 above
+    assert top / PERIOD < 10.0 < 11 * top / PERIOD
+    assert not map_needs_filter(p, PERIOD, 1) and map_needs_filter(p, PERIOD, 11)
+    w = 2 * np.pi * drive_position(p) / PERIOD
+    assert np.array_equal(map_columns(p, PERIOD, 1)[:, 0], np.cos(w))       # left as it is
+    filtered = map_columns(p, PERIOD, 11)[:, 10]                            # through the Butterworth
+    assert np.array_equal(filtered, p.filtered(np.cos(11 * w)))
+    assert 0 < np.abs(filtered - np.cos(11 * w)).max() < 0.2
