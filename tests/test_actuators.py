@@ -63,13 +63,13 @@ def test_a_raw_log_is_read_with_its_clock_its_torque_off_segment_and_its_duty(tm
 @pytest.mark.parametrize("mutate, match", [
     (lambda d: d.pop("vin"), "missing vin"),
     (lambda d: d.pop("entries"), "missing entries"),
-    (lambda d: d.update(vin=0.0), r"vin = 0.0 must be > 0"),
-    (lambda d: d.update(vin=-7.4), r"vin = -7.4 must be > 0"),
-    (lambda d: d.update(kp=float("nan")), r"kp = nan must be a finite number"),
-    (lambda d: d.update(mass=-1.0), r"mass = -1.0 must be >= 0"),
+    (lambda d: d.update(vin=0.0), r"vin = 0.0: it must be > 0"),
+    (lambda d: d.update(vin=-7.4), r"vin = -7.4: it must be > 0"),
+    (lambda d: d.update(kp=float("nan")), r"kp = nan: expected a finite number"),
+    (lambda d: d.update(mass=-1.0), r"mass = -1.0: it must be >= 0"),
     (lambda d: d["entries"][7].update(timestamp=d["entries"][6]["timestamp"]), "timestamps must increase: entry 7"),
     (lambda d: d["entries"][3].update(torque_enable="yes"), "entry 3's torque_enable = 'yes'"),
-    (lambda d: d["entries"][4].update(position=None), "entry 4's position = None must be a finite number"),
+    (lambda d: d["entries"][4].update(position=None), "entry 4's position = None: expected a finite number"),
     (lambda d: d["entries"][5].update(goal_position=float("inf")), "entry 5's goal_position = inf"),
     (lambda d: d.update(entries=d["entries"][:1]), "at least 2 entries"),
 ])

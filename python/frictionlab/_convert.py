@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import functools
+import math
 import warnings
 from typing import Tuple
 
@@ -18,6 +19,18 @@ def number(name: str, value) -> float:
         return float(value)
     except (TypeError, ValueError):
         raise TypeError(f"invalid {name} = {value!r}: expected a number") from None
+
+
+def finite_number(name: str, value, *, positive: bool = False, non_negative: bool = False) -> float:
+    """``value`` as a float that is finite (and > 0 or >= 0 if asked), or an InputError naming ``name``
+    and the value (a bool is not a number here)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise InputError(f"invalid {name} = {value!r}: expected a finite number")
+    if positive and not value > 0:
+        raise InputError(f"invalid {name} = {value!r}: it must be > 0")
+    if non_negative and not value >= 0:
+        raise InputError(f"invalid {name} = {value!r}: it must be >= 0")
+    return float(value)
 
 
 def array(name: str, value) -> np.ndarray:

@@ -30,6 +30,7 @@ from typing import Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
+from .._convert import finite_number
 from .._errors import InputError
 
 __all__ = ["ServoLog", "read_servo_log", "read_servo_logs", "hold_out_kp", "PWM_FULL_SCALE", "ENTRY_FIELDS",
@@ -99,13 +100,7 @@ class ServoLog:
 
 
 def _number(path, name, v, *, positive=False, nonnegative=False) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-        raise InputError(f"invalid {path}: {name} = {v!r} must be a finite number")
-    if positive and not v > 0:
-        raise InputError(f"invalid {path}: {name} = {v!r} must be > 0")
-    if nonnegative and not v >= 0:
-        raise InputError(f"invalid {path}: {name} = {v!r} must be >= 0")
-    return float(v)
+    return finite_number(f"{path}: {name}", v, positive=positive, non_negative=nonnegative)
 
 
 def read_servo_log(path: Union[str, Path]) -> ServoLog:

@@ -62,6 +62,7 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from .._convert import finite_number
 from .._core import track_batch
 from .._errors import InputError
 from ..control.controllers import (AdaptiveGMS, CONTROLLERS, DOB, dob_cutoff_rule, FrictionFeedforward,
@@ -132,13 +133,7 @@ class LeagueConfig:
 
 
 def _number(where: str, key: str, value, *, positive=False, non_negative=False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise InputError(f"invalid {where} {key} = {value!r}: expected a finite number")
-    if positive and not value > 0:
-        raise InputError(f"invalid {where} {key} = {value!r}: it must be > 0")
-    if non_negative and not value >= 0:
-        raise InputError(f"invalid {where} {key} = {value!r}: it must be >= 0")
-    return float(value)
+    return finite_number(f"{where} {key}", value, positive=positive, non_negative=non_negative)
 
 
 def load_league(path) -> LeagueConfig:
