@@ -197,3 +197,25 @@ def test_a_map_is_seen_through_the_position_filter_only_where_it_reaches_a_tenth
     filtered = map_columns(p, PERIOD, 11)[:, 10]                            # through the Butterworth
     assert np.array_equal(filtered, p.filtered(np.cos(11 * w)))
     assert 0 < np.abs(filtered - np.cos(11 * w)).max() < 0.2
+
+
+def test_a_rotary_files_bad_map_is_named_in_the_files_own_names(tmp_path):
+    import json
+
+    from frictionlab.io.files import load_plant, plant_to_dict
+
+    static = fl.StaticFriction(fl.ExponentialStribeck(coulomb_n=0.3, static_n=0.35, stribeck_velocity_m_per_s=1.0,
+                                                      shape=1.0), viscous_n_s_per_m=1e-3)
+    plant = fl.Plant(mass_kg=2e-3, axis="rotary", friction=fl.WithTerms(
+        static, fl.Terms(map_period_m=2 * np.pi, map_table_n=(0.1, -0.1, 0.2, 0.0))))
+    d = plant_to_dict(plant)
+    assert d["friction"]["terms"]["map_period_rad"] == 2 * np.pi and len(d["friction"]["terms"]["map_table_n_m"]) == 4
+    d["friction"]["terms"]["map_period_rad"] = -1.0
+    (tmp_path / "p.json").write_text(json.dumps(d))
+    with pytest.raises(fl.ParameterError, match="invalid map_period_rad = -1"):
+        load_plant(tmp_path / "p.json")
+    d["friction"]["terms"]["map_period_rad"] = 2 * np.pi
+    d["friction"]["terms"]["map_table_n_m"] = [0.1, 0.2]
+    (tmp_path / "p.json").write_text(json.dumps(d))
+    with pytest.raises(fl.InputError, match="invalid map_table_n_m: 2 points"):
+        load_plant(tmp_path / "p.json")

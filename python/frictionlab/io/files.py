@@ -67,6 +67,7 @@ Layout 2, what ``frictionlab identify`` writes (JSON)::
 from __future__ import annotations
 
 import json
+import re
 import sys
 from pathlib import Path
 from typing import Tuple
@@ -74,8 +75,8 @@ from typing import Tuple
 import numpy as np
 
 from .._convert import take
-from .._errors import InputError
-from ..models.axis import linear_names, rotary_names
+from .._errors import InputError, ParameterError
+from ..models.axis import linear_names, rotary_name, rotary_names
 from ..models.friction import GMS, MODELS, ExponentialStribeck, Payload, Plant
 from ..models.terms import WithTerms
 from .table import read_csv_columns
@@ -156,12 +157,19 @@ def plant_from_dict(data: dict, where: str = "parameters") -> Plant:
         if missing:
             raise InputError(f"invalid {where}: [plant] has a payload without {missing[0]!r}")
         payload = Payload(time_s=p["payload_time_s"], added_mass_kg=p["payload_added_mass_kg"])
-    if "terms" in f:
+    try:
+        friction = WithTerms.from_dict(f, where) if "terms" in f else MODELS[model].from_dict(f, where)
+        return Plant(mass_kg=p.get("mass_kg", 1.0), friction=friction, payload=payload, axis=axis)
+    except (InputError, ParameterError) as e:
+        if axis == "linear":
+            raise
+        raise type(e)(_in_rotary_names(str(e))) from None
 
-        friction = WithTerms.from_dict(f, where)
-    else:
-        friction = MODELS[model].from_dict(f, where)
-    return Plant(mass_kg=p.get("mass_kg", 1.0), friction=friction, payload=payload, axis=axis)
+
+def _in_rotary_names(message: str) -> str:
+    """A model's error about a rotary file's field, in the file's own names (``map_period_m`` ->
+    ``map_period_rad``): the model checks the linear names the file was translated to."""
+    return re.sub(r"(?<=invalid )([a-z_0-9.]+)", lambda m: rotary_name(m.group(1)), message)
 
 
 def read_text(path) -> str:
