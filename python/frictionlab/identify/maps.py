@@ -34,6 +34,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from .._errors import InputError
+from ..models.terms import harmonic_map
 from .protocol import Protocol
 from .regressors import DEFAULT_HARMONICS, drive_position
 
@@ -113,16 +114,13 @@ def inner_folds(sizes: Sequence[int], train: np.ndarray, protos: Sequence[Protoc
                  cutoff_hz: float) -> List[Tuple[np.ndarray, np.ndarray]]:
     """(fit, score) masks over the stacked rows, inside the training rows: records in groups when
     there are at least ``folds`` records, else contiguous segments of the longest record."""
-    from .validate import fold_rows
+    from .validate import fold_rows, group_folds
 
     edges = np.concatenate([[0], np.cumsum(sizes)])
     n = int(edges[-1])
     out = []
     if len(sizes) >= folds:
-        for group in np.array_split(np.arange(len(sizes)), folds):
-            score = np.zeros(n, dtype=bool)
-            score[edges[group[0]]:edges[group[-1] + 1]] = True
-            out.append((train & ~score, train & score))
+        out = [(train & f, train & sc) for f, sc in group_folds(sizes, folds)]
     else:
         i = int(np.argmax(sizes))
         for f, s in fold_rows(protos[i], folds, cutoff_hz=cutoff_hz):
@@ -161,11 +159,7 @@ def series_table(cos_n, sin_n, points: int) -> np.ndarray:
     """The series ``cos_n, sin_n`` at ``points`` evenly spaced positions over its period (from 0)."""
     if not (isinstance(points, int) and not isinstance(points, bool) and points >= 3):
         raise InputError(f"invalid map_points = {points!r}: a periodic table needs a whole number K >= 3")
-    u = np.arange(points) / points
-    out = np.zeros(points)
-    for k, (a, b) in enumerate(zip(cos_n, sin_n), start=1):
-        out += a * np.cos(2 * np.pi * k * u) + b * np.sin(2 * np.pi * k * u)
-    return out
+    return harmonic_map(cos_n, sin_n, np.arange(points) / points, 1.0)
 
 
 def map_order(protos, terms, period_m, harmonics, points, smoothness, cutoff_hz):

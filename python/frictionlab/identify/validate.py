@@ -146,9 +146,15 @@ def record_folds(records: Sequence[Record], folds: int, **protocol_options) -> L
         raise InputError(f"invalid folds = {folds!r}: a whole number from 2 to the {n} records")
     sizes = [len(protocol(r if is_uniform(r.t) else resample(r)[0], **protocol_options).decimated_times())
              for r in records]
+    return group_folds(sizes, folds)
+
+
+def group_folds(sizes: Sequence[int], folds: int) -> List[Tuple[np.ndarray, np.ndarray]]:
+    """``(train, score)`` masks over stacked rows of records of ``sizes`` rows each: the records in
+    ``folds`` groups of consecutive ones (:func:`record_folds`, which checks ``folds``)."""
     edges = np.concatenate([[0], np.cumsum(sizes)])
     out = []
-    for group in np.array_split(np.arange(n), folds):
+    for group in np.array_split(np.arange(len(sizes)), folds):
         score = np.zeros(edges[-1], dtype=bool)
         score[edges[group[0]]:edges[group[-1] + 1]] = True
         out.append((~score, score))
