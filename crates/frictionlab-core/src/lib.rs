@@ -17,6 +17,7 @@ pub mod error;
 pub mod friction;
 pub mod math;
 pub mod parameter;
+pub mod servo;
 pub mod stribeck;
 
 pub use error::ParamError;

@@ -17,6 +17,7 @@ mod convert;
 mod error;
 mod initial;
 mod model;
+mod servo;
 
 use convert::{model_series, vec1};
 use error::{param, sim, InputError, ParameterError, SimulationError};
@@ -444,6 +445,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<closed_loop::Actuation>()?;
     m.add("MODEL_KINDS", model::KINDS.to_vec())?;
     m.add_function(wrap_pyfunction!(model::model_parameters, m)?)?;
+    m.add_function(wrap_pyfunction!(servo::servo_parameters, m)?)?;
+    m.add_function(wrap_pyfunction!(servo::servo_replay, m)?)?;
+    m.add_function(wrap_pyfunction!(servo::servo_torques, m)?)?;
     m.add_function(wrap_pyfunction!(controller::controller_parameters, m)?)?;
     m.add_function(wrap_pyfunction!(model::curve_parameters, m)?)?;
     m.add_function(wrap_pyfunction!(model::terms_parameters, m)?)?;

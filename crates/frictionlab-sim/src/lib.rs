@@ -25,6 +25,7 @@ pub mod record;
 pub mod reference;
 pub mod run;
 pub mod sensing;
+pub mod servo;
 pub mod sweep;
 pub mod terms;
 pub mod truth;
