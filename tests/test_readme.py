@@ -73,6 +73,10 @@ def test_the_readme_command_summary_is_the_command_line():
     assert shown == set(sub.choices), f"missing: {set(sub.choices) - shown}; unknown: {shown - set(sub.choices)}"
     for e in entries:
         command = sub.choices[e.split()[1]]
+        nested = next((a for a in command._actions if a.__class__.__name__ == "_SubParsersAction"), None)
+        if nested is not None:  # a command of actions (frictionlab actuator identify ...)
+            assert e.split()[2] in nested.choices, f"{e.split()[1]}: no action {e.split()[2]}"
+            command = nested.choices[e.split()[2]]
         flags = {o: a for a in command._actions for o in a.option_strings}
         code = e.split(" #")[0]
         for flag in re.findall(r"(--[a-z][a-z0-9-]*)", code):

@@ -22,6 +22,7 @@ each with ``timestamp`` [s], ``position`` [rad], ``speed`` [rad/s], ``goal_posit
 """
 from __future__ import annotations
 
+import gzip
 import json
 import math
 from dataclasses import dataclass, field
@@ -33,7 +34,7 @@ import numpy as np
 from .._convert import finite_number
 from .._errors import InputError
 
-__all__ = ["ServoLog", "read_servo_log", "read_servo_logs", "hold_out_kp", "PWM_FULL_SCALE", "ENTRY_FIELDS",
+__all__ = ["BUNDLED", "ServoLog", "read_servo_log", "read_servo_logs", "hold_out_kp", "PWM_FULL_SCALE", "ENTRY_FIELDS",
            "LOG_FIELDS"]
 
 #: The fields a log must have at its top level, and those of each entry, to be replayed.
@@ -41,6 +42,9 @@ LOG_FIELDS = ("mass", "length", "kp", "vin", "motor")
 ENTRY_FIELDS = ("timestamp", "position", "goal_position", "torque_enable")
 #: The entries' optional fields (NaN where a log leaves one out).
 OPTIONAL_ENTRY_FIELDS = ("speed", "input_volts", "load", "temp")
+#: The XL330 bench's logs shipped with frictionlab (BAM's, Apache-2.0: ``data/bam-xl330/README.md``):
+#: ``BUNDLED / "processed"`` (BAM's resampling, 5 ms), ``BUNDLED / "raw"`` (as recorded), ``BUNDLED / "params"``.
+BUNDLED = Path(__file__).resolve().parent.parent / "data" / "bam-xl330"
 #: The Present PWM register's full duty (a Dynamixel XL330's PWM limit, its default 885).
 PWM_FULL_SCALE = 885.0
 
@@ -109,7 +113,7 @@ def read_servo_log(path: Union[str, Path]) -> ServoLog:
     increasing."""
     path = Path(path)
     try:
-        d = json.loads(path.read_text())
+        d = json.loads(gzip.decompress(path.read_bytes()) if path.suffix == ".gz" else path.read_text())
     except OSError as e:
         raise InputError(f"cannot read {path}: {e.strerror or e}") from None
     except json.JSONDecodeError as e:
@@ -161,11 +165,12 @@ def read_servo_log(path: Union[str, Path]) -> ServoLog:
 
 
 def read_servo_logs(folder: Union[str, Path]) -> List[ServoLog]:
-    """Every ``*.json`` log of ``folder``, in file-name order (a folder without one is an error)."""
+    """Every ``*.json`` (or gzip-compressed ``*.json.gz``) log of ``folder``, in file-name order (a folder
+    without one is an error)."""
     folder = Path(folder)
     if not folder.is_dir():
         raise InputError(f"invalid logs = {str(folder)!r}: not a folder")
-    files = sorted(folder.glob("*.json"))
+    files = sorted(list(folder.glob("*.json")) + list(folder.glob("*.json.gz")))
     if not files:
         raise InputError(f"invalid logs = {str(folder)!r}: no *.json log in it")
     return [read_servo_log(f) for f in files]

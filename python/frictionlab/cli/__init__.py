@@ -1,5 +1,5 @@
 """The ``frictionlab`` command line: one module per command (``simulate``, ``track``, ``identify``,
-``compare-models``, ``predict``, ``export``, ``experiment``, ``rig``, ``sweep``, ``league``, ``fmu``, ``reproduce``, ``demo``), each with its
+``compare-models``, ``predict``, ``export``, ``experiment``, ``rig``, ``sweep``, ``league``, ``actuator``, ``fmu``, ``reproduce``, ``demo``), each with its
 ``add(sub)`` (its parser) and ``run(args)``; a new command is a module and its line in :data:`COMMANDS`.
 
 Errors are reported as one line ``frictionlab: error: ...`` with a non-zero exit status
@@ -17,6 +17,7 @@ import sys
 from typing import List, Optional
 
 from .._errors import InputError, SimulationError
+from . import actuator
 from . import compare_models
 from . import demo
 from . import experiment
@@ -35,8 +36,8 @@ from ._common import EXIT_INPUT, EXIT_RUN
 __all__ = ["main", "build_parser", "COMMANDS", "EXIT_INPUT", "EXIT_RUN"]
 
 #: The commands, in the order ``frictionlab --help`` lists them.
-COMMANDS = (simulate, track, identify, compare_models, predict, export, experiment, rig, sweep, league, fmu, reproduce,
-            demo)
+COMMANDS = (simulate, track, identify, compare_models, predict, export, experiment, rig, sweep, league, actuator, fmu,
+            reproduce, demo)
 
 
 def build_parser() -> argparse.ArgumentParser:

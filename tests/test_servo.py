@@ -1,0 +1,142 @@
+"""The servo actuator as a plant (core ``servo``), its replay of BAM's logs, its identification and its
+command line (docs/actuators.md)."""
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from frictionlab import InputError, ParameterError
+from frictionlab.actuators import logs as servo_logs
+from frictionlab.actuators.identify import fit_servo, identify_servo
+from frictionlab.actuators.servo import MOTORS, ServoParams, motor, read_params, replay
+from frictionlab.cli import main
+
+BUNDLED = servo_logs.BUNDLED
+REFERENCE = json.loads((Path(__file__).parent / "data" / "bam_reference.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def processed():
+    return servo_logs.read_servo_logs(BUNDLED / "processed")
+
+
+@pytest.mark.parametrize("model", ["m1", "m2", "m3", "m4", "m5", "m6"])
+def test_the_replay_is_bams_simulator_on_every_log(processed, model):
+    """BAM's published parameters replayed with BAM's update give BAM's own scores, log by log (BAM's code
+    computed them: tests/data/bam_reference.json) to round-off."""
+    params = read_params(BUNDLED / "params" / f"{model}.json")
+    assert params.integration == "bam"
+    ref = REFERENCE["scores"][model]
+    for g in processed:
+        name = Path(g.path).name[: -len(".gz")]
+        assert replay(params, g).mae == pytest.approx(ref[name], abs=1e-12), name
+
+
+def test_the_firmware_law_is_what_the_servo_recorded():
+    """The raw logs' Present PWM is the duty the firmware applied: it is kp · error · (4096/2π)/(256·885)
+    (BAM's XL330 constant) within 4 % on every log, correlation above 0.999."""
+    fw = motor("xl330")
+    for g in servo_logs.read_servo_logs(BUNDLED / "raw"):
+        law = (g.goal_position - g.position) * g.kp * fw.error_gain
+        on = g.torque_enable & (np.abs(law) > 0.02) & (np.abs(law) < 0.9)
+        slope = np.sum(g.duty[on] * law[on]) / np.sum(law[on] ** 2)
+        assert 0.96 < slope < 1.01 and np.corrcoef(g.duty[on], law[on])[0, 1] > 0.999, g.path
+
+
+def test_a_recorded_clock_replays_on_its_own_steps(processed):
+    """A raw log (irregular clock) replays on its timestamps; its score is close to the resampled log's."""
+    raw = servo_logs.read_servo_log(BUNDLED / "raw" / Path(processed[0].path).name)
+    assert not raw.uniform
+    params = read_params(BUNDLED / "params" / "m3.json")
+    a, b = replay(params, raw).mae, replay(params, processed[0]).mae
+    assert a == pytest.approx(b, rel=0.25)
+
+
+def _synthetic_logs(processed, truth):
+    """Four logs whose positions are ``truth``'s replay of them: what an identification must recover."""
+    from dataclasses import replace
+
+    out = []
+    for g in processed[::4]:
+        n = 500
+        cut = replace(g, t=g.t[:n], position=g.position[:n], speed=g.speed[:n], goal_position=g.goal_position[:n],
+                      input_volts=g.input_volts[:n], torque_enable=g.torque_enable[:n], load=g.load[:n],
+                      temp=g.temp[:n])
+        out.append(replace(cut, position=replay(truth, cut).q))
+    return out
+
+
+def test_the_identification_recovers_a_servo_it_simulated(processed):
+    truth = ServoParams("xl330", {"kt": 0.35, "resistance": 3.1, "armature": 0.002, "q_offset": 0.02,
+                                  "coulomb": 0.01, "viscous": 0.005, "load_motor": 0.15, "load_external": 0.15},
+                        supply="entries")
+    logs = _synthetic_logs(processed, truth)
+    fit = fit_servo(logs, "xl330", "m3", starts=4)
+    assert fit.train_mae < 2e-4
+    assert fit.params.values["load_motor"] == pytest.approx(0.15, rel=0.1)
+    assert fit.params.values["q_offset"] == pytest.approx(0.02, abs=2e-3)
+
+
+def test_bad_servo_input_is_named(processed, tmp_path):
+    with pytest.raises(InputError, match="motor = 'ax12'.*xl330"):
+        motor("ax12")
+    with pytest.raises(ParameterError, match="resistance"):
+        ServoParams("xl330", {"kt": 0.3, "resistance": -1.0})
+    with pytest.raises(InputError, match="validation kp = 300.*100, 200, 400, 800"):
+        identify_servo(processed, "xl330", "m1", validation_kp=300)
+    with pytest.raises(InputError, match="model = 'm9'"):
+        fit_servo(processed, "xl330", "m9")
+    with pytest.raises(InputError, match="unknown friction_level"):
+        ServoParams("xl330", {"kt": 0.3, "resistance": 3.0, "friction_level": 1.0})
+    assert set(MOTORS) >= {"xl330", "mx64", "xl320"}
+
+
+def _write_logs(folder, logs_json):
+    folder.mkdir()
+    for i, d in enumerate(logs_json):
+        (folder / f"log{i}.json").write_text(json.dumps(d))
+    return folder
+
+
+def _log_json(**top):
+    entries = [{"timestamp": 0.005 * i, "position": 0.0, "speed": 0.0, "goal_position": 0.1, "torque_enable": True,
+                "input_volts": 7.4, "load": 0.0, "temp": 30.0} for i in range(20)]
+    d = {"mass": 0.49, "length": 0.1, "kp": 100, "vin": 7.4, "motor": "xl330", "dt": 0.005, "entries": entries}
+    d.update(top)
+    return d
+
+
+def test_the_command_line_refuses_bad_input_with_exit_2(tmp_path, capsys):
+    good = _write_logs(tmp_path / "good", [_log_json()])
+    out = str(tmp_path / "p.json")
+    cases = [
+        (["--logs", str(good), "--motor", "ax12"], "motor = 'ax12'"),
+        (["--logs", str(good), "--motor", "xl330", "--validation-kp", "300"], "validation kp = 300"),
+        (["--logs", str(_write_logs(tmp_path / "novin", [{k: v for k, v in _log_json().items() if k != "vin"}])),
+          "--motor", "xl330"], "missing vin"),
+        (["--logs", str(_write_logs(tmp_path / "neg", [_log_json(vin=-7.4)])), "--motor", "xl330"], "vin = -7.4"),
+    ]
+    bad_t = _log_json()
+    bad_t["entries"][5]["timestamp"] = bad_t["entries"][4]["timestamp"]
+    cases.append((["--logs", str(_write_logs(tmp_path / "t", [bad_t])), "--motor", "xl330"], "timestamps must increase"))
+    no_goal = _log_json()
+    del no_goal["entries"][3]["goal_position"]
+    cases.append((["--logs", str(_write_logs(tmp_path / "g", [no_goal])), "--motor", "xl330"], "entry 3 has no goal_position"))
+    for argv, message in cases:
+        assert main(["actuator", "identify", *argv, "--model", "m1", "--out", out]) == 2, argv
+        assert message in capsys.readouterr().err, message
+
+
+def test_replay_and_mujoco_commands_write_what_they_say(tmp_path, capsys):
+    out = tmp_path / "replay"
+    assert main(["actuator", "replay", "--params", str(BUNDLED / "params" / "m3.json"), "--logs",
+                 str(BUNDLED / "processed"), "--out", str(out)]) == 0
+    scores = (out / "scores.csv").read_text().splitlines()
+    assert len(scores) == 17
+    mean = np.mean([float(line.split(",")[-1]) for line in scores[1:]])
+    assert mean == pytest.approx(np.mean(list(REFERENCE["scores"]["m3"].values())), abs=1e-12)
+    assert "mean MAE 0.068" in capsys.readouterr().out
+    xml = tmp_path / "bench.xml"
+    assert main(["actuator", "mujoco", "--params", str(BUNDLED / "params" / "m3.json"), "--out", str(xml)]) == 0
+    assert 'armature="0.001917772275220315' in xml.read_text()
