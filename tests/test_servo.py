@@ -53,6 +53,22 @@ def test_a_recorded_clock_replays_on_its_own_steps(processed):
     assert a == pytest.approx(b, rel=0.25)
 
 
+def test_an_external_torque_is_held_by_the_friction_budget_until_it_exceeds_it(processed):
+    """A limp servo without gravity (mass 0) under a constant external torque: below the Coulomb level it
+    does not move at all; above it, it accelerates at (τ − F_C)/J_a (no viscous term)."""
+    from dataclasses import replace
+
+    g = processed[0]
+    limp = replace(g, mass_kg=0.0, torque_enable=np.zeros(g.t.size, dtype=bool), speed=np.zeros(g.t.size))
+    p = ServoParams("xl330", {"kt": 0.35, "resistance": 3.1, "armature": 0.002, "coulomb": 0.01}, supply="log")
+    held = replay(p, limp, external_nm=np.full(g.t.size, 0.0099))
+    assert np.all(held.q == g.position[0])
+    sliding = replay(p, limp, external_nm=np.full(g.t.size, 0.011))
+    assert sliding.omega[100] == pytest.approx(0.001 / 0.002 * (g.t[100] - g.t[0]), rel=1e-9)
+    with pytest.raises(InputError, match="external_torque"):
+        replay(p, limp, external_nm=np.zeros(3))
+
+
 def _synthetic_logs(processed, truth):
     """Four logs whose positions are ``truth``'s replay of them: what an identification must recover."""
     from dataclasses import replace
@@ -78,6 +94,16 @@ def test_the_identification_recovers_a_servo_it_simulated(processed):
     assert fit.params.values["q_offset"] == pytest.approx(0.02, abs=2e-3)
 
 
+def test_auto_chooses_the_model_that_made_the_logs(processed):
+    truth = ServoParams("xl330", {"kt": 0.35, "resistance": 3.1, "armature": 0.002, "coulomb": 0.01,
+                                  "viscous": 0.005, "load_motor": 0.2, "load_external": 0.2}, supply="entries")
+    logs = [g for g in _synthetic_logs(processed, truth) if g.kp in (100, 800)]
+    fit = identify_servo(logs, "xl330", "auto", candidates=("m1", "m3"), folds="gain", starts=2)
+    assert fit.params.model == "m3" and fit.held_out["cv_m3"] < 0.5 * fit.held_out["cv_m1"], fit.held_out
+    with pytest.raises(InputError, match="folds = trajectory needs logs of two trajectories"):
+        identify_servo(logs, "xl330", "auto", candidates=("m1",))
+
+
 def test_bad_servo_input_is_named(processed, tmp_path):
     with pytest.raises(InputError, match="motor = 'ax12'.*xl330"):
         motor("ax12")
@@ -90,6 +116,11 @@ def test_bad_servo_input_is_named(processed, tmp_path):
     with pytest.raises(InputError, match="unknown friction_level"):
         ServoParams("xl330", {"kt": 0.3, "resistance": 3.0, "friction_level": 1.0})
     assert set(MOTORS) >= {"xl330", "mx64", "xl320"}
+    from dataclasses import replace
+
+    sagging = replace(processed[0], input_volts=np.where(np.arange(processed[0].t.size) == 7, 0.0, 7.4))
+    with pytest.raises(InputError, match=r"invalid vin\[7\]: 0 V; the supply voltage must be finite and > 0"):
+        replay(read_params(BUNDLED / "params" / "m1.json").with_values({}, supply="entries"), sagging)
 
 
 def _write_logs(folder, logs_json):

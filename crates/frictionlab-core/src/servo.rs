@@ -20,7 +20,7 @@
 //!   (`q += ω h + a h²/2` with the new ω, kept to reproduce BAM's published scores).
 
 use crate::error::ParamError;
-use crate::math::{exp, powf, sin};
+use crate::math::{exp, powf, sgn as sign0, sin};
 use crate::parameter::Parameter;
 
 /// The identified parameters of a servo, in [`Servo::from_values`]'s order: **the one place their
@@ -321,18 +321,6 @@ impl Servo {
             Integration::Bam => s.omega_rad_s * h + 0.5 * a * h * h,
         };
         t
-    }
-}
-
-/// numpy's sign: 0 at 0.
-#[inline]
-fn sign0(x: f64) -> f64 {
-    if x > 0.0 {
-        1.0
-    } else if x < 0.0 {
-        -1.0
-    } else {
-        0.0
     }
 }
 

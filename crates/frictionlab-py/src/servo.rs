@@ -14,6 +14,22 @@ pub fn servo_parameters() -> ParameterRows {
     rows_of(&SERVO_PARAMETERS)
 }
 
+/// The servo of `values` (in `SERVO_PARAMETERS`' order) and the firmware's `(error_gain, max_duty,
+/// max_current)`, checked.
+fn servo_and_firmware(values: &PyReadonlyArray1<'_, f64>, firmware: (f64, f64, f64)) -> PyResult<(Servo, Firmware)> {
+    let v = values.as_slice()?;
+    let arr: [f64; 15] = v.try_into().map_err(|_| {
+        InputError::new_err(format!(
+            "invalid values: {} numbers, the servo has {}",
+            v.len(),
+            SERVO_PARAMETERS.len()
+        ))
+    })?;
+    let servo = Servo::from_values(arr).map_err(param)?;
+    let fw = Firmware::new(firmware.0, firmware.1, firmware.2).map_err(param)?;
+    Ok((servo, fw))
+}
+
 fn integration(name: &str) -> PyResult<Integration> {
     match name {
         "semi-implicit" => Ok(Integration::SemiImplicit),
@@ -29,7 +45,7 @@ type Trajectory<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
 /// Replays one log: `(q, omega)` at the entries' times.
 #[pyfunction]
-#[pyo3(signature = (values, firmware, load, t, goal, torque_enable, vin, kp, q0, omega0, integration_name="semi-implicit", substeps=1))]
+#[pyo3(signature = (values, firmware, load, t, goal, torque_enable, vin, kp, q0, omega0, integration_name="semi-implicit", substeps=1, external=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn servo_replay<'py>(
     py: Python<'py>,
@@ -45,17 +61,9 @@ pub fn servo_replay<'py>(
     omega0: f64,
     integration_name: &str,
     substeps: u32,
+    external: Option<PyReadonlyArray1<'py, f64>>,
 ) -> PyResult<Trajectory<'py>> {
-    let v = values.as_slice()?;
-    let arr: [f64; 15] = v.try_into().map_err(|_| {
-        InputError::new_err(format!(
-            "invalid values: {} numbers, the servo has {}",
-            v.len(),
-            SERVO_PARAMETERS.len()
-        ))
-    })?;
-    let servo = Servo::from_values(arr).map_err(param)?;
-    let fw = Firmware::new(firmware.0, firmware.1, firmware.2).map_err(param)?;
+    let (servo, fw) = servo_and_firmware(&values, firmware)?;
     if load.0.is_nan() || load.0 < 0.0 || !load.0.is_finite() || !load.1.is_finite() {
         return Err(InputError::new_err(format!(
             "invalid load = ({}, {}): inertia >= 0 and gravity torque finite",
@@ -75,6 +83,10 @@ pub fn servo_replay<'py>(
         goal_rad: goal.as_slice()?,
         torque_enable: torque_enable.as_slice()?,
         vin_v: vin.as_slice()?,
+        external_nm: match &external {
+            Some(e) => e.as_slice()?,
+            None => &[],
+        },
         kp,
         q0_rad: q0,
         omega0_rad_s: omega0,
@@ -102,16 +114,7 @@ pub fn servo_torques(
     inertia: f64,
     h: f64,
 ) -> PyResult<(f64, f64)> {
-    let v = values.as_slice()?;
-    let arr: [f64; 15] = v.try_into().map_err(|_| {
-        InputError::new_err(format!(
-            "invalid values: {} numbers, the servo has {}",
-            v.len(),
-            SERVO_PARAMETERS.len()
-        ))
-    })?;
-    let servo = Servo::from_values(arr).map_err(param)?;
-    let fw = Firmware::new(firmware.0, firmware.1, firmware.2).map_err(param)?;
+    let (servo, fw) = servo_and_firmware(&values, firmware)?;
     if [inertia, h, vin].iter().any(|x| x.is_nan() || *x <= 0.0) {
         return Err(InputError::new_err(format!(
             "invalid step: inertia = {inertia}, h = {h}, vin = {vin}; each must be > 0"

@@ -286,5 +286,49 @@ fn position_maps(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, pieces, pd_second, elasto_plastic_breakaway, position_maps);
+/// A servo's replay of a 6 s log at BAM's 5 ms (1,201 entries), the firmware's loop closed on the simulated
+/// angle: BAM's M6 (every friction term) under a goal that swings the pendulum and stops it.
+fn servo_replay(c: &mut Criterion) {
+    use frictionlab_core::servo::{Firmware, Integration, Load, Servo};
+    use frictionlab_sim::servo::{replay_servo_into, ReplayOptions, ServoLogInputs};
+    let servo = Servo::from_values([
+        0.366, 2.81, 0.00181, 0.0271, 0.00477, 0.00468, 2.89, 8.68, 0.00536, 0.267, 8.5e-6, 1.07e-5, 0.0808, 0.00997,
+        0.0049,
+    ])
+    .unwrap();
+    let fw = Firmware::new(4096.0 / (2.0 * std::f64::consts::PI) / (256.0 * 885.0), 1.0, 1.75).unwrap();
+    let load = Load::pendulum(0.49, 0.1, 0.0).unwrap();
+    let n = 1201;
+    let t: Vec<f64> = (0..n).map(|i| i as f64 * 0.005).collect();
+    let goal: Vec<f64> = t.iter().map(|t| 1.5 * (1.3 * t).sin() * (0.4 * t).sin()).collect();
+    let enable: Vec<bool> = t.iter().map(|t| *t < 4.0).collect();
+    let vin = vec![7.4; n];
+    let log = ServoLogInputs {
+        t_s: &t,
+        goal_rad: &goal,
+        torque_enable: &enable,
+        vin_v: &vin,
+        external_nm: &[],
+        kp: 400.0,
+        q0_rad: 0.0,
+        omega0_rad_s: 0.0,
+    };
+    let opts = ReplayOptions {
+        integration: Integration::SemiImplicit,
+        substeps: 1,
+    };
+    let (mut q, mut w) = (vec![0.0; n], vec![0.0; n]);
+    c.bench_function("servo_replay_6s_log", |b| {
+        b.iter(|| replay_servo_into(&servo, &fw, &load, opts, black_box(&log), &mut q, &mut w).unwrap())
+    });
+}
+
+criterion_group!(
+    benches,
+    pieces,
+    pd_second,
+    elasto_plastic_breakaway,
+    position_maps,
+    servo_replay
+);
 criterion_main!(benches);

@@ -17,6 +17,9 @@ pub struct ServoLogInputs<'a> {
     pub torque_enable: &'a [bool],
     /// The supply voltage at each entry [V] (> 0).
     pub vin_v: &'a [f64],
+    /// An external torque at each entry [N·m] beside the load's gravity, held over the interval (empty:
+    /// none).
+    pub external_nm: &'a [f64],
     pub kp: f64,
     /// The first state (the log's first position and speed).
     pub q0_rad: f64,
@@ -54,6 +57,18 @@ pub fn replay_servo_into(
             return Err(SimError::input(field, format!("{len} values for {n} timestamps")));
         }
     }
+    if !log.external_nm.is_empty() && log.external_nm.len() != n {
+        return Err(SimError::input(
+            "external_torque",
+            format!("{} values for {n} timestamps (or none)", log.external_nm.len()),
+        ));
+    }
+    if let Some(i) = log.external_nm.iter().position(|v| !v.is_finite()) {
+        return Err(SimError::input(
+            format!("external_torque[{i}]"),
+            format!("{}; it must be finite", Num(log.external_nm[i])),
+        ));
+    }
     check_times("timestamp", log.t_s)?;
     if opts.substeps == 0 {
         return Err(SimError::input("substeps", "0; it must be >= 1"));
@@ -81,6 +96,18 @@ pub fn replay_servo_into(
             format!("{}; it must be finite", Num(log.goal_rad[i])),
         ));
     }
+    let inertia = servo.inertia(load);
+    if !(inertia > 0.0) || !inertia.is_finite() {
+        return Err(SimError::input(
+            "inertia",
+            format!(
+                "{} kg*m^2 (the load's {} and the armature {}); the total must be finite and > 0",
+                Num(inertia),
+                Num(load.inertia_kg_m2),
+                Num(servo.values()[2])
+            ),
+        ));
+    }
     let mut s = ServoState {
         q_rad: log.q0_rad,
         omega_rad_s: log.omega0_rad_s,
@@ -98,7 +125,7 @@ pub fn replay_servo_into(
             kp: log.kp,
             vin_v: log.vin_v[i],
             torque_enable: log.torque_enable[i],
-            external_nm: 0.0,
+            external_nm: log.external_nm.get(i).copied().unwrap_or(0.0),
         };
         for _ in 0..opts.substeps {
             servo.step(fw, load, opts.integration, &mut s, &u, h);

@@ -12,8 +12,14 @@ replay linearly, so there is nothing to project out. **Continuation, not luck**:
 terms at zero, where it equals them; its training error can then only improve on theirs) and from its box's
 centre and quasi-random points (``starts`` in all), and the lowest training cost wins. **The model** is chosen by
 cross-validation inside the training logs (``model = "auto"``): each of the candidate models fitted with one
-gain's logs left out at a time, scored on them, the least mean held-out error chosen and refitted on all the
-training logs; a log held out by the caller (``validation_kp``) is never seen.
+trajectory's logs (that motion at every gain) left out at a time (``folds = "trajectory"``, the default) or one
+gain's (``"gain"``), scored on them, the least mean held-out error chosen and refitted on all the training
+logs; a log held out by the caller (``validation_kp``) is never seen. Why trajectories by default: with one
+gain of BAM's four held out, a gain fold fits on two gains and extrapolates to the third, and on the XL330's
+logs those scores tied M1 with the load-dependent models (0.0755 against 0.0760 rad with kp = 400 held out),
+where trajectory folds (nine logs to fit each) separate them (0.072 against 0.043): ``docs/actuators.md``.
+The tolerances (``FTOL``) are loose (1e-5): tightened to 1e-8 the XL330's fits moved by less than 1e-4 rad
+and took up to three times as long.
 
 Parameterisation: the motor's ``kt`` and ``resistance`` enter the replay as ``kt/R`` (torque per volt) and
 ``kt²/R`` (the back-EMF's damping) but for the current limit; the search runs on the logarithms of the
@@ -35,6 +41,8 @@ __all__ = ["MODELS", "ServoFit", "fit_servo", "identify_servo", "score", "LOSS_S
 
 #: The soft-L1 loss's scale [rad]: two counts of a 4096-count encoder (the module docs).
 LOSS_SCALE_RAD = 0.003
+#: least_squares' relative tolerances on the cost and the step
+FTOL = 1e-5
 
 #: The models the identification knows: the parameters each frees (beside the motor's four). ``load``
 #: ties k_m = k_e (BAM's M3/M4, one coefficient on |τ_e − τ_m|), ``load_stribeck`` the same under the
@@ -117,9 +125,11 @@ def _fit_one(base: ServoParams, logs: Sequence[ServoLog], model: str, starts: Li
     from scipy.optimize import least_squares
 
     box = _Box(base.motor, _free(model))
+    # each log weighs the same (BAM's score is a mean over logs of each log's mean); the loss's scale in
+    # the weighted residuals' units (one scale for all: the logs' lengths differ by a sample or so)
     weights = [1.0 / np.sqrt(g.t.size * len(logs)) for g in logs]
     total = sum(g.t.size for g in logs)
-    scale = LOSS_SCALE_RAD / np.sqrt(total / len(logs) * len(logs))
+    scale = LOSS_SCALE_RAD * float(np.mean(weights))
 
     def residual(z):
         values = dict(base.values)
@@ -133,7 +143,7 @@ def _fit_one(base: ServoParams, logs: Sequence[ServoLog], model: str, starts: Li
     best, evaluations = None, 0
     for start in starts:
         r = least_squares(residual, box.point(start), bounds=(0.0, 1.0), loss="soft_l1", f_scale=scale,
-                          diff_step=1e-3, max_nfev=max_evaluations)
+                          diff_step=1e-3, max_nfev=max_evaluations, ftol=FTOL, xtol=FTOL)
         evaluations += r.nfev + (r.njev or 0) * len(box.names)
         if best is None or r.cost < best.cost:
             best = r
@@ -181,9 +191,23 @@ def fit_servo(logs: Sequence[ServoLog], motor_name: str, model: str, *, supply: 
     return ServoFit(params, mae, evaluations, time.perf_counter() - t0)
 
 
+def _folds(logs: Sequence[ServoLog], by: str):
+    """The cross-validation's (training, held-out) pairs: one gain left out at a time (``"gain"``), or one
+    trajectory (``"trajectory"``: the logs of one motion at every gain)."""
+    if by not in ("gain", "trajectory"):
+        raise InputError(f"invalid folds = {by!r}: expected gain or trajectory")
+    key = (lambda g: g.kp) if by == "gain" else (lambda g: g.trajectory)
+    groups = sorted({key(g) for g in logs})
+    if len(groups) < 2:
+        raise InputError(f"invalid model = auto: choosing by cross-validation over folds = {by} needs logs of two "
+                         f"{'gains' if by == 'gain' else 'trajectories'} or more (these have "
+                         f"{', '.join(map(str, groups))}); name a model")
+    return [([g for g in logs if key(g) != k], [g for g in logs if key(g) == k]) for k in groups]
+
+
 def identify_servo(logs: Sequence[ServoLog], motor_name: str, model: str = "auto", *,
                    validation_kp: Optional[float] = None, candidates: Sequence[str] = tuple(MODELS),
-                   **options) -> ServoFit:
+                   folds: str = "trajectory", **options) -> ServoFit:
     """The servo identified from ``logs``: ``model`` fitted, or (``"auto"``) the candidate chosen by
     leave-one-gain-out cross-validation within the training logs (the module docs); the logs with gain
     ``validation_kp`` held out and scored (``held_out``)."""
@@ -198,13 +222,8 @@ def identify_servo(logs: Sequence[ServoLog], motor_name: str, model: str = "auto
     else:
         for c in candidates:
             _free(c)
-        kps = sorted({g.kp for g in train})
-        if len(kps) < 2:
-            raise InputError(f"invalid model = auto: choosing by cross-validation needs logs at two gains or "
-                             f"more (these have kp = {', '.join(f'{k:g}' for k in kps)}); name a model")
         errors = {c: [] for c in candidates}
-        for kp in kps:
-            fold_train, fold_held = hold_out_kp(train, kp)
+        for fold_train, fold_held in _folds(train, folds):
             chain: Dict[str, ServoParams] = {}
             for c in candidates:
                 f = fit_servo(fold_train, motor_name, c, _chain=chain, **options)

@@ -107,11 +107,9 @@ def _number(path, name, v, *, positive=False, nonnegative=False) -> float:
     return finite_number(f"{path}: {name}", v, positive=positive, non_negative=nonnegative)
 
 
-def read_servo_log(path: Union[str, Path]) -> ServoLog:
-    """One log file (the module docs), checked: every field its replay needs present (named when not),
-    the numbers finite, the supply voltage, the gain and the mass's length > 0, the timestamps
-    increasing."""
-    path = Path(path)
+def read_json_object(path: Path, what: str) -> dict:
+    """A JSON object from ``path`` (gzip-compressed if it ends in ``.gz``), or an InputError naming the file
+    and what is wrong (unreadable, not JSON, not an object: ``what`` says what it should be)."""
     try:
         d = json.loads(gzip.decompress(path.read_bytes()) if path.suffix == ".gz" else path.read_text())
     except OSError as e:
@@ -119,7 +117,16 @@ def read_servo_log(path: Union[str, Path]) -> ServoLog:
     except json.JSONDecodeError as e:
         raise InputError(f"invalid {path}: not JSON ({e.msg} at line {e.lineno})") from None
     if not isinstance(d, dict):
-        raise InputError(f"invalid {path}: a log is a JSON object with {', '.join(LOG_FIELDS)} and entries")
+        raise InputError(f"invalid {path}: {what}")
+    return d
+
+
+def read_servo_log(path: Union[str, Path]) -> ServoLog:
+    """One log file (the module docs), checked: every field its replay needs present (named when not),
+    the numbers finite, the supply voltage, the gain and the mass's length > 0, the timestamps
+    increasing."""
+    path = Path(path)
+    d = read_json_object(path, f"a log is a JSON object with {', '.join(LOG_FIELDS)} and entries")
     missing = [k for k in LOG_FIELDS + ("entries",) if k not in d]
     if missing:
         raise InputError(f"invalid {path}: missing {', '.join(missing)} (a log has {', '.join(LOG_FIELDS)} and "

@@ -23,10 +23,10 @@ import numpy as np
 from .. import _core
 from .._convert import finite_number
 from .._errors import InputError
-from .logs import ServoLog
+from .logs import ServoLog, read_json_object
 
 __all__ = ["Motor", "MOTORS", "ServoParams", "ServoReplay", "PARAMETER_NAMES", "PARAMETER_UNITS", "motor",
-           "replay", "replay_logs", "read_params", "BAM_MODELS"]
+           "replay", "replay_logs", "read_params"]
 
 #: The identified parameters, in the core's order (``SERVO_PARAMETERS``), and their units.
 PARAMETER_NAMES: Tuple[str, ...] = tuple(row[0] for row in _core.servo_parameters())
@@ -72,18 +72,6 @@ def motor(name: str) -> Motor:
         raise InputError(f"invalid motor = {name!r}: the registry knows {', '.join(sorted(MOTORS))}") from None
 
 
-#: BAM's six models as the parameters each frees (``docs/actuators.md``); the rest are 0 (or, for the
-#: Stribeck shape of a model without one, 1).
-BAM_MODELS: Dict[str, Tuple[str, ...]] = {
-    "m1": ("coulomb", "viscous"),
-    "m2": ("coulomb", "viscous", "stribeck", "stribeck_speed", "stribeck_exponent"),
-    "m3": ("coulomb", "viscous", "load"),
-    "m4": ("coulomb", "viscous", "stribeck", "stribeck_speed", "stribeck_exponent", "load", "load_stribeck"),
-    "m5": ("coulomb", "viscous", "stribeck", "stribeck_speed", "stribeck_exponent", "load_motor",
-           "load_external", "load_motor_stribeck", "load_external_stribeck"),
-    "m6": ("coulomb", "viscous", "stribeck", "stribeck_speed", "stribeck_exponent", "load_motor",
-           "load_external", "load_motor_stribeck", "load_external_stribeck", "quad_motor", "quad_external"),
-}
 # BAM's parameter names, as its files write them, to the core's
 _FROM_BAM = {"kt": "kt", "R": "resistance", "armature": "armature", "q_offset": "q_offset",
              "friction_base": "coulomb", "friction_stribeck": "stribeck", "dtheta_stribeck": "stribeck_speed",
@@ -126,7 +114,7 @@ class ServoParams:
                              "(each entry's input_volts)")
         if not isinstance(self.substeps, int) or self.substeps < 1:
             raise InputError(f"invalid substeps = {self.substeps!r}: an integer >= 1")
-        _core.servo_replay(self.vector(), motor(self.motor).firmware, (0.0, 0.0), np.array([0.0, 1.0]),
+        _core.servo_replay(self.vector(), motor(self.motor).firmware, (1.0, 0.0), np.array([0.0, 1.0]),
                            np.zeros(2), np.zeros(2, dtype=bool), np.ones(2), 1.0, 0.0, 0.0)  # the core's checks
 
     def vector(self) -> np.ndarray:
@@ -170,14 +158,7 @@ def read_params(path: Union[str, Path]) -> ServoParams:
     """A parameter file: frictionlab's (``"kind": "servo"``, as :meth:`ServoParams.save` writes it) or
     BAM's (``kt``, ``R``, … at the top level)."""
     path = Path(path)
-    try:
-        d = json.loads(path.read_text())
-    except OSError as e:
-        raise InputError(f"cannot read {path}: {e.strerror or e}") from None
-    except json.JSONDecodeError as e:
-        raise InputError(f"invalid {path}: not JSON ({e.msg} at line {e.lineno})") from None
-    if not isinstance(d, dict):
-        raise InputError(f"invalid {path}: a servo's parameters are a JSON object")
+    d = read_json_object(path, "a servo's parameters are a JSON object")
     if d.get("kind") == "servo":
         missing = [k for k in ("motor", "parameters") if k not in d]
         if missing:
@@ -219,11 +200,13 @@ def _supply(params: ServoParams, log: ServoLog) -> np.ndarray:
     return v
 
 
-def replay(params: ServoParams, log: ServoLog, *, arm_mass_kg: float = 0.0,
+def replay(params: ServoParams, log: ServoLog, *, arm_mass_kg: float = 0.0, external_nm=None,
            vector: Optional[np.ndarray] = None) -> ServoReplay:
     """``log`` simulated from its first state under its goal positions, torque enables and supply voltage
-    (``params.supply``), on its own clock; ``vector`` replaces the parameters' values (the identification's
-    inner loop)."""
+    (``params.supply``), on its own clock; ``external_nm`` (one value per entry, held over its interval) is
+    an external torque beside the pendulum's gravity (a load that is not BAM's bench: give the log
+    ``mass`` 0 and the load's inertia through ``arm_mass_kg``, or its torque here); ``vector`` replaces the
+    parameters' values (the identification's inner loop)."""
     if log.motor.lower() != params.motor:
         raise InputError(f"invalid log {log.path}: its motor is {log.motor!r}, the parameters' {params.motor!r}")
     inertia = (log.mass_kg + arm_mass_kg / 3.0) * log.length_m ** 2
@@ -232,7 +215,8 @@ def replay(params: ServoParams, log: ServoLog, *, arm_mass_kg: float = 0.0,
     q, w = _core.servo_replay(params.vector() if vector is None else vector, motor(params.motor).firmware,
                               (inertia, gravity), log.t, log.goal_position, log.torque_enable,
                               _supply(params, log), log.kp, float(log.position[0]), float(speed0),
-                              params.integration, params.substeps)
+                              params.integration, params.substeps,
+                              None if external_nm is None else np.ascontiguousarray(external_nm, dtype=float))
     return ServoReplay(log, q, w)
 
 

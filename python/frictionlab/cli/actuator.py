@@ -18,8 +18,9 @@ def run_identify(args) -> int:
 
     fam = motor(args.motor)
     logs = _logs(args.logs)
-    fit = identify_servo(logs, fam.name, args.model, validation_kp=args.validation_kp, supply=args.supply,
-                         integration=args.integration, substeps=args.substeps, starts=args.starts)
+    fit = identify_servo(logs, fam.name, args.model, validation_kp=args.validation_kp, folds=args.cv_folds,
+                         supply=args.supply, integration=args.integration, substeps=args.substeps,
+                         starts=args.starts)
     fit.params.save(args.out)
     kps = sorted({g.kp for g in logs if args.validation_kp is None or g.kp != args.validation_kp})
     line = (f"wrote {args.out}: {fit.params.model} for {fam.name} from {len(logs)} logs (fitted on kp = "
@@ -83,14 +84,16 @@ def add(sub) -> None:
     i = s.add_parser("identify", help="fit the motor and the friction to the replay of the logs",
                      description="Least squares on the replay of every log (BAM's score: the mean absolute angle "
                                  "error), the logs with kp = K held out; --model auto chooses among "
-                                 + ", ".join(MODELS) + " by leave-one-gain-out cross-validation within the "
-                                 "training logs.")
+                                 + ", ".join(MODELS) + " by cross-validation within the training logs "
+                                 "(--cv-folds).")
     i.add_argument("--logs", required=True, metavar="DIR", help="a folder of *.json (or *.json.gz) logs")
     i.add_argument("--motor", required=True, metavar="NAME", help="the servo family (xl330, mx64, mx106, xl320)")
     i.add_argument("--model", default="auto", choices=("auto",) + tuple(MODELS))
     i.add_argument("--out", required=True, metavar="P.json")
     i.add_argument("--validation-kp", type=positive_float("validation-kp"), default=None, metavar="K",
                    help="hold out the logs with this gain (BAM's --validation_kp)")
+    i.add_argument("--cv-folds", default="trajectory", choices=("trajectory", "gain"),
+                   help="--model auto's folds: one trajectory's logs left out at a time (default), or one gain's")
     i.add_argument("--supply", default="entries", choices=("entries", "log"),
                    help="the supply voltage: each entry's input_volts (default) or the log's vin")
     i.add_argument("--integration", default="semi-implicit", choices=("semi-implicit", "bam"))
