@@ -94,6 +94,9 @@ def main() -> int:
     ap.add_argument("--venv", type=Path, default=ROOT / "benchmarks" / "out" / "bam-venv")
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "out" / "bam_compare.json")
     ap.add_argument("--starts", type=int, default=4, help="frictionlab's starts per model")
+    ap.add_argument("--supply", default="entries", help="frictionlab's supply option (entries, log, auto)")
+    ap.add_argument("--integration", default="semi-implicit",
+                    help="frictionlab's integration option (semi-implicit, bam, auto)")
     ap.add_argument("--write-reference", action="store_true")
     args = ap.parse_args()
     folds = [int(k) for k in args.folds.split(",")]
@@ -119,12 +122,14 @@ def main() -> int:
         for p, per_log in pub.items():
             fold[f"bam_published_{Path(p).stem}"] = float(np.mean([per_log[names[g.path]] for g in held]))
         t0 = time.perf_counter()
-        auto = identify_servo(logs, "xl330", "auto", validation_kp=kp, starts=args.starts)
+        auto = identify_servo(logs, "xl330", "auto", validation_kp=kp, starts=args.starts, supply=args.supply,
+                              integration=args.integration)
         fold["frictionlab_auto"] = auto.held_out["held_out_mae"]
-        fold["frictionlab_auto_model"] = auto.params.model
+        fold["frictionlab_auto_model"] = "/".join((auto.params.model, auto.params.supply, auto.params.integration))
         fold["frictionlab_auto_seconds"] = time.perf_counter() - t0
         t0 = time.perf_counter()
-        same = identify_servo(logs, "xl330", args.bam_model, validation_kp=kp, starts=args.starts)
+        same = identify_servo(logs, "xl330", args.bam_model, validation_kp=kp, starts=args.starts, supply=args.supply,
+                              integration=args.integration)
         fold[f"frictionlab_{args.bam_model}"] = same.held_out["held_out_mae"]
         fold[f"frictionlab_{args.bam_model}_seconds"] = time.perf_counter() - t0
         if py:
@@ -138,18 +143,18 @@ def main() -> int:
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(result, indent=1))
     m = args.bam_model
-    print(f"\nheld-out MAE [rad] by fold (the logs with kp = K; BAM's published models are not held out)")
+    print("\nheld-out MAE [rad] by fold (the logs with kp = K; BAM's published models are not held out)")
     head = f"{'kp':>5} {'BAM pub best':>14} {'BAM fit ' + m:>12} {'fl auto':>10} {'fl ' + m:>8} {'fl auto s':>10} "
-    head += f"{'fl ' + m + ' s':>8} {'BAM ' + m + ' s':>10}"
+    head += f"{'fl ' + m + ' s':>8} {'BAM ' + m + ' s':>10}  fl auto's choice"
     print(head)
     for kp, f in rows:
         pubs = {k: v for k, v in f.items() if k.startswith("bam_published_")}
         best = min(pubs, key=pubs.get) if pubs else None
         bam_fit_s = f.get(f"bam_fit_{m}_seconds", float("nan"))
         print(f"{kp:>5} {(f'{pubs[best]:.4f} ' + best[-2:]) if best else '—':>14} "
-              f"{f.get(f'bam_fit_{m}', float('nan')):>12.4f} {f['frictionlab_auto']:>7.4f} {f['frictionlab_auto_model']} "
+              f"{f.get(f'bam_fit_{m}', float('nan')):>12.4f} {f['frictionlab_auto']:>10.4f} "
               f"{f[f'frictionlab_{m}']:>8.4f} {f['frictionlab_auto_seconds']:>10.1f} {f[f'frictionlab_{m}_seconds']:>8.1f} "
-              f"{bam_fit_s:>10.1f}")
+              f"{bam_fit_s:>10.1f}  {f['frictionlab_auto_model']}")
     if py:
         per_trial = np.mean([f[f"bam_fit_{m}_seconds"] for _, f in rows]) / args.trials
         print(f"\nBAM's fit: {per_trial * 1e3:.1f} ms a trial here; its default 100,000 trials would take about "

@@ -99,9 +99,15 @@ def test_auto_chooses_the_model_that_made_the_logs(processed):
                                   "viscous": 0.005, "load_motor": 0.2, "load_external": 0.2}, supply="entries")
     logs = [g for g in _synthetic_logs(processed, truth) if g.kp in (100, 800)]
     fit = identify_servo(logs, "xl330", "auto", candidates=("m1", "m3"), folds="gain", starts=2)
-    assert fit.params.model == "m3" and fit.held_out["cv_m3"] < 0.5 * fit.held_out["cv_m1"], fit.held_out
+    cv = fit.held_out
+    assert fit.params.model == "m3" and cv["cv_m3/entries/semi-implicit"] < 0.5 * cv["cv_m1/entries/semi-implicit"], cv
+    # the replay's options chosen with the model: every combination scored, the least kept
+    both = identify_servo(logs, "xl330", "m1", folds="gain", starts=1, integration="auto")
+    scores = {k: v for k, v in both.held_out.items() if k.startswith("cv_")}
+    assert set(scores) == {"cv_m1/entries/semi-implicit", "cv_m1/entries/bam"}
+    assert f"cv_m1/entries/{both.params.integration}" == min(scores, key=scores.get)
     with pytest.raises(InputError, match="folds = trajectory needs logs of two trajectories"):
-        identify_servo(logs, "xl330", "auto", candidates=("m1",))
+        identify_servo(logs, "xl330", "auto", candidates=("m1", "m3"))
 
 
 def test_bad_servo_input_is_named(processed, tmp_path):

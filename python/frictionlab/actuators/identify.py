@@ -205,36 +205,51 @@ def _folds(logs: Sequence[ServoLog], by: str):
     return [([g for g in logs if key(g) != k], [g for g in logs if key(g) == k]) for k in groups]
 
 
+#: The replay's options ``auto`` chooses among (``supply``, ``integration``).
+SUPPLIES = ("entries", "log")
+INTEGRATIONS = ("semi-implicit", "bam")
+
+
 def identify_servo(logs: Sequence[ServoLog], motor_name: str, model: str = "auto", *,
                    validation_kp: Optional[float] = None, candidates: Sequence[str] = tuple(MODELS),
-                   folds: str = "trajectory", **options) -> ServoFit:
+                   folds: str = "trajectory", supply: str = "entries", integration: str = "semi-implicit",
+                   **options) -> ServoFit:
     """The servo identified from ``logs``: ``model`` fitted, or (``"auto"``) the candidate chosen by
-    leave-one-gain-out cross-validation within the training logs (the module docs); the logs with gain
-    ``validation_kp`` held out and scored (``held_out``)."""
+    cross-validation within the training logs (the module docs); ``supply`` and ``integration`` are the
+    replay's, or ``"auto"``: chosen with the model (every combination fitted on every fold). The logs with
+    gain ``validation_kp`` are held out and scored (``held_out``)."""
     t0 = time.perf_counter()
     held: List[ServoLog] = []
     train = list(logs)
     if validation_kp is not None:
         train, held = hold_out_kp(train, validation_kp)
-    if model != "auto":
-        fit = fit_servo(train, motor_name, model, **options)
-        chosen, cv = model, {}
+    models = tuple(candidates) if model == "auto" else (model,)
+    for c in models:
+        _free(c)
+    for name, v, known in (("supply", supply, SUPPLIES), ("integration", integration, INTEGRATIONS)):
+        if v != "auto" and v not in known:
+            raise InputError(f"invalid {name} = {v!r}: expected auto or one of {', '.join(known)}")
+    variants = [(s, i) for s in (SUPPLIES if supply == "auto" else (supply,))
+                for i in (INTEGRATIONS if integration == "auto" else (integration,))]
+    choices = [(m, s, i) for s, i in variants for m in models]
+    cv: Dict[str, float] = {}
+    if len(choices) == 1:
+        chosen = choices[0]
     else:
-        for c in candidates:
-            _free(c)
-        errors = {c: [] for c in candidates}
+        errors: Dict[Tuple[str, str, str], List[float]] = {c: [] for c in choices}
         for fold_train, fold_held in _folds(train, folds):
-            chain: Dict[str, ServoParams] = {}
-            for c in candidates:
-                f = fit_servo(fold_train, motor_name, c, _chain=chain, **options)
-                errors[c].append(score(f.params, fold_held))
-        cv = {c: float(np.mean(e)) for c, e in errors.items()}
-        chosen = min(cv, key=cv.get)
-        fit = fit_servo(train, motor_name, chosen, **options)
+            for s, i in variants:
+                chain: Dict[str, ServoParams] = {}
+                for m in models:
+                    f = fit_servo(fold_train, motor_name, m, supply=s, integration=i, _chain=chain, **options)
+                    errors[(m, s, i)].append(score(f.params, fold_held))
+        cv = {"/".join(c): float(np.mean(e)) for c, e in errors.items()}
+        chosen = min(errors, key=lambda c: float(np.mean(errors[c])))
+    fit = fit_servo(train, motor_name, chosen[0], supply=chosen[1], integration=chosen[2], **options)
     out = {f"cv_{c}": v for c, v in cv.items()}
     if held:
         out["held_out_mae"] = score(fit.params, held)
     meta = {"identified_from": sorted({g.kp for g in train}), "train_mae": fit.train_mae,
             "validation_kp": validation_kp, **out}
-    params = fit.params.with_values({}, model=chosen, meta=meta)
+    params = fit.params.with_values({}, model=chosen[0], meta=meta)
     return ServoFit(params, fit.train_mae, fit.evaluations, time.perf_counter() - t0, out)

@@ -27,6 +27,7 @@ def run_identify(args) -> int:
             f"{', '.join(f'{k:g}' for k in kps)}); training MAE {fit.train_mae:.5f} rad")
     if "held_out_mae" in fit.held_out:
         line += f"; held-out (kp = {args.validation_kp:g}) MAE {fit.held_out['held_out_mae']:.5f} rad"
+    line += f" (supply {fit.params.supply}, integration {fit.params.integration})"
     cv = {k[3:]: v for k, v in fit.held_out.items() if k.startswith("cv_")}
     if cv:
         line += "; cross-validated within the training logs: " + ", ".join(f"{k} {v:.5f}" for k, v in cv.items())
@@ -94,9 +95,12 @@ def add(sub) -> None:
                    help="hold out the logs with this gain (BAM's --validation_kp)")
     i.add_argument("--cv-folds", default="trajectory", choices=("trajectory", "gain"),
                    help="--model auto's folds: one trajectory's logs left out at a time (default), or one gain's")
-    i.add_argument("--supply", default="entries", choices=("entries", "log"),
-                   help="the supply voltage: each entry's input_volts (default) or the log's vin")
-    i.add_argument("--integration", default="semi-implicit", choices=("semi-implicit", "bam"))
+    i.add_argument("--supply", default="entries", choices=("entries", "log", "auto"),
+                   help="the supply voltage: each entry's input_volts (default), the log's vin, or chosen by the "
+                        "cross-validation with the model")
+    i.add_argument("--integration", default="semi-implicit", choices=("semi-implicit", "bam", "auto"),
+                   help="the replay's update: semi-implicit Euler (MuJoCo's; default), BAM's, or chosen by the "
+                        "cross-validation with the model")
     i.add_argument("--substeps", type=whole_number("substeps", 1), default=1, metavar="N",
                    help="steps (and firmware updates) per log interval")
     i.add_argument("--starts", type=whole_number("starts", 1), default=4, metavar="N",
