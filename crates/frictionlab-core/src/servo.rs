@@ -91,7 +91,7 @@ pub struct Firmware {
     pub error_gain: f64,
     /// The duty's limit, in (0, 1].
     pub max_duty: f64,
-    /// The firmware's current limit [A] (`f64::INFINITY`: none).
+    /// The firmware's current limit (A) (`f64::INFINITY`: none).
     pub max_current_a: f64,
 }
 
@@ -122,11 +122,11 @@ impl Firmware {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Load {
     pub inertia_kg_m2: f64,
-    /// `c_g` [N·m]: the gravity torque is `−c_g sin(q + q_offset)` (0: no gravity).
+    /// `c_g` (N·m): the gravity torque is `−c_g sin(q + q_offset)` (0: no gravity).
     pub gravity_nm: f64,
 }
 
-/// Standard gravity [m/s²] (BAM's pendulum uses it).
+/// Standard gravity (m/s²) (BAM's pendulum uses it).
 pub const STANDARD_GRAVITY: f64 = 9.80665;
 
 impl Load {
@@ -159,7 +159,7 @@ pub struct ServoInput {
     pub kp: f64,
     pub vin_v: f64,
     pub torque_enable: bool,
-    /// An external torque [N·m] beside the load's gravity.
+    /// An external torque (N·m) beside the load's gravity.
     pub external_nm: f64,
 }
 
@@ -178,7 +178,7 @@ pub struct Servo {
     values: [f64; 15],
 }
 
-/// The limit BAM puts on the speed of its simulation [rad/s].
+/// The limit BAM puts on the speed of its simulation (rad/s).
 const MAX_SPEED_RAD_S: f64 = 100.0;
 
 impl Servo {
@@ -299,7 +299,7 @@ impl Servo {
         }
     }
 
-    /// Advances `s` by `h` [s] under `u` (the firmware's control computed from `s`, held over the
+    /// Advances `s` by `h` (s) under `u` (the firmware's control computed from `s`, held over the
     /// step); returns the step's torques.
     #[inline]
     pub fn step(

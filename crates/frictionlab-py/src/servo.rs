@@ -97,7 +97,7 @@ pub fn servo_replay<'py>(
     Ok((PyArray1::from_vec(py, q), PyArray1::from_vec(py, w)))
 }
 
-/// One step's `(motor torque, friction)` [N·m] at angle `q` and speed `omega` with the external torque
+/// One step's `(motor torque, friction)` (N·m) at angle `q` and speed `omega` with the external torque
 /// and inertia a host computed (MuJoCo's gravity and mass matrix): the core's `Servo::torques_with`.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]

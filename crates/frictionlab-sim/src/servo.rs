@@ -11,13 +11,13 @@ use crate::error::{check_times, SimError};
 /// One log's inputs to a replay.
 #[derive(Debug, Clone, Copy)]
 pub struct ServoLogInputs<'a> {
-    /// The entries' timestamps [s], strictly increasing.
+    /// The entries' timestamps (s), strictly increasing.
     pub t_s: &'a [f64],
     pub goal_rad: &'a [f64],
     pub torque_enable: &'a [bool],
-    /// The supply voltage at each entry [V] (> 0).
+    /// The supply voltage at each entry (V) (> 0).
     pub vin_v: &'a [f64],
-    /// An external torque at each entry [N·m] beside the load's gravity, held over the interval (empty:
+    /// An external torque at each entry (N·m) beside the load's gravity, held over the interval (empty:
     /// none).
     pub external_nm: &'a [f64],
     pub kp: f64,
