@@ -101,7 +101,7 @@ def main() -> int:
     args = ap.parse_args()
     folds = [int(k) for k in args.folds.split(",")]
     logs = read_servo_logs(BUNDLED / "processed")
-    names = {g.path: Path(g.path).name[:-3] for g in logs}
+    names = {g.path: f"{g.name}.json" for g in logs}  # the files BAM reads
     published = [BUNDLED / "params" / f"m{i}.json" for i in range(1, 7)]
     py, why = bam_python(args.venv)
     if py is None:

@@ -29,8 +29,7 @@ def test_the_replay_is_bams_simulator_on_every_log(processed, model):
     assert params.integration == "bam"
     ref = REFERENCE["scores"][model]
     for g in processed:
-        name = Path(g.path).name[: -len(".gz")]
-        assert replay(params, g).mae == pytest.approx(ref[name], abs=1e-12), name
+        assert replay(params, g).mae == pytest.approx(ref[f"{g.name}.json"], abs=1e-12), g.name
 
 
 def test_the_firmware_law_is_what_the_servo_recorded():

@@ -446,6 +446,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MODEL_KINDS", model::KINDS.to_vec())?;
     m.add_function(wrap_pyfunction!(model::model_parameters, m)?)?;
     m.add_function(wrap_pyfunction!(servo::servo_parameters, m)?)?;
+    m.add_function(wrap_pyfunction!(servo::servo_check, m)?)?;
     m.add_function(wrap_pyfunction!(servo::servo_replay, m)?)?;
     m.add_function(wrap_pyfunction!(servo::servo_torques, m)?)?;
     m.add_function(wrap_pyfunction!(controller::controller_parameters, m)?)?;

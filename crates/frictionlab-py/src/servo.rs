@@ -30,6 +30,12 @@ fn servo_and_firmware(values: &PyReadonlyArray1<'_, f64>, firmware: (f64, f64, f
     Ok((servo, fw))
 }
 
+/// Checks a servo's values and a family's firmware constants (the core's named errors).
+#[pyfunction]
+pub fn servo_check(values: PyReadonlyArray1<'_, f64>, firmware: (f64, f64, f64)) -> PyResult<()> {
+    servo_and_firmware(&values, firmware).map(|_| ())
+}
+
 fn integration(name: &str) -> PyResult<Integration> {
     match name {
         "semi-implicit" => Ok(Integration::SemiImplicit),

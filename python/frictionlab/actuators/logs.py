@@ -72,6 +72,15 @@ class ServoLog:
     meta: Dict[str, object] = field(default_factory=dict, compare=False)
 
     @property
+    def name(self) -> str:
+        """The log's file name without ``.json`` or ``.json.gz``."""
+        n = Path(self.path).name
+        for ext in (".json.gz", ".json"):
+            if n.endswith(ext):
+                return n[: -len(ext)]
+        return n
+
+    @property
     def uniform(self) -> bool:
         """Whether the log is on a fixed step (BAM's resampling): it has ``dt`` and its steps are it."""
         return self.dt_s is not None and bool(np.allclose(np.diff(self.t), self.dt_s, rtol=1e-6, atol=1e-9))

@@ -16,7 +16,7 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Dict, Mapping, Optional, Sequence, Tuple, Union
+from typing import Dict, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
@@ -26,7 +26,7 @@ from .._errors import InputError
 from .logs import ServoLog, read_json_object
 
 __all__ = ["Motor", "MOTORS", "ServoParams", "ServoReplay", "PARAMETER_NAMES", "PARAMETER_UNITS", "motor",
-           "replay", "replay_logs", "read_params"]
+           "replay", "read_params"]
 
 #: The identified parameters, in the core's order (``SERVO_PARAMETERS``), and their units.
 PARAMETER_NAMES: Tuple[str, ...] = tuple(row[0] for row in _core.servo_parameters())
@@ -41,7 +41,6 @@ class Motor:
     error_gain: float
     max_duty: float
     max_current_a: float
-    vin_v: float
     bounds: Mapping[str, Tuple[float, float]]
     source: str
 
@@ -53,13 +52,13 @@ class Motor:
 _BAM = "BAM 1.0.2, bam/dynamixel/actuator.py"
 #: The servo families the registry knows (the module docs).
 MOTORS: Dict[str, Motor] = {
-    "xl330": Motor("xl330", (4096 / (2 * math.pi)) / (256 * 885), 1.0, 1.75, 7.5,
+    "xl330": Motor("xl330", (4096 / (2 * math.pi)) / (256 * 885), 1.0, 1.75,
                    {"kt": (0.1, 3.0), "resistance": (2.0, 5.0), "armature": (1e-4, 0.05)}, _BAM),
-    "mx64": Motor("mx64", 0.158, 0.9625, math.inf, 15.0,
+    "mx64": Motor("mx64", 0.158, 0.9625, math.inf,
                   {"kt": (1.0, 3.0), "resistance": (1.0, 5.0), "armature": (1e-3, 0.05)}, _BAM),
-    "mx106": Motor("mx106", 0.158, 0.9625, math.inf, 15.0,
+    "mx106": Motor("mx106", 0.158, 0.9625, math.inf,
                    {"kt": (1.0, 3.0), "resistance": (1.0, 5.0), "armature": (1e-3, 0.05)}, _BAM),
-    "xl320": Motor("xl320", 0.05048199, 1.0, math.inf, 7.5,
+    "xl320": Motor("xl320", 0.05048199, 1.0, math.inf,
                    {"kt": (0.25, 1.5), "resistance": (3.0, 40.0), "armature": (1e-4, 0.01)}, _BAM),
 }
 
@@ -114,8 +113,7 @@ class ServoParams:
                              "(each entry's input_volts)")
         if not isinstance(self.substeps, int) or self.substeps < 1:
             raise InputError(f"invalid substeps = {self.substeps!r}: an integer >= 1")
-        _core.servo_replay(self.vector(), motor(self.motor).firmware, (1.0, 0.0), np.array([0.0, 1.0]),
-                           np.zeros(2), np.zeros(2, dtype=bool), np.ones(2), 1.0, 0.0, 0.0)  # the core's checks
+        _core.servo_check(self.vector(), motor(self.motor).firmware)  # the core's own checks, named
 
     def vector(self) -> np.ndarray:
         return np.array([self.values[k] for k in PARAMETER_NAMES])
@@ -219,6 +217,3 @@ def replay(params: ServoParams, log: ServoLog, *, arm_mass_kg: float = 0.0, exte
                               None if external_nm is None else np.ascontiguousarray(external_nm, dtype=float))
     return ServoReplay(log, q, w)
 
-
-def replay_logs(params: ServoParams, logs: Sequence[ServoLog]) -> list:
-    return [replay(params, g) for g in logs]

@@ -50,10 +50,9 @@ def run_replay(args) -> int:
     rows = []
     for g in logs:
         r = replay(params, g)
-        name = Path(g.path).name.split(".json")[0]
-        write_csv(out / f"{name}.csv", {"t": g.t, "position": g.position, "q_sim": r.q, "omega_sim": r.omega,
+        write_csv(out / f"{g.name}.csv", {"t": g.t, "position": g.position, "q_sim": r.q, "omega_sim": r.omega,
                                         "goal_position": g.goal_position})
-        rows.append((name, g.kp, g.trajectory, r.mae))
+        rows.append((g.name, g.kp, g.trajectory, r.mae))
     lines = ["log,kp,trajectory,mae_rad"] + [f"{n},{k:g},{t},{m:.9g}" for n, k, t, m in rows]
     (out / "scores.csv").write_text("\n".join(lines) + "\n")
     mean = float(np.mean([r[3] for r in rows]))
