@@ -16,10 +16,10 @@ trajectory's logs (that motion at every gain) left out at a time (``folds = "tra
 gain's (``"gain"``), scored on them, the least mean held-out error chosen and refitted on all the training
 logs; a log held out by the caller (``validation_kp``) is never seen. Why trajectories by default: with one
 gain of BAM's four held out, a gain fold fits on two gains and extrapolates to the third, and on the XL330's
-logs those scores tied M1 with the load-dependent models (0.0755 against 0.0760 rad with kp = 400 held out),
-where trajectory folds (nine logs to fit each) separate them (0.072 against 0.043): ``docs/actuators.md``.
-The tolerances (``FTOL``) are loose (1e-5): tightened to 1e-8 the XL330's fits moved by less than 1e-4 rad
-and took up to three times as long.
+logs those scores chose M1 with kp = 400 held out (0.0727 against 0.0742–0.0768 rad), where trajectory
+folds (nine logs to fit each) separate it from M3 (0.0720 against 0.0429): ``docs/actuators.md``.
+The tolerances (``FTOL``) are loose (1e-5): tightened to 1e-8, M1–M4 fitted with kp = 100 held out
+moved their training error by 1e-4 rad or less and took up to three times as long.
 
 Parameterisation: the motor's ``kt`` and ``resistance`` enter the replay as ``kt/R`` (torque per volt) and
 ``kt²/R`` (the back-EMF's damping) but for the current limit; the search runs on the logarithms of the
