@@ -68,6 +68,59 @@ def test_an_external_torque_is_held_by_the_friction_budget_until_it_exceeds_it(p
         replay(p, limp, external_nm=np.zeros(3))
 
 
+def _beside(params, sigma0, substeps):
+    """``params`` with its Coulomb, Stribeck and viscous levels moved into a LuGre model beside the budget
+    (which keeps the load-dependent level)."""
+    from frictionlab.models import ExponentialStribeck, LuGre
+
+    v = params.values
+    curve = ExponentialStribeck(coulomb_n=v["coulomb"], static_n=v["coulomb"] + v["stribeck"],
+                                stribeck_velocity_m_per_s=v["stribeck_speed"], shape=v["stribeck_exponent"])
+    lugre = LuGre(sigma0_n_per_m=sigma0, sigma1_n_s_per_m=0.01, viscous_n_s_per_m=v["viscous"], stribeck=curve)
+    return params.with_values({"coulomb": 0.0, "stribeck": 0.0, "viscous": 0.0}, friction=lugre, substeps=substeps)
+
+
+def test_a_stiff_dynamic_model_beside_the_budget_is_the_budgets_coulomb_law(processed, tmp_path):
+    """BAM's M4 with its levels moved into a LuGre model (the load-dependent level left in the budget): as the
+    bristles stiffen, the replay tends to M4's own (a bristle model tends to the set-valued Coulomb law), and
+    a log too coarse for the explicit coupling asks for the substeps it needs; the model is kept in the
+    parameter file (rotary names) and read back."""
+    m4 = read_params(BUNDLED / "params" / "m4.json")
+    logs = processed[::4]
+    own = np.array([replay(m4.with_values({}, substeps=8), g).mae for g in logs])
+    gaps = [np.max(np.abs([replay(_beside(m4, s0, 8), g).mae for g in logs] - own)) for s0 in (30.0, 300.0, 3000.0)]
+    assert gaps[2] < 5e-5 and gaps[2] < 0.3 * gaps[1] < 0.3 ** 2 * gaps[0], gaps  # measured 6.1e-4, 1.6e-4, 3.0e-5
+    with pytest.raises(InputError, match=r"substeps: 1: .* needs substeps >= 3"):
+        replay(_beside(m4, 3000.0, 1), logs[0])
+    saved = _beside(m4, 3000.0, 8).save(tmp_path / "lugre.json")
+    text = saved.read_text()
+    assert '"sigma0_n_m_per_rad": 3000.0' in text and '"model": "lugre"' in text
+    assert read_params(saved) == _beside(m4, 3000.0, 8)
+    assert main(["actuator", "replay", "--params", str(saved), "--logs", str(BUNDLED / "processed"),
+                 "--out", str(tmp_path / "r")]) == 0
+
+
+def test_a_bad_dynamic_model_is_named(tmp_path, capsys):
+    from frictionlab.models import StaticFriction
+
+    m4 = read_params(BUNDLED / "params" / "m4.json")
+    with pytest.raises(InputError, match="model 'static' has no states"):
+        m4.with_values({}, friction=StaticFriction.from_dict({"model": "static", "stribeck": {
+            "kind": "exponential", "coulomb_n": 0.01, "static_n": 0.02, "stribeck_velocity_m_per_s": 0.1,
+            "shape": 2.0}}))
+    d = json.loads(_beside(m4, 300.0, 4).save(tmp_path / "p.json").read_text())
+    for change, message in [({"model": "hysteresis"}, "model = 'hysteresis'"),
+                            ({"sigma0_n_m_per_rad": -1.0}, "sigma0"),
+                            ({"sigma0_n_per_m": 300.0}, "is a linear field in a rotary file")]:
+        bad = {**d, "friction": {**d["friction"], **change}}
+        if "sigma0_n_per_m" in change:
+            del bad["friction"]["sigma0_n_m_per_rad"]
+        (tmp_path / "bad.json").write_text(json.dumps(bad))
+        assert main(["actuator", "replay", "--params", str(tmp_path / "bad.json"), "--logs",
+                     str(BUNDLED / "processed"), "--out", str(tmp_path / "r")]) == 2, change
+        assert message in capsys.readouterr().err, change
+
+
 def _synthetic_logs(processed, truth):
     """Four logs whose positions are ``truth``'s replay of them: what an identification must recover."""
     from dataclasses import replace

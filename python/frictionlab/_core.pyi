@@ -148,7 +148,8 @@ def servo_check(values: np.ndarray, firmware: Tuple[float, float, float]) -> Non
 def servo_replay(values: np.ndarray, firmware: Tuple[float, float, float], load: Tuple[float, float], t: np.ndarray,
                  goal: np.ndarray, torque_enable: np.ndarray, vin: np.ndarray, kp: float, q0: float, omega0: float,
                  integration_name: str = "semi-implicit", substeps: int = 1,
-                 external: Optional[np.ndarray] = None) -> Tuple[np.ndarray, np.ndarray]: ...
+                 external: Optional[np.ndarray] = None, friction: Optional[Friction] = None,
+                 initial_states: Optional[Sequence[float]] = None) -> Tuple[np.ndarray, np.ndarray]: ...
 def servo_torques(values: np.ndarray, firmware: Tuple[float, float, float], goal: float, kp: float, vin: float,
                   torque_enable: bool, q: float, omega: float, external: float, inertia: float,
                   h: float) -> Tuple[float, float]: ...

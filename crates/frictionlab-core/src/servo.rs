@@ -282,6 +282,25 @@ impl Servo {
         inertia: f64,
         h: f64,
     ) -> ServoTorques {
+        self.torques_beside(fw, s, u, external_nm, 0.0, inertia, h)
+    }
+
+    /// [`Servo::torques_with`] beside a further torque `beside_nm` on the joint (a dynamic friction
+    /// model's, from its states): it enters the stopping torque the budget is clipped against, not the
+    /// load-dependent level (which grows with the torques the gearbox transmits, the motor's and the
+    /// load's).
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub fn torques_beside(
+        &self,
+        fw: &Firmware,
+        s: &ServoState,
+        u: &ServoInput,
+        external_nm: f64,
+        beside_nm: f64,
+        inertia: f64,
+        h: f64,
+    ) -> ServoTorques {
         let omega = s.omega_rad_s;
         let duty = self.duty(fw, u.goal_rad, u.kp, u.vin_v, s.q_rad, omega);
         let motor = if u.torque_enable {
@@ -289,7 +308,7 @@ impl Servo {
         } else {
             0.0
         };
-        let net = motor + external_nm;
+        let net = motor + external_nm + beside_nm;
         let friction = self.friction(self.budget(motor, external_nm, omega), net, omega, inertia, h);
         ServoTorques {
             duty,
@@ -297,6 +316,22 @@ impl Servo {
             external_nm,
             friction_nm: friction,
         }
+    }
+
+    /// The load's torque at `s` with `u`'s external torque: gravity and the rest.
+    #[inline]
+    pub fn load_torque(&self, load: &Load, s: &ServoState, u: &ServoInput) -> f64 {
+        -load.gravity_nm * sin(s.q_rad + self.v(3)) + u.external_nm
+    }
+
+    /// Moves `s` by `h` under the acceleration `a` (`integration`'s update; the speed within BAM's limit).
+    #[inline]
+    pub fn integrate(integration: Integration, s: &mut ServoState, a: f64, h: f64) {
+        s.omega_rad_s = (s.omega_rad_s + a * h).clamp(-MAX_SPEED_RAD_S, MAX_SPEED_RAD_S);
+        s.q_rad += match integration {
+            Integration::SemiImplicit => s.omega_rad_s * h,
+            Integration::Bam => s.omega_rad_s * h + 0.5 * a * h * h,
+        };
     }
 
     /// Advances `s` by `h` (s) under `u` (the firmware's control computed from `s`, held over the
@@ -311,15 +346,15 @@ impl Servo {
         u: &ServoInput,
         h: f64,
     ) -> ServoTorques {
-        let external = -load.gravity_nm * sin(s.q_rad + self.v(3)) + u.external_nm;
+        let external = self.load_torque(load, s, u);
         let inertia = self.inertia(load);
         let t = self.torques_with(fw, s, u, external, inertia, h);
-        let a = (t.motor_nm + t.external_nm + t.friction_nm) / inertia;
-        s.omega_rad_s = (s.omega_rad_s + a * h).clamp(-MAX_SPEED_RAD_S, MAX_SPEED_RAD_S);
-        s.q_rad += match integration {
-            Integration::SemiImplicit => s.omega_rad_s * h,
-            Integration::Bam => s.omega_rad_s * h + 0.5 * a * h * h,
-        };
+        Self::integrate(
+            integration,
+            s,
+            (t.motor_nm + t.external_nm + t.friction_nm) / inertia,
+            h,
+        );
         t
     }
 }

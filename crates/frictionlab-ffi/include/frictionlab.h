@@ -12,6 +12,12 @@
 #define FL_MODEL_VALUES 32
 
 /*
+ The number of a servo's parameters (`fl_servo_init`'s `values`, in the order
+ `fl_servo_parameter_name` gives).
+ */
+#define FL_SERVO_PARAMETERS 15
+
+/*
  What every call returns (or records, for the steps that return a force).
  */
 typedef enum {
@@ -252,6 +258,31 @@ typedef struct {
    */
   uint32_t required;
 } FlParameterInfo;
+
+/*
+ One step's inputs: the firmware's goal and gain, the supply, whether the torque is on.
+ */
+typedef struct {
+  double goal_rad;
+  /*
+   The firmware's gain (the register's value).
+   */
+  double kp;
+  double vin_v;
+  /*
+   0: the torque is off (the servo is limp).
+   */
+  int torque_enable;
+} FlServoInput;
+
+/*
+ One step's torques at the output (N·m) and the duty the firmware applied.
+ */
+typedef struct {
+  double duty;
+  double motor_nm;
+  double friction_nm;
+} FlServoTorques;
 
 /*
  What the drive measures at sample `sample` (its time `sample · T_s`), in single precision.
@@ -550,6 +581,60 @@ double fl_pid_step(void *mem, const FlMeasurement *m, const FlSetpoint *r);
  One sample, the force into `*u_out` (the last finite one on an error), the status returned.
  */
 int fl_pid_step_checked(void *mem, const FlMeasurement *m, const FlSetpoint *r, double *u_out);
+
+/*
+ Bytes an instance needs (16-byte aligned).
+ */
+size_t fl_servo_size(void);
+
+/*
+ The name of parameter `i` (a NUL-terminated string, static), or null past the last.
+ */
+const char *fl_servo_parameter_name(size_t i);
+
+/*
+ Which value `fl_servo_init` would refuse: the index of the first parameter out of its range (in
+ `fl_servo_parameter_name`'s order), `FL_SERVO_PARAMETERS` + 0, 1, 2 for the error gain, the duty
+ limit and the current limit, -1 if none is (a host names the field in its message), or a negative
+ status for a null pointer or a count other than `FL_SERVO_PARAMETERS`.
+ */
+int fl_servo_first_invalid(const double *values,
+                           size_t n_values,
+                           double error_gain,
+                           double max_duty,
+                           double max_current_a);
+
+/*
+ A servo of the `n_values` (= `FL_SERVO_PARAMETERS`) `values` and its family's firmware constants
+ (duty per unit gain per radian, the duty limit in (0, 1], the current limit in A: infinity for
+ none) into `mem`; `FL_STATUS_INVALID_PARAMETER` for a value the core refuses (its rules:
+ frictionlab's `SERVO_PARAMETERS`).
+ */
+int fl_servo_init(void *mem,
+                  size_t len,
+                  const double *values,
+                  size_t n_values,
+                  double error_gain,
+                  double max_duty,
+                  double max_current_a);
+
+/*
+ One step's torques into `*out` at angle `q_rad` and speed `omega_rad_s` under `*input`, with the
+ external torque on the joint `external_nm` (gravity and anything else the host applies: the
+ load-dependent friction grows with it), the joint's total inertia `inertia_kg_m2` and the host's
+ step `h_s` (the friction is the torque that would stop the joint within it, clipped to the
+ budget). Non-finite or non-positive inertia, step or supply: `FL_STATUS_INVALID_PARAMETER`; a
+ non-finite angle, speed, goal, gain or external torque: `FL_STATUS_NON_FINITE_INPUT` (`*out`
+ untouched in both).
+ */
+int fl_servo_torques(const void *mem,
+                     double q_rad,
+                     double omega_rad_s,
+                     const FlServoInput *input,
+                     double external_nm,
+                     double inertia_kg_m2,
+                     double h_s,
+                     FlServoTorques *out);
 
 /*
  Bytes of state a single-precision PID instance needs (16-byte aligned).

@@ -28,6 +28,7 @@ mod baselines;
 mod instance;
 mod model_based;
 mod pid;
+mod servo;
 mod single;
 pub use adaptive::*;
 pub use baselines::*;
@@ -37,6 +38,7 @@ pub use instance::{Blocks, FlMeasurement, FlMeasurementF32, FlSetpoint, FlSetpoi
 use instance::{guard, Header, Kind};
 pub use model_based::*;
 pub use pid::*;
+pub use servo::*;
 pub use single::*;
 
 #[cfg(all(target_os = "none", feature = "panic-handler"))]

@@ -1,12 +1,15 @@
 //! The servo actuator's replay (core `servo`, sim `servo`): arrays in, arrays out.
 
 use frictionlab_core::servo::{Firmware, Integration, Load, Servo, ServoInput, ServoState, SERVO_PARAMETERS};
-use frictionlab_sim::servo::{replay_servo_into, ReplayOptions, ServoLogInputs};
+use frictionlab_sim::motion::MotionOptions;
+use frictionlab_sim::servo::{
+    replay_servo_into, replay_servo_with_model_into, ModelFriction, ReplayOptions, ServoLogInputs,
+};
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 
 use crate::error::{param, sim, InputError};
-use crate::model::{rows_of, ParameterRows};
+use crate::model::{match_model, rows_of, with_model, Friction, ParameterRows};
 
 /// The servo's identified parameters, in the order `servo_replay` takes them, with their units.
 #[pyfunction]
@@ -51,7 +54,7 @@ type Trajectory<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
 /// Replays one log: `(q, omega)` at the entries' times.
 #[pyfunction]
-#[pyo3(signature = (values, firmware, load, t, goal, torque_enable, vin, kp, q0, omega0, integration_name="semi-implicit", substeps=1, external=None))]
+#[pyo3(signature = (values, firmware, load, t, goal, torque_enable, vin, kp, q0, omega0, integration_name="semi-implicit", substeps=1, external=None, friction=None, initial_states=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn servo_replay<'py>(
     py: Python<'py>,
@@ -68,6 +71,8 @@ pub fn servo_replay<'py>(
     integration_name: &str,
     substeps: u32,
     external: Option<PyReadonlyArray1<'py, f64>>,
+    friction: Option<PyRef<'py, Friction>>,
+    initial_states: Option<Vec<f64>>,
 ) -> PyResult<Trajectory<'py>> {
     let (servo, fw) = servo_and_firmware(&values, firmware)?;
     if load.0.is_nan() || load.0 < 0.0 || !load.0.is_finite() || !load.1.is_finite() {
@@ -99,7 +104,18 @@ pub fn servo_replay<'py>(
     };
     let n = log.t_s.len();
     let (mut q, mut w) = (vec![0.0; n], vec![0.0; n]);
-    replay_servo_into(&servo, &fw, &load, opts, &log, &mut q, &mut w).map_err(sim)?;
+    match &friction {
+        None => replay_servo_into(&servo, &fw, &load, opts, &log, &mut q, &mut w),
+        Some(f) => with_model!(&f.inner, m => {
+            let beside = ModelFriction {
+                model: m,
+                initial_states: initial_states.as_deref(),
+                max_rate_times_step: MotionOptions::default().max_rate_times_step,
+            };
+            replay_servo_with_model_into(&servo, &fw, &load, opts, &beside, &log, &mut q, &mut w)
+        }),
+    }
+    .map_err(sim)?;
     Ok((PyArray1::from_vec(py, q), PyArray1::from_vec(py, w)))
 }
 

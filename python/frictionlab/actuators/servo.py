@@ -22,7 +22,10 @@ import numpy as np
 
 from .. import _core
 from .._convert import finite_number
-from .._errors import InputError
+from .._errors import InputError, ParameterError
+from ..models import MODELS, WithTerms
+from ..models.friction import RegisteredModel
+from ..models.axis import linear_names, rotary_names
 from .logs import ServoLog, read_json_object
 
 __all__ = ["Motor", "MOTORS", "ServoParams", "ServoReplay", "PARAMETER_NAMES", "PARAMETER_UNITS", "motor",
@@ -94,6 +97,11 @@ class ServoParams:
     integration: str = "semi-implicit"
     substeps: int = 1
     supply: str = "log"
+    #: A registry model beside the servo's own friction (rotary: its fields' linear names read as N·m,
+    #: rad, N·m·s/rad): its torque from its states, the servo's budget (the load-dependent level and
+    #: whatever Coulomb, Stribeck and viscous levels ``values`` keep) clipped beside it (the sim crate's
+    #: ``replay_servo_with_model_into``: ``docs/actuators.md``, "A dynamic model beside the budget").
+    friction: Optional[RegisteredModel] = None
     meta: Mapping[str, object] = field(default_factory=dict, compare=False)
 
     def __post_init__(self):
@@ -113,6 +121,13 @@ class ServoParams:
                              "(each entry's input_volts)")
         if not isinstance(self.substeps, int) or self.substeps < 1:
             raise InputError(f"invalid substeps = {self.substeps!r}: an integer >= 1")
+        if self.friction is not None and not isinstance(self.friction, RegisteredModel):
+            raise InputError(f"invalid friction = {self.friction!r}: a model of the registry "
+                             f"({', '.join(MODELS)}) or None")
+        if self.friction is not None and self.friction.kind == "static":
+            raise InputError("invalid friction: model 'static' has no states; the servo's own coulomb, "
+                             "stribeck and viscous values are that model (a model beside them: "
+                             f"{', '.join(k for k in MODELS if k != 'static')})")
         _core.servo_check(self.vector(), motor(self.motor).firmware)  # the core's own checks, named
 
     def vector(self) -> np.ndarray:
@@ -121,13 +136,16 @@ class ServoParams:
     def with_values(self, values: Mapping[str, float], **changes) -> "ServoParams":
         return ServoParams(self.motor, {**self.values, **values}, **{
             "model": self.model, "integration": self.integration, "substeps": self.substeps,
-            "supply": self.supply, "meta": self.meta, **changes})
+            "supply": self.supply, "friction": self.friction, "meta": self.meta, **changes})
 
     def to_dict(self) -> dict:
-        return {"kind": "servo", "motor": self.motor, "model": self.model, "integration": self.integration,
-                "substeps": self.substeps, "supply": self.supply,
-                "parameters": {k: self.values[k] for k in PARAMETER_NAMES},
-                "units": {k: PARAMETER_UNITS[k] for k in PARAMETER_NAMES}, **dict(self.meta)}
+        d = {"kind": "servo", "motor": self.motor, "model": self.model, "integration": self.integration,
+             "substeps": self.substeps, "supply": self.supply,
+             "parameters": {k: self.values[k] for k in PARAMETER_NAMES},
+             "units": {k: PARAMETER_UNITS[k] for k in PARAMETER_NAMES}}
+        if self.friction is not None:
+            d["friction"] = rotary_names(self.friction.to_dict())
+        return {**d, **dict(self.meta)}
 
     def save(self, path: Union[str, Path]) -> Path:
         path = Path(path)
@@ -162,13 +180,28 @@ def read_params(path: Union[str, Path]) -> ServoParams:
         if missing:
             raise InputError(f"invalid {path}: missing {', '.join(missing)}")
         meta = {k: v for k, v in d.items() if k not in ("kind", "motor", "model", "integration", "substeps",
-                                                        "supply", "parameters", "units")}
+                                                        "supply", "parameters", "units", "friction")}
         return ServoParams(d["motor"], d["parameters"], model=str(d.get("model", "")),
                            integration=d.get("integration", "semi-implicit"), substeps=d.get("substeps", 1),
-                           supply=d.get("supply", "log"), meta=meta)
+                           supply=d.get("supply", "log"), friction=_friction(d.get("friction"), path), meta=meta)
     if "kt" in d and "R" in d:
         return ServoParams.from_bam(d, source=path.name)
     raise InputError(f"invalid {path}: neither frictionlab's servo parameters (kind = servo) nor BAM's (kt, R, …)")
+
+
+def _friction(f, path: Path) -> Optional[RegisteredModel]:
+    """A parameter file's ``friction`` table (rotary names) as the registry's model, or None."""
+    if f is None:
+        return None
+    where = f"{path}: friction"
+    if not isinstance(f, dict) or f.get("model") not in MODELS:
+        got = f.get("model") if isinstance(f, dict) else f
+        raise InputError(f"invalid {where}: model = {got!r}; expected one of {', '.join(MODELS)}")
+    try:
+        f = linear_names(f, "rotary", where)
+        return WithTerms.from_dict(f, where) if "terms" in f else MODELS[f["model"]].from_dict(f, where)
+    except ParameterError as e:
+        raise ParameterError(f"{where}: {e}") from None
 
 
 @dataclass(frozen=True)
@@ -214,6 +247,7 @@ def replay(params: ServoParams, log: ServoLog, *, arm_mass_kg: float = 0.0, exte
                               (inertia, gravity), log.t, log.goal_position, log.torque_enable,
                               _supply(params, log), log.kp, float(log.position[0]), float(speed0),
                               params.integration, params.substeps,
-                              None if external_nm is None else np.ascontiguousarray(external_nm, dtype=float))
+                              None if external_nm is None else np.ascontiguousarray(external_nm, dtype=float),
+                              None if params.friction is None else params.friction._handle)
     return ServoReplay(log, q, w)
 

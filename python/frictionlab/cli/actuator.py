@@ -65,11 +65,15 @@ def run_mujoco(args) -> int:
     from ..actuators.servo import read_params
 
     params = read_params(args.params)
-    xml = bench_xml(params, mass_kg=args.mass, length_m=args.length, arm_mass_kg=args.arm_mass, dt_s=args.dt)
+    xml = bench_xml(params, mass_kg=args.mass, length_m=args.length, arm_mass_kg=args.arm_mass, dt_s=args.dt,
+                    plugin=args.plugin, kp=args.kp, vin_v=args.vin)
     with open(args.out, "w") as f:
         f.write(xml)
+    how = ("the servo is the actuator plugin frictionlab.servo: load its library (examples/mujoco/servo_plugin.c) "
+           "with mujoco.mj_loadPluginLibrary, then set ctrl to the goal angle" if args.plugin else
+           "drive it with frictionlab.actuators.mujoco.ServoDriver")
     print(f"wrote {args.out}: the bench (a {args.mass:g} kg mass at {args.length:g} m on a hinge, armature "
-          f"{params.values['armature']:.6g} kg*m^2); drive it with frictionlab.actuators.mujoco.ServoDriver")
+          f"{params.values['armature']:.6g} kg*m^2); {how}")
     return 0
 
 
@@ -116,11 +120,17 @@ def add(sub) -> None:
     m = s.add_parser("mujoco", help="the bench as a MuJoCo model (MJCF)",
                      description="Writes the bench as MJCF: a hinge, the pendulum's mass, the servo's armature; "
                                  "frictionlab.actuators.mujoco.ServoDriver applies the motor and the friction "
-                                 "each step.")
+                                 "each step, or (--plugin) the C actuator plugin frictionlab.servo does.")
     m.add_argument("--params", required=True, metavar="P.json")
     m.add_argument("--out", required=True, metavar="bench.xml")
     m.add_argument("--mass", type=positive_float("mass"), default=0.49, metavar="KG")
     m.add_argument("--length", type=positive_float("length"), default=0.1, metavar="M")
     m.add_argument("--arm-mass", type=float, default=0.0, metavar="KG")
     m.add_argument("--dt", type=positive_float("dt"), default=0.005, metavar="S")
+    m.add_argument("--plugin", action="store_true",
+                   help="the servo as the C actuator plugin frictionlab.servo (the model runs without Python)")
+    m.add_argument("--kp", type=positive_float("kp"), default=400.0, metavar="K",
+                   help="--plugin: the firmware's gain at a reset (the plugin's first state)")
+    m.add_argument("--vin", type=positive_float("vin"), default=7.4, metavar="V",
+                   help="--plugin: the supply voltage at a reset (the plugin's second state)")
     m.set_defaults(run=run_mujoco)
