@@ -10,10 +10,16 @@ HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 RUST_TESTS="$HERE/../target/tests"
 mkdir -p "$RUST_TESTS"
 RUST_TEST_ARGS=(--workspace --exclude frictionlab-py --locked --target-dir "$RUST_TESTS")
-(cd "$HERE/.." && cargo test "${RUST_TEST_ARGS[@]}" --all-targets --no-run >"$RUST_TESTS/build.log" 2>&1) &
+# the phases' times, printed at the end (where CI's minutes go: docs/benchmarks.md, "The test command")
+START=$SECONDS
+PHASES=()
+phase_done() { PHASES+=("$1 $((SECONDS - ${2:-$START})) s"); }
+(cd "$HERE/.." && cargo test "${RUST_TEST_ARGS[@]}" --all-targets --no-run >"$RUST_TESTS/build.log" 2>&1 \
+    && echo "$SECONDS" >"$RUST_TESTS/build.done") &
 RUST_BUILD=$!
 trap 'kill "$RUST_BUILD" 2>/dev/null || true' EXIT
 source "$HERE/_setup.sh"
+phase_done "set-up (venv, wheel, install) ended at"
 # The bare-metal target the drive build is checked on (docs/embedded.md); rustup adds it when missing.
 BARE_METAL_TARGET=thumbv7em-none-eabihf
 if command -v rustup >/dev/null 2>&1 && ! rustup target list --installed | grep -qx "$BARE_METAL_TARGET"; then
@@ -48,8 +54,12 @@ if ! wait "$RUST_BUILD"; then
     echo "the Rust tests did not build (above; target/tests/build.log)" >&2
     exit 1
 fi
+PHASES+=("the Rust tests' build (beside the set-up) ended at $(( $(cat "$RUST_TESTS/build.done") - START )) s")
+T=$SECONDS
 cargo test "${RUST_TEST_ARGS[@]}" --all-targets
 cargo test "${RUST_TEST_ARGS[@]}" --doc
+phase_done "cargo test" "$T"
+T=$SECONDS
 echo "==> cargo build -p frictionlab-core --no-default-features (the core builds without std)"
 cargo build -p frictionlab-core --no-default-features --locked
 echo "==> cargo build --target $BARE_METAL_TARGET (the core and the C ABI build for a Cortex-M4F/M7 drive)"
@@ -61,7 +71,14 @@ elif [ "${CI:-}" = "true" ]; then
 else
     echo "    skipped: the target $BARE_METAL_TARGET is not installed (rustup target add $BARE_METAL_TARGET)"
 fi
+phase_done "the no-std and bare-metal builds" "$T"
 echo "==> cargo doc (the API docs build without a warning: no broken links)"
+T=$SECONDS
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked
+phase_done "cargo doc" "$T"
 echo "==> pytest (one worker per core, each test file on one worker: its fixtures run once)"
+T=$SECONDS
 python -m pytest -n auto --dist loadfile "$@"
+phase_done "pytest" "$T"
+phase_done "in all"
+echo "==> where the time went: ${PHASES[*]/%/;}"

@@ -8,7 +8,7 @@ import pytest
 
 from frictionlab import InputError, ParameterError
 from frictionlab.actuators import logs as servo_logs
-from frictionlab.actuators.identify import fit_servo, identify_servo
+from frictionlab.actuators.identify import fit_servo, identify_servo, score
 from frictionlab.actuators.servo import MOTORS, ServoParams, motor, read_params, replay
 from frictionlab.cli import main
 
@@ -109,6 +109,8 @@ def test_a_bad_dynamic_model_is_named(tmp_path, capsys):
             "kind": "exponential", "coulomb_n": 0.01, "static_n": 0.02, "stribeck_velocity_m_per_s": 0.1,
             "shape": 2.0}}))
     d = json.loads(_beside(m4, 300.0, 4).save(tmp_path / "p.json").read_text())
+    assert main(["actuator", "mujoco", "--params", str(tmp_path / "p.json"), "--out", str(tmp_path / "b.xml")]) == 2
+    assert "a lugre model beside the budget has states the MuJoCo bench does not integrate" in capsys.readouterr().err
     for change, message in [({"model": "hysteresis"}, "model = 'hysteresis'"),
                             ({"sigma0_n_m_per_rad": -1.0}, "sigma0"),
                             ({"sigma0_n_per_m": 300.0}, "is a linear field in a rotary file")]:
@@ -144,6 +146,24 @@ def test_the_identification_recovers_a_servo_it_simulated(processed):
     assert fit.train_mae < 2e-4
     assert fit.params.values["load_motor"] == pytest.approx(0.15, rel=0.1)
     assert fit.params.values["q_offset"] == pytest.approx(0.02, abs=2e-3)
+
+
+def test_the_identification_finds_bristles_it_simulated(processed):
+    """Logs made by a servo with soft LuGre bristles beside its budget: ``m4-lugre``, started from the M4 fit
+    (stiff bristles: M4's own law), finds the softness, and fits the logs far better than M4 can."""
+    from frictionlab.actuators.identify import _as_replayed
+
+    m4 = {"kt": 0.35, "resistance": 3.1, "armature": 0.002, "coulomb": 0.01, "stribeck": 0.005,
+          "stribeck_speed": 0.5, "stribeck_exponent": 2.0, "viscous": 0.005, "load_motor": 0.15,
+          "load_external": 0.15}
+    base = ServoParams("xl330", {"kt": 0.35, "resistance": 3.1}, supply="entries")
+    truth = _as_replayed(base, "m4-lugre", {**base.values, **m4, "sigma0": 20.0, "sigma1": 0.01})
+    logs = _synthetic_logs(processed, truth)[:2]
+    chain = {"m4": base.with_values(m4, model="m4")}  # M4's fit taken as given: the test is m4-lugre's search
+    fit = fit_servo(logs, "xl330", "m4-lugre", starts=1, _chain=chain)
+    budget = score(chain["m4"], logs)
+    assert fit.params.substeps > 1 and fit.train_mae < 0.2 * budget, (fit.train_mae, budget)
+    assert fit.params.friction.sigma0_n_per_m == pytest.approx(20.0, rel=0.3)
 
 
 def test_auto_chooses_the_model_that_made_the_logs(processed):

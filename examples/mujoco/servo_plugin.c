@@ -97,13 +97,14 @@ static int servo_init(const mjModel* m, mjData* d, int instance) {
     say("error_gain, max_duty, kp and vin must be finite numbers (max_current too, if given)");
     return -1;
   }
+  FlServoFirmware firmware = {gain, duty, current};
   size_t size = (fl_servo_size() + 15) / 16 * 16;
   void* mem = aligned_alloc(16, size);
   if (!mem) return -1;
-  int status = fl_servo_init(mem, size, values, FL_SERVO_PARAMETERS, gain, duty, current);
+  int status = fl_servo_init(mem, size, values, FL_SERVO_PARAMETERS, &firmware);
   if (status != FL_STATUS_OK) {
     free(mem);
-    int bad = fl_servo_first_invalid(values, FL_SERVO_PARAMETERS, gain, duty, current);
+    int bad = fl_servo_first_invalid(values, FL_SERVO_PARAMETERS, &firmware);
     if (bad >= 0 && bad < (int)FL_SERVO_PARAMETERS) {
       say("config %s = %g is out of its range", fl_servo_parameter_name(bad), values[bad]);
     } else if (bad >= (int)FL_SERVO_PARAMETERS) {

@@ -260,6 +260,24 @@ typedef struct {
 } FlParameterInfo;
 
 /*
+ A servo family's firmware constants (frictionlab's `MOTORS`: BAM's measurements).
+ */
+typedef struct {
+  /*
+   Duty per unit of the firmware's gain per radian of error.
+   */
+  double error_gain;
+  /*
+   The duty's limit, in (0, 1].
+   */
+  double max_duty;
+  /*
+   The firmware's current limit (A) (infinity: none).
+   */
+  double max_current_a;
+} FlServoFirmware;
+
+/*
  One step's inputs: the firmware's goal and gain, the supply, whether the torque is on.
  */
 typedef struct {
@@ -594,29 +612,22 @@ const char *fl_servo_parameter_name(size_t i);
 
 /*
  Which value `fl_servo_init` would refuse: the index of the first parameter out of its range (in
- `fl_servo_parameter_name`'s order), `FL_SERVO_PARAMETERS` + 0, 1, 2 for the error gain, the duty
- limit and the current limit, -1 if none is (a host names the field in its message), or a negative
- status for a null pointer or a count other than `FL_SERVO_PARAMETERS`.
+ `fl_servo_parameter_name`'s order), `FL_SERVO_PARAMETERS` + 0, 1, 2 for the firmware's error gain,
+ duty limit and current limit, -1 if none is (a host names the field in its message), or a
+ negative status for a null pointer or a count other than `FL_SERVO_PARAMETERS`.
  */
-int fl_servo_first_invalid(const double *values,
-                           size_t n_values,
-                           double error_gain,
-                           double max_duty,
-                           double max_current_a);
+int fl_servo_first_invalid(const double *values, size_t n_values, const FlServoFirmware *firmware);
 
 /*
- A servo of the `n_values` (= `FL_SERVO_PARAMETERS`) `values` and its family's firmware constants
- (duty per unit gain per radian, the duty limit in (0, 1], the current limit in A: infinity for
- none) into `mem`; `FL_STATUS_INVALID_PARAMETER` for a value the core refuses (its rules:
- frictionlab's `SERVO_PARAMETERS`).
+ A servo of the `n_values` (= `FL_SERVO_PARAMETERS`) `values` and its family's `*firmware` into
+ `mem`; `FL_STATUS_INVALID_PARAMETER` for a value the core refuses (its rules: frictionlab's
+ `SERVO_PARAMETERS`; `fl_servo_first_invalid` says which).
  */
 int fl_servo_init(void *mem,
                   size_t len,
                   const double *values,
                   size_t n_values,
-                  double error_gain,
-                  double max_duty,
-                  double max_current_a);
+                  const FlServoFirmware *firmware);
 
 /*
  One step's torques into `*out` at angle `q_rad` and speed `omega_rad_s` under `*input`, with the

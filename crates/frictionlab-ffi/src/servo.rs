@@ -72,62 +72,80 @@ pub extern "C" fn fl_servo_parameter_name(i: usize) -> *const core::ffi::c_char 
     NAMES.get(i).map_or(core::ptr::null(), |n| n.as_ptr())
 }
 
+/// A servo family's firmware constants (frictionlab's `MOTORS`: BAM's measurements).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlServoFirmware {
+    /// Duty per unit of the firmware's gain per radian of error.
+    pub error_gain: f64,
+    /// The duty's limit, in (0, 1].
+    pub max_duty: f64,
+    /// The firmware's current limit (A) (infinity: none).
+    pub max_current_a: f64,
+}
+
+/// The servo and firmware of the C arguments, or the first refused value's number as
+/// `fl_servo_first_invalid` gives it, or a negative status.
+unsafe fn servo_of(
+    values: *const f64,
+    n_values: usize,
+    firmware: *const FlServoFirmware,
+) -> Result<(Servo, Firmware), c_int> {
+    if values.is_null() || firmware.is_null() {
+        return Err(FlStatus::NullPointer as c_int);
+    }
+    if n_values != FL_SERVO_PARAMETERS {
+        return Err(FlStatus::InvalidParameter as c_int);
+    }
+    let mut v = [0.0; FL_SERVO_PARAMETERS];
+    v.copy_from_slice(core::slice::from_raw_parts(values, n_values));
+    let servo = Servo::from_values(v).map_err(|e| {
+        SERVO_PARAMETERS
+            .iter()
+            .position(|p| p.name == e.field)
+            .map_or(0, |i| i as c_int)
+    })?;
+    let fw = &*firmware;
+    let firmware = Firmware::new(fw.error_gain, fw.max_duty, fw.max_current_a).map_err(|e| {
+        let which = ["error_gain", "max_duty", "max_current"]
+            .iter()
+            .position(|f| *f == e.field);
+        (FL_SERVO_PARAMETERS + which.unwrap_or(0)) as c_int
+    })?;
+    Ok((servo, firmware))
+}
+
 /// Which value `fl_servo_init` would refuse: the index of the first parameter out of its range (in
-/// `fl_servo_parameter_name`'s order), `FL_SERVO_PARAMETERS` + 0, 1, 2 for the error gain, the duty
-/// limit and the current limit, -1 if none is (a host names the field in its message), or a negative
-/// status for a null pointer or a count other than `FL_SERVO_PARAMETERS`.
+/// `fl_servo_parameter_name`'s order), `FL_SERVO_PARAMETERS` + 0, 1, 2 for the firmware's error gain,
+/// duty limit and current limit, -1 if none is (a host names the field in its message), or a
+/// negative status for a null pointer or a count other than `FL_SERVO_PARAMETERS`.
 #[no_mangle]
 pub unsafe extern "C" fn fl_servo_first_invalid(
     values: *const f64,
     n_values: usize,
-    error_gain: f64,
-    max_duty: f64,
-    max_current_a: f64,
+    firmware: *const FlServoFirmware,
 ) -> c_int {
     guard(FlStatus::Internal as c_int, || {
-        if values.is_null() {
-            return FlStatus::NullPointer as c_int;
-        }
-        if n_values != FL_SERVO_PARAMETERS {
-            return FlStatus::InvalidParameter as c_int;
-        }
-        let mut v = [0.0; FL_SERVO_PARAMETERS];
-        v.copy_from_slice(core::slice::from_raw_parts(values, n_values));
-        if let Err(e) = Servo::from_values(v) {
-            return SERVO_PARAMETERS
-                .iter()
-                .position(|p| p.name == e.field)
-                .map_or(0, |i| i as c_int);
-        }
-        match Firmware::new(error_gain, max_duty, max_current_a) {
+        match servo_of(values, n_values, firmware) {
             Ok(_) => -1,
-            Err(e) => {
-                FL_SERVO_PARAMETERS as c_int
-                    + ["error_gain", "max_duty", "max_current"]
-                        .iter()
-                        .position(|f| *f == e.field)
-                        .unwrap_or(0) as c_int
-            }
+            Err(e) => e,
         }
     })
 }
 
-/// A servo of the `n_values` (= `FL_SERVO_PARAMETERS`) `values` and its family's firmware constants
-/// (duty per unit gain per radian, the duty limit in (0, 1], the current limit in A: infinity for
-/// none) into `mem`; `FL_STATUS_INVALID_PARAMETER` for a value the core refuses (its rules:
-/// frictionlab's `SERVO_PARAMETERS`).
+/// A servo of the `n_values` (= `FL_SERVO_PARAMETERS`) `values` and its family's `*firmware` into
+/// `mem`; `FL_STATUS_INVALID_PARAMETER` for a value the core refuses (its rules: frictionlab's
+/// `SERVO_PARAMETERS`; `fl_servo_first_invalid` says which).
 #[no_mangle]
 pub unsafe extern "C" fn fl_servo_init(
     mem: *mut c_void,
     len: usize,
     values: *const f64,
     n_values: usize,
-    error_gain: f64,
-    max_duty: f64,
-    max_current_a: f64,
+    firmware: *const FlServoFirmware,
 ) -> c_int {
     guard(FlStatus::Internal as c_int, || {
-        if mem.is_null() || values.is_null() {
+        if mem.is_null() {
             return FlStatus::NullPointer as c_int;
         }
         if len < size_of::<ServoInstance>() {
@@ -136,16 +154,10 @@ pub unsafe extern "C" fn fl_servo_init(
         if (mem as usize) % align_of::<ServoInstance>() != 0 {
             return FlStatus::Misaligned as c_int;
         }
-        if n_values != FL_SERVO_PARAMETERS {
-            return FlStatus::InvalidParameter as c_int;
-        }
-        let mut v = [0.0; FL_SERVO_PARAMETERS];
-        v.copy_from_slice(core::slice::from_raw_parts(values, n_values));
-        let (Ok(servo), Ok(firmware)) = (
-            Servo::from_values(v),
-            Firmware::new(error_gain, max_duty, max_current_a),
-        ) else {
-            return FlStatus::InvalidParameter as c_int;
+        let (servo, firmware) = match servo_of(values, n_values, firmware) {
+            Ok(sf) => sf,
+            Err(e) if e >= 0 => return FlStatus::InvalidParameter as c_int,
+            Err(status) => return status,
         };
         core::ptr::write(
             mem as *mut ServoInstance,
@@ -241,8 +253,13 @@ mod tests {
         v[1] = 4.0;
         v[6] = 1.0;
         v[7] = 1.0;
-        let first = |v: &[f64; FL_SERVO_PARAMETERS], duty| unsafe {
-            fl_servo_first_invalid(v.as_ptr(), v.len(), 0.003, duty, 1.75)
+        let first = |v: &[f64; FL_SERVO_PARAMETERS], max_duty| {
+            let fw = FlServoFirmware {
+                error_gain: 0.003,
+                max_duty,
+                max_current_a: 1.75,
+            };
+            unsafe { fl_servo_first_invalid(v.as_ptr(), v.len(), &fw) }
         };
         assert_eq!(first(&v, 1.0), -1);
         assert_eq!(first(&v, 1.5), FL_SERVO_PARAMETERS as c_int + 1);

@@ -321,6 +321,25 @@ fn servo_replay(c: &mut Criterion) {
     c.bench_function("servo_replay_6s_log", |b| {
         b.iter(|| replay_servo_into(&servo, &fw, &load, opts, black_box(&log), &mut q, &mut w).unwrap())
     });
+    // a LuGre model beside the budget (its levels the budget's), at the three substeps its coupling needs
+    use frictionlab_core::friction::LuGre;
+    use frictionlab_sim::servo::{replay_servo_with_model_into, ModelFriction};
+    let mut v = *servo.values();
+    let curve = ExponentialStribeck::new(v[4], v[4] + v[5], v[6], v[7]).unwrap();
+    let lugre = LuGre::new(300.0, 0.001, v[8], curve).unwrap();
+    (v[4], v[5], v[8]) = (0.0, 0.0, 0.0);
+    let beside = Servo::from_values(v).unwrap();
+    let friction = ModelFriction {
+        model: &lugre,
+        initial_states: None,
+        max_rate_times_step: 0.1,
+    };
+    let opts = ReplayOptions { substeps: 3, ..opts };
+    c.bench_function("servo_replay_6s_log_lugre_beside", |b| {
+        b.iter(|| {
+            replay_servo_with_model_into(&beside, &fw, &load, opts, &friction, black_box(&log), &mut q, &mut w).unwrap()
+        })
+    });
 }
 
 criterion_group!(

@@ -37,7 +37,7 @@ from .._errors import InputError, SimulationError
 from .logs import ServoLog, hold_out_kp
 from .servo import PARAMETER_NAMES, ServoParams, motor, replay
 
-__all__ = ["MODELS", "ServoFit", "fit_servo", "identify_servo", "score", "LOSS_SCALE_RAD"]
+__all__ = ["MODELS", "BUDGET_MODELS", "DYNAMIC", "ServoFit", "fit_servo", "identify_servo", "score", "LOSS_SCALE_RAD"]
 
 #: The soft-L1 loss's scale [rad]: two counts of a 4096-count encoder (the module docs).
 LOSS_SCALE_RAD = 0.003
@@ -57,15 +57,28 @@ MODELS: Dict[str, Tuple[str, ...]] = {
     "m6": ("coulomb", "viscous", "stribeck", "stribeck_speed", "stribeck_exponent", "load_motor",
            "load_external", "load_motor_stribeck", "load_external_stribeck", "quad_motor", "quad_external"),
 }
-#: Which models each is started from (it contains them).
-_CONTAINS = {"m1": (), "m2": ("m1",), "m3": ("m1",), "m4": ("m2", "m3"), "m5": ("m4",), "m6": ("m5",)}
+#: BAM's M4 with its Coulomb, Stribeck and viscous levels in a LuGre model beside the budget (which keeps
+#: the load-dependent levels): the bristles' stiffness σ₀ and damping σ₁ free besides (presliding, the
+#: frictional lag: ``docs/actuators.md``, "A dynamic model beside the budget"). Not among the default
+#: candidates of ``auto``: its replays take several substeps (the explicit coupling's) and cost more.
+DYNAMIC = {"m4-lugre": "lugre"}
+MODELS["m4-lugre"] = MODELS["m4"] + ("sigma0", "sigma1")
+#: The budget models ``auto`` chooses among by default.
+BUDGET_MODELS = ("m1", "m2", "m3", "m4", "m5", "m6")
+#: Which models each is started from (it contains them; a stiff LuGre beside the budget is M4's law).
+_CONTAINS = {"m1": (), "m2": ("m1",), "m3": ("m1",), "m4": ("m2", "m3"), "m5": ("m4",), "m6": ("m5",),
+             "m4-lugre": ("m4",)}
 _MOTOR_FREE = ("kt", "resistance", "armature", "q_offset")
 # BAM's bounds (bam/model.py, its XL330's max_load_friction 0.5)
 _BOUNDS = {"q_offset": (-0.1, 0.1), "coulomb": (0.0, 0.2), "stribeck": (0.0, 0.2), "stribeck_speed": (0.01, 5.0),
            "stribeck_exponent": (0.5, 10.0), "viscous": (0.0, 1.0), "load": (0.0, 0.5), "load_stribeck": (0.0, 1.0),
            "load_motor": (0.0, 0.5), "load_external": (0.0, 0.5), "load_motor_stribeck": (0.0, 1.0),
-           "load_external_stribeck": (0.0, 1.0), "quad_motor": (0.0, 0.01), "quad_external": (0.0, 0.01)}
-_LOG_SCALED = {"kt", "resistance", "armature", "stribeck_speed"}
+           "load_external_stribeck": (0.0, 1.0), "quad_motor": (0.0, 0.01), "quad_external": (0.0, 0.01),
+           # the LuGre's bristles at the output: a presliding range of 0.05 to 50 mrad at 0.05 N·m
+           "sigma0": (1.0, 1000.0), "sigma1": (1e-5, 0.1)}
+_LOG_SCALED = {"kt", "resistance", "armature", "stribeck_speed", "sigma0", "sigma1"}
+#: The values a dynamic model's fit starts its own parameters at (stiff, little damping: the budget's law)
+_DYNAMIC_START = {"sigma0": 1000.0, "sigma1": 1e-3}
 _TIED = {"load": ("load_motor", "load_external"), "load_stribeck": ("load_motor_stribeck", "load_external_stribeck")}
 
 
@@ -96,6 +109,7 @@ class _Box:
         return out
 
     def point(self, values: Dict[str, float]) -> np.ndarray:
+        values = {**_DYNAMIC_START, **values}
         x = np.array([values[_TIED[n][0]] if n in _TIED else values[n] for n in self.names], dtype=float)
         x = np.clip(x, self.lo, self.hi)
         z = (x - self.lo) / (self.hi - self.lo)
@@ -115,6 +129,36 @@ class ServoFit:
     held_out: Dict[str, float] = field(default_factory=dict)
 
 
+def _as_replayed(base: ServoParams, model: str, values: Dict[str, float]) -> ServoParams:
+    """The servo a fit's ``values`` describe: for a dynamic model, its levels moved from the budget into the
+    registry model beside it (the module docs, :data:`DYNAMIC`)."""
+    servo = {k: v for k, v in values.items() if k in PARAMETER_NAMES}
+    if model not in DYNAMIC:
+        return base.with_values(servo, model=model)
+    from ..models import ExponentialStribeck, LuGre
+
+    curve = ExponentialStribeck(coulomb_n=max(servo["coulomb"], 1e-9),
+                                static_n=max(servo["coulomb"], 1e-9) + servo["stribeck"],
+                                stribeck_velocity_m_per_s=servo["stribeck_speed"], shape=servo["stribeck_exponent"])
+    lugre = LuGre(sigma0_n_per_m=values["sigma0"], sigma1_n_s_per_m=values["sigma1"],
+                  viscous_n_s_per_m=servo["viscous"], stribeck=curve)
+    return base.with_values({**servo, "coulomb": 0.0, "stribeck": 0.0, "viscous": 0.0}, model=model, friction=lugre)
+
+
+def _coupled_substeps(base: ServoParams, logs: Sequence[ServoLog], model: str) -> int:
+    """The substeps a dynamic model's replays need across its whole box: the explicit coupling's bound
+    ``k h² + 2 c h ≤ 2 J`` (the sim crate's ``longest_coupled_step``) at the stiffest bristles, the most
+    damping and the lightest bench."""
+    if model not in DYNAMIC:
+        return base.substeps
+    bounds = {**_BOUNDS, **motor(base.motor).bounds}
+    k, c = bounds["sigma0"][1], bounds["sigma1"][1] + bounds["viscous"][1]
+    j = bounds["armature"][0] + min((g.mass_kg * g.length_m ** 2 for g in logs), default=0.0)
+    h = (-c + np.sqrt(c * c + 2.0 * k * j)) / k
+    dt = max(float(np.max(np.diff(g.t))) for g in logs)
+    return max(base.substeps, int(np.ceil(dt / h * 1.0001)))
+
+
 def score(params: ServoParams, logs: Sequence[ServoLog]) -> float:
     """BAM's score over ``logs``: the mean over logs of each replay's mean absolute angle error [rad]."""
     return float(np.mean([replay(params, g).mae for g in logs]))
@@ -131,12 +175,17 @@ def _fit_one(base: ServoParams, logs: Sequence[ServoLog], model: str, starts: Li
     total = sum(g.t.size for g in logs)
     scale = LOSS_SCALE_RAD * float(np.mean(weights))
 
+    base = base.with_values({}, substeps=_coupled_substeps(base, logs, model))
+
     def residual(z):
         values = dict(base.values)
         values.update(box.values(z))
-        vec = np.array([values[k] for k in PARAMETER_NAMES])
         try:
-            return np.concatenate([replay(base, g, vector=vec).error * w for g, w in zip(logs, weights)])
+            if model in DYNAMIC:
+                p, vec = _as_replayed(base, model, values), None
+            else:
+                p, vec = base, np.array([values[k] for k in PARAMETER_NAMES])
+            return np.concatenate([replay(p, g, vector=vec).error * w for g, w in zip(logs, weights)])
         except SimulationError:
             return np.full(total, 10.0 * scale)
 
@@ -149,7 +198,7 @@ def _fit_one(base: ServoParams, logs: Sequence[ServoLog], model: str, starts: Li
             best = r
     values = dict(base.values)
     values.update(box.values(best.x))
-    params = base.with_values(values, model=model)
+    params = _as_replayed(base, model, values)
     return params, score(params, logs), evaluations
 
 
@@ -211,7 +260,7 @@ INTEGRATIONS = ("semi-implicit", "bam")
 
 
 def identify_servo(logs: Sequence[ServoLog], motor_name: str, model: str = "auto", *,
-                   validation_kp: Optional[float] = None, candidates: Sequence[str] = tuple(MODELS),
+                   validation_kp: Optional[float] = None, candidates: Sequence[str] = BUDGET_MODELS,
                    folds: str = "trajectory", supply: str = "entries", integration: str = "semi-implicit",
                    **options) -> ServoFit:
     """The servo identified from ``logs``: ``model`` fitted, or (``"auto"``) the candidate chosen by

@@ -79,7 +79,7 @@ def run_mujoco(args) -> int:
 
 def add(sub) -> None:
     """Its subcommand on ``sub``."""
-    from ..actuators.identify import MODELS
+    from ..actuators.identify import BUDGET_MODELS, MODELS
 
     p = sub.add_parser("actuator", help="a servo actuator identified from its own logs, replayed, in MuJoCo",
                        description="A servo (motor, firmware position loop, load, friction) from logs in BAM's "
@@ -88,7 +88,7 @@ def add(sub) -> None:
     i = s.add_parser("identify", help="fit the motor and the friction to the replay of the logs",
                      description="Least squares on the replay of every log (BAM's score: the mean absolute angle "
                                  "error), the logs with kp = K held out; --model auto chooses among "
-                                 + ", ".join(MODELS) + " by cross-validation within the training logs "
+                                 + ", ".join(BUDGET_MODELS) + " by cross-validation within the training logs "
                                  "(--cv-folds).")
     i.add_argument("--logs", required=True, metavar="DIR", help="a folder of *.json (or *.json.gz) logs")
     i.add_argument("--motor", required=True, metavar="NAME", help="the servo family (xl330, mx64, mx106, xl320)")
