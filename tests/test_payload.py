@@ -1,6 +1,6 @@
 """A payload change (the mass stepping during a closed-loop run), in parameter files, and refused with
 a named error where it cannot apply. That a run across the change is the two runs joined there, to
-1e-12, is checked in Rust (crates/frictionlab-sim/tests/payload.rs)."""
+1e-12, is checked in Rust (crates/frictionlab-sim/tests/integration/payload.rs)."""
 import json
 
 import numpy as np

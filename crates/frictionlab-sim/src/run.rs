@@ -29,7 +29,7 @@ pub struct RunOptions {
 }
 
 /// Default step: measured to keep |x − x_ref| near 1e-12 m (≤ 3e-12 m) on force profiles of the
-/// paper's plant (see `tests/convergence.rs` and docs/numerics.md).
+/// paper's plant (see `tests/integration/convergence.rs` and docs/numerics.md).
 pub const DEFAULT_DT_S: f64 = 1e-4;
 
 impl Default for RunOptions {

@@ -1,6 +1,6 @@
 //! The GMS integrator's modes of working against each other (reduced steps, composed runs, block
 //! by block), and what it says on bad input and at a blow-up.
-mod common;
+use crate::common;
 
 use frictionlab_core::friction::{BlockMode, Direction, Gms, InverseS, SlipLaw};
 use frictionlab_core::stribeck::{ExponentialStribeck, Stribeck, StribeckCurve};

@@ -7,9 +7,6 @@ use frictionlab_core::friction::{
 };
 use frictionlab_core::stribeck::ExponentialStribeck;
 use frictionlab_sim::motion::run_motion;
-#[macro_use]
-mod common;
-
 use frictionlab_sim::{paper_friction, run_function, run_state_feedback, Plant, RunOptions, Simulate};
 
 fn benchmark_curve() -> ExponentialStribeck {

@@ -1,6 +1,5 @@
 //! The integrator keeps its order across friction-mode switches.
-mod common;
-use common::*;
+use crate::common::*;
 use frictionlab_sim::{Stepper, SwitchHandling, DEFAULT_DT_S};
 
 const STEPS: [f64; 4] = [4e-4, 2e-4, 1e-4, 5e-5];
@@ -69,8 +68,7 @@ fn default_step_is_accurate_to_far_below_a_nanometre() {
     assert!(e < 1e-10, "{e:e}");
 }
 
-#[path = "common/workloads.rs"]
-mod workloads;
+use crate::workloads;
 
 /// The adaptive compensator on the paper's plant along the 3 s triangle from rest, Ts = 1e-4, the
 /// plant stepped at `dt`, every sample recorded, with the options `set` changes.

@@ -1,5 +1,5 @@
 //! Properties that follow from the GMS model itself, checked against the simulator.
-mod common;
+use crate::common;
 
 use frictionlab_core::friction::{BlockMode, Direction, Gms};
 use frictionlab_core::stribeck::{ExponentialStribeck, Stribeck, StribeckCurve};

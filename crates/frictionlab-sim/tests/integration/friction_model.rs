@@ -1,7 +1,7 @@
 //! The friction-model abstraction: the generic integrator against GMS's own, and a model defined
 //! in one place run through the generic runs.
 #![allow(clippy::needless_range_loop)]
-mod common;
+use crate::common;
 
 use frictionlab_core::friction::{FrictionModel, Gms, Label};
 use frictionlab_core::stribeck::{ExponentialStribeck, Stribeck};
