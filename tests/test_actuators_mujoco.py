@@ -88,10 +88,12 @@ def test_the_c_plugin_refuses_bad_parameters(plugin, capfd):
     assert bad != xml
     missing = xml.replace(f'<config key="kt" value="{params.values["kt"]:.17g}"/>', "")
     duty = xml.replace('key="max_duty" value="1"', 'key="max_duty" value="1.5"')
-    assert len({xml, bad, missing, duty}) == 4
+    geared = xml.replace('instance="servo"/>', 'instance="servo" gear="2"/>')
+    assert len({xml, bad, missing, duty, geared}) == 5
     for text, message in [(bad, "config resistance = -1 is out of its range"),
                           (missing, "config kt is missing or not a finite number"),
-                          (duty, "config max_duty = 1.5 is out of its range")]:
+                          (duty, "config max_duty = 1.5 is out of its range"),
+                          (geared, "actuator 0 has gear 2; the servo's torques are at its output (gear 1)")]:
         capfd.readouterr()
         with pytest.raises(ValueError, match="plugin->init failed"):
             mujoco.MjModel.from_xml_string(text)

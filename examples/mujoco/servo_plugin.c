@@ -17,8 +17,9 @@
  *
  * The actuator's control (data.ctrl) is the goal angle (rad); the instance's three plugin states are
  * the firmware's gain, the supply voltage and the torque enable (1 or 0), set from kp and vin (and 1) at
- * a reset and writable at any step (data.plugin_state). The joint must be a hinge or a slide, the
- * actuator's gear 1 (the servo's torques are at its output). frictionlab.actuators.mujoco.bench_xml
+ * a reset and writable at any step (data.plugin_state): one instance per servo (an instance's actuators
+ * share them). The joint must be a hinge or a slide, the actuator's gear 1 (the servo's torques are at
+ * its output): checked when the model's data is made. frictionlab.actuators.mujoco.bench_xml
  * (plugin=True) writes BAM's bench this way.
  *
  * Build (Linux; the MuJoCo wheel ships its headers and library; frictionlab's static library from
@@ -98,6 +99,19 @@ static int servo_init(const mjModel* m, mjData* d, int instance) {
     return -1;
   }
   FlServoFirmware firmware = {gain, duty, current};
+  for (int i = 0; i < m->nu; i++) {
+    if (m->actuator_plugin[i] != instance) continue;
+    int joint = m->actuator_trnid[2 * i];
+    if (m->actuator_trntype[i] != mjTRN_JOINT ||
+        (m->jnt_type[joint] != mjJNT_HINGE && m->jnt_type[joint] != mjJNT_SLIDE)) {
+      say("actuator %d drives no hinge or slide joint (the servo's output is one joint)", i);
+      return -1;
+    }
+    if (m->actuator_gear[6 * i] != 1) {
+      say("actuator %d has gear %g; the servo's torques are at its output (gear 1)", i, m->actuator_gear[6 * i]);
+      return -1;
+    }
+  }
   size_t size = (fl_servo_size() + 15) / 16 * 16;
   void* mem = aligned_alloc(16, size);
   if (!mem) return -1;
@@ -139,10 +153,7 @@ static void servo_compute(const mjModel* m, mjData* d, int instance, int capabil
   const mjtNum* state = d->plugin_state + m->plugin_stateadr[instance];
   for (int i = 0; i < m->nu; i++) {
     if (m->actuator_plugin[i] != instance) continue;
-    d->actuator_force[i] = 0;
-    if (m->actuator_trntype[i] != mjTRN_JOINT) continue;
-    int joint = m->actuator_trnid[2 * i];
-    if (m->jnt_type[joint] != mjJNT_HINGE && m->jnt_type[joint] != mjJNT_SLIDE) continue;
+    int joint = m->actuator_trnid[2 * i]; /* a hinge or a slide with gear 1: checked at init */
     int dof = m->jnt_dofadr[joint];
     FlServoInput input = {d->ctrl[i], state[STATE_KP], state[STATE_VIN], state[STATE_ENABLE] != 0.0};
     mjtNum external = d->qfrc_applied[dof] + d->qfrc_passive[dof] - d->qfrc_bias[dof];
