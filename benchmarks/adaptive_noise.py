@@ -1,6 +1,6 @@
 """Why the paper's compensator learns from the encoder's noise (issue 40, item 2): a diagnosis.
 
-    python benchmarks/adaptive_noise.py
+    python benchmarks/adaptive_noise.py [--slope-ratios]
 
 On the league's nominal plant (examples/league.toml), the random steps and the triangle, ideal sensing
 against the league's encoder (10 nm counts, 2 nm noise, differenced velocity, a sample of delay; seeds 0–2):
@@ -9,9 +9,14 @@ against the league's encoder (10 nm counts, 2 nm noise, differenced velocity, a 
    the mass law (29) frozen (its gain 1e-12: the core refuses 0);
 2. one run each way recorded: the robust bound Δ̂ late in the run, the RMS of the robust and the friction
    terms, m̂ at the end.
+
+``--slope-ratios``: instead, the paper's laws with the robust term's slope cap ρ (``robust_slope_ratio``: its
+largest velocity-feedback gain near e₂ = 0 as a fraction of m̂/T_s; the default 0.5) at 0.5, 0.1, 0.03, on
+the random steps, the triangle and the multisine.
 """
 from __future__ import annotations
 
+import argparse
 import dataclasses
 import sys
 from pathlib import Path
@@ -29,6 +34,9 @@ from frictionlab.studies.league import load_league, nominal_plant, scenario_plan
 
 
 def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--slope-ratios", action="store_true", help="the robust term's slope cap instead (the docs)")
+    args = ap.parse_args()
     cfg = load_league(ROOT / "examples" / "league.toml")
     sc = next(s for s in cfg.scenarios if s.name == "nominal")
     plant = scenario_plant(nominal_plant(cfg), sc)
@@ -36,8 +44,12 @@ def main() -> int:
     enc = next(s for s in cfg.sensings if s.name == "encoder")
     base = fl.AdaptiveGMS.paper()
     variants = {"paper": {}, "Δ̂ frozen": {"gamma_delta": 1e-12}, "m̂ frozen": {"gamma_m": 1e-12}}
+    references = ("random-step", "triangle")
+    if args.slope_ratios:
+        variants = {f"ρ = {r:g}": {"robust_slope_ratio": r} for r in (0.5, 0.1, 0.03)}
+        references = ("random-step", "triangle", "multisine")
     print(f"{'reference':12s} {'laws':10s} {'ideal':>10s} {'encoder':>10s} {'ratio':>6s}")
-    for ref in ("random-step", "triangle"):
+    for ref in references:
         for name, change in variants.items():
             c = dataclasses.replace(base, **change)
             jobs = []
@@ -51,6 +63,8 @@ def main() -> int:
             rms = [o[0] for o in out]
             print(f"{ref:12s} {name:10s} {rms[0]:10.3e} {np.mean(rms[1:]):10.3e} {np.mean(rms[1:]) / rms[0]:6.2f}",
                   flush=True)
+    if args.slope_ratios:
+        return 0
     ref = named_reference("random-step", cfg.reference_seed)
     for name, sens, act in (("ideal", None, None),
                             ("encoder", Sensing(**{**enc.sensing, "seed": 0}), Actuation(delay_samples=enc.delay_samples))):
