@@ -42,6 +42,22 @@ impl Default for MotionOptions {
     }
 }
 
+/// `model`'s internal states from a caller's `initial` (its length and finiteness checked), or zeros.
+pub(crate) fn initial_states_of<F: FrictionModel>(model: &F, initial: Option<&[f64]>) -> Result<Vec<f64>, SimError> {
+    let n = model.states();
+    match initial {
+        Some(f) if f.len() != n => Err(SimError::input(
+            "initial states",
+            format!("has {} entries; the model has {n} states", f.len()),
+        )),
+        Some(f) => {
+            check_finite("initial states", f)?;
+            Ok(f.to_vec())
+        }
+        None => Ok(vec![0.0; n]),
+    }
+}
+
 /// Drives `model` through `x(t)` (linear between samples), from every element in its rest mode
 /// with the internal states `initial_states` (zeros if `None`; GMS: sticking block forces).
 pub fn run_motion<F: FrictionModel>(
@@ -71,19 +87,7 @@ pub fn run_motion_with<F: FrictionModel>(
     }
     check_finite("x", x)?;
     let (n, n_modes) = (model.states(), model.modes());
-    let mut forces = match initial_states {
-        Some(f) if f.len() != n => {
-            return Err(SimError::input(
-                "initial states",
-                format!("has {} entries; the model has {n} states", f.len()),
-            ))
-        }
-        Some(f) => {
-            check_finite("initial states", f)?;
-            f.to_vec()
-        }
-        None => vec![0.0; n],
-    };
+    let mut forces = initial_states_of(model, initial_states)?;
     // the states that follow the position and the time (a WithTerms wrapper's) start at the first sample's
     model.place(t[0], x[0], &mut forces);
     let mut modes = vec![model.rest_mode(); n_modes];

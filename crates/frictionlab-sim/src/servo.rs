@@ -239,19 +239,7 @@ pub fn replay_servo_with_model_into<F: FrictionModel>(
         ));
     }
     crate::error::check_rate_step(friction.max_rate_times_step)?;
-    let mut z = match friction.initial_states {
-        Some(z0) if z0.len() != model.states() => {
-            return Err(SimError::input(
-                "initial states",
-                format!("has {} entries; the model has {} states", z0.len(), model.states()),
-            ))
-        }
-        Some(z0) => {
-            crate::error::check_finite("initial states", z0)?;
-            z0.to_vec()
-        }
-        None => vec![0.0; model.states()],
-    };
+    let mut z = crate::motion::initial_states_of(model, friction.initial_states)?;
     let mut modes = vec![model.rest_mode(); model.modes()];
     let inertia = servo.inertia(load);
     let longest_interval = log.t_s.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max);
