@@ -449,6 +449,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(servo::servo_check, m)?)?;
     m.add_function(wrap_pyfunction!(servo::servo_replay, m)?)?;
     m.add_function(wrap_pyfunction!(servo::servo_torques, m)?)?;
+    m.add_function(wrap_pyfunction!(servo::servo_coupled_step, m)?)?;
     m.add_function(wrap_pyfunction!(controller::controller_parameters, m)?)?;
     m.add_function(wrap_pyfunction!(model::curve_parameters, m)?)?;
     m.add_function(wrap_pyfunction!(model::terms_parameters, m)?)?;

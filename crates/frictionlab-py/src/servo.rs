@@ -3,7 +3,7 @@
 use frictionlab_core::servo::{Firmware, Integration, Load, Servo, ServoInput, ServoState, SERVO_PARAMETERS};
 use frictionlab_sim::motion::MotionOptions;
 use frictionlab_sim::servo::{
-    replay_servo_into, replay_servo_with_model_into, ModelFriction, ReplayOptions, ServoLogInputs,
+    longest_coupled_step, replay_servo_into, replay_servo_with_model_into, ModelFriction, ReplayOptions, ServoLogInputs,
 };
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
@@ -155,4 +155,11 @@ pub fn servo_torques(
     };
     let t = servo.torques_with(&fw, &s, &u, external, inertia, h);
     Ok((t.motor_nm, t.friction_nm))
+}
+
+/// The longest step (s) at which a joint of inertia `j` explicitly coupled to a friction of presliding
+/// stiffness `k` and damping `c` stays stable with a margin of 2 (the sim crate's `longest_coupled_step`).
+#[pyfunction]
+pub fn servo_coupled_step(k: f64, c: f64, j: f64) -> f64 {
+    longest_coupled_step(k, c, j)
 }

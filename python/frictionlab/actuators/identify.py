@@ -33,6 +33,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from .. import _core
 from .._errors import InputError, SimulationError
 from .logs import ServoLog, hold_out_kp
 from .servo import PARAMETER_NAMES, ServoParams, motor, replay
@@ -154,7 +155,7 @@ def _coupled_substeps(base: ServoParams, logs: Sequence[ServoLog], model: str) -
     bounds = {**_BOUNDS, **motor(base.motor).bounds}
     k, c = bounds["sigma0"][1], bounds["sigma1"][1] + bounds["viscous"][1]
     j = bounds["armature"][0] + min((g.mass_kg * g.length_m ** 2 for g in logs), default=0.0)
-    h = (-c + np.sqrt(c * c + 2.0 * k * j)) / k
+    h = _core.servo_coupled_step(k, c, j)
     dt = max(float(np.max(np.diff(g.t))) for g in logs)
     return max(base.substeps, int(np.ceil(dt / h * 1.0001)))
 
