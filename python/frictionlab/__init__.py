@@ -6,9 +6,9 @@ and out, result objects with plots, the command line and the paper's reproductio
 from . import emps
 from ._errors import InputError, ParameterError, SaturationWarning, SimulationError, StabilityWarning
 from .control import (CONTROLLERS, DEFAULT_SAMPLE_S, DOB, PAPER_ADAPTATION, PID, REFERENCE_T_END, Actuation,
-                      AdaptationStage, AdaptiveGMS, ControllerEntry, FrictionFeedforward, FriedlandPark,
+                      AdaptationStage, AdaptiveGMS, AdaptiveModel, ControllerEntry, FrictionFeedforward, FriedlandPark,
                       LuGreObserver, ModelBased, Multisine, Oracle, Ramp, RandomSteps, Recorded, Sensing, SpeedSweep,
-                      Step, TrackingResult, Triangle, adapt_first, adapt_in_stages, dob_cutoff_rule, make_controller,
+                      Step, TrackingResult, Triangle, adapt_first, adapt_in_stages, adaptive_model_rule, dob_cutoff_rule, make_controller,
                       named_reference, sampled_loop_poles, track)
 from .drive import export
 from .experiments import Replay, replay
@@ -27,7 +27,7 @@ __all__ = [
     "DEFAULT_DT_S", "ExponentialStribeck", "ForceProfile", "GMS", "LuGre", "Dahl", "ElastoPlastic", "MaxwellSlip",
     "StaticFriction", "FRICTION_MODELS", "Terms", "WithTerms", "InitialState", "InputError", "MotionResult",
     "ParameterError", "SaturationWarning", "StabilityWarning", "Payload", "Plant", "PolynomialStribeck", "SLIP_LAWS", "SimulationError", "SimulationResult", "SwitchLog",
-    "simulate", "simulate_motion", "simulate_batch", "simulate_feedback", "DEFAULT_SAMPLE_S", "PID", "DOB", "FrictionFeedforward", "FriedlandPark", "dob_cutoff_rule", "AdaptiveGMS", "ModelBased", "LuGreObserver", "Oracle", "Step", "RandomSteps", "Ramp",
+    "simulate", "simulate_motion", "simulate_batch", "simulate_feedback", "DEFAULT_SAMPLE_S", "PID", "DOB", "FrictionFeedforward", "FriedlandPark", "dob_cutoff_rule", "AdaptiveGMS", "AdaptiveModel", "adaptive_model_rule", "ModelBased", "LuGreObserver", "Oracle", "Step", "RandomSteps", "Ramp",
     "Triangle", "Multisine", "SpeedSweep", "Recorded", "Sensing", "Actuation", "TrackingResult", "track", "sampled_loop_poles", "adapt_first", "adapt_in_stages", "AdaptationStage", "PAPER_ADAPTATION",
     "fit_polynomial", "CONTROLLERS", "ControllerEntry", "make_controller", "named_reference", "REFERENCE_T_END",
     "identify_gms", "identify_model", "compare_models", "IdentificationResult", "fit_exponential_stribeck", "fit_polynomial_stribeck",

@@ -6,7 +6,7 @@
 //! a virtual call a sample) and dispatches once on the plant's model; a controller over a friction
 //! model (the model-based compensator) is generic over every model of the model registry.
 use frictionlab_core::control::{
-    DisturbanceObserver, FrictionDrive, LuGreObserver as CoreLuGreObserver, LuGreObserverParams, ModelBasedParams,
+    AdaptiveModelParams, DisturbanceObserver, FrictionDrive, LuGreObserver as CoreLuGreObserver, LuGreObserverParams, ModelBasedParams,
 };
 use frictionlab_core::friction::{FromParameters, Parameters};
 use frictionlab_core::stribeck::Stribeck;
@@ -18,7 +18,7 @@ use pyo3::types::PyDict;
 use crate::adaptive::{AdaptiveGms, StartedAdaptive};
 use crate::error::{param, InputError};
 use crate::model::{
-    check_keys, match_model, rows_of, with_model_based, AnyModelBased, DictSource, Friction, Model, ParameterRows,
+    check_keys, match_model, rows_of, with_adaptive_model, with_model_based, AnyAdaptiveModel, AnyModelBased, DictSource, Friction, Model, ParameterRows,
 };
 #[allow(unused_imports)] // the storages a line of the core's controller registry may name
 use crate::model::{C, E};
@@ -57,6 +57,11 @@ impl Erase for AnyModelBased {
         with_model_based!(self, m => Erased::at_start(m))
     }
 }
+impl Erase for AnyAdaptiveModel {
+    fn erased(&self) -> Erased<'_> {
+        with_adaptive_model!(self, m => Erased::at_start(m))
+    }
+}
 impl Erase for StartedAdaptive {
     fn erased(&self) -> Erased<'_> {
         Erased::new(&self.0 .0, self.0 .1)
@@ -72,6 +77,7 @@ macro_rules! for_each_controller {
         $cb! { ($($args)*)
             Oracle Oracle,
             ModelBased ModelBased,
+            AdaptiveModel AdaptiveModel,
             LuGreObserver LuGreObserver,
             AdaptiveGms AdaptiveGms,
             Parameterised Controller,
@@ -127,6 +133,12 @@ impl Registered for ModelBased {
     /// Boxed: with terms around its model it is several times the other controllers' size.
     type Core = Box<AnyModelBased>;
     fn core(&self) -> Box<AnyModelBased> {
+        Box::new(self.inner.clone())
+    }
+}
+impl Registered for AdaptiveModel {
+    type Core = Box<AnyAdaptiveModel>;
+    fn core(&self) -> Box<AnyAdaptiveModel> {
         Box::new(self.inner.clone())
     }
 }
@@ -211,6 +223,66 @@ impl ModelBased {
         };
         Ok(Self {
             inner: AnyModelBased::new(&friction.inner, p).map_err(param)?,
+        })
+    }
+}
+
+/// The adaptive model-based compensator (the core's `control::adaptive_model`): the identified
+/// model driven along the desired motion, its mass, levels, offset and map coefficients estimated
+/// online by recursive least squares, an observer for the rest.
+#[pyclass(frozen, module = "frictionlab._core")]
+pub struct AdaptiveModel {
+    inner: AnyAdaptiveModel,
+}
+
+#[pymethods]
+impl AdaptiveModel {
+    #[new]
+    #[pyo3(signature = (friction, *, mass_kg, kappa, delay_samples, filter_rad_per_s, forgetting, gain,
+                        residual_n, mass_bounds_kg, level_bounds, offset_max_n, excitation_m_per_s, error_gate_m, observer_rad_per_s,
+                        u_max_n, map_period_m, map_harmonics, map_max_n))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        friction: &Friction,
+        mass_kg: f64,
+        kappa: f64,
+        delay_samples: u32,
+        filter_rad_per_s: f64,
+        forgetting: f64,
+        gain: f64,
+        residual_n: f64,
+        mass_bounds_kg: (f64, f64),
+        level_bounds: (f64, f64),
+        offset_max_n: f64,
+        excitation_m_per_s: f64,
+        error_gate_m: f64,
+        observer_rad_per_s: f64,
+        u_max_n: f64,
+        map_period_m: f64,
+        map_harmonics: u32,
+        map_max_n: f64,
+    ) -> PyResult<Self> {
+        let p = AdaptiveModelParams {
+            mass_kg,
+            kappa,
+            delay_samples,
+            filter_rad_per_s,
+            forgetting,
+            gain,
+            residual_n,
+            mass_bounds_kg: [mass_bounds_kg.0, mass_bounds_kg.1],
+            level_bounds: [level_bounds.0, level_bounds.1],
+            offset_max_n,
+            excitation_m_per_s,
+            error_gate_m,
+            observer_rad_per_s,
+            u_max_n,
+            map_period_m,
+            map_harmonics,
+            map_max_n,
+        };
+        Ok(Self {
+            inner: AnyAdaptiveModel::new(&friction.inner, p).map_err(param)?,
         })
     }
 }

@@ -5,7 +5,7 @@
 //! constructor, [`Friction::of_kind`], over the core's [`FromParameters`]) is generated from that
 //! one list: a new model needs nothing here.
 
-use frictionlab_core::control::{ModelBased, ModelBasedParams};
+use frictionlab_core::control::{AdaptiveModel, AdaptiveModelParams, ModelBased, ModelBasedParams};
 use frictionlab_core::error::ParamError;
 use frictionlab_core::friction::{
     FromParameters, Parameter, ParameterShape, ParameterSource, Parameters, WithTerms,
@@ -44,6 +44,11 @@ frictionlab_core::for_each_model!(by_model!(
     AnyModelBased,
     ModelBased,
     "The model-based compensator over any friction model."
+));
+frictionlab_core::for_each_model!(by_model!(
+    AnyAdaptiveModel,
+    AdaptiveModel,
+    "The adaptive model-based compensator over any friction model."
 ));
 
 /// `match_model!{(Enum, value, m => body)}`: `body` with `m` bound to the variant's content.
@@ -84,7 +89,13 @@ macro_rules! with_model_based {
         frictionlab_core::for_each_model!(match_model!(AnyModelBased, $x, $m => $body))
     };
 }
-pub(crate) use {match_model, with_model, with_model_based, with_plant};
+/// `with_adaptive_model!(c, m => body)`: `body` with `m` bound to the concrete `AdaptiveModel<F>`.
+macro_rules! with_adaptive_model {
+    ($x:expr, $m:ident => $body:expr) => {
+        frictionlab_core::for_each_model!(match_model!(AnyAdaptiveModel, $x, $m => $body))
+    };
+}
+pub(crate) use {match_model, with_adaptive_model, with_model, with_model_based, with_plant};
 
 /// A model type's name in the parameter files.
 pub trait Kind {
@@ -175,6 +186,15 @@ impl AnyModelBased {
     pub fn new(model: &Model, p: ModelBasedParams) -> Result<Self, ParamError> {
         Ok(frictionlab_core::for_each_model!(
             map_model!(Model => AnyModelBased, model, m => ModelBased::new(m.clone(), p)?)
+        ))
+    }
+}
+
+impl AnyAdaptiveModel {
+    #[allow(clippy::clone_on_copy)]
+    pub fn new(model: &Model, p: AdaptiveModelParams) -> Result<Self, ParamError> {
+        Ok(frictionlab_core::for_each_model!(
+            map_model!(Model => AnyAdaptiveModel, model, m => AdaptiveModel::new(m.clone(), p)?)
         ))
     }
 }

@@ -19,7 +19,12 @@ def run(args) -> int:
                "rate_per_s": args.fp_rate}
     if "u_max_n" in c.CONTROLLERS[args.controller].options:
         options["u_max_n"] = args.u_max  # the loop's limit, told to the controller
-    model = load_plant(args.friction_params) if args.friction_params else None
+    adaptive_model = args.controller == "adaptive-model"
+    if adaptive_model:  # its rule tunes from the loop
+        options.update(sample_s=args.sample, delay_samples=args.delay_samples,
+                       encoder_resolution_m=args.encoder_resolution or 0.0, position_noise_m=args.position_noise or 0.0)
+    options.update(forgetting=args.forgetting, gain=args.adapt_gain, observer_rad_per_s=args.observer_bandwidth)
+    model = load_plant(args.friction_params, require_mass=adaptive_model) if args.friction_params else None
     if args.controller == "lugre-observer" and (model or plant).friction.kind != "lugre":
         raise ValueError(f"invalid --controller lugre-observer: it needs a LuGre model, and "
                          f"{'--friction-params' if args.friction_params else 'the plant'} has a "
@@ -28,7 +33,8 @@ def run(args) -> int:
     flags = {"controller": "--controller", "model": "--friction-params", "follow": "--friction-drive",
              "observer_gain_per_s": "--observer-gain", "cutoff_rad_per_s": "--dob-cutoff", "order": "--dob-order",
              "mass_kg": "--dob-mass", "smoothing_band_m_per_s": "--ff-band",
-             "rate_per_s": "--fp-rate"}
+             "rate_per_s": "--fp-rate", "forgetting": "--forgetting", "gain": "--adapt-gain",
+             "observer_rad_per_s": "--observer-bandwidth"}
     ctrl = c.make_controller(args.controller, plant, model=model, names=flags, **options)
     if args.adapt_first is not None:
         if args.controller != "adaptive":
@@ -66,7 +72,7 @@ def add(sub) -> None:
                    help="; ".join(f"{e.name}: {e.help}" for e in CONTROLLERS.values()))
     t.add_argument("--observer-gain", type=float, default=None, metavar="K",
                    help="lugre-observer only: k, the observer's gain on the position error [1/s] (default 1000)")
-    t.add_argument("--friction-params", metavar="P", help="model-based and lugre-observer: the friction model (and "
+    t.add_argument("--friction-params", metavar="P", help="model-based, adaptive-model and lugre-observer: the friction model (and "
                    "mass_kg) it compensates, .toml or .json, e.g. what `frictionlab identify` wrote (default: the "
                    "plant's own; the LuGre observer needs a LuGre model)")
     t.add_argument("--friction-drive", choices=["desired", "measured", "both"], default="desired",
@@ -83,6 +89,13 @@ def add(sub) -> None:
                         "0: the bare sign)")
     t.add_argument("--fp-rate", type=positive_float("fp-rate"), default=None, metavar="PER_S",
                    help="friedland-park: the rate k/m its estimate converges at [1/s] (default 1000), below 1 / --sample")
+    t.add_argument("--forgetting", type=float, default=None, metavar="L",
+                   help="adaptive-model: the forgetting factor a sample, in (0, 1] (default: its rule's, 1 - T_s/1 s)")
+    t.add_argument("--adapt-gain", type=float, default=None, metavar="G",
+                   help="adaptive-model: the initial covariance's scale, > 0 (default 0.5)")
+    t.add_argument("--observer-bandwidth", type=float, default=None, metavar="W",
+                   help="adaptive-model: its observer's bandwidth [rad/s], below pi / --sample (0: none; default: "
+                        "its rule's, 0.75 / ((delay + 1) T_s))")
     t.add_argument("--reference", required=True, choices=list(REFERENCE_T_END))
     t.add_argument("--t-end", type=positive_float("t-end"), metavar="S",
                    help="duration (default per reference: " + ", ".join(f"{k} {v:g} s" for k, v in REFERENCE_T_END.items()) + ")")

@@ -31,7 +31,8 @@ __all__ = ["PID", "DOB", "FrictionFeedforward", "FriedlandPark", "dob_cutoff_rul
            "make_controller", "named_reference", "REFERENCE_T_END"]
 
 #: The controller classes' names, for messages.
-CONTROLLER_CLASSES = ("PID", "DOB", "FrictionFeedforward", "FriedlandPark", "Oracle", "ModelBased", "LuGreObserver", "AdaptiveGMS")
+CONTROLLER_CLASSES = ("PID", "DOB", "FrictionFeedforward", "FriedlandPark", "Oracle", "ModelBased", "LuGreObserver", "AdaptiveGMS",
+                      "AdaptiveModel")
 
 #: Controller sample period [s]: 10 kHz (docs/paper-notes.md: 5e-5 and 1e-5 change the results little).
 DEFAULT_SAMPLE_S: float = CORE_DEFAULT_SAMPLE_S

@@ -527,6 +527,17 @@ class ControllerEntry:
     uses_model: bool = False
 
 
+#: What the adaptive model-based compensator's entry takes: the loop its rule tunes from, and overrides.
+_ADAPTIVE_MODEL_OPTIONS = ("sample_s", "delay_samples", "encoder_resolution_m", "position_noise_m", "u_max_n",
+                           "forgetting", "gain", "observer_rad_per_s")
+
+
+def _adaptive_model(model: Plant, **o):
+    from .adaptive_model import AdaptiveModel  # it builds on this module's helpers
+
+    return AdaptiveModel.for_plant(model, **o)
+
+
 #: **The controller registry**: name -> entry, in the order the command line lists them.
 CONTROLLERS: Dict[str, ControllerEntry] = {e.name: e for e in (
     ControllerEntry("pd", "PD, eq. (49)", lambda plant, model: PID.paper_pd()),
@@ -552,6 +563,9 @@ CONTROLLERS: Dict[str, ControllerEntry] = {e.name: e for e in (
                     "model misses", lambda plant, model, cutoff_rad_per_s=2500.0, order=1, **o: ModelBased.from_plant(
                         model, dob_cutoff_rad_per_s=cutoff_rad_per_s, dob_order=order, **o),
                     options=("follow", "cutoff_rad_per_s", "order"), uses_model=True),
+    ControllerEntry("adaptive-model", "the identified model with its mass, levels and offset estimated online and an "
+                    "observer for the rest, tuned by its rule from the loop", lambda plant, model, **o: _adaptive_model(
+                        model, **o), options=_ADAPTIVE_MODEL_OPTIONS, uses_model=True),
     ControllerEntry("lugre-observer", "the LuGre observer-based compensator (1995)",
                     lambda plant, model, **o: LuGreObserver.from_plant(model, **o),
                     options=("observer_gain_per_s",), uses_model=True),

@@ -180,8 +180,10 @@ def read_text(path) -> str:
         raise InputError(f"cannot read {path}: {e.strerror}") from None
 
 
-def load_plant(path) -> Plant:
-    """Read a parameter file (``.toml`` or ``.json``, either layout) into a :class:`Plant`."""
+def load_plant(path, *, require_mass: bool = False) -> Plant:
+    """Read a parameter file (``.toml`` or ``.json``, either layout) into a :class:`Plant`.
+    ``require_mass``: a file that does not give ``mass_kg`` is an error (a compensator that starts an
+    estimate from it), not the default 1 kg."""
     path = Path(path)
     text = read_text(path)
     try:
@@ -195,6 +197,11 @@ def load_plant(path) -> Plant:
         raise InputError(f"invalid {path}: not valid {path.suffix[1:].upper()}: {e}") from None
     if not isinstance(data, dict):
         raise InputError(f"invalid {path}: the top level must be a table/object")
+    if require_mass:
+        plant_table = data.get("plant", {}) if "plant" in data else data
+        if not isinstance(plant_table, dict) or "mass_kg" not in plant_table:
+            raise InputError(f"invalid {path}: no mass_kg ({'[plant] mass_kg' if 'plant' in data or 'friction' in data else 'mass_kg'}); "
+                             f"the adaptive model-based compensator starts its mass estimate from the identified mass")
     return plant_from_dict(data, where=str(path))
 
 

@@ -67,6 +67,7 @@ from .._core import track_batch
 from .._errors import InputError
 from ..control.controllers import (AdaptiveGMS, CONTROLLERS, DOB, dob_cutoff_rule, FrictionFeedforward,
                                    FriedlandPark, ModelBased, Oracle, PID)
+from ..control.adaptive_model import AdaptiveModel
 from ..control.loop import Actuation, Sensing
 from ..control.references import named_reference, REFERENCE_T_END
 from ..experiments.rig import experiment, run_rig
@@ -261,10 +262,13 @@ def scenario_plant(nominal, sc: Scenario):
     return nominal
 
 
-def build_controller(name: str, nominal, identified, sample_s: float, delay_samples: int):
+def build_controller(name: str, nominal, identified, sample_s: float, delay_samples: int,
+                     sensing: Optional[dict] = None):
     """A league compensator, tuned by its documented rule (docs/controllers.md): the observers'
     bandwidth from the sample period and the delay, every model and mass from the identification
-    ``identified`` (a Plant), the adaptive one with the paper's start or the identified model's."""
+    ``identified`` (a Plant), the adaptive one with the paper's start or the identified model's; the
+    adaptive model-based one by its rule from the sample period, the delay and the row's encoder
+    (``sensing``: the row's sensing keys)."""
 
     w = dob_cutoff_rule(sample_s, delay_samples)
     if name == "pd":
@@ -285,6 +289,11 @@ def build_controller(name: str, nominal, identified, sample_s: float, delay_samp
         return AdaptiveGMS.paper()
     if name == "adaptive-identified":
         return AdaptiveGMS.from_plant(identified)
+    if name == "adaptive-model":
+        se = sensing or {}
+        return AdaptiveModel.for_plant(identified, sample_s=sample_s, delay_samples=delay_samples,
+                                       encoder_resolution_m=float(se.get("encoder_resolution_m", 0.0)),
+                                       position_noise_m=float(se.get("position_noise_m", 0.0)))
     if name == "oracle":
         return Oracle()
     raise InputError(f"invalid controller = {name!r}: the league has no tuning rule for it")
@@ -307,7 +316,7 @@ def run_chunk(cfg_text: str, base_dir: str, identified: dict, rows: Sequence[int
     plant = scenario_plant(nominal, sc)
     jobs = []
     for (_, ref, se, seed, name) in chosen:
-        ctrl = build_controller(name, nominal, ident, cfg.sample_s, se.delay_samples)
+        ctrl = build_controller(name, nominal, ident, cfg.sample_s, se.delay_samples, se.sensing)
         sens = Sensing(**{**se.sensing, "seed": seed})
         act = Actuation(delay_samples=se.delay_samples)
         # the seeds are the noise's; the reference is the same in every row (its own seed), so that

@@ -43,6 +43,7 @@ pub(crate) fn pd_plus<T: crate::math::Real>(gains: [T; 3], e: T, de: T, a_ref: T
 }
 
 pub mod adaptive_gms;
+pub mod adaptive_model;
 pub mod dob;
 pub mod feedforward;
 pub mod friedland_park;
@@ -55,6 +56,7 @@ pub use adaptive_gms::{
     AdaptiveGms, AdaptiveGmsDesign, AdaptiveGmsF32, AdaptiveGmsParams, AdaptiveGmsState, AdaptiveGmsStateOf,
     DesignField, GammaShape, StickRegressor, DESIGN_FIELDS, MAX_BLOCKS, MAX_ORDER,
 };
+pub use adaptive_model::{AdaptiveModel, AdaptiveModelParams, AdaptiveModelState, ESTIMATE_NAMES};
 pub use dob::{DisturbanceObserver, Dob, DobOrder, DobState, ObserverConstants, ObserverState};
 pub use feedforward::FrictionFeedforward;
 pub use friedland_park::{FriedlandPark, FriedlandParkState};
