@@ -1,6 +1,6 @@
 """Why the paper's compensator learns from the encoder's noise (issue 40, item 2): a diagnosis.
 
-    python benchmarks/adaptive_noise.py [--slope-ratios]
+    python benchmarks/adaptive_noise.py [--slope-ratios | --mend]
 
 On the league's nominal plant (examples/league.toml), the random steps and the triangle, ideal sensing
 against the league's encoder (10 nm counts, 2 nm noise, differenced velocity, a sample of delay; seeds 0–2):
@@ -13,6 +13,10 @@ against the league's encoder (10 nm counts, 2 nm noise, differenced velocity, a 
 ``--slope-ratios``: instead, the paper's laws with the robust term's slope cap ρ (``robust_slope_ratio``: its
 largest velocity-feedback gain near e₂ = 0 as a fraction of m̂/T_s; the default 0.5) at 0.5, 0.1, 0.03, on
 the random steps, the triangle and the multisine.
+
+``--mend``: the mend (``velocity_filter_rad_per_s``: a first-order low-pass on the measured velocity
+before the compensator reads it) at 0 (the paper's), 6,000, 3,000 (the documented value, 0.3/T_s) and
+1,500 rad/s, on the three references.
 """
 from __future__ import annotations
 
@@ -36,6 +40,7 @@ from frictionlab.studies.league import load_league, nominal_plant, scenario_plan
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--slope-ratios", action="store_true", help="the robust term's slope cap instead (the docs)")
+    ap.add_argument("--mend", action="store_true", help="the velocity low-pass mend instead (the docs)")
     args = ap.parse_args()
     cfg = load_league(ROOT / "examples" / "league.toml")
     sc = next(s for s in cfg.scenarios if s.name == "nominal")
@@ -48,7 +53,10 @@ def main() -> int:
     if args.slope_ratios:
         variants = {f"ρ = {r:g}": {"robust_slope_ratio": r} for r in (0.5, 0.1, 0.03)}
         references = ("random-step", "triangle", "multisine")
-    print(f"{'reference':12s} {'laws':10s} {'ideal':>10s} {'encoder':>10s} {'ratio':>6s}")
+    if args.mend:
+        variants = {f"ω_v = {w:g}": {"velocity_filter_rad_per_s": w} for w in (0.0, 6000.0, 3000.0, 1500.0)}
+        references = ("random-step", "triangle", "multisine")
+    print(f"{'reference':12s} {'laws':12s} {'ideal':>10s} {'encoder':>10s} {'ratio':>6s}")
     for ref in references:
         for name, change in variants.items():
             c = dataclasses.replace(base, **change)
@@ -61,9 +69,9 @@ def main() -> int:
             out = track_batch(jobs, sample=cfg.sample_s, t_end=sc.t_end_s, metrics_from=sc.t_end_s - sc.window_s,
                               record_every=cfg.record_every, threads=0)
             rms = [o[0] for o in out]
-            print(f"{ref:12s} {name:10s} {rms[0]:10.3e} {np.mean(rms[1:]):10.3e} {np.mean(rms[1:]) / rms[0]:6.2f}",
+            print(f"{ref:12s} {name:12s} {rms[0]:10.3e} {np.mean(rms[1:]):10.3e} {np.mean(rms[1:]) / rms[0]:6.2f}",
                   flush=True)
-    if args.slope_ratios:
+    if args.slope_ratios or args.mend:
         return 0
     ref = named_reference("random-step", cfg.reference_seed)
     for name, sens, act in (("ideal", None, None),

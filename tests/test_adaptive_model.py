@@ -135,3 +135,22 @@ def test_a_model_file_without_the_mass_is_refused(tmp_path, capsys):
     f.write_text(json.dumps({"plant": {"mass_kg": 1.0}, "friction": lugre}))
     assert main(["track", "--controller", "adaptive-model", "--reference", "triangle", "--t-end", "0.1",
                  "--friction-params", str(f), "--out", str(tmp_path / "t.csv")]) == 0
+
+
+def test_the_paper_compensators_noise_mend():
+    """The paper's compensator behind the league's encoder on the random steps learns from the noise
+    (3.9× its ideal error); with the mend, a low-pass on the measured velocity at 6,000 rad/s, it is
+    within 1.5× of ideal, and the default (0) is the paper's law, unchanged."""
+    ref = fl.RandomSteps()
+    errors = {}
+    for w in (0.0, 6000.0):
+        c = fl.AdaptiveGMS(velocity_filter_rad_per_s=w)
+        ideal = fl.track(PAPER, c, ref, t_end_s=20.0, sample_s=SAMPLE, record_every=10).rms(10.0)
+        enc = np.mean([fl.track(PAPER, c, ref, t_end_s=20.0, sample_s=SAMPLE, record_every=10, **_encoder(s)).rms(10.0)
+                       for s in (0, 1, 2)])
+        errors[w] = (ideal, enc)
+    assert errors[0.0][1] > 3.0 * errors[0.0][0]
+    assert errors[6000.0][1] < 1.5 * errors[6000.0][0]
+    assert errors[6000.0][1] < 0.4 * errors[0.0][1]
+    with pytest.raises((fl.InputError, fl.ParameterError), match="velocity_filter_rad_per_s = -1"):
+        fl.AdaptiveGMS(velocity_filter_rad_per_s=-1.0)

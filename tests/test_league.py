@@ -1,6 +1,7 @@
 """The league: a small one run locally and on a Dask cluster gives the same results.csv; a run that
 blows up is a row with its time; bad league files are named errors."""
 import csv
+from pathlib import Path
 import math
 
 import pytest
@@ -135,3 +136,43 @@ def test_a_bad_payload_time_or_drift_factor_in_a_parameter_file_exits_2(tmp_path
                  "--out", out]) == 2
     err = capsys.readouterr().err
     assert "drift_amplitude = -1" in err and "drift factor" in err, err
+
+
+def test_a_combined_scenario_has_every_effect_it_names_and_the_force_is_quantised(tmp_path):
+    from frictionlab.studies.league import load_league, scenario_plant
+    cfg = tmp_path / "l.toml"
+    cfg.write_text('[league]\ncontrollers = ["pid"]\nt_end_s = 10.0\n[[scenario]]\nname = "all"\nkind = "combined"\n'
+                   'drift_factor = 0.5\nripple_fraction = 0.1\npayload_fraction = 0.25\n'
+                   '[[sensing]]\nname = "hard"\nencoder_resolution_m = 1e-7\ndelay_samples = 2\nforce_resolution_n = 1e-3\n')
+    lg = load_league(cfg)
+    plant = scenario_plant(fl.Plant.paper(), lg.scenarios[0])
+    t = plant.friction.terms
+    assert t.drift_amplitude == -0.5 and t.drift_time_constant_s == 200.0
+    assert t.map_period_m == 1e-3 and t.map_sin_n[0] == pytest.approx(0.1 * 0.2)  # the paper's F_C = 0.2 N
+    assert plant.payload.time_s == 5.0 and plant.payload.added_mass_kg == 0.25
+    se = lg.sensings[0]
+    assert (se.delay_samples, se.force_resolution_n) == (2, 1e-3) and "force_resolution_n" not in se.sensing
+    # the league's example files parse
+    for f in ("league.toml", "league-hard.toml"):
+        assert load_league(Path(__file__).parent.parent / "examples" / f).controllers[-2] == "adaptive-model"
+
+
+@pytest.mark.parametrize("bad, needle", [
+    ('kind = "combined"\n', "a combined scenario needs at least one of drift_factor, ripple_fraction, payload_fraction"),
+    ('kind = "combined"\ndrift_factor = 0.7\nripple_period_m = 1e-3\n', "ripple_period_m without ripple_fraction"),
+    ('kind = "combined"\ndrift_factor = 0.7\nwobble = 1\n', "wobble"),
+    ('kind = "drift"\nripple_fraction = 0.2\n', "ripple_fraction"),
+])
+def test_bad_combined_scenarios_are_named(tmp_path, capsys, bad, needle):
+    cfg = tmp_path / "l.toml"
+    cfg.write_text('[league]\ncontrollers = ["pid"]\n[[scenario]]\nname = "s"\n' + bad)
+    assert main(["league", "--config", str(cfg), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert needle in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_a_negative_force_resolution_is_named(tmp_path, capsys):
+    cfg = tmp_path / "l.toml"
+    cfg.write_text('[league]\ncontrollers = ["pid"]\n[[sensing]]\nname = "x"\nforce_resolution_n = -1\n')
+    assert main(["league", "--config", str(cfg), "--out", str(tmp_path / "o")]) == 2
+    assert "force_resolution_n = -1" in capsys.readouterr().err

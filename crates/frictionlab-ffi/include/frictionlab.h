@@ -122,6 +122,10 @@ typedef struct {
   double initial_delta_n;
   double initial_stiffness_n_per_m[8];
   double initial_beta[10];
+  /*
+   The noise mend: the measured velocity's low-pass bandwidth [rad/s] (0: none, the paper's).
+   */
+  double velocity_filter_rad_per_s;
 } FlAdaptiveGmsDesign;
 
 /*

@@ -44,6 +44,8 @@ pub struct FlAdaptiveGmsDesign {
     pub initial_delta_n: f64,
     pub initial_stiffness_n_per_m: [f64; 8],
     pub initial_beta: [f64; 10],
+    /// The noise mend: the measured velocity's low-pass bandwidth [rad/s] (0: none, the paper's).
+    pub velocity_filter_rad_per_s: f64,
 }
 
 const _: () = assert!(MAX_BLOCKS == 8 && MAX_ORDER == 10);
@@ -87,6 +89,7 @@ impl FlAdaptiveGmsDesign {
             initial_delta_n: d.initial_delta_n,
             initial_stiffness_n_per_m: d.initial_stiffness_n_per_m,
             initial_beta: d.initial_beta,
+            velocity_filter_rad_per_s: d.velocity_filter_rad_per_s,
         }
     }
 
@@ -128,6 +131,7 @@ impl FlAdaptiveGmsDesign {
             initial_delta_n: self.initial_delta_n,
             initial_stiffness_n_per_m: self.initial_stiffness_n_per_m,
             initial_beta: self.initial_beta,
+            velocity_filter_rad_per_s: self.velocity_filter_rad_per_s,
         })
     }
 }

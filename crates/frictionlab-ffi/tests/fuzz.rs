@@ -314,7 +314,7 @@ const MODEL_BASED: Steps = Steps {
 
 /// The paper's design with up to four of its fields replaced.
 fn design() -> impl Strategy<Value = FlAdaptiveGmsDesign> {
-    let edits = prop::collection::vec((0usize..40, near(1.0), any::<u32>()), 0..5);
+    let edits = prop::collection::vec((0usize..41, near(1.0), any::<u32>()), 0..5);
     edits.prop_map(|edits| {
         let mut d = unsafe {
             let mut d = core::mem::MaybeUninit::<FlAdaptiveGmsDesign>::zeroed().assume_init();
@@ -353,6 +353,7 @@ fn design() -> impl Strategy<Value = FlAdaptiveGmsDesign> {
                 26 => f(&mut d.initial_mass_kg),
                 27 => f(&mut d.initial_delta_n),
                 28..=35 => f(&mut d.initial_stiffness_n_per_m[field - 28]),
+                40 => d.velocity_filter_rad_per_s = if factor.is_finite() { 3000.0 * factor } else { factor },
                 _ => f(&mut d.initial_beta[(field - 36) % 10]),
             }
         }

@@ -417,6 +417,7 @@ class AdaptiveGMS:
     displacement since it stuck (eq. 14 literally), added to the force it stuck with; ``"deflection"``:
     an estimated deflection ``F̂(t_s)/k̂ + ∫ẋ``, whose gradient is biased (docs/paper-notes.md).
 
+    ``velocity_filter_rad_per_s``: the noise mend, a low-pass on the measured velocity (0: none; docs/controllers.md).
     ``estimates`` (a dict from a previous run's ``final_estimates``) starts from learned values.
     """
 
@@ -448,6 +449,7 @@ class AdaptiveGMS:
     initial_delta_n: float = _DESIGN["initial_delta_n"]
     initial_stiffness_n_per_m: Tuple[float, ...] = _DESIGN["initial_stiffness_n_per_m"]
     initial_beta: Tuple[float, ...] = _DESIGN["initial_beta"]
+    velocity_filter_rad_per_s: float = _DESIGN["velocity_filter_rad_per_s"]
     estimates: Optional[dict] = field(default=None, compare=False)
     _handle: object = field(default=None, init=False, repr=False, compare=False)
 
@@ -534,7 +536,6 @@ _ADAPTIVE_MODEL_OPTIONS = ("sample_s", "delay_samples", "encoder_resolution_m", 
 
 def _adaptive_model(model: Plant, **o):
     from .adaptive_model import AdaptiveModel  # it builds on this module's helpers
-
     return AdaptiveModel.for_plant(model, **o)
 
 

@@ -35,13 +35,20 @@ A league is a TOML file (``frictionlab league --config LEAGUE.toml --out DIR``; 
     position_noise_m = 2e-9
     velocity = "difference"
     delay_samples = 1
+    force_resolution_n = 0.0   # the force's quantum at the plant (0: exact)
     seeds = [0, 1, 2]
 
 Scenarios: ``nominal``; ``drift`` (``drift_factor`` f > 0, ``drift_time_constant_s`` τ: every friction
 level scaled by ``1 + (f − 1)(1 − e^{−t/τ})``, ``fl.Terms``' drift); ``ripple`` (``ripple_fraction`` r,
 ``ripple_period_m`` L: the position map ``P(x) = r F_C sin(2π x / L)`` added to the friction, F_C the
 nominal Coulomb level); ``payload`` (``payload_fraction`` p, ``payload_time_s``: the mass times
-``1 + p`` from that time on, default mid-run, the velocity continuous).
+``1 + p`` from that time on, default mid-run, the velocity continuous); ``combined``: the effects of
+every kind whose first key it gives (``drift_factor``, ``ripple_fraction``, ``payload_fraction``) at
+once, each with its other keys and defaults as above (a second key without its first is an error).
+
+A sensing case's ``delay_samples`` and ``force_resolution_n`` are the drive's actuation: the force
+reaches the plant that many samples late and rounded to that step (a DAC's or a current loop's
+quantum; 0: exact).
 
 Writes ``DIR/results.csv`` (one row per run; a run that blew up is a row with its time and
 message), ``DIR/league.md`` (a table per scenario: RMS and max error, the ratio to the best) and
@@ -79,15 +86,18 @@ from .engine import Study, check_keys, fingerprint, parse_toml, plain_chunks, re
 
 __all__ = ["LeagueConfig", "load_league", "run_league", "SCENARIO_KINDS", "COLUMNS"]
 
-SCENARIO_KINDS = ("nominal", "drift", "ripple", "payload")
-_SCENARIO_KEYS = {
-    "nominal": set(),
+SCENARIO_KINDS = ("nominal", "drift", "ripple", "payload", "combined")
+_EFFECT_KEYS = {
     "drift": {"drift_factor", "drift_time_constant_s"},
     "ripple": {"ripple_fraction", "ripple_period_m"},
     "payload": {"payload_fraction", "payload_time_s"},
 }
+_SCENARIO_KEYS = {"nominal": set(), **_EFFECT_KEYS, "combined": set().union(*_EFFECT_KEYS.values())}
+#: A combined scenario has the effect of each kind whose first key it gives.
+_EFFECT_TRIGGERS = {"drift": "drift_factor", "ripple": "ripple_fraction", "payload": "payload_fraction"}
 _SENSING_KEYS = {"name", "encoder_resolution_m", "position_noise_m", "velocity", "velocity_cutoff_hz", "seeds",
-                 "delay_samples"}
+                 "delay_samples", "force_resolution_n"}
+_ACTUATION_KEYS = ("delay_samples", "force_resolution_n")
 #: One row of ``results.csv`` per run, in this order.
 COLUMNS = ("run", "scenario", "reference", "sensing", "seed", "controller", "rms_error_m", "max_error_m",
            "final_error_m", "blew_up_at_s", "message")
@@ -108,6 +118,7 @@ class SensingCase:
     sensing: dict
     delay_samples: int
     seeds: Tuple[int, ...]
+    force_resolution_n: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -188,14 +199,24 @@ def parse_league(text: str, where: str, base_dir: Path) -> LeagueConfig:
         if sw > st:
             raise InputError(f"invalid {w}: window_s = {sw:g} is longer than the run, t_end_s = {st:g}")
         opts = {k: d[k] for k in _SCENARIO_KEYS[kind] if k in d}
-        if kind == "drift":
+        effects = [kind] if kind in _EFFECT_KEYS else [e for e, k in _EFFECT_TRIGGERS.items() if k in d]
+        if kind == "combined":
+            if not effects:
+                raise InputError(f"invalid {w}: a combined scenario needs at least one of "
+                                 f"{', '.join(_EFFECT_TRIGGERS.values())} (each effect is there iff its key is)")
+            for e, trigger in _EFFECT_TRIGGERS.items():
+                extra = sorted(k for k in _EFFECT_KEYS[e] - {trigger} if k in d and e not in effects)
+                if extra:
+                    raise InputError(f"invalid {w}: {extra[0]} without {trigger} (the {e} effect is there iff "
+                                     f"{trigger} is)")
+        if "drift" in effects:
             opts["drift_factor"] = _number(w, "drift_factor", opts.get("drift_factor", 0.7), positive=True)
             opts["drift_time_constant_s"] = _number(w, "drift_time_constant_s", opts.get("drift_time_constant_s", 200.0),
                                                     positive=True)
-        elif kind == "ripple":
+        if "ripple" in effects:
             opts["ripple_fraction"] = _number(w, "ripple_fraction", opts.get("ripple_fraction", 0.2), non_negative=True)
             opts["ripple_period_m"] = _number(w, "ripple_period_m", opts.get("ripple_period_m", 1e-3), positive=True)
-        elif kind == "payload":
+        if "payload" in effects:
             opts["payload_fraction"] = _number(w, "payload_fraction", opts.get("payload_fraction", 0.5))
             if not opts["payload_fraction"] > -1:
                 raise InputError(f"invalid {w}: payload_fraction = {opts['payload_fraction']!r}: the mass times "
@@ -218,10 +239,13 @@ def parse_league(text: str, where: str, base_dir: Path) -> LeagueConfig:
         delay = d.get("delay_samples", 0)
         if not isinstance(delay, int) or delay < 0:
             raise InputError(f"invalid {w}: delay_samples = {delay!r}; a whole number >= 0")
-        sens = {k: v for k, v in d.items() if k not in ("name", "seeds", "delay_samples")}
+        if "force_resolution_n" in d:
+            _number(w, "force_resolution_n", d["force_resolution_n"], non_negative=True)
+        sens = {k: v for k, v in d.items() if k not in ("name", "seeds", *_ACTUATION_KEYS)}
 
         Sensing(**sens)  # validates now, naming the field
-        sensings.append(SensingCase(str(d.get("name", f"sensing-{i + 1}")), sens, delay, tuple(seeds)))
+        sensings.append(SensingCase(str(d.get("name", f"sensing-{i + 1}")), sens, delay, tuple(seeds),
+                                    float(d.get("force_resolution_n", 0.0))))
     cfg = LeagueConfig(controllers, references, tuple(scenarios), tuple(sensings), sample_s, record_every, params,
                        ident, text, reference_seed)
     return cfg
@@ -246,20 +270,24 @@ def identify_nominal(cfg: LeagueConfig) -> dict:
 
 
 def scenario_plant(nominal, sc: Scenario):
-    """The plant a scenario runs (the nominal one changed as the module docs say)."""
+    """The plant a scenario runs (the nominal one changed as the module docs say; a combined
+    scenario with each effect it gives the keys of, at once)."""
 
     o = sc.options
-    if sc.kind == "drift":
-        return Plant(nominal.mass_kg, WithTerms(nominal.friction, Terms(
-            drift_amplitude=o["drift_factor"] - 1.0, drift_time_constant_s=o["drift_time_constant_s"])))
-    if sc.kind == "ripple":
+    terms = {}
+    if "drift_factor" in o:
+        terms.update(drift_amplitude=o["drift_factor"] - 1.0, drift_time_constant_s=o["drift_time_constant_s"])
+    if "ripple_fraction" in o:
         curve, _ = nominal.friction.steady_curve()
-        return Plant(nominal.mass_kg, WithTerms(nominal.friction, Terms(
-            map_period_m=o["ripple_period_m"], map_cos_n=(0.0,), map_sin_n=(o["ripple_fraction"] * curve.coulomb_n,))))
-    if sc.kind == "payload":
-        return Plant(nominal.mass_kg, nominal.friction, payload=Payload(
-            time_s=o["payload_time_s"], added_mass_kg=o["payload_fraction"] * nominal.mass_kg))
-    return nominal
+        terms.update(map_period_m=o["ripple_period_m"], map_cos_n=(0.0,),
+                     map_sin_n=(o["ripple_fraction"] * curve.coulomb_n,))
+    friction = WithTerms(nominal.friction, Terms(**terms)) if terms else nominal.friction
+    payload = None
+    if "payload_fraction" in o:
+        payload = Payload(time_s=o["payload_time_s"], added_mass_kg=o["payload_fraction"] * nominal.mass_kg)
+    if friction is nominal.friction and payload is None:
+        return nominal
+    return Plant(nominal.mass_kg, friction, payload=payload)
 
 
 def build_controller(name: str, nominal, identified, sample_s: float, delay_samples: int,
@@ -318,7 +346,7 @@ def run_chunk(cfg_text: str, base_dir: str, identified: dict, rows: Sequence[int
     for (_, ref, se, seed, name) in chosen:
         ctrl = build_controller(name, nominal, ident, cfg.sample_s, se.delay_samples, se.sensing)
         sens = Sensing(**{**se.sensing, "seed": seed})
-        act = Actuation(delay_samples=se.delay_samples)
+        act = Actuation(delay_samples=se.delay_samples, force_resolution_n=se.force_resolution_n)
         # the seeds are the noise's; the reference is the same in every row (its own seed), so that
         # the sensing cases compare on one motion
         jobs.append((plant._handle, ctrl._core(plant), named_reference(ref, cfg.reference_seed)._core(sc.t_end_s),

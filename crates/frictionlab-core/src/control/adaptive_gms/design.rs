@@ -73,6 +73,8 @@ pub struct AdaptiveGmsDesign {
     pub initial_delta_n: f64,
     pub initial_stiffness_n_per_m: [f64; MAX_BLOCKS],
     pub initial_beta: [f64; MAX_ORDER],
+    /// [`AdaptiveGmsParams::velocity_filter_rad_per_s`] (0: none, the paper's).
+    pub velocity_filter_rad_per_s: f64,
 }
 
 impl AdaptiveGmsDesign {
@@ -117,6 +119,7 @@ impl AdaptiveGmsDesign {
             initial_delta_n: 0.0,
             initial_stiffness_n_per_m: k0,
             initial_beta: b0,
+            velocity_filter_rad_per_s: 0.0,
         }
     }
 
@@ -212,6 +215,7 @@ impl AdaptiveGmsDesign {
             initial_delta_n: self.initial_delta_n,
             initial_stiffness_n_per_m: self.initial_stiffness_n_per_m,
             initial_beta: self.initial_beta,
+            velocity_filter_rad_per_s: self.velocity_filter_rad_per_s,
         };
         p.validate()?;
         Ok(p)
@@ -238,7 +242,7 @@ pub enum DesignField<'a> {
 }
 
 /// How many fields a design has.
-pub const DESIGN_FIELDS: usize = 28;
+pub const DESIGN_FIELDS: usize = 29;
 
 macro_rules! design_fields {
     ($d:expr; $($f:ident: $kind:ident),* $(,)?) => {{
@@ -259,7 +263,7 @@ impl AdaptiveGmsDesign {
             deflection_ref_m: Real, theta_leak_per_s: Real, speed_interval_m_per_s: Range,
             stick_regressor: Regressor, mass_range_kg: Range, delta_max_n: Real, stiffness_max_n_per_m: Real,
             slip_force_max_n: Real, u_max_n: Real, initial_mass_kg: Real, initial_delta_n: Real,
-            initial_stiffness_n_per_m: PerBlock, initial_beta: PerOrder,
+            initial_stiffness_n_per_m: PerBlock, initial_beta: PerOrder, velocity_filter_rad_per_s: Real,
         )
     }
 }

@@ -115,6 +115,8 @@ pub struct AdaptiveGmsStateOf<T> {
     /// F̂_i at the last sample \[N\].
     pub block_force_n: [T; MAX_BLOCKS],
     x_prev_m: T,
+    /// the low-passed velocity of the noise mend ([`AdaptiveGmsParams::velocity_filter_rad_per_s`])
+    v_filtered: T,
     started: bool,
     /// The adaptation laws of the last sample, not yet applied ([`Controller::step_deferred`]):
     /// their dt, e₂, `ẍ_d + κ ė₁` and `dt e₂ Λ Qᵀ[1, w, …]`.

@@ -71,6 +71,11 @@ pub struct AdaptiveGmsParams {
     pub initial_delta_n: f64,
     pub initial_stiffness_n_per_m: [f64; MAX_BLOCKS],
     pub initial_beta: [f64; MAX_ORDER],
+    /// The noise mend behind an encoder (docs/controllers.md, "The paper's compensator behind a noisy
+    /// encoder"): the bandwidth \[rad/s\] of a first-order low-pass the compensator puts on the
+    /// measured velocity before anything reads it (e₂ of the feedback, the robust term and the laws;
+    /// the slip regressor), `v_f ← e^{−ω T} v_f + (1 − e^{−ω T}) v̂`. 0 (the paper's): none.
+    pub velocity_filter_rad_per_s: f64,
 }
 
 impl AdaptiveGmsParams {
@@ -156,6 +161,7 @@ impl AdaptiveGmsParams {
             "initial_stiffness_n_per_m",
             &self.initial_stiffness_n_per_m[..self.blocks],
         )?;
+        check::non_negative("velocity_filter_rad_per_s", self.velocity_filter_rad_per_s)?;
         for (j, &b) in self.initial_beta[..self.order].iter().enumerate() {
             if !b.is_finite() {
                 return Err(ParamError::at("initial_beta", j, b, "must be a finite number"));

@@ -40,6 +40,7 @@ fn params() -> AdaptiveGmsParams {
         initial_delta_n: 0.01,
         initial_stiffness_n_per_m: k0,
         initial_beta: b0,
+        velocity_filter_rad_per_s: 0.0,
     }
 }
 
