@@ -154,3 +154,13 @@ def test_the_paper_compensators_noise_mend():
     assert errors[6000.0][1] < 0.4 * errors[0.0][1]
     with pytest.raises((fl.InputError, fl.ParameterError), match="velocity_filter_rad_per_s = -1"):
         fl.AdaptiveGMS(velocity_filter_rad_per_s=-1.0)
+
+
+def test_behind_the_encoder_the_mass_is_held_where_the_acceleration_carries_no_information():
+    """The multisine's accelerations (about 6 mm/s² RMS) are within the encoder's quantisation after the
+    regression filter: the mass estimate is held there, within 10 % of the truth, not thrown to its
+    bounds; on the triangle and the random steps, whose accelerations carry it, within 1 %."""
+    for ref, tol in ((fl.Multisine(seed=1), 0.1), (fl.Triangle(), 0.01), (fl.RandomSteps(seed=1), 0.01)):
+        r = fl.track(PAPER, _for_encoder(), ref, t_end_s=30.0, sample_s=SAMPLE, record_every=100, **_encoder(1))
+        m = r.terms["mass_estimate_kg"][r.time > 5.0]
+        assert np.all(np.abs(m - 1.0) < tol), (type(ref).__name__, m.min(), m.max())

@@ -239,7 +239,8 @@ pub struct AdaptiveModel {
 impl AdaptiveModel {
     #[new]
     #[pyo3(signature = (friction, *, mass_kg, kappa, delay_samples, filter_rad_per_s, forgetting, gain,
-                        residual_n, mass_bounds_kg, level_bounds, offset_max_n, excitation_m_per_s, error_gate_m, observer_rad_per_s,
+                        residual_n, mass_bounds_kg, level_bounds, offset_max_n, excitation_m_per_s, error_gate_m,
+                        mass_gate_m_per_s2, observer_rad_per_s,
                         u_max_n, map_period_m, map_harmonics, map_max_n))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -256,6 +257,7 @@ impl AdaptiveModel {
         offset_max_n: f64,
         excitation_m_per_s: f64,
         error_gate_m: f64,
+        mass_gate_m_per_s2: f64,
         observer_rad_per_s: f64,
         u_max_n: f64,
         map_period_m: f64,
@@ -275,6 +277,7 @@ impl AdaptiveModel {
             offset_max_n,
             excitation_m_per_s,
             error_gate_m,
+            mass_gate_m_per_s2,
             observer_rad_per_s,
             u_max_n,
             map_period_m,

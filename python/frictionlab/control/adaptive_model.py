@@ -40,12 +40,13 @@ class AdaptiveModel:
     filter_rad_per_s: float = 1000.0
     forgetting: float = 1.0 - 1e-4 / 2.0
     gain: float = 0.5
-    residual_n: float = 1e-3
+    residual_n: float = 0.05
     mass_bounds_kg: Optional[Tuple[float, float]] = None
     level_bounds: Tuple[float, float] = (0.25, 4.0)
     offset_max_n: float = 0.5
     excitation_m_per_s: float = 1e-5
     error_gate_m: float = 1e-6
+    mass_gate_m_per_s2: float = 0.0
     observer_rad_per_s: float = 0.0
     u_max_n: float = math.inf
     map_period_m: float = 0.0
@@ -69,7 +70,7 @@ class AdaptiveModel:
             filter_rad_per_s=float(self.filter_rad_per_s), forgetting=float(self.forgetting), gain=float(self.gain),
             residual_n=float(self.residual_n), mass_bounds_kg=self.mass_bounds_kg, level_bounds=(float(self.level_bounds[0]), float(self.level_bounds[1])),
             offset_max_n=float(self.offset_max_n), excitation_m_per_s=float(self.excitation_m_per_s),
-            error_gate_m=float(self.error_gate_m),
+            error_gate_m=float(self.error_gate_m), mass_gate_m_per_s2=float(self.mass_gate_m_per_s2),
             observer_rad_per_s=float(self.observer_rad_per_s), u_max_n=float(self.u_max_n),
             map_period_m=float(self.map_period_m), map_harmonics=int(self.map_harmonics),
             map_max_n=float(self.map_max_n)))
@@ -111,8 +112,9 @@ RULE_FILTER_FACTOR = 0.1        # ω_f (d + 1) T_s
 RULE_FILTER_NOISE = 0.01        # m ω_f² δ <= this × the model's Coulomb level
 RULE_FORGETTING_S = 1.0         # λ = 1 - T_s / this
 RULE_OBSERVER_FACTOR = 0.75     # W (d + 1) T_s
-RULE_RESIDUAL = 1e-3            # σ >= this × F_C
+RULE_RESIDUAL = 0.25            # σ >= this × F_C
 RULE_ERROR_GATE = 100.0         # e_gate = this × δ (at least 1 µm)
+RULE_MASS_GATE = 10.0           # a_gate = this × ω_f² δ
 RULE_GATE_COUNTS = 2.0          # v_gate = this × δ / T_s
 
 
@@ -124,8 +126,11 @@ def adaptive_model_rule(plant: Plant, *, sample_s: float, delay_samples: int = 0
 
     * ``filter_rad_per_s`` ``ω_f = min(0.1 / ((d+1) T_s), √(0.01 F_C / (m δ)))``: the regression's
       second difference carries ``m ω_f² δ`` of noise, at most 1 % of the friction level;
-    * ``residual_n`` ``σ = max(m ω_f² δ, 0.001 F_C)``: the regression's noise, or a thousandth of the
-      friction level where the encoder is ideal (the model's misfit);
+    * ``residual_n`` ``σ = max(m ω_f² δ, F_C / 4)``: how far one sample is trusted. The sensor's part
+      (``m ω_f² δ``, about 1 mN behind the league's encoder) is far below a quarter of the Coulomb level;
+      the floor keeps the first second's data, collinear while the motion keeps one direction and one
+      acceleration, from throwing the estimates to their bounds (measured: the multisine behind the
+      league's encoder, m̂ within 8 % instead of banging between its bounds), and costs no accuracy;
     * ``forgetting`` ``λ = 1 − T_s / 1 s`` (a one-second memory: drifts of minutes are tracked, a
       payload change within seconds);
     * ``observer_rad_per_s`` ``W = 0.25 / ((d + 1) T_s)``;
@@ -133,6 +138,8 @@ def adaptive_model_rule(plant: Plant, *, sample_s: float, delay_samples: int = 0
       errors a sample;
     * ``error_gate_m`` ``e_gate = max(100 δ, 1 µm)``: nothing learned while the stage does not follow
       (the friction regressor is the model along the desired motion);
+    * ``mass_gate_m_per_s2`` ``a_gate = 10 ω_f² δ``: the mass is held while the filtered acceleration
+      is within ten times the position's error after the filter (ideal sensing: never held);
     * the bounds: the mass ``[m/2, 3m]``, each level ``[1/4, 4]``, the offset ``|F₀| ≤ F_C``.
     """
     for name, v in (("sample_s", sample_s),):
@@ -159,6 +166,7 @@ def adaptive_model_rule(plant: Plant, *, sample_s: float, delay_samples: int = 0
         "observer_rad_per_s": RULE_OBSERVER_FACTOR / ((d + 1) * t),
         "excitation_m_per_s": max(RULE_GATE_COUNTS * delta / t, 1e-6),
         "error_gate_m": max(RULE_ERROR_GATE * delta, 1e-6),
+        "mass_gate_m_per_s2": RULE_MASS_GATE * wf * wf * delta,
         "mass_bounds_kg": (0.5 * m, 3.0 * m),
         "level_bounds": (0.25, 4.0),
         "offset_max_n": fc,

@@ -74,28 +74,47 @@ impl Rls {
     /// (each entry clipped into its bounds), `P ← (P − k (P φ)ᵀ)/λ`, then `P ← D P D` with
     /// `D = diag(min(1, √(P_max,i / P_ii)))`, which keeps `P` symmetric and positive semi-definite and
     /// its diagonal at most the initial covariance's (no wind-up where the data are poor).
+    ///
+    /// With `from = 1` the first estimate is held: the update runs on the others alone, on
+    /// `y − θ₀ φ₀`, over the covariance's block of the others (the first's row and column are left
+    /// as they are, unforgotten, its cross-covariance with the others zeroed): the mass where the
+    /// acceleration carries no information.
     #[inline]
-    pub fn update(&mut self, phi: &[f64; MAX_ESTIMATES], y: f64, r: &RlsRule<'_>) {
+    pub fn update(&mut self, phi: &[f64; MAX_ESTIMATES], y: f64, r: &RlsRule<'_>, from: usize) {
         let n = r.n;
+        let y = if from == 1 {
+            // held: decoupled from the others, so that what they learn alone does not reach it
+            // through a stale cross-covariance at its next update
+            for i in 1..n {
+                self.p[0][i] = 0.0;
+                self.p[i][0] = 0.0;
+            }
+            y - self.theta[0] * phi[0]
+        } else {
+            y
+        };
         let mut pphi = [0.0; MAX_ESTIMATES];
         let mut den = r.forgetting * r.residual_variance;
-        for i in 0..n {
+        for i in from..n {
             let mut s = 0.0;
-            for j in 0..n {
+            for j in from..n {
                 s += self.p[i][j] * phi[j];
             }
             pphi[i] = s;
             den += phi[i] * s;
         }
-        let eps = y - self.predict(phi, n);
+        let mut eps = y;
+        for i in from..n {
+            eps -= self.theta[i] * phi[i];
+        }
         let inv = 1.0 / den;
-        for i in 0..n {
+        for i in from..n {
             let t = self.theta[i] + pphi[i] * inv * eps;
             self.theta[i] = t.max(r.lo[i]).min(r.hi[i]);
         }
         let inv_l = 1.0 / r.forgetting;
         let mut d = [1.0; MAX_ESTIMATES];
-        for i in 0..n {
+        for i in from..n {
             for j in i..n {
                 let v = (self.p[i][j] - pphi[i] * pphi[j] * inv) * inv_l;
                 self.p[i][j] = v;
@@ -106,8 +125,8 @@ impl Rls {
                 d[i] = crate::math::sqrt(r.p_max[i] / pii);
             }
         }
-        for i in 0..n {
-            for j in 0..n {
+        for i in from..n {
+            for j in from..n {
                 self.p[i][j] *= d[i] * d[j];
             }
         }
@@ -146,7 +165,7 @@ mod tests {
                 let t = k as f64 * 1e-2;
                 let phi = [t.sin(), (2.3 * t).cos(), 1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
                 let y = truth[0] * phi[0] + truth[1] * phi[1] + truth[2] * phi[2];
-                e.update(&phi, y, &rule);
+                e.update(&phi, y, &rule, 0);
                 assert!(e.theta[0] <= hi[0] && e.theta[0] >= lo[0]);
                 assert!((0..3).all(|i| e.p[i][i] <= p0[i] * (1.0 + 1e-12)));
             }

@@ -21,7 +21,8 @@
 //!   projection of each estimate into its physical bounds, the covariance's diagonal capped at its
 //!   initial value (no wind-up where the data carry no information), and **learning gated**: no
 //!   update unless both slots of the pair moved (`|ẋ_d| > v_gate`) with the stage following
-//!   (`|e₁| ≤ e_gate`) and neither was saturated.
+//!   (`|e₁| ≤ e_gate`) and neither was saturated, once the filters have run five time constants; the mass is held (the others learned alone, on
+//!   `y − m̂ φ₀`) while the desired acceleration is below `a_gate`, the position's noise after the filter.
 //! * **The observer** for what the adapted model misses: `d̂ = Q r`, `r = y − θ̂ᵀφ` (unfiltered), `Q`
 //!   the same second-order low-pass at bandwidth `W`. Its input is what the plant felt (the
 //!   command `d` samples back, clipped at `u_max` if the drive clips), so it sees no disturbance
@@ -91,6 +92,11 @@ pub struct AdaptiveModelParams {
     /// e_gate: nothing is learned while the tracking error exceeds it \[m\] (> 0): the friction
     /// regressor is the model along the *desired* motion, the plant's only while the stage follows.
     pub error_gate_m: f64,
+    /// a_gate: the mass is held (the others learned alone) while the desired acceleration of either
+    /// slot is below it \[m/s²\] (≥ 0): where the acceleration is within the position's noise and
+    /// quantisation after the filter (about `ω_f² δ`), it carries no information on the mass. (The
+    /// desired acceleration, not the measured one: a quantisation spike would pass a gate on that.)
+    pub mass_gate_m_per_s2: f64,
     /// W, the observer's bandwidth \[rad/s\] (0: no observer; < π/T).
     pub observer_rad_per_s: f64,
     /// The drive's force limit \[N\] (infinite: none): the command is clipped to it in what the
@@ -114,12 +120,13 @@ impl AdaptiveModelParams {
             filter_rad_per_s: 1000.0,
             forgetting: 1.0 - 1e-4 / 2.0,
             gain: 0.5,
-            residual_n: 1e-3,
+            residual_n: 0.05,
             mass_bounds_kg: [0.5, 3.0],
             level_bounds: [0.25, 4.0],
             offset_max_n: 0.5,
             excitation_m_per_s: 1e-5,
             error_gate_m: 1e-6,
+            mass_gate_m_per_s2: 0.0,
             observer_rad_per_s: 0.0,
             u_max_n: f64::INFINITY,
             map_period_m: 0.0,
@@ -154,6 +161,8 @@ pub struct Slot {
     pub f_minus_n: f64,
     pub moving: bool,
     pub saturated: bool,
+    /// |ẍ_d| of the slot \[m/s²\]
+    pub accel_m_per_s2: f64,
 }
 
 /// The model's states and modes, the estimator's and the observer's filters, the slots' ring and
@@ -225,6 +234,7 @@ impl<F: FrictionModel> AdaptiveModel<F> {
         check::non_negative("offset_max_n", p.offset_max_n)?;
         check::non_negative("excitation_m_per_s", p.excitation_m_per_s)?;
         check::positive("error_gate_m", p.error_gate_m)?;
+        check::non_negative("mass_gate_m_per_s2", p.mass_gate_m_per_s2)?;
         check::non_negative("observer_rad_per_s", p.observer_rad_per_s)?;
         if !(p.u_max_n > 0.0) {
             return Err(ParamError::new(
@@ -401,7 +411,10 @@ impl<F: FrictionModel> Controller for AdaptiveModel<F> {
                 phi_f[i] = s.phi_f[i].push(phi[i], pf);
             }
             let y_f = s.y_f.push(y, pf);
-            if a.moving && b.moving && !a.saturated && !b.saturated {
+            // the filters start on the first pair, not on its history: five of their time constants
+            // pass before they are learned from
+            let settled = (s.k - d as u64 - 2) as f64 * dt * p.filter_rad_per_s >= 5.0;
+            if settled && a.moving && b.moving && !a.saturated && !b.saturated {
                 let rule = RlsRule {
                     n: ne,
                     forgetting: p.forgetting,
@@ -410,7 +423,8 @@ impl<F: FrictionModel> Controller for AdaptiveModel<F> {
                     hi: &self.hi,
                     p_max: &self.p0,
                 };
-                s.rls.update(&phi_f, y_f, &rule);
+                let from = usize::from(a.accel_m_per_s2.min(b.accel_m_per_s2) < p.mass_gate_m_per_s2);
+                s.rls.update(&phi_f, y_f, &rule, from);
             }
             if p.observer_rad_per_s > 0.0 {
                 d_hat = s.observer.push(y - s.rls.predict(&phi, ne), po);
@@ -443,6 +457,7 @@ impl<F: FrictionModel> Controller for AdaptiveModel<F> {
             f_minus_n: fm,
             moving: r.v_m_per_s.abs() > p.excitation_m_per_s && (r.x_m - m.x_m).abs() <= p.error_gate_m,
             saturated: applied != u,
+            accel_m_per_s2: r.a_m_per_s2.abs(),
         };
         s.k += 1;
         terms[0] = ff;
