@@ -187,18 +187,44 @@ typedef struct {
 } FlModel;
 
 /*
- The model-based compensator over any model: its gains and the model.
+ The compensator's rule (every field as the core's `AdaptiveModelParams`, docs/controllers.md)
+ and its model.
  */
 typedef struct {
   double mass_kg;
   double kappa;
-  double ki_n_per_m_s;
+  uint32_t delay_samples;
+  double filter_rad_per_s;
   /*
-   What drives the model: 0 the desired motion, 1 the measured one, 2 both.
+   λ a sample, in (0, 1].
    */
-  uint32_t follow;
+  double forgetting;
+  /*
+   The initial covariance's scale, > 0.
+   */
+  double gain;
+  double residual_n;
+  double mass_lo_kg;
+  double mass_hi_kg;
+  double level_lo;
+  double level_hi;
+  double offset_max_n;
+  double excitation_m_per_s;
+  double error_gate_m;
+  double mass_gate_m_per_s2;
+  /*
+   0: no observer.
+   */
+  double observer_rad_per_s;
+  /*
+   Infinity: no limit.
+   */
+  double u_max_n;
+  double map_period_m;
+  uint32_t map_harmonics;
+  double map_max_n;
   FlModel model;
-} FlModelBasedModelParams;
+} FlAdaptiveModelParams;
 
 /*
  The terms around a model (`fl_model_based_init_model_terms`): every one 0 adds nothing. The
@@ -220,6 +246,20 @@ typedef struct {
   double drift_time_constant_s;
   double drift_rate_per_s;
 } FlTerms;
+
+/*
+ The model-based compensator over any model: its gains and the model.
+ */
+typedef struct {
+  double mass_kg;
+  double kappa;
+  double ki_n_per_m_s;
+  /*
+   What drives the model: 0 the desired motion, 1 the measured one, 2 both.
+   */
+  uint32_t follow;
+  FlModel model;
+} FlModelBasedModelParams;
 
 /*
  The model-based compensator: its gains and an exponential-Stribeck GMS model of up to 8 blocks
@@ -453,6 +493,46 @@ int fl_adaptive_gms_f32_finish(void *mem);
 double fl_adaptive_gms_f32_step(void *mem,
                                 const FlMeasurement *m,
                                 const FlSetpoint *r);
+
+/*
+ Bytes of state the adaptive model-based compensator needs, over any model (16-byte aligned).
+ */
+size_t fl_adaptive_model_size(void);
+
+/*
+ The compensator of `params` with `terms` around its model (null: none; the map's `map_len`
+ values read in place, as `fl_model_based_init_model_terms` does), sampled every `sample_s`.
+ `FL_INVALID_PARAMETER` for a rule the core refuses (a forgetting factor outside (0, 1], a gain
+ ≤ 0, a bandwidth at or beyond π/T, …).
+ */
+int fl_adaptive_model_init(void *mem,
+                           size_t len,
+                           const FlAdaptiveModelParams *params,
+                           const FlTerms *terms,
+                           const double *map_values,
+                           size_t map_len,
+                           double sample_s);
+
+/*
+ One sample: the force in newtons. On an error the last finite force, with the status in
+ `fl_last_status`.
+ */
+double fl_adaptive_model_step(void *mem, const FlMeasurement *m, const FlSetpoint *r);
+
+/*
+ One sample, the force into `*u_out` (the last finite one on an error), the status returned.
+ */
+int fl_adaptive_model_step_checked(void *mem,
+                                   const FlMeasurement *m,
+                                   const FlSetpoint *r,
+                                   double *u_out);
+
+/*
+ The estimates into `out` (`mass_kg`, `level_plus`, `level_minus`, `offset_n`, then the map's
+ cosine and sine coefficients: `4 + 2 × map_harmonics` values), up to `len`; how many were written,
+ or a negative status (`FL_NOT_INITIALISED` for another kind of instance).
+ */
+int fl_adaptive_model_estimates(const void *mem, double *out, size_t len);
 
 /*
  Bytes of state a disturbance-observer instance needs (16-byte aligned).

@@ -140,9 +140,14 @@ pub(crate) fn role_of(name: &str) -> u8 {
     match name {
         "p" | "i" | "d" | "feedback" => 0,
         "feedforward" => 1,
+        // the adaptive model-based compensator's estimates: reported as terms, not forces
+        "mass_estimate_kg" | "level_plus" | "level_minus" | "offset_n" => NOT_A_FORCE,
         _ => 2,
     }
 }
+
+/// The role of a term that is not a force (an estimate): left out of the split.
+pub(crate) const NOT_A_FORCE: u8 = 3;
 
 /// Every field before the controller: the same for every kind and precision up to the status, so a
 /// status reads from any instance (`fl_last_status`).
@@ -396,7 +401,9 @@ pub(crate) unsafe fn step<P: Precision, C: Abi<P>>(
                 inst.head.last_u = u;
                 let mut split = [P::ZERO; 3];
                 for (t, &role) in terms.iter().zip(&inst.head.roles).take(inst.head.n_terms as usize) {
-                    split[role as usize] += *t;
+                    if role != NOT_A_FORCE {
+                        split[role as usize] += *t;
+                    }
                 }
                 inst.head.split = split;
                 FlStatus::Ok

@@ -24,6 +24,7 @@
 use core::ffi::{c_char, c_int, c_void};
 
 mod adaptive;
+mod adaptive_model;
 mod baselines;
 mod instance;
 mod model_based;
@@ -36,6 +37,7 @@ use frictionlab_core::control::{AdaptiveGms, AdaptiveGmsF32, Pid};
 use frictionlab_core::stribeck::ExponentialStribeck;
 pub use instance::{Blocks, FlMeasurement, FlMeasurementF32, FlSetpoint, FlSetpointF32, FlStatus};
 use instance::{guard, Header, Kind};
+pub use adaptive_model::*;
 pub use model_based::*;
 pub use pid::*;
 pub use servo::*;
@@ -65,6 +67,7 @@ unsafe fn precision_of(mem: *const c_void) -> Result<bool, FlStatus> {
         AdaptiveGms::MAGIC,
         <AdaptiveGmsF32 as Kind>::MAGIC,
         AnyModelBased::MAGIC,
+        AnyAdaptiveModel::MAGIC,
         <frictionlab_core::control::Dob as Kind>::MAGIC,
         <frictionlab_core::control::FrictionFeedforward<ExponentialStribeck> as Kind>::MAGIC,
     ];

@@ -98,7 +98,7 @@ pub struct FlModelBasedParams {
 }
 
 /// An [`FlModel`]'s values read in the order of one model's parameter list.
-struct Flat<'a> {
+pub(crate) struct Flat<'a> {
     model: &'a FlModel,
     /// Where each parameter of the list starts in `values`.
     offsets: [usize; 16],
@@ -114,7 +114,7 @@ fn width(p: &Parameter, elements: usize) -> usize {
 }
 
 impl<'a> Flat<'a> {
-    fn new(model: &'a FlModel, ps: &[Parameter]) -> Result<Self, FlStatus> {
+    pub(crate) fn new(model: &'a FlModel, ps: &[Parameter]) -> Result<Self, FlStatus> {
         let n = model.elements as usize;
         if n == 0 || n > MAX_BLOCKS || ps.len() > 16 {
             return Err(FlStatus::InvalidParameter);
@@ -139,9 +139,9 @@ impl<'a> Flat<'a> {
 }
 
 /// A `Flat` over the list of the model being built.
-struct Source<'a> {
-    flat: Flat<'a>,
-    list: &'static [Parameter],
+pub(crate) struct Source<'a> {
+    pub(crate) flat: Flat<'a>,
+    pub(crate) list: &'static [Parameter],
 }
 
 impl From<ParamError> for FlStatus {
@@ -184,21 +184,23 @@ impl ParameterSource for Source<'_> {
     }
 }
 
-macro_rules! any_model_based {
-    (() $($v:ident $vt:ident $k:literal {$t:ty} <$($g:ident),*> $i:ident,)*) => {
-        /// The model-based compensator over any model of the registry.
+/// A compensator generic over the friction model, as one type over every model of the registry:
+/// `over_models!{((Any, AnyState, Controller, Params, build, "doc")) registry}`.
+macro_rules! over_models {
+    (($any:ident, $state:ident, $ctl:ident, $params:ty, $build:ident, $doc:literal) $($v:ident $vt:ident $k:literal {$t:ty} <$($g:ident),*> $i:ident,)*) => {
+        #[doc = $doc]
         #[derive(Debug, Clone)]
-        pub enum AnyModelBased {
-            $($v(ModelBased<$t>), $vt(ModelBased<WithTerms<$t>>),)*
+        pub enum $any {
+            $($v($ctl<$t>), $vt($ctl<WithTerms<$t>>),)*
         }
         /// Its state.
         #[derive(Debug, Clone)]
-        pub enum AnyModelBasedState {
-            $($v(<ModelBased<$t> as Controller>::State), $vt(<ModelBased<WithTerms<$t>> as Controller>::State),)*
+        pub enum $state {
+            $($v(<$ctl<$t> as Controller>::State), $vt(<$ctl<WithTerms<$t>> as Controller>::State),)*
         }
 
         /// The model of `m` by the registry's constructor, with `terms` around it if given.
-        fn build(m: &FlModel, p: ModelBasedParams, terms: Option<Terms>) -> Result<AnyModelBased, FlStatus> {
+        pub(crate) fn $build(m: &FlModel, p: $params, terms: Option<Terms>) -> Result<$any, FlStatus> {
             let kind = frictionlab_core::friction::parameters::MODEL_KINDS
                 .get(m.kind as usize)
                 .ok_or(FlStatus::InvalidParameter)?;
@@ -208,14 +210,51 @@ macro_rules! any_model_based {
                     let src = Source { flat: Flat::new(m, list)?, list };
                     let model = <$t as FromParameters<Source>>::from_parameters(&src)?;
                     Ok(match terms {
-                        None => AnyModelBased::$v(ModelBased::new(model, p)?),
-                        Some(t) => AnyModelBased::$vt(ModelBased::new(WithTerms::new(model, t)?, p)?),
+                        None => $any::$v($ctl::new(model, p)?),
+                        Some(t) => $any::$vt($ctl::new(WithTerms::new(model, t)?, p)?),
                     })
                 })*
                 _ => Err(FlStatus::InvalidParameter),
             }
         }
 
+        impl Controller for $any {
+            type State = $state;
+            fn initial_state(&self) -> $state {
+                match self {
+                    $($any::$v(c) => $state::$v(c.initial_state()),
+                      $any::$vt(c) => $state::$vt(c.initial_state()),)*
+                }
+            }
+            fn term_names(&self) -> &'static [&'static str] {
+                match self {
+                    $($any::$v(c) => c.term_names(), $any::$vt(c) => c.term_names(),)*
+                }
+            }
+            #[inline]
+            fn step(&self, s: &mut $state, m: &Measurement, r: &Setpoint, dt: f64, terms: &mut [f64]) -> f64 {
+                match (self, s) {
+                    $(($any::$v(c), $state::$v(s)) => c.step(s, m, r, dt, terms),
+                      ($any::$vt(c), $state::$vt(s)) => c.step(s, m, r, dt, terms),)*
+                    #[allow(unreachable_patterns)]
+                    _ => f64::NAN,
+                }
+            }
+            fn state_is_finite(&self, s: &$state) -> bool {
+                match (self, s) {
+                    $(($any::$v(c), $state::$v(s)) => c.state_is_finite(s),
+                      ($any::$vt(c), $state::$vt(s)) => c.state_is_finite(s),)*
+                    #[allow(unreachable_patterns)]
+                    _ => false,
+                }
+            }
+        }
+    };
+}
+pub(crate) use over_models;
+
+macro_rules! model_lists {
+    (() $($v:ident $vt:ident $k:literal {$t:ty} <$($g:ident),*> $i:ident,)*) => {
         /// The parameter list of the model of registry index `kind`.
         fn parameters_of(kind: u32) -> Option<&'static [Parameter]> {
             let k = *frictionlab_core::friction::parameters::MODEL_KINDS.get(kind as usize)?;
@@ -233,41 +272,17 @@ macro_rules! any_model_based {
                 _ => None,
             }
         }
-
-        impl Controller for AnyModelBased {
-            type State = AnyModelBasedState;
-            fn initial_state(&self) -> AnyModelBasedState {
-                match self {
-                    $(AnyModelBased::$v(c) => AnyModelBasedState::$v(c.initial_state()),
-                      AnyModelBased::$vt(c) => AnyModelBasedState::$vt(c.initial_state()),)*
-                }
-            }
-            fn term_names(&self) -> &'static [&'static str] {
-                match self {
-                    $(AnyModelBased::$v(c) => c.term_names(), AnyModelBased::$vt(c) => c.term_names(),)*
-                }
-            }
-            #[inline]
-            fn step(&self, s: &mut AnyModelBasedState, m: &Measurement, r: &Setpoint, dt: f64, terms: &mut [f64]) -> f64 {
-                match (self, s) {
-                    $((AnyModelBased::$v(c), AnyModelBasedState::$v(s)) => c.step(s, m, r, dt, terms),
-                      (AnyModelBased::$vt(c), AnyModelBasedState::$vt(s)) => c.step(s, m, r, dt, terms),)*
-                    #[allow(unreachable_patterns)]
-                    _ => f64::NAN,
-                }
-            }
-            fn state_is_finite(&self, s: &AnyModelBasedState) -> bool {
-                match (self, s) {
-                    $((AnyModelBased::$v(c), AnyModelBasedState::$v(s)) => c.state_is_finite(s),
-                      (AnyModelBased::$vt(c), AnyModelBasedState::$vt(s)) => c.state_is_finite(s),)*
-                    #[allow(unreachable_patterns)]
-                    _ => false,
-                }
-            }
-        }
     };
 }
-frictionlab_core::for_each_model!(any_model_based!());
+frictionlab_core::for_each_model!(over_models!(
+    AnyModelBased,
+    AnyModelBasedState,
+    ModelBased,
+    ModelBasedParams,
+    build,
+    "The model-based compensator over any model of the registry."
+));
+frictionlab_core::for_each_model!(model_lists!());
 
 /// The compensator's gains from C, `follow` coded 0 desired, 1 measured, 2 both.
 fn gains(mass_kg: f64, kappa: f64, ki_n_per_m_s: f64, follow: u32) -> Result<ModelBasedParams, FlStatus> {
@@ -322,35 +337,44 @@ pub unsafe extern "C" fn fl_model_based_init_model_terms(
 ) -> c_int {
     init_with::<F64, _>(mem, len, sample_s, || {
         let p = params.as_ref().ok_or(FlStatus::NullPointer)?;
-        let t = match terms.as_ref() {
-            None => None,
-            Some(t) => {
-                let values: &'static [f64] = if map_len == 0 {
-                    &[]
-                } else if map_values.is_null() {
-                    return Err(FlStatus::NullPointer);
-                } else {
-                    // SAFETY: the caller's storage of map_len values, which outlives the instance (above)
-                    core::slice::from_raw_parts(map_values, map_len)
-                };
-                let kind = match t.map_kind {
-                    0 => MapKind::Harmonics,
-                    1 => MapKind::Table,
-                    _ => return Err(FlStatus::InvalidParameter),
-                };
-                Some(Terms {
-                    offset_n: t.offset_n,
-                    viscous_asymmetry_n_s_per_m: t.viscous_asymmetry_n_s_per_m,
-                    map_period_m: t.map_period_m,
-                    map_kind: kind,
-                    map_values: values,
-                    drift_amplitude: t.drift_amplitude,
-                    drift_time_constant_s: t.drift_time_constant_s,
-                    drift_rate_per_s: t.drift_rate_per_s,
-                })
-            }
-        };
+        let t = terms_of(terms, map_values, map_len)?;
         build(&p.model, gains(p.mass_kg, p.kappa, p.ki_n_per_m_s, p.follow)?, t)
+    })
+}
+
+/// The terms C hands over (null: none), the map's values read in place from the caller's storage.
+pub(crate) unsafe fn terms_of(
+    terms: *const FlTerms,
+    map_values: *const f64,
+    map_len: usize,
+) -> Result<Option<Terms>, FlStatus> {
+    Ok(match terms.as_ref() {
+        None => None,
+        Some(t) => {
+            let values: &'static [f64] = if map_len == 0 {
+                &[]
+            } else if map_values.is_null() {
+                return Err(FlStatus::NullPointer);
+            } else {
+                // SAFETY: the caller's storage of map_len values, which outlives the instance
+                core::slice::from_raw_parts(map_values, map_len)
+            };
+            let kind = match t.map_kind {
+                0 => MapKind::Harmonics,
+                1 => MapKind::Table,
+                _ => return Err(FlStatus::InvalidParameter),
+            };
+            Some(Terms {
+                offset_n: t.offset_n,
+                viscous_asymmetry_n_s_per_m: t.viscous_asymmetry_n_s_per_m,
+                map_period_m: t.map_period_m,
+                map_kind: kind,
+                map_values: values,
+                drift_amplitude: t.drift_amplitude,
+                drift_time_constant_s: t.drift_time_constant_s,
+                drift_rate_per_s: t.drift_rate_per_s,
+            })
+        }
     })
 }
 

@@ -3,7 +3,10 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use frictionlab_core::control::{Controller, Dob, FrictionFeedforward, FriedlandPark, Measurement, Pid, Setpoint};
+use frictionlab_core::control::{
+    AdaptiveModel, AdaptiveModelParams, Controller, Dob, FrictionFeedforward, FriedlandPark, Measurement, ModelBased,
+    ModelBasedParams, Pid, Setpoint,
+};
 use frictionlab_core::friction::{BlockMode, Direction};
 use frictionlab_core::stribeck::{ExponentialStribeck, StribeckCurve};
 use frictionlab_sim::sensing::{Actuator, Sensor};
@@ -107,6 +110,44 @@ fn pieces(c: &mut Criterion) {
             let (m, r) = &samples[k];
             k += 1;
             ad.step(&mut st, black_box(m), black_box(r), 1e-4, &mut terms)
+        })
+    });
+    // the model-based compensator and the adaptive model-based one (learning, its observer, a sample
+    // of delay) over the paper's GMS-4, on the same stream (the latter restarted every 2 s)
+    let mb = ModelBased::new(paper_friction(), ModelBasedParams::paper()).unwrap();
+    let mut sm = mb.initial_state();
+    let mut k = 0usize;
+    c.bench_function("controller_step_model_based_gms4", |b| {
+        b.iter(|| {
+            if k == samples.len() {
+                k = 0;
+            }
+            let (m, r) = &samples[k];
+            k += 1;
+            mb.step(&mut sm, black_box(m), black_box(r), 1e-4, &mut terms)
+        })
+    });
+    let am = AdaptiveModel::new(
+        paper_friction(),
+        AdaptiveModelParams {
+            delay_samples: 1,
+            observer_rad_per_s: 3750.0,
+            ..AdaptiveModelParams::paper()
+        },
+    )
+    .unwrap();
+    let mut sa = am.initial_state();
+    let mut terms8 = [0.0; 8];
+    let mut k = 0usize;
+    c.bench_function("controller_step_adaptive_model_gms4", |b| {
+        b.iter(|| {
+            if k == samples.len() {
+                k = 0;
+                sa = am.initial_state();
+            }
+            let (m, r) = &samples[k];
+            k += 1;
+            am.step(&mut sa, black_box(m), black_box(r), 1e-4, &mut terms8)
         })
     });
 }

@@ -7,8 +7,8 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use frictionlab_core::control::{
-    Controller, DisturbanceObserver, Dob, FrictionDrive, FrictionFeedforward, FriedlandPark, Measurement, ModelBased,
-    ModelBasedParams, Pid,
+    AdaptiveModel, AdaptiveModelParams, Controller, DisturbanceObserver, Dob, FrictionDrive, FrictionFeedforward,
+    FriedlandPark, Measurement, ModelBased, ModelBasedParams, Pid,
 };
 use frictionlab_sim::sensing::{Actuator, Sensor};
 use frictionlab_sim::{
@@ -114,6 +114,18 @@ fn controller_steps_do_not_allocate() {
     )
     .unwrap();
     let mut smd = mbd.initial_state();
+    // the adaptive model-based compensator, learning, with its observer and a sample of delay
+    let am = AdaptiveModel::new(
+        frictionlab_sim::plant::paper_friction(),
+        AdaptiveModelParams {
+            delay_samples: 1,
+            observer_rad_per_s: 3750.0,
+            ..AdaptiveModelParams::paper()
+        },
+    )
+    .unwrap();
+    let mut sam = am.initial_state();
+    let mut terms8 = [0.0; 8];
     let mut terms = [0.0; 4];
     let samples = workloads::sine_samples(20_000);
     let before = allocations();
@@ -128,6 +140,7 @@ fn controller_steps_do_not_allocate() {
         acc += ff.step(&mut (), m, r, 1e-4, &mut terms);
         acc += fp.step(&mut sf, m, r, 1e-4, &mut terms);
         acc += mbd.step(&mut smd, m, r, 1e-4, &mut terms);
+        acc += am.step(&mut sam, m, r, 1e-4, &mut terms8);
     }
     let after = allocations();
     assert!(acc.is_finite());
