@@ -93,7 +93,7 @@ def adaptive_model_runs(t_end: float):
                 "ripple_period_m": period}}
             try:
                 r = fl.track(plant, ctrl, make(seed), t_end_s=t_end, record_every=1000, **loop)
-                ranges = {k: [float(r.terms[k].min()), float(r.terms[k].max())] for k in
+                ranges = {k: [float(r.estimates[k].min()), float(r.estimates[k].max())] for k in
                           ("mass_estimate_kg", "level_plus", "level_minus", "offset_n")}
                 bounds = {"mass_estimate_kg": ctrl.mass_bounds_kg, "level_plus": ctrl.level_bounds,
                           "level_minus": ctrl.level_bounds, "offset_n": (-ctrl.offset_max_n, ctrl.offset_max_n)}
@@ -101,7 +101,7 @@ def adaptive_model_runs(t_end: float):
                 t10 = min(600.0, 0.5 * t_end)  # minute 10 (a shorter run: its middle)
                 at10, end = r.rms(t10 - min(60.0, 0.1 * t_end), t10), r.rms(t_end - min(60.0, 0.1 * t_end))
                 row.update(ok=True, ranges=ranges, inside=inside, rms_minute_10_m=at10, rms_last_minute_m=end,
-                           final_level=float(r.terms["level_plus"][-1]),
+                           final_level=float(r.estimates["level_plus"][-1]),
                            true_level=1.0 + (factor - 1.0) * (1.0 - np.exp(-t_end / tau)))
             except fl.SimulationError as err:
                 row.update(ok=False, error=str(err))

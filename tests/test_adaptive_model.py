@@ -40,8 +40,8 @@ def test_it_follows_a_drift_ten_times_the_leagues_behind_the_encoder():
                  **_encoder())
     lam = 1.0 - 0.3 * (1.0 - math.exp(-120.0 / 20.0))
     for k in ("level_plus", "level_minus"):
-        assert abs(r.terms[k][-1] - lam) < 0.03 * lam, (k, r.terms[k][-1], lam)
-    assert abs(r.terms["mass_estimate_kg"][-1] - 1.0) < 0.05
+        assert abs(r.estimates[k][-1] - lam) < 0.03 * lam, (k, r.estimates[k][-1], lam)
+    assert abs(r.estimates["mass_estimate_kg"][-1] - 1.0) < 0.05
     late, early = r.rms(100.0, 120.0), r.rms(20.0, 40.0)
     assert late <= 2.0 * early, (late, early)
     assert late < 3e-8
@@ -52,8 +52,8 @@ def test_a_payload_change_is_learned():
     plant = fl.Plant(PAPER.mass_kg, PAPER.friction, payload=fl.Payload(time_s=10.0, added_mass_kg=0.5))
     c = fl.AdaptiveModel.for_plant(PAPER, sample_s=SAMPLE)
     r = fl.track(plant, c, fl.Multisine(), t_end_s=20.0, sample_s=SAMPLE, record_every=100)
-    assert abs(r.terms["mass_estimate_kg"][-1] - 1.5) < 0.03, r.terms["mass_estimate_kg"][-1]
-    before = r.terms["mass_estimate_kg"][np.searchsorted(r.time, 9.9)]
+    assert abs(r.estimates["mass_estimate_kg"][-1] - 1.5) < 0.03, r.estimates["mass_estimate_kg"][-1]
+    before = r.estimates["mass_estimate_kg"][np.searchsorted(r.time, 9.9)]
     assert abs(before - 1.0) < 0.02, before
 
 
@@ -69,8 +69,8 @@ def test_under_saturation_it_stays_bounded_and_pauses_learning():
     assert np.mean(np.abs(r.u_command) > 0.3) > 0.01  # it did saturate
     for k, (lo, hi) in (("mass_estimate_kg", c.mass_bounds_kg), ("level_plus", c.level_bounds),
                         ("level_minus", c.level_bounds)):
-        assert np.all((r.terms[k] >= lo) & (r.terms[k] <= hi)), k
-    assert abs(r.terms["mass_estimate_kg"][-1] - 1.0) < 0.1
+        assert np.all((r.estimates[k] >= lo) & (r.estimates[k] <= hi)), k
+    assert abs(r.estimates["mass_estimate_kg"][-1] - 1.0) < 0.1
 
 
 def test_on_the_nominal_plant_it_is_no_worse_than_the_model_based_compensator():
@@ -162,5 +162,5 @@ def test_behind_the_encoder_the_mass_is_held_where_the_acceleration_carries_no_i
     bounds; on the triangle and the random steps, whose accelerations carry it, within 1 %."""
     for ref, tol in ((fl.Multisine(seed=1), 0.1), (fl.Triangle(), 0.01), (fl.RandomSteps(seed=1), 0.01)):
         r = fl.track(PAPER, _for_encoder(), ref, t_end_s=30.0, sample_s=SAMPLE, record_every=100, **_encoder(1))
-        m = r.terms["mass_estimate_kg"][r.time > 5.0]
+        m = r.estimates["mass_estimate_kg"][r.time > 5.0]
         assert np.all(np.abs(m - 1.0) < tol), (type(ref).__name__, m.min(), m.max())

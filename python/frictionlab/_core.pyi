@@ -67,6 +67,13 @@ class ModelBased:
                  follow: Literal["desired", "measured", "both"], dob_cutoff_rad_per_s: float = 0.0,
                  dob_order: int = 1) -> None: ...
 
+class AdaptiveModel:
+    def __init__(self, friction: Friction, *, mass_kg: float, kappa: float, delay_samples: int, filter_rad_per_s: float,
+                 forgetting: float, gain: float, residual_n: float, mass_bounds_kg: Tuple[float, float],
+                 level_bounds: Tuple[float, float], offset_max_n: float, excitation_m_per_s: float,
+                 error_gate_m: float, mass_gate_m_per_s2: float, observer_rad_per_s: float, u_max_n: float,
+                 map_period_m: float, map_harmonics: int, map_max_n: float) -> None: ...
+
 class AdaptiveGms:
     # every field optional (the core's paper design where left out); names and order checked
     # against adaptive_design_defaults() by tests/test_registry.py
@@ -80,7 +87,7 @@ class AdaptiveGms:
                  mass_range_kg: Tuple[float, float] = ..., delta_max_n: float = ..., stiffness_max_n_per_m: float = ...,
                  slip_force_max_n: float = ..., u_max_n: float = ..., initial_mass_kg: float = ...,
                  initial_delta_n: float = ..., initial_stiffness_n_per_m: Sequence[float] = ...,
-                 initial_beta: Sequence[float] = ...) -> None: ...
+                 initial_beta: Sequence[float] = ..., velocity_filter_rad_per_s: float = ...) -> None: ...
     def with_estimates(self, mass_kg: float, delta_n: float, stiffness_n_per_m: Sequence[float],
                        theta_slip: Sequence[Sequence[float]]) -> "AdaptiveGms": ...
     @property

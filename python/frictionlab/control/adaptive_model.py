@@ -21,7 +21,8 @@ from .controllers import _feedback_gains
 
 __all__ = ["AdaptiveModel", "adaptive_model_rule", "ESTIMATES"]
 
-#: The terms after the forces (``TrackingResult.terms``): the estimates, not forces.
+#: The estimates the core reports after its force terms; :func:`track` moves them from
+#: ``TrackingResult.terms`` (forces, which sum to the command) to ``TrackingResult.estimates``.
 ESTIMATES = ("mass_estimate_kg", "level_plus", "level_minus", "offset_n")
 
 

@@ -21,6 +21,7 @@ from ..simulate.open_loop import InitialState
 from ..simulate.result import TrackingResult
 from .controllers import (CONTROLLERS, DOB, PID, FrictionFeedforward, FriedlandPark, dob_cutoff_rule, AdaptiveGMS,
                           Controller, ControllerEntry, LuGreObserver, ModelBased, Oracle, make_controller)
+from .adaptive_model import ESTIMATES as ESTIMATE_TERMS
 from .loop import Actuation, Sensing, sampled_loop_poles
 from .references import (REFERENCE_T_END, Multisine, RandomSteps, Ramp, Recorded, Reference, SpeedSweep, Step,
                          Triangle, named_reference)
@@ -148,9 +149,13 @@ def track(plant: Plant, controller: Controller, reference: Reference, *, t_end_s
     # every signal is a row of one (columns, samples) array from Rust, a view without a copy; V (eq. 32)
     # and its bound Δ come completed from the truth room
     est = {k: d["extra"][j] for j, k in enumerate(d["extra_names"])}
+    terms = {k: d["terms"][j] for j, k in enumerate(d["term_names"])}
+    for k in ESTIMATE_TERMS:  # the adaptive model-based compensator's estimates ride as terms, not forces
+        if k in terms:
+            est[k] = terms.pop(k)
     bound = d.get("delta_bound_n")
     return TrackingResult(time=d["t"], x_ref=d["x_ref"], v_ref=d["v_ref"], x=d["x"], v=d["v"], u=d["u"],
-                          friction=d["friction"], terms={k: d["terms"][j] for j, k in enumerate(d["term_names"])},
+                          friction=d["friction"], terms=terms,
                           estimates=est, final_estimates=d.get("estimates"),
                           plant_flags=d["flags"], plant_states=d["states"],
                           state_names=tuple(d["state_names"]), flag_names=tuple(d["flag_names"]),

@@ -250,7 +250,8 @@ class TrackingResult(Columns):
         ``u_compensation`` sum them by role (:data:`TERM_ROLES`): the command split into what the
         feedback, the reference's inertia and the friction compensation contribute.
     estimates : dict of ndarray
-        Adaptive only: ``beta_1..n``, ``k_1..N``, ``m``, ``delta``, ``est_stick_i`` (the estimator's
+        The adaptive model-based compensator: ``mass_estimate_kg``, ``level_plus``, ``level_minus``,
+        ``offset_n``. The adaptive one: ``beta_1..n``, ``k_1..N``, ``m``, ``delta``, ``est_stick_i`` (the estimator's
         own block states), and with the true model known ``V`` (eq. 32) and ``model_error`` (δ, eq. 22).
     final_estimates : dict or None
         Adaptive only: the learned estimates, to continue from (``AdaptiveGMS(estimates=...)``).
