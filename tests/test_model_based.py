@@ -81,8 +81,8 @@ def test_track_cli_model_based_from_a_parameter_file(tmp_path, capsys):
     # the options belong to the model-based controller alone
     assert main(["track", "--controller", "pid", "--friction-params", str(params), "--reference", "triangle",
                  "--out", str(out)]) == 2
-    assert ("only the adaptive-identified, feedforward, friedland-park, model-based, model-based-dob and "
-            "lugre-observer controllers use it") in capsys.readouterr().err
+    assert ("only the adaptive-identified, feedforward, friedland-park, model-based, model-based-dob, "
+            "adaptive-model and lugre-observer controllers use it") in capsys.readouterr().err
 
 
 def test_a_parameter_file_for_an_unknown_model_or_with_another_models_keys_is_refused(tmp_path, capsys):

@@ -16,7 +16,7 @@ from typing import Optional, Tuple
 from .._core import AdaptiveModel as CoreAdaptiveModel
 from .._errors import InputError
 from ..io.files import load_plant
-from ..models.friction import FRICTION_MODELS, FrictionModel, Plant, RegisteredModel
+from ..models.friction import FrictionModel, Plant, check_registered_friction
 from .controllers import _feedback_gains
 
 __all__ = ["AdaptiveModel", "adaptive_model_rule", "ESTIMATES"]
@@ -56,9 +56,7 @@ class AdaptiveModel:
     _handle: object = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self):
-        if not isinstance(self.friction, RegisteredModel):
-            raise TypeError(f"invalid friction = {self.friction!r:.60}: expected one of "
-                            f"{', '.join(c.__name__ for c in FRICTION_MODELS)} (or a WithTerms of one)")
+        check_registered_friction(self.friction)
         for name in ("delay_samples", "map_harmonics"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 0:

@@ -28,8 +28,8 @@ from .._core import (AdaptiveGms, Controller as CoreController, LuGreObserver as
 from .._errors import InputError
 from ..identify.steady import fit_polynomial
 from ..io.files import load_plant
-from ..models.friction import (core_values, FRICTION_MODELS, FrictionModel, GMS, LuGre, Parameter, Plant,
-                               RegisteredModel)
+from ..models.friction import (check_registered_friction, core_values, FrictionModel, GMS, LuGre, Parameter,
+                               Plant)
 
 __all__ = ["PID", "DOB", "FrictionFeedforward", "FriedlandPark", "dob_cutoff_rule", "Oracle", "ModelBased", "LuGreObserver", "AdaptiveGMS", "Controller", "ControllerEntry",
            "CONTROLLERS", "make_controller"]
@@ -284,9 +284,7 @@ class ModelBased:
             warnings.warn("ModelBased(drive=...) is deprecated: use follow=...", DeprecationWarning, stacklevel=3)
             object.__setattr__(self, "follow", self.drive)
             object.__setattr__(self, "drive", None)
-        if not isinstance(self.friction, RegisteredModel):
-            raise TypeError(f"invalid friction = {self.friction!r:.60}: expected one of "
-                            f"{', '.join(c.__name__ for c in FRICTION_MODELS)} (or a WithTerms of one)")
+        check_registered_friction(self.friction)
         object.__setattr__(self, "_handle", CoreModelBased(
             self.friction._handle, mass_kg=float(self.mass_kg), kappa=float(self.kappa),
             ki_n_per_m_s=float(self.ki_n_per_m_s), follow=str(self.follow),

@@ -568,3 +568,9 @@ class Plant:
         """The names and units of the plant's quantities on its axis (:data:`frictionlab.models.axis.UNITS`)."""
         return UNITS[self.axis]
 
+
+def check_registered_friction(friction) -> None:
+    """A TypeError unless ``friction`` is a model of the registry (or a WithTerms of one)."""
+    if not isinstance(friction, RegisteredModel):
+        raise TypeError(f"invalid friction = {friction!r:.60}: expected one of "
+                        f"{', '.join(c.__name__ for c in FRICTION_MODELS)} (or a WithTerms of one)")

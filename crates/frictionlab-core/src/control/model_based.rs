@@ -33,6 +33,20 @@ use crate::friction::FrictionModel;
 /// The most states and modes a model may have here (the state lives in fixed arrays).
 pub const MAX_MODEL_STATES: usize = 16;
 
+/// Advances a model's states (its first `states()` of `z`, `modes()` of `modes`) by `dt` at the
+/// constant velocity `v`: how a compensator that carries a model integrates it.
+#[inline]
+pub(crate) fn advance_model<F: FrictionModel>(
+    model: &F,
+    z: &mut [f64; MAX_MODEL_STATES],
+    modes: &mut [F::Mode; MAX_MODEL_STATES],
+    v: f64,
+    dt: f64,
+) {
+    let (n, nm) = (model.states(), model.modes());
+    model.advance_at_constant_velocity(v, dt, &mut z[..n], &mut modes[..nm], |_, _| {});
+}
+
 /// Which motion drives the compensator's friction model (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum FrictionDrive {
@@ -117,9 +131,7 @@ impl<F: FrictionModel> ModelBased<F> {
     /// Advances the model's states by `dt` at velocity `v`.
     #[inline]
     fn advance(&self, z: &mut [f64; MAX_MODEL_STATES], modes: &mut [F::Mode; MAX_MODEL_STATES], v: f64, dt: f64) {
-        let (n, nm) = (self.model.states(), self.model.modes());
-        self.model
-            .advance_at_constant_velocity(v, dt, &mut z[..n], &mut modes[..nm], |_, _| {});
+        advance_model(&self.model, z, modes, v, dt)
     }
 }
 

@@ -34,7 +34,7 @@ mod estimator;
 
 pub use estimator::{LowPass2, Rls, RlsRule};
 
-use super::model_based::MAX_MODEL_STATES;
+use super::model_based::{advance_model, MAX_MODEL_STATES};
 use super::{eq20_feedback, Controller, Measurement, Setpoint};
 use crate::error::{check, ParamError};
 use crate::friction::FrictionModel;
@@ -294,9 +294,7 @@ impl<F: FrictionModel> AdaptiveModel<F> {
 
     #[inline]
     fn advance(&self, z: &mut [f64; MAX_MODEL_STATES], modes: &mut [F::Mode; MAX_MODEL_STATES], v: f64, dt: f64) {
-        let (n, nm) = (self.model.states(), self.model.modes());
-        self.model
-            .advance_at_constant_velocity(v, dt, &mut z[..n], &mut modes[..nm], |_, _| {});
+        advance_model(&self.model, z, modes, v, dt)
     }
 
     /// The map's regressors at `x` into `phi[4..]`.
