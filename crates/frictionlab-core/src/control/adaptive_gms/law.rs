@@ -39,8 +39,8 @@ pub(super) struct Law<T> {
     stiffness_max: T,
     theta_slip_radius: T,
     u_max: T,
-    /// the measured velocity's low-pass bandwidth (0: none), kept in f64 for its pole's `exp`
-    velocity_filter: f64,
+    /// the measured velocity's low-pass bandwidth (0: none)
+    velocity_filter: T,
     /// Γ_slip = Q Λ Qᵀ: `q[j][l]` is component j of eigenvector l, `lambda[l]` its eigenvalue.
     pub(super) q: [[T; MAX_ORDER]; MAX_ORDER],
     pub(super) lambda: [T; MAX_ORDER],
@@ -63,7 +63,7 @@ impl<T: Real> Law<T> {
             robust_a: c(p.robust_a),
             robust_b: c(p.robust_b),
             robust_gain_max: c(p.robust_gain_max),
-            velocity_filter: p.velocity_filter_rad_per_s,
+            velocity_filter: c(p.velocity_filter_rad_per_s),
             robust_slope_ratio: c(p.robust_slope_ratio),
             gamma_m: c(p.gamma_m),
             sigma_m: c(p.sigma_m),
@@ -227,14 +227,12 @@ impl<T: Real> Law<T> {
         // (`blocks ≤ MAX_BLOCKS` holds by construction; saying so spares the arrays' bounds checks)
         let n_b = self.blocks.min(MAX_BLOCKS);
         let (dt, mut v, x) = (q.dt, q.v_m_per_s, q.x_m);
-        if self.velocity_filter > 0.0 {
-            // the noise mend: every reader of the velocity below reads it low-passed
-            let decay = T::of(crate::math::exp(-self.velocity_filter * dt.to_f64()));
-            s.v_filtered = if s.started {
-                decay * s.v_filtered + (T::ONE - decay) * v
-            } else {
-                v
-            };
+        if self.velocity_filter > T::ZERO {
+            // the noise mend: every reader of the velocity below reads it low-passed (backward Euler:
+            // rational, so the single-precision step stays in single precision)
+            let wt = self.velocity_filter * dt;
+            let gain = wt / (T::ONE + wt);
+            s.v_filtered = if s.started { s.v_filtered + gain * (v - s.v_filtered) } else { v };
             v = s.v_filtered;
         }
         if !s.started {

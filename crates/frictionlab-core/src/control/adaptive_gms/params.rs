@@ -74,7 +74,8 @@ pub struct AdaptiveGmsParams {
     /// The noise mend behind an encoder (docs/controllers.md, "The paper's compensator behind a noisy
     /// encoder"): the bandwidth \[rad/s\] of a first-order low-pass the compensator puts on the
     /// measured velocity before anything reads it (e₂ of the feedback, the robust term and the laws;
-    /// the slip regressor), `v_f ← e^{−ω T} v_f + (1 − e^{−ω T}) v̂`. 0 (the paper's): none.
+    /// the slip regressor), by backward Euler, `v_f ← v_f + ωT/(1 + ωT) (v̂ − v_f)` (rational: the
+    /// single-precision law stays in single precision). 0 (the paper's): none.
     pub velocity_filter_rad_per_s: f64,
 }
 
