@@ -7,7 +7,7 @@ use frictionlab_ffi::*;
 /// The controllers the harness knows, in the order `budget` lists them; the last, the f32 law behind
 /// the double interface (where this work started: it converts seven values a call in software on
 /// an M4F), only for `replay` and `profile`.
-pub const NAMES: [&str; 10] = [
+pub const NAMES: [&str; 11] = [
     "pid",
     "pid-f32",
     "dob",
@@ -17,6 +17,7 @@ pub const NAMES: [&str; 10] = [
     "adaptive",
     "adaptive-f32",
     "model-based",
+    "adaptive-model",
     "adaptive-f32-double",
 ];
 
@@ -36,7 +37,8 @@ pub fn instance_size(k: usize) -> usize {
         5 => fl_feedforward_sp_size(),
         6 => fl_adaptive_gms_size(),
         7 => fl_adaptive_gms_sp_size(),
-        9 => fl_adaptive_gms_f32_size(),
+        9 => fl_adaptive_model_size(),
+        10 => fl_adaptive_gms_f32_size(),
         _ => fl_model_based_size(),
     }
 }
@@ -69,6 +71,43 @@ fn paper_model_based() -> FlModelBasedParams {
     }
 }
 
+/// The adaptive model-based compensator on the paper's GMS, by its rule for a 10 kHz loop without
+/// delay and ideal sensing (`fl.adaptive_model_rule`: ω_f 1000, σ = F_C/4, λ = 1 − T/1 s, W 7500).
+fn paper_adaptive_model(ts: f64) -> FlAdaptiveModelParams {
+    let p = paper_model_based();
+    let mut values = [f64::NAN; FL_MODEL_VALUES];
+    values[..4].copy_from_slice(&p.stiffness_n_per_m[..4]);
+    values[4..8].copy_from_slice(&p.alpha[..4]);
+    values[8..15].copy_from_slice(&[24.0, 0.0, 0.0, 0.2, 1.05, 98e-5, 0.78]);
+    FlAdaptiveModelParams {
+        mass_kg: 1.0,
+        kappa: 200.0,
+        delay_samples: 0,
+        filter_rad_per_s: 0.1 / ts,
+        forgetting: 1.0 - ts,
+        gain: 0.5,
+        residual_n: 0.05,
+        mass_lo_kg: 0.5,
+        mass_hi_kg: 3.0,
+        level_lo: 0.25,
+        level_hi: 4.0,
+        offset_max_n: 0.2,
+        excitation_m_per_s: 1e-6,
+        error_gate_m: 1e-6,
+        mass_gate_m_per_s2: 0.0,
+        observer_rad_per_s: 0.75 / ts,
+        u_max_n: f64::INFINITY,
+        map_period_m: 0.0,
+        map_harmonics: 0,
+        map_max_n: 0.0,
+        model: FlModel {
+            kind: 0,
+            elements: 4,
+            values,
+        },
+    }
+}
+
 /// Controller `k` in `mem` at the sample period `ts`: the paper's PID gains (PD's and the mass
 /// feed-forward for the observer and the feed-forward), the DOB at 3000 rad/s, the paper's adaptive
 /// design, the model-based compensator on the paper's GMS. The C ABI's status.
@@ -87,7 +126,16 @@ pub unsafe fn init(k: usize, mem: *mut Memory, ts: f64) -> i32 {
         5 => fl_feedforward_sp_init(m, len, 4e4, 200.0, 1.0, 0.2, 1.05, 98e-5, 0.78, 0.0, 1e-5, tf),
         6 => fl_adaptive_gms_init_paper(m, len, ts),
         7 => fl_adaptive_gms_sp_init_paper(m, len, tf),
-        9 => {
+        9 => fl_adaptive_model_init(
+            m,
+            len,
+            &paper_adaptive_model(ts),
+            core::ptr::null(),
+            core::ptr::null(),
+            0,
+            ts,
+        ),
+        10 => {
             let mut design = core::mem::MaybeUninit::<FlAdaptiveGmsDesign>::uninit();
             fl_adaptive_gms_design_paper(design.as_mut_ptr());
             fl_adaptive_gms_f32_init(m, len, design.as_ptr(), ts)
@@ -163,6 +211,7 @@ steps! {
     adaptive: Double => fl_adaptive_gms_step,
     adaptive_f32: Single => fl_adaptive_gms_sp_step,
     model_based: Double => fl_model_based_step,
+    adaptive_model: Double => fl_adaptive_model_step,
     adaptive_f32_double: Double => fl_adaptive_gms_f32_step,
 }
 
@@ -190,8 +239,9 @@ pub fn stepper(k: usize) -> Step {
         adaptive,
         adaptive_f32,
         model_based,
+        adaptive_model,
         adaptive_f32_double,
-    ][k.min(9)]
+    ][k.min(10)]
 }
 
 /// `bits` as the output's hex: 16 digits for a double, 8 for a float.

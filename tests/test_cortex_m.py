@@ -84,7 +84,7 @@ def test_the_check_finds_the_double_interfaces_doubles(graph):
 
 #: What the budget lists; the harness also replays the f32 law behind the double interface.
 NAMES = ["pid", "pid-f32", "dob", "dob-f32", "feedforward", "feedforward-f32", "adaptive", "adaptive-f32",
-         "model-based"]
+         "model-based", "adaptive-model"]
 REPLAYED = NAMES + ["adaptive-f32-double"]
 QEMU = shutil.which("qemu-system-arm")
 emulator = pytest.mark.skipif(QEMU is None and os.environ.get("CI") != "true",
