@@ -7,7 +7,7 @@ use frictionlab_ffi::*;
 /// The controllers the harness knows, in the order `budget` lists them; the last, the f32 law behind
 /// the double interface (where this work started: it converts seven values a call in software on
 /// an M4F), only for `replay` and `profile`.
-pub const NAMES: [&str; 11] = [
+pub const NAMES: [&str; 12] = [
     "pid",
     "pid-f32",
     "dob",
@@ -18,6 +18,7 @@ pub const NAMES: [&str; 11] = [
     "adaptive-f32",
     "model-based",
     "adaptive-model",
+    "adaptive-model-f32",
     "adaptive-f32-double",
 ];
 
@@ -38,14 +39,15 @@ pub fn instance_size(k: usize) -> usize {
         6 => fl_adaptive_gms_size(),
         7 => fl_adaptive_gms_sp_size(),
         9 => fl_adaptive_model_size(),
-        10 => fl_adaptive_gms_f32_size(),
+        10 => fl_adaptive_model_sp_size(),
+        11 => fl_adaptive_gms_f32_size(),
         _ => fl_model_based_size(),
     }
 }
 
 /// Whether controller `k` is single precision (its force a `float`).
 pub fn single(k: usize) -> bool {
-    k % 2 == 1 && k < 8
+    (k % 2 == 1 && k < 8) || k == 10
 }
 
 /// The paper's GMS plant's friction, for the model-based compensator (driven by the desired motion).
@@ -135,7 +137,8 @@ pub unsafe fn init(k: usize, mem: *mut Memory, ts: f64) -> i32 {
             0,
             ts,
         ),
-        10 => {
+        10 => fl_adaptive_model_sp_init(m, len, &paper_adaptive_model(ts), tf),
+        11 => {
             let mut design = core::mem::MaybeUninit::<FlAdaptiveGmsDesign>::uninit();
             fl_adaptive_gms_design_paper(design.as_mut_ptr());
             fl_adaptive_gms_f32_init(m, len, design.as_ptr(), ts)
@@ -212,6 +215,7 @@ steps! {
     adaptive_f32: Single => fl_adaptive_gms_sp_step,
     model_based: Double => fl_model_based_step,
     adaptive_model: Double => fl_adaptive_model_step,
+    adaptive_model_f32: Single => fl_adaptive_model_sp_step,
     adaptive_f32_double: Double => fl_adaptive_gms_f32_step,
 }
 
@@ -240,8 +244,9 @@ pub fn stepper(k: usize) -> Step {
         adaptive_f32,
         model_based,
         adaptive_model,
+        adaptive_model_f32,
         adaptive_f32_double,
-    ][k.min(10)]
+    ][k.min(11)]
 }
 
 /// `bits` as the output's hex: 16 digits for a double, 8 for a float.

@@ -182,7 +182,7 @@ budget() {
     budget_stream "$work/stream.bin" 2001
     local elf machine=mps2-an386 cpu=cortex-m4
     if [ "$m7" = 1 ]; then elf="$(build_bare m7)"; machine=mps2-an500; cpu=cortex-m7; else elf="$(build_bare m4)"; fi
-    local names="pid pid-f32 dob dob-f32 feedforward feedforward-f32 adaptive adaptive-f32 model-based adaptive-model"
+    local names="pid pid-f32 dob dob-f32 feedforward feedforward-f32 adaptive adaptive-f32 model-based adaptive-model adaptive-model-f32"
     for n in $names; do
         (cd "$work" && run_bare "$elf" "$machine" "$cpu" "$n" 1e-4 stream.bin | grep "^#" | sed "s/^/$n /") >> "$work/summary.txt"
     done
@@ -202,7 +202,8 @@ from arm_callgraph import call_graph, reachable, sizes as sizes_of
 steps = {"pid": "fl_pid_step", "pid-f32": "fl_pid_sp_step", "dob": "fl_dob_step", "dob-f32": "fl_dob_sp_step",
          "feedforward": "fl_feedforward_step", "feedforward-f32": "fl_feedforward_sp_step",
          "adaptive": "fl_adaptive_gms_step", "adaptive-f32": "fl_adaptive_gms_sp_step",
-         "model-based": "fl_model_based_step", "adaptive-model": "fl_adaptive_model_step"}
+         "model-based": "fl_model_based_step", "adaptive-model": "fl_adaptive_model_step",
+         "adaptive-model-f32": "fl_adaptive_model_sp_step"}
 try:
     graph, sizes = call_graph(lib, f"{llvm}/llvm-objdump"), sizes_of(lib, f"{llvm}/llvm-nm")
 except (OSError, subprocess.CalledProcessError):

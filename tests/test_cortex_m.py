@@ -32,7 +32,8 @@ MISSING = _needs_tools()
 pytestmark = pytest.mark.skipif(MISSING is not None and os.environ.get("CI") != "true", reason=str(MISSING))
 
 #: The single-precision steps of the C ABI.
-F32_STEPS = [f"fl_{k}_sp_step{c}" for k in ("pid", "dob", "feedforward", "adaptive_gms") for c in ("", "_checked")]
+F32_STEPS = [f"fl_{k}_sp_step{c}" for k in ("pid", "dob", "feedforward", "adaptive_gms", "adaptive_model")
+             for c in ("", "_checked")]
 
 
 def _graph_of_build(*extra):
@@ -84,8 +85,10 @@ def test_the_check_finds_the_double_interfaces_doubles(graph):
 
 #: What the budget lists; the harness also replays the f32 law behind the double interface.
 NAMES = ["pid", "pid-f32", "dob", "dob-f32", "feedforward", "feedforward-f32", "adaptive", "adaptive-f32",
-         "model-based", "adaptive-model"]
-REPLAYED = NAMES + ["adaptive-f32-double"]
+         "model-based", "adaptive-model", "adaptive-model-f32"]
+# (the double adaptive-model step's bits are the core's by crates/frictionlab-ffi/tests/adaptive_model.rs;
+# its replay here would add half a minute to the suite for what that test shows)
+REPLAYED = [n for n in NAMES if n != "adaptive-model"] + ["adaptive-f32-double"]
 QEMU = shutil.which("qemu-system-arm")
 emulator = pytest.mark.skipif(QEMU is None and os.environ.get("CI") != "true",
                               reason="needs qemu-system-arm (Debian: apt-get install qemu-system-arm)")

@@ -248,6 +248,24 @@ typedef struct {
 } FlTerms;
 
 /*
+ What the drive measures at sample `sample` (its time `sample · T_s`), in single precision.
+ */
+typedef struct {
+  uint32_t sample;
+  float x_m;
+  float v_m_per_s;
+} FlMeasurementF32;
+
+/*
+ The desired motion at a sample, in single precision.
+ */
+typedef struct {
+  float x_m;
+  float v_m_per_s;
+  float a_m_per_s2;
+} FlSetpointF32;
+
+/*
  The model-based compensator over any model: its gains and the model.
  */
 typedef struct {
@@ -345,24 +363,6 @@ typedef struct {
   double motor_nm;
   double friction_nm;
 } FlServoTorques;
-
-/*
- What the drive measures at sample `sample` (its time `sample · T_s`), in single precision.
- */
-typedef struct {
-  uint32_t sample;
-  float x_m;
-  float v_m_per_s;
-} FlMeasurementF32;
-
-/*
- The desired motion at a sample, in single precision.
- */
-typedef struct {
-  float x_m;
-  float v_m_per_s;
-  float a_m_per_s2;
-} FlSetpointF32;
 
 #ifdef __cplusplus
 extern "C" {
@@ -533,6 +533,37 @@ int fl_adaptive_model_step_checked(void *mem,
  or a negative status (`FL_NOT_INITIALISED` for another kind of instance).
  */
 int fl_adaptive_model_estimates(const void *mem, double *out, size_t len);
+
+/*
+ Bytes of state the single-precision adaptive model-based compensator needs (16-byte aligned).
+ */
+size_t fl_adaptive_model_sp_size(void);
+
+/*
+ The adaptive model-based compensator in single precision (a Cortex-M4F's), sampled every
+ `sample_s`: `params` as `fl_adaptive_model_init` takes them, its model a GMS (registry index 0)
+ of up to 8 blocks with the paper's slip law, no terms and no map harmonics
+ (`FL_INVALID_PARAMETER` otherwise). The constants are derived in double once, here; a step runs
+ in single precision only.
+ */
+int fl_adaptive_model_sp_init(void *mem,
+                              size_t len,
+                              const FlAdaptiveModelParams *params,
+                              float sample_s);
+
+/*
+ One sample in single precision: the force in newtons (the last finite one on an error, with the
+ status in `fl_last_status`).
+ */
+float fl_adaptive_model_sp_step(void *mem, const FlMeasurementF32 *m, const FlSetpointF32 *r);
+
+/*
+ One sample in single precision, the force into `*u_out`, the status returned.
+ */
+int fl_adaptive_model_sp_step_checked(void *mem,
+                                      const FlMeasurementF32 *m,
+                                      const FlSetpointF32 *r,
+                                      float *u_out);
 
 /*
  Bytes of state a disturbance-observer instance needs (16-byte aligned).

@@ -2,6 +2,7 @@
 //! double precision over every friction model of the registry, as the model-based compensator's
 //! entry points take them ([`FlModel`], [`FlTerms`]). The step is the core's: the same bits as the
 //! simulation's (`tests/adaptive_model.rs`).
+use frictionlab_core::control::adaptive_model::AdaptiveModelF32;
 use frictionlab_core::control::{AdaptiveModel, AdaptiveModelParams};
 use frictionlab_core::friction::{FromParameters, Parameters, Terms, WithTerms};
 
@@ -176,4 +177,65 @@ pub unsafe extern "C" fn fl_adaptive_model_estimates(mem: *const c_void, out: *m
         core::ptr::copy_nonoverlapping(theta.as_ptr(), out, k);
         k as c_int
     })
+}
+
+/// The single-precision form's tag.
+impl crate::single::KindF32 for AdaptiveModelF32 {
+    const MAGIC: u64 = 0x464c_5f41_4d42_0032;
+}
+
+/// Bytes of state the single-precision adaptive model-based compensator needs (16-byte aligned).
+#[no_mangle]
+pub extern "C" fn fl_adaptive_model_sp_size() -> usize {
+    size_of::<crate::single::InstanceF32<AdaptiveModelF32>>()
+}
+
+/// The adaptive model-based compensator in single precision (a Cortex-M4F's), sampled every
+/// `sample_s`: `params` as `fl_adaptive_model_init` takes them, its model a GMS (registry index 0)
+/// of up to 8 blocks with the paper's slip law, no terms and no map harmonics
+/// (`FL_INVALID_PARAMETER` otherwise). The constants are derived in double once, here; a step runs
+/// in single precision only.
+#[no_mangle]
+pub unsafe extern "C" fn fl_adaptive_model_sp_init(
+    mem: *mut c_void,
+    len: usize,
+    params: *const FlAdaptiveModelParams,
+    sample_s: f32,
+) -> c_int {
+    init_with::<F32, _>(mem, len, sample_s, || {
+        let p = params.as_ref().ok_or(FlStatus::NullPointer)?;
+        if p.model.kind != 0 {
+            return Err(FlStatus::InvalidParameter);
+        }
+        type G = frictionlab_core::friction::Gms<E, C>;
+        let list = <G as Parameters>::PARAMETERS;
+        let src = Source {
+            flat: Flat::new(&p.model, list)?,
+            list,
+        };
+        let gms = <G as FromParameters<Source>>::from_parameters(&src)?;
+        AdaptiveModelF32::new(&gms, p.core(), sample_s as f64).map_err(|_| FlStatus::InvalidParameter)
+    })
+}
+
+/// One sample in single precision: the force in newtons (the last finite one on an error, with the
+/// status in `fl_last_status`).
+#[no_mangle]
+pub unsafe extern "C" fn fl_adaptive_model_sp_step(
+    mem: *mut c_void,
+    m: *const FlMeasurementF32,
+    r: *const FlSetpointF32,
+) -> f32 {
+    step_value::<F32, AdaptiveModelF32>(mem, m, r)
+}
+
+/// One sample in single precision, the force into `*u_out`, the status returned.
+#[no_mangle]
+pub unsafe extern "C" fn fl_adaptive_model_sp_step_checked(
+    mem: *mut c_void,
+    m: *const FlMeasurementF32,
+    r: *const FlSetpointF32,
+    u_out: *mut f32,
+) -> c_int {
+    step_checked::<F32, AdaptiveModelF32>(mem, m, r, u_out, false)
 }

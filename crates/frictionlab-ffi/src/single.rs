@@ -71,11 +71,12 @@ impl KindF32 for AdaptiveGmsF32 {
 }
 
 /// Every single-precision kind's tag (for `fl_last_status`).
-pub(crate) const MAGICS_F32: [u64; 4] = [
+pub(crate) const MAGICS_F32: [u64; 5] = [
     PidF32::MAGIC,
     DobF32::MAGIC,
     FeedforwardF32::MAGIC,
     <AdaptiveGmsF32 as KindF32>::MAGIC,
+    <frictionlab_core::control::adaptive_model::AdaptiveModelF32 as KindF32>::MAGIC,
 ];
 
 /// Whether every value is finite, as one sum: `x − x` is 0 for a finite `x` and NaN for an infinite or

@@ -180,3 +180,43 @@ fn a_bad_rule_is_refused() {
         );
     }
 }
+
+/// The single-precision form through the C ABI: a GMS only, no map harmonics; it steps, and its
+/// estimates move with the double form's on the same loop (the core's test states the tolerance).
+#[test]
+fn the_single_precision_form_builds_from_the_same_params_and_refuses_what_it_cannot_run() {
+    let n = fl_adaptive_model_sp_size();
+    let mut mem = memory(n);
+    let ptr = mem.as_mut_ptr() as *mut c_void;
+    let p = params(&rule());
+    unsafe {
+        assert_eq!(fl_adaptive_model_sp_init(ptr, n, &p, 1e-4), 0);
+        let mut u = 0.0f32;
+        let m = FlMeasurementF32 {
+            sample: 0,
+            x_m: 0.0,
+            v_m_per_s: 0.0,
+        };
+        let r = FlSetpointF32 {
+            x_m: 1e-6,
+            v_m_per_s: 1e-3,
+            a_m_per_s2: 0.0,
+        };
+        assert_eq!(fl_adaptive_model_sp_step_checked(ptr, &m, &r, &mut u), 0);
+        assert!(u.is_finite() && u > 0.0, "{u}");
+    }
+    for change in [
+        |p: &mut FlAdaptiveModelParams| p.model.kind = 1, // not a GMS
+        |p: &mut FlAdaptiveModelParams| {
+            p.map_harmonics = 1;
+            p.map_period_m = 1e-3;
+            p.map_max_n = 0.1;
+        },
+        |p: &mut FlAdaptiveModelParams| p.forgetting = 0.0,
+    ] {
+        let mut q = params(&rule());
+        change(&mut q);
+        let status = unsafe { fl_adaptive_model_sp_init(ptr, n, &q, 1e-4) };
+        assert_eq!(status, FlStatus::InvalidParameter as i32);
+    }
+}

@@ -31,8 +31,10 @@
 //! The step is allocation-free; its state is fixed arrays.
 
 mod estimator;
+mod single;
 
 pub use estimator::{LowPass2, Rls, RlsRule};
+pub use single::{AdaptiveModelF32, AdaptiveModelF32State, SlotF32};
 
 use super::model_based::{advance_model, MAX_MODEL_STATES};
 use super::{eq20_feedback, Controller, Measurement, Setpoint};

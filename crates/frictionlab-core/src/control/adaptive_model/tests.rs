@@ -179,3 +179,97 @@ fn rejects_bad_rules_by_name() {
     assert!(c.step(&mut s, &m, &Setpoint::default(), 1e-4, &mut [0.0; 8]).is_nan());
     assert!(!c.discretisable(1e-4));
 }
+
+/// The single-precision law against the double one, each in its own closed loop (a 1.3 kg mass with
+/// 0.8 of the model's friction, one sample of delay, the observer on, 3 s of a sine): the tracking
+/// errors' RMS over the last second within 1.2e-10 m of each other (twice the `f32` position's
+/// resolution near 1 mm; measured 9.6e-11 and 1.6e-10 m), and the estimates within 5 %. (Step for
+/// step on the same measurements the forces differ by up to 0.035 N: an `f32` position near 1 mm
+/// carries 6e-11 m of rounding, which the second difference turns into about 0.01 m/s², as much as a
+/// slow motion's acceleration; the loop's error, what matters, does not feel it.)
+#[test]
+fn the_single_precision_law_follows_the_double_one() {
+    use crate::control::single::{ControllerF32, MeasurementF32, SetpointF32};
+    let model = Gms::new([1e4, 7e3, 5e3, 3e3], [0.25; 4], 24.0, ExponentialStribeck::paper()).unwrap();
+    let p = AdaptiveModelParams {
+        delay_samples: 1,
+        observer_rad_per_s: 3750.0,
+        ..AdaptiveModelParams::paper()
+    };
+    let dt = 1e-4;
+    let c = AdaptiveModel::new(model.clone(), p).unwrap();
+    let c32 = AdaptiveModelF32::new(&model, p, dt).unwrap();
+    let mut results = [(0.0, [0.0; 4]); 2];
+    for (which, out) in results.iter_mut().enumerate() {
+        let (mut s, mut s32) = (c.initial_state(), c32.initial_state());
+        let (mut z, mut modes) = ([0.0; 4], [model.rest_mode(); 4]);
+        let (mut x, mut v) = (0.0, 0.0);
+        let mut queue = [0.0; 2];
+        let (mut t64, mut t32) = ([0.0; 8], [0.0f32; 8]);
+        let mut sq = 0.0;
+        for k in 0..30_000u32 {
+            let t = k as f64 * dt;
+            let r = Setpoint {
+                x_m: 1e-3 * (3.0 * t).sin(),
+                v_m_per_s: 3e-3 * (3.0 * t).cos(),
+                a_m_per_s2: -9e-3 * (3.0 * t).sin(),
+            };
+            let u = if which == 0 {
+                c.step(
+                    &mut s,
+                    &Measurement {
+                        t_s: t,
+                        x_m: x,
+                        v_m_per_s: v,
+                    },
+                    &r,
+                    dt,
+                    &mut t64,
+                )
+            } else {
+                let m32 = MeasurementF32 {
+                    sample: k,
+                    x_m: x as f32,
+                    v_m_per_s: v as f32,
+                };
+                let r32 = SetpointF32 {
+                    x_m: r.x_m as f32,
+                    v_m_per_s: r.v_m_per_s as f32,
+                    a_m_per_s2: r.a_m_per_s2 as f32,
+                };
+                c32.step_f32(&mut s32, &m32, &r32, dt as f32, &mut t32) as f64
+            };
+            if k >= 20_000 {
+                sq += (r.x_m - x) * (r.x_m - x);
+            }
+            queue = [queue[1], u];
+            model.advance_at_constant_velocity(v, dt, &mut z, &mut modes, |_, _| {});
+            let f = 0.8 * model.friction(v, &z);
+            let a = (queue[0] - f) / 1.3;
+            x += v * dt + 0.5 * a * dt * dt;
+            v += a * dt;
+        }
+        let est = if which == 0 {
+            [s.estimates()[0], s.estimates()[1], s.estimates()[2], s.estimates()[3]]
+        } else {
+            s32.theta.map(|v| v as f64)
+        };
+        *out = ((sq / 10_000.0f64).sqrt(), est);
+    }
+    let ((e64, th64), (e32, th32)) = (results[0], results[1]);
+    // the f32 position's own resolution near 1 mm is 6e-11 m: the loops' errors agree to twice that
+    assert!(
+        e64 > 0.0 && (e32 - e64).abs() < 1.2e-10,
+        "RMS error f64 {e64:e}, f32 {e32:e}"
+    );
+    for i in 0..3 {
+        assert!(
+            (th64[i] - th32[i]).abs() < 0.05 * th64[i].abs(),
+            "{}: {} vs {}",
+            ESTIMATE_NAMES[i],
+            th64[i],
+            th32[i]
+        );
+    }
+    assert!((th64[3] - th32[3]).abs() < 0.01, "offset: {} vs {}", th64[3], th32[3]);
+}
