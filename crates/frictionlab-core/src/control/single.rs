@@ -199,6 +199,20 @@ impl FrictionFeedforward<ExponentialStribeck> {
     }
 }
 
+/// The exponential Stribeck curve in single precision, `F_C + (F_S − F_C) e^{−r^σ}` at the scaled speed
+/// `r = |v|/V_S` (`excess = F_S − F_C`): `r²` by a multiplication for σ = 2, else `expf(σ logf r)`.
+#[inline(always)]
+pub(crate) fn exponential_curve_f32(r: f32, coulomb: f32, excess: f32, shape: f32) -> f32 {
+    let rs = if shape == 2.0 {
+        r * r
+    } else if r > 0.0 {
+        libm::expf(shape * libm::logf(r))
+    } else {
+        0.0
+    };
+    coulomb + excess * libm::expf(-rs)
+}
+
 impl FeedforwardF32 {
     /// `F̂(v)` in single precision: `F_C + (F_S − F_C) e^{−(|v|/V_S)^σ}` times the smoothed sign, plus
     /// the viscous term.
@@ -206,14 +220,7 @@ impl FeedforwardF32 {
     pub fn friction(&self, v: f32) -> f32 {
         let sign = smoothed_sign(v, self.band);
         let r = v.abs() * self.inv_stribeck_velocity;
-        let rs = if self.shape == 2.0 {
-            r * r
-        } else if r > 0.0 {
-            libm::expf(self.shape * libm::logf(r))
-        } else {
-            0.0
-        };
-        (self.coulomb_n + self.excess_n * libm::expf(-rs)) * sign + self.viscous * v
+        exponential_curve_f32(r, self.coulomb_n, self.excess_n, self.shape) * sign + self.viscous * v
     }
 }
 

@@ -13,7 +13,7 @@
 //! `tests::the_single_precision_law_follows_the_double_one`).
 
 use super::{AdaptiveModel, AdaptiveModelParams, RING};
-use crate::control::single::{ControllerF32, MeasurementF32, SetpointF32};
+use crate::control::single::{exponential_curve_f32, ControllerF32, MeasurementF32, SetpointF32};
 use crate::error::ParamError;
 use crate::friction::{Gms, SlipLaw};
 use crate::stribeck::ExponentialStribeck;
@@ -189,15 +189,7 @@ impl AdaptiveModelF32 {
     /// The Stribeck curve at `v`.
     #[inline(always)]
     fn stribeck(&self, v: f32) -> f32 {
-        let r = v.abs() * self.inv_vs;
-        let rs = if self.shape == 2.0 {
-            r * r
-        } else if r > 0.0 {
-            libm::expf(self.shape * libm::logf(r))
-        } else {
-            0.0
-        };
-        self.coulomb + self.excess * libm::expf(-rs)
+        exponential_curve_f32(v.abs() * self.inv_vs, self.coulomb, self.excess, self.shape)
     }
 
     /// The blocks over half a slot at the constant `v` (the f64 advance, its relaxation `decay`
