@@ -70,14 +70,6 @@ impl FlAdaptiveModelParams {
     }
 }
 
-macro_rules! params_of {
-    (($c:expr) $($v:ident $vt:ident $k:literal {$t:ty} <$($g:ident),*> $i:ident,)*) => {
-        match $c {
-            $(AnyAdaptiveModel::$v(m) => *m.params(), AnyAdaptiveModel::$vt(m) => *m.params(),)*
-        }
-    };
-}
-
 macro_rules! estimates_of {
     (($c:expr, $s:expr) $($v:ident $vt:ident $k:literal {$t:ty} <$($g:ident),*> $i:ident,)*) => {
         match ($c, $s) {
@@ -124,17 +116,12 @@ pub unsafe extern "C" fn fl_adaptive_model_init(
 ) -> c_int {
     init_with::<F64, _>(mem, len, sample_s, || {
         let p = params.as_ref().ok_or(FlStatus::NullPointer)?;
-        let c = build(&p.model, p.core(), terms_of(terms, map_values, map_len)?)?;
-        if !discretisable(&c, sample_s) {
+        let rule = p.core();
+        if !rule.discretisable(sample_s) {
             return Err(FlStatus::InvalidParameter);
         }
-        Ok(c)
+        build(&p.model, rule, terms_of(terms, map_values, map_len)?)
     })
-}
-
-fn discretisable(c: &AnyAdaptiveModel, t: f64) -> bool {
-    let p = frictionlab_core::for_each_model!(params_of!(c));
-    t > 0.0 && p.filter_rad_per_s * t < core::f64::consts::PI && p.observer_rad_per_s * t < core::f64::consts::PI
 }
 
 /// One sample: the force in newtons. On an error the last finite force, with the status in

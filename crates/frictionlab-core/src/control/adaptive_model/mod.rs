@@ -34,7 +34,7 @@ mod estimator;
 mod single;
 
 pub use estimator::{LowPass2, Rls, RlsRule};
-pub use single::{AdaptiveModelF32, AdaptiveModelF32State, SlotF32};
+pub use single::{AdaptiveModelF32, AdaptiveModelF32State};
 
 use super::model_based::{advance_model, MAX_MODEL_STATES};
 use super::{eq20_feedback, Controller, Measurement, Setpoint};
@@ -141,7 +141,26 @@ impl AdaptiveModelParams {
     pub fn estimates(&self) -> usize {
         4 + 2 * self.map_harmonics as usize
     }
+
+    /// Whether the sample period `t` carries the filter's and the observer's bandwidths (`ω T < π`).
+    pub fn discretisable(&self, t: f64) -> bool {
+        t > 0.0
+            && self.filter_rad_per_s * t < core::f64::consts::PI
+            && self.observer_rad_per_s * t < core::f64::consts::PI
+    }
 }
+
+/// The terms both forms report: four forces (summing to the command), then the estimates.
+pub(crate) const TERM_NAMES: [&str; 8] = [
+    "feedforward",
+    "feedback",
+    "friction",
+    "disturbance",
+    "mass_estimate_kg",
+    "level_plus",
+    "level_minus",
+    "offset_n",
+];
 
 /// The compensator: its rule and the friction model it carries.
 #[derive(Debug, Clone, PartialEq)]
@@ -155,16 +174,16 @@ pub struct AdaptiveModel<F> {
 
 /// What one sample slot was given: the force applied (clipped), the model's force split by
 /// direction, whether it may be learned from (the desired motion moved and the stage followed it)
-/// and whether the command saturated.
+/// and whether the command saturated; in the law's float type (`f32` for [`AdaptiveModelF32`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Slot {
-    pub u_n: f64,
-    pub f_plus_n: f64,
-    pub f_minus_n: f64,
+pub struct Slot<T = f64> {
+    pub u_n: T,
+    pub f_plus_n: T,
+    pub f_minus_n: T,
     pub moving: bool,
     pub saturated: bool,
     /// |ẍ_d| of the slot \[m/s²\]
-    pub accel_m_per_s2: f64,
+    pub accel_m_per_s2: T,
 }
 
 /// The model's states and modes, the estimator's and the observer's filters, the slots' ring and
@@ -320,9 +339,7 @@ impl<F: FrictionModel> AdaptiveModel<F> {
 
     /// Whether the sample period `t` carries the filter's and the observer's bandwidths (`ω T < π`).
     pub fn discretisable(&self, t: f64) -> bool {
-        t > 0.0
-            && self.p.filter_rad_per_s * t < core::f64::consts::PI
-            && self.p.observer_rad_per_s * t < core::f64::consts::PI
+        self.p.discretisable(t)
     }
 }
 
@@ -349,16 +366,7 @@ impl<F: FrictionModel> Controller for AdaptiveModel<F> {
     }
 
     fn term_names(&self) -> &'static [&'static str] {
-        &[
-            "feedforward",
-            "feedback",
-            "friction",
-            "disturbance",
-            "mass_estimate_kg",
-            "level_plus",
-            "level_minus",
-            "offset_n",
-        ]
+        &TERM_NAMES
     }
 
     fn step(&self, s: &mut Self::State, m: &Measurement, r: &Setpoint, dt: f64, terms: &mut [f64]) -> f64 {

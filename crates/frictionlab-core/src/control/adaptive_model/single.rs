@@ -12,7 +12,7 @@
 //! results differ from the `f64` law's by the rounding of `f32` (the stated tolerance:
 //! `tests::the_single_precision_law_follows_the_double_one`).
 
-use super::{AdaptiveModel, AdaptiveModelParams, RING};
+use super::{AdaptiveModel, AdaptiveModelParams, Slot, RING, TERM_NAMES};
 use crate::control::single::{exponential_curve_f32, ControllerF32, MeasurementF32, SetpointF32};
 use crate::error::ParamError;
 use crate::friction::{Gms, SlipLaw};
@@ -55,17 +55,6 @@ pub struct AdaptiveModelF32 {
     p0: [f32; N],
 }
 
-/// One slot's record (the `f64` law's [`super::Slot`], in `f32`).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct SlotF32 {
-    pub u_n: f32,
-    pub f_plus_n: f32,
-    pub f_minus_n: f32,
-    pub moving: bool,
-    pub saturated: bool,
-    pub accel_m_per_s2: f32,
-}
-
 /// Its state: the blocks' forces and modes, the estimator's and the observer's filters, the ring.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AdaptiveModelF32State {
@@ -76,7 +65,7 @@ pub struct AdaptiveModelF32State {
     phi_f: [[f32; 2]; N],
     y_f: [f32; 2],
     obs: [f32; 2],
-    ring: [SlotF32; RING],
+    ring: [Slot<f32>; RING],
     k: u32,
     x1: f32,
     x2: f32,
@@ -212,24 +201,19 @@ impl AdaptiveModelF32 {
                 sum += f;
                 continue;
             }
-            let mut relax = !st.stick[i];
-            let mut partial = 1.0;
+            let f_ss = w * dir;
             if st.stick[i] {
-                let t_b = (w * dir - f) / (self.k[i] * v);
+                let t_b = (f_ss - f) / (self.k[i] * v);
                 if t_b < h {
-                    f = w * dir;
+                    // breakaway within the half-slot at the slip force, where the relaxation
+                    // towards it leaves it for the rest of the half-slot
+                    f = f_ss;
                     st.stick[i] = false;
-                    relax = true;
-                    // the rest of the half-slot slipping: its own decay (rare: a breakaway)
-                    partial = exp_neg((h - t_b.max(0.0)) * self.c / s);
                 } else {
                     f += self.k[i] * v * h;
                 }
-            }
-            if relax {
-                let f_ss = w * dir;
-                let g = if partial != 1.0 { partial } else { decay };
-                f = f_ss + (f - f_ss) * g;
+            } else {
+                f = f_ss + (f - f_ss) * decay;
             }
             st.forces[i] = f;
             sum += f;
@@ -311,7 +295,7 @@ impl ControllerF32 for AdaptiveModelF32 {
             phi_f: [[0.0; 2]; N],
             y_f: [0.0; 2],
             obs: [0.0; 2],
-            ring: [SlotF32::default(); RING],
+            ring: [Slot::default(); RING],
             k: 0,
             x1: 0.0,
             x2: 0.0,
@@ -319,16 +303,7 @@ impl ControllerF32 for AdaptiveModelF32 {
     }
 
     fn term_names(&self) -> &'static [&'static str] {
-        &[
-            "feedforward",
-            "feedback",
-            "friction",
-            "disturbance",
-            "mass_estimate_kg",
-            "level_plus",
-            "level_minus",
-            "offset_n",
-        ]
+        &TERM_NAMES
     }
 
     fn step_f32(&self, st: &mut Self::State, m: &MeasurementF32, r: &SetpointF32, _dt: f32, terms: &mut [f32]) -> f32 {
@@ -392,7 +367,7 @@ impl ControllerF32 for AdaptiveModelF32 {
         let fb = self.kappa * e2 + e1;
         let u = ff + fb + friction + d_hat;
         let applied = u.max(-self.u_max).min(self.u_max);
-        st.ring[k % RING] = SlotF32 {
+        st.ring[k % RING] = Slot {
             u_n: applied,
             f_plus_n: fp,
             f_minus_n: fm,
