@@ -17,7 +17,7 @@ from .._core import AdaptiveModel as CoreAdaptiveModel
 from .._errors import InputError
 from ..io.files import load_plant
 from ..models.friction import FrictionModel, Plant, check_registered_friction
-from .controllers import _feedback_gains
+from .controllers import _check_cutoff, _feedback_gains
 
 __all__ = ["AdaptiveModel", "adaptive_model_rule", "ESTIMATES"]
 
@@ -97,10 +97,7 @@ class AdaptiveModel:
     def check_sample(self, sample_s: float) -> None:
         """A named error unless the filter's and the observer's bandwidths lie below π/T_s."""
         for name in ("filter_rad_per_s", "observer_rad_per_s"):
-            w = float(getattr(self, name))
-            if not w * sample_s < math.pi:
-                raise InputError(f"invalid {name} = {w:g}: at a sample period of {sample_s:g} s it must be "
-                                 f"below pi/T_s = {math.pi / sample_s:g} rad/s")
+            _check_cutoff(float(getattr(self, name)), sample_s, name)
 
     def _core(self, plant: Plant) -> "CoreAdaptiveModel":
         return self._handle

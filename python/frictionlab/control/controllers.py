@@ -135,9 +135,9 @@ class DOB(_Parameterised):
         _check_cutoff(self.dob_cutoff_rad_per_s, sample_s)
 
 
-def _check_cutoff(cutoff: float, sample_s: float) -> None:
+def _check_cutoff(cutoff: float, sample_s: float, name: str = "dob_cutoff_rad_per_s") -> None:
     if not cutoff * sample_s < math.pi:
-        raise InputError(f"invalid dob_cutoff_rad_per_s = {cutoff:g}: at a sample period of "
+        raise InputError(f"invalid {name} = {cutoff:g}: at a sample period of "
                          f"{sample_s:g} s it must be below pi/T_s = {math.pi / sample_s:g} rad/s")
 
 
